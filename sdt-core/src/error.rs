@@ -1,0 +1,105 @@
+//! The one error type of sdt-core: every failure names the place and the reason.
+
+use thiserror::Error;
+
+/// Result alias used throughout sdt-core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// What went wrong, and where.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// Matrix or channel-list sizes do not agree.
+    #[error("dimension mismatch in {context}: {detail}")]
+    Dimension { context: String, detail: String },
+
+    /// A matrix entry is NaN or infinite.
+    #[error("{matrix}[{row}][{col}] is not finite ({value}) in {context}")]
+    NonFinite {
+        context: String,
+        matrix: &'static str,
+        row: usize,
+        col: usize,
+        value: f64,
+    },
+
+    /// A channel name that the system does not have.
+    #[error("unknown {side} channel `{name}` (available: {available})")]
+    UnknownChannel {
+        side: &'static str,
+        name: String,
+        available: String,
+    },
+
+    /// A channel name that several channels carry.
+    #[error("{side} channel name `{name}` is ambiguous: it names channels {indices:?}")]
+    AmbiguousChannel {
+        side: &'static str,
+        name: String,
+        indices: Vec<usize>,
+    },
+
+    /// A channel index past the end.
+    #[error("{side} channel index {index} is out of range (the system has {count})")]
+    ChannelIndex {
+        side: &'static str,
+        index: usize,
+        count: usize,
+    },
+
+    /// An operation that needs channels or states got none.
+    #[error("empty system in {context}: {detail}")]
+    Empty { context: String, detail: String },
+
+    /// A matrix that must be inverted is singular or ill-conditioned.
+    #[error("{context}: the block on channels [{}] is singular or ill-conditioned (condition number {cond:e})", channels.join(", "))]
+    Singular {
+        context: String,
+        channels: Vec<String>,
+        cond: f64,
+    },
+
+    /// The frequency response is asked at a frequency that is a pole.
+    #[error("frequency response at w = {w:e} rad/s: jw is (numerically) a pole of the system")]
+    PoleAtFrequency { w: f64 },
+
+    /// An LFT interconnection `I - M11 Delta` is singular at the nominal (or at the requested point).
+    #[error("ill-posed LFT {context}: I - M11 Delta is singular (condition number {cond:e}); parameters involved: {}", params.join(", "))]
+    IllPosed {
+        context: String,
+        params: Vec<String>,
+        cond: f64,
+    },
+
+    /// A parameter definition that is not admissible.
+    #[error("parameter `{name}`: {reason}")]
+    Parameter { name: String, reason: String },
+
+    /// A parameter value outside its declared range.
+    #[error("parameter `{name}` = {value} is outside its range [{lo}, {hi}]")]
+    OutOfRange {
+        name: String,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    },
+
+    /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
+    #[error("{context}: {reason}")]
+    Numerical { context: String, reason: String },
+}
+
+impl Error {
+    pub(crate) fn dimension(context: impl Into<String>, detail: impl Into<String>) -> Self {
+        Error::Dimension {
+            context: context.into(),
+            detail: detail.into(),
+        }
+    }
+
+    pub(crate) fn numerical(context: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Numerical {
+            context: context.into(),
+            reason: reason.into(),
+        }
+    }
+}

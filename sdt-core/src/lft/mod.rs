@@ -1,0 +1,1 @@
+//! LFT models (in progress).

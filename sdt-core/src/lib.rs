@@ -1,0 +1,15 @@
+//! sdt-core: linear dynamics of flexible multibody spacecraft.
+//!
+//! Layers, bottom up: [`linsys`] (state-space models and their
+//! interconnection), [`lft`] (parameters and linear fractional
+//! transformations), [`analysis`] (poles, static gain, reduction).
+//! Units are SI throughout; angles are in radians.
+
+pub mod analysis;
+pub mod error;
+pub mod lft;
+pub mod linalg;
+pub mod linsys;
+
+pub use error::{Error, Result};
+pub use linsys::{FeedbackSign, FrequencyResponse, StateSpace};

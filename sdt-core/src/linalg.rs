@@ -1,0 +1,68 @@
+//! Small dense linear-algebra helpers shared by the kernel (nalgebra underneath).
+
+use nalgebra::DMatrix;
+
+/// Condition number above which a matrix that must be inverted is refused:
+/// about `1 / (1e4 eps)`, i.e. at least four significant digits survive.
+pub const CONDITION_LIMIT: f64 = 1e12;
+
+/// 2-norm condition number `sigma_max / sigma_min` (infinite when singular,
+/// 1 for an empty matrix).
+pub fn condition_number(m: &DMatrix<f64>) -> f64 {
+    if m.is_empty() {
+        return 1.0;
+    }
+    let sv = m.singular_values();
+    let max = sv.max();
+    let min = sv.min();
+    if min == 0.0 || !min.is_finite() {
+        f64::INFINITY
+    } else {
+        max / min
+    }
+}
+
+/// Inverse of a square matrix if its condition number is below
+/// [`CONDITION_LIMIT`]; otherwise `Err(cond)`.
+pub fn checked_inverse(m: &DMatrix<f64>) -> Result<DMatrix<f64>, f64> {
+    let cond = condition_number(m);
+    if cond > CONDITION_LIMIT || !cond.is_finite() {
+        return Err(cond);
+    }
+    match m.clone().lu().try_inverse() {
+        Some(inv) if inv.iter().all(|x| x.is_finite()) => Ok(inv),
+        _ => Err(cond),
+    }
+}
+
+/// Spectral norm (largest singular value); 0 for an empty matrix.
+pub fn norm2(m: &DMatrix<f64>) -> f64 {
+    if m.is_empty() {
+        0.0
+    } else {
+        m.singular_values().max()
+    }
+}
+
+/// Rows `rows` of `m`, in that order.
+pub fn select_rows(m: &DMatrix<f64>, rows: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), m.ncols(), |i, j| m[(rows[i], j)])
+}
+
+/// Columns `cols` of `m`, in that order.
+pub fn select_cols(m: &DMatrix<f64>, cols: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), cols.len(), |i, j| m[(i, cols[j])])
+}
+
+/// Sub-matrix `m[rows, cols]`.
+pub fn submatrix(m: &DMatrix<f64>, rows: &[usize], cols: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), cols.len(), |i, j| m[(rows[i], cols[j])])
+}
+
+/// Block-diagonal matrix `diag(a, b)`.
+pub fn block_diag(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(a.nrows() + b.nrows(), a.ncols() + b.ncols());
+    m.view_mut((0, 0), a.shape()).copy_from(a);
+    m.view_mut(a.shape(), b.shape()).copy_from(b);
+    m
+}

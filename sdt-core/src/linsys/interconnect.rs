@@ -1,0 +1,438 @@
+//! Interconnection of state-space models: append, series, parallel, feedback,
+//! and the static loop closure they are built from.
+//!
+//! Every operation works on a [`Split`] model: its first `nu` inputs and `ny`
+//! outputs are the external channels that the operation connects; any further
+//! channels pass through untouched and are listed after the external ones in
+//! the result (first those of the first operand, then those of the second).
+//! Plain models have no pass-through channels; LFT models pass their
+//! uncertainty channels `w`, `z` this way.
+
+use nalgebra::DMatrix;
+
+use super::state_space::StateSpace;
+use crate::error::{Error, Result};
+use crate::linalg::{block_diag, checked_inverse, select_rows};
+
+/// A model split into external channels (the first `nu` inputs, `ny`
+/// outputs) and pass-through channels (the rest).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Split<'a> {
+    pub sys: &'a StateSpace,
+    pub nu: usize,
+    pub ny: usize,
+}
+
+impl<'a> Split<'a> {
+    pub fn all(sys: &'a StateSpace) -> Self {
+        Split {
+            sys,
+            nu: sys.nu(),
+            ny: sys.ny(),
+        }
+    }
+}
+
+/// Feedback sign: `u = r - H y` (negative) or `u = r + H y` (positive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FeedbackSign {
+    /// `u = r - H y`
+    Negative,
+    /// `u = r + H y`
+    Positive,
+}
+
+impl FeedbackSign {
+    fn gain(self) -> f64 {
+        match self {
+            FeedbackSign::Negative => -1.0,
+            FeedbackSign::Positive => 1.0,
+        }
+    }
+}
+
+/// A static connection `u[input] += gain * y[output]` inside one model.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Connection {
+    pub input: usize,
+    pub output: usize,
+    pub gain: f64,
+}
+
+/// Block-diagonal stack of split models, with the index bookkeeping of
+/// their external and pass-through channels.
+struct Stack {
+    sys: StateSpace,
+    /// Per part: (first input, external inputs, all inputs, first output, external outputs, all outputs).
+    layout: Vec<[usize; 6]>,
+}
+
+impl Stack {
+    fn new(parts: &[Split]) -> Self {
+        let mut layout = Vec::with_capacity(parts.len());
+        let mut sys = parts[0].sys.clone();
+        let (mut i0, mut o0) = (0, 0);
+        for (k, p) in parts.iter().enumerate() {
+            layout.push([i0, p.nu, p.sys.nu(), o0, p.ny, p.sys.ny()]);
+            i0 += p.sys.nu();
+            o0 += p.sys.ny();
+            if k > 0 {
+                sys = append_raw(&sys, p.sys);
+            }
+        }
+        Stack { sys, layout }
+    }
+    fn input(&self, part: usize, i: usize) -> usize {
+        self.layout[part][0] + i
+    }
+    fn output(&self, part: usize, i: usize) -> usize {
+        self.layout[part][3] + i
+    }
+    fn inputs_of(&self, part: usize) -> Vec<usize> {
+        let [i0, nu, ..] = self.layout[part];
+        (i0..i0 + nu).collect()
+    }
+    fn outputs_of(&self, part: usize) -> Vec<usize> {
+        let [_, _, _, o0, ny, _] = self.layout[part];
+        (o0..o0 + ny).collect()
+    }
+    fn pass_inputs(&self) -> Vec<usize> {
+        self.layout
+            .iter()
+            .flat_map(|&[i0, nu, nin, ..]| i0 + nu..i0 + nin)
+            .collect()
+    }
+    fn pass_outputs(&self) -> Vec<usize> {
+        self.layout
+            .iter()
+            .flat_map(|&[_, _, _, o0, ny, nout]| o0 + ny..o0 + nout)
+            .collect()
+    }
+    /// Closes the connections, then keeps `inputs` and `outputs` followed by all pass-through channels.
+    fn finish(
+        self,
+        context: &str,
+        conns: &[Connection],
+        mut inputs: Vec<usize>,
+        mut outputs: Vec<usize>,
+    ) -> Result<StateSpace> {
+        inputs.extend(self.pass_inputs());
+        outputs.extend(self.pass_outputs());
+        let closed = close(&self.sys, conns, context)?;
+        Ok(closed.select_unchecked(&inputs, &outputs))
+    }
+}
+
+fn append_raw(a: &StateSpace, b: &StateSpace) -> StateSpace {
+    StateSpace::from_parts(
+        block_diag(&a.a, &b.a),
+        block_diag(&a.b, &b.b),
+        block_diag(&a.c, &b.c),
+        block_diag(&a.d, &b.d),
+        a.inputs.iter().chain(&b.inputs).cloned().collect(),
+        a.outputs.iter().chain(&b.outputs).cloned().collect(),
+    )
+}
+
+/// Closes static connections `u[input] = v[input] + sum gain * y[output]`
+/// (the new inputs `v` keep the names of `u`). The algebraic loop on the
+/// connected outputs must be well posed.
+pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Result<StateSpace> {
+    if conns.is_empty() {
+        return Ok(sys.clone());
+    }
+    // The loop involves only the outputs that feed a connection.
+    let mut loop_outputs: Vec<usize> = conns.iter().map(|c| c.output).collect();
+    loop_outputs.sort_unstable();
+    loop_outputs.dedup();
+    let mut k = DMatrix::zeros(sys.nu(), loop_outputs.len());
+    for c in conns {
+        let j = loop_outputs.binary_search(&c.output).expect("listed above");
+        k[(c.input, j)] += c.gain;
+    }
+    let c_s = select_rows(&sys.c, &loop_outputs);
+    let d_s = select_rows(&sys.d, &loop_outputs);
+    // y_S = (I - D_S K)^-1 (C_S x + D_S v)
+    let loop_matrix = DMatrix::identity(loop_outputs.len(), loop_outputs.len()) - &d_s * &k;
+    let inv = checked_inverse(&loop_matrix).map_err(|cond| Error::Singular {
+        context: format!("{context}: algebraic loop I - D K"),
+        channels: loop_outputs
+            .iter()
+            .map(|&i| sys.outputs[i].clone())
+            .collect(),
+        cond,
+    })?;
+    let g = &k * inv; // u = v + G (C_S x + D_S v)
+    let input_map = DMatrix::identity(sys.nu(), sys.nu()) + &g * &d_s;
+    let gc = &g * &c_s;
+    Ok(StateSpace::from_parts(
+        &sys.a + &sys.b * &gc,
+        &sys.b * &input_map,
+        &sys.c + &sys.d * &gc,
+        &sys.d * &input_map,
+        sys.inputs.clone(),
+        sys.outputs.clone(),
+    ))
+}
+
+fn same_count(context: &str, what: &str, left: usize, right: usize) -> Result<()> {
+    if left == right {
+        Ok(())
+    } else {
+        Err(Error::dimension(
+            context,
+            format!("{what}: {left} vs {right}"),
+        ))
+    }
+}
+
+/// `diag(a, b)` on the external channels.
+pub(crate) fn append(a: Split, b: Split) -> Result<StateSpace> {
+    let s = Stack::new(&[a, b]);
+    let inputs = [s.inputs_of(0), s.inputs_of(1)].concat();
+    let outputs = [s.outputs_of(0), s.outputs_of(1)].concat();
+    s.finish("append", &[], inputs, outputs)
+}
+
+/// `first` then `second`: the external outputs of `first` drive the external inputs of `second`.
+pub(crate) fn series(first: Split, second: Split) -> Result<StateSpace> {
+    const CTX: &str = "series connection";
+    same_count(
+        CTX,
+        "outputs of the first model vs inputs of the second",
+        first.ny,
+        second.nu,
+    )?;
+    let s = Stack::new(&[first, second]);
+    let conns: Vec<Connection> = (0..first.ny)
+        .map(|i| Connection {
+            input: s.input(1, i),
+            output: s.output(0, i),
+            gain: 1.0,
+        })
+        .collect();
+    let (inputs, outputs) = (s.inputs_of(0), s.outputs_of(1));
+    s.finish(CTX, &conns, inputs, outputs)
+}
+
+/// `a + b` with shared external inputs and summed external outputs
+/// (`b` scaled by `b_sign`, so -1 gives `a - b`).
+pub(crate) fn parallel(a: Split, b: Split, b_sign: f64) -> Result<StateSpace> {
+    const CTX: &str = "parallel connection";
+    same_count(CTX, "inputs", a.nu, b.nu)?;
+    same_count(CTX, "outputs", a.ny, b.ny)?;
+    let s = Stack::new(&[a, b]);
+    let pass_in = s.pass_inputs();
+    let pass_out = s.pass_outputs();
+    let sys = &s.sys;
+    // New input i drives input i of both parts; new output i sums output i of both.
+    let mut in_map = DMatrix::zeros(sys.nu(), a.nu + pass_in.len());
+    for i in 0..a.nu {
+        in_map[(s.input(0, i), i)] = 1.0;
+        in_map[(s.input(1, i), i)] = 1.0;
+    }
+    for (k, &p) in pass_in.iter().enumerate() {
+        in_map[(p, a.nu + k)] = 1.0;
+    }
+    let mut out_map = DMatrix::zeros(a.ny + pass_out.len(), sys.ny());
+    for i in 0..a.ny {
+        out_map[(i, s.output(0, i))] = 1.0;
+        out_map[(i, s.output(1, i))] = b_sign;
+    }
+    for (k, &p) in pass_out.iter().enumerate() {
+        out_map[(a.ny + k, p)] = 1.0;
+    }
+    let inputs = (0..a.nu)
+        .map(|i| sys.inputs[s.input(0, i)].clone())
+        .chain(pass_in.iter().map(|&p| sys.inputs[p].clone()))
+        .collect();
+    let outputs = (0..a.ny)
+        .map(|i| sys.outputs[s.output(0, i)].clone())
+        .chain(pass_out.iter().map(|&p| sys.outputs[p].clone()))
+        .collect();
+    Ok(StateSpace::from_parts(
+        sys.a.clone(),
+        &sys.b * &in_map,
+        &out_map * &sys.c,
+        &out_map * &sys.d * &in_map,
+        inputs,
+        outputs,
+    ))
+}
+
+/// Feedback of `plant` by `controller`: `u = r + sign * H y`, outputs `y`.
+pub(crate) fn feedback(plant: Split, controller: Split, sign: FeedbackSign) -> Result<StateSpace> {
+    const CTX: &str = "feedback connection";
+    same_count(
+        CTX,
+        "plant outputs vs controller inputs",
+        plant.ny,
+        controller.nu,
+    )?;
+    same_count(
+        CTX,
+        "controller outputs vs plant inputs",
+        controller.ny,
+        plant.nu,
+    )?;
+    let s = Stack::new(&[plant, controller]);
+    let mut conns = Vec::with_capacity(plant.nu + plant.ny);
+    for i in 0..plant.nu {
+        conns.push(Connection {
+            input: s.input(0, i),
+            output: s.output(1, i),
+            gain: sign.gain(),
+        });
+    }
+    for i in 0..plant.ny {
+        conns.push(Connection {
+            input: s.input(1, i),
+            output: s.output(0, i),
+            gain: 1.0,
+        });
+    }
+    let (inputs, outputs) = (s.inputs_of(0), s.outputs_of(0));
+    s.finish(CTX, &conns, inputs, outputs)
+}
+
+/// Redheffer star product (MATLAB `lft(upper, lower, nu, ny)`): the last
+/// `n_down` external outputs of `upper` drive the first `n_down` external
+/// inputs of `lower`, and the first `n_up` external outputs of `lower` drive
+/// the last `n_up` external inputs of `upper`. The remaining external inputs
+/// (upper's, then lower's) and outputs (upper's, then lower's) are kept.
+pub(crate) fn star(upper: Split, lower: Split, n_down: usize, n_up: usize) -> Result<StateSpace> {
+    const CTX: &str = "star product";
+    if n_down > upper.ny || n_down > lower.nu || n_up > upper.nu || n_up > lower.ny {
+        return Err(Error::dimension(
+            CTX,
+            format!(
+                "{n_down} downward and {n_up} upward connections between an upper model with {} inputs/{} outputs and a lower one with {} inputs/{} outputs",
+                upper.nu, upper.ny, lower.nu, lower.ny
+            ),
+        ));
+    }
+    let s = Stack::new(&[upper, lower]);
+    let mut conns = Vec::new();
+    for k in 0..n_down {
+        conns.push(Connection {
+            input: s.input(1, k),
+            output: s.output(0, upper.ny - n_down + k),
+            gain: 1.0,
+        });
+    }
+    for k in 0..n_up {
+        conns.push(Connection {
+            input: s.input(0, upper.nu - n_up + k),
+            output: s.output(1, k),
+            gain: 1.0,
+        });
+    }
+    let inputs = (0..upper.nu - n_up)
+        .map(|i| s.input(0, i))
+        .chain((n_down..lower.nu).map(|i| s.input(1, i)))
+        .collect();
+    let outputs = (0..upper.ny - n_down)
+        .map(|i| s.output(0, i))
+        .chain((n_up..lower.ny).map(|i| s.output(1, i)))
+        .collect();
+    s.finish(CTX, &conns, inputs, outputs)
+}
+
+/// Scales the external outputs of a split model by `factor`.
+pub(crate) fn scale_outputs(sys: &StateSpace, ny: usize, factor: f64) -> StateSpace {
+    let mut out = sys.clone();
+    out.c.rows_mut(0, ny).scale_mut(factor);
+    out.d.rows_mut(0, ny).scale_mut(factor);
+    out
+}
+
+impl StateSpace {
+    /// Block-diagonal append: inputs `[u_self; u_other]`, outputs `[y_self; y_other]`.
+    pub fn append(&self, other: &StateSpace) -> Result<StateSpace> {
+        append(Split::all(self), Split::all(other))
+    }
+
+    /// Series connection `self` then `next`: `y = G_next G_self u`.
+    pub fn series(&self, next: &StateSpace) -> Result<StateSpace> {
+        series(Split::all(self), Split::all(next))
+    }
+
+    /// Parallel connection `y = (G_self + G_other) u`.
+    pub fn parallel(&self, other: &StateSpace) -> Result<StateSpace> {
+        parallel(Split::all(self), Split::all(other), 1.0)
+    }
+
+    /// Closed loop `u = r + sign * H y` with `H = controller`; inputs `r`, outputs `y`.
+    pub fn feedback(&self, controller: &StateSpace, sign: FeedbackSign) -> Result<StateSpace> {
+        feedback(Split::all(self), Split::all(controller), sign)
+    }
+
+    /// Star product with `lower` (MATLAB `lft(self, lower, n_down, n_up)`).
+    pub fn star(&self, lower: &StateSpace, n_down: usize, n_up: usize) -> Result<StateSpace> {
+        star(Split::all(self), Split::all(lower), n_down, n_up)
+    }
+
+    /// The model with every output multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Result<StateSpace> {
+        if !factor.is_finite() {
+            return Err(Error::numerical(
+                "scaling a model",
+                format!("factor {factor} is not finite"),
+            ));
+        }
+        Ok(scale_outputs(self, self.ny(), factor))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn first_order(pole: f64, gain: f64) -> StateSpace {
+        StateSpace::new(
+            DMatrix::from_element(1, 1, -pole),
+            DMatrix::from_element(1, 1, gain),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn unity_feedback_of_integrator_has_closed_form_pole() {
+        // G = k/s, u = r - y: closed loop k/(s + k).
+        let g = StateSpace::new(
+            DMatrix::zeros(1, 1),
+            DMatrix::from_element(1, 1, 3.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        let h = StateSpace::gain(DMatrix::from_element(1, 1, 1.0)).unwrap();
+        let cl = g.feedback(&h, FeedbackSign::Negative).unwrap();
+        assert!((cl.a[(0, 0)] + 3.0).abs() < 1e-15);
+        let s = cl.select_unchecked(&[0], &[0]);
+        assert_eq!(s.nx(), 1);
+    }
+
+    #[test]
+    fn series_dimension_mismatch_is_an_error() {
+        let a = first_order(1.0, 1.0)
+            .append(&first_order(2.0, 1.0))
+            .unwrap();
+        let b = first_order(1.0, 1.0);
+        let err = a.series(&b).unwrap_err();
+        assert!(matches!(err, Error::Dimension { .. }), "{err}");
+    }
+
+    #[test]
+    fn singular_algebraic_loop_names_channels() {
+        // D = 1 with positive unity feedback: I - D K = 0.
+        let g = StateSpace::gain(DMatrix::from_element(1, 1, 1.0)).unwrap();
+        let err = g.feedback(&g, FeedbackSign::Positive).unwrap_err();
+        match err {
+            Error::Singular { channels, .. } => assert!(!channels.is_empty()),
+            other => panic!("unexpected {other}"),
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! Minimal realisation by orthogonal staircase reductions (controllability,
+//! then observability on the dual), with a stated rank tolerance.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use super::state_space::StateSpace;
+use crate::error::Result;
+use crate::linalg::norm2;
+
+/// Default relative rank tolerance of the staircase: a singular value below
+/// `DEFAULT_TOL * max(|A|_2, |B|_2)` (or `|C|_2` for observability) is zero.
+pub const DEFAULT_TOL: f64 = 1e-10;
+
+/// Orthogonal basis `U` (square) whose first `r` columns span the range of
+/// `z` up to the absolute tolerance `tol`; returns `(U, r)`.
+fn range_basis(z: &DMatrix<f64>, tol: f64) -> (DMatrix<f64>, usize) {
+    let rows = z.nrows();
+    // Pad with zero columns so that the SVD's U is square.
+    let cols = z.ncols().max(rows);
+    let mut padded = DMatrix::zeros(rows, cols);
+    padded.view_mut((0, 0), z.shape()).copy_from(z);
+    let svd = padded.svd(true, false);
+    let u = svd.u.expect("requested");
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
+    let rank = order
+        .iter()
+        .filter(|&&i| svd.singular_values[i] > tol)
+        .count();
+    let sorted = DMatrix::from_fn(rows, rows, |i, j| u[(i, order[j])]);
+    (sorted, rank)
+}
+
+/// Orthogonal controllability staircase of the pair `(a, b)`.
+///
+/// Returns `(Q, nc)`: with `x = Q x~`, `Q^T a Q = [[Acc, Acu], [0, Auu]]` and
+/// `Q^T b = [Bc; 0]`, where `Acc` is `nc x nc`. `tol` is absolute.
+pub(crate) fn controllable_staircase(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    tol: f64,
+) -> (DMatrix<f64>, usize) {
+    let n = a.nrows();
+    let mut q = DMatrix::<f64>::identity(n, n);
+    let mut at = a.clone();
+    let mut bt = b.clone();
+    let mut off = 0;
+    let mut prev: Option<(usize, usize)> = None; // columns of the previous step's block
+    while off < n {
+        let z = match prev {
+            None => bt.rows(off, n - off).clone_owned(),
+            Some((start, width)) => at.view((off, start), (n - off, width)).clone_owned(),
+        };
+        if z.ncols() == 0 {
+            break;
+        }
+        let (u, r) = range_basis(&z, tol);
+        if r == 0 {
+            break;
+        }
+        let ut = u.transpose();
+        let rows = &ut * at.rows(off, n - off);
+        at.rows_mut(off, n - off).copy_from(&rows);
+        let cols = at.columns(off, n - off) * &u;
+        at.columns_mut(off, n - off).copy_from(&cols);
+        let brows = &ut * bt.rows(off, n - off);
+        bt.rows_mut(off, n - off).copy_from(&brows);
+        let qcols = q.columns(off, n - off) * &u;
+        q.columns_mut(off, n - off).copy_from(&qcols);
+        prev = Some((off, r));
+        off += r;
+    }
+    (q, off)
+}
+
+/// Result of [`StateSpace::minreal`].
+#[derive(Debug, Clone)]
+pub struct MinimalRealisation {
+    /// The minimal model (same input-output behaviour).
+    pub system: StateSpace,
+    /// Number of states removed.
+    pub removed: usize,
+    /// Eigenvalues (1/s) of the removed uncontrollable or unobservable parts.
+    pub removed_poles: Vec<Complex64>,
+}
+
+fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex64> {
+    if m.is_empty() {
+        return Vec::new();
+    }
+    m.clone().complex_eigenvalues().iter().copied().collect()
+}
+
+impl StateSpace {
+    /// Controllable part: returns the reduced model and the eigenvalues of
+    /// the removed part. `tol` is the relative rank tolerance.
+    pub(crate) fn controllable_part(&self, tol: f64) -> (StateSpace, Vec<Complex64>) {
+        let n = self.nx();
+        let abs_tol = tol * norm2(&self.a).max(norm2(&self.b));
+        let (q, nc) = controllable_staircase(&self.a, &self.b, abs_tol);
+        if nc == n {
+            return (self.clone(), Vec::new());
+        }
+        let t = self.transformed(&q, &q.transpose());
+        let removed = eigenvalues(&t.a.view((nc, nc), (n - nc, n - nc)).clone_owned());
+        (t.keep_states(&(0..nc).collect::<Vec<_>>()), removed)
+    }
+
+    /// Observable part, by duality.
+    pub(crate) fn observable_part(&self, tol: f64) -> (StateSpace, Vec<Complex64>) {
+        let dual = StateSpace::from_parts(
+            self.a.transpose(),
+            self.c.transpose(),
+            self.b.transpose(),
+            self.d.transpose(),
+            self.outputs.clone(),
+            self.inputs.clone(),
+        );
+        let (reduced, removed) = dual.controllable_part(tol);
+        let back = StateSpace::from_parts(
+            reduced.a.transpose(),
+            reduced.c.transpose(),
+            reduced.b.transpose(),
+            reduced.d.transpose(),
+            self.inputs.clone(),
+            self.outputs.clone(),
+        );
+        (back, removed)
+    }
+
+    /// Minimal realisation: removes the uncontrollable, then the
+    /// unobservable states. `tol` is the relative rank tolerance of the
+    /// staircase ([`DEFAULT_TOL`] if `None`).
+    pub fn minreal(&self, tol: Option<f64>) -> Result<MinimalRealisation> {
+        let tol = tol.unwrap_or(DEFAULT_TOL);
+        let (controllable, mut removed_poles) = self.controllable_part(tol);
+        let (system, unobservable) = controllable.observable_part(tol);
+        removed_poles.extend(unobservable);
+        Ok(MinimalRealisation {
+            removed: self.nx() - system.nx(),
+            system,
+            removed_poles,
+        })
+    }
+}

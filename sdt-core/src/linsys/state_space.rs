@@ -1,0 +1,312 @@
+//! Continuous-time state-space models with named channels.
+
+use nalgebra::DMatrix;
+
+use crate::error::{Error, Result};
+use crate::linalg::{select_cols, select_rows, submatrix};
+
+/// A continuous-time linear model `xd = A x + B u`, `y = C x + D u`, dense
+/// `f64`, with one name per input and output channel.
+///
+/// Units are those of the channels (SI): a wrench input in N and N m, an
+/// acceleration output in m/s^2 and rad/s^2, time in seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    pub(crate) a: DMatrix<f64>,
+    pub(crate) b: DMatrix<f64>,
+    pub(crate) c: DMatrix<f64>,
+    pub(crate) d: DMatrix<f64>,
+    pub(crate) inputs: Vec<String>,
+    pub(crate) outputs: Vec<String>,
+}
+
+/// Default channel names `prefix(1)..prefix(n)`.
+pub(crate) fn default_names(prefix: &str, n: usize) -> Vec<String> {
+    (1..=n).map(|i| format!("{prefix}({i})")).collect()
+}
+
+fn check_finite(context: &str, matrix: &'static str, m: &DMatrix<f64>) -> Result<()> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let value = m[(i, j)];
+            if !value.is_finite() {
+                return Err(Error::NonFinite {
+                    context: context.to_string(),
+                    matrix,
+                    row: i,
+                    col: j,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl StateSpace {
+    /// A model from its four matrices, with channels named `u(1)..` and `y(1)..`.
+    ///
+    /// Errors if the sizes disagree, an entry is not finite, or the model has
+    /// no input or no output.
+    pub fn new(a: DMatrix<f64>, b: DMatrix<f64>, c: DMatrix<f64>, d: DMatrix<f64>) -> Result<Self> {
+        let (nu, ny) = (b.ncols().max(d.ncols()), c.nrows().max(d.nrows()));
+        Self::with_names(a, b, c, d, default_names("u", nu), default_names("y", ny))
+    }
+
+    /// A model from its four matrices and channel names.
+    pub fn with_names(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+        inputs: Vec<String>,
+        outputs: Vec<String>,
+    ) -> Result<Self> {
+        const CTX: &str = "state-space model";
+        let n = a.nrows();
+        let (nu, ny) = (inputs.len(), outputs.len());
+        if a.ncols() != n {
+            return Err(Error::dimension(
+                CTX,
+                format!("A is {}x{}, not square", n, a.ncols()),
+            ));
+        }
+        if b.shape() != (n, nu) {
+            return Err(Error::dimension(
+                CTX,
+                format!(
+                    "B is {:?}, expected ({n}, {nu}) for {n} states and {nu} inputs",
+                    b.shape()
+                ),
+            ));
+        }
+        if c.shape() != (ny, n) {
+            return Err(Error::dimension(
+                CTX,
+                format!(
+                    "C is {:?}, expected ({ny}, {n}) for {ny} outputs and {n} states",
+                    c.shape()
+                ),
+            ));
+        }
+        if d.shape() != (ny, nu) {
+            return Err(Error::dimension(
+                CTX,
+                format!("D is {:?}, expected ({ny}, {nu})", d.shape()),
+            ));
+        }
+        if nu == 0 || ny == 0 {
+            return Err(Error::Empty {
+                context: CTX.into(),
+                detail: format!("{nu} inputs and {ny} outputs (at least one of each is needed)"),
+            });
+        }
+        check_finite(CTX, "A", &a)?;
+        check_finite(CTX, "B", &b)?;
+        check_finite(CTX, "C", &c)?;
+        check_finite(CTX, "D", &d)?;
+        Ok(Self {
+            a,
+            b,
+            c,
+            d,
+            inputs,
+            outputs,
+        })
+    }
+
+    /// A static gain `y = D u` (no states).
+    pub fn gain(d: DMatrix<f64>) -> Result<Self> {
+        let (ny, nu) = d.shape();
+        Self::new(
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, nu),
+            DMatrix::zeros(ny, 0),
+            d,
+        )
+    }
+
+    /// Built by kernel operations whose results are consistent by construction.
+    pub(crate) fn from_parts(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+        inputs: Vec<String>,
+        outputs: Vec<String>,
+    ) -> Self {
+        debug_assert_eq!(b.shape(), (a.nrows(), inputs.len()));
+        debug_assert_eq!(c.shape(), (outputs.len(), a.nrows()));
+        debug_assert_eq!(d.shape(), (outputs.len(), inputs.len()));
+        Self {
+            a,
+            b,
+            c,
+            d,
+            inputs,
+            outputs,
+        }
+    }
+
+    /// Renames the channels (the lists must have the right lengths).
+    pub fn renamed(mut self, inputs: Vec<String>, outputs: Vec<String>) -> Result<Self> {
+        if inputs.len() != self.nu() || outputs.len() != self.ny() {
+            return Err(Error::dimension(
+                "renaming channels",
+                format!(
+                    "{} input and {} output names for a {}-input, {}-output model",
+                    inputs.len(),
+                    outputs.len(),
+                    self.nu(),
+                    self.ny()
+                ),
+            ));
+        }
+        self.inputs = inputs;
+        self.outputs = outputs;
+        Ok(self)
+    }
+
+    /// State matrix `A` (`nx x nx`, 1/s).
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// Input matrix `B` (`nx x nu`).
+    pub fn b(&self) -> &DMatrix<f64> {
+        &self.b
+    }
+    /// Output matrix `C` (`ny x nx`).
+    pub fn c(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+    /// Feed-through `D` (`ny x nu`).
+    pub fn d(&self) -> &DMatrix<f64> {
+        &self.d
+    }
+    /// Number of states.
+    pub fn nx(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Number of inputs.
+    pub fn nu(&self) -> usize {
+        self.inputs.len()
+    }
+    /// Number of outputs.
+    pub fn ny(&self) -> usize {
+        self.outputs.len()
+    }
+    /// Input channel names.
+    pub fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+    /// Output channel names.
+    pub fn outputs(&self) -> &[String] {
+        &self.outputs
+    }
+
+    /// Index of the input channel called `name`.
+    pub fn input_index(&self, name: &str) -> Result<usize> {
+        find_channel("input", &self.inputs, name)
+    }
+
+    /// Index of the output channel called `name`.
+    pub fn output_index(&self, name: &str) -> Result<usize> {
+        find_channel("output", &self.outputs, name)
+    }
+
+    /// The sub-model from the inputs `inputs` to the outputs `outputs`
+    /// (indices from 0, in the order given: this also reorders channels).
+    pub fn select(&self, inputs: &[usize], outputs: &[usize]) -> Result<Self> {
+        check_indices("input", inputs, self.nu())?;
+        check_indices("output", outputs, self.ny())?;
+        if inputs.is_empty() || outputs.is_empty() {
+            return Err(Error::Empty {
+                context: "channel selection".into(),
+                detail: format!(
+                    "{} inputs and {} outputs selected",
+                    inputs.len(),
+                    outputs.len()
+                ),
+            });
+        }
+        Ok(self.select_unchecked(inputs, outputs))
+    }
+
+    /// [`select`](Self::select) with channels given by name.
+    pub fn select_named(&self, inputs: &[&str], outputs: &[&str]) -> Result<Self> {
+        let i = inputs
+            .iter()
+            .map(|n| self.input_index(n))
+            .collect::<Result<Vec<_>>>()?;
+        let o = outputs
+            .iter()
+            .map(|n| self.output_index(n))
+            .collect::<Result<Vec<_>>>()?;
+        self.select(&i, &o)
+    }
+
+    /// Selection with indices known to be valid (may be empty).
+    pub(crate) fn select_unchecked(&self, inputs: &[usize], outputs: &[usize]) -> Self {
+        Self::from_parts(
+            self.a.clone(),
+            select_cols(&self.b, inputs),
+            select_rows(&self.c, outputs),
+            submatrix(&self.d, outputs, inputs),
+            inputs.iter().map(|&i| self.inputs[i].clone()).collect(),
+            outputs.iter().map(|&i| self.outputs[i].clone()).collect(),
+        )
+    }
+
+    /// Change of state coordinates `x = T x_new` with `T` given and `T_inv` its inverse.
+    pub(crate) fn transformed(&self, t: &DMatrix<f64>, t_inv: &DMatrix<f64>) -> Self {
+        Self::from_parts(
+            t_inv * &self.a * t,
+            t_inv * &self.b,
+            &self.c * t,
+            self.d.clone(),
+            self.inputs.clone(),
+            self.outputs.clone(),
+        )
+    }
+
+    /// Keeps the states `states` of the current coordinates (truncation).
+    pub(crate) fn keep_states(&self, states: &[usize]) -> Self {
+        Self::from_parts(
+            submatrix(&self.a, states, states),
+            select_rows(&self.b, states),
+            select_cols(&self.c, states),
+            self.d.clone(),
+            self.inputs.clone(),
+            self.outputs.clone(),
+        )
+    }
+}
+
+pub(crate) fn find_channel(side: &'static str, names: &[String], name: &str) -> Result<usize> {
+    let hits: Vec<usize> = names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.as_str() == name)
+        .map(|(i, _)| i)
+        .collect();
+    match hits.as_slice() {
+        [i] => Ok(*i),
+        [] => Err(Error::UnknownChannel {
+            side,
+            name: name.to_string(),
+            available: names.join(", "),
+        }),
+        _ => Err(Error::AmbiguousChannel {
+            side,
+            name: name.to_string(),
+            indices: hits,
+        }),
+    }
+}
+
+pub(crate) fn check_indices(side: &'static str, idx: &[usize], count: usize) -> Result<()> {
+    match idx.iter().find(|&&i| i >= count) {
+        Some(&index) => Err(Error::ChannelIndex { side, index, count }),
+        None => Ok(()),
+    }
+}
