@@ -1,1 +1,13 @@
-//! LFT models (in progress).
+//! Parameters and LFT models (BLOCKS.md section 2): construction from
+//! parameters and constants, interconnection, evaluation, substitution and
+//! reduction of the Delta structure.
+
+mod arith;
+mod eval;
+mod model;
+mod param;
+mod reduce;
+
+pub use model::{DeltaBlock, Lft};
+pub use param::{Parameter, Range};
+pub use reduce::{BlockReduction, LftReduction};

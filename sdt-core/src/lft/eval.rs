@@ -1,0 +1,188 @@
+//! Evaluation of an LFT at parameter values: the full closure (a plain
+//! state-space model), a partial one (substitution), the nominal, and random
+//! samples.
+
+use rand::Rng;
+
+use super::model::Lft;
+use crate::error::{Error, Result};
+use crate::linsys::interconnect::{close, Connection};
+use crate::linsys::StateSpace;
+
+impl Lft {
+    /// Normalised value per block for physical values `values` (unlisted
+    /// parameters at their nominal). Unknown names and values out of range are errors.
+    pub fn normalised(&self, values: &[(&str, f64)]) -> Result<Vec<f64>> {
+        for (name, _) in values {
+            if !self.blocks.iter().any(|b| b.parameter.name() == *name) {
+                return Err(Error::Parameter {
+                    name: name.to_string(),
+                    reason: format!(
+                        "not a parameter of this model (parameters: {})",
+                        self.blocks
+                            .iter()
+                            .map(|b| b.parameter.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                });
+            }
+        }
+        self.blocks
+            .iter()
+            .map(
+                |b| match values.iter().rev().find(|(n, _)| *n == b.parameter.name()) {
+                    Some(&(_, v)) => b.parameter.normalise(v),
+                    None => Ok(b.parameter.nominal_delta()),
+                },
+            )
+            .collect()
+    }
+
+    /// The plain model at physical parameter values (SI, radians for
+    /// angles); parameters not listed take their nominal value.
+    pub fn eval(&self, values: &[(&str, f64)]) -> Result<StateSpace> {
+        let deltas = self.normalised(values)?;
+        self.eval_normalised(&deltas)
+    }
+
+    /// The plain model at normalised values (one per block, each in `[-1, 1]`).
+    pub fn eval_normalised(&self, deltas: &[f64]) -> Result<StateSpace> {
+        let all: Vec<usize> = (0..self.blocks.len()).collect();
+        let closed = self.close_blocks(&all, deltas)?;
+        Ok(closed.sys)
+    }
+
+    /// The nominal model.
+    pub fn nominal(&self) -> Result<StateSpace> {
+        self.eval_normalised(&self.nominal_deltas())
+    }
+
+    /// A random model: each `delta` uniform in `[-1, 1]`. Returns the
+    /// physical parameter values drawn and the model.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<(Vec<(String, f64)>, StateSpace)> {
+        let deltas: Vec<f64> = self
+            .blocks
+            .iter()
+            .map(|_| rng.gen_range(-1.0..=1.0))
+            .collect();
+        let values = self
+            .blocks
+            .iter()
+            .zip(&deltas)
+            .map(|(b, &d)| (b.parameter.name().to_string(), b.parameter.physical(d)))
+            .collect();
+        Ok((values, self.eval_normalised(&deltas)?))
+    }
+
+    /// Fixes the listed parameters at physical values; the others stay in
+    /// the Delta block of the smaller LFT returned.
+    pub fn substitute(&self, values: &[(&str, f64)]) -> Result<Lft> {
+        let deltas = self.normalised(values)?;
+        let fixed: Vec<usize> = (0..self.blocks.len())
+            .filter(|&i| {
+                values
+                    .iter()
+                    .any(|(n, _)| *n == self.blocks[i].parameter.name())
+            })
+            .collect();
+        let fixed_deltas: Vec<f64> = fixed.iter().map(|&i| deltas[i]).collect();
+        self.close_blocks(&fixed, &fixed_deltas)
+    }
+
+    /// Closes `w_i = delta_i z_i` for the blocks `which` (normalised values
+    /// `deltas`, same order), keeping the other blocks.
+    fn close_blocks(&self, which: &[usize], deltas: &[f64]) -> Result<Lft> {
+        if deltas.len() != which.len() {
+            return Err(Error::dimension(
+                "LFT evaluation",
+                format!("{} values for {} parameters", deltas.len(), which.len()),
+            ));
+        }
+        if let Some((k, d)) = deltas
+            .iter()
+            .enumerate()
+            .find(|(_, d)| !d.is_finite() || d.abs() > 1.0 + 1e-12)
+        {
+            let name = self.blocks[which[k]].parameter.name().to_string();
+            return Err(Error::Parameter {
+                name,
+                reason: format!("normalised value {d} is outside [-1, 1]"),
+            });
+        }
+        let mut offsets = Vec::with_capacity(self.blocks.len());
+        let mut off = 0;
+        for b in &self.blocks {
+            offsets.push(off);
+            off += b.occurrences;
+        }
+        let mut conns = Vec::new();
+        for (&i, &delta) in which.iter().zip(deltas) {
+            for k in offsets[i]..offsets[i] + self.blocks[i].occurrences {
+                conns.push(Connection {
+                    input: self.nu + k,
+                    output: self.ny + k,
+                    gain: delta,
+                });
+            }
+        }
+        let closed = close(&self.sys, &conns, "LFT evaluation").map_err(|e| match e {
+            Error::Singular { cond, .. } => {
+                let mut per_block = self.nominal_deltas();
+                for (&i, &d) in which.iter().zip(deltas) {
+                    per_block[i] = d;
+                }
+                for (i, d) in per_block.iter_mut().enumerate() {
+                    if !which.contains(&i) {
+                        *d = 0.0;
+                    }
+                }
+                self.well_posed_at(&per_block, "evaluation")
+                    .err()
+                    .unwrap_or(Error::IllPosed {
+                        context: "evaluation".into(),
+                        params: which
+                            .iter()
+                            .map(|&i| self.blocks[i].parameter.name().to_string())
+                            .collect(),
+                        cond,
+                    })
+            }
+            other => other,
+        })?;
+        let kept: Vec<usize> = (0..self.blocks.len())
+            .filter(|i| !which.contains(i))
+            .collect();
+        let ins: Vec<usize> = (0..self.nu)
+            .chain(kept.iter().flat_map(|&i| {
+                self.nu + offsets[i]..self.nu + offsets[i] + self.blocks[i].occurrences
+            }))
+            .collect();
+        let outs: Vec<usize> = (0..self.ny)
+            .chain(kept.iter().flat_map(|&i| {
+                self.ny + offsets[i]..self.ny + offsets[i] + self.blocks[i].occurrences
+            }))
+            .collect();
+        let blocks = kept.iter().map(|&i| self.blocks[i].clone()).collect();
+        let sys = closed.select_unchecked(&ins, &outs);
+        if sys
+            .a
+            .iter()
+            .chain(sys.b.iter())
+            .chain(sys.c.iter())
+            .chain(sys.d.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(Error::numerical(
+                "LFT evaluation",
+                "the closed model has non-finite entries",
+            ));
+        }
+        Ok(Lft {
+            sys,
+            nu: self.nu,
+            ny: self.ny,
+            blocks,
+        })
+    }
+}

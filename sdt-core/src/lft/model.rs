@@ -1,0 +1,467 @@
+//! The LFT model type and its interconnections.
+//!
+//! An [`Lft`] is the upper LFT of BLOCKS.md section 2,
+//! `[xd; y; z] = [[A, B1, B2], [C1, D11, D12], [C2, D21, D22]] [x; u; w]`,
+//! `w = Delta z`, `Delta = diag(delta_1 I_r1, ..., delta_k I_rk)` with
+//! normalised `delta_i in [-1, 1]`. It is stored as one state-space model
+//! with inputs `[u; w]` and outputs `[y; z]`; interconnections act on the
+//! external channels `u`, `y` and pass `w`, `z` through, then the
+//! occurrences of each parameter are gathered into one repeated block.
+
+use nalgebra::DMatrix;
+
+use super::param::Parameter;
+use crate::error::{Error, Result};
+use crate::linalg::{checked_inverse, condition_number, CONDITION_LIMIT};
+use crate::linsys::interconnect::{self, Split};
+use crate::linsys::state_space::{default_names, find_channel};
+use crate::linsys::{FeedbackSign, StateSpace};
+
+/// One repeated scalar block `delta I_r` of the Delta structure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeltaBlock {
+    /// The parameter whose normalised value is `delta`.
+    pub parameter: Parameter,
+    /// Number of occurrences `r` (size of the block).
+    pub occurrences: usize,
+}
+
+/// A linear model that depends rationally on parameters, in LFT form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lft {
+    /// Inputs `[u; w]`, outputs `[y; z]`.
+    pub(crate) sys: StateSpace,
+    pub(crate) nu: usize,
+    pub(crate) ny: usize,
+    pub(crate) blocks: Vec<DeltaBlock>,
+}
+
+impl From<StateSpace> for Lft {
+    fn from(sys: StateSpace) -> Self {
+        Lft {
+            nu: sys.nu(),
+            ny: sys.ny(),
+            sys,
+            blocks: Vec::new(),
+        }
+    }
+}
+
+impl Lft {
+    /// A constant matrix (no states, no parameters); the gain from `u` to `y`.
+    pub fn constant(m: DMatrix<f64>) -> Result<Lft> {
+        Ok(StateSpace::gain(m)?.into())
+    }
+
+    /// A scalar constant.
+    pub fn scalar(value: f64) -> Result<Lft> {
+        Self::constant(DMatrix::from_element(1, 1, value))
+    }
+
+    /// The LFT variable of a parameter as a 1x1 static LFT with one
+    /// occurrence: the parameter itself, or `sigma = tan(theta / 4)` for an
+    /// angle. `v = center + half_width * delta`.
+    pub fn parameter(p: &Parameter) -> Lft {
+        let d = DMatrix::from_row_slice(2, 2, &[p.center(), p.half_width(), 1.0, 0.0]);
+        let sys = StateSpace::from_parts(
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, 2),
+            DMatrix::zeros(2, 0),
+            d,
+            vec!["u(1)".into(), String::new()],
+            vec!["y(1)".into(), String::new()],
+        );
+        Lft {
+            sys,
+            nu: 1,
+            ny: 1,
+            blocks: vec![DeltaBlock {
+                parameter: p.clone(),
+                occurrences: 1,
+            }],
+        }
+        .renamed_delta()
+    }
+
+    /// Number of states.
+    pub fn nx(&self) -> usize {
+        self.sys.nx()
+    }
+    /// Number of external inputs.
+    pub fn nu(&self) -> usize {
+        self.nu
+    }
+    /// Number of external outputs.
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+    /// Size of the Delta block (total occurrences).
+    pub fn delta_size(&self) -> usize {
+        self.blocks.iter().map(|b| b.occurrences).sum()
+    }
+    /// External input names.
+    pub fn inputs(&self) -> &[String] {
+        &self.sys.inputs[..self.nu]
+    }
+    /// External output names.
+    pub fn outputs(&self) -> &[String] {
+        &self.sys.outputs[..self.ny]
+    }
+    /// The repeated blocks, one per parameter, in order.
+    pub fn blocks(&self) -> &[DeltaBlock] {
+        &self.blocks
+    }
+    /// Occurrences per parameter: `(name, r)`.
+    pub fn occurrences(&self) -> Vec<(String, usize)> {
+        self.blocks
+            .iter()
+            .map(|b| (b.parameter.name().to_string(), b.occurrences))
+            .collect()
+    }
+    /// The parameters, in block order.
+    pub fn parameters(&self) -> Vec<&Parameter> {
+        self.blocks.iter().map(|b| &b.parameter).collect()
+    }
+    /// The augmented model: inputs `[u; w]`, outputs `[y; z]`.
+    pub fn augmented(&self) -> &StateSpace {
+        &self.sys
+    }
+    /// The constant matrix `M = [[A, B], [C, D]]` of the augmented model,
+    /// rows `[xd; y; z]`, columns `[x; u; w]`.
+    pub fn m(&self) -> DMatrix<f64> {
+        let (n, ni, no) = (self.nx(), self.sys.nu(), self.sys.ny());
+        let mut m = DMatrix::zeros(n + no, n + ni);
+        m.view_mut((0, 0), (n, n)).copy_from(&self.sys.a);
+        m.view_mut((0, n), (n, ni)).copy_from(&self.sys.b);
+        m.view_mut((n, 0), (no, n)).copy_from(&self.sys.c);
+        m.view_mut((n, n), (no, ni)).copy_from(&self.sys.d);
+        m
+    }
+
+    /// Renames the external channels.
+    pub fn renamed(mut self, inputs: Vec<String>, outputs: Vec<String>) -> Result<Lft> {
+        if inputs.len() != self.nu || outputs.len() != self.ny {
+            return Err(Error::dimension(
+                "renaming LFT channels",
+                format!(
+                    "{} input and {} output names for {} inputs and {} outputs",
+                    inputs.len(),
+                    outputs.len(),
+                    self.nu,
+                    self.ny
+                ),
+            ));
+        }
+        self.sys.inputs.splice(..self.nu, inputs);
+        self.sys.outputs.splice(..self.ny, outputs);
+        Ok(self)
+    }
+
+    /// Index of the external input called `name`.
+    pub fn input_index(&self, name: &str) -> Result<usize> {
+        find_channel("input", self.inputs(), name)
+    }
+    /// Index of the external output called `name`.
+    pub fn output_index(&self, name: &str) -> Result<usize> {
+        find_channel("output", self.outputs(), name)
+    }
+
+    fn split(&self) -> Split<'_> {
+        Split {
+            sys: &self.sys,
+            nu: self.nu,
+            ny: self.ny,
+        }
+    }
+
+    /// Wraps the result of an interconnection of `self` and `other` (pass
+    /// channels `[w_self; w_other]`), gathers the blocks, and checks the
+    /// well-posedness at the nominal.
+    fn combined(
+        &self,
+        other: &Lft,
+        sys: StateSpace,
+        nu: usize,
+        ny: usize,
+        check: bool,
+    ) -> Result<Lft> {
+        let blocks = self.blocks.iter().chain(&other.blocks).cloned().collect();
+        let lft = Lft {
+            sys,
+            nu,
+            ny,
+            blocks,
+        }
+        .regrouped()?;
+        if check {
+            lft.check_well_posed("interconnection")?;
+        }
+        Ok(lft)
+    }
+
+    /// Block-diagonal append: inputs `[u_self; u_other]`, outputs `[y_self; y_other]`.
+    pub fn append(&self, other: &Lft) -> Result<Lft> {
+        let sys = interconnect::append(self.split(), other.split())?;
+        self.combined(other, sys, self.nu + other.nu, self.ny + other.ny, false)
+    }
+
+    /// Series connection `self` then `next`.
+    pub fn series(&self, next: &Lft) -> Result<Lft> {
+        let sys = interconnect::series(self.split(), next.split())?;
+        self.combined(next, sys, self.nu, next.ny, false)
+    }
+
+    /// Parallel connection (sum of the outputs).
+    pub fn parallel(&self, other: &Lft) -> Result<Lft> {
+        let sys = interconnect::parallel(self.split(), other.split(), 1.0)?;
+        self.combined(other, sys, self.nu, self.ny, false)
+    }
+
+    /// Difference `self - other` (shared inputs).
+    pub fn difference(&self, other: &Lft) -> Result<Lft> {
+        let sys = interconnect::parallel(self.split(), other.split(), -1.0)?;
+        self.combined(other, sys, self.nu, self.ny, false)
+    }
+
+    /// Closed loop `u = r + sign * H y`, `H = controller`.
+    pub fn feedback(&self, controller: &Lft, sign: FeedbackSign) -> Result<Lft> {
+        let sys = interconnect::feedback(self.split(), controller.split(), sign)?;
+        self.combined(controller, sys, self.nu, self.ny, true)
+    }
+
+    /// Star product with `lower` (MATLAB `lft(self, lower, n_down, n_up)`).
+    pub fn star(&self, lower: &Lft, n_down: usize, n_up: usize) -> Result<Lft> {
+        let sys = interconnect::star(self.split(), lower.split(), n_down, n_up)?;
+        let nu = self.nu - n_up + lower.nu - n_down;
+        let ny = self.ny - n_down + lower.ny - n_up;
+        self.combined(lower, sys, nu, ny, true)
+    }
+
+    /// Channel inversion of external channel pairs (BLOCKS.md section 4).
+    pub fn invio(&self, channels: &[usize]) -> Result<Lft> {
+        if let Some(&index) = channels.iter().find(|&&i| i >= self.nu.min(self.ny)) {
+            return Err(Error::ChannelIndex {
+                side: "input/output",
+                index,
+                count: self.nu.min(self.ny),
+            });
+        }
+        let sys = self.sys.invio(channels)?;
+        let lft = Lft {
+            sys,
+            nu: self.nu,
+            ny: self.ny,
+            blocks: self.blocks.clone(),
+        };
+        lft.check_well_posed("invio")?;
+        Ok(lft)
+    }
+
+    /// Selection and reordering of external channels (indices from 0).
+    pub fn select(&self, inputs: &[usize], outputs: &[usize]) -> Result<Lft> {
+        crate::linsys::state_space::check_indices("input", inputs, self.nu)?;
+        crate::linsys::state_space::check_indices("output", outputs, self.ny)?;
+        if inputs.is_empty() || outputs.is_empty() {
+            return Err(Error::Empty {
+                context: "LFT channel selection".into(),
+                detail: format!(
+                    "{} inputs and {} outputs selected",
+                    inputs.len(),
+                    outputs.len()
+                ),
+            });
+        }
+        let nw = self.delta_size();
+        let ins: Vec<usize> = inputs
+            .iter()
+            .copied()
+            .chain(self.nu..self.nu + nw)
+            .collect();
+        let outs: Vec<usize> = outputs
+            .iter()
+            .copied()
+            .chain(self.ny..self.ny + nw)
+            .collect();
+        Ok(Lft {
+            sys: self.sys.select_unchecked(&ins, &outs),
+            nu: inputs.len(),
+            ny: outputs.len(),
+            blocks: self.blocks.clone(),
+        })
+    }
+
+    /// [`select`](Self::select) by channel names.
+    pub fn select_named(&self, inputs: &[&str], outputs: &[&str]) -> Result<Lft> {
+        let i = inputs
+            .iter()
+            .map(|n| self.input_index(n))
+            .collect::<Result<Vec<_>>>()?;
+        let o = outputs
+            .iter()
+            .map(|n| self.output_index(n))
+            .collect::<Result<Vec<_>>>()?;
+        self.select(&i, &o)
+    }
+
+    /// Every external output multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Result<Lft> {
+        if !factor.is_finite() {
+            return Err(Error::numerical(
+                "scaling an LFT",
+                format!("factor {factor} is not finite"),
+            ));
+        }
+        Ok(Lft {
+            sys: interconnect::scale_outputs(&self.sys, self.ny, factor),
+            nu: self.nu,
+            ny: self.ny,
+            blocks: self.blocks.clone(),
+        })
+    }
+
+    /// `diag(self, ..., self)` with `k` copies (the occurrences repeat `k` times).
+    pub(crate) fn repeated(&self, k: usize) -> Result<Lft> {
+        let mut out = self.clone();
+        for _ in 1..k {
+            out = out.append(self)?;
+        }
+        Ok(out)
+    }
+
+    /// Gathers the occurrences of each parameter into one contiguous block
+    /// (order of first appearance) and renames the uncertainty channels.
+    fn regrouped(self) -> Result<Lft> {
+        let mut order: Vec<usize> = Vec::new(); // index of first block per distinct parameter
+        for (i, b) in self.blocks.iter().enumerate() {
+            match order
+                .iter()
+                .find(|&&j| self.blocks[j].parameter.name() == b.parameter.name())
+            {
+                Some(&j) if self.blocks[j].parameter != b.parameter => {
+                    return Err(Error::Parameter {
+                        name: b.parameter.name().to_string(),
+                        reason: format!(
+                            "defined twice with different data: {:?} and {:?}",
+                            self.blocks[j].parameter, b.parameter
+                        ),
+                    })
+                }
+                Some(_) => {}
+                None => order.push(i),
+            }
+        }
+        if order.len() == self.blocks.len() {
+            return Ok(self.renamed_delta());
+        }
+        let mut offsets = Vec::with_capacity(self.blocks.len());
+        let mut off = 0;
+        for b in &self.blocks {
+            offsets.push(off);
+            off += b.occurrences;
+        }
+        let mut perm: Vec<usize> = Vec::with_capacity(off);
+        let mut blocks = Vec::with_capacity(order.len());
+        for &first in &order {
+            let name = self.blocks[first].parameter.name();
+            let mut count = 0;
+            for (i, b) in self
+                .blocks
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.parameter.name() == name)
+            {
+                perm.extend(offsets[i]..offsets[i] + b.occurrences);
+                count += b.occurrences;
+            }
+            blocks.push(DeltaBlock {
+                parameter: self.blocks[first].parameter.clone(),
+                occurrences: count,
+            });
+        }
+        let ins: Vec<usize> = (0..self.nu)
+            .chain(perm.iter().map(|&k| self.nu + k))
+            .collect();
+        let outs: Vec<usize> = (0..self.ny)
+            .chain(perm.iter().map(|&k| self.ny + k))
+            .collect();
+        Ok(Lft {
+            sys: self.sys.select_unchecked(&ins, &outs),
+            nu: self.nu,
+            ny: self.ny,
+            blocks,
+        }
+        .renamed_delta())
+    }
+
+    /// Names the uncertainty channels `name#1..name#r` per block.
+    pub(crate) fn renamed_delta(mut self) -> Lft {
+        let mut k = 0;
+        for b in &self.blocks {
+            for name in default_names(b.parameter.name(), b.occurrences) {
+                self.sys.inputs[self.nu + k] = name.clone();
+                self.sys.outputs[self.ny + k] = name;
+                k += 1;
+            }
+        }
+        self
+    }
+
+    /// Normalised values at the nominal, repeated per occurrence.
+    pub(crate) fn nominal_deltas(&self) -> Vec<f64> {
+        self.blocks
+            .iter()
+            .map(|b| b.parameter.nominal_delta())
+            .collect()
+    }
+
+    /// Checks that `I - D22 Delta` is invertible at the nominal.
+    pub(crate) fn check_well_posed(&self, context: &str) -> Result<()> {
+        let deltas = self.nominal_deltas();
+        if deltas.iter().all(|&d| d == 0.0) {
+            return Ok(());
+        }
+        self.well_posed_at(&deltas, context)
+    }
+
+    /// `I - D22 Delta` at normalised values `deltas` (one per block): an
+    /// `IllPosed` error naming the parameters in its near-null space if singular.
+    pub(crate) fn well_posed_at(&self, deltas: &[f64], context: &str) -> Result<()> {
+        let nw = self.delta_size();
+        let d22 = self.sys.d.view((self.ny, self.nu), (nw, nw));
+        let expanded = self.expand(deltas);
+        let loop_matrix =
+            DMatrix::identity(nw, nw) - DMatrix::from_fn(nw, nw, |i, j| d22[(i, j)] * expanded[j]);
+        let cond = condition_number(&loop_matrix);
+        if cond <= CONDITION_LIMIT && checked_inverse(&loop_matrix).is_ok() {
+            return Ok(());
+        }
+        // The right singular vector of the smallest singular value shows which occurrences take part.
+        let svd = loop_matrix.svd(false, true);
+        let v_t = svd.v_t.expect("requested");
+        let k = (0..svd.singular_values.len())
+            .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
+            .unwrap_or(0);
+        let mut params = Vec::new();
+        let mut off = 0;
+        for b in &self.blocks {
+            if (off..off + b.occurrences).any(|c| v_t[(k, c)].abs() > 1e-8) {
+                params.push(b.parameter.name().to_string());
+            }
+            off += b.occurrences;
+        }
+        Err(Error::IllPosed {
+            context: context.to_string(),
+            params,
+            cond,
+        })
+    }
+
+    /// One value per block expanded to one per occurrence.
+    pub(crate) fn expand(&self, per_block: &[f64]) -> Vec<f64> {
+        self.blocks
+            .iter()
+            .zip(per_block)
+            .flat_map(|(b, &d)| std::iter::repeat_n(d, b.occurrences))
+            .collect()
+    }
+}

@@ -1,0 +1,205 @@
+//! Reduction of an LFT: per-block controllability/observability staircase.
+//!
+//! Each repeated block `w_i = delta_i z_i` is treated as the "state" of a
+//! one-dimensional system whose "dynamics" is `D22[i, i]` and whose other
+//! inputs and outputs are every other channel (states, `u`, other blocks).
+//! An orthogonal change of coordinates `w_i = Q w~_i`, `z~_i = Q^T z_i`
+//! commutes with `delta_i I`; in staircase coordinates the uncontrollable
+//! part obeys `w~_u = delta_i M_uu w~_u`, hence `w~_u = 0` whenever the LFT is
+//! well posed, and can be dropped exactly (dually for the unobservable part).
+//! The same argument on the state block (with `1/s` in place of `delta`) is
+//! the minimal realisation.
+
+use nalgebra::DMatrix;
+
+use super::model::{DeltaBlock, Lft};
+use crate::error::Result;
+use crate::linalg::{norm2, submatrix};
+use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
+use crate::linsys::StateSpace;
+
+/// Occurrences of one parameter before and after a reduction.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BlockReduction {
+    /// Parameter name.
+    pub name: String,
+    /// Occurrences before.
+    pub before: usize,
+    /// Occurrences after (0: the model no longer depends on it).
+    pub after: usize,
+}
+
+/// Result of [`Lft::reduce`] and [`Lft::minreal`].
+#[derive(Debug, Clone)]
+pub struct LftReduction {
+    /// The reduced model (same input-output behaviour for every parameter value).
+    pub model: Lft,
+    /// Per parameter, in the original block order.
+    pub blocks: Vec<BlockReduction>,
+    /// States before.
+    pub states_before: usize,
+    /// States after.
+    pub states_after: usize,
+}
+
+/// The constant matrix with its partition: group 0 is the states, groups
+/// 1.. the Delta blocks; rows `[x; y; z]`, columns `[x; u; w]`.
+struct Partitioned {
+    m: DMatrix<f64>,
+    nu: usize,
+    ny: usize,
+    /// Sizes: states first, then one per block.
+    sizes: Vec<usize>,
+}
+
+impl Partitioned {
+    fn rows(&self, g: usize) -> Vec<usize> {
+        let start = if g == 0 {
+            0
+        } else {
+            self.sizes[0] + self.ny + self.sizes[1..g].iter().sum::<usize>()
+        };
+        (start..start + self.sizes[g]).collect()
+    }
+    fn cols(&self, g: usize) -> Vec<usize> {
+        let start = if g == 0 {
+            0
+        } else {
+            self.sizes[0] + self.nu + self.sizes[1..g].iter().sum::<usize>()
+        };
+        (start..start + self.sizes[g]).collect()
+    }
+
+    /// Controllability (`dual = false`) or observability reduction of group `g`; returns whether it shrank.
+    fn reduce_group(&mut self, g: usize, tol: f64, dual: bool) -> bool {
+        let r = self.sizes[g];
+        if r == 0 {
+            return false;
+        }
+        let (rows, cols) = (self.rows(g), self.cols(g));
+        let other_cols: Vec<usize> = (0..self.m.ncols()).filter(|c| !cols.contains(c)).collect();
+        let other_rows: Vec<usize> = (0..self.m.nrows()).filter(|c| !rows.contains(c)).collect();
+        let a = submatrix(&self.m, &rows, &cols);
+        let (a, b) = if dual {
+            (
+                a.transpose(),
+                submatrix(&self.m, &other_rows, &cols).transpose(),
+            )
+        } else {
+            (a, submatrix(&self.m, &rows, &other_cols))
+        };
+        let abs_tol = tol * norm2(&a).max(norm2(&b));
+        let (q, kept) = controllable_staircase(&a, &b, abs_tol);
+        if kept == r {
+            return false;
+        }
+        // z~ = Q^T z (rows), w = Q w~ (columns).
+        let block_rows = q.transpose() * crate::linalg::select_rows(&self.m, &rows);
+        for (k, &i) in rows.iter().enumerate() {
+            self.m.set_row(i, &block_rows.row(k));
+        }
+        let block_cols = crate::linalg::select_cols(&self.m, &cols) * &q;
+        for (k, &j) in cols.iter().enumerate() {
+            self.m.set_column(j, &block_cols.column(k));
+        }
+        let drop_rows = &rows[kept..];
+        let drop_cols = &cols[kept..];
+        let keep_rows: Vec<usize> = (0..self.m.nrows())
+            .filter(|i| !drop_rows.contains(i))
+            .collect();
+        let keep_cols: Vec<usize> = (0..self.m.ncols())
+            .filter(|j| !drop_cols.contains(j))
+            .collect();
+        self.m = submatrix(&self.m, &keep_rows, &keep_cols);
+        self.sizes[g] = kept;
+        true
+    }
+}
+
+impl Lft {
+    /// Reduces the Delta structure: removes, block by block, the
+    /// occurrences that are uncontrollable or unobservable, until nothing
+    /// changes. `tol` is the relative rank tolerance (default
+    /// [`DEFAULT_TOL`]). States are kept as they are.
+    pub fn reduce(&self, tol: Option<f64>) -> Result<LftReduction> {
+        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false)
+    }
+
+    /// [`reduce`](Self::reduce) plus the removal of uncontrollable or
+    /// unobservable states (minimal realisation of the LFT).
+    pub fn minreal(&self, tol: Option<f64>) -> Result<LftReduction> {
+        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), true)
+    }
+
+    fn reduce_groups(&self, tol: f64, states: bool) -> Result<LftReduction> {
+        let mut p = Partitioned {
+            m: self.m(),
+            nu: self.nu,
+            ny: self.ny,
+            sizes: std::iter::once(self.nx())
+                .chain(self.blocks.iter().map(|b| b.occurrences))
+                .collect(),
+        };
+        let first = if states { 0 } else { 1 };
+        // A reduction of one group can make another reducible: iterate to a fixed point.
+        for _pass in 0..8 {
+            let mut changed = false;
+            for g in first..p.sizes.len() {
+                changed |= p.reduce_group(g, tol, false);
+                changed |= p.reduce_group(g, tol, true);
+            }
+            if !changed {
+                break;
+            }
+        }
+        let n = p.sizes[0];
+        let nw: usize = p.sizes[1..].iter().sum();
+        let (ni, no) = (self.nu + nw, self.ny + nw);
+        let m = &p.m;
+        let mut kept_inputs: Vec<String> = self.inputs().to_vec();
+        kept_inputs.extend(std::iter::repeat_n(String::new(), nw));
+        let mut kept_outputs: Vec<String> = self.outputs().to_vec();
+        kept_outputs.extend(std::iter::repeat_n(String::new(), nw));
+        let sys = StateSpace::from_parts(
+            m.view((0, 0), (n, n)).clone_owned(),
+            m.view((0, n), (n, ni)).clone_owned(),
+            m.view((n, 0), (no, n)).clone_owned(),
+            m.view((n, n), (no, ni)).clone_owned(),
+            kept_inputs,
+            kept_outputs,
+        );
+        let report = self
+            .blocks
+            .iter()
+            .zip(&p.sizes[1..])
+            .map(|(b, &after)| BlockReduction {
+                name: b.parameter.name().to_string(),
+                before: b.occurrences,
+                after,
+            })
+            .collect();
+        let blocks = self
+            .blocks
+            .iter()
+            .zip(&p.sizes[1..])
+            .filter(|(_, &r)| r > 0)
+            .map(|(b, &r)| DeltaBlock {
+                parameter: b.parameter.clone(),
+                occurrences: r,
+            })
+            .collect();
+        let model = Lft {
+            sys,
+            nu: self.nu,
+            ny: self.ny,
+            blocks,
+        }
+        .renamed_delta();
+        Ok(LftReduction {
+            model,
+            blocks: report,
+            states_before: self.nx(),
+            states_after: n,
+        })
+    }
+}
