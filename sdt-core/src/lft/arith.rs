@@ -1,10 +1,9 @@
 //! `+ - * /` on LFT models and constants.
 //!
-//! Every operator returns `Result<Lft>` (sizes may disagree, a divisor may
-//! not be invertible), and `Result<Lft>` is itself an operand, so
-//! expressions chain and the error surfaces once: `((&m * 2.0) + &k)?`
-//! (Rust's orphan rule forbids `Result<Lft>` with `f64` or with another
-//! `Result<Lft>`: write `(expr)? + 2.0` there).
+//! Every operator returns an [`Expr`], which is itself an operand, so
+//! formulas chain freely and the first error (sizes that disagree, a
+//! divisor that cannot be inverted) surfaces once, at
+//! `((&m * 2.0) + &k / &m).build()?`.
 //! A 1x1 operand of `*` or `/` with a matrix operand acts as a scalar.
 //! `a * b` is the matrix product (`b` acts first); `a / b = a * b^-1`, with
 //! `b^-1` the inversion of all of `b`'s channels (its feed-through at
@@ -60,6 +59,31 @@ impl Lft {
     }
 }
 
+/// An LFT expression built with operators: the LFT, or the first error
+/// met while building it. Finish it with [`build`](Expr::build).
+#[derive(Debug, Clone)]
+#[must_use = "an expression does nothing until built"]
+pub struct Expr(Result<Lft>);
+
+impl Expr {
+    /// The LFT, or the first error of the expression.
+    pub fn build(self) -> Result<Lft> {
+        self.0
+    }
+}
+
+impl From<Lft> for Expr {
+    fn from(lft: Lft) -> Self {
+        Expr(Ok(lft))
+    }
+}
+
+impl From<Result<Lft>> for Expr {
+    fn from(result: Result<Lft>) -> Self {
+        Expr(result)
+    }
+}
+
 /// Anything that turns into an LFT operand.
 trait Operand {
     fn into_lft(self) -> Result<Lft>;
@@ -74,9 +98,9 @@ impl Operand for &Lft {
         Ok(self.clone())
     }
 }
-impl Operand for Result<Lft> {
+impl Operand for Expr {
     fn into_lft(self) -> Result<Lft> {
-        self
+        self.0
     }
 }
 impl Operand for f64 {
@@ -88,48 +112,54 @@ impl Operand for f64 {
 macro_rules! binary_ops {
     ($($lhs:ty, $rhs:ty);* $(;)?) => {$(
         impl Add<$rhs> for $lhs {
-            type Output = Result<Lft>;
-            fn add(self, rhs: $rhs) -> Result<Lft> {
-                self.into_lft()?.try_add(&rhs.into_lft()?)
+            type Output = Expr;
+            fn add(self, rhs: $rhs) -> Expr {
+                Expr(self.into_lft().and_then(|l| l.try_add(&rhs.into_lft()?)))
             }
         }
         impl Sub<$rhs> for $lhs {
-            type Output = Result<Lft>;
-            fn sub(self, rhs: $rhs) -> Result<Lft> {
-                self.into_lft()?.try_sub(&rhs.into_lft()?)
+            type Output = Expr;
+            fn sub(self, rhs: $rhs) -> Expr {
+                Expr(self.into_lft().and_then(|l| l.try_sub(&rhs.into_lft()?)))
             }
         }
         impl Mul<$rhs> for $lhs {
-            type Output = Result<Lft>;
-            fn mul(self, rhs: $rhs) -> Result<Lft> {
-                self.into_lft()?.try_mul(&rhs.into_lft()?)
+            type Output = Expr;
+            fn mul(self, rhs: $rhs) -> Expr {
+                Expr(self.into_lft().and_then(|l| l.try_mul(&rhs.into_lft()?)))
             }
         }
         impl Div<$rhs> for $lhs {
-            type Output = Result<Lft>;
-            fn div(self, rhs: $rhs) -> Result<Lft> {
-                self.into_lft()?.try_div(&rhs.into_lft()?)
+            type Output = Expr;
+            fn div(self, rhs: $rhs) -> Expr {
+                Expr(self.into_lft().and_then(|l| l.try_div(&rhs.into_lft()?)))
             }
         }
     )*};
 }
 
 binary_ops! {
-    Lft, Lft; Lft, &Lft; Lft, Result<Lft>; Lft, f64;
-    &Lft, Lft; &Lft, &Lft; &Lft, Result<Lft>; &Lft, f64;
-    Result<Lft>, Lft; Result<Lft>, &Lft;
-    f64, Lft; f64, &Lft;
+    Lft, Lft; Lft, &Lft; Lft, Expr; Lft, f64;
+    &Lft, Lft; &Lft, &Lft; &Lft, Expr; &Lft, f64;
+    Expr, Lft; Expr, &Lft; Expr, Expr; Expr, f64;
+    f64, Lft; f64, &Lft; f64, Expr;
 }
 
 impl Neg for Lft {
-    type Output = Result<Lft>;
-    fn neg(self) -> Result<Lft> {
-        self.scaled(-1.0)
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        Expr(self.scaled(-1.0))
     }
 }
 impl Neg for &Lft {
-    type Output = Result<Lft>;
-    fn neg(self) -> Result<Lft> {
-        self.scaled(-1.0)
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        Expr(self.scaled(-1.0))
+    }
+}
+impl Neg for Expr {
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        Expr(self.0.and_then(|l| l.scaled(-1.0)))
     }
 }

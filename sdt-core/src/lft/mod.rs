@@ -8,6 +8,7 @@ mod model;
 mod param;
 mod reduce;
 
+pub use arith::Expr;
 pub use model::{DeltaBlock, Lft};
 pub use param::{Parameter, Range};
 pub use reduce::{BlockReduction, LftReduction};

@@ -88,7 +88,9 @@ impl Partitioned {
         } else {
             (a, submatrix(&self.m, &rows, &other_cols))
         };
-        let abs_tol = tol * norm2(&a).max(norm2(&b));
+        // Relative to the whole constant matrix: a block whose coupling is
+        // round-off compared with the model is not coupled.
+        let abs_tol = tol * self.m.norm().max(norm2(&a));
         let (q, kept) = controllable_staircase(&a, &b, abs_tol);
         if kept == r {
             return false;

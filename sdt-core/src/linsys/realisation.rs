@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::linalg::norm2;
 
 /// Default relative rank tolerance of the staircase: a singular value below
-/// `DEFAULT_TOL * max(|A|_2, |B|_2)` (or `|C|_2` for observability) is zero.
+/// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` is zero.
 pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Orthogonal basis `U` (square) whose first `r` columns span the range of
@@ -97,7 +97,8 @@ impl StateSpace {
     /// the removed part. `tol` is the relative rank tolerance.
     pub(crate) fn controllable_part(&self, tol: f64) -> (StateSpace, Vec<Complex64>) {
         let n = self.nx();
-        let abs_tol = tol * norm2(&self.a).max(norm2(&self.b));
+        // Relative to the whole model, so that a round-off coupling is not taken for a real one.
+        let abs_tol = tol * norm2(&self.a).max(norm2(&self.b)).max(norm2(&self.c));
         let (q, nc) = controllable_staircase(&self.a, &self.b, abs_tol);
         if nc == n {
             return (self.clone(), Vec::new());

@@ -1,0 +1,243 @@
+//! LFT models: evaluation against the direct rational expressions,
+//! occurrence counts, reduction, substitution, well-posedness.
+
+use nalgebra::DMatrix;
+use rand::{rngs::StdRng, Rng, SeedableRng};
+use sdt::lft::{Lft, Parameter, Range};
+use sdt::{Error, FeedbackSign, StateSpace};
+
+const PI: f64 = std::f64::consts::PI;
+
+fn params() -> (Parameter, Parameter, Parameter) {
+    (
+        Parameter::new("m", 2.0, Range::Percent(30.0)).unwrap(),
+        Parameter::new("k", 5.0, Range::Interval(1.0, 6.0)).unwrap(),
+        Parameter::new("c", 0.1, Range::PlusMinus(0.05)).unwrap(),
+    )
+}
+
+fn scalar_of(sys: &StateSpace) -> f64 {
+    assert_eq!(sys.nx(), 0);
+    sys.d()[(0, 0)]
+}
+
+fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm().max(1e-300)
+}
+
+/// Random physical point inside every range.
+fn draw(rng: &mut StdRng, ps: &[&Parameter]) -> Vec<f64> {
+    ps.iter().map(|p| rng.gen_range(p.lo()..=p.hi())).collect()
+}
+
+#[test]
+fn rational_scalar_expression_matches_direct_evaluation() {
+    let (m, k, c) = params();
+    let (lm, lk, lc) = (Lft::parameter(&m), Lft::parameter(&k), Lft::parameter(&c));
+    // f = (m k + 3) / (k - 2 c + 10) - m^2 / k
+    let num = ((&lm * &lk) + 3.0).build().unwrap();
+    let den = (&lk - &lc * 2.0 + 10.0).build().unwrap();
+    let f = (num / den - &lm * &lm / &lk).build().unwrap();
+    let mut rng = StdRng::seed_from_u64(1);
+    for _ in 0..200 {
+        let v = draw(&mut rng, &[&m, &k, &c]);
+        let direct = (v[0] * v[1] + 3.0) / (v[1] - 2.0 * v[2] + 10.0) - v[0] * v[0] / v[1];
+        let lft = scalar_of(&f.eval(&[("m", v[0]), ("k", v[1]), ("c", v[2])]).unwrap());
+        assert!((lft - direct).abs() <= 1e-12 * direct.abs().max(1.0), "{lft} vs {direct}");
+    }
+}
+
+#[test]
+fn matrix_expression_matches_direct_evaluation() {
+    let (m, k, _) = params();
+    let (lm, lk) = (Lft::parameter(&m), Lft::parameter(&k));
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, -0.5, 3.0]);
+    let b = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 4.0, -1.0]);
+    // E = m A + (k B) / m + A B, then inverse of (E + 10 I)
+    let e = (&lm * Lft::constant(a.clone()).unwrap() + &lk * Lft::constant(b.clone()).unwrap() / &lm).build().unwrap();
+    let e = (e + Lft::constant(&a * &b + DMatrix::identity(2, 2) * 10.0).unwrap()).build().unwrap();
+    let inv = e.try_inv().unwrap();
+    let mut rng = StdRng::seed_from_u64(2);
+    for _ in 0..100 {
+        let v = draw(&mut rng, &[&m, &k]);
+        let direct = &a * v[0] + &b * (v[1] / v[0]) + &a * &b + DMatrix::identity(2, 2) * 10.0;
+        let got = e.eval(&[("m", v[0]), ("k", v[1])]).unwrap();
+        assert!(rel_err(got.d(), &direct) < 1e-12);
+        let got_inv = inv.eval(&[("m", v[0]), ("k", v[1])]).unwrap();
+        assert!(rel_err(got_inv.d(), &direct.clone().try_inverse().unwrap()) < 1e-12);
+    }
+}
+
+/// `m xdd + c xd + k x = F` built by feedback around two integrators.
+fn oscillator(m: &Parameter, k: &Parameter, c: &Parameter) -> Lft {
+    let integrators = StateSpace::new(
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        DMatrix::identity(2, 2),
+        DMatrix::zeros(2, 1),
+    )
+    .unwrap();
+    let (lm, lk, lc) = (Lft::parameter(m), Lft::parameter(k), Lft::parameter(c));
+    let stiffness = Lft::constant(DMatrix::from_row_slice(1, 2, &[1.0, 0.0])).unwrap();
+    let damping = Lft::constant(DMatrix::from_row_slice(1, 2, &[0.0, 1.0])).unwrap();
+    let spring = (&lk * stiffness + &lc * damping).build().unwrap(); // [k c] (1x2)
+    let plant = Lft::scalar(1.0).unwrap().try_div(&lm).unwrap().series(&Lft::from(integrators)).unwrap(); // F -> [x; xd]
+    plant.feedback(&spring, FeedbackSign::Negative).unwrap()
+}
+
+#[test]
+fn dynamic_lft_matches_closed_form_matrices() {
+    let (m, k, c) = params();
+    let osc = oscillator(&m, &k, &c);
+    assert_eq!((osc.nx(), osc.nu(), osc.ny()), (2, 1, 2));
+    let mut rng = StdRng::seed_from_u64(3);
+    for _ in 0..100 {
+        let v = draw(&mut rng, &[&m, &k, &c]);
+        let sys = osc.eval(&[("m", v[0]), ("k", v[1]), ("c", v[2])]).unwrap();
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -v[1] / v[0], -v[2] / v[0]]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / v[0]]);
+        assert!(rel_err(sys.a(), &a) < 1e-12);
+        assert!(rel_err(sys.b(), &b) < 1e-12);
+        assert!(rel_err(sys.c(), &DMatrix::identity(2, 2)) < 1e-12);
+        assert!(sys.d().norm() < 1e-14);
+    }
+    // Before reduction: 1/m (1), k (1), c (1): already minimal.
+    let red = osc.reduce(None).unwrap();
+    for b in &red.blocks {
+        assert_eq!((b.before, b.after), (1, 1), "{}", b.name);
+    }
+}
+
+#[test]
+fn occurrences_and_reduction() {
+    let (m, _, _) = params();
+    let lm = Lft::parameter(&m);
+    // m + m: two occurrences, exactly one needed (2 m).
+    let twice = (&lm + &lm).build().unwrap();
+    assert_eq!(twice.occurrences(), vec![("m".to_string(), 2)]);
+    let red = twice.reduce(None).unwrap();
+    assert_eq!((red.blocks[0].before, red.blocks[0].after), (2, 1));
+    // m^2 needs two.
+    let sq = (&lm * &lm).build().unwrap().reduce(None).unwrap();
+    assert_eq!(sq.blocks[0].after, 2);
+    // m times a rank-1 3x3 matrix: 3 occurrences before, 1 after.
+    let u = DMatrix::from_column_slice(3, 1, &[1.0, -2.0, 0.5]);
+    let r1 = Lft::constant(&u * u.transpose()).unwrap();
+    let scaled = (&lm * &r1).build().unwrap();
+    assert_eq!(scaled.delta_size(), 3);
+    let red = scaled.reduce(None).unwrap();
+    assert_eq!(red.blocks[0].after, 1);
+    // The reduced model is the same function of m.
+    for v in [1.4, 2.0, 2.6] {
+        let a = scaled.eval(&[("m", v)]).unwrap();
+        let b = red.model.eval(&[("m", v)]).unwrap();
+        assert!(rel_err(b.d(), a.d()) < 1e-12);
+    }
+    // m - m: the parameter disappears.
+    let zero = (&lm - &lm).build().unwrap().reduce(None).unwrap();
+    assert_eq!(zero.blocks[0].after, 0);
+    assert!(zero.model.blocks().is_empty());
+}
+
+#[test]
+fn substitution_equals_full_evaluation() {
+    let (m, k, c) = params();
+    let osc = oscillator(&m, &k, &c);
+    let partial = osc.substitute(&[("k", 3.0)]).unwrap();
+    assert_eq!(partial.occurrences(), vec![("m".to_string(), 1), ("c".to_string(), 1)]);
+    let full = osc.eval(&[("k", 3.0), ("m", 1.7), ("c", 0.12)]).unwrap();
+    let rest = partial.eval(&[("m", 1.7), ("c", 0.12)]).unwrap();
+    assert!(rel_err(rest.a(), full.a()) < 1e-13);
+    assert!(rel_err(rest.b(), full.b()) < 1e-13);
+}
+
+#[test]
+fn nominal_of_asymmetric_range_and_samples() {
+    let (m, k, c) = params();
+    let osc = oscillator(&m, &k, &c);
+    // k nominal 5 in [1, 6]: delta_nominal = (5 - 3.5) / 2.5 = 0.6.
+    assert!((k.nominal_delta() - 0.6).abs() < 1e-15);
+    let nom = osc.nominal().unwrap();
+    assert!((nom.a()[(1, 0)] + 5.0 / 2.0).abs() < 1e-13);
+    let mut rng = StdRng::seed_from_u64(4);
+    for _ in 0..20 {
+        let (values, sys) = osc.sample(&mut rng).unwrap();
+        let named: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        for (p, (_, v)) in [&m, &k, &c].iter().zip(&named) {
+            assert!(*v >= p.lo() && *v <= p.hi());
+        }
+        let again = osc.eval(&named).unwrap();
+        assert!(rel_err(again.a(), sys.a()) < 1e-12);
+    }
+}
+
+#[test]
+fn lft_interconnections_commute_with_evaluation() {
+    let (m, k, c) = params();
+    let osc = oscillator(&m, &k, &c);
+    let pos = osc.select(&[0], &[0]).unwrap();
+    let gain = (Lft::parameter(&c) * 3.0).build().unwrap();
+    let cl = pos.feedback(&gain, FeedbackSign::Negative).unwrap();
+    let point = [("m", 2.3), ("k", 4.0), ("c", 0.07)];
+    let direct = osc.eval(&point).unwrap().select(&[0], &[0]).unwrap().feedback(&StateSpace::gain(DMatrix::from_element(1, 1, 0.21)).unwrap(), FeedbackSign::Negative).unwrap();
+    let via_lft = cl.eval(&point).unwrap();
+    assert!(rel_err(via_lft.a(), direct.a()) < 1e-12);
+    // invio of a square LFT equals invio of its evaluation (1/m gain inverted: m).
+    let inv_m = Lft::scalar(1.0).unwrap().try_div(&Lft::parameter(&m)).unwrap();
+    let back = inv_m.invio(&[0]).unwrap();
+    assert!((scalar_of(&back.eval(&[("m", 2.2)]).unwrap()) - 2.2).abs() < 1e-12);
+    // Star product: evaluating after the product equals the product of the evaluations.
+    let upper = osc.append(&Lft::scalar(0.5).unwrap()).unwrap(); // inputs [F, v], outputs [x, xd, v]
+    let star = upper.star(&gain, 1, 1).unwrap();
+    assert_eq!((star.nu(), star.ny()), (1, 2));
+    let lower = StateSpace::gain(DMatrix::from_element(1, 1, 0.21)).unwrap();
+    let direct = upper.eval(&point).unwrap().star(&lower, 1, 1).unwrap();
+    let via_lft = star.eval(&point).unwrap();
+    assert!(rel_err(via_lft.a(), direct.a()) < 1e-12);
+    assert!(rel_err(via_lft.b(), direct.b()) < 1e-12);
+}
+
+#[test]
+fn angle_parameter_gives_exact_trigonometry() {
+    let t = Parameter::angle("theta", 0.0, Range::Interval(-PI, PI)).unwrap();
+    let s = Lft::parameter(&t);
+    let s2 = (&s * &s).build().unwrap();
+    let one_plus = (&s2 + 1.0).build().unwrap();
+    let den = (&one_plus * &one_plus).build().unwrap();
+    let cos = ((&s2 * &s2 - &s2 * 6.0 + 1.0) / &den).build().unwrap();
+    let sin = (&s * 4.0 * (1.0 - &s2) / &den).build().unwrap();
+    let cos = cos.reduce(None).unwrap().model;
+    let sin = sin.reduce(None).unwrap().model;
+    let mut rng = StdRng::seed_from_u64(5);
+    for _ in 0..1000 {
+        let th = rng.gen_range(-PI..=PI);
+        assert!((scalar_of(&cos.eval(&[("theta", th)]).unwrap()) - th.cos()).abs() < 1e-12);
+        assert!((scalar_of(&sin.eval(&[("theta", th)]).unwrap()) - th.sin()).abs() < 1e-12);
+    }
+    // A rational function of degree 4 in sigma needs at most 4 occurrences.
+    assert!(cos.delta_size() <= 4, "{}", cos.delta_size());
+}
+
+#[test]
+fn errors_name_the_parameter() {
+    let (m, _, _) = params();
+    let lm = Lft::parameter(&m);
+    assert!(matches!(lm.eval(&[("m", 10.0)]), Err(Error::OutOfRange { .. })));
+    assert!(matches!(lm.eval(&[("mass", 1.0)]), Err(Error::Parameter { .. })));
+    // A second `m` with other data cannot join the first.
+    let other = Parameter::new("m", 2.0, Range::Percent(10.0)).unwrap();
+    assert!(matches!((&lm + Lft::parameter(&other)).build(), Err(Error::Parameter { .. })));
+    // 1/(p - 1) with p in [0, 4], nominal 1: well posed at delta = 0 (p = 2), singular at the nominal.
+    let p = Parameter::new("p", 1.0, Range::Interval(0.0, 4.0)).unwrap();
+    match (1.0 / (Lft::parameter(&p) - 1.0)).build() {
+        Err(Error::IllPosed { params, .. }) => assert_eq!(params, vec!["p".to_string()]),
+        other => panic!("expected an ill-posed error, got {other:?}"),
+    }
+    // 1/(q - 1) with q symmetric about 1: singular already at delta = 0.
+    let q = Parameter::new("q", 1.0, Range::PlusMinus(0.5)).unwrap();
+    assert!(matches!((1.0 / (Lft::parameter(&q) - 1.0)).build(), Err(Error::Singular { .. })));
+    // Mismatched sizes.
+    let m2 = Lft::constant(DMatrix::identity(2, 2)).unwrap();
+    let m3 = Lft::constant(DMatrix::identity(3, 3)).unwrap();
+    assert!(matches!((&m2 + &m3).build(), Err(Error::Dimension { .. })));
+}
