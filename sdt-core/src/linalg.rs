@@ -22,17 +22,27 @@ pub fn condition_number(m: &DMatrix<f64>) -> f64 {
     }
 }
 
-/// Inverse of a square matrix if its condition number is below
-/// [`CONDITION_LIMIT`]; otherwise `Err(cond)`.
+/// Inverse of a square matrix if its 1-norm condition number
+/// `|M|_1 |M^-1|_1` is below [`CONDITION_LIMIT`]; otherwise `Err(cond)`
+/// (infinite when LU finds it singular).
 pub fn checked_inverse(m: &DMatrix<f64>) -> Result<DMatrix<f64>, f64> {
-    let cond = condition_number(m);
-    if cond > CONDITION_LIMIT || !cond.is_finite() {
-        return Err(cond);
+    if m.is_empty() {
+        return Ok(m.clone());
     }
-    match m.clone().lu().try_inverse() {
-        Some(inv) if inv.iter().all(|x| x.is_finite()) => Ok(inv),
-        _ => Err(cond),
+    let inv = m.clone().lu().try_inverse().ok_or(f64::INFINITY)?;
+    let cond = norm1(m) * norm1(&inv);
+    if cond.is_finite() && cond <= CONDITION_LIMIT {
+        Ok(inv)
+    } else {
+        Err(if cond.is_nan() { f64::INFINITY } else { cond })
     }
+}
+
+/// 1-norm (largest absolute column sum).
+pub fn norm1(m: &DMatrix<f64>) -> f64 {
+    m.column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// Spectral norm (largest singular value); 0 for an empty matrix.

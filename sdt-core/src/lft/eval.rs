@@ -6,6 +6,7 @@ use rand::Rng;
 
 use super::model::Lft;
 use crate::error::{Error, Result};
+use crate::linalg::checked_inverse;
 use crate::linsys::interconnect::{close, Connection};
 use crate::linsys::StateSpace;
 
@@ -48,9 +49,71 @@ impl Lft {
 
     /// The plain model at normalised values (one per block, each in `[-1, 1]`).
     pub fn eval_normalised(&self, deltas: &[f64]) -> Result<StateSpace> {
-        let all: Vec<usize> = (0..self.blocks.len()).collect();
-        let closed = self.close_blocks(&all, deltas)?;
-        Ok(closed.sys)
+        if deltas.len() != self.blocks.len() {
+            return Err(Error::dimension(
+                "LFT evaluation",
+                format!(
+                    "{} values for {} parameters",
+                    deltas.len(),
+                    self.blocks.len()
+                ),
+            ));
+        }
+        check_normalised(self, deltas)?;
+        // F_u(M, Delta) = M11 + M12 Delta (I - M22 Delta)^-1 M21, with M11 = [A B1; C1 D11].
+        let (nu, ny, nw) = (self.nu, self.ny, self.delta_size());
+        let s = &self.sys;
+        let delta = self.expand(deltas);
+        let mut loop_matrix = -s.d.view((ny, nu), (nw, nw)).clone_owned();
+        for (j, &dj) in delta.iter().enumerate() {
+            loop_matrix.column_mut(j).scale_mut(dj);
+        }
+        for i in 0..nw {
+            loop_matrix[(i, i)] += 1.0;
+        }
+        let inv = checked_inverse(&loop_matrix).map_err(|cond| {
+            self.well_posed_at(deltas, "evaluation")
+                .err()
+                .unwrap_or(Error::IllPosed {
+                    context: "evaluation".into(),
+                    params: self
+                        .blocks
+                        .iter()
+                        .map(|b| b.parameter.name().to_string())
+                        .collect(),
+                    cond,
+                })
+        })?;
+        // w = Delta (I - D22 Delta)^-1 (C2 x + D21 u)
+        let mut dinv = inv;
+        for (i, &di) in delta.iter().enumerate() {
+            dinv.row_mut(i).scale_mut(di);
+        }
+        let c2 = s.c.rows(ny, nw);
+        let d21 = s.d.view((ny, 0), (nw, nu));
+        let (x_c, x_d) = (&dinv * c2, &dinv * d21);
+        let b2 = s.b.columns(nu, nw);
+        let d12 = s.d.view((0, nu), (ny, nw));
+        let a = &s.a + b2 * &x_c;
+        let b = s.b.columns(0, nu) + b2 * &x_d;
+        let c = s.c.rows(0, ny) + d12 * &x_c;
+        let d = s.d.view((0, 0), (ny, nu)) + d12 * &x_d;
+        let sys =
+            StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec());
+        if sys
+            .a
+            .iter()
+            .chain(sys.b.iter())
+            .chain(sys.c.iter())
+            .chain(sys.d.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(Error::numerical(
+                "LFT evaluation",
+                "the closed model has non-finite entries",
+            ));
+        }
+        Ok(sys)
     }
 
     /// The nominal model.
@@ -184,5 +247,19 @@ impl Lft {
             ny: self.ny,
             blocks,
         })
+    }
+}
+
+fn check_normalised(lft: &Lft, deltas: &[f64]) -> Result<()> {
+    match deltas
+        .iter()
+        .enumerate()
+        .find(|(_, d)| !d.is_finite() || d.abs() > 1.0 + 1e-12)
+    {
+        Some((k, d)) => Err(Error::Parameter {
+            name: lft.blocks[k].parameter.name().to_string(),
+            reason: format!("normalised value {d} is outside [-1, 1]"),
+        }),
+        None => Ok(()),
     }
 }

@@ -83,6 +83,43 @@ impl Lft {
         .renamed_delta()
     }
 
+    /// An LFT from its augmented model (inputs `[u; w]`, outputs `[y; z]`,
+    /// the last `w`, `z` channels grouped as `blocks` in order) and the
+    /// external channel counts; blocks of the same parameter are gathered.
+    pub fn from_augmented(
+        sys: StateSpace,
+        nu: usize,
+        ny: usize,
+        blocks: Vec<DeltaBlock>,
+    ) -> Result<Lft> {
+        let nw: usize = blocks.iter().map(|b| b.occurrences).sum();
+        if sys.nu() != nu + nw || sys.ny() != ny + nw {
+            return Err(Error::dimension(
+                "LFT from an augmented model",
+                format!(
+                    "{} inputs and {} outputs, expected {nu} + {nw} and {ny} + {nw}",
+                    sys.nu(),
+                    sys.ny()
+                ),
+            ));
+        }
+        if nu == 0 || ny == 0 {
+            return Err(Error::Empty {
+                context: "LFT from an augmented model".into(),
+                detail: format!("{nu} external inputs and {ny} external outputs"),
+            });
+        }
+        let lft = Lft {
+            sys,
+            nu,
+            ny,
+            blocks,
+        }
+        .regrouped()?;
+        lft.check_well_posed("LFT from an augmented model")?;
+        Ok(lft)
+    }
+
     /// Number of states.
     pub fn nx(&self) -> usize {
         self.sys.nx()
