@@ -120,6 +120,30 @@ impl Lft {
         Ok(lft)
     }
 
+    /// The dynamic model whose matrix `[A, B; C, D]` is the static LFT
+    /// `abcd` (rows `[xd; y]`, columns `[x; u]`, the first `nx` of each for
+    /// the states): `nx` integrators close the loop from `xd` to `x`.
+    pub fn with_states(abcd: &Lft, nx: usize) -> Result<Lft> {
+        if abcd.nx() != 0 || nx >= abcd.nu || nx >= abcd.ny {
+            return Err(Error::dimension(
+                "LFT state-space from matrices",
+                format!("need a static matrix LFT with more than {nx} rows and columns; got {}x{} with {} states", abcd.ny, abcd.nu, abcd.nx()),
+            ));
+        }
+        if nx == 0 {
+            return Ok(abcd.clone());
+        }
+        let integrators: Lft = StateSpace::new(
+            DMatrix::zeros(nx, nx),
+            DMatrix::identity(nx, nx),
+            DMatrix::identity(nx, nx),
+            DMatrix::zeros(nx, nx),
+        )?
+        .into();
+        let sys = interconnect::star(integrators.split(), abcd.split(), nx, nx)?;
+        integrators.combined(abcd, sys, abcd.nu - nx, abcd.ny - nx, false)
+    }
+
     /// Number of states.
     pub fn nx(&self) -> usize {
         self.sys.nx()
@@ -238,8 +262,20 @@ impl Lft {
 
     /// Block-diagonal append: inputs `[u_self; u_other]`, outputs `[y_self; y_other]`.
     pub fn append(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::append(self.split(), other.split())?;
+        let sys = interconnect::combine(self.split(), other.split(), false, None)?;
         self.combined(other, sys, self.nu + other.nu, self.ny + other.ny, false)
+    }
+
+    /// Vertical concatenation `[self; other]` (shared inputs).
+    pub fn stack_outputs(&self, other: &Lft) -> Result<Lft> {
+        let sys = interconnect::combine(self.split(), other.split(), true, None)?;
+        self.combined(other, sys, self.nu, self.ny + other.ny, false)
+    }
+
+    /// Horizontal concatenation `[self, other]` (outputs summed).
+    pub fn stack_inputs(&self, other: &Lft) -> Result<Lft> {
+        let sys = interconnect::combine(self.split(), other.split(), false, Some(1.0))?;
+        self.combined(other, sys, self.nu + other.nu, self.ny, false)
     }
 
     /// Series connection `self` then `next`.
@@ -250,13 +286,13 @@ impl Lft {
 
     /// Parallel connection (sum of the outputs).
     pub fn parallel(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::parallel(self.split(), other.split(), 1.0)?;
+        let sys = interconnect::combine(self.split(), other.split(), true, Some(1.0))?;
         self.combined(other, sys, self.nu, self.ny, false)
     }
 
     /// Difference `self - other` (shared inputs).
     pub fn difference(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::parallel(self.split(), other.split(), -1.0)?;
+        let sys = interconnect::combine(self.split(), other.split(), true, Some(-1.0))?;
         self.combined(other, sys, self.nu, self.ny, false)
     }
 

@@ -186,12 +186,80 @@ fn same_count(context: &str, what: &str, left: usize, right: usize) -> Result<()
     }
 }
 
-/// `diag(a, b)` on the external channels.
-pub(crate) fn append(a: Split, b: Split) -> Result<StateSpace> {
+/// `a` and `b` side by side. With `shared_inputs`, external input `i`
+/// drives input `i` of both (else the inputs are stacked `[u_a; u_b]`);
+/// with `summed_outputs = Some(sign)`, external output `i` is
+/// `y_a(i) + sign * y_b(i)` (else the outputs are stacked `[y_a; y_b]`).
+/// Append, parallel and block concatenation are the four cases.
+pub(crate) fn combine(
+    a: Split,
+    b: Split,
+    shared_inputs: bool,
+    summed_outputs: Option<f64>,
+) -> Result<StateSpace> {
+    const CTX: &str = "combining two models";
+    if shared_inputs {
+        same_count(CTX, "inputs (shared)", a.nu, b.nu)?;
+    }
+    if summed_outputs.is_some() {
+        same_count(CTX, "outputs (summed)", a.ny, b.ny)?;
+    }
     let s = Stack::new(&[a, b]);
-    let inputs = [s.inputs_of(0), s.inputs_of(1)].concat();
-    let outputs = [s.outputs_of(0), s.outputs_of(1)].concat();
-    s.finish("append", &[], inputs, outputs)
+    let sys = &s.sys;
+    let pass_in = s.pass_inputs();
+    let pass_out = s.pass_outputs();
+    let nu_ext = if shared_inputs { a.nu } else { a.nu + b.nu };
+    let ny_ext = if summed_outputs.is_some() {
+        a.ny
+    } else {
+        a.ny + b.ny
+    };
+    // Column k of in_map says which stacked inputs new input k drives;
+    // row k of out_map which stacked outputs new output k sums.
+    let mut in_map = DMatrix::zeros(sys.nu(), nu_ext + pass_in.len());
+    let mut inputs = Vec::with_capacity(nu_ext + pass_in.len());
+    for i in 0..a.nu {
+        in_map[(s.input(0, i), i)] = 1.0;
+        inputs.push(sys.inputs[s.input(0, i)].clone());
+    }
+    for i in 0..b.nu {
+        let k = if shared_inputs { i } else { a.nu + i };
+        in_map[(s.input(1, i), k)] = 1.0;
+        if !shared_inputs {
+            inputs.push(sys.inputs[s.input(1, i)].clone());
+        }
+    }
+    for (k, &p) in pass_in.iter().enumerate() {
+        in_map[(p, nu_ext + k)] = 1.0;
+        inputs.push(sys.inputs[p].clone());
+    }
+    let mut out_map = DMatrix::zeros(ny_ext + pass_out.len(), sys.ny());
+    let mut outputs = Vec::with_capacity(ny_ext + pass_out.len());
+    for i in 0..a.ny {
+        out_map[(i, s.output(0, i))] = 1.0;
+        outputs.push(sys.outputs[s.output(0, i)].clone());
+    }
+    for i in 0..b.ny {
+        match summed_outputs {
+            Some(sign) => out_map[(i, s.output(1, i))] = sign,
+            None => {
+                out_map[(a.ny + i, s.output(1, i))] = 1.0;
+                outputs.push(sys.outputs[s.output(1, i)].clone());
+            }
+        }
+    }
+    for (k, &p) in pass_out.iter().enumerate() {
+        out_map[(ny_ext + k, p)] = 1.0;
+        outputs.push(sys.outputs[p].clone());
+    }
+    Ok(StateSpace::from_parts(
+        sys.a.clone(),
+        &sys.b * &in_map,
+        &out_map * &sys.c,
+        &out_map * &sys.d * &in_map,
+        inputs,
+        outputs,
+    ))
 }
 
 /// `first` then `second`: the external outputs of `first` drive the external inputs of `second`.
@@ -213,51 +281,6 @@ pub(crate) fn series(first: Split, second: Split) -> Result<StateSpace> {
         .collect();
     let (inputs, outputs) = (s.inputs_of(0), s.outputs_of(1));
     s.finish(CTX, &conns, inputs, outputs)
-}
-
-/// `a + b` with shared external inputs and summed external outputs
-/// (`b` scaled by `b_sign`, so -1 gives `a - b`).
-pub(crate) fn parallel(a: Split, b: Split, b_sign: f64) -> Result<StateSpace> {
-    const CTX: &str = "parallel connection";
-    same_count(CTX, "inputs", a.nu, b.nu)?;
-    same_count(CTX, "outputs", a.ny, b.ny)?;
-    let s = Stack::new(&[a, b]);
-    let pass_in = s.pass_inputs();
-    let pass_out = s.pass_outputs();
-    let sys = &s.sys;
-    // New input i drives input i of both parts; new output i sums output i of both.
-    let mut in_map = DMatrix::zeros(sys.nu(), a.nu + pass_in.len());
-    for i in 0..a.nu {
-        in_map[(s.input(0, i), i)] = 1.0;
-        in_map[(s.input(1, i), i)] = 1.0;
-    }
-    for (k, &p) in pass_in.iter().enumerate() {
-        in_map[(p, a.nu + k)] = 1.0;
-    }
-    let mut out_map = DMatrix::zeros(a.ny + pass_out.len(), sys.ny());
-    for i in 0..a.ny {
-        out_map[(i, s.output(0, i))] = 1.0;
-        out_map[(i, s.output(1, i))] = b_sign;
-    }
-    for (k, &p) in pass_out.iter().enumerate() {
-        out_map[(a.ny + k, p)] = 1.0;
-    }
-    let inputs = (0..a.nu)
-        .map(|i| sys.inputs[s.input(0, i)].clone())
-        .chain(pass_in.iter().map(|&p| sys.inputs[p].clone()))
-        .collect();
-    let outputs = (0..a.ny)
-        .map(|i| sys.outputs[s.output(0, i)].clone())
-        .chain(pass_out.iter().map(|&p| sys.outputs[p].clone()))
-        .collect();
-    Ok(StateSpace::from_parts(
-        sys.a.clone(),
-        &sys.b * &in_map,
-        &out_map * &sys.c,
-        &out_map * &sys.d * &in_map,
-        inputs,
-        outputs,
-    ))
 }
 
 /// Feedback of `plant` by `controller`: `u = r + sign * H y`, outputs `y`.
@@ -349,7 +372,17 @@ pub(crate) fn scale_outputs(sys: &StateSpace, ny: usize, factor: f64) -> StateSp
 impl StateSpace {
     /// Block-diagonal append: inputs `[u_self; u_other]`, outputs `[y_self; y_other]`.
     pub fn append(&self, other: &StateSpace) -> Result<StateSpace> {
-        append(Split::all(self), Split::all(other))
+        combine(Split::all(self), Split::all(other), false, None)
+    }
+
+    /// Vertical concatenation `[G_self; G_other]` (shared inputs, outputs stacked).
+    pub fn stack_outputs(&self, other: &StateSpace) -> Result<StateSpace> {
+        combine(Split::all(self), Split::all(other), true, None)
+    }
+
+    /// Horizontal concatenation `[G_self, G_other]` (inputs stacked, outputs summed).
+    pub fn stack_inputs(&self, other: &StateSpace) -> Result<StateSpace> {
+        combine(Split::all(self), Split::all(other), false, Some(1.0))
     }
 
     /// Series connection `self` then `next`: `y = G_next G_self u`.
@@ -359,7 +392,7 @@ impl StateSpace {
 
     /// Parallel connection `y = (G_self + G_other) u`.
     pub fn parallel(&self, other: &StateSpace) -> Result<StateSpace> {
-        parallel(Split::all(self), Split::all(other), 1.0)
+        combine(Split::all(self), Split::all(other), true, Some(1.0))
     }
 
     /// Closed loop `u = r + sign * H y` with `H = controller`; inputs `r`, outputs `y`.
@@ -367,9 +400,26 @@ impl StateSpace {
         feedback(Split::all(self), Split::all(controller), sign)
     }
 
-    /// Star product with `lower` (MATLAB `lft(self, lower, n_down, n_up)`).
+    /// Star product with `lower`: the last `n_down` outputs of `self` drive
+    /// the first `n_down` inputs of `lower`, the first `n_up` outputs of
+    /// `lower` the last `n_up` inputs of `self` (MATLAB
+    /// `lft(self, lower, n_up, n_down)`: MATLAB counts the upward signals
+    /// first).
+    ///
+    /// Errors if the connections leave no input or no output.
     pub fn star(&self, lower: &StateSpace, n_down: usize, n_up: usize) -> Result<StateSpace> {
-        star(Split::all(self), Split::all(lower), n_down, n_up)
+        let sys = star(Split::all(self), Split::all(lower), n_down, n_up)?;
+        if sys.nu() == 0 || sys.ny() == 0 {
+            return Err(Error::Empty {
+                context: "star product".into(),
+                detail: format!(
+                    "{n_down} downward and {n_up} upward connections leave {} inputs and {} outputs (at least one of each is needed)",
+                    sys.nu(),
+                    sys.ny()
+                ),
+            });
+        }
+        Ok(sys)
     }
 
     /// The model with every output multiplied by `factor`.
