@@ -43,7 +43,10 @@ fn rational_scalar_expression_matches_direct_evaluation() {
         let v = draw(&mut rng, &[&m, &k, &c]);
         let direct = (v[0] * v[1] + 3.0) / (v[1] - 2.0 * v[2] + 10.0) - v[0] * v[0] / v[1];
         let lft = scalar_of(&f.eval(&[("m", v[0]), ("k", v[1]), ("c", v[2])]).unwrap());
-        assert!((lft - direct).abs() <= 1e-12 * direct.abs().max(1.0), "{lft} vs {direct}");
+        assert!(
+            (lft - direct).abs() <= 1e-12 * direct.abs().max(1.0),
+            "{lft} vs {direct}"
+        );
     }
 }
 
@@ -54,8 +57,13 @@ fn matrix_expression_matches_direct_evaluation() {
     let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, -0.5, 3.0]);
     let b = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 4.0, -1.0]);
     // E = m A + (k B) / m + A B, then inverse of (E + 10 I)
-    let e = (&lm * Lft::constant(a.clone()).unwrap() + &lk * Lft::constant(b.clone()).unwrap() / &lm).build().unwrap();
-    let e = (e + Lft::constant(&a * &b + DMatrix::identity(2, 2) * 10.0).unwrap()).build().unwrap();
+    let e = (&lm * Lft::constant(a.clone()).unwrap()
+        + &lk * Lft::constant(b.clone()).unwrap() / &lm)
+        .build()
+        .unwrap();
+    let e = (e + Lft::constant(&a * &b + DMatrix::identity(2, 2) * 10.0).unwrap())
+        .build()
+        .unwrap();
     let inv = e.try_inv().unwrap();
     let mut rng = StdRng::seed_from_u64(2);
     for _ in 0..100 {
@@ -81,7 +89,12 @@ fn oscillator(m: &Parameter, k: &Parameter, c: &Parameter) -> Lft {
     let stiffness = Lft::constant(DMatrix::from_row_slice(1, 2, &[1.0, 0.0])).unwrap();
     let damping = Lft::constant(DMatrix::from_row_slice(1, 2, &[0.0, 1.0])).unwrap();
     let spring = (&lk * stiffness + &lc * damping).build().unwrap(); // [k c] (1x2)
-    let plant = Lft::scalar(1.0).unwrap().try_div(&lm).unwrap().series(&Lft::from(integrators)).unwrap(); // F -> [x; xd]
+    let plant = Lft::scalar(1.0)
+        .unwrap()
+        .try_div(&lm)
+        .unwrap()
+        .series(&Lft::from(integrators))
+        .unwrap(); // F -> [x; xd]
     plant.feedback(&spring, FeedbackSign::Negative).unwrap()
 }
 
@@ -144,7 +157,10 @@ fn substitution_equals_full_evaluation() {
     let (m, k, c) = params();
     let osc = oscillator(&m, &k, &c);
     let partial = osc.substitute(&[("k", 3.0)]).unwrap();
-    assert_eq!(partial.occurrences(), vec![("m".to_string(), 1), ("c".to_string(), 1)]);
+    assert_eq!(
+        partial.occurrences(),
+        vec![("m".to_string(), 1), ("c".to_string(), 1)]
+    );
     let full = osc.eval(&[("k", 3.0), ("m", 1.7), ("c", 0.12)]).unwrap();
     let rest = partial.eval(&[("m", 1.7), ("c", 0.12)]).unwrap();
     assert!(rel_err(rest.a(), full.a()) < 1e-13);
@@ -179,11 +195,23 @@ fn lft_interconnections_commute_with_evaluation() {
     let gain = (Lft::parameter(&c) * 3.0).build().unwrap();
     let cl = pos.feedback(&gain, FeedbackSign::Negative).unwrap();
     let point = [("m", 2.3), ("k", 4.0), ("c", 0.07)];
-    let direct = osc.eval(&point).unwrap().select(&[0], &[0]).unwrap().feedback(&StateSpace::gain(DMatrix::from_element(1, 1, 0.21)).unwrap(), FeedbackSign::Negative).unwrap();
+    let direct = osc
+        .eval(&point)
+        .unwrap()
+        .select(&[0], &[0])
+        .unwrap()
+        .feedback(
+            &StateSpace::gain(DMatrix::from_element(1, 1, 0.21)).unwrap(),
+            FeedbackSign::Negative,
+        )
+        .unwrap();
     let via_lft = cl.eval(&point).unwrap();
     assert!(rel_err(via_lft.a(), direct.a()) < 1e-12);
     // invio of a square LFT equals invio of its evaluation (1/m gain inverted: m).
-    let inv_m = Lft::scalar(1.0).unwrap().try_div(&Lft::parameter(&m)).unwrap();
+    let inv_m = Lft::scalar(1.0)
+        .unwrap()
+        .try_div(&Lft::parameter(&m))
+        .unwrap();
     let back = inv_m.invio(&[0]).unwrap();
     assert!((scalar_of(&back.eval(&[("m", 2.2)]).unwrap()) - 2.2).abs() < 1e-12);
     // Star product: evaluating after the product equals the product of the evaluations.
@@ -222,11 +250,20 @@ fn angle_parameter_gives_exact_trigonometry() {
 fn errors_name_the_parameter() {
     let (m, _, _) = params();
     let lm = Lft::parameter(&m);
-    assert!(matches!(lm.eval(&[("m", 10.0)]), Err(Error::OutOfRange { .. })));
-    assert!(matches!(lm.eval(&[("mass", 1.0)]), Err(Error::Parameter { .. })));
+    assert!(matches!(
+        lm.eval(&[("m", 10.0)]),
+        Err(Error::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        lm.eval(&[("mass", 1.0)]),
+        Err(Error::Parameter { .. })
+    ));
     // A second `m` with other data cannot join the first.
     let other = Parameter::new("m", 2.0, Range::Percent(10.0)).unwrap();
-    assert!(matches!((&lm + Lft::parameter(&other)).build(), Err(Error::Parameter { .. })));
+    assert!(matches!(
+        (&lm + Lft::parameter(&other)).build(),
+        Err(Error::Parameter { .. })
+    ));
     // 1/(p - 1) with p in [0, 4], nominal 1: well posed at delta = 0 (p = 2), singular at the nominal.
     let p = Parameter::new("p", 1.0, Range::Interval(0.0, 4.0)).unwrap();
     match (1.0 / (Lft::parameter(&p) - 1.0)).build() {
@@ -235,7 +272,10 @@ fn errors_name_the_parameter() {
     }
     // 1/(q - 1) with q symmetric about 1: singular already at delta = 0.
     let q = Parameter::new("q", 1.0, Range::PlusMinus(0.5)).unwrap();
-    assert!(matches!((1.0 / (Lft::parameter(&q) - 1.0)).build(), Err(Error::Singular { .. })));
+    assert!(matches!(
+        (1.0 / (Lft::parameter(&q) - 1.0)).build(),
+        Err(Error::Singular { .. })
+    ));
     // Mismatched sizes.
     let m2 = Lft::constant(DMatrix::identity(2, 2)).unwrap();
     let m3 = Lft::constant(DMatrix::identity(3, 3)).unwrap();
