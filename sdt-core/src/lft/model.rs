@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 
 use super::param::Parameter;
 use crate::error::{Error, Result};
-use crate::linalg::{checked_inverse, condition_number, CONDITION_LIMIT};
+use crate::linalg::checked_inverse;
 use crate::linsys::interconnect::{self, Split};
 use crate::linsys::state_space::{default_names, find_channel};
 use crate::linsys::{FeedbackSign, StateSpace};
@@ -504,10 +504,10 @@ impl Lft {
         let expanded = self.expand(deltas);
         let loop_matrix =
             DMatrix::identity(nw, nw) - DMatrix::from_fn(nw, nw, |i, j| d22[(i, j)] * expanded[j]);
-        let cond = condition_number(&loop_matrix);
-        if cond <= CONDITION_LIMIT && checked_inverse(&loop_matrix).is_ok() {
-            return Ok(());
-        }
+        let cond = match checked_inverse(&loop_matrix) {
+            Ok(_) => return Ok(()),
+            Err(cond) => cond,
+        };
         // The right singular vector of the smallest singular value shows which occurrences take part.
         let svd = loop_matrix.svd(false, true);
         let v_t = svd.v_t.expect("requested");
