@@ -1,7 +1,13 @@
 //! Analysis of linear models: poles and damping, static gain, model reduction.
 
 pub mod dcgain;
+pub mod lyapunov;
 pub mod poles;
+pub mod reduction;
+#[cfg(test)]
+mod test_util;
 
 pub use dcgain::StaticGain;
+pub use lyapunov::{lyapunov, sylvester};
 pub use poles::Pole;
+pub use reduction::{BalancedTruncation, SlowModeRemoval};
