@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::Result;
-use crate::linalg::{condition_number, CONDITION_LIMIT};
+use crate::linalg::{norm2, CONDITION_LIMIT};
 use crate::linsys::realisation::DEFAULT_TOL;
 use crate::linsys::StateSpace;
 
@@ -48,11 +48,21 @@ impl StaticGain {
     }
 }
 
-fn solve_gain(sys: &StateSpace) -> Option<DMatrix<f64>> {
+/// `D - C A^-1 B`, or `None` if `A` is singular: its smallest singular value
+/// is at most `scale / CONDITION_LIMIT` (`scale` at least `|A|_2`).
+///
+/// A channel's minimal realisation is judged on the scale of the whole
+/// model's `A`: an integrator that a change of coordinates has left at
+/// `lambda ~ eps |A|` is then still an integrator, where the condition
+/// number of the reduced `A` alone (1 for a 1x1 matrix) would have taken it
+/// for a pole and returned a gain of order `1 / eps`.
+fn solve_gain(sys: &StateSpace, scale: f64) -> Option<DMatrix<f64>> {
     if sys.nx() == 0 {
         return Some(sys.d.clone());
     }
-    if condition_number(&sys.a) > CONDITION_LIMIT {
+    let sv = sys.a.singular_values();
+    let threshold = scale.max(sv.max()) / CONDITION_LIMIT;
+    if sv.min() <= threshold {
         return None;
     }
     let x = sys.a.clone().lu().solve(&sys.b)?;
@@ -65,7 +75,8 @@ impl StateSpace {
     /// not see does not hide its finite gain.
     pub fn dcgain(&self) -> Result<StaticGain> {
         let (ny, nu) = (self.ny(), self.nu());
-        let gain = match solve_gain(self) {
+        let scale = norm2(&self.a);
+        let gain = match solve_gain(self, scale) {
             Some(g) => (0..ny)
                 .map(|i| (0..nu).map(|j| Some(g[(i, j)])).collect())
                 .collect(),
@@ -76,7 +87,7 @@ impl StateSpace {
                             let siso = self.select_unchecked(&[j], &[i]);
                             let (c, _) = siso.controllable_part(DEFAULT_TOL);
                             let (m, _) = c.observable_part(DEFAULT_TOL);
-                            solve_gain(&m).map(|g| g[(0, 0)])
+                            solve_gain(&m, scale).map(|g| g[(0, 0)])
                         })
                         .collect()
                 })

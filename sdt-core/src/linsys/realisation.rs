@@ -13,23 +13,103 @@ use crate::linalg::norm2;
 pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Orthogonal basis `U` (square) whose first `r` columns span the range of
-/// `z` up to the absolute tolerance `tol`; returns `(U, r)`.
+/// `z` up to the absolute tolerance `tol` (a singular value `<= tol` counts
+/// as zero); returns `(U, r)`.
+///
+/// The singular values and vectors come from a one-sided Jacobi SVD of `z`
+/// and the basis is completed by Householder reflections. nalgebra's SVD is
+/// not used here: when singular vectors are requested it returns wrong
+/// values and vectors for some matrices (nalgebra 0.33.3; e.g. a 3x2 rank-one
+/// block gives a `U` whose leading column is not in the range of `z`), which
+/// made the staircase miss uncontrollable states.
 fn range_basis(z: &DMatrix<f64>, tol: f64) -> (DMatrix<f64>, usize) {
     let rows = z.nrows();
-    // Pad with zero columns so that the SVD's U is square.
-    let cols = z.ncols().max(rows);
-    let mut padded = DMatrix::zeros(rows, cols);
-    padded.view_mut((0, 0), z.shape()).copy_from(z);
-    let svd = padded.svd(true, false);
-    let u = svd.u.expect("requested");
-    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-    let rank = order
-        .iter()
-        .filter(|&&i| svd.singular_values[i] > tol)
-        .count();
-    let sorted = DMatrix::from_fn(rows, rows, |i, j| u[(i, order[j])]);
-    (sorted, rank)
+    let w = jacobi_orthogonalise(z);
+    let norms: Vec<f64> = w.column_iter().map(|c| c.norm()).collect();
+    let mut order: Vec<usize> = (0..norms.len()).collect();
+    order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
+    let rank = order.iter().filter(|&&i| norms[i] > tol).count().min(rows);
+    // Left singular vectors of the kept singular values (orthonormal to
+    // working precision), completed to an orthogonal basis.
+    let u_r = DMatrix::from_fn(rows, rank, |i, j| w[(i, order[j])] / norms[order[j]]);
+    (complete_basis(&u_r), rank)
+}
+
+/// One-sided (Hestenes) Jacobi: `z V` for the orthogonal `V` that makes the
+/// columns mutually orthogonal; their norms are the singular values of `z`.
+fn jacobi_orthogonalise(z: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut w = z.clone();
+    let (rows, cols) = w.shape();
+    for _sweep in 0..60 {
+        let mut rotated = false;
+        for p in 0..cols {
+            for q in p + 1..cols {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for i in 0..rows {
+                    let (x, y) = (w[(i, p)], w[(i, q)]);
+                    alpha += x * x;
+                    beta += y * y;
+                    gamma += x * y;
+                }
+                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                // The rotation that zeroes the (p, q) entry of W^T W.
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for i in 0..rows {
+                    let (x, y) = (w[(i, p)], w[(i, q)]);
+                    w[(i, p)] = c * x - s * y;
+                    w[(i, q)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    w
+}
+
+/// A square orthogonal matrix whose first columns span those of `u`
+/// (`rows x r`, orthonormal columns): the product of the Householder
+/// reflections that triangularise `u`.
+fn complete_basis(u: &DMatrix<f64>) -> DMatrix<f64> {
+    let (rows, r) = u.shape();
+    let mut work = u.clone();
+    let mut q = DMatrix::<f64>::identity(rows, rows);
+    for k in 0..r {
+        let mut v: Vec<f64> = (k..rows).map(|i| work[(i, k)]).collect();
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            continue;
+        }
+        let alpha = if v[0] >= 0.0 { -norm } else { norm };
+        v[0] -= alpha;
+        let vnorm2: f64 = v.iter().map(|x| x * x).sum();
+        if vnorm2 == 0.0 {
+            continue;
+        }
+        // H = I - 2 v v^T / (v^T v) on rows k.. of `work`, and q <- q H.
+        for j in k..r {
+            let dot: f64 = (k..rows).map(|i| v[i - k] * work[(i, j)]).sum();
+            let f = 2.0 * dot / vnorm2;
+            for i in k..rows {
+                work[(i, j)] -= f * v[i - k];
+            }
+        }
+        for i in 0..rows {
+            let dot: f64 = (k..rows).map(|l| q[(i, l)] * v[l - k]).sum();
+            let f = 2.0 * dot / vnorm2;
+            for l in k..rows {
+                q[(i, l)] -= f * v[l - k];
+            }
+        }
+    }
+    q
 }
 
 /// Orthogonal controllability staircase of the pair `(a, b)`.
@@ -143,5 +223,58 @@ impl StateSpace {
             system,
             removed_poles,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    /// `range_basis` on random blocks of known rank (including nearly
+    /// rank-one blocks, where nalgebra's SVD with vectors fails): `U`
+    /// orthogonal, the rank found, the first `r` columns spanning the range
+    /// and the others orthogonal to it.
+    #[test]
+    fn range_basis_of_blocks_of_known_rank() {
+        let mut rng = StdRng::seed_from_u64(7);
+        let mut cases = vec![
+            (DMatrix::from_element(3, 5, 1.0), 1),
+            (DMatrix::from_element(4, 2, 1.0), 1),
+            (
+                DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 2.0, 2.0, -1.0, -1.0, 2.0, 1.0, -1.0]),
+                3,
+            ),
+            (DMatrix::zeros(3, 2), 0),
+        ];
+        for _ in 0..300 {
+            let rows = rng.gen_range(1..8);
+            let cols = rng.gen_range(1..6);
+            let rank = rng.gen_range(0..=rows.min(cols));
+            let l = DMatrix::from_fn(rows, rank, |_, _| rng.gen_range(-1.0..1.0));
+            let r = DMatrix::from_fn(rank, cols, |_, _| rng.gen_range(-1.0..1.0));
+            cases.push((l * r, rank));
+        }
+        // Rank one up to a perturbation far below the tolerance: a random
+        // column and a multiple of it.
+        for _ in 0..300 {
+            let rows = rng.gen_range(2..8);
+            let c0 = DMatrix::from_fn(rows, 1, |_, _| rng.gen_range(-1.0..1.0));
+            let mut z = DMatrix::zeros(rows, 2);
+            z.set_column(0, &c0.column(0));
+            z.set_column(1, &(c0.column(0) * 0.7));
+            z[(0, 1)] += 1e-15;
+            cases.push((z, 1));
+        }
+        for (z, rank) in cases {
+            let (u, r) = range_basis(&z, 1e-10 * z.norm().max(1.0));
+            let rows = z.nrows();
+            assert_eq!(r, rank, "{z}");
+            let orth = (u.transpose() * &u - DMatrix::identity(rows, rows)).amax();
+            assert!(orth < 1e-14, "U not orthogonal: {orth:e}");
+            let ut_z = u.transpose() * &z;
+            let below = ut_z.rows(r, rows - r).amax();
+            assert!(below < 1e-13 * z.norm().max(1.0), "{below:e}");
+        }
     }
 }
