@@ -45,6 +45,42 @@ pub fn norm1(m: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// A full singular value decomposition `m = U diag(s) V^T`.
+#[derive(Debug, Clone)]
+pub struct Svd {
+    /// Left singular vectors, `rows x rows`, orthogonal.
+    pub u: DMatrix<f64>,
+    /// Singular values, descending, `min(rows, cols)` of them.
+    pub singular_values: Vec<f64>,
+    /// Right singular vectors, `cols x cols`, orthogonal.
+    pub v: DMatrix<f64>,
+}
+
+/// Full SVD by faer (nalgebra's SVD with vectors is wrong for some
+/// matrices: nalgebra issue #1172). `None` if it does not converge or the
+/// matrix has non-finite entries.
+pub fn svd(m: &DMatrix<f64>) -> Option<Svd> {
+    let (rows, cols) = m.shape();
+    if rows == 0 || cols == 0 {
+        return Some(Svd {
+            u: DMatrix::identity(rows, rows),
+            singular_values: Vec::new(),
+            v: DMatrix::identity(cols, cols),
+        });
+    }
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let f = faer::Mat::<f64>::from_fn(rows, cols, |i, j| m[(i, j)]);
+    let d = f.svd().ok()?;
+    let (u, s, v) = (d.U(), d.S().column_vector(), d.V());
+    Some(Svd {
+        u: DMatrix::from_fn(rows, rows, |i, j| u[(i, j)]),
+        singular_values: (0..rows.min(cols)).map(|k| s[k]).collect(),
+        v: DMatrix::from_fn(cols, cols, |i, j| v[(i, j)]),
+    })
+}
+
 /// Spectral norm (largest singular value); 0 for an empty matrix.
 pub fn norm2(m: &DMatrix<f64>) -> f64 {
     if m.is_empty() {
@@ -75,4 +111,27 @@ pub fn block_diag(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     m.view_mut((0, 0), a.shape()).copy_from(a);
     m.view_mut(a.shape(), b.shape()).copy_from(b);
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The matrix of nalgebra issue #1172, whose nalgebra SVD with vectors
+    /// is wrong (sum of squared singular values 21.04 instead of 21).
+    #[test]
+    fn svd_recomposes_the_nalgebra_counterexample() {
+        let m = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 2.0, 2.0, -1.0, -1.0, 2.0, 1.0, -1.0]);
+        let d = svd(&m).unwrap();
+        let s2: f64 = d.singular_values.iter().map(|s| s * s).sum();
+        assert!((s2 - m.norm_squared()).abs() < 1e-13);
+        let sigma = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(d.singular_values.clone()));
+        assert!((&d.u * sigma * d.v.transpose() - &m).norm() < 1e-14);
+        assert!((d.u.transpose() * &d.u - DMatrix::identity(3, 3)).norm() < 1e-14);
+        // Rectangular: U square, values descending.
+        let r = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, 2.0, 4.0, 3.0, 6.0]);
+        let d = svd(&r).unwrap();
+        assert_eq!(d.u.shape(), (3, 3));
+        assert!(d.singular_values[0] > 8.0 && d.singular_values[1] < 1e-14);
+    }
 }

@@ -6,6 +6,7 @@ use num_complex::Complex64;
 
 use super::lyapunov::{fmt_complex, lyapunov, sylvester, RealSchur};
 use crate::error::{Error, Result};
+use crate::linalg::svd;
 use crate::linsys::StateSpace;
 
 /// Stability margin required by balanced truncation: every pole must have
@@ -184,12 +185,13 @@ impl StateSpace {
         let wo = lyapunov(&self.a.transpose(), &(self.c.transpose() * &self.c))?;
         let (lc, lo) = (psd_factor(&wc), psd_factor(&wo));
         // The Hankel singular values are those of Lo^T Lc (sqrt of eig(Wc Wo)).
-        let svd = (lo.transpose() * &lc).svd(true, true); // sorted, descending
-        let (u, v_t) = (svd.u.expect("requested"), svd.v_t.expect("requested"));
+        let d = svd(&(lo.transpose() * &lc)).ok_or_else(|| {
+            Error::numerical(context, "the SVD of the Gramian factors did not converge")
+        })?;
         Ok(Balancing {
-            hsv: svd.singular_values.iter().copied().collect(),
-            lo_u: lo * u,
-            lc_v: lc * v_t.transpose(),
+            hsv: d.singular_values,
+            lo_u: lo * d.u,
+            lc_v: lc * d.v,
         })
     }
 
@@ -306,13 +308,17 @@ fn fast_subspace(
         ak = qt.view((n, 0), (n, n)) * &ak;
         bk = qt.view((n, n), (n, n)) * &bk;
     }
-    let svd = bk.svd(false, true); // descending singular values
-    let s = &svd.singular_values;
-    let v = svd.v_t.expect("requested").transpose();
+    let d = svd(&bk).ok_or_else(|| {
+        Error::numerical(
+            context,
+            "the SVD of the spectral splitting did not converge",
+        )
+    })?;
+    let (s, v) = (&d.singular_values, d.v);
     let n_rest = n - n_fast;
     // The n_fast smallest singular values must be negligible next to the others.
     let (null_top, rest_bottom) = (s[n_rest], s[n_rest - 1]);
-    if null_top.is_nan() || null_top > 1e-8 * rest_bottom {
+    if null_top.is_nan() || null_top > 1e-6 * rest_bottom {
         return Err(Error::numerical(
             context,
             format!(

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 
 use super::param::Parameter;
 use crate::error::{Error, Result};
-use crate::linalg::checked_inverse;
+use crate::linalg::{checked_inverse, svd};
 use crate::linsys::interconnect::{self, Split};
 use crate::linsys::state_space::{default_names, find_channel};
 use crate::linsys::{FeedbackSign, StateSpace};
@@ -509,15 +509,23 @@ impl Lft {
             Err(cond) => cond,
         };
         // The right singular vector of the smallest singular value shows which occurrences take part.
-        let svd = loop_matrix.svd(false, true);
-        let v_t = svd.v_t.expect("requested");
-        let k = (0..svd.singular_values.len())
-            .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
-            .unwrap_or(0);
+        let Some(d) = svd(&loop_matrix) else {
+            return Err(Error::IllPosed {
+                context: context.to_string(),
+                params: self
+                    .blocks
+                    .iter()
+                    .map(|b| b.parameter.name().to_string())
+                    .collect(),
+                cond,
+            });
+        };
+        let k = nw - 1; // smallest singular value (descending order)
+        let null = d.v.column(k);
         let mut params = Vec::new();
         let mut off = 0;
         for b in &self.blocks {
-            if (off..off + b.occurrences).any(|c| v_t[(k, c)].abs() > 1e-8) {
+            if (off..off + b.occurrences).any(|c| null[c].abs() > 1e-8) {
                 params.push(b.parameter.name().to_string());
             }
             off += b.occurrences;

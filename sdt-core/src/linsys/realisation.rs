@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::Result;
-use crate::linalg::norm2;
+use crate::linalg::{norm2, svd};
 
 /// Default relative rank tolerance of the staircase: a singular value below
 /// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` is zero.
@@ -14,102 +14,17 @@ pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Orthogonal basis `U` (square) whose first `r` columns span the range of
 /// `z` up to the absolute tolerance `tol` (a singular value `<= tol` counts
-/// as zero); returns `(U, r)`.
-///
-/// The singular values and vectors come from a one-sided Jacobi SVD of `z`
-/// and the basis is completed by Householder reflections. nalgebra's SVD is
-/// not used here: when singular vectors are requested it returns wrong
-/// values and vectors for some matrices (nalgebra 0.33.3; e.g. a 3x2 rank-one
-/// block gives a `U` whose leading column is not in the range of `z`), which
-/// made the staircase miss uncontrollable states.
+/// as zero); returns `(U, r)`. A failed SVD (non-finite data) keeps
+/// everything (`r` = rows), so nothing is removed on bad numbers.
 fn range_basis(z: &DMatrix<f64>, tol: f64) -> (DMatrix<f64>, usize) {
     let rows = z.nrows();
-    let w = jacobi_orthogonalise(z);
-    let norms: Vec<f64> = w.column_iter().map(|c| c.norm()).collect();
-    let mut order: Vec<usize> = (0..norms.len()).collect();
-    order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
-    let rank = order.iter().filter(|&&i| norms[i] > tol).count().min(rows);
-    // Left singular vectors of the kept singular values (orthonormal to
-    // working precision), completed to an orthogonal basis.
-    let u_r = DMatrix::from_fn(rows, rank, |i, j| w[(i, order[j])] / norms[order[j]]);
-    (complete_basis(&u_r), rank)
-}
-
-/// One-sided (Hestenes) Jacobi: `z V` for the orthogonal `V` that makes the
-/// columns mutually orthogonal; their norms are the singular values of `z`.
-fn jacobi_orthogonalise(z: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut w = z.clone();
-    let (rows, cols) = w.shape();
-    for _sweep in 0..60 {
-        let mut rotated = false;
-        for p in 0..cols {
-            for q in p + 1..cols {
-                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
-                for i in 0..rows {
-                    let (x, y) = (w[(i, p)], w[(i, q)]);
-                    alpha += x * x;
-                    beta += y * y;
-                    gamma += x * y;
-                }
-                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
-                    continue;
-                }
-                rotated = true;
-                // The rotation that zeroes the (p, q) entry of W^T W.
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let c = 1.0 / (1.0 + t * t).sqrt();
-                let s = c * t;
-                for i in 0..rows {
-                    let (x, y) = (w[(i, p)], w[(i, q)]);
-                    w[(i, p)] = c * x - s * y;
-                    w[(i, q)] = s * x + c * y;
-                }
-            }
+    match svd(z) {
+        Some(d) => {
+            let rank = d.singular_values.iter().filter(|&&s| s > tol).count();
+            (d.u, rank)
         }
-        if !rotated {
-            break;
-        }
+        None => (DMatrix::identity(rows, rows), rows),
     }
-    w
-}
-
-/// A square orthogonal matrix whose first columns span those of `u`
-/// (`rows x r`, orthonormal columns): the product of the Householder
-/// reflections that triangularise `u`.
-fn complete_basis(u: &DMatrix<f64>) -> DMatrix<f64> {
-    let (rows, r) = u.shape();
-    let mut work = u.clone();
-    let mut q = DMatrix::<f64>::identity(rows, rows);
-    for k in 0..r {
-        let mut v: Vec<f64> = (k..rows).map(|i| work[(i, k)]).collect();
-        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            continue;
-        }
-        let alpha = if v[0] >= 0.0 { -norm } else { norm };
-        v[0] -= alpha;
-        let vnorm2: f64 = v.iter().map(|x| x * x).sum();
-        if vnorm2 == 0.0 {
-            continue;
-        }
-        // H = I - 2 v v^T / (v^T v) on rows k.. of `work`, and q <- q H.
-        for j in k..r {
-            let dot: f64 = (k..rows).map(|i| v[i - k] * work[(i, j)]).sum();
-            let f = 2.0 * dot / vnorm2;
-            for i in k..rows {
-                work[(i, j)] -= f * v[i - k];
-            }
-        }
-        for i in 0..rows {
-            let dot: f64 = (k..rows).map(|l| q[(i, l)] * v[l - k]).sum();
-            let f = 2.0 * dot / vnorm2;
-            for l in k..rows {
-                q[(i, l)] -= f * v[l - k];
-            }
-        }
-    }
-    q
 }
 
 /// Orthogonal controllability staircase of the pair `(a, b)`.
