@@ -60,30 +60,13 @@ impl Lft {
             ));
         }
         check_normalised(self, deltas)?;
-        // F_u(M, Delta) = M11 + M12 Delta (I - M22 Delta)^-1 M21, with M11 = [A B1; C1 D11].
+        // F_u = [A B1; C1 D11] + [B2; D12] Delta (I - D22 Delta)^-1 [C2 D21]
         let (nu, ny, nw) = (self.nu, self.ny, self.delta_size());
         let s = &self.sys;
         let delta = self.expand(deltas);
-        let mut loop_matrix = -s.d.view((ny, nu), (nw, nw)).clone_owned();
-        for (j, &dj) in delta.iter().enumerate() {
-            loop_matrix.column_mut(j).scale_mut(dj);
-        }
-        for i in 0..nw {
-            loop_matrix[(i, i)] += 1.0;
-        }
-        let inv = checked_inverse(&loop_matrix).map_err(|cond| {
-            self.well_posed_at(deltas, "evaluation")
-                .err()
-                .unwrap_or(Error::IllPosed {
-                    context: "evaluation".into(),
-                    params: self
-                        .blocks
-                        .iter()
-                        .map(|b| b.parameter.name().to_string())
-                        .collect(),
-                    cond,
-                })
-        })?;
+        let loop_matrix = self.loop_matrix(deltas);
+        let inv = checked_inverse(&loop_matrix)
+            .map_err(|cond| self.ill_posed(deltas, "evaluation", cond))?;
         // w = Delta (I - D22 Delta)^-1 (C2 x + D21 u)
         let mut dinv = inv;
         for (i, &di) in delta.iter().enumerate() {
@@ -100,14 +83,7 @@ impl Lft {
         let d = s.d.view((0, 0), (ny, nu)) + d12 * &x_d;
         let sys =
             StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec());
-        if sys
-            .a
-            .iter()
-            .chain(sys.b.iter())
-            .chain(sys.c.iter())
-            .chain(sys.d.iter())
-            .any(|x| !x.is_finite())
-        {
+        if !sys.is_finite() {
             return Err(Error::numerical(
                 "LFT evaluation",
                 "the closed model has non-finite entries",
@@ -190,26 +166,13 @@ impl Lft {
             }
         }
         let closed = close(&self.sys, &conns, "LFT evaluation").map_err(|e| match e {
+            // The loop closed is I - D22 Delta with the other blocks at 0.
             Error::Singular { cond, .. } => {
-                let mut per_block = self.nominal_deltas();
+                let mut per_block = vec![0.0; self.blocks.len()];
                 for (&i, &d) in which.iter().zip(deltas) {
                     per_block[i] = d;
                 }
-                for (i, d) in per_block.iter_mut().enumerate() {
-                    if !which.contains(&i) {
-                        *d = 0.0;
-                    }
-                }
-                self.well_posed_at(&per_block, "evaluation")
-                    .err()
-                    .unwrap_or(Error::IllPosed {
-                        context: "evaluation".into(),
-                        params: which
-                            .iter()
-                            .map(|&i| self.blocks[i].parameter.name().to_string())
-                            .collect(),
-                        cond,
-                    })
+                self.ill_posed(&per_block, "evaluation", cond)
             }
             other => other,
         })?;
@@ -228,14 +191,7 @@ impl Lft {
             .collect();
         let blocks = kept.iter().map(|&i| self.blocks[i].clone()).collect();
         let sys = closed.select_unchecked(&ins, &outs);
-        if sys
-            .a
-            .iter()
-            .chain(sys.b.iter())
-            .chain(sys.c.iter())
-            .chain(sys.d.iter())
-            .any(|x| !x.is_finite())
-        {
+        if !sys.is_finite() {
             return Err(Error::numerical(
                 "LFT evaluation",
                 "the closed model has non-finite entries",

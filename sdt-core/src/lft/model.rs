@@ -499,42 +499,49 @@ impl Lft {
     /// `I - D22 Delta` at normalised values `deltas` (one per block): an
     /// `IllPosed` error naming the parameters in its near-null space if singular.
     pub(crate) fn well_posed_at(&self, deltas: &[f64], context: &str) -> Result<()> {
+        match checked_inverse(&self.loop_matrix(deltas)) {
+            Ok(_) => Ok(()),
+            Err(cond) => Err(self.ill_posed(deltas, context, cond)),
+        }
+    }
+
+    /// `I - D22 Delta` at normalised values (one per block).
+    pub(crate) fn loop_matrix(&self, deltas: &[f64]) -> DMatrix<f64> {
         let nw = self.delta_size();
         let d22 = self.sys.d.view((self.ny, self.nu), (nw, nw));
         let expanded = self.expand(deltas);
-        let loop_matrix =
-            DMatrix::identity(nw, nw) - DMatrix::from_fn(nw, nw, |i, j| d22[(i, j)] * expanded[j]);
-        let cond = match checked_inverse(&loop_matrix) {
-            Ok(_) => return Ok(()),
-            Err(cond) => cond,
-        };
-        // The right singular vector of the smallest singular value shows which occurrences take part.
-        let Some(d) = svd(&loop_matrix) else {
-            return Err(Error::IllPosed {
-                context: context.to_string(),
-                params: self
-                    .blocks
-                    .iter()
-                    .map(|b| b.parameter.name().to_string())
-                    .collect(),
-                cond,
-            });
-        };
-        let k = nw - 1; // smallest singular value (descending order)
-        let null = d.v.column(k);
-        let mut params = Vec::new();
-        let mut off = 0;
-        for b in &self.blocks {
-            if (off..off + b.occurrences).any(|c| null[c].abs() > 1e-8) {
-                params.push(b.parameter.name().to_string());
+        DMatrix::from_fn(nw, nw, |i, j| {
+            f64::from(u8::from(i == j)) - d22[(i, j)] * expanded[j]
+        })
+    }
+
+    /// The error for a singular `I - D22 Delta`: the parameters whose
+    /// occurrences carry the right singular vector of the smallest singular
+    /// value (all of them if the SVD fails).
+    pub(crate) fn ill_posed(&self, deltas: &[f64], context: &str, cond: f64) -> Error {
+        let names = |keep: &dyn Fn(usize, usize) -> bool| -> Vec<String> {
+            let mut off = 0;
+            let mut out = Vec::new();
+            for b in &self.blocks {
+                if keep(off, b.occurrences) {
+                    out.push(b.parameter.name().to_string());
+                }
+                off += b.occurrences;
             }
-            off += b.occurrences;
-        }
-        Err(Error::IllPosed {
+            out
+        };
+        let params = match svd(&self.loop_matrix(deltas)) {
+            Some(d) if !d.singular_values.is_empty() => {
+                let null = d.v.column(d.singular_values.len() - 1).clone_owned();
+                names(&|off, r| (off..off + r).any(|c| null[c].abs() > 1e-8))
+            }
+            _ => names(&|_, _| true),
+        };
+        Error::IllPosed {
             context: context.to_string(),
             params,
             cond,
-        })
+        }
     }
 
     /// One value per block expanded to one per occurrence.

@@ -269,6 +269,13 @@ impl StateSpace {
         )
     }
 
+    /// Whether every entry of `A, B, C, D` is finite.
+    pub fn is_finite(&self) -> bool {
+        [&self.a, &self.b, &self.c, &self.d]
+            .iter()
+            .all(|m| m.iter().all(|x| x.is_finite()))
+    }
+
     /// Keeps the states `states` of the current coordinates (truncation).
     pub(crate) fn keep_states(&self, states: &[usize]) -> Self {
         Self::from_parts(
