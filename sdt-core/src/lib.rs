@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod error;
+pub mod kinematics;
 pub mod lft;
 pub mod linalg;
 pub mod linsys;

@@ -7,8 +7,10 @@ mod eval;
 mod model;
 mod param;
 mod reduce;
+mod value;
 
 pub use arith::Expr;
 pub use model::{DeltaBlock, Lft};
 pub use param::{Parameter, Range};
 pub use reduce::{BlockReduction, LftReduction};
+pub use value::{matrix, nominal_matrix, Value};
