@@ -74,7 +74,7 @@ pub fn mass_properties(d_o: &Matrix6<f64>) -> Result<MassProperties> {
         return Err(err("the model is not symmetric".into()));
     }
     let mass = d_o[(0, 0)];
-    if !(mass > 0.0) {
+    if mass <= 0.0 {
         return Err(err(format!("the mass D_O[0][0] = {mass} is not positive")));
     }
     if (d_o.fixed_view::<3, 3>(0, 0) - Matrix3::identity() * mass).norm() > tol {
@@ -110,7 +110,7 @@ pub fn check_inertia(j: &Matrix3<f64>) -> std::result::Result<(), String> {
     let eig = nalgebra::SymmetricEigen::new(0.5 * (j + j.transpose())).eigenvalues;
     let mut m: Vec<f64> = eig.iter().copied().collect();
     m.sort_by(f64::total_cmp);
-    if !(m[0] > 0.0) {
+    if m[0] <= 0.0 {
         return Err(format!(
             "the inertia is not positive definite (principal moments {m:?})"
         ));

@@ -13,7 +13,7 @@ pub enum Value {
     /// A number (SI units).
     Number(f64),
     /// A parameter-dependent expression (1x1, no states).
-    Lft(Lft),
+    Lft(Box<Lft>),
 }
 
 impl From<f64> for Value {
@@ -26,7 +26,7 @@ impl From<&Parameter> for Value {
     /// The parameter's LFT variable (for an angle, `tan(theta / 4)`: angles
     /// enter blocks through the rotation builders, not as plain values).
     fn from(p: &Parameter) -> Self {
-        Value::Lft(Lft::parameter(p))
+        Value::Lft(Box::new(Lft::parameter(p)))
     }
 }
 
@@ -47,7 +47,7 @@ impl Value {
         Ok(if lft.blocks().is_empty() {
             Value::Number(lft.augmented().d()[(0, 0)])
         } else {
-            Value::Lft(lft)
+            Value::Lft(Box::new(lft))
         })
     }
 
@@ -91,7 +91,7 @@ impl Value {
     pub fn to_lft(&self) -> Result<Lft> {
         match self {
             Value::Number(x) => Lft::scalar(*x),
-            Value::Lft(l) => Ok(l.clone()),
+            Value::Lft(l) => Ok((**l).clone()),
         }
     }
 }
