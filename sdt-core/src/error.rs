@@ -83,6 +83,10 @@ pub enum Error {
         hi: f64,
     },
 
+    /// Block data that is not physically admissible, or a block that cannot be built.
+    #[error("block `{block}`: {reason}")]
+    Block { block: String, reason: String },
+
     /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },
