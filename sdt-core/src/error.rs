@@ -87,6 +87,15 @@ pub enum Error {
     #[error("block `{block}`: {reason}")]
     Block { block: String, reason: String },
 
+    /// A model description that is malformed or inadmissible: the file, the
+    /// key path (e.g. `joints.sadm2.axis`) and the reason.
+    #[error("{file}: {key}: {reason}")]
+    Spec {
+        file: String,
+        key: String,
+        reason: String,
+    },
+
     /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },

@@ -12,6 +12,7 @@ pub mod kinematics;
 pub mod lft;
 pub mod linalg;
 pub mod linsys;
+pub mod spec;
 
 pub use error::{Error, Result};
 pub use linsys::{FeedbackSign, FrequencyResponse, StateSpace};
