@@ -3,6 +3,7 @@
 //! loading that reports the file and the key path of every error.
 
 pub mod expr;
+pub mod scope;
 
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
