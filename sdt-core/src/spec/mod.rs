@@ -4,6 +4,7 @@
 
 pub mod expr;
 pub mod scope;
+pub mod validate;
 
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};

@@ -283,24 +283,24 @@ impl Scope {
                     wrap(Ok(acc))?
                 }
             },
-            Expr::Call(f, a) => {
-                match self.eval(a, key)? {
-                    Value::Number(x) => {
-                        let r = f.apply(x);
-                        if !r.is_finite() {
-                            return Err(self.error(key, format!("{}({x}) is not finite", f.name())));
-                        }
-                        Value::Number(r)
+            Expr::Call(f, a) => match self.eval(a, key)? {
+                Value::Number(x) => {
+                    let r = f.apply(x);
+                    if !r.is_finite() {
+                        return Err(self.error(key, format!("{}({x}) is not finite", f.name())));
                     }
-                    Value::Lft(_) => return Err(self.error(
+                    Value::Number(r)
+                }
+                Value::Lft(_) => {
+                    return Err(self.error(
                         key,
                         format!(
                             "{}() of a parameter is not rational: its argument must be constant",
                             f.name()
                         ),
-                    )),
+                    ))
                 }
-            }
+            },
         })
     }
 }
