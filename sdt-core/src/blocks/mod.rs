@@ -14,6 +14,8 @@
 //! unit axes) is checked at the nominal and, where a datum's range is known,
 //! at its bounds.
 
+pub mod flexible;
+
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};

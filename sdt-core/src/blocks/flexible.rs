@@ -1,0 +1,654 @@
+//! One-port and N-port flexible bodies (BLOCKS.md section 3).
+//!
+//! The body is described by its clamped-at-`P` modes: `n` modal
+//! coordinates `eta` (state `x = [eta; etad]`, `2n` states), natural
+//! frequencies `Om = diag(omega_j)`, damping ratios `xi_j`, participation
+//! factors `L_P` (`n x 6`, row `l_j` per mode, at `P`, body frame) and, for
+//! an N-port body, the mode shapes `Phi_Ci` (`6 x n`, mass-normalised) at
+//! each child point `C_i`. With `D_P` the rigid direct model at `P`:
+//!
+//! ```text
+//! etadd    = -Om (Om eta + 2 xi etad) - L_P Xdd_P + sum_i Phi_Ci^T W_{./b,Ci}
+//! Xdd_Ci   = tau_{Ci P} Xdd_P + Phi_Ci etadd
+//! W_{b/.,P} = -(D_P Xdd_P + L_P^T etadd) + sum_i tau_{Ci P}^T W_{./b,Ci}
+//! ```
+//!
+//! Inputs `[W_{./b,C1}; ...; Xdd_P]`, outputs `[Xdd_C1; ...; W_{b/.,P}]`
+//! (the one-port body has no child ports). The model is built as two
+//! static stages in series — the first computes `etadd` once, the second
+//! reuses it for every output — so that each datum enters once per place
+//! it appears in the equations: `omega_j` twice (`Om (Om eta + ...)`), the
+//! mass 3 times (the `m I3` block of `D_P`), an inertia entry once.
+//!
+//! Boundary conditions are changed by channel inversion: the parent port
+//! (channels `6N..6N+6`) can always be inverted with [`Lft::invio`] (its
+//! feed-through is minus the residual mass), which frees the body at `P`;
+//! a child port is clamped with [`inverted_port`] or, on some of its
+//! channels, [`inverted_channels`].
+
+use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
+
+use super::{
+    accel_names, block_error, check_damping_ratio, check_inertia_values, check_positive,
+    nominal_mat3, nominal_vec3, wrench_names, Mat3, Vec3,
+};
+use crate::error::{Error, Result};
+use crate::kinematics::{difference, rigid_model, tau_lft};
+use crate::lft::{matrix, Lft, Value};
+use crate::linsys::StateSpace;
+
+/// One clamped-at-`P` mode of a flexible body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// Natural frequency `omega_j` of the body clamped at `P`, rad/s (> 0).
+    pub omega: Value,
+    /// Damping ratio of this mode (dimensionless, in `[0, 1)`); `None`
+    /// takes the body's common ratio.
+    pub damping: Option<Value>,
+    /// Row `l_j` of the participation factors `L_P` at `P`, body frame:
+    /// `l_j = phi_j^T M R_P` with `phi_j` mass-normalised and `R_P` the
+    /// rigid-body modes of `P`; translations kg^(1/2), rotations kg^(1/2) m.
+    pub participation: [Value; 6],
+    /// Column `j` of `Phi_Ci` for each child port (same order as the
+    /// body's children): displacement (kg^(-1/2)) and rotation
+    /// (kg^(-1/2) rad per unit modal coordinate) of `C_i`. Empty for a
+    /// one-port body.
+    pub shapes: Vec<[Value; 6]>,
+}
+
+/// Data of a flexible body; every vector is in the body frame, from its origin `O`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlexibleBodyData {
+    /// Total mass, kg (> 0).
+    pub mass: Value,
+    /// Inertia at the centre of mass `G`, kg m^2.
+    pub inertia: Mat3,
+    /// `O -> G`, m.
+    pub com: Vec3,
+    /// `O -> P`, the parent port, m.
+    pub parent: Vec3,
+    /// Common damping ratio `xi` of the modes (dimensionless, in `[0, 1)`).
+    pub damping: Value,
+    /// The kept clamped-at-`P` modes (at least one).
+    pub modes: Vec<Mode>,
+    /// Child ports: name and `O -> C_i`, m. Empty for a one-port body.
+    pub children: Vec<(String, Vec3)>,
+}
+
+/// The flexible body `block`: the one-port body when `data.children` is
+/// empty, the N-port body otherwise (channel layout in the module
+/// documentation; names `block.Ci.W(k)`, `block.P.Xdd(k)` in,
+/// `block.Ci.Xdd(k)`, `block.P.W(k)` out).
+///
+/// Errors (`Error::Block`): no mode, a mass, frequency or damping ratio out
+/// of range, an inadmissible inertia, non-finite data, a shape count that
+/// differs from the child count, duplicate port names, or a residual mass
+/// `D_P - L_P^T L_P` that is not positive semi-definite at the nominal
+/// (tolerance `1e-9 |D_P|`; the error gives the smallest eigenvalue).
+pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
+    check_data(block, data)?;
+    let n = data.modes.len();
+    let nc = data.children.len();
+    let stage1 = modal_stage(data)?;
+    let stage2 = output_stage(data)?;
+    let abcd = stage1.series(&stage2)?;
+    let (inputs, outputs) = channel_names(block, data);
+    debug_assert_eq!(
+        (abcd.nu(), abcd.ny()),
+        (2 * n + 6 * nc + 6, 2 * n + 6 * nc + 6)
+    );
+    let body = Lft::with_states(&abcd, 2 * n)?.renamed(inputs, outputs)?;
+    Ok(body.reduce(None)?.model)
+}
+
+/// Clamps child port `port` (index in the body's children, from 0) on all
+/// six channels: see [`inverted_channels`].
+pub fn inverted_port(block: &str, lft: &Lft, port: usize) -> Result<Lft> {
+    inverted_channels(block, lft, port, &[0, 1, 2, 3, 4, 5])
+}
+
+/// Turns channels `channels` (0..6 within the port: 0-2 force/translation,
+/// 3-5 torque/rotation) of child port `port` of the flexible body `lft`
+/// (built by [`flexible_body`] for `block`, other ports possibly already
+/// inverted) into parent-port channels: `invio` of those channel pairs,
+/// then a change of sign of the wrench that becomes an output. The port
+/// then takes the prescribed acceleration `block.Ci.Xdd(k)` in and gives the
+/// wrench the body applies there, `block.Ci.W(k)`, out; channels stay in
+/// place. With a zero acceleration input the port is clamped on those
+/// channels.
+///
+/// The channels' feed-through (`Phi_Ci Phi_Ci^T` restricted to them, rank
+/// at most `n`) must be invertible: as many modes with independent shapes
+/// at `C_i` as channels. Otherwise an `Error::Block` names the port, the
+/// rank, and the number of modes needed.
+pub fn inverted_channels(block: &str, lft: &Lft, port: usize, channels: &[usize]) -> Result<Lft> {
+    let name = child_port_name(block, lft, port)?;
+    check_channel_list(block, &name, channels)?;
+    let idx: Vec<usize> = channels.iter().map(|c| 6 * port + c).collect();
+    let rank = feedthrough_rank(lft, &idx)?;
+    let refusal = || clamp_refusal(block, &name, channels, rank);
+    if rank < idx.len() {
+        return Err(refusal());
+    }
+    let inverted = match lft.invio(&idx) {
+        Ok(l) => l,
+        Err(Error::Singular { .. }) => return Err(refusal()),
+        Err(e) => return Err(e),
+    };
+    let mut signs = DMatrix::identity(lft.ny(), lft.ny());
+    for &i in &idx {
+        signs[(i, i)] = -1.0;
+    }
+    let (inputs, outputs) = (inverted.inputs().to_vec(), inverted.outputs().to_vec());
+    inverted
+        .series(&Lft::constant(signs)?)?
+        .renamed(inputs, outputs)
+}
+
+/// The rigid direct dynamic model at `point`, `D_P = tau_GP^T D_G tau_GP`,
+/// as a 6x6 static LFT (kg, kg m, kg m^2): the mass occurs 3 times (the
+/// `m I3` block of `D_G`), each inertia entry once per position in `J_G`.
+/// `com` is `O -> G`, `point` is `O -> P`, m.
+pub fn rigid_model_lft(mass: &Value, inertia: &Mat3, com: &Vec3, point: &Vec3) -> Result<Lft> {
+    let z = || Value::Number(0.0);
+    let d_g: Vec<Vec<Value>> = (0..6)
+        .map(|i| {
+            (0..6)
+                .map(|j| match (i < 3, j < 3) {
+                    (true, true) if i == j => mass.clone(),
+                    (false, false) => inertia[i - 3][j - 3].clone(),
+                    _ => z(),
+                })
+                .collect()
+        })
+        .collect();
+    let tau_gp = tau_lft(&difference(point, com)?)?;
+    let d_g = matrix(&d_g)?;
+    prod(&prod(&transposed(&tau_gp)?, &d_g)?, &tau_gp)
+}
+
+/// The nominal residual mass `D_P - L_P^T L_P` of a body (kg, kg m, kg m^2):
+/// its high-frequency direct model.
+pub fn residual_mass(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
+    let d_p = nominal_rigid_model(data)?;
+    let l = nominal_participation(data)?;
+    Ok(d_p - l.transpose() * l)
+}
+
+/// The transpose of a static LFT: `[[D11, D12], [D21, D22]]^T` closed by
+/// the same `Delta` (diagonal, hence its own transpose).
+pub fn transposed(l: &Lft) -> Result<Lft> {
+    if l.nx() != 0 {
+        return Err(Error::dimension(
+            "transpose of an LFT",
+            format!(
+                "only static LFTs are transposed; this one has {} states",
+                l.nx()
+            ),
+        ));
+    }
+    let dt = l.augmented().d().transpose();
+    if l.blocks().is_empty() {
+        return Lft::constant(dt);
+    }
+    Lft::from_augmented(StateSpace::gain(dt)?, l.ny(), l.nu(), l.blocks().to_vec())
+}
+
+// ---------------------------------------------------------------- checks
+
+fn check_data(block: &str, data: &FlexibleBodyData) -> Result<()> {
+    if data.modes.is_empty() {
+        return Err(block_error(
+            block,
+            "a flexible body needs at least one mode (use a rigid body otherwise)",
+        ));
+    }
+    check_positive(block, "mass", &data.mass)?;
+    check_inertia_values(block, &data.inertia)?;
+    check_point(block, "centre of mass", &data.com)?;
+    check_point(block, "parent port P", &data.parent)?;
+    check_ports(block, data)?;
+    for (j, mode) in data.modes.iter().enumerate() {
+        check_mode(block, data, j, mode)?;
+    }
+    check_residual_mass(block, data)
+}
+
+fn check_point(block: &str, what: &str, p: &Vec3) -> Result<()> {
+    let v = nominal_vec3(p)?;
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(block_error(
+            block,
+            format!("{what} {:?} is not finite", v.as_slice()),
+        ))
+    }
+}
+
+fn check_ports(block: &str, data: &FlexibleBodyData) -> Result<()> {
+    for (i, (name, point)) in data.children.iter().enumerate() {
+        if name.is_empty() || name == "P" {
+            return Err(block_error(
+                block,
+                format!(
+                    "child port {} has the name `{name}` (empty, or that of the parent port)",
+                    i + 1
+                ),
+            ));
+        }
+        if data.children[..i].iter().any(|(other, _)| other == name) {
+            return Err(block_error(
+                block,
+                format!("two child ports are called `{name}`"),
+            ));
+        }
+        check_point(block, &format!("child port {name}"), point)?;
+    }
+    Ok(())
+}
+
+fn check_mode(block: &str, data: &FlexibleBodyData, j: usize, mode: &Mode) -> Result<()> {
+    let what = |s: &str| format!("mode {} {s}", j + 1);
+    check_positive(block, &what("frequency omega"), &mode.omega)?;
+    let xi = mode.damping.as_ref().unwrap_or(&data.damping);
+    check_damping_ratio(block, &what("damping ratio"), xi)?;
+    if mode.shapes.len() != data.children.len() {
+        return Err(block_error(
+            block,
+            format!(
+                "mode {} has {} shapes for {} child ports",
+                j + 1,
+                mode.shapes.len(),
+                data.children.len()
+            ),
+        ));
+    }
+    let finite =
+        |row: &[Value; 6]| -> Result<bool> { Ok(nominal_row(row)?.iter().all(|x| x.is_finite())) };
+    if !finite(&mode.participation)? {
+        return Err(block_error(
+            block,
+            what("participation factors are not finite"),
+        ));
+    }
+    for (shape, (port, _)) in mode.shapes.iter().zip(&data.children) {
+        if !finite(shape)? {
+            return Err(block_error(
+                block,
+                what(&format!("shape at {port} is not finite")),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
+/// lags behind, cannot be negative.
+fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
+    let d_p = nominal_rigid_model(data)?;
+    let residual = residual_mass(data)?;
+    let scale = SymmetricEigen::new(d_p).eigenvalues.amax();
+    let smallest = SymmetricEigen::new(0.5 * (residual + residual.transpose()))
+        .eigenvalues
+        .min();
+    if smallest.is_finite() && smallest >= -1e-9 * scale {
+        return Ok(());
+    }
+    Err(block_error(
+        block,
+        format!(
+            "residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units)",
+            short(smallest)
+        ),
+    ))
+}
+
+/// A number with at most 6 decimals and no trailing zeros (scientific when tiny).
+fn short(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        return format!("{x:e}");
+    }
+    let s = format!("{x:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+fn nominal_row(row: &[Value; 6]) -> Result<[f64; 6]> {
+    let mut out = [0.0; 6];
+    for (o, v) in out.iter_mut().zip(row) {
+        *o = v.nominal()?;
+    }
+    Ok(out)
+}
+
+fn nominal_rigid_model(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
+    let m = data.mass.nominal()?;
+    let j: Matrix3<f64> = nominal_mat3(&data.inertia)?;
+    let gp: Vector3<f64> = nominal_vec3(&data.parent)? - nominal_vec3(&data.com)?;
+    Ok(rigid_model(m, &j, &gp))
+}
+
+fn nominal_participation(data: &FlexibleBodyData) -> Result<DMatrix<f64>> {
+    let n = data.modes.len();
+    let mut l = DMatrix::zeros(n, 6);
+    for (j, mode) in data.modes.iter().enumerate() {
+        for (k, x) in nominal_row(&mode.participation)?.iter().enumerate() {
+            l[(j, k)] = *x;
+        }
+    }
+    Ok(l)
+}
+
+// ---------------------------------------------------------------- assembly
+
+/// `a * b` as matrices (`b` acts first), never the scalar rule of `*`.
+fn prod(a: &Lft, b: &Lft) -> Result<Lft> {
+    b.series(a)
+}
+
+/// The `len x total` matrix that picks entries `from..from + len`.
+fn pick(from: usize, len: usize, total: usize) -> Result<Lft> {
+    let mut s = DMatrix::zeros(len, total);
+    for k in 0..len {
+        s[(k, from + k)] = 1.0;
+    }
+    Lft::constant(s)
+}
+
+fn scaled_value(v: &Value, k: f64) -> Result<Value> {
+    match v {
+        Value::Number(x) => Ok(Value::Number(k * x)),
+        Value::Lft(l) => Value::from_lft(l.scaled(k)?),
+    }
+}
+
+fn diagonal(entries: Vec<Value>) -> Result<Lft> {
+    let n = entries.len();
+    let rows: Vec<Vec<Value>> = entries
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            (0..n)
+                .map(|j| {
+                    if i == j {
+                        v.clone()
+                    } else {
+                        Value::Number(0.0)
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    matrix(&rows)
+}
+
+/// Column positions of the first stage's inputs `[eta; etad; W_C1..; Xdd_P]`.
+struct Layout {
+    n: usize,
+    nc: usize,
+}
+
+impl Layout {
+    fn new(data: &FlexibleBodyData) -> Self {
+        Layout {
+            n: data.modes.len(),
+            nc: data.children.len(),
+        }
+    }
+    fn eta(&self) -> usize {
+        0
+    }
+    fn etad(&self) -> usize {
+        self.n
+    }
+    fn wrenches(&self) -> usize {
+        2 * self.n
+    }
+    fn accel(&self) -> usize {
+        2 * self.n + 6 * self.nc
+    }
+    /// Width of `[eta; etad; u]`.
+    fn width(&self) -> usize {
+        2 * self.n + 6 * self.nc + 6
+    }
+}
+
+/// Stage 1: `[eta; etad; u] -> [eta; etad; u; etadd]`, with
+/// `etadd = -Om (Om eta + 2 xi etad) - L_P Xdd_P + sum_i Phi_Ci^T W_i`.
+fn modal_stage(data: &FlexibleBodyData) -> Result<Lft> {
+    let lay = Layout::new(data);
+    let (n, w) = (lay.n, lay.width());
+    let om = diagonal(data.modes.iter().map(|m| m.omega.clone()).collect())?;
+    let two_xi = diagonal(
+        data.modes
+            .iter()
+            .map(|m| scaled_value(m.damping.as_ref().unwrap_or(&data.damping), 2.0))
+            .collect::<Result<_>>()?,
+    )?;
+    let participation: Vec<Vec<Value>> = data
+        .modes
+        .iter()
+        .map(|m| m.participation.to_vec())
+        .collect();
+    let q =
+        prod(&om, &pick(lay.eta(), n, w)?)?.try_add(&prod(&two_xi, &pick(lay.etad(), n, w)?)?)?;
+    let mut etadd = prod(&om, &q)?
+        .scaled(-1.0)?
+        .try_sub(&prod(&matrix(&participation)?, &pick(lay.accel(), 6, w)?)?)?;
+    if lay.nc > 0 {
+        // Row j of [Phi_C1^T, ..., Phi_CN^T]: the shapes of mode j at every child.
+        let phi_t: Vec<Vec<Value>> = data
+            .modes
+            .iter()
+            .map(|m| m.shapes.iter().flat_map(|s| s.iter().cloned()).collect())
+            .collect();
+        etadd = etadd.try_add(&prod(
+            &matrix(&phi_t)?,
+            &pick(lay.wrenches(), 6 * lay.nc, w)?,
+        )?)?;
+    }
+    Lft::constant(DMatrix::identity(w, w))?.stack_outputs(&etadd)
+}
+
+/// Stage 2: `[eta; etad; u; etadd] -> [etad; etadd; Xdd_C1..; W_{b/.,P}]`.
+fn output_stage(data: &FlexibleBodyData) -> Result<Lft> {
+    let lay = Layout::new(data);
+    let (n, nc) = (lay.n, lay.nc);
+    let w = lay.width() + n;
+    let at_etadd = pick(lay.width(), n, w)?;
+    let at_accel = pick(lay.accel(), 6, w)?;
+    let l_t: Vec<Vec<Value>> = (0..6)
+        .map(|k| {
+            data.modes
+                .iter()
+                .map(|m| m.participation[k].clone())
+                .collect()
+        })
+        .collect();
+    let d_p = rigid_model_lft(&data.mass, &data.inertia, &data.com, &data.parent)?;
+    let mut w_p = prod(&d_p, &at_accel)?
+        .try_add(&prod(&matrix(&l_t)?, &at_etadd)?)?
+        .scaled(-1.0)?;
+    let mut out = pick(lay.etad(), n, w)?.stack_outputs(&at_etadd)?;
+    if nc > 0 {
+        let taus = child_kinematics(data)?;
+        let phi: Vec<Vec<Value>> = (0..nc)
+            .flat_map(|i| (0..6).map(move |k| (i, k)))
+            .map(|(i, k)| data.modes.iter().map(|m| m.shapes[i][k].clone()).collect())
+            .collect();
+        let xdd_c = prod(&taus, &at_accel)?.try_add(&prod(&matrix(&phi)?, &at_etadd)?)?;
+        out = out.stack_outputs(&xdd_c)?;
+        // Child wrenches reach P through tau_{Ci P}^T.
+        let at_wrenches = pick(lay.wrenches(), 6 * nc, w)?;
+        w_p = w_p.try_add(&prod(&transposed(&taus)?, &at_wrenches)?)?;
+    }
+    out.stack_outputs(&w_p)
+}
+
+/// `[tau_{C1 P}; ...; tau_{CN P}]` (`6N x 6`), `C_i P = P - C_i`.
+fn child_kinematics(data: &FlexibleBodyData) -> Result<Lft> {
+    let mut taus: Option<Lft> = None;
+    for (_, c) in &data.children {
+        let t = tau_lft(&difference(&data.parent, c)?)?;
+        taus = Some(match taus {
+            None => t,
+            Some(s) => s.stack_outputs(&t)?,
+        });
+    }
+    taus.ok_or_else(|| Error::dimension("child kinematics", "no child port"))
+}
+
+fn channel_names(block: &str, data: &FlexibleBodyData) -> (Vec<String>, Vec<String>) {
+    let mut inputs = Vec::new();
+    let mut outputs = Vec::new();
+    for (name, _) in &data.children {
+        inputs.extend(wrench_names(block, name));
+        outputs.extend(accel_names(block, name));
+    }
+    inputs.extend(accel_names(block, "P"));
+    outputs.extend(wrench_names(block, "P"));
+    (inputs, outputs)
+}
+
+// ---------------------------------------------------------------- port inversion
+
+/// The name of child port `port` from the wrench input names `block.Ci.W(k)`.
+fn child_port_name(block: &str, lft: &Lft, port: usize) -> Result<String> {
+    let count = lft.nu().min(lft.ny()) / 6;
+    if port >= count.saturating_sub(1) {
+        return Err(block_error(
+            block,
+            format!(
+                "child port index {port} is out of range (the body has {} child ports)",
+                count.saturating_sub(1)
+            ),
+        ));
+    }
+    let inputs = &lft.inputs()[6 * port..6 * port + 6];
+    let prefix = format!("{block}.");
+    let name = inputs[0]
+        .strip_prefix(&prefix)
+        .and_then(|s| s.strip_suffix(".W(1)"))
+        .map(str::to_string);
+    match name {
+        Some(name)
+            if inputs
+                .iter()
+                .zip(wrench_names(block, &name))
+                .all(|(a, b)| *a == b) =>
+        {
+            Ok(name)
+        }
+        _ => Err(block_error(
+            block,
+            format!(
+                "channels {}..{} ({}, ...) are not the wrench inputs of a child port of `{block}` (already inverted?)",
+                6 * port,
+                6 * port + 5,
+                inputs[0]
+            ),
+        )),
+    }
+}
+
+fn check_channel_list(block: &str, port: &str, channels: &[usize]) -> Result<()> {
+    let mut sorted = channels.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if channels.is_empty() || sorted.len() != channels.len() || sorted.iter().any(|&c| c >= 6) {
+        return Err(block_error(
+            block,
+            format!("channels {channels:?} of child port {port}: need distinct indices in 0..6"),
+        ));
+    }
+    Ok(())
+}
+
+/// Numerical rank of the nominal feed-through on `idx` x `idx`.
+fn feedthrough_rank(lft: &Lft, idx: &[usize]) -> Result<usize> {
+    let d = lft.nominal()?.d().clone();
+    let sub = DMatrix::from_fn(idx.len(), idx.len(), |i, j| d[(idx[i], idx[j])]);
+    if sub.iter().any(|x| !x.is_finite()) {
+        return Ok(0);
+    }
+    let sv = sub.singular_values();
+    let tol = sv.max() * 1e-10;
+    Ok(sv.iter().filter(|&&s| s > tol && s > 0.0).count())
+}
+
+fn clamp_refusal(block: &str, port: &str, channels: &[usize], rank: usize) -> Error {
+    let k = channels.len();
+    let what = if k == 6 {
+        "its 6 channels".to_string()
+    } else {
+        let names: Vec<String> = channels.iter().map(|c| format!("W({})", c + 1)).collect();
+        format!("{k} of its channels ({})", names.join(", "))
+    };
+    block_error(
+        block,
+        format!(
+            "clamping child port {port} inverts {what}, but its feed-through Phi Phi^T has rank {rank}: \
+             at least {k} modes with independent shapes at {port} are needed; invert fewer channels"
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blocks::{diag3, vec3};
+
+    fn one_mode(omega: f64, l: [f64; 6]) -> Mode {
+        Mode {
+            omega: Value::Number(omega),
+            damping: None,
+            participation: l.map(Value::Number),
+            shapes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn transposed_lft_is_the_transpose() {
+        let t = tau_lft(&vec3(0.3, -0.5, 2.0)).unwrap();
+        let tt = transposed(&t).unwrap();
+        assert_eq!(tt.augmented().d(), &t.augmented().d().transpose());
+    }
+
+    #[test]
+    fn rigid_model_lft_matches_kinematics() {
+        let (com, p) = (vec3(0.2, 1.0, -0.4), vec3(-0.5, 0.1, 0.3));
+        let j = diag3(2.0, 3.0, 4.0);
+        let d = rigid_model_lft(&Value::Number(5.0), &j, &com, &p).unwrap();
+        let want = rigid_model(
+            5.0,
+            &Matrix3::from_diagonal(&Vector3::new(2.0, 3.0, 4.0)),
+            &Vector3::new(-0.7, -0.9, 0.7),
+        );
+        let got = d.augmented().d();
+        assert!((0..6).all(|i| (0..6).all(|k| (got[(i, k)] - want[(i, k)]).abs() < 1e-13)));
+    }
+
+    #[test]
+    fn no_mode_and_bad_shape_count_are_refused() {
+        let mut data = FlexibleBodyData {
+            mass: Value::Number(1.0),
+            inertia: diag3(1.0, 1.0, 1.0),
+            com: vec3(0.0, 0.0, 0.0),
+            parent: vec3(0.0, 0.0, 0.0),
+            damping: Value::Number(0.01),
+            modes: Vec::new(),
+            children: Vec::new(),
+        };
+        assert!(flexible_body("b", &data).is_err());
+        data.modes
+            .push(one_mode(1.0, [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(flexible_body("b", &data).is_ok());
+        data.children.push(("C".into(), vec3(1.0, 0.0, 0.0)));
+        let err = flexible_body("b", &data).unwrap_err().to_string();
+        assert!(
+            err.contains("mode 1 has 0 shapes for 1 child ports"),
+            "{err}"
+        );
+        assert_eq!(short(-3.2000000001), "-3.2");
+    }
+}
