@@ -89,7 +89,7 @@ pub enum Error {
 
     /// A model description that is malformed or inadmissible: the file, the
     /// key path (e.g. `joints.sadm2.axis`) and the reason.
-    #[error("{file}: {key}: {reason}")]
+    #[error("{}", spec_message(.file, .key, .reason))]
     Spec {
         file: String,
         key: String,
@@ -99,6 +99,14 @@ pub enum Error {
     /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },
+}
+
+fn spec_message(file: &str, key: &str, reason: &str) -> String {
+    if key.is_empty() {
+        format!("{file}: {reason}")
+    } else {
+        format!("{file}: {key}: {reason}")
+    }
 }
 
 impl Error {

@@ -6,6 +6,7 @@
 //! Units are SI throughout; angles are in radians.
 
 pub mod analysis;
+pub mod assembly;
 pub mod blocks;
 pub mod error;
 pub mod kinematics;
