@@ -15,6 +15,7 @@
 //! at its bounds.
 
 pub mod flexible;
+pub mod rotation;
 
 use nalgebra::{Matrix3, Vector3};
 
