@@ -330,6 +330,62 @@ impl Lft {
         Ok(lft)
     }
 
+    /// Internal connections (like MATLAB's `connect`): each `(input,
+    /// output)` pair feeds external output `output` into external input
+    /// `input` (`u_input = v_input + y_output`); then keeps the external
+    /// inputs `keep_inputs` and outputs `keep_outputs`, in that order.
+    pub fn connect(
+        &self,
+        connections: &[(usize, usize)],
+        keep_inputs: &[usize],
+        keep_outputs: &[usize],
+    ) -> Result<Lft> {
+        use crate::linsys::state_space::check_indices;
+        let (ins, outs): (Vec<usize>, Vec<usize>) = connections.iter().copied().unzip();
+        check_indices("input", &ins, self.nu)?;
+        check_indices("output", &outs, self.ny)?;
+        check_indices("input", keep_inputs, self.nu)?;
+        check_indices("output", keep_outputs, self.ny)?;
+        if keep_inputs.is_empty() || keep_outputs.is_empty() {
+            return Err(Error::Empty {
+                context: "LFT connection".into(),
+                detail: format!(
+                    "{} inputs and {} outputs kept",
+                    keep_inputs.len(),
+                    keep_outputs.len()
+                ),
+            });
+        }
+        let conns: Vec<interconnect::Connection> = connections
+            .iter()
+            .map(|&(input, output)| interconnect::Connection {
+                input,
+                output,
+                gain: 1.0,
+            })
+            .collect();
+        let closed = interconnect::close(&self.sys, &conns, "LFT connection")?;
+        let nw = self.delta_size();
+        let i: Vec<usize> = keep_inputs
+            .iter()
+            .copied()
+            .chain(self.nu..self.nu + nw)
+            .collect();
+        let o: Vec<usize> = keep_outputs
+            .iter()
+            .copied()
+            .chain(self.ny..self.ny + nw)
+            .collect();
+        let lft = Lft {
+            sys: closed.select_unchecked(&i, &o),
+            nu: keep_inputs.len(),
+            ny: keep_outputs.len(),
+            blocks: self.blocks.clone(),
+        };
+        lft.check_well_posed("connection")?;
+        Ok(lft)
+    }
+
     /// Selection and reordering of external channels (indices from 0).
     pub fn select(&self, inputs: &[usize], outputs: &[usize]) -> Result<Lft> {
         crate::linsys::state_space::check_indices("input", inputs, self.nu)?;
