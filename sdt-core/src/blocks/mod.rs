@@ -15,7 +15,10 @@
 //! at its bounds.
 
 pub mod flexible;
+pub mod joint;
+pub mod jointed_body;
 pub mod rotation;
+pub mod spring_damper;
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,0 +1,169 @@
+//! Revolute joint, with or without a configuration angle, and the joint
+//! mechanism (hinge stiffness and damping) of BLOCKS.md section 3.
+//!
+//! The joint sits between a parent (port `parent`: twist in, wrench applied
+//! on the parent out) and a child (port `child`: wrench applied by the child
+//! in, twist out), plus the joint channels `Cm` (driving torque in, N m) and
+//! `thdd` (relative angular acceleration out, rad/s^2). Channels:
+//! inputs `[block.child.W(1..6); block.parent.Xdd(1..6); block.Cm]`,
+//! outputs `[block.child.Xdd(1..6); block.parent.W(1..6); block.thdd]`.
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use super::rotation::{check_dcm, diag6, rotation6};
+use super::{accel_names, check_non_negative, check_positive, wrench_names, Angle, UnitAxis};
+use crate::error::Result;
+use crate::lft::{matrix, Lft, Value};
+
+/// Data of a revolute joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RevoluteData {
+    /// Joint axis `v` (unit, parent frame).
+    pub axis: UnitAxis,
+    /// Output-shaft inertia `J_m` about the axis (kg m^2), positive: the
+    /// rotor rigidly attached to the child side.
+    pub shaft_inertia: Value,
+}
+
+/// Data of a joint mechanism `Cm = Cd - k theta - c thetad`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MechanismData {
+    /// Hinge stiffness `k` (N m/rad), not negative.
+    pub stiffness: Value,
+    /// Hinge damping `c` (N m s/rad), not negative.
+    pub damping: Value,
+}
+
+/// `e = [0; v]`: the joint rate's direction in twist space.
+fn axis_twist(v: &Vector3<f64>) -> DMatrix<f64> {
+    let mut e = DMatrix::zeros(6, 1);
+    e.view_mut((3, 0), (3, 1)).copy_from(v);
+    e
+}
+
+/// Joint channel names: inputs `[child.W; parent.Xdd; Cm]`, outputs `[child.Xdd; parent.W; thdd]`.
+fn joint_names(block: &str) -> (Vec<String>, Vec<String>) {
+    let mut inputs = wrench_names(block, "child");
+    inputs.extend(accel_names(block, "parent"));
+    inputs.push(format!("{block}.Cm"));
+    let mut outputs = accel_names(block, "child");
+    outputs.extend(wrench_names(block, "parent"));
+    outputs.push(format!("{block}.thdd"));
+    (inputs, outputs)
+}
+
+/// The revolute joint in the parent frame (BLOCKS.md section 3), static,
+/// `e = [0; v]`, `T` the torque of the child's wrench:
+/// `thdd = (Cm + v^T T) / J_m - e^T Xdd_in`, `Xdd_out = Xdd_in + e thdd`,
+/// `W_{r/.,P} = W_{./r,P} - e (Cm + v^T T)`. `J_m` occurs once (through `1 / J_m`).
+pub fn revolute_joint(block: &str, data: &RevoluteData) -> Result<Lft> {
+    check_positive(block, "shaft inertia J_m", &data.shaft_inertia)?;
+    let e = axis_twist(&data.axis.vector());
+    let projector = DMatrix::identity(6, 6) - &e * e.transpose();
+    // y = M0 u + L (1 / J_m) R u with R u = e^T W + Cm, the torque that drives the shaft.
+    let mut m0 = DMatrix::zeros(13, 13);
+    m0.view_mut((0, 6), (6, 6)).copy_from(&projector);
+    m0.view_mut((6, 0), (6, 6)).copy_from(&projector);
+    m0.view_mut((6, 12), (6, 1)).copy_from(&(-&e));
+    m0.view_mut((12, 6), (1, 6)).copy_from(&(-e.transpose()));
+    let mut l = DMatrix::zeros(13, 1);
+    l.view_mut((0, 0), (6, 1)).copy_from(&e);
+    l[12] = 1.0;
+    let mut r = DMatrix::zeros(1, 13);
+    r.view_mut((0, 0), (1, 6)).copy_from(&e.transpose());
+    r[12] = 1.0;
+    let inverse_inertia = (1.0 / data.shaft_inertia.to_lft()?).build()?;
+    let joint =
+        (Lft::constant(m0)? + Lft::constant(l)? * inverse_inertia * Lft::constant(r)?).build()?;
+    finish(block, joint)
+}
+
+/// The revolute joint with its child side in the child frame `R_a`:
+/// `W_{./r}|p = diag(P, P) W_{./r}|a`, `Xdd_out|a = diag(P^T, P^T) Xdd_out|p`,
+/// `P = P_v(theta) R0` (`v` in the parent frame, `R0` the child frame's
+/// orientation at `theta = 0`, checked as a DCM). An angle parameter occurs
+/// 16 times (two 6x6 rotations).
+pub fn revolute_joint_configured(
+    block: &str,
+    data: &RevoluteData,
+    angle: &Angle,
+    orientation: &Matrix3<f64>,
+) -> Result<Lft> {
+    check_dcm(block, orientation)?;
+    let joint = revolute_joint(block, data)?;
+    let to_parent =
+        (rotation6(&data.axis, angle, false)? * Lft::constant(diag6(orientation))?).build()?;
+    let to_child = (Lft::constant(diag6(&orientation.transpose()))?
+        * rotation6(&data.axis, angle, true)?)
+    .build()?;
+    let rest = Lft::constant(DMatrix::identity(7, 7))?;
+    let configured = (to_child.append(&rest)? * joint * to_parent.append(&rest)?).build()?;
+    finish(block, configured)
+}
+
+/// The joint mechanism: inputs `[block.thdd; block.Cd]`, output `[block.Cm]`,
+/// state `[theta; thetad]` (the deviation from the configuration angle, rad
+/// and rad/s) integrated from `thdd`: `Cm = Cd - k theta - c thetad`.
+pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
+    check_non_negative(block, "hinge stiffness k", &data.stiffness)?;
+    check_non_negative(block, "hinge damping c", &data.damping)?;
+    let n = |x: f64| Value::Number(x);
+    // Rows [thetad; thetadd; Cm], columns [theta; thetad; thdd; Cd].
+    let abcd = matrix(&[
+        vec![n(0.0), n(1.0), n(0.0), n(0.0)],
+        vec![n(0.0), n(0.0), n(1.0), n(0.0)],
+        vec![
+            negated(&data.stiffness)?,
+            negated(&data.damping)?,
+            n(0.0),
+            n(1.0),
+        ],
+    ])?;
+    let mech = Lft::with_states(&abcd, 2)?.renamed(
+        vec![format!("{block}.thdd"), format!("{block}.Cd")],
+        vec![format!("{block}.Cm")],
+    )?;
+    Ok(mech.reduce(None)?.model)
+}
+
+/// Closes a joint mechanism on any model whose last input is a joint
+/// torque `Cm` and last output the joint's `thdd` (a revolute joint, a body
+/// with a revolute joint): `thdd` drives the mechanism, whose `Cm` drives the
+/// joint; the mechanism's `Cd` replaces `Cm` as the last input (named
+/// `block.Cd`) and `thdd` stays the last output. Adds 2 states.
+pub fn with_mechanism(block: &str, jointed: &Lft, data: &MechanismData) -> Result<Lft> {
+    let mech = joint_mechanism(block, data)?;
+    let (nu, ny) = (jointed.nu(), jointed.ny());
+    // A second copy of thdd feeds the mechanism; the first stays an output.
+    let outputs: Vec<usize> = (0..ny).chain(std::iter::once(ny - 1)).collect();
+    let doubled = jointed.select(&(0..nu).collect::<Vec<_>>(), &outputs)?;
+    // The star keeps the joint's other inputs, then the mechanism's Cd.
+    Ok(doubled.star(&mech, 1, 1)?.reduce(None)?.model)
+}
+
+/// The revolute joint with configuration and its mechanism (the assembly
+/// of a `mechanism = {...}` joint): inputs `[child.W; parent.Xdd; Cd]`,
+/// outputs `[child.Xdd; parent.W; thdd]`, 2 states.
+pub fn revolute_with_mechanism(
+    block: &str,
+    data: &RevoluteData,
+    mechanism: &MechanismData,
+    angle: &Angle,
+    orientation: &Matrix3<f64>,
+) -> Result<Lft> {
+    let joint = revolute_joint_configured(block, data, angle, orientation)?;
+    with_mechanism(block, &joint, mechanism)
+}
+
+fn finish(block: &str, joint: Lft) -> Result<Lft> {
+    let (inputs, outputs) = joint_names(block);
+    joint.reduce(None)?.model.renamed(inputs, outputs)
+}
+
+/// `-v` for a value.
+pub(crate) fn negated(v: &Value) -> Result<Value> {
+    match v {
+        Value::Number(x) => Ok(Value::Number(-x)),
+        Value::Lft(l) => Value::from_lft(l.scaled(-1.0)?),
+    }
+}

@@ -1,0 +1,153 @@
+//! Local 6-DOF spring-damper between a child point `C` and a parent point
+//! `P`, centred at `O` (BLOCKS.md section 3): used to close loops of bodies
+//! and to model flexible hinges.
+//!
+//! State `[delta; deltad]` (12): `delta` is the small relative displacement
+//! twist at `O` (m, rad) of the child's point over the parent's,
+//! `deltadd = tau_OC Xdd_C - tau_OP Xdd_P`, `f = K delta + D deltad` the
+//! wrench at `O` that the spring transmits. Both ports take an acceleration
+//! in and give the wrench the spring applies on that body:
+//! `W_{s/.,C} = -tau_OC^T f`, `W_{s/.,P} = tau_OP^T f`.
+//! Inputs `[block.C.Xdd(1..6); block.P.Xdd(1..6)]`, outputs
+//! `[block.C.W(1..6); block.P.W(1..6)]`.
+
+use nalgebra::{DMatrix, Matrix6, SymmetricEigen};
+
+use super::joint::negated;
+use super::{accel_names, block_error, wrench_names, Vec3};
+use crate::error::Result;
+use crate::kinematics::{difference, tau_lft};
+use crate::lft::{matrix, nominal_matrix, Lft, Value};
+
+/// A 6x6 matrix of parameter-dependent entries (row-major).
+pub type Mat6 = [[Value; 6]; 6];
+
+/// Data of a spring-damper. Every datum is in one frame (that of `K` and
+/// `D`), in which both ports' twists and wrenches are expressed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpringDamperData {
+    /// Centre `O` (m).
+    pub center: Vec3,
+    /// Child attachment point `C` (m).
+    pub child_point: Vec3,
+    /// Parent attachment point `P` (m).
+    pub parent_point: Vec3,
+    /// Stiffness `K` at `O` (N/m, N/rad, N m/m, N m/rad by block), symmetric positive semi-definite.
+    pub stiffness: Mat6,
+    /// Damping `D` at `O` (same units times s), symmetric positive semi-definite.
+    pub damping: Mat6,
+}
+
+/// A 6x6 matrix of numbers as values.
+pub fn numbers6(m: &Matrix6<f64>) -> Mat6 {
+    std::array::from_fn(|i| std::array::from_fn(|j| Value::Number(m[(i, j)])))
+}
+
+/// A diagonal 6x6 matrix of values.
+pub fn diagonal6(d: &[Value; 6]) -> Mat6 {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            if i == j {
+                d[i].clone()
+            } else {
+                Value::Number(0.0)
+            }
+        })
+    })
+}
+
+fn rows(m: &Mat6) -> Vec<Vec<Value>> {
+    m.iter().map(|r| r.to_vec()).collect()
+}
+
+/// Symmetric positive semi-definite at the nominal (to 1e-9 of its norm).
+fn check_psd(block: &str, what: &str, m: &Mat6) -> Result<()> {
+    let d = nominal_matrix(&rows(m))?;
+    if d.iter().any(|x| !x.is_finite()) {
+        return Err(block_error(block, format!("{what} has non-finite entries")));
+    }
+    let scale = d.norm();
+    let asym = (&d - d.transpose()).norm();
+    if asym > 1e-9 * scale {
+        return Err(block_error(
+            block,
+            format!("{what} is not symmetric (|M - M^T| = {asym:e})"),
+        ));
+    }
+    let smallest = SymmetricEigen::new(0.5 * (&d + d.transpose()))
+        .eigenvalues
+        .min();
+    if smallest < -1e-9 * scale {
+        return Err(block_error(
+            block,
+            format!("{what} is not positive semi-definite (smallest eigenvalue {smallest})"),
+        ));
+    }
+    Ok(())
+}
+
+/// `tau_AB^T = [[I3, 0], [-[AB]x, I3]]` as a 6x6 static LFT.
+fn tau_transposed_lft(ab: &Vec3) -> Result<Lft> {
+    let z = Value::Number(0.0);
+    // -[AB]x = [[0, z, -y], [-z, 0, x], [y, -x, 0]].
+    let minus_skew = [
+        [z.clone(), ab[2].clone(), negated(&ab[1])?],
+        [negated(&ab[2])?, z.clone(), ab[0].clone()],
+        [ab[1].clone(), negated(&ab[0])?, z],
+    ];
+    let entries: Vec<Vec<Value>> = (0..6)
+        .map(|i| {
+            (0..6)
+                .map(|j| match (i < 3, j < 3) {
+                    (false, true) => minus_skew[i - 3][j].clone(),
+                    _ => Value::Number(if i == j { 1.0 } else { 0.0 }),
+                })
+                .collect()
+        })
+        .collect();
+    matrix(&entries)
+}
+
+/// `rows x cols` with an identity block at `(row, col)`.
+fn placed_identity(rows: usize, cols: usize, row: usize, col: usize, n: usize) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(rows, cols);
+    m.view_mut((row, col), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
+    m
+}
+
+/// The spring-damper block (12 states). `K` and `D` are checked symmetric
+/// positive semi-definite at the nominal; each parameter-dependent entry of
+/// `K` or `D` enters once (twice for a symmetric pair).
+pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
+    check_psd(block, "stiffness K", &data.stiffness)?;
+    check_psd(block, "damping D", &data.damping)?;
+    let oc = difference(&data.child_point, &data.center)?;
+    let op = difference(&data.parent_point, &data.center)?;
+    // Columns of the static matrix: [delta; deltad; Xdd_C; Xdd_P] (24).
+    let state = Lft::constant(placed_identity(12, 24, 0, 0, 12))?;
+    let accel_c = Lft::constant(placed_identity(6, 24, 0, 12, 6))?;
+    let accel_p = Lft::constant(placed_identity(6, 24, 0, 18, 6))?;
+    let mut kd_rows = rows(&data.stiffness);
+    for (r, d) in kd_rows.iter_mut().zip(rows(&data.damping)) {
+        r.extend(d);
+    }
+    // f = [K, D] [delta; deltad], carried to each port.
+    let f = (matrix(&kd_rows)? * state).build()?;
+    let kinematics = (tau_lft(&oc)? * accel_c - tau_lft(&op)? * accel_p).build()?;
+    // [W_C; W_P] = [-tau_OC^T; tau_OP^T] f, with f built once.
+    let spread = (-tau_transposed_lft(&oc)?)
+        .build()?
+        .stack_outputs(&tau_transposed_lft(&op)?)?;
+    let wrenches = (spread * f).build()?;
+    let rates = Lft::constant(placed_identity(6, 24, 0, 6, 6))?;
+    let abcd = rates.stack_outputs(&kinematics)?.stack_outputs(&wrenches)?;
+    let mut inputs = accel_names(block, "C");
+    inputs.extend(accel_names(block, "P"));
+    let mut outputs = wrench_names(block, "C");
+    outputs.extend(wrench_names(block, "P"));
+    Lft::with_states(&abcd, 12)?
+        .reduce(None)?
+        .model
+        .renamed(inputs, outputs)
+}
