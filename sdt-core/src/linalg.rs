@@ -81,6 +81,26 @@ pub fn svd(m: &DMatrix<f64>) -> Option<Svd> {
     })
 }
 
+/// Eigenvalues of a square matrix, by faer (its implicit QR converges on
+/// matrices where nalgebra's Schur iteration does not, e.g. undamped
+/// structural models). `None` if it fails or the matrix is not finite.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<num_complex::Complex64>> {
+    let n = m.nrows();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    if m.ncols() != n || m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let f = faer::Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)]);
+    let ev = f.eigenvalues().ok()?;
+    Some(
+        ev.into_iter()
+            .map(|z| num_complex::Complex64::new(z.re, z.im))
+            .collect(),
+    )
+}
+
 /// Spectral norm (largest singular value); 0 for an empty matrix.
 pub fn norm2(m: &DMatrix<f64>) -> f64 {
     if m.is_empty() {

@@ -34,23 +34,21 @@ impl From<Complex64> for Pole {
 }
 
 impl StateSpace {
-    /// Eigenvalues of `A` (1/s), from nalgebra's real Schur decomposition.
+    /// Eigenvalues of `A` (1/s), from faer's implicit QR iteration
+    /// (nalgebra's Schur iteration fails on some undamped structural models).
     pub fn poles(&self) -> Result<Vec<Complex64>> {
         if self.nx() == 0 {
             return Ok(Vec::new());
         }
-        let schur =
-            nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, 100 * self.nx().max(10))
-                .ok_or_else(|| {
-                    Error::numerical(
-                        "poles",
-                        format!(
-                            "the Schur iteration did not converge on the {}-state A matrix",
-                            self.nx()
-                        ),
-                    )
-                })?;
-        Ok(schur.complex_eigenvalues().iter().copied().collect())
+        crate::linalg::eigenvalues(&self.a).ok_or_else(|| {
+            Error::numerical(
+                "poles",
+                format!(
+                    "the eigenvalue iteration did not converge on the {}-state A matrix",
+                    self.nx()
+                ),
+            )
+        })
     }
 
     /// Damping table: poles sorted by natural frequency, then imaginary part.
