@@ -17,8 +17,12 @@
 pub mod flexible;
 pub mod joint;
 pub mod jointed_body;
+pub mod rigid;
 pub mod rotation;
+pub mod slosh;
 pub mod spring_damper;
+pub mod spring_mass;
+pub mod wheel;
 
 use nalgebra::{Matrix3, Vector3};
 
