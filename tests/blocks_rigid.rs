@@ -98,9 +98,7 @@ fn inverse_model_is_tau_d_inverse_tau_transpose() {
     assert!(err < 1e-12, "inverse model error {err:e}");
     assert_eq!(b.inputs()[6], "sc.B.W(1)");
     assert_eq!(b.outputs()[17], "sc.C.Xdd(6)");
-    // A wrench through G along x gives a_G = F / m everywhere on the body's
-    // translation; symmetric, positive definite (the inverse of the mass
-    // metric seen from the ports).
+    // Reciprocity: the port-to-port inverse model is symmetric.
     assert!(rel_err(&d.d().transpose(), d.d()) < 1e-14);
 }
 
