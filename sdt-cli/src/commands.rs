@@ -97,7 +97,7 @@ fn load(c: &Common) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
     let model = assembly::load(&c.model)?;
     let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    let mut lft = model.lft.substitute(&pairs)?;
+    let mut lft = model.substitute(&pairs)?;
     if let Some(list) = &c.invert {
         let idx = channels(&lft, list, "--invert")?;
         lft = lft.invio(&idx)?;
@@ -135,13 +135,12 @@ pub fn check(c: &Common) -> Outcome {
 pub fn info(c: &Common) -> Outcome {
     let l = load(c)?;
     let lft = &l.lft;
-    let params: Vec<Json> = l
+    // Declared parameters; one fixed by --set shows its value and no occurrence.
+    let rows: Vec<(String, f64, f64, f64, usize)> = l
         .model
-        .lft
-        .blocks()
+        .parameters
         .iter()
-        .map(|b| {
-            let p = &b.parameter;
+        .map(|p| {
             let set = l
                 .values
                 .iter()
@@ -152,12 +151,24 @@ pub fn info(c: &Common) -> Outcome {
                 .iter()
                 .find(|x| x.parameter.name() == p.name())
                 .map_or(0, |x| x.occurrences);
+            (
+                p.name().to_string(),
+                set.unwrap_or(p.nominal()),
+                p.lo(),
+                p.hi(),
+                occurrences,
+            )
+        })
+        .collect();
+    let params: Vec<Json> = rows
+        .iter()
+        .map(|(name, nominal, lo, hi, occ)| {
             Json::object([
-                ("name", Json::Str(p.name().into())),
-                ("nominal", Json::Number(set.unwrap_or(p.nominal()))),
-                ("lo", Json::Number(p.lo())),
-                ("hi", Json::Number(p.hi())),
-                ("occurrences", Json::Int(occurrences as i64)),
+                ("name", Json::Str(name.clone())),
+                ("nominal", Json::Number(*nominal)),
+                ("lo", Json::Number(*lo)),
+                ("hi", Json::Number(*hi)),
+                ("occurrences", Json::Int(*occ as i64)),
             ])
         })
         .collect();
@@ -187,26 +198,10 @@ pub fn info(c: &Common) -> Outcome {
         "{:<16} {:>14} {:>14} {:>14} {:>11}",
         "parameter", "nominal", "lo", "hi", "occurrences"
     );
-    for b in l.model.lft.blocks() {
-        let p = &b.parameter;
-        let occurrences = lft
-            .blocks()
-            .iter()
-            .find(|x| x.parameter.name() == p.name())
-            .map_or(0, |x| x.occurrences);
-        let set = l
-            .values
-            .iter()
-            .find(|(n, _)| n == p.name())
-            .map(|(_, v)| *v);
+    for (name, nominal, lo, hi, occ) in &rows {
         let _ = writeln!(
             out,
-            "{:<16} {:>14.6e} {:>14.6e} {:>14.6e} {:>11}",
-            p.name(),
-            set.unwrap_or(p.nominal()),
-            p.lo(),
-            p.hi(),
-            occurrences
+            "{name:<16} {nominal:>14.6e} {lo:>14.6e} {hi:>14.6e} {occ:>11}"
         );
     }
     Ok(out.trim_end().to_string())

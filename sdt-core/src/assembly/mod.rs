@@ -1,11 +1,24 @@
 //! Assembly: a model description becomes one LFT model with named channels.
+//!
+//! Validation first ([`crate::spec::validate`]), then the joint tree is
+//! assembled bottom up ([`tree`]), then the description's inputs and outputs
+//! are picked from the tree's channels, integrators added for rates and
+//! angles, and the Delta structure reduced.
+
+mod tree;
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
-use crate::lft::Lft;
+use indexmap::IndexMap;
+use nalgebra::DMatrix;
+
+use crate::error::Result;
+use crate::lft::{Lft, Parameter};
+use crate::linsys::StateSpace;
 use crate::spec::scope::Scope;
-use crate::spec::{validate, ModelSpec};
+use crate::spec::validate::{self, split_point};
+use crate::spec::{BodyKind, ModelSpec};
+use tree::Tree;
 
 /// An assembled model.
 #[derive(Debug, Clone)]
@@ -14,8 +27,52 @@ pub struct Model {
     pub name: String,
     /// The parameterised model: inputs and outputs as listed in the description.
     pub lft: Lft,
+    /// Every declared parameter, in order (a parameter the model turns out
+    /// not to depend on has no block in `lft`).
+    pub parameters: Vec<Parameter>,
     /// Non-fatal remarks (e.g. an axis normalised).
     pub warnings: Vec<String>,
+}
+
+impl Model {
+    /// The LFT with the parameters `values` (physical values) fixed. Names
+    /// must be declared parameters and values inside their ranges; a
+    /// parameter the model does not depend on is checked and ignored.
+    pub fn substitute(&self, values: &[(&str, f64)]) -> Result<Lft> {
+        let mut kept = Vec::new();
+        for &(name, value) in values {
+            let p = self
+                .parameters
+                .iter()
+                .find(|p| p.name() == name)
+                .ok_or_else(|| crate::Error::Parameter {
+                    name: name.to_string(),
+                    reason: format!(
+                        "not a parameter of model `{}` (parameters: {})",
+                        self.name,
+                        self.parameters
+                            .iter()
+                            .map(|p| p.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                })?;
+            p.normalise(value)?;
+            if self.lft.blocks().iter().any(|b| b.parameter.name() == name) {
+                kept.push((name, value));
+            }
+        }
+        self.lft.substitute(&kept)
+    }
+
+    /// Occurrences of a declared parameter in the model (0 if it does not depend on it).
+    pub fn occurrences(&self, name: &str) -> usize {
+        self.lft
+            .blocks()
+            .iter()
+            .find(|b| b.parameter.name() == name)
+            .map_or(0, |b| b.occurrences)
+    }
 }
 
 /// Reads, validates and assembles a model file (TOML, or JSON by extension).
@@ -25,15 +82,235 @@ pub fn load(path: &Path) -> Result<Model> {
     build(&spec, &path.display().to_string(), dir)
 }
 
+const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
 /// Validates and assembles a description; `file` names it in errors and
 /// `dir` is where its relative paths (NASTRAN files) start.
 pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
-    let scope = Scope::new(spec, file)?;
-    let _topology = validate::check(spec, &scope)?;
     let _ = dir;
-    Err(Error::Spec {
-        file: file.to_string(),
-        key: ".".into(),
-        reason: "assembly is not available yet".into(),
+    let scope = Scope::new(spec, file)?;
+    validate::check(spec, &scope)?;
+    if !spec.closures.is_empty() {
+        return Err(scope.error(
+            "closures",
+            "loop closures are not available yet in this version",
+        ));
+    }
+    if spec.inputs.is_empty() || spec.outputs.is_empty() {
+        return Err(scope.error(
+            if spec.inputs.is_empty() {
+                "inputs"
+            } else {
+                "outputs"
+            },
+            "the model needs at least one input and one output",
+        ));
+    }
+    let base = &spec.base;
+    let base_kind = spec.bodies[&base.body].kind.expect("validated");
+    let rigid_free_base = base.free && base_kind == BodyKind::Rigid;
+
+    // Points that carry external channels, per body (the base point of a
+    // rigid free base always: it is where the inverse model is taken).
+    let mut ext_points: IndexMap<String, Vec<String>> = IndexMap::new();
+    let mut add = |bp: &str| {
+        let (b, p) = split_point(bp).expect("validated");
+        let list = ext_points.entry(b.to_string()).or_default();
+        if !list.iter().any(|x| x == p) {
+            list.push(p.to_string());
+        }
+    };
+    if rigid_free_base {
+        add(&format!("{}.{}", base.body, base.point));
+    }
+    for i in &spec.inputs {
+        if let Some(p) = i.wrench.as_ref().or(i.force.as_ref()) {
+            add(p);
+        }
+    }
+    for o in &spec.outputs {
+        if let Some(p) = o.accel.as_ref().or(o.rate.as_ref()).or(o.attitude.as_ref()) {
+            add(p);
+        }
+    }
+    // The base point of a non-rigid base is its parent port, not an extra port.
+    if !rigid_free_base {
+        if let Some(list) = ext_points.get_mut(&base.body) {
+            list.retain(|p| *p != base.point);
+        }
+    }
+    let wrench_joints = spec
+        .outputs
+        .iter()
+        .filter_map(|o| o.wrench.clone())
+        .filter(|w| spec.joints.contains_key(w))
+        .collect();
+    let mut tree = Tree {
+        spec,
+        scope: &scope,
+        ext_points,
+        wrench_joints,
+        warnings: Vec::new(),
+    };
+
+    let root = if rigid_free_base {
+        tree.subtree(&base.body, None)?
+    } else {
+        let sub = tree.subtree(&base.body, Some(&base.point))?;
+        let n = sub.nu();
+        if base.free {
+            // Invert the parent port: the wrench it takes is then the one the
+            // body applies on its (absent) parent; the external wrench applied
+            // on the base is its opposite.
+            let inverted = sub.invio(&(n - 6..n).collect::<Vec<_>>()).map_err(|e| {
+                scope.error(
+                    "base",
+                    format!(
+                        "the free base `{}` cannot be inverted at `{}`: {e}",
+                        base.body, base.point
+                    ),
+                )
+            })?;
+            let mut sign = DMatrix::identity(n, n);
+            for k in n - 6..n {
+                sign[(k, k)] = -1.0;
+            }
+            let flipped = Lft::constant(sign)?.series(&inverted)?;
+            let mut inputs = flipped.inputs().to_vec();
+            let mut outputs = flipped.outputs().to_vec();
+            for k in 0..6 {
+                inputs[n - 6 + k] = format!("{}.{}.W({})", base.body, base.point, k + 1);
+                outputs[n - 6 + k] = format!("{}.{}.Xdd({})", base.body, base.point, k + 1);
+            }
+            flipped.renamed(inputs, outputs)?
+        } else {
+            // Clamped: the base does not move; its reaction is not an output.
+            let kept: Vec<usize> = (0..n - 6).collect();
+            if kept.is_empty() {
+                return Err(scope.error(
+                    "base",
+                    "a clamped base with nothing attached has no channels",
+                ));
+            }
+            sub.select(&kept, &kept)?
+        }
+    };
+    let warnings = std::mem::take(&mut tree.warnings);
+    let lft = select_channels(spec, &scope, &root)?.reduce(None)?.model;
+    let parameters = scope.parameters().cloned().collect();
+    Ok(Model {
+        name: spec.name.clone(),
+        lft,
+        parameters,
+        warnings,
     })
+}
+
+/// Picks the description's inputs and outputs from the tree's channels, in
+/// order, with integrators for rates and angles.
+fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
+    let find_in = |name: &str, key: &str| {
+        root.input_index(name)
+            .map_err(|_| scope.error(key, format!("internal: no channel `{name}`")))
+    };
+    let find_out = |name: &str, key: &str| {
+        root.output_index(name)
+            .map_err(|_| scope.error(key, format!("internal: no channel `{name}`")))
+    };
+    let six = |stem: &str| -> Vec<String> { (1..=6).map(|k| format!("{stem}({k})")).collect() };
+    let (mut inputs, mut input_names) = (Vec::new(), Vec::new());
+    for (i, inp) in spec.inputs.iter().enumerate() {
+        let key = format!("inputs[{i}]");
+        if let Some(p) = &inp.wrench {
+            for (k, n) in six(&format!("{p}.W")).iter().enumerate() {
+                inputs.push(find_in(n, &key)?);
+                input_names.push(format!("{}({})", inp.name, k + 1));
+            }
+        } else if let Some(j) = &inp.torque {
+            inputs.push(find_in(&format!("{j}.Cm"), &key)?);
+            input_names.push(inp.name.clone());
+        } else if let Some(p) = &inp.force {
+            for (k, dof) in inp.dofs.iter().flatten().enumerate() {
+                let c = DOFS.iter().position(|d| d == dof).ok_or_else(|| {
+                    scope.error(
+                        &format!("{key}.dofs[{k}]"),
+                        format!("`{dof}` is not one of x, y, z, rx, ry, rz"),
+                    )
+                })?;
+                inputs.push(find_in(&format!("{p}.W({})", c + 1), &key)?);
+                input_names.push(format!("{}({dof})", inp.name));
+            }
+        }
+    }
+    // (channel, integrations) per output channel.
+    let (mut outputs, mut output_names) = (Vec::new(), Vec::new());
+    for (i, out) in spec.outputs.iter().enumerate() {
+        let key = format!("outputs[{i}]");
+        let point = out
+            .accel
+            .as_ref()
+            .map(|p| (p, 0))
+            .or(out.rate.as_ref().map(|p| (p, 1)))
+            .or(out.attitude.as_ref().map(|p| (p, 2)));
+        let joint = out
+            .joint_accel
+            .as_ref()
+            .map(|j| (j, 0))
+            .or(out.joint_rate.as_ref().map(|j| (j, 1)))
+            .or(out.joint_angle.as_ref().map(|j| (j, 2)));
+        if let Some((p, order)) = point {
+            for (k, n) in six(&format!("{p}.Xdd")).iter().enumerate() {
+                outputs.push((find_out(n, &key)?, order));
+                output_names.push(format!("{}({})", out.name, k + 1));
+            }
+        } else if let Some((j, order)) = joint {
+            outputs.push((find_out(&format!("{j}.thdd"), &key)?, order));
+            output_names.push(out.name.clone());
+        } else if let Some(j) = &out.wrench {
+            for (k, n) in six(&format!("{j}.W")).iter().enumerate() {
+                outputs.push((find_out(n, &key)?, 0));
+                output_names.push(format!("{}({})", out.name, k + 1));
+            }
+        }
+    }
+    let picked = root.select(
+        &inputs,
+        &outputs.iter().map(|(c, _)| *c).collect::<Vec<_>>(),
+    )?;
+    let integrated = if outputs.iter().all(|(_, order)| *order == 0) {
+        picked
+    } else {
+        picked.series(&Lft::from(integrators(
+            &outputs.iter().map(|(_, o)| *o).collect::<Vec<_>>(),
+        )?))?
+    };
+    integrated.renamed(input_names, output_names)
+}
+
+/// A diagonal system passing each channel through `order` integrators (0, 1 or 2).
+fn integrators(orders: &[usize]) -> Result<StateSpace> {
+    let n: usize = orders.iter().sum();
+    let m = orders.len();
+    let (mut a, mut b, mut c, mut d) = (
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, m),
+        DMatrix::zeros(m, n),
+        DMatrix::zeros(m, m),
+    );
+    let mut x = 0;
+    for (k, &order) in orders.iter().enumerate() {
+        match order {
+            0 => d[(k, k)] = 1.0,
+            _ => {
+                // Chain: x_last' = u, x_{i}' = x_{i+1}; the output is the first.
+                b[(x + order - 1, k)] = 1.0;
+                for i in 0..order - 1 {
+                    a[(x + i, x + i + 1)] = 1.0;
+                }
+                c[(k, x)] = 1.0;
+                x += order;
+            }
+        }
+    }
+    StateSpace::new(a, b, c, d)
 }

@@ -84,7 +84,7 @@ fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex64> {
     if m.is_empty() {
         return Vec::new();
     }
-    m.clone().complex_eigenvalues().iter().copied().collect()
+    crate::linalg::eigenvalues(m).unwrap_or_default()
 }
 
 impl StateSpace {

@@ -1,0 +1,231 @@
+//! The `sdt` binary on every bundled model, and its errors (CLI.md).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn models_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/models")
+}
+
+fn models() -> Vec<PathBuf> {
+    let mut m: Vec<PathBuf> = std::fs::read_dir(models_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    m.sort();
+    assert!(m.len() >= 3, "bundled models: {m:?}");
+    m
+}
+
+fn sdt(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_sdt"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !stderr.contains("panicked"),
+        "sdt {args:?} panicked: {stderr}"
+    );
+    out
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = sdt(args);
+    assert!(
+        out.status.success(),
+        "sdt {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "sdt {args:?}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+fn matrix(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn every_command_on_every_model() {
+    let tmp = std::env::temp_dir().join(format!("sdt-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    for model in models() {
+        let m = model.to_str().unwrap();
+        let check = json(&["check", m, "--json"]);
+        assert_eq!(check["ok"], true);
+        let info = json(&["info", m, "--json"]);
+        let (nx, nu, ny) = (
+            info["states"].as_u64().unwrap() as usize,
+            info["inputs"].as_array().unwrap().len(),
+            info["outputs"].as_array().unwrap().len(),
+        );
+        let eval = json(&["eval", m, "--json"]);
+        assert_eq!(matrix(&eval["a"]).len(), nx);
+        assert_eq!(matrix(&eval["d"]).len(), ny);
+        assert!(matrix(&eval["d"]).iter().all(|r| r.len() == nu));
+        let lft = json(&["lft", m, "--json"]);
+        let nz = lft["nz"].as_u64().unwrap() as usize;
+        assert_eq!(matrix(&lft["m"]).len(), nx + ny + nz);
+        assert_eq!(
+            lft["blocks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|b| b["occurrences"].as_u64().unwrap() as usize)
+                .sum::<usize>(),
+            nz
+        );
+        assert_eq!(info["delta_size"].as_u64().unwrap() as usize, nz);
+        let dc = json(&["dcgain", m, "--json"]);
+        assert_eq!(dc["dcgain"].as_array().unwrap().len(), ny);
+        let poles = json(&["poles", m, "--json"]);
+        let list = poles["poles"].as_array().unwrap();
+        assert_eq!(list.len(), nx);
+        let wn: Vec<f64> = list.iter().map(|p| p["wn"].as_f64().unwrap()).collect();
+        assert!(wn.windows(2).all(|w| w[0] <= w[1]), "poles sorted by wn");
+        let minreal = json(&["poles", m, "--minreal", "--json"]);
+        assert_eq!(
+            minreal["poles"].as_array().unwrap().len()
+                + minreal["removed"].as_u64().unwrap() as usize,
+            nx
+        );
+        let fr = json(&["freqresp", m, "--wrange", "0.1:100:7", "--json"]);
+        assert_eq!(fr["w"].as_array().unwrap().len(), 7);
+        assert_eq!(
+            fr["re"].as_array().unwrap()[0].as_array().unwrap().len(),
+            ny
+        );
+        let svg = tmp.join(format!(
+            "{}.svg",
+            model.file_stem().unwrap().to_str().unwrap()
+        ));
+        let bode = json(&[
+            "bode",
+            m,
+            "--svg",
+            svg.to_str().unwrap(),
+            "--wrange",
+            "0.1:100:50",
+            "--io",
+            "1:1",
+            "--json",
+        ]);
+        assert_eq!(bode["file"], svg.to_str().unwrap());
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            text.starts_with("<svg")
+                && text.contains("frequency (rad/s)")
+                && text.contains("magnitude (dB")
+        );
+        // Human-readable forms work too.
+        for cmd in ["check", "info", "eval", "dcgain", "poles", "lft"] {
+            let out = sdt(&[cmd, m]);
+            assert!(
+                out.status.success() && !out.stdout.is_empty(),
+                "sdt {cmd} {m}"
+            );
+        }
+    }
+}
+
+#[test]
+fn json_numbers_round_trip_and_match_the_library() {
+    let m = models_dir().join("sc_two_arrays.toml");
+    let m = m.to_str().unwrap();
+    let eval = json(&["eval", m, "--set", "theta=0.4", "--json"]);
+    let model = sdt::assembly::load(std::path::Path::new(m)).unwrap();
+    // The CLI's path: substitute the set values, evaluate the rest at their nominal.
+    let sys = model
+        .substitute(&[("theta", 0.4)])
+        .unwrap()
+        .nominal()
+        .unwrap();
+    let a = matrix(&eval["a"]);
+    for (i, row) in a.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            assert_eq!(*x, sys.a()[(i, j)], "A[{i}][{j}] must round-trip exactly");
+        }
+    }
+    // The free base: static gain from the base wrench is the inverse rigid mass, 1/1036 kg^-1 on x.
+    let dc = json(&["dcgain", m, "--json"]);
+    assert!((dc["dcgain"][0][0].as_f64().unwrap() - 1.0 / 1036.0).abs() < 1e-12);
+    // --invert by name and by index give the same model.
+    let arm = models_dir().join("chaser_arm.toml");
+    let arm = arm.to_str().unwrap();
+    let by_name = json(&["eval", arm, "--invert", "Cm1", "--json"]);
+    let by_index = json(&["eval", arm, "--invert", "7", "--json"]);
+    assert_eq!(by_name["d"], by_index["d"]);
+    // The inverted pair swaps its names: the joint acceleration becomes the input.
+    assert_eq!(by_name["inputs"][6], "qdd1");
+    assert_eq!(by_name["outputs"][6], "Cm1");
+}
+
+#[test]
+fn errors_are_one_line_with_the_place_and_the_status() {
+    let dir = std::env::temp_dir().join(format!("sdt-cli-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let example = std::fs::read_to_string(models_dir().join("sc_two_arrays.toml")).unwrap();
+    let cases = [
+        (example.replace("parent = \"hub.A2\"", "parent = \"hub.A9\""), "joints.sadm2.parent"),
+        (example.replace("axis = [0, -1, 0]", "axis = [0, -1.5, 0]"), "joints.sadm2.axis"),
+        (example.replace("mass = 18", "mass = -18"), "bodies.sa1"),
+        (example.replace("angle = \"theta\"", "angle = \"theta * 2\""), "joints.sadm1.angle"),
+        (example.replace("[base]\nbody = \"hub\"", "[base]\nbody = \"nobody\""), "base"),
+        (example.replace("orientation = [[-1, 0, 0], [0, -1, 0], [0, 0, 1]]", "orientation = [[1, 0, 0], [0, -1, 0], [0, 0, 1]]"), "joints.sadm2.orientation"),
+        (example.replace("omega = 19.3", "omega = \"19.3 +\""), "bodies.sa1.modes[1].omega"),
+        (example.replace("inertia = [[6, 0, 0], [0, 1, 0], [0, 0, 6]]\ncom = [0, 1.75, 0]\npoints = { P = [0, 0, 0] }\ndamping = 0.003\nmodes = [\n  { omega = 5.6,  participation = [0, 0, 2.5, 4.0, 0, 0] }", "inertia = [[6, 0, 0], [0, 1, 0], [0, 0, 6]]\ncom = [0, 1.75, 0]\npoints = { P = [0, 0, 0] }\ndamping = 0.003\nmodes = [\n  { omega = 5.6,  participation = [0, 0, 25, 40, 0, 0] }"), "bodies.sa1"),
+    ];
+    for (k, (text, key)) in cases.iter().enumerate() {
+        assert_ne!(*text, example, "case {k} ({key}) does not change the model");
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = sdt(&["check", path.to_str().unwrap(), "--json"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {key}: {stderr}");
+        assert!(out.stdout.is_empty(), "nothing on stdout on error");
+        assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+        assert!(
+            stderr.starts_with(&format!("error: {}: {key}", path.display())),
+            "case {key}: {stderr}"
+        );
+    }
+    let m = models_dir().join("sc_two_arrays.toml");
+    let m = m.to_str().unwrap();
+    for (args, status) in [
+        (vec!["eval", m, "--set", "theta=5"], 2),
+        (vec!["eval", m, "--set", "nope=1"], 2),
+        (vec!["eval", m, "--set", "theta"], 2),
+        (vec!["eval", m, "--invert", "99"], 2),
+        (vec!["eval", m, "--invert", "Cm1,7"], 2),
+        (vec!["eval", m, "--invert", "Cm1"], 2),
+        (vec!["freqresp", m, "--wrange", "1:0.1:3"], 2),
+        (vec!["freqresp", m, "--w", "abc"], 2),
+        (vec!["bode", m, "--svg", "/nonexistent-dir/x.svg"], 2),
+        (vec!["codegen", m, "--lang", "c", "--out", "/tmp"], 2),
+        (vec!["frobnicate", m], 2),
+        (vec!["info", "/no/such/file.toml"], 2),
+    ] {
+        let out = sdt(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "{args:?}: {stderr}");
+        assert!(
+            out.stdout.is_empty() && stderr.starts_with("error: ") && stderr.lines().count() == 1,
+            "{args:?}: {stderr}"
+        );
+    }
+}

@@ -1,0 +1,467 @@
+//! Assembly of the joint tree, bottom up: each body's block is connected at
+//! its child ports to the models of the subtrees hanging from it, each
+//! subtree first turned into its parent's frame by its joint.
+//!
+//! A subtree model is square and keeps its parent port last: inputs
+//! `[ext...; Xdd_P (6)]`, outputs `[ext...; W_P (6)]` in the body's frame at
+//! its joint point, where `ext` are the channel pairs the description's
+//! inputs and outputs use: `body.point.W(k)` / `body.point.Xdd(k)` at
+//! points, `joint.Cm` / `joint.thdd` for revolute joints, and (dummy input,
+//! output) pairs `joint.W(k)` for joint wrench outputs.
+
+use indexmap::IndexMap;
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use crate::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
+use crate::blocks::joint::{with_mechanism, MechanismData};
+use crate::blocks::jointed_body::with_revolute_joint;
+use crate::blocks::rigid::{massless_body, rigid_body, RigidBodyData};
+use crate::blocks::rotation::diag6;
+use crate::blocks::slosh::{slosh, SloshData};
+use crate::blocks::wheel::{wheel, WheelData};
+use crate::blocks::{Angle, Mat3, UnitAxis, Vec3};
+use crate::error::Result;
+use crate::lft::{Lft, Value};
+use crate::spec::scope::Scope;
+use crate::spec::validate::{rotation_matrix, split_point};
+use crate::spec::{BodyKind, BodySpec, JointKind, ModelSpec, ModesSpec};
+
+/// What the assembly needs while it walks the tree.
+pub(crate) struct Tree<'a> {
+    pub spec: &'a ModelSpec,
+    pub scope: &'a Scope,
+    /// Points of each body that carry external channels.
+    pub ext_points: IndexMap<String, Vec<String>>,
+    /// Joints whose wrench is an output.
+    pub wrench_joints: Vec<String>,
+    pub warnings: Vec<String>,
+}
+
+fn vec3(values: Vec<Value>) -> Vec3 {
+    let mut it = values.into_iter();
+    [
+        it.next().unwrap_or(Value::Number(0.0)),
+        it.next().unwrap_or(Value::Number(0.0)),
+        it.next().unwrap_or(Value::Number(0.0)),
+    ]
+}
+
+impl Tree<'_> {
+    fn body(&self, name: &str) -> &BodySpec {
+        &self.spec.bodies[name]
+    }
+
+    fn point(&self, body: &str, point: &str) -> Result<Vec3> {
+        let key = format!("bodies.{body}.points.{point}");
+        let v = self.body(body).points.get(point).ok_or_else(|| {
+            self.scope.error(
+                &format!("bodies.{body}.points"),
+                format!("point `{point}` needs coordinates"),
+            )
+        })?;
+        Ok(vec3(self.scope.values(v, 3, &key)?))
+    }
+
+    fn mass_data(&self, name: &str) -> Result<(Value, Mat3, Vec3)> {
+        let b = self.body(name);
+        let key = format!("bodies.{name}");
+        let mass = self
+            .scope
+            .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?;
+        let rows = b.inertia.as_ref().expect("validated");
+        let mut read = Vec::with_capacity(3);
+        for (i, row) in rows.iter().enumerate() {
+            read.push(vec3(self.scope.values(
+                row,
+                3,
+                &format!("{key}.inertia[{i}]"),
+            )?));
+        }
+        let mut it = read.into_iter();
+        let inertia: Mat3 = std::array::from_fn(|_| {
+            it.next()
+                .unwrap_or([Value::Number(0.0), Value::Number(0.0), Value::Number(0.0)])
+        });
+        let com = vec3(self.scope.values(
+            b.com.as_ref().expect("validated"),
+            3,
+            &format!("{key}.com"),
+        )?);
+        Ok((mass, inertia, com))
+    }
+
+    /// Child joints of `body`, in declaration order.
+    fn child_joints(&self, body: &str) -> Vec<&str> {
+        self.spec
+            .joints
+            .iter()
+            .filter(|(_, j)| split_point(&j.parent).is_some_and(|(b, _)| b == body))
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+
+    /// The block of body `name` with `ports` (port name, point) as child
+    /// ports and `parent` (a point) as parent port, last.
+    fn block(
+        &mut self,
+        name: &str,
+        ports: &[(String, String)],
+        parent: Option<&str>,
+    ) -> Result<Lft> {
+        let spec = self.spec;
+        let b = &spec.bodies[name];
+        let key = format!("bodies.{name}");
+        let in_key = |e: crate::Error| -> crate::Error {
+            match e {
+                crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
+                other => self.scope.error(&key, other.to_string()),
+            }
+        };
+        let coords = |s: &Self, list: &[(String, String)]| -> Result<Vec<(String, Vec3)>> {
+            list.iter()
+                .map(|(port, point)| Ok((port.clone(), s.point(name, point)?)))
+                .collect()
+        };
+        let kind = b.kind.expect("validated");
+        let only_parent = |what: &str| -> Result<()> {
+            if ports.is_empty() && parent.is_some() {
+                Ok(())
+            } else {
+                Err(self.scope.error(&key, format!("a {what} has only its parent port: it cannot be the free base or carry joints, inputs, outputs or closures")))
+            }
+        };
+        match kind {
+            BodyKind::Rigid => {
+                let (mass, inertia, com) = self.mass_data(name)?;
+                let mut all = coords(self, ports)?;
+                if let Some(p) = parent {
+                    all.push((p.to_string(), self.point(name, p)?));
+                }
+                let data = RigidBodyData {
+                    mass,
+                    inertia,
+                    com,
+                    ports: all,
+                };
+                rigid_body(name, &data, parent.map(|_| ports.len())).map_err(in_key)
+            }
+            BodyKind::Massless => {
+                let p = parent.ok_or_else(|| {
+                    self.scope.error(
+                        &key,
+                        "a massless body cannot be the free base (it has no inverse model)",
+                    )
+                })?;
+                let mut all = coords(self, ports)?;
+                all.push((p.to_string(), self.point(name, p)?));
+                massless_body(name, &all, ports.len()).map_err(in_key)
+            }
+            BodyKind::Flexible => {
+                let (mass, inertia, com) = self.mass_data(name)?;
+                let Some(ModesSpec::List(modes)) = &b.modes else {
+                    unreachable!("validated")
+                };
+                let parent_point = parent.ok_or_else(|| {
+                    self.scope.error(
+                        &key,
+                        "internal: a flexible body is built with a parent port",
+                    )
+                })?;
+                let mut out_modes = Vec::with_capacity(modes.len());
+                for (i, m) in modes.iter().enumerate() {
+                    let mk = format!("{key}.modes[{i}]");
+                    let participation =
+                        self.scope
+                            .values(&m.participation, 6, &format!("{mk}.participation"))?;
+                    let mut shapes = Vec::new();
+                    for (_, point) in ports {
+                        let shape = m.shapes.get(point).ok_or_else(|| self.scope.error(&format!("{mk}.shapes"), format!("the mode shape at point `{point}` is needed (a joint, input, output or closure uses it)")))?;
+                        shapes.push(to6(self.scope.values(
+                            shape,
+                            6,
+                            &format!("{mk}.shapes.{point}"),
+                        )?));
+                    }
+                    out_modes.push(Mode {
+                        omega: self.scope.value(&m.omega, &format!("{mk}.omega"))?,
+                        damping: m
+                            .damping
+                            .as_ref()
+                            .map(|d| self.scope.value(d, &format!("{mk}.damping")))
+                            .transpose()?,
+                        participation: to6(participation),
+                        shapes,
+                    });
+                }
+                let data = FlexibleBodyData {
+                    mass,
+                    inertia,
+                    com,
+                    parent: self.point(name, parent_point)?,
+                    damping: self.scope.value(
+                        b.damping.as_ref().expect("validated"),
+                        &format!("{key}.damping"),
+                    )?,
+                    modes: out_modes,
+                    children: coords(self, ports)?,
+                };
+                flexible_body(name, &data).map_err(in_key)
+            }
+            BodyKind::Wheel => {
+                only_parent("wheel")?;
+                let p = parent.expect("checked");
+                let axis = match (&b.axis, &b.azimuth, &b.elevation) {
+                    (Some(a), _, _) => {
+                        let v = self.scope.numbers(a, 3, &format!("{key}.axis"))?;
+                        let (axis, warning) = UnitAxis::new(
+                            Vector3::new(v[0], v[1], v[2]),
+                            &format!("{key}.axis"),
+                        )
+                        .map_err(|e| self.scope.error(&format!("{key}.axis"), e.to_string()))?;
+                        self.warnings.extend(warning);
+                        axis
+                    }
+                    (None, Some(az), Some(el)) => UnitAxis::from_azimuth_elevation(
+                        self.scope.number(az, &format!("{key}.azimuth"))?,
+                        self.scope.number(el, &format!("{key}.elevation"))?,
+                    )?,
+                    _ => unreachable!("validated"),
+                };
+                let data = WheelData {
+                    axis,
+                    mass: self
+                        .scope
+                        .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?,
+                    axial_inertia: self.scope.value(
+                        b.axial_inertia.as_ref().expect("validated"),
+                        &format!("{key}.axial_inertia"),
+                    )?,
+                    radial_inertia: self.scope.value(
+                        b.radial_inertia.as_ref().expect("validated"),
+                        &format!("{key}.radial_inertia"),
+                    )?,
+                    spin: self
+                        .scope
+                        .value(b.spin.as_ref().expect("validated"), &format!("{key}.spin"))?,
+                    center: vec3(self.scope.values(
+                        b.com.as_ref().expect("validated"),
+                        3,
+                        &format!("{key}.com"),
+                    )?),
+                    point: self.point(name, p)?,
+                };
+                wheel(name, &data).map_err(in_key)
+            }
+            BodyKind::Slosh => {
+                only_parent("sloshing mass")?;
+                let v = self.scope.numbers(
+                    b.direction.as_ref().expect("validated"),
+                    3,
+                    &format!("{key}.direction"),
+                )?;
+                let (direction, warning) =
+                    UnitAxis::new(Vector3::new(v[0], v[1], v[2]), &format!("{key}.direction"))
+                        .map_err(|e| {
+                            self.scope.error(&format!("{key}.direction"), e.to_string())
+                        })?;
+                self.warnings.extend(warning);
+                let data = SloshData {
+                    direction,
+                    mass: self
+                        .scope
+                        .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?,
+                    frequency: self.scope.value(
+                        b.omega.as_ref().expect("validated"),
+                        &format!("{key}.omega"),
+                    )?,
+                    damping: self.scope.value(
+                        b.damping.as_ref().expect("validated"),
+                        &format!("{key}.damping"),
+                    )?,
+                };
+                // The slosh block's extra output (the displacement d) is not a port channel.
+                let block = slosh(name, &data).map_err(in_key)?;
+                let kept: Vec<usize> = (0..6).collect();
+                block.select(&kept, &kept)
+            }
+            BodyKind::Beam | BodyKind::Plate | BodyKind::Nastran => Err(self.scope.error(
+                &format!("{key}.kind"),
+                format!(
+                    "{} bodies are not available yet in this version",
+                    kind.keyword()
+                ),
+            )),
+        }
+    }
+
+    /// The subtree model of `body` (see the module documentation). `parent`
+    /// is the body's own point at its joint (`None` for a free base).
+    pub fn subtree(&mut self, body: &str, parent: Option<&str>) -> Result<Lft> {
+        let joints: Vec<String> = self
+            .child_joints(body)
+            .into_iter()
+            .map(String::from)
+            .collect();
+        let mut ports: Vec<(String, String)> = Vec::new();
+        for j in &joints {
+            let (_, point) = split_point(&self.spec.joints[j.as_str()].parent).expect("validated");
+            ports.push((format!("{point}>{j}"), point.to_string()));
+        }
+        let ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
+        for p in &ext {
+            ports.push((p.clone(), p.clone()));
+        }
+        let block = self.block(body, &ports, parent)?;
+        let has_parent = parent.is_some();
+        let mut children = Vec::with_capacity(joints.len());
+        for j in &joints {
+            children.push(self.jointed_subtree(j)?);
+        }
+        // block channels: [joint ports (6 each); ext ports (6 each); parent (6)?]
+        let mut model = block;
+        let nj = joints.len();
+        let nb = model.nu();
+        let mut offsets = Vec::with_capacity(nj);
+        for c in &children {
+            offsets.push(model.nu());
+            model = model.append(c)?;
+        }
+        let mut connections = Vec::new();
+        let (mut keep_in, mut keep_out): (Vec<usize>, Vec<usize>) = (
+            (6 * nj..6 * (nj + ext.len())).collect(),
+            (6 * nj..6 * (nj + ext.len())).collect(),
+        );
+        for (k, c) in children.iter().enumerate() {
+            let off = offsets[k];
+            // The child's parent-side channels sit before its joint pair (revolute) or last (clamped).
+            let joint_pair =
+                usize::from(self.spec.joints[joints[k].as_str()].kind == JointKind::Revolute);
+            let p0 = off + c.nu() - 6 - joint_pair;
+            for i in 0..6 {
+                connections.push((6 * k + i, p0 + i)); // W on the body at port k <- the child's wrench on its parent
+                connections.push((p0 + i, 6 * k + i)); // the child's parent acceleration <- Xdd of port k
+            }
+            let ext_child: Vec<usize> = (off..p0).chain(p0 + 6..off + c.nu()).collect();
+            keep_in.extend(&ext_child);
+            keep_out.extend(&ext_child);
+        }
+        if has_parent {
+            keep_in.extend(nb - 6..nb);
+            keep_out.extend(nb - 6..nb);
+        }
+        if connections.is_empty() {
+            return model.select(&keep_in, &keep_out);
+        }
+        model.connect(&connections, &keep_in, &keep_out)
+    }
+
+    /// The subtree hanging from joint `j`, in the parent's frame: inputs
+    /// `[ext...; Xdd_parent (6); j.Cm]`, outputs `[ext...; W_parent (6); j.thdd]`
+    /// for a revolute joint (no joint pair for a clamped one).
+    fn jointed_subtree(&mut self, j: &str) -> Result<Lft> {
+        let joint = &self.spec.joints[j];
+        let key = format!("joints.{j}");
+        let (child, child_point) = split_point(&joint.child).expect("validated");
+        let (child, child_point) = (child.to_string(), child_point.to_string());
+        let mut sub = self.subtree(&child, Some(&child_point))?;
+        if self.wrench_joints.iter().any(|w| w == j) {
+            sub = with_wrench_output(&sub, j)?;
+        }
+        let orientation = match &joint.orientation {
+            Some(o) => rotation_matrix(self.scope, o, &format!("{key}.orientation"))?,
+            None => Matrix3::identity(),
+        };
+        match joint.kind {
+            JointKind::Clamped => rotate_parent_port(&sub, &orientation),
+            JointKind::Revolute => {
+                let v = self.scope.numbers(
+                    joint.axis.as_ref().expect("validated"),
+                    3,
+                    &format!("{key}.axis"),
+                )?;
+                let (axis, warning) =
+                    UnitAxis::new(Vector3::new(v[0], v[1], v[2]), &format!("{key}.axis"))
+                        .map_err(|e| self.scope.error(&format!("{key}.axis"), e.to_string()))?;
+                self.warnings.extend(warning);
+                let angle = match &joint.angle {
+                    Some(a) => self.scope.angle(a, &format!("{key}.angle"))?,
+                    None => Angle::Fixed(0.0),
+                };
+                let in_key = |e: crate::Error| match e {
+                    crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
+                    other => self.scope.error(&key, other.to_string()),
+                };
+                let mut jointed =
+                    with_revolute_joint(j, &sub, &axis, &angle, &orientation).map_err(in_key)?;
+                if let Some(m) = &joint.mechanism {
+                    let data = MechanismData {
+                        stiffness: self
+                            .scope
+                            .value(&m.stiffness, &format!("{key}.mechanism.stiffness"))?,
+                        damping: self
+                            .scope
+                            .value(&m.damping, &format!("{key}.mechanism.damping"))?,
+                    };
+                    jointed = with_mechanism(j, &jointed, &data).map_err(in_key)?;
+                }
+                // The joint pair keeps the joint's names, whatever the block called them.
+                let mut inputs = jointed.inputs().to_vec();
+                let mut outputs = jointed.outputs().to_vec();
+                *inputs.last_mut().expect("non-empty") = format!("{j}.Cm");
+                *outputs.last_mut().expect("non-empty") = format!("{j}.thdd");
+                jointed.renamed(inputs, outputs)
+            }
+        }
+    }
+}
+
+fn to6(v: Vec<Value>) -> [Value; 6] {
+    let mut it = v.into_iter();
+    std::array::from_fn(|_| it.next().unwrap_or(Value::Number(0.0)))
+}
+
+/// Adds, before the parent port, a pair (dummy input, output) carrying the
+/// wrench applied on the child at the joint, `-W_{b/.,P}`, named `j.W(k)`.
+fn with_wrench_output(sub: &Lft, j: &str) -> Result<Lft> {
+    let n = sub.nu();
+    let widened = sub.append(&Lft::constant(DMatrix::zeros(6, 6))?)?;
+    // Outputs [ext; W_P; 0] -> [ext; -W_P; W_P]; inputs [ext; Xdd_P; dummy] -> [ext; dummy; Xdd_P].
+    let mut map = DMatrix::zeros(n + 6, n + 6);
+    for i in 0..n - 6 {
+        map[(i, i)] = 1.0;
+    }
+    for k in 0..6 {
+        map[(n - 6 + k, n - 6 + k)] = -1.0;
+        map[(n + k, n - 6 + k)] = 1.0;
+    }
+    let copied = widened.series(&Lft::constant(map)?)?;
+    let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
+    let out = copied.select(&order, &order)?;
+    let mut inputs = out.inputs().to_vec();
+    let mut outputs = out.outputs().to_vec();
+    for k in 0..6 {
+        inputs[n - 6 + k] = format!("{j}.W({})#unused", k + 1);
+        outputs[n - 6 + k] = format!("{j}.W({})", k + 1);
+    }
+    out.renamed(inputs, outputs)
+}
+
+/// A clamped joint: the parent port seen from the parent's frame,
+/// `Xdd_P|c = diag(R0^T, R0^T) Xdd|p`, `W|p = diag(R0, R0) W_P|c`.
+fn rotate_parent_port(sub: &Lft, r0: &Matrix3<f64>) -> Result<Lft> {
+    let n = sub.nu();
+    if (r0 - Matrix3::identity()).norm() == 0.0 {
+        return Ok(sub.clone());
+    }
+    let r6 = diag6(r0);
+    let mut pre = DMatrix::identity(n, n);
+    pre.view_mut((n - 6, n - 6), (6, 6))
+        .copy_from(&r6.transpose());
+    let mut post = DMatrix::identity(n, n);
+    post.view_mut((n - 6, n - 6), (6, 6)).copy_from(&r6);
+    let names = (sub.inputs().to_vec(), sub.outputs().to_vec());
+    Lft::constant(pre)?
+        .series(sub)?
+        .series(&Lft::constant(post)?)?
+        .renamed(names.0, names.1)
+}

@@ -1,0 +1,359 @@
+//! Assembly from model descriptions, checked against mass and stiffness
+//! matrices computed independently in the test.
+
+use std::path::Path;
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use rand::{rngs::StdRng, Rng, SeedableRng};
+use sdt::assembly::{self, Model};
+use sdt::kinematics::{rigid_model, tau};
+
+const PI: f64 = std::f64::consts::PI;
+
+fn load(name: &str) -> Model {
+    assembly::load(Path::new(&format!(
+        "{}/examples/models/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    )))
+    .unwrap()
+}
+
+fn load_text(text: &str) -> Model {
+    let spec = sdt::spec::ModelSpec::from_toml(text, "test.toml").unwrap();
+    assembly::build(&spec, "test.toml", Path::new(".")).unwrap()
+}
+
+/// Rotation by `theta` about the unit axis `v` (Rodrigues), independent of the library.
+fn rot(v: Vector3<f64>, theta: f64) -> Matrix3<f64> {
+    let k = Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
+    Matrix3::identity() + k * theta.sin() + k * k * (1.0 - theta.cos())
+}
+
+fn diag6(p: &Matrix3<f64>) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(6, 6);
+    m.view_mut((0, 0), (3, 3)).copy_from(p);
+    m.view_mut((3, 3), (3, 3)).copy_from(p);
+    m
+}
+
+fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
+    DMatrix::from_fn(R, C, |i, j| m[(i, j)])
+}
+
+fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+// ---------------------------------------------------------------------------
+// The MODEL_FORMAT.md spacecraft.
+
+/// Hub at B plus the two panels, each rotated by `theta` about its axis.
+/// Returns the generalised mass and stiffness matrices of
+/// `q = [X_B (6); theta1; theta2; eta1 (3); eta2 (3)]` and the composite rigid mass at B.
+fn spacecraft_matrices(
+    theta: f64,
+    m_hub: f64,
+    joint_k: f64,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = 14;
+    let mut m = DMatrix::zeros(n, n);
+    let mut k = DMatrix::zeros(n, n);
+    let hub = rigid_model(
+        m_hub,
+        &Matrix3::from_diagonal(&Vector3::new(75.0, 40.0, 80.0)),
+        &Vector3::zeros(),
+    );
+    m.view_mut((0, 0), (6, 6)).copy_from(&dm(&hub));
+    let panel_g = Matrix3::from_diagonal(&Vector3::new(6.0, 1.0, 6.0));
+    let d_p = dm(&rigid_model(18.0, &panel_g, &Vector3::new(0.0, -1.75, 0.0)));
+    let l = DMatrix::from_row_slice(
+        3,
+        6,
+        &[
+            0.0, 0.0, 2.5, 4.0, 0.0, 0.0, 1.2, 0.0, 0.0, 0.0, 0.0, -1.9, 0.0, 0.0, 1.1, 0.7, 0.0,
+            0.0,
+        ],
+    );
+    let omega = [5.6, 19.3, 35.4];
+    let mut composite = dm(&hub);
+    let arrays = [
+        (
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Matrix3::identity(),
+        ),
+        (
+            Vector3::new(0.0, -1.0, 0.0),
+            Vector3::new(0.0, -1.0, 0.0),
+            Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0),
+        ),
+    ];
+    for (i, (a, axis, r0)) in arrays.iter().enumerate() {
+        let p = rot(*axis, theta) * r0;
+        // Twist of the panel at its point P (= A_i), panel frame: T X_B + e thetadd.
+        let t = diag6(&p.transpose()) * dm(&tau(&(-a)));
+        let mut e = DMatrix::zeros(6, 1);
+        e.view_mut((3, 0), (3, 1))
+            .copy_from(&(p.transpose() * axis));
+        let mut g = DMatrix::zeros(9, n);
+        g.view_mut((0, 0), (6, 6)).copy_from(&t);
+        g.view_mut((0, 6 + i), (6, 1)).copy_from(&e);
+        g.view_mut((6, 8 + 3 * i), (3, 3))
+            .copy_from(&DMatrix::identity(3, 3));
+        let mut local = DMatrix::zeros(9, 9);
+        local.view_mut((0, 0), (6, 6)).copy_from(&d_p);
+        local.view_mut((0, 6), (6, 3)).copy_from(&l.transpose());
+        local.view_mut((6, 0), (3, 6)).copy_from(&l);
+        local
+            .view_mut((6, 6), (3, 3))
+            .copy_from(&DMatrix::identity(3, 3));
+        m += g.transpose() * local * &g;
+        composite += t.transpose() * &d_p * &t;
+        k[(6 + i, 6 + i)] = joint_k;
+        for j in 0..3 {
+            k[(8 + 3 * i + j, 8 + 3 * i + j)] = omega[j] * omega[j];
+        }
+    }
+    (m, k, composite)
+}
+
+#[test]
+fn spacecraft_sizes_and_occurrences() {
+    let model = load("sc_two_arrays");
+    let lft = &model.lft;
+    assert_eq!((lft.nu(), lft.ny(), lft.nx()), (8, 6, 16));
+    assert!(
+        model.occurrences("theta") <= 32,
+        "theta occurs {} times",
+        model.occurrences("theta")
+    );
+    assert!(
+        model.occurrences("m_hub") <= 3,
+        "m_hub occurs {} times",
+        model.occurrences("m_hub")
+    );
+}
+
+#[test]
+fn spacecraft_static_gain_is_the_inverse_composite_rigid_mass() {
+    let model = load("sc_two_arrays");
+    let mut rng = StdRng::seed_from_u64(1);
+    for _ in 0..10 {
+        let (theta, m_hub) = (rng.gen_range(-PI..PI), rng.gen_range(800.0..1200.0));
+        let sys = model
+            .lft
+            .eval(&[("theta", theta), ("m_hub", m_hub)])
+            .unwrap();
+        let gain = sys.dcgain().unwrap().matrix().unwrap();
+        let (_, _, composite) = spacecraft_matrices(theta, m_hub, 1000.0);
+        let expected = composite.try_inverse().unwrap();
+        let got = gain.view((0, 0), (6, 6)).clone_owned();
+        assert!(
+            rel(&got, &expected) < 1e-9,
+            "theta = {theta}: {:e}",
+            rel(&got, &expected)
+        );
+    }
+}
+
+#[test]
+fn spacecraft_free_free_modes_are_the_generalised_eigenvalues() {
+    // The example without damping: the poles are then +-j w exactly.
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/models/sc_two_arrays.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let model = load_text(
+        &text
+            .replace("damping = 0.003", "damping = 0.0")
+            .replace("damping = 50", "damping = 0"),
+    );
+    for theta in [0.0, 0.7, -2.1] {
+        let sys = model.lft.eval(&[("theta", theta)]).unwrap();
+        let mut w: Vec<f64> = sys
+            .poles()
+            .unwrap()
+            .iter()
+            .filter(|p| p.im > 0.0)
+            .map(|p| p.im)
+            .collect();
+        w.sort_by(f64::total_cmp);
+        let (m, k, _) = spacecraft_matrices(theta, 1000.0, 1000.0);
+        // K v = lambda M v through the Cholesky factor of M.
+        let chol = m.clone().cholesky().unwrap();
+        let l_inv = chol.l().try_inverse().unwrap();
+        let sym = &l_inv * k * l_inv.transpose();
+        let mut lambda: Vec<f64> = nalgebra::SymmetricEigen::new(0.5 * (&sym + sym.transpose()))
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        lambda.sort_by(f64::total_cmp);
+        // Six rigid-body zeros (not states in TITOP form), then 8 flexible modes.
+        assert!(lambda[..6].iter().all(|l| l.abs() < 1e-9 * lambda[13]));
+        let reference: Vec<f64> = lambda[6..].iter().map(|l| l.sqrt()).collect();
+        assert_eq!(w.len(), reference.len());
+        for (a, b) in w.iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-9 * b, "theta = {theta}: {a} vs {b}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The chaser and its arm: a rigid tree.
+
+struct Link {
+    mass: f64,
+    inertia: Matrix3<f64>,
+    com: Vector3<f64>,
+    /// Joint point on the parent, in the parent's frame (relative to the parent's reference point).
+    parent_point: Vector3<f64>,
+    axis: Vector3<f64>,
+}
+
+/// The arm of `chaser_arm.toml`, written out again: reference point of each
+/// link at its own joint point, so the coordinates are relative to it.
+fn arm() -> (f64, Matrix3<f64>, Vector3<f64>, Vec<Link>) {
+    let chaser_j = Matrix3::new(520.0, 12.0, -8.0, 12.0, 610.0, 5.0, -8.0, 5.0, 480.0);
+    let link = |mass: f64, i: [f64; 3], com: [f64; 3], pp: [f64; 3], axis: [f64; 3]| Link {
+        mass,
+        inertia: Matrix3::from_diagonal(&Vector3::from(i)),
+        com: Vector3::from(com),
+        parent_point: Vector3::from(pp),
+        axis: Vector3::from(axis),
+    };
+    let links = vec![
+        link(
+            12.0,
+            [0.08, 0.08, 0.06],
+            [0.0, 0.0, 0.1],
+            [0.9, 0.2, 0.6],
+            [0.0, 0.0, 1.0],
+        ),
+        link(
+            9.0,
+            [0.02, 0.78, 0.78],
+            [0.5, 0.0, 0.0],
+            [0.0, 0.0, 0.2],
+            [0.0, 1.0, 0.0],
+        ),
+        link(
+            7.0,
+            [0.015, 0.6, 0.6],
+            [0.45, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ),
+        link(
+            2.5,
+            [0.004, 0.006, 0.006],
+            [0.06, 0.0, 0.0],
+            [0.9, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ),
+        link(
+            2.0,
+            [0.003, 0.004, 0.004],
+            [0.05, 0.0, 0.0],
+            [0.12, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ),
+        link(
+            3.0,
+            [0.01, 0.012, 0.016],
+            [0.08, 0.015, 0.0],
+            [0.1, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ),
+    ];
+    (800.0, chaser_j, Vector3::new(0.02, -0.01, 0.0), links)
+}
+
+/// Generalised mass matrix of `[X_B (6); q (6)]` by Jacobians: each link's
+/// acceleration twist at its joint point, in its frame, is `J_k qdd`, and
+/// `M = sum J_k^T D_k J_k`.
+fn arm_mass_matrix(q: &[f64; 6]) -> DMatrix<f64> {
+    let (mc, jc, gc, links) = arm();
+    let n = 12;
+    let mut jac = DMatrix::zeros(6, n);
+    jac.view_mut((0, 0), (6, 6))
+        .copy_from(&DMatrix::identity(6, 6));
+    let mut m = dm(&rigid_model(mc, &jc, &(-gc))); // chaser at B (reference point B = origin)
+    let mut m_full = DMatrix::zeros(n, n);
+    m_full.view_mut((0, 0), (6, 6)).copy_from(&m);
+    let mut parent_ref = Vector3::zeros(); // the chaser's reference point B
+    let mut prev_jac = jac;
+    for (k, l) in links.iter().enumerate() {
+        // Twist at the joint point on the parent (parent frame), then in the link frame.
+        let at_joint = dm(&tau(&(parent_ref - l.parent_point))) * &prev_jac;
+        let p = rot(l.axis, q[k]);
+        let mut jk = diag6(&p.transpose()) * at_joint;
+        let e = p.transpose() * l.axis;
+        for r in 0..3 {
+            jk[(3 + r, 6 + k)] += e[r];
+        }
+        m = dm(&rigid_model(l.mass, &l.inertia, &(-l.com)));
+        m_full += jk.transpose() * &m * &jk;
+        prev_jac = jk;
+        parent_ref = Vector3::zeros(); // each link's coordinates start at its own joint point
+    }
+    m_full
+}
+
+#[test]
+fn rigid_arm_static_model_is_the_inverse_mass_matrix() {
+    let model = load("chaser_arm");
+    let mut rng = StdRng::seed_from_u64(2);
+    for _ in 0..8 {
+        let q: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-PI..PI));
+        let names = ["q1", "q2", "q3", "q4", "q5", "q6"];
+        let values: Vec<(&str, f64)> = names.iter().copied().zip(q).collect();
+        let sys = model.substitute(&values).unwrap().nominal().unwrap();
+        assert_eq!(sys.nx(), 0);
+        let expected = arm_mass_matrix(&q).try_inverse().unwrap();
+        assert!(
+            rel(sys.d(), &expected) < 1e-9,
+            "q = {q:?}: {:e}",
+            rel(sys.d(), &expected)
+        );
+    }
+}
+
+#[test]
+fn rigid_arm_with_clamped_base() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/models/chaser_arm.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let clamped = text.replace("free = true", "free = false");
+    // Keep the joint channels only: the base does not move.
+    let start = clamped.find("[[inputs]]\nname = \"W_B\"").unwrap();
+    let mut clamped = clamped[..start].to_string()
+        + &clamped[start..].replacen("[[inputs]]\nname = \"W_B\"\nwrench = \"chaser.B\"\n", "", 1);
+    clamped = clamped.replacen(
+        "[[outputs]]\nname = \"Xdd_B\"\naccel = \"chaser.B\"\n",
+        "",
+        1,
+    );
+    let model = load_text(&clamped);
+    assert_eq!((model.lft.nu(), model.lft.ny()), (6, 6));
+    let mut rng = StdRng::seed_from_u64(3);
+    for _ in 0..5 {
+        let q: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-PI..PI));
+        let values: Vec<(&str, f64)> = ["q1", "q2", "q3", "q4", "q5", "q6"]
+            .iter()
+            .copied()
+            .zip(q)
+            .collect();
+        let sys = model.substitute(&values).unwrap().nominal().unwrap();
+        let m = arm_mass_matrix(&q);
+        let expected = m.view((6, 6), (6, 6)).clone_owned().try_inverse().unwrap();
+        assert!(
+            rel(sys.d(), &expected) < 1e-9,
+            "{:e}",
+            rel(sys.d(), &expected)
+        );
+    }
+}
