@@ -21,8 +21,9 @@ use sdt::blocks::joint::{
     with_mechanism, MechanismData, RevoluteData,
 };
 use sdt::blocks::jointed_body::with_revolute_joint;
+use sdt::blocks::rigid::{rigid_body, RigidBodyData};
 use sdt::blocks::spring_damper::{numbers6, spring_damper, SpringDamperData};
-use sdt::blocks::{accel_names, diag3, vec3, wrench_names, Angle, UnitAxis};
+use sdt::blocks::{accel_names, diag3, vec3, wrench_names, Angle, Mat3, UnitAxis};
 use sdt::kinematics::rigid_model;
 use sdt::lft::{Lft, Parameter, Range, Value};
 use sdt::{Error, FeedbackSign};
@@ -447,23 +448,28 @@ fn angle_parameter_reproduces_the_fixed_angle_jointed_body() {
     assert!(worst < 1e-10, "{worst:e}");
 }
 
-#[test]
-fn child_port_wrenches_drive_the_joint_through_their_moment_about_the_axis() {
-    // Two-port rigid body (child C, parent P at the body origin), written from
-    // kinematics: Xdd_C = tau_CP Xdd_P, W_{b/.,P} = -D_P Xdd_P + tau_CP^T W_C.
-    let c = Vector3::new(1.2, -0.4, 0.3);
+/// A two-port rigid body (child `C` at `c` from the parent port `P`)
+/// written from kinematics: `Xdd_C = tau_CP Xdd_P`,
+/// `W_{b/.,P} = -D_P Xdd_P + tau_CP^T W_C`.
+fn two_port_kinematic_body(c: &Vector3<f64>, d_p: &Matrix6<f64>) -> Lft {
     let tau_cp = sdt::kinematics::tau(&(-c));
     let mut m = DMatrix::zeros(12, 12);
     m.view_mut((0, 6), (6, 6)).copy_from(&dense6(&tau_cp));
     m.view_mut((6, 0), (6, 6))
         .copy_from(&dense6(&tau_cp.transpose()));
-    m.view_mut((6, 6), (6, 6))
-        .copy_from(&(-dense6(&body_model())));
+    m.view_mut((6, 6), (6, 6)).copy_from(&(-dense6(d_p)));
     let mut inputs = wrench_names("b", "C");
     inputs.extend(accel_names("b", "P"));
     let mut outputs = accel_names("b", "C");
     outputs.extend(wrench_names("b", "P"));
-    let body = Lft::constant(m).unwrap().renamed(inputs, outputs).unwrap();
+    Lft::constant(m).unwrap().renamed(inputs, outputs).unwrap()
+}
+
+#[test]
+fn child_port_wrenches_drive_the_joint_through_their_moment_about_the_axis() {
+    // Two-port rigid body (child C at c from P), written from kinematics.
+    let c = Vector3::new(1.2, -0.4, 0.3);
+    let body = two_port_kinematic_body(&c, &body_model());
     let jointed = with_revolute_joint("j", &body, &axis(), &Angle::Fixed(0.3), &r0()).unwrap();
     assert_eq!(jointed.input_index("b.C.W(1)").unwrap(), 0);
     assert_eq!(jointed.output_index("b.C.Xdd(6)").unwrap(), 5);
@@ -868,4 +874,76 @@ fn flexible_body_with_singular_residual_inertia_about_the_axis_is_refused() {
         &Matrix3::identity()
     )
     .is_ok());
+}
+
+// ------------------------------------------------ rigid_body with a joint
+
+/// The body of the tests above as a `blocks::rigid` two-port body (child
+/// `C` at `c` from `P`, parent `P` declared last), origin `O` away from both.
+fn rigid_block(mass: Value, c: &Vector3<f64>) -> Lft {
+    let op = Vector3::new(0.2, -0.1, 0.4);
+    let og = op - g_to_p();
+    let j = inertia_g();
+    let inertia: Mat3 = std::array::from_fn(|r| std::array::from_fn(|k| Value::Number(j[(r, k)])));
+    let point = |x: Vector3<f64>| vec3(x.x, x.y, x.z);
+    let data = RigidBodyData {
+        mass,
+        inertia,
+        com: point(og),
+        ports: vec![("C".into(), point(op + c)), ("P".into(), point(op))],
+    };
+    rigid_body("b", &data, Some(1)).unwrap()
+}
+
+#[test]
+fn rigid_body_block_with_a_joint_equals_the_kinematic_body_with_a_joint() {
+    let c = Vector3::new(1.2, -0.4, 0.3);
+    let m = Parameter::new("m", MASS, Range::Percent(10.0)).unwrap();
+    let theta = full_turn("theta");
+    let angle = Angle::Param {
+        parameter: theta,
+        negated: false,
+        offset: 0.0,
+    };
+    let block = rigid_block(Value::from(&m), &c);
+    let jointed = with_revolute_joint("j", &block, &axis(), &angle, &r0()).unwrap();
+    let count = |name: &str| {
+        jointed
+            .occurrences()
+            .into_iter()
+            .find(|(n, _)| n == name)
+            .map_or(0, |(_, r)| r)
+    };
+    eprintln!(
+        "jointed rigid_body: mass occurs {} times (body alone {}), theta {}",
+        count("m"),
+        block.occurrences()[0].1,
+        count("theta")
+    );
+    assert!(count("m") <= 3 && count("theta") <= 16);
+    assert_eq!(jointed.input_index("b.C.W(1)").unwrap(), 0);
+    assert_eq!(jointed.input_index("j.parent.Xdd(1)").unwrap(), 6);
+    let mut rng = common::rng(31);
+    let mut worst = 0.0f64;
+    for _ in 0..40 {
+        let (mass, value) = (
+            rng.gen_range(0.9 * MASS..1.1 * MASS),
+            rng.gen_range(-PI..PI),
+        );
+        let d_p = rigid_model(mass, &inertia_g(), &g_to_p());
+        let reference = with_revolute_joint(
+            "j",
+            &two_port_kinematic_body(&c, &d_p),
+            &axis(),
+            &Angle::Fixed(value),
+            &r0(),
+        )
+        .unwrap();
+        worst = worst.max(relative(
+            &gain_at(&jointed, &[("m", mass), ("theta", value)]),
+            &gain_at(&reference, &[]),
+        ));
+    }
+    eprintln!("jointed rigid_body vs kinematic body: max rel error {worst:e}");
+    assert!(worst < 1e-10, "{worst:e}");
 }
