@@ -357,3 +357,159 @@ fn rigid_arm_with_clamped_base() {
         );
     }
 }
+
+// ---------------------------------------------------------------------------
+// The four-bar: a loop of rigid bodies closed by a rigid pin.
+
+/// Parallelogram: bars 1 and 3 rotate about their ground pivots, bar 2
+/// translates, so the inertia seen by the crank is constant:
+/// `I = 2 m1 l1^2 / 3 + m2 l1^2`.
+fn crank_inertia() -> f64 {
+    let (m1, m2, l1) = (2700.0 * 1e-4 * 0.75, 2700.0 * 1e-4 * 1.0, 0.75);
+    2.0 * m1 * l1 * l1 / 3.0 + m2 * l1 * l1
+}
+
+#[test]
+fn four_bar_joint_accelerations_do_not_depend_on_the_angle() {
+    let model = load("four_bar");
+    assert_eq!((model.lft.nu(), model.lft.ny(), model.lft.nx()), (1, 9, 0));
+    let expected = 1.0 / crank_inertia();
+    let mut wrenches = Vec::new();
+    for theta in [0.25, 0.8, 1.4, 2.0, 2.85] {
+        let d = model.lft.eval(&[("theta", theta)]).unwrap().d().clone();
+        for (k, sign) in [(0, 1.0), (1, -1.0), (2, 1.0)] {
+            assert!(
+                (d[(k, 0)] - sign * expected).abs() < 1e-12 * expected,
+                "theta = {theta}: thdd{} = {}",
+                k + 1,
+                d[(k, 0)]
+            );
+        }
+        // A pin: no moment, nothing out of the plane.
+        for k in 5..9 {
+            assert!(d[(k, 0)].abs() < 1e-12, "W_pin({}) = {}", k - 2, d[(k, 0)]);
+        }
+        wrenches.push(d[(3, 0)]);
+    }
+    // The closure wrench turns with the bars.
+    let spread = wrenches.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+        - wrenches.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    assert!(
+        spread > 0.5,
+        "closure force x over the angles: {wrenches:?}"
+    );
+}
+
+#[test]
+fn four_bar_free_in_space_still_moves_as_a_parallelogram() {
+    let model = load("four_bar_free");
+    for theta in [0.4, 1.7] {
+        let d = model.lft.eval(&[("theta", theta)]).unwrap().d().clone();
+        assert!(
+            (d[(0, 0)] + d[(1, 0)]).abs() < 1e-9 * d[(0, 0)].abs()
+                && (d[(0, 0)] - d[(2, 0)]).abs() < 1e-9 * d[(0, 0)].abs(),
+            "{d}"
+        );
+    }
+}
+
+#[test]
+fn redundant_closure_components_are_named() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/models/four_bar.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let all_six = text.replace("dofs = [\"x\", \"y\"]\n", "");
+    let spec = sdt::spec::ModelSpec::from_toml(&all_six, "fb.toml").unwrap();
+    let e = assembly::build(&spec, "fb.toml", Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("fb.toml: closures[0]: ")
+            && e.contains("z, rx, ry")
+            && e.contains("redundant")
+            && e.contains("j1"),
+        "{e}"
+    );
+    // Locking the rotation too makes the loop a structure: no joint moves.
+    let locked = load_text(&text.replace("dofs = [\"x\", \"y\"]", "dofs = [\"x\", \"y\", \"rz\"]"));
+    let d = locked.lft.nominal().unwrap().d().clone();
+    assert!(d.rows(0, 3).norm() < 1e-12, "{d}");
+}
+
+// ---------------------------------------------------------------------------
+// Reaction wheels.
+
+#[test]
+fn wheel_pyramid_with_zero_momentum_has_no_gyroscopic_coupling() {
+    let model = load("wheel_platform");
+    let spinning = model.lft.nominal().unwrap();
+    let still = model.lft.eval(&[("Omega", 100.0)]).unwrap();
+    // Total momentum zero at any Omega: the accelerations are those of the
+    // rigid composite (platform plus four wheel masses and inertias at O).
+    let el = (1.0f64 / 2.0f64.sqrt()).atan();
+    let mut d_o = dm(&rigid_model(
+        150.0,
+        &Matrix3::from_diagonal(&Vector3::new(22.0, 25.0, 18.0)),
+        &Vector3::zeros(),
+    ));
+    for (k, (x, y)) in [(0.2, 0.2), (-0.2, 0.2), (-0.2, -0.2), (0.2, -0.2)]
+        .iter()
+        .enumerate()
+    {
+        let az = PI / 4.0 + k as f64 * PI / 2.0;
+        let u = Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let j_w = (Matrix3::identity() - u * u.transpose()) * 0.011 + u * u.transpose() * 0.02;
+        d_o += dm(&rigid_model(1.8, &j_w, &(-Vector3::new(*x, *y, -0.1))));
+    }
+    let inverse_mass = d_o.try_inverse().unwrap();
+    let g = spinning.freqresp(&[0.3, 3.0, 30.0]).unwrap();
+    let g2 = still.freqresp(&[0.3, 3.0, 30.0]).unwrap();
+    for (a, b) in g.response.iter().zip(&g2.response) {
+        assert!((a - b).norm() < 1e-9 * b.norm());
+        let accel = DMatrix::from_fn(6, 6, |i, j| a[(i, j)].re);
+        assert!(
+            rel(&accel, &inverse_mass) < 1e-9,
+            "{:e}",
+            rel(&accel, &inverse_mass)
+        );
+    }
+    // With the rate outputs, the wheels' 8 states are not minimal: only the 6 rate integrators remain.
+    let minimal = spinning.minreal(None).unwrap();
+    assert_eq!(minimal.system.nx(), 6, "removed {}", minimal.removed);
+}
+
+#[test]
+fn a_stiff_spring_closure_approaches_the_rigid_pin() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/models/four_bar.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let spring = text
+        .replace(
+            "kind = \"rigid\"\na = \"bar3.B\"",
+            "kind = \"spring\"\na = \"bar3.B\"",
+        )
+        .replace(
+            "dofs = [\"x\", \"y\"]",
+            "stiffness = [1e6, 1e6, 0, 0, 0, 0]\ndamping = [10, 10, 0, 0, 0, 0]",
+        );
+    let rigid = load("four_bar").lft.nominal().unwrap().d().clone();
+    let sys = load_text(&spring).lft.nominal().unwrap();
+    assert!(sys.nx() > 0);
+    // Far below the spring's modes (about 1.8e3 rad/s) the loop is rigid to
+    // (w / w_spring)^2 ~ 3e-7. (Much stiffer springs make A ill-conditioned
+    // next to the loop's free rotation: 1e8 N/m already costs 5e-4.)
+    let g = &sys.freqresp(&[1.0]).unwrap().response[0];
+    for k in 0..5 {
+        assert!(
+            (g[(k, 0)].re - rigid[(k, 0)]).abs() < 1e-5 * rigid.norm()
+                && g[(k, 0)].im.abs() < 1e-5 * rigid.norm(),
+            "channel {k}: {} vs {}",
+            g[(k, 0)],
+            rigid[(k, 0)]
+        );
+    }
+}

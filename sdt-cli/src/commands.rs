@@ -208,6 +208,10 @@ pub fn info(c: &Common) -> Outcome {
 }
 
 fn table(out: &mut String, title: &str, m: &nalgebra::DMatrix<f64>) {
+    if m.is_empty() {
+        let _ = writeln!(out, "{title} ({}x{}): empty", m.nrows(), m.ncols());
+        return;
+    }
     let _ = writeln!(out, "{title} ({}x{}):", m.nrows(), m.ncols());
     for i in 0..m.nrows() {
         let row: Vec<String> = (0..m.ncols())

@@ -188,6 +188,13 @@ fn errors_are_one_line_with_the_place_and_the_status() {
         (example.replace("[base]\nbody = \"hub\"", "[base]\nbody = \"nobody\""), "base"),
         (example.replace("orientation = [[-1, 0, 0], [0, -1, 0], [0, 0, 1]]", "orientation = [[1, 0, 0], [0, -1, 0], [0, 0, 1]]"), "joints.sadm2.orientation"),
         (example.replace("omega = 19.3", "omega = \"19.3 +\""), "bodies.sa1.modes[1].omega"),
+        (example.replace("torque = \"sadm2\"", "torque = \"sadm9\""), "inputs[2].torque"),
+        (example.replace("mass = \"m_hub\"", "mass = \"m_hubb\""), "bodies.hub.mass"),
+        (example.replace("child = \"sa2.P\"", "child = \"sa1.P\""), "joints.sadm2.child"),
+        (example.replace("[joints.sadm2]", "[joints.sadm2x]\nkind = \"clamped\"\nparent = \"sa2.P\"\nchild = \"hub.B\"\n\n[joints.sadm2]"), "joints.sadm2x.child"),
+        (example.replace("com = [0, 0, 0]\npoints", "com = [0, 0]\npoints"), "bodies.hub.com"),
+        (example.replace("inertia = [[75, 0, 0], [0, 40, 0], [0, 0, 80]]", "inertia = [[75, 0, 0], [0, 40, 0]]"), "bodies.hub.inertia"),
+        (example.replace("inertia = [[75, 0, 0], [0, 40, 0], [0, 0, 80]]", "inertia = [[75, 0, 0], [0, 40, 0], [0, 0, 200]]"), "bodies.hub"),
         (example.replace("inertia = [[6, 0, 0], [0, 1, 0], [0, 0, 6]]\ncom = [0, 1.75, 0]\npoints = { P = [0, 0, 0] }\ndamping = 0.003\nmodes = [\n  { omega = 5.6,  participation = [0, 0, 2.5, 4.0, 0, 0] }", "inertia = [[6, 0, 0], [0, 1, 0], [0, 0, 6]]\ncom = [0, 1.75, 0]\npoints = { P = [0, 0, 0] }\ndamping = 0.003\nmodes = [\n  { omega = 5.6,  participation = [0, 0, 25, 40, 0, 0] }"), "bodies.sa1"),
     ];
     for (k, (text, key)) in cases.iter().enumerate() {

@@ -5,6 +5,7 @@
 //! are picked from the tree's channels, integrators added for rates and
 //! angles, and the Delta structure reduced.
 
+mod closure;
 mod tree;
 
 use std::path::Path;
@@ -89,13 +90,7 @@ const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
     let _ = dir;
     let scope = Scope::new(spec, file)?;
-    validate::check(spec, &scope)?;
-    if !spec.closures.is_empty() {
-        return Err(scope.error(
-            "closures",
-            "loop closures are not available yet in this version",
-        ));
-    }
+    let topology = validate::check(spec, &scope)?;
     if spec.inputs.is_empty() || spec.outputs.is_empty() {
         return Err(scope.error(
             if spec.inputs.is_empty() {
@@ -132,6 +127,10 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         if let Some(p) = o.accel.as_ref().or(o.rate.as_ref()).or(o.attitude.as_ref()) {
             add(p);
         }
+    }
+    for c in &spec.closures {
+        add(&c.a);
+        add(&c.b);
     }
     // The base point of a non-rigid base is its parent port, not an extra port.
     if !rigid_free_base {
@@ -196,6 +195,13 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         }
     };
     let warnings = std::mem::take(&mut tree.warnings);
+    let mut root = root;
+    if !spec.closures.is_empty() {
+        let frames = closure::Frames::new(spec, &scope, &topology.order)?;
+        for (i, c) in spec.closures.iter().enumerate() {
+            root = closure::apply(&root, &frames, spec, &scope, i, c)?;
+        }
+    }
     let lft = select_channels(spec, &scope, &root)?.reduce(None)?.model;
     let parameters = scope.parameters().cloned().collect();
     Ok(Model {
