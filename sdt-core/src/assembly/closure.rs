@@ -205,11 +205,11 @@ pub(crate) fn apply(
     }
     // R6 = diag(R_a^T R_b): b's frame to a's.
     let r_ab = frames.rotation[bb]
-        .series(&transposed3(&frames.rotation[ba])?)?
+        .series(&frames.rotation[ba].transpose()?)?
         .reduce(None)?
         .model;
     let r6 = diag2(&r_ab)?;
-    let r6_t = diag2(&transposed3(&r_ab)?)?;
+    let r6_t = diag2(&r_ab.transpose()?)?;
     let find = |side: &str, name: String| -> Result<usize> {
         let r = if side == "in" {
             model.input_index(&name)
@@ -331,11 +331,6 @@ pub(crate) fn apply(
             joined.connect(&conns, &all, &all)
         }
     }
-}
-
-/// The transpose of a static 3x3 LFT (rotations: the inverse).
-fn transposed3(r: &Lft) -> Result<Lft> {
-    crate::blocks::flexible::transposed(r)
 }
 
 /// The error for a singular closure inversion: the components in the null

@@ -29,13 +29,12 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
 
 use super::{
-    accel_names, block_error, check_damping_ratio, check_inertia_values, check_positive,
-    nominal_mat3, nominal_vec3, wrench_names, Mat3, Vec3,
+    accel_names, block_error, check_damping_ratio, check_inertia_values, check_point,
+    check_positive, nominal_mat3, nominal_vec3, wrench_names, Mat3, Vec3,
 };
 use crate::error::{Error, Result};
 use crate::kinematics::{difference, rigid_model, tau_lft};
 use crate::lft::{matrix, Lft, Value};
-use crate::linsys::StateSpace;
 
 /// One clamped-at-`P` mode of a flexible body.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,7 +163,7 @@ pub fn rigid_model_lft(mass: &Value, inertia: &Mat3, com: &Vec3, point: &Vec3) -
         .collect();
     let tau_gp = tau_lft(&difference(point, com)?)?;
     let d_g = matrix(&d_g)?;
-    prod(&prod(&transposed(&tau_gp)?, &d_g)?, &tau_gp)
+    prod(&prod(&tau_gp.transpose()?, &d_g)?, &tau_gp)
 }
 
 /// The nominal residual mass `D_P - L_P^T L_P` of a body (kg, kg m, kg m^2):
@@ -173,25 +172,6 @@ pub fn residual_mass(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
     let d_p = nominal_rigid_model(data)?;
     let l = nominal_participation(data)?;
     Ok(d_p - l.transpose() * l)
-}
-
-/// The transpose of a static LFT: `[[D11, D12], [D21, D22]]^T` closed by
-/// the same `Delta` (diagonal, hence its own transpose).
-pub fn transposed(l: &Lft) -> Result<Lft> {
-    if l.nx() != 0 {
-        return Err(Error::dimension(
-            "transpose of an LFT",
-            format!(
-                "only static LFTs are transposed; this one has {} states",
-                l.nx()
-            ),
-        ));
-    }
-    let dt = l.augmented().d().transpose();
-    if l.blocks().is_empty() {
-        return Lft::constant(dt);
-    }
-    Lft::from_augmented(StateSpace::gain(dt)?, l.ny(), l.nu(), l.blocks().to_vec())
 }
 
 // ---------------------------------------------------------------- checks
@@ -212,18 +192,6 @@ fn check_data(block: &str, data: &FlexibleBodyData) -> Result<()> {
         check_mode(block, data, j, mode)?;
     }
     check_residual_mass(block, data)
-}
-
-fn check_point(block: &str, what: &str, p: &Vec3) -> Result<()> {
-    let v = nominal_vec3(p)?;
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(block_error(
-            block,
-            format!("{what} {:?} is not finite", v.as_slice()),
-        ))
-    }
 }
 
 fn check_ports(block: &str, data: &FlexibleBodyData) -> Result<()> {
@@ -480,7 +448,7 @@ fn output_stage(data: &FlexibleBodyData) -> Result<Lft> {
         out = out.stack_outputs(&xdd_c)?;
         // Child wrenches reach P through tau_{Ci P}^T.
         let at_wrenches = pick(lay.wrenches(), 6 * nc, w)?;
-        w_p = w_p.try_add(&prod(&transposed(&taus)?, &at_wrenches)?)?;
+        w_p = w_p.try_add(&prod(&taus.transpose()?, &at_wrenches)?)?;
     }
     out.stack_outputs(&w_p)
 }
@@ -610,7 +578,7 @@ mod tests {
     #[test]
     fn transposed_lft_is_the_transpose() {
         let t = tau_lft(&vec3(0.3, -0.5, 2.0)).unwrap();
-        let tt = transposed(&t).unwrap();
+        let tt = t.transpose().unwrap();
         assert_eq!(tt.augmented().d(), &t.augmented().d().transpose());
     }
 

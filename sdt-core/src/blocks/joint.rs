@@ -113,8 +113,8 @@ pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
         vec![n(0.0), n(1.0), n(0.0), n(0.0)],
         vec![n(0.0), n(0.0), n(1.0), n(0.0)],
         vec![
-            negated(&data.stiffness)?,
-            negated(&data.damping)?,
+            data.stiffness.negated()?,
+            data.damping.negated()?,
             n(0.0),
             n(1.0),
         ],
@@ -158,12 +158,4 @@ pub fn revolute_with_mechanism(
 fn finish(block: &str, joint: Lft) -> Result<Lft> {
     let (inputs, outputs) = joint_names(block);
     joint.reduce(None)?.model.renamed(inputs, outputs)
-}
-
-/// `-v` for a value.
-pub(crate) fn negated(v: &Value) -> Result<Value> {
-    match v {
-        Value::Number(x) => Ok(Value::Number(-x)),
-        Value::Lft(l) => Value::from_lft(l.scaled(-1.0)?),
-    }
 }

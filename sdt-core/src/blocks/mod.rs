@@ -259,6 +259,19 @@ pub fn check_inertia_values(block: &str, j: &Mat3) -> Result<()> {
     Ok(())
 }
 
+/// A point whose nominal coordinates are finite.
+pub(crate) fn check_point(block: &str, what: &str, p: &Vec3) -> Result<()> {
+    let v = nominal_vec3(p)?;
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(block_error(
+            block,
+            format!("{what} has non-finite coordinates {:?}", v.as_slice()),
+        ))
+    }
+}
+
 /// Numbers as values.
 pub fn vec3(x: f64, y: f64, z: f64) -> Vec3 {
     [Value::Number(x), Value::Number(y), Value::Number(z)]

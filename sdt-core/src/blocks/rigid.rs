@@ -12,13 +12,12 @@
 use nalgebra::DMatrix;
 
 use super::{
-    accel_names, block_error, check_inertia_values, check_positive, nominal_vec3, vec3,
+    accel_names, block_error, check_inertia_values, check_point, check_positive, vec3,
     wrench_names, Mat3, Vec3,
 };
 use crate::error::Result;
 use crate::kinematics::{difference, tau_lft};
 use crate::lft::{matrix, Lft, Value};
-use crate::linsys::StateSpace;
 
 /// Data of a multi-port rigid body, in its own frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,7 +58,7 @@ pub fn rigid_body(block: &str, data: &RigidBodyData, parent: Option<usize>) -> R
             // D_O = tau_GO^T D_G tau_GO: the rigid model at O, then moved to Pj
             // by the parent-port transport.
             let t_go = tau_lft(&negated(&data.com)?)?;
-            let d_o = (transposed(&t_go)? * &d_g * &t_go).build()?;
+            let d_o = (t_go.transpose()? * &d_g * &t_go).build()?;
             transported(Some(&d_o), &data.ports, j)?
         }
     };
@@ -106,7 +105,7 @@ fn inverse_model(d_g: &Lft, com: &Vec3, ports: &[(String, Vec3)]) -> Result<Lft>
     let rows = rows.expect("at least one port (checked)");
     let h = (&rows * tau_lft(com)?).build()?;
     let d_inv = d_g.try_inv()?;
-    (&h * &d_inv * transposed(&h)?).build()
+    (&h * &d_inv * h.transpose()?).build()
 }
 
 /// The model seen from the parent port `j`, through `O`:
@@ -115,7 +114,7 @@ fn inverse_model(d_g: &Lft, com: &Vec3, ports: &[(String, Vec3)]) -> Result<Lft>
 /// (`D_O = None` for a massless body).
 fn transported(d_o: Option<&Lft>, ports: &[(String, Vec3)], j: usize) -> Result<Lft> {
     let t_opj = tau_lft(&ports[j].1)?;
-    let t_opj_t = transposed(&t_opj)?;
+    let t_opj_t = t_opj.transpose()?;
     let top = Lft::constant(selector(12, 6, 0, 0))?; // [I6; 0]
     let bottom = Lft::constant(selector(12, 6, 6, 0))?; // [0; I6]
     let take_top = Lft::constant(selector(6, 12, 0, 0))?; // [I6, 0]
@@ -129,7 +128,7 @@ fn transported(d_o: Option<&Lft>, ports: &[(String, Vec3)], j: usize) -> Result<
         } else {
             let t = tau_lft(&negated(op)?)?; // tau_{Pi O}
             (
-                (&top * transposed(&t)?).build()?,
+                (&top * t.transpose()?).build()?,
                 (&t * &take_bottom).build()?,
             )
         };
@@ -196,36 +195,9 @@ fn check_ports(block: &str, ports: &[(String, Vec3)], parent: Option<usize>) -> 
     Ok(())
 }
 
-/// A point whose nominal coordinates are finite.
-pub(crate) fn check_point(block: &str, what: &str, p: &Vec3) -> Result<()> {
-    let v = nominal_vec3(p)?;
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(block_error(
-            block,
-            format!("{what} has non-finite coordinates {:?}", v.as_slice()),
-        ))
-    }
-}
-
 /// `-v` for a vector of values.
 pub(crate) fn negated(v: &Vec3) -> Result<Vec3> {
     difference(&vec3(0.0, 0.0, 0.0), v)
-}
-
-/// The transpose of an LFT: `(A^T, C^T, B^T, D^T)` of the augmented model.
-/// `Delta` is diagonal, so `F_u(M, Delta)^T = F_u(M^T, Delta)` with the same
-/// blocks (and the same occurrences).
-pub(crate) fn transposed(l: &Lft) -> Result<Lft> {
-    let s = l.augmented();
-    let sys = StateSpace::new(
-        s.a().transpose(),
-        s.c().transpose(),
-        s.b().transpose(),
-        s.d().transpose(),
-    )?;
-    Lft::from_augmented(sys, l.ny(), l.nu(), l.blocks().to_vec())
 }
 
 /// A `rows x cols` zero matrix with a 6x6 (or smaller, clipped) identity at `(r0, c0)`.
@@ -247,7 +219,7 @@ mod tests {
     fn transpose_keeps_the_parameter_blocks() {
         let p = Parameter::new("x", 1.0, Range::PlusMinus(0.5)).unwrap();
         let t = tau_lft(&[Value::from(&p), 0.3.into(), (-0.2).into()]).unwrap();
-        let tt = transposed(&t).unwrap();
+        let tt = t.transpose().unwrap();
         assert_eq!(tt.occurrences(), t.occurrences());
         let (a, b) = (
             t.eval(&[("x", 1.3)]).unwrap(),

@@ -13,7 +13,6 @@
 
 use nalgebra::{DMatrix, Matrix6, SymmetricEigen};
 
-use super::joint::negated;
 use super::{accel_names, block_error, wrench_names, Vec3};
 use crate::error::Result;
 use crate::kinematics::{difference, tau_lft};
@@ -91,9 +90,9 @@ fn tau_transposed_lft(ab: &Vec3) -> Result<Lft> {
     let z = Value::Number(0.0);
     // -[AB]x = [[0, z, -y], [-z, 0, x], [y, -x, 0]].
     let minus_skew = [
-        [z.clone(), ab[2].clone(), negated(&ab[1])?],
-        [negated(&ab[2])?, z.clone(), ab[0].clone()],
-        [ab[1].clone(), negated(&ab[0])?, z],
+        [z.clone(), ab[2].clone(), ab[1].negated()?],
+        [ab[2].negated()?, z.clone(), ab[0].clone()],
+        [ab[1].clone(), ab[0].negated()?, z],
     ];
     let entries: Vec<Vec<Value>> = (0..6)
         .map(|i| {

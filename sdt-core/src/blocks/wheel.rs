@@ -12,7 +12,7 @@
 
 use nalgebra::{DMatrix, Matrix2x3, Vector3};
 
-use super::rigid::{check_point, transposed};
+use super::check_point;
 use super::{
     accel_names, block_error, check_inertia_values, check_positive, wrench_names, UnitAxis, Value,
     Vec3,
@@ -86,7 +86,7 @@ fn model_at_point(data: &WheelData, u: &Vector3<f64>, n: &Matrix2x3<f64>) -> Res
         + Lft::constant(ang.clone())? * j_w * Lft::constant(ang.transpose())?)
     .build()?;
     let t = tau_lft(&difference(&data.point, &data.center)?)?;
-    (transposed(&t)? * d_w * &t).build()
+    (t.transpose()? * d_w * &t).build()
 }
 
 /// Rows: an orthonormal basis of the plane normal to `u`.

@@ -128,19 +128,12 @@ pub fn skew_lft(x: &[Value; 3]) -> Result<Lft> {
     matrix(&skew_entries(x)?)
 }
 
-fn negated(v: &Value) -> Result<Value> {
-    match v {
-        Value::Number(x) => Ok(Value::Number(-x)),
-        Value::Lft(l) => Value::from_lft(l.scaled(-1.0)?),
-    }
-}
-
 fn skew_entries(x: &[Value; 3]) -> Result<Vec<Vec<Value>>> {
     let z = Value::Number(0.0);
     Ok(vec![
-        vec![z.clone(), negated(&x[2])?, x[1].clone()],
-        vec![x[2].clone(), z.clone(), negated(&x[0])?],
-        vec![negated(&x[1])?, x[0].clone(), z],
+        vec![z.clone(), x[2].negated()?, x[1].clone()],
+        vec![x[2].clone(), z.clone(), x[0].negated()?],
+        vec![x[1].negated()?, x[0].clone(), z],
     ])
 }
 

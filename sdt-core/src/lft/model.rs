@@ -365,23 +365,7 @@ impl Lft {
             })
             .collect();
         let closed = interconnect::close(&self.sys, &conns, "LFT connection")?;
-        let nw = self.delta_size();
-        let i: Vec<usize> = keep_inputs
-            .iter()
-            .copied()
-            .chain(self.nu..self.nu + nw)
-            .collect();
-        let o: Vec<usize> = keep_outputs
-            .iter()
-            .copied()
-            .chain(self.ny..self.ny + nw)
-            .collect();
-        let lft = Lft {
-            sys: closed.select_unchecked(&i, &o),
-            nu: keep_inputs.len(),
-            ny: keep_outputs.len(),
-            blocks: self.blocks.clone(),
-        };
+        let lft = self.keeping(&closed, keep_inputs, keep_outputs);
         lft.check_well_posed("connection")?;
         Ok(lft)
     }
@@ -400,6 +384,12 @@ impl Lft {
                 ),
             });
         }
+        Ok(self.keeping(&self.sys, inputs, outputs))
+    }
+
+    /// The LFT of `sys` (laid out as `self.sys`) with the external channels
+    /// `inputs`, `outputs` kept, in that order, and every uncertainty channel.
+    fn keeping(&self, sys: &StateSpace, inputs: &[usize], outputs: &[usize]) -> Lft {
         let nw = self.delta_size();
         let ins: Vec<usize> = inputs
             .iter()
@@ -411,12 +401,12 @@ impl Lft {
             .copied()
             .chain(self.ny..self.ny + nw)
             .collect();
-        Ok(Lft {
-            sys: self.sys.select_unchecked(&ins, &outs),
+        Lft {
+            sys: sys.select_unchecked(&ins, &outs),
             nu: inputs.len(),
             ny: outputs.len(),
             blocks: self.blocks.clone(),
-        })
+        }
     }
 
     /// [`select`](Self::select) by channel names.
@@ -430,6 +420,27 @@ impl Lft {
             .map(|n| self.output_index(n))
             .collect::<Result<Vec<_>>>()?;
         self.select(&i, &o)
+    }
+
+    /// The transpose `G^T`: the augmented model `(A^T, C^T, B^T, D^T)`.
+    /// `Delta` is diagonal, so `F_u(M, Delta)^T = F_u(M^T, Delta)` with the
+    /// same blocks and occurrences (for a rotation matrix: its inverse).
+    pub fn transpose(&self) -> Result<Lft> {
+        let s = &self.sys;
+        let sys = StateSpace::from_parts(
+            s.a.transpose(),
+            s.c.transpose(),
+            s.b.transpose(),
+            s.d.transpose(),
+            s.outputs.clone(),
+            s.inputs.clone(),
+        );
+        Ok(Lft {
+            sys,
+            nu: self.ny,
+            ny: self.nu,
+            blocks: self.blocks.clone(),
+        })
     }
 
     /// Every external output multiplied by `factor`.

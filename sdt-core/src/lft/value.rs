@@ -82,6 +82,14 @@ impl Value {
         }
     }
 
+    /// `-v`.
+    pub fn negated(&self) -> Result<Value> {
+        match self {
+            Value::Number(x) => Ok(Value::Number(-x)),
+            Value::Lft(l) => Value::from_lft(l.scaled(-1.0)?),
+        }
+    }
+
     /// Whether the value depends on no parameter.
     pub fn is_number(&self) -> bool {
         matches!(self, Value::Number(_))
