@@ -513,3 +513,42 @@ fn a_stiff_spring_closure_approaches_the_rigid_pin() {
         );
     }
 }
+
+#[test]
+fn joint_wrench_output_is_the_wrench_on_the_child() {
+    let text = std::fs::read_to_string(format!(
+        "{}/examples/models/sc_two_arrays.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let model = load_text(&format!(
+        "{text}\n[[outputs]]\nname = \"W1\"\nwrench = \"sadm1\"\n"
+    ));
+    assert_eq!(model.lft.ny(), 12);
+    let theta = 0.3;
+    let gain = model
+        .lft
+        .eval(&[("theta", theta)])
+        .unwrap()
+        .dcgain()
+        .unwrap()
+        .matrix()
+        .unwrap();
+    // Quasi-static rigid motion: the panel at A1 accelerates with the hub,
+    // Xdd_P = R^T tau_{A1 B} Xdd_B, and needs the wrench D_P Xdd_P from the hub.
+    let (_, _, composite) = spacecraft_matrices(theta, 1000.0, 1000.0);
+    let p = rot(Vector3::new(0.0, 1.0, 0.0), theta);
+    let t = diag6(&p.transpose()) * dm(&tau(&Vector3::new(0.0, -1.0, 0.0)));
+    let d_p = dm(&rigid_model(
+        18.0,
+        &Matrix3::from_diagonal(&Vector3::new(6.0, 1.0, 6.0)),
+        &Vector3::new(0.0, -1.75, 0.0),
+    ));
+    let expected = d_p * t * composite.try_inverse().unwrap();
+    let got = gain.view((6, 0), (6, 6)).clone_owned();
+    assert!(
+        rel(&got, &expected) < 1e-9,
+        "{:e}\n{got}\n{expected}",
+        rel(&got, &expected)
+    );
+}

@@ -425,14 +425,15 @@ fn to6(v: Vec<Value>) -> [Value; 6] {
 fn with_wrench_output(sub: &Lft, j: &str) -> Result<Lft> {
     let n = sub.nu();
     let widened = sub.append(&Lft::constant(DMatrix::zeros(6, 6))?)?;
-    // Outputs [ext; W_P; 0] -> [ext; -W_P; W_P]; inputs [ext; Xdd_P; dummy] -> [ext; dummy; Xdd_P].
+    // Outputs [ext; W_P; 0] -> [ext; W_P; -W_P], then both channel lists
+    // reordered so that the copy comes before the parent port:
+    // outputs [ext; -W_P; W_P], inputs [ext; dummy; Xdd_P].
     let mut map = DMatrix::zeros(n + 6, n + 6);
-    for i in 0..n - 6 {
+    for i in 0..n {
         map[(i, i)] = 1.0;
     }
     for k in 0..6 {
-        map[(n - 6 + k, n - 6 + k)] = -1.0;
-        map[(n + k, n - 6 + k)] = 1.0;
+        map[(n + k, n - 6 + k)] = -1.0;
     }
     let copied = widened.series(&Lft::constant(map)?)?;
     let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
