@@ -44,7 +44,7 @@ pub fn module(model: &Model, json: &str, file: Option<&str>) -> Result<TokenStre
     );
     Ok(quote! {
         #[doc = #doc]
-        #[allow(dead_code)]
+        #[allow(dead_code, clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
         pub mod #name {
             #include
             /// Model name.

@@ -198,13 +198,22 @@ fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, V
     emit::module(&model, &json, None).map_err(|e| vec![e])
 }
 
+/// `No such file or directory` without ` (os error 2)`.
+fn strip_os_error(e: &std::io::Error) -> String {
+    let s = e.to_string();
+    match s.find(" (os error") {
+        Some(k) => s[..k].to_string(),
+        None => s,
+    }
+}
+
 fn from_file(path: &str, span: Span) -> Result<proc_macro2::TokenStream, Vec<SpanError>> {
     let at = |m: String| vec![SpanError::at(span, span, m)];
     let full = manifest_dir().join(path);
     let text = std::fs::read_to_string(&full).map_err(|e| {
         at(format!(
-            "cannot read `{}`: {e} (paths are relative to the crate's CARGO_MANIFEST_DIR)",
-            full.display()
+            "cannot read the model file `{path}`: {} (paths are relative to the crate's CARGO_MANIFEST_DIR)",
+            strip_os_error(&e)
         ))
     })?;
     let dir = full

@@ -319,6 +319,35 @@ pub fn parse_value(tokens: &[TokenTree], errors: &mut Vec<SpanError>) -> Option<
             if let Some(s) = expression_text(tokens) {
                 return node(Kind::Str(s));
             }
+            // A complete value followed by more tokens: a missing comma.
+            let complete = match &tokens[0] {
+                TokenTree::Group(g) => g.delimiter() != Delimiter::Parenthesis,
+                TokenTree::Literal(l) => l.to_string().starts_with('"'),
+                _ => false,
+            };
+            if complete && tokens.len() > 1 {
+                let next = tokens[1].span();
+                errors.push(SpanError::at(
+                    next,
+                    next,
+                    format!("expected `,` before `{}`", tokens[1]),
+                ));
+                return None;
+            }
+            // `1.2.3`, `1e`, `0x`: digits and dots that make no number.
+            if matches!(tokens[0], TokenTree::Literal(_))
+                && tokens
+                    .iter()
+                    .all(|t| matches!(t, TokenTree::Literal(_)) || is_punct(t, '.'))
+            {
+                let text: String = tokens.iter().map(|t| t.to_string()).collect();
+                errors.push(SpanError::at(
+                    first,
+                    last,
+                    format!("cannot read the number `{text}`"),
+                ));
+                return None;
+            }
             // Point at the first token that is not part of a value.
             let bad = tokens
                 .iter()
