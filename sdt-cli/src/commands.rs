@@ -546,3 +546,45 @@ pub fn not_yet(c: &Common, command: &str, what: &str) -> Outcome {
         message: format!("`sdt {command}`: {what} is not available yet in this version"),
     })
 }
+
+/// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
+/// (`--lang c`) into `out`; `--set` parameters are fixed in the generated code.
+pub fn codegen(c: &Common, lang: &str, out: &std::path::Path) -> Outcome {
+    let l = load(c)?;
+    let mut model = l.model.clone();
+    model.lft = l.lft.clone();
+    model
+        .parameters
+        .retain(|p| !l.values.iter().any(|(n, _)| n == p.name()));
+    let files: Vec<(String, String)> = match lang {
+        "rust" => vec![(
+            format!("{}.rs", model.name),
+            sdt_core::codegen::rust(&model)?,
+        )],
+        "c" => {
+            let (h, src) = sdt_core::codegen::c(&model)?;
+            vec![
+                (format!("{}.h", model.name), h),
+                (format!("{}.c", model.name), src),
+            ]
+        }
+        other => {
+            return Err(Failure::input(format!(
+                "--lang {other}: expected rust or c"
+            )))
+        }
+    };
+    std::fs::create_dir_all(out)
+        .map_err(|e| Failure::input(format!("--out {}: {e}", out.display())))?;
+    let mut paths = Vec::new();
+    for (name, text) in &files {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+        paths.push(path.display().to_string());
+    }
+    if c.json {
+        return Ok(Json::object([("files", Json::strings(&paths))]).render());
+    }
+    Ok(paths.join("\n"))
+}

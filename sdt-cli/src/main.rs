@@ -207,7 +207,7 @@ fn main() -> ExitCode {
             io,
         } => commands::bode(common, svg, wrange.as_deref(), io),
         Command::Lft(c) => commands::lft(c),
-        Command::Codegen { common, .. } => commands::not_yet(common, "codegen", "code generation"),
+        Command::Codegen { common, lang, out } => commands::codegen(common, lang, out),
         Command::Simulate { common, .. } => commands::not_yet(common, "simulate", "simulation"),
     };
     match result {

@@ -132,6 +132,46 @@ fn every_command_on_every_model() {
                 && text.contains("frequency (rad/s)")
                 && text.contains("magnitude (dB")
         );
+        // Generated code: the files written are the generator's output.
+        let out_dir = tmp.join(format!(
+            "gen-{}",
+            model.file_stem().unwrap().to_str().unwrap()
+        ));
+        let gen = json(&[
+            "codegen",
+            m,
+            "--lang",
+            "rust",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--json",
+        ]);
+        let files = gen["files"].as_array().unwrap();
+        assert_eq!(files.len(), 1);
+        let loaded = sdt::assembly::load(&model).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(files[0].as_str().unwrap()).unwrap(),
+            sdt::codegen::rust(&loaded).unwrap()
+        );
+        let gen = json(&[
+            "codegen",
+            m,
+            "--lang",
+            "c",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--json",
+        ]);
+        let files: Vec<&str> = gen["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .collect();
+        assert!(
+            files.len() == 2 && files[0].ends_with(".h") && files[1].ends_with(".c"),
+            "{files:?}"
+        );
         // Human-readable forms work too.
         for cmd in ["check", "info", "eval", "dcgain", "poles", "lft"] {
             let out = sdt(&[cmd, m]);
@@ -223,7 +263,8 @@ fn errors_are_one_line_with_the_place_and_the_status() {
         (vec!["freqresp", m, "--wrange", "1:0.1:3"], 2),
         (vec!["freqresp", m, "--w", "abc"], 2),
         (vec!["bode", m, "--svg", "/nonexistent-dir/x.svg"], 2),
-        (vec!["codegen", m, "--lang", "c", "--out", "/tmp"], 2),
+        (vec!["codegen", m, "--lang", "fortran", "--out", "/tmp"], 2),
+        (vec!["codegen", m, "--lang", "c", "--out", "/dev/null/x"], 2),
         (vec!["frobnicate", m], 2),
         (vec!["info", "/no/such/file.toml"], 2),
     ] {

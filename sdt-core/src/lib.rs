@@ -8,7 +8,10 @@
 pub mod analysis;
 pub mod assembly;
 pub mod blocks;
+pub mod codegen;
 pub mod error;
+/// The `no_std` runtime of generated models (crate `sdt-generated`).
+pub use sdt_generated::generated;
 pub mod kinematics;
 pub mod lft;
 pub mod linalg;

@@ -1,0 +1,30 @@
+//! Builds the checked-in generated Rust (`generated/rust/`) in a
+//! `#![no_std]` library: the generated code needs only `core` and the
+//! `no_std` runtime crate `sdt-generated` (here under the name `sdt_core`).
+#![no_std]
+
+macro_rules! model {
+    ($name:ident, $file:literal) => {
+        #[allow(clippy::all, unused)]
+        pub mod $name {
+            include!($file);
+        }
+    };
+}
+
+model!(chaser_arm, "../../rust/chaser_arm.rs");
+model!(four_bar, "../../rust/four_bar.rs");
+model!(four_bar_free, "../../rust/four_bar_free.rs");
+model!(sc_two_arrays, "../../rust/sc_two_arrays.rs");
+model!(wheel_platform, "../../rust/wheel_platform.rs");
+
+use sdt_core::generated::{Complex64, Model};
+
+/// Something to keep: the spacecraft's response at one frequency.
+pub fn spacecraft_response(theta: f64, w: f64) -> [[Complex64; 8]; 6] {
+    let p = sc_two_arrays::Params {
+        theta,
+        ..sc_two_arrays::Params::nominal()
+    };
+    sc_two_arrays::ScTwoArrays::freq_response(&p, w)
+}

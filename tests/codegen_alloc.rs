@@ -1,0 +1,72 @@
+//! The generated `eval`, `freq_response`, `freq_response_many` and
+//! `discretize` allocate nothing: a counting global allocator (per thread)
+//! sees no allocation while they run.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+#[allow(clippy::all, unused)]
+mod sc_two_arrays {
+    include!("../generated/rust/sc_two_arrays.rs");
+}
+#[allow(clippy::all, unused)]
+mod chaser_arm {
+    include!("../generated/rust/chaser_arm.rs");
+}
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.with(|c| c.get());
+    let r = f();
+    (ALLOCATIONS.with(|c| c.get()) - before, r)
+}
+
+#[test]
+fn generated_code_does_not_allocate() {
+    use sc_two_arrays::{Params, ScTwoArrays};
+    use sdt::generated::{Complex64, Model};
+    let p = Params {
+        theta: 0.7,
+        m_hub: 900.0,
+    };
+    // The counter works.
+    let (n, v) = allocations(|| vec![1u8; 10]);
+    assert_eq!((n, v.len()), (1, 10));
+    let (n, ss) = allocations(|| ScTwoArrays::eval(&p));
+    assert_eq!(n, 0);
+    assert!(ss.a[0].iter().all(|x| x.is_finite()));
+    let (n, g) = allocations(|| ScTwoArrays::freq_response(&p, 1.3));
+    assert_eq!(n, 0);
+    assert!(g[0][0].re.is_finite());
+    let w = [0.1, 1.0, 10.0];
+    let mut out = [[[Complex64::new(0.0, 0.0); 8]; 6]; 3];
+    let (n, status) = allocations(|| ScTwoArrays::freq_response_many(&p, &w, &mut out));
+    assert_eq!((n, status), (0, 0));
+    let (n, _) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
+    assert_eq!(n, 0);
+    let q = chaser_arm::Params::nominal();
+    let (n, _) = allocations(|| chaser_arm::ChaserArm::eval(&q));
+    assert_eq!(n, 0);
+}

@@ -1,0 +1,189 @@
+//! The checked-in generated Rust (`generated/rust/`) of every bundled model
+//! against the runtime: `eval` against `Lft::eval` (1e-12 relative, matrix
+//! norm), `freq_response` / `freq_response_many` against
+//! `StateSpace::freqresp` (1e-10), `discretize` against nalgebra's matrix
+//! exponential of `[[A, B], [0, 0]] dt`, at random parameter points; the
+//! status codes; the parameter and channel metadata.
+
+#[allow(clippy::all, unused)]
+mod chaser_arm {
+    include!("../generated/rust/chaser_arm.rs");
+}
+#[allow(clippy::all, unused)]
+mod four_bar {
+    include!("../generated/rust/four_bar.rs");
+}
+#[allow(clippy::all, unused)]
+mod four_bar_free {
+    include!("../generated/rust/four_bar_free.rs");
+}
+#[allow(clippy::all, unused)]
+mod sc_two_arrays {
+    include!("../generated/rust/sc_two_arrays.rs");
+}
+#[allow(clippy::all, unused)]
+mod wheel_platform {
+    include!("../generated/rust/wheel_platform.rs");
+}
+
+use std::path::Path;
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use sdt::assembly::{self, Model as Assembled};
+use sdt::generated::{Model, StateSpace, OK, OUT_OF_RANGE};
+use sdt::linsys::logspace;
+
+fn load(name: &str) -> Assembled {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/models/{name}.toml"));
+    assembly::load(&path).unwrap()
+}
+
+fn dm<const R: usize, const C: usize>(m: &[[f64; C]; R]) -> DMatrix<f64> {
+    DMatrix::from_fn(R, C, |i, j| m[i][j])
+}
+
+fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    let diff = (a - b).norm();
+    if diff == 0.0 {
+        0.0
+    } else {
+        diff / b.norm().max(f64::MIN_POSITIVE)
+    }
+}
+
+fn crel(a: &[Vec<Complex64>], b: &DMatrix<Complex64>) -> f64 {
+    let (mut diff, mut norm) = (0.0, 0.0);
+    for i in 0..b.nrows() {
+        for j in 0..b.ncols() {
+            diff += (a[i][j] - b[(i, j)]).norm_sqr();
+            norm += b[(i, j)].norm_sqr();
+        }
+    }
+    (diff / norm.max(f64::MIN_POSITIVE)).sqrt()
+}
+
+/// Random physical values of the declared parameters, uniform in their ranges.
+fn point(model: &Assembled, rng: &mut StdRng) -> Vec<f64> {
+    model
+        .parameters
+        .iter()
+        .map(|p| rng.gen_range(p.lo()..=p.hi()))
+        .collect()
+}
+
+fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>>(name: &str) {
+    let model = load(name);
+    let lft = &model.lft;
+    assert_eq!((M::NX, M::NU, M::NY), (lft.nx(), lft.nu(), lft.ny()));
+    assert_eq!(M::NAME, name);
+    assert_eq!(M::INPUT_NAMES.to_vec(), lft.inputs());
+    assert_eq!(M::OUTPUT_NAMES.to_vec(), lft.outputs());
+    assert_eq!(M::PARAMS.len(), model.parameters.len());
+    for (info, p) in M::PARAMS.iter().zip(&model.parameters) {
+        assert_eq!(
+            (info.name, info.nominal, info.lo, info.hi, info.angle),
+            (p.name(), p.nominal(), p.lo(), p.hi(), p.is_angle())
+        );
+        assert_eq!(info.occurrences, model.occurrences(p.name()));
+    }
+    let w = logspace(1e-2, 1e2, 40).unwrap();
+    let mut rng = StdRng::seed_from_u64(7);
+    let nominal: Vec<f64> = model.parameters.iter().map(|p| p.nominal()).collect();
+    for k in 0..8 {
+        let values = if k == 0 {
+            nominal.clone()
+        } else {
+            point(&model, &mut rng)
+        };
+        let p = M::params_from_slice(&values);
+        let pairs: Vec<(&str, f64)> = model
+            .parameters
+            .iter()
+            .zip(&values)
+            .filter(|(q, _)| model.occurrences(q.name()) > 0)
+            .map(|(q, &v)| (q.name(), v))
+            .collect();
+        let sys = lft.eval(&pairs).unwrap();
+        let mut ss = StateSpace::zeroed();
+        assert_eq!(M::eval_into(&p, &mut ss), OK, "{name} at {values:?}");
+        let errs = [
+            rel(&dm(&ss.a), sys.a()),
+            rel(&dm(&ss.b), sys.b()),
+            rel(&dm(&ss.c), sys.c()),
+            rel(&dm(&ss.d), sys.d()),
+        ];
+        assert!(
+            errs.iter().all(|&e| e <= 1e-12),
+            "{name} at {values:?}: {errs:?}"
+        );
+        assert_eq!(M::eval(&p), ss);
+
+        let reference = sys.freqresp(&w).unwrap();
+        let mut many = vec![[[Complex64::new(0.0, 0.0); NU]; NY]; w.len()];
+        assert_eq!(M::freq_response_many(&p, &w, &mut many), OK);
+        for (i, (&wi, g)) in w.iter().zip(&reference.response).enumerate() {
+            let one = M::freq_response(&p, wi);
+            assert_eq!(one, many[i], "one frequency and many agree exactly");
+            let rows: Vec<Vec<Complex64>> = one.iter().map(|r| r.to_vec()).collect();
+            let e = crel(&rows, g);
+            assert!(e <= 1e-10, "{name} at {values:?}, w = {wi}: {e:e}");
+        }
+
+        for dt in [1e-3, 0.1, 2.0] {
+            let zoh = M::discretize(&p, dt);
+            let (n, m) = (NX, NU);
+            let mut aug = DMatrix::zeros(n + m, n + m);
+            aug.view_mut((0, 0), (n, n)).copy_from(&(sys.a() * dt));
+            aug.view_mut((0, n), (n, m)).copy_from(&(sys.b() * dt));
+            let e = aug.exp();
+            let ea = e.view((0, 0), (n, n)).clone_owned();
+            let eb = e.view((0, n), (n, m)).clone_owned();
+            let errs = [rel(&dm(&zoh.a), &ea), rel(&dm(&zoh.b), &eb)];
+            assert!(
+                errs.iter().all(|&x| x <= 1e-10),
+                "{name} dt = {dt}: {errs:?}"
+            );
+            assert_eq!((zoh.c, zoh.d), (ss.c, ss.d));
+        }
+    }
+    // Outside the range: still evaluated, with a status.
+    let mut outside = nominal.clone();
+    if let Some(first) = model.parameters.first() {
+        outside[0] = first.hi() + 0.5 * (first.hi() - first.lo()).min(1.0);
+        let p = M::params_from_slice(&outside);
+        assert_eq!(M::status(&p), OUT_OF_RANGE);
+        let mut ss = StateSpace::zeroed();
+        assert_eq!(M::eval_into(&p, &mut ss), OUT_OF_RANGE);
+        let mut nan = nominal.clone();
+        nan[0] = f64::NAN;
+        assert_eq!(M::status(&M::params_from_slice(&nan)), OUT_OF_RANGE);
+    }
+    assert_eq!(M::status(&M::nominal()), OK);
+}
+
+#[test]
+fn sc_two_arrays_agrees_with_the_runtime() {
+    check::<16, 8, 6, sc_two_arrays::ScTwoArrays>("sc_two_arrays");
+    let p = sc_two_arrays::Params::nominal();
+    assert_eq!(p.to_array(), [0.0, 1000.0]);
+    assert_eq!(sc_two_arrays::Params::default(), p);
+}
+
+#[test]
+fn wheel_platform_agrees_with_the_runtime() {
+    check::<14, 6, 12, wheel_platform::WheelPlatform>("wheel_platform");
+}
+
+#[test]
+fn chaser_arm_agrees_with_the_runtime() {
+    check::<0, 12, 12, chaser_arm::ChaserArm>("chaser_arm");
+}
+
+#[test]
+fn four_bar_models_agree_with_the_runtime() {
+    check::<0, 1, 9, four_bar::FourBar>("four_bar");
+    check::<0, 1, 9, four_bar_free::FourBarFree>("four_bar_free");
+}
