@@ -1,13 +1,14 @@
 //! The emitted module.
 
-use proc_macro2::{Literal, Span, TokenStream};
+use proc_macro2::{Span, TokenStream};
 use quote::quote;
 use sdt_core::assembly::Model;
 
 use crate::tree::SpanError;
 
-/// `pub mod NAME { ... }` with the sizes, channel names and parameter
-/// metadata of the assembled model. `file` is the absolute path of the
+/// `pub mod NAME { ... }`: the generated Rust of the assembled model
+/// (`sdt_core::codegen::rust`, the text `sdt codegen --lang rust` writes),
+/// plus the assembly's warnings and the description as JSON. `file` is the absolute path of the
 /// model file (included so that the crate is rebuilt when it changes).
 pub fn module(model: &Model, json: &str, file: Option<&str>) -> Result<TokenStream, SpanError> {
     let name = syn::parse_str::<syn::Ident>(&model.name).map_err(|_| {
@@ -21,64 +22,30 @@ pub fn module(model: &Model, json: &str, file: Option<&str>) -> Result<TokenStre
             ),
         )
     })?;
-    let lft = &model.lft;
-    let (nx, nu, ny, np) = (lft.nx(), lft.nu(), lft.ny(), model.parameters.len());
-    let inputs = lft.inputs();
-    let outputs = lft.outputs();
-    let model_name = &model.name;
-    let params = model.parameters.iter().map(|p| {
-        let pname = p.name();
-        let nominal = Literal::f64_unsuffixed(p.nominal());
-        let lo = Literal::f64_unsuffixed(p.lo());
-        let hi = Literal::f64_unsuffixed(p.hi());
-        let angle = p.is_angle();
-        let occurrences = model.occurrences(pname);
-        quote! {
-            ParamInfo { name: #pname, nominal: #nominal, lo: #lo, hi: #hi, angle: #angle, occurrences: #occurrences }
-        }
-    });
+    let source = sdt_core::codegen::rust(model).map_err(|e| {
+        let s = Span::call_site();
+        SpanError::at(s, s, format!("code generation failed: {e}"))
+    })?;
+    let body: TokenStream = syn::parse_str(&source).map_err(|e| {
+        let s = Span::call_site();
+        SpanError::at(
+            s,
+            s,
+            format!("internal error: the generated code does not parse: {e}"),
+        )
+    })?;
     let warnings = &model.warnings;
     let include = file.map(|f| quote! { const _: &str = include_str!(#f); });
     let doc = format!(
-        "Model `{model_name}` checked and assembled at compile time by `sdt_model!`: {nx} states, {nu} inputs, {ny} outputs, {np} parameters."
+        "Model `{}` checked and assembled at compile time by `sdt_model!` (the code of `sdt codegen --lang rust`).",
+        model.name
     );
     Ok(quote! {
         #[doc = #doc]
-        #[allow(dead_code, clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        #[allow(dead_code, unused_imports, clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
         pub mod #name {
             #include
-            /// Model name.
-            pub const NAME: &str = #model_name;
-            /// Number of states.
-            pub const NX: usize = #nx;
-            /// Number of inputs.
-            pub const NU: usize = #nu;
-            /// Number of outputs.
-            pub const NY: usize = #ny;
-            /// Number of parameters.
-            pub const NP: usize = #np;
-            /// Input channel names, in order.
-            pub const INPUT_NAMES: [&str; NU] = [#(#inputs),*];
-            /// Output channel names, in order.
-            pub const OUTPUT_NAMES: [&str; NY] = [#(#outputs),*];
-            /// A parameter: name, nominal value, range (physical units, rad for angles).
-            #[derive(Debug, Clone, Copy, PartialEq)]
-            pub struct ParamInfo {
-                /// Name.
-                pub name: &'static str,
-                /// Nominal value.
-                pub nominal: f64,
-                /// Lower end of the range.
-                pub lo: f64,
-                /// Upper end of the range.
-                pub hi: f64,
-                /// A joint angle (enters through `tan(theta / 4)`).
-                pub angle: bool,
-                /// Occurrences in the reduced LFT (0: the model does not depend on it).
-                pub occurrences: usize,
-            }
-            /// Parameters, in declaration order.
-            pub const PARAMS: [ParamInfo; NP] = [#(#params),*];
+            #body
             /// Remarks of the assembly (e.g. an axis normalised).
             pub const WARNINGS: &[&str] = &[#(#warnings),*];
             /// The description as JSON (`sdt_core::spec::ModelSpec::from_json`).

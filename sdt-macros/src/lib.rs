@@ -111,10 +111,15 @@
 //!
 //! # Emitted code
 //!
-//! A module named after the model with `NX`, `NU`, `NY`, `NP`,
-//! `INPUT_NAMES`, `OUTPUT_NAMES`, `PARAMS` (name, nominal, range, angle,
-//! occurrences), `WARNINGS` and `SPEC_JSON` (the description, to rebuild the
-//! model at run time with `sdt_core::spec::ModelSpec::from_json`).
+//! A module named after the model holding exactly the code of
+//! `sdt codegen --lang rust` (`sdt_core::codegen::rust`): `NX`, `NU`, `NY`,
+//! `NP`, `INPUT_NAMES`, `OUTPUT_NAMES`, `PARAMS`, `Params`, and the model
+//! type (upper camel case) implementing `sdt_core::generated::Model`
+//! (`eval`, `freq_response`, `discretize`, ...); the calling crate depends
+//! on sdt-core, whose `generated` runtime the code names. The macro adds
+//! `WARNINGS` (remarks of the assembly) and `SPEC_JSON` (the description,
+//! to rebuild the model at run time with
+//! `sdt_core::spec::ModelSpec::from_json`).
 
 mod emit;
 mod lower;

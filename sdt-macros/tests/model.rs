@@ -144,6 +144,31 @@ fn a_model_file_gives_the_same_model_as_its_tokens() {
     );
 }
 
+/// The checked-in output of `sdt codegen --lang rust` for the four-bar.
+#[allow(unused_imports)]
+mod checked_in {
+    include!("../../generated/rust/four_bar.rs");
+}
+
+#[test]
+fn the_macro_emits_the_code_of_sdt_codegen() {
+    use sdt_core::generated::Model;
+    for theta in [1.0, 0.3, 2.7] {
+        let ours = four_bar::FourBar::eval(&four_bar::Params { theta });
+        let theirs = checked_in::FourBar::eval(&checked_in::Params { theta });
+        assert_eq!((ours.a, ours.b), (theirs.a, theirs.b));
+        assert_eq!((ours.c, ours.d), (theirs.c, theirs.d));
+    }
+    assert_eq!(four_bar::OUTPUT_NAMES, checked_in::OUTPUT_NAMES);
+    // The spacecraft through the trait, as any generated model.
+    let nominal = sc_two_arrays::ScTwoArrays::nominal();
+    let g = sc_two_arrays::ScTwoArrays::freq_response(&nominal, 1.0);
+    assert!(g
+        .iter()
+        .flatten()
+        .all(|z| z.re.is_finite() && z.im.is_finite()));
+}
+
 #[test]
 fn the_description_rebuilds_at_run_time() {
     let spec = sdt_core::spec::ModelSpec::from_json(sc_two_arrays::SPEC_JSON, "sc").unwrap();
