@@ -60,10 +60,15 @@ fn generated_code_does_not_allocate() {
     let (n, g) = allocations(|| ScTwoArrays::freq_response(&p, 1.3));
     assert_eq!(n, 0);
     assert!(g[0][0].re.is_finite());
-    let w = [0.1, 1.0, 10.0];
-    let mut out = [[[Complex64::new(0.0, 0.0); 8]; 6]; 3];
-    let (n, status) = allocations(|| ScTwoArrays::freq_response_many(&p, &w, &mut out));
-    assert_eq!((n, status), (0, 0));
+    // A few frequencies (Hessenberg form) and many (block-diagonal form).
+    let w: [f64; 40] = core::array::from_fn(|k| 0.1 * 1.2f64.powi(k as i32));
+    let mut out = [[[Complex64::new(0.0, 0.0); 8]; 6]; 40];
+    assert!((3..=40).contains(&sdt::generated::BLOCK_DIAGONAL_FROM));
+    for k in [3, 40] {
+        let (n, status) =
+            allocations(|| ScTwoArrays::freq_response_many(&p, &w[..k], &mut out[..k]));
+        assert_eq!((n, status), (0, 0));
+    }
     let (n, _) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
     assert_eq!(n, 0);
     let q = chaser_arm::Params::nominal();

@@ -125,11 +125,12 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
         let mut many = vec![[[Complex64::new(0.0, 0.0); NU]; NY]; w.len()];
         assert_eq!(M::freq_response_many(&p, &w, &mut many), OK);
         for (i, (&wi, g)) in w.iter().zip(&reference.response).enumerate() {
-            let one = M::freq_response(&p, wi);
-            assert_eq!(one, many[i], "one frequency and many agree exactly");
-            let rows: Vec<Vec<Complex64>> = one.iter().map(|r| r.to_vec()).collect();
-            let e = crel(&rows, g);
-            assert!(e <= 1e-10, "{name} at {values:?}, w = {wi}: {e:e}");
+            // One frequency: Hessenberg form; many: block-diagonal form.
+            for (path, resp) in [("one", M::freq_response(&p, wi)), ("many", many[i])] {
+                let rows: Vec<Vec<Complex64>> = resp.iter().map(|r| r.to_vec()).collect();
+                let e = crel(&rows, g);
+                assert!(e <= 1e-10, "{name} ({path}) at {values:?}, w = {wi}: {e:e}");
+            }
         }
 
         for dt in [1e-3, 0.1, 2.0] {

@@ -66,14 +66,22 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    // The per-frequency kernel at 44 states.
+    // The per-frequency kernels at 44 states: 22 lightly damped modes
+    // (1 to 100 rad/s, 0.5 % damping) in a random orthogonal basis, as in
+    // scripts/python_control_compare.py.
     const N: usize = 44;
     let mut rng = StdRng::seed_from_u64(2024);
-    let mut u = |r, c, s: f64| DMatrix::from_fn(r, c, |_, _| s * rng.gen_range(-1.0..1.0));
-    let m = u(N, N, 1.0);
-    let s = u(N, N, 3.0 / (N as f64).sqrt());
-    let a = -(&m * m.transpose() / N as f64 + DMatrix::identity(N, N) * 0.1) + (&s - s.transpose());
-    let sys = StateSpace::new(a, u(N, 8, 1.0), u(6, N, 1.0), u(6, 8, 1.0)).unwrap();
+    let mut u = |r, c| DMatrix::from_fn(r, c, |_, _| rng.gen_range(-1.0..1.0));
+    let mut a = DMatrix::zeros(N, N);
+    for k in 0..N / 2 {
+        let wk = 100f64.powf(k as f64 / (N / 2 - 1) as f64);
+        a[(2 * k, 2 * k + 1)] = 1.0;
+        a[(2 * k + 1, 2 * k)] = -wk * wk;
+        a[(2 * k + 1, 2 * k + 1)] = -0.01 * wk;
+    }
+    let q = u(N, N).qr().q();
+    let a = &q * a * q.transpose();
+    let sys = StateSpace::new(a, u(N, 8), u(6, N), u(6, 8)).unwrap();
     let mut fixed = Fixed::<N, 8, 6>::zeroed();
     for i in 0..N {
         for j in 0..N {
@@ -94,17 +102,30 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("codegen_kernel_44x8x6");
     g.warm_up_time(std::time::Duration::from_millis(300));
     g.measurement_time(std::time::Duration::from_secs(2));
-    g.bench_function("1000 frequencies/generated kernel", |b| {
-        let mut out = [[Complex64::new(0.0, 0.0); 8]; 6];
-        b.iter(|| {
-            let mut f = FreqResponse::new(black_box(&fixed));
-            for &wk in &w {
-                f.eval(wk, &mut out);
-                black_box(&out);
-            }
-        })
+    g.bench_function("prepare/block-diagonal", |b| {
+        b.iter(|| FreqResponse::new(black_box(&fixed)))
     });
-    g.bench_function("1000 frequencies/runtime evaluator", |b| {
+    g.bench_function("prepare/hessenberg", |b| {
+        b.iter(|| FreqResponse::hessenberg(black_box(&fixed)))
+    });
+    type Prepare = fn(&Fixed<N, 8, 6>) -> FreqResponse<N, 8, 6>;
+    let kernels: [(&str, Prepare); 2] = [
+        ("block-diagonal", FreqResponse::new),
+        ("hessenberg", FreqResponse::hessenberg),
+    ];
+    for (name, prepare) in kernels {
+        g.bench_function(format!("1000 frequencies, prepared once/{name}"), |b| {
+            let mut out = [[Complex64::new(0.0, 0.0); 8]; 6];
+            b.iter(|| {
+                let mut f = prepare(black_box(&fixed));
+                for &wk in &w {
+                    f.eval(wk, &mut out);
+                    black_box(&out);
+                }
+            })
+        });
+    }
+    g.bench_function("1000 frequencies, prepared once/runtime evaluator", |b| {
         let mut out = DMatrix::zeros(6, 8);
         b.iter(|| {
             let mut f = FrequencyEvaluator::new(black_box(&sys));

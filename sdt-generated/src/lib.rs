@@ -1,9 +1,11 @@
 //! The `no_std` runtime shared by every model that sdt generates
 //! (CODEGEN.md): the [`generated::Model`] trait, the fixed-size
 //! [`generated::StateSpace`], parameter metadata, and the fixed-size
-//! numerical kernels the generated code calls (LU with partial pivoting,
-//! Householder Hessenberg reduction with an `O(n^2)` solve per frequency,
-//! zero-order hold by a Pade-13 matrix exponential).
+//! numerical kernels the generated code calls: LU with partial pivoting;
+//! the frequency response, prepared once per parameter point by a
+//! Householder Hessenberg reduction, a Francis QR real Schur form and a
+//! well-conditioned block diagonalisation, then `4 NY NU` flops per state
+//! and frequency; zero-order hold by a Pade-13 matrix exponential.
 //!
 //! Everything is in the module [`generated`], which `sdt-core` re-exports as
 //! `sdt_core::generated`: generated code names only

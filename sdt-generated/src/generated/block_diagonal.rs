@@ -1,0 +1,210 @@
+//! Block diagonalisation of a real Schur form (Bavely and Stewart, 1979):
+//! the leading group of diagonal blocks is split from the rest by the
+//! non-orthogonal similarity `[[I, X], [0, I]]`, `X` solving a Sylvester
+//! equation; when `X` would be large (close or defective eigenvalues), the
+//! next diagonal block joins the group instead. The bound on `X` keeps the
+//! transformation well conditioned, so the frequency response computed
+//! from the blocks keeps its accuracy.
+
+/// Largest entry of a decoupling `X` accepted (`cond([[I, X], [0, I]])` is
+/// about `(1 + |X|)^2`).
+const MAX_COUPLING: f64 = 100.0;
+
+/// Size of the diagonal block of quasi-triangular `t` starting at `i`.
+pub(crate) fn block_size<const NX: usize>(t: &[[f64; NX]; NX], i: usize) -> usize {
+    if i + 1 < NX && t[i + 1][i] != 0.0 {
+        2
+    } else {
+        1
+    }
+}
+
+/// Splits quasi-triangular `t` into diagonal groups, transforming `b`
+/// (rows) and `c` (columns) alike, and writes the groups as
+/// `(start, size)` into `groups`; returns their number. Entries of `t`
+/// coupling two groups are zero afterwards. `x` is work space.
+pub(crate) fn split<const NX: usize, const NU: usize, const NY: usize>(
+    t: &mut [[f64; NX]; NX],
+    b: &mut [[f64; NU]; NX],
+    c: &mut [[f64; NX]; NY],
+    x: &mut [[f64; NX]; NX],
+    groups: &mut [(usize, usize); NX],
+) -> usize {
+    let mut count = 0;
+    let mut start = 0;
+    while start < NX {
+        let mut end = start + block_size(t, start);
+        while end < NX && !solve_coupling(t, start, end, x) {
+            end += block_size(t, end);
+        }
+        if end < NX {
+            apply(t, b, c, x, start, end);
+        }
+        groups[count] = (start, end - start);
+        count += 1;
+        start = end;
+    }
+    count
+}
+
+/// Solves `T11 X - X T22 = -T12` for the coupling of rows `r0..r1` with
+/// the trailing rows `r1..`, `X` into `x[r0..r1][r1..]` (LAPACK `dtrsyl`
+/// order: block columns of `T22` left to right, block rows of `T11` bottom
+/// up, each a Kronecker system of order at most 4). Returns `false` if a
+/// system is singular or an entry of `X` exceeds [`MAX_COUPLING`].
+fn solve_coupling<const NX: usize>(
+    t: &[[f64; NX]; NX],
+    r0: usize,
+    r1: usize,
+    x: &mut [[f64; NX]; NX],
+) -> bool {
+    let mut j = r1;
+    while j < NX {
+        let nj = block_size(t, j);
+        let mut i_end = r1;
+        while i_end > r0 {
+            let ni = if i_end >= r0 + 2 && t[i_end - 1][i_end - 2] != 0.0 {
+                2
+            } else {
+                1
+            };
+            let i = i_end - ni;
+            let mut rhs = [[0.0f64; 2]; 2];
+            for p in 0..ni {
+                for q in 0..nj {
+                    let (row, col) = (i + p, j + q);
+                    let mut s = -t[row][col];
+                    for k in i_end..r1 {
+                        s -= t[row][k] * x[k][col];
+                    }
+                    for k in r1..j {
+                        s += x[row][k] * t[k][col];
+                    }
+                    rhs[p][q] = s;
+                }
+            }
+            let Some(y) = small_sylvester(t, i, ni, j, nj, rhs) else {
+                return false;
+            };
+            for p in 0..ni {
+                for q in 0..nj {
+                    // Also refuses NaN.
+                    if y[p][q].abs().partial_cmp(&MAX_COUPLING) != Some(core::cmp::Ordering::Less) {
+                        return false;
+                    }
+                    x[i + p][j + q] = y[p][q];
+                }
+            }
+            i_end = i;
+        }
+        j += nj;
+    }
+    true
+}
+
+/// `A Y - Y B = R` for the diagonal blocks `A = t[i..i+ni][i..i+ni]`,
+/// `B = t[j..j+nj][j..j+nj]` (orders 1 or 2), by Gaussian elimination
+/// with complete pivoting on the Kronecker form; `None` when singular.
+fn small_sylvester<const NX: usize>(
+    t: &[[f64; NX]; NX],
+    i: usize,
+    ni: usize,
+    j: usize,
+    nj: usize,
+    rhs: [[f64; 2]; 2],
+) -> Option<[[f64; 2]; 2]> {
+    // Unknown y[p][q] is number p + ni q.
+    let n = ni * nj;
+    let mut k = [[0.0f64; 4]; 4];
+    let mut r = [0.0f64; 4];
+    let mut norm = 0.0f64;
+    for q in 0..nj {
+        for p in 0..ni {
+            let eq = p + ni * q;
+            r[eq] = rhs[p][q];
+            for pp in 0..ni {
+                k[eq][pp + ni * q] += t[i + p][i + pp];
+            }
+            for qq in 0..nj {
+                k[eq][p + ni * qq] -= t[j + qq][j + q];
+            }
+        }
+    }
+    for row in &k {
+        for v in row {
+            norm = norm.max(v.abs());
+        }
+    }
+    let mut col_of = [0usize, 1, 2, 3];
+    for s in 0..n {
+        // Complete pivoting over the trailing block.
+        let (mut pr, mut pc, mut big) = (s, s, 0.0f64);
+        for a in s..n {
+            for b in s..n {
+                if k[a][b].abs() > big {
+                    big = k[a][b].abs();
+                    pr = a;
+                    pc = b;
+                }
+            }
+        }
+        if big.partial_cmp(&(norm * f64::EPSILON * 4.0)) != Some(core::cmp::Ordering::Greater)
+            || big == 0.0
+        {
+            return None;
+        }
+        k.swap(s, pr);
+        r.swap(s, pr);
+        for row in k.iter_mut() {
+            row.swap(s, pc);
+        }
+        col_of.swap(s, pc);
+        for a in s + 1..n {
+            let l = k[a][s] / k[s][s];
+            for b in s..n {
+                k[a][b] -= l * k[s][b];
+            }
+            r[a] -= l * r[s];
+        }
+    }
+    let mut z = [0.0f64; 4];
+    for s in (0..n).rev() {
+        let mut v = r[s];
+        for b in s + 1..n {
+            v -= k[s][b] * z[b];
+        }
+        z[s] = v / k[s][s];
+    }
+    let mut y = [[0.0f64; 2]; 2];
+    for s in 0..n {
+        let unknown = col_of[s];
+        y[unknown % ni][unknown / ni] = z[s];
+    }
+    Some(y)
+}
+
+/// Applies the splitting similarity of rows `r0..r1` from the rest:
+/// `T12 <- 0`, `B1 <- B1 - X B2`, `C2 <- C2 + C1 X`.
+fn apply<const NX: usize, const NU: usize, const NY: usize>(
+    t: &mut [[f64; NX]; NX],
+    b: &mut [[f64; NU]; NX],
+    c: &mut [[f64; NX]; NY],
+    x: &[[f64; NX]; NX],
+    r0: usize,
+    r1: usize,
+) {
+    for i in r0..r1 {
+        for j in r1..NX {
+            t[i][j] = 0.0;
+            let xij = x[i][j];
+            if xij != 0.0 {
+                for u in 0..NU {
+                    b[i][u] -= xij * b[j][u];
+                }
+                for row in c.iter_mut() {
+                    row[j] += row[i] * xij;
+                }
+            }
+        }
+    }
+}

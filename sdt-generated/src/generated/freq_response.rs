@@ -1,0 +1,293 @@
+//! Frequency response `G(j w) = C (j w I - A)^-1 B + D` of a fixed-size
+//! model, prepared once and evaluated at many frequencies.
+
+use super::{block_diagonal, hessenberg, schur, sqrt, Complex64, StateSpace, OK, SINGULAR};
+
+/// A model prepared for repeated frequency evaluation.
+///
+/// [`FreqResponse::new`] reduces `A` orthogonally to Hessenberg and then real
+/// Schur form, and splits the Schur form into diagonal groups by a well
+/// conditioned similarity (`B` and `C` transformed alike). A group of one
+/// state (real pole `l`) contributes `P / (j w - l)`, a group of two states
+/// (`T = [[a, b], [c, d]]`, a complex pair or two real poles) contributes
+/// `(j w P + Q) / det(j w I - T)` with `P = C_g B_g` and
+/// `Q = C_g [[-d, b], [c, -a]] B_g` precomputed: `4 NY NU` flops per state
+/// and frequency, against `O(NX^2 NU)` for a Hessenberg solve. A larger
+/// group (close or defective poles) is solved as a Hessenberg system.
+///
+/// [`FreqResponse::hessenberg`] stops at the Hessenberg form (one group):
+/// cheaper to prepare, dearer per frequency; the choice for a few frequencies.
+#[derive(Debug, Clone)]
+pub struct FreqResponse<const NX: usize, const NU: usize, const NY: usize> {
+    /// Block-diagonal (or, for one group, Hessenberg) state matrix.
+    t: [[f64; NX]; NX],
+    b: [[f64; NU]; NX],
+    c: [[f64; NX]; NY],
+    d: [[f64; NU]; NY],
+    /// Diagonal groups `(first state, size)`; the first `count` are used.
+    groups: [(usize, usize); NX],
+    count: usize,
+    /// Per state, the real `NY x NU` matrices of the closed forms: `P` of a
+    /// group of one or two states at its first state, `Q` of a group of two
+    /// at its second.
+    terms: [[[f64; NU]; NY]; NX],
+    /// Magnitude below which a pivot counts as zero (`j w` is a pole).
+    tiny: f64,
+    // Work arrays of a group solve: upper-triangular factor of `j w I - T`
+    // (real and imaginary parts) and the solution, one row per state.
+    ur: [[f64; NX]; NX],
+    ui: [[f64; NX]; NX],
+    xr: [[f64; NU]; NX],
+    xi: [[f64; NU]; NX],
+}
+
+impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY> {
+    /// Reduces `ss` to block-diagonal form (about `25 NX^3` flops).
+    pub fn new(ss: &StateSpace<NX, NU, NY>) -> Self {
+        let mut f = Self::hessenberg(ss);
+        if NX > 0 && schur::reduce(&mut f.t, &mut f.b, &mut f.c) {
+            let mut work = [[0.0; NX]; NX];
+            f.count = block_diagonal::split(&mut f.t, &mut f.b, &mut f.c, &mut work, &mut f.groups);
+            f.tiny = tiny(&f.t);
+            for g in 0..f.count {
+                f.prepare_group(g);
+            }
+        }
+        f
+    }
+
+    /// Reduces `ss` to Hessenberg form only (about `10 NX^3 / 3` flops).
+    pub fn hessenberg(ss: &StateSpace<NX, NU, NY>) -> Self {
+        let mut t = ss.a;
+        let mut b = ss.b;
+        let mut c = ss.c;
+        hessenberg::reduce(&mut t, &mut b, &mut c);
+        let mut groups = [(0, 0); NX];
+        let count = if NX > 0 {
+            groups[0] = (0, NX);
+            1
+        } else {
+            0
+        };
+        FreqResponse {
+            tiny: tiny(&t),
+            t,
+            b,
+            c,
+            d: ss.d,
+            groups,
+            count,
+            terms: [[[0.0; NU]; NY]; NX],
+            ur: [[0.0; NX]; NX],
+            ui: [[0.0; NX]; NX],
+            xr: [[0.0; NU]; NX],
+            xi: [[0.0; NU]; NX],
+        }
+    }
+
+    /// Number of diagonal groups and the size of the largest (`(0, 0)` for
+    /// a static model): how far the state matrix was split.
+    pub fn groups(&self) -> (usize, usize) {
+        let largest = self.groups[..self.count].iter().map(|g| g.1).max();
+        (self.count, largest.unwrap_or(0))
+    }
+
+    /// The closed-form matrices of group `g` (one or two states).
+    fn prepare_group(&mut self, g: usize) {
+        let (s, size) = self.groups[g];
+        let (t, b, c) = (&self.t, &self.b, &self.c);
+        if size == 1 {
+            for r in 0..NY {
+                for u in 0..NU {
+                    self.terms[s][r][u] = c[r][s] * b[s][u];
+                }
+            }
+        } else if size == 2 {
+            let (ta, tb, tc, td) = (t[s][s], t[s][s + 1], t[s + 1][s], t[s + 1][s + 1]);
+            for r in 0..NY {
+                // C_g [[-d, b], [c, -a]]
+                let (c0, c1) = (c[r][s], c[r][s + 1]);
+                let (m0, m1) = (-td * c0 + tc * c1, tb * c0 - ta * c1);
+                for u in 0..NU {
+                    self.terms[s][r][u] = c0 * b[s][u] + c1 * b[s + 1][u];
+                    self.terms[s + 1][r][u] = m0 * b[s][u] + m1 * b[s + 1][u];
+                }
+            }
+        }
+    }
+
+    /// `G(j w)` into `out`: [`OK`], or [`SINGULAR`] if `j w` is numerically a
+    /// pole (or `w` is not finite).
+    pub fn eval(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
+        let mut status = if w.is_finite() { OK } else { SINGULAR };
+        let mut gr = self.d;
+        let mut gi = [[0.0f64; NU]; NY];
+        for g in 0..self.count {
+            let (s, size) = self.groups[g];
+            match size {
+                1 => {
+                    // 1 / (j w - l) = (-l - j w) / (l^2 + w^2)
+                    let l = self.t[s][s];
+                    let den = l * l + w * w;
+                    if sqrt(den) <= self.tiny {
+                        status = SINGULAR;
+                    }
+                    let (zr, zi) = (-l / den, -w / den);
+                    let p = self.terms[s].as_flattened();
+                    let acc = gr.as_flattened_mut().iter_mut().zip(gi.as_flattened_mut());
+                    for ((gr, gi), p) in acc.zip(p) {
+                        *gr += zr * p;
+                        *gi += zi * p;
+                    }
+                }
+                2 => {
+                    let t = &self.t;
+                    let (ta, tb, tc, td) = (t[s][s], t[s][s + 1], t[s + 1][s], t[s + 1][s + 1]);
+                    // det(j w I - T) and beta = 1 / det, alpha = j w / det.
+                    let (dr, di) = (ta * td - tb * tc - w * w, -(ta + td) * w);
+                    let m2 = dr * dr + di * di;
+                    let size = ta.abs() + tb.abs() + tc.abs() + td.abs() + 2.0 * w.abs();
+                    if sqrt(m2) <= self.tiny * size {
+                        status = SINGULAR;
+                    }
+                    let (br, bi) = (dr / m2, -di / m2);
+                    let (ar, ai) = (-w * bi, w * br);
+                    let (p, q) = (
+                        self.terms[s].as_flattened(),
+                        self.terms[s + 1].as_flattened(),
+                    );
+                    let acc = gr.as_flattened_mut().iter_mut().zip(gi.as_flattened_mut());
+                    for ((gr, gi), (p, q)) in acc.zip(p.iter().zip(q)) {
+                        *gr += ar * p + br * q;
+                        *gi += ai * p + bi * q;
+                    }
+                }
+                _ => {
+                    status = status.max(self.solve_group(s, s + size, w));
+                    for r in 0..NY {
+                        for k in s..s + size {
+                            let ck = self.c[r][k];
+                            for u in 0..NU {
+                                gr[r][u] += ck * self.xr[k][u];
+                                gi[r][u] += ck * self.xi[k][u];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for r in 0..NY {
+            for u in 0..NU {
+                out[r][u] = Complex64::new(gr[r][u], gi[r][u]);
+            }
+        }
+        status
+    }
+
+    /// `(j w I - T_g) X = B_g` for the Hessenberg group of states `s0..e`
+    /// into `xr`, `xi`: the subdiagonal is eliminated with pivoting between
+    /// adjacent rows, then one back substitution (`O(size^2 NU)`).
+    fn solve_group(&mut self, s0: usize, e: usize, w: f64) -> i32 {
+        let mut status = OK;
+        let h = &self.t;
+        let (ur, ui, xr, xi) = (&mut self.ur, &mut self.ui, &mut self.xr, &mut self.xi);
+        // The current (eliminated) row, starting as row s0 of j w I - T.
+        let mut cr = [0.0f64; NX];
+        let mut ci = [0.0f64; NX];
+        let mut bi = [0.0f64; NU];
+        for j in s0..e {
+            cr[j] = -h[s0][j];
+        }
+        ci[s0] = w;
+        let mut br = self.b[s0];
+        for k in s0..e - 1 {
+            // Row k + 1 of j w I - T: real but for j w on the diagonal; its
+            // entry in column k is `sub`.
+            let sub = -h[k + 1][k];
+            let piv2 = cr[k] * cr[k] + ci[k] * ci[k];
+            if sub * sub > piv2 {
+                // Pivot on row k + 1 (real in column k); the current row is
+                // eliminated with l = cur[k] / sub and stays current.
+                let (lr, li) = (cr[k] / sub, ci[k] / sub);
+                for j in k..e {
+                    ur[k][j] = -h[k + 1][j];
+                    ui[k][j] = 0.0;
+                }
+                ui[k][k + 1] = w;
+                for j in k + 1..e {
+                    let (pr, pi) = (ur[k][j], ui[k][j]);
+                    cr[j] -= lr * pr - li * pi;
+                    ci[j] -= lr * pi + li * pr;
+                }
+                xr[k] = self.b[k + 1];
+                xi[k] = [0.0; NU];
+                for u in 0..NU {
+                    let pr = xr[k][u];
+                    br[u] -= lr * pr;
+                    bi[u] -= li * pr;
+                }
+            } else {
+                // Pivot on the current row; row k + 1 becomes current with
+                // l = sub / cur[k].
+                let (lr, li) = {
+                    let inv = 1.0 / piv2;
+                    (sub * cr[k] * inv, -sub * ci[k] * inv)
+                };
+                ur[k][k..e].copy_from_slice(&cr[k..e]);
+                ui[k][k..e].copy_from_slice(&ci[k..e]);
+                xr[k] = br;
+                xi[k] = bi;
+                for j in k + 1..e {
+                    let (pr, pi) = (cr[j], ci[j]);
+                    cr[j] = -h[k + 1][j] - (lr * pr - li * pi);
+                    ci[j] = -(lr * pi + li * pr);
+                }
+                ci[k + 1] += w;
+                for u in 0..NU {
+                    let (pr, pi) = (br[u], bi[u]);
+                    br[u] = self.b[k + 1][u] - (lr * pr - li * pi);
+                    bi[u] = -(lr * pi + li * pr);
+                }
+            }
+        }
+        ur[e - 1][e - 1] = cr[e - 1];
+        ui[e - 1][e - 1] = ci[e - 1];
+        xr[e - 1] = br;
+        xi[e - 1] = bi;
+        // Back substitution.
+        for i in (s0..e).rev() {
+            let mut sr = xr[i];
+            let mut si = xi[i];
+            for j in i + 1..e {
+                let (a, b) = (ur[i][j], ui[i][j]);
+                for u in 0..NU {
+                    sr[u] -= a * xr[j][u] - b * xi[j][u];
+                    si[u] -= a * xi[j][u] + b * xr[j][u];
+                }
+            }
+            let (pr, pi) = (ur[i][i], ui[i][i]);
+            let m2 = pr * pr + pi * pi;
+            if sqrt(m2) <= self.tiny {
+                status = SINGULAR;
+            }
+            let (qr, qi) = (pr / m2, -pi / m2);
+            for u in 0..NU {
+                let (a, b) = (sr[u], si[u]);
+                xr[i][u] = a * qr - b * qi;
+                xi[i][u] = a * qi + b * qr;
+            }
+        }
+        status
+    }
+}
+
+/// `eps max |t_ij|`: the pivot magnitude that counts as zero.
+fn tiny<const NX: usize>(t: &[[f64; NX]; NX]) -> f64 {
+    let mut scale = f64::MIN_POSITIVE;
+    for row in t {
+        for x in row {
+            scale = scale.max(x.abs());
+        }
+    }
+    scale * f64::EPSILON
+}

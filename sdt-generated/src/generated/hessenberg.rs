@@ -1,0 +1,78 @@
+//! Householder reduction of `(A, B, C)` to upper Hessenberg form.
+
+use super::sqrt;
+
+/// Overwrites `h` (holding `A`) with `H = Q^T A Q` upper Hessenberg, `b`
+/// with `Q^T B` and `c` with `C Q`, `Q` orthogonal (never formed: each
+/// Householder reflector is applied to `h`, `b` and `c` as it is made).
+pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
+    h: &mut [[f64; NX]; NX],
+    b: &mut [[f64; NU]; NX],
+    c: &mut [[f64; NX]; NY],
+) {
+    let mut v = [0.0f64; NX];
+    for k in 0..NX.saturating_sub(2) {
+        let mut norm2 = 0.0;
+        for i in k + 1..NX {
+            norm2 += h[i][k] * h[i][k];
+        }
+        let x0 = h[k + 1][k];
+        let tail = norm2 - x0 * x0;
+        if tail == 0.0 {
+            continue;
+        }
+        let norm = sqrt(norm2);
+        let alpha = if x0 >= 0.0 { -norm } else { norm };
+        for i in 0..NX {
+            v[i] = if i > k { h[i][k] } else { 0.0 };
+        }
+        v[k + 1] = x0 - alpha;
+        let beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
+        // H <- P H (rows k+1..), Q^T B <- P Q^T B
+        for j in k..NX {
+            let mut s = 0.0;
+            for i in k + 1..NX {
+                s += v[i] * h[i][j];
+            }
+            s *= beta;
+            for i in k + 1..NX {
+                h[i][j] -= s * v[i];
+            }
+        }
+        for j in 0..NU {
+            let mut s = 0.0;
+            for i in k + 1..NX {
+                s += v[i] * b[i][j];
+            }
+            s *= beta;
+            for i in k + 1..NX {
+                b[i][j] -= s * v[i];
+            }
+        }
+        // H <- H P (columns k+1..), C Q <- C Q P
+        for i in 0..NX {
+            let mut s = 0.0;
+            for j in k + 1..NX {
+                s += h[i][j] * v[j];
+            }
+            s *= beta;
+            for j in k + 1..NX {
+                h[i][j] -= s * v[j];
+            }
+        }
+        for i in 0..NY {
+            let mut s = 0.0;
+            for j in k + 1..NX {
+                s += c[i][j] * v[j];
+            }
+            s *= beta;
+            for j in k + 1..NX {
+                c[i][j] -= s * v[j];
+            }
+        }
+        h[k + 1][k] = alpha;
+        for i in k + 2..NX {
+            h[i][k] = 0.0;
+        }
+    }
+}
