@@ -1,7 +1,9 @@
 //! Frequency response `G(j w) = C (j w I - A)^-1 B + D` of a fixed-size
 //! model, prepared once and evaluated at many frequencies.
 
-use super::{block_diagonal, hessenberg, schur, sqrt, Complex64, StateSpace, OK, SINGULAR};
+use super::{
+    block_diagonal, closed_form, hessenberg, schur, sqrt, Complex64, StateSpace, OK, SINGULAR,
+};
 
 /// A model prepared for repeated frequency evaluation.
 ///
@@ -27,9 +29,19 @@ pub struct FreqResponse<const NX: usize, const NU: usize, const NY: usize> {
     /// Diagonal groups `(first state, size)`; the first `count` are used.
     groups: [(usize, usize); NX],
     count: usize,
-    /// Per state, the real `NY x NU` matrices of the closed forms: `P` of a
-    /// group of one or two states at its first state, `Q` of a group of two
-    /// at its second.
+    /// Closed-form groups of two states: `det(T_g)`, `trace(T_g)` and the
+    /// sum of the magnitudes of `T_g` (for the pole test), the first `pairs`.
+    pair_det: [f64; NX],
+    pair_trace: [f64; NX],
+    pair_size: [f64; NX],
+    pairs: usize,
+    /// Closed-form groups of one state: the pole, the first `reals`.
+    real_pole: [f64; NX],
+    reals: usize,
+    /// The real `NY x NU` matrices of the closed forms: `P` of the pairs,
+    /// then `Q` of the pairs, then `P` of the real poles (`2 pairs + reals`
+    /// used), each multiplied at a frequency by the complex coefficient in
+    /// the same place.
     terms: [[[f64; NU]; NY]; NX],
     /// Magnitude below which a pivot counts as zero (`j w` is a pole).
     tiny: f64,
@@ -49,9 +61,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             let mut work = [[0.0; NX]; NX];
             f.count = block_diagonal::split(&mut f.t, &mut f.b, &mut f.c, &mut work, &mut f.groups);
             f.tiny = tiny(&f.t);
-            for g in 0..f.count {
-                f.prepare_group(g);
-            }
+            f.prepare_closed_forms();
         }
         f
     }
@@ -77,6 +87,12 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             d: ss.d,
             groups,
             count,
+            pair_det: [0.0; NX],
+            pair_trace: [0.0; NX],
+            pair_size: [0.0; NX],
+            pairs: 0,
+            real_pole: [0.0; NX],
+            reals: 0,
             terms: [[[0.0; NU]; NY]; NX],
             ur: [[0.0; NX]; NX],
             ui: [[0.0; NX]; NX],
@@ -92,93 +108,146 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         (self.count, largest.unwrap_or(0))
     }
 
-    /// The closed-form matrices of group `g` (one or two states).
-    fn prepare_group(&mut self, g: usize) {
-        let (s, size) = self.groups[g];
+    /// The data and matrices of the closed-form groups (one or two states).
+    fn prepare_closed_forms(&mut self) {
+        let pairs = self.groups[..self.count]
+            .iter()
+            .filter(|g| g.1 == 2)
+            .count();
         let (t, b, c) = (&self.t, &self.b, &self.c);
-        if size == 1 {
-            for r in 0..NY {
-                for u in 0..NU {
-                    self.terms[s][r][u] = c[r][s] * b[s][u];
+        let (mut pair, mut real) = (0, 0);
+        for &(s, size) in &self.groups[..self.count] {
+            if size == 1 {
+                self.real_pole[real] = t[s][s];
+                let p = &mut self.terms[2 * pairs + real];
+                for r in 0..NY {
+                    for u in 0..NU {
+                        p[r][u] = c[r][s] * b[s][u];
+                    }
                 }
-            }
-        } else if size == 2 {
-            let (ta, tb, tc, td) = (t[s][s], t[s][s + 1], t[s + 1][s], t[s + 1][s + 1]);
-            for r in 0..NY {
-                // C_g [[-d, b], [c, -a]]
-                let (c0, c1) = (c[r][s], c[r][s + 1]);
-                let (m0, m1) = (-td * c0 + tc * c1, tb * c0 - ta * c1);
-                for u in 0..NU {
-                    self.terms[s][r][u] = c0 * b[s][u] + c1 * b[s + 1][u];
-                    self.terms[s + 1][r][u] = m0 * b[s][u] + m1 * b[s + 1][u];
+                real += 1;
+            } else if size == 2 {
+                let (ta, tb, tc, td) = (t[s][s], t[s][s + 1], t[s + 1][s], t[s + 1][s + 1]);
+                self.pair_det[pair] = ta * td - tb * tc;
+                self.pair_trace[pair] = ta + td;
+                self.pair_size[pair] = ta.abs() + tb.abs() + tc.abs() + td.abs();
+                for r in 0..NY {
+                    // C_g [[-d, b], [c, -a]]
+                    let (c0, c1) = (c[r][s], c[r][s + 1]);
+                    let (m0, m1) = (-td * c0 + tc * c1, tb * c0 - ta * c1);
+                    for u in 0..NU {
+                        self.terms[pair][r][u] = c0 * b[s][u] + c1 * b[s + 1][u];
+                        self.terms[pairs + pair][r][u] = m0 * b[s][u] + m1 * b[s + 1][u];
+                    }
                 }
+                pair += 1;
             }
         }
+        self.pairs = pairs;
+        self.reals = real;
     }
 
     /// `G(j w)` into `out`: [`OK`], or [`SINGULAR`] if `j w` is numerically a
     /// pole (or `w` is not finite).
     pub fn eval(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
-        let mut status = if w.is_finite() { OK } else { SINGULAR };
-        let mut gr = self.d;
-        let mut gi = [[0.0f64; NU]; NY];
-        for g in 0..self.count {
-            let (s, size) = self.groups[g];
-            match size {
-                1 => {
-                    // 1 / (j w - l) = (-l - j w) / (l^2 + w^2)
-                    let l = self.t[s][s];
-                    let den = l * l + w * w;
-                    if sqrt(den) <= self.tiny {
-                        status = SINGULAR;
-                    }
-                    let (zr, zi) = (-l / den, -w / den);
-                    let p = self.terms[s].as_flattened();
-                    let acc = gr.as_flattened_mut().iter_mut().zip(gi.as_flattened_mut());
-                    for ((gr, gi), p) in acc.zip(p) {
-                        *gr += zr * p;
-                        *gi += zi * p;
-                    }
-                }
-                2 => {
-                    let t = &self.t;
-                    let (ta, tb, tc, td) = (t[s][s], t[s][s + 1], t[s + 1][s], t[s + 1][s + 1]);
-                    // det(j w I - T) and beta = 1 / det, alpha = j w / det.
-                    let (dr, di) = (ta * td - tb * tc - w * w, -(ta + td) * w);
-                    let m2 = dr * dr + di * di;
-                    let size = ta.abs() + tb.abs() + tc.abs() + td.abs() + 2.0 * w.abs();
-                    if sqrt(m2) <= self.tiny * size {
-                        status = SINGULAR;
-                    }
-                    let (br, bi) = (dr / m2, -di / m2);
-                    let (ar, ai) = (-w * bi, w * br);
-                    let (p, q) = (
-                        self.terms[s].as_flattened(),
-                        self.terms[s + 1].as_flattened(),
-                    );
-                    let acc = gr.as_flattened_mut().iter_mut().zip(gi.as_flattened_mut());
-                    for ((gr, gi), (p, q)) in acc.zip(p.iter().zip(q)) {
-                        *gr += ar * p + br * q;
-                        *gi += ai * p + bi * q;
-                    }
-                }
-                _ => {
-                    status = status.max(self.solve_group(s, s + size, w));
-                    for r in 0..NY {
-                        for k in s..s + size {
-                            let ck = self.c[r][k];
-                            for u in 0..NU {
-                                gr[r][u] += ck * self.xr[k][u];
-                                gi[r][u] += ck * self.xi[k][u];
-                            }
+        self.eval_many(core::slice::from_ref(&w), core::slice::from_mut(out))
+    }
+
+    /// `G(j w_k)` into `out[k]` for `k < min(w.len(), out.len())`: the worst
+    /// status of [`FreqResponse::eval`] over the frequencies. Frequencies
+    /// are taken two at a time, so that the terms of the closed-form groups
+    /// are read once for both.
+    pub fn eval_many(&mut self, w: &[f64], out: &mut [[[Complex64; NU]; NY]]) -> i32 {
+        let mut status = OK;
+        let n = w.len().min(out.len());
+        let terms = 2 * self.pairs + self.reals;
+        let mut k = 0;
+        while k < n {
+            let pair = (n - k).min(2);
+            let mut coef = [[[0.0f64; NX]; 2]; 2];
+            for f in 0..pair {
+                status = status.max(self.coefficients(w[k + f], &mut coef[f]));
+            }
+            if terms > 0 {
+                closed_form::sum(
+                    &self.terms,
+                    terms,
+                    &self.d,
+                    &coef,
+                    pair,
+                    &mut out[k..k + pair],
+                );
+            } else {
+                for g in &mut out[k..k + pair] {
+                    for (gr, dr) in g.iter_mut().zip(&self.d) {
+                        for (x, &dx) in gr.iter_mut().zip(dr) {
+                            *x = Complex64::new(dx, 0.0);
                         }
                     }
                 }
             }
+            for f in 0..pair {
+                status = status.max(self.add_solved_groups(w[k + f], &mut out[k + f]));
+            }
+            k += pair;
         }
-        for r in 0..NY {
-            for u in 0..NU {
-                out[r][u] = Complex64::new(gr[r][u], gi[r][u]);
+        status
+    }
+
+    /// The complex coefficients of the closed forms at `w`, in the order
+    /// of `terms`: `j w / det` and `1 / det` (`det = det(j w I - T_g)`) of
+    /// the pairs, `1 / (j w - l)` of the real poles. Plain loops over
+    /// contiguous arrays, so that they vectorise.
+    fn coefficients(&self, w: f64, coef: &mut [[f64; NX]; 2]) -> i32 {
+        let (np, nr) = (self.pairs, self.reals);
+        let tiny2 = self.tiny * self.tiny;
+        let w2 = w * w;
+        let mut poles = 0usize;
+        let [cr, ci] = coef;
+        let (alpha_r, rest_r) = cr.split_at_mut(np);
+        let (alpha_i, rest_i) = ci.split_at_mut(np);
+        for g in 0..np {
+            let (dr, di) = (self.pair_det[g] - w2, -self.pair_trace[g] * w);
+            let m2 = dr * dr + di * di;
+            let size = self.pair_size[g] + 2.0 * w.abs();
+            poles += (m2 <= tiny2 * size * size) as usize;
+            let inv = 1.0 / m2;
+            let (br, bi) = (dr * inv, -di * inv);
+            alpha_r[g] = -w * bi;
+            alpha_i[g] = w * br;
+            rest_r[g] = br;
+            rest_i[g] = bi;
+        }
+        for g in 0..nr {
+            let l = self.real_pole[g];
+            let den = l * l + w2;
+            poles += (den <= tiny2) as usize;
+            let inv = 1.0 / den;
+            rest_r[np + g] = -l * inv;
+            rest_i[np + g] = -w * inv;
+        }
+        if poles == 0 && w.is_finite() {
+            OK
+        } else {
+            SINGULAR
+        }
+    }
+
+    /// Adds `C_g (j w I - T_g)^-1 B_g` of the groups larger than two.
+    fn add_solved_groups(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
+        let mut status = OK;
+        for g in 0..self.count {
+            let (s, size) = self.groups[g];
+            if size > 2 {
+                status = status.max(self.solve_group(s, s + size, w));
+                for r in 0..NY {
+                    for k in s..s + size {
+                        let ck = self.c[r][k];
+                        for u in 0..NU {
+                            out[r][u] += Complex64::new(ck * self.xr[k][u], ck * self.xi[k][u]);
+                        }
+                    }
+                }
             }
         }
         status

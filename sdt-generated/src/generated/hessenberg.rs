@@ -28,25 +28,26 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
         }
         v[k + 1] = x0 - alpha;
         let beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
-        // H <- P H (rows k+1..), Q^T B <- P Q^T B
-        for j in k..NX {
-            let mut s = 0.0;
-            for i in k + 1..NX {
-                s += v[i] * h[i][j];
+        // H <- P H (rows k+1..), Q^T B <- P Q^T B; row by row, so that the
+        // inner loops run along contiguous rows.
+        let mut s = [0.0f64; NX];
+        let mut sb = [0.0f64; NU];
+        for i in k + 1..NX {
+            let vi = v[i];
+            for (sj, hij) in s[k..].iter_mut().zip(&h[i][k..]) {
+                *sj += vi * hij;
             }
-            s *= beta;
-            for i in k + 1..NX {
-                h[i][j] -= s * v[i];
+            for (sj, bij) in sb.iter_mut().zip(&b[i]) {
+                *sj += vi * bij;
             }
         }
-        for j in 0..NU {
-            let mut s = 0.0;
-            for i in k + 1..NX {
-                s += v[i] * b[i][j];
+        for i in k + 1..NX {
+            let f = beta * v[i];
+            for (hij, sj) in h[i][k..].iter_mut().zip(&s[k..]) {
+                *hij -= f * sj;
             }
-            s *= beta;
-            for i in k + 1..NX {
-                b[i][j] -= s * v[i];
+            for (bij, sj) in b[i].iter_mut().zip(&sb) {
+                *bij -= f * sj;
             }
         }
         // H <- H P (columns k+1..), C Q <- C Q P

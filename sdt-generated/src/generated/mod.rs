@@ -1,10 +1,13 @@
 //! Types and kernels shared by generated models (see the crate docs).
 
 mod block_diagonal;
+mod closed_form;
 mod expm;
 mod freq_response;
 mod hessenberg;
 mod schur;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 
 pub use expm::{expm, zero_order_hold};
 pub use freq_response::FreqResponse;
@@ -132,16 +135,13 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
     /// [`BLOCK_DIAGONAL_FROM`] frequencies on, else Hessenberg form).
     fn freq_response_many(p: &Self::Params, w: &[f64], out: &mut [[[Complex64; NU]; NY]]) -> i32 {
         let mut ss = StateSpace::zeroed();
-        let mut status = Self::eval_into(p, &mut ss);
+        let status = Self::eval_into(p, &mut ss);
         let mut f = if w.len().min(out.len()) >= BLOCK_DIAGONAL_FROM {
             FreqResponse::new(&ss)
         } else {
             FreqResponse::hessenberg(&ss)
         };
-        for (wk, g) in w.iter().zip(out.iter_mut()) {
-            status = status.max(f.eval(*wk, g));
-        }
-        status
+        status.max(f.eval_many(w, out))
     }
 
     /// Zero-order-hold discretisation with step `dt` (s), written into `out`.

@@ -268,6 +268,7 @@ fn chase_bulge<const NX: usize, const NU: usize, const NY: usize>(
 /// Householder reflector `I - tau [1; u] [1; u]^T` mapping `v[..n]` to
 /// `(beta, 0, ..)` (LAPACK `dlarfg`): `u` is written to `v[1..n]`; returns
 /// `(beta, tau)` (`tau = 0` when `v[1..n]` is already zero).
+#[inline]
 fn reflector(v: &mut [f64; 3], n: usize) -> (f64, f64) {
     let alpha = v[0];
     let mut xnorm2 = 0.0;
@@ -277,7 +278,8 @@ fn reflector(v: &mut [f64; 3], n: usize) -> (f64, f64) {
     if xnorm2 == 0.0 {
         return (alpha, 0.0);
     }
-    let norm = libm::hypot(alpha, sqrt(xnorm2));
+    // The entries are those of a bulge, far from overflow: no hypot.
+    let norm = sqrt(alpha * alpha + xnorm2);
     let beta = if alpha >= 0.0 { -norm } else { norm };
     let tau = (beta - alpha) / beta;
     let scale = 1.0 / (alpha - beta);
