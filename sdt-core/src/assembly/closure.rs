@@ -73,10 +73,12 @@ impl Frames {
                 .joints
                 .iter()
                 .find(|(_, j)| split_point(&j.child).is_some_and(|(b, _)| b == body))
-                .expect("validated tree");
+                .ok_or_else(|| {
+                    scope.error(&format!("bodies.{body}"), "not reached by any joint")
+                })?;
             let key = format!("joints.{jname}");
-            let (pb, pp) = split_point(&joint.parent).expect("validated");
-            let (_, cp) = split_point(&joint.child).expect("validated");
+            let (pb, pp) = scope.body_point(&joint.parent, &format!("{key}.parent"))?;
+            let (_, cp) = scope.body_point(&joint.child, &format!("{key}.child"))?;
             let r0 = match &joint.orientation {
                 Some(o) => rotation_matrix(scope, o, &format!("{key}.orientation"))?,
                 None => Matrix3::identity(),
@@ -85,7 +87,7 @@ impl Frames {
                 JointKind::Clamped => (Lft::constant(dm(&r0))?, r0),
                 JointKind::Revolute => {
                     let v = scope.numbers(
-                        joint.axis.as_ref().expect("validated"),
+                        scope.required(&joint.axis, &format!("{key}.axis"))?,
                         3,
                         &format!("{key}.axis"),
                     )?;
@@ -193,8 +195,8 @@ pub(crate) fn apply(
     c: &ClosureSpec,
 ) -> Result<Lft> {
     let key = format!("closures[{index}]");
-    let (ba, pa) = split_point(&c.a).expect("validated");
-    let (bb, pb) = split_point(&c.b).expect("validated");
+    let (ba, pa) = scope.body_point(&c.a, &format!("{key}.a"))?;
+    let (bb, pb) = scope.body_point(&c.b, &format!("{key}.b"))?;
     let joints = frames.loop_joints(ba, bb);
     // The two points must coincide at the nominal configuration.
     let xa = frames.origin[ba] + frames.nominal[ba] * point(spec, scope, ba, pa)?;
@@ -238,8 +240,12 @@ pub(crate) fn apply(
                 None => (0..6).collect(),
                 Some(d) => d
                     .iter()
-                    .map(|x| DOFS.iter().position(|y| y == x).expect("validated"))
-                    .collect(),
+                    .map(|x| {
+                        DOFS.iter().position(|y| y == x).ok_or_else(|| {
+                            scope.error(&format!("{key}.dofs"), format!("unknown component `{x}`"))
+                        })
+                    })
+                    .collect::<Result<_>>()?,
             };
             let k = dofs.len();
             if k == 0 {

@@ -17,7 +17,7 @@ use crate::error::Result;
 use crate::lft::{Lft, Parameter};
 use crate::linsys::StateSpace;
 use crate::spec::scope::Scope;
-use crate::spec::validate::{self, split_point};
+use crate::spec::validate;
 use crate::spec::{BodyKind, ModelSpec};
 use tree::Tree;
 
@@ -102,35 +102,37 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         ));
     }
     let base = &spec.base;
-    let base_kind = spec.bodies[&base.body].kind.expect("validated");
+    let base_key = format!("bodies.{}.kind", base.body);
+    let base_kind = *scope.required(&spec.bodies[&base.body].kind, &base_key)?;
     let rigid_free_base = base.free && base_kind == BodyKind::Rigid;
 
     // Points that carry external channels, per body (the base point of a
     // rigid free base always: it is where the inverse model is taken).
     let mut ext_points: IndexMap<String, Vec<String>> = IndexMap::new();
-    let mut add = |bp: &str| {
-        let (b, p) = split_point(bp).expect("validated");
+    let mut add = |bp: &str, key: &str| -> Result<()> {
+        let (b, p) = scope.body_point(bp, key)?;
         let list = ext_points.entry(b.to_string()).or_default();
         if !list.iter().any(|x| x == p) {
             list.push(p.to_string());
         }
+        Ok(())
     };
     if rigid_free_base {
-        add(&format!("{}.{}", base.body, base.point));
+        add(&format!("{}.{}", base.body, base.point), "base")?;
     }
-    for i in &spec.inputs {
+    for (k, i) in spec.inputs.iter().enumerate() {
         if let Some(p) = i.wrench.as_ref().or(i.force.as_ref()) {
-            add(p);
+            add(p, &format!("inputs[{k}]"))?;
         }
     }
-    for o in &spec.outputs {
+    for (k, o) in spec.outputs.iter().enumerate() {
         if let Some(p) = o.accel.as_ref().or(o.rate.as_ref()).or(o.attitude.as_ref()) {
-            add(p);
+            add(p, &format!("outputs[{k}]"))?;
         }
     }
-    for c in &spec.closures {
-        add(&c.a);
-        add(&c.b);
+    for (k, c) in spec.closures.iter().enumerate() {
+        add(&c.a, &format!("closures[{k}].a"))?;
+        add(&c.b, &format!("closures[{k}].b"))?;
     }
     // The base point of a non-rigid base is its parent port, not an extra port.
     if !rigid_free_base {

@@ -65,10 +65,11 @@ impl Tree<'_> {
     fn mass_data(&self, name: &str) -> Result<(Value, Mat3, Vec3)> {
         let b = self.body(name);
         let key = format!("bodies.{name}");
-        let mass = self
-            .scope
-            .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?;
-        let rows = b.inertia.as_ref().expect("validated");
+        let mass = self.scope.value(
+            self.scope.required(&b.mass, &format!("{key}.mass"))?,
+            &format!("{key}.mass"),
+        )?;
+        let rows = self.scope.required(&b.inertia, &format!("{key}.inertia"))?;
         let mut read = Vec::with_capacity(3);
         for (i, row) in rows.iter().enumerate() {
             read.push(vec3(self.scope.values(
@@ -83,7 +84,7 @@ impl Tree<'_> {
                 .unwrap_or([Value::Number(0.0), Value::Number(0.0), Value::Number(0.0)])
         });
         let com = vec3(self.scope.values(
-            b.com.as_ref().expect("validated"),
+            self.scope.required(&b.com, &format!("{key}.com"))?,
             3,
             &format!("{key}.com"),
         )?);
@@ -122,7 +123,7 @@ impl Tree<'_> {
                 .map(|(port, point)| Ok((port.clone(), s.point(name, point)?)))
                 .collect()
         };
-        let kind = b.kind.expect("validated");
+        let kind = *self.scope.required(&b.kind, &format!("{key}.kind"))?;
         let only_parent = |what: &str| -> Result<()> {
             if ports.is_empty() && parent.is_some() {
                 Ok(())
@@ -199,7 +200,7 @@ impl Tree<'_> {
                     com,
                     parent: self.point(name, parent_point)?,
                     damping: self.scope.value(
-                        b.damping.as_ref().expect("validated"),
+                        self.scope.required(&b.damping, &format!("{key}.damping"))?,
                         &format!("{key}.damping"),
                     )?,
                     modes: out_modes,
@@ -229,22 +230,26 @@ impl Tree<'_> {
                 };
                 let data = WheelData {
                     axis,
-                    mass: self
-                        .scope
-                        .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?,
+                    mass: self.scope.value(
+                        self.scope.required(&b.mass, &format!("{key}.mass"))?,
+                        &format!("{key}.mass"),
+                    )?,
                     axial_inertia: self.scope.value(
-                        b.axial_inertia.as_ref().expect("validated"),
+                        self.scope
+                            .required(&b.axial_inertia, &format!("{key}.axial_inertia"))?,
                         &format!("{key}.axial_inertia"),
                     )?,
                     radial_inertia: self.scope.value(
-                        b.radial_inertia.as_ref().expect("validated"),
+                        self.scope
+                            .required(&b.radial_inertia, &format!("{key}.radial_inertia"))?,
                         &format!("{key}.radial_inertia"),
                     )?,
-                    spin: self
-                        .scope
-                        .value(b.spin.as_ref().expect("validated"), &format!("{key}.spin"))?,
+                    spin: self.scope.value(
+                        self.scope.required(&b.spin, &format!("{key}.spin"))?,
+                        &format!("{key}.spin"),
+                    )?,
                     center: vec3(self.scope.values(
-                        b.com.as_ref().expect("validated"),
+                        self.scope.required(&b.com, &format!("{key}.com"))?,
                         3,
                         &format!("{key}.com"),
                     )?),
@@ -255,7 +260,8 @@ impl Tree<'_> {
             BodyKind::Slosh => {
                 only_parent("sloshing mass")?;
                 let v = self.scope.numbers(
-                    b.direction.as_ref().expect("validated"),
+                    self.scope
+                        .required(&b.direction, &format!("{key}.direction"))?,
                     3,
                     &format!("{key}.direction"),
                 )?;
@@ -267,15 +273,16 @@ impl Tree<'_> {
                 self.warnings.extend(warning);
                 let data = SloshData {
                     direction,
-                    mass: self
-                        .scope
-                        .value(b.mass.as_ref().expect("validated"), &format!("{key}.mass"))?,
+                    mass: self.scope.value(
+                        self.scope.required(&b.mass, &format!("{key}.mass"))?,
+                        &format!("{key}.mass"),
+                    )?,
                     frequency: self.scope.value(
-                        b.omega.as_ref().expect("validated"),
+                        self.scope.required(&b.omega, &format!("{key}.omega"))?,
                         &format!("{key}.omega"),
                     )?,
                     damping: self.scope.value(
-                        b.damping.as_ref().expect("validated"),
+                        self.scope.required(&b.damping, &format!("{key}.damping"))?,
                         &format!("{key}.damping"),
                     )?,
                 };
@@ -304,7 +311,10 @@ impl Tree<'_> {
             .collect();
         let mut ports: Vec<(String, String)> = Vec::new();
         for j in &joints {
-            let (_, point) = split_point(&self.spec.joints[j.as_str()].parent).expect("validated");
+            let parent = &self.spec.joints[j.as_str()].parent;
+            let (_, point) = self
+                .scope
+                .body_point(parent, &format!("joints.{j}.parent"))?;
             ports.push((format!("{point}>{j}"), point.to_string()));
         }
         let ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
@@ -361,7 +371,9 @@ impl Tree<'_> {
     fn jointed_subtree(&mut self, j: &str) -> Result<Lft> {
         let joint = &self.spec.joints[j];
         let key = format!("joints.{j}");
-        let (child, child_point) = split_point(&joint.child).expect("validated");
+        let (child, child_point) = self
+            .scope
+            .body_point(&joint.child, &format!("{key}.child"))?;
         let (child, child_point) = (child.to_string(), child_point.to_string());
         let mut sub = self.subtree(&child, Some(&child_point))?;
         if self.wrench_joints.iter().any(|w| w == j) {
@@ -375,7 +387,7 @@ impl Tree<'_> {
             JointKind::Clamped => rotate_parent_port(&sub, &orientation),
             JointKind::Revolute => {
                 let v = self.scope.numbers(
-                    joint.axis.as_ref().expect("validated"),
+                    self.scope.required(&joint.axis, &format!("{key}.axis"))?,
                     3,
                     &format!("{key}.axis"),
                 )?;

@@ -95,6 +95,20 @@ impl Scope {
         }
     }
 
+    /// `value`, which validation requires at `key`; an error rather than a
+    /// panic should a caller skip validation.
+    pub fn required<'a, T>(&self, value: &'a Option<T>, key: &str) -> Result<&'a T> {
+        value
+            .as_ref()
+            .ok_or_else(|| self.error(key, "missing (required for this kind)"))
+    }
+
+    /// `BODY.POINT` at `key` split into its two names (checked by validation).
+    pub fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
+        crate::spec::validate::split_point(text)
+            .ok_or_else(|| self.error(key, format!("`{text}` is not of the form BODY.POINT")))
+    }
+
     /// The parameters, in declaration order.
     pub fn parameters(&self) -> impl Iterator<Item = &Parameter> {
         self.params.values()
