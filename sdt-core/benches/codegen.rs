@@ -115,13 +115,11 @@ fn bench(c: &mut Criterion) {
     ];
     for (name, prepare) in kernels {
         g.bench_function(format!("1000 frequencies, prepared once/{name}"), |b| {
-            let mut out = [[Complex64::new(0.0, 0.0); 8]; 6];
+            let mut out = vec![[[Complex64::new(0.0, 0.0); 8]; 6]; w.len()];
             b.iter(|| {
                 let mut f = prepare(black_box(&fixed));
-                for &wk in &w {
-                    f.eval(wk, &mut out);
-                    black_box(&out);
-                }
+                f.eval_many(&w, &mut out);
+                black_box(&out);
             })
         });
     }
