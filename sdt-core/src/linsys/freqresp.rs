@@ -77,17 +77,25 @@ pub struct FrequencyEvaluator {
 }
 
 impl FrequencyEvaluator {
-    /// Reduces `sys` to Hessenberg form once.
+    /// Balances `sys` and reduces it to Hessenberg form once.
     pub fn new(sys: &StateSpace) -> Self {
         let n = sys.nx();
         let (nu, ny) = (sys.nu(), sys.ny());
+        // Exact diagonal balancing first (powers of two): keeps the rounding
+        // errors in scale with the poles of badly scaled structural models.
+        let mut a = sys.a.transpose(); // row-major
+        let mut scale = vec![1.0; n];
+        crate::generated::balance_row_major(a.as_mut_slice(), n, &mut scale);
+        let a = a.transpose();
+        let b = DMatrix::from_fn(n, nu, |i, j| sys.b[(i, j)] / scale[i]);
+        let c = DMatrix::from_fn(ny, n, |i, j| sys.c[(i, j)] * scale[j]);
         let (q, h) = if n > 0 {
-            nalgebra::linalg::Hessenberg::new(sys.a.clone()).unpack()
+            nalgebra::linalg::Hessenberg::new(a).unpack()
         } else {
             (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
         };
-        let qb = q.transpose() * &sys.b;
-        let cq = &sys.c * &q;
+        let qb = q.transpose() * &b;
+        let cq = &c * &q;
         let row_major = |m: &DMatrix<f64>| -> Vec<f64> { m.transpose().as_slice().to_vec() };
         let scale = h
             .iter()

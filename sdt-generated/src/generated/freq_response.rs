@@ -2,11 +2,13 @@
 //! model, prepared once and evaluated at many frequencies.
 
 use super::{
-    block_diagonal, closed_form, hessenberg, schur, sqrt, Complex64, StateSpace, OK, SINGULAR,
+    balance, block_diagonal, closed_form, hessenberg, schur, sqrt, Complex64, StateSpace, OK,
+    SINGULAR,
 };
 
 /// A model prepared for repeated frequency evaluation.
 ///
+/// Both preparations first balance `A` by an exact diagonal similarity.
 /// [`FreqResponse::new`] reduces `A` orthogonally to Hessenberg and then real
 /// Schur form, and splits the Schur form into diagonal groups by a well
 /// conditioned similarity (`B` and `C` transformed alike). A group of one
@@ -71,6 +73,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         let mut t = ss.a;
         let mut b = ss.b;
         let mut c = ss.c;
+        balance::balance(&mut t, &mut b, &mut c);
         hessenberg::reduce(&mut t, &mut b, &mut c);
         let mut groups = [(0, 0); NX];
         let count = if NX > 0 {

@@ -1,5 +1,6 @@
 //! Types and kernels shared by generated models (see the crate docs).
 
+mod balance;
 mod block_diagonal;
 mod closed_form;
 mod expm;
@@ -9,6 +10,7 @@ mod schur;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 
+pub use balance::balance_row_major;
 pub use expm::{expm, zero_order_hold};
 pub use freq_response::FreqResponse;
 pub use num_complex::Complex64;
