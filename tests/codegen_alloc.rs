@@ -10,6 +10,10 @@ mod sc_two_arrays {
     include!("../generated/rust/sc_two_arrays.rs");
 }
 #[allow(clippy::all, unused)]
+mod sc_ten_mode_arrays {
+    include!("../generated/rust/sc_ten_mode_arrays.rs");
+}
+#[allow(clippy::all, unused)]
 mod chaser_arm {
     include!("../generated/rust/chaser_arm.rs");
 }
@@ -65,6 +69,19 @@ fn generated_code_does_not_allocate() {
     let (n, status) = allocations(|| ScTwoArrays::freq_response_many(&p, &w, &mut out));
     assert_eq!((n, status), (0, 0));
     let (n, _) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
+    assert_eq!(n, 0);
+    // The 44-state spacecraft.
+    use sc_ten_mode_arrays::ScTenModeArrays;
+    let p = sc_ten_mode_arrays::Params {
+        theta: -1.2,
+        m_hub: 1100.0,
+    };
+    let (n, ss) = allocations(|| ScTenModeArrays::eval(&p));
+    assert_eq!(n, 0);
+    assert!(ss.a[43].iter().all(|x| x.is_finite()));
+    let (n, status) = allocations(|| ScTenModeArrays::freq_response_many(&p, &w, &mut out));
+    assert_eq!((n, status), (0, 0));
+    let (n, _) = allocations(|| ScTenModeArrays::discretize(&p, 0.01));
     assert_eq!(n, 0);
     let q = chaser_arm::Params::nominal();
     let (n, _) = allocations(|| chaser_arm::ChaserArm::eval(&q));

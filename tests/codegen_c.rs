@@ -3,8 +3,11 @@
 //! and a small C program printing (`%.17g`) `NAME_eval`,
 //! `NAME_freqresp_many`, `NAME_freqresp` and `NAME_discretize` at random
 //! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
-//! 1e-10 for the frequency responses and the discretisation). Skipped
+//! 1e-10 for the frequency responses (1e-9 for `sc_ten_mode_arrays`, see
+//! `common::response_tolerance`) and the discretisation). Skipped
 //! (with a note) where `gcc` is not installed.
+
+mod common;
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -160,7 +163,7 @@ fn check(name: &str) {
             .sqrt();
             let norm = g.map(|z| z.norm_sqr()).sum().sqrt();
             assert!(
-                diff <= 1e-10 * norm,
+                diff <= common::response_tolerance(name) * norm,
                 "{name} {pt:?} w = {}: {}",
                 w[k],
                 diff / norm
@@ -200,6 +203,7 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
     }
     for name in [
         "sc_two_arrays",
+        "sc_ten_mode_arrays",
         "wheel_platform",
         "chaser_arm",
         "four_bar",

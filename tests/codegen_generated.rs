@@ -37,7 +37,7 @@ fn compare(path: &Path, text: &str, stale: &mut Vec<String>) {
 fn generated_code_is_up_to_date() {
     let mut stale = Vec::new();
     let files = models();
-    assert!(files.len() >= 5);
+    assert!(files.len() >= 6);
     for file in files {
         let model = assembly::load(&file).unwrap();
         let name = &model.name;

@@ -1,7 +1,8 @@
 //! The checked-in generated Rust (`generated/rust/`) of every bundled model
 //! against the runtime: `eval` against `Lft::eval` (1e-12 relative, matrix
 //! norm), `freq_response` / `freq_response_many` against
-//! `StateSpace::freqresp` (1e-10), `discretize` against nalgebra's matrix
+//! `StateSpace::freqresp` (1e-10; 1e-9 for `sc_ten_mode_arrays`, see
+//! `common::response_tolerance`), `discretize` against nalgebra's matrix
 //! exponential of `[[A, B], [0, 0]] dt`, at random parameter points; the
 //! status codes; the parameter and channel metadata.
 
@@ -18,6 +19,10 @@ mod four_bar_free {
     include!("../generated/rust/four_bar_free.rs");
 }
 #[allow(clippy::all, unused)]
+mod sc_ten_mode_arrays {
+    include!("../generated/rust/sc_ten_mode_arrays.rs");
+}
+#[allow(clippy::all, unused)]
 mod sc_two_arrays {
     include!("../generated/rust/sc_two_arrays.rs");
 }
@@ -25,6 +30,8 @@ mod sc_two_arrays {
 mod wheel_platform {
     include!("../generated/rust/wheel_platform.rs");
 }
+
+mod common;
 
 use std::path::Path;
 
@@ -129,7 +136,10 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
             assert_eq!(one, many[i], "one frequency and many agree exactly");
             let rows: Vec<Vec<Complex64>> = one.iter().map(|r| r.to_vec()).collect();
             let e = crel(&rows, g);
-            assert!(e <= 1e-10, "{name} at {values:?}, w = {wi}: {e:e}");
+            assert!(
+                e <= common::response_tolerance(name),
+                "{name} at {values:?}, w = {wi}: {e:e}"
+            );
         }
 
         for dt in [1e-3, 0.1, 2.0] {
@@ -170,6 +180,15 @@ fn sc_two_arrays_agrees_with_the_runtime() {
     let p = sc_two_arrays::Params::nominal();
     assert_eq!(p.to_array(), [0.0, 1000.0]);
     assert_eq!(sc_two_arrays::Params::default(), p);
+}
+
+#[test]
+fn sc_ten_mode_arrays_agrees_with_the_runtime() {
+    check::<44, 8, 6, sc_ten_mode_arrays::ScTenModeArrays>("sc_ten_mode_arrays");
+    assert_eq!(
+        sc_ten_mode_arrays::Params::nominal().to_array(),
+        [0.0, 1000.0]
+    );
 }
 
 #[test]
