@@ -45,17 +45,80 @@ fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 }
 
 // ---------------------------------------------------------------------------
-// The MODEL_FORMAT.md spacecraft.
+// The spacecraft: the MODEL_FORMAT.md example (3 modes per array, 16 states)
+// and the same spacecraft with ten modes per array (44 states).
 
-/// Hub at B plus the two panels, each rotated by `theta` about its axis.
-/// Returns the generalised mass and stiffness matrices of
-/// `q = [X_B (6); theta1; theta2; eta1 (3); eta2 (3)]` and the composite rigid mass at B.
+/// The two spacecraft models: name, modes per array.
+const SPACECRAFT: [(&str, usize); 2] = [("sc_two_arrays", 3), ("sc_ten_mode_arrays", 10)];
+
+fn number(v: &sdt::spec::ValueSpec) -> f64 {
+    match v {
+        sdt::spec::ValueSpec::Number(x) => *x,
+        other => panic!("a number is expected here, not {other:?}"),
+    }
+}
+
+/// The data of a flexible panel as written in the model file.
+struct Panel {
+    mass: f64,
+    inertia: Matrix3<f64>,
+    com: Vector3<f64>,
+    damping: f64,
+    omega: Vec<f64>,
+    /// Participation factors at P, one row per mode.
+    l: DMatrix<f64>,
+}
+
+impl Panel {
+    fn read(model: &str, body: &str) -> Panel {
+        let spec = sdt::spec::ModelSpec::load(Path::new(&format!(
+            "{}/examples/models/{model}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        )))
+        .unwrap();
+        let b = &spec.bodies[body];
+        let Some(sdt::spec::ModesSpec::List(modes)) = &b.modes else {
+            panic!("{body} has no list of modes")
+        };
+        let j = b.inertia.as_ref().unwrap();
+        let c = b.com.as_ref().unwrap();
+        assert_eq!(
+            b.points["P"].iter().map(number).collect::<Vec<_>>(),
+            [0.0; 3]
+        );
+        Panel {
+            mass: number(b.mass.as_ref().unwrap()),
+            inertia: Matrix3::from_fn(|r, k| number(&j[r][k])),
+            com: Vector3::new(number(&c[0]), number(&c[1]), number(&c[2])),
+            damping: number(b.damping.as_ref().unwrap()),
+            omega: modes.iter().map(|m| number(&m.omega)).collect(),
+            l: DMatrix::from_fn(modes.len(), 6, |r, k| number(&modes[r].participation[k])),
+        }
+    }
+
+    fn n(&self) -> usize {
+        self.omega.len()
+    }
+
+    /// The rigid direct model at P (the panel's origin).
+    fn d_p(&self) -> DMatrix<f64> {
+        dm(&rigid_model(self.mass, &self.inertia, &(-self.com)))
+    }
+}
+
+/// Hub at B plus the two panels of `model`, each rotated by `theta` about
+/// its axis. Returns the generalised mass and stiffness matrices of
+/// `q = [X_B (6); theta1; theta2; eta1 (n); eta2 (n)]` and the composite rigid mass at B.
 fn spacecraft_matrices(
+    model: &str,
     theta: f64,
     m_hub: f64,
     joint_k: f64,
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let n = 14;
+    let panels = [Panel::read(model, "sa1"), Panel::read(model, "sa2")];
+    let nm = panels[0].n();
+    assert_eq!(panels[1].n(), nm);
+    let n = 8 + 2 * nm;
     let mut m = DMatrix::zeros(n, n);
     let mut k = DMatrix::zeros(n, n);
     let hub = rigid_model(
@@ -64,17 +127,6 @@ fn spacecraft_matrices(
         &Vector3::zeros(),
     );
     m.view_mut((0, 0), (6, 6)).copy_from(&dm(&hub));
-    let panel_g = Matrix3::from_diagonal(&Vector3::new(6.0, 1.0, 6.0));
-    let d_p = dm(&rigid_model(18.0, &panel_g, &Vector3::new(0.0, -1.75, 0.0)));
-    let l = DMatrix::from_row_slice(
-        3,
-        6,
-        &[
-            0.0, 0.0, 2.5, 4.0, 0.0, 0.0, 1.2, 0.0, 0.0, 0.0, 0.0, -1.9, 0.0, 0.0, 1.1, 0.7, 0.0,
-            0.0,
-        ],
-    );
-    let omega = [5.6, 19.3, 35.4];
     let mut composite = dm(&hub);
     let arrays = [
         (
@@ -88,30 +140,33 @@ fn spacecraft_matrices(
             Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0),
         ),
     ];
-    for (i, (a, axis, r0)) in arrays.iter().enumerate() {
+    for (i, ((a, axis, r0), panel)) in arrays.iter().zip(&panels).enumerate() {
+        let d_p = panel.d_p();
         let p = rot(*axis, theta) * r0;
         // Twist of the panel at its point P (= A_i), panel frame: T X_B + e thetadd.
         let t = diag6(&p.transpose()) * dm(&tau(&(-a)));
         let mut e = DMatrix::zeros(6, 1);
         e.view_mut((3, 0), (3, 1))
             .copy_from(&(p.transpose() * axis));
-        let mut g = DMatrix::zeros(9, n);
+        let mut g = DMatrix::zeros(6 + nm, n);
         g.view_mut((0, 0), (6, 6)).copy_from(&t);
         g.view_mut((0, 6 + i), (6, 1)).copy_from(&e);
-        g.view_mut((6, 8 + 3 * i), (3, 3))
-            .copy_from(&DMatrix::identity(3, 3));
-        let mut local = DMatrix::zeros(9, 9);
+        g.view_mut((6, 8 + nm * i), (nm, nm))
+            .copy_from(&DMatrix::identity(nm, nm));
+        let mut local = DMatrix::zeros(6 + nm, 6 + nm);
         local.view_mut((0, 0), (6, 6)).copy_from(&d_p);
-        local.view_mut((0, 6), (6, 3)).copy_from(&l.transpose());
-        local.view_mut((6, 0), (3, 6)).copy_from(&l);
         local
-            .view_mut((6, 6), (3, 3))
-            .copy_from(&DMatrix::identity(3, 3));
+            .view_mut((0, 6), (6, nm))
+            .copy_from(&panel.l.transpose());
+        local.view_mut((6, 0), (nm, 6)).copy_from(&panel.l);
+        local
+            .view_mut((6, 6), (nm, nm))
+            .copy_from(&DMatrix::identity(nm, nm));
         m += g.transpose() * local * &g;
         composite += t.transpose() * &d_p * &t;
         k[(6 + i, 6 + i)] = joint_k;
-        for j in 0..3 {
-            k[(8 + 3 * i + j, 8 + 3 * i + j)] = omega[j] * omega[j];
+        for (j, w) in panel.omega.iter().enumerate() {
+            k[(8 + nm * i + j, 8 + nm * i + j)] = w * w;
         }
     }
     (m, k, composite)
@@ -119,85 +174,217 @@ fn spacecraft_matrices(
 
 #[test]
 fn spacecraft_sizes_and_occurrences() {
-    let model = load("sc_two_arrays");
-    let lft = &model.lft;
-    assert_eq!((lft.nu(), lft.ny(), lft.nx()), (8, 6, 16));
-    assert!(
-        model.occurrences("theta") <= 32,
-        "theta occurs {} times",
-        model.occurrences("theta")
-    );
-    assert!(
-        model.occurrences("m_hub") <= 3,
-        "m_hub occurs {} times",
-        model.occurrences("m_hub")
-    );
+    for (name, modes) in SPACECRAFT {
+        let model = load(name);
+        let lft = &model.lft;
+        assert_eq!((lft.nu(), lft.ny(), lft.nx()), (8, 6, 2 * (2 * modes + 2)));
+        assert!(
+            model.occurrences("theta") <= 32,
+            "{name}: theta occurs {} times",
+            model.occurrences("theta")
+        );
+        assert!(
+            model.occurrences("m_hub") <= 3,
+            "{name}: m_hub occurs {} times",
+            model.occurrences("m_hub")
+        );
+    }
+    assert_eq!(load("sc_ten_mode_arrays").lft.nx(), 44);
 }
 
+/// At random `theta` and `m_hub` the static gain from the base wrench is
+/// the inverse of the composite rigid mass at B (relative error 1e-9,
+/// Frobenius norm), for both spacecraft.
 #[test]
 fn spacecraft_static_gain_is_the_inverse_composite_rigid_mass() {
-    let model = load("sc_two_arrays");
-    let mut rng = StdRng::seed_from_u64(1);
-    for _ in 0..10 {
-        let (theta, m_hub) = (rng.gen_range(-PI..PI), rng.gen_range(800.0..1200.0));
-        let sys = model
-            .lft
-            .eval(&[("theta", theta), ("m_hub", m_hub)])
-            .unwrap();
-        let gain = sys.dcgain().unwrap().matrix().unwrap();
-        let (_, _, composite) = spacecraft_matrices(theta, m_hub, 1000.0);
-        let expected = composite.try_inverse().unwrap();
-        let got = gain.view((0, 0), (6, 6)).clone_owned();
-        assert!(
-            rel(&got, &expected) < 1e-9,
-            "theta = {theta}: {:e}",
-            rel(&got, &expected)
-        );
+    for (name, _) in SPACECRAFT {
+        let model = load(name);
+        let mut rng = StdRng::seed_from_u64(1);
+        for _ in 0..10 {
+            let (theta, m_hub) = (rng.gen_range(-PI..PI), rng.gen_range(800.0..1200.0));
+            let sys = model
+                .lft
+                .eval(&[("theta", theta), ("m_hub", m_hub)])
+                .unwrap();
+            let gain = sys.dcgain().unwrap().matrix().unwrap();
+            let (_, _, composite) = spacecraft_matrices(name, theta, m_hub, 1000.0);
+            let expected = composite.try_inverse().unwrap();
+            let got = gain.view((0, 0), (6, 6)).clone_owned();
+            assert!(
+                rel(&got, &expected) < 1e-9,
+                "{name}, theta = {theta}: {:e}",
+                rel(&got, &expected)
+            );
+        }
     }
 }
 
 #[test]
 fn spacecraft_free_free_modes_are_the_generalised_eigenvalues() {
-    // The example without damping: the poles are then +-j w exactly.
-    let text = std::fs::read_to_string(format!(
-        "{}/examples/models/sc_two_arrays.toml",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
-    let model = load_text(
-        &text
+    for (name, modes) in SPACECRAFT {
+        // The model without damping: the poles are then +-j w exactly.
+        let text = std::fs::read_to_string(format!(
+            "{}/examples/models/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        let undamped = text
             .replace("damping = 0.003", "damping = 0.0")
-            .replace("damping = 50", "damping = 0"),
-    );
-    for theta in [0.0, 0.7, -2.1] {
-        let sys = model.lft.eval(&[("theta", theta)]).unwrap();
-        let mut w: Vec<f64> = sys
-            .poles()
-            .unwrap()
-            .iter()
-            .filter(|p| p.im > 0.0)
-            .map(|p| p.im)
-            .collect();
-        w.sort_by(f64::total_cmp);
-        let (m, k, _) = spacecraft_matrices(theta, 1000.0, 1000.0);
-        // K v = lambda M v through the Cholesky factor of M.
-        let chol = m.clone().cholesky().unwrap();
-        let l_inv = chol.l().try_inverse().unwrap();
-        let sym = &l_inv * k * l_inv.transpose();
-        let mut lambda: Vec<f64> = nalgebra::SymmetricEigen::new(0.5 * (&sym + sym.transpose()))
-            .eigenvalues
-            .iter()
-            .copied()
-            .collect();
-        lambda.sort_by(f64::total_cmp);
-        // Six rigid-body zeros (not states in TITOP form), then 8 flexible modes.
-        assert!(lambda[..6].iter().all(|l| l.abs() < 1e-9 * lambda[13]));
-        let reference: Vec<f64> = lambda[6..].iter().map(|l| l.sqrt()).collect();
-        assert_eq!(w.len(), reference.len());
-        for (a, b) in w.iter().zip(&reference) {
-            assert!((a - b).abs() < 1e-9 * b, "theta = {theta}: {a} vs {b}");
+            .replace("damping = 50", "damping = 0");
+        assert_eq!(undamped.matches("damping = 0.0\n").count(), 2);
+        let model = load_text(&undamped);
+        let n = 8 + 2 * modes;
+        for theta in [0.0, 0.7, -2.1] {
+            let sys = model.lft.eval(&[("theta", theta)]).unwrap();
+            let mut w: Vec<f64> = sys
+                .poles()
+                .unwrap()
+                .iter()
+                .filter(|p| p.im > 0.0)
+                .map(|p| p.im)
+                .collect();
+            w.sort_by(f64::total_cmp);
+            let (m, k, _) = spacecraft_matrices(name, theta, 1000.0, 1000.0);
+            // K v = lambda M v through the Cholesky factor of M.
+            let chol = m.clone().cholesky().unwrap();
+            let l_inv = chol.l().try_inverse().unwrap();
+            let sym = &l_inv * k * l_inv.transpose();
+            let mut lambda: Vec<f64> =
+                nalgebra::SymmetricEigen::new(0.5 * (&sym + sym.transpose()))
+                    .eigenvalues
+                    .iter()
+                    .copied()
+                    .collect();
+            lambda.sort_by(f64::total_cmp);
+            // Six rigid-body zeros (not states in TITOP form), then the flexible modes.
+            assert!(lambda[..6].iter().all(|l| l.abs() < 1e-9 * lambda[n - 1]));
+            let reference: Vec<f64> = lambda[6..].iter().map(|l| l.sqrt()).collect();
+            assert_eq!(w.len(), reference.len());
+            for (a, b) in w.iter().zip(&reference) {
+                assert!(
+                    (a - b).abs() < 1e-9 * b,
+                    "{name}, theta = {theta}: {a} vs {b}"
+                );
+            }
         }
     }
+}
+
+/// The panel of `sc_ten_mode_arrays` on its own, clamped at P (its parent
+/// port, acceleration input zero): its poles are those of the modes given,
+/// `|p| = omega_j` and damping ratio `xi` (1e-9); the modes' effective
+/// masses stay below the panel's rigid mass in every direction; and the
+/// first out-of-plane bending mode has the effective mass fraction and the
+/// lever arm of the closed-form uniform Euler-Bernoulli cantilever
+/// (0.6131 of the mass, 0.7265 of the length from the root; 1e-3 relative:
+/// the finite-element discretisation and the section's rotary inertia).
+#[test]
+fn ten_mode_panel_clamped_at_its_root() {
+    use sdt::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
+    use sdt::blocks::vec3;
+    use sdt::lft::Value;
+    for body in ["sa1", "sa2"] {
+        let panel = Panel::read("sc_ten_mode_arrays", body);
+        assert_eq!(panel.n(), 10);
+        let data = FlexibleBodyData {
+            mass: Value::Number(panel.mass),
+            inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|k| Value::Number(panel.inertia[(r, k)]))),
+            com: vec3(panel.com.x, panel.com.y, panel.com.z),
+            parent: vec3(0.0, 0.0, 0.0),
+            damping: Value::Number(panel.damping),
+            modes: (0..panel.n())
+                .map(|j| Mode {
+                    omega: Value::Number(panel.omega[j]),
+                    damping: None,
+                    participation: [0, 1, 2, 3, 4, 5].map(|k| Value::Number(panel.l[(j, k)])),
+                    shapes: Vec::new(),
+                })
+                .collect(),
+            children: Vec::new(),
+        };
+        let sys = flexible_body(body, &data).unwrap().nominal().unwrap();
+        assert_eq!((sys.nx(), sys.nu(), sys.ny()), (20, 6, 6));
+        let mut poles: Vec<_> = sys
+            .poles()
+            .unwrap()
+            .into_iter()
+            .filter(|p| p.im > 0.0)
+            .collect();
+        poles.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+        assert_eq!(poles.len(), 10);
+        for (p, &w) in poles.iter().zip(&panel.omega) {
+            assert!((p.norm() - w).abs() < 1e-9 * w, "{body}: |{p}| vs {w}");
+            assert!(
+                (-p.re / p.norm() - panel.damping).abs() < 1e-9,
+                "{body}: damping of {p}"
+            );
+        }
+        // Effective masses: the diagonal of sum_j l_j^T l_j below that of D_P.
+        let effective = panel.l.transpose() * &panel.l;
+        let d_p = panel.d_p();
+        for k in 0..6 {
+            assert!(
+                effective[(k, k)] < d_p[(k, k)],
+                "{body}, component {k}: {} of {}",
+                effective[(k, k)],
+                d_p[(k, k)]
+            );
+        }
+        let translation: f64 = (0..3).map(|k| effective[(k, k)]).sum();
+        assert!(translation < 3.0 * panel.mass);
+    }
+
+    // First out-of-plane mode (z, rx) of a uniform cantilever of length L:
+    // phi = cosh bx - cos bx - s (sinh bx - sin bx), bL = 1.8751040687;
+    // effective mass (int phi)^2 / int phi^2 (unit mass per length), lever
+    // arm int x phi / int phi, by Simpson's rule.
+    let panel = Panel::read("sc_ten_mode_arrays", "sa1");
+    let length = 2.0 * panel.com.y;
+    let bl: f64 = 1.875_104_068_711_961;
+    let s = (bl.cosh() + bl.cos()) / (bl.sinh() + bl.sin());
+    let phi = |x: f64| {
+        let b = bl * x;
+        b.cosh() - b.cos() - s * (b.sinh() - b.sin())
+    };
+    let simpson = |f: &dyn Fn(f64) -> f64| {
+        let n = 2000;
+        let h = 1.0 / n as f64;
+        (0..=n)
+            .map(|i| {
+                let c = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                c * f(i as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+    };
+    let (i0, i1, i2) = (
+        simpson(&phi),
+        simpson(&|x| x * phi(x)),
+        simpson(&|x| phi(x) * phi(x)),
+    );
+    let fraction = i0 * i0 / i2;
+    let lever = i1 / i0 * length;
+    // Mode 1 is that mode: z and rx only.
+    let row: Vec<f64> = panel.l.row(0).iter().copied().collect();
+    assert!(row[2] != 0.0 && row[3] != 0.0 && [0, 1, 4, 5].iter().all(|&k| row[k] == 0.0));
+    let (lz, lrx) = (row[2], row[3]);
+    assert!(
+        (lz * lz / panel.mass - fraction).abs() < 1e-3 * fraction,
+        "effective mass fraction {} vs {fraction}",
+        lz * lz / panel.mass
+    );
+    assert!(
+        (lrx / lz - lever).abs() < 1e-3 * lever,
+        "lever arm {} vs {lever}",
+        lrx / lz
+    );
 }
 
 // ---------------------------------------------------------------------------
@@ -536,7 +723,7 @@ fn joint_wrench_output_is_the_wrench_on_the_child() {
         .unwrap();
     // Quasi-static rigid motion: the panel at A1 accelerates with the hub,
     // Xdd_P = R^T tau_{A1 B} Xdd_B, and needs the wrench D_P Xdd_P from the hub.
-    let (_, _, composite) = spacecraft_matrices(theta, 1000.0, 1000.0);
+    let (_, _, composite) = spacecraft_matrices("sc_two_arrays", theta, 1000.0, 1000.0);
     let p = rot(Vector3::new(0.0, 1.0, 0.0), theta);
     let t = diag6(&p.transpose()) * dm(&tau(&Vector3::new(0.0, -1.0, 0.0)));
     let d_p = dm(&rigid_model(
