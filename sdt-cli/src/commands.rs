@@ -503,6 +503,10 @@ pub fn lft(c: &Common) -> Outcome {
                 ("occurrences", Json::Int(b.occurrences as i64)),
                 ("nominal", Json::Number(b.parameter.nominal())),
                 ("half_width", Json::Number(b.parameter.half_width())),
+                // delta = (v - center) / half_width, v the LFT variable:
+                // the value, or tan(value / 4) for an angle.
+                ("center", Json::Number(b.parameter.center())),
+                ("angle", Json::Bool(b.parameter.is_angle())),
             ])
         })
         .collect();
@@ -528,11 +532,17 @@ pub fn lft(c: &Common) -> Outcome {
     for b in lft.blocks() {
         let _ = writeln!(
             out,
-            "  {:<16} {:>3} occurrences, nominal {:.6e}, half-width {:.6e} (LFT variable)",
+            "  {:<16} {:>3} occurrences, nominal {:.6e}, centre {:.6e}, half-width {:.6e} (LFT variable{})",
             b.parameter.name(),
             b.occurrences,
             b.parameter.nominal(),
-            b.parameter.half_width()
+            b.parameter.center(),
+            b.parameter.half_width(),
+            if b.parameter.is_angle() {
+                ": tan(angle / 4)"
+            } else {
+                ""
+            }
         );
     }
     Ok(out.trim_end().to_string())

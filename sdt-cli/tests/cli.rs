@@ -14,7 +14,7 @@ fn models() -> Vec<PathBuf> {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     m.sort();
-    assert!(m.len() >= 3, "bundled models: {m:?}");
+    assert!(m.len() >= 6, "bundled models: {m:?}");
     m
 }
 
@@ -213,6 +213,84 @@ fn json_numbers_round_trip_and_match_the_library() {
     // The inverted pair swaps its names: the joint acceleration becomes the input.
     assert_eq!(by_name["inputs"][6], "qdd1");
     assert_eq!(by_name["outputs"][6], "Cm1");
+}
+
+/// A consumer of `sdt lft --json` can evaluate the model: the upper LFT
+/// `M11 + M12 Delta (I - M22 Delta)^-1 M21`, `delta = (v - center) / half_width`
+/// with `v` the value or `tan(value / 4)` for an angle, equals `sdt eval`.
+#[test]
+fn lft_json_evaluates_to_the_model_of_eval() {
+    use nalgebra::DMatrix;
+    let dense = |v: &serde_json::Value| {
+        let rows = matrix(v);
+        let cols = rows.first().map_or(0, Vec::len);
+        DMatrix::from_fn(rows.len(), cols, |i, j| rows[i][j])
+    };
+    for model in models() {
+        let m = model.to_str().unwrap();
+        let info = json(&["info", m, "--json"]);
+        // A point inside every range, away from the nominal.
+        let point: Vec<(String, f64)> = info["params"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let (lo, hi) = (p["lo"].as_f64().unwrap(), p["hi"].as_f64().unwrap());
+                (
+                    p["name"].as_str().unwrap().to_string(),
+                    lo + 0.37 * (hi - lo),
+                )
+            })
+            .collect();
+        let sets: Vec<String> = point.iter().map(|(n, v)| format!("{n}={v:e}")).collect();
+        let mut args = vec!["eval", m, "--json"];
+        for s in &sets {
+            args.extend(["--set", s.as_str()]);
+        }
+        let eval = json(&args);
+        let lft = json(&["lft", m, "--json"]);
+        let size = |k: &str| lft[k].as_u64().unwrap() as usize;
+        let (nx, nu, ny, nz) = (size("nx"), size("nu"), size("ny"), size("nz"));
+        let mut deltas = Vec::new();
+        for b in lft["blocks"].as_array().unwrap() {
+            let name = b["name"].as_str().unwrap();
+            let value = point.iter().find(|(n, _)| n == name).unwrap().1;
+            let v = if b["angle"].as_bool().unwrap() {
+                (value / 4.0).tan()
+            } else {
+                value
+            };
+            let delta = (v - b["center"].as_f64().unwrap()) / b["half_width"].as_f64().unwrap();
+            deltas.extend(std::iter::repeat_n(
+                delta,
+                b["occurrences"].as_u64().unwrap() as usize,
+            ));
+        }
+        assert_eq!(deltas.len(), nz);
+        let full = dense(&lft["m"]);
+        let (n, k) = (nx + ny, nx + nu);
+        let delta = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(deltas));
+        let m22 = full.view((n, k), (nz, nz)).clone_owned();
+        let loop_inv = (DMatrix::identity(nz, nz) - &m22 * &delta)
+            .try_inverse()
+            .unwrap();
+        let abcd = full.view((0, 0), (n, k)).clone_owned()
+            + full.view((0, k), (n, nz)) * &delta * loop_inv * full.view((n, 0), (nz, k));
+        let parts = [
+            ("a", abcd.view((0, 0), (nx, nx)).clone_owned()),
+            ("b", abcd.view((0, nx), (nx, nu)).clone_owned()),
+            ("c", abcd.view((nx, 0), (ny, nx)).clone_owned()),
+            ("d", abcd.view((nx, nx), (ny, nu)).clone_owned()),
+        ];
+        for (key, got) in parts {
+            if got.is_empty() {
+                continue;
+            }
+            let expected = dense(&eval[key]);
+            let err = (&got - &expected).norm() / expected.norm().max(f64::MIN_POSITIVE);
+            assert!(err < 1e-10, "{m}: {key} from the LFT data: {err:e}");
+        }
+    }
 }
 
 #[test]
