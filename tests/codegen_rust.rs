@@ -18,6 +18,10 @@ mod four_bar_free {
     include!("../generated/rust/four_bar_free.rs");
 }
 #[allow(clippy::all, unused)]
+mod sc_ten_mode_arrays {
+    include!("../generated/rust/sc_ten_mode_arrays.rs");
+}
+#[allow(clippy::all, unused)]
 mod sc_two_arrays {
     include!("../generated/rust/sc_two_arrays.rs");
 }
@@ -25,6 +29,8 @@ mod sc_two_arrays {
 mod wheel_platform {
     include!("../generated/rust/wheel_platform.rs");
 }
+
+mod common;
 
 use std::path::Path;
 
@@ -171,6 +177,15 @@ fn sc_two_arrays_agrees_with_the_runtime() {
     let p = sc_two_arrays::Params::nominal();
     assert_eq!(p.to_array(), [0.0, 1000.0]);
     assert_eq!(sc_two_arrays::Params::default(), p);
+}
+
+#[test]
+fn sc_ten_mode_arrays_agrees_with_the_runtime() {
+    check::<44, 8, 6, sc_ten_mode_arrays::ScTenModeArrays>("sc_ten_mode_arrays");
+    assert_eq!(
+        sc_ten_mode_arrays::Params::nominal().to_array(),
+        [0.0, 1000.0]
+    );
 }
 
 #[test]
