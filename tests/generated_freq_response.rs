@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{dense_response, log_frequencies, orthogonal, rel_err_c, rng, uniform};
+use common::{dense_response, fixed, in_random_basis, log_frequencies, mode, rel_err_c, rng};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use sdt::generated::{FreqResponse, StateSpace as Fixed, OK, SINGULAR};
@@ -17,27 +17,6 @@ use sdt::StateSpace;
 /// Relative error allowed at every frequency (Frobenius norm of the error
 /// over that of the response).
 const TOL: f64 = 1e-10;
-
-fn fixed<const N: usize, const U: usize, const Y: usize>(sys: &StateSpace) -> Fixed<N, U, Y> {
-    let mut f = Fixed::zeroed();
-    for i in 0..N {
-        for j in 0..N {
-            f.a[i][j] = sys.a()[(i, j)];
-        }
-        for j in 0..U {
-            f.b[i][j] = sys.b()[(i, j)];
-        }
-    }
-    for i in 0..Y {
-        for j in 0..N {
-            f.c[i][j] = sys.c()[(i, j)];
-        }
-        for j in 0..U {
-            f.d[i][j] = sys.d()[(i, j)];
-        }
-    }
-    f
-}
 
 /// Worst relative error of both preparations over `w`, and the groups
 /// (count, largest) of the block-diagonal one.
@@ -59,34 +38,6 @@ fn worst<const N: usize, const U: usize, const Y: usize>(
         }
     }
     (worst, modal.groups())
-}
-
-/// `A` block diagonal with the given 2x2 and 1x1 blocks, in a random
-/// orthogonal basis; random `B`, `C`, `D`.
-fn in_random_basis(seed: u64, blocks: &[DMatrix<f64>], nu: usize, ny: usize) -> StateSpace {
-    let n: usize = blocks.iter().map(|b| b.nrows()).sum();
-    let mut a = DMatrix::zeros(n, n);
-    let mut k = 0;
-    for blk in blocks {
-        let s = blk.nrows();
-        a.view_mut((k, k), (s, s)).copy_from(blk);
-        k += s;
-    }
-    let mut r = rng(seed);
-    let q = orthogonal(&mut r, n);
-    let a = &q * a * q.transpose();
-    StateSpace::new(
-        a,
-        uniform(&mut r, n, nu),
-        uniform(&mut r, ny, n),
-        uniform(&mut r, ny, nu),
-    )
-    .unwrap()
-}
-
-/// A structural mode `[[0, 1], [-w^2, -2 zeta w]]`.
-fn mode(w: f64, zeta: f64) -> DMatrix<f64> {
-    DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w])
 }
 
 #[test]
