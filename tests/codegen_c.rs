@@ -1,7 +1,8 @@
 //! The checked-in generated C (`generated/c/`) of every bundled model:
 //! `NAME.c` builds with `gcc -std=c99 -Wall -Wextra -Werror -pedantic -c`,
 //! and a small C program printing (`%.17g`) `NAME_eval`,
-//! `NAME_freqresp_many`, `NAME_freqresp` and `NAME_discretize` at random
+//! `NAME_freqresp_many` (block-diagonal form from 16 frequencies on,
+//! Hessenberg form below), `NAME_freqresp` and `NAME_discretize` at random
 //! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
 //! 1e-10 for the frequency responses and the discretisation). Skipped
 //! (with a note) where `gcc` is not installed.
@@ -11,10 +12,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use nalgebra::DMatrix;
+use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::assembly;
+use sdt::generated::BLOCK_DIAGONAL_FROM;
 use sdt::linsys::logspace;
+use sdt::StateSpace;
 
 const FLAGS: [&str; 5] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"];
 
@@ -49,7 +53,107 @@ fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     }
 }
 
-fn check(name: &str) {
+/// C statements printing, for the frequency lists `w` (`nw` >= 16 entries)
+/// and `w_few` (`nf` < 16 entries) of `main`: `freqresp_many` at all of
+/// `w`, at its first `BLOCK_DIAGONAL_FROM`, at all of `w_few`, then
+/// `freqresp` at each of `w_few` (each call: status, then re and im).
+fn freq_calls(name: &str, nw: usize, nf: usize, ng: usize) -> String {
+    let many = |list: &str, n: usize| {
+        format!(
+            "printf(\"%d\\n\", {name}_freqresp_many(&p, {list}, {n}, re, im));\n    \
+             print(re, {len});\n    print(im, {len});\n    ",
+            len = n * ng
+        )
+    };
+    format!(
+        "{}{}{}for (k = 0; k < {nf}; ++k) {{\n        \
+         printf(\"%d\\n\", {name}_freqresp(&p, w_few[k], re1, im1));\n        \
+         print(&re1[0][0], {ng});\n        print(&im1[0][0], {ng});\n    }}",
+        many("w", nw),
+        many("w", BLOCK_DIAGONAL_FROM),
+        many("w_few", nf),
+    )
+}
+
+/// `n` responses read as `(re, im)` stacked `NY x NU` blocks.
+fn read_responses(
+    next: &mut dyn FnMut(usize, usize) -> DMatrix<f64>,
+    n: usize,
+    ny: usize,
+    nu: usize,
+) -> Vec<DMatrix<Complex64>> {
+    assert_eq!(next(1, 1)[0], 0.0, "status");
+    let re = next(n * ny, nu);
+    let im = next(n * ny, nu);
+    (0..n)
+        .map(|k| {
+            DMatrix::from_fn(ny, nu, |i, j| {
+                Complex64::new(re[(k * ny + i, j)], im[(k * ny + i, j)])
+            })
+        })
+        .collect()
+}
+
+fn crel(a: &DMatrix<Complex64>, b: &DMatrix<Complex64>) -> f64 {
+    let diff = (a - b).map(|z| z.norm_sqr()).sum().sqrt();
+    let norm = b.map(|z| z.norm_sqr()).sum().sqrt();
+    if diff == 0.0 {
+        0.0
+    } else {
+        diff / norm.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Largest relative errors seen: block-diagonal and Hessenberg preparation.
+#[derive(Debug, Default, Clone, Copy)]
+struct Worst {
+    block_diagonal: f64,
+    hessenberg: f64,
+}
+
+/// Reads what [`freq_calls`] printed and compares it with the runtime's
+/// response of `sys` (1e-10 relative at every frequency); the first
+/// `BLOCK_DIAGONAL_FROM` frequencies repeat the full list exactly, and
+/// `freqresp` repeats the Hessenberg-prepared `freqresp_many` exactly.
+/// Returns the C responses at `w` and `w_few`.
+fn check_freq(
+    sys: &StateSpace,
+    w: &[f64],
+    w_few: &[f64],
+    next: &mut dyn FnMut(usize, usize) -> DMatrix<f64>,
+    what: &str,
+    worst: &mut Worst,
+) -> (Vec<DMatrix<Complex64>>, Vec<DMatrix<Complex64>>) {
+    let (ny, nu) = (sys.ny(), sys.nu());
+    assert!(w.len() >= BLOCK_DIAGONAL_FROM && w_few.len() < BLOCK_DIAGONAL_FROM);
+    let many = read_responses(next, w.len(), ny, nu);
+    let first = read_responses(next, BLOCK_DIAGONAL_FROM, ny, nu);
+    let few = read_responses(next, w_few.len(), ny, nu);
+    assert_eq!(first[..], many[..BLOCK_DIAGONAL_FROM], "{what}");
+    for (k, g) in few.iter().enumerate() {
+        let one = read_responses(next, 1, ny, nu);
+        assert_eq!(&one[0], g, "{what}: freqresp at w = {}", w_few[k]);
+    }
+    for (list, got, worst) in [
+        (w, &many, &mut worst.block_diagonal),
+        (w_few, &few, &mut worst.hessenberg),
+    ] {
+        let reference = sys.freqresp(list).unwrap();
+        for (k, g) in reference.response.iter().enumerate() {
+            let e = crel(&got[k], g);
+            assert!(
+                e <= 1e-10,
+                "{what} ({} frequencies) w = {}: {e:e}",
+                list.len(),
+                list[k]
+            );
+            *worst = worst.max(e);
+        }
+    }
+    (many, few)
+}
+
+fn check(name: &str) -> Worst {
     let model = assembly::load(&root().join(format!("examples/models/{name}.toml"))).unwrap();
     let lft = &model.lft;
     let (nx, nu, ny) = (lft.nx(), lft.nu(), lft.ny());
@@ -81,18 +185,26 @@ fn check(name: &str) {
                 .collect()
         })
         .collect();
-    let w = logspace(1e-2, 1e2, 25).unwrap();
+    // From BLOCK_DIAGONAL_FROM (16) frequencies on, freqresp_many prepares
+    // the block-diagonal form: 40 frequencies, and the first 16 of them
+    // (the same preparation, so the same numbers); below, the Hessenberg
+    // form, as freqresp at one frequency (so again the same numbers).
+    let w = logspace(1e-2, 1e2, 40).unwrap();
+    let w_few = logspace(1e-2, 1e2, 15).unwrap();
     let dts = [1e-3, 0.1, 2.0];
     // State arrays of a model without states are 1-sized placeholders in C.
     let ax = nx.max(1);
     let mut main = format!(
         "#include <stdio.h>\n#include \"{name}.h\"\n\n\
          static void print(const double *x, int n)\n{{\n    int i;\n    for (i = 0; i < n; ++i) {{\n        printf(\"%.17g\\n\", x[i]);\n    }}\n}}\n\n\
-         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double dt[3] = {{{dts}}};\n    \
+         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double w_few[{nf}] = {{{wfs}}};\n    \
+         static const double dt[3] = {{{dts}}};\n    \
          static double re[{nw} * {ny} * {nu}], im[{nw} * {ny} * {nu}];\n    double re1[{ny}][{nu}], im1[{ny}][{nu}];\n    \
          {name}_params_t p;\n    {name}_ss_t ss;\n    int k;\n",
         nw = w.len(),
+        nf = w_few.len(),
         ws = w.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
+        wfs = w_few.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
         dts = dts.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
     );
     for pt in &points {
@@ -104,16 +216,13 @@ fn check(name: &str) {
             main,
             "    printf(\"%d\\n\", {name}_eval(&p, &ss));\n    \
              print(&ss.a[0][0], {na});\n    print(&ss.b[0][0], {nb});\n    print(&ss.c[0][0], {nc});\n    print(&ss.d[0][0], {nd});\n    \
-             printf(\"%d\\n\", {name}_freqresp_many(&p, w, {nw}, re, im));\n    print(re, {nf});\n    print(im, {nf});\n    \
-             printf(\"%d\\n\", {name}_freqresp(&p, w[3], re1, im1));\n    print(&re1[0][0], {ng});\n    print(&im1[0][0], {ng});\n    \
+             {freq}\n    \
              for (k = 0; k < 3; ++k) {{\n        printf(\"%d\\n\", {name}_discretize(&p, dt[k], &ss));\n        print(&ss.a[0][0], {na});\n        print(&ss.b[0][0], {nb});\n    }}",
             na = ax * ax,
             nb = ax * nu,
             nc = ny * ax,
             nd = ny * nu,
-            nw = w.len(),
-            nf = w.len() * ny * nu,
-            ng = ny * nu,
+            freq = freq_calls(name, w.len(), w_few.len(), ny * nu),
         );
     }
     main.push_str("    return 0;\n}\n");
@@ -127,6 +236,7 @@ fn check(name: &str) {
         DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
     };
     let state = |m: DMatrix<f64>, r: usize, c: usize| m.view((0, 0), (r, c)).clone_owned();
+    let mut worst = Worst::default();
     for pt in &points {
         let pairs: Vec<(&str, f64)> = model
             .parameters
@@ -148,28 +258,14 @@ fn check(name: &str) {
             rel(&d, sys.d()),
         ];
         assert!(errs.iter().all(|&e| e <= 1e-12), "{name} {pt:?}: {errs:?}");
-        let reference = sys.freqresp(&w).unwrap();
-        assert_eq!(next(1, 1)[0], 0.0, "status");
-        let re = next(w.len() * ny, nu);
-        let im = next(w.len() * ny, nu);
-        for (k, g) in reference.response.iter().enumerate() {
-            let gr = re.view((k * ny, 0), (ny, nu)).clone_owned();
-            let gi = im.view((k * ny, 0), (ny, nu)).clone_owned();
-            let diff = ((&gr - g.map(|z| z.re)).norm_squared()
-                + (&gi - g.map(|z| z.im)).norm_squared())
-            .sqrt();
-            let norm = g.map(|z| z.norm_sqr()).sum().sqrt();
-            assert!(
-                diff <= 1e-10 * norm,
-                "{name} {pt:?} w = {}: {}",
-                w[k],
-                diff / norm
-            );
-        }
-        assert_eq!(next(1, 1)[0], 0.0, "status");
-        let (gr, gi) = (next(ny, nu), next(ny, nu));
-        assert_eq!(gr, re.view((3 * ny, 0), (ny, nu)).clone_owned());
-        assert_eq!(gi, im.view((3 * ny, 0), (ny, nu)).clone_owned());
+        check_freq(
+            &sys,
+            &w,
+            &w_few,
+            &mut next,
+            &format!("{name} {pt:?}"),
+            &mut worst,
+        );
         for dt in dts {
             assert_eq!(next(1, 1)[0], 0.0, "status");
             let ad = state(next(ax, ax), nx, nx);
@@ -190,6 +286,7 @@ fn check(name: &str) {
     }
     assert!(numbers.next().is_none(), "all output read");
     let _ = std::fs::remove_dir_all(&dir);
+    worst
 }
 
 #[test]
@@ -205,6 +302,7 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
         "four_bar",
         "four_bar_free",
     ] {
-        check(name);
+        let worst = check(name);
+        eprintln!("{name}: largest relative error of the frequency responses {worst:?}");
     }
 }

@@ -1527,37 +1527,91 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     return status;
 }
 
-/* H = Q^T A Q upper Hessenberg (Householder), Q^T B, C Q; then per
-   frequency O(NX^2 NU): elimination of the sub-diagonal with pivoting
-   between adjacent rows, back substitution, G = C Q X + D. */
+/* Frequency response, prepared once per parameter point: H = Q^T A Q upper
+   Hessenberg (Householder), Q^T B, C Q; for many frequencies then the real
+   Schur form T = Z^T H Z (Francis double-shift QR, as LAPACK dlahqr) and
+   its splitting into diagonal groups by the similarities [[I, X], [0, I]]
+   (Bavely and Stewart; T11 X - X T22 = -T12 with every |X_ij| < 100, else
+   the next diagonal block joins the group), B and C transformed alike.
+   Per frequency a group of one state (real pole l) adds P / (j w - l), a
+   group of two (T_g = [[a, b], [c, d]]) adds (j w P + Q) / det(j w I - T_g)
+   with P = C_g B_g, Q = C_g [[-d, b], [c, -a]] B_g precomputed; a larger
+   group (or the whole Hessenberg form) is solved by elimination of its
+   sub-diagonal with pivoting between adjacent rows and back substitution. */
 typedef struct {
-    double h[16][16];
-    double qb[16][8];
-    double cq[6][16];
+    double t[16][16];
+    double b[16][8];
+    double c[6][16];
     double d[6][8];
+    /* Diagonal groups: first state and size; the first count are used. */
+    int start[16];
+    int size[16];
+    int count;
+    /* Per state, the NY x NU matrices of the closed forms: P of a group of
+       one or two states at its first state, Q of a group of two at its second. */
+    double terms[16][6][8];
+    /* Magnitude below which a pivot counts as zero (j w is a pole). */
     double tiny;
+    /* Work arrays of a group solve. */
     double ur[16][16];
     double ui[16][16];
     double xr[16][8];
     double xi[16][8];
 } sc_two_arrays_fr_t;
 
-static void sc_two_arrays_fr_setup(sc_two_arrays_fr_t *f, const sc_two_arrays_ss_t *ss)
+/* eps max |t_ij|. */
+static double sc_two_arrays_fr_tiny(const sc_two_arrays_fr_t *f)
+{
+    double scale = 2.2250738585072014e-308;
+    int i, j;
+    for (i = 0; i < 16; ++i) {
+        for (j = 0; j < 16; ++j) {
+            scale = fmax(scale, fabs(f->t[i][j]));
+        }
+    }
+    return scale * 2.220446049250313e-16;
+}
+
+/* The closed-form matrices of group g (one or two states). */
+static void sc_two_arrays_fr_prepare_group(sc_two_arrays_fr_t *f, int g)
+{
+    int s = f->start[g], r, u;
+    if (f->size[g] == 1) {
+        for (r = 0; r < 6; ++r) {
+            for (u = 0; u < 8; ++u) {
+                f->terms[s][r][u] = f->c[r][s] * f->b[s][u];
+            }
+        }
+    } else if (f->size[g] == 2) {
+        double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
+        for (r = 0; r < 6; ++r) {
+            /* C_g [[-d, b], [c, -a]] */
+            double c0 = f->c[r][s], c1 = f->c[r][s + 1];
+            double m0 = -td * c0 + tc * c1, m1 = tb * c0 - ta * c1;
+            for (u = 0; u < 8; ++u) {
+                f->terms[s][r][u] = c0 * f->b[s][u] + c1 * f->b[s + 1][u];
+                f->terms[s + 1][r][u] = m0 * f->b[s][u] + m1 * f->b[s + 1][u];
+            }
+        }
+    }
+}
+
+/* Hessenberg form only, one group. */
+static void sc_two_arrays_fr_hessenberg(sc_two_arrays_fr_t *f, const sc_two_arrays_ss_t *ss)
 {
     double v[16];
-    double scale = 2.2250738585072014e-308;
     int i, j, k;
     for (i = 0; i < 16; ++i) {
         for (j = 0; j < 16; ++j) {
-            f->h[i][j] = ss->a[i][j];
+            f->t[i][j] = ss->a[i][j];
         }
         for (j = 0; j < 8; ++j) {
-            f->qb[i][j] = ss->b[i][j];
+            f->b[i][j] = ss->b[i][j];
         }
     }
     for (i = 0; i < 6; ++i) {
         for (j = 0; j < 16; ++j) {
-            f->cq[i][j] = ss->c[i][j];
+            f->c[i][j] = ss->c[i][j];
         }
         for (j = 0; j < 8; ++j) {
             f->d[i][j] = ss->d[i][j];
@@ -1566,9 +1620,9 @@ static void sc_two_arrays_fr_setup(sc_two_arrays_fr_t *f, const sc_two_arrays_ss
     for (k = 0; k + 2 < 16; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < 16; ++i) {
-            norm2 += f->h[i][k] * f->h[i][k];
+            norm2 += f->t[i][k] * f->t[i][k];
         }
-        x0 = f->h[k + 1][k];
+        x0 = f->t[k + 1][k];
         tail = norm2 - x0 * x0;
         if (tail == 0.0) {
             continue;
@@ -1576,105 +1630,553 @@ static void sc_two_arrays_fr_setup(sc_two_arrays_fr_t *f, const sc_two_arrays_ss
         norm = sqrt(norm2);
         alpha = x0 >= 0.0 ? -norm : norm;
         for (i = 0; i < 16; ++i) {
-            v[i] = i > k ? f->h[i][k] : 0.0;
+            v[i] = i > k ? f->t[i][k] : 0.0;
         }
         v[k + 1] = x0 - alpha;
         beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
         for (j = k; j < 16; ++j) {
             double s = 0.0;
             for (i = k + 1; i < 16; ++i) {
-                s += v[i] * f->h[i][j];
+                s += v[i] * f->t[i][j];
             }
             s *= beta;
             for (i = k + 1; i < 16; ++i) {
-                f->h[i][j] -= s * v[i];
+                f->t[i][j] -= s * v[i];
             }
         }
         for (j = 0; j < 8; ++j) {
             double s = 0.0;
             for (i = k + 1; i < 16; ++i) {
-                s += v[i] * f->qb[i][j];
+                s += v[i] * f->b[i][j];
             }
             s *= beta;
             for (i = k + 1; i < 16; ++i) {
-                f->qb[i][j] -= s * v[i];
+                f->b[i][j] -= s * v[i];
             }
         }
         for (i = 0; i < 16; ++i) {
             double s = 0.0;
             for (j = k + 1; j < 16; ++j) {
-                s += f->h[i][j] * v[j];
+                s += f->t[i][j] * v[j];
             }
             s *= beta;
             for (j = k + 1; j < 16; ++j) {
-                f->h[i][j] -= s * v[j];
+                f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < 6; ++i) {
             double s = 0.0;
             for (j = k + 1; j < 16; ++j) {
-                s += f->cq[i][j] * v[j];
+                s += f->c[i][j] * v[j];
             }
             s *= beta;
             for (j = k + 1; j < 16; ++j) {
-                f->cq[i][j] -= s * v[j];
+                f->c[i][j] -= s * v[j];
             }
         }
-        f->h[k + 1][k] = alpha;
+        f->t[k + 1][k] = alpha;
         for (i = k + 2; i < 16; ++i) {
-            f->h[i][k] = 0.0;
+            f->t[i][k] = 0.0;
         }
     }
-    for (i = 0; i < 16; ++i) {
-        for (j = 0; j < 16; ++j) {
-            if (fabs(f->h[i][j]) > scale) {
-                scale = fabs(f->h[i][j]);
-            }
-        }
-    }
-    f->tiny = scale * 2.220446049250313e-16;
+    f->start[0] = 0;
+    f->size[0] = 16;
+    f->count = 1;
+    f->tiny = sc_two_arrays_fr_tiny(f);
+    /* One or two states: the group is evaluated in closed form. */
+    sc_two_arrays_fr_prepare_group(f, 0);
 }
 
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole. */
-static int sc_two_arrays_fr_eval(sc_two_arrays_fr_t *f, double w, double *re, double *im)
+/* Householder reflector I - tau [1; u] [1; u]^T mapping v[0..n) to
+   (beta, 0, ..) (LAPACK dlarfg): u into v[1..n), beta into v[0] and *beta;
+   returns tau (0 when v[1..n) is zero). */
+static double sc_two_arrays_fr_reflector(double v[3], int n, double *beta)
+{
+    double alpha = v[0], xnorm2 = 0.0, norm, tau, scale;
+    int r;
+    for (r = 1; r < n; ++r) {
+        xnorm2 += v[r] * v[r];
+    }
+    if (xnorm2 == 0.0) {
+        *beta = alpha;
+        return 0.0;
+    }
+    norm = hypot(alpha, sqrt(xnorm2));
+    *beta = alpha >= 0.0 ? -norm : norm;
+    tau = (*beta - alpha) / *beta;
+    scale = 1.0 / (alpha - *beta);
+    for (r = 1; r < n; ++r) {
+        v[r] *= scale;
+    }
+    v[0] = *beta;
+    return tau;
+}
+
+/* The largest k <= i whose sub-diagonal t[k][k-1] is negligible (0 if none
+   is; Ahues and Tisseur's test, as dlahqr). */
+static int sc_two_arrays_fr_deflation_point(const sc_two_arrays_fr_t *f, int i, double small, double ulp)
+{
+    int k;
+    for (k = i; k > 0; --k) {
+        double sub = fabs(f->t[k][k - 1]);
+        double tst;
+        if (sub <= small) {
+            break;
+        }
+        tst = fabs(f->t[k - 1][k - 1]) + fabs(f->t[k][k]);
+        if (tst == 0.0) {
+            if (k >= 2) {
+                tst += fabs(f->t[k - 1][k - 2]);
+            }
+            if (k < i) {
+                tst += fabs(f->t[k + 1][k]);
+            }
+        }
+        if (sub <= ulp * tst) {
+            double ab = fmax(sub, fabs(f->t[k - 1][k]));
+            double ba = fmin(sub, fabs(f->t[k - 1][k]));
+            double diff = fabs(f->t[k - 1][k - 1] - f->t[k][k]);
+            double aa = fmax(fabs(f->t[k][k]), diff);
+            double bb = fmin(fabs(f->t[k][k]), diff);
+            double s = aa + ab;
+            if (ba * (ab / s) <= fmax(small, ulp * (bb * (aa / s)))) {
+                break;
+            }
+        }
+    }
+    return k;
+}
+
+/* The two shifts (re1, im1, re2, im2): the eigenvalues of the trailing 2x2
+   block of the window l..i (a real pair replaced by twice the one nearer
+   t[i][i]), or an exceptional shift every 10 iterations without deflation. */
+static void sc_two_arrays_fr_shifts(const sc_two_arrays_fr_t *f, int l, int i, int since, double rt[4])
+{
+    double h11, h12, h21, h22, s, tr, det, rtdisc;
+    if (since % 20 == 0) {
+        s = fabs(f->t[i][i - 1]) + fabs(f->t[i - 1][i - 2]);
+        h11 = 0.75 * s + f->t[i][i];
+        h12 = -0.4375 * s;
+        h21 = s;
+        h22 = h11;
+    } else if (since % 10 == 0) {
+        s = fabs(f->t[l + 1][l]) + fabs(f->t[l + 2][l + 1]);
+        h11 = 0.75 * s + f->t[l][l];
+        h12 = -0.4375 * s;
+        h21 = s;
+        h22 = h11;
+    } else {
+        h11 = f->t[i - 1][i - 1];
+        h21 = f->t[i][i - 1];
+        h12 = f->t[i - 1][i];
+        h22 = f->t[i][i];
+    }
+    s = fabs(h11) + fabs(h12) + fabs(h21) + fabs(h22);
+    if (s == 0.0) {
+        rt[0] = 0.0;
+        rt[1] = 0.0;
+        rt[2] = 0.0;
+        rt[3] = 0.0;
+        return;
+    }
+    h11 /= s;
+    h21 /= s;
+    h12 /= s;
+    h22 /= s;
+    tr = (h11 + h22) / 2.0;
+    det = (h11 - tr) * (h22 - tr) - h12 * h21;
+    rtdisc = sqrt(fabs(det));
+    if (det >= 0.0) {
+        rt[0] = tr * s;
+        rt[1] = rtdisc * s;
+        rt[2] = tr * s;
+        rt[3] = -rtdisc * s;
+    } else {
+        double r1 = tr + rtdisc, r2 = tr - rtdisc;
+        double r = fabs(r1 - h22) <= fabs(r2 - h22) ? r1 : r2;
+        rt[0] = r * s;
+        rt[1] = 0.0;
+        rt[2] = r * s;
+        rt[3] = 0.0;
+    }
+}
+
+/* Where the double-shift step starts: the largest m in l..i-2 at which two
+   consecutive sub-diagonals are small enough, and the first column of
+   (H - s1)(H - s2) (scaled) at m, into v. */
+static int sc_two_arrays_fr_bulge_start(const sc_two_arrays_fr_t *f, int l, int i, const double rt[4], double ulp, double v[3])
+{
+    int m;
+    for (m = i - 2; m >= l; --m) {
+        double s = fabs(f->t[m][m] - rt[2]) + fabs(rt[3]) + fabs(f->t[m + 1][m]);
+        double h21s = f->t[m + 1][m] / s;
+        double h00, h11;
+        v[0] = h21s * f->t[m][m + 1] + (f->t[m][m] - rt[0]) * ((f->t[m][m] - rt[2]) / s) - rt[1] * (rt[3] / s);
+        v[1] = h21s * (f->t[m][m] + f->t[m + 1][m + 1] - rt[0] - rt[2]);
+        v[2] = h21s * f->t[m + 2][m + 1];
+        s = fabs(v[0]) + fabs(v[1]) + fabs(v[2]);
+        v[0] /= s;
+        v[1] /= s;
+        v[2] /= s;
+        if (m == l) {
+            break;
+        }
+        h00 = fabs(f->t[m][m - 1]) * (fabs(v[1]) + fabs(v[2]));
+        h11 = fabs(v[0]) * (fabs(f->t[m - 1][m - 1]) + fabs(f->t[m][m]) + fabs(f->t[m + 1][m + 1]));
+        if (h00 <= ulp * h11) {
+            break;
+        }
+    }
+    return m;
+}
+
+/* One implicit double-shift QR step on the window m..i (inside l..i): a
+   3x3 (last 2x2) reflector made from v and chased down the sub-diagonal,
+   each applied to whole rows and columns of t, to the rows of b and the
+   columns of c. */
+static void sc_two_arrays_fr_chase(sc_two_arrays_fr_t *f, int l, int m, int i, double v[3])
+{
+    int k, j, r;
+    for (k = m; k < i; ++k) {
+        int nr = i - k + 1 < 3 ? i - k + 1 : 3;
+        double beta, t1, t2, v2;
+        if (k > m) {
+            for (r = 0; r < nr; ++r) {
+                v[r] = f->t[k + r][k - 1];
+            }
+        }
+        t1 = sc_two_arrays_fr_reflector(v, nr, &beta);
+        if (k > m) {
+            f->t[k][k - 1] = beta;
+            f->t[k + 1][k - 1] = 0.0;
+            if (k + 1 < i) {
+                f->t[k + 2][k - 1] = 0.0;
+            }
+        } else if (m > l) {
+            /* dlahqr's form of t[k][k-1] = -t[k][k-1], safe when v underflows. */
+            f->t[k][k - 1] *= 1.0 - t1;
+        }
+        v2 = v[1];
+        t2 = t1 * v2;
+        if (nr == 3) {
+            double v3 = v[2], t3 = t1 * v3;
+            int last = k + 3 < i ? k + 3 : i;
+            for (j = k; j < 16; ++j) {
+                double s = f->t[k][j] + v2 * f->t[k + 1][j] + v3 * f->t[k + 2][j];
+                f->t[k][j] -= s * t1;
+                f->t[k + 1][j] -= s * t2;
+                f->t[k + 2][j] -= s * t3;
+            }
+            for (j = 0; j < 8; ++j) {
+                double s = f->b[k][j] + v2 * f->b[k + 1][j] + v3 * f->b[k + 2][j];
+                f->b[k][j] -= s * t1;
+                f->b[k + 1][j] -= s * t2;
+                f->b[k + 2][j] -= s * t3;
+            }
+            for (j = 0; j <= last; ++j) {
+                double s = f->t[j][k] + v2 * f->t[j][k + 1] + v3 * f->t[j][k + 2];
+                f->t[j][k] -= s * t1;
+                f->t[j][k + 1] -= s * t2;
+                f->t[j][k + 2] -= s * t3;
+            }
+            for (j = 0; j < 6; ++j) {
+                double s = f->c[j][k] + v2 * f->c[j][k + 1] + v3 * f->c[j][k + 2];
+                f->c[j][k] -= s * t1;
+                f->c[j][k + 1] -= s * t2;
+                f->c[j][k + 2] -= s * t3;
+            }
+        } else if (nr == 2) {
+            for (j = k; j < 16; ++j) {
+                double s = f->t[k][j] + v2 * f->t[k + 1][j];
+                f->t[k][j] -= s * t1;
+                f->t[k + 1][j] -= s * t2;
+            }
+            for (j = 0; j < 8; ++j) {
+                double s = f->b[k][j] + v2 * f->b[k + 1][j];
+                f->b[k][j] -= s * t1;
+                f->b[k + 1][j] -= s * t2;
+            }
+            for (j = 0; j <= i; ++j) {
+                double s = f->t[j][k] + v2 * f->t[j][k + 1];
+                f->t[j][k] -= s * t1;
+                f->t[j][k + 1] -= s * t2;
+            }
+            for (j = 0; j < 6; ++j) {
+                double s = f->c[j][k] + v2 * f->c[j][k + 1];
+                f->c[j][k] -= s * t1;
+                f->c[j][k + 1] -= s * t2;
+            }
+        }
+    }
+}
+
+/* Reduces the Hessenberg t in place to upper quasi-triangular Z^T t Z
+   (b <- Z^T b, c <- c Z): every window deflates within 480 + 1
+   iterations, at most 16 windows. Returns 0 if the iteration did not
+   converge (t is then still an orthogonally similar Hessenberg matrix). */
+static int sc_two_arrays_fr_schur(sc_two_arrays_fr_t *f)
+{
+    const double ulp = 2.220446049250313e-16;
+    const double small = 2.2250738585072014e-308 * ((double)16 / ulp);
+    int since = 0, i = 16 - 1, window, its;
+    for (window = 0; window < 16; ++window) {
+        int l = 0, converged = 0;
+        for (its = 0; its <= 480; ++its) {
+            double rt[4], v[3];
+            int m;
+            l = sc_two_arrays_fr_deflation_point(f, i, small, ulp);
+            if (l > 0) {
+                f->t[l][l - 1] = 0.0;
+            }
+            if (l + 1 >= i) {
+                converged = 1;
+                break;
+            }
+            ++since;
+            sc_two_arrays_fr_shifts(f, l, i, since, rt);
+            m = sc_two_arrays_fr_bulge_start(f, l, i, rt, ulp, v);
+            sc_two_arrays_fr_chase(f, l, m, i, v);
+        }
+        if (!converged) {
+            return 0;
+        }
+        since = 0;
+        if (l < 2) {
+            return 1;
+        }
+        i = l - 1;
+    }
+    return 1;
+}
+
+/* Size of the diagonal block of the quasi-triangular t starting at i. */
+static int sc_two_arrays_fr_block_size(const sc_two_arrays_fr_t *f, int i)
+{
+    return (i + 1 < 16 && f->t[i + 1][i] != 0.0) ? 2 : 1;
+}
+
+/* A Y - Y B = R for A = t[i..i+ni][i..i+ni], B = t[j..j+nj][j..j+nj]
+   (orders 1 or 2), Gaussian elimination with complete pivoting on the
+   Kronecker form (unknown y[p][q] is number p + ni q); 0 when singular. */
+static int sc_two_arrays_fr_sylvester(const sc_two_arrays_fr_t *f, int i, int ni, int j, int nj, double rhs[2][2], double y[2][2])
+{
+    double k[4][4], r[4], z[4], norm = 0.0;
+    int col_of[4];
+    int n = ni * nj;
+    int p, q, a, b, s;
+    for (a = 0; a < 4; ++a) {
+        for (b = 0; b < 4; ++b) {
+            k[a][b] = 0.0;
+        }
+        r[a] = 0.0;
+        z[a] = 0.0;
+        col_of[a] = a;
+    }
+    for (q = 0; q < nj; ++q) {
+        for (p = 0; p < ni; ++p) {
+            int eq = p + ni * q;
+            r[eq] = rhs[p][q];
+            for (a = 0; a < ni; ++a) {
+                k[eq][a + ni * q] += f->t[i + p][i + a];
+            }
+            for (b = 0; b < nj; ++b) {
+                k[eq][p + ni * b] -= f->t[j + b][j + q];
+            }
+        }
+    }
+    for (a = 0; a < 4; ++a) {
+        for (b = 0; b < 4; ++b) {
+            norm = fmax(norm, fabs(k[a][b]));
+        }
+    }
+    for (s = 0; s < n; ++s) {
+        int pr = s, pc = s;
+        double big = 0.0, x;
+        for (a = s; a < n; ++a) {
+            for (b = s; b < n; ++b) {
+                if (fabs(k[a][b]) > big) {
+                    big = fabs(k[a][b]);
+                    pr = a;
+                    pc = b;
+                }
+            }
+        }
+        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
+            return 0;
+        }
+        for (b = 0; b < 4; ++b) {
+            x = k[s][b];
+            k[s][b] = k[pr][b];
+            k[pr][b] = x;
+        }
+        x = r[s];
+        r[s] = r[pr];
+        r[pr] = x;
+        for (a = 0; a < 4; ++a) {
+            x = k[a][s];
+            k[a][s] = k[a][pc];
+            k[a][pc] = x;
+        }
+        a = col_of[s];
+        col_of[s] = col_of[pc];
+        col_of[pc] = a;
+        for (a = s + 1; a < n; ++a) {
+            double l = k[a][s] / k[s][s];
+            for (b = s; b < n; ++b) {
+                k[a][b] -= l * k[s][b];
+            }
+            r[a] -= l * r[s];
+        }
+    }
+    for (s = n - 1; s >= 0; --s) {
+        double x = r[s];
+        for (b = s + 1; b < n; ++b) {
+            x -= k[s][b] * z[b];
+        }
+        z[s] = x / k[s][s];
+    }
+    for (s = 0; s < n; ++s) {
+        y[col_of[s] % ni][col_of[s] / ni] = z[s];
+    }
+    return 1;
+}
+
+/* T11 X - X T22 = -T12 for the coupling of rows r0..r1 with rows r1..,
+   X into x[r0..r1][r1..] (LAPACK dtrsyl order: block columns of T22 left
+   to right, block rows of T11 bottom up); 0 if a system is singular or an
+   entry of X is not below 100. */
+static int sc_two_arrays_fr_coupling(const sc_two_arrays_fr_t *f, int r0, int r1, double x[16][16])
+{
+    int i, j, nj = 1, i_end, p, q, k;
+    for (j = r1; j < 16; j += nj) {
+        nj = sc_two_arrays_fr_block_size(f, j);
+        for (i_end = r1; i_end > r0; i_end = i) {
+            double rhs[2][2], y[2][2];
+            int ni = (i_end >= r0 + 2 && f->t[i_end - 1][i_end - 2] != 0.0) ? 2 : 1;
+            i = i_end - ni;
+            for (p = 0; p < ni; ++p) {
+                for (q = 0; q < nj; ++q) {
+                    int row = i + p, col = j + q;
+                    double s = -f->t[row][col];
+                    for (k = i_end; k < r1; ++k) {
+                        s -= f->t[row][k] * x[k][col];
+                    }
+                    for (k = r1; k < j; ++k) {
+                        s += x[row][k] * f->t[k][col];
+                    }
+                    rhs[p][q] = s;
+                }
+            }
+            if (!sc_two_arrays_fr_sylvester(f, i, ni, j, nj, rhs, y)) {
+                return 0;
+            }
+            for (p = 0; p < ni; ++p) {
+                for (q = 0; q < nj; ++q) {
+                    if (!(fabs(y[p][q]) < 100.0)) {
+                        return 0;
+                    }
+                    x[i + p][j + q] = y[p][q];
+                }
+            }
+        }
+    }
+    return 1;
+}
+
+/* Splits rows r0..r1 from the rest: T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X. */
+static void sc_two_arrays_fr_decouple(sc_two_arrays_fr_t *f, double x[16][16], int r0, int r1)
+{
+    int i, j, u;
+    for (i = r0; i < r1; ++i) {
+        for (j = r1; j < 16; ++j) {
+            double xij = x[i][j];
+            f->t[i][j] = 0.0;
+            if (xij != 0.0) {
+                for (u = 0; u < 8; ++u) {
+                    f->b[i][u] -= xij * f->b[j][u];
+                }
+                for (u = 0; u < 6; ++u) {
+                    f->c[u][j] += f->c[u][i] * xij;
+                }
+            }
+        }
+    }
+}
+
+/* Hessenberg, real Schur and block-diagonal form (the Hessenberg form, one
+   group, if the QR iteration does not converge). */
+static void sc_two_arrays_fr_block_diagonal(sc_two_arrays_fr_t *f, const sc_two_arrays_ss_t *ss)
+{
+    double x[16][16];
+    int start, end, g;
+    sc_two_arrays_fr_hessenberg(f, ss);
+    if (!sc_two_arrays_fr_schur(f)) {
+        return;
+    }
+    f->count = 0;
+    for (start = 0; start < 16; start = end) {
+        end = start + sc_two_arrays_fr_block_size(f, start);
+        while (end < 16 && !sc_two_arrays_fr_coupling(f, start, end, x)) {
+            end += sc_two_arrays_fr_block_size(f, end);
+        }
+        if (end < 16) {
+            sc_two_arrays_fr_decouple(f, x, start, end);
+        }
+        f->start[f->count] = start;
+        f->size[f->count] = end - start;
+        ++f->count;
+    }
+    f->tiny = sc_two_arrays_fr_tiny(f);
+    for (g = 0; g < f->count; ++g) {
+        sc_two_arrays_fr_prepare_group(f, g);
+    }
+}
+
+/* (j w I - T_g) X = B_g for the Hessenberg group of states s0..e-1 into
+   xr, xi; 2 if a pivot is numerically zero. */
+static int sc_two_arrays_fr_solve_group(sc_two_arrays_fr_t *f, int s0, int e, double w)
 {
     double cr[16], ci[16], br[8], bi[8];
-    int status = (w - w == 0.0) ? 0 : 2;
+    int status = 0;
     int i, j, k, c;
     for (j = 0; j < 16; ++j) {
-        cr[j] = -f->h[0][j];
+        cr[j] = 0.0;
         ci[j] = 0.0;
     }
-    ci[0] = w;
+    for (j = s0; j < e; ++j) {
+        cr[j] = -f->t[s0][j];
+    }
+    ci[s0] = w;
     for (c = 0; c < 8; ++c) {
-        br[c] = f->qb[0][c];
+        br[c] = f->b[s0][c];
         bi[c] = 0.0;
     }
-    for (k = 0; k + 1 < 16; ++k) {
-        double sub = -f->h[k + 1][k];
+    for (k = s0; k + 1 < e; ++k) {
+        double sub = -f->t[k + 1][k];
         double piv2 = cr[k] * cr[k] + ci[k] * ci[k];
         if (sub * sub > piv2) {
             double lr = cr[k] / sub, li = ci[k] / sub;
-            for (j = k; j < 16; ++j) {
-                f->ur[k][j] = -f->h[k + 1][j];
+            for (j = k; j < e; ++j) {
+                f->ur[k][j] = -f->t[k + 1][j];
                 f->ui[k][j] = 0.0;
             }
             f->ui[k][k + 1] = w;
-            for (j = k + 1; j < 16; ++j) {
+            for (j = k + 1; j < e; ++j) {
                 double pr = f->ur[k][j], pi = f->ui[k][j];
                 cr[j] -= lr * pr - li * pi;
                 ci[j] -= lr * pi + li * pr;
             }
             for (c = 0; c < 8; ++c) {
-                double pr = f->qb[k + 1][c];
+                double pr = f->b[k + 1][c];
                 f->xr[k][c] = pr;
                 f->xi[k][c] = 0.0;
                 br[c] -= lr * pr;
                 bi[c] -= li * pr;
             }
         } else {
-            double lr = sub * cr[k] / piv2, li = -sub * ci[k] / piv2;
-            for (j = k; j < 16; ++j) {
+            double inv = 1.0 / piv2;
+            double lr = sub * cr[k] * inv, li = -sub * ci[k] * inv;
+            for (j = k; j < e; ++j) {
                 f->ur[k][j] = cr[j];
                 f->ui[k][j] = ci[j];
             }
@@ -1682,35 +2184,33 @@ static int sc_two_arrays_fr_eval(sc_two_arrays_fr_t *f, double w, double *re, do
                 f->xr[k][c] = br[c];
                 f->xi[k][c] = bi[c];
             }
-            for (j = k + 1; j < 16; ++j) {
+            for (j = k + 1; j < e; ++j) {
                 double pr = cr[j], pi = ci[j];
-                cr[j] = -f->h[k + 1][j] - (lr * pr - li * pi);
+                cr[j] = -f->t[k + 1][j] - (lr * pr - li * pi);
                 ci[j] = -(lr * pi + li * pr);
             }
             ci[k + 1] += w;
             for (c = 0; c < 8; ++c) {
                 double pr = br[c], pi = bi[c];
-                br[c] = f->qb[k + 1][c] - (lr * pr - li * pi);
+                br[c] = f->b[k + 1][c] - (lr * pr - li * pi);
                 bi[c] = -(lr * pi + li * pr);
             }
         }
     }
-    for (j = 0; j < 16; ++j) {
-        f->ur[16 - 1][j] = cr[j];
-        f->ui[16 - 1][j] = ci[j];
-    }
+    f->ur[e - 1][e - 1] = cr[e - 1];
+    f->ui[e - 1][e - 1] = ci[e - 1];
     for (c = 0; c < 8; ++c) {
-        f->xr[16 - 1][c] = br[c];
-        f->xi[16 - 1][c] = bi[c];
+        f->xr[e - 1][c] = br[c];
+        f->xi[e - 1][c] = bi[c];
     }
-    for (i = 16 - 1; i >= 0; --i) {
+    for (i = e - 1; i >= s0; --i) {
         double sr[8], si[8];
         double pr = f->ur[i][i], pi = f->ui[i][i], m2, qr, qi;
         for (c = 0; c < 8; ++c) {
             sr[c] = f->xr[i][c];
             si[c] = f->xi[i][c];
         }
-        for (j = i + 1; j < 16; ++j) {
+        for (j = i + 1; j < e; ++j) {
             double a = f->ur[i][j], b = f->ui[i][j];
             for (c = 0; c < 8; ++c) {
                 sr[c] -= a * f->xr[j][c] - b * f->xi[j][c];
@@ -1728,45 +2228,109 @@ static int sc_two_arrays_fr_eval(sc_two_arrays_fr_t *f, double w, double *re, do
             f->xi[i][c] = sr[c] * qi + si[c] * qr;
         }
     }
-    for (i = 0; i < 6; ++i) {
-        double gr[8], gi[8];
-        for (c = 0; c < 8; ++c) {
-            gr[c] = f->d[i][c];
-            gi[c] = 0.0;
+    return status;
+}
+
+/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole. */
+static int sc_two_arrays_fr_eval(sc_two_arrays_fr_t *f, double w, double *re, double *im)
+{
+    double gr[6][8], gi[6][8];
+    int status = (w - w == 0.0) ? 0 : 2;
+    int g, r, u, k;
+    for (r = 0; r < 6; ++r) {
+        for (u = 0; u < 8; ++u) {
+            gr[r][u] = f->d[r][u];
+            gi[r][u] = 0.0;
         }
-        for (k = 0; k < 16; ++k) {
-            double q = f->cq[i][k];
-            for (c = 0; c < 8; ++c) {
-                gr[c] += q * f->xr[k][c];
-                gi[c] += q * f->xi[k][c];
+    }
+    for (g = 0; g < f->count; ++g) {
+        int s = f->start[g], size = f->size[g];
+        if (size == 1) {
+            /* 1 / (j w - l) = (-l - j w) / (l^2 + w^2) */
+            double l = f->t[s][s];
+            double den = l * l + w * w;
+            double zr, zi;
+            if (sqrt(den) <= f->tiny) {
+                status = 2;
+            }
+            zr = -l / den;
+            zi = -w / den;
+            for (r = 0; r < 6; ++r) {
+                for (u = 0; u < 8; ++u) {
+                    gr[r][u] += zr * f->terms[s][r][u];
+                    gi[r][u] += zi * f->terms[s][r][u];
+                }
+            }
+        } else if (size == 2) {
+            double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
+            /* det(j w I - T_g); beta = 1 / det, alpha = j w / det */
+            double dr = ta * td - tb * tc - w * w, di = -(ta + td) * w;
+            double m2 = dr * dr + di * di;
+            double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
+            double br, bi, ar, ai;
+            if (sqrt(m2) <= f->tiny * scale) {
+                status = 2;
+            }
+            br = dr / m2;
+            bi = -di / m2;
+            ar = -w * bi;
+            ai = w * br;
+            for (r = 0; r < 6; ++r) {
+                for (u = 0; u < 8; ++u) {
+                    double p = f->terms[s][r][u], q = f->terms[s + 1][r][u];
+                    gr[r][u] += ar * p + br * q;
+                    gi[r][u] += ai * p + bi * q;
+                }
+            }
+        } else {
+            int s2 = sc_two_arrays_fr_solve_group(f, s, s + size, w);
+            if (s2 > status) {
+                status = s2;
+            }
+            for (r = 0; r < 6; ++r) {
+                for (k = s; k < s + size; ++k) {
+                    double ck = f->c[r][k];
+                    for (u = 0; u < 8; ++u) {
+                        gr[r][u] += ck * f->xr[k][u];
+                        gi[r][u] += ck * f->xi[k][u];
+                    }
+                }
             }
         }
-        for (c = 0; c < 8; ++c) {
-            re[i * 8 + c] = gr[c];
-            im[i * 8 + c] = gi[c];
+    }
+    for (r = 0; r < 6; ++r) {
+        for (u = 0; u < 8; ++u) {
+            re[r * 8 + u] = gr[r][u];
+            im[r * 8 + u] = gi[r][u];
         }
     }
     return status;
 }
 
+/* One frequency: Hessenberg form. */
 int sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU])
 {
     sc_two_arrays_ss_t ss;
     sc_two_arrays_fr_t f;
     int status = sc_two_arrays_eval(p, &ss);
     int s2;
-    sc_two_arrays_fr_setup(&f, &ss);
+    sc_two_arrays_fr_hessenberg(&f, &ss);
     s2 = sc_two_arrays_fr_eval(&f, w, &re[0][0], &im[0][0]);
     return s2 > status ? s2 : status;
 }
 
+/* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
 int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im)
 {
     sc_two_arrays_ss_t ss;
     sc_two_arrays_fr_t f;
     int status = sc_two_arrays_eval(p, &ss);
     int k;
-    sc_two_arrays_fr_setup(&f, &ss);
+    if (n >= 16) {
+        sc_two_arrays_fr_block_diagonal(&f, &ss);
+    } else {
+        sc_two_arrays_fr_hessenberg(&f, &ss);
+    }
     for (k = 0; k < n; ++k) {
         int s2 = sc_two_arrays_fr_eval(&f, w[k], re + (size_t)k * 6 * 8, im + (size_t)k * 6 * 8);
         if (s2 > status) {

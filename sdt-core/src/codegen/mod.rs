@@ -14,9 +14,13 @@
 //! * `[A B; C D] = [A0 B0; C0 D0] + [B2; D12] W` with only the nonzero
 //!   entries of `B2`, `D12` emitted.
 //!
-//! The frequency response reduces `A` to Hessenberg form once per call
-//! (Householder) and costs `O(NX^2 NU)` per frequency; the discretisation
-//! is `exp([[A, B], [0, 0]] dt)` by Pade-13 scaling and squaring.
+//! The frequency response reduces `A` once per call to Hessenberg form
+//! (Householder; `O(NX^2 NU)` per frequency), and from
+//! `generated::BLOCK_DIAGONAL_FROM` frequencies on further to real Schur form
+//! (Francis QR) split into diagonal groups of one or two states where a
+//! well-conditioned similarity allows (closed forms, `4 NY NU` flops per
+//! state and frequency); the discretisation is `exp([[A, B], [0, 0]] dt)` by
+//! Pade-13 scaling and squaring.
 
 mod c;
 mod rust;
