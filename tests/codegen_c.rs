@@ -4,19 +4,25 @@
 //! `NAME_freqresp_many` (block-diagonal form from 16 frequencies on,
 //! Hessenberg form below), `NAME_freqresp` and `NAME_discretize` at random
 //! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
-//! 1e-10 for the frequency responses and the discretisation). Skipped
-//! (with a note) where `gcc` is not installed.
+//! 1e-10 for the frequency responses and the discretisation). The same for
+//! the frequency responses of generated C of constant models with one to
+//! three states, repeated modes, Jordan blocks and 44 states, which also
+//! agree with the Rust kernel. Skipped (with a note) where `gcc` is not
+//! installed.
+
+mod common;
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::{fixed, in_random_basis, log_frequencies, mode};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::assembly;
-use sdt::generated::BLOCK_DIAGONAL_FROM;
+use sdt::generated::{FreqResponse, BLOCK_DIAGONAL_FROM, OK};
 use sdt::linsys::logspace;
 use sdt::StateSpace;
 
@@ -305,4 +311,189 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
         let worst = check(name);
         eprintln!("{name}: largest relative error of the frequency responses {worst:?}");
     }
+}
+
+/// The generated C of the constant model `sys` (no parameters): builds
+/// with the contract's flags (also at `-O2`), and `freqresp_many` and
+/// `freqresp` pass [`check_freq`]. It is also compared with the Rust kernel:
+/// the Hessenberg preparation (`FreqResponse::hessenberg`, fewer than 16
+/// frequencies) gives the same numbers, the block-diagonal one
+/// (`FreqResponse::new`) the same to 1e-10 (the operations are the same,
+/// but `hypot` comes from the C library, which may round differently from
+/// Rust's `libm`, and the QR iteration amplifies a last-bit difference).
+/// `FreqResponse::hessenberg` of a model with fewer than three states
+/// leaves the closed-form terms of its one group zero (its response is
+/// `D`), so that preparation is compared from three states on. Prints the
+/// worst errors against the runtime and against the Rust kernel.
+fn check_constant<const N: usize, const U: usize, const Y: usize>(
+    name: &str,
+    sys: StateSpace,
+    w: &[f64],
+    w_few: &[f64],
+) {
+    let model = assembly::Model {
+        name: name.into(),
+        lft: sys.clone().into(),
+        parameters: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let (h, c) = sdt::codegen::c(&model).unwrap();
+    let dir = std::env::temp_dir().join(format!("sdt-codegen-c-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
+    std::fs::write(dir.join(format!("{name}.c")), c).unwrap();
+    gcc(&dir, &["-c", &format!("{name}.c")]);
+    gcc(&dir, &["-O2", "-c", &format!("{name}.c")]);
+    let list = |w: &[f64]| {
+        w.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let main = format!(
+        "#include <stdio.h>\n#include \"{name}.h\"\n\n\
+         static void print(const double *x, int n)\n{{\n    int i;\n    for (i = 0; i < n; ++i) {{\n        printf(\"%.17g\\n\", x[i]);\n    }}\n}}\n\n\
+         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double w_few[{nf}] = {{{wfs}}};\n    \
+         static double re[{nw} * {Y} * {U}], im[{nw} * {Y} * {U}];\n    double re1[{Y}][{U}], im1[{Y}][{U}];\n    \
+         {name}_params_t p;\n    int k;\n    {name}_params_nominal(&p);\n    {freq}\n    return 0;\n}}\n",
+        nw = w.len(),
+        nf = w_few.len(),
+        ws = list(w),
+        wfs = list(w_few),
+        freq = freq_calls(name, w.len(), w_few.len(), Y * U),
+    );
+    std::fs::write(dir.join("main.c"), main).unwrap();
+    gcc(&dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
+    let out = Command::new(dir.join("main")).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut numbers = text.lines().map(|l| l.trim().parse::<f64>().unwrap());
+    let mut next = |r: usize, c: usize| -> DMatrix<f64> {
+        DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
+    };
+    let mut worst = Worst::default();
+    let (many, few) = check_freq(&sys, w, w_few, &mut next, name, &mut worst);
+    assert!(numbers.next().is_none(), "all output read");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let f = fixed::<N, U, Y>(&sys);
+    let mut rust = Worst::default();
+    for (list, got, mut prepared, worst) in [
+        (w, &many, FreqResponse::new(&f), &mut rust.block_diagonal),
+        (
+            w_few,
+            &few,
+            FreqResponse::hessenberg(&f),
+            &mut rust.hessenberg,
+        ),
+    ] {
+        if N < 3 && list.len() < BLOCK_DIAGONAL_FROM {
+            continue;
+        }
+        let mut out = [[Complex64::new(0.0, 0.0); U]; Y];
+        for (&wk, g) in list.iter().zip(got) {
+            assert_eq!(prepared.eval(wk, &mut out), OK);
+            let rust = DMatrix::from_fn(Y, U, |i, j| out[i][j]);
+            if list.len() < BLOCK_DIAGONAL_FROM {
+                assert_eq!(g, &rust, "{name}: C against Rust at w = {wk}");
+            }
+            let e = crel(g, &rust);
+            assert!(e <= 1e-10, "{name}: C against Rust at w = {wk}: {e:e}");
+            *worst = worst.max(e);
+        }
+    }
+    eprintln!("{name}: against the runtime {worst:?}, against the Rust kernel {rust:?}");
+}
+
+#[test]
+fn generated_c_of_small_and_hard_models() {
+    if !gcc_available() {
+        eprintln!("gcc not found: the C build-and-compare test is skipped");
+        return;
+    }
+    let w = log_frequencies(0.01, 100.0, 40);
+    let w_few = log_frequencies(0.01, 100.0, 7);
+    let ss = |a: &[f64], b: &[f64], c: &[f64], n: usize, nu: usize, ny: usize| {
+        StateSpace::new(
+            DMatrix::from_row_slice(n, n, a),
+            DMatrix::from_row_slice(n, nu, b),
+            DMatrix::from_row_slice(ny, n, c),
+            DMatrix::from_element(ny, nu, 0.25),
+        )
+        .unwrap()
+    };
+    // One state; two states: a complex pair, and an upper-triangular A
+    // (two 1x1 groups, split by a Sylvester equation).
+    check_constant::<1, 2, 2>(
+        "one_state",
+        ss(&[-2.0], &[1.0, 0.5], &[1.0, 3.0], 1, 2, 2),
+        &w,
+        &w_few,
+    );
+    check_constant::<2, 1, 2>(
+        "two_states",
+        in_random_basis(2, &[mode(3.0, 0.02)], 1, 2),
+        &w,
+        &w_few,
+    );
+    check_constant::<2, 2, 1>(
+        "two_real_poles",
+        ss(
+            &[-1.0, 5.0, 0.0, -3.0],
+            &[1.0, 0.0, 0.5, 2.0],
+            &[1.0, -1.0],
+            2,
+            2,
+            1,
+        ),
+        &w,
+        &w_few,
+    );
+    check_constant::<3, 2, 2>(
+        "three_states",
+        in_random_basis(
+            4,
+            &[DMatrix::from_element(1, 1, -0.7), mode(5.0, 0.05)],
+            2,
+            2,
+        ),
+        &w,
+        &w_few,
+    );
+    // Every mode twice (groups of four states), rigid-body Jordan blocks
+    // with real poles and an overdamped pair, 22 modes with 1 % damping.
+    let mut repeated = Vec::new();
+    for wk in [2.0, 5.0, 11.0, 30.0] {
+        repeated.push(mode(wk, 0.003));
+        repeated.push(mode(wk, 0.003));
+    }
+    check_constant::<16, 5, 4>(
+        "repeated_modes",
+        in_random_basis(3, &repeated, 5, 4),
+        &w,
+        &w_few,
+    );
+    let integrator = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+    let mut rigid = vec![integrator.clone(), integrator.clone(), integrator];
+    rigid.push(DMatrix::from_element(1, 1, -0.5));
+    rigid.push(DMatrix::from_element(1, 1, -40.0));
+    rigid.push(mode(0.3, 2.0));
+    for wk in [1.5, 4.0, 9.0] {
+        rigid.push(mode(wk, 0.01));
+    }
+    check_constant::<16, 6, 6>(
+        "rigid_and_real_poles",
+        in_random_basis(5, &rigid, 6, 6),
+        &w,
+        &w_few,
+    );
+    let modes: Vec<_> = (0..22)
+        .map(|k| mode(100f64.powf(k as f64 / 21.0), 0.01))
+        .collect();
+    check_constant::<44, 8, 6>(
+        "damped_modes_44",
+        in_random_basis(1, &modes, 8, 6),
+        &log_frequencies(0.1, 1e3, 400),
+        &w_few,
+    );
 }
