@@ -1,11 +1,14 @@
 //! The checked-in generated C (`generated/c/`) of every bundled model:
 //! `NAME.c` builds with `gcc -std=c99 -Wall -Wextra -Werror -pedantic -c`,
 //! and a small C program printing (`%.17g`) `NAME_eval`,
-//! `NAME_freqresp_many`, `NAME_freqresp` and `NAME_discretize` at random
+//! `NAME_freqresp_many` (block-diagonal form from 16 frequencies on,
+//! Hessenberg form below), `NAME_freqresp` and `NAME_discretize` at random
 //! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
-//! 1e-10 for the frequency responses (1e-9 for `sc_ten_mode_arrays`, see
-//! `common::response_tolerance`) and the discretisation). Skipped
-//! (with a note) where `gcc` is not installed.
+//! 1e-10 for the frequency responses and the discretisation). The same for
+//! the frequency responses of generated C of constant models with one to
+//! three states, repeated modes, Jordan blocks and 44 states, which also
+//! agree with the Rust kernel. Skipped (with a note) where `gcc` is not
+//! installed.
 
 mod common;
 
@@ -13,11 +16,15 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::{fixed, in_random_basis, log_frequencies, mode};
 use nalgebra::DMatrix;
+use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::assembly;
+use sdt::generated::{FreqResponse, BLOCK_DIAGONAL_FROM, OK};
 use sdt::linsys::logspace;
+use sdt::StateSpace;
 
 const FLAGS: [&str; 5] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"];
 
@@ -52,7 +59,107 @@ fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     }
 }
 
-fn check(name: &str) {
+/// C statements printing, for the frequency lists `w` (`nw` >= 16 entries)
+/// and `w_few` (`nf` < 16 entries) of `main`: `freqresp_many` at all of
+/// `w`, at its first `BLOCK_DIAGONAL_FROM`, at all of `w_few`, then
+/// `freqresp` at each of `w_few` (each call: status, then re and im).
+fn freq_calls(name: &str, nw: usize, nf: usize, ng: usize) -> String {
+    let many = |list: &str, n: usize| {
+        format!(
+            "printf(\"%d\\n\", {name}_freqresp_many(&p, {list}, {n}, re, im));\n    \
+             print(re, {len});\n    print(im, {len});\n    ",
+            len = n * ng
+        )
+    };
+    format!(
+        "{}{}{}for (k = 0; k < {nf}; ++k) {{\n        \
+         printf(\"%d\\n\", {name}_freqresp(&p, w_few[k], re1, im1));\n        \
+         print(&re1[0][0], {ng});\n        print(&im1[0][0], {ng});\n    }}",
+        many("w", nw),
+        many("w", BLOCK_DIAGONAL_FROM),
+        many("w_few", nf),
+    )
+}
+
+/// `n` responses read as `(re, im)` stacked `NY x NU` blocks.
+fn read_responses(
+    next: &mut dyn FnMut(usize, usize) -> DMatrix<f64>,
+    n: usize,
+    ny: usize,
+    nu: usize,
+) -> Vec<DMatrix<Complex64>> {
+    assert_eq!(next(1, 1)[0], 0.0, "status");
+    let re = next(n * ny, nu);
+    let im = next(n * ny, nu);
+    (0..n)
+        .map(|k| {
+            DMatrix::from_fn(ny, nu, |i, j| {
+                Complex64::new(re[(k * ny + i, j)], im[(k * ny + i, j)])
+            })
+        })
+        .collect()
+}
+
+fn crel(a: &DMatrix<Complex64>, b: &DMatrix<Complex64>) -> f64 {
+    let diff = (a - b).map(|z| z.norm_sqr()).sum().sqrt();
+    let norm = b.map(|z| z.norm_sqr()).sum().sqrt();
+    if diff == 0.0 {
+        0.0
+    } else {
+        diff / norm.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Largest relative errors seen: block-diagonal and Hessenberg preparation.
+#[derive(Debug, Default, Clone, Copy)]
+struct Worst {
+    block_diagonal: f64,
+    hessenberg: f64,
+}
+
+/// Reads what [`freq_calls`] printed and compares it with the runtime's
+/// response of `sys` (1e-10 relative at every frequency); the first
+/// `BLOCK_DIAGONAL_FROM` frequencies repeat the full list exactly, and
+/// `freqresp` repeats the Hessenberg-prepared `freqresp_many` exactly.
+/// Returns the C responses at `w` and `w_few`.
+fn check_freq(
+    sys: &StateSpace,
+    w: &[f64],
+    w_few: &[f64],
+    next: &mut dyn FnMut(usize, usize) -> DMatrix<f64>,
+    what: &str,
+    worst: &mut Worst,
+) -> (Vec<DMatrix<Complex64>>, Vec<DMatrix<Complex64>>) {
+    let (ny, nu) = (sys.ny(), sys.nu());
+    assert!(w.len() >= BLOCK_DIAGONAL_FROM && w_few.len() < BLOCK_DIAGONAL_FROM);
+    let many = read_responses(next, w.len(), ny, nu);
+    let first = read_responses(next, BLOCK_DIAGONAL_FROM, ny, nu);
+    let few = read_responses(next, w_few.len(), ny, nu);
+    assert_eq!(first[..], many[..BLOCK_DIAGONAL_FROM], "{what}");
+    for (k, g) in few.iter().enumerate() {
+        let one = read_responses(next, 1, ny, nu);
+        assert_eq!(&one[0], g, "{what}: freqresp at w = {}", w_few[k]);
+    }
+    for (list, got, worst) in [
+        (w, &many, &mut worst.block_diagonal),
+        (w_few, &few, &mut worst.hessenberg),
+    ] {
+        let reference = sys.freqresp(list).unwrap();
+        for (k, g) in reference.response.iter().enumerate() {
+            let e = crel(&got[k], g);
+            assert!(
+                e <= 1e-10,
+                "{what} ({} frequencies) w = {}: {e:e}",
+                list.len(),
+                list[k]
+            );
+            *worst = worst.max(e);
+        }
+    }
+    (many, few)
+}
+
+fn check(name: &str) -> Worst {
     let model = assembly::load(&root().join(format!("examples/models/{name}.toml"))).unwrap();
     let lft = &model.lft;
     let (nx, nu, ny) = (lft.nx(), lft.nu(), lft.ny());
@@ -84,18 +191,26 @@ fn check(name: &str) {
                 .collect()
         })
         .collect();
-    let w = logspace(1e-2, 1e2, 25).unwrap();
+    // From BLOCK_DIAGONAL_FROM (16) frequencies on, freqresp_many prepares
+    // the block-diagonal form: 40 frequencies, and the first 16 of them
+    // (the same preparation, so the same numbers); below, the Hessenberg
+    // form, as freqresp at one frequency (so again the same numbers).
+    let w = logspace(1e-2, 1e2, 40).unwrap();
+    let w_few = logspace(1e-2, 1e2, 15).unwrap();
     let dts = [1e-3, 0.1, 2.0];
     // State arrays of a model without states are 1-sized placeholders in C.
     let ax = nx.max(1);
     let mut main = format!(
         "#include <stdio.h>\n#include \"{name}.h\"\n\n\
          static void print(const double *x, int n)\n{{\n    int i;\n    for (i = 0; i < n; ++i) {{\n        printf(\"%.17g\\n\", x[i]);\n    }}\n}}\n\n\
-         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double dt[3] = {{{dts}}};\n    \
+         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double w_few[{nf}] = {{{wfs}}};\n    \
+         static const double dt[3] = {{{dts}}};\n    \
          static double re[{nw} * {ny} * {nu}], im[{nw} * {ny} * {nu}];\n    double re1[{ny}][{nu}], im1[{ny}][{nu}];\n    \
          {name}_params_t p;\n    {name}_ss_t ss;\n    int k;\n",
         nw = w.len(),
+        nf = w_few.len(),
         ws = w.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
+        wfs = w_few.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
         dts = dts.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "),
     );
     for pt in &points {
@@ -107,16 +222,13 @@ fn check(name: &str) {
             main,
             "    printf(\"%d\\n\", {name}_eval(&p, &ss));\n    \
              print(&ss.a[0][0], {na});\n    print(&ss.b[0][0], {nb});\n    print(&ss.c[0][0], {nc});\n    print(&ss.d[0][0], {nd});\n    \
-             printf(\"%d\\n\", {name}_freqresp_many(&p, w, {nw}, re, im));\n    print(re, {nf});\n    print(im, {nf});\n    \
-             printf(\"%d\\n\", {name}_freqresp(&p, w[3], re1, im1));\n    print(&re1[0][0], {ng});\n    print(&im1[0][0], {ng});\n    \
+             {freq}\n    \
              for (k = 0; k < 3; ++k) {{\n        printf(\"%d\\n\", {name}_discretize(&p, dt[k], &ss));\n        print(&ss.a[0][0], {na});\n        print(&ss.b[0][0], {nb});\n    }}",
             na = ax * ax,
             nb = ax * nu,
             nc = ny * ax,
             nd = ny * nu,
-            nw = w.len(),
-            nf = w.len() * ny * nu,
-            ng = ny * nu,
+            freq = freq_calls(name, w.len(), w_few.len(), ny * nu),
         );
     }
     main.push_str("    return 0;\n}\n");
@@ -130,6 +242,7 @@ fn check(name: &str) {
         DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
     };
     let state = |m: DMatrix<f64>, r: usize, c: usize| m.view((0, 0), (r, c)).clone_owned();
+    let mut worst = Worst::default();
     for pt in &points {
         let pairs: Vec<(&str, f64)> = model
             .parameters
@@ -151,28 +264,14 @@ fn check(name: &str) {
             rel(&d, sys.d()),
         ];
         assert!(errs.iter().all(|&e| e <= 1e-12), "{name} {pt:?}: {errs:?}");
-        let reference = sys.freqresp(&w).unwrap();
-        assert_eq!(next(1, 1)[0], 0.0, "status");
-        let re = next(w.len() * ny, nu);
-        let im = next(w.len() * ny, nu);
-        for (k, g) in reference.response.iter().enumerate() {
-            let gr = re.view((k * ny, 0), (ny, nu)).clone_owned();
-            let gi = im.view((k * ny, 0), (ny, nu)).clone_owned();
-            let diff = ((&gr - g.map(|z| z.re)).norm_squared()
-                + (&gi - g.map(|z| z.im)).norm_squared())
-            .sqrt();
-            let norm = g.map(|z| z.norm_sqr()).sum().sqrt();
-            assert!(
-                diff <= common::response_tolerance(name) * norm,
-                "{name} {pt:?} w = {}: {}",
-                w[k],
-                diff / norm
-            );
-        }
-        assert_eq!(next(1, 1)[0], 0.0, "status");
-        let (gr, gi) = (next(ny, nu), next(ny, nu));
-        assert_eq!(gr, re.view((3 * ny, 0), (ny, nu)).clone_owned());
-        assert_eq!(gi, im.view((3 * ny, 0), (ny, nu)).clone_owned());
+        check_freq(
+            &sys,
+            &w,
+            &w_few,
+            &mut next,
+            &format!("{name} {pt:?}"),
+            &mut worst,
+        );
         for dt in dts {
             assert_eq!(next(1, 1)[0], 0.0, "status");
             let ad = state(next(ax, ax), nx, nx);
@@ -193,6 +292,7 @@ fn check(name: &str) {
     }
     assert!(numbers.next().is_none(), "all output read");
     let _ = std::fs::remove_dir_all(&dir);
+    worst
 }
 
 #[test]
@@ -209,6 +309,189 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
         "four_bar",
         "four_bar_free",
     ] {
-        check(name);
+        let worst = check(name);
+        eprintln!("{name}: largest relative error of the frequency responses {worst:?}");
     }
+}
+
+/// The generated C of the constant model `sys` (no parameters): builds
+/// with the contract's flags (also at `-O2`), and `freqresp_many` and
+/// `freqresp` pass [`check_freq`]. It is also compared with the Rust kernel,
+/// both preparations (`FreqResponse::hessenberg`, fewer than 16 frequencies,
+/// and `FreqResponse::new`), to 1e-10: the algorithm is the same, the order
+/// of some sums is not (the Rust Hessenberg update runs along rows, its
+/// closed-form sum may use FMA), and the QR iteration amplifies a last-bit
+/// difference.
+/// `FreqResponse::hessenberg` of a model with fewer than three states
+/// leaves the closed-form terms of its one group zero (its response is
+/// `D`), so that preparation is compared from three states on. Prints the
+/// worst errors against the runtime and against the Rust kernel.
+fn check_constant<const N: usize, const U: usize, const Y: usize>(
+    name: &str,
+    sys: StateSpace,
+    w: &[f64],
+    w_few: &[f64],
+) {
+    let model = assembly::Model {
+        name: name.into(),
+        lft: sys.clone().into(),
+        parameters: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let (h, c) = sdt::codegen::c(&model).unwrap();
+    let dir = std::env::temp_dir().join(format!("sdt-codegen-c-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
+    std::fs::write(dir.join(format!("{name}.c")), c).unwrap();
+    gcc(&dir, &["-c", &format!("{name}.c")]);
+    gcc(&dir, &["-O2", "-c", &format!("{name}.c")]);
+    let list = |w: &[f64]| {
+        w.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let main = format!(
+        "#include <stdio.h>\n#include \"{name}.h\"\n\n\
+         static void print(const double *x, int n)\n{{\n    int i;\n    for (i = 0; i < n; ++i) {{\n        printf(\"%.17g\\n\", x[i]);\n    }}\n}}\n\n\
+         int main(void)\n{{\n    static const double w[{nw}] = {{{ws}}};\n    static const double w_few[{nf}] = {{{wfs}}};\n    \
+         static double re[{nw} * {Y} * {U}], im[{nw} * {Y} * {U}];\n    double re1[{Y}][{U}], im1[{Y}][{U}];\n    \
+         {name}_params_t p;\n    int k;\n    {name}_params_nominal(&p);\n    {freq}\n    return 0;\n}}\n",
+        nw = w.len(),
+        nf = w_few.len(),
+        ws = list(w),
+        wfs = list(w_few),
+        freq = freq_calls(name, w.len(), w_few.len(), Y * U),
+    );
+    std::fs::write(dir.join("main.c"), main).unwrap();
+    gcc(&dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
+    let out = Command::new(dir.join("main")).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut numbers = text.lines().map(|l| l.trim().parse::<f64>().unwrap());
+    let mut next = |r: usize, c: usize| -> DMatrix<f64> {
+        DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
+    };
+    let mut worst = Worst::default();
+    let (many, few) = check_freq(&sys, w, w_few, &mut next, name, &mut worst);
+    assert!(numbers.next().is_none(), "all output read");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let f = fixed::<N, U, Y>(&sys);
+    let mut rust = Worst::default();
+    for (list, got, mut prepared, worst) in [
+        (w, &many, FreqResponse::new(&f), &mut rust.block_diagonal),
+        (
+            w_few,
+            &few,
+            FreqResponse::hessenberg(&f),
+            &mut rust.hessenberg,
+        ),
+    ] {
+        if N < 3 && list.len() < BLOCK_DIAGONAL_FROM {
+            continue;
+        }
+        let mut out = [[Complex64::new(0.0, 0.0); U]; Y];
+        for (&wk, g) in list.iter().zip(got) {
+            assert_eq!(prepared.eval(wk, &mut out), OK);
+            let rust = DMatrix::from_fn(Y, U, |i, j| out[i][j]);
+            let e = crel(g, &rust);
+            assert!(e <= 1e-10, "{name}: C against Rust at w = {wk}: {e:e}");
+            *worst = worst.max(e);
+        }
+    }
+    eprintln!("{name}: against the runtime {worst:?}, against the Rust kernel {rust:?}");
+}
+
+#[test]
+fn generated_c_of_small_and_hard_models() {
+    if !gcc_available() {
+        eprintln!("gcc not found: the C build-and-compare test is skipped");
+        return;
+    }
+    let w = log_frequencies(0.01, 100.0, 40);
+    let w_few = log_frequencies(0.01, 100.0, 7);
+    let ss = |a: &[f64], b: &[f64], c: &[f64], n: usize, nu: usize, ny: usize| {
+        StateSpace::new(
+            DMatrix::from_row_slice(n, n, a),
+            DMatrix::from_row_slice(n, nu, b),
+            DMatrix::from_row_slice(ny, n, c),
+            DMatrix::from_element(ny, nu, 0.25),
+        )
+        .unwrap()
+    };
+    // One state; two states: a complex pair, and an upper-triangular A
+    // (two 1x1 groups, split by a Sylvester equation).
+    check_constant::<1, 2, 2>(
+        "one_state",
+        ss(&[-2.0], &[1.0, 0.5], &[1.0, 3.0], 1, 2, 2),
+        &w,
+        &w_few,
+    );
+    check_constant::<2, 1, 2>(
+        "two_states",
+        in_random_basis(2, &[mode(3.0, 0.02)], 1, 2),
+        &w,
+        &w_few,
+    );
+    check_constant::<2, 2, 1>(
+        "two_real_poles",
+        ss(
+            &[-1.0, 5.0, 0.0, -3.0],
+            &[1.0, 0.0, 0.5, 2.0],
+            &[1.0, -1.0],
+            2,
+            2,
+            1,
+        ),
+        &w,
+        &w_few,
+    );
+    check_constant::<3, 2, 2>(
+        "three_states",
+        in_random_basis(
+            4,
+            &[DMatrix::from_element(1, 1, -0.7), mode(5.0, 0.05)],
+            2,
+            2,
+        ),
+        &w,
+        &w_few,
+    );
+    // Every mode twice (groups of four states), rigid-body Jordan blocks
+    // with real poles and an overdamped pair, 22 modes with 1 % damping.
+    let mut repeated = Vec::new();
+    for wk in [2.0, 5.0, 11.0, 30.0] {
+        repeated.push(mode(wk, 0.003));
+        repeated.push(mode(wk, 0.003));
+    }
+    check_constant::<16, 5, 4>(
+        "repeated_modes",
+        in_random_basis(3, &repeated, 5, 4),
+        &w,
+        &w_few,
+    );
+    let integrator = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+    let mut rigid = vec![integrator.clone(), integrator.clone(), integrator];
+    rigid.push(DMatrix::from_element(1, 1, -0.5));
+    rigid.push(DMatrix::from_element(1, 1, -40.0));
+    rigid.push(mode(0.3, 2.0));
+    for wk in [1.5, 4.0, 9.0] {
+        rigid.push(mode(wk, 0.01));
+    }
+    check_constant::<16, 6, 6>(
+        "rigid_and_real_poles",
+        in_random_basis(5, &rigid, 6, 6),
+        &w,
+        &w_few,
+    );
+    let modes: Vec<_> = (0..22)
+        .map(|k| mode(100f64.powf(k as f64 / 21.0), 0.01))
+        .collect();
+    check_constant::<44, 8, 6>(
+        "damped_modes_44",
+        in_random_basis(1, &modes, 8, 6),
+        &log_frequencies(0.1, 1e3, 400),
+        &w_few,
+    );
 }

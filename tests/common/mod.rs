@@ -6,6 +6,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use sdt::generated::StateSpace as Fixed;
 use sdt::StateSpace;
 
 /// Seeded generator: every test is reproducible.
@@ -148,20 +149,52 @@ pub fn match_distance(a: &[Complex64], b: &[Complex64]) -> f64 {
     worst
 }
 
-/// Relative agreement required between the generated code's frequency
-/// response and the runtime's (CODEGEN.md: 1e-10). `sc_ten_mode_arrays` is
-/// held to 1e-9 only: its `A` is badly scaled (Frobenius norm 1.3e5 for
-/// eigenvalues below 170 rad/s: the panels' torsion modes against a
-/// residual inertia of 0.24 kg m^2 about the drive axis), and near its
-/// lightly damped modes around 100 rad/s both Hessenberg responses, the
-/// generated one and the runtime one, lie about 1e-10 from a dense LU
-/// solution of `(j w I - A) X = B` with refinement, and up to 2.1e-10 from
-/// each other. A diagonal balancing of `A` (to a norm of 8e2) before the
-/// Hessenberg reduction would bring the model back within 1e-10.
-pub fn response_tolerance(model: &str) -> f64 {
-    if model == "sc_ten_mode_arrays" {
-        1e-9
-    } else {
-        1e-10
+/// `sys` as the fixed-size state space of generated code.
+pub fn fixed<const N: usize, const U: usize, const Y: usize>(sys: &StateSpace) -> Fixed<N, U, Y> {
+    let mut f = Fixed::zeroed();
+    for i in 0..N {
+        for j in 0..N {
+            f.a[i][j] = sys.a()[(i, j)];
+        }
+        for j in 0..U {
+            f.b[i][j] = sys.b()[(i, j)];
+        }
     }
+    for i in 0..Y {
+        for j in 0..N {
+            f.c[i][j] = sys.c()[(i, j)];
+        }
+        for j in 0..U {
+            f.d[i][j] = sys.d()[(i, j)];
+        }
+    }
+    f
+}
+
+/// `A` block diagonal with the given 2x2 and 1x1 blocks, in a random
+/// orthogonal basis; random `B`, `C`, `D`.
+pub fn in_random_basis(seed: u64, blocks: &[DMatrix<f64>], nu: usize, ny: usize) -> StateSpace {
+    let n: usize = blocks.iter().map(|b| b.nrows()).sum();
+    let mut a = DMatrix::zeros(n, n);
+    let mut k = 0;
+    for blk in blocks {
+        let s = blk.nrows();
+        a.view_mut((k, k), (s, s)).copy_from(blk);
+        k += s;
+    }
+    let mut r = rng(seed);
+    let q = orthogonal(&mut r, n);
+    let a = &q * a * q.transpose();
+    StateSpace::new(
+        a,
+        uniform(&mut r, n, nu),
+        uniform(&mut r, ny, n),
+        uniform(&mut r, ny, nu),
+    )
+    .unwrap()
+}
+
+/// A structural mode `[[0, 1], [-w^2, -2 zeta w]]`.
+pub fn mode(w: f64, zeta: f64) -> DMatrix<f64> {
+    DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w])
 }
