@@ -2,11 +2,15 @@
 //! frequencies) at 16, 44, 76 and 200 states: the Hessenberg path
 //! (`StateSpace::freqresp`, and a reused `FrequencyEvaluator` writing into
 //! one output matrix) against a dense complex LU solve of `(jw I - A) X = B`
-//! at each frequency.
+//! at each frequency (the dense solve is shared with the generated-code
+//! benchmarks: `sdt-bench/src/dense.rs`).
+
+#[path = "../../sdt-bench/src/dense.rs"]
+mod dense;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
+use dense::{dense_response, rel_err};
 use nalgebra::DMatrix;
-use num_complex::Complex64;
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use sdt_core::linsys::{logspace, FrequencyEvaluator};
 use sdt_core::StateSpace;
@@ -22,31 +26,6 @@ fn random_stable(n: usize, rng: &mut StdRng) -> StateSpace {
     let s = u(n, n, 3.0 / (n as f64).sqrt());
     let a = -(&m * m.transpose() / n as f64 + DMatrix::identity(n, n) * 0.1) + (&s - s.transpose());
     StateSpace::new(a, u(n, NU, 1.0), u(NY, n, 1.0), u(NY, NU, 1.0)).unwrap()
-}
-
-/// Dense reference: complex LU with partial pivoting of `jw I - A` at each frequency.
-fn dense_response(sys: &StateSpace, w: &[f64]) -> Vec<DMatrix<Complex64>> {
-    let n = sys.nx();
-    let a = sys.a().map(|x| Complex64::new(-x, 0.0));
-    let b = sys.b().map(|x| Complex64::new(x, 0.0));
-    let c = sys.c().map(|x| Complex64::new(x, 0.0));
-    let d = sys.d().map(|x| Complex64::new(x, 0.0));
-    w.iter()
-        .map(|&wk| {
-            let mut m = a.clone();
-            for i in 0..n {
-                m[(i, i)] += Complex64::new(0.0, wk);
-            }
-            let x = m.lu().solve(&b).expect("jw is not a pole");
-            &c * x + &d
-        })
-        .collect()
-}
-
-fn rel_err(a: &DMatrix<Complex64>, b: &DMatrix<Complex64>) -> f64 {
-    let diff: f64 = (a - b).iter().map(|z| z.norm_sqr()).sum();
-    let norm: f64 = b.iter().map(|z| z.norm_sqr()).sum();
-    (diff / norm).sqrt()
 }
 
 fn bench(c: &mut Criterion) {

@@ -1,0 +1,46 @@
+//! Generated code against the runtime on every bundled model
+//! (`examples/models/*.toml`, generated code checked in as
+//! `generated/rust/*.rs`), at a parameter point off nominal (each parameter
+//! 30 % of the way to the upper end of its range):
+//!
+//! * `eval/generated` (`Model::eval_into`) against `eval/runtime` (`Lft::eval`);
+//! * `freq_response_200/generated` (`Model::freq_response_many`, 200
+//!   log-spaced frequencies from 1e-2 to 1e3 rad/s) against
+//!   `freq_response_200/runtime` (`Lft::eval` + `StateSpace::freqresp`) and
+//!   `freq_response_200/dense` (`Lft::eval` + a complex LU of `jw I - A`
+//!   per frequency).
+//!
+//! The results agree (1e-12 / 1e-10 relative) before they are timed.
+//!
+//!     cargo bench -p sdt-bench --bench bundled
+//!     cargo run --release -p sdt-bench --bin bench_report
+
+use criterion::{criterion_group, criterion_main, Criterion};
+
+macro_rules! bundled {
+    ($c:expr, $name:ident, $ty:ident) => {{
+        #[allow(clippy::all, unused)]
+        mod $name {
+            include!(concat!("../../generated/rust/", stringify!($name), ".rs"));
+        }
+        let model = sdt_bench::load_bundled(stringify!($name));
+        let point = sdt_bench::bundled_point(&model);
+        sdt_bench::compare::<$name::$ty, { $name::NX }, { $name::NU }, { $name::NY }>(
+            $c,
+            stringify!($name),
+            &model,
+            &point,
+        );
+    }};
+}
+
+fn bench(c: &mut Criterion) {
+    bundled!(c, chaser_arm, ChaserArm);
+    bundled!(c, four_bar, FourBar);
+    bundled!(c, four_bar_free, FourBarFree);
+    bundled!(c, sc_two_arrays, ScTwoArrays);
+    bundled!(c, wheel_platform, WheelPlatform);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,37 @@
+//! With the feature `scaling`: assembles the benchmark chain (`src/chain.rs`)
+//! for every N of `chain::SIZES` and writes its generated Rust module
+//! (`sdt_core::codegen::rust`) to `OUT_DIR/chain_N.rs`, for the `scaling`
+//! bench to `include!`. Without the feature it does nothing.
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/chain.rs");
+    #[cfg(feature = "scaling")]
+    scaling::generate();
+}
+
+#[cfg(feature = "scaling")]
+#[path = "src/chain.rs"]
+#[allow(dead_code)]
+mod chain;
+
+#[cfg(feature = "scaling")]
+mod scaling {
+    use super::chain;
+    use std::path::{Path, PathBuf};
+
+    pub fn generate() {
+        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+        for n in chain::SIZES {
+            let name = chain::name(n);
+            let file = format!("{name}.toml");
+            let spec = sdt_core::spec::ModelSpec::from_toml(&chain::toml(n), &file)
+                .unwrap_or_else(|e| panic!("{file}: {e}"));
+            let model = sdt_core::assembly::build(&spec, &file, Path::new("."))
+                .unwrap_or_else(|e| panic!("{file}: {e}"));
+            let code = sdt_core::codegen::rust(&model).unwrap_or_else(|e| panic!("{file}: {e}"));
+            let path = out.join(format!("{name}.rs"));
+            std::fs::write(&path, code).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+}
