@@ -38,6 +38,7 @@ fn bench(c: &mut Criterion) {
     bundled!(c, chaser_arm, ChaserArm);
     bundled!(c, four_bar, FourBar);
     bundled!(c, four_bar_free, FourBarFree);
+    bundled!(c, sc_ten_mode_arrays, ScTenModeArrays);
     bundled!(c, sc_two_arrays, ScTwoArrays);
     bundled!(c, wheel_platform, WheelPlatform);
 }

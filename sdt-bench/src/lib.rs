@@ -30,10 +30,11 @@ use sdt_core::StateSpace;
 
 /// The bundled models (`examples/models/NAME.toml`, generated code in
 /// `generated/rust/NAME.rs` and `generated/c/NAME.{h,c}`).
-pub const BUNDLED: [&str; 5] = [
+pub const BUNDLED: [&str; 6] = [
     "chaser_arm",
     "four_bar",
     "four_bar_free",
+    "sc_ten_mode_arrays",
     "sc_two_arrays",
     "wheel_platform",
 ];
