@@ -322,10 +322,7 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
 /// of some sums is not (the Rust Hessenberg update runs along rows, its
 /// closed-form sum may use FMA), and the QR iteration amplifies a last-bit
 /// difference.
-/// `FreqResponse::hessenberg` of a model with fewer than three states
-/// leaves the closed-form terms of its one group zero (its response is
-/// `D`), so that preparation is compared from three states on. Prints the
-/// worst errors against the runtime and against the Rust kernel.
+/// Prints the worst errors against the runtime and against the Rust kernel.
 fn check_constant<const N: usize, const U: usize, const Y: usize>(
     name: &str,
     sys: StateSpace,
@@ -388,9 +385,6 @@ fn check_constant<const N: usize, const U: usize, const Y: usize>(
             &mut rust.hessenberg,
         ),
     ] {
-        if N < 3 && list.len() < BLOCK_DIAGONAL_FROM {
-            continue;
-        }
         let mut out = [[Complex64::new(0.0, 0.0); U]; Y];
         for (&wk, g) in list.iter().zip(got) {
             assert_eq!(prepared.eval(wk, &mut out), OK);

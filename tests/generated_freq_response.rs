@@ -128,6 +128,25 @@ fn static_and_one_state_models() {
         d: [[0.0]],
     };
     let mut out = [[Complex64::new(0.0, 0.0); 1]; 1];
-    assert_eq!(FreqResponse::new(&one).eval(2.0, &mut out), OK);
-    assert!((out[0][0] - Complex64::new(0.25, -0.25)).norm() < 1e-16);
+    for mut prepared in [FreqResponse::new(&one), FreqResponse::hessenberg(&one)] {
+        assert_eq!(prepared.eval(2.0, &mut out), OK);
+        assert!((out[0][0] - Complex64::new(0.25, -0.25)).norm() < 1e-16);
+    }
+    // 1 / ((s + 1)(s + 3)) at s = 1j: 1 / (2 + 4j) = (2 - 4j) / 20.
+    let two = Fixed::<2, 1, 1> {
+        a: [[0.0, 1.0], [-3.0, -4.0]],
+        b: [[0.0], [1.0]],
+        c: [[1.0, 0.0]],
+        d: [[0.0]],
+    };
+    for mut prepared in [FreqResponse::new(&two), FreqResponse::hessenberg(&two)] {
+        assert_eq!(prepared.eval(1.0, &mut out), OK);
+        assert!((out[0][0] - Complex64::new(0.1, -0.2)).norm() < 1e-16);
+    }
+    // A model that is not finite is reported, not returned as OK.
+    let mut nan = two;
+    nan.a[1][0] = f64::NAN;
+    for mut prepared in [FreqResponse::new(&nan), FreqResponse::hessenberg(&nan)] {
+        assert_eq!(prepared.eval(1.0, &mut out), SINGULAR);
+    }
 }

@@ -82,7 +82,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         } else {
             0
         };
-        FreqResponse {
+        let mut f = FreqResponse {
             tiny: tiny(&t),
             t,
             b,
@@ -101,7 +101,12 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             ui: [[0.0; NX]; NX],
             xr: [[0.0; NU]; NX],
             xi: [[0.0; NU]; NX],
+        };
+        // With one or two states the single group is a closed form.
+        if NX <= 2 {
+            f.prepare_closed_forms();
         }
+        f
     }
 
     /// Number of diagonal groups and the size of the largest (`(0, 0)` for
@@ -213,7 +218,8 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             let (dr, di) = (self.pair_det[g] - w2, -self.pair_trace[g] * w);
             let m2 = dr * dr + di * di;
             let size = self.pair_size[g] + 2.0 * w.abs();
-            poles += (m2 <= tiny2 * size * size) as usize;
+            // Also counts a NaN (a model that is not finite).
+            poles += is_pole(m2, tiny2 * size * size) as usize;
             let inv = 1.0 / m2;
             let (br, bi) = (dr * inv, -di * inv);
             alpha_r[g] = -w * bi;
@@ -224,7 +230,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         for g in 0..nr {
             let l = self.real_pole[g];
             let den = l * l + w2;
-            poles += (den <= tiny2) as usize;
+            poles += is_pole(den, tiny2) as usize;
             let inv = 1.0 / den;
             rest_r[np + g] = -l * inv;
             rest_i[np + g] = -w * inv;
@@ -339,7 +345,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             }
             let (pr, pi) = (ur[i][i], ui[i][i]);
             let m2 = pr * pr + pi * pi;
-            if sqrt(m2) <= self.tiny {
+            if is_pole(sqrt(m2), self.tiny) {
                 status = SINGULAR;
             }
             let (qr, qi) = (pr / m2, -pi / m2);
@@ -351,6 +357,12 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         }
         status
     }
+}
+
+/// A pivot of magnitude `magnitude` counts as zero (or is NaN: the model
+/// is not finite).
+fn is_pole(magnitude: f64, limit: f64) -> bool {
+    magnitude.is_nan() || magnitude <= limit
 }
 
 /// `eps max |t_ij|`: the pivot magnitude that counts as zero.
