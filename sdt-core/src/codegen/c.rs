@@ -35,34 +35,28 @@ fn table(
     s.push_str("};\n");
 }
 
-fn accumulate(
-    s: &mut String,
-    indent: &str,
-    lhs: &str,
-    n: usize,
-    off: usize,
-    terms: &[(usize, f64)],
-) {
-    if n == 0 {
+/// `static const struct { FIELDS } NAME[n] = {...};` inside a block of
+/// `eval`, a few entries a line; nothing when `items` is empty (ISO C has
+/// no zero-size arrays).
+fn entries<T>(s: &mut String, name: &str, fields: &str, items: &[T], entry: impl Fn(&T) -> String) {
+    if items.is_empty() {
         return;
     }
-    for chunk in terms.chunks(4) {
-        let sum: Vec<String> = chunk
-            .iter()
-            .map(|&(j, k)| {
-                if off == 0 {
-                    format!("{} * w[{j}][c]", lit(k))
-                } else {
-                    format!("{} * w[{j}][{off} + c]", lit(k))
-                }
-            })
-            .collect();
-        let _ = writeln!(
-            s,
-            "{indent}for (c = 0; c < {n}; ++c) {{\n{indent}    {lhs}[c] += {};\n{indent}}}",
-            sum.join(" + ")
-        );
+    let _ = write!(
+        s,
+        "        static const struct {{ {fields} }} {name}[{}] = {{",
+        items.len()
+    );
+    for (n, item) in items.iter().enumerate() {
+        if n % 4 == 0 {
+            s.push_str("\n            ");
+        } else {
+            s.push(' ');
+        }
+        s.push_str(&entry(item));
+        s.push(',');
     }
+    s.push_str("\n        };\n");
 }
 
 fn c_string(name: &str) -> String {
@@ -1192,7 +1186,7 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 "#;
 
 pub(crate) fn emit(plan: &Plan) -> (String, String) {
-    let (nx, nu, ny, nw, nc) = (plan.nx, plan.nu, plan.ny, plan.nw, plan.nc());
+    let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
     let p = plan.name.as_str();
@@ -1333,7 +1327,8 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     s.push_str("    return status;\n}\n");
 
     // LU kernels: one per SCC size (K = NC), one for the exponential.
-    let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|sz| (sz, nc)).collect();
+    let nk_w = plan.nk().max(1);
+    let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|sz| (sz, nk_w)).collect();
     if nx > 0 {
         lus.push((nx + nu, nx + nu));
     }
@@ -1347,13 +1342,35 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         );
     }
 
+    // y += a x, the terms of the loop solve and of the output product.
+    let axpy_used = plan.nk() > 0
+        && (plan.out_terms.iter().any(|t| !t.is_empty())
+            || plan.steps.iter().any(|step| match step {
+                Step::Row { deps, .. } => !deps.is_empty(),
+                Step::Scc { deps, .. } => !deps.is_empty(),
+            }));
+    if axpy_used {
+        let _ = writeln!(
+            s,
+            "\nstatic void {p}_axpy(int n, double a, const double *x, double *y)\n{{\n    int k;\n    \
+             for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
+        );
+    }
+
     // eval
+    let nk = plan.nk();
+    // ISO C has no zero-size arrays: W keeps at least one (unused) column.
+    let nk_alloc = nk.max(1);
     let _ = writeln!(s, "\nint {p}_eval(const {p}_params_t *p, {p}_ss_t *out)\n{{\n    int status = {p}_status(p);\n    int i, j, c;");
     if nb > 0 {
         let _ = writeln!(s, "    double d[{nb}];");
     }
     if nw > 0 {
-        let _ = writeln!(s, "    double w[{nw}][{nc}];");
+        let _ = writeln!(
+            s,
+            "    /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the\n       \
+             columns cols of [x; u] (the others are zero). */\n    double w[{nw}][{nk_alloc}];"
+        );
     }
     for (k, b) in plan.blocks.iter().enumerate() {
         let q = &plan.params[b.param];
@@ -1379,11 +1396,23 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 init,
                 deps,
             } => {
-                let _ = writeln!(s, "    {{\n        double t[{nc}];\n        double g;\n        for (c = 0; c < {nc}; ++c) {{\n            t[c] = 0.0;\n        }}");
-                for &(c, v) in init {
-                    let _ = writeln!(s, "        t[{c}] = {};", lit(v));
+                let _ = writeln!(s, "    {{\n        /* occurrence {i} */\n        double t[{nk_alloc}];\n        double g;");
+                entries(&mut s, "init", "int k; double v;", init, |&(k, v)| {
+                    format!("{{{k}, {}}}", lit(v))
+                });
+                entries(&mut s, "deps", "int j; double v;", deps, |&(j, v)| {
+                    format!("{{{j}, {}}}", lit(v))
+                });
+                let _ = writeln!(
+                    s,
+                    "        for (c = 0; c < {nk}; ++c) {{\n            t[c] = 0.0;\n        }}"
+                );
+                if !init.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].k] = init[i].v;\n        }}", init.len());
                 }
-                accumulate(&mut s, "        ", "t", nc, 0, deps);
+                if !deps.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, deps[i].v, w[deps[i].j], t);\n        }}", deps.len());
+                }
                 if *self_coef != 0.0 {
                     let _ = writeln!(
                         s,
@@ -1393,7 +1422,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 } else {
                     let _ = writeln!(s, "        g = d[{block}];");
                 }
-                let _ = writeln!(s, "        for (c = 0; c < {nc}; ++c) {{\n            w[{i}][c] = g * t[c];\n        }}\n    }}");
+                let _ = writeln!(s, "        for (c = 0; c < {nk}; ++c) {{\n            w[{i}][c] = g * t[c];\n        }}\n    }}");
             }
             Step::Scc {
                 rows,
@@ -1405,33 +1434,48 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 let sz = rows.len();
                 let _ = writeln!(
                     s,
-                    "    {{\n        /* {sz} occurrences that depend on one another */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nc}];\n        int s2;\n        \
-                     for (i = 0; i < {sz}; ++i) {{\n            for (j = 0; j < {sz}; ++j) {{\n                l[i][j] = i == j ? 1.0 : 0.0;\n            }}\n            \
-                     for (c = 0; c < {nc}; ++c) {{\n                t[i][c] = 0.0;\n            }}\n        }}"
+                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        int s2;"
                 );
-                for &(a, b, v) in loop_entries {
-                    let _ = writeln!(s, "        l[{a}][{b}] -= {} * d[{}];", lit(v), blocks[b]);
+                let loop_table: Vec<_> = loop_entries
+                    .iter()
+                    .map(|&(a, b, v)| (a, b, blocks[b], v))
+                    .collect();
+                entries(
+                    &mut s,
+                    "loop",
+                    "int a, b, k; double v;",
+                    &loop_table,
+                    |&(a, b, k, v)| format!("{{{a}, {b}, {k}, {}}}", lit(v)),
+                );
+                entries(&mut s, "init", "int a, k; double v;", init, |&(a, k, v)| {
+                    format!("{{{a}, {k}, {}}}", lit(v))
+                });
+                entries(&mut s, "deps", "int a, j; double v;", deps, |&(a, j, v)| {
+                    format!("{{{a}, {j}, {}}}", lit(v))
+                });
+                let solved: Vec<_> = rows.iter().zip(blocks).map(|(&i, &k)| (i, k)).collect();
+                entries(&mut s, "solved", "int i, k;", &solved, |&(i, k)| {
+                    format!("{{{i}, {k}}}")
+                });
+                let _ = writeln!(
+                    s,
+                    "        for (i = 0; i < {sz}; ++i) {{\n            for (j = 0; j < {sz}; ++j) {{\n                l[i][j] = i == j ? 1.0 : 0.0;\n            }}\n            \
+                     for (c = 0; c < {nk}; ++c) {{\n                t[i][c] = 0.0;\n            }}\n        }}"
+                );
+                if !loop_table.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", loop_table.len());
                 }
-                for &(a, c, v) in init {
-                    let _ = writeln!(s, "        t[{a}][{c}] = {};", lit(v));
+                if !init.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].a][init[i].k] = init[i].v;\n        }}", init.len());
                 }
-                for a in 0..sz {
-                    let terms: Vec<(usize, f64)> = deps
-                        .iter()
-                        .filter(|d| d.0 == a)
-                        .map(|d| (d.1, d.2))
-                        .collect();
-                    accumulate(&mut s, "        ", &format!("t[{a}]"), nc, 0, &terms);
+                if !deps.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, deps[i].v, w[deps[i].j], t[deps[i].a]);\n        }}", deps.len());
                 }
-                let _ = writeln!(s, "        s2 = {p}_lu_{sz}_{nc}(l, t);\n        if (s2 > status) {{\n            status = s2;\n        }}");
-                for (a, &i) in rows.iter().enumerate() {
-                    let _ = writeln!(
-                        s,
-                        "        for (c = 0; c < {nc}; ++c) {{\n            w[{i}][c] = d[{}] * t[{a}][c];\n        }}",
-                        blocks[a]
-                    );
-                }
-                s.push_str("    }\n");
+                let _ = writeln!(
+                    s,
+                    "        s2 = {p}_lu_{sz}_{nk_alloc}(l, t);\n        if (s2 > status) {{\n            status = s2;\n        }}\n        \
+                     for (i = 0; i < {sz}; ++i) {{\n            for (c = 0; c < {nk}; ++c) {{\n                w[solved[i].i][c] = d[solved[i].k] * t[i][c];\n            }}\n        }}\n    }}"
+                );
             }
         }
     }
@@ -1454,17 +1498,45 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         s,
         "    for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nu}; ++j) {{\n            out->d[i][j] = {p}_D0[i][j];\n        }}\n    }}"
     );
+    // out_rows: (row of [xd; y], first term, end of terms) for the rows with terms.
+    let mut out_rows = Vec::new();
+    let mut out_terms = Vec::new();
     for (row, terms) in plan.out_terms.iter().enumerate() {
-        if terms.is_empty() {
-            continue;
+        if !terms.is_empty() {
+            out_rows.push((row, out_terms.len(), out_terms.len() + terms.len()));
+            out_terms.extend_from_slice(terms);
         }
-        let (m1, m2, r) = if row < nx {
-            ("a", "b", row)
-        } else {
-            ("c", "d", row - nx)
-        };
-        accumulate(&mut s, "    ", &format!("out->{m1}[{r}]"), nx, 0, terms);
-        accumulate(&mut s, "    ", &format!("out->{m2}[{r}]"), nu, nx, terms);
+    }
+    if !out_rows.is_empty() && nk > 0 {
+        s.push_str("    {\n        double acc[");
+        let _ = writeln!(s, "{nk}];");
+        entries(&mut s, "cols", "int c;", &plan.cols, |c| format!("{{{c}}}"));
+        entries(
+            &mut s,
+            "out_rows",
+            "int row, first, end;",
+            &out_rows,
+            |&(r, a, b)| format!("{{{r}, {a}, {b}}}"),
+        );
+        entries(
+            &mut s,
+            "out_terms",
+            "int j; double v;",
+            &out_terms,
+            |&(j, v)| format!("{{{j}, {}}}", lit(v)),
+        );
+        let nkx = plan.nk_x();
+        let _ = writeln!(
+            s,
+            "        for (i = 0; i < {nr}; ++i) {{\n            const int row = out_rows[i].row;\n            \
+             for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
+             for (j = out_rows[i].first; j < out_rows[i].end; ++j) {{\n                {p}_axpy({nk}, out_terms[j].v, w[out_terms[j].j], acc);\n            }}\n            \
+             if (row < {nx}) {{\n                for (c = 0; c < {nkx}; ++c) {{\n                    out->a[row][cols[c].c] += acc[c];\n                }}\n                \
+             for (c = {nkx}; c < {nk}; ++c) {{\n                    out->b[row][cols[c].c - {nx}] += acc[c];\n                }}\n            }} else {{\n                \
+             for (c = 0; c < {nkx}; ++c) {{\n                    out->c[row - {nx}][cols[c].c] += acc[c];\n                }}\n                \
+             for (c = {nkx}; c < {nk}; ++c) {{\n                    out->d[row - {nx}][cols[c].c - {nx}] += acc[c];\n                }}\n            }}\n        }}\n    }}",
+            nr = out_rows.len()
+        );
     }
     s.push_str("    return status;\n}\n");
 

@@ -11,8 +11,16 @@
 //!   one costs one row update over the nonzero entries of its `D22` row, a
 //!   self-loop one division, and only a component of several occurrences
 //!   needs a (fixed-size, partially pivoted) LU solve of its own size;
-//! * `[A B; C D] = [A0 B0; C0 D0] + [B2; D12] W` with only the nonzero
-//!   entries of `B2`, `D12` emitted.
+//! * every row of `W` lives on the columns of `[x; u]` where `[C2 D21]` has
+//!   a nonzero entry (the loop only mixes rows), so `W` is stored and
+//!   solved on those columns alone;
+//! * `[A B; C D] = [A0 B0; C0 D0] + [B2; D12] W` over the nonzero entries
+//!   of `B2`, `D12` only.
+//!
+//! The nonzero entries are emitted as constant tables walked by short loops
+//! (not as one statement per entry): the code stays proportional to the
+//! number of nonzeros in size, and compiles in seconds however large the
+//! loop.
 //!
 //! The frequency response reduces `A` once per call to Hessenberg form
 //! (Householder; `O(NX^2 NU)` per frequency), and from
@@ -74,7 +82,8 @@ pub(crate) struct BlockPlan {
 #[derive(Debug, Clone)]
 pub(crate) enum Step {
     /// `w[i][:] = s * (r + sum_j coef_j w[j][:])` with `s = d / (1 - self_coef d)`,
-    /// `d` the value of block `block`; `init` the nonzero entries of `r`.
+    /// `d` the value of block `block`; `init` the nonzero entries of `r`
+    /// (`(k, value)`, `k` indexing [`Plan::cols`]).
     Row {
         i: usize,
         block: usize,
@@ -85,7 +94,8 @@ pub(crate) enum Step {
     /// A strongly connected set of occurrences `rows` (blocks `blocks`):
     /// `(I - D22_bb Delta_b) t = r + sum coef w[j]`, then `w[rows[a]] = d t[a]`.
     /// `loop_entries`: `(a, b, D22[rows[a]][rows[b]])` nonzero;
-    /// `init`: `(a, column, value)`; `deps`: `(a, j, coef)` with `j` outside.
+    /// `init`: `(a, k, value)`, `k` indexing [`Plan::cols`]; `deps`:
+    /// `(a, j, coef)` with `j` outside.
     Scc {
         rows: Vec<usize>,
         blocks: Vec<usize>,
@@ -110,15 +120,23 @@ pub(crate) struct Plan {
     pub blocks: Vec<BlockPlan>,
     /// `[A0 B0; C0 D0]`, rows `[xd; y]`, columns `[x; u]`.
     pub m0: DMatrix<f64>,
+    /// The columns of `[x; u]` on which `W` lives (sorted): those where
+    /// `[C2 D21]` has a nonzero entry.
+    pub cols: Vec<usize>,
     pub steps: Vec<Step>,
     /// Per row of `[xd; y]`: the nonzero `(k, [B2; D12][row][k])`.
     pub out_terms: Vec<Vec<(usize, f64)>>,
 }
 
 impl Plan {
-    /// Number of columns `[x; u]`.
-    pub fn nc(&self) -> usize {
-        self.nx + self.nu
+    /// Number of columns of `W` ([`Plan::cols`]).
+    pub fn nk(&self) -> usize {
+        self.cols.len()
+    }
+
+    /// How many of [`Plan::cols`] are state columns (they come first).
+    pub fn nk_x(&self) -> usize {
+        self.cols.iter().filter(|&&c| c < self.nx).count()
     }
 
     /// Size classes of the strongly connected components that need an LU.
@@ -202,6 +220,17 @@ impl Plan {
         let nc = nx + nu;
         let d22 = |i: usize, j: usize| m[(nx + ny + i, nc + j)];
         let r = |i: usize, c: usize| m[(nx + ny + i, c)];
+        let cols: Vec<usize> = (0..nc)
+            .filter(|&c| (0..nw).any(|i| r(i, c) != 0.0))
+            .collect();
+        // The nonzero entries of row `i` of `[C2 D21]`, by index into `cols`.
+        let init_of = |i: usize| -> Vec<(usize, f64)> {
+            cols.iter()
+                .enumerate()
+                .filter(|&(_, &c)| r(i, c) != 0.0)
+                .map(|(k, &c)| (k, r(i, c)))
+                .collect()
+        };
         let mut steps = Vec::new();
         for comp in components(nw, &|i, j| d22(i, j) != 0.0) {
             if comp.len() == 1 {
@@ -210,10 +239,7 @@ impl Plan {
                     i,
                     block: occ_block[i],
                     self_coef: d22(i, i),
-                    init: (0..nc)
-                        .filter(|&c| r(i, c) != 0.0)
-                        .map(|c| (c, r(i, c)))
-                        .collect(),
+                    init: init_of(i),
                     deps: (0..nw)
                         .filter(|&j| j != i && d22(i, j) != 0.0)
                         .map(|j| (j, d22(i, j)))
@@ -225,11 +251,7 @@ impl Plan {
                 let mut init = Vec::new();
                 let mut deps = Vec::new();
                 for (a, &i) in comp.iter().enumerate() {
-                    for c in 0..nc {
-                        if r(i, c) != 0.0 {
-                            init.push((a, c, r(i, c)));
-                        }
-                    }
+                    init.extend(init_of(i).into_iter().map(|(k, v)| (a, k, v)));
                     for j in 0..nw {
                         let v = d22(i, j);
                         if v != 0.0 {
@@ -270,6 +292,7 @@ impl Plan {
             params,
             blocks,
             m0,
+            cols,
             steps,
             out_terms,
         })

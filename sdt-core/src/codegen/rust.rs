@@ -24,39 +24,26 @@ fn matrix(m: &nalgebra::DMatrix<f64>, r0: usize, c0: usize, rows: usize, cols: u
     s
 }
 
-/// `lhs[c] op (k1 * w[j1][off + c] + ...)` loops over `c in 0..n`, at most four terms per loop.
-fn accumulate(
-    out: &mut String,
-    indent: &str,
-    lhs: &str,
-    n: usize,
-    off: usize,
-    terms: &[(usize, f64)],
-) {
-    if n == 0 {
-        return;
+/// `const NAME: [TY; n] = [...];` inside an `eval` block, a few entries a line.
+fn table<T>(s: &mut String, name: &str, ty: &str, items: &[T], entry: impl Fn(&T) -> String) {
+    let _ = write!(s, "            const {name}: [{ty}; {}] = [", items.len());
+    for (n, item) in items.iter().enumerate() {
+        if n % 4 == 0 {
+            s.push_str("\n                ");
+        } else {
+            s.push(' ');
+        }
+        s.push_str(&entry(item));
+        s.push(',');
     }
-    for chunk in terms.chunks(4) {
-        let sum: Vec<String> = chunk
-            .iter()
-            .map(|&(j, k)| {
-                if off == 0 {
-                    format!("{} * w[{j}][c]", lit(k))
-                } else {
-                    format!("{} * w[{j}][{off} + c]", lit(k))
-                }
-            })
-            .collect();
-        let _ = writeln!(
-            out,
-            "{indent}for c in 0..{n} {{\n{indent}    {lhs}[c] += {};\n{indent}}}",
-            sum.join(" + ")
-        );
+    if !items.is_empty() {
+        s.push_str("\n            ");
     }
+    s.push_str("];\n");
 }
 
 pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
-    let (nx, nu, ny, nw, nc) = (plan.nx, plan.nu, plan.ny, plan.nw, plan.nc());
+    let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
     let camel = &plan.camel;
@@ -211,7 +198,12 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
         );
     }
     s.push_str("        ];\n");
-    let _ = writeln!(s, "        // w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence.\n        let mut w = [[0.0f64; {nc}]; {nw}];");
+    let nk = plan.nk();
+    let _ = writeln!(
+        s,
+        "        // w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the\n        \
+         // columns COLS of [x; u] (the others are zero).\n        let mut w = [[0.0f64; {nk}]; {nw}];"
+    );
     for step in &plan.steps {
         match step {
             Step::Row {
@@ -221,11 +213,19 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                 init,
                 deps,
             } => {
-                let _ = writeln!(s, "        {{\n            let mut t = [0.0f64; {nc}];");
-                for &(c, v) in init {
-                    let _ = writeln!(s, "            t[{c}] = {};", lit(v));
-                }
-                accumulate(&mut s, "            ", "t", nc, 0, deps);
+                let _ = writeln!(s, "        {{\n            // Occurrence {i}.");
+                table(&mut s, "INIT", "(usize, f64)", init, |&(k, v)| {
+                    format!("({k}, {})", lit(v))
+                });
+                table(&mut s, "DEPS", "(usize, f64)", deps, |&(j, v)| {
+                    format!("({j}, {})", lit(v))
+                });
+                let _ = writeln!(
+                    s,
+                    "            let mut t = [0.0f64; {nk}];\n            \
+                     for &(k, v) in INIT.iter() {{\n                t[k] = v;\n            }}\n            \
+                     for &(j, v) in DEPS.iter() {{\n                rt::axpy(v, &w[j], &mut t);\n            }}"
+                );
                 if *self_coef != 0.0 {
                     let _ = writeln!(
                         s,
@@ -235,10 +235,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                 } else {
                     let _ = writeln!(s, "            let g = d[{block}];");
                 }
-                if nc > 0 {
-                    let _ = writeln!(s, "            for c in 0..{nc} {{\n                w[{i}][c] = g * t[c];\n            }}");
-                }
-                s.push_str("        }\n");
+                let _ = writeln!(
+                    s,
+                    "            for k in 0..{nk} {{\n                w[{i}][k] = g * t[k];\n            }}\n        }}"
+                );
             }
             Step::Scc {
                 rows,
@@ -248,42 +248,44 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                 deps,
             } => {
                 let sz = rows.len();
-                let _ = writeln!(s, "        {{\n            // Occurrences {rows:?} depend on one another.\n            let mut l = [[0.0f64; {sz}]; {sz}];");
-                let _ = writeln!(s, "            for a in 0..{sz} {{\n                l[a][a] = 1.0;\n            }}");
-                for &(a, b, v) in loop_entries {
-                    let _ = writeln!(
-                        s,
-                        "            l[{a}][{b}] -= {} * d[{}];",
-                        lit(v),
-                        blocks[b]
-                    );
-                }
-                let _ = writeln!(s, "            let mut t = [[0.0f64; {nc}]; {sz}];");
-                for &(a, c, v) in init {
-                    let _ = writeln!(s, "            t[{a}][{c}] = {};", lit(v));
-                }
-                for a in 0..sz {
-                    let terms: Vec<(usize, f64)> = deps
-                        .iter()
-                        .filter(|d| d.0 == a)
-                        .map(|d| (d.1, d.2))
-                        .collect();
-                    accumulate(&mut s, "            ", &format!("t[{a}]"), nc, 0, &terms);
-                }
                 let _ = writeln!(
                     s,
-                    "            status = status.max(rt::lu_solve(&mut l, &mut t));"
+                    "        {{\n            // Occurrences {rows:?} depend on one another:\n            \
+                     // (I - D22 Delta) t = r over them, then w = Delta t."
                 );
-                if nc > 0 {
-                    for (a, &i) in rows.iter().enumerate() {
-                        let _ = writeln!(
-                            s,
-                            "            for c in 0..{nc} {{\n                w[{i}][c] = d[{}] * t[{a}][c];\n            }}",
-                            blocks[a]
-                        );
-                    }
-                }
-                s.push_str("        }\n");
+                let entries: Vec<_> = loop_entries
+                    .iter()
+                    .map(|&(a, b, v)| (a, b, blocks[b], v))
+                    .collect();
+                table(
+                    &mut s,
+                    "LOOP",
+                    "(usize, usize, usize, f64)",
+                    &entries,
+                    |&(a, b, k, v)| format!("({a}, {b}, {k}, {})", lit(v)),
+                );
+                table(&mut s, "INIT", "(usize, usize, f64)", init, |&(a, k, v)| {
+                    format!("({a}, {k}, {})", lit(v))
+                });
+                table(&mut s, "DEPS", "(usize, usize, f64)", deps, |&(a, j, v)| {
+                    format!("({a}, {j}, {})", lit(v))
+                });
+                let solved: Vec<_> = rows.iter().zip(blocks).map(|(&i, &k)| (i, k)).collect();
+                table(&mut s, "SOLVED", "(usize, usize)", &solved, |&(i, k)| {
+                    format!("({i}, {k})")
+                });
+                let _ = writeln!(
+                    s,
+                    "            let mut l = [[0.0f64; {sz}]; {sz}];\n            \
+                     for a in 0..{sz} {{\n                l[a][a] = 1.0;\n            }}\n            \
+                     for &(a, b, k, v) in LOOP.iter() {{\n                l[a][b] -= v * d[k];\n            }}\n            \
+                     let mut t = [[0.0f64; {nk}]; {sz}];\n            \
+                     for &(a, k, v) in INIT.iter() {{\n                t[a][k] = v;\n            }}\n            \
+                     for &(a, j, v) in DEPS.iter() {{\n                rt::axpy(v, &w[j], &mut t[a]);\n            }}\n            \
+                     status = status.max(rt::lu_solve(&mut l, &mut t));\n            \
+                     for (a, &(i, k)) in SOLVED.iter().enumerate() {{\n                \
+                     for c in 0..{nk} {{\n                    w[i][c] = d[k] * t[a][c];\n                }}\n            }}\n        }}"
+                );
             }
         }
     }
@@ -291,17 +293,41 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str(
         "        out.a = A0;\n        out.b = B0;\n        out.c = C0;\n        out.d = D0;\n",
     );
+    // OUT_ROWS: (row of [xd; y], first term, end of terms) for the rows with terms.
+    let mut out_rows = Vec::new();
+    let mut out_terms = Vec::new();
     for (row, terms) in plan.out_terms.iter().enumerate() {
-        if terms.is_empty() {
-            continue;
+        if !terms.is_empty() {
+            out_rows.push((row, out_terms.len(), out_terms.len() + terms.len()));
+            out_terms.extend_from_slice(terms);
         }
-        let (m1, m2, r) = if row < nx {
-            ("a", "b", row)
-        } else {
-            ("c", "d", row - nx)
-        };
-        accumulate(&mut s, "        ", &format!("out.{m1}[{r}]"), nx, 0, terms);
-        accumulate(&mut s, "        ", &format!("out.{m2}[{r}]"), nu, nx, terms);
+    }
+    if !out_rows.is_empty() && nk > 0 {
+        s.push_str("        {\n");
+        table(&mut s, "COLS", "usize", &plan.cols, |c| c.to_string());
+        table(
+            &mut s,
+            "OUT_ROWS",
+            "(usize, usize, usize)",
+            &out_rows,
+            |&(r, a, b)| format!("({r}, {a}, {b})"),
+        );
+        table(
+            &mut s,
+            "OUT_TERMS",
+            "(usize, f64)",
+            &out_terms,
+            |&(j, v)| format!("({j}, {})", lit(v)),
+        );
+        let _ = writeln!(
+            s,
+            "            for &(row, first, end) in OUT_ROWS.iter() {{\n                \
+             let mut acc = [0.0f64; {nk}];\n                \
+             for &(j, v) in OUT_TERMS[first..end].iter() {{\n                    rt::axpy(v, &w[j], &mut acc);\n                }}\n                \
+             if row < NX {{\n                    rt::scatter_add(&acc, &COLS, {nkx}, &mut out.a[row], &mut out.b[row]);\n                }} else {{\n                    \
+             rt::scatter_add(&acc, &COLS, {nkx}, &mut out.c[row - NX], &mut out.d[row - NX]);\n                }}\n            }}\n        }}",
+            nkx = plan.nk_x()
+        );
     }
     s.push_str("        status\n    }\n\n");
     let _ = writeln!(

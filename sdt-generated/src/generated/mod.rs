@@ -167,6 +167,35 @@ pub fn tan(x: f64) -> f64 {
     libm::tan(x)
 }
 
+/// `y += a x`: one term of the loop solve or of the output product of a
+/// generated `eval`.
+#[inline]
+pub fn axpy<const N: usize>(a: f64, x: &[f64; N], y: &mut [f64; N]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+/// Adds `acc`, a row of `[B2; D12] W` on the columns `cols` of `[x; u]`
+/// (sorted; the first `nk_x` are state columns), into the row
+/// `[x_row u_row]` of `[A B]` or `[C D]`.
+#[inline]
+pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
+    acc: &[f64; K],
+    cols: &[usize; K],
+    nk_x: usize,
+    x_row: &mut [f64; NX],
+    u_row: &mut [f64; NU],
+) {
+    for (k, (&c, &v)) in cols.iter().zip(acc).enumerate() {
+        if k < nk_x {
+            x_row[c] += v;
+        } else {
+            u_row[c - NX] += v;
+        }
+    }
+}
+
 /// Solves `a x = b` in place (`b` becomes `x`) by LU with partial pivoting;
 /// `a` is overwritten. Returns [`SINGULAR`] if a pivot is zero (the result
 /// then holds infinities or NaNs), else [`OK`].
