@@ -14,6 +14,10 @@ pub fn dense_response(sys: &StateSpace, w: &[f64]) -> Vec<DMatrix<Complex64>> {
     let b = sys.b().map(|x| Complex64::new(x, 0.0));
     let c = sys.c().map(|x| Complex64::new(x, 0.0));
     let d = sys.d().map(|x| Complex64::new(x, 0.0));
+    if n == 0 {
+        // A static model: G = D at every frequency.
+        return vec![d; w.len()];
+    }
     w.iter()
         .map(|&wk| {
             let mut m = a.clone();

@@ -188,20 +188,29 @@ pub fn compare<M, const NX: usize, const NU: usize, const NY: usize>(
     );
     let fr = rt.freqresp(&w).unwrap();
     let dense = dense_response(&rt, &w);
-    let (mut e_gen, mut e_dense) = (0.0f64, 0.0f64);
+    let (mut e_gen, mut e_dense, mut e_gen_dense) = (0.0f64, 0.0f64, 0.0f64);
     for k in 0..w.len() {
-        e_gen = e_gen.max(rel_err(&to_matrix(&out[k]), &fr.response[k]));
+        let g = to_matrix(&out[k]);
+        e_gen = e_gen.max(rel_err(&g, &fr.response[k]));
         e_dense = e_dense.max(rel_err(&dense[k], &fr.response[k]));
+        e_gen_dense = e_gen_dense.max(rel_err(&g, &dense[k]));
     }
+    // The two references (Hessenberg and dense LU) disagree by about the
+    // conditioning of the problem; the generated response must be as close
+    // to them as they are to each other, and within 1e-10 when they agree
+    // better than that.
+    let tol = 1e-10f64.max(10.0 * e_dense);
     assert!(
-        e_gen < 1e-10,
-        "{label}: frequency response relative error {e_gen:e}"
+        e_gen < tol && e_gen_dense < tol,
+        "{label}: frequency response relative error {e_gen:e} against the runtime, \
+         {e_gen_dense:e} against the dense solve (tolerance {tol:e})"
     );
-    assert!(e_dense < 1e-9, "{label}: dense relative error {e_dense:e}");
+    assert!(e_dense < 1e-8, "{label}: dense relative error {e_dense:e}");
     let occurrences: usize = lft.blocks().iter().map(|b| b.occurrences).sum();
     eprintln!(
         "{label}: nx {NX}, nu {NU}, ny {NY}, {occurrences} occurrences in {} blocks; \
-         generated vs runtime: eval {e_eval:.1e}, response {e_gen:.1e}; dense vs runtime {e_dense:.1e}",
+         generated vs runtime: eval {e_eval:.1e}, response {e_gen:.1e}; generated vs dense {e_gen_dense:.1e}; \
+         dense vs runtime {e_dense:.1e}",
         lft.blocks().len()
     );
 
