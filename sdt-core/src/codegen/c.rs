@@ -1344,7 +1344,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
 
     // y += a x, the terms of the loop solve and of the output product.
     let axpy_used = plan.nk() > 0
-        && (plan.out_terms.iter().any(|t| !t.is_empty())
+        && (!plan.out_terms.is_empty()
             || plan.steps.iter().any(|step| match step {
                 Step::Row { deps, .. } => !deps.is_empty(),
                 Step::Scc { deps, .. } => !deps.is_empty(),
@@ -1436,15 +1436,12 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                     s,
                     "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        int s2;"
                 );
-                let loop_table: Vec<_> = loop_entries
-                    .iter()
-                    .map(|&(a, b, v)| (a, b, blocks[b], v))
-                    .collect();
+                let loop_table = loop_entries;
                 entries(
                     &mut s,
                     "loop",
                     "int a, b, k; double v;",
-                    &loop_table,
+                    loop_table,
                     |&(a, b, k, v)| format!("{{{a}, {b}, {k}, {}}}", lit(v)),
                 );
                 entries(&mut s, "init", "int a, k; double v;", init, |&(a, k, v)| {
@@ -1498,15 +1495,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         s,
         "    for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nu}; ++j) {{\n            out->d[i][j] = {p}_D0[i][j];\n        }}\n    }}"
     );
-    // out_rows: (row of [xd; y], first term, end of terms) for the rows with terms.
-    let mut out_rows = Vec::new();
-    let mut out_terms = Vec::new();
-    for (row, terms) in plan.out_terms.iter().enumerate() {
-        if !terms.is_empty() {
-            out_rows.push((row, out_terms.len(), out_terms.len() + terms.len()));
-            out_terms.extend_from_slice(terms);
-        }
-    }
+    let (out_rows, out_terms) = (&plan.out_rows, &plan.out_terms);
     if !out_rows.is_empty() && nk > 0 {
         s.push_str("    {\n        double acc[");
         let _ = writeln!(s, "{nk}];");
@@ -1515,14 +1504,14 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
             &mut s,
             "out_rows",
             "int row, first, end;",
-            &out_rows,
+            out_rows,
             |&(r, a, b)| format!("{{{r}, {a}, {b}}}"),
         );
         entries(
             &mut s,
             "out_terms",
             "int j; double v;",
-            &out_terms,
+            out_terms,
             |&(j, v)| format!("{{{j}, {}}}", lit(v)),
         );
         let nkx = plan.nk_x();

@@ -93,13 +93,13 @@ pub(crate) enum Step {
     },
     /// A strongly connected set of occurrences `rows` (blocks `blocks`):
     /// `(I - D22_bb Delta_b) t = r + sum coef w[j]`, then `w[rows[a]] = d t[a]`.
-    /// `loop_entries`: `(a, b, D22[rows[a]][rows[b]])` nonzero;
+    /// `loop_entries`: `(a, b, blocks[b], D22[rows[a]][rows[b]])` nonzero;
     /// `init`: `(a, k, value)`, `k` indexing [`Plan::cols`]; `deps`:
     /// `(a, j, coef)` with `j` outside.
     Scc {
         rows: Vec<usize>,
         blocks: Vec<usize>,
-        loop_entries: Vec<(usize, usize, f64)>,
+        loop_entries: Vec<(usize, usize, usize, f64)>,
         init: Vec<(usize, usize, f64)>,
         deps: Vec<(usize, usize, f64)>,
     },
@@ -124,8 +124,11 @@ pub(crate) struct Plan {
     /// `[C2 D21]` has a nonzero entry.
     pub cols: Vec<usize>,
     pub steps: Vec<Step>,
-    /// Per row of `[xd; y]`: the nonzero `(k, [B2; D12][row][k])`.
-    pub out_terms: Vec<Vec<(usize, f64)>>,
+    /// The rows of `[xd; y]` that `W` changes: `(row, first, end)`, their
+    /// terms being `out_terms[first..end]`.
+    pub out_rows: Vec<(usize, usize, usize)>,
+    /// The nonzero `(k, [B2; D12][row][k])`, row after row.
+    pub out_terms: Vec<(usize, f64)>,
 }
 
 impl Plan {
@@ -252,11 +255,11 @@ impl Plan {
                 let mut deps = Vec::new();
                 for (a, &i) in comp.iter().enumerate() {
                     init.extend(init_of(i).into_iter().map(|(k, v)| (a, k, v)));
-                    for j in 0..nw {
+                    for (j, &block) in occ_block.iter().enumerate() {
                         let v = d22(i, j);
                         if v != 0.0 {
                             match local(j) {
-                                Some(b) => loop_entries.push((a, b, v)),
+                                Some(b) => loop_entries.push((a, b, block, v)),
                                 None => deps.push((a, j, v)),
                             }
                         }
@@ -271,14 +274,18 @@ impl Plan {
                 });
             }
         }
-        let out_terms = (0..nx + ny)
-            .map(|row| {
+        let (mut out_rows, mut out_terms) = (Vec::new(), Vec::new());
+        for row in 0..nx + ny {
+            let first = out_terms.len();
+            out_terms.extend(
                 (0..nw)
                     .filter(|&k| m[(row, nc + k)] != 0.0)
-                    .map(|k| (k, m[(row, nc + k)]))
-                    .collect()
-            })
-            .collect();
+                    .map(|k| (k, m[(row, nc + k)])),
+            );
+            if out_terms.len() > first {
+                out_rows.push((row, first, out_terms.len()));
+            }
+        }
         let m0 = m.view((0, 0), (nx + ny, nc)).clone_owned();
         Ok(Plan {
             camel: camel_case(&model.name),
@@ -294,6 +301,7 @@ impl Plan {
             m0,
             cols,
             steps,
+            out_rows,
             out_terms,
         })
     }

@@ -253,15 +253,12 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                     "        {{\n            // Occurrences {rows:?} depend on one another:\n            \
                      // (I - D22 Delta) t = r over them, then w = Delta t."
                 );
-                let entries: Vec<_> = loop_entries
-                    .iter()
-                    .map(|&(a, b, v)| (a, b, blocks[b], v))
-                    .collect();
+                let entries = loop_entries;
                 table(
                     &mut s,
                     "LOOP",
                     "(usize, usize, usize, f64)",
-                    &entries,
+                    entries,
                     |&(a, b, k, v)| format!("({a}, {b}, {k}, {})", lit(v)),
                 );
                 table(&mut s, "INIT", "(usize, usize, f64)", init, |&(a, k, v)| {
@@ -293,15 +290,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str(
         "        out.a = A0;\n        out.b = B0;\n        out.c = C0;\n        out.d = D0;\n",
     );
-    // OUT_ROWS: (row of [xd; y], first term, end of terms) for the rows with terms.
-    let mut out_rows = Vec::new();
-    let mut out_terms = Vec::new();
-    for (row, terms) in plan.out_terms.iter().enumerate() {
-        if !terms.is_empty() {
-            out_rows.push((row, out_terms.len(), out_terms.len() + terms.len()));
-            out_terms.extend_from_slice(terms);
-        }
-    }
+    let (out_rows, out_terms) = (&plan.out_rows, &plan.out_terms);
     if !out_rows.is_empty() && nk > 0 {
         s.push_str("        {\n");
         table(&mut s, "COLS", "usize", &plan.cols, |c| c.to_string());
@@ -309,16 +298,12 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
             &mut s,
             "OUT_ROWS",
             "(usize, usize, usize)",
-            &out_rows,
+            out_rows,
             |&(r, a, b)| format!("({r}, {a}, {b})"),
         );
-        table(
-            &mut s,
-            "OUT_TERMS",
-            "(usize, f64)",
-            &out_terms,
-            |&(j, v)| format!("({j}, {})", lit(v)),
-        );
+        table(&mut s, "OUT_TERMS", "(usize, f64)", out_terms, |&(j, v)| {
+            format!("({j}, {})", lit(v))
+        });
         let _ = writeln!(
             s,
             "            for &(row, first, end) in OUT_ROWS.iter() {{\n                \
