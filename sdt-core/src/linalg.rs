@@ -81,6 +81,28 @@ pub fn svd(m: &DMatrix<f64>) -> Option<Svd> {
     })
 }
 
+/// The left singular vectors (`rows x rows`, orthogonal) and the singular
+/// values (descending) of `m`, without the right singular vectors: for a
+/// wide matrix this costs `O(rows^2 cols)` where [`svd`] costs
+/// `O(cols^3)`. `None` as for [`svd`].
+pub fn left_svd(m: &DMatrix<f64>) -> Option<(DMatrix<f64>, Vec<f64>)> {
+    let (rows, cols) = m.shape();
+    if rows > cols || rows == 0 {
+        return svd(m).map(|d| (d.u, d.singular_values));
+    }
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let f = faer::Mat::<f64>::from_fn(rows, cols, |i, j| m[(i, j)]);
+    // Thin: U is rows x rows here, V only cols x rows.
+    let d = f.thin_svd().ok()?;
+    let (u, s) = (d.U(), d.S().column_vector());
+    Some((
+        DMatrix::from_fn(rows, rows, |i, j| u[(i, j)]),
+        (0..rows).map(|k| s[k]).collect(),
+    ))
+}
+
 /// Eigenvalues of a square matrix, by faer (its implicit QR converges on
 /// matrices where nalgebra's Schur iteration does not, e.g. undamped
 /// structural models). `None` if it fails or the matrix is not finite.
@@ -153,5 +175,31 @@ mod tests {
         let d = svd(&r).unwrap();
         assert_eq!(d.u.shape(), (3, 3));
         assert!(d.singular_values[0] > 8.0 && d.singular_values[1] < 1e-14);
+    }
+
+    /// `left_svd` of a wide matrix: U orthogonal, `m m^T = U S^2 U^T`, and
+    /// the singular values of the full SVD; of a tall one, the full SVD's.
+    #[test]
+    fn left_svd_agrees_with_the_full_svd() {
+        let m = DMatrix::from_fn(4, 9, |i, j| {
+            ((3 * i + 7 * j) % 11) as f64 - 5.0 + 0.1 * (i * j) as f64
+        });
+        let (u, s) = left_svd(&m).unwrap();
+        let full = svd(&m).unwrap();
+        assert_eq!(u.shape(), (4, 4));
+        for (a, b) in s.iter().zip(&full.singular_values) {
+            assert!((a - b).abs() < 1e-13 * full.singular_values[0]);
+        }
+        assert!((u.transpose() * &u - DMatrix::identity(4, 4)).norm() < 1e-14);
+        let s2 = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            4,
+            s.iter().map(|x| x * x),
+        ));
+        let mmt = &m * m.transpose();
+        assert!((&u * s2 * u.transpose() - &mmt).norm() < 1e-13 * mmt.norm());
+        let (u_tall, s_tall) = left_svd(&m.transpose()).unwrap();
+        assert_eq!(u_tall.shape(), (9, 9));
+        assert_eq!(s_tall.len(), 4);
+        assert!(left_svd(&DMatrix::from_element(2, 3, f64::NAN)).is_none());
     }
 }

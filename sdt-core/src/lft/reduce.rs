@@ -50,6 +50,10 @@ struct Partitioned {
     ny: usize,
     /// Sizes: states first, then one per block.
     sizes: Vec<usize>,
+    /// Frobenius norm of `m` before any reduction: the scale of the rank
+    /// tolerance (orthogonal changes of coordinates keep the norm, and
+    /// dropping rows and columns only lowers it).
+    scale: f64,
 }
 
 impl Partitioned {
@@ -77,8 +81,13 @@ impl Partitioned {
             return false;
         }
         let (rows, cols) = (self.rows(g), self.cols(g));
-        let other_cols: Vec<usize> = (0..self.m.ncols()).filter(|c| !cols.contains(c)).collect();
-        let other_rows: Vec<usize> = (0..self.m.nrows()).filter(|c| !rows.contains(c)).collect();
+        // rows and cols are contiguous ranges.
+        let other_cols: Vec<usize> = (0..self.m.ncols())
+            .filter(|c| !(cols[0]..cols[0] + r).contains(c))
+            .collect();
+        let other_rows: Vec<usize> = (0..self.m.nrows())
+            .filter(|c| !(rows[0]..rows[0] + r).contains(c))
+            .collect();
         let a = submatrix(&self.m, &rows, &cols);
         let (a, b) = if dual {
             (
@@ -90,7 +99,7 @@ impl Partitioned {
         };
         // Relative to the whole constant matrix: a block whose coupling is
         // round-off compared with the model is not coupled.
-        let abs_tol = tol * self.m.norm().max(norm2(&a));
+        let abs_tol = tol * self.scale.max(norm2(&a));
         let (q, kept) = controllable_staircase(&a, &b, abs_tol);
         if kept == r {
             return false;
@@ -134,8 +143,10 @@ impl Lft {
     }
 
     fn reduce_groups(&self, tol: f64, states: bool) -> Result<LftReduction> {
+        let m = self.m();
         let mut p = Partitioned {
-            m: self.m(),
+            scale: m.norm(),
+            m,
             nu: self.nu,
             ny: self.ny,
             sizes: std::iter::once(self.nx())

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
-use crate::linalg::{block_diag, checked_inverse, select_rows};
+use crate::linalg::{block_diag, checked_inverse, select_cols, select_rows};
 
 /// A model split into external channels (the first `nu` inputs, `ny`
 /// outputs) and pass-through channels (the rest).
@@ -141,19 +141,27 @@ pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Re
     if conns.is_empty() {
         return Ok(sys.clone());
     }
-    // The loop involves only the outputs that feed a connection.
+    // The loop involves only the outputs that feed a connection, and
+    // changes only the inputs that a connection drives: with K the gains
+    // from the first to the second, everything below costs
+    // O(n * connections) per row instead of dense products over all inputs.
     let mut loop_outputs: Vec<usize> = conns.iter().map(|c| c.output).collect();
     loop_outputs.sort_unstable();
     loop_outputs.dedup();
-    let mut k = DMatrix::zeros(sys.nu(), loop_outputs.len());
+    let mut loop_inputs: Vec<usize> = conns.iter().map(|c| c.input).collect();
+    loop_inputs.sort_unstable();
+    loop_inputs.dedup();
+    let mut k = DMatrix::zeros(loop_inputs.len(), loop_outputs.len());
     for c in conns {
+        let i = loop_inputs.binary_search(&c.input).expect("listed above");
         let j = loop_outputs.binary_search(&c.output).expect("listed above");
-        k[(c.input, j)] += c.gain;
+        k[(i, j)] += c.gain;
     }
     let c_s = select_rows(&sys.c, &loop_outputs);
     let d_s = select_rows(&sys.d, &loop_outputs);
-    // y_S = (I - D_S K)^-1 (C_S x + D_S v)
-    let loop_matrix = DMatrix::identity(loop_outputs.len(), loop_outputs.len()) - &d_s * &k;
+    // y_S = (I - D_S K)^-1 (C_S x + D_S v), D_S K over the driven inputs only.
+    let d_sk = select_cols(&d_s, &loop_inputs) * &k;
+    let loop_matrix = DMatrix::identity(loop_outputs.len(), loop_outputs.len()) - d_sk;
     let inv = checked_inverse(&loop_matrix).map_err(|cond| Error::Singular {
         context: format!("{context}: algebraic loop I - D K"),
         channels: loop_outputs
@@ -162,14 +170,18 @@ pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Re
             .collect(),
         cond,
     })?;
-    let g = &k * inv; // u = v + G (C_S x + D_S v)
-    let input_map = DMatrix::identity(sys.nu(), sys.nu()) + &g * &d_s;
+    // u = v + G (C_S x + D_S v) with G = K inv nonzero on the driven inputs:
+    // u_L = v_L + G_L (C_S x + D_S v), the other inputs unchanged.
+    let g = &k * inv;
     let gc = &g * &c_s;
+    let gd = &g * &d_s;
+    let b_l = select_cols(&sys.b, &loop_inputs);
+    let d_l = select_cols(&sys.d, &loop_inputs);
     Ok(StateSpace::from_parts(
-        &sys.a + &sys.b * &gc,
-        &sys.b * &input_map,
-        &sys.c + &sys.d * &gc,
-        &sys.d * &input_map,
+        &sys.a + &b_l * &gc,
+        &sys.b + &b_l * &gd,
+        &sys.c + &d_l * &gc,
+        &sys.d + &d_l * &gd,
         sys.inputs.clone(),
         sys.outputs.clone(),
     ))

@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::Result;
-use crate::linalg::{norm2, svd};
+use crate::linalg::{left_svd, norm2};
 
 /// Default relative rank tolerance of the staircase: a singular value below
 /// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` is zero.
@@ -18,10 +18,10 @@ pub const DEFAULT_TOL: f64 = 1e-10;
 /// everything (`r` = rows), so nothing is removed on bad numbers.
 fn range_basis(z: &DMatrix<f64>, tol: f64) -> (DMatrix<f64>, usize) {
     let rows = z.nrows();
-    match svd(z) {
-        Some(d) => {
-            let rank = d.singular_values.iter().filter(|&&s| s > tol).count();
-            (d.u, rank)
+    match left_svd(z) {
+        Some((u, singular_values)) => {
+            let rank = singular_values.iter().filter(|&&s| s > tol).count();
+            (u, rank)
         }
         None => (DMatrix::identity(rows, rows), rows),
     }
