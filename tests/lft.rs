@@ -281,3 +281,56 @@ fn errors_name_the_parameter() {
     let m3 = Lft::constant(DMatrix::identity(3, 3)).unwrap();
     assert!(matches!((&m2 + &m3).build(), Err(Error::Dimension { .. })));
 }
+
+/// `append_all` (by halves) is the one-after-the-other append: the same
+/// channels and, at random points, the same A, B, C, D; with no others it
+/// is the model itself.
+#[test]
+fn append_all_is_repeated_append() {
+    let (m, k, c) = params();
+    let (lm, lk, lc) = (Lft::parameter(&m), Lft::parameter(&k), Lft::parameter(&c));
+    let osc = Lft::from(
+        StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.2]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap(),
+    );
+    let parts = [
+        (&lm * &lk + 1.0).build().unwrap(),
+        (&lk / &lm).build().unwrap(),
+        osc,
+        (&lc * &lm - &lk).build().unwrap(),
+        (&lm * &lm).build().unwrap(),
+    ];
+    let sequential = parts[1..]
+        .iter()
+        .fold(parts[0].clone(), |acc, p| acc.append(p).unwrap());
+    let halves = parts[0].append_all(&parts[1..]).unwrap();
+    assert_eq!(
+        (halves.nu(), halves.ny(), halves.nx()),
+        (sequential.nu(), sequential.ny(), sequential.nx())
+    );
+    assert_eq!(halves.delta_size(), sequential.delta_size());
+    let mut rng = StdRng::seed_from_u64(11);
+    for _ in 0..20 {
+        let v = draw(&mut rng, &[&m, &k, &c]);
+        let point = [("m", v[0]), ("k", v[1]), ("c", v[2])];
+        let (a, b) = (
+            halves.eval(&point).unwrap(),
+            sequential.eval(&point).unwrap(),
+        );
+        for (x, y) in [
+            (a.a(), b.a()),
+            (a.b(), b.b()),
+            (a.c(), b.c()),
+            (a.d(), b.d()),
+        ] {
+            assert!(rel_err(x, y) < 1e-14, "{}", rel_err(x, y));
+        }
+    }
+    let alone = parts[2].append_all(&[]).unwrap();
+    assert_eq!(alone.m(), parts[2].m());
+}

@@ -328,14 +328,15 @@ impl Tree<'_> {
             children.push(self.jointed_subtree(j)?);
         }
         // block channels: [joint ports (6 each); ext ports (6 each); parent (6)?]
-        let mut model = block;
         let nj = joints.len();
-        let nb = model.nu();
+        let nb = block.nu();
         let mut offsets = Vec::with_capacity(nj);
+        let mut next = nb;
         for c in &children {
-            offsets.push(model.nu());
-            model = model.append(c)?;
+            offsets.push(next);
+            next += c.nu();
         }
+        let model = block.append_all(&children)?;
         let mut connections = Vec::new();
         let (mut keep_in, mut keep_out): (Vec<usize>, Vec<usize>) = (
             (6 * nj..6 * (nj + ext.len())).collect(),

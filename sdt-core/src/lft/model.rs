@@ -266,6 +266,14 @@ impl Lft {
         self.combined(other, sys, self.nu + other.nu, self.ny + other.ny, false)
     }
 
+    /// `self` then `others` appended in order (block diagonal, inputs and
+    /// outputs stacked), as pairs of halves: `O(s^2 log n)` for a total
+    /// size `s`, where appending one after the other costs `O(s^2 n)`.
+    pub fn append_all(&self, others: &[Lft]) -> Result<Lft> {
+        let models: Vec<&Lft> = std::iter::once(self).chain(others).collect();
+        append_halves(&models)
+    }
+
     /// Vertical concatenation `[self; other]` (shared inputs).
     pub fn stack_outputs(&self, other: &Lft) -> Result<Lft> {
         let sys = interconnect::combine(self.split(), other.split(), true, None)?;
@@ -618,5 +626,17 @@ impl Lft {
             .zip(per_block)
             .flat_map(|(b, &d)| std::iter::repeat_n(d, b.occurrences))
             .collect()
+    }
+}
+
+/// `models` appended in order, by halves.
+fn append_halves(models: &[&Lft]) -> Result<Lft> {
+    match models {
+        [] => Err(Error::dimension("appending models", "no models")),
+        [one] => Ok((*one).clone()),
+        _ => {
+            let (left, right) = models.split_at(models.len() / 2);
+            append_halves(left)?.append(&append_halves(right)?)
+        }
     }
 }

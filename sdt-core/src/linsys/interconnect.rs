@@ -226,49 +226,62 @@ pub(crate) fn combine(
     } else {
         a.ny + b.ny
     };
-    // Column k of in_map says which stacked inputs new input k drives;
-    // row k of out_map which stacked outputs new output k sums.
-    let mut in_map = DMatrix::zeros(sys.nu(), nu_ext + pass_in.len());
+    // New input k drives the stacked inputs drives[k] (two of them when
+    // shared); new output k is the sum of sign * stacked output over sums[k].
+    // Both are selections, so the new matrices are gathered, not multiplied.
+    let mut drives: Vec<Vec<usize>> = Vec::with_capacity(nu_ext + pass_in.len());
     let mut inputs = Vec::with_capacity(nu_ext + pass_in.len());
     for i in 0..a.nu {
-        in_map[(s.input(0, i), i)] = 1.0;
+        drives.push(vec![s.input(0, i)]);
         inputs.push(sys.inputs[s.input(0, i)].clone());
     }
     for i in 0..b.nu {
-        let k = if shared_inputs { i } else { a.nu + i };
-        in_map[(s.input(1, i), k)] = 1.0;
-        if !shared_inputs {
+        if shared_inputs {
+            drives[i].push(s.input(1, i));
+        } else {
+            drives.push(vec![s.input(1, i)]);
             inputs.push(sys.inputs[s.input(1, i)].clone());
         }
     }
-    for (k, &p) in pass_in.iter().enumerate() {
-        in_map[(p, nu_ext + k)] = 1.0;
+    for &p in &pass_in {
+        drives.push(vec![p]);
         inputs.push(sys.inputs[p].clone());
     }
-    let mut out_map = DMatrix::zeros(ny_ext + pass_out.len(), sys.ny());
+    let mut sums: Vec<Vec<(usize, f64)>> = Vec::with_capacity(ny_ext + pass_out.len());
     let mut outputs = Vec::with_capacity(ny_ext + pass_out.len());
     for i in 0..a.ny {
-        out_map[(i, s.output(0, i))] = 1.0;
+        sums.push(vec![(s.output(0, i), 1.0)]);
         outputs.push(sys.outputs[s.output(0, i)].clone());
     }
     for i in 0..b.ny {
         match summed_outputs {
-            Some(sign) => out_map[(i, s.output(1, i))] = sign,
+            Some(sign) => sums[i].push((s.output(1, i), sign)),
             None => {
-                out_map[(a.ny + i, s.output(1, i))] = 1.0;
+                sums.push(vec![(s.output(1, i), 1.0)]);
                 outputs.push(sys.outputs[s.output(1, i)].clone());
             }
         }
     }
-    for (k, &p) in pass_out.iter().enumerate() {
-        out_map[(ny_ext + k, p)] = 1.0;
+    for &p in &pass_out {
+        sums.push(vec![(p, 1.0)]);
         outputs.push(sys.outputs[p].clone());
     }
+    let driven =
+        |m: &DMatrix<f64>, r: usize, k: usize| drives[k].iter().map(|&p| m[(r, p)]).sum::<f64>();
+    let summed = |m: &DMatrix<f64>, r: usize, c: usize| {
+        sums[r].iter().map(|&(q, g)| g * m[(q, c)]).sum::<f64>()
+    };
+    let n = sys.nx();
     Ok(StateSpace::from_parts(
         sys.a.clone(),
-        &sys.b * &in_map,
-        &out_map * &sys.c,
-        &out_map * &sys.d * &in_map,
+        DMatrix::from_fn(n, drives.len(), |i, k| driven(&sys.b, i, k)),
+        DMatrix::from_fn(sums.len(), n, |r, j| summed(&sys.c, r, j)),
+        DMatrix::from_fn(sums.len(), drives.len(), |r, k| {
+            sums[r]
+                .iter()
+                .map(|&(q, g)| g * driven(&sys.d, q, k))
+                .sum::<f64>()
+        }),
         inputs,
         outputs,
     ))
