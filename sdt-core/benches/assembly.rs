@@ -1,12 +1,14 @@
-//! Assembly cost against the number of bodies: a chain of N flexible
-//! panels on revolute joints (each with a mechanism and an angle parameter
-//! shared by all joints), hung from a rigid hub with a free base.
+//! Assembly cost against the number of bodies: N flexible panels on
+//! revolute joints (each with a mechanism and an angle parameter shared by
+//! all joints) on a rigid hub with a free base, either in a chain (each
+//! panel hung from the previous one's tip: the deepest tree) or in a star
+//! (every panel on the hub: the widest).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sdt_core::assembly;
 use sdt_core::spec::ModelSpec;
 
-fn chain(n: usize) -> String {
+fn model(n: usize, star: bool) -> String {
     let mut s = String::from(
         "name = \"chain\"\n[params.theta]\nnominal = 0.1\nrange = [-1, 1]\nangle = true\n",
     );
@@ -16,7 +18,7 @@ fn chain(n: usize) -> String {
             "[bodies.p{k}]\nkind = \"flexible\"\nmass = 5\ninertia = [[0.5, 0, 0], [0, 0.1, 0], [0, 0, 0.5]]\ncom = [0, 0.5, 0]\npoints = {{ P = [0, 0, 0], C = [0, 1, 0] }}\ndamping = 0.005\nmodes = [{{ omega = {w}, participation = [0, 0, 1.0, 0.8, 0, 0], shapes = {{ C = [0, 0, 0.3, 0.2, 0, 0] }} }}]\n",
             w = 3.0 + k as f64
         );
-        let parent = if k == 0 {
+        let parent = if k == 0 || star {
             "hub.A".to_string()
         } else {
             format!("p{}.C", k - 1)
@@ -32,17 +34,20 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(std::time::Duration::from_millis(200));
     group.measurement_time(std::time::Duration::from_secs(2));
-    for n in [2usize, 4, 8, 16] {
-        let spec = ModelSpec::from_toml(&chain(n), "chain.toml").unwrap();
-        let model = assembly::build(&spec, "chain.toml", std::path::Path::new(".")).unwrap();
-        eprintln!(
-            "N = {n}: {} states, theta occurs {} times",
-            model.lft.nx(),
-            model.occurrences("theta")
-        );
-        group.bench_with_input(BenchmarkId::new("flexible_chain", n), &n, |b, _| {
-            b.iter(|| assembly::build(&spec, "chain.toml", std::path::Path::new(".")).unwrap())
-        });
+    for (name, star) in [("flexible_chain", false), ("flexible_star", true)] {
+        for n in [2usize, 4, 8, 16, 32] {
+            let spec = ModelSpec::from_toml(&model(n, star), "model.toml").unwrap();
+            let dir = std::path::Path::new(".");
+            let built = assembly::build(&spec, "model.toml", dir).unwrap();
+            eprintln!(
+                "{name} N = {n}: {} states, theta occurs {} times",
+                built.lft.nx(),
+                built.occurrences("theta")
+            );
+            group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                b.iter(|| assembly::build(&spec, "model.toml", dir).unwrap())
+            });
+        }
     }
     group.finish();
 }
