@@ -839,6 +839,24 @@ static void sc_ten_mode_arrays_fr_balance(sc_ten_mode_arrays_fr_t *f)
     }
 }
 
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double sc_ten_mode_arrays_fr_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+
 static void sc_ten_mode_arrays_fr_hessenberg(sc_ten_mode_arrays_fr_t *f, const sc_ten_mode_arrays_ss_t *ss)
 {
     double v[44];
@@ -860,6 +878,7 @@ static void sc_ten_mode_arrays_fr_hessenberg(sc_ten_mode_arrays_fr_t *f, const s
         }
     }
     sc_ten_mode_arrays_fr_balance(f);
+    (void)sc_ten_mode_arrays_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < 44; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < 44; ++i) {
@@ -898,21 +917,13 @@ static void sc_ten_mode_arrays_fr_hessenberg(sc_ten_mode_arrays_fr_t *f, const s
             }
         }
         for (i = 0; i < 44; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < 44; ++j) {
-                s += f->t[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * sc_ten_mode_arrays_fr_dot(&f->t[i][k + 1], &v[k + 1], 44 - k - 1);
             for (j = k + 1; j < 44; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < 6; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < 44; ++j) {
-                s += f->c[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * sc_ten_mode_arrays_fr_dot(&f->c[i][k + 1], &v[k + 1], 44 - k - 1);
             for (j = k + 1; j < 44; ++j) {
                 f->c[i][j] -= s * v[j];
             }

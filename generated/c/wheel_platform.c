@@ -418,6 +418,24 @@ static void wheel_platform_fr_balance(wheel_platform_fr_t *f)
     }
 }
 
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double wheel_platform_fr_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+
 static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_platform_ss_t *ss)
 {
     double v[14];
@@ -439,6 +457,7 @@ static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_pla
         }
     }
     wheel_platform_fr_balance(f);
+    (void)wheel_platform_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < 14; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < 14; ++i) {
@@ -477,21 +496,13 @@ static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_pla
             }
         }
         for (i = 0; i < 14; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < 14; ++j) {
-                s += f->t[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * wheel_platform_fr_dot(&f->t[i][k + 1], &v[k + 1], 14 - k - 1);
             for (j = k + 1; j < 14; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < 12; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < 14; ++j) {
-                s += f->c[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * wheel_platform_fr_dot(&f->c[i][k + 1], &v[k + 1], 14 - k - 1);
             for (j = k + 1; j < 14; ++j) {
                 f->c[i][j] -= s * v[j];
             }

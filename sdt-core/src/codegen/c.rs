@@ -262,6 +262,24 @@ static void @P@_fr_balance(@P@_fr_t *f)
     }
 }
 
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double @P@_fr_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+
 static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
 {
     double v[@NX@];
@@ -283,6 +301,7 @@ static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
         }
     }
     @P@_fr_balance(f);
+    (void)@P@_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < @NX@; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < @NX@; ++i) {
@@ -321,21 +340,13 @@ static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
             }
         }
         for (i = 0; i < @NX@; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < @NX@; ++j) {
-                s += f->t[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * @P@_fr_dot(&f->t[i][k + 1], &v[k + 1], @NX@ - k - 1);
             for (j = k + 1; j < @NX@; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < @NY@; ++i) {
-            double s = 0.0;
-            for (j = k + 1; j < @NX@; ++j) {
-                s += f->c[i][j] * v[j];
-            }
-            s *= beta;
+            double s = beta * @P@_fr_dot(&f->c[i][k + 1], &v[k + 1], @NX@ - k - 1);
             for (j = k + 1; j < @NX@; ++j) {
                 f->c[i][j] -= s * v[j];
             }

@@ -51,24 +51,10 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
             }
         }
         // H <- H P (columns k+1..), C Q <- C Q P
-        for i in 0..NX {
-            let mut s = 0.0;
-            for j in k + 1..NX {
-                s += h[i][j] * v[j];
-            }
-            s *= beta;
-            for j in k + 1..NX {
-                h[i][j] -= s * v[j];
-            }
-        }
-        for i in 0..NY {
-            let mut s = 0.0;
-            for j in k + 1..NX {
-                s += c[i][j] * v[j];
-            }
-            s *= beta;
-            for j in k + 1..NX {
-                c[i][j] -= s * v[j];
+        for row in h.iter_mut().chain(c.iter_mut()) {
+            let s = beta * dot(&row[k + 1..], &v[k + 1..]);
+            for (x, vj) in row[k + 1..].iter_mut().zip(&v[k + 1..]) {
+                *x -= s * vj;
             }
         }
         h[k + 1][k] = alpha;
@@ -76,4 +62,21 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
             h[i][k] = 0.0;
         }
     }
+}
+
+/// `x . y` in four partial sums, so that the compiler can vectorise it.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (a, b) in xc.zip(yc) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (a, b) in xr.iter().zip(yr) {
+        s += a * b;
+    }
+    s
 }
