@@ -1447,12 +1447,11 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                     s,
                     "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        int s2;"
                 );
-                let loop_table = loop_entries;
                 entries(
                     &mut s,
                     "loop",
                     "int a, b, k; double v;",
-                    loop_table,
+                    loop_entries,
                     |&(a, b, k, v)| format!("{{{a}, {b}, {k}, {}}}", lit(v)),
                 );
                 entries(&mut s, "init", "int a, k; double v;", init, |&(a, k, v)| {
@@ -1470,8 +1469,8 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                     "        for (i = 0; i < {sz}; ++i) {{\n            for (j = 0; j < {sz}; ++j) {{\n                l[i][j] = i == j ? 1.0 : 0.0;\n            }}\n            \
                      for (c = 0; c < {nk}; ++c) {{\n                t[i][c] = 0.0;\n            }}\n        }}"
                 );
-                if !loop_table.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", loop_table.len());
+                if !loop_entries.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", loop_entries.len());
                 }
                 if !init.is_empty() {
                     let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].a][init[i].k] = init[i].v;\n        }}", init.len());

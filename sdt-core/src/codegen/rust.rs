@@ -253,12 +253,11 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                     "        {{\n            // Occurrences {rows:?} depend on one another:\n            \
                      // (I - D22 Delta) t = r over them, then w = Delta t."
                 );
-                let entries = loop_entries;
                 table(
                     &mut s,
                     "LOOP",
                     "(usize, usize, usize, f64)",
-                    entries,
+                    loop_entries,
                     |&(a, b, k, v)| format!("({a}, {b}, {k}, {})", lit(v)),
                 );
                 table(&mut s, "INIT", "(usize, usize, f64)", init, |&(a, k, v)| {
