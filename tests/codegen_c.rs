@@ -50,6 +50,19 @@ fn gcc(dir: &Path, args: &[&str]) {
     );
 }
 
+/// Builds `main` (the harness) against `NAME.c` in `dir`, runs it and
+/// returns the numbers it printed, one per line.
+fn run_harness(dir: &Path, name: &str, main: &str) -> Vec<f64> {
+    std::fs::write(dir.join("main.c"), main).unwrap();
+    gcc(dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
+    let out = Command::new(dir.join("main")).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    text.lines()
+        .map(|l| l.trim().parse::<f64>().unwrap())
+        .collect()
+}
+
 fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     let diff = (a - b).norm();
     if diff == 0.0 {
@@ -232,12 +245,7 @@ fn check(name: &str) -> Worst {
         );
     }
     main.push_str("    return 0;\n}\n");
-    std::fs::write(dir.join("main.c"), main).unwrap();
-    gcc(&dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
-    let out = Command::new(dir.join("main")).output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut numbers = text.lines().map(|l| l.trim().parse::<f64>().unwrap());
+    let mut numbers = run_harness(&dir, name, &main).into_iter();
     let mut next = |r: usize, c: usize| -> DMatrix<f64> {
         DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
     };
@@ -360,12 +368,7 @@ fn check_constant<const N: usize, const U: usize, const Y: usize>(
         wfs = list(w_few),
         freq = freq_calls(name, w.len(), w_few.len(), Y * U),
     );
-    std::fs::write(dir.join("main.c"), main).unwrap();
-    gcc(&dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
-    let out = Command::new(dir.join("main")).output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut numbers = text.lines().map(|l| l.trim().parse::<f64>().unwrap());
+    let mut numbers = run_harness(&dir, name, &main).into_iter();
     let mut next = |r: usize, c: usize| -> DMatrix<f64> {
         DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
     };

@@ -148,6 +148,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     (void)i;
     (void)j;
     (void)c;
+    (void)chaser_arm_axpy;
     {
         /* 96 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

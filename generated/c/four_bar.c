@@ -115,6 +115,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     (void)i;
     (void)j;
     (void)c;
+    (void)four_bar_axpy;
     {
         /* 4 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

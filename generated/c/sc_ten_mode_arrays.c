@@ -279,6 +279,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     (void)i;
     (void)j;
     (void)c;
+    (void)sc_ten_mode_arrays_axpy;
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

@@ -223,6 +223,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     (void)i;
     (void)j;
     (void)c;
+    (void)sc_two_arrays_axpy;
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

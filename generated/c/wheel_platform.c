@@ -164,6 +164,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     (void)i;
     (void)j;
     (void)c;
+    (void)wheel_platform_axpy;
     {
         /* occurrence 0 */
         double t[8];

@@ -191,9 +191,9 @@ impl Model<0, 1, 9> for FourBar {
                     rt::axpy(v, &w[j], &mut acc);
                 }
                 if row < NX {
-                    rt::scatter_add(&acc, &COLS, 0, &mut out.a[row], &mut out.b[row]);
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
                 } else {
-                    rt::scatter_add(&acc, &COLS, 0, &mut out.c[row - NX], &mut out.d[row - NX]);
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
                 }
             }
         }

@@ -619,9 +619,9 @@ impl Model<44, 8, 6> for ScTenModeArrays {
                     rt::axpy(v, &w[j], &mut acc);
                 }
                 if row < NX {
-                    rt::scatter_add(&acc, &COLS, 20, &mut out.a[row], &mut out.b[row]);
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
                 } else {
-                    rt::scatter_add(&acc, &COLS, 20, &mut out.c[row - NX], &mut out.d[row - NX]);
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
                 }
             }
         }

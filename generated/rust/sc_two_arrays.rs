@@ -509,9 +509,9 @@ impl Model<16, 8, 6> for ScTwoArrays {
                     rt::axpy(v, &w[j], &mut acc);
                 }
                 if row < NX {
-                    rt::scatter_add(&acc, &COLS, 12, &mut out.a[row], &mut out.b[row]);
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
                 } else {
-                    rt::scatter_add(&acc, &COLS, 12, &mut out.c[row - NX], &mut out.d[row - NX]);
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
                 }
             }
         }

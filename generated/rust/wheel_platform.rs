@@ -261,9 +261,9 @@ impl Model<14, 6, 12> for WheelPlatform {
                     rt::axpy(v, &w[j], &mut acc);
                 }
                 if row < NX {
-                    rt::scatter_add(&acc, &COLS, 8, &mut out.a[row], &mut out.b[row]);
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
                 } else {
-                    rt::scatter_add(&acc, &COLS, 8, &mut out.c[row - NX], &mut out.d[row - NX]);
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
                 }
             }
         }

@@ -1354,19 +1354,11 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     }
 
     // y += a x, the terms of the loop solve and of the output product.
-    let axpy_used = plan.nk() > 0
-        && (!plan.out_terms.is_empty()
-            || plan.steps.iter().any(|step| match step {
-                Step::Row { deps, .. } => !deps.is_empty(),
-                Step::Scc { deps, .. } => !deps.is_empty(),
-            }));
-    if axpy_used {
-        let _ = writeln!(
-            s,
-            "\nstatic void {p}_axpy(int n, double a, const double *x, double *y)\n{{\n    int k;\n    \
-             for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
-        );
-    }
+    let _ = writeln!(
+        s,
+        "\nstatic void {p}_axpy(int n, double a, const double *x, double *y)\n{{\n    int k;\n    \
+         for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
+    );
 
     // eval
     let nk = plan.nk();
@@ -1397,7 +1389,11 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
             lit(b.half_width)
         );
     }
-    s.push_str("    (void)i;\n    (void)j;\n    (void)c;\n");
+    // Not every model uses all of them (ISO C warns on unused ones).
+    let _ = writeln!(
+        s,
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;"
+    );
     for step in &plan.steps {
         match step {
             Step::Row {

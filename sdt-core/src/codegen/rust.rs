@@ -308,9 +308,8 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
             "            for &(row, first, end) in OUT_ROWS.iter() {{\n                \
              let mut acc = [0.0f64; {nk}];\n                \
              for &(j, v) in OUT_TERMS[first..end].iter() {{\n                    rt::axpy(v, &w[j], &mut acc);\n                }}\n                \
-             if row < NX {{\n                    rt::scatter_add(&acc, &COLS, {nkx}, &mut out.a[row], &mut out.b[row]);\n                }} else {{\n                    \
-             rt::scatter_add(&acc, &COLS, {nkx}, &mut out.c[row - NX], &mut out.d[row - NX]);\n                }}\n            }}\n        }}",
-            nkx = plan.nk_x()
+             if row < NX {{\n                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);\n                }} else {{\n                    \
+             rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);\n                }}\n            }}\n        }}"
         );
     }
     s.push_str("        status\n    }\n\n");

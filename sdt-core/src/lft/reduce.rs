@@ -10,6 +10,8 @@
 //! The same argument on the state block (with `1/s` in place of `delta`) is
 //! the minimal realisation.
 
+use std::ops::Range;
+
 use nalgebra::DMatrix;
 
 use super::model::{DeltaBlock, Lft};
@@ -57,21 +59,24 @@ struct Partitioned {
 }
 
 impl Partitioned {
-    fn rows(&self, g: usize) -> Vec<usize> {
+    /// The rows of group `g` in `m` (states: `xd`; a block: its `z`).
+    fn rows(&self, g: usize) -> Range<usize> {
         let start = if g == 0 {
             0
         } else {
             self.sizes[0] + self.ny + self.sizes[1..g].iter().sum::<usize>()
         };
-        (start..start + self.sizes[g]).collect()
+        start..start + self.sizes[g]
     }
-    fn cols(&self, g: usize) -> Vec<usize> {
+
+    /// The columns of group `g` in `m` (states: `x`; a block: its `w`).
+    fn cols(&self, g: usize) -> Range<usize> {
         let start = if g == 0 {
             0
         } else {
             self.sizes[0] + self.nu + self.sizes[1..g].iter().sum::<usize>()
         };
-        (start..start + self.sizes[g]).collect()
+        start..start + self.sizes[g]
     }
 
     /// Controllability (`dual = false`) or observability reduction of group `g`; returns whether it shrank.
@@ -80,21 +85,21 @@ impl Partitioned {
         if r == 0 {
             return false;
         }
-        let (rows, cols) = (self.rows(g), self.cols(g));
-        // rows and cols are contiguous ranges.
-        let other_cols: Vec<usize> = (0..self.m.ncols())
-            .filter(|c| !(cols[0]..cols[0] + r).contains(c))
-            .collect();
-        let other_rows: Vec<usize> = (0..self.m.nrows())
-            .filter(|c| !(rows[0]..rows[0] + r).contains(c))
-            .collect();
+        let (row_range, col_range) = (self.rows(g), self.cols(g));
+        let outside = |range: &Range<usize>, n: usize| -> Vec<usize> {
+            (0..n).filter(|i| !range.contains(i)).collect()
+        };
+        let rows: Vec<usize> = row_range.clone().collect();
+        let cols: Vec<usize> = col_range.clone().collect();
         let a = submatrix(&self.m, &rows, &cols);
         let (a, b) = if dual {
+            let other_rows = outside(&row_range, self.m.nrows());
             (
                 a.transpose(),
                 submatrix(&self.m, &other_rows, &cols).transpose(),
             )
         } else {
+            let other_cols = outside(&col_range, self.m.ncols());
             (a, submatrix(&self.m, &rows, &other_cols))
         };
         // Relative to the whole constant matrix: a block whose coupling is
@@ -113,14 +118,8 @@ impl Partitioned {
         for (k, &j) in cols.iter().enumerate() {
             self.m.set_column(j, &block_cols.column(k));
         }
-        let drop_rows = &rows[kept..];
-        let drop_cols = &cols[kept..];
-        let keep_rows: Vec<usize> = (0..self.m.nrows())
-            .filter(|i| !drop_rows.contains(i))
-            .collect();
-        let keep_cols: Vec<usize> = (0..self.m.ncols())
-            .filter(|j| !drop_cols.contains(j))
-            .collect();
+        let keep_rows = outside(&(row_range.start + kept..row_range.end), self.m.nrows());
+        let keep_cols = outside(&(col_range.start + kept..col_range.end), self.m.ncols());
         self.m = submatrix(&self.m, &keep_rows, &keep_cols);
         self.sizes[g] = kept;
         true

@@ -176,19 +176,17 @@ pub fn axpy<const N: usize>(a: f64, x: &[f64; N], y: &mut [f64; N]) {
     }
 }
 
-/// Adds `acc`, a row of `[B2; D12] W` on the columns `cols` of `[x; u]`
-/// (sorted; the first `nk_x` are state columns), into the row
-/// `[x_row u_row]` of `[A B]` or `[C D]`.
+/// Adds `acc`, a row of `[B2; D12] W` on the columns `cols` of `[x; u]`,
+/// into the row `[x_row u_row]` of `[A B]` or `[C D]`.
 #[inline]
 pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
     acc: &[f64; K],
     cols: &[usize; K],
-    nk_x: usize,
     x_row: &mut [f64; NX],
     u_row: &mut [f64; NU],
 ) {
-    for (k, (&c, &v)) in cols.iter().zip(acc).enumerate() {
-        if k < nk_x {
+    for (&c, &v) in cols.iter().zip(acc) {
+        if c < NX {
             x_row[c] += v;
         } else {
             u_row[c - NX] += v;
