@@ -99,6 +99,11 @@ pub enum Error {
     /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },
+
+    /// Several errors found at once (validation collects every error it
+    /// finds); displayed one per line. Never empty, never nested.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Many(Vec<Error>),
 }
 
 fn spec_message(file: &str, key: &str, reason: &str) -> String {
@@ -110,6 +115,32 @@ fn spec_message(file: &str, key: &str, reason: &str) -> String {
 }
 
 impl Error {
+    /// One error from a list of them: the error itself when there is one,
+    /// [`Error::Many`] (flattened) when there are several, `None` when the
+    /// list is empty.
+    pub fn collect(errors: Vec<Error>) -> Option<Error> {
+        let mut flat = Vec::with_capacity(errors.len());
+        for e in errors {
+            match e {
+                Error::Many(inner) => flat.extend(inner),
+                e => flat.push(e),
+            }
+        }
+        match flat.len() {
+            0 => None,
+            1 => flat.pop(),
+            _ => Some(Error::Many(flat)),
+        }
+    }
+
+    /// The errors this one stands for: itself, or each of [`Error::Many`].
+    pub fn each(&self) -> Vec<&Error> {
+        match self {
+            Error::Many(inner) => inner.iter().collect(),
+            e => vec![e],
+        }
+    }
+
     pub(crate) fn dimension(context: impl Into<String>, detail: impl Into<String>) -> Self {
         Error::Dimension {
             context: context.into(),

@@ -16,6 +16,7 @@ pub mod kinematics;
 pub mod lft;
 pub mod linalg;
 pub mod linsys;
+pub mod names;
 pub mod spec;
 
 pub use error::{Error, Result};
