@@ -43,7 +43,7 @@ fn main() -> Result<()> {
             .damp()?
             .iter()
             .filter(|p| p.im > 0.0)
-            .map(|p| format!("{:.3} ({:.4})", p.wn, p.zeta))
+            .filter_map(|p| Some(format!("{:.3} ({:.4})", p.wn, p.zeta?)))
             .collect();
         println!("  theta = {:5.3} rad: {}", theta, modes.join("  "));
     }

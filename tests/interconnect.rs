@@ -288,9 +288,12 @@ fn unknown_ambiguous_and_out_of_range_channels_are_errors() {
             side,
             name,
             available,
+            hint,
         } => {
             assert_eq!((side, name.as_str()), ("input", "Fz"));
             assert_eq!(available, "Fx, Fy, Tz");
+            // One edit from `Fx` and from `Fy`: the first listed is suggested.
+            assert_eq!(hint, "; did you mean `Fx`?");
         }
         e => panic!("expected UnknownChannel, got {e:?}"),
     }

@@ -383,8 +383,8 @@ fn damp_gives_back_wn_and_zeta_sorted_by_frequency() {
         for p in &table[2 * k..2 * k + 2] {
             assert!((p.wn - wn).abs() < 1e-12 * wn, "wn {} vs {wn}", p.wn);
             assert!(
-                (p.zeta - zeta).abs() < 1e-12,
-                "zeta {} vs {zeta} (wn {wn})",
+                (p.zeta.unwrap() - zeta).abs() < 1e-12,
+                "zeta {:?} vs {zeta} (wn {wn})",
                 p.zeta
             );
             assert!((p.re + zeta * wn).abs() < 1e-12 * wn);
@@ -398,7 +398,7 @@ fn damp_gives_back_wn_and_zeta_sorted_by_frequency() {
 #[test]
 fn damp_of_overdamped_and_origin_poles() {
     // s^2 + 2*2*1 s + 1 (zeta = 2): real poles -2 ± sqrt(3), each with
-    // zeta = 1 and wn = |pole|; a pole at 0 has wn = 0, zeta = -1 (MATLAB).
+    // zeta = 1 and wn = |pole|; a pole at 0 has wn = 0 and no damping ratio.
     let mut sys = second_orders(&[(1.0, 2.0)]);
     sys = sys
         .append(
@@ -413,12 +413,44 @@ fn damp_of_overdamped_and_origin_poles() {
         .unwrap();
     let table = sys.damp().unwrap();
     assert_eq!(table.len(), 3);
-    assert_eq!((table[0].wn, table[0].zeta), (0.0, -1.0));
+    assert_eq!((table[0].wn, table[0].zeta), (0.0, None));
     let s3 = 3f64.sqrt();
     for (p, wn) in table[1..].iter().zip([2.0 - s3, 2.0 + s3]) {
         assert!((p.wn - wn).abs() < 1e-12 * wn, "{} vs {wn}", p.wn);
-        assert!((p.zeta - 1.0).abs() < 1e-12, "{}", p.zeta);
+        assert!((p.zeta.unwrap() - 1.0).abs() < 1e-12, "{:?}", p.zeta);
         assert_eq!(p.im, 0.0);
+    }
+}
+
+#[test]
+fn damp_snaps_rounding_level_poles_to_the_origin() {
+    // A 2x2 block with eigenvalues +-1e-9 j next to a mode at 10 rad/s
+    // (||A|| = 100): 1e-9 < 1e-10 * 100, so the pair is the origin, with no
+    // damping ratio; a pair at +-1e-7 j (above the cut) keeps zeta = 0.
+    let tiny = |w: f64| DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]);
+    for (w, zero) in [(1e-9, true), (1e-7, false)] {
+        let mut a = DMatrix::zeros(4, 4);
+        a.view_mut((0, 0), (2, 2)).copy_from(&tiny(w));
+        a.view_mut((2, 2), (2, 2))
+            .copy_from(&DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -100.0, -0.2]));
+        let sys = StateSpace::new(
+            a,
+            DMatrix::zeros(4, 1),
+            DMatrix::zeros(1, 4),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        let table = sys.damp().unwrap();
+        for p in &table[..2] {
+            if zero {
+                assert_eq!((p.re, p.im, p.wn, p.zeta), (0.0, 0.0, 0.0, None));
+            } else {
+                assert!((p.wn - w).abs() < 1e-3 * w, "{p:?}");
+                assert!(p.zeta.unwrap().abs() < 1e-6, "{p:?}");
+            }
+        }
+        assert!((table[2].wn - 10.0).abs() < 1e-12);
+        assert!((table[2].zeta.unwrap() - 0.01).abs() < 1e-12);
     }
 }
 

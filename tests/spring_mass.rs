@@ -64,7 +64,8 @@ fn assert_undamped_pair(sys: &StateSpace, w: f64, spec_figure: f64) {
     // damp(): one frequency w, zero damping.
     for p in sys.damp().unwrap() {
         assert!((p.wn - w).abs() < 1e-12, "wn {} vs {w}", p.wn);
-        assert!(p.zeta.abs() < 1e-12, "zeta {}", p.zeta);
+        let zeta = p.zeta.expect("a pole away from the origin");
+        assert!(zeta.abs() < 1e-12, "zeta {zeta}");
     }
 }
 

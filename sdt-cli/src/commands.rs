@@ -68,39 +68,69 @@ fn constant(text: &str) -> Result<f64, String> {
 
 /// Channel indices (0-based) from `--invert` (1-based indices or names).
 fn channels(lft: &Lft, list: &str, what: &str) -> Result<Vec<usize>, Failure> {
-    list.split(',')
-        .map(|item| {
-            let item = item.trim();
-            if let Ok(k) = item.parse::<usize>() {
-                let n = lft.nu().min(lft.ny());
-                if k == 0 || k > n {
+    let n = lft.nu().min(lft.ny());
+    let mut picked: Vec<(usize, &str)> = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        let k = if let Ok(k) = item.parse::<usize>() {
+            if k == 0 || k > n {
+                return Err(Failure::input(format!(
+                    "{what} {item}: channel indices run from 1 to {n}"
+                )));
+            }
+            k - 1
+        } else {
+            match lft.input_index(item).or_else(|_| lft.output_index(item)) {
+                Ok(k) if k < n => k,
+                Ok(k) => {
                     return Err(Failure::input(format!(
-                        "{what} {item}: channel indices run from 1 to {n}"
+                        "{what} {item}: channel {} has no partner to swap with (only channels 1 to {n} pair an input with an output)",
+                        k + 1
+                    )))
+                }
+                Err(_) => {
+                    let names = lft.inputs().iter().chain(lft.outputs()).map(String::as_str);
+                    return Err(Failure::input(format!(
+                        "{what} {item}: no channel of that name (inputs: {}; outputs: {}){}",
+                        lft.inputs().join(", "),
+                        lft.outputs().join(", "),
+                        sdt_core::names::did_you_mean(item, names)
                     )));
                 }
-                return Ok(k - 1);
             }
-            lft.input_index(item)
-                .or_else(|_| lft.output_index(item))
-                .map_err(|_| {
-                    Failure::input(format!(
-                        "{what} {item}: no channel of that name (inputs: {}; outputs: {})",
-                        lft.inputs().join(", "),
-                        lft.outputs().join(", ")
-                    ))
-                })
-        })
-        .collect()
+        };
+        if let Some((_, first)) = picked.iter().find(|(j, _)| *j == k) {
+            return Err(Failure::input(format!(
+                "{what}: `{first}` and `{item}` are the same channel ({})",
+                k + 1
+            )));
+        }
+        picked.push((k, item));
+    }
+    Ok(picked.into_iter().map(|(k, _)| k).collect())
 }
 
-fn load(c: &Common) -> Result<Loaded, Failure> {
+/// Channel pair `k` (0-based) as the user counts it: `3 (Cm1 -> thdd1)`.
+fn pair_label(lft: &Lft, k: usize) -> String {
+    format!("{} ({} -> {})", k + 1, lft.inputs()[k], lft.outputs()[k])
+}
+
+fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
     let model = assembly::load(&c.model)?;
+    warnings.extend(model.warnings.iter().cloned());
     let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let mut lft = model.substitute(&pairs)?;
     if let Some(list) = &c.invert {
         let idx = channels(&lft, list, "--invert")?;
-        lft = lft.invio(&idx)?;
+        lft = lft.invio(&idx).map_err(|e| {
+            // The library counts channels from 0; say which ones the user typed.
+            let pairs: Vec<String> = idx.iter().map(|&k| pair_label(&lft, k)).collect();
+            let mut f = Failure::from(e);
+            for m in &mut f.messages {
+                *m = format!("--invert {list} (channels {}): {m}", pairs.join(", "));
+            }
+            f
+        })?;
     }
     Ok(Loaded { model, lft, values })
 }
@@ -116,8 +146,8 @@ fn warnings_json(w: &[String]) -> Json {
     Json::strings(w)
 }
 
-pub fn check(c: &Common) -> Outcome {
-    let l = load(c)?;
+pub fn check(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     if c.json {
         return Ok(Json::object([
             ("ok", Json::Bool(true)),
@@ -125,15 +155,15 @@ pub fn check(c: &Common) -> Outcome {
         ])
         .render());
     }
-    let mut out = format!("{}: ok", c.model.display());
-    for w in &l.model.warnings {
-        let _ = write!(out, "\nwarning: {w}");
-    }
-    Ok(out)
+    Ok(format!(
+        "{}: ok ({} warnings)",
+        c.model.display(),
+        l.model.warnings.len()
+    ))
 }
 
-pub fn info(c: &Common) -> Outcome {
-    let l = load(c)?;
+pub fn info(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     let lft = &l.lft;
     // Declared parameters; one fixed by --set shows its value and no occurrence.
     let rows: Vec<(String, f64, f64, f64, usize)> = l
@@ -207,23 +237,79 @@ pub fn info(c: &Common) -> Outcome {
     Ok(out.trim_end().to_string())
 }
 
-fn table(out: &mut String, title: &str, m: &nalgebra::DMatrix<f64>) {
+/// Entries below this fraction of a matrix's norm print as 0 in tables:
+/// they are rounding left by the assembly (JSON keeps the values).
+const TABLE_ZERO: f64 = 1e-14;
+
+/// A matrix as a table with its row and column labels; `cell` formats one
+/// entry (already snapped to 0 below [`TABLE_ZERO`] of the matrix's
+/// Frobenius norm).
+fn labelled_table(
+    out: &mut String,
+    title: &str,
+    m: &nalgebra::DMatrix<f64>,
+    rows: &[String],
+    cols: &[String],
+) {
     if m.is_empty() {
         let _ = writeln!(out, "{title} ({}x{}): empty", m.nrows(), m.ncols());
         return;
     }
+    let zero = TABLE_ZERO * m.norm();
+    let cells: Vec<Vec<String>> = (0..m.nrows())
+        .map(|i| {
+            (0..m.ncols())
+                .map(|j| {
+                    let x = m[(i, j)];
+                    if x.abs() <= zero {
+                        "0".to_string()
+                    } else {
+                        format!("{x:.4e}")
+                    }
+                })
+                .collect()
+        })
+        .collect();
     let _ = writeln!(out, "{title} ({}x{}):", m.nrows(), m.ncols());
-    for i in 0..m.nrows() {
-        let row: Vec<String> = (0..m.ncols())
-            .map(|j| format!("{:>12.4e}", m[(i, j)]))
-            .collect();
-        let _ = writeln!(out, "  {}", row.join(" "));
+    grid(out, rows, cols, &cells);
+}
+
+/// Rows of `cells` under the column labels, each after its row label.
+fn grid(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>]) {
+    let label = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0);
+    let width: Vec<usize> = (0..cols.len())
+        .map(|j| {
+            cells
+                .iter()
+                .map(|r| r[j].chars().count())
+                .chain([cols[j].chars().count(), 11])
+                .max()
+                .unwrap_or(11)
+        })
+        .collect();
+    let mut head = format!("  {:label$}", "");
+    for (c, w) in cols.iter().zip(&width) {
+        let _ = write!(head, " {c:>w$}");
+    }
+    let _ = writeln!(out, "{}", head.trim_end());
+    for (r, row) in rows.iter().zip(cells) {
+        let mut line = format!("  {r:<label$}");
+        for (x, w) in row.iter().zip(&width) {
+            let _ = write!(line, " {x:>w$}");
+        }
+        let _ = writeln!(out, "{line}");
     }
 }
 
-pub fn eval(c: &Common) -> Outcome {
-    let l = load(c)?;
+/// The names of the states of `s`.
+fn state_names(s: &StateSpace) -> Vec<String> {
+    (1..=s.nx()).map(|k| format!("x{k}")).collect()
+}
+
+pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     let s = l.system()?;
+    let states = state_names(&s);
     if c.json {
         return Ok(Json::object([
             ("a", Json::matrix(s.a())),
@@ -232,27 +318,24 @@ pub fn eval(c: &Common) -> Outcome {
             ("d", Json::matrix(s.d())),
             ("inputs", Json::strings(s.inputs())),
             ("outputs", Json::strings(s.outputs())),
+            ("states", Json::strings(&states)),
         ])
         .render());
     }
     let mut out = String::new();
-    for (t, m) in [("A", s.a()), ("B", s.b()), ("C", s.c()), ("D", s.d())] {
-        table(&mut out, t, m);
-    }
-    let _ = write!(
-        out,
-        "inputs:  {}\noutputs: {}",
-        s.inputs().join(", "),
-        s.outputs().join(", ")
-    );
-    Ok(out)
+    let (ins, outs) = (s.inputs(), s.outputs());
+    labelled_table(&mut out, "A", s.a(), &states, &states);
+    labelled_table(&mut out, "B", s.b(), &states, ins);
+    labelled_table(&mut out, "C", s.c(), outs, &states);
+    labelled_table(&mut out, "D", s.d(), outs, ins);
+    Ok(out.trim_end().to_string())
 }
 
-pub fn dcgain(c: &Common) -> Outcome {
-    let l = load(c)?;
+pub fn dcgain(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     let s = l.system()?;
     let g = s.dcgain()?;
-    let warnings: Vec<String> = g
+    let found: Vec<String> = g
         .integrators()
         .iter()
         .map(|&(i, j)| {
@@ -263,9 +346,7 @@ pub fn dcgain(c: &Common) -> Outcome {
             )
         })
         .collect();
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    warnings.extend(found.iter().cloned());
     if c.json {
         let rows = Json::Array(
             g.gain
@@ -283,29 +364,50 @@ pub fn dcgain(c: &Common) -> Outcome {
             ("dcgain", rows),
             ("inputs", Json::strings(s.inputs())),
             ("outputs", Json::strings(s.outputs())),
-            ("warnings", Json::strings(&warnings)),
+            ("warnings", Json::strings(&found)),
         ])
         .render());
     }
+    // Snap rounding to 0 relative to the finite entries, as in `eval`.
+    let norm = g
+        .gain
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|x| x * x)
+        .sum::<f64>()
+        .sqrt();
+    let cells: Vec<Vec<String>> = g
+        .gain
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|x| match x {
+                    None => "inf".to_string(),
+                    Some(x) if x.abs() <= TABLE_ZERO * norm => "0".to_string(),
+                    Some(x) => format!("{x:.4e}"),
+                })
+                .collect()
+        })
+        .collect();
     let mut out = format!(
         "static gain ({} outputs x {} inputs; `inf` = integrator):\n",
         s.ny(),
         s.nu()
     );
-    for (name, row) in s.outputs().iter().zip(&g.gain) {
-        let cells: Vec<String> = row
-            .iter()
-            .map(|x| x.map_or(format!("{:>12}", "inf"), |x| format!("{x:>12.4e}")))
-            .collect();
-        let _ = writeln!(out, "  {name:<12} {}", cells.join(" "));
-    }
+    grid(&mut out, s.outputs(), s.inputs(), &cells);
     Ok(out.trim_end().to_string())
 }
 
-pub fn poles(c: &Common, minreal: bool, tol: Option<f64>) -> Outcome {
-    let l = load(c)?;
+pub fn poles(c: &Common, minreal: bool, tol: Option<f64>, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     let mut s = l.system()?;
     let mut removed = 0;
+    if tol.is_some() && !minreal {
+        return Err(Failure::input(
+            "--tol is the tolerance of the minimal realisation: give it with --minreal",
+        ));
+    }
     if minreal {
         if tol.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
             return Err(Failure::input("--tol must be a positive number"));
@@ -323,7 +425,7 @@ pub fn poles(c: &Common, minreal: bool, tol: Option<f64>) -> Outcome {
                     ("re", Json::Number(p.re)),
                     ("im", Json::Number(p.im)),
                     ("wn", Json::Number(p.wn)),
-                    ("zeta", Json::Number(p.zeta)),
+                    ("zeta", p.zeta.map_or(Json::Null, Json::Number)),
                 ])
             })
             .collect();
@@ -348,10 +450,16 @@ pub fn poles(c: &Common, minreal: bool, tol: Option<f64>) -> Outcome {
         "re (1/s)", "im (rad/s)", "wn (rad/s)", "zeta"
     );
     for p in &poles {
+        if p.wn == 0.0 {
+            // The origin (within rounding of A): an integrator, no damping.
+            let _ = writeln!(out, "{:>14} {:>14} {:>14} {:>10}", 0, 0, 0, "-");
+            continue;
+        }
+        let zeta = p.zeta.map_or("-".to_string(), |z| format!("{z:.4e}"));
         let _ = writeln!(
             out,
-            "{:>14.6e} {:>14.6e} {:>14.6e} {:>10.4e}",
-            p.re, p.im, p.wn, p.zeta
+            "{:>14.6e} {:>14.6e} {:>14.6e} {zeta:>10}",
+            p.re, p.im, p.wn
         );
     }
     Ok(out.trim_end().to_string())
@@ -381,12 +489,17 @@ fn frequencies(w: Option<&str>, wrange: Option<&str>) -> Result<Vec<f64>, Failur
     }
 }
 
-pub fn freqresp(c: &Common, w: Option<&str>, wrange: Option<&str>) -> Outcome {
+pub fn freqresp(
+    c: &Common,
+    w: Option<&str>,
+    wrange: Option<&str>,
+    warnings: &mut Vec<String>,
+) -> Outcome {
     let w = frequencies(w, wrange)?;
     if w.is_empty() || w.iter().any(|x| *x < 0.0) {
         return Err(Failure::input("frequencies must be non-negative"));
     }
-    let l = load(c)?;
+    let l = load(c, warnings)?;
     let s = l.system()?;
     let r = s.freqresp(&w)?;
     if c.json {
@@ -424,16 +537,31 @@ pub fn freqresp(c: &Common, w: Option<&str>, wrange: Option<&str>) -> Outcome {
     }
     let mut out = String::new();
     for (wk, g) in w.iter().zip(&r.response) {
+        let zero = TABLE_ZERO * g.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let mut magnitude = Vec::with_capacity(g.nrows());
+        let mut phase = Vec::with_capacity(g.nrows());
+        for i in 0..g.nrows() {
+            let (mut m, mut p) = (Vec::new(), Vec::new());
+            for j in 0..g.ncols() {
+                let z = g[(i, j)];
+                if z.norm() <= zero {
+                    m.push("0".to_string());
+                    p.push("-".to_string());
+                } else {
+                    m.push(format!("{:.4e}", z.norm()));
+                    p.push(format!("{:.2}", z.arg().to_degrees()));
+                }
+            }
+            magnitude.push(m);
+            phase.push(p);
+        }
         let _ = writeln!(
             out,
-            "w = {wk:.6e} rad/s: |G| (rows: outputs, columns: inputs)"
+            "w = {wk:.6e} rad/s: magnitude |G| (rows: outputs, columns: inputs)"
         );
-        for i in 0..g.nrows() {
-            let row: Vec<String> = (0..g.ncols())
-                .map(|j| format!("{:>11.4e}", g[(i, j)].norm()))
-                .collect();
-            let _ = writeln!(out, "  {}", row.join(" "));
-        }
+        grid(&mut out, s.outputs(), s.inputs(), &magnitude);
+        let _ = writeln!(out, "w = {wk:.6e} rad/s: phase of G (deg)");
+        grid(&mut out, s.outputs(), s.inputs(), &phase);
     }
     Ok(out.trim_end().to_string())
 }
@@ -452,18 +580,25 @@ fn channel(names: &[String], item: &str, what: &str) -> Result<usize, Failure> {
     }
     names.iter().position(|n| n == item).ok_or_else(|| {
         Failure::input(format!(
-            "{what} {item}: no channel of that name ({})",
-            names.join(", ")
+            "{what} {item}: no channel of that name ({}){}",
+            names.join(", "),
+            sdt_core::names::did_you_mean(item, names.iter().map(String::as_str))
         ))
     })
 }
 
-pub fn bode(c: &Common, svg: &std::path::Path, wrange: Option<&str>, io: &[String]) -> Outcome {
+pub fn bode(
+    c: &Common,
+    svg: &std::path::Path,
+    wrange: Option<&str>,
+    io: &[String],
+    warnings: &mut Vec<String>,
+) -> Outcome {
     let w = frequencies(None, wrange)?;
     if w.iter().any(|x| *x <= 0.0) {
         return Err(Failure::input("a Bode plot needs positive frequencies"));
     }
-    let l = load(c)?;
+    let l = load(c, warnings)?;
     let s = l.system()?;
     let pairs: Vec<(usize, usize)> = if io.is_empty() {
         (0..s.ny())
@@ -491,8 +626,8 @@ pub fn bode(c: &Common, svg: &std::path::Path, wrange: Option<&str>, io: &[Strin
     Ok(format!("wrote {} ({} curves)", svg.display(), pairs.len()))
 }
 
-pub fn lft(c: &Common) -> Outcome {
-    let l = load(c)?;
+pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+    let l = load(c, warnings)?;
     let lft = &l.lft;
     let blocks = lft
         .blocks()
@@ -548,19 +683,23 @@ pub fn lft(c: &Common) -> Outcome {
     Ok(out.trim_end().to_string())
 }
 
-pub fn not_yet(c: &Common, command: &str, what: &str) -> Outcome {
+pub fn not_yet(c: &Common, command: &str, what: &str, warnings: &mut Vec<String>) -> Outcome {
     // Still validate the model so that bad input is reported as such.
-    load(c)?;
-    Err(Failure {
-        status: 2,
-        message: format!("`sdt {command}`: {what} is not available yet in this version"),
-    })
+    load(c, warnings)?;
+    Err(Failure::input(format!(
+        "`sdt {command}`: {what} is not available yet in this version"
+    )))
 }
 
 /// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
 /// (`--lang c`) into `out`; `--set` parameters are fixed in the generated code.
-pub fn codegen(c: &Common, lang: &str, out: &std::path::Path) -> Outcome {
-    let l = load(c)?;
+pub fn codegen(
+    c: &Common,
+    lang: &str,
+    out: &std::path::Path,
+    warnings: &mut Vec<String>,
+) -> Outcome {
+    let l = load(c, warnings)?;
     let mut model = l.model.clone();
     model.lft = l.lft.clone();
     model

@@ -23,11 +23,13 @@ pub enum Error {
     },
 
     /// A channel name that the system does not have.
-    #[error("unknown {side} channel `{name}` (available: {available})")]
+    #[error("unknown {side} channel `{name}` (available: {available}){hint}")]
     UnknownChannel {
         side: &'static str,
         name: String,
         available: String,
+        /// `"; did you mean `x`?"` when a channel name is close, else empty.
+        hint: String,
     },
 
     /// A channel name that several channels carry.

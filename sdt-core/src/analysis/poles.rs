@@ -7,7 +7,8 @@ use crate::linsys::StateSpace;
 
 /// One pole `s = re + j im` (1/s) with its natural frequency `wn = |s|`
 /// (rad/s) and damping ratio `zeta = -re / wn`. A pole at the origin has
-/// `wn = 0` and, by the convention of MATLAB's `damp`, `zeta = -1`.
+/// `wn = 0` and no damping ratio (`zeta = None`): it is an integrator, and
+/// `-re / wn` of a rounding-level eigenvalue is noise (+-0.5 for `1e-9 j`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pole {
     /// Real part, 1/s.
@@ -16,14 +17,20 @@ pub struct Pole {
     pub im: f64,
     /// Natural frequency, rad/s.
     pub wn: f64,
-    /// Damping ratio (dimensionless).
-    pub zeta: f64,
+    /// Damping ratio (dimensionless); `None` for a pole at the origin.
+    pub zeta: Option<f64>,
 }
+
+/// Relative size (to the 2-norm of `A`) below which an eigenvalue is the
+/// origin: an exact zero comes out of the eigenvalue iteration as
+/// `O(eps ||A||)`, a million times below this cut, while the slowest
+/// physical pole of a structural model sits well above it.
+pub const ZERO_POLE_TOLERANCE: f64 = 1e-10;
 
 impl From<Complex64> for Pole {
     fn from(s: Complex64) -> Self {
         let wn = s.norm();
-        let zeta = if wn == 0.0 { -1.0 } else { -s.re / wn };
+        let zeta = (wn != 0.0).then(|| -s.re / wn);
         Pole {
             re: s.re,
             im: s.im,
@@ -51,9 +58,22 @@ impl StateSpace {
         })
     }
 
-    /// Damping table: poles sorted by natural frequency, then imaginary part.
+    /// Damping table: poles sorted by natural frequency, then imaginary
+    /// part. A pole of modulus at most [`ZERO_POLE_TOLERANCE`] times the
+    /// 2-norm of `A` is reported as exactly 0, with no damping ratio.
     pub fn damp(&self) -> Result<Vec<Pole>> {
-        let mut poles: Vec<Pole> = self.poles()?.into_iter().map(Pole::from).collect();
+        let zero = ZERO_POLE_TOLERANCE * crate::linalg::norm2(&self.a);
+        let mut poles: Vec<Pole> = self
+            .poles()?
+            .into_iter()
+            .map(|s| {
+                if s.norm() <= zero {
+                    Pole::from(Complex64::new(0.0, 0.0))
+                } else {
+                    Pole::from(s)
+                }
+            })
+            .collect();
         poles.sort_by(|a, b| a.wn.total_cmp(&b.wn).then(a.im.total_cmp(&b.im)));
         Ok(poles)
     }

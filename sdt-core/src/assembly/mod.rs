@@ -49,13 +49,14 @@ impl Model {
                 .ok_or_else(|| crate::Error::Parameter {
                     name: name.to_string(),
                     reason: format!(
-                        "not a parameter of model `{}` (parameters: {})",
+                        "not a parameter of model `{}` (parameters: {}){}",
                         self.name,
                         self.parameters
                             .iter()
                             .map(|p| p.name())
                             .collect::<Vec<_>>()
-                            .join(", ")
+                            .join(", "),
+                        crate::names::did_you_mean(name, self.parameters.iter().map(|p| p.name()))
                     ),
                 })?;
             p.normalise(value)?;

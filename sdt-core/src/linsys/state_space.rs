@@ -302,6 +302,7 @@ pub(crate) fn find_channel(side: &'static str, names: &[String], name: &str) -> 
             side,
             name: name.to_string(),
             available: names.join(", "),
+            hint: crate::names::did_you_mean(name, names.iter().map(String::as_str)),
         }),
         _ => Err(Error::AmbiguousChannel {
             side,

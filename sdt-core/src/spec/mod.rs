@@ -552,7 +552,10 @@ impl ModelSpec {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| spec_error(&file, "", format!("cannot read the file: {e}")))?;
-        if path.extension().is_some_and(|x| x == "json") {
+        if path
+            .extension()
+            .is_some_and(|x| x.eq_ignore_ascii_case("json"))
+        {
             Self::from_json(&text, &file)
         } else {
             Self::from_toml(&text, &file)

@@ -1,0 +1,348 @@
+//! `sdt`: command-line front end over sdt-core (CLI.md), as a library so
+//! that every command can be run in-process ([`run`]) by tests.
+//!
+//! Every command prints a table, or one JSON object with `--json`. Errors go
+//! to stderr as `error: ...` lines, one per error found, each naming the
+//! model file; the exit status is 2 for bad input and 1 for a numerical
+//! failure, and nothing is printed on stdout then. Warnings go to stderr as
+//! `warning: ...` lines.
+
+mod bode;
+mod commands;
+mod json;
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Exit statuses, listed in the top-level help.
+const EXIT_CODES: &str = "\
+Exit status:
+  0  success
+  1  numerical failure: a singular or ill-conditioned model at the parameter
+     point, a frequency at a pole, a non-finite result, no convergence
+  2  bad input: the model file, an option or a parameter value
+     (each error on its own `error:` line, naming the file and the key)
+
+Example:
+  sdt info examples/models/sc_two_arrays.toml";
+
+#[derive(Parser)]
+#[command(
+    name = "sdt",
+    version,
+    about = "Linear models of flexible multibody spacecraft",
+    after_help = EXIT_CODES
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Options every model command takes.
+#[derive(Args, Clone)]
+pub struct Common {
+    /// Model file (TOML, or JSON by extension).
+    pub model: PathBuf,
+    /// Fix a parameter at a physical value (SI, rad for angles); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Invert channels (invio) before the command: indices from 1 or names, comma-separated.
+    #[arg(long, value_name = "CH,CH,...")]
+    pub invert: Option<String>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a model.
+    #[command(after_help = "Example:\n  sdt check examples/models/sc_two_arrays.toml --json")]
+    Check(Common),
+    /// Sizes, channels and parameters.
+    #[command(after_help = "Example:\n  sdt info examples/models/sc_two_arrays.toml")]
+    Info(Common),
+    /// A, B, C, D at the parameter point.
+    #[command(
+        after_help = "Example:\n  sdt eval examples/models/sc_two_arrays.toml --set theta=0.5 --set m_hub=900"
+    )]
+    Eval(Common),
+    /// Static gain (integrators reported).
+    #[command(
+        after_help = "Example:\n  sdt dcgain examples/models/sc_two_arrays.toml --set theta=pi/4"
+    )]
+    Dcgain(Common),
+    /// Poles with natural frequency and damping.
+    #[command(
+        after_help = "Example:\n  sdt poles examples/models/sc_two_arrays.toml --minreal --tol 1e-9"
+    )]
+    Poles {
+        #[command(flatten)]
+        common: Common,
+        /// Minimal realisation first.
+        #[arg(long)]
+        minreal: bool,
+        /// Relative rank tolerance of the minimal realisation (with --minreal).
+        #[arg(long, value_name = "T")]
+        tol: Option<f64>,
+    },
+    /// Frequency response: magnitude and phase per channel pair.
+    #[command(
+        after_help = "Example:\n  sdt freqresp examples/models/sc_two_arrays.toml --w 1,5.6,20"
+    )]
+    Freqresp {
+        #[command(flatten)]
+        common: Common,
+        /// Frequencies (rad/s), comma-separated.
+        #[arg(long, value_name = "W1,W2,...")]
+        w: Option<String>,
+        /// Log-spaced frequencies LO:HI:N (rad/s).
+        #[arg(long, value_name = "LO:HI:N")]
+        wrange: Option<String>,
+    },
+    /// Bode magnitude plot (SVG).
+    #[command(
+        after_help = "Example:\n  sdt bode examples/models/sc_two_arrays.toml --svg bode.svg --io 4:4"
+    )]
+    Bode {
+        #[command(flatten)]
+        common: Common,
+        /// Output SVG file.
+        #[arg(long, value_name = "FILE")]
+        svg: PathBuf,
+        /// Log-spaced frequencies LO:HI:N (rad/s).
+        #[arg(long, value_name = "LO:HI:N")]
+        wrange: Option<String>,
+        /// Channel pair OUT:IN (indices from 1 or names); repeatable; default all.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Vec<String>,
+    },
+    /// The LFT data: constant matrix and Delta blocks.
+    #[command(after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json")]
+    Lft(Common),
+    /// Generated Rust or C code.
+    #[command(
+        after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/"
+    )]
+    Codegen {
+        #[command(flatten)]
+        common: Common,
+        /// rust or c
+        #[arg(long)]
+        lang: String,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Time simulation (not available yet).
+    #[command(
+        after_help = "Example:\n  sdt simulate examples/models/sc_two_arrays.toml --t-end 10 --dt 0.01"
+    )]
+    Simulate {
+        #[command(flatten)]
+        common: Common,
+        /// Final time, s.
+        #[arg(long = "t-end")]
+        t_end: f64,
+        /// Time step, s.
+        #[arg(long)]
+        dt: f64,
+        /// Input signals NAME=EXPR.
+        #[arg(long)]
+        input: Vec<String>,
+    },
+}
+
+/// A failure: exit status and the errors found.
+pub struct Failure {
+    /// 2 for bad input, 1 for a numerical failure.
+    pub status: u8,
+    /// One message per error (without `error: `), each on one line.
+    pub messages: Vec<String>,
+}
+
+/// Exit status of one library error (CLI.md): 1 for a numerical failure at
+/// a well-formed input, 2 for bad input.
+fn status_of(e: &sdt_core::Error) -> u8 {
+    use sdt_core::Error as E;
+    match e {
+        E::Singular { .. }
+        | E::PoleAtFrequency { .. }
+        | E::IllPosed { .. }
+        | E::NonFinite { .. }
+        | E::Numerical { .. } => 1,
+        // Bad input anywhere in the list is what the user must fix first.
+        E::Many(all) => all.iter().map(status_of).max().unwrap_or(2),
+        _ => 2,
+    }
+}
+
+impl From<sdt_core::Error> for Failure {
+    fn from(e: sdt_core::Error) -> Self {
+        Failure {
+            status: status_of(&e),
+            messages: e.each().iter().map(|e| e.to_string()).collect(),
+        }
+    }
+}
+
+impl Failure {
+    /// Bad input.
+    pub fn input(message: impl Into<String>) -> Self {
+        Failure {
+            status: 2,
+            messages: vec![message.into()],
+        }
+    }
+}
+
+/// What a command run produced: the text for stdout (empty on failure),
+/// the lines for stderr (`error: ...`, `warning: ...`, or the help when no
+/// command is given) and the exit status.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Text for stdout, without the final newline; empty on failure.
+    pub stdout: String,
+    /// Lines for stderr, in order.
+    pub stderr: Vec<String>,
+    /// Exit status: 0, 1 or 2.
+    pub status: u8,
+}
+
+/// Runs `sdt` with `args` (the program name first, as `std::env::args_os`
+/// gives them) and returns what to print; prints nothing itself.
+pub fn run<I, T>(args: I) -> Report
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => return usage(e),
+    };
+    let mut warnings = Vec::new();
+    let result = match &cli.command {
+        Command::Check(c) => commands::check(c, &mut warnings),
+        Command::Info(c) => commands::info(c, &mut warnings),
+        Command::Eval(c) => commands::eval(c, &mut warnings),
+        Command::Dcgain(c) => commands::dcgain(c, &mut warnings),
+        Command::Poles {
+            common,
+            minreal,
+            tol,
+        } => commands::poles(common, *minreal, *tol, &mut warnings),
+        Command::Freqresp { common, w, wrange } => {
+            commands::freqresp(common, w.as_deref(), wrange.as_deref(), &mut warnings)
+        }
+        Command::Bode {
+            common,
+            svg,
+            wrange,
+            io,
+        } => commands::bode(common, svg, wrange.as_deref(), io, &mut warnings),
+        Command::Lft(c) => commands::lft(c, &mut warnings),
+        Command::Codegen { common, lang, out } => {
+            commands::codegen(common, lang, out, &mut warnings)
+        }
+        Command::Simulate { common, .. } => {
+            commands::not_yet(common, "simulate", "simulation", &mut warnings)
+        }
+    };
+    let model = cli.command.common().model.display().to_string();
+    match result {
+        Ok(text) => Report {
+            stdout: text,
+            stderr: warnings
+                .iter()
+                .map(|w| format!("warning: {}", naming_the_file(&model, w)))
+                .collect(),
+            status: 0,
+        },
+        // Warnings found before the failure are kept: they may explain it.
+        Err(f) => Report {
+            stdout: String::new(),
+            stderr: warnings
+                .iter()
+                .map(|w| format!("warning: {}", naming_the_file(&model, w)))
+                .chain(
+                    f.messages
+                        .iter()
+                        .map(|m| format!("error: {}", naming_the_file(&model, m))),
+                )
+                .collect(),
+            status: f.status,
+        },
+    }
+}
+
+/// `message` on one line, starting with the model file (CLI.md: every
+/// error names the file).
+fn naming_the_file(model: &str, message: &str) -> String {
+    let line = message.replace(['\n', '\r'], " ");
+    if line.starts_with(model) {
+        line
+    } else {
+        format!("{model}: {line}")
+    }
+}
+
+impl Command {
+    fn common(&self) -> &Common {
+        match self {
+            Command::Check(c)
+            | Command::Info(c)
+            | Command::Eval(c)
+            | Command::Dcgain(c)
+            | Command::Lft(c) => c,
+            Command::Poles { common, .. }
+            | Command::Freqresp { common, .. }
+            | Command::Bode { common, .. }
+            | Command::Codegen { common, .. }
+            | Command::Simulate { common, .. } => common,
+        }
+    }
+}
+
+/// The report of a command line clap refuses, or of `--help`/`--version`.
+fn usage(e: clap::Error) -> Report {
+    use clap::error::ErrorKind;
+    let text = e.to_string();
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => Report {
+            stdout: text.trim_end().to_string(),
+            stderr: Vec::new(),
+            status: 0,
+        },
+        // `sdt` alone: the help, on stderr, as a usage error (CLI.md).
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand | ErrorKind::MissingSubcommand => {
+            Report {
+                stdout: String::new(),
+                stderr: text.trim_end().lines().map(str::to_string).collect(),
+                status: 2,
+            }
+        }
+        _ => {
+            // clap's message can span lines ("...not provided:\n  <MODEL>"): one line here.
+            let lines: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| {
+                    !l.is_empty()
+                        && !l.starts_with("Usage:")
+                        && !l.starts_with("For more information")
+                })
+                .collect();
+            let message = lines.join(" ");
+            Report {
+                stdout: String::new(),
+                stderr: vec![format!(
+                    "error: {} (see sdt --help)",
+                    message.trim_start_matches("error: ")
+                )],
+                status: 2,
+            }
+        }
+    }
+}
