@@ -201,7 +201,7 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
     if !spec.closures.is_empty() {
         let frames = closure::Frames::new(spec, &scope, &topology.order)?;
         for (i, c) in spec.closures.iter().enumerate() {
-            root = closure::apply(&root, &frames, spec, &scope, i, c)?;
+            root = closure::apply(&root, &frames, spec, &scope, i, c)?.qualified_states(&c.name);
         }
     }
     let lft = select_channels(spec, &scope, &root)?.reduce(None)?.model;
@@ -290,14 +290,32 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
     } else {
         picked.series(&Lft::from(integrators(
             &outputs.iter().map(|(_, o)| *o).collect::<Vec<_>>(),
+            picked.outputs(),
         )?))?
     };
     integrated.renamed(input_names, output_names)
 }
 
-/// A diagonal system passing each channel through `order` integrators (0, 1 or 2).
-fn integrators(orders: &[usize]) -> Result<StateSpace> {
+/// A diagonal system passing each channel through `order` integrators (0, 1
+/// or 2). `channels` are the names of the channels integrated
+/// (`body.point.Xdd(k)`, `joint.thdd`); the states are named after the
+/// point or joint, `<point>.<k>` / `<joint>.<k>`, with `k` counting that
+/// owner's integrator states from 1 in output order (for a double
+/// integration: the angle, then the rate).
+fn integrators(orders: &[usize], channels: &[String]) -> Result<StateSpace> {
     let n: usize = orders.iter().sum();
+    let mut per_owner: IndexMap<&str, usize> = IndexMap::new();
+    let mut states = Vec::with_capacity(n);
+    for (&order, channel) in orders.iter().zip(channels) {
+        let owner = channel
+            .rsplit_once('.')
+            .map_or(channel.as_str(), |(o, _)| o);
+        let count = per_owner.entry(owner).or_default();
+        for _ in 0..order {
+            *count += 1;
+            states.push(format!("{owner}.{count}"));
+        }
+    }
     let m = orders.len();
     let (mut a, mut b, mut c, mut d) = (
         DMatrix::zeros(n, n),
@@ -320,5 +338,5 @@ fn integrators(orders: &[usize]) -> Result<StateSpace> {
             }
         }
     }
-    StateSpace::new(a, b, c, d)
+    StateSpace::new(a, b, c, d)?.with_state_names(states)
 }

@@ -321,7 +321,7 @@ impl Tree<'_> {
         for p in &ext {
             ports.push((p.clone(), p.clone()));
         }
-        let block = self.block(body, &ports, parent)?;
+        let block = self.block(body, &ports, parent)?.qualified_states(body);
         let has_parent = parent.is_some();
         let mut children = Vec::with_capacity(joints.len());
         for j in &joints {
@@ -415,7 +415,9 @@ impl Tree<'_> {
                             .scope
                             .value(&m.damping, &format!("{key}.mechanism.damping"))?,
                     };
-                    jointed = with_mechanism(j, &jointed, &data).map_err(in_key)?;
+                    jointed = with_mechanism(j, &jointed, &data)
+                        .map_err(in_key)?
+                        .qualified_states(j);
                 }
                 // The joint pair keeps the joint's names, whatever the block called them.
                 let mut inputs = jointed.inputs().to_vec();

@@ -77,7 +77,9 @@ pub struct FlexibleBodyData {
 /// The flexible body `block`: the one-port body when `data.children` is
 /// empty, the N-port body otherwise (channel layout in the module
 /// documentation; names `block.Ci.W(k)`, `block.P.Xdd(k)` in,
-/// `block.Ci.Xdd(k)`, `block.P.W(k)` out).
+/// `block.Ci.Xdd(k)`, `block.P.W(k)` out; states `eta1..etan`,
+/// `eta1_dot..etan_dot`, named locally: the model placing the body
+/// qualifies them, see [`Lft::qualified_states`]).
 ///
 /// Errors (`Error::Block`): no mode, a mass, frequency or damping ratio out
 /// of range, an inadmissible inertia, non-finite data, a shape count that
@@ -96,8 +98,19 @@ pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
         (abcd.nu(), abcd.ny()),
         (2 * n + 6 * nc + 6, 2 * n + 6 * nc + 6)
     );
-    let body = Lft::with_states(&abcd, 2 * n)?.renamed(inputs, outputs)?;
+    let body = Lft::with_states(&abcd, 2 * n)?
+        .renamed(inputs, outputs)?
+        .with_state_names(state_names(n))?;
     Ok(body.reduce(None)?.model)
+}
+
+/// Local state names of `n` modes, in the order of `x = [eta; etad]`:
+/// `eta1..etan`, then `eta1_dot..etan_dot`.
+fn state_names(n: usize) -> Vec<String> {
+    (1..=n)
+        .map(|j| format!("eta{j}"))
+        .chain((1..=n).map(|j| format!("eta{j}_dot")))
+        .collect()
 }
 
 /// Clamps child port `port` (index in the body's children, from 0) on all

@@ -104,6 +104,7 @@ pub fn revolute_joint_configured(
 /// The joint mechanism: inputs `[block.thdd; block.Cd]`, output `[block.Cm]`,
 /// state `[theta; thetad]` (the deviation from the configuration angle, rad
 /// and rad/s) integrated from `thdd`: `Cm = Cd - k theta - c thetad`.
+/// The states are named locally `theta`, `theta_dot`.
 pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
     check_non_negative(block, "hinge stiffness k", &data.stiffness)?;
     check_non_negative(block, "hinge damping c", &data.damping)?;
@@ -119,10 +120,12 @@ pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
             n(1.0),
         ],
     ])?;
-    let mech = Lft::with_states(&abcd, 2)?.renamed(
-        vec![format!("{block}.thdd"), format!("{block}.Cd")],
-        vec![format!("{block}.Cm")],
-    )?;
+    let mech = Lft::with_states(&abcd, 2)?
+        .renamed(
+            vec![format!("{block}.thdd"), format!("{block}.Cd")],
+            vec![format!("{block}.Cm")],
+        )?
+        .with_state_names(vec!["theta".into(), "theta_dot".into()])?;
     Ok(mech.reduce(None)?.model)
 }
 
@@ -130,7 +133,8 @@ pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
 /// torque `Cm` and last output the joint's `thdd` (a revolute joint, a body
 /// with a revolute joint): `thdd` drives the mechanism, whose `Cm` drives the
 /// joint; the mechanism's `Cd` replaces `Cm` as the last input (named
-/// `block.Cd`) and `thdd` stays the last output. Adds 2 states.
+/// `block.Cd`) and `thdd` stays the last output. Adds 2 states, last,
+/// named locally `theta`, `theta_dot` (the other states keep their names).
 pub fn with_mechanism(block: &str, jointed: &Lft, data: &MechanismData) -> Result<Lft> {
     let mech = joint_mechanism(block, data)?;
     let (nu, ny) = (jointed.nu(), jointed.ny());

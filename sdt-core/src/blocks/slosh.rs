@@ -30,7 +30,8 @@ pub struct SloshData {
 }
 
 /// The sloshing block: inputs `Xdd_P` (`block.P.Xdd(1..6)`), outputs
-/// `[W_{s/.,P} (block.P.W(1..6)); d (block.d, m)]`, state `[d; dd]`.
+/// `[W_{s/.,P} (block.P.W(1..6)); d (block.d, m)]`, state `[d; dd]` (named
+/// locally `d`, `d_dot`).
 /// Static gain: the full mass, `-m_s I3` from `a_P` to the force; far above
 /// `omega_s` only the cross-axis part `-m_s (I3 - v v^T)` remains.
 pub fn slosh(block: &str, data: &SloshData) -> Result<Lft> {
@@ -69,6 +70,8 @@ pub fn slosh(block: &str, data: &SloshData) -> Result<Lft> {
     let abcd = (output_map * z).build()?;
     let mut outputs = wrench_names(block, "P");
     outputs.push(format!("{block}.d"));
-    let model = Lft::with_states(&abcd, 2)?.renamed(accel_names(block, "P"), outputs)?;
+    let model = Lft::with_states(&abcd, 2)?
+        .renamed(accel_names(block, "P"), outputs)?
+        .with_state_names(vec!["d".into(), "d_dot".into()])?;
     Ok(model.reduce(None)?.model)
 }

@@ -115,7 +115,8 @@ fn placed_identity(rows: usize, cols: usize, row: usize, col: usize, n: usize) -
     m
 }
 
-/// The spring-damper block (12 states). `K` and `D` are checked symmetric
+/// The spring-damper block (12 states, `[delta; deltad]`, named locally by
+/// their index `1..12`). `K` and `D` are checked symmetric
 /// positive semi-definite at the nominal; each parameter-dependent entry of
 /// `K` or `D` enters once (twice for a symmetric pair).
 pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
@@ -145,8 +146,10 @@ pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
     inputs.extend(accel_names(block, "P"));
     let mut outputs = wrench_names(block, "C");
     outputs.extend(wrench_names(block, "P"));
+    let states = (1..=12).map(|k| k.to_string()).collect();
     Lft::with_states(&abcd, 12)?
         .reduce(None)?
         .model
-        .renamed(inputs, outputs)
+        .renamed(inputs, outputs)?
+        .with_state_names(states)
 }

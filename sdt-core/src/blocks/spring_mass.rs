@@ -33,7 +33,8 @@ pub struct SpringMassData {
 }
 
 /// One element: `A = [[0,1],[-k/m_C,0]]`, `B = [[0,0],[1/m_C,-1]]`,
-/// `C = [[-k/m_C,0],[k,0]]`, `D = [[1/m_C,0],[0,-m_P]]`.
+/// `C = [[-k/m_C,0],[k,0]]`, `D = [[1/m_C,0],[0,-m_P]]`; states named
+/// locally `delta`, `delta_dot`.
 pub fn spring_mass(block: &str, data: &SpringMassData) -> Result<Lft> {
     check_positive(block, "stiffness", &data.stiffness)?;
     check_positive(block, "parent mass", &data.mass_parent)?;
@@ -67,22 +68,28 @@ pub fn spring_mass(block: &str, data: &SpringMassData) -> Result<Lft> {
     let stage3 = (fixed + inertial).build()?;
     let abcd = (stage3 * stage2 * stage1).build()?;
     let model = Lft::with_states(&abcd, 2)?
-        .renamed(names(block, "C.F", "P.a"), names(block, "C.a", "P.F"))?;
+        .renamed(names(block, "C.F", "P.a"), names(block, "C.a", "P.F"))?
+        .with_state_names(vec!["delta".into(), "delta_dot".into()])?;
     Ok(model.reduce(None)?.model)
 }
 
 /// A chain of elements, element `i`'s child port driving element `i + 1`'s
 /// parent port (`a_P^{i+1} = a_C^i`, `F_C^i = F_P^{i+1}`) by star products.
 /// Channels `[F_C (last); a_P (first)] -> [a_C (last); F_P (first)]`, named
-/// as one element's; `2 N` states, element by element from the last.
+/// as one element's; `2 N` states, element by element from the last, named
+/// locally `delta{i}`, `delta{i}_dot` for element `i`.
 /// Element `i` (from 1) is built as block `block.e{i}`.
 pub fn spring_mass_chain(block: &str, elements: &[SpringMassData]) -> Result<Lft> {
     if elements.is_empty() {
         return Err(block_error(block, "a chain needs at least one element"));
     }
-    let mut chain = spring_mass(&format!("{block}.e1"), &elements[0])?;
+    let element = |i: usize, data: &SpringMassData| -> Result<Lft> {
+        spring_mass(&format!("{block}.e{i}"), data)?
+            .with_state_names(vec![format!("delta{i}"), format!("delta{i}_dot")])
+    };
+    let mut chain = element(1, &elements[0])?;
     for (i, data) in elements.iter().enumerate().skip(1) {
-        let next = spring_mass(&format!("{block}.e{}", i + 1), data)?;
+        let next = element(i + 1, data)?;
         // next's F_P (last output) -> chain's F_C (first input);
         // chain's a_C (first output) -> next's a_P (last input).
         chain = next.star(&chain, 1, 1)?;

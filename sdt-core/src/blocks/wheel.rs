@@ -42,7 +42,8 @@ pub struct WheelData {
 
 /// The spinning wheel: input `Xdd_P` (`block.P.Xdd(1..6)`), output the
 /// wrench the wheel applies on its parent `W_{w/.,P}` (`block.P.W(1..6)`),
-/// 2 states (the parent's angular rate in the plane normal to `u`):
+/// 2 states (the parent's angular rate in the plane normal to `u`, rad/s,
+/// named locally `rate1`, `rate2`):
 /// `xd = N wd`, `W_{w/.,P} = -D_P Xdd_P + [0; I_w Omega [u]x N^T x]`,
 /// `D_P = tau_WP^T diag(m_w I3, J_W) tau_WP`,
 /// `J_W = I_r (I3 - u u^T) + I_w u u^T`.
@@ -64,7 +65,9 @@ pub fn wheel(block: &str, data: &WheelData) -> Result<Lft> {
     let c = (h * Lft::constant(gyro)?).build()?;
     let bottom = c.stack_inputs(&(-&d_p).build()?)?;
     let model = Lft::with_states(&top.stack_outputs(&bottom)?, 2)?;
-    let model = model.renamed(accel_names(block, "P"), wrench_names(block, "P"))?;
+    let model = model
+        .renamed(accel_names(block, "P"), wrench_names(block, "P"))?
+        .with_state_names(vec!["rate1".into(), "rate2".into()])?;
     Ok(model.reduce(None)?.model)
 }
 

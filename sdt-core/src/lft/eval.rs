@@ -81,8 +81,10 @@ impl Lft {
         let b = s.b.columns(0, nu) + b2 * &x_d;
         let c = s.c.rows(0, ny) + d12 * &x_c;
         let d = s.d.view((0, 0), (ny, nu)) + d12 * &x_d;
+        // Closing the Delta loop keeps the state coordinates, and their names.
         let sys =
-            StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec());
+            StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec())
+                .states_named(s.states.clone());
         if !sys.is_finite() {
             return Err(Error::numerical(
                 "LFT evaluation",

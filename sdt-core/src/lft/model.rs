@@ -122,7 +122,9 @@ impl Lft {
 
     /// The dynamic model whose matrix `[A, B; C, D]` is the static LFT
     /// `abcd` (rows `[xd; y]`, columns `[x; u]`, the first `nx` of each for
-    /// the states): `nx` integrators close the loop from `xd` to `x`.
+    /// the states): `nx` integrators close the loop from `xd` to `x`. The
+    /// states are named `x1..`; [`with_state_names`](Self::with_state_names)
+    /// names them.
     pub fn with_states(abcd: &Lft, nx: usize) -> Result<Lft> {
         if abcd.nx() != 0 || nx >= abcd.nu || nx >= abcd.ny {
             return Err(Error::dimension(
@@ -167,6 +169,32 @@ impl Lft {
     /// External output names.
     pub fn outputs(&self) -> &[String] {
         &self.sys.outputs[..self.ny]
+    }
+    /// State names, in the order of the states (see
+    /// [`StateSpace::state_names`]); evaluation and substitution keep them.
+    pub fn state_names(&self) -> &[String] {
+        self.sys.state_names()
+    }
+
+    /// The same model with the states named `states` (one per state);
+    /// errors if the count differs from the number of states.
+    pub fn with_state_names(mut self, states: Vec<String>) -> Result<Lft> {
+        self.sys = self.sys.with_state_names(states)?;
+        Ok(self)
+    }
+
+    /// Prefixes `owner.` to every state name that is not yet qualified
+    /// (that has no `.`): blocks name their states locally (`eta1`,
+    /// `theta_dot`), and the model that places a block qualifies them with
+    /// the name of the body, joint or closure the block stands for, once.
+    /// Names already qualified by an earlier placement are left alone.
+    pub fn qualified_states(mut self, owner: &str) -> Lft {
+        for name in &mut self.sys.states {
+            if !name.contains('.') {
+                *name = format!("{owner}.{name}");
+            }
+        }
+        self
     }
     /// The repeated blocks, one per parameter, in order.
     pub fn blocks(&self) -> &[DeltaBlock] {
@@ -442,7 +470,8 @@ impl Lft {
             s.d.transpose(),
             s.outputs.clone(),
             s.inputs.clone(),
-        );
+        )
+        .states_named(s.states.clone());
         Ok(Lft {
             sys,
             nu: self.ny,

@@ -130,13 +130,15 @@ impl Lft {
     /// Reduces the Delta structure: removes, block by block, the
     /// occurrences that are uncontrollable or unobservable, until nothing
     /// changes. `tol` is the relative rank tolerance (default
-    /// [`DEFAULT_TOL`]). States are kept as they are.
+    /// [`DEFAULT_TOL`]). States are kept as they are, with their names.
     pub fn reduce(&self, tol: Option<f64>) -> Result<LftReduction> {
         self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false)
     }
 
     /// [`reduce`](Self::reduce) plus the removal of uncontrollable or
-    /// unobservable states (minimal realisation of the LFT).
+    /// unobservable states (minimal realisation of the LFT). If states are
+    /// removed, the remaining ones mix the original states and are named
+    /// `x1..`; otherwise they keep their names.
     pub fn minreal(&self, tol: Option<f64>) -> Result<LftReduction> {
         self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), true)
     }
@@ -180,6 +182,14 @@ impl Lft {
             kept_inputs,
             kept_outputs,
         );
+        // The state group is transformed only when it shrinks: otherwise the
+        // states are the original ones, with their names; after a staircase
+        // they mix the original states and are named x1.. (from_parts).
+        let sys = if n == self.nx() {
+            sys.states_named(self.sys.states.clone())
+        } else {
+            sys
+        };
         let report = self
             .blocks
             .iter()

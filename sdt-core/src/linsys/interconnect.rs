@@ -7,6 +7,10 @@
 //! the result (first those of the first operand, then those of the second).
 //! Plain models have no pass-through channels; LFT models pass their
 //! uncertainty channels `w`, `z` this way.
+//!
+//! No operation changes state coordinates: the states of the result are
+//! those of the first operand followed by those of the second, with their
+//! names.
 
 use nalgebra::DMatrix;
 
@@ -132,6 +136,7 @@ fn append_raw(a: &StateSpace, b: &StateSpace) -> StateSpace {
         a.inputs.iter().chain(&b.inputs).cloned().collect(),
         a.outputs.iter().chain(&b.outputs).cloned().collect(),
     )
+    .states_named(a.states.iter().chain(&b.states).cloned().collect())
 }
 
 /// Closes static connections `u[input] = v[input] + sum gain * y[output]`
@@ -184,7 +189,8 @@ pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Re
         &sys.d + &d_l * &gd,
         sys.inputs.clone(),
         sys.outputs.clone(),
-    ))
+    )
+    .states_named(sys.states.clone()))
 }
 
 fn same_count(context: &str, what: &str, left: usize, right: usize) -> Result<()> {
@@ -284,7 +290,8 @@ pub(crate) fn combine(
         }),
         inputs,
         outputs,
-    ))
+    )
+    .states_named(sys.states.clone()))
 }
 
 /// `first` then `second`: the external outputs of `first` drive the external inputs of `second`.

@@ -11,7 +11,8 @@ use crate::linalg::{checked_inverse, select_cols, select_rows, submatrix};
 impl StateSpace {
     /// Inverts the channel pairs `channels` (input `i` and output `i` for
     /// each listed `i`, indices from 0): the output becomes an input and the
-    /// input an output, kept at the same position. The feed-through block
+    /// input an output, kept at the same position; the states and their
+    /// names are unchanged. The feed-through block
     /// `D22 = D[channels, channels]` must be invertible; otherwise the error
     /// names the channels and gives the condition number.
     pub fn invio(&self, channels: &[usize]) -> Result<StateSpace> {
@@ -99,6 +100,6 @@ impl StateSpace {
         for &i in &i2 {
             std::mem::swap(&mut inputs[i], &mut outputs[i]);
         }
-        Ok(StateSpace::from_parts(a, b, c, d, inputs, outputs))
+        Ok(StateSpace::from_parts(a, b, c, d, inputs, outputs).states_named(self.states.clone()))
     }
 }

@@ -112,7 +112,8 @@ impl StateSpace {
             self.d.transpose(),
             self.outputs.clone(),
             self.inputs.clone(),
-        );
+        )
+        .states_named(self.states.clone());
         let (reduced, removed) = dual.controllable_part(tol);
         let back = StateSpace::from_parts(
             reduced.a.transpose(),
@@ -121,13 +122,17 @@ impl StateSpace {
             reduced.d.transpose(),
             self.inputs.clone(),
             self.outputs.clone(),
-        );
+        )
+        .states_named(reduced.states);
         (back, removed)
     }
 
     /// Minimal realisation: removes the uncontrollable, then the
     /// unobservable states. `tol` is the relative rank tolerance of the
-    /// staircase ([`DEFAULT_TOL`] if `None`).
+    /// staircase ([`DEFAULT_TOL`] if `None`). A model that loses states is
+    /// returned in staircase coordinates, which mix the states: they are
+    /// named `x1..`; a model that is already minimal keeps its states and
+    /// their names.
     pub fn minreal(&self, tol: Option<f64>) -> Result<MinimalRealisation> {
         let tol = tol.unwrap_or(DEFAULT_TOL);
         let (controllable, mut removed_poles) = self.controllable_part(tol);

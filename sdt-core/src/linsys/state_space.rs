@@ -6,10 +6,16 @@ use crate::error::{Error, Result};
 use crate::linalg::{select_cols, select_rows, submatrix};
 
 /// A continuous-time linear model `xd = A x + B u`, `y = C x + D u`, dense
-/// `f64`, with one name per input and output channel.
+/// `f64`, with one name per input and output channel and one per state.
 ///
 /// Units are those of the channels (SI): a wrench input in N and N m, an
 /// acceleration output in m/s^2 and rad/s^2, time in seconds.
+///
+/// State names say what each state is (`sa1.eta1`, `sadm1.theta_dot`, ...,
+/// MODEL_FORMAT.md "Names"). They default to `x1..xn`; interconnections
+/// carry them along in the order the states are stacked, and changes of
+/// state coordinates that mix states (minimal realisation, balanced
+/// truncation, any similarity transform) name the new states `x1..xn`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
     pub(crate) a: DMatrix<f64>,
@@ -18,6 +24,14 @@ pub struct StateSpace {
     pub(crate) d: DMatrix<f64>,
     pub(crate) inputs: Vec<String>,
     pub(crate) outputs: Vec<String>,
+    /// One name per state, in the order of the rows of `A`.
+    pub(crate) states: Vec<String>,
+}
+
+/// Default state names `x1..xn`: the states of a model built from bare
+/// matrices, or the coordinates after a transformation that mixes states.
+pub(crate) fn default_state_names(n: usize) -> Vec<String> {
+    (1..=n).map(|i| format!("x{i}")).collect()
 }
 
 /// Default channel names `prefix(1)..prefix(n)`.
@@ -44,7 +58,8 @@ fn check_finite(context: &str, matrix: &'static str, m: &DMatrix<f64>) -> Result
 }
 
 impl StateSpace {
-    /// A model from its four matrices, with channels named `u(1)..` and `y(1)..`.
+    /// A model from its four matrices, with channels named `u(1)..` and
+    /// `y(1)..` and states `x1..`.
     ///
     /// Errors if the sizes disagree, an entry is not finite, or the model has
     /// no input or no output.
@@ -53,7 +68,7 @@ impl StateSpace {
         Self::with_names(a, b, c, d, default_names("u", nu), default_names("y", ny))
     }
 
-    /// A model from its four matrices and channel names.
+    /// A model from its four matrices and channel names (states `x1..`).
     pub fn with_names(
         a: DMatrix<f64>,
         b: DMatrix<f64>,
@@ -106,6 +121,7 @@ impl StateSpace {
         check_finite(CTX, "C", &c)?;
         check_finite(CTX, "D", &d)?;
         Ok(Self {
+            states: default_state_names(n),
             a,
             b,
             c,
@@ -126,7 +142,8 @@ impl StateSpace {
         )
     }
 
-    /// Built by kernel operations whose results are consistent by construction.
+    /// Built by kernel operations whose results are consistent by
+    /// construction; states named `x1..` (see [`states_named`](Self::states_named)).
     pub(crate) fn from_parts(
         a: DMatrix<f64>,
         b: DMatrix<f64>,
@@ -139,6 +156,7 @@ impl StateSpace {
         debug_assert_eq!(c.shape(), (outputs.len(), a.nrows()));
         debug_assert_eq!(d.shape(), (outputs.len(), inputs.len()));
         Self {
+            states: default_state_names(a.nrows()),
             a,
             b,
             c,
@@ -146,6 +164,32 @@ impl StateSpace {
             inputs,
             outputs,
         }
+    }
+
+    /// The same model with the state names `states`, one per state (kernel
+    /// operations that keep the state coordinates pass their operand's
+    /// names on this way).
+    pub(crate) fn states_named(mut self, states: Vec<String>) -> Self {
+        debug_assert_eq!(states.len(), self.nx());
+        self.states = states;
+        self
+    }
+
+    /// The same model with the states named `states` (one per state, in the
+    /// order of the rows of `A`); errors if the count differs from the
+    /// number of states.
+    pub fn with_state_names(self, states: Vec<String>) -> Result<Self> {
+        if states.len() != self.nx() {
+            return Err(Error::dimension(
+                "naming states",
+                format!(
+                    "{} state names for a model with {} states",
+                    states.len(),
+                    self.nx()
+                ),
+            ));
+        }
+        Ok(self.states_named(states))
     }
 
     /// Renames the channels (the lists must have the right lengths).
@@ -203,6 +247,11 @@ impl StateSpace {
     pub fn outputs(&self) -> &[String] {
         &self.outputs
     }
+    /// State names, in the order of the rows of `A` (`x1..xn` unless the
+    /// model was built from named blocks or renamed).
+    pub fn state_names(&self) -> &[String] {
+        &self.states
+    }
 
     /// Index of the input channel called `name`.
     pub fn input_index(&self, name: &str) -> Result<usize> {
@@ -255,9 +304,11 @@ impl StateSpace {
             inputs.iter().map(|&i| self.inputs[i].clone()).collect(),
             outputs.iter().map(|&i| self.outputs[i].clone()).collect(),
         )
+        .states_named(self.states.clone())
     }
 
-    /// Change of state coordinates `x = T x_new` with `T` given and `T_inv` its inverse.
+    /// Change of state coordinates `x = T x_new` with `T` given and `T_inv`
+    /// its inverse. The new states mix the old ones: they are named `x1..`.
     pub(crate) fn transformed(&self, t: &DMatrix<f64>, t_inv: &DMatrix<f64>) -> Self {
         Self::from_parts(
             t_inv * &self.a * t,
@@ -276,7 +327,8 @@ impl StateSpace {
             .all(|m| m.iter().all(|x| x.is_finite()))
     }
 
-    /// Keeps the states `states` of the current coordinates (truncation).
+    /// Keeps the states `states` of the current coordinates (truncation),
+    /// with their names.
     pub(crate) fn keep_states(&self, states: &[usize]) -> Self {
         Self::from_parts(
             submatrix(&self.a, states, states),
@@ -286,6 +338,7 @@ impl StateSpace {
             self.inputs.clone(),
             self.outputs.clone(),
         )
+        .states_named(states.iter().map(|&i| self.states[i].clone()).collect())
     }
 }
 
