@@ -370,3 +370,45 @@ pub(crate) fn check_indices(side: &'static str, idx: &[usize], count: usize) -> 
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three states named `p`, `q`, `r`, with `A[i][j] = 10 i + j`.
+    fn named() -> StateSpace {
+        StateSpace::new(
+            DMatrix::from_fn(3, 3, |i, j| (10 * i + j) as f64),
+            DMatrix::from_fn(3, 1, |i, _| i as f64),
+            DMatrix::from_fn(1, 3, |_, j| j as f64),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap()
+        .with_state_names(vec!["p".into(), "q".into(), "r".into()])
+        .unwrap()
+    }
+
+    #[test]
+    fn truncation_keeps_the_names_of_the_states_kept() {
+        let kept = named().keep_states(&[2, 0]);
+        assert_eq!(kept.state_names(), ["r", "p"]);
+        // The state called r is the one whose row of A was 20, 21, 22.
+        assert_eq!(kept.a()[(0, 0)], 22.0);
+        assert_eq!(kept.a()[(0, 1)], 20.0);
+        assert_eq!(kept.a()[(1, 0)], 2.0);
+        assert_eq!(kept.b()[(0, 0)], 2.0);
+        assert_eq!(kept.c()[(0, 0)], 2.0);
+    }
+
+    #[test]
+    fn a_change_of_coordinates_renames_the_states() {
+        let sys = named();
+        let mut t = DMatrix::identity(3, 3);
+        t[(0, 1)] = 1.0;
+        let t_inv = t.clone().try_inverse().unwrap();
+        let moved = sys.transformed(&t, &t_inv);
+        assert_eq!(moved.state_names(), ["x1", "x2", "x3"]);
+        let kept = sys.select_unchecked(&[0], &[0]);
+        assert_eq!(kept.state_names(), ["p", "q", "r"]);
+    }
+}
