@@ -18,17 +18,16 @@ use sdt::blocks::{diag3, vec3, UnitAxis};
 use sdt::lft::{Lft, Parameter, Range, Value};
 use sdt::linsys::{FeedbackSign, StateSpace};
 
-fn load(name: &str) -> Model {
-    assembly::load(Path::new(&format!(
-        "{}/examples/models/{name}.toml",
-        env!("CARGO_MANIFEST_DIR")
-    )))
-    .unwrap()
+/// A model assembled from a description (`file` names it in errors).
+fn load_text(text: &str, file: &str) -> Model {
+    let spec = sdt::spec::ModelSpec::from_toml(text, file).unwrap();
+    assembly::build(&spec, file, Path::new(".")).unwrap()
 }
 
-fn load_text(text: &str) -> Model {
-    let spec = sdt::spec::ModelSpec::from_toml(text, "test.toml").unwrap();
-    assembly::build(&spec, "test.toml", Path::new(".")).unwrap()
+/// A bundled model of `examples/models`.
+fn load(name: &str) -> Model {
+    let file = format!("{}/examples/models/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    load_text(&std::fs::read_to_string(&file).unwrap(), &file)
 }
 
 fn names(list: &[&str]) -> Vec<String> {
@@ -238,7 +237,7 @@ fn demo_names() -> Vec<String> {
 
 #[test]
 fn mechanism_spring_closure_and_integrators_are_named_after_their_owner() {
-    let model = load_text(DEMO);
+    let model = load_text(DEMO, "names_demo.toml");
     let want = demo_names();
     assert_eq!(model.lft.state_names(), want.as_slice());
     let sys = model.lft.nominal().unwrap();
@@ -273,7 +272,7 @@ fn mechanism_spring_closure_and_integrators_are_named_after_their_owner() {
 
 #[test]
 fn names_survive_substitution_inversion_and_sampling() {
-    let model = load_text(DEMO);
+    let model = load_text(DEMO, "names_demo.toml");
     let want = demo_names();
     let fixed = model.substitute(&[("k_hinge", 11.0)]).unwrap();
     assert_eq!(fixed.state_names(), want.as_slice());
@@ -309,7 +308,7 @@ fn names_survive_substitution_inversion_and_sampling() {
 
 #[test]
 fn minimal_realisation_renames_the_states_it_mixes() {
-    let model = load_text(DEMO);
+    let model = load_text(DEMO, "names_demo.toml");
     let sys = model.lft.nominal().unwrap();
     let minimal = sys.minreal(None).unwrap();
     assert!(minimal.removed > 0, "nothing removed");
