@@ -301,15 +301,10 @@ fn grid(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>
     }
 }
 
-/// The names of the states of `s`.
-fn state_names(s: &StateSpace) -> Vec<String> {
-    (1..=s.nx()).map(|k| format!("x{k}")).collect()
-}
-
 pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
     let l = load(c, warnings)?;
     let s = l.system()?;
-    let states = state_names(&s);
+    let states = s.state_names();
     if c.json {
         return Ok(Json::object([
             ("a", Json::matrix(s.a())),
@@ -318,15 +313,15 @@ pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
             ("d", Json::matrix(s.d())),
             ("inputs", Json::strings(s.inputs())),
             ("outputs", Json::strings(s.outputs())),
-            ("states", Json::strings(&states)),
+            ("states", Json::strings(states)),
         ])
         .render());
     }
     let mut out = String::new();
     let (ins, outs) = (s.inputs(), s.outputs());
-    labelled_table(&mut out, "A", s.a(), &states, &states);
-    labelled_table(&mut out, "B", s.b(), &states, ins);
-    labelled_table(&mut out, "C", s.c(), outs, &states);
+    labelled_table(&mut out, "A", s.a(), states, states);
+    labelled_table(&mut out, "B", s.b(), states, ins);
+    labelled_table(&mut out, "C", s.c(), outs, states);
     labelled_table(&mut out, "D", s.d(), outs, ins);
     Ok(out.trim_end().to_string())
 }

@@ -144,7 +144,18 @@ fn eval_labels_rows_and_columns_and_prints_rounding_as_zero() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
+    // MODEL_FORMAT.md's state names: modes of each array, then its mechanism.
     assert_eq!(states.len(), 16);
+    for name in [
+        "sa1.eta1",
+        "sa1.eta3_dot",
+        "sadm1.theta",
+        "sadm1.theta_dot",
+        "sa2.eta2",
+        "sadm2.theta",
+    ] {
+        assert!(states.contains(&name), "{name}: {states:?}");
+    }
     // D (6x8): the header is the input names, each row starts with its output.
     let d_table = table.split("D (6x8):\n").nth(1).unwrap();
     let mut lines = d_table.lines();
