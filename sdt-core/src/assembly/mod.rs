@@ -134,8 +134,10 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         add(&c.a, &format!("closures[{k}].a"))?;
         add(&c.b, &format!("closures[{k}].b"))?;
     }
-    // The base point of a non-rigid base is its parent port, not an extra port.
-    if !rigid_free_base {
+    // The base point of a non-rigid free base is its inverted parent port,
+    // not an extra port (a clamped base keeps it: its channels are those of
+    // the clamp, no motion and a wrench taken by the clamp).
+    if base.free && !rigid_free_base {
         if let Some(list) = ext_points.get_mut(&base.body) {
             list.retain(|p| *p != base.point);
         }
@@ -177,8 +179,10 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
                 sign[(k, k)] = -1.0;
             }
             let flipped = Lft::constant(sign)?.series(&inverted)?;
-            let mut inputs = flipped.inputs().to_vec();
-            let mut outputs = flipped.outputs().to_vec();
+            // The product takes its input names from the sign matrix: the
+            // tree's names are the inverted model's.
+            let mut inputs = inverted.inputs().to_vec();
+            let mut outputs = inverted.outputs().to_vec();
             for k in 0..6 {
                 inputs[n - 6 + k] = format!("{}.{}.W({})", base.body, base.point, k + 1);
                 outputs[n - 6 + k] = format!("{}.{}.Xdd({})", base.body, base.point, k + 1);

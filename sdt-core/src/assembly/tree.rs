@@ -19,7 +19,7 @@ use crate::blocks::rigid::{massless_body, rigid_body, RigidBodyData};
 use crate::blocks::rotation::diag6;
 use crate::blocks::slosh::{slosh, SloshData};
 use crate::blocks::wheel::{wheel, WheelData};
-use crate::blocks::{Angle, Mat3, UnitAxis, Vec3};
+use crate::blocks::{accel_names, wrench_names, Angle, Mat3, UnitAxis, Vec3};
 use crate::error::Result;
 use crate::lft::{Lft, Value};
 use crate::spec::scope::Scope;
@@ -317,11 +317,20 @@ impl Tree<'_> {
                 .body_point(parent, &format!("joints.{j}.parent"))?;
             ports.push((format!("{point}>{j}"), point.to_string()));
         }
-        let ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
+        // A point used by an input or output at the body's own joint point
+        // is not a separate port of the block: it is the parent port's
+        // point, added last among the external ports.
+        let mut ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
+        let at_parent = parent.filter(|p| ext.iter().any(|x| x == p));
+        ext.retain(|p| Some(p.as_str()) != at_parent);
         for p in &ext {
             ports.push((p.clone(), p.clone()));
         }
-        let block = self.block(body, &ports, parent)?;
+        let mut block = self.block(body, &ports, parent)?;
+        if let Some(p) = at_parent {
+            block = with_port_at_parent(&block, body, p)?;
+            ext.push(p.to_string());
+        }
         let has_parent = parent.is_some();
         let mut children = Vec::with_capacity(joints.len());
         for j in &joints {
@@ -433,6 +442,40 @@ fn to6(v: Vec<Value>) -> [Value; 6] {
     std::array::from_fn(|_| it.next().unwrap_or(Value::Number(0.0)))
 }
 
+/// Adds a port at the body's own parent point to a body block (inputs
+/// `[c...; Xdd_P]`, outputs `[c...; W_P]`, body frame), named
+/// `body.point.W(k)` / `body.point.Xdd(k)` and placed before the parent port.
+/// A point at `P` moves with the parent port, `Xdd = Xdd_P` (a flexible
+/// body's modes are clamped at `P`, so their shapes vanish there), and a
+/// wrench applied there reaches the parent unchanged, `W_P += W`: the
+/// coincident child port of any TITOP body (`tau_PP = I`).
+fn with_port_at_parent(block: &Lft, body: &str, point: &str) -> Result<Lft> {
+    let n = block.nu();
+    let c = n - 6;
+    // u = S u' with u' = [c; W; Xdd_P]; y' = S^T y + K u' with y' = [c; Xdd; W_P].
+    let mut s = DMatrix::zeros(n, n + 6);
+    for i in 0..c {
+        s[(i, i)] = 1.0;
+    }
+    let mut k = DMatrix::zeros(n + 6, n + 6);
+    for i in 0..6 {
+        s[(c + i, c + 6 + i)] = 1.0;
+        k[(c + i, c + 6 + i)] = 1.0; // Xdd = Xdd_P
+        k[(c + 6 + i, c + i)] = 1.0; // W_P += W
+    }
+    let wrapped = Lft::constant(s.clone())?
+        .series(block)?
+        .series(&Lft::constant(s.transpose())?)?
+        .parallel(&Lft::constant(k)?)?;
+    let mut inputs = block.inputs()[..c].to_vec();
+    inputs.extend(wrench_names(body, point));
+    inputs.extend_from_slice(&block.inputs()[c..]);
+    let mut outputs = block.outputs()[..c].to_vec();
+    outputs.extend(accel_names(body, point));
+    outputs.extend_from_slice(&block.outputs()[c..]);
+    wrapped.renamed(inputs, outputs)
+}
+
 /// Adds, before the parent port, a pair (dummy input, output) carrying the
 /// wrench applied on the child at the joint, `-W_{b/.,P}`, named `j.W(k)`.
 fn with_wrench_output(sub: &Lft, j: &str) -> Result<Lft> {
@@ -448,16 +491,19 @@ fn with_wrench_output(sub: &Lft, j: &str) -> Result<Lft> {
     for k in 0..6 {
         map[(n + k, n - 6 + k)] = -1.0;
     }
-    let copied = widened.series(&Lft::constant(map)?)?;
-    let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
-    let out = copied.select(&order, &order)?;
-    let mut inputs = out.inputs().to_vec();
-    let mut outputs = out.outputs().to_vec();
+    // The product with a constant names its outputs after the constant's:
+    // the tree's names are put back before the reordering.
+    let mut inputs = sub.inputs().to_vec();
+    let mut outputs = sub.outputs().to_vec();
     for k in 0..6 {
-        inputs[n - 6 + k] = format!("{j}.W({})#unused", k + 1);
-        outputs[n - 6 + k] = format!("{j}.W({})", k + 1);
+        inputs.push(format!("{j}.W({})#unused", k + 1));
+        outputs.push(format!("{j}.W({})", k + 1));
     }
-    out.renamed(inputs, outputs)
+    let copied = widened
+        .series(&Lft::constant(map)?)?
+        .renamed(inputs, outputs)?;
+    let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
+    copied.select(&order, &order)
 }
 
 /// A clamped joint: the parent port seen from the parent's frame,
