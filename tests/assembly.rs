@@ -546,57 +546,130 @@ fn rigid_arm_with_clamped_base() {
 }
 
 // ---------------------------------------------------------------------------
-// The four-bar: a loop of rigid bodies closed by a rigid pin.
+// The four-bar: a loop of rigid bodies closed by a rigid pin, with the data
+// of the SDTlib guide (TUTORIALS.md, tutorial 11).
 
 /// Parallelogram: bars 1 and 3 rotate about their ground pivots, bar 2
 /// translates, so the inertia seen by the crank is constant:
-/// `I = 2 m1 l1^2 / 3 + m2 l1^2`.
+/// `I = 2 m1 (l1^2 / 3 + h^2 / 12) + m2 l1^2` (bars of square section `h`).
 fn crank_inertia() -> f64 {
-    let (m1, m2, l1) = (2700.0 * 1e-4 * 0.75, 2700.0 * 1e-4 * 1.0, 0.75);
-    2.0 * m1 * l1 * l1 / 3.0 + m2 * l1 * l1
+    let (h, l1) = (0.01, 0.75);
+    let (m1, m2) = (2700.0 * h * h * l1, 2700.0 * h * h * 1.0);
+    2.0 * m1 * (l1 * l1 / 3.0 + h * h / 12.0) + m2 * l1 * l1
 }
 
 #[test]
-fn four_bar_joint_accelerations_do_not_depend_on_the_angle() {
+fn four_bar_gives_the_exact_values_of_the_guide() {
     let model = load("four_bar");
     assert_eq!((model.lft.nu(), model.lft.ny(), model.lft.nx()), (1, 9, 0));
-    let expected = 1.0 / crank_inertia();
-    let mut wrenches = Vec::new();
-    for theta in [0.25, 0.8, 1.4, 2.0, 2.85] {
+    // The guide's exact column: 1 / I = 4.389510 for the three joints,
+    // Fy3 = -m1 (l1 / 6 - h^2 / (12 l1)) / I = -0.111100.
+    assert!((1.0 / crank_inertia() - 4.389510).abs() < 5e-7);
+    let fy = -2700.0 * 1e-4 * 0.75 * (0.75 / 6.0 - 1e-4 / 9.0) / crank_inertia();
+    assert!((fy + 0.111100).abs() < 5e-7, "{fy}");
+    for degrees in [10.0, 45.0, 90.0, 135.0, 170.0] {
+        let theta = f64::to_radians(degrees);
         let d = model.lft.eval(&[("theta", theta)]).unwrap().d().clone();
-        for (k, sign) in [(0, 1.0), (1, -1.0), (2, 1.0)] {
+        for k in 0..3 {
             assert!(
-                (d[(k, 0)] - sign * expected).abs() < 1e-12 * expected,
-                "theta = {theta}: thdd{} = {}",
+                (d[(k, 0)] - 1.0 / crank_inertia()).abs() < 1e-12,
+                "{degrees} deg: thdd{} = {}",
                 k + 1,
                 d[(k, 0)]
             );
         }
+        // The pin's force on link 3 at its tip, link 3's frame:
+        // along x -cot(theta) / (2 l1) = -(2/3) cot(theta), along y Fy3.
+        let fx = -2.0 / 3.0 / theta.tan();
+        assert!(
+            (d[(3, 0)] - fx).abs() < 1e-12,
+            "{degrees} deg: Fx3 = {}",
+            d[(3, 0)]
+        );
+        assert!(
+            (d[(4, 0)] - fy).abs() < 1e-12,
+            "{degrees} deg: Fy3 = {}",
+            d[(4, 0)]
+        );
         // A pin: no moment, nothing out of the plane.
         for k in 5..9 {
             assert!(d[(k, 0)].abs() < 1e-12, "W_pin({}) = {}", k - 2, d[(k, 0)]);
         }
-        wrenches.push(d[(3, 0)]);
     }
-    // The closure wrench turns with the bars.
-    let spread = wrenches.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
-        - wrenches.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-    assert!(
-        spread > 0.5,
-        "closure force x over the angles: {wrenches:?}"
-    );
+    // The guide's table at 10 degrees: Fx3 = -3.780855.
+    let d = model.lft.eval(&[("theta", f64::to_radians(10.0))]).unwrap();
+    assert!((d.d()[(3, 0)] + 3.780855).abs() < 5e-7, "{}", d.d()[(3, 0)]);
+}
+
+/// `m` with the entries of the guide's printed upper triangle (1-based).
+fn symmetric(entries: &[(usize, usize, f64)]) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(6, 6);
+    for &(i, j, v) in entries {
+        m[(i - 1, j - 1)] = v;
+        m[(j - 1, i - 1)] = v;
+    }
+    m
 }
 
 #[test]
-fn four_bar_free_in_space_still_moves_as_a_parallelogram() {
+fn four_bar_free_in_space_gives_the_apparent_masses_of_the_guide() {
     let model = load("four_bar_free");
-    for theta in [0.4, 1.7] {
-        let d = model.lft.eval(&[("theta", theta)]).unwrap().d().clone();
-        assert!(
-            (d[(0, 0)] + d[(1, 0)]).abs() < 1e-9 * d[(0, 0)].abs()
-                && (d[(0, 0)] - d[(2, 0)]).abs() < 1e-9 * d[(0, 0)].abs(),
-            "{d}"
-        );
+    assert_eq!((model.lft.nu(), model.lft.ny(), model.lft.nx()), (7, 15, 0));
+    let d = model.lft.eval(&[("theta", PI / 4.0)]).unwrap().d().clone();
+    // Mass of the four bars at P1, joint 1 free: the inverse of W -> Xdd.
+    let free = d.view((0, 0), (6, 6)).clone_owned().try_inverse().unwrap();
+    let out_of_plane = [
+        (3, 3, 0.945),
+        (3, 4, -0.250581),
+        (3, 5, 0.723081),
+        (4, 4, 0.113920),
+        (4, 5, -0.239195),
+        (5, 5, 0.746997),
+    ];
+    let mut expected: Vec<(usize, usize, f64)> = vec![
+        (1, 1, 0.669379),
+        (2, 2, 0.669379),
+        (1, 2, 0.275621),
+        (1, 6, -0.137810),
+        (2, 6, -0.334690),
+        (6, 6, 0.313599),
+    ];
+    expected.extend(out_of_plane);
+    let err = (&free - symmetric(&expected)).amax();
+    assert!(err < 1e-6, "{err:e}\n{free}");
+    // Joint 1 locked: the inverse of [W; u] -> [Xdd; thdd1], the rigid total.
+    let locked = d.view((0, 0), (7, 7)).clone_owned().try_inverse().unwrap();
+    let mut expected: Vec<(usize, usize, f64)> = vec![
+        (1, 1, 0.945),
+        (2, 2, 0.945),
+        (1, 6, 0.250581),
+        (2, 6, -0.723081),
+        (6, 6, 0.860901),
+    ];
+    expected.extend(out_of_plane);
+    let err = (locked.view((0, 0), (6, 6)) - symmetric(&expected)).amax();
+    assert!(err < 1e-6, "{err:e}\n{locked}");
+    // Link 0 held (Xdd = 0): the grounded four-bar's column.
+    let held = sdt::linsys::StateSpace::new(
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 7),
+        DMatrix::zeros(15, 0),
+        d.clone(),
+    )
+    .unwrap()
+    .invio(&[0, 1, 2, 3, 4, 5])
+    .unwrap();
+    let column: Vec<f64> = (6..11).map(|k| held.d()[(k, 6)]).collect();
+    let fy = -2700.0 * 1e-4 * 0.75 * (0.75 / 6.0 - 1e-4 / 9.0) / crank_inertia();
+    let exact = [
+        1.0 / crank_inertia(),
+        1.0 / crank_inertia(),
+        1.0 / crank_inertia(),
+        -2.0 / 3.0,
+        fy,
+    ];
+    for (got, want) in column.iter().zip(exact) {
+        assert!((got - want).abs() < 1e-9, "{column:?} vs {exact:?}");
     }
 }
 

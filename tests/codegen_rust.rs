@@ -201,5 +201,5 @@ fn chaser_arm_agrees_with_the_runtime() {
 #[test]
 fn four_bar_models_agree_with_the_runtime() {
     check::<0, 1, 9, four_bar::FourBar>("four_bar");
-    check::<0, 1, 9, four_bar_free::FourBarFree>("four_bar_free");
+    check::<0, 7, 15, four_bar_free::FourBarFree>("four_bar_free");
 }
