@@ -18,7 +18,7 @@ extern "C" {
 
 /* Parameter values (SI; radians for angles), declaration order. */
 typedef struct {
-    double theta; /* nominal 1, range [0.2, 2.9], rad */
+    double theta; /* nominal 1.5707963267948966, range [0, 3.141592653589793], rad */
 } four_bar_params_t;
 
 typedef struct { /* no states: placeholders (ISO C has no zero-size arrays) */
