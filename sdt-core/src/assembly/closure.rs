@@ -21,7 +21,7 @@ use crate::blocks::rotation::rotation3;
 use crate::blocks::spring_damper::{spring_damper, Mat6, SpringDamperData};
 use crate::blocks::{Angle, UnitAxis};
 use crate::error::{Error, Result};
-use crate::lft::{Lft, Value};
+use crate::lft::{Lft, Parameter, Value};
 use crate::spec::scope::Scope;
 use crate::spec::validate::{rotation_matrix, split_point};
 use crate::spec::{ClosureKind, ClosureSpec, JointKind, Matrix6Spec, ModelSpec};
@@ -29,12 +29,22 @@ use crate::spec::{ClosureKind, ClosureSpec, JointKind, Matrix6Spec, ModelSpec};
 const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
 /// Orientation of every body relative to the base (`R_base,body`, an LFT in
-/// the joint angles) and its origin at the nominal (m, base frame).
+/// the joint angles), and what is needed to place it at any angles.
 pub(crate) struct Frames {
     rotation: IndexMap<String, Lft>,
-    origin: IndexMap<String, Vector3<f64>>,
-    nominal: IndexMap<String, Matrix3<f64>>,
-    parent: IndexMap<String, (String, String)>, // body -> (parent body, joint)
+    links: IndexMap<String, Link>, // every body but the base
+}
+
+/// How a body hangs from its parent: `x_body = x_parent + R_parent p_parent
+/// - R_body p_child`, `R_body = R_parent Rot(axis, angle) R0`.
+struct Link {
+    parent: String,
+    joint: String,
+    parent_point: Vector3<f64>,
+    child_point: Vector3<f64>,
+    orientation: Matrix3<f64>,
+    /// Revolute joints: the unit axis (parent frame) and the angle.
+    turn: Option<(UnitAxis, Angle)>,
 }
 
 fn point(spec: &ModelSpec, scope: &Scope, body: &str, p: &str) -> Result<Vector3<f64>> {
@@ -59,15 +69,11 @@ impl Frames {
     pub fn new(spec: &ModelSpec, scope: &Scope, order: &[String]) -> Result<Frames> {
         let mut f = Frames {
             rotation: IndexMap::new(),
-            origin: IndexMap::new(),
-            nominal: IndexMap::new(),
-            parent: IndexMap::new(),
+            links: IndexMap::new(),
         };
         let base = &order[0];
         f.rotation
             .insert(base.clone(), Lft::constant(DMatrix::identity(3, 3))?);
-        f.origin.insert(base.clone(), Vector3::zeros());
-        f.nominal.insert(base.clone(), Matrix3::identity());
         for body in &order[1..] {
             let (jname, joint) = spec
                 .joints
@@ -83,8 +89,8 @@ impl Frames {
                 Some(o) => rotation_matrix(scope, o, &format!("{key}.orientation"))?,
                 None => Matrix3::identity(),
             };
-            let (rel, rel_nominal) = match joint.kind {
-                JointKind::Clamped => (Lft::constant(dm(&r0))?, r0),
+            let (rel, turn) = match joint.kind {
+                JointKind::Clamped => (Lft::constant(dm(&r0))?, None),
                 JointKind::Revolute => {
                     let v = scope.numbers(
                         scope.required(&joint.axis, &format!("{key}.axis"))?,
@@ -98,25 +104,49 @@ impl Frames {
                         None => Angle::Fixed(0.0),
                     };
                     let rot = rotation3(&axis, &angle, false)?;
-                    let nominal = crate::blocks::rotation::dcm(&axis, angle.nominal()) * r0;
                     (
                         Lft::constant(dm(&r0))?.series(&rot)?.reduce(None)?.model,
-                        nominal,
+                        Some((axis, angle)),
                     )
                 }
             };
             // R_base,child = R_base,parent P, P = Rot(v, theta) R0 (the LFT product applies R0 first).
             let r = rel.series(&f.rotation[pb])?.reduce(None)?.model;
-            let rn = f.nominal[pb] * rel_nominal;
-            let origin = f.origin[pb] + f.nominal[pb] * point(spec, scope, pb, pp)?
-                - rn * point(spec, scope, body, cp)?;
             f.rotation.insert(body.clone(), r);
-            f.nominal.insert(body.clone(), rn);
-            f.origin.insert(body.clone(), origin);
-            f.parent
-                .insert(body.clone(), (pb.to_string(), jname.clone()));
+            f.links.insert(
+                body.clone(),
+                Link {
+                    parent: pb.to_string(),
+                    joint: jname.clone(),
+                    parent_point: point(spec, scope, pb, pp)?,
+                    child_point: point(spec, scope, body, cp)?,
+                    orientation: r0,
+                    turn,
+                },
+            );
         }
         Ok(f)
+    }
+
+    /// Orientation (`R_base,body`) and origin (m, base frame) of `body` with
+    /// the angle parameters `values` (the others at their nominal).
+    fn pose(&self, body: &str, values: &[(&str, f64)]) -> (Matrix3<f64>, Vector3<f64>) {
+        let Some(link) = self.links.get(body) else {
+            return (Matrix3::identity(), Vector3::zeros());
+        };
+        let (rp, xp) = self.pose(&link.parent, values);
+        let turn = match &link.turn {
+            None => Matrix3::identity(),
+            Some((axis, angle)) => crate::blocks::rotation::dcm(axis, angle.at(values)),
+        };
+        let r = rp * turn * link.orientation;
+        (r, xp + rp * link.parent_point - r * link.child_point)
+    }
+
+    /// Position (m, base frame) of the point `x` (body frame) of `body`.
+    fn place(&self, body: &str, x: &Vector3<f64>, values: &[(&str, f64)]) -> Vector3<f64> {
+        let (r, origin) = self.pose(body, values);
+        origin + r * x
     }
 
     /// Joints on the tree path between two bodies.
@@ -124,9 +154,9 @@ impl Frames {
         let ancestors = |start: &str| -> Vec<(String, Option<String>)> {
             let mut out = vec![(start.to_string(), None)];
             let mut x = start.to_string();
-            while let Some((p, j)) = self.parent.get(&x) {
-                out.push((p.clone(), Some(j.clone())));
-                x = p.clone();
+            while let Some(link) = self.links.get(&x) {
+                out.push((link.parent.clone(), Some(link.joint.clone())));
+                x = link.parent.clone();
             }
             out
         };
@@ -146,6 +176,117 @@ impl Frames {
             .filter_map(|(_, j)| j.clone())
             .collect()
     }
+
+    /// The angle parameters of the joints `joints`, each once.
+    fn loop_parameters(&self, joints: &[String]) -> Vec<Parameter> {
+        let mut out: Vec<Parameter> = Vec::new();
+        for link in self.links.values() {
+            if let Some((_, Angle::Param { parameter, .. })) = &link.turn {
+                if joints.contains(&link.joint) && !out.iter().any(|p| p.name() == parameter.name())
+                {
+                    out.push(parameter.clone());
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Most corners of the parameter box visited (2^10); beyond, that many
+/// corners drawn at random.
+const MAX_CORNERS: usize = 1 << 10;
+/// Samples of each angle over its range, the others at their nominal.
+const SAMPLES_PER_ANGLE: usize = 9;
+
+/// Points of the box of `params` at which a closure must close: the
+/// corners (all of them up to [`MAX_CORNERS`], a random draw beyond) and
+/// [`SAMPLES_PER_ANGLE`] evenly spaced values of every angle.
+fn box_points(params: &[Parameter]) -> Vec<Vec<f64>> {
+    use rand::{Rng, SeedableRng};
+    let nominal: Vec<f64> = params.iter().map(Parameter::nominal).collect();
+    let corner = |bits: &dyn Fn(usize) -> bool| -> Vec<f64> {
+        params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| if bits(i) { p.hi() } else { p.lo() })
+            .collect()
+    };
+    let mut out = Vec::new();
+    if params.len() <= 10 {
+        for k in 0..1usize << params.len() {
+            out.push(corner(&|i| k >> i & 1 == 1));
+        }
+    } else {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(0x5d7);
+        for _ in 0..MAX_CORNERS {
+            let bits: Vec<bool> = params.iter().map(|_| rng.gen()).collect();
+            out.push(corner(&|i| bits[i]));
+        }
+    }
+    for (i, p) in params.iter().enumerate() {
+        for k in 0..SAMPLES_PER_ANGLE {
+            let mut x = nominal.clone();
+            x[i] = p.lo() + (p.hi() - p.lo()) * k as f64 / (SAMPLES_PER_ANGLE - 1) as f64;
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// A closure joins points of two bodies that the loop's joints can move
+/// relative to each other, and the points coincide over the whole box of
+/// the loop's angle parameters (the loop closes at every configuration).
+fn check_closure_points(
+    frames: &Frames,
+    scope: &Scope,
+    key: &str,
+    c: &ClosureSpec,
+    (ba, xa): (&str, &Vector3<f64>),
+    (bb, xb): (&str, &Vector3<f64>),
+    joints: &[String],
+) -> Result<()> {
+    let name = &c.name;
+    if c.a == c.b {
+        return Err(scope.error(
+            key,
+            format!(
+                "closure `{name}` joins `{}` to itself: a closure joins points of two bodies",
+                c.a
+            ),
+        ));
+    }
+    if ba == bb {
+        return Err(scope.error(
+            key,
+            format!("closure `{name}` joins two points of body `{ba}` (`{}` and `{}`): nothing can move between them", c.a, c.b),
+        ));
+    }
+    let gap_at = |values: &[(&str, f64)]| {
+        let (pa, pb) = (frames.place(ba, xa, values), frames.place(bb, xb, values));
+        ((pa - pb).norm(), 1e-6 * (1.0 + pa.norm()))
+    };
+    let (gap, tol) = gap_at(&[]);
+    if gap > tol {
+        return Err(scope.error(key, format!("`{}` and `{}` are {gap:.6e} m apart at the nominal configuration; a closure joins coincident points", c.a, c.b)));
+    }
+    let params = frames.loop_parameters(joints);
+    for x in box_points(&params) {
+        let values: Vec<(&str, f64)> = params.iter().map(Parameter::name).zip(x).collect();
+        let (gap, tol) = gap_at(&values);
+        if gap > tol {
+            let at: Vec<String> = values.iter().map(|(p, v)| format!("{p} = {v}")).collect();
+            return Err(scope.error(
+                key,
+                format!(
+                    "closure `{name}`: `{}` and `{}` are {gap:.6e} m apart at {} (they coincide at the nominal); a closure joins points that coincide over the whole parameter range",
+                    c.a,
+                    c.b,
+                    at.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn dm(m: &Matrix3<f64>) -> DMatrix<f64> {
@@ -198,13 +339,15 @@ pub(crate) fn apply(
     let (ba, pa) = scope.body_point(&c.a, &format!("{key}.a"))?;
     let (bb, pb) = scope.body_point(&c.b, &format!("{key}.b"))?;
     let joints = frames.loop_joints(ba, bb);
-    // The two points must coincide at the nominal configuration.
-    let xa = frames.origin[ba] + frames.nominal[ba] * point(spec, scope, ba, pa)?;
-    let xb = frames.origin[bb] + frames.nominal[bb] * point(spec, scope, bb, pb)?;
-    let gap = (xa - xb).norm();
-    if gap > 1e-6 * (1.0 + xa.norm()) {
-        return Err(scope.error(&key, format!("`{}` and `{}` are {gap:.6e} m apart at the nominal configuration; a closure joins coincident points", c.a, c.b)));
-    }
+    check_closure_points(
+        frames,
+        scope,
+        &key,
+        c,
+        (ba, &point(spec, scope, ba, pa)?),
+        (bb, &point(spec, scope, bb, pb)?),
+        &joints,
+    )?;
     // R6 = diag(R_a^T R_b): b's frame to a's.
     let r_ab = frames.rotation[bb]
         .series(&frames.rotation[ba].transpose()?)?

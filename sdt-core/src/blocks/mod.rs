@@ -137,8 +137,9 @@ pub enum Angle {
 }
 
 impl Angle {
-    /// The angle at the parameter's nominal value (rad).
-    pub fn nominal(&self) -> f64 {
+    /// The angle (rad) with the parameter at the value `values` give it
+    /// (`(name, value)` pairs, rad), at its nominal if they do not.
+    pub fn at(&self, values: &[(&str, f64)]) -> f64 {
         match self {
             Angle::Fixed(a) => *a,
             Angle::Param {
@@ -146,14 +147,18 @@ impl Angle {
                 negated,
                 offset,
             } => {
-                offset
-                    + if *negated {
-                        -parameter.nominal()
-                    } else {
-                        parameter.nominal()
-                    }
+                let p = values
+                    .iter()
+                    .find(|(n, _)| *n == parameter.name())
+                    .map_or(parameter.nominal(), |&(_, v)| v);
+                offset + if *negated { -p } else { p }
             }
         }
+    }
+
+    /// The angle at the parameter's nominal value (rad).
+    pub fn nominal(&self) -> f64 {
+        self.at(&[])
     }
 }
 

@@ -1,0 +1,95 @@
+//! Loop closures: degenerate closures refused, coincidence over the
+//! parameter box, spring closures on some components.
+
+use std::path::Path;
+
+use sdt::assembly::{self, Model};
+
+fn build(text: &str) -> sdt::Result<Model> {
+    let spec = sdt::spec::ModelSpec::from_toml(text, "loop.toml")?;
+    assembly::build(&spec, "loop.toml", Path::new("."))
+}
+
+fn four_bar() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/models/four_bar.toml"
+    ))
+    .unwrap()
+}
+
+fn error_of(text: &str) -> String {
+    match build(text) {
+        Ok(m) => panic!("accepted, {} inputs, {} outputs", m.lft.nu(), m.lft.ny()),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The four-bar closed by a spring on x and y instead of the rigid pin.
+fn spring_four_bar() -> String {
+    four_bar()
+        .replace(
+            "kind = \"rigid\"\na = \"bar3.B\"",
+            "kind = \"spring\"\na = \"bar3.B\"",
+        )
+        .replace(
+            "dofs = [\"x\", \"y\"]",
+            "stiffness = [1e4, 1e4, 0, 0, 0, 0]\ndamping = [140, 140, 0, 0, 0, 0]",
+        )
+}
+
+#[test]
+fn a_closure_of_a_point_to_itself_is_refused() {
+    for text in [four_bar(), spring_four_bar()] {
+        let text = text.replace("b = \"ground.O4\"", "b = \"bar3.B\"");
+        let e = error_of(&text);
+        assert!(
+            e.starts_with("loop.toml: closures[0]: ")
+                && e.contains("closure `pin` joins `bar3.B` to itself"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_closure_between_two_points_of_one_body_is_refused() {
+    let text = four_bar()
+        .replace(
+            "points = { A = [0, 0, 0], B = [\"l1\", 0, 0] }\n\n[joints.j1]",
+            "points = { A = [0, 0, 0], B = [\"l1\", 0, 0], B2 = [\"l1\", 0, 0] }\n\n[joints.j1]",
+        )
+        .replace("b = \"ground.O4\"", "b = \"bar3.B2\"");
+    assert!(text.contains("B2 = "));
+    let e = error_of(&text);
+    assert!(
+        e.starts_with("loop.toml: closures[0]: ")
+            && e.contains("closure `pin` joins two points of body `bar3`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_loop_that_opens_inside_the_range_is_refused() {
+    // Joints 2 and 3 fixed at a right angle: the loop closes at theta = pi/2
+    // only (link 1 upright, link 2 level, link 3 down to the ground).
+    let text = four_bar().replace(
+        "axis = [0, 0, -1]\nangle = \"theta\"",
+        "axis = [0, 0, -1]\nangle = \"pi / 2\"",
+    );
+    let text = text.replace(
+        "axis = [0, 0, 1]\nangle = \"theta\"\n\n[[closures]]",
+        "axis = [0, 0, 1]\nangle = \"pi / 2\"\n\n[[closures]]",
+    );
+    assert_eq!(text.matches("\"pi / 2\"").count(), 3, "{text}");
+    let e = error_of(&text);
+    // At theta = 0, link 1 lies along x, link 2 points down (-y) and link 3
+    // back along -x: its tip is at (0, -l2) instead of (l2, 0).
+    let gap = 2.0f64.sqrt();
+    assert!(
+        e.starts_with("loop.toml: closures[0]: closure `pin`: `bar3.B` and `ground.O4` are ")
+            && e.contains(&format!("{gap:.6e} m apart at theta = 0 ")),
+        "{e}"
+    );
+    // The parallelogram closes over the whole range, corners included.
+    assert!(build(&four_bar()).is_ok());
+}
