@@ -93,3 +93,92 @@ fn a_loop_that_opens_inside_the_range_is_refused() {
     // The parallelogram closes over the whole range, corners included.
     assert!(build(&four_bar()).is_ok());
 }
+
+/// The free four-bar (tutorial 11.4) closed by the guide's spring on the
+/// two in-plane translations, k = 1e4 N/m and c = 140 N s/m.
+fn spring_four_bar_free(dofs: &str) -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/models/four_bar_free.toml"
+    ))
+    .unwrap()
+    .replace(
+        "kind = \"rigid\"\na = \"bar3.B\"",
+        "kind = \"spring\"\na = \"bar3.B\"",
+    )
+    .replace(
+        "dofs = [\"x\", \"y\"]",
+        &format!("{dofs}stiffness = [1e4, 1e4, 0, 0, 0, 0]\ndamping = [140, 140, 0, 0, 0, 0]"),
+    )
+}
+
+#[test]
+fn a_spring_closure_on_two_components_has_four_states_and_the_guide_s_poles() {
+    let (k, c) = (1e4f64, 140.0f64);
+    // Each eigenvalue a of the closure compliance of the open mechanism at
+    // pi/4 (9.8916 and 24.5008 1/kg, TUTORIALS.md 11.4) gives
+    // s^2 + a c s + a k = 0.
+    let mut expected: Vec<f64> = Vec::new();
+    for a in [9.8916f64, 24.5008] {
+        let (b, q) = (a * c, a * k);
+        let root = (b * b - 4.0 * q).sqrt();
+        expected.extend([(-b + root) / 2.0, (-b - root) / 2.0]);
+    }
+    expected.sort_by(f64::total_cmp);
+    // The guide prints -73.0, -75.6, -1.31e3, -3.36e3.
+    for (x, printed) in expected.iter().zip([-3357.1, -1309.3, -75.55, -72.98]) {
+        assert!(
+            (x - printed).abs() < 1e-4 * printed.abs(),
+            "{x} vs {printed}"
+        );
+    }
+    for dofs in ["dofs = [\"x\", \"y\"]\n", ""] {
+        let text = spring_four_bar_free(dofs);
+        let model = build(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(model.lft.nx(), 4, "{dofs}");
+        let sys = model
+            .lft
+            .eval(&[("theta", std::f64::consts::FRAC_PI_4)])
+            .unwrap();
+        let mut poles: Vec<f64> = sys
+            .poles()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                assert!(p.im.abs() < 1e-9 * p.norm(), "{p}");
+                p.re
+            })
+            .collect();
+        poles.sort_by(f64::total_cmp);
+        for (p, x) in poles.iter().zip(&expected) {
+            assert!((p - x).abs() < 2e-4 * x.abs(), "{poles:?} vs {expected:?}");
+        }
+        // Statically the spring is the pin (TUTORIALS.md 11.4).
+        let rigid = build(
+            &std::fs::read_to_string(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/examples/models/four_bar_free.toml"
+            ))
+            .unwrap(),
+        )
+        .unwrap();
+        let pin = rigid
+            .lft
+            .eval(&[("theta", std::f64::consts::FRAC_PI_4)])
+            .unwrap();
+        let g = sys.dcgain().unwrap().matrix().unwrap();
+        let err = (&g - pin.d()).amax() / pin.d().amax();
+        assert!(err < 1e-9, "{err:e}");
+    }
+}
+
+#[test]
+fn a_spring_closure_refuses_stiffness_outside_its_dofs() {
+    let text = spring_four_bar_free("dofs = [\"x\"]\n");
+    let e = error_of(&text);
+    assert!(
+        e.starts_with("loop.toml: closures[0]: ")
+            && e.contains("stiffness K has entry (2, 2) outside"),
+        "{e}"
+    );
+}

@@ -12,13 +12,15 @@
 //! `r = S (R6 Xdd_b - Xdd_a)`; inverting the channel pair `(lambda, r)` and
 //! setting `r = 0` solves the closure exactly at the acceleration level. A
 //! redundant component makes that inversion singular and is reported. A
-//! spring closure is the 6-DOF spring-damper between the two points.
+//! spring closure is the spring-damper between the two points on the
+//! components `dofs` (by default those where it has a stiffness or a
+//! damping): `2k` states on `k` components.
 
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::blocks::rotation::rotation3;
-use crate::blocks::spring_damper::{spring_damper, Mat6, SpringDamperData};
+use crate::blocks::spring_damper::{spring_damper_on, Mat6, SpringDamperData};
 use crate::blocks::{Angle, UnitAxis};
 use crate::error::{Error, Result};
 use crate::lft::{Lft, Parameter, Value};
@@ -379,24 +381,8 @@ pub(crate) fn apply(
     let (n, name) = (model.nu(), &c.name);
     match c.kind {
         ClosureKind::Rigid => {
-            let dofs: Vec<usize> = match &c.dofs {
-                None => (0..6).collect(),
-                Some(d) => d
-                    .iter()
-                    .map(|x| {
-                        DOFS.iter().position(|y| y == x).ok_or_else(|| {
-                            scope.error(&format!("{key}.dofs"), format!("unknown component `{x}`"))
-                        })
-                    })
-                    .collect::<Result<_>>()?,
-            };
+            let dofs = components(scope, &key, c)?.unwrap_or_else(|| (0..6).collect());
             let k = dofs.len();
-            if k == 0 {
-                return Err(scope.error(
-                    &format!("{key}.dofs"),
-                    "a rigid closure constrains at least one component",
-                ));
-            }
             let mut s = DMatrix::zeros(k, 6);
             for (row, &d) in dofs.iter().enumerate() {
                 s[(row, d)] = 1.0;
@@ -457,8 +443,32 @@ pub(crate) fn apply(
                 stiffness: matrix6(scope, &c.stiffness, &format!("{key}.stiffness"))?,
                 damping: matrix6(scope, &c.damping, &format!("{key}.damping"))?,
             };
-            let spring =
-                spring_damper(name, &data).map_err(|e| scope.error(&key, e.to_string()))?;
+            // The components the spring acts on: `dofs`, or those where it has
+            // a stiffness or a damping (the others carry no force and need no
+            // state).
+            let acting = match components(scope, &key, c)? {
+                Some(d) => d,
+                None => (0..6)
+                    .filter(|&i| {
+                        let zero = Value::Number(0.0);
+                        (0..6).any(|j| {
+                            [&data.stiffness, &data.damping]
+                                .iter()
+                                .any(|m| m[i][j] != zero || m[j][i] != zero)
+                        })
+                    })
+                    .collect(),
+            };
+            if acting.is_empty() {
+                return Err(scope.error(
+                    &key,
+                    format!("spring closure `{name}` has no stiffness and no damping: it transmits nothing"),
+                ));
+            }
+            let spring = spring_damper_on(name, &data, &acting).map_err(|e| match e {
+                Error::Block { reason, .. } => scope.error(&key, reason),
+                other => scope.error(&key, other.to_string()),
+            })?;
             // Spring ports: C = b (twists rotated into a's frame, wrench rotated back), P = a.
             let pre = r6.append(&Lft::constant(DMatrix::identity(6, 6))?)?;
             let post = r6_t.append(&Lft::constant(DMatrix::identity(6, 6))?)?;
@@ -480,6 +490,32 @@ pub(crate) fn apply(
             joined.connect(&conns, &all, &all)
         }
     }
+}
+
+/// The components of a closure's `dofs` (indices into x, y, z, rx, ry, rz),
+/// `None` when it gives none.
+fn components(scope: &Scope, key: &str, c: &ClosureSpec) -> Result<Option<Vec<usize>>> {
+    let Some(d) = &c.dofs else { return Ok(None) };
+    if d.is_empty() {
+        return Err(scope.error(
+            &format!("{key}.dofs"),
+            "lists no component (give some of x, y, z, rx, ry, rz, or leave `dofs` out)",
+        ));
+    }
+    let mut out = Vec::with_capacity(d.len());
+    for (k, x) in d.iter().enumerate() {
+        let i = DOFS.iter().position(|y| y == x).ok_or_else(|| {
+            scope.error(
+                &format!("{key}.dofs[{k}]"),
+                format!("`{x}` is not one of x, y, z, rx, ry, rz"),
+            )
+        })?;
+        if out.contains(&i) {
+            return Err(scope.error(&format!("{key}.dofs[{k}]"), format!("`{x}` is given twice")));
+        }
+        out.push(i);
+    }
+    Ok(Some(out))
 }
 
 /// The error for a singular closure inversion: the components in the null

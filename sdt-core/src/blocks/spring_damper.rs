@@ -2,7 +2,7 @@
 //! `P`, centred at `O` (BLOCKS.md section 3): used to close loops of bodies
 //! and to model flexible hinges.
 //!
-//! State `[delta; deltad]` (12): `delta` is the small relative displacement
+//! State `[delta; deltad]` (12, or `2k` on `k` components): `delta` is the small relative displacement
 //! twist at `O` (m, rad) of the child's point over the parent's,
 //! `deltadd = tau_OC Xdd_C - tau_OP Xdd_P`, `f = K delta + D deltad` the
 //! wrench at `O` that the spring transmits. Both ports take an acceleration
@@ -115,37 +115,91 @@ fn placed_identity(rows: usize, cols: usize, row: usize, col: usize, n: usize) -
     m
 }
 
-/// The spring-damper block (12 states). `K` and `D` are checked symmetric
-/// positive semi-definite at the nominal; each parameter-dependent entry of
-/// `K` or `D` enters once (twice for a symmetric pair).
+/// The spring-damper block (12 states): [`spring_damper_on`] all six components.
 pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
+    spring_damper_on(block, data, &[0, 1, 2, 3, 4, 5])
+}
+
+/// The spring-damper acting on the components `components` of the relative
+/// twist at `O` only (indices 0..6: x, y, z translations, then rotations),
+/// `S` their selection: state `[S delta; S deltad]` (`2k` for `k`
+/// components), `f = S^T (K_S S delta + D_S S deltad)` with `K_S = S K S^T`
+/// and `D_S = S D S^T`. The other components carry no force, so their
+/// relative motion needs no state; the rows and columns of `K` and `D`
+/// outside `components` must be zero. `K` and `D` are checked symmetric
+/// positive semi-definite at the nominal; each parameter-dependent entry
+/// enters once (twice for a symmetric pair).
+pub fn spring_damper_on(block: &str, data: &SpringDamperData, components: &[usize]) -> Result<Lft> {
     check_psd(block, "stiffness K", &data.stiffness)?;
     check_psd(block, "damping D", &data.damping)?;
+    let k = components.len();
+    if k == 0 || components.iter().any(|&c| c >= 6) {
+        return Err(block_error(
+            block,
+            format!("components {components:?}: give between 1 and 6 of 0..6"),
+        ));
+    }
+    for (what, m) in [
+        ("stiffness K", &data.stiffness),
+        ("damping D", &data.damping),
+    ] {
+        for (i, row) in m.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                let outside = !components.contains(&i) || !components.contains(&j);
+                if outside && *v != Value::Number(0.0) {
+                    return Err(block_error(
+                        block,
+                        format!(
+                            "{what} has entry ({}, {}) outside the components the spring acts on",
+                            i + 1,
+                            j + 1
+                        ),
+                    ));
+                }
+            }
+        }
+    }
     let oc = difference(&data.child_point, &data.center)?;
     let op = difference(&data.parent_point, &data.center)?;
-    // Columns of the static matrix: [delta; deltad; Xdd_C; Xdd_P] (24).
-    let state = Lft::constant(placed_identity(12, 24, 0, 0, 12))?;
-    let accel_c = Lft::constant(placed_identity(6, 24, 0, 12, 6))?;
-    let accel_p = Lft::constant(placed_identity(6, 24, 0, 18, 6))?;
-    let mut kd_rows = rows(&data.stiffness);
-    for (r, d) in kd_rows.iter_mut().zip(rows(&data.damping)) {
-        r.extend(d);
+    let mut select = DMatrix::zeros(k, 6);
+    for (row, &c) in components.iter().enumerate() {
+        select[(row, c)] = 1.0;
     }
-    // f = [K, D] [delta; deltad], carried to each port.
+    let s = Lft::constant(select.clone())?;
+    let st = Lft::constant(select.transpose())?;
+    // Columns of the static matrix: [S delta; S deltad; Xdd_C; Xdd_P] (2k + 12).
+    let n = 2 * k + 12;
+    let state = Lft::constant(placed_identity(2 * k, n, 0, 0, 2 * k))?;
+    let accel_c = Lft::constant(placed_identity(6, n, 0, 2 * k, 6))?;
+    let accel_p = Lft::constant(placed_identity(6, n, 0, 2 * k + 6, 6))?;
+    let pick = |m: &Mat6, i: usize| -> Vec<Value> {
+        components.iter().map(|&j| m[i][j].clone()).collect()
+    };
+    let kd_rows: Vec<Vec<Value>> = components
+        .iter()
+        .map(|&i| {
+            let mut r = pick(&data.stiffness, i);
+            r.extend(pick(&data.damping, i));
+            r
+        })
+        .collect();
+    // f_S = [K_S, D_S] [S delta; S deltad], carried to each port through S^T.
     let f = (matrix(&kd_rows)? * state).build()?;
-    let kinematics = (tau_lft(&oc)? * accel_c - tau_lft(&op)? * accel_p).build()?;
-    // [W_C; W_P] = [-tau_OC^T; tau_OP^T] f, with f built once.
-    let spread = (-tau_transposed_lft(&oc)?)
+    let kinematics = (&s * (tau_lft(&oc)? * accel_c - tau_lft(&op)? * accel_p)).build()?;
+    // [W_C; W_P] = [-tau_OC^T; tau_OP^T] S^T f_S, with f_S built once.
+    let spread = ((-tau_transposed_lft(&oc)?)
         .build()?
-        .stack_outputs(&tau_transposed_lft(&op)?)?;
+        .stack_outputs(&tau_transposed_lft(&op)?)?
+        * st)
+        .build()?;
     let wrenches = (spread * f).build()?;
-    let rates = Lft::constant(placed_identity(6, 24, 0, 6, 6))?;
+    let rates = Lft::constant(placed_identity(k, n, 0, k, k))?;
     let abcd = rates.stack_outputs(&kinematics)?.stack_outputs(&wrenches)?;
     let mut inputs = accel_names(block, "C");
     inputs.extend(accel_names(block, "P"));
     let mut outputs = wrench_names(block, "C");
     outputs.extend(wrench_names(block, "P"));
-    Lft::with_states(&abcd, 12)?
+    Lft::with_states(&abcd, 2 * k)?
         .reduce(None)?
         .model
         .renamed(inputs, outputs)
