@@ -13,7 +13,9 @@ use indexmap::IndexMap;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
-use crate::blocks::joint::{with_mechanism, MechanismData};
+use crate::blocks::joint::{
+    revolute_joint_configured, with_mechanism, MechanismData, RevoluteData,
+};
 use crate::blocks::jointed_body::with_revolute_joint;
 use crate::blocks::rigid::{massless_body, rigid_body, RigidBodyData};
 use crate::blocks::rotation::diag6;
@@ -394,7 +396,15 @@ impl Tree<'_> {
             None => Matrix3::identity(),
         };
         match joint.kind {
-            JointKind::Clamped => rotate_parent_port(&sub, &orientation),
+            JointKind::Clamped => {
+                if joint.shaft_inertia.is_some() {
+                    return Err(self.scope.error(
+                        &format!("{key}.shaft_inertia"),
+                        "a clamped joint has no `shaft_inertia`",
+                    ));
+                }
+                rotate_parent_port(&sub, &orientation)
+            }
             JointKind::Revolute => {
                 let v = self.scope.numbers(
                     self.scope.required(&joint.axis, &format!("{key}.axis"))?,
@@ -413,8 +423,25 @@ impl Tree<'_> {
                     crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
                     other => self.scope.error(&key, other.to_string()),
                 };
-                let mut jointed =
-                    with_revolute_joint(j, &sub, &axis, &angle, &orientation).map_err(in_key)?;
+                let mut jointed = match self.shaft_inertia(j)? {
+                    Some(shaft_inertia) => {
+                        let data = RevoluteData {
+                            axis,
+                            shaft_inertia,
+                        };
+                        let joint = revolute_joint_configured(j, &data, &angle, &orientation)
+                            .map_err(|e| match e {
+                                crate::Error::Block { reason, .. } => {
+                                    self.scope.error(&format!("{key}.shaft_inertia"), reason)
+                                }
+                                other => other,
+                            })?;
+                        on_shaft(&sub, &joint)?
+                    }
+                    None => {
+                        with_revolute_joint(j, &sub, &axis, &angle, &orientation).map_err(in_key)?
+                    }
+                };
                 if let Some(m) = &joint.mechanism {
                     let data = MechanismData {
                         stiffness: self
@@ -435,6 +462,42 @@ impl Tree<'_> {
             }
         }
     }
+}
+
+impl Tree<'_> {
+    /// The shaft inertia of revolute joint `j` (kg m^2), `None` when it has
+    /// none (absent or 0); negative is an error.
+    fn shaft_inertia(&self, j: &str) -> Result<Option<Value>> {
+        let key = format!("joints.{j}.shaft_inertia");
+        let Some(v) = &self.spec.joints[j].shaft_inertia else {
+            return Ok(None);
+        };
+        let value = self.scope.value(v, &key)?;
+        match value {
+            Value::Number(x) if x == 0.0 => Ok(None),
+            Value::Number(x) if x.is_nan() || x < 0.0 => Err(self
+                .scope
+                .error(&key, format!("{x} kg m^2: a shaft inertia is not negative"))),
+            other => Ok(Some(other)),
+        }
+    }
+}
+
+/// A subtree on the shaft of a revolute joint with shaft inertia: the
+/// joint's child port (`W_{./r}` in, `Xdd_out` out, child frame) takes the
+/// subtree's parent port (`W_P` out, `Xdd_P` in). Inputs `[ext...;
+/// parent Xdd (6); Cm]`, outputs `[ext...; W to the parent (6); thdd]`, as
+/// for a body with the joint at its parent port.
+fn on_shaft(sub: &Lft, joint: &Lft) -> Result<Lft> {
+    let n = sub.nu();
+    let joined = sub.append(joint)?;
+    let mut connections = Vec::with_capacity(12);
+    for i in 0..6 {
+        connections.push((n - 6 + i, n + i)); // the subtree moves with the shaft
+        connections.push((n + i, n - 6 + i)); // the shaft carries the subtree's wrench
+    }
+    let keep: Vec<usize> = (0..n - 6).chain(n + 6..n + 13).collect();
+    joined.connect(&connections, &keep, &keep)
 }
 
 fn to6(v: Vec<Value>) -> [Value; 6] {

@@ -397,6 +397,12 @@ pub struct JointSpec {
     /// Drive or hinge: `Cm = Cd - k theta - c thetad`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mechanism: Option<MechanismSpec>,
+    /// Revolute: inertia of the joint's output shaft about the axis, on the
+    /// child side (kg m^2, not negative; 0 or absent: no shaft). Above 0 the
+    /// joint is the revolute joint with shaft inertia, which also drives a
+    /// body with no inertia about the axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shaft_inertia: Option<ValueSpec>,
 }
 
 /// Joint stiffness (N m/rad) and damping (N m s/rad).
