@@ -148,11 +148,17 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         .filter_map(|o| o.wrench.clone())
         .filter(|w| spec.joints.contains_key(w))
         .collect();
+    let slosh_outputs = spec
+        .outputs
+        .iter()
+        .filter_map(|o| o.slosh.clone())
+        .collect();
     let mut tree = Tree {
         spec,
         scope: &scope,
         ext_points,
         wrench_joints,
+        slosh_outputs,
         warnings: Vec::new(),
     };
 
@@ -277,6 +283,9 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
             }
         } else if let Some((j, order)) = joint {
             outputs.push((find_out(&format!("{j}.thdd"), &key)?, order));
+            output_names.push(out.name.clone());
+        } else if let Some(b) = &out.slosh {
+            outputs.push((find_out(&format!("{b}.d"), &key)?, 0));
             output_names.push(out.name.clone());
         } else if let Some(j) = &out.wrench {
             for (k, n) in six(&format!("{j}.W")).iter().enumerate() {

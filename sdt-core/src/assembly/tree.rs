@@ -36,6 +36,8 @@ pub(crate) struct Tree<'a> {
     pub ext_points: IndexMap<String, Vec<String>>,
     /// Joints whose wrench is an output.
     pub wrench_joints: Vec<String>,
+    /// Slosh bodies whose displacement is an output.
+    pub slosh_outputs: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -288,10 +290,14 @@ impl Tree<'_> {
                         &format!("{key}.damping"),
                     )?,
                 };
-                // The slosh block's extra output (the displacement d) is not a port channel.
                 let block = slosh(name, &data).map_err(in_key)?;
-                let kept: Vec<usize> = (0..6).collect();
-                block.select(&kept, &kept)
+                if self.slosh_outputs.iter().any(|s| s == name) {
+                    with_displacement_output(&block, name)
+                } else {
+                    // The displacement is not a port channel.
+                    let kept: Vec<usize> = (0..6).collect();
+                    block.select(&kept, &kept)
+                }
             }
             BodyKind::Beam | BodyKind::Plate | BodyKind::Nastran => Err(self.scope.error(
                 &format!("{key}.kind"),
@@ -338,9 +344,11 @@ impl Tree<'_> {
         for j in &joints {
             children.push(self.jointed_subtree(j)?);
         }
-        // block channels: [joint ports (6 each); ext ports (6 each); parent (6)?]
+        // block channels: [joint ports (6 each); ext channels; parent (6)?],
+        // the ext channels 6 per point (and 1 for a slosh displacement).
         let nj = joints.len();
         let nb = block.nu();
+        let n_ext = nb - 6 * nj - if parent.is_some() { 6 } else { 0 };
         let mut offsets = Vec::with_capacity(nj);
         let mut next = nb;
         for c in &children {
@@ -350,8 +358,8 @@ impl Tree<'_> {
         let model = block.append_all(&children)?;
         let mut connections = Vec::new();
         let (mut keep_in, mut keep_out): (Vec<usize>, Vec<usize>) = (
-            (6 * nj..6 * (nj + ext.len())).collect(),
-            (6 * nj..6 * (nj + ext.len())).collect(),
+            (6 * nj..6 * nj + n_ext).collect(),
+            (6 * nj..6 * nj + n_ext).collect(),
         );
         for (k, c) in children.iter().enumerate() {
             let off = offsets[k];
@@ -537,6 +545,28 @@ fn with_port_at_parent(block: &Lft, body: &str, point: &str) -> Result<Lft> {
     outputs.extend(accel_names(body, point));
     outputs.extend_from_slice(&block.outputs()[c..]);
     wrapped.renamed(inputs, outputs)
+}
+
+/// The slosh block (inputs `[Xdd_P]`, outputs `[W_P; d]`) with its
+/// displacement as an external pair before the parent port: inputs
+/// `[body.d#unused; Xdd_P]`, outputs `[body.d; W_P]` (the dummy input acts
+/// on nothing).
+fn with_displacement_output(block: &Lft, body: &str) -> Result<Lft> {
+    let mut pick = DMatrix::zeros(6, 7);
+    let mut order = DMatrix::zeros(7, 7);
+    order[(0, 6)] = 1.0;
+    for k in 0..6 {
+        pick[(k, k + 1)] = 1.0;
+        order[(k + 1, k)] = 1.0;
+    }
+    let mut inputs = vec![format!("{body}.d#unused")];
+    inputs.extend_from_slice(block.inputs());
+    let mut outputs = vec![format!("{body}.d")];
+    outputs.extend_from_slice(&block.outputs()[..6]);
+    Lft::constant(pick)?
+        .series(block)?
+        .series(&Lft::constant(order)?)?
+        .renamed(inputs, outputs)
 }
 
 /// Adds, before the parent port, a pair (dummy input, output) carrying the

@@ -517,6 +517,9 @@ pub struct OutputSpec {
     /// Wrench of a joint or closure (6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<String>,
+    /// Displacement of a slosh body's mass along its direction (1, m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slosh: Option<String>,
 }
 
 /// Spec error with the file and the key path.

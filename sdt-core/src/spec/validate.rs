@@ -440,12 +440,13 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
             ("joint_rate", &out.joint_rate),
             ("joint_angle", &out.joint_angle),
             ("wrench", &out.wrench),
+            ("slosh", &out.slosh),
         ]
         .into_iter()
         .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
         .collect();
         let [(kind, target)] = given.as_slice() else {
-            return Err(scope.error(&key, "give exactly one of accel, rate, attitude, joint_accel, joint_rate, joint_angle, wrench"));
+            return Err(scope.error(&key, "give exactly one of accel, rate, attitude, joint_accel, joint_rate, joint_angle, wrench, slosh"));
         };
         let k = format!("{key}.{kind}");
         match *kind {
@@ -457,10 +458,23 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
                     return Err(scope.error(&k, format!("unknown joint or closure `{target}`")));
                 }
             }
+            "slosh" => check_slosh_output(spec, scope, target, &k)?,
             _ => joint(target, &k, true)?,
         }
     }
     Ok(Topology { order, joint_of })
+}
+
+/// A `slosh` output names a body of kind `slosh`.
+fn check_slosh_output(spec: &ModelSpec, scope: &Scope, body: &str, key: &str) -> Result<()> {
+    match spec.bodies.get(body) {
+        None => Err(scope.error(key, format!("unknown body `{body}`"))),
+        Some(b) if b.kind != Some(BodyKind::Slosh) => Err(scope.error(
+            key,
+            format!("`{body}` is not a slosh body (its displacement is the output)"),
+        )),
+        Some(_) => Ok(()),
+    }
 }
 
 #[cfg(test)]
