@@ -482,7 +482,7 @@ impl Tree<'_> {
         };
         let value = self.scope.value(v, &key)?;
         match value {
-            Value::Number(x) if x == 0.0 => Ok(None),
+            Value::Number(0.0) => Ok(None),
             Value::Number(x) if x.is_nan() || x < 0.0 => Err(self
                 .scope
                 .error(&key, format!("{x} kg m^2: a shaft inertia is not negative"))),
