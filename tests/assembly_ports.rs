@@ -3,15 +3,14 @@
 //! a joint inside a closed loop. Each is checked against a model built
 //! another way or against the mass matrix computed here.
 
-use std::path::Path;
+mod common;
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sdt::assembly::{self, Model};
+use sdt::assembly::Model;
 use sdt::kinematics::{rigid_model, tau};
 
 fn build(text: &str) -> sdt::Result<Model> {
-    let spec = sdt::spec::ModelSpec::from_toml(text, "test.toml")?;
-    assembly::build(&spec, "test.toml", Path::new("."))
+    common::build_model(text, "test.toml")
 }
 
 fn model(text: &str) -> Model {
@@ -38,6 +37,20 @@ fn response_difference(a: &Model, b: &Model) -> f64 {
     diff / scale
 }
 
+/// An arm (2 kg, its centre of mass 0.5 m along its x) on a revolute joint
+/// about z at the hub's point `J`: put in place of `ARM`.
+const ARM: &str = r#"[bodies.arm]
+kind = "rigid"
+mass = 2
+inertia = [[0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.3]]
+com = [0.5, 0, 0]
+points = { A = [0, 0, 0] }
+[joints.j]
+kind = "revolute"
+parent = "hub.J"
+child = "arm.A"
+axis = [0, 0, 1]"#;
+
 /// A hub (rigid or flexible, `HUB`) free at `P`, an arm on a revolute
 /// joint at `J`, a wrench input at a third point `Q`.
 const FREE_HUB: &str = r#"
@@ -48,17 +61,7 @@ mass = 10
 inertia = [[2, 0, 0], [0, 3, 0], [0, 0, 4]]
 com = [0.1, 0.05, 0]
 points = { P = [0, 0, 0], J = [1, 0, 0], Q = [0, 0.5, 0.2] }
-[bodies.arm]
-kind = "rigid"
-mass = 2
-inertia = [[0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.3]]
-com = [0.5, 0, 0]
-points = { A = [0, 0, 0] }
-[joints.j]
-kind = "revolute"
-parent = "hub.J"
-child = "arm.A"
-axis = [0, 0, 1]
+ARM
 [base]
 body = "hub"
 point = "P"
@@ -78,7 +81,7 @@ joint_accel = "j"
 "#;
 
 fn flexible_hub(participation: &str, shape_j: &str, shape_q: &str) -> String {
-    FREE_HUB.replace(
+    FREE_HUB.replace("ARM", ARM).replace(
         "HUB",
         &format!(
             "kind = \"flexible\"\ndamping = 0.02\nmodes = [{{ omega = 3.0, participation = {participation}, shapes = {{ J = {shape_j}, Q = {shape_q} }} }}]"
@@ -88,7 +91,11 @@ fn flexible_hub(participation: &str, shape_j: &str, shape_q: &str) -> String {
 
 #[test]
 fn a_flexible_free_base_carries_a_joint_torque_and_a_wrench_input() {
-    let rigid = model(&FREE_HUB.replace("HUB", "kind = \"rigid\""));
+    let rigid = model(
+        &FREE_HUB
+            .replace("ARM", ARM)
+            .replace("HUB", "kind = \"rigid\""),
+    );
     // Modes that neither the base point nor the ports see: the rigid hub.
     let zero = "[0, 0, 0, 0, 0, 0]";
     let decoupled = model(&flexible_hub(zero, zero, zero));
@@ -152,17 +159,7 @@ mass = 10
 inertia = [[2, 0, 0], [0, 3, 0], [0, 0, 4]]
 com = [0.1, 0, 0]
 points = { B = [0, 0, 0], J = [1, 0, 0] }
-[bodies.arm]
-kind = "rigid"
-mass = 2
-inertia = [[0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.3]]
-com = [0.5, 0, 0]
-points = { A = [0, 0, 0] }
-[joints.j]
-kind = "revolute"
-parent = "hub.J"
-child = "arm.A"
-axis = [0, 0, 1]
+ARM
 [base]
 body = "hub"
 point = "B"
@@ -183,12 +180,14 @@ fn a_wrench_at_the_point_of_a_clamped_base_goes_into_the_clamp() {
     for hub in ["kind = \"rigid\"", flexible] {
         let plain = model(
             &CLAMPED_HUB
+                .replace("ARM", ARM)
                 .replace("HUB", hub)
                 .replace("INPUTS", "")
                 .replace("OUTPUTS", ""),
         );
         let with = model(
             &CLAMPED_HUB
+                .replace("ARM", ARM)
                 .replace("HUB", hub)
                 .replace("INPUTS", "[[inputs]]\nname = \"W_B\"\nwrench = \"hub.B\"")
                 .replace(
@@ -211,6 +210,7 @@ fn a_wrench_at_the_point_of_a_clamped_base_goes_into_the_clamp() {
     // Rigid hub: the arm turns about J with its inertia there.
     let rigid = model(
         &CLAMPED_HUB
+            .replace("ARM", ARM)
             .replace("HUB", "kind = \"rigid\"")
             .replace("INPUTS", "")
             .replace("OUTPUTS", ""),
@@ -222,7 +222,7 @@ fn a_wrench_at_the_point_of_a_clamped_base_goes_into_the_clamp() {
 #[test]
 fn an_input_and_an_output_at_a_body_s_own_joint_point() {
     // The arm's own joint point A, against a point A2 declared at the same place.
-    let own = FREE_HUB.replace("HUB", "kind = \"rigid\"")
+    let own = FREE_HUB.replace("ARM", ARM).replace("HUB", "kind = \"rigid\"")
         + "[[inputs]]\nname = \"W_A\"\nwrench = \"arm.A\"\n[[outputs]]\nname = \"Xdd_A\"\naccel = \"arm.A\"\n";
     let twin = own
         .replace(
@@ -249,7 +249,7 @@ fn an_input_and_an_output_at_a_body_s_own_joint_point() {
         )
     };
     let own_text = flexible_arm(
-        &(FREE_HUB.replace("HUB", "kind = \"rigid\"")
+        &(FREE_HUB.replace("ARM", ARM).replace("HUB", "kind = \"rigid\"")
             + "[[inputs]]\nname = \"W_A\"\nwrench = \"arm.A\"\n[[outputs]]\nname = \"Xdd_A\"\naccel = \"arm.A\"\n"),
     )
     .replace(" SHAPES", "");

@@ -1,13 +1,12 @@
 //! Loop closures: degenerate closures refused, coincidence over the
 //! parameter box, spring closures on some components.
 
-use std::path::Path;
+mod common;
 
-use sdt::assembly::{self, Model};
+use sdt::assembly::Model;
 
 fn build(text: &str) -> sdt::Result<Model> {
-    let spec = sdt::spec::ModelSpec::from_toml(text, "loop.toml")?;
-    assembly::build(&spec, "loop.toml", Path::new("."))
+    common::build_model(text, "loop.toml")
 }
 
 fn four_bar() -> String {

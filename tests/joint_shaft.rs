@@ -1,13 +1,12 @@
 //! Revolute joints with a shaft inertia (`shaft_inertia`), against the
 //! closed form of a body turning about a fixed axis.
 
-use std::path::Path;
+mod common;
 
-use sdt::assembly::{self, Model};
+use sdt::assembly::Model;
 
 fn build(text: &str) -> sdt::Result<Model> {
-    let spec = sdt::spec::ModelSpec::from_toml(text, "shaft.toml")?;
-    assembly::build(&spec, "shaft.toml", Path::new("."))
+    common::build_model(text, "shaft.toml")
 }
 
 /// A rod along the joint axis x (`ROD`: by default 2 kg, inertia `IXX`
@@ -82,13 +81,7 @@ fn a_body_with_no_inertia_about_the_axis_is_driven_through_the_shaft() {
         assert_eq!((m.lft.nu(), m.lft.ny(), m.lft.nx()), (1, 7, 0));
         // (The rod is symmetric about the axis: the angle drops out.)
         for theta in [-0.9, 0.3, 1.0] {
-            let d = m
-                .substitute(&[("theta", theta)])
-                .unwrap()
-                .nominal()
-                .unwrap()
-                .d()
-                .clone();
+            let d = common::gain_at(&m, &[("theta", theta)]);
             let expected = 1.0 / (jm + ixx);
             assert!(
                 (d[(0, 0)] - expected).abs() < 1e-12 * expected,
@@ -135,13 +128,7 @@ fn a_flexible_body_whose_modes_take_the_axial_inertia_is_driven_through_the_shaf
 fn a_shaft_inertia_may_be_a_parameter_and_combines_with_a_mechanism() {
     let m = build(&rod("0.01", "shaft_inertia = \"jm\"")).unwrap();
     for jm in [0.01, 0.02, 0.04] {
-        let d = m
-            .substitute(&[("jm", jm)])
-            .unwrap()
-            .nominal()
-            .unwrap()
-            .d()
-            .clone();
+        let d = common::gain_at(&m, &[("jm", jm)]);
         assert!(
             (d[(0, 0)] - 1.0 / (jm + 0.01)).abs() < 1e-12 / jm,
             "{jm}: {}",
@@ -219,13 +206,7 @@ fn a_shaft_turns_an_offset_body_in_its_own_frame() {
     // Outputs in the child's frame on a fixed ground: the angle drops out.
     assert_eq!(m.occurrences("theta"), 0);
     for theta in [-0.9, 0.3, 1.0] {
-        let d = m
-            .substitute(&[("theta", theta)])
-            .unwrap()
-            .nominal()
-            .unwrap()
-            .d()
-            .clone();
+        let d = common::gain_at(&m, &[("theta", theta)]);
         let want = [expected, 0.0, expected, 0.0, 0.0, 0.0, expected];
         for (k, w) in want.iter().enumerate() {
             assert!((d[(k, 0)] - w).abs() < 1e-12, "theta = {theta}: {d}");

@@ -1,15 +1,14 @@
 //! The slosh displacement as a model output (`slosh = "body"`), against
 //! the slosh oscillator's closed form.
 
-use std::path::Path;
+mod common;
 
 use nalgebra::{Complex, Matrix3, Vector3};
-use sdt::assembly::{self, Model};
+use sdt::assembly::Model;
 use sdt::kinematics::{rigid_model, tau};
 
 fn build(text: &str) -> sdt::Result<Model> {
-    let spec = sdt::spec::ModelSpec::from_toml(text, "tank.toml")?;
-    assembly::build(&spec, "tank.toml", Path::new("."))
+    common::build_model(text, "tank.toml")
 }
 
 /// A free hub (100 kg) with a slosh mode (5 kg, 2 rad/s, 5 %) along x at

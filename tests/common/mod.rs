@@ -198,3 +198,21 @@ pub fn in_random_basis(seed: u64, blocks: &[DMatrix<f64>], nu: usize, ny: usize)
 pub fn mode(w: f64, zeta: f64) -> DMatrix<f64> {
     DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w])
 }
+
+/// Assembles a model description given as TOML text; `file` names it in errors.
+pub fn build_model(text: &str, file: &str) -> sdt::Result<sdt::assembly::Model> {
+    let spec = sdt::spec::ModelSpec::from_toml(text, file)?;
+    sdt::assembly::build(&spec, file, std::path::Path::new("."))
+}
+
+/// The static gain `D` of a model with the parameters `values` fixed
+/// (parameters the model does not depend on are checked and ignored).
+pub fn gain_at(model: &sdt::assembly::Model, values: &[(&str, f64)]) -> DMatrix<f64> {
+    model
+        .substitute(values)
+        .unwrap()
+        .nominal()
+        .unwrap()
+        .d()
+        .clone()
+}
