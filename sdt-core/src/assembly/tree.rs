@@ -6,8 +6,11 @@
 //! `[ext...; Xdd_P (6)]`, outputs `[ext...; W_P (6)]` in the body's frame at
 //! its joint point, where `ext` are the channel pairs the description's
 //! inputs and outputs use: `body.point.W(k)` / `body.point.Xdd(k)` at
-//! points, `joint.Cm` / `joint.thdd` for revolute joints, and (dummy input,
-//! output) pairs `joint.W(k)` for joint wrench outputs.
+//! points (a point at the body's own joint point included), `joint.Cm` /
+//! `joint.thdd` for revolute joints, and (dummy input, output) pairs
+//! `joint.W(k)` for joint wrench outputs and `body.d` for slosh
+//! displacements. A revolute joint with a shaft inertia carries its subtree
+//! on the shaft; without one it inverts the subtree's axial inertia.
 
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, Matrix3, Vector3};

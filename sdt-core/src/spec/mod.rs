@@ -429,7 +429,7 @@ pub enum Matrix6Spec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ClosureKind {
-    /// Local 6-DOF spring-damper.
+    /// Local spring-damper on some or all of the six components.
     Spring,
     /// Exact kinematic closure.
     Rigid,
@@ -453,7 +453,9 @@ pub struct ClosureSpec {
     /// Spring: damping at a's point, a's frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<Matrix6Spec>,
-    /// Rigid: constrained components (`x y z rx ry rz`), default all.
+    /// Components (`x y z rx ry rz`, in `a`'s frame): those a rigid closure
+    /// constrains (default all), or those a spring acts on (default: those
+    /// where its stiffness or damping is nonzero; 2 states each).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dofs: Option<Vec<String>>,
 }
