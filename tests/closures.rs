@@ -181,3 +181,57 @@ fn a_spring_closure_refuses_stiffness_outside_its_dofs() {
         "{e}"
     );
 }
+
+#[test]
+fn a_spring_on_one_component_between_an_arm_and_the_ground_has_two_states() {
+    // An arm (2 kg, I_zz 0.3 at its centre 0.5 m out) pinned at the ground's
+    // O about z, its tip T (L = 1 m) tied to the ground point G by a spring
+    // on y: J s^2 + c L^2 s + k L^2 = 0 with J = I_zz + m 0.5^2.
+    let text = r#"
+name = "tied_arm"
+[bodies.ground]
+kind = "massless"
+points = { O = [0, 0, 0], G = [1, 0, 0] }
+[bodies.arm]
+kind = "rigid"
+mass = 2
+inertia = [[0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.3]]
+com = [0.5, 0, 0]
+points = { A = [0, 0, 0], T = [1, 0, 0] }
+[joints.j]
+kind = "revolute"
+parent = "ground.O"
+child = "arm.A"
+axis = [0, 0, 1]
+[[closures]]
+name = "tie"
+kind = "spring"
+a = "arm.T"
+b = "ground.G"
+dofs = ["y"]
+stiffness = [0, 50, 0, 0, 0, 0]
+damping = [0, 0.4, 0, 0, 0, 0]
+[base]
+body = "ground"
+point = "O"
+free = false
+[[inputs]]
+name = "u"
+torque = "j"
+[[outputs]]
+name = "thdd"
+joint_accel = "j"
+"#;
+    let m = build(text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.lft.nx(), 2);
+    let (j, k, c) = (0.3 + 2.0 * 0.25, 50.0f64, 0.4f64);
+    let (re, im) = (-c / (2.0 * j), (k / j - (c / (2.0 * j)).powi(2)).sqrt());
+    let poles = m.lft.nominal().unwrap().poles().unwrap();
+    assert_eq!(poles.len(), 2);
+    for p in &poles {
+        assert!(
+            (p.re - re).abs() < 1e-10 * im && (p.im.abs() - im).abs() < 1e-10 * im,
+            "{poles:?} vs {re} +- {im} j"
+        );
+    }
+}
