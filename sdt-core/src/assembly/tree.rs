@@ -6,20 +6,25 @@
 //! `[ext...; Xdd_P (6)]`, outputs `[ext...; W_P (6)]` in the body's frame at
 //! its joint point, where `ext` are the channel pairs the description's
 //! inputs and outputs use: `body.point.W(k)` / `body.point.Xdd(k)` at
-//! points, `joint.Cm` / `joint.thdd` for revolute joints, and (dummy input,
-//! output) pairs `joint.W(k)` for joint wrench outputs.
+//! points (a point at the body's own joint point included), `joint.Cm` /
+//! `joint.thdd` for revolute joints, and (dummy input, output) pairs
+//! `joint.W(k)` for joint wrench outputs and `body.d` for slosh
+//! displacements. A revolute joint with a shaft inertia carries its subtree
+//! on the shaft; without one it inverts the subtree's axial inertia.
 
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
-use crate::blocks::joint::{with_mechanism, MechanismData};
+use crate::blocks::joint::{
+    revolute_joint_configured, with_mechanism, MechanismData, RevoluteData,
+};
 use crate::blocks::jointed_body::with_revolute_joint;
 use crate::blocks::rigid::{massless_body, rigid_body, RigidBodyData};
 use crate::blocks::rotation::diag6;
 use crate::blocks::slosh::{slosh, SloshData};
 use crate::blocks::wheel::{wheel, WheelData};
-use crate::blocks::{Angle, Mat3, UnitAxis, Vec3};
+use crate::blocks::{accel_names, wrench_names, Angle, Mat3, UnitAxis, Vec3};
 use crate::error::Result;
 use crate::lft::{Lft, Value};
 use crate::spec::scope::Scope;
@@ -34,6 +39,8 @@ pub(crate) struct Tree<'a> {
     pub ext_points: IndexMap<String, Vec<String>>,
     /// Joints whose wrench is an output.
     pub wrench_joints: Vec<String>,
+    /// Slosh bodies whose displacement is an output.
+    pub slosh_outputs: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -286,10 +293,14 @@ impl Tree<'_> {
                         &format!("{key}.damping"),
                     )?,
                 };
-                // The slosh block's extra output (the displacement d) is not a port channel.
                 let block = slosh(name, &data).map_err(in_key)?;
-                let kept: Vec<usize> = (0..6).collect();
-                block.select(&kept, &kept)
+                if self.slosh_outputs.iter().any(|s| s == name) {
+                    with_displacement_output(&block, name)
+                } else {
+                    // The displacement is not a port channel.
+                    let kept: Vec<usize> = (0..6).collect();
+                    block.select(&kept, &kept)
+                }
             }
             BodyKind::Beam | BodyKind::Plate | BodyKind::Nastran => Err(self.scope.error(
                 &format!("{key}.kind"),
@@ -317,19 +328,30 @@ impl Tree<'_> {
                 .body_point(parent, &format!("joints.{j}.parent"))?;
             ports.push((format!("{point}>{j}"), point.to_string()));
         }
-        let ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
+        // A point used by an input or output at the body's own joint point
+        // is not a separate port of the block: it is the parent port's
+        // point, added last among the external ports.
+        let mut ext: Vec<String> = self.ext_points.get(body).cloned().unwrap_or_default();
+        let at_parent = parent.filter(|p| ext.iter().any(|x| x == p));
+        ext.retain(|p| Some(p.as_str()) != at_parent);
         for p in &ext {
             ports.push((p.clone(), p.clone()));
         }
-        let block = self.block(body, &ports, parent)?.qualified_states(body);
+        let mut block = self.block(body, &ports, parent)?.qualified_states(body);
+        if let Some(p) = at_parent {
+            block = with_port_at_parent(&block, body, p)?;
+            ext.push(p.to_string());
+        }
         let has_parent = parent.is_some();
         let mut children = Vec::with_capacity(joints.len());
         for j in &joints {
             children.push(self.jointed_subtree(j)?);
         }
-        // block channels: [joint ports (6 each); ext ports (6 each); parent (6)?]
+        // block channels: [joint ports (6 each); ext channels; parent (6)?],
+        // the ext channels 6 per point (and 1 for a slosh displacement).
         let nj = joints.len();
         let nb = block.nu();
+        let n_ext = nb - 6 * nj - if parent.is_some() { 6 } else { 0 };
         let mut offsets = Vec::with_capacity(nj);
         let mut next = nb;
         for c in &children {
@@ -339,8 +361,8 @@ impl Tree<'_> {
         let model = block.append_all(&children)?;
         let mut connections = Vec::new();
         let (mut keep_in, mut keep_out): (Vec<usize>, Vec<usize>) = (
-            (6 * nj..6 * (nj + ext.len())).collect(),
-            (6 * nj..6 * (nj + ext.len())).collect(),
+            (6 * nj..6 * nj + n_ext).collect(),
+            (6 * nj..6 * nj + n_ext).collect(),
         );
         for (k, c) in children.iter().enumerate() {
             let off = offsets[k];
@@ -385,7 +407,15 @@ impl Tree<'_> {
             None => Matrix3::identity(),
         };
         match joint.kind {
-            JointKind::Clamped => rotate_parent_port(&sub, &orientation),
+            JointKind::Clamped => {
+                if joint.shaft_inertia.is_some() {
+                    return Err(self.scope.error(
+                        &format!("{key}.shaft_inertia"),
+                        "a clamped joint has no `shaft_inertia`",
+                    ));
+                }
+                rotate_parent_port(&sub, &orientation)
+            }
             JointKind::Revolute => {
                 let v = self.scope.numbers(
                     self.scope.required(&joint.axis, &format!("{key}.axis"))?,
@@ -404,8 +434,25 @@ impl Tree<'_> {
                     crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
                     other => self.scope.error(&key, other.to_string()),
                 };
-                let mut jointed =
-                    with_revolute_joint(j, &sub, &axis, &angle, &orientation).map_err(in_key)?;
+                let mut jointed = match self.shaft_inertia(j)? {
+                    Some(shaft_inertia) => {
+                        let data = RevoluteData {
+                            axis,
+                            shaft_inertia,
+                        };
+                        let joint = revolute_joint_configured(j, &data, &angle, &orientation)
+                            .map_err(|e| match e {
+                                crate::Error::Block { reason, .. } => {
+                                    self.scope.error(&format!("{key}.shaft_inertia"), reason)
+                                }
+                                other => other,
+                            })?;
+                        on_shaft(&sub, &joint)?
+                    }
+                    None => {
+                        with_revolute_joint(j, &sub, &axis, &angle, &orientation).map_err(in_key)?
+                    }
+                };
                 if let Some(m) = &joint.mechanism {
                     let data = MechanismData {
                         stiffness: self
@@ -430,9 +477,101 @@ impl Tree<'_> {
     }
 }
 
+impl Tree<'_> {
+    /// The shaft inertia of revolute joint `j` (kg m^2), `None` when it has
+    /// none (absent or 0); negative is an error.
+    fn shaft_inertia(&self, j: &str) -> Result<Option<Value>> {
+        let key = format!("joints.{j}.shaft_inertia");
+        let Some(v) = &self.spec.joints[j].shaft_inertia else {
+            return Ok(None);
+        };
+        let value = self.scope.value(v, &key)?;
+        match value {
+            Value::Number(0.0) => Ok(None),
+            Value::Number(x) if x.is_nan() || x < 0.0 => Err(self
+                .scope
+                .error(&key, format!("{x} kg m^2: a shaft inertia is not negative"))),
+            other => Ok(Some(other)),
+        }
+    }
+}
+
+/// A subtree on the shaft of a revolute joint with shaft inertia: the
+/// joint's child port (`W_{./r}` in, `Xdd_out` out, child frame) takes the
+/// subtree's parent port (`W_P` out, `Xdd_P` in). Inputs `[ext...;
+/// parent Xdd (6); Cm]`, outputs `[ext...; W to the parent (6); thdd]`, as
+/// for a body with the joint at its parent port.
+fn on_shaft(sub: &Lft, joint: &Lft) -> Result<Lft> {
+    let n = sub.nu();
+    let joined = sub.append(joint)?;
+    let mut connections = Vec::with_capacity(12);
+    for i in 0..6 {
+        connections.push((n - 6 + i, n + i)); // the subtree moves with the shaft
+        connections.push((n + i, n - 6 + i)); // the shaft carries the subtree's wrench
+    }
+    let keep: Vec<usize> = (0..n - 6).chain(n + 6..n + 13).collect();
+    joined.connect(&connections, &keep, &keep)
+}
+
 fn to6(v: Vec<Value>) -> [Value; 6] {
     let mut it = v.into_iter();
     std::array::from_fn(|_| it.next().unwrap_or(Value::Number(0.0)))
+}
+
+/// Adds a port at the body's own parent point to a body block (inputs
+/// `[c...; Xdd_P]`, outputs `[c...; W_P]`, body frame), named
+/// `body.point.W(k)` / `body.point.Xdd(k)` and placed before the parent port.
+/// A point at `P` moves with the parent port, `Xdd = Xdd_P` (a flexible
+/// body's modes are clamped at `P`, so their shapes vanish there), and a
+/// wrench applied there reaches the parent unchanged, `W_P += W`: the
+/// coincident child port of any TITOP body (`tau_PP = I`).
+fn with_port_at_parent(block: &Lft, body: &str, point: &str) -> Result<Lft> {
+    let n = block.nu();
+    let c = n - 6;
+    // u = S u' with u' = [c; W; Xdd_P]; y' = S^T y + K u' with y' = [c; Xdd; W_P].
+    let mut s = DMatrix::zeros(n, n + 6);
+    for i in 0..c {
+        s[(i, i)] = 1.0;
+    }
+    let mut k = DMatrix::zeros(n + 6, n + 6);
+    for i in 0..6 {
+        s[(c + i, c + 6 + i)] = 1.0;
+        k[(c + i, c + 6 + i)] = 1.0; // Xdd = Xdd_P
+        k[(c + 6 + i, c + i)] = 1.0; // W_P += W
+    }
+    let wrapped = Lft::constant(s.clone())?
+        .series(block)?
+        .series(&Lft::constant(s.transpose())?)?
+        .parallel(&Lft::constant(k)?)?;
+    let mut inputs = block.inputs()[..c].to_vec();
+    inputs.extend(wrench_names(body, point));
+    inputs.extend_from_slice(&block.inputs()[c..]);
+    let mut outputs = block.outputs()[..c].to_vec();
+    outputs.extend(accel_names(body, point));
+    outputs.extend_from_slice(&block.outputs()[c..]);
+    wrapped.renamed(inputs, outputs)
+}
+
+/// The slosh block (inputs `[Xdd_P]`, outputs `[W_P; d]`) with its
+/// displacement as an external pair before the parent port: inputs
+/// `[body.d#unused; Xdd_P]`, outputs `[body.d; W_P]` (the dummy input acts
+/// on nothing).
+fn with_displacement_output(block: &Lft, body: &str) -> Result<Lft> {
+    let mut pick = DMatrix::zeros(6, 7);
+    let mut order = DMatrix::zeros(7, 7);
+    order[(0, 6)] = 1.0;
+    for k in 0..6 {
+        pick[(k, k + 1)] = 1.0;
+        order[(k + 1, k)] = 1.0;
+    }
+    let mut inputs = vec![format!("{body}.d#unused")];
+    inputs.extend_from_slice(block.inputs());
+    let mut outputs = vec![format!("{body}.d")];
+    outputs.extend_from_slice(&block.outputs()[..6]);
+    Lft::constant(pick)?
+        .series(block)?
+        .series(&Lft::constant(order)?)?
+        .renamed(inputs, outputs)
 }
 
 /// Adds, before the parent port, a pair (dummy input, output) carrying the
@@ -450,16 +589,19 @@ fn with_wrench_output(sub: &Lft, j: &str) -> Result<Lft> {
     for k in 0..6 {
         map[(n + k, n - 6 + k)] = -1.0;
     }
-    let copied = widened.series(&Lft::constant(map)?)?;
-    let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
-    let out = copied.select(&order, &order)?;
-    let mut inputs = out.inputs().to_vec();
-    let mut outputs = out.outputs().to_vec();
+    // The product with a constant names its outputs after the constant's:
+    // the tree's names are put back before the reordering.
+    let mut inputs = sub.inputs().to_vec();
+    let mut outputs = sub.outputs().to_vec();
     for k in 0..6 {
-        inputs[n - 6 + k] = format!("{j}.W({})#unused", k + 1);
-        outputs[n - 6 + k] = format!("{j}.W({})", k + 1);
+        inputs.push(format!("{j}.W({})#unused", k + 1));
+        outputs.push(format!("{j}.W({})", k + 1));
     }
-    out.renamed(inputs, outputs)
+    let copied = widened
+        .series(&Lft::constant(map)?)?
+        .renamed(inputs, outputs)?;
+    let order: Vec<usize> = (0..n - 6).chain(n..n + 6).chain(n - 6..n).collect();
+    copied.select(&order, &order)
 }
 
 /// A clamped joint: the parent port seen from the parent's frame,

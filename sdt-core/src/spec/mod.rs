@@ -397,6 +397,12 @@ pub struct JointSpec {
     /// Drive or hinge: `Cm = Cd - k theta - c thetad`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mechanism: Option<MechanismSpec>,
+    /// Revolute: inertia of the joint's output shaft about the axis, on the
+    /// child side (kg m^2, not negative; 0 or absent: no shaft). Above 0 the
+    /// joint is the revolute joint with shaft inertia, which also drives a
+    /// body with no inertia about the axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shaft_inertia: Option<ValueSpec>,
 }
 
 /// Joint stiffness (N m/rad) and damping (N m s/rad).
@@ -423,7 +429,7 @@ pub enum Matrix6Spec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ClosureKind {
-    /// Local 6-DOF spring-damper.
+    /// Local spring-damper on some or all of the six components.
     Spring,
     /// Exact kinematic closure.
     Rigid,
@@ -447,7 +453,9 @@ pub struct ClosureSpec {
     /// Spring: damping at a's point, a's frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<Matrix6Spec>,
-    /// Rigid: constrained components (`x y z rx ry rz`), default all.
+    /// Components (`x y z rx ry rz`, in `a`'s frame): those a rigid closure
+    /// constrains (default all), or those a spring acts on (default: those
+    /// where its stiffness or damping is nonzero; 2 states each).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dofs: Option<Vec<String>>,
 }
@@ -511,6 +519,9 @@ pub struct OutputSpec {
     /// Wrench of a joint or closure (6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<String>,
+    /// Displacement of a slosh body's mass along its direction (1, m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slosh: Option<String>,
 }
 
 /// Spec error with the file and the key path.
