@@ -349,7 +349,7 @@ fn magnitude_phase_and_singular_values() {
         0.5, -3.0, 2.0,
     ])))
     .unwrap();
-    let sv = s.freqresp(&[1.0]).unwrap().singular_values();
+    let sv = s.freqresp(&[1.0]).unwrap().singular_values().unwrap();
     assert_eq!(sv.len(), 1);
     let want = [3.0, 2.0, 0.5];
     for (x, y) in sv[0].iter().zip(want) {

@@ -1,31 +1,39 @@
-//! Small dense linear-algebra helpers shared by the kernel (nalgebra underneath).
+//! Small dense linear-algebra helpers shared by the kernel (nalgebra for the
+//! direct factorisations, faer for the iterative ones).
+//!
+//! The iterative kernels (SVD, symmetric and general eigenvalues) are
+//! faer's, whose QR-type iterations stop after a bound of the order of
+//! `30 n^2` sweeps (LAPACK's) and report a failure instead of looping
+//! (nalgebra's `SVD::new`, `SymmetricEigen::new` and `Schur::new` have no
+//! bound: they spin forever on some badly scaled matrices). Non-finite input
+//! is refused before the iteration, non-finite output after it. Every
+//! kernel takes `what`, which names in its error what was being computed.
 
 use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::error::{Error, Result};
 
 /// Condition number above which a matrix that must be inverted is refused:
 /// about `1 / (1e4 eps)`, i.e. at least four significant digits survive.
 pub const CONDITION_LIMIT: f64 = 1e12;
 
 /// 2-norm condition number `sigma_max / sigma_min` (infinite when singular,
-/// 1 for an empty matrix).
-pub fn condition_number(m: &DMatrix<f64>) -> f64 {
-    if m.is_empty() {
-        return 1.0;
-    }
-    let sv = m.singular_values();
-    let max = sv.max();
-    let min = sv.min();
-    if min == 0.0 || !min.is_finite() {
-        f64::INFINITY
-    } else {
-        max / min
-    }
+/// 1 for an empty matrix). `what` names the matrix in errors; errors as
+/// [`singular_values`].
+pub fn condition_number(m: &DMatrix<f64>, what: &str) -> Result<f64> {
+    let sv = singular_values(m, what)?;
+    Ok(match (sv.first(), sv.last()) {
+        (Some(&max), Some(&min)) if min > 0.0 => max / min,
+        (Some(_), Some(_)) => f64::INFINITY,
+        _ => 1.0,
+    })
 }
 
 /// Inverse of a square matrix if its 1-norm condition number
 /// `|M|_1 |M^-1|_1` is below [`CONDITION_LIMIT`]; otherwise `Err(cond)`
 /// (infinite when LU finds it singular).
-pub fn checked_inverse(m: &DMatrix<f64>) -> Result<DMatrix<f64>, f64> {
+pub fn checked_inverse(m: &DMatrix<f64>) -> std::result::Result<DMatrix<f64>, f64> {
     if m.is_empty() {
         return Ok(m.clone());
     }
@@ -56,80 +64,304 @@ pub struct Svd {
     pub v: DMatrix<f64>,
 }
 
+/// The error of an iteration that stopped at its bound.
+fn no_convergence(what: &str, algorithm: &str, m: &Described) -> Error {
+    Error::numerical(what, format!("the {algorithm} did not converge on {m}"))
+}
+
+/// The size and scale of a kernel's input, for its error messages.
+struct Described {
+    rows: usize,
+    cols: usize,
+    largest: f64,
+}
+
+impl Described {
+    fn real(m: &DMatrix<f64>) -> Self {
+        Described {
+            rows: m.nrows(),
+            cols: m.ncols(),
+            largest: m.amax(),
+        }
+    }
+
+    fn complex(m: &DMatrix<Complex64>) -> Self {
+        Described {
+            rows: m.nrows(),
+            cols: m.ncols(),
+            largest: m.iter().fold(0.0, |a, z| a.max(z.norm())),
+        }
+    }
+}
+
+impl std::fmt::Display for Described {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the {}x{} matrix (largest entry {:e})",
+            self.rows, self.cols, self.largest
+        )
+    }
+}
+
+/// Refuses a matrix with a NaN or infinite entry, naming the first one.
+fn require_finite<T: nalgebra::Scalar + std::fmt::Display>(
+    m: &DMatrix<T>,
+    what: &str,
+    finite: impl Fn(&T) -> bool,
+) -> Result<()> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let value = &m[(i, j)];
+            if !finite(value) {
+                return Err(Error::numerical(
+                    what,
+                    format!(
+                        "the {}x{} matrix has a non-finite entry ({value}) at [{i}][{j}]",
+                        m.nrows(),
+                        m.ncols()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuses results of a kernel that overflowed (finite input whose
+/// intermediate quantities left the range of `f64`).
+fn require_finite_result<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+    what: &str,
+    algorithm: &str,
+    m: &Described,
+) -> Result<()> {
+    if values.into_iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::numerical(
+            what,
+            format!("the {algorithm} of {m} overflowed to a non-finite result"),
+        ))
+    }
+}
+
+/// `m` as a faer matrix.
+fn to_faer(m: &DMatrix<f64>) -> faer::Mat<f64> {
+    faer::Mat::<f64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// A faer matrix view as an nalgebra matrix.
+fn from_faer(m: faer::MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// Singular values of `m`, descending (`min(rows, cols)` of them; none for
+/// an empty matrix). Errors if `m` is not finite or the iteration fails.
+pub fn singular_values(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
+    if m.is_empty() {
+        return Ok(Vec::new());
+    }
+    require_finite(m, what, |x| x.is_finite())?;
+    let sv = to_faer(m)
+        .singular_values()
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+    require_finite_result(
+        &sv,
+        what,
+        "singular value decomposition",
+        &Described::real(m),
+    )?;
+    Ok(sv)
+}
+
 /// Full SVD by faer (nalgebra's SVD with vectors is wrong for some
-/// matrices: nalgebra issue #1172). `None` if it does not converge or the
-/// matrix has non-finite entries.
-pub fn svd(m: &DMatrix<f64>) -> Option<Svd> {
+/// matrices: nalgebra issue #1172). Errors as [`singular_values`].
+pub fn svd(m: &DMatrix<f64>, what: &str) -> Result<Svd> {
     let (rows, cols) = m.shape();
     if rows == 0 || cols == 0 {
-        return Some(Svd {
+        return Ok(Svd {
             u: DMatrix::identity(rows, rows),
             singular_values: Vec::new(),
             v: DMatrix::identity(cols, cols),
         });
     }
-    if m.iter().any(|x| !x.is_finite()) {
-        return None;
-    }
-    let f = faer::Mat::<f64>::from_fn(rows, cols, |i, j| m[(i, j)]);
-    let d = f.svd().ok()?;
-    let (u, s, v) = (d.U(), d.S().column_vector(), d.V());
-    Some(Svd {
-        u: DMatrix::from_fn(rows, rows, |i, j| u[(i, j)]),
+    require_finite(m, what, |x| x.is_finite())?;
+    let d = to_faer(m)
+        .svd()
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+    let s = d.S().column_vector();
+    let out = Svd {
+        u: from_faer(d.U()),
         singular_values: (0..rows.min(cols)).map(|k| s[k]).collect(),
-        v: DMatrix::from_fn(cols, cols, |i, j| v[(i, j)]),
-    })
+        v: from_faer(d.V()),
+    };
+    require_finite_result(
+        out.u.iter().chain(&out.singular_values).chain(out.v.iter()),
+        what,
+        "singular value decomposition",
+        &Described::real(m),
+    )?;
+    Ok(out)
 }
 
 /// The left singular vectors (`rows x rows`, orthogonal) and the singular
 /// values (descending) of `m`, without the right singular vectors: for a
 /// wide matrix this costs `O(rows^2 cols)` where [`svd`] costs
-/// `O(cols^3)`. `None` as for [`svd`].
-pub fn left_svd(m: &DMatrix<f64>) -> Option<(DMatrix<f64>, Vec<f64>)> {
+/// `O(cols^3)`. Errors as [`svd`].
+pub fn left_svd(m: &DMatrix<f64>, what: &str) -> Result<(DMatrix<f64>, Vec<f64>)> {
     let (rows, cols) = m.shape();
     if rows > cols || rows == 0 {
-        return svd(m).map(|d| (d.u, d.singular_values));
+        return svd(m, what).map(|d| (d.u, d.singular_values));
     }
-    if m.iter().any(|x| !x.is_finite()) {
-        return None;
-    }
-    let f = faer::Mat::<f64>::from_fn(rows, cols, |i, j| m[(i, j)]);
+    require_finite(m, what, |x| x.is_finite())?;
     // Thin: U is rows x rows here, V only cols x rows.
-    let d = f.thin_svd().ok()?;
-    let (u, s) = (d.U(), d.S().column_vector());
-    Some((
-        DMatrix::from_fn(rows, rows, |i, j| u[(i, j)]),
-        (0..rows).map(|k| s[k]).collect(),
-    ))
+    let d = to_faer(m)
+        .thin_svd()
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+    let s = d.S().column_vector();
+    let (u, s) = (
+        from_faer(d.U()),
+        (0..rows).map(|k| s[k]).collect::<Vec<_>>(),
+    );
+    require_finite_result(
+        u.iter().chain(&s),
+        what,
+        "singular value decomposition",
+        &Described::real(m),
+    )?;
+    Ok((u, s))
 }
 
 /// Eigenvalues of a square matrix, by faer (its implicit QR converges on
 /// matrices where nalgebra's Schur iteration does not, e.g. undamped
-/// structural models). `None` if it fails or the matrix is not finite.
-pub fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<num_complex::Complex64>> {
+/// structural models). Errors if `m` is not square or not finite, or the
+/// iteration fails.
+pub fn eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<Complex64>> {
     let n = m.nrows();
+    if m.ncols() != n {
+        return Err(Error::dimension(
+            what,
+            format!("eigenvalues of a {n}x{} matrix (not square)", m.ncols()),
+        ));
+    }
     if n == 0 {
-        return Some(Vec::new());
+        return Ok(Vec::new());
     }
-    if m.ncols() != n || m.iter().any(|x| !x.is_finite()) {
-        return None;
-    }
-    let f = faer::Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)]);
-    let ev = f.eigenvalues().ok()?;
-    Some(
-        ev.into_iter()
-            .map(|z| num_complex::Complex64::new(z.re, z.im))
-            .collect(),
-    )
+    require_finite(m, what, |x| x.is_finite())?;
+    let ev = to_faer(m)
+        .eigenvalues()
+        .map_err(|_| no_convergence(what, "eigenvalue (QR) iteration", &Described::real(m)))?;
+    let ev: Vec<Complex64> = ev.into_iter().map(|z| Complex64::new(z.re, z.im)).collect();
+    require_finite_result(
+        ev.iter().flat_map(|z| [&z.re, &z.im]),
+        what,
+        "eigenvalue decomposition",
+        &Described::real(m),
+    )?;
+    Ok(ev)
 }
 
-/// Spectral norm (largest singular value); 0 for an empty matrix.
-pub fn norm2(m: &DMatrix<f64>) -> f64 {
-    if m.is_empty() {
-        0.0
-    } else {
-        m.singular_values().max()
+/// Eigenvalues (ascending) of the symmetric part `(m + m^T) / 2` of a
+/// square matrix. Errors as [`eigenvalues`].
+pub fn symmetric_eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
+    let sym = symmetric_part(m, what)?;
+    if sym.is_empty() {
+        return Ok(Vec::new());
     }
+    let ev = to_faer(&sym)
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?;
+    require_finite_result(
+        &ev,
+        what,
+        "symmetric eigenvalue decomposition",
+        &Described::real(m),
+    )?;
+    Ok(ev)
+}
+
+/// Eigenvalues (ascending) and orthonormal eigenvectors (columns, in the
+/// same order) of the symmetric part `(m + m^T) / 2` of a square matrix.
+/// Errors as [`eigenvalues`].
+pub fn symmetric_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
+    let sym = symmetric_part(m, what)?;
+    if sym.is_empty() {
+        return Ok((Vec::new(), sym));
+    }
+    let e = to_faer(&sym)
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?;
+    let s = e.S().column_vector();
+    let values: Vec<f64> = (0..sym.nrows()).map(|k| s[k]).collect();
+    let vectors = from_faer(e.U());
+    require_finite_result(
+        values.iter().chain(vectors.iter()),
+        what,
+        "symmetric eigenvalue decomposition",
+        &Described::real(m),
+    )?;
+    Ok((values, vectors))
+}
+
+/// `(m + m^T) / 2` of a square, finite matrix.
+fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
+    if m.nrows() != m.ncols() {
+        return Err(Error::dimension(
+            what,
+            format!(
+                "symmetric eigenvalues of a {}x{} matrix (not square)",
+                m.nrows(),
+                m.ncols()
+            ),
+        ));
+    }
+    require_finite(m, what, |x| x.is_finite())?;
+    Ok(0.5 * (m + m.transpose()))
+}
+
+/// Spectral norm (largest singular value); 0 for an empty matrix. Errors as
+/// [`singular_values`].
+pub fn norm2(m: &DMatrix<f64>, what: &str) -> Result<f64> {
+    Ok(singular_values(m, what)?.first().copied().unwrap_or(0.0))
+}
+
+/// Singular values of a complex matrix, descending (e.g. of a frequency
+/// response `G(jw)`). Errors as [`singular_values`].
+pub fn complex_singular_values(m: &DMatrix<Complex64>, what: &str) -> Result<Vec<f64>> {
+    if m.is_empty() {
+        return Ok(Vec::new());
+    }
+    require_finite(m, what, |z| z.is_finite())?;
+    let f = faer::Mat::<faer::c64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+    let sv = f
+        .singular_values()
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::complex(m)))?;
+    require_finite_result(
+        &sv,
+        what,
+        "singular value decomposition",
+        &Described::complex(m),
+    )?;
+    Ok(sv)
+}
+
+/// The error for a computed result with a NaN or infinite entry at the
+/// channel pair (`output`, `input`): the data were finite, so the
+/// computation overflowed the range of `f64`. `what` names the result.
+pub fn non_finite_result(
+    what: &str,
+    output: &str,
+    input: &str,
+    value: impl std::fmt::Display,
+) -> Error {
+    Error::numerical(
+        what,
+        format!(
+            "the entry (output `{output}`, input `{input}`) is not finite ({value}): \
+             the computation overflowed the range of f64"
+        ),
+    )
 }
 
 /// Rows `rows` of `m`, in that order.
@@ -156,7 +388,7 @@ pub fn block_diag(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The matrix of nalgebra issue #1172, whose nalgebra SVD with vectors
@@ -164,7 +396,7 @@ mod tests {
     #[test]
     fn svd_recomposes_the_nalgebra_counterexample() {
         let m = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 2.0, 2.0, -1.0, -1.0, 2.0, 1.0, -1.0]);
-        let d = svd(&m).unwrap();
+        let d = svd(&m, "test").unwrap();
         let s2: f64 = d.singular_values.iter().map(|s| s * s).sum();
         assert!((s2 - m.norm_squared()).abs() < 1e-13);
         let sigma = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(d.singular_values.clone()));
@@ -172,7 +404,7 @@ mod tests {
         assert!((d.u.transpose() * &d.u - DMatrix::identity(3, 3)).norm() < 1e-14);
         // Rectangular: U square, values descending.
         let r = DMatrix::from_row_slice(3, 2, &[1.0, 2.0, 2.0, 4.0, 3.0, 6.0]);
-        let d = svd(&r).unwrap();
+        let d = svd(&r, "test").unwrap();
         assert_eq!(d.u.shape(), (3, 3));
         assert!(d.singular_values[0] > 8.0 && d.singular_values[1] < 1e-14);
     }
@@ -184,8 +416,8 @@ mod tests {
         let m = DMatrix::from_fn(4, 9, |i, j| {
             ((3 * i + 7 * j) % 11) as f64 - 5.0 + 0.1 * (i * j) as f64
         });
-        let (u, s) = left_svd(&m).unwrap();
-        let full = svd(&m).unwrap();
+        let (u, s) = left_svd(&m, "test").unwrap();
+        let full = svd(&m, "test").unwrap();
         assert_eq!(u.shape(), (4, 4));
         for (a, b) in s.iter().zip(&full.singular_values) {
             assert!((a - b).abs() < 1e-13 * full.singular_values[0]);
@@ -197,9 +429,151 @@ mod tests {
         ));
         let mmt = &m * m.transpose();
         assert!((&u * s2 * u.transpose() - &mmt).norm() < 1e-13 * mmt.norm());
-        let (u_tall, s_tall) = left_svd(&m.transpose()).unwrap();
+        let (u_tall, s_tall) = left_svd(&m.transpose(), "test").unwrap();
         assert_eq!(u_tall.shape(), (9, 9));
         assert_eq!(s_tall.len(), 4);
-        assert!(left_svd(&DMatrix::from_element(2, 3, f64::NAN)).is_none());
+        assert!(left_svd(&DMatrix::from_element(2, 3, f64::NAN), "test").is_err());
+    }
+
+    /// Runs `f` on a thread and fails if it takes longer than `limit`: the
+    /// kernels must stop at their iteration bound, not spin.
+    pub(crate) fn within<T: Send + 'static>(
+        limit: std::time::Duration,
+        f: impl FnOnce() -> T + Send + 'static,
+    ) -> T {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(f());
+        });
+        rx.recv_timeout(limit)
+            .expect("the kernel did not return within the time limit")
+    }
+
+    /// Matrices on which unbounded iterations spin or give NaN: a NaN, an
+    /// infinity, and entries spanning 1e-300..1e200 (the squares of which
+    /// overflow).
+    fn hostile() -> Vec<(&'static str, DMatrix<f64>)> {
+        let wide = DMatrix::from_fn(6, 6, |i, j| {
+            let e = -300.0 + 500.0 * ((7 * i + 3 * j) % 11) as f64 / 10.0;
+            if (i + j) % 2 == 0 {
+                10f64.powf(e)
+            } else {
+                -(10f64.powf(e))
+            }
+        });
+        let mut nan = DMatrix::from_fn(4, 4, |i, j| (i + 2 * j) as f64);
+        nan[(2, 1)] = f64::NAN;
+        let mut inf = nan.clone();
+        inf[(2, 1)] = f64::INFINITY;
+        vec![("wide", wide), ("nan", nan), ("inf", inf)]
+    }
+
+    /// Each kernel on each hostile matrix: an error (naming what was being
+    /// computed and, for non-finite input, the entry) or a finite result,
+    /// within 10 s. nalgebra's unbounded `singular_values` spins forever on
+    /// a NaN entry.
+    #[test]
+    fn every_kernel_stops_on_hostile_matrices() {
+        let limit = std::time::Duration::from_secs(10);
+        for (name, m) in hostile() {
+            let results: Vec<(&str, Result<Vec<f64>>)> = within(limit, move || {
+                let c = m.map(|x| Complex64::new(x, -x));
+                vec![
+                    ("singular_values", singular_values(&m, "the kernel test")),
+                    ("norm2", norm2(&m, "the kernel test").map(|x| vec![x])),
+                    (
+                        "condition_number",
+                        condition_number(&m, "the kernel test").map(|x| vec![x]),
+                    ),
+                    ("svd", svd(&m, "the kernel test").map(|d| d.singular_values)),
+                    (
+                        "left_svd",
+                        left_svd(&m.columns(0, 3).clone_owned(), "the kernel test").map(|d| d.1),
+                    ),
+                    (
+                        "eigenvalues",
+                        eigenvalues(&m, "the kernel test")
+                            .map(|v| v.iter().map(|z| z.norm()).collect()),
+                    ),
+                    (
+                        "symmetric_eigenvalues",
+                        symmetric_eigenvalues(&m, "the kernel test"),
+                    ),
+                    (
+                        "symmetric_eigen",
+                        symmetric_eigen(&m, "the kernel test").map(|d| d.0),
+                    ),
+                    (
+                        "complex_singular_values",
+                        complex_singular_values(&c, "the kernel test"),
+                    ),
+                ]
+            });
+            for (kernel, r) in results {
+                match (name, r) {
+                    ("wide", Ok(v)) => assert!(
+                        v.iter()
+                            .all(|x| x.is_finite() || kernel == "condition_number"),
+                        "{kernel} on {name}: {v:?}"
+                    ),
+                    ("wide", Err(e)) => {
+                        assert!(e.to_string().starts_with("the kernel test: "), "{e}")
+                    }
+                    (_, Ok(v)) => panic!("{kernel} on {name} returned {v:?}"),
+                    (_, Err(e)) => {
+                        let text = e.to_string();
+                        assert!(matches!(e, Error::Numerical { .. }), "{text}");
+                        let entry = if name == "nan" { "(NaN" } else { "(inf" };
+                        assert!(
+                            text.starts_with("the kernel test: ")
+                                && text.contains(&format!("non-finite entry {entry}")),
+                            "{kernel} on {name}: {text}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// On the wide-range matrix the finite results are the right ones: the
+    /// 2-norm is within `sqrt(n)` of the largest entry, the eigenvalues of
+    /// the symmetric part of a diagonal matrix are its entries.
+    #[test]
+    fn wide_range_results_are_accurate() {
+        let (_, wide) = hostile().remove(0);
+        let n2 = norm2(&wide, "test").unwrap();
+        assert!(n2 >= wide.amax() && n2 <= wide.amax() * 6.0, "{n2:e}");
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e-300, -1e200, 3.0]));
+        // Absolute accuracy eps |M|: 1e-300 may come out as 0.
+        let ev = symmetric_eigenvalues(&d, "test").unwrap();
+        assert_eq!((ev[0], ev[2]), (-1e200, 3.0), "{ev:?}");
+        assert!(ev[1].abs() <= 1e-300, "{ev:?}");
+        let sv = singular_values(&d, "test").unwrap();
+        assert_eq!((sv[0], sv[1]), (1e200, 3.0), "{sv:?}");
+        assert!(sv[2] <= 1e-300, "{sv:?}");
+        assert_eq!(condition_number(&d, "test").unwrap(), f64::INFINITY);
+    }
+
+    /// A result that overflows (an eigenvalue near 3e308) is an error (the
+    /// iteration's, or the overflow's), not an infinite value.
+    #[test]
+    fn overflowing_results_are_errors() {
+        let m = DMatrix::from_row_slice(2, 2, &[1.5e308, 1.5e308, 1.5e308, 1.5e308]);
+        for r in [
+            symmetric_eigenvalues(&m, "the sum test"),
+            norm2(&m, "the sum test").map(|x| vec![x]),
+        ] {
+            match r {
+                Ok(v) => assert!(v.iter().all(|x| x.is_finite()), "{v:?}"),
+                Err(e) => {
+                    let text = e.to_string();
+                    assert!(
+                        text.starts_with("the sum test: ")
+                            && (text.contains("overflowed") || text.contains("did not converge")),
+                        "{text}"
+                    )
+                }
+            }
+        }
     }
 }

@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::Result;
-use crate::linalg::{norm2, CONDITION_LIMIT};
+use crate::linalg::{non_finite_result, norm2, singular_values, CONDITION_LIMIT};
 use crate::linsys::realisation::DEFAULT_TOL;
 use crate::linsys::StateSpace;
 
@@ -56,17 +56,21 @@ impl StaticGain {
 /// `lambda ~ eps |A|` is then still an integrator, where the condition
 /// number of the reduced `A` alone (1 for a 1x1 matrix) would have taken it
 /// for a pole and returned a gain of order `1 / eps`.
-fn solve_gain(sys: &StateSpace, scale: f64) -> Option<DMatrix<f64>> {
+fn solve_gain(sys: &StateSpace, scale: f64) -> Result<Option<DMatrix<f64>>> {
     if sys.nx() == 0 {
-        return Some(sys.d.clone());
+        return Ok(Some(sys.d.clone()));
     }
-    let sv = sys.a.singular_values();
-    let threshold = scale.max(sv.max()) / CONDITION_LIMIT;
-    if sv.min() <= threshold {
-        return None;
+    let sv = singular_values(&sys.a, "static gain (singular values of A)")?;
+    let (largest, smallest) = (sv[0], sv[sv.len() - 1]);
+    if smallest <= scale.max(largest) / CONDITION_LIMIT {
+        return Ok(None);
     }
-    let x = sys.a.clone().lu().solve(&sys.b)?;
-    Some(&sys.d - &sys.c * x)
+    Ok(sys
+        .a
+        .clone()
+        .lu()
+        .solve(&sys.b)
+        .map(|x| &sys.d - &sys.c * x))
 }
 
 impl StateSpace {
@@ -75,8 +79,8 @@ impl StateSpace {
     /// not see does not hide its finite gain.
     pub fn dcgain(&self) -> Result<StaticGain> {
         let (ny, nu) = (self.ny(), self.nu());
-        let scale = norm2(&self.a);
-        let gain = match solve_gain(self, scale) {
+        let scale = norm2(&self.a, "static gain (2-norm of A)")?;
+        let gain: Vec<Vec<Option<f64>>> = match solve_gain(self, scale)? {
             Some(g) => (0..ny)
                 .map(|i| (0..nu).map(|j| Some(g[(i, j)])).collect())
                 .collect(),
@@ -85,14 +89,27 @@ impl StateSpace {
                     (0..nu)
                         .map(|j| {
                             let siso = self.select_unchecked(&[j], &[i]);
-                            let (c, _) = siso.controllable_part(DEFAULT_TOL);
-                            let (m, _) = c.observable_part(DEFAULT_TOL);
-                            solve_gain(&m, scale).map(|g| g[(0, 0)])
+                            let (c, _) = siso.controllable_part(DEFAULT_TOL)?;
+                            let (m, _) = c.observable_part(DEFAULT_TOL)?;
+                            Ok(solve_gain(&m, scale)?.map(|g| g[(0, 0)]))
                         })
-                        .collect()
+                        .collect::<Result<_>>()
                 })
-                .collect(),
+                .collect::<Result<_>>()?,
         };
+        // Finite data can still overflow in C A^-1 B (e.g. entries near 1e200).
+        for (i, row) in gain.iter().enumerate() {
+            for (j, g) in row.iter().enumerate() {
+                if let Some(g) = g.filter(|g| !g.is_finite()) {
+                    return Err(non_finite_result(
+                        "static gain",
+                        &self.outputs[i],
+                        &self.inputs[j],
+                        g,
+                    ));
+                }
+            }
+        }
         Ok(StaticGain {
             gain,
             inputs: self.inputs.clone(),

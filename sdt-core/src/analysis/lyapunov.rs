@@ -49,7 +49,8 @@ pub(crate) struct RealSchur {
 
 impl RealSchur {
     /// Real Schur form of the square, finite matrix `m`; `context` names the
-    /// caller in errors.
+    /// caller in errors. nalgebra's iteration is bounded here (at most
+    /// `100 max(n, 10)` QR sweeps in all), unlike its `Schur::new`.
     pub(crate) fn new(m: &DMatrix<f64>, context: &str) -> Result<Self> {
         let n = m.nrows();
         if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
@@ -73,6 +74,17 @@ impl RealSchur {
                 )
             })?;
         let (q, mut t) = schur.unpack();
+        // Finite data whose iterates overflowed (entries near the top of the range).
+        if q.iter().chain(t.iter()).any(|x| !x.is_finite()) {
+            return Err(Error::numerical(
+                context,
+                format!(
+                    "the Schur form of the {n}x{n} matrix (largest entry {:e}) overflowed to \
+                     non-finite values",
+                    m.amax()
+                ),
+            ));
+        }
         let blocks = diagonal_blocks(&t, context)?;
         // Clear whatever lies below the block diagonal (only rounding noise).
         for (bi, rows) in blocks.iter().enumerate() {

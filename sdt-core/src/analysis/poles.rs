@@ -2,7 +2,7 @@
 
 use num_complex::Complex64;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::linsys::StateSpace;
 
 /// One pole `s = re + j im` (1/s) with its natural frequency `wn = |s|`
@@ -40,15 +40,7 @@ impl StateSpace {
         if self.nx() == 0 {
             return Ok(Vec::new());
         }
-        crate::linalg::eigenvalues(&self.a).ok_or_else(|| {
-            Error::numerical(
-                "poles",
-                format!(
-                    "the eigenvalue iteration did not converge on the {}-state A matrix",
-                    self.nx()
-                ),
-            )
-        })
+        crate::linalg::eigenvalues(&self.a, "poles (eigenvalues of A)")
     }
 
     /// Damping table: poles sorted by natural frequency, then imaginary part.

@@ -1,12 +1,12 @@
 //! Model reduction: balanced truncation of stable models and removal of the
 //! slow modes (eigenvalues near 0 left by loop-closure constraints).
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use super::lyapunov::{fmt_complex, lyapunov, sylvester, RealSchur};
 use crate::error::{Error, Result};
-use crate::linalg::svd;
+use crate::linalg::{svd, symmetric_eigen};
 use crate::linsys::StateSpace;
 
 /// Stability margin required by balanced truncation: every pole must have
@@ -103,14 +103,13 @@ fn require_hurwitz(a: &DMatrix<f64>, context: &str) -> Result<()> {
 /// Factor `L` with `L L^T = W` for a symmetric positive semidefinite `W`,
 /// from its eigendecomposition `W = V diag(w) V^T`: `L = V diag(sqrt(max(w, 0)))`.
 /// Unlike Cholesky it accepts singular Gramians; negative eigenvalues are
-/// rounding noise and clipped.
-fn psd_factor(w: &DMatrix<f64>) -> DMatrix<f64> {
-    let eig = SymmetricEigen::new(w.clone());
-    let mut l = eig.eigenvectors;
-    for (j, &wj) in eig.eigenvalues.iter().enumerate() {
+/// rounding noise and clipped. `what` names `W` in errors.
+fn psd_factor(w: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
+    let (values, mut l) = symmetric_eigen(w, what)?;
+    for (j, &wj) in values.iter().enumerate() {
         l.column_mut(j).scale_mut(wj.max(0.0).sqrt());
     }
-    l
+    Ok(l)
 }
 
 /// Square-root balancing data: `Lo^T Lc = U diag(hsv) V^T`, with
@@ -183,11 +182,13 @@ impl StateSpace {
         // A Wc + Wc A^T + B B^T = 0 and A^T Wo + Wo A + C^T C = 0.
         let wc = lyapunov(&self.a, &(&self.b * self.b.transpose()))?;
         let wo = lyapunov(&self.a.transpose(), &(self.c.transpose() * &self.c))?;
-        let (lc, lo) = (psd_factor(&wc), psd_factor(&wo));
+        let lc = psd_factor(&wc, &format!("{context}: the controllability Gramian"))?;
+        let lo = psd_factor(&wo, &format!("{context}: the observability Gramian"))?;
         // The Hankel singular values are those of Lo^T Lc (sqrt of eig(Wc Wo)).
-        let d = svd(&(lo.transpose() * &lc)).ok_or_else(|| {
-            Error::numerical(context, "the SVD of the Gramian factors did not converge")
-        })?;
+        let d = svd(
+            &(lo.transpose() * &lc),
+            &format!("{context}: the SVD of the Gramian factors"),
+        )?;
         Ok(Balancing {
             hsv: d.singular_values,
             lo_u: lo * d.u,
@@ -308,12 +309,10 @@ fn fast_subspace(
         ak = qt.view((n, 0), (n, n)) * &ak;
         bk = qt.view((n, n), (n, n)) * &bk;
     }
-    let d = svd(&bk).ok_or_else(|| {
-        Error::numerical(
-            context,
-            "the SVD of the spectral splitting did not converge",
-        )
-    })?;
+    let d = svd(
+        &bk,
+        &format!("{context}: the SVD of the spectral splitting"),
+    )?;
     let (s, v) = (&d.singular_values, d.v);
     let n_rest = n - n_fast;
     // The n_fast smallest singular values must be negligible next to the others.
@@ -601,7 +600,7 @@ mod tests {
         r1.response
             .iter()
             .zip(&r2.response)
-            .map(|(x, y)| (x - y).singular_values().max())
+            .map(|(x, y)| crate::linalg::complex_singular_values(&(x - y), "test").unwrap()[0])
             .fold(0.0, f64::max)
     }
 

@@ -361,7 +361,10 @@ fn redundancy(
         .nominal()
         .ok()
         .map(|s| crate::linalg::submatrix(s.d(), pair, pair));
-    let redundant: Vec<&str> = match d.as_ref().and_then(crate::linalg::svd) {
+    let redundant: Vec<&str> = match d
+        .as_ref()
+        .and_then(|d| crate::linalg::svd(d, "closure compliance").ok())
+    {
         Some(svd) => {
             let scale = svd.singular_values.first().copied().unwrap_or(0.0);
             let mut comps = Vec::new();

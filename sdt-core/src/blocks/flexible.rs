@@ -26,7 +26,7 @@
 //! a child port is clamped with [`inverted_port`] or, on some of its
 //! channels, [`inverted_channels`].
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, SymmetricEigen, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use super::{
     accel_names, block_error, check_damping_ratio, check_inertia_values, check_point,
@@ -35,6 +35,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::kinematics::{difference, rigid_model, tau_lft};
 use crate::lft::{matrix, Lft, Value};
+use crate::linalg::{singular_values, symmetric_eigenvalues};
 
 /// One clamped-at-`P` mode of a flexible body.
 #[derive(Debug, Clone, PartialEq)]
@@ -256,11 +257,17 @@ fn check_mode(block: &str, data: &FlexibleBodyData, j: usize, mode: &Mode) -> Re
 fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
     let d_p = nominal_rigid_model(data)?;
     let residual = residual_mass(data)?;
-    let scale = SymmetricEigen::new(d_p).eigenvalues.amax();
-    let smallest = SymmetricEigen::new(0.5 * (residual + residual.transpose()))
-        .eigenvalues
-        .min();
-    if smallest.is_finite() && smallest >= -1e-9 * scale {
+    let eig = |m: &Matrix6<f64>, what: &str| {
+        symmetric_eigenvalues(
+            &DMatrix::from_column_slice(6, 6, m.as_slice()),
+            &format!("block `{block}`: {what}"),
+        )
+    };
+    let scale = eig(&d_p, "rigid mass D_P")?
+        .iter()
+        .fold(0.0f64, |s, x| s.max(x.abs()));
+    let smallest = eig(&residual, "residual mass D_P - L^T L")?[0];
+    if smallest >= -1e-9 * scale {
         return Ok(());
     }
     Err(block_error(
@@ -539,8 +546,8 @@ fn feedthrough_rank(lft: &Lft, idx: &[usize]) -> Result<usize> {
     if sub.iter().any(|x| !x.is_finite()) {
         return Ok(0);
     }
-    let sv = sub.singular_values();
-    let tol = sv.max() * 1e-10;
+    let sv = singular_values(&sub, "rank of the clamped feed-through Phi Phi^T")?;
+    let tol = sv.first().copied().unwrap_or(0.0) * 1e-10;
     Ok(sv.iter().filter(|&&s| s > tol && s > 0.0).count())
 }
 

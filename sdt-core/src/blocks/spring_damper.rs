@@ -11,12 +11,13 @@
 //! Inputs `[block.C.Xdd(1..6); block.P.Xdd(1..6)]`, outputs
 //! `[block.C.W(1..6); block.P.W(1..6)]`.
 
-use nalgebra::{DMatrix, Matrix6, SymmetricEigen};
+use nalgebra::{DMatrix, Matrix6};
 
 use super::{accel_names, block_error, wrench_names, Vec3};
 use crate::error::Result;
 use crate::kinematics::{difference, tau_lft};
 use crate::lft::{matrix, nominal_matrix, Lft, Value};
+use crate::linalg::symmetric_eigenvalues;
 
 /// A 6x6 matrix of parameter-dependent entries (row-major).
 pub type Mat6 = [[Value; 6]; 6];
@@ -73,9 +74,10 @@ fn check_psd(block: &str, what: &str, m: &Mat6) -> Result<()> {
             format!("{what} is not symmetric (|M - M^T| = {asym:e})"),
         ));
     }
-    let smallest = SymmetricEigen::new(0.5 * (&d + d.transpose()))
-        .eigenvalues
-        .min();
+    let smallest = symmetric_eigenvalues(&d, &format!("block `{block}`: {what}"))?
+        .first()
+        .copied()
+        .unwrap_or(0.0);
     if smallest < -1e-9 * scale {
         return Err(block_error(
             block,

@@ -107,9 +107,11 @@ pub fn check_inertia(j: &Matrix3<f64>) -> std::result::Result<(), String> {
     if (j - j.transpose()).norm() > 1e-9 * scale {
         return Err(format!("the inertia is not symmetric: {j:?}"));
     }
-    let eig = nalgebra::SymmetricEigen::new(0.5 * (j + j.transpose())).eigenvalues;
-    let mut m: Vec<f64> = eig.iter().copied().collect();
-    m.sort_by(f64::total_cmp);
+    let m = crate::linalg::symmetric_eigenvalues(
+        &DMatrix::from_column_slice(3, 3, j.as_slice()),
+        "the inertia",
+    )
+    .map_err(|e| e.to_string())?;
     if m[0] <= 0.0 {
         return Err(format!(
             "the inertia is not positive definite (principal moments {m:?})"

@@ -592,7 +592,8 @@ impl Lft {
 
     /// The error for a singular `I - D22 Delta`: the parameters whose
     /// occurrences carry the right singular vector of the smallest singular
-    /// value (all of them if the SVD fails).
+    /// value (all of them if the SVD fails: the error being built is the
+    /// singularity, which the condition number already states).
     pub(crate) fn ill_posed(&self, deltas: &[f64], context: &str, cond: f64) -> Error {
         let names = |keep: &dyn Fn(usize, usize) -> bool| -> Vec<String> {
             let mut off = 0;
@@ -605,7 +606,7 @@ impl Lft {
             }
             out
         };
-        let params = match svd(&self.loop_matrix(deltas)) {
+        let params = match svd(&self.loop_matrix(deltas), "ill-posed LFT").ok() {
             Some(d) if !d.singular_values.is_empty() => {
                 let null = d.v.column(d.singular_values.len() - 1).clone_owned();
                 names(&|off, r| (off..off + r).any(|c| null[c].abs() > 1e-8))

@@ -15,7 +15,7 @@ use std::ops::Range;
 use nalgebra::DMatrix;
 
 use super::model::{DeltaBlock, Lft};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::linalg::{norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
@@ -79,11 +79,12 @@ impl Partitioned {
         start..start + self.sizes[g]
     }
 
-    /// Controllability (`dual = false`) or observability reduction of group `g`; returns whether it shrank.
-    fn reduce_group(&mut self, g: usize, tol: f64, dual: bool) -> bool {
+    /// Controllability (`dual = false`) or observability reduction of group
+    /// `g`; returns whether it shrank. `what` names the group in errors.
+    fn reduce_group(&mut self, g: usize, tol: f64, dual: bool, what: &str) -> Result<bool> {
         let r = self.sizes[g];
         if r == 0 {
-            return false;
+            return Ok(false);
         }
         let (row_range, col_range) = (self.rows(g), self.cols(g));
         let outside = |range: &Range<usize>, n: usize| -> Vec<usize> {
@@ -104,10 +105,10 @@ impl Partitioned {
         };
         // Relative to the whole constant matrix: a block whose coupling is
         // round-off compared with the model is not coupled.
-        let abs_tol = tol * self.scale.max(norm2(&a));
-        let (q, kept) = controllable_staircase(&a, &b, abs_tol);
+        let abs_tol = tol * self.scale.max(norm2(&a, what)?);
+        let (q, kept) = controllable_staircase(&a, &b, abs_tol, what)?;
         if kept == r {
-            return false;
+            return Ok(false);
         }
         // z~ = Q^T z (rows), w = Q w~ (columns).
         let block_rows = q.transpose() * crate::linalg::select_rows(&self.m, &rows);
@@ -122,7 +123,7 @@ impl Partitioned {
         let keep_cols = outside(&(col_range.start + kept..col_range.end), self.m.ncols());
         self.m = submatrix(&self.m, &keep_rows, &keep_cols);
         self.sizes[g] = kept;
-        true
+        Ok(true)
     }
 }
 
@@ -143,6 +144,20 @@ impl Lft {
 
     fn reduce_groups(&self, tol: f64, states: bool) -> Result<LftReduction> {
         let m = self.m();
+        if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
+            return Err(Error::numerical(
+                "LFT reduction",
+                format!("the model's constant matrix has a non-finite entry ({bad})"),
+            ));
+        }
+        let what: Vec<String> = std::iter::once("LFT reduction of the states".to_string())
+            .chain(self.blocks.iter().map(|b| {
+                format!(
+                    "LFT reduction of the occurrences of `{}`",
+                    b.parameter.name()
+                )
+            }))
+            .collect();
         let mut p = Partitioned {
             scale: m.norm(),
             m,
@@ -157,8 +172,8 @@ impl Lft {
         for _pass in 0..8 {
             let mut changed = false;
             for g in first..p.sizes.len() {
-                changed |= p.reduce_group(g, tol, false);
-                changed |= p.reduce_group(g, tol, true);
+                changed |= p.reduce_group(g, tol, false, &what[g])?;
+                changed |= p.reduce_group(g, tol, true, &what[g])?;
             }
             if !changed {
                 break;
@@ -213,5 +228,99 @@ impl Lft {
             states_before: self.nx(),
             states_after: n,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use crate::blocks::jointed_body::with_revolute_joint;
+    use crate::blocks::rigid::{rigid_body, RigidBodyData};
+    use crate::blocks::{diag3, vec3, Angle, UnitAxis};
+    use crate::lft::{Parameter, Range, Value};
+    use crate::linalg::tests::within;
+
+    /// A clamped hub with its centre of mass at 1e200 m and a jointed arm:
+    /// the model file that made every command spin inside the SVD of the
+    /// Delta reduction. Whatever refuses it (validation, a block, the
+    /// reduction), it is refused within the time limit.
+    const HUB_AT_1E200: &str = r#"
+name = "far"
+[params.q]
+nominal = 0.3
+range = [-1, 1]
+angle = true
+[bodies.hub]
+kind = "rigid"
+mass = 10
+inertia = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+com = [1e200, 0, 0]
+points = { B = [0, 0, 0], S = [1, 0, 0] }
+[bodies.arm]
+kind = "rigid"
+mass = 1
+inertia = [[0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]]
+com = [0.5, 0, 0]
+points = { A = [0, 0, 0] }
+[joints.j]
+kind = "revolute"
+parent = "hub.S"
+child = "arm.A"
+axis = [0, 0, 1]
+angle = "q"
+[base]
+body = "hub"
+point = "B"
+free = false
+[[inputs]]
+name = "Cm"
+torque = "j"
+[[outputs]]
+name = "qdd"
+joint_accel = "j"
+"#;
+
+    #[test]
+    fn a_model_with_a_centre_of_mass_at_1e200_is_refused_not_spun_on() {
+        let r = within(Duration::from_secs(20), || {
+            let spec = crate::spec::ModelSpec::from_toml(HUB_AT_1E200, "far.toml")?;
+            crate::assembly::build(&spec, "far.toml", std::path::Path::new("."))
+        });
+        let e = r.err().expect("a centre of mass at 1e200 m is refused");
+        assert!(e.to_string().starts_with("far.toml: "), "{e}");
+    }
+
+    /// The same body through the blocks, without validation: its LFT
+    /// overflows (1e200^2 m^2 in the inertia at the joint) and the joint's
+    /// Delta reduction refuses the non-finite matrix, naming itself, within
+    /// the time limit (it used to spin in nalgebra's unbounded SVD).
+    #[test]
+    fn the_delta_reduction_refuses_an_overflowed_body() {
+        let r = within(Duration::from_secs(20), || {
+            let body = RigidBodyData {
+                mass: Value::Number(1.0),
+                inertia: diag3(0.1, 0.1, 0.1),
+                com: vec3(1e200, 0.0, 0.0),
+                ports: vec![("A".into(), vec3(0.0, 0.0, 0.0))],
+            };
+            let lft = rigid_body("arm", &body, Some(0))?;
+            let q = Parameter::angle("q", 0.3, Range::Interval(-1.0, 1.0))?;
+            let angle = Angle::Param {
+                parameter: q,
+                negated: false,
+                offset: 0.0,
+            };
+            let (axis, _) = UnitAxis::new(nalgebra::Vector3::z(), "axis")?;
+            with_revolute_joint("j", &lft, &axis, &angle, &nalgebra::Matrix3::identity())
+        });
+        let e = r.err().expect("an overflowed body is refused");
+        let text = e.to_string();
+        assert!(
+            matches!(e, crate::Error::Numerical { .. })
+                && text.starts_with("LFT reduction")
+                && text.contains("non-finite"),
+            "{text}"
+        );
     }
 }

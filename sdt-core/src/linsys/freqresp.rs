@@ -11,6 +11,7 @@ use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
+use crate::linalg::complex_singular_values;
 
 /// A frequency response: `response[k]` is the `ny x nu` complex matrix
 /// `G(j w[k])` (units of the channels), `w` in rad/s.
@@ -44,13 +45,16 @@ impl FrequencyResponse {
     }
 
     /// Singular values of `G(j w_k)` at each frequency, largest first.
-    pub fn singular_values(&self) -> Vec<Vec<f64>> {
+    /// Errors if the SVD fails (the iteration is bounded).
+    pub fn singular_values(&self) -> Result<Vec<Vec<f64>>> {
         self.response
             .iter()
-            .map(|g| {
-                let mut sv: Vec<f64> = g.clone().singular_values().iter().copied().collect();
-                sv.sort_by(|a, b| b.total_cmp(a));
-                sv
+            .zip(&self.w)
+            .map(|(g, w)| {
+                complex_singular_values(
+                    g,
+                    &format!("singular values of the frequency response at w = {w:e} rad/s"),
+                )
             })
             .collect()
     }

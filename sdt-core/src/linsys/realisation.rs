@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::Result;
-use crate::linalg::{left_svd, norm2};
+use crate::linalg::{eigenvalues, left_svd, norm2};
 
 /// Default relative rank tolerance of the staircase: a singular value below
 /// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` is zero.
@@ -14,28 +14,25 @@ pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Orthogonal basis `U` (square) whose first `r` columns span the range of
 /// `z` up to the absolute tolerance `tol` (a singular value `<= tol` counts
-/// as zero); returns `(U, r)`. A failed SVD (non-finite data) keeps
-/// everything (`r` = rows), so nothing is removed on bad numbers.
-fn range_basis(z: &DMatrix<f64>, tol: f64) -> (DMatrix<f64>, usize) {
-    let rows = z.nrows();
-    match left_svd(z) {
-        Some((u, singular_values)) => {
-            let rank = singular_values.iter().filter(|&&s| s > tol).count();
-            (u, rank)
-        }
-        None => (DMatrix::identity(rows, rows), rows),
-    }
+/// as zero); returns `(U, r)`. Errors (naming `what`) if the SVD fails or
+/// `z` is not finite.
+fn range_basis(z: &DMatrix<f64>, tol: f64, what: &str) -> Result<(DMatrix<f64>, usize)> {
+    let (u, singular_values) = left_svd(z, what)?;
+    let rank = singular_values.iter().filter(|&&s| s > tol).count();
+    Ok((u, rank))
 }
 
 /// Orthogonal controllability staircase of the pair `(a, b)`.
 ///
 /// Returns `(Q, nc)`: with `x = Q x~`, `Q^T a Q = [[Acc, Acu], [0, Auu]]` and
-/// `Q^T b = [Bc; 0]`, where `Acc` is `nc x nc`. `tol` is absolute.
+/// `Q^T b = [Bc; 0]`, where `Acc` is `nc x nc`. `tol` is absolute; `what`
+/// names the reduction in errors (a failed SVD, non-finite data).
 pub(crate) fn controllable_staircase(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     tol: f64,
-) -> (DMatrix<f64>, usize) {
+    what: &str,
+) -> Result<(DMatrix<f64>, usize)> {
     let n = a.nrows();
     let mut q = DMatrix::<f64>::identity(n, n);
     let mut at = a.clone();
@@ -50,7 +47,7 @@ pub(crate) fn controllable_staircase(
         if z.ncols() == 0 {
             break;
         }
-        let (u, r) = range_basis(&z, tol);
+        let (u, r) = range_basis(&z, tol, what)?;
         if r == 0 {
             break;
         }
@@ -66,7 +63,7 @@ pub(crate) fn controllable_staircase(
         prev = Some((off, r));
         off += r;
     }
-    (q, off)
+    Ok((q, off))
 }
 
 /// Result of [`StateSpace::minreal`].
@@ -80,31 +77,31 @@ pub struct MinimalRealisation {
     pub removed_poles: Vec<Complex64>,
 }
 
-fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex64> {
-    if m.is_empty() {
-        return Vec::new();
-    }
-    crate::linalg::eigenvalues(m).unwrap_or_default()
-}
-
 impl StateSpace {
     /// Controllable part: returns the reduced model and the eigenvalues of
     /// the removed part. `tol` is the relative rank tolerance.
-    pub(crate) fn controllable_part(&self, tol: f64) -> (StateSpace, Vec<Complex64>) {
+    pub(crate) fn controllable_part(&self, tol: f64) -> Result<(StateSpace, Vec<Complex64>)> {
+        const WHAT: &str = "minimal realisation (controllability staircase)";
         let n = self.nx();
         // Relative to the whole model, so that a round-off coupling is not taken for a real one.
-        let abs_tol = tol * norm2(&self.a).max(norm2(&self.b)).max(norm2(&self.c));
-        let (q, nc) = controllable_staircase(&self.a, &self.b, abs_tol);
+        let abs_tol = tol
+            * norm2(&self.a, WHAT)?
+                .max(norm2(&self.b, WHAT)?)
+                .max(norm2(&self.c, WHAT)?);
+        let (q, nc) = controllable_staircase(&self.a, &self.b, abs_tol, WHAT)?;
         if nc == n {
-            return (self.clone(), Vec::new());
+            return Ok((self.clone(), Vec::new()));
         }
         let t = self.transformed(&q, &q.transpose());
-        let removed = eigenvalues(&t.a.view((nc, nc), (n - nc, n - nc)).clone_owned());
-        (t.keep_states(&(0..nc).collect::<Vec<_>>()), removed)
+        let removed = eigenvalues(
+            &t.a.view((nc, nc), (n - nc, n - nc)).clone_owned(),
+            "minimal realisation (poles of the removed part)",
+        )?;
+        Ok((t.keep_states(&(0..nc).collect::<Vec<_>>()), removed))
     }
 
     /// Observable part, by duality.
-    pub(crate) fn observable_part(&self, tol: f64) -> (StateSpace, Vec<Complex64>) {
+    pub(crate) fn observable_part(&self, tol: f64) -> Result<(StateSpace, Vec<Complex64>)> {
         let dual = StateSpace::from_parts(
             self.a.transpose(),
             self.c.transpose(),
@@ -113,7 +110,7 @@ impl StateSpace {
             self.outputs.clone(),
             self.inputs.clone(),
         );
-        let (reduced, removed) = dual.controllable_part(tol);
+        let (reduced, removed) = dual.controllable_part(tol)?;
         let back = StateSpace::from_parts(
             reduced.a.transpose(),
             reduced.c.transpose(),
@@ -122,7 +119,7 @@ impl StateSpace {
             self.inputs.clone(),
             self.outputs.clone(),
         );
-        (back, removed)
+        Ok((back, removed))
     }
 
     /// Minimal realisation: removes the uncontrollable, then the
@@ -130,8 +127,8 @@ impl StateSpace {
     /// staircase ([`DEFAULT_TOL`] if `None`).
     pub fn minreal(&self, tol: Option<f64>) -> Result<MinimalRealisation> {
         let tol = tol.unwrap_or(DEFAULT_TOL);
-        let (controllable, mut removed_poles) = self.controllable_part(tol);
-        let (system, unobservable) = controllable.observable_part(tol);
+        let (controllable, mut removed_poles) = self.controllable_part(tol)?;
+        let (system, unobservable) = controllable.observable_part(tol)?;
         removed_poles.extend(unobservable);
         Ok(MinimalRealisation {
             removed: self.nx() - system.nx(),
@@ -182,7 +179,7 @@ mod tests {
             cases.push((z, 1));
         }
         for (z, rank) in cases {
-            let (u, r) = range_basis(&z, 1e-10 * z.norm().max(1.0));
+            let (u, r) = range_basis(&z, 1e-10 * z.norm().max(1.0), "test").unwrap();
             let rows = z.nrows();
             assert_eq!(r, rank, "{z}");
             let orth = (u.transpose() * &u - DMatrix::identity(rows, rows)).amax();
