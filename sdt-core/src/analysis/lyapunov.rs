@@ -347,7 +347,22 @@ pub fn lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let c = -(u.transpose() * q * u);
     let y = solve_quasi_triangular(&schur, &schur, &c, true, CTX)?;
     let x = u * y * u.transpose();
-    Ok((&x + x.transpose()) * 0.5)
+    finite_solution(CTX, (&x + x.transpose()) * 0.5)
+}
+
+/// The solution if it is finite: finite data can overflow in the
+/// substitution (eigenvalue sums far below the data, e.g. `A = -1e-300 I`).
+fn finite_solution(context: &str, x: DMatrix<f64>) -> Result<DMatrix<f64>> {
+    match x.iter().find(|v| !v.is_finite()) {
+        None => Ok(x),
+        Some(bad) => Err(Error::numerical(
+            context,
+            format!(
+                "the solution overflowed the range of f64 (an entry is {bad}): the eigenvalue \
+                 sums are too small for the size of the data"
+            ),
+        )),
+    }
 }
 
 /// Solves the Sylvester equation `A X + X B = C` for `X` (Bartels-Stewart on
@@ -396,7 +411,7 @@ pub fn sylvester(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Result
     // A = U Ta U^T, B = V Tb^T V^T: Ta Y + Y Tb^T = U^T C V with Y = U^T X V.
     let rhs = sa.q.transpose() * c * &sb.q;
     let y = solve_quasi_triangular(&sa, &sb, &rhs, false, CTX)?;
-    Ok(&sa.q * y * sb.q.transpose())
+    finite_solution(CTX, &sa.q * y * sb.q.transpose())
 }
 
 #[cfg(test)]
@@ -521,5 +536,33 @@ mod tests {
         assert!(res < 1e-13, "relative residual {res:e}");
         // A and -A share all eigenvalues: A X - X A = C is singular.
         assert!(sylvester(&a, &(-&a), &uniform(&mut r, 12, 12)).is_err());
+    }
+
+    /// Finite data whose solution overflows: `A = -1e-300 I` (eigenvalue
+    /// sums 2e-300, above the separation tolerance 1e-310) and `Q = 1e10 I`
+    /// give `X = 5e309 I`, an error instead of `inf`; and the Schur form of
+    /// hostile matrices stops at its bound, within 10 s.
+    #[test]
+    fn overflowing_solutions_and_hostile_matrices_are_errors() {
+        let a = DMatrix::identity(3, 3) * -1e-300;
+        let q = DMatrix::identity(3, 3) * 1e10;
+        let e = lyapunov(&a, &q).unwrap_err().to_string();
+        assert!(e.starts_with("Lyapunov equation"), "{e}");
+        let e = sylvester(&a, &a, &q).unwrap_err().to_string();
+        assert!(e.starts_with("Sylvester equation"), "{e}");
+        // Half the value stays finite: X = 5e307 I.
+        let x = lyapunov(&a, &(q * 1e-2)).unwrap();
+        assert!((x[(0, 0)] - 5e307).abs() <= 1e-15 * 5e307, "{}", x[(0, 0)]);
+        let wide = DMatrix::from_fn(6, 6, |i, j| {
+            let e = -300.0 + 500.0 * ((7 * i + 3 * j) % 11) as f64 / 10.0;
+            10f64.powf(e) * if (i + j) % 2 == 0 { 1.0 } else { -1.0 }
+        });
+        let r = crate::linalg::tests::within(std::time::Duration::from_secs(10), move || {
+            RealSchur::new(&wide, "the Schur test").map(|s| s.eigenvalues())
+        });
+        match r {
+            Ok(ev) => assert!(ev.iter().all(|z| z.is_finite()), "{ev:?}"),
+            Err(e) => assert!(e.to_string().starts_with("the Schur test: "), "{e}"),
+        }
     }
 }
