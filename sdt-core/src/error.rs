@@ -96,6 +96,11 @@ pub enum Error {
         reason: String,
     },
 
+    /// An argument of a computation that is out of its domain (a frequency
+    /// that is not finite or negative, ...): bad input, not a numerical failure.
+    #[error("{context}: {reason}")]
+    Argument { context: String, reason: String },
+
     /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },
