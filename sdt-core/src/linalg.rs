@@ -146,9 +146,30 @@ fn require_finite_result<'a>(
     }
 }
 
-/// `m` as a faer matrix.
-fn to_faer(m: &DMatrix<f64>) -> faer::Mat<f64> {
-    faer::Mat::<f64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+/// `m / s` as a faer matrix, with `s` the power of two at or below the
+/// largest entry (1 for a zero matrix): the iterations then run on entries
+/// of order 1, where no intermediate quantity overflows or underflows (faer
+/// returns wrong eigenvalues, silently, for entries near 1e308). Singular
+/// values and eigenvalues scale back by `s` exactly; vectors do not change.
+fn to_faer_scaled<T: nalgebra::Scalar + faer::traits::ComplexField + Copy>(
+    m: &DMatrix<T>,
+    largest: f64,
+    divide: impl Fn(T, f64) -> T,
+) -> (faer::Mat<T>, f64) {
+    let s = if largest > 0.0 && largest.is_finite() {
+        2f64.powi((largest.log2().floor() as i32).clamp(-1022, 1023))
+    } else {
+        1.0
+    };
+    (
+        faer::Mat::<T>::from_fn(m.nrows(), m.ncols(), |i, j| divide(m[(i, j)], s)),
+        s,
+    )
+}
+
+/// A real matrix, scaled as [`to_faer_scaled`].
+fn to_faer(m: &DMatrix<f64>) -> (faer::Mat<f64>, f64) {
+    to_faer_scaled(m, m.amax(), |x, s| x / s)
 }
 
 /// A faer matrix view as an nalgebra matrix.
@@ -163,9 +184,13 @@ pub fn singular_values(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
         return Ok(Vec::new());
     }
     require_finite(m, what, |x| x.is_finite())?;
-    let sv = to_faer(m)
+    let (f, scale) = to_faer(m);
+    let sv: Vec<f64> = f
         .singular_values()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?
+        .into_iter()
+        .map(|x| x * scale)
+        .collect();
     require_finite_result(
         &sv,
         what,
@@ -187,13 +212,14 @@ pub fn svd(m: &DMatrix<f64>, what: &str) -> Result<Svd> {
         });
     }
     require_finite(m, what, |x| x.is_finite())?;
-    let d = to_faer(m)
+    let (f, scale) = to_faer(m);
+    let d = f
         .svd()
         .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
     let s = d.S().column_vector();
     let out = Svd {
         u: from_faer(d.U()),
-        singular_values: (0..rows.min(cols)).map(|k| s[k]).collect(),
+        singular_values: (0..rows.min(cols)).map(|k| s[k] * scale).collect(),
         v: from_faer(d.V()),
     };
     require_finite_result(
@@ -216,13 +242,14 @@ pub fn left_svd(m: &DMatrix<f64>, what: &str) -> Result<(DMatrix<f64>, Vec<f64>)
     }
     require_finite(m, what, |x| x.is_finite())?;
     // Thin: U is rows x rows here, V only cols x rows.
-    let d = to_faer(m)
+    let (f, scale) = to_faer(m);
+    let d = f
         .thin_svd()
         .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
     let s = d.S().column_vector();
     let (u, s) = (
         from_faer(d.U()),
-        (0..rows).map(|k| s[k]).collect::<Vec<_>>(),
+        (0..rows).map(|k| s[k] * scale).collect::<Vec<_>>(),
     );
     require_finite_result(
         u.iter().chain(&s),
@@ -249,10 +276,14 @@ pub fn eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<Complex64>> {
         return Ok(Vec::new());
     }
     require_finite(m, what, |x| x.is_finite())?;
-    let ev = to_faer(m)
+    let (f, scale) = to_faer(m);
+    let ev = f
         .eigenvalues()
         .map_err(|_| no_convergence(what, "eigenvalue (QR) iteration", &Described::real(m)))?;
-    let ev: Vec<Complex64> = ev.into_iter().map(|z| Complex64::new(z.re, z.im)).collect();
+    let ev: Vec<Complex64> = ev
+        .into_iter()
+        .map(|z| Complex64::new(z.re * scale, z.im * scale))
+        .collect();
     require_finite_result(
         ev.iter().flat_map(|z| [&z.re, &z.im]),
         what,
@@ -265,13 +296,16 @@ pub fn eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<Complex64>> {
 /// Eigenvalues (ascending) of the symmetric part `(m + m^T) / 2` of a
 /// square matrix. Errors as [`eigenvalues`].
 pub fn symmetric_eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
-    let sym = symmetric_part(m, what)?;
-    if sym.is_empty() {
+    let (sym, scale) = symmetric_part(m, what)?;
+    if sym.nrows() == 0 {
         return Ok(Vec::new());
     }
-    let ev = to_faer(&sym)
+    let ev: Vec<f64> = sym
         .self_adjoint_eigenvalues(faer::Side::Lower)
-        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?
+        .into_iter()
+        .map(|x| x * scale)
+        .collect();
     require_finite_result(
         &ev,
         what,
@@ -285,15 +319,15 @@ pub fn symmetric_eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
 /// same order) of the symmetric part `(m + m^T) / 2` of a square matrix.
 /// Errors as [`eigenvalues`].
 pub fn symmetric_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
-    let sym = symmetric_part(m, what)?;
-    if sym.is_empty() {
-        return Ok((Vec::new(), sym));
+    let (sym, scale) = symmetric_part(m, what)?;
+    if sym.nrows() == 0 {
+        return Ok((Vec::new(), DMatrix::zeros(0, 0)));
     }
-    let e = to_faer(&sym)
+    let e = sym
         .self_adjoint_eigen(faer::Side::Lower)
         .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?;
     let s = e.S().column_vector();
-    let values: Vec<f64> = (0..sym.nrows()).map(|k| s[k]).collect();
+    let values: Vec<f64> = (0..sym.nrows()).map(|k| s[k] * scale).collect();
     let vectors = from_faer(e.U());
     require_finite_result(
         values.iter().chain(vectors.iter()),
@@ -304,8 +338,9 @@ pub fn symmetric_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatri
     Ok((values, vectors))
 }
 
-/// `(m + m^T) / 2` of a square, finite matrix.
-fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
+/// `(m + m^T) / 2` of a square, finite matrix, scaled as [`to_faer`] (the
+/// sum formed after the scaling, so that it cannot overflow), and the scale.
+fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<(faer::Mat<f64>, f64)> {
     if m.nrows() != m.ncols() {
         return Err(Error::dimension(
             what,
@@ -317,7 +352,12 @@ fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
         ));
     }
     require_finite(m, what, |x| x.is_finite())?;
-    Ok(0.5 * (m + m.transpose()))
+    let (f, scale) = to_faer(m);
+    let n = m.nrows();
+    Ok((
+        faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (f[(i, j)] + f[(j, i)])),
+        scale,
+    ))
 }
 
 /// Spectral norm (largest singular value); 0 for an empty matrix. Errors as
@@ -333,10 +373,16 @@ pub fn complex_singular_values(m: &DMatrix<Complex64>, what: &str) -> Result<Vec
         return Ok(Vec::new());
     }
     require_finite(m, what, |z| z.is_finite())?;
-    let f = faer::Mat::<faer::c64>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
-    let sv = f
+    let largest = m
+        .iter()
+        .fold(0.0f64, |a, z| a.max(z.re.abs()).max(z.im.abs()));
+    let (f, scale) = to_faer_scaled(m, largest, |z, s| z / s);
+    let sv: Vec<f64> = f
         .singular_values()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::complex(m)))?;
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::complex(m)))?
+        .into_iter()
+        .map(|x| x * scale)
+        .collect();
     require_finite_result(
         &sv,
         what,

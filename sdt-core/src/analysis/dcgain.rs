@@ -117,3 +117,30 @@ impl StateSpace {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Error;
+
+    fn siso(a: f64, b: f64, c: f64) -> StateSpace {
+        let m = |x: f64| DMatrix::from_element(1, 1, x);
+        StateSpace::new(m(a), m(b), m(c), m(0.0)).unwrap()
+    }
+
+    /// `G(0) = -c b / a`: 6 for (a, b, c) = (-2, 4, 3); with a = -1e-300
+    /// (well conditioned: a 1x1 matrix) and b = c = 1e10 it is 1e320, which
+    /// used to come back as `inf` and is now an error naming the channels.
+    #[test]
+    fn a_static_gain_that_overflows_is_an_error() {
+        let g = siso(-2.0, 4.0, 3.0).dcgain().unwrap();
+        assert_eq!(g.gain, vec![vec![Some(6.0)]]);
+        let e = siso(-1e-300, 1e10, 1e10).dcgain().unwrap_err();
+        assert!(matches!(e, Error::Numerical { .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "static gain: the entry (output `y(1)`, input `u(1)`) is not finite (inf): the \
+             computation overflowed the range of f64"
+        );
+    }
+}

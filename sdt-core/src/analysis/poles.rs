@@ -2,7 +2,7 @@
 
 use num_complex::Complex64;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::linsys::StateSpace;
 
 /// One pole `s = re + j im` (1/s) with its natural frequency `wn = |s|`
@@ -44,9 +44,80 @@ impl StateSpace {
     }
 
     /// Damping table: poles sorted by natural frequency, then imaginary part.
+    /// Errors as [`poles`](Self::poles), and if a natural frequency `|s|`
+    /// exceeds the range of f64 (both parts of a pole near 1e308).
     pub fn damp(&self) -> Result<Vec<Pole>> {
         let mut poles: Vec<Pole> = self.poles()?.into_iter().map(Pole::from).collect();
+        if let Some(p) = poles.iter().find(|p| !p.wn.is_finite()) {
+            return Err(Error::numerical(
+                "damping table",
+                format!(
+                    "the natural frequency |s| of the pole {:e}{:+e}j overflows the range of f64",
+                    p.re, p.im
+                ),
+            ));
+        }
         poles.sort_by(|a, b| a.wn.total_cmp(&b.wn).then(a.im.total_cmp(&b.im)));
         Ok(poles)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::DMatrix;
+
+    use crate::{Error, StateSpace};
+
+    /// Poles of matrices at the top of the range (an eigenvalue of 3e308
+    /// exceeds f64, so does the modulus of 1.5e308 (1 + j)) and spanning
+    /// 1e-300..1e200: finite values or an error naming the poles, never
+    /// `inf` or NaN, within the iteration bound.
+    #[test]
+    fn poles_of_hostile_matrices_are_finite_or_errors() {
+        let top = DMatrix::from_row_slice(2, 2, &[1.5e308, 1.5e308, 1.5e308, 1.5e308]);
+        let wide = DMatrix::from_fn(5, 5, |i, j| {
+            10f64.powi(-300 + 100 * ((i + 2 * j) % 6) as i32)
+        });
+        // Poles 1.5e308 (1 +- j): finite parts, |s| = 2.1e308 is not.
+        let rotation = DMatrix::from_row_slice(2, 2, &[1.5e308, 1.5e308, -1.5e308, 1.5e308]);
+        let e = StateSpace::new(
+            rotation,
+            DMatrix::zeros(2, 1),
+            DMatrix::zeros(1, 2),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap()
+        .damp()
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("damping table: the natural frequency"),
+            "{e}"
+        );
+        for a in [top, wide] {
+            let n = a.nrows();
+            let s = StateSpace::new(
+                a,
+                DMatrix::zeros(n, 1),
+                DMatrix::zeros(1, n),
+                DMatrix::zeros(1, 1),
+            )
+            .unwrap();
+            let r =
+                crate::linalg::tests::within(std::time::Duration::from_secs(10), move || s.damp());
+            match r {
+                Ok(poles) => assert!(
+                    poles
+                        .iter()
+                        .all(|p| [p.re, p.im, p.wn, p.zeta].iter().all(|x| x.is_finite())),
+                    "{poles:?}"
+                ),
+                Err(e) => assert!(
+                    matches!(e, Error::Numerical { .. })
+                        && e.to_string().starts_with("poles (eigenvalues of A): "),
+                    "{e}"
+                ),
+            }
+        }
     }
 }

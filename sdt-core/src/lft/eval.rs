@@ -81,15 +81,9 @@ impl Lft {
         let b = s.b.columns(0, nu) + b2 * &x_d;
         let c = s.c.rows(0, ny) + d12 * &x_c;
         let d = s.d.view((0, 0), (ny, nu)) + d12 * &x_d;
-        let sys =
-            StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec());
-        if !sys.is_finite() {
-            return Err(Error::numerical(
-                "LFT evaluation",
-                "the closed model has non-finite entries",
-            ));
-        }
-        Ok(sys)
+        // Finite data can still overflow in Delta (I - D22 Delta)^-1.
+        StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec())
+            .finite_result("LFT evaluation")
     }
 
     /// The nominal model.
@@ -190,13 +184,9 @@ impl Lft {
             }))
             .collect();
         let blocks = kept.iter().map(|&i| self.blocks[i].clone()).collect();
-        let sys = closed.select_unchecked(&ins, &outs);
-        if !sys.is_finite() {
-            return Err(Error::numerical(
-                "LFT evaluation",
-                "the closed model has non-finite entries",
-            ));
-        }
+        let sys = closed
+            .select_unchecked(&ins, &outs)
+            .finite_result("LFT evaluation")?;
         Ok(Lft {
             sys,
             nu: self.nu,
@@ -217,5 +207,52 @@ fn check_normalised(lft: &Lft, deltas: &[f64]) -> Result<()> {
             reason: format!("normalised value {d} is outside [-1, 1]"),
         }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::DMatrix;
+
+    use crate::lft::{DeltaBlock, Lft, Parameter, Range};
+    use crate::{Error, StateSpace};
+
+    /// `y = 1e300 w`, `z = 1e300 u`, `w = delta z`: `y = 1e600 delta u`
+    /// overflows wherever `delta != 0` (finite data, an infinite model), and
+    /// was returned before with an entry `inf`; at the nominal (`delta = 0`)
+    /// the model is `y = 0`.
+    #[test]
+    fn an_evaluation_that_overflows_is_an_error_naming_the_entry() {
+        let p = Parameter::new("p", 1.0, Range::Interval(0.5, 1.5)).unwrap();
+        let sys = StateSpace::new(
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, 2),
+            DMatrix::zeros(2, 0),
+            DMatrix::from_row_slice(2, 2, &[0.0, 1e300, 1e300, 0.0]),
+        )
+        .unwrap();
+        let lft = Lft::from_augmented(
+            sys,
+            1,
+            1,
+            vec![DeltaBlock {
+                parameter: p,
+                occurrences: 1,
+            }],
+        )
+        .unwrap();
+        assert_eq!(lft.nominal().unwrap().d()[(0, 0)], 0.0);
+        for e in [
+            lft.eval(&[("p", 1.5)]).unwrap_err(),
+            lft.substitute(&[("p", 0.5)]).unwrap_err(),
+        ] {
+            assert!(matches!(e, Error::Numerical { .. }), "{e}");
+            let text = e.to_string();
+            assert!(
+                text.starts_with("LFT evaluation: the computed model's D[0][0] is ")
+                    && text.ends_with("inf: the computation overflowed the range of f64"),
+                "{text}"
+            );
+        }
     }
 }

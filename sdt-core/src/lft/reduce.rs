@@ -194,7 +194,8 @@ impl Lft {
             m.view((n, n), (no, ni)).clone_owned(),
             kept_inputs,
             kept_outputs,
-        );
+        )
+        .finite_result("LFT reduction")?;
         let report = self
             .blocks
             .iter()

@@ -130,6 +130,7 @@ impl StateSpace {
         let (controllable, mut removed_poles) = self.controllable_part(tol)?;
         let (system, unobservable) = controllable.observable_part(tol)?;
         removed_poles.extend(unobservable);
+        let system = system.finite_result("minimal realisation")?;
         Ok(MinimalRealisation {
             removed: self.nx() - system.nx(),
             system,

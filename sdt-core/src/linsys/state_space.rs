@@ -269,11 +269,42 @@ impl StateSpace {
         )
     }
 
+    /// The first entry of `A`, `B`, `C`, `D` (in that order, column-major)
+    /// that is NaN or infinite: the matrix's name, row, column and value.
+    pub fn first_non_finite(&self) -> Option<(&'static str, usize, usize, f64)> {
+        [
+            ("A", &self.a),
+            ("B", &self.b),
+            ("C", &self.c),
+            ("D", &self.d),
+        ]
+        .into_iter()
+        .find_map(|(name, m)| {
+            m.iter()
+                .position(|x| !x.is_finite())
+                .map(|k| (name, k % m.nrows(), k / m.nrows(), m[k]))
+        })
+    }
+
+    /// `self` if every entry is finite; otherwise the error for a computed
+    /// model (`what`) that overflowed, naming its first non-finite entry
+    /// (the data it came from were finite).
+    pub(crate) fn finite_result(self, what: &str) -> Result<Self> {
+        match self.first_non_finite() {
+            None => Ok(self),
+            Some((matrix, row, col, value)) => Err(Error::numerical(
+                what,
+                format!(
+                    "the computed model's {matrix}[{row}][{col}] is {value}: the computation \
+                     overflowed the range of f64"
+                ),
+            )),
+        }
+    }
+
     /// Whether every entry of `A, B, C, D` is finite.
     pub fn is_finite(&self) -> bool {
-        [&self.a, &self.b, &self.c, &self.d]
-            .iter()
-            .all(|m| m.iter().all(|x| x.is_finite()))
+        self.first_non_finite().is_none()
     }
 
     /// Keeps the states `states` of the current coordinates (truncation).
