@@ -171,9 +171,9 @@ impl Lft {
         // A reduction of one group can make another reducible: iterate to a fixed point.
         for _pass in 0..8 {
             let mut changed = false;
-            for g in first..p.sizes.len() {
-                changed |= p.reduce_group(g, tol, false, &what[g])?;
-                changed |= p.reduce_group(g, tol, true, &what[g])?;
+            for (g, what) in what.iter().enumerate().skip(first) {
+                changed |= p.reduce_group(g, tol, false, what)?;
+                changed |= p.reduce_group(g, tol, true, what)?;
             }
             if !changed {
                 break;
@@ -288,7 +288,7 @@ joint_accel = "j"
             let spec = crate::spec::ModelSpec::from_toml(HUB_AT_1E200, "far.toml")?;
             crate::assembly::build(&spec, "far.toml", std::path::Path::new("."))
         });
-        let e = r.err().expect("a centre of mass at 1e200 m is refused");
+        let e = r.expect_err("a centre of mass at 1e200 m is refused");
         assert!(e.to_string().starts_with("far.toml: "), "{e}");
     }
 
@@ -315,7 +315,7 @@ joint_accel = "j"
             let (axis, _) = UnitAxis::new(nalgebra::Vector3::z(), "axis")?;
             with_revolute_joint("j", &lft, &axis, &angle, &nalgebra::Matrix3::identity())
         });
-        let e = r.err().expect("an overflowed body is refused");
+        let e = r.expect_err("an overflowed body is refused");
         let text = e.to_string();
         assert!(
             matches!(e, crate::Error::Numerical { .. })
