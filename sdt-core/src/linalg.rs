@@ -77,21 +77,54 @@ struct Described {
 }
 
 impl Described {
-    fn real(m: &DMatrix<f64>) -> Self {
+    fn of<T: Entry>(m: &DMatrix<T>) -> Self {
         Described {
             rows: m.nrows(),
             cols: m.ncols(),
-            largest: m.amax(),
+            largest: largest(m),
         }
     }
+}
 
-    fn complex(m: &DMatrix<Complex64>) -> Self {
-        Described {
-            rows: m.nrows(),
-            cols: m.ncols(),
-            largest: m.iter().fold(0.0, |a, z| a.max(z.norm())),
-        }
+/// An entry type of the kernels' matrices: `f64` or `Complex64`.
+trait Entry:
+    nalgebra::Scalar + Copy + std::fmt::Display + faer::traits::ComplexField<Real = f64>
+{
+    /// Neither part NaN nor infinite.
+    fn finite(&self) -> bool;
+    /// The larger of `|re|` and `|im|`.
+    fn magnitude(&self) -> f64;
+    /// Divided by a real number.
+    fn over(self, s: f64) -> Self;
+}
+
+impl Entry for f64 {
+    fn finite(&self) -> bool {
+        self.is_finite()
     }
+    fn magnitude(&self) -> f64 {
+        self.abs()
+    }
+    fn over(self, s: f64) -> Self {
+        self / s
+    }
+}
+
+impl Entry for Complex64 {
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
+    fn magnitude(&self) -> f64 {
+        self.re.abs().max(self.im.abs())
+    }
+    fn over(self, s: f64) -> Self {
+        self / s
+    }
+}
+
+/// The largest entry magnitude of `m` (0 if empty).
+fn largest<T: Entry>(m: &DMatrix<T>) -> f64 {
+    m.iter().fold(0.0, |a, x| a.max(x.magnitude()))
 }
 
 impl std::fmt::Display for Described {
@@ -105,15 +138,11 @@ impl std::fmt::Display for Described {
 }
 
 /// Refuses a matrix with a NaN or infinite entry, naming the first one.
-fn require_finite<T: nalgebra::Scalar + std::fmt::Display>(
-    m: &DMatrix<T>,
-    what: &str,
-    finite: impl Fn(&T) -> bool,
-) -> Result<()> {
+fn require_finite<T: Entry>(m: &DMatrix<T>, what: &str) -> Result<()> {
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
             let value = &m[(i, j)];
-            if !finite(value) {
+            if !value.finite() {
                 return Err(Error::numerical(
                     what,
                     format!(
@@ -151,25 +180,17 @@ fn require_finite_result<'a>(
 /// of order 1, where no intermediate quantity overflows or underflows (faer
 /// returns wrong eigenvalues, silently, for entries near 1e308). Singular
 /// values and eigenvalues scale back by `s` exactly; vectors do not change.
-fn to_faer_scaled<T: nalgebra::Scalar + faer::traits::ComplexField + Copy>(
-    m: &DMatrix<T>,
-    largest: f64,
-    divide: impl Fn(T, f64) -> T,
-) -> (faer::Mat<T>, f64) {
+fn to_faer<T: Entry>(m: &DMatrix<T>) -> (faer::Mat<T>, f64) {
+    let largest = largest(m);
     let s = if largest > 0.0 && largest.is_finite() {
         2f64.powi((largest.log2().floor() as i32).clamp(-1022, 1023))
     } else {
         1.0
     };
     (
-        faer::Mat::<T>::from_fn(m.nrows(), m.ncols(), |i, j| divide(m[(i, j)], s)),
+        faer::Mat::<T>::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)].over(s)),
         s,
     )
-}
-
-/// A real matrix, scaled as [`to_faer_scaled`].
-fn to_faer(m: &DMatrix<f64>) -> (faer::Mat<f64>, f64) {
-    to_faer_scaled(m, m.amax(), |x, s| x / s)
 }
 
 /// A faer matrix view as an nalgebra matrix.
@@ -180,23 +201,28 @@ fn from_faer(m: faer::MatRef<'_, f64>) -> DMatrix<f64> {
 /// Singular values of `m`, descending (`min(rows, cols)` of them; none for
 /// an empty matrix). Errors if `m` is not finite or the iteration fails.
 pub fn singular_values(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
+    singular_values_of(m, what)
+}
+
+/// Singular values of a complex matrix, descending (e.g. of a frequency
+/// response `G(jw)`). Errors as [`singular_values`].
+pub fn complex_singular_values(m: &DMatrix<Complex64>, what: &str) -> Result<Vec<f64>> {
+    singular_values_of(m, what)
+}
+
+fn singular_values_of<T: Entry>(m: &DMatrix<T>, what: &str) -> Result<Vec<f64>> {
     if m.is_empty() {
         return Ok(Vec::new());
     }
-    require_finite(m, what, |x| x.is_finite())?;
+    require_finite(m, what)?;
     let (f, scale) = to_faer(m);
     let sv: Vec<f64> = f
         .singular_values()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::of(m)))?
         .into_iter()
         .map(|x| x * scale)
         .collect();
-    require_finite_result(
-        &sv,
-        what,
-        "singular value decomposition",
-        &Described::real(m),
-    )?;
+    require_finite_result(&sv, what, "singular value decomposition", &Described::of(m))?;
     Ok(sv)
 }
 
@@ -211,11 +237,11 @@ pub fn svd(m: &DMatrix<f64>, what: &str) -> Result<Svd> {
             v: DMatrix::identity(cols, cols),
         });
     }
-    require_finite(m, what, |x| x.is_finite())?;
+    require_finite(m, what)?;
     let (f, scale) = to_faer(m);
     let d = f
         .svd()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::of(m)))?;
     let s = d.S().column_vector();
     let out = Svd {
         u: from_faer(d.U()),
@@ -226,7 +252,7 @@ pub fn svd(m: &DMatrix<f64>, what: &str) -> Result<Svd> {
         out.u.iter().chain(&out.singular_values).chain(out.v.iter()),
         what,
         "singular value decomposition",
-        &Described::real(m),
+        &Described::of(m),
     )?;
     Ok(out)
 }
@@ -240,12 +266,12 @@ pub fn left_svd(m: &DMatrix<f64>, what: &str) -> Result<(DMatrix<f64>, Vec<f64>)
     if rows > cols || rows == 0 {
         return svd(m, what).map(|d| (d.u, d.singular_values));
     }
-    require_finite(m, what, |x| x.is_finite())?;
+    require_finite(m, what)?;
     // Thin: U is rows x rows here, V only cols x rows.
     let (f, scale) = to_faer(m);
     let d = f
         .thin_svd()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "singular value iteration", &Described::of(m)))?;
     let s = d.S().column_vector();
     let (u, s) = (
         from_faer(d.U()),
@@ -255,7 +281,7 @@ pub fn left_svd(m: &DMatrix<f64>, what: &str) -> Result<(DMatrix<f64>, Vec<f64>)
         u.iter().chain(&s),
         what,
         "singular value decomposition",
-        &Described::real(m),
+        &Described::of(m),
     )?;
     Ok((u, s))
 }
@@ -275,11 +301,11 @@ pub fn eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<Complex64>> {
     if n == 0 {
         return Ok(Vec::new());
     }
-    require_finite(m, what, |x| x.is_finite())?;
+    require_finite(m, what)?;
     let (f, scale) = to_faer(m);
     let ev = f
         .eigenvalues()
-        .map_err(|_| no_convergence(what, "eigenvalue (QR) iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "eigenvalue (QR) iteration", &Described::of(m)))?;
     let ev: Vec<Complex64> = ev
         .into_iter()
         .map(|z| Complex64::new(z.re * scale, z.im * scale))
@@ -288,7 +314,7 @@ pub fn eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<Complex64>> {
         ev.iter().flat_map(|z| [&z.re, &z.im]),
         what,
         "eigenvalue decomposition",
-        &Described::real(m),
+        &Described::of(m),
     )?;
     Ok(ev)
 }
@@ -302,7 +328,7 @@ pub fn symmetric_eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
     }
     let ev: Vec<f64> = sym
         .self_adjoint_eigenvalues(faer::Side::Lower)
-        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::of(m)))?
         .into_iter()
         .map(|x| x * scale)
         .collect();
@@ -310,7 +336,7 @@ pub fn symmetric_eigenvalues(m: &DMatrix<f64>, what: &str) -> Result<Vec<f64>> {
         &ev,
         what,
         "symmetric eigenvalue decomposition",
-        &Described::real(m),
+        &Described::of(m),
     )?;
     Ok(ev)
 }
@@ -325,7 +351,7 @@ pub fn symmetric_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatri
     }
     let e = sym
         .self_adjoint_eigen(faer::Side::Lower)
-        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::real(m)))?;
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::of(m)))?;
     let s = e.S().column_vector();
     let values: Vec<f64> = (0..sym.nrows()).map(|k| s[k] * scale).collect();
     let vectors = from_faer(e.U());
@@ -333,7 +359,7 @@ pub fn symmetric_eigen(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatri
         values.iter().chain(vectors.iter()),
         what,
         "symmetric eigenvalue decomposition",
-        &Described::real(m),
+        &Described::of(m),
     )?;
     Ok((values, vectors))
 }
@@ -351,7 +377,7 @@ fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<(faer::Mat<f64>, f64)>
             ),
         ));
     }
-    require_finite(m, what, |x| x.is_finite())?;
+    require_finite(m, what)?;
     let (f, scale) = to_faer(m);
     let n = m.nrows();
     Ok((
@@ -364,32 +390,6 @@ fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<(faer::Mat<f64>, f64)>
 /// [`singular_values`].
 pub fn norm2(m: &DMatrix<f64>, what: &str) -> Result<f64> {
     Ok(singular_values(m, what)?.first().copied().unwrap_or(0.0))
-}
-
-/// Singular values of a complex matrix, descending (e.g. of a frequency
-/// response `G(jw)`). Errors as [`singular_values`].
-pub fn complex_singular_values(m: &DMatrix<Complex64>, what: &str) -> Result<Vec<f64>> {
-    if m.is_empty() {
-        return Ok(Vec::new());
-    }
-    require_finite(m, what, |z| z.is_finite())?;
-    let largest = m
-        .iter()
-        .fold(0.0f64, |a, z| a.max(z.re.abs()).max(z.im.abs()));
-    let (f, scale) = to_faer_scaled(m, largest, |z, s| z / s);
-    let sv: Vec<f64> = f
-        .singular_values()
-        .map_err(|_| no_convergence(what, "singular value iteration", &Described::complex(m)))?
-        .into_iter()
-        .map(|x| x * scale)
-        .collect();
-    require_finite_result(
-        &sv,
-        what,
-        "singular value decomposition",
-        &Described::complex(m),
-    )?;
-    Ok(sv)
 }
 
 /// The error for a computed result with a NaN or infinite entry at the
