@@ -244,8 +244,8 @@ fn frequency_at_an_undamped_pole_is_an_error() {
         let sys = oscillator_beside(&mut r, w0, n);
         let mut ev = FrequencyEvaluator::new(&sys);
         assert_eq!(ev.eval(w0).unwrap_err(), Error::PoleAtFrequency { w: w0 });
-        // -w0 is a pole frequency too (the conjugate pole).
-        assert_eq!(ev.eval(-w0).unwrap_err(), Error::PoleAtFrequency { w: -w0 });
+        // A negative frequency is refused (G(-jw) is the conjugate of G(jw)).
+        assert!(matches!(ev.eval(-w0), Err(Error::Argument { .. })));
         // The evaluator is still usable after the error, with correct numbers.
         let e = rel_err_c(
             &ev.eval(1.3 * w0).unwrap(),
@@ -313,13 +313,13 @@ fn static_model_returns_d() {
 }
 
 #[test]
-fn non_finite_frequency_is_an_error() {
+fn non_finite_or_negative_frequency_is_an_error() {
     let mut r = rng(35);
     let sys = random_stable(&mut r, 3, 2, 2);
-    for w in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+    for w in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0] {
         assert!(matches!(
             sys.freqresp(&[1.0, w]),
-            Err(Error::Numerical { .. })
+            Err(Error::Argument { .. })
         ));
     }
     // An empty frequency list is an empty response.
