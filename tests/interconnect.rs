@@ -431,7 +431,7 @@ fn non_finite_entries_are_errors() {
     assert!(matches!(g.scaled(f64::NAN), Err(Error::Numerical { .. })));
     assert!(matches!(
         g.freqresp(&[1.0, f64::INFINITY]),
-        Err(Error::Numerical { .. })
+        Err(Error::Argument { .. })
     ));
 }
 
