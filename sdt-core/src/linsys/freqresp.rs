@@ -28,7 +28,8 @@ pub struct FrequencyResponse {
 }
 
 impl FrequencyResponse {
-    /// Magnitude in dB, `20 log10 |G_io(j w_k)|`, of one channel pair over all frequencies.
+    /// Magnitude in dB, `20 log10 |G_io(j w_k)|`, of one channel pair over
+    /// all frequencies (`-inf` where the entry is exactly 0).
     pub fn magnitude_db(&self, output: usize, input: usize) -> Vec<f64> {
         self.response
             .iter()
