@@ -425,7 +425,7 @@ fn damp_of_overdamped_and_origin_poles() {
 #[test]
 fn damp_snaps_rounding_level_poles_to_the_origin() {
     // A 2x2 block with eigenvalues +-1e-9 j next to a mode at 10 rad/s
-    // (||A|| = 100): 1e-9 < 1e-10 * 100, so the pair is the origin, with no
+    // (largest entry 100): 1e-9 < 1e-10 * 100, so the pair is the origin, with no
     // damping ratio; a pair at +-1e-7 j (above the cut) keeps zeta = 0.
     let tiny = |w: f64| DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]);
     for (w, zero) in [(1e-9, true), (1e-7, false)] {
