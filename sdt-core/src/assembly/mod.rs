@@ -89,8 +89,7 @@ const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 /// `dir` is where its relative paths (NASTRAN files) start.
 pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
     let _ = dir;
-    let scope = Scope::new(spec, file)?;
-    let topology = validate::check(spec, &scope)?;
+    let (scope, topology) = validate::validate(spec, file)?;
     if spec.inputs.is_empty() || spec.outputs.is_empty() {
         return Err(scope.error(
             if spec.inputs.is_empty() {
@@ -196,7 +195,8 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
             sub.select(&kept, &kept)?
         }
     };
-    let warnings = std::mem::take(&mut tree.warnings);
+    let mut warnings = topology.warnings.clone();
+    warnings.append(&mut tree.warnings);
     let mut root = root;
     if !spec.closures.is_empty() {
         let frames = closure::Frames::new(spec, &scope, &topology.order)?;

@@ -2,6 +2,7 @@
 //! files (TOML or JSON), the `sdt_model!` macro and the builder API, with
 //! loading that reports the file and the key path of every error.
 
+pub mod admissible;
 pub mod expr;
 pub mod scope;
 pub mod validate;

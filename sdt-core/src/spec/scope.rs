@@ -4,7 +4,7 @@
 use indexmap::IndexMap;
 
 use super::expr::{self, Expr, Op};
-use super::{ModelSpec, ValueSpec};
+use super::{ModelSpec, ParamSpec, ValueSpec};
 use crate::blocks::Angle;
 use crate::error::{Error, Result};
 use crate::lft::{Lft, Parameter, Range, Value};
@@ -15,70 +15,145 @@ pub struct Scope {
     file: String,
     constants: IndexMap<String, f64>,
     params: IndexMap<String, Parameter>,
+    /// Constants and parameters whose definition is in error: a use of one
+    /// is refused without repeating the unknown-name message.
+    broken: Vec<String>,
 }
 
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
+/// Parameter values at which a description is evaluated (physical units);
+/// a parameter not listed takes its nominal value.
+pub type Point<'a> = [(&'a str, f64)];
+
+/// The largest magnitude of a numeric field after folding: beyond it, the
+/// products of the assembly (a mass times a squared distance, ...)
+/// overflow or lose every significant digit.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
+/// Echoed expressions are cut at this many characters.
+pub const ECHO_LEN: usize = 200;
 
 const FUNCTIONS: [&str; 5] = ["pi", "sqrt", "sin", "cos", "tan"];
 
 impl Scope {
-    /// Evaluates the constants in order and builds the parameters.
+    /// Evaluates the constants in order and builds the parameters; the
+    /// first error found (see [`Scope::build`] for all of them).
     pub fn new(spec: &ModelSpec, file: &str) -> Result<Scope> {
+        let (scope, errors) = Scope::build(spec, file);
+        match Error::collect(errors) {
+            Some(e) => Err(e),
+            None => Ok(scope),
+        }
+    }
+
+    /// Evaluates the constants in order and builds the parameters, with
+    /// every error found; a constant or parameter in error is left out.
+    pub fn build(spec: &ModelSpec, file: &str) -> (Scope, Vec<Error>) {
         let mut scope = Scope {
             file: file.to_string(),
             constants: IndexMap::new(),
             params: IndexMap::new(),
+            broken: Vec::new(),
         };
+        let mut errors = Vec::new();
         for (name, v) in &spec.constants {
             let key = format!("constants.{name}");
-            scope.check_new_name(name, &key)?;
-            let x = scope.number(v, &key)?;
-            scope.constants.insert(name.clone(), x);
+            let r = scope
+                .check_new_name(name, &key, false)
+                .and_then(|()| scope.number(v, &key));
+            match r {
+                Ok(x) => {
+                    scope.constants.insert(name.clone(), x);
+                }
+                Err(e) => {
+                    errors.push(e);
+                    scope.broken.push(name.clone());
+                }
+            }
         }
         for (name, p) in &spec.params {
             let key = format!("params.{name}");
-            scope.check_new_name(name, &key)?;
-            let nominal = scope.number(&p.nominal, &format!("{key}.nominal"))?;
-            let range = match (&p.range, &p.percent, &p.plus_minus) {
-                (Some([lo, hi]), None, None) => Range::Interval(
-                    scope.number(lo, &format!("{key}.range[0]"))?,
-                    scope.number(hi, &format!("{key}.range[1]"))?,
-                ),
-                (None, Some(pc), None) => {
-                    Range::Percent(scope.number(pc, &format!("{key}.percent"))?)
+            match scope.parameter(name, p, &key) {
+                Ok(parameter) => {
+                    scope.params.insert(name.clone(), parameter);
                 }
-                (None, None, Some(d)) => {
-                    Range::PlusMinus(scope.number(d, &format!("{key}.plus_minus"))?)
+                Err(e) => {
+                    errors.push(e);
+                    scope.broken.push(name.clone());
                 }
-                _ => {
-                    return Err(
-                        scope.error(&key, "give exactly one of `range`, `percent`, `plus_minus`")
-                    )
-                }
-            };
-            let built = if p.angle {
-                Parameter::angle(name, nominal, range)
-            } else {
-                Parameter::new(name, nominal, range)
-            };
-            let parameter = built.map_err(|e| scope.error(&key, strip_parameter_prefix(&e)))?;
-            scope.params.insert(name.clone(), parameter);
+            }
         }
-        Ok(scope)
+        (scope, errors)
     }
 
-    fn check_new_name(&self, name: &str, key: &str) -> Result<()> {
-        if !is_identifier(name) {
-            return Err(self.error(key, format!("`{name}` is not an identifier")));
+    fn parameter(&self, name: &str, p: &ParamSpec, key: &str) -> Result<Parameter> {
+        self.check_new_name(name, key, true)?;
+        let nominal = self.number(&p.nominal, &format!("{key}.nominal"));
+        let range = match (&p.range, &p.percent, &p.plus_minus) {
+            (Some([lo, hi]), None, None) => {
+                let lo = self.number(lo, &format!("{key}.range[0]"));
+                let hi = self.number(hi, &format!("{key}.range[1]"));
+                match (lo, hi) {
+                    (Ok(lo), Ok(hi)) if lo > hi => {
+                        return Err(self.error(
+                            &format!("{key}.range"),
+                            format!("range [{lo}, {hi}] is reversed: the lower bound comes first"),
+                        ))
+                    }
+                    (Ok(lo), Ok(hi)) if lo == hi => {
+                        return Err(self.error(
+                            &format!("{key}.range"),
+                            format!("range [{lo}, {hi}] has zero width (use a constant)"),
+                        ))
+                    }
+                    (lo, hi) => Ok(Range::Interval(lo?, hi?)),
+                }
+            }
+            (None, Some(pc), None) => self
+                .number(pc, &format!("{key}.percent"))
+                .map(Range::Percent),
+            (None, None, Some(d)) => self
+                .number(d, &format!("{key}.plus_minus"))
+                .map(Range::PlusMinus),
+            _ => {
+                return Err(self.error(key, "give exactly one of `range`, `percent`, `plus_minus`"))
+            }
+        };
+        let (nominal, range) = match (nominal, range) {
+            (Ok(n), Ok(r)) => (n, r),
+            (n, r) => {
+                let errors = [n.err(), r.err()].into_iter().flatten().collect();
+                return Err(Error::collect(errors).expect("one of them failed"));
+            }
+        };
+        let built = if p.angle {
+            Parameter::angle(name, nominal, range)
+        } else {
+            Parameter::new(name, nominal, range)
+        };
+        let parameter = built.map_err(|e| self.error(key, strip_parameter_prefix(&e)))?;
+        for (bound, x) in [("lower", parameter.lo()), ("upper", parameter.hi())] {
+            if x.abs() > MAX_MAGNITUDE {
+                return Err(self.error(
+                    key,
+                    format!("the {bound} bound {x:e} exceeds {MAX_MAGNITUDE:e} in magnitude"),
+                ));
+            }
+        }
+        Ok(parameter)
+    }
+
+    fn check_new_name(&self, name: &str, key: &str, parameter: bool) -> Result<()> {
+        if let Some(reason) = crate::names::grammar_problem(name) {
+            return Err(self.error(key, reason));
         }
         if FUNCTIONS.contains(&name) {
             return Err(self.error(key, format!("`{name}` is a reserved name")));
+        }
+        if let (true, Some(lang)) = (parameter, crate::names::keyword_of(name)) {
+            return Err(self.error(
+                key,
+                format!("`{name}` is a {lang} keyword: parameter names become identifiers of the generated code"),
+            ));
         }
         if self.constants.contains_key(name) || self.params.contains_key(name) {
             return Err(self.error(key, format!("`{name}` is defined twice")));
@@ -116,25 +191,74 @@ impl Scope {
 
     fn parse(&self, v: &ValueSpec, key: &str) -> Result<Expr> {
         match v {
-            ValueSpec::Number(x) if x.is_finite() => Ok(Expr::Number(*x)),
-            ValueSpec::Number(x) => Err(self.error(key, format!("{x} is not a finite number"))),
-            ValueSpec::Text(t) => {
-                expr::parse(t).map_err(|e| self.error(key, format!("cannot read `{t}`: {e}")))
-            }
+            ValueSpec::Number(x) => Ok(Expr::Number(*x)),
+            ValueSpec::Text(t) => expr::parse(t).map_err(|e| {
+                self.error(
+                    key,
+                    format!("cannot read `{}`: {e}", crate::names::echo(t, ECHO_LEN)),
+                )
+            }),
         }
     }
 
     /// A field that must not depend on a parameter.
     pub fn number(&self, v: &ValueSpec, key: &str) -> Result<f64> {
-        match self.eval(&self.parse(v, key)?, key)? {
+        match self.value(v, key)? {
             Value::Number(x) => Ok(x),
             Value::Lft(_) => Err(self.error(key, "must be a constant (it depends on a parameter)")),
         }
     }
 
-    /// A numeric field (may depend on parameters other than angles).
+    /// A numeric field (may depend on parameters other than angles): finite
+    /// and at most [`MAX_MAGNITUDE`] in magnitude (at the nominal and, when
+    /// known, at the bounds over the parameter box).
     pub fn value(&self, v: &ValueSpec, key: &str) -> Result<Value> {
-        self.eval(&self.parse(v, key)?, key)
+        let value = self.eval(&self.parse(v, key)?, key, None)?;
+        self.magnitude(value.nominal()?, key)?;
+        if let Some((lo, hi)) = value.bounds() {
+            self.magnitude(lo, key)?;
+            self.magnitude(hi, key)?;
+        }
+        Ok(value)
+    }
+
+    /// The number a numeric field takes at parameter values `at` (the
+    /// parameters not listed at their nominal).
+    pub fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
+        match self.eval(&self.parse(v, key)?, key, Some(at))? {
+            Value::Number(x) => self.magnitude(x, key).map(|()| x),
+            Value::Lft(_) => Err(self.error(key, "internal: a parameter left at a point")),
+        }
+    }
+
+    /// The parameters a numeric field depends on (none if it does not parse).
+    pub fn params_of(&self, v: &ValueSpec) -> Vec<&Parameter> {
+        let ValueSpec::Text(t) = v else {
+            return Vec::new();
+        };
+        let Ok(e) = expr::parse(t) else {
+            return Vec::new();
+        };
+        let mut out: Vec<&Parameter> = Vec::new();
+        for n in e.names() {
+            if let Some(p) = self.params.get(n) {
+                if !out.iter().any(|q| q.name() == p.name()) {
+                    out.push(p);
+                }
+            }
+        }
+        out
+    }
+
+    /// A folded number: finite and at most [`MAX_MAGNITUDE`] in magnitude.
+    fn magnitude(&self, x: f64, key: &str) -> Result<()> {
+        if !x.is_finite() {
+            return Err(self.error(key, format!("{x} is not a finite number")));
+        }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err(self.error(key, format!("{x:e} exceeds {MAX_MAGNITUDE:e} in magnitude")));
+        }
+        Ok(())
     }
 
     /// A vector of `n` numeric fields.
@@ -200,7 +324,7 @@ impl Scope {
             x.names()
                 .iter()
                 .all(|n| !self.params.contains_key(*n))
-                .then(|| self.eval(x, key).ok())
+                .then(|| self.eval(x, key, None).ok())
                 .flatten()
                 .and_then(|v| {
                     if let Value::Number(x) = v {
@@ -223,7 +347,9 @@ impl Scope {
         })
     }
 
-    fn eval(&self, e: &Expr, key: &str) -> Result<Value> {
+    /// The value of `e`; with `at`, parameters are replaced by numbers (the
+    /// listed values, else their nominal) and the value is a number.
+    fn eval(&self, e: &Expr, key: &str, at: Option<&Point>) -> Result<Value> {
         let lft = |v: Value| v.to_lft();
         let wrap = |r: Result<Lft>| -> Result<Value> {
             Value::from_lft(r.map_err(|err| self.error(key, err.to_string()))?)
@@ -241,19 +367,41 @@ impl Scope {
                             format!("angle parameter `{n}` can only be a joint angle"),
                         ));
                     }
-                    Value::from(p)
-                } else {
+                    match at {
+                        Some(at) => Value::Number(
+                            at.iter()
+                                .find(|(name, _)| name == n)
+                                .map_or(p.nominal(), |(_, x)| *x),
+                        ),
+                        None => Value::from(p),
+                    }
+                } else if self.broken.contains(n) {
                     return Err(self.error(
                         key,
-                        format!("unknown name `{n}` (not a constant or parameter)"),
+                        format!("`{n}` cannot be used: its definition is in error"),
+                    ));
+                } else {
+                    let known = self
+                        .constants
+                        .keys()
+                        .chain(self.params.keys())
+                        .map(String::as_str)
+                        .chain(FUNCTIONS);
+                    return Err(self.error(
+                        key,
+                        format!(
+                            "unknown name `{}` (not a constant or parameter){}",
+                            crate::names::echo(n, ECHO_LEN),
+                            crate::names::did_you_mean(n, known)
+                        ),
                     ));
                 }
             }
-            Expr::Neg(a) => match self.eval(a, key)? {
+            Expr::Neg(a) => match self.eval(a, key, at)? {
                 Value::Number(x) => Value::Number(-x),
                 v => wrap(lft(v)?.scaled(-1.0))?,
             },
-            Expr::Binary(op, a, b) => match (self.eval(a, key)?, self.eval(b, key)?) {
+            Expr::Binary(op, a, b) => match (self.eval(a, key, at)?, self.eval(b, key, at)?) {
                 (Value::Number(x), Value::Number(y)) => {
                     let r = match op {
                         Op::Add => x + y,
@@ -277,7 +425,7 @@ impl Scope {
                     })?
                 }
             },
-            Expr::Pow(a, k) => match self.eval(a, key)? {
+            Expr::Pow(a, k) => match self.eval(a, key, at)? {
                 Value::Number(x) => {
                     let r = x.powi(*k);
                     if !r.is_finite() {
@@ -297,7 +445,7 @@ impl Scope {
                     wrap(Ok(acc))?
                 }
             },
-            Expr::Call(f, a) => match self.eval(a, key)? {
+            Expr::Call(f, a) => match self.eval(a, key, at)? {
                 Value::Number(x) => {
                     let r = f.apply(x);
                     if !r.is_finite() {

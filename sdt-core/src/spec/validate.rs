@@ -1,27 +1,100 @@
-//! Structural validation of a model description: names, the joint tree,
-//! the keys each body kind needs, sizes and orientations. Every error gives
-//! the file, the key path and the reason.
+//! Validation of a model description: names (MODEL_FORMAT.md, "Names"),
+//! the joint tree, the keys each body kind needs, sizes, numeric fields,
+//! orientations, and the admissibility of the body data over the parameter
+//! box ([`super::admissible`]). Every error found is reported, each with
+//! the file, the key path and the reason; warnings (a matrix
+//! re-orthonormalised, a box corner that breaks the triangle inequality)
+//! go with the result.
 
 use indexmap::IndexMap;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
-use super::scope::Scope;
-use super::{BodyKind, BodySpec, JointKind, ModelSpec, ModesSpec};
-use crate::error::Result;
+use super::scope::{Scope, ECHO_LEN};
+use super::{BodyKind, BodySpec, JointKind, Matrix6Spec, ModelSpec, ModesSpec, ValueSpec};
+use crate::blocks::UnitAxis;
+use crate::error::{Error, Result};
+use crate::names::{did_you_mean, echo, grammar_problem, keyword_of};
 
-/// The joint tree of a valid description.
+/// The joint tree of a valid description, and the warnings of validation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Topology {
     /// Bodies, parents before children (the base first).
     pub order: Vec<String>,
     /// For each non-base body, the joint it hangs from.
     pub joint_of: IndexMap<String, String>,
+    /// Remarks that do not stop the model (key path first).
+    pub warnings: Vec<String>,
 }
 
 /// Splits `body.point`.
 pub fn split_point(s: &str) -> Option<(&str, &str)> {
     let (b, p) = s.split_once('.')?;
     (!b.is_empty() && !p.is_empty() && !p.contains('.')).then_some((b, p))
+}
+
+/// Errors and warnings found so far.
+#[derive(Debug, Default)]
+pub(crate) struct Findings {
+    pub errors: Vec<Error>,
+    pub warnings: Vec<String>,
+}
+
+impl Findings {
+    /// The value, or `None` with the error kept.
+    pub fn ok<T>(&mut self, r: Result<T>) -> Option<T> {
+        match r {
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.errors.push(e);
+                None
+            }
+        }
+    }
+
+    /// Keeps an error.
+    pub fn push(&mut self, e: Error) {
+        self.errors.push(e);
+    }
+}
+
+/// Reads the constants and parameters and validates the description:
+/// every error found (one [`Error`], [`Error::Many`] when there are
+/// several), or the scope and the tree with the warnings.
+pub fn validate(spec: &ModelSpec, file: &str) -> Result<(Scope, Topology)> {
+    let (scope, errors) = Scope::build(spec, file);
+    let mut f = Findings {
+        errors,
+        warnings: Vec::new(),
+    };
+    let tree = structure(spec, &scope, &mut f);
+    super::admissible::check_box(spec, &scope, &mut f);
+    finish(f, tree).map(|t| (scope, t))
+}
+
+/// Validates the description with the constants and parameters of
+/// `scope` (see [`validate`]).
+pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
+    let mut f = Findings::default();
+    let tree = structure(spec, scope, &mut f);
+    super::admissible::check_box(spec, scope, &mut f);
+    finish(f, tree)
+}
+
+type Tree = (Vec<String>, IndexMap<String, String>);
+
+fn finish(f: Findings, tree: Option<Tree>) -> Result<Topology> {
+    if let Some(e) = Error::collect(f.errors) {
+        return Err(e);
+    }
+    let (order, joint_of) = tree.ok_or_else(|| Error::Numerical {
+        context: "validation".into(),
+        reason: "internal: no tree and no error".into(),
+    })?;
+    Ok(Topology {
+        order,
+        joint_of,
+        warnings: f.warnings,
+    })
 }
 
 /// Keys required (all of them) and accepted (besides) by each body kind.
@@ -71,65 +144,89 @@ fn keys_of(kind: BodyKind) -> (&'static [&'static str], &'static [&'static str])
     }
 }
 
-fn check_body_keys(scope: &Scope, name: &str, body: &BodySpec) -> Result<()> {
+/// A name of the description at `key`: the grammar, and for the model name
+/// (`code`), no keyword of the generated languages.
+fn check_name(scope: &Scope, f: &mut Findings, name: &str, key: &str, code: bool) {
+    if let Some(reason) = grammar_problem(name) {
+        f.push(scope.error(key, reason));
+    } else if let (true, Some(lang)) = (code, keyword_of(name)) {
+        f.push(scope.error(
+            key,
+            format!(
+                "`{name}` is a {lang} keyword: the model name names generated types and C symbols"
+            ),
+        ));
+    }
+}
+
+fn check_body(scope: &Scope, f: &mut Findings, name: &str, body: &BodySpec) {
     let key = format!("bodies.{name}");
+    check_name(scope, f, name, &key, false);
+    for p in body.points.keys().chain(body.child_grids.keys()) {
+        check_name(scope, f, p, &format!("{key}.points.{p}"), false);
+    }
     let Some(kind) = body.kind else {
-        return Err(scope.error(
+        f.push(scope.error(
             &key,
             "missing `kind` (rigid, massless, flexible, beam, plate, nastran, wheel or slosh)",
         ));
+        return;
     };
     let (required, optional) = keys_of(kind);
     let given = body.keys_given();
-    for r in required {
-        if !given.contains(r) {
-            return Err(scope.error(&key, format!("a {} body needs `{r}`", kind.keyword())));
-        }
+    let missing: Vec<String> = required
+        .iter()
+        .filter(|r| !given.contains(r))
+        .map(|r| format!("`{r}`"))
+        .collect();
+    if !missing.is_empty() {
+        f.push(scope.error(
+            &key,
+            format!("a {} body needs {}", kind.keyword(), missing.join(", ")),
+        ));
     }
     for g in &given {
         if !required.contains(g) && !optional.contains(g) {
-            return Err(scope.error(
+            f.push(scope.error(
                 &format!("{key}.{g}"),
                 format!("`{g}` does not apply to a {} body", kind.keyword()),
             ));
         }
     }
     match (kind, &body.modes) {
-        (BodyKind::Flexible, Some(ModesSpec::Count(_))) => {
-            return Err(scope.error(
-                &format!("{key}.modes"),
-                "a flexible body needs a list of modes",
-            ))
-        }
-        (BodyKind::Nastran, Some(ModesSpec::List(_))) => {
-            return Err(scope.error(
-                &format!("{key}.modes"),
-                "a nastran body takes the number of modes to keep",
-            ))
-        }
+        (BodyKind::Flexible, Some(ModesSpec::Count(_))) => f.push(scope.error(
+            &format!("{key}.modes"),
+            "a flexible body needs a list of modes",
+        )),
+        (BodyKind::Nastran, Some(ModesSpec::List(_))) => f.push(scope.error(
+            &format!("{key}.modes"),
+            "a nastran body takes the number of modes to keep",
+        )),
         _ => {}
     }
     if kind == BodyKind::Beam && body.poisson.is_some() == body.shear.is_some() {
-        return Err(scope.error(&key, "a beam needs exactly one of `poisson` and `shear`"));
+        f.push(scope.error(&key, "a beam needs exactly one of `poisson` and `shear`"));
     }
-    if kind == BodyKind::Wheel
-        && body.axis.is_some() == (body.azimuth.is_some() || body.elevation.is_some())
-    {
-        return Err(scope.error(
-            &key,
-            "a wheel needs `axis` or both `azimuth` and `elevation`",
-        ));
-    }
-    if kind == BodyKind::Wheel
-        && body.axis.is_none()
-        && (body.azimuth.is_none() || body.elevation.is_none())
-    {
-        return Err(scope.error(&key, "a wheel needs both `azimuth` and `elevation`"));
+    if kind == BodyKind::Wheel {
+        let angles = body.azimuth.is_some() || body.elevation.is_some();
+        let reason = match (body.axis.is_some(), angles) {
+            (true, true) => {
+                Some("the wheel gives both `axis` and `azimuth`/`elevation`: give one of them")
+            }
+            (false, false) => Some("a wheel needs `axis`, or `azimuth` and `elevation`"),
+            (false, true) if body.azimuth.is_none() || body.elevation.is_none() => {
+                Some("a wheel needs both `azimuth` and `elevation`")
+            }
+            _ => None,
+        };
+        if let Some(r) = reason {
+            f.push(scope.error(&key, r));
+        }
     }
     macro_rules! scalars {
-        ($($f:ident),*) => {$(
-            if let Some(v) = &body.$f {
-                scope.value(v, &format!("{key}.{}", stringify!($f)))?;
+        ($($field:ident),*) => {$(
+            if let Some(v) = &body.$field {
+                f.ok(scope.value(v, &format!("{key}.{}", stringify!($field))));
             }
         )*};
     }
@@ -156,163 +253,229 @@ fn check_body_keys(scope: &Scope, name: &str, body: &BodySpec) -> Result<()> {
     );
     for (field, v) in [("axis", &body.axis), ("direction", &body.direction)] {
         if let Some(v) = v {
-            scope.numbers(v, 3, &format!("{key}.{field}"))?;
+            unit_axis(scope, f, v, &format!("{key}.{field}"));
         }
     }
     for (p, v) in &body.points {
-        scope.values(v, 3, &format!("{key}.points.{p}"))?;
+        f.ok(scope.values(v, 3, &format!("{key}.points.{p}")));
     }
     if let Some(c) = &body.com {
-        scope.values(c, 3, &format!("{key}.com"))?;
+        f.ok(scope.values(c, 3, &format!("{key}.com")));
     }
     if let Some(j) = &body.inertia {
-        check_rows(scope, j, 3, &format!("{key}.inertia"))?;
+        rows(scope, f, j, 3, &format!("{key}.inertia"));
     }
     if let Some(ModesSpec::List(modes)) = &body.modes {
         for (i, m) in modes.iter().enumerate() {
             let mk = format!("{key}.modes[{i}]");
-            scope.value(&m.omega, &format!("{mk}.omega"))?;
+            f.ok(scope.value(&m.omega, &format!("{mk}.omega")));
             if let Some(d) = &m.damping {
-                scope.value(d, &format!("{mk}.damping"))?;
+                f.ok(scope.value(d, &format!("{mk}.damping")));
             }
-            scope.values(&m.participation, 6, &format!("{mk}.participation"))?;
+            f.ok(scope.values(&m.participation, 6, &format!("{mk}.participation")));
             for (point, shape) in &m.shapes {
+                let sk = format!("{mk}.shapes.{point}");
                 if !body.points.contains_key(point) {
-                    return Err(scope.error(
-                        &format!("{mk}.shapes.{point}"),
-                        format!("`{point}` is not a point of `{name}`"),
+                    f.push(scope.error(
+                        &sk,
+                        format!(
+                            "`{}` is not a point of `{name}`{}",
+                            echo(point, ECHO_LEN),
+                            did_you_mean(point, body.points.keys().map(String::as_str))
+                        ),
                     ));
+                } else {
+                    f.ok(scope.values(shape, 6, &sk));
                 }
-                scope.values(shape, 6, &format!("{mk}.shapes.{point}"))?;
             }
         }
     }
-    Ok(())
 }
 
-fn check_rows(scope: &Scope, m: &[Vec<super::ValueSpec>], n: usize, key: &str) -> Result<()> {
+/// A constant unit axis at `key` (normalised later, with a warning, when
+/// within [`UnitAxis::NORMALISE_TOL`] of unit norm).
+fn unit_axis(scope: &Scope, f: &mut Findings, v: &[ValueSpec], key: &str) {
+    if let Some(x) = f.ok(scope.numbers(v, 3, key)) {
+        if let Err(e) = UnitAxis::new(Vector3::new(x[0], x[1], x[2]), key) {
+            let reason = match e {
+                Error::Numerical { reason, .. } => reason,
+                other => other.to_string(),
+            };
+            f.push(scope.error(key, reason));
+        }
+    }
+}
+
+fn rows(scope: &Scope, f: &mut Findings, m: &[Vec<ValueSpec>], n: usize, key: &str) {
     if m.len() != n {
-        return Err(scope.error(key, format!("expected {n} rows, got {}", m.len())));
+        f.push(scope.error(key, format!("expected {n} rows, got {}", m.len())));
+        return;
     }
     for (i, row) in m.iter().enumerate() {
-        scope.values(row, n, &format!("{key}[{i}]"))?;
+        f.ok(scope.values(row, n, &format!("{key}[{i}]")));
     }
-    Ok(())
 }
 
-/// A constant rotation matrix (orthonormal, determinant +1, to 1e-9).
-pub fn rotation_matrix(
+/// Tolerance on `|R^T R - I|` (Frobenius) within which a constant rotation
+/// is re-orthonormalised: matrices written to 8 digits (0.70710678) are
+/// off by about 5e-9.
+pub const ORTHONORMAL_TOL: f64 = 1e-6;
+
+/// A constant rotation matrix (the nearest rotation to what is written
+/// when that is within [`ORTHONORMAL_TOL`]); see [`rotation_matrix_checked`].
+pub fn rotation_matrix(scope: &Scope, m: &[Vec<ValueSpec>], key: &str) -> Result<Matrix3<f64>> {
+    rotation_matrix_checked(scope, m, key).map(|(r, _)| r)
+}
+
+/// A constant rotation matrix at `key`: orthonormal within
+/// [`ORTHONORMAL_TOL`] with determinant +1; it is replaced by its polar
+/// factor (the nearest orthonormal matrix), with a warning when it was
+/// more than 1e-12 off.
+pub fn rotation_matrix_checked(
     scope: &Scope,
-    m: &[Vec<super::ValueSpec>],
+    m: &[Vec<ValueSpec>],
     key: &str,
-) -> Result<Matrix3<f64>> {
+) -> Result<(Matrix3<f64>, Option<String>)> {
     if m.len() != 3 {
         return Err(scope.error(key, format!("expected 3 rows, got {}", m.len())));
     }
     let mut r = Matrix3::zeros();
+    let mut errors = Vec::new();
     for (i, row) in m.iter().enumerate() {
-        let row = scope.numbers(row, 3, &format!("{key}[{i}]"))?;
-        for j in 0..3 {
-            r[(i, j)] = row[j];
+        match scope.numbers(row, 3, &format!("{key}[{i}]")) {
+            Ok(row) => {
+                for j in 0..3 {
+                    r[(i, j)] = row[j];
+                }
+            }
+            Err(e) => errors.push(e),
         }
     }
+    if let Some(e) = Error::collect(errors) {
+        return Err(e);
+    }
     let err = (r.transpose() * r - Matrix3::identity()).norm();
-    if err > 1e-9 {
-        return Err(scope.error(key, format!("not orthonormal (|R^T R - I| = {err:.3e})")));
+    if err.is_nan() || err > ORTHONORMAL_TOL {
+        return Err(scope.error(
+            key,
+            format!("not orthonormal (|R^T R - I| = {err:.3e}, more than {ORTHONORMAL_TOL:e})"),
+        ));
     }
     let det = r.determinant();
-    if (det - 1.0).abs() > 1e-9 {
+    if det < 0.0 {
         return Err(scope.error(
             key,
             format!("determinant {det}, not +1 (a reflection is not a rotation)"),
         ));
     }
-    Ok(r)
+    let q = polar_factor(&r);
+    let warning = (err > 1e-12)
+        .then(|| format!("{key}: |R^T R - I| = {err:.3e}; re-orthonormalised (nearest rotation)"));
+    Ok((q, warning))
 }
 
-/// Checks names, the tree, body keys and sizes; returns the tree.
-pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
-    if !spec
-        .name
-        .chars()
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic())
-        || !spec
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_')
-    {
-        return Err(scope.error(
-            "name",
+/// The orthonormal polar factor `Q` of `R = Q S` for `R` near a rotation:
+/// Newton's iteration `Q <- (Q + Q^-T) / 2`, quadratic from the start
+/// (`|R^T R - I| <= 1e-6` gives machine precision in 3 steps; 8 is the bound).
+fn polar_factor(r: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut q = *r;
+    for _ in 0..8 {
+        let Some(inv) = q.try_inverse() else { break };
+        let next = 0.5 * (q + inv.transpose());
+        let step = (next - q).norm();
+        q = next;
+        if step <= 1e-16 {
+            break;
+        }
+    }
+    q
+}
+
+/// Resolves `body.point` at `key` (with suggestions for misspelled names).
+fn resolve<'a>(
+    spec: &'a ModelSpec,
+    scope: &Scope,
+    s: &'a str,
+    key: &str,
+) -> Result<(&'a str, &'a str)> {
+    let (b, p) = split_point(s)
+        .ok_or_else(|| scope.error(key, format!("`{}` is not `body.point`", echo(s, ECHO_LEN))))?;
+    let Some(body) = spec.bodies.get(b) else {
+        let hint = did_you_mean(b, spec.bodies.keys().map(String::as_str));
+        let list = if hint.is_empty() {
             format!(
-                "`{}` is not an identifier (it names generated types and C symbols)",
-                spec.name
-            ),
+                " (bodies: {})",
+                spec.bodies.keys().cloned().collect::<Vec<_>>().join(", ")
+            )
+        } else {
+            hint
+        };
+        return Err(scope.error(key, format!("unknown body `{}`{list}", echo(b, ECHO_LEN))));
+    };
+    let points = body.point_names();
+    if !points.contains(&p) {
+        let hint = did_you_mean(p, points.iter().copied());
+        let list = if hint.is_empty() {
+            format!(" (points: {})", points.join(", "))
+        } else {
+            hint
+        };
+        return Err(scope.error(
+            key,
+            format!("`{b}` has no point `{}`{list}", echo(p, ECHO_LEN)),
         ));
     }
+    Ok((b, p))
+}
+
+/// Everything but the admissibility over the box; the tree when it is sound.
+fn structure(spec: &ModelSpec, scope: &Scope, f: &mut Findings) -> Option<Tree> {
+    check_name(scope, f, &spec.name, "name", true);
     if spec.bodies.is_empty() {
-        return Err(scope.error("bodies", "the model has no body"));
+        f.push(scope.error("bodies", "the model has no body"));
+        return None;
     }
     for (name, body) in &spec.bodies {
-        check_body_keys(scope, name, body)?;
+        check_body(scope, f, name, body);
     }
-    let point = |s: &str, key: &str| -> Result<(String, String)> {
-        let (b, p) =
-            split_point(s).ok_or_else(|| scope.error(key, format!("`{s}` is not `body.point`")))?;
-        let body = spec.bodies.get(b).ok_or_else(|| {
-            scope.error(
-                key,
-                format!(
-                    "unknown body `{b}` (bodies: {})",
-                    spec.bodies.keys().cloned().collect::<Vec<_>>().join(", ")
-                ),
-            )
-        })?;
-        if !body.point_names().contains(&p) {
-            return Err(scope.error(
-                key,
-                format!(
-                    "`{b}` has no point `{p}` (points: {})",
-                    body.point_names().join(", ")
-                ),
-            ));
-        }
-        Ok((b.to_string(), p.to_string()))
-    };
     let base = &spec.base;
-    point(&format!("{}.{}", base.body, base.point), "base")?;
+    let base_ok = f
+        .ok(resolve(
+            spec,
+            scope,
+            &format!("{}.{}", base.body, base.point),
+            "base",
+        ))
+        .is_some();
+    let tree = joints(spec, scope, f, base_ok);
+    closures(spec, scope, f);
+    inputs(spec, scope, f);
+    outputs(spec, scope, f);
+    tree
+}
 
+fn joints(spec: &ModelSpec, scope: &Scope, f: &mut Findings, base_ok: bool) -> Option<Tree> {
+    let base = &spec.base.body;
     let mut joint_of: IndexMap<String, String> = IndexMap::new();
     let mut parent_of: IndexMap<String, String> = IndexMap::new();
+    let mut sound = base_ok;
     for (jname, j) in &spec.joints {
         let key = format!("joints.{jname}");
-        let (pb, _) = point(&j.parent, &format!("{key}.parent"))?;
-        let (cb, _) = point(&j.child, &format!("{key}.child"))?;
-        if pb == cb {
-            return Err(scope.error(&key, format!("joins `{pb}` to itself")));
-        }
-        if cb == base.body {
-            return Err(scope.error(
-                &format!("{key}.child"),
-                format!("`{cb}` is the base: it hangs from no joint (use a closure to attach it)"),
-            ));
-        }
-        if let Some(other) = joint_of.get(&cb) {
-            return Err(scope.error(&format!("{key}.child"), format!("`{cb}` already hangs from joint `{other}`: a body has exactly one joint (use a closure for a loop)")));
-        }
+        check_name(scope, f, jname, &key, false);
+        let parent = f.ok(resolve(spec, scope, &j.parent, &format!("{key}.parent")));
+        let child = f.ok(resolve(spec, scope, &j.child, &format!("{key}.child")));
         match j.kind {
             JointKind::Revolute => {
-                let axis = j
-                    .axis
-                    .as_ref()
-                    .ok_or_else(|| scope.error(&key, "a revolute joint needs `axis`"))?;
-                scope.numbers(axis, 3, &format!("{key}.axis"))?;
+                match &j.axis {
+                    Some(axis) => unit_axis(scope, f, axis, &format!("{key}.axis")),
+                    None => f.push(scope.error(&key, "a revolute joint needs `axis`")),
+                }
                 if let Some(a) = &j.angle {
-                    scope.angle(a, &format!("{key}.angle"))?;
+                    f.ok(scope.angle(a, &format!("{key}.angle")));
                 }
                 if let Some(m) = &j.mechanism {
-                    scope.value(&m.stiffness, &format!("{key}.mechanism.stiffness"))?;
-                    scope.value(&m.damping, &format!("{key}.mechanism.damping"))?;
+                    f.ok(scope.value(&m.stiffness, &format!("{key}.mechanism.stiffness")));
+                    f.ok(scope.value(&m.damping, &format!("{key}.mechanism.damping")));
                 }
             }
             JointKind::Clamped => {
@@ -322,7 +485,7 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
                     ("mechanism", j.mechanism.is_some()),
                 ] {
                     if given {
-                        return Err(scope.error(
+                        f.push(scope.error(
                             &format!("{key}.{k}"),
                             format!("a clamped joint has no `{k}`"),
                         ));
@@ -331,43 +494,76 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
             }
         }
         if let Some(o) = &j.orientation {
-            rotation_matrix(scope, o, &format!("{key}.orientation"))?;
+            if let Some((_, w)) = f.ok(rotation_matrix_checked(
+                scope,
+                o,
+                &format!("{key}.orientation"),
+            )) {
+                f.warnings.extend(w);
+            }
         }
-        joint_of.insert(cb.clone(), jname.clone());
-        parent_of.insert(cb, pb);
+        let (Some((pb, _)), Some((cb, _))) = (parent, child) else {
+            sound = false;
+            continue;
+        };
+        if pb == cb {
+            f.push(scope.error(&key, format!("joins `{pb}` to itself")));
+            sound = false;
+        } else if cb == base {
+            f.push(scope.error(
+                &format!("{key}.child"),
+                format!("`{cb}` is the base: it hangs from no joint (use a closure to attach it)"),
+            ));
+            sound = false;
+        } else if let Some(other) = joint_of.get(cb) {
+            f.push(scope.error(&format!("{key}.child"), format!("`{cb}` already hangs from joint `{other}`: a body has exactly one joint (use a closure for a loop)")));
+            sound = false;
+        } else {
+            joint_of.insert(cb.to_string(), jname.clone());
+            parent_of.insert(cb.to_string(), pb.to_string());
+        }
     }
+    if !sound {
+        // A joint in error: which bodies hang from what is not known.
+        return None;
+    }
+    let mut orphans = false;
     for name in spec.bodies.keys() {
-        if *name != base.body && !joint_of.contains_key(name) {
-            return Err(scope.error(
+        if name != base && !joint_of.contains_key(name) {
+            f.push(scope.error(
                 &format!("bodies.{name}"),
                 format!(
-                    "`{name}` hangs from no joint (every body but the base `{}` has exactly one)",
-                    base.body
+                    "`{name}` hangs from no joint (every body but the base `{base}` has exactly one)"
                 ),
             ));
+            orphans = true;
         }
     }
-    // Walk up from every body: reaching the base in at most n steps, or a cycle.
+    if orphans {
+        return None;
+    }
+    // Walk up from every body: reaching the base, or a cycle.
     for start in spec.bodies.keys() {
         let mut chain = vec![start.clone()];
         let mut b = start;
-        while *b != base.body {
+        while b != base {
             b = &parent_of[b];
             if let Some(k) = chain.iter().position(|x| x == b) {
                 let joints: Vec<&str> = chain[k..].iter().map(|x| joint_of[x].as_str()).collect();
-                return Err(scope.error(
+                f.push(scope.error(
                     "joints",
                     format!(
                         "joints {} form a cycle (a loop needs a closure, not a joint)",
                         joints.join(", ")
                     ),
                 ));
+                return None;
             }
             chain.push(b.clone());
         }
     }
     // Parents first: repeatedly take bodies whose parent is placed.
-    let mut order = vec![base.body.clone()];
+    let mut order = vec![base.clone()];
     while order.len() < spec.bodies.len() {
         for name in spec.bodies.keys() {
             if !order.contains(name) && parent_of.get(name).is_some_and(|p| order.contains(p)) {
@@ -375,63 +571,159 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
             }
         }
     }
+    Some((order, joint_of))
+}
 
+const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
+fn dofs(scope: &Scope, f: &mut Findings, d: &[String], key: &str) {
+    for (k, dof) in d.iter().enumerate() {
+        if !DOFS.contains(&dof.as_str()) {
+            f.push(scope.error(
+                &format!("{key}[{k}]"),
+                format!(
+                    "`{}` is not one of x, y, z, rx, ry, rz{}",
+                    echo(dof, ECHO_LEN),
+                    did_you_mean(dof, DOFS)
+                ),
+            ));
+        } else if d[..k].contains(dof) {
+            f.push(scope.error(&format!("{key}[{k}]"), format!("`{dof}` is listed twice")));
+        }
+    }
+}
+
+fn matrix6(scope: &Scope, f: &mut Findings, m: &Matrix6Spec, key: &str) {
+    match m {
+        Matrix6Spec::Diagonal(d) => {
+            f.ok(scope.values(d, 6, key));
+        }
+        Matrix6Spec::Full(r) => rows(scope, f, r, 6, key),
+    }
+}
+
+fn closures(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
     for (i, c) in spec.closures.iter().enumerate() {
         let key = format!("closures[{i}]");
-        point(&c.a, &format!("{key}.a"))?;
-        point(&c.b, &format!("{key}.b"))?;
+        check_name(scope, f, &c.name, &format!("{key}.name"), false);
+        if spec.closures[..i].iter().any(|o| o.name == c.name) {
+            f.push(scope.error(
+                &format!("{key}.name"),
+                format!("closure `{}` is defined twice", echo(&c.name, ECHO_LEN)),
+            ));
+        }
+        f.ok(resolve(spec, scope, &c.a, &format!("{key}.a")));
+        f.ok(resolve(spec, scope, &c.b, &format!("{key}.b")));
         if let Some(d) = &c.dofs {
-            for (k, dof) in d.iter().enumerate() {
-                if !["x", "y", "z", "rx", "ry", "rz"].contains(&dof.as_str()) {
-                    return Err(scope.error(
-                        &format!("{key}.dofs[{k}]"),
-                        format!("`{dof}` is not one of x, y, z, rx, ry, rz"),
-                    ));
-                }
+            dofs(scope, f, d, &format!("{key}.dofs"));
+        }
+        for (field, m) in [("stiffness", &c.stiffness), ("damping", &c.damping)] {
+            if let Some(m) = m {
+                matrix6(scope, f, m, &format!("{key}.{field}"));
             }
         }
     }
-    let joint = |name: &str, key: &str, revolute: bool| -> Result<()> {
-        match spec.joints.get(name) {
-            None => Err(scope.error(key, format!("unknown joint `{name}`"))),
-            Some(j) if revolute && j.kind != JointKind::Revolute => {
-                Err(scope.error(key, format!("joint `{name}` is not revolute")))
-            }
-            Some(_) => Ok(()),
+}
+
+/// A revolute joint named at `key`.
+fn revolute(spec: &ModelSpec, scope: &Scope, f: &mut Findings, name: &str, key: &str) {
+    match spec.joints.get(name) {
+        None => f.push(scope.error(
+            key,
+            format!(
+                "unknown joint `{}`{}",
+                echo(name, ECHO_LEN),
+                did_you_mean(name, spec.joints.keys().map(String::as_str))
+            ),
+        )),
+        Some(j) if j.kind != JointKind::Revolute => {
+            f.push(scope.error(key, format!("joint `{name}` is not revolute")))
         }
-    };
-    let mut names: Vec<&str> = Vec::new();
+        Some(_) => {}
+    }
+}
+
+/// The name of a channel group at `key`: the grammar, once on its side,
+/// and not the name of a channel of another group (`W_B(1)` beside `W_B`).
+fn channel_name(
+    scope: &Scope,
+    f: &mut Findings,
+    side: &str,
+    names: &[(&str, Vec<String>)],
+    i: usize,
+    key: &str,
+) {
+    let name = names[i].0;
+    if let Some(mut reason) = grammar_problem(name) {
+        if let Some((other, _)) = names.iter().find(|(_, ch)| ch.iter().any(|c| c == name)) {
+            reason.push_str(&format!("; it is also a channel name of {side} `{other}`"));
+        }
+        f.push(scope.error(key, reason));
+    } else if names[..i].iter().any(|(n, _)| *n == name) {
+        f.push(scope.error(key, format!("{side} `{name}` is defined twice")));
+    }
+}
+
+/// `NAME(1)..NAME(6)`.
+fn six(name: &str) -> Vec<String> {
+    (1..=6).map(|k| format!("{name}({k})")).collect()
+}
+
+fn inputs(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
+    let names: Vec<(&str, Vec<String>)> = spec
+        .inputs
+        .iter()
+        .map(|inp| {
+            let channels = match (&inp.wrench, &inp.force) {
+                (Some(_), _) => six(&inp.name),
+                (None, Some(_)) => inp
+                    .dofs
+                    .iter()
+                    .flatten()
+                    .map(|d| format!("{}({d})", inp.name))
+                    .collect(),
+                _ => vec![inp.name.clone()],
+            };
+            (inp.name.as_str(), channels)
+        })
+        .collect();
     for (i, inp) in spec.inputs.iter().enumerate() {
         let key = format!("inputs[{i}]");
-        if names.contains(&inp.name.as_str()) {
-            return Err(scope.error(
-                &format!("{key}.name"),
-                format!("input `{}` is defined twice", inp.name),
-            ));
-        }
-        names.push(&inp.name);
+        channel_name(scope, f, "input", &names, i, &format!("{key}.name"));
         match (&inp.wrench, &inp.torque, &inp.force) {
-            (Some(p), None, None) => point(p, &format!("{key}.wrench")).map(|_| ())?,
-            (None, Some(j), None) => joint(j, &format!("{key}.torque"), true)?,
+            (Some(p), None, None) => {
+                f.ok(resolve(spec, scope, p, &format!("{key}.wrench")));
+            }
+            (None, Some(j), None) => revolute(spec, scope, f, j, &format!("{key}.torque")),
             (None, None, Some(p)) => {
-                point(p, &format!("{key}.force"))?;
-                if inp.dofs.as_ref().is_none_or(Vec::is_empty) {
-                    return Err(scope.error(&key, "a `force` input needs `dofs`"));
+                f.ok(resolve(spec, scope, p, &format!("{key}.force")));
+                match &inp.dofs {
+                    Some(d) if !d.is_empty() => dofs(scope, f, d, &format!("{key}.dofs")),
+                    _ => f.push(scope.error(&key, "a `force` input needs `dofs`")),
                 }
             }
-            _ => return Err(scope.error(&key, "give exactly one of `wrench`, `torque`, `force`")),
+            _ => f.push(scope.error(&key, "give exactly one of `wrench`, `torque`, `force`")),
         }
     }
-    let mut names: Vec<&str> = Vec::new();
+}
+
+fn outputs(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
+    let names: Vec<(&str, Vec<String>)> = spec
+        .outputs
+        .iter()
+        .map(|o| {
+            let one = o.joint_accel.is_some() || o.joint_rate.is_some() || o.joint_angle.is_some();
+            let channels = if one {
+                vec![o.name.clone()]
+            } else {
+                six(&o.name)
+            };
+            (o.name.as_str(), channels)
+        })
+        .collect();
     for (i, out) in spec.outputs.iter().enumerate() {
         let key = format!("outputs[{i}]");
-        if names.contains(&out.name.as_str()) {
-            return Err(scope.error(
-                &format!("{key}.name"),
-                format!("output `{}` is defined twice", out.name),
-            ));
-        }
-        names.push(&out.name);
+        channel_name(scope, f, "output", &names, i, &format!("{key}.name"));
         let given: Vec<(&str, &String)> = [
             ("accel", &out.accel),
             ("rate", &out.rate),
@@ -445,22 +737,36 @@ pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
         .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
         .collect();
         let [(kind, target)] = given.as_slice() else {
-            return Err(scope.error(&key, "give exactly one of accel, rate, attitude, joint_accel, joint_rate, joint_angle, wrench"));
+            f.push(scope.error(&key, "give exactly one of accel, rate, attitude, joint_accel, joint_rate, joint_angle, wrench"));
+            continue;
         };
         let k = format!("{key}.{kind}");
         match *kind {
-            "accel" | "rate" | "attitude" => point(target, &k).map(|_| ())?,
+            "accel" | "rate" | "attitude" => {
+                f.ok(resolve(spec, scope, target, &k));
+            }
             "wrench" => {
                 if !spec.joints.contains_key(target.as_str())
                     && !spec.closures.iter().any(|c| c.name == **target)
                 {
-                    return Err(scope.error(&k, format!("unknown joint or closure `{target}`")));
+                    let known = spec
+                        .joints
+                        .keys()
+                        .map(String::as_str)
+                        .chain(spec.closures.iter().map(|c| c.name.as_str()));
+                    f.push(scope.error(
+                        &k,
+                        format!(
+                            "unknown joint or closure `{}`{}",
+                            echo(target, ECHO_LEN),
+                            did_you_mean(target, known)
+                        ),
+                    ));
                 }
             }
-            _ => joint(target, &k, true)?,
+            _ => revolute(spec, scope, f, target, &k),
         }
     }
-    Ok(Topology { order, joint_of })
 }
 
 #[cfg(test)]

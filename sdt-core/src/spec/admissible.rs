@@ -1,0 +1,511 @@
+//! Admissibility of the body data the user gives, over the whole parameter
+//! box: masses, principal inertias, wheel and slosh data, and the residual
+//! mass `D_P - L^T L` of flexible bodies.
+//!
+//! Each body's data is evaluated at the corners of the box of the
+//! parameters it depends on (at most `2^10` corners; beyond ten parameters,
+//! [`SAMPLES`] seeded random corners) and at the nominal. A mass, a principal
+//! inertia or a residual mass that is not positive somewhere makes the
+//! model singular there: an error naming the corner. A corner where the
+//! principal inertias break the triangle inequality while the nominal
+//! keeps it is only a warning: uncertainty boxes are often drawn entry by
+//! entry (each of three inertias 20 %), and such corners are no physical
+//! body but a valid LFT.
+
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
+use rand::{rngs::StdRng, Rng, SeedableRng};
+
+use super::scope::{Point, Scope};
+use super::validate::Findings;
+use super::{BodyKind, BodySpec, ModelSpec, ModesSpec, ValueSpec};
+use crate::error::Result;
+use crate::kinematics::rigid_model;
+use crate::lft::Parameter;
+
+/// Largest number of parameters whose box corners are all visited (`2^10`).
+pub const MAX_CORNER_PARAMS: usize = 10;
+
+/// Random corners visited when a body depends on more parameters.
+pub const SAMPLES: usize = 1024;
+
+/// Relative tolerance on the residual mass: its smallest eigenvalue may be
+/// this much of the largest eigenvalue of `D_P` below zero, for
+/// participation factors printed to 6 or 7 digits.
+pub const RESIDUAL_TOL: f64 = 1e-6;
+
+/// Relative tolerance of the triangle inequality `I1 + I2 >= I3` and of a
+/// wheel's `I_axial <= 2 I_radial`.
+const TRIANGLE_TOL: f64 = 1e-9;
+
+/// A finding at one parameter point.
+struct Issue {
+    /// Key path of the datum.
+    key: String,
+    /// What it is (one finding per body and `what`).
+    what: &'static str,
+    reason: String,
+    /// Only the triangle inequality: a warning off the nominal.
+    triangle: bool,
+}
+
+/// The admissibility remarks of every body at the parameter values `at`
+/// (physical units; parameters not listed at their nominal): the corners of
+/// a box that break the triangle inequality, and any datum that is not
+/// admissible there, one line each with the key path. For `--set`: a
+/// model evaluated at such a point is no physical body.
+pub fn warnings_at(spec: &ModelSpec, scope: &Scope, at: &Point) -> Result<Vec<String>> {
+    let mut out = Vec::new();
+    for (name, body) in &spec.bodies {
+        let Some(data) = Data::of(spec, name, body) else {
+            continue;
+        };
+        for issue in data.issues(scope, at)? {
+            out.push(format!(
+                "{}: at {}: {}",
+                issue.key,
+                describe(at),
+                issue.reason
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// Checks every body over its parameter box; errors and warnings go to `f`.
+pub(crate) fn check_box(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
+    for (name, body) in &spec.bodies {
+        if let Some(data) = Data::of(spec, name, body) {
+            data.check(scope, f);
+        }
+    }
+}
+
+/// `m = 800, J1 = 60` (the values of the point), or "the nominal".
+fn describe(at: &Point) -> String {
+    if at.is_empty() {
+        return "the nominal".into();
+    }
+    at.iter()
+        .map(|(n, x)| format!("{n} = {x}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The fields of one body that admissibility reads, with their keys.
+struct Data<'a> {
+    kind: BodyKind,
+    key: String,
+    fields: Vec<(String, &'a ValueSpec)>,
+    /// Flexible: the parent point's coordinates and the participation rows.
+    parent: Option<&'a [ValueSpec]>,
+    participation: Vec<&'a [ValueSpec]>,
+}
+
+impl<'a> Data<'a> {
+    fn of(spec: &'a ModelSpec, name: &str, body: &'a BodySpec) -> Option<Data<'a>> {
+        let kind = body.kind?;
+        let key = format!("bodies.{name}");
+        let mut fields: Vec<(String, &ValueSpec)> = Vec::new();
+        let mut push = |field: &str, v: &'a Option<ValueSpec>| {
+            if let Some(v) = v {
+                fields.push((format!("{key}.{field}"), v));
+            }
+        };
+        match kind {
+            BodyKind::Rigid | BodyKind::Flexible => push("mass", &body.mass),
+            BodyKind::Wheel => {
+                push("mass", &body.mass);
+                push("axial_inertia", &body.axial_inertia);
+                push("radial_inertia", &body.radial_inertia);
+            }
+            BodyKind::Slosh => {
+                push("mass", &body.mass);
+                push("omega", &body.omega);
+            }
+            _ => return None,
+        }
+        let mut parent = None;
+        let mut participation = Vec::new();
+        if matches!(kind, BodyKind::Rigid | BodyKind::Flexible) {
+            for (i, row) in body.inertia.iter().flatten().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    fields.push((format!("{key}.inertia[{i}][{j}]"), v));
+                }
+            }
+            for (i, v) in body.com.iter().flatten().enumerate() {
+                fields.push((format!("{key}.com[{i}]"), v));
+            }
+        }
+        if kind == BodyKind::Flexible {
+            // The parent port: the body's point at its joint, or the base point.
+            let point = spec
+                .joints
+                .values()
+                .find_map(|j| {
+                    super::validate::split_point(&j.child)
+                        .filter(|(b, _)| *b == name)
+                        .map(|(_, p)| p)
+                })
+                .or((spec.base.body == name).then_some(spec.base.point.as_str()));
+            parent = point.and_then(|p| body.points.get(p)).map(Vec::as_slice);
+            if let Some(ModesSpec::List(modes)) = &body.modes {
+                participation = modes.iter().map(|m| m.participation.as_slice()).collect();
+            }
+        }
+        Some(Data {
+            kind,
+            key,
+            fields,
+            parent,
+            participation,
+        })
+    }
+
+    /// Every value this body's checks read, with its key.
+    fn all_values(&self) -> Vec<(String, &'a ValueSpec)> {
+        let mut all = self.fields.clone();
+        for (i, v) in self.parent.iter().copied().flatten().enumerate() {
+            all.push((format!("{}.points.parent[{i}]", self.key), v));
+        }
+        for (m, row) in self.participation.iter().enumerate() {
+            for (i, v) in row.iter().enumerate() {
+                all.push((format!("{}.modes[{m}].participation[{i}]", self.key), v));
+            }
+        }
+        all
+    }
+
+    /// The parameters the body's data depend on, in declaration order.
+    fn parameters<'s>(&self, scope: &'s Scope) -> Vec<&'s Parameter> {
+        let mut used: Vec<&str> = Vec::new();
+        for (_, v) in self.all_values() {
+            for p in scope.params_of(v) {
+                if !used.contains(&p.name()) {
+                    used.push(p.name());
+                }
+            }
+        }
+        scope
+            .parameters()
+            .filter(|p| used.contains(&p.name()))
+            .collect()
+    }
+
+    /// The nominal, then the corners of the box (all of them up to
+    /// [`MAX_CORNER_PARAMS`] parameters, else [`SAMPLES`] seeded at random).
+    fn check(&self, scope: &Scope, f: &mut Findings) {
+        // Data that cannot be read are reported by validation already.
+        if self
+            .all_values()
+            .iter()
+            .any(|(k, v)| scope.value(v, k).is_err())
+        {
+            return;
+        }
+        let nominal = match self.issues(scope, &[]) {
+            Ok(issues) => issues,
+            Err(e) => return f.push(e),
+        };
+        let mut reported: Vec<&'static str> = Vec::new();
+        for issue in nominal {
+            reported.push(issue.what);
+            f.push(scope.error(&issue.key, format!("{} (at the nominal)", issue.reason)));
+        }
+        let params = self.parameters(scope);
+        if params.is_empty() {
+            return;
+        }
+        let k = params.len();
+        // Each corner: for every parameter, its upper bound (true) or lower.
+        let corners: Vec<Vec<bool>> = if k <= MAX_CORNER_PARAMS {
+            (0..1usize << k)
+                .map(|bits| (0..k).map(|i| bits >> i & 1 == 1).collect())
+                .collect()
+        } else {
+            let mut rng = StdRng::seed_from_u64(0x5d7_b0c5);
+            (0..SAMPLES)
+                .map(|_| (0..k).map(|_| rng.gen::<bool>()).collect())
+                .collect()
+        };
+        // (what, first finding, corners where it occurs)
+        let mut warned: Vec<(&'static str, String, usize)> = Vec::new();
+        for corner in &corners {
+            let at: Vec<(&str, f64)> = params
+                .iter()
+                .zip(corner)
+                .map(|(p, &upper)| (p.name(), if upper { p.hi() } else { p.lo() }))
+                .collect();
+            let issues = match self.issues(scope, &at) {
+                Ok(issues) => issues,
+                Err(e) => {
+                    f.push(e);
+                    return;
+                }
+            };
+            for issue in issues {
+                if reported.contains(&issue.what) {
+                    continue;
+                }
+                let place = format!("at the corner {} of the parameter box", describe(&at));
+                if issue.triangle {
+                    match warned.iter_mut().find(|(w, _, _)| *w == issue.what) {
+                        Some(w) => w.2 += 1,
+                        None => warned.push((
+                            issue.what,
+                            format!("{}: {place}, {}", issue.key, issue.reason),
+                            1,
+                        )),
+                    }
+                } else {
+                    reported.push(issue.what);
+                    f.push(scope.error(
+                        &issue.key,
+                        format!("{place}, {} (the model is singular there)", issue.reason),
+                    ));
+                }
+            }
+        }
+        for (what, text, n) in warned {
+            if !reported.contains(&what) {
+                f.warnings.push(format!(
+                    "{text} ({n} of {} corners; the nominal keeps it)",
+                    corners.len()
+                ));
+            }
+        }
+    }
+
+    /// What is wrong with the body's data at `at`.
+    fn issues(&self, scope: &Scope, at: &Point) -> Result<Vec<Issue>> {
+        let value = |field: &str| -> Result<Option<f64>> {
+            let key = format!("{}.{field}", self.key);
+            self.fields
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(k, v)| scope.value_at(v, k, at))
+                .transpose()
+        };
+        let mut out = Vec::new();
+        let mut issue = |field: &str, what, reason: String, triangle| {
+            out.push(Issue {
+                key: format!("{}.{field}", self.key),
+                what,
+                reason,
+                triangle,
+            })
+        };
+        match self.kind {
+            BodyKind::Wheel => {
+                let (m, axial, radial) = (
+                    value("mass")?,
+                    value("axial_inertia")?,
+                    value("radial_inertia")?,
+                );
+                if let Some(m) = m.filter(|m| *m < 0.0) {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the wheel mass {m} is negative"),
+                        false,
+                    );
+                }
+                if let Some(r) = radial.filter(|r| *r < 0.0) {
+                    issue(
+                        "radial_inertia",
+                        "radial",
+                        format!("the radial inertia {r} is negative"),
+                        false,
+                    );
+                }
+                match (axial, radial) {
+                    (Some(a), _) if a <= 0.0 => issue(
+                        "axial_inertia",
+                        "axial",
+                        format!("the axial inertia {a} is not positive"),
+                        false,
+                    ),
+                    // A momentum device (radial inertia 0, counted in its
+                    // parent) has no inertia ellipsoid to check.
+                    (Some(a), Some(r)) if r > 0.0 && a > 2.0 * r * (1.0 + TRIANGLE_TOL) => issue(
+                        "axial_inertia",
+                        "triangle",
+                        format!("the axial inertia {a} exceeds twice the radial inertia {r} (the triangle inequality; a thin disc is the limit)"),
+                        true,
+                    ),
+                    _ => {}
+                }
+            }
+            BodyKind::Slosh => {
+                if let Some(m) = value("mass")?.filter(|m| *m <= 0.0) {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the sloshing mass {m} is not positive"),
+                        false,
+                    );
+                }
+                if let Some(w) = value("omega")?.filter(|w| *w <= 0.0) {
+                    issue(
+                        "omega",
+                        "omega",
+                        format!("the sloshing frequency {w} is not positive"),
+                        false,
+                    );
+                }
+            }
+            _ => {
+                let Some(m) = value("mass")? else {
+                    return Ok(out);
+                };
+                if m <= 0.0 {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the mass {m} is not positive"),
+                        false,
+                    );
+                }
+                let Some(j) = self.inertia(scope, at)? else {
+                    return Ok(out);
+                };
+                match principal_moments(&j) {
+                    Err(reason) => issue("inertia", "inertia", reason, false),
+                    Ok(p) if p[0] <= 0.0 => issue(
+                        "inertia",
+                        "inertia",
+                        format!("the inertia is not positive definite (principal moments {})", list(&p)),
+                        false,
+                    ),
+                    Ok(p) if p[0] + p[1] < p[2] * (1.0 - TRIANGLE_TOL) => issue(
+                        "inertia",
+                        "triangle",
+                        format!("the principal moments {} violate the triangle inequality I1 + I2 >= I3", list(&p)),
+                        true,
+                    ),
+                    Ok(_) => {}
+                }
+                if m > 0.0 {
+                    if let Some(reason) = self.residual_issue(scope, at, m, &j)? {
+                        issue("modes", "residual", reason, false);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    fn inertia(&self, scope: &Scope, at: &Point) -> Result<Option<Matrix3<f64>>> {
+        let mut j = Matrix3::zeros();
+        let mut n = 0;
+        for (k, v) in &self.fields {
+            let Some(rest) = k.strip_prefix(&format!("{}.inertia[", self.key)) else {
+                continue;
+            };
+            let (r, c) = (rest.as_bytes()[0] - b'0', rest.as_bytes()[3] - b'0');
+            j[(r as usize, c as usize)] = scope.value_at(v, k, at)?;
+            n += 1;
+        }
+        Ok((n == 9).then_some(j))
+    }
+
+    fn vector(&self, scope: &Scope, at: &Point, prefix: &str) -> Result<Option<Vector3<f64>>> {
+        let mut x = Vector3::zeros();
+        let mut n = 0;
+        for (k, v) in &self.fields {
+            if let Some(i) = k
+                .strip_prefix(prefix)
+                .and_then(|r| r[..1].parse::<usize>().ok())
+            {
+                x[i] = scope.value_at(v, k, at)?;
+                n += 1;
+            }
+        }
+        Ok((n == 3).then_some(x))
+    }
+
+    /// The residual mass `D_P - L^T L` of a flexible body, which must be
+    /// positive semi-definite: the mass left at high frequency, when every
+    /// mode lags behind.
+    fn residual_issue(
+        &self,
+        scope: &Scope,
+        at: &Point,
+        m: f64,
+        j: &Matrix3<f64>,
+    ) -> Result<Option<String>> {
+        let (Some(parent), false) = (self.parent, self.participation.is_empty()) else {
+            return Ok(None);
+        };
+        let Some(com) = self.vector(scope, at, &format!("{}.com[", self.key))? else {
+            return Ok(None);
+        };
+        if parent.len() != 3 {
+            return Ok(None);
+        }
+        let mut p = Vector3::zeros();
+        for (i, v) in parent.iter().enumerate() {
+            p[i] = scope.value_at(v, &format!("{}.points", self.key), at)?;
+        }
+        let d_p = rigid_model(m, j, &(p - com));
+        let mut ltl = Matrix6::zeros();
+        for (mode, row) in self.participation.iter().enumerate() {
+            if row.len() != 6 {
+                return Ok(None);
+            }
+            let key = format!("{}.modes[{mode}].participation", self.key);
+            let mut l = nalgebra::RowVector6::zeros();
+            for (i, v) in row.iter().enumerate() {
+                l[i] = scope.value_at(v, &key, at)?;
+            }
+            ltl += l.transpose() * l;
+        }
+        let residual = d_p - ltl;
+        let (Some(scale), Some(smallest)) = (
+            symmetric_eigenvalues(&d_p).map(|e| e.amax()),
+            symmetric_eigenvalues(&(0.5 * (residual + residual.transpose()))).map(|e| e.min()),
+        ) else {
+            return Ok(Some(
+                "the residual mass D_P - L^T L has no eigenvalues (not finite?)".into(),
+            ));
+        };
+        Ok((smallest < -RESIDUAL_TOL * scale).then(|| {
+            format!(
+                "the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {smallest:.6e} (kg, kg m, kg m^2 units; the modes carry more mass than the body)"
+            )
+        }))
+    }
+}
+
+/// Eigenvalues of a symmetric 6x6 matrix, with an iteration bound.
+fn symmetric_eigenvalues(m: &Matrix6<f64>) -> Option<nalgebra::Vector6<f64>> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    SymmetricEigen::try_new(*m, f64::EPSILON, 1000).map(|e| e.eigenvalues)
+}
+
+/// The principal moments, ascending, of a symmetric inertia (kg m^2).
+fn principal_moments(j: &Matrix3<f64>) -> std::result::Result<[f64; 3], String> {
+    if j.iter().any(|x| !x.is_finite()) {
+        return Err("the inertia has non-finite entries".into());
+    }
+    let scale = j.norm().max(f64::MIN_POSITIVE);
+    if (j - j.transpose()).norm() > 1e-9 * scale {
+        return Err(format!("the inertia is not symmetric: {j:?}"));
+    }
+    let e = SymmetricEigen::try_new(0.5 * (j + j.transpose()), f64::EPSILON, 1000)
+        .ok_or("the principal moments of the inertia do not converge")?
+        .eigenvalues;
+    let mut m = [e[0], e[1], e[2]];
+    m.sort_by(f64::total_cmp);
+    Ok(m)
+}
+
+/// `[32, 60, 96]` with at most 6 significant digits.
+fn list(x: &[f64]) -> String {
+    let parts: Vec<String> = x
+        .iter()
+        .map(|v| format!("{}", format!("{v:.6e}").parse::<f64>().unwrap_or(*v)))
+        .collect();
+    format!("[{}]", parts.join(", "))
+}
