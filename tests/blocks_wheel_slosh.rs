@@ -342,8 +342,17 @@ fn wheel_data_is_checked() {
     let e = wheel("rw", &d).unwrap_err().to_string();
     assert!(e.contains("`rw`") && e.contains("triangle"), "{e}");
     let mut d = wheel_data(u, 10.0.into(), [0.0; 3]);
+    d.mass = (-1.0).into();
+    let e = wheel("rw", &d).unwrap_err().to_string();
+    assert!(e.contains("wheel mass must not be negative"), "{e}");
+    // A momentum device: no mass, no radial inertia (counted in the parent).
+    let mut d = wheel_data(u, 10.0.into(), [0.0; 3]);
     d.mass = 0.0.into();
-    assert!(wheel("rw", &d).unwrap_err().to_string().contains("mass"));
+    d.radial_inertia = 0.0.into();
+    assert!(wheel("rw", &d).is_ok());
+    d.axial_inertia = 0.0.into();
+    let e = wheel("rw", &d).unwrap_err().to_string();
+    assert!(e.contains("axial inertia must be positive"), "{e}");
     let d = wheel_data(u, f64::INFINITY.into(), [0.0; 3]);
     assert!(wheel("rw", &d).unwrap_err().to_string().contains("spin"));
 }

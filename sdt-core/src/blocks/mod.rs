@@ -232,31 +232,13 @@ pub fn nominal_mat3(m: &Mat3) -> Result<Matrix3<f64>> {
 }
 
 /// An inertia at the centre of mass (kg m^2): symmetric positive definite
-/// and satisfying the triangle inequality, at the nominal and with each
-/// parametric entry at either bound (the others nominal).
+/// and satisfying the triangle inequality at the nominal. Over the
+/// parameter box, a model description is checked by
+/// [`crate::spec::admissible`]: a box corner may break the triangle
+/// inequality (a warning there), so the block does not refuse it.
 pub fn check_inertia_values(block: &str, j: &Mat3) -> Result<()> {
     let nominal = nominal_mat3(j)?;
-    check_inertia(&nominal).map_err(|r| block_error(block, format!("inertia: {r}")))?;
-    for (r, row) in j.iter().enumerate() {
-        for (c, v) in row.iter().enumerate() {
-            if let (Value::Lft(_), Some((lo, hi))) = (v, v.bounds()) {
-                for x in [lo, hi] {
-                    let mut m = nominal;
-                    m[(r, c)] = x;
-                    if r != c && j[c][r] == *v {
-                        m[(c, r)] = x;
-                    }
-                    check_inertia(&m).map_err(|reason| {
-                        block_error(
-                            block,
-                            format!("inertia with entry ({r}, {c}) = {x}: {reason}"),
-                        )
-                    })?;
-                }
-            }
-        }
-    }
-    Ok(())
+    check_inertia(&nominal).map_err(|r| block_error(block, format!("inertia: {r}")))
 }
 
 /// A point whose nominal coordinates are finite.
@@ -310,9 +292,13 @@ mod tests {
         assert!(check_positive("b", "mass", &Value::from(&bad)).is_err());
         assert!(check_damping_ratio("b", "damping", &Value::Number(1.0)).is_err());
         assert!(check_damping_ratio("b", "damping", &Value::Number(0.0)).is_ok());
-        // J_zz up to 2.5 with J_xx = J_yy = 1 breaks the triangle inequality at the upper bound.
+        // J_zz up to 2.5 with J_xx = J_yy = 1 breaks the triangle
+        // inequality at the upper bound only: a box corner, not refused here.
         let jz = Parameter::new("jz", 1.5, Range::PlusMinus(1.0)).unwrap();
         let mut j = diag3(1.0, 1.0, 1.5);
+        j[2][2] = Value::from(&jz);
+        assert!(check_inertia_values("hub", &j).is_ok());
+        let jz = Parameter::new("jz", 2.5, Range::PlusMinus(0.1)).unwrap();
         j[2][2] = Value::from(&jz);
         let err = check_inertia_values("hub", &j).unwrap_err().to_string();
         assert!(err.contains("hub") && err.contains("triangle"), "{err}");

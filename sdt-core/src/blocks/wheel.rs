@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, Matrix2x3, Vector3};
 
 use super::check_point;
 use super::{
-    accel_names, block_error, check_inertia_values, check_positive, wrench_names, UnitAxis, Value,
+    accel_names, block_error, check_non_negative, check_positive, wrench_names, UnitAxis, Value,
     Vec3,
 };
 use crate::error::Result;
@@ -101,17 +101,24 @@ fn plane_basis(u: &Vector3<f64>) -> Matrix2x3<f64> {
 }
 
 fn check(block: &str, data: &WheelData) -> Result<()> {
-    check_positive(block, "wheel mass", &data.mass)?;
+    // A momentum device (mass 0, radial inertia 0: counted in the parent)
+    // is admissible: only its momentum `h = I_w Omega` acts.
+    check_non_negative(block, "wheel mass", &data.mass)?;
     check_positive(block, "axial inertia", &data.axial_inertia)?;
-    check_positive(block, "radial inertia", &data.radial_inertia)?;
-    // J_W's principal moments are (I_r, I_r, I_w): I_w <= 2 I_r (a thin disc is the limit).
-    let z = || Value::Number(0.0);
-    let j = [
-        [data.radial_inertia.clone(), z(), z()],
-        [z(), data.radial_inertia.clone(), z()],
-        [z(), z(), data.axial_inertia.clone()],
-    ];
-    check_inertia_values(block, &j)?;
+    check_non_negative(block, "radial inertia", &data.radial_inertia)?;
+    // J_W's principal moments are (I_r, I_r, I_w): I_w <= 2 I_r (a thin disc
+    // is the limit), at the nominal (the box: `spec::admissible`); no
+    // inertia ellipsoid when I_r = 0.
+    let (axial, radial) = (
+        data.axial_inertia.nominal()?,
+        data.radial_inertia.nominal()?,
+    );
+    if radial > 0.0 && axial > 2.0 * radial * (1.0 + 1e-9) {
+        return Err(block_error(
+            block,
+            format!("axial inertia {axial} exceeds twice the radial inertia {radial} (triangle inequality; a thin disc is the limit)"),
+        ));
+    }
     let spin = data.spin.nominal()?;
     if !spin.is_finite() {
         return Err(block_error(

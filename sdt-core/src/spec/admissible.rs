@@ -175,24 +175,50 @@ impl<'a> Data<'a> {
         all
     }
 
-    /// The parameters the body's data depend on, in declaration order.
-    fn parameters<'s>(&self, scope: &'s Scope) -> Vec<&'s Parameter> {
-        let mut used: Vec<&str> = Vec::new();
-        for (_, v) in self.all_values() {
-            for p in scope.params_of(v) {
-                if !used.contains(&p.name()) {
-                    used.push(p.name());
-                }
-            }
+    /// The checks of the body (the `what` of their issues), each with the
+    /// values it reads: the corners of each check are those of the
+    /// parameters its own data depend on.
+    fn groups(&self) -> Vec<(&'static [&'static str], Vec<&'a ValueSpec>)> {
+        let with = |suffixes: &[&str]| -> Vec<&'a ValueSpec> {
+            self.fields
+                .iter()
+                .filter(|(k, _)| {
+                    let field = &k[self.key.len() + 1..];
+                    suffixes.iter().any(|s| field.starts_with(s))
+                })
+                .map(|(_, v)| *v)
+                .collect()
+        };
+        match self.kind {
+            BodyKind::Wheel => vec![
+                (&["mass"][..], with(&["mass"])),
+                (
+                    &["axial", "radial", "triangle"][..],
+                    with(&["axial_inertia", "radial_inertia"]),
+                ),
+            ],
+            BodyKind::Slosh => vec![
+                (&["mass"][..], with(&["mass"])),
+                (&["omega"][..], with(&["omega"])),
+            ],
+            BodyKind::Flexible => vec![
+                (&["mass"][..], with(&["mass"])),
+                (&["inertia", "triangle"][..], with(&["inertia"])),
+                (
+                    &["residual"][..],
+                    self.all_values().into_iter().map(|(_, v)| v).collect(),
+                ),
+            ],
+            _ => vec![
+                (&["mass"][..], with(&["mass"])),
+                (&["inertia", "triangle"][..], with(&["inertia"])),
+            ],
         }
-        scope
-            .parameters()
-            .filter(|p| used.contains(&p.name()))
-            .collect()
     }
 
-    /// The nominal, then the corners of the box (all of them up to
-    /// [`MAX_CORNER_PARAMS`] parameters, else [`SAMPLES`] seeded at random).
+    /// The nominal, then for each check the corners of the box of the
+    /// parameters it depends on (all of them up to [`MAX_CORNER_PARAMS`]
+    /// parameters, else [`SAMPLES`] seeded at random).
     fn check(&self, scope: &Scope, f: &mut Findings) {
         // Data that cannot be read are reported by validation already.
         if self
@@ -211,10 +237,34 @@ impl<'a> Data<'a> {
             reported.push(issue.what);
             f.push(scope.error(&issue.key, format!("{} (at the nominal)", issue.reason)));
         }
-        let params = self.parameters(scope);
-        if params.is_empty() {
-            return;
+        for (whats, values) in self.groups() {
+            if whats.iter().any(|w| reported.contains(w)) {
+                continue;
+            }
+            let params: Vec<&Parameter> = scope
+                .parameters()
+                .filter(|p| {
+                    values
+                        .iter()
+                        .any(|v| scope.params_of(v).iter().any(|q| q.name() == p.name()))
+                })
+                .collect();
+            if params.is_empty() {
+                continue;
+            }
+            if let Err(e) = self.check_corners(scope, f, whats, &params) {
+                f.push(e);
+            }
         }
+    }
+
+    fn check_corners(
+        &self,
+        scope: &Scope,
+        f: &mut Findings,
+        whats: &[&'static str],
+        params: &[&Parameter],
+    ) -> Result<()> {
         let k = params.len();
         // Each corner: for every parameter, its upper bound (true) or lower.
         let corners: Vec<Vec<bool>> = if k <= MAX_CORNER_PARAMS {
@@ -227,52 +277,39 @@ impl<'a> Data<'a> {
                 .map(|_| (0..k).map(|_| rng.gen::<bool>()).collect())
                 .collect()
         };
-        // (what, first finding, corners where it occurs)
-        let mut warned: Vec<(&'static str, String, usize)> = Vec::new();
+        // The first corner where the triangle inequality breaks, and how many.
+        let mut warned: Option<(String, usize)> = None;
         for corner in &corners {
             let at: Vec<(&str, f64)> = params
                 .iter()
                 .zip(corner)
                 .map(|(p, &upper)| (p.name(), if upper { p.hi() } else { p.lo() }))
                 .collect();
-            let issues = match self.issues(scope, &at) {
-                Ok(issues) => issues,
-                Err(e) => {
-                    f.push(e);
-                    return;
-                }
-            };
-            for issue in issues {
-                if reported.contains(&issue.what) {
+            let place = format!("at the corner {} of the parameter box", describe(&at));
+            for issue in self.issues(scope, &at)? {
+                if !whats.contains(&issue.what) {
                     continue;
                 }
-                let place = format!("at the corner {} of the parameter box", describe(&at));
-                if issue.triangle {
-                    match warned.iter_mut().find(|(w, _, _)| *w == issue.what) {
-                        Some(w) => w.2 += 1,
-                        None => warned.push((
-                            issue.what,
-                            format!("{}: {place}, {}", issue.key, issue.reason),
-                            1,
-                        )),
-                    }
-                } else {
-                    reported.push(issue.what);
+                if !issue.triangle {
                     f.push(scope.error(
                         &issue.key,
                         format!("{place}, {} (the model is singular there)", issue.reason),
                     ));
+                    return Ok(());
+                }
+                match &mut warned {
+                    Some((_, n)) => *n += 1,
+                    None => warned = Some((format!("{}: {place}, {}", issue.key, issue.reason), 1)),
                 }
             }
         }
-        for (what, text, n) in warned {
-            if !reported.contains(&what) {
-                f.warnings.push(format!(
-                    "{text} ({n} of {} corners; the nominal keeps it)",
-                    corners.len()
-                ));
-            }
+        if let Some((text, n)) = warned {
+            f.warnings.push(format!(
+                "{text} ({n} of {} corners; the nominal keeps it)",
+                corners.len()
+            ));
         }
+        Ok(())
     }
 
     /// What is wrong with the body's data at `at`.
@@ -368,7 +405,9 @@ impl<'a> Data<'a> {
                 let Some(j) = self.inertia(scope, at)? else {
                     return Ok(out);
                 };
-                match principal_moments(&j) {
+                let moments = principal_moments(&j);
+                let definite = matches!(moments, Ok(p) if p[0] > 0.0);
+                match moments {
                     Err(reason) => issue("inertia", "inertia", reason, false),
                     Ok(p) if p[0] <= 0.0 => issue(
                         "inertia",
@@ -384,7 +423,8 @@ impl<'a> Data<'a> {
                     ),
                     Ok(_) => {}
                 }
-                if m > 0.0 {
+                // The residual mass of a singular body says nothing more.
+                if m > 0.0 && definite {
                     if let Some(reason) = self.residual_issue(scope, at, m, &j)? {
                         issue("modes", "residual", reason, false);
                     }

@@ -32,6 +32,16 @@ pub const MAX_MAGNITUDE: f64 = 1e100;
 /// Echoed expressions are cut at this many characters.
 pub const ECHO_LEN: usize = 200;
 
+/// The end of the reason of an error that only follows from another: the
+/// use of a constant or parameter whose definition is in error.
+const CONSEQUENCE: &str = " cannot be used: its definition is in error";
+
+/// Whether `e` only follows from an error reported at the definition of a
+/// constant or parameter (validation leaves it out).
+pub(crate) fn is_consequence(e: &Error) -> bool {
+    matches!(e, Error::Spec { reason, .. } if reason.ends_with(CONSEQUENCE))
+}
+
 const FUNCTIONS: [&str; 5] = ["pi", "sqrt", "sin", "cos", "tan"];
 
 impl Scope {
@@ -376,10 +386,7 @@ impl Scope {
                         None => Value::from(p),
                     }
                 } else if self.broken.contains(n) {
-                    return Err(self.error(
-                        key,
-                        format!("`{n}` cannot be used: its definition is in error"),
-                    ));
+                    return Err(self.error(key, format!("`{n}`{CONSEQUENCE}")));
                 } else {
                     let known = self
                         .constants

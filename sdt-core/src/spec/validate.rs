@@ -45,15 +45,20 @@ impl Findings {
         match r {
             Ok(v) => Some(v),
             Err(e) => {
-                self.errors.push(e);
+                self.push(e);
                 None
             }
         }
     }
 
-    /// Keeps an error.
+    /// Keeps an error, unless it only follows from another one (the use of
+    /// a constant or parameter whose definition is in error).
     pub fn push(&mut self, e: Error) {
-        self.errors.push(e);
+        for e in e.each() {
+            if !super::scope::is_consequence(e) {
+                self.errors.push(e.clone());
+            }
+        }
     }
 }
 
@@ -62,10 +67,10 @@ impl Findings {
 /// several), or the scope and the tree with the warnings.
 pub fn validate(spec: &ModelSpec, file: &str) -> Result<(Scope, Topology)> {
     let (scope, errors) = Scope::build(spec, file);
-    let mut f = Findings {
-        errors,
-        warnings: Vec::new(),
-    };
+    let mut f = Findings::default();
+    for e in errors {
+        f.push(e);
+    }
     let tree = structure(spec, &scope, &mut f);
     super::admissible::check_box(spec, &scope, &mut f);
     finish(f, tree).map(|t| (scope, t))
@@ -655,8 +660,15 @@ fn channel_name(
 ) {
     let name = names[i].0;
     if let Some(mut reason) = grammar_problem(name) {
-        if let Some((other, _)) = names.iter().find(|(_, ch)| ch.iter().any(|c| c == name)) {
-            reason.push_str(&format!("; it is also a channel name of {side} `{other}`"));
+        let other = names
+            .iter()
+            .enumerate()
+            .find(|(k, (_, ch))| *k != i && ch.iter().any(|c| c == name));
+        if let Some((_, (other, _))) = other {
+            reason.push_str(&format!(
+                "; it is also a channel name of {side} `{}`",
+                echo(other, ECHO_LEN)
+            ));
         }
         f.push(scope.error(key, reason));
     } else if names[..i].iter().any(|(n, _)| *n == name) {
