@@ -256,12 +256,12 @@ fn inadmissible_data_errors_name_the_block() {
     let e = block_error_of(rigid_body("hub", &d, None));
     assert!(e.contains("hub") && e.contains("triangle"), "{e}");
 
-    // A parametric inertia entry whose range breaks the triangle inequality.
+    // A parametric inertia entry whose range breaks the triangle inequality
+    // at one end only: a valid LFT (validation warns about the box corner).
     let mut d = data();
     let jzz = Parameter::new("Jzz", 6.0, Range::PlusMinus(4.0)).unwrap();
     d.inertia[2][2] = Value::from(&jzz);
-    let e = block_error_of(rigid_body("hub", &d, None));
-    assert!(e.contains("hub") && e.contains("triangle"), "{e}");
+    assert!(rigid_body("hub", &d, None).is_ok());
 
     let mut d = data();
     d.ports[2].0 = "A".into();
