@@ -449,7 +449,7 @@ fn a_mass_or_inertia_not_positive_in_the_box_is_an_error_naming_the_corner() {
         r.starts_with("at the corner IBx = 60, IBy = -5, IBz = 64 of the parameter box, the inertia is not positive definite (principal moments [-5, 60, 64])"),
         "{r}"
     );
-    // The nominal itself: an error "at the nominal".
+    // The nominal itself.
     let r = error_at(
         &replaced(
             "inertia = [[75, 0, 0], [0, 40, 0], [0, 0, 80]]",
@@ -457,7 +457,10 @@ fn a_mass_or_inertia_not_positive_in_the_box_is_an_error_naming_the_corner() {
         ),
         "bodies.hub.inertia",
     );
-    assert_eq!(r, "the principal moments [4, 75, 80] violate the triangle inequality I1 + I2 >= I3 (at the nominal)");
+    assert_eq!(
+        r,
+        "the principal moments [4, 75, 80] violate the triangle inequality I1 + I2 >= I3"
+    );
 }
 
 #[test]
@@ -600,7 +603,7 @@ fn a_wheel_axial_inertia_above_twice_the_radial_one_is_refused() {
     assert!(
         r.starts_with("the axial inertia 0.0954929")
             && r.contains("exceeds twice the radial inertia 0.04")
-            && r.ends_with("(at the nominal)"),
+            && r.ends_with("(the triangle inequality; a thin disc is the limit)"),
         "{r}"
     );
     assert!(check(&WHEEL_PLATFORM.replace("radial_inertia = 0", "radial_inertia = 0.048")).is_ok());
@@ -608,5 +611,5 @@ fn a_wheel_axial_inertia_above_twice_the_radial_one_is_refused() {
         &WHEEL_PLATFORM.replace("mass = 0\n", "mass = -1\n"),
         "bodies.rw1.mass",
     );
-    assert_eq!(r, "the wheel mass -1 is negative (at the nominal)");
+    assert_eq!(r, "the wheel mass -1 is negative");
 }

@@ -105,9 +105,11 @@
 //! those spans. Lexical and structural errors are all collected (each entry
 //! is read on its own), then every parameter, body, joint, closure, input
 //! and output is deserialized on its own (unknown keys, wrong types, all
-//! reported together); validation and assembly then report their first
-//! error, at the tokens of its key path (the longest recorded prefix; for a
-//! table, the entry its reason names, else the table's key).
+//! reported together); validation then reports every error it finds, each
+//! at the tokens of its key path (the longest recorded prefix; for a
+//! table, the entry its reason names, else the table's key; for a name the
+//! reason is about, such as a misspelled parameter with its suggestion, the
+//! token of that name).
 //!
 //! # Emitted code
 //!
@@ -189,10 +191,17 @@ fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, V
     let dir = manifest_dir();
     let model = match guarded(|| sdt_core::assembly::build(&spec, "sdt_model!", &dir)) {
         Ok(Ok(m)) => m,
-        Ok(Err(sdt_core::Error::Spec { key, reason, .. })) => {
-            return Err(vec![places.error(&key, &reason)])
+        // Validation reports every error it finds: each at its own tokens.
+        Ok(Err(e)) => {
+            return Err(e
+                .each()
+                .into_iter()
+                .map(|e| match e {
+                    sdt_core::Error::Spec { key, reason, .. } => places.error(key, reason),
+                    e => places.error(".", &e.to_string()),
+                })
+                .collect())
         }
-        Ok(Err(e)) => return Err(vec![places.error(".", &e.to_string())]),
         Err(panic) => {
             return Err(vec![places.error(
                 ".",
@@ -246,7 +255,11 @@ fn from_file(path: &str, span: Span) -> Result<proc_macro2::TokenStream, Vec<Spa
                 .ok_or_else(|| at(format!("`{}` is not a UTF-8 path", full.display())))?;
             emit::module(&model, &json, Some(full)).map_err(|e| vec![e])
         }
-        Ok(Err(e)) => Err(at(e.to_string())),
+        Ok(Err(e)) => Err(e
+            .each()
+            .into_iter()
+            .map(|e| SpanError::at(span, span, e.to_string()))
+            .collect()),
         Err(panic) => Err(at(format!(
             "internal error of sdt-core while assembling `{path}`: {panic}"
         ))),

@@ -31,6 +31,17 @@ pub struct Place {
 pub struct Places {
     map: HashMap<String, Place>,
     entries: HashMap<String, Vec<String>>,
+    /// The bare names written in the value at a key path, with their spans.
+    names: HashMap<String, Vec<(String, Span)>>,
+}
+
+/// The names quoted in backticks in `reason` before any suggestion
+/// ("; did you mean `x`?"), last first: the name an error is about.
+fn quoted_names(reason: &str) -> Vec<&str> {
+    let about = reason.split("; did you mean").next().unwrap_or(reason);
+    let mut out: Vec<&str> = about.split('`').skip(1).step_by(2).collect();
+    out.reverse();
+    out
 }
 
 impl Places {
@@ -85,6 +96,15 @@ impl Places {
             }
             return SpanError::at(place.key, place.key, shown);
         }
+        // A name the reason is about (`unknown name `thetta``), written as
+        // a bare token of the value: its own span.
+        if let Some(names) = self.names.get(found) {
+            for q in quoted_names(reason) {
+                if let Some((_, span)) = names.iter().find(|(n, _)| n == q) {
+                    return SpanError::at(*span, *span, shown);
+                }
+            }
+        }
         SpanError::at(place.first, place.last, shown)
     }
 }
@@ -108,6 +128,9 @@ pub fn json(node: &Node, path: &str, key: Span, places: &mut Places, out: &mut S
             table: matches!(node.kind, Kind::Table(_)),
         },
     );
+    if !node.names.is_empty() {
+        places.names.insert(path.to_string(), node.names.clone());
+    }
     match &node.kind {
         Kind::Table(entries) => {
             places.entries.insert(
@@ -246,6 +269,7 @@ pub fn lower(entries: &[Entry]) -> Result<(ModelSpec, String, Places), Vec<SpanE
         kind: Kind::Table(entries.to_vec()),
         first: Span::call_site(),
         last: Span::call_site(),
+        names: Vec::new(),
     };
     let mut places = Places::default();
     let mut out = String::new();

@@ -12,6 +12,10 @@ pub struct Node {
     pub kind: Kind,
     pub first: Span,
     pub last: Span,
+    /// The names written as bare tokens in the value (`hub.A1`,
+    /// `m_hub * 2`), each with its span: an error about one of them points
+    /// at it.
+    pub names: Vec<(String, Span)>,
 }
 
 /// What a value is.
@@ -224,6 +228,22 @@ fn number(lit: &proc_macro2::Literal, negated: bool) -> Result<Kind, String> {
     }
 }
 
+/// The identifiers among `tokens` (inside parentheses too), with their spans.
+fn bare_names(tokens: &[TokenTree]) -> Vec<(String, Span)> {
+    let mut out = Vec::new();
+    for t in tokens {
+        match t {
+            TokenTree::Ident(i) => out.push((i.to_string(), i.span())),
+            TokenTree::Group(g) => {
+                let inner: Vec<TokenTree> = g.stream().into_iter().collect();
+                out.extend(bare_names(&inner));
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
 /// Tokens allowed in an expression written without quotes.
 fn expression_text(tokens: &[TokenTree]) -> Option<String> {
     let mut out = String::new();
@@ -269,7 +289,22 @@ fn dotted(tokens: &[TokenTree]) -> Option<String> {
 /// Parses one value (a non-empty token slice).
 pub fn parse_value(tokens: &[TokenTree], errors: &mut Vec<SpanError>) -> Option<Node> {
     let (first, last) = span_range(tokens);
-    let node = |kind| Some(Node { kind, first, last });
+    let node = |kind| {
+        Some(Node {
+            kind,
+            first,
+            last,
+            names: Vec::new(),
+        })
+    };
+    let with_names = |kind| {
+        Some(Node {
+            kind,
+            first,
+            last,
+            names: bare_names(tokens),
+        })
+    };
     match tokens {
         [TokenTree::Group(g)] if g.delimiter() == Delimiter::Brace => {
             node(Kind::Table(parse_table(g.stream(), errors)))
@@ -312,12 +347,13 @@ pub fn parse_value(tokens: &[TokenTree], errors: &mut Vec<SpanError>) -> Option<
             }
         }
         [TokenTree::Ident(i)] if i == "true" || i == "false" => node(Kind::Bool(i == "true")),
+        [TokenTree::Ident(i)] => with_names(Kind::Str(i.to_string())),
         _ => {
             if let Some(s) = dotted(tokens) {
-                return node(Kind::Str(s));
+                return with_names(Kind::Str(s));
             }
             if let Some(s) = expression_text(tokens) {
-                return node(Kind::Str(s));
+                return with_names(Kind::Str(s));
             }
             // A complete value followed by more tokens: a missing comma.
             let complete = match &tokens[0] {

@@ -235,7 +235,7 @@ impl<'a> Data<'a> {
         let mut reported: Vec<&'static str> = Vec::new();
         for issue in nominal {
             reported.push(issue.what);
-            f.push(scope.error(&issue.key, format!("{} (at the nominal)", issue.reason)));
+            f.push(scope.error(&issue.key, issue.reason));
         }
         for (whats, values) in self.groups() {
             if whats.iter().any(|w| reported.contains(w)) {
@@ -510,7 +510,8 @@ impl<'a> Data<'a> {
         };
         Ok((smallest < -RESIDUAL_TOL * scale).then(|| {
             format!(
-                "the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {smallest:.6e} (kg, kg m, kg m^2 units; the modes carry more mass than the body)"
+                "the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units; the modes carry more mass than the body)",
+                short(smallest)
             )
         }))
     }
@@ -541,11 +542,13 @@ fn principal_moments(j: &Matrix3<f64>) -> std::result::Result<[f64; 3], String> 
     Ok(m)
 }
 
-/// `[32, 60, 96]` with at most 6 significant digits.
+/// `x` to at most 7 significant digits, as Rust prints it (`-614.1176`, `1e-9`).
+fn short(x: f64) -> String {
+    format!("{x:.6e}").parse::<f64>().unwrap_or(x).to_string()
+}
+
+/// `[32, 60, 96]` with at most 7 significant digits.
 fn list(x: &[f64]) -> String {
-    let parts: Vec<String> = x
-        .iter()
-        .map(|v| format!("{}", format!("{v:.6e}").parse::<f64>().unwrap_or(*v)))
-        .collect();
+    let parts: Vec<String> = x.iter().map(|v| short(*v)).collect();
     format!("[{}]", parts.join(", "))
 }
