@@ -613,3 +613,56 @@ fn a_wheel_axial_inertia_above_twice_the_radial_one_is_refused() {
     );
     assert_eq!(r, "the wheel mass -1 is negative");
 }
+
+/// A rigid hub carrying a one-mode panel whose mode carries all of its
+/// 18 kg along z: participation `sqrt(18)` printed as `L`.
+fn panel_with_participation(l: &str) -> String {
+    format!(
+        r#"
+name = "panel"
+[bodies.hub]
+kind = "rigid"
+mass = 100
+inertia = [[10, 0, 0], [0, 10, 0], [0, 0, 10]]
+com = [0, 0, 0]
+points = {{ A = [1, 0, 0], B = [0, 0, 0] }}
+[bodies.sa]
+kind = "flexible"
+mass = 18
+inertia = [[6, 0, 0], [0, 1, 0], [0, 0, 6]]
+com = [0, 0, 0]
+points = {{ P = [0, 0, 0] }}
+damping = 0.003
+modes = [{{ omega = 5.6, participation = [0, 0, {l}, 0, 0, 0] }}]
+[joints.j]
+kind = "clamped"
+parent = "hub.A"
+child = "sa.P"
+[base]
+body = "hub"
+point = "B"
+free = true
+[[inputs]]
+name = "W_B"
+wrench = "hub.B"
+[[outputs]]
+name = "Xdd_B"
+accel = "hub.B"
+"#
+    )
+}
+
+#[test]
+fn printed_participation_factors_pass_the_residual_mass_check() {
+    // 4.242641^2 = 18.0000025: the residual is -2.5e-6 kg, 1.4e-7 of D_P's
+    // largest eigenvalue (18): printed data, accepted by validation and block.
+    let m = assembly::build(
+        &spec(&panel_with_participation("4.242641")),
+        "m.toml",
+        Path::new("."),
+    );
+    assert!(m.is_ok(), "{:?}", m.err());
+    // 4.2436^2 = 18.0081: 4.5e-4 relative, refused.
+    let r = error_at(&panel_with_participation("4.2436"), "bodies.sa.modes");
+    assert!(r.starts_with("the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue -0.00814"), "{r}");
+}

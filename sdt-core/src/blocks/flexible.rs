@@ -251,6 +251,11 @@ fn check_mode(block: &str, data: &FlexibleBodyData, j: usize, mode: &Mode) -> Re
     Ok(())
 }
 
+/// Relative tolerance on the residual mass `D_P - L^T L`: its smallest
+/// eigenvalue may lie this much of the largest eigenvalue of `D_P` below
+/// zero, for participation factors printed to 6 or 7 digits.
+pub const RESIDUAL_TOL: f64 = 1e-6;
+
 /// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
 /// lags behind, cannot be negative.
 fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
@@ -260,7 +265,7 @@ fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
     let smallest = SymmetricEigen::new(0.5 * (residual + residual.transpose()))
         .eigenvalues
         .min();
-    if smallest.is_finite() && smallest >= -1e-9 * scale {
+    if smallest.is_finite() && smallest >= -RESIDUAL_TOL * scale {
         return Ok(());
     }
     Err(block_error(

@@ -18,6 +18,7 @@ use rand::{rngs::StdRng, Rng, SeedableRng};
 use super::scope::{Point, Scope};
 use super::validate::Findings;
 use super::{BodyKind, BodySpec, ModelSpec, ModesSpec, ValueSpec};
+use crate::blocks::flexible::RESIDUAL_TOL;
 use crate::error::Result;
 use crate::kinematics::rigid_model;
 use crate::lft::Parameter;
@@ -27,11 +28,6 @@ pub const MAX_CORNER_PARAMS: usize = 10;
 
 /// Random corners visited when a body depends on more parameters.
 pub const SAMPLES: usize = 1024;
-
-/// Relative tolerance on the residual mass: its smallest eigenvalue may be
-/// this much of the largest eigenvalue of `D_P` below zero, for
-/// participation factors printed to 6 or 7 digits.
-pub const RESIDUAL_TOL: f64 = 1e-6;
 
 /// Relative tolerance of the triangle inequality `I1 + I2 >= I3` and of a
 /// wheel's `I_axial <= 2 I_radial`.
