@@ -201,40 +201,48 @@ fn names_of_one_kind_are_unique() {
 
 #[test]
 fn huge_and_non_finite_fields_are_refused_with_their_key() {
-    let r = error_at(
-        &replaced("com = [0, 0, 0]", "com = [1e200, 0, 0]"),
-        "bodies.hub.com[0]",
-    );
-    assert_eq!(r, "1e200 exceeds 1e100 in magnitude");
-    let r = error_at(
-        &replaced("com = [0, 0, 0]", "com = [\"2 * 1e100\", 0, 0]"),
-        "bodies.hub.com[0]",
-    );
-    assert_eq!(r, "2e100 exceeds 1e100 in magnitude");
-    let r = error_at(
-        &replaced("com = [0, 0, 0]", "com = [0, nan, 0]"),
-        "bodies.hub.com[1]",
-    );
-    assert_eq!(r, "NaN is not a finite number");
-    let r = error_at(
-        &replaced("damping = 0.003", "damping = inf"),
-        "bodies.sa1.damping",
-    );
-    assert_eq!(r, "inf is not a finite number");
-    // Parameter nominal and bounds; a parameter's range over 1e100.
-    let r = error_at(
-        &replaced("nominal = 1000.0", "nominal = 1e101"),
-        "params.m_hub.nominal",
-    );
-    assert_eq!(r, "1e101 exceeds 1e100 in magnitude");
-    let r = error_at(
-        &replaced(
+    // (from, to, key, reason): parameter nominals and bounds included.
+    let cases = [
+        (
+            "com = [0, 0, 0]",
+            "com = [1e200, 0, 0]",
+            "bodies.hub.com[0]",
+            "1e200 exceeds 1e100 in magnitude",
+        ),
+        (
+            "com = [0, 0, 0]",
+            "com = [\"2 * 1e100\", 0, 0]",
+            "bodies.hub.com[0]",
+            "2e100 exceeds 1e100 in magnitude",
+        ),
+        (
+            "com = [0, 0, 0]",
+            "com = [0, nan, 0]",
+            "bodies.hub.com[1]",
+            "NaN is not a finite number",
+        ),
+        (
+            "damping = 0.003",
+            "damping = inf",
+            "bodies.sa1.damping",
+            "inf is not a finite number",
+        ),
+        (
+            "nominal = 1000.0",
+            "nominal = 1e101",
+            "params.m_hub.nominal",
+            "1e101 exceeds 1e100 in magnitude",
+        ),
+        (
             "nominal = 1000.0\npercent = 20",
             "nominal = 1e100\npercent = 20",
+            "params.m_hub",
+            "the upper bound 1.2e100 exceeds 1e100 in magnitude",
         ),
-        "params.m_hub",
-    );
-    assert_eq!(r, "the upper bound 1.2e100 exceeds 1e100 in magnitude");
+    ];
+    for (from, to, key, reason) in cases {
+        assert_eq!(error_at(&replaced(from, to), key), reason);
+    }
     // Closure stiffness is a numeric field too.
     let text = format!("{EXAMPLE}\n[[closures]]\nname = \"c\"\nkind = \"spring\"\na = \"hub.A1\"\nb = \"sa1.P\"\nstiffness = [1, 1, 1e300, 1, 1, 1]\n");
     let r = error_at(&text, "closures[0].stiffness[2]");
