@@ -87,86 +87,124 @@ fn describe(at: &Point) -> String {
         .join(", ")
 }
 
-/// The fields of one body that admissibility reads, with their keys.
+/// One body whose data admissibility reads (rigid, flexible, wheel, slosh).
 struct Data<'a> {
     kind: BodyKind,
+    body: &'a BodySpec,
+    /// `bodies.NAME`.
     key: String,
-    fields: Vec<(String, &'a ValueSpec)>,
-    /// Flexible: the parent point's coordinates and the participation rows.
-    parent: Option<&'a [ValueSpec]>,
-    participation: Vec<&'a [ValueSpec]>,
+    /// Flexible: the parent port's point (its joint point, or the base point).
+    parent: Option<&'a str>,
 }
+
+/// Values with their key paths.
+type Keyed<'a> = Vec<(String, &'a ValueSpec)>;
 
 impl<'a> Data<'a> {
     fn of(spec: &'a ModelSpec, name: &str, body: &'a BodySpec) -> Option<Data<'a>> {
         let kind = body.kind?;
-        let key = format!("bodies.{name}");
-        let mut fields: Vec<(String, &ValueSpec)> = Vec::new();
-        let mut push = |field: &str, v: &'a Option<ValueSpec>| {
-            if let Some(v) = v {
-                fields.push((format!("{key}.{field}"), v));
-            }
-        };
-        match kind {
-            BodyKind::Rigid | BodyKind::Flexible => push("mass", &body.mass),
-            BodyKind::Wheel => {
-                push("mass", &body.mass);
-                push("axial_inertia", &body.axial_inertia);
-                push("radial_inertia", &body.radial_inertia);
-            }
-            BodyKind::Slosh => {
-                push("mass", &body.mass);
-                push("omega", &body.omega);
-            }
-            _ => return None,
+        if !matches!(
+            kind,
+            BodyKind::Rigid | BodyKind::Flexible | BodyKind::Wheel | BodyKind::Slosh
+        ) {
+            return None;
         }
-        let mut parent = None;
-        let mut participation = Vec::new();
-        if matches!(kind, BodyKind::Rigid | BodyKind::Flexible) {
-            for (i, row) in body.inertia.iter().flatten().enumerate() {
-                for (j, v) in row.iter().enumerate() {
-                    fields.push((format!("{key}.inertia[{i}][{j}]"), v));
-                }
-            }
-            for (i, v) in body.com.iter().flatten().enumerate() {
-                fields.push((format!("{key}.com[{i}]"), v));
-            }
-        }
-        if kind == BodyKind::Flexible {
-            // The parent port: the body's point at its joint, or the base point.
-            let point = spec
-                .joints
-                .values()
-                .find_map(|j| {
-                    super::validate::split_point(&j.child)
-                        .filter(|(b, _)| *b == name)
-                        .map(|(_, p)| p)
-                })
-                .or((spec.base.body == name).then_some(spec.base.point.as_str()));
-            parent = point.and_then(|p| body.points.get(p)).map(Vec::as_slice);
-            if let Some(ModesSpec::List(modes)) = &body.modes {
-                participation = modes.iter().map(|m| m.participation.as_slice()).collect();
-            }
-        }
+        let parent = spec
+            .joints
+            .values()
+            .find_map(|j| {
+                super::validate::split_point(&j.child)
+                    .filter(|(b, _)| *b == name)
+                    .map(|(_, p)| p)
+            })
+            .or((spec.base.body == name).then_some(spec.base.point.as_str()));
         Some(Data {
             kind,
-            key,
-            fields,
-            parent,
-            participation,
+            body,
+            key: format!("bodies.{name}"),
+            parent: (kind == BodyKind::Flexible).then_some(parent).flatten(),
         })
     }
 
-    /// Every value this body's checks read, with its key.
-    fn all_values(&self) -> Vec<(String, &'a ValueSpec)> {
-        let mut all = self.fields.clone();
-        for (i, v) in self.parent.iter().copied().flatten().enumerate() {
-            all.push((format!("{}.points.parent[{i}]", self.key), v));
+    /// A scalar field with its key.
+    fn scalar(&self, field: &str) -> Keyed<'a> {
+        let b = self.body;
+        let v = match field {
+            "mass" => &b.mass,
+            "axial_inertia" => &b.axial_inertia,
+            "radial_inertia" => &b.radial_inertia,
+            "omega" => &b.omega,
+            _ => &None,
+        };
+        v.iter()
+            .map(|v| (format!("{}.{field}", self.key), v))
+            .collect()
+    }
+
+    /// The inertia entries (row-major) with their keys; none unless 3x3
+    /// (validation reports the size).
+    fn inertia(&self) -> Keyed<'a> {
+        let mut out = Vec::new();
+        let rows = self.body.inertia.iter().flatten();
+        if rows.clone().count() != 3 || rows.clone().any(|r| r.len() != 3) {
+            return out;
         }
-        for (m, row) in self.participation.iter().enumerate() {
-            for (i, v) in row.iter().enumerate() {
-                all.push((format!("{}.modes[{m}].participation[{i}]", self.key), v));
+        for (i, row) in self.body.inertia.iter().flatten().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                out.push((format!("{}.inertia[{i}][{j}]", self.key), v));
             }
+        }
+        out
+    }
+
+    /// A vector field (`com`, a point, a participation row) with its keys.
+    fn vector(&self, key: String, v: Option<&'a Vec<ValueSpec>>) -> Keyed<'a> {
+        v.into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, x)| (format!("{key}[{i}]"), x))
+            .collect()
+    }
+
+    fn com(&self) -> Keyed<'a> {
+        self.vector(format!("{}.com", self.key), self.body.com.as_ref())
+    }
+
+    fn parent_point(&self) -> Keyed<'a> {
+        match self.parent {
+            Some(p) => self.vector(format!("{}.points.{p}", self.key), self.body.points.get(p)),
+            None => Vec::new(),
+        }
+    }
+
+    /// The participation rows of a flexible body, each with its keys.
+    fn participation(&self) -> Vec<Keyed<'a>> {
+        let Some(ModesSpec::List(modes)) = &self.body.modes else {
+            return Vec::new();
+        };
+        modes
+            .iter()
+            .enumerate()
+            .map(|(m, mode)| {
+                let key = format!("{}.modes[{m}].participation", self.key);
+                self.vector(key, Some(&mode.participation))
+            })
+            .collect()
+    }
+
+    /// Every value this body's checks read, with its key.
+    fn all_values(&self) -> Keyed<'a> {
+        let mut all = Vec::new();
+        for field in ["mass", "axial_inertia", "radial_inertia", "omega"] {
+            all.extend(self.scalar(field));
+        }
+        if matches!(self.kind, BodyKind::Rigid | BodyKind::Flexible) {
+            all.extend(self.inertia());
+            all.extend(self.com());
+        }
+        if self.kind == BodyKind::Flexible {
+            all.extend(self.parent_point());
+            all.extend(self.participation().into_iter().flatten());
         }
         all
     }
@@ -174,41 +212,21 @@ impl<'a> Data<'a> {
     /// The checks of the body (the `what` of their issues), each with the
     /// values it reads: the corners of each check are those of the
     /// parameters its own data depend on.
-    fn groups(&self) -> Vec<(&'static [&'static str], Vec<&'a ValueSpec>)> {
-        let with = |suffixes: &[&str]| -> Vec<&'a ValueSpec> {
-            self.fields
-                .iter()
-                .filter(|(k, _)| {
-                    let field = &k[self.key.len() + 1..];
-                    suffixes.iter().any(|s| field.starts_with(s))
-                })
-                .map(|(_, v)| *v)
-                .collect()
-        };
+    fn groups(&self) -> Vec<(&'static [&'static str], Keyed<'a>)> {
+        let mass: (&'static [&'static str], Keyed<'a>) = (&["mass"], self.scalar("mass"));
         match self.kind {
-            BodyKind::Wheel => vec![
-                (&["mass"][..], with(&["mass"])),
-                (
-                    &["axial", "radial", "triangle"][..],
-                    with(&["axial_inertia", "radial_inertia"]),
-                ),
-            ],
-            BodyKind::Slosh => vec![
-                (&["mass"][..], with(&["mass"])),
-                (&["omega"][..], with(&["omega"])),
-            ],
+            BodyKind::Wheel => {
+                let mut inertias = self.scalar("axial_inertia");
+                inertias.extend(self.scalar("radial_inertia"));
+                vec![mass, (&["axial", "radial", "triangle"], inertias)]
+            }
+            BodyKind::Slosh => vec![mass, (&["omega"], self.scalar("omega"))],
             BodyKind::Flexible => vec![
-                (&["mass"][..], with(&["mass"])),
-                (&["inertia", "triangle"][..], with(&["inertia"])),
-                (
-                    &["residual"][..],
-                    self.all_values().into_iter().map(|(_, v)| v).collect(),
-                ),
+                mass,
+                (&["inertia", "triangle"], self.inertia()),
+                (&["residual"], self.all_values()),
             ],
-            _ => vec![
-                (&["mass"][..], with(&["mass"])),
-                (&["inertia", "triangle"][..], with(&["inertia"])),
-            ],
+            _ => vec![mass, (&["inertia", "triangle"], self.inertia())],
         }
     }
 
@@ -242,7 +260,7 @@ impl<'a> Data<'a> {
                 .filter(|p| {
                     values
                         .iter()
-                        .any(|v| scope.params_of(v).iter().any(|q| q.name() == p.name()))
+                        .any(|(_, v)| scope.params_of(v).iter().any(|q| q.name() == p.name()))
                 })
                 .collect();
             if params.is_empty() {
@@ -311,10 +329,8 @@ impl<'a> Data<'a> {
     /// What is wrong with the body's data at `at`.
     fn issues(&self, scope: &Scope, at: &Point) -> Result<Vec<Issue>> {
         let value = |field: &str| -> Result<Option<f64>> {
-            let key = format!("{}.{field}", self.key);
-            self.fields
-                .iter()
-                .find(|(k, _)| *k == key)
+            self.scalar(field)
+                .first()
                 .map(|(k, v)| scope.value_at(v, k, at))
                 .transpose()
         };
@@ -398,7 +414,7 @@ impl<'a> Data<'a> {
                         false,
                     );
                 }
-                let Some(j) = self.inertia(scope, at)? else {
+                let Some(j) = matrix3(scope, at, &self.inertia())? else {
                     return Ok(out);
                 };
                 let moments = principal_moments(&j);
@@ -430,35 +446,6 @@ impl<'a> Data<'a> {
         Ok(out)
     }
 
-    fn inertia(&self, scope: &Scope, at: &Point) -> Result<Option<Matrix3<f64>>> {
-        let mut j = Matrix3::zeros();
-        let mut n = 0;
-        for (k, v) in &self.fields {
-            let Some(rest) = k.strip_prefix(&format!("{}.inertia[", self.key)) else {
-                continue;
-            };
-            let (r, c) = (rest.as_bytes()[0] - b'0', rest.as_bytes()[3] - b'0');
-            j[(r as usize, c as usize)] = scope.value_at(v, k, at)?;
-            n += 1;
-        }
-        Ok((n == 9).then_some(j))
-    }
-
-    fn vector(&self, scope: &Scope, at: &Point, prefix: &str) -> Result<Option<Vector3<f64>>> {
-        let mut x = Vector3::zeros();
-        let mut n = 0;
-        for (k, v) in &self.fields {
-            if let Some(i) = k
-                .strip_prefix(prefix)
-                .and_then(|r| r[..1].parse::<usize>().ok())
-            {
-                x[i] = scope.value_at(v, k, at)?;
-                n += 1;
-            }
-        }
-        Ok((n == 3).then_some(x))
-    }
-
     /// The residual mass `D_P - L^T L` of a flexible body, which must be
     /// positive semi-definite: the mass left at high frequency, when every
     /// mode lags behind.
@@ -469,29 +456,23 @@ impl<'a> Data<'a> {
         m: f64,
         j: &Matrix3<f64>,
     ) -> Result<Option<String>> {
-        let (Some(parent), false) = (self.parent, self.participation.is_empty()) else {
+        let rows = self.participation();
+        let (Some(com), Some(p), false) = (
+            vector3(scope, at, &self.com())?,
+            vector3(scope, at, &self.parent_point())?,
+            rows.is_empty(),
+        ) else {
             return Ok(None);
         };
-        let Some(com) = self.vector(scope, at, &format!("{}.com[", self.key))? else {
-            return Ok(None);
-        };
-        if parent.len() != 3 {
-            return Ok(None);
-        }
-        let mut p = Vector3::zeros();
-        for (i, v) in parent.iter().enumerate() {
-            p[i] = scope.value_at(v, &format!("{}.points", self.key), at)?;
-        }
         let d_p = rigid_model(m, j, &(p - com));
         let mut ltl = Matrix6::zeros();
-        for (mode, row) in self.participation.iter().enumerate() {
+        for row in &rows {
             if row.len() != 6 {
                 return Ok(None);
             }
-            let key = format!("{}.modes[{mode}].participation", self.key);
             let mut l = nalgebra::RowVector6::zeros();
-            for (i, v) in row.iter().enumerate() {
-                l[i] = scope.value_at(v, &key, at)?;
+            for (i, (k, v)) in row.iter().enumerate() {
+                l[i] = scope.value_at(v, k, at)?;
             }
             ltl += l.transpose() * l;
         }
@@ -511,6 +492,30 @@ impl<'a> Data<'a> {
             )
         }))
     }
+}
+
+/// A 3-vector of keyed values at `at` (`None` unless there are 3).
+fn vector3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Vector3<f64>>> {
+    if v.len() != 3 {
+        return Ok(None);
+    }
+    let mut x = Vector3::zeros();
+    for (i, (k, e)) in v.iter().enumerate() {
+        x[i] = scope.value_at(e, k, at)?;
+    }
+    Ok(Some(x))
+}
+
+/// A 3x3 matrix of keyed values (row-major) at `at` (`None` unless there are 9).
+fn matrix3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Matrix3<f64>>> {
+    if v.len() != 9 {
+        return Ok(None);
+    }
+    let mut m = Matrix3::zeros();
+    for (i, (k, e)) in v.iter().enumerate() {
+        m[(i / 3, i % 3)] = scope.value_at(e, k, at)?;
+    }
+    Ok(Some(m))
 }
 
 /// Eigenvalues of a symmetric 6x6 matrix, with an iteration bound.
