@@ -61,15 +61,16 @@ pub struct ModelSpec {
     /// Model name (an identifier: it names generated types and C symbols).
     pub name: String,
     /// Named constants, in order (each may use earlier ones).
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub constants: IndexMap<String, ValueSpec>,
     /// Parameters.
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub params: IndexMap<String, ParamSpec>,
     /// Bodies.
+    #[serde(deserialize_with = "unique_keys")]
     pub bodies: IndexMap<String, BodySpec>,
     /// Joints: how each non-base body hangs from its parent.
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub joints: IndexMap<String, JointSpec>,
     /// Loop closures.
     #[serde(default)]
@@ -200,7 +201,11 @@ pub struct BodySpec {
     /// Kind of body.
     pub kind: Option<BodyKind>,
     /// Named points, body frame, m.
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub points: PointsSpec,
     /// Mass, kg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -260,7 +265,11 @@ pub struct BodySpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent_grid: Option<u32>,
     /// NASTRAN: child points and their grids.
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub child_grids: IndexMap<String, u32>,
     /// NASTRAN: uncertainty of the modal frequencies, %.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -359,7 +368,11 @@ pub struct ModeSpec {
     /// Participation factors at the parent point, body frame (6).
     pub participation: Vec<ValueSpec>,
     /// Mass-normalised shapes at child points (6 each).
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub shapes: IndexMap<String, Vec<ValueSpec>>,
     /// Per-mode damping ratio (overrides the body's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -512,6 +525,41 @@ pub struct OutputSpec {
     /// Wrench of a joint or closure (6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<String>,
+}
+
+/// A table whose keys are names of one kind: a key given twice is an error
+/// (a JSON object would otherwise keep the last one silently; TOML refuses
+/// it while parsing).
+fn unique_keys<'de, D, V>(d: D) -> std::result::Result<IndexMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct Visitor<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Visitor<V> {
+        type Value = IndexMap<String, V>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table of names")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = IndexMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                if out.contains_key(&key) {
+                    return Err(serde::de::Error::custom(format!(
+                        "`{}` is defined twice",
+                        crate::names::echo(&key, scope::ECHO_LEN)
+                    )));
+                }
+                let value = map.next_value::<V>()?;
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Visitor(std::marker::PhantomData))
 }
 
 /// Spec error with the file and the key path.
@@ -681,5 +729,26 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.starts_with("m.json: bodies.b.mass: "), "{e}");
+    }
+
+    #[test]
+    fn a_name_given_twice_in_json_is_an_error() {
+        let e = ModelSpec::from_json(
+            r#"{"name": "x", "bodies": {"b": {"kind": "massless"}, "b": {"kind": "rigid"}}}"#,
+            "m.json",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("m.json: bodies: `b` is defined twice"), "{e}");
+        let e = ModelSpec::from_json(
+            r#"{"name": "x", "bodies": {"b": {"kind": "massless", "points": {"P": [0, 0, 0], "P": [1, 0, 0]}}}}"#,
+            "m.json",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("m.json: bodies.b.points: `P` is defined twice"),
+            "{e}"
+        );
     }
 }
