@@ -425,10 +425,9 @@ fn box_corners_that_break_the_triangle_inequality_are_warnings() {
     assert!(m.warnings.contains(&t.warnings[0]), "{:?}", m.warnings);
     // At a point of the box, for `--set`.
     let s = spec(&tutorial3_box());
-    let scope = sdt::spec::scope::Scope::new(&s, "m.toml").unwrap();
     let w = sdt::spec::admissible::warnings_at(
         &s,
-        &scope,
+        "m.toml",
         &[("IBz", 95.0), ("IBy", 33.0), ("IBx", 61.0)],
     )
     .unwrap();
@@ -436,7 +435,7 @@ fn box_corners_that_break_the_triangle_inequality_are_warnings() {
         w,
         ["bodies.hub.inertia: at IBz = 95, IBy = 33, IBx = 61: the principal moments [33, 61, 95] violate the triangle inequality I1 + I2 >= I3"]
     );
-    assert!(sdt::spec::admissible::warnings_at(&s, &scope, &[])
+    assert!(sdt::spec::admissible::warnings_at(&s, "m.toml", &[])
         .unwrap()
         .is_empty());
 }
@@ -673,4 +672,53 @@ fn printed_participation_factors_pass_the_residual_mass_check() {
     // 4.2436^2 = 18.0081: 4.5e-4 relative, refused.
     let r = error_at(&panel_with_participation("4.2436"), "bodies.sa.modes");
     assert!(r.starts_with("the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue -0.00814"), "{r}");
+}
+
+/// Every bundled model with each line deleted, and each number replaced by
+/// 1e200, nan, -1 or 0: validation does not panic, and no message repeats its key.
+#[test]
+fn mutated_models_give_keyed_errors_without_repeats() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models");
+    let mut cases = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let mut variants = Vec::new();
+        for k in 0..lines.len() {
+            let mut v = lines.clone();
+            v.remove(k);
+            variants.push(v.join("\n"));
+            for bad in ["1e200", "nan", "-1", "0"] {
+                if let Some((key, _)) = lines[k].split_once(" = ") {
+                    if lines[k]
+                        .split_once(" = ")
+                        .is_some_and(|(_, x)| x.parse::<f64>().is_ok())
+                    {
+                        let mut v = lines.clone();
+                        let line = format!("{key} = {bad}");
+                        v[k] = &line;
+                        variants.push(v.join("\n"));
+                    }
+                }
+            }
+        }
+        for v in variants {
+            let Ok(spec) = ModelSpec::from_toml(&v, "m.toml") else {
+                continue;
+            };
+            cases += 1;
+            let Err(e) = validate(&spec, "m.toml") else {
+                continue;
+            };
+            for e in e.each() {
+                let Error::Spec { key, reason, .. } = e else {
+                    panic!("not a spec error: {e}");
+                };
+                assert!(!key.is_empty() || reason.contains("file"), "no key: {e}");
+                assert!(!reason.contains(&format!("{key}: ")), "repeated key: {e}");
+            }
+        }
+    }
+    assert!(cases > 500, "{cases} cases");
 }

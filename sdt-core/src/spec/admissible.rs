@@ -49,7 +49,8 @@ struct Issue {
 /// a box that break the triangle inequality, and any datum that is not
 /// admissible there, one line each with the key path. For `--set`: a
 /// model evaluated at such a point is no physical body.
-pub fn warnings_at(spec: &ModelSpec, scope: &Scope, at: &Point) -> Result<Vec<String>> {
+pub fn warnings_at(spec: &ModelSpec, file: &str, at: &Point) -> Result<Vec<String>> {
+    let scope = &Scope::new(spec, file)?;
     let mut out = Vec::new();
     for (name, body) in &spec.bodies {
         let Some(data) = Data::of(spec, name, body) else {
