@@ -195,6 +195,14 @@ fn names_of_one_kind_are_unique() {
     let text = format!("{EXAMPLE}{closures}{closures}");
     let r = error_at(&text, "closures[1].name");
     assert_eq!(r, "closure `c` is defined twice");
+    // A wrench output naming a joint and a closure at once.
+    let text = format!(
+        "{EXAMPLE}{}",
+        closures.replace("name = \"c\"", "name = \"sadm1\"")
+    )
+    .replace("accel = \"hub.B\"", "wrench = \"sadm1\"");
+    let r = error_at(&text, "outputs[0].wrench");
+    assert_eq!(r, "`sadm1` names both a joint and a closure: rename one");
 }
 
 // ---------------------------------------------------------- numeric fields

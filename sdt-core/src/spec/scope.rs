@@ -350,6 +350,7 @@ impl Scope {
             (None, Some((p, n)), Op::Add) => (p, n, constant(a).ok_or_else(refuse)?),
             _ => return Err(refuse()),
         };
+        self.magnitude(offset, key)?;
         Ok(Angle::Param {
             parameter,
             negated,
@@ -549,6 +550,11 @@ free = true
             matches!(a("-theta + pi / 2").unwrap(), Angle::Param { negated: true, offset, .. } if (offset - std::f64::consts::FRAC_PI_2).abs() < 1e-15)
         );
         assert!(matches!(a("theta - 1").unwrap(), Angle::Param { offset, .. } if offset == -1.0));
+        let e = a("theta + 1e200").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "t.toml: joints.j.angle: 1e200 exceeds 1e100 in magnitude"
+        );
         assert!(matches!(a("L / 4").unwrap(), Angle::Fixed(x) if x == 0.5));
         for bad in ["2 * theta", "theta + m", "theta * theta", "m"] {
             let e = a(bad).unwrap_err().to_string();

@@ -758,9 +758,14 @@ fn outputs(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
                 f.ok(resolve(spec, scope, target, &k));
             }
             "wrench" => {
-                if !spec.joints.contains_key(target.as_str())
-                    && !spec.closures.iter().any(|c| c.name == **target)
-                {
+                let joint = spec.joints.contains_key(target.as_str());
+                let closure = spec.closures.iter().any(|c| c.name == **target);
+                if joint && closure {
+                    f.push(scope.error(
+                        &k,
+                        format!("`{target}` names both a joint and a closure: rename one"),
+                    ));
+                } else if !joint && !closure {
                     let known = spec
                         .joints
                         .keys()
