@@ -45,9 +45,9 @@ struct Issue {
 }
 
 /// The admissibility remarks of every body at the parameter values `at`
-/// (physical units; parameters not listed at their nominal): the corners of
-/// a box that break the triangle inequality, and any datum that is not
-/// admissible there, one line each with the key path. For `--set`: a
+/// (physical units; parameters not listed at their nominal): principal
+/// inertias that break the triangle inequality there, and any datum that is
+/// not admissible there, one line each with the key path. For `--set`: a
 /// model evaluated at such a point is no physical body.
 pub fn warnings_at(spec: &ModelSpec, file: &str, at: &Point) -> Result<Vec<String>> {
     let scope = &Scope::new(spec, file)?;
