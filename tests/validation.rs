@@ -121,6 +121,24 @@ fn names_follow_the_grammar() {
         r.contains("has 5000 characters (at most 64)") && r.len() < 150,
         "{r}"
     );
+    // A body name of 5000 characters or with a newline: the whole message
+    // (its key path too) is one short line.
+    for bad in ["y".repeat(5000), "a\nb".to_string()] {
+        let quoted = serde_json::to_string(&bad).unwrap();
+        let text = replaced("[bodies.sa2]", &format!("[bodies.{quoted}]")).replace(
+            "child = \"sa2.P\"",
+            &format!(
+                "child = {}",
+                serde_json::to_string(&format!("{bad}.P")).unwrap()
+            ),
+        );
+        let e = errors(&text);
+        assert!(
+            e.iter().all(|l| !l.contains('\n') && l.len() < 600),
+            "{e:#?}"
+        );
+        assert!(e[0].starts_with("m.toml: bodies."), "{}", e[0]);
+    }
     // Every kind of name, each at its key.
     let text = replaced("[bodies.sa2]", "[bodies.\"sa-2\"]")
         .replace("child = \"sa2.P\"", "child = \"sa-2.P\"")

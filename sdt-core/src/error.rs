@@ -106,13 +106,22 @@ pub enum Error {
     Many(Vec<Error>),
 }
 
+/// `file: key: reason` on one line; a key path holds the user's names,
+/// which may be long or hold control characters: it is shown with
+/// [`crate::names::echo`].
 fn spec_message(file: &str, key: &str, reason: &str) -> String {
     if key.is_empty() {
         format!("{file}: {reason}")
     } else {
-        format!("{file}: {key}: {reason}")
+        format!(
+            "{file}: {}: {reason}",
+            crate::names::echo(key, KEY_ECHO_LEN)
+        )
     }
 }
+
+/// Key paths are shown up to this many characters.
+const KEY_ECHO_LEN: usize = 200;
 
 impl Error {
     /// One error from a list of them: the error itself when there is one,

@@ -170,12 +170,26 @@ pub const RUST_KEYWORDS: &[&str] = &[
     "_",
 ];
 
-/// At most `max` characters of a text the user wrote, for an error message:
-/// longer texts are cut, with their length said.
+/// At most `max` characters of a text the user wrote, for an error message
+/// of one line: control characters escaped (`\n`, `\0`), longer texts cut,
+/// with their length said.
 pub fn echo(text: &str, max: usize) -> String {
-    match text.char_indices().nth(max) {
-        None => text.to_string(),
-        Some((cut, _)) => format!("{}... ({} characters)", &text[..cut], text.chars().count()),
+    let n = text.chars().count();
+    let shown: String = text
+        .chars()
+        .take(max)
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect();
+    if n > max {
+        format!("{shown}... ({n} characters)")
+    } else {
+        shown
     }
 }
 
@@ -183,11 +197,17 @@ pub fn echo(text: &str, max: usize) -> String {
 /// [`MAX_NAME_LEN`] characters), or `None` when it is one. The reason
 /// echoes the name (cut, with control characters escaped).
 pub fn grammar_problem(name: &str) -> Option<String> {
-    let shown = format!("{:?}", echo(name, 40));
+    // Quoted with escapes (a NUL or a newline shows), cut when long.
+    let n = name.chars().count();
+    let head: String = name.chars().take(40).collect();
+    let shown = if n > 40 {
+        format!("{head:?}... ({n} characters)")
+    } else {
+        format!("{head:?}")
+    };
     if name.is_empty() {
         return Some("the name is empty".into());
     }
-    let n = name.chars().count();
     if n > MAX_NAME_LEN {
         return Some(format!(
             "the name {shown} has {n} characters (at most {MAX_NAME_LEN})"
@@ -255,6 +275,7 @@ mod tests {
     #[test]
     fn echoes_are_cut() {
         assert_eq!(echo("abc", 200), "abc");
+        assert_eq!(echo("a\nb\0", 200), "a\\nb\\0");
         let e = echo(&"1 + ".repeat(100), 200);
         assert!(
             e.ends_with("... (400 characters)") && e.chars().count() < 230,
