@@ -623,7 +623,7 @@ fn a_momentum_wheel_couples_as_its_momentum_h_says() {
                 err = err.max((g[(r, q)] - expected).norm() / wd.norm());
             }
         }
-        assert!(err < 1e-10, "w = {wk}: relative error {err:e}");
+        assert!(err < 1e-13, "w = {wk}: relative error {err:e}");
     }
     // The mass-less, radial-less wheel passes validation with no warning.
     assert!(model.warnings.is_empty(), "{:?}", model.warnings);
