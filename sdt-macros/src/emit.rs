@@ -46,7 +46,8 @@ pub fn module(model: &Model, json: &str, file: Option<&str>) -> Result<TokenStre
         pub mod #name {
             #include
             #body
-            /// Remarks of the assembly (e.g. an axis normalised).
+            /// Remarks of validation and assembly (an axis normalised, a box
+            /// corner where an inertia breaks the triangle inequality).
             pub const WARNINGS: &[&str] = &[#(#warnings),*];
             /// The description as JSON (`sdt_core::spec::ModelSpec::from_json`).
             pub const SPEC_JSON: &str = #json;

@@ -119,7 +119,7 @@
 //! type (upper camel case) implementing `sdt_core::generated::Model`
 //! (`eval`, `freq_response`, `discretize`, ...); the calling crate depends
 //! on sdt-core, whose `generated` runtime the code names. The macro adds
-//! `WARNINGS` (remarks of the assembly) and `SPEC_JSON` (the description,
+//! `WARNINGS` (remarks of validation and assembly) and `SPEC_JSON` (the description,
 //! to rebuild the model at run time with
 //! `sdt_core::spec::ModelSpec::from_json`).
 
