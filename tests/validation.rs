@@ -569,6 +569,10 @@ points = { P = [0, 0, 0] }
 kind = "clamped"
 parent = "hub.W"
 child = "rw1.P"
+"#;
+
+/// A hub free at `B`, the wrench there in, its acceleration out.
+const FREE_AT_B: &str = r#"
 [base]
 body = "hub"
 point = "B"
@@ -581,13 +585,17 @@ name = "Xdd_B"
 accel = "hub.B"
 "#;
 
+fn wheel_platform() -> String {
+    format!("{WHEEL_PLATFORM}{FREE_AT_B}")
+}
+
 fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
 #[test]
 fn a_momentum_wheel_couples_as_its_momentum_h_says() {
-    let model = assembly::build(&spec(WHEEL_PLATFORM), "m.toml", Path::new(".")).unwrap();
+    let model = assembly::build(&spec(&wheel_platform()), "m.toml", Path::new(".")).unwrap();
     let spin = 1000.0;
     let ss = model
         .substitute(&[("RW1", spin)])
@@ -631,7 +639,7 @@ fn a_momentum_wheel_couples_as_its_momentum_h_says() {
 
 #[test]
 fn a_wheel_axial_inertia_above_twice_the_radial_one_is_refused() {
-    let text = WHEEL_PLATFORM.replace("radial_inertia = 0", "radial_inertia = 0.04");
+    let text = wheel_platform().replace("radial_inertia = 0", "radial_inertia = 0.04");
     let r = error_at(&text, "bodies.rw1.axial_inertia");
     assert!(
         r.starts_with("the axial inertia 0.0954929")
@@ -639,9 +647,11 @@ fn a_wheel_axial_inertia_above_twice_the_radial_one_is_refused() {
             && r.ends_with("(the triangle inequality; a thin disc is the limit)"),
         "{r}"
     );
-    assert!(check(&WHEEL_PLATFORM.replace("radial_inertia = 0", "radial_inertia = 0.048")).is_ok());
+    assert!(
+        check(&wheel_platform().replace("radial_inertia = 0", "radial_inertia = 0.048")).is_ok()
+    );
     let r = error_at(
-        &WHEEL_PLATFORM.replace("mass = 0\n", "mass = -1\n"),
+        &wheel_platform().replace("mass = 0\n", "mass = -1\n"),
         "bodies.rw1.mass",
     );
     assert_eq!(r, "the wheel mass -1 is negative");
@@ -671,17 +681,7 @@ modes = [{{ omega = 5.6, participation = [0, 0, {l}, 0, 0, 0] }}]
 kind = "clamped"
 parent = "hub.A"
 child = "sa.P"
-[base]
-body = "hub"
-point = "B"
-free = true
-[[inputs]]
-name = "W_B"
-wrench = "hub.B"
-[[outputs]]
-name = "Xdd_B"
-accel = "hub.B"
-"#
+{FREE_AT_B}"#
     )
 }
 
