@@ -5,7 +5,7 @@ use std::fmt::Write;
 use sdt_core::assembly::{self, Model};
 use sdt_core::lft::Lft;
 use sdt_core::linsys::logspace;
-use sdt_core::spec::expr;
+use sdt_core::spec::{expr, ModelSpec};
 use sdt_core::StateSpace;
 
 use crate::json::Json;
@@ -116,10 +116,21 @@ fn pair_label(lft: &Lft, k: usize) -> String {
 
 fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
-    let model = assembly::load(&c.model)?;
+    let spec = ModelSpec::load(&c.model)?;
+    let file = c.model.display().to_string();
+    let dir = c.model.parent().unwrap_or(std::path::Path::new("."));
+    let model = assembly::build(&spec, &file, dir)?;
     warnings.extend(model.warnings.iter().cloned());
     let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let mut lft = model.substitute(&pairs)?;
+    if !pairs.is_empty() {
+        // Body data that is no physical body at this point (the triangle
+        // inequality broken at a box corner, say): the model is still
+        // evaluated, and the user told.
+        warnings.extend(sdt_core::spec::admissible::warnings_at(
+            &spec, &file, &pairs,
+        )?);
+    }
     if let Some(list) = &c.invert {
         let idx = channels(&lft, list, "--invert")?;
         lft = lft.invio(&idx).map_err(|e| {
@@ -155,11 +166,11 @@ pub fn check(c: &Common, warnings: &mut Vec<String>) -> Outcome {
         ])
         .render());
     }
-    Ok(format!(
-        "{}: ok ({} warnings)",
-        c.model.display(),
-        l.model.warnings.len()
-    ))
+    Ok(match l.model.warnings.len() {
+        0 => format!("{}: ok", c.model.display()),
+        1 => format!("{}: ok (1 warning)", c.model.display()),
+        n => format!("{}: ok ({n} warnings)", c.model.display()),
+    })
 }
 
 pub fn info(c: &Common, warnings: &mut Vec<String>) -> Outcome {

@@ -314,3 +314,90 @@ fn an_upper_case_json_extension_is_json() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["states"], 16);
 }
+
+#[test]
+fn box_corners_and_set_points_that_break_the_triangle_inequality_warn() {
+    // Tutorial 3's box: each hub inertia 20 % around a nominal that keeps
+    // the triangle inequality (50 + 40 >= 80); the corner (60, 32, 96) does
+    // not (60 + 32 < 96).
+    let source = std::fs::read_to_string(model("sc_two_arrays.toml"))
+        .unwrap()
+        .replace(
+            "inertia = [[75, 0, 0], [0, 40, 0], [0, 0, 80]]",
+            "inertia = [[\"IBx\", 0, 0], [0, \"IBy\", 0], [0, 0, \"IBz\"]]",
+        )
+        .replace(
+            "[params.m_hub]",
+            "[params.IBx]\nnominal = 50\npercent = 20\n\n[params.IBy]\nnominal = 40\npercent = 20\n\n\
+             [params.IBz]\nnominal = 80\npercent = 20\n\n[params.m_hub]",
+        );
+    let dir = std::env::temp_dir().join(format!("sdt-cli-box-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("box.toml");
+    std::fs::write(&path, source).unwrap();
+    let m = path.display().to_string();
+    let out = sdt(&["check", &m, "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings = json["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0]
+            .as_str()
+            .unwrap()
+            .contains("triangle inequality"),
+        "{warnings:?}"
+    );
+    assert!(text(&out.stderr).starts_with(&format!("warning: {m}: bodies.hub.inertia")));
+    // Evaluated at that corner: a warning naming the point; inside: none
+    // beyond the box warning.
+    let at_corner = text(
+        &sdt(&[
+            "eval", &m, "--set", "IBx=60", "--set", "IBy=32", "--set", "IBz=96",
+        ])
+        .stderr,
+    );
+    assert!(
+        at_corner.contains("at IBx = 60, IBy = 32, IBz = 96: the principal moments [32, 60, 96]"),
+        "{at_corner}"
+    );
+    let inside = text(&sdt(&["eval", &m, "--set", "IBx=55"]).stderr);
+    assert_eq!(inside.lines().count(), 1, "{inside}");
+}
+
+#[test]
+fn every_error_found_is_its_own_line() {
+    let source = std::fs::read_to_string(model("sc_two_arrays.toml"))
+        .unwrap()
+        .replace("parent = \"hub.A2\"", "parent = \"hub.A9\"")
+        .replace("mass = 18", "mass = -18")
+        .replace("mass = \"m_hub\"", "mass = \"m_hubb\"");
+    let dir = std::env::temp_dir().join(format!("sdt-cli-many-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("three.toml");
+    std::fs::write(&path, source).unwrap();
+    let m = path.display().to_string();
+    let out = sdt(&["info", &m]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    for key in ["joints.sadm2.parent", "bodies.sa1", "bodies.hub.mass"] {
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.starts_with(&format!("error: {m}: {key}"))),
+            "{key}: {stderr}"
+        );
+    }
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.starts_with(&format!("error: {m}: "))),
+        "{stderr}"
+    );
+    assert!(
+        lines.iter().any(|l| l.contains("did you mean `m_hub`?")),
+        "{stderr}"
+    );
+}

@@ -265,6 +265,11 @@ fn check_mode(block: &str, data: &FlexibleBodyData, j: usize, mode: &Mode) -> Re
     Ok(())
 }
 
+/// Relative tolerance on the residual mass `D_P - L^T L`: its smallest
+/// eigenvalue may lie this much of the largest eigenvalue of `D_P` below
+/// zero, for participation factors printed to 6 or 7 digits.
+pub const RESIDUAL_TOL: f64 = 1e-6;
+
 /// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
 /// lags behind, cannot be negative.
 fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
@@ -279,8 +284,11 @@ fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
     let scale = eig(&d_p, "rigid mass D_P")?
         .iter()
         .fold(0.0f64, |s, x| s.max(x.abs()));
-    let smallest = eig(&residual, "residual mass D_P - L^T L")?[0];
-    if smallest >= -1e-9 * scale {
+    let smallest = eig(
+        &(0.5 * (residual + residual.transpose())),
+        "residual mass D_P - L^T L",
+    )?[0];
+    if smallest >= -RESIDUAL_TOL * scale {
         return Ok(());
     }
     Err(block_error(

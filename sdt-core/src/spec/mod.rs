@@ -2,6 +2,7 @@
 //! files (TOML or JSON), the `sdt_model!` macro and the builder API, with
 //! loading that reports the file and the key path of every error.
 
+pub mod admissible;
 pub mod expr;
 pub mod scope;
 pub mod validate;
@@ -60,15 +61,16 @@ pub struct ModelSpec {
     /// Model name (an identifier: it names generated types and C symbols).
     pub name: String,
     /// Named constants, in order (each may use earlier ones).
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub constants: IndexMap<String, ValueSpec>,
     /// Parameters.
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub params: IndexMap<String, ParamSpec>,
     /// Bodies.
+    #[serde(deserialize_with = "unique_keys")]
     pub bodies: IndexMap<String, BodySpec>,
     /// Joints: how each non-base body hangs from its parent.
-    #[serde(default)]
+    #[serde(deserialize_with = "unique_keys", default)]
     pub joints: IndexMap<String, JointSpec>,
     /// Loop closures.
     #[serde(default)]
@@ -199,7 +201,11 @@ pub struct BodySpec {
     /// Kind of body.
     pub kind: Option<BodyKind>,
     /// Named points, body frame, m.
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub points: PointsSpec,
     /// Mass, kg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -259,7 +265,11 @@ pub struct BodySpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent_grid: Option<u32>,
     /// NASTRAN: child points and their grids.
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub child_grids: IndexMap<String, u32>,
     /// NASTRAN: uncertainty of the modal frequencies, %.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -358,7 +368,11 @@ pub struct ModeSpec {
     /// Participation factors at the parent point, body frame (6).
     pub participation: Vec<ValueSpec>,
     /// Mass-normalised shapes at child points (6 each).
-    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(
+        deserialize_with = "unique_keys",
+        default,
+        skip_serializing_if = "IndexMap::is_empty"
+    )]
     pub shapes: IndexMap<String, Vec<ValueSpec>>,
     /// Per-mode damping ratio (overrides the body's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -522,6 +536,41 @@ pub struct OutputSpec {
     /// Displacement of a slosh body's mass along its direction (1, m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slosh: Option<String>,
+}
+
+/// A table whose keys are names of one kind: a key given twice is an error
+/// (a JSON object would otherwise keep the last one silently; TOML refuses
+/// it while parsing).
+fn unique_keys<'de, D, V>(d: D) -> std::result::Result<IndexMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct Visitor<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Visitor<V> {
+        type Value = IndexMap<String, V>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table of names")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = IndexMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                if out.contains_key(&key) {
+                    return Err(serde::de::Error::custom(format!(
+                        "`{}` is defined twice",
+                        crate::names::echo(&key, scope::ECHO_LEN)
+                    )));
+                }
+                let value = map.next_value::<V>()?;
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Visitor(std::marker::PhantomData))
 }
 
 /// Spec error with the file and the key path.
@@ -694,5 +743,26 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.starts_with("m.json: bodies.b.mass: "), "{e}");
+    }
+
+    #[test]
+    fn a_name_given_twice_in_json_is_an_error() {
+        let e = ModelSpec::from_json(
+            r#"{"name": "x", "bodies": {"b": {"kind": "massless"}, "b": {"kind": "rigid"}}}"#,
+            "m.json",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("m.json: bodies: `b` is defined twice"), "{e}");
+        let e = ModelSpec::from_json(
+            r#"{"name": "x", "bodies": {"b": {"kind": "massless", "points": {"P": [0, 0, 0], "P": [1, 0, 0]}}}}"#,
+            "m.json",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("m.json: bodies.b.points: `P` is defined twice"),
+            "{e}"
+        );
     }
 }

@@ -1,0 +1,560 @@
+//! Admissibility of the body data the user gives, over the whole parameter
+//! box: masses, principal inertias, wheel and slosh data, and the residual
+//! mass `D_P - L^T L` of flexible bodies.
+//!
+//! Each body's data is evaluated at the corners of the box of the
+//! parameters it depends on (at most `2^10` corners; beyond ten parameters,
+//! [`SAMPLES`] seeded random corners) and at the nominal. A mass, a principal
+//! inertia or a residual mass that is not positive somewhere makes the
+//! model singular there: an error naming the corner. A corner where the
+//! principal inertias break the triangle inequality while the nominal
+//! keeps it is only a warning: uncertainty boxes are often drawn entry by
+//! entry (each of three inertias 20 %), and such corners are no physical
+//! body but a valid LFT.
+
+use nalgebra::{Matrix3, Matrix6, Vector3};
+use rand::{rngs::StdRng, Rng, SeedableRng};
+
+use super::scope::{Point, Scope};
+use super::validate::Findings;
+use super::{BodyKind, BodySpec, ModelSpec, ModesSpec, ValueSpec};
+use crate::blocks::flexible::RESIDUAL_TOL;
+use crate::error::Result;
+use crate::kinematics::rigid_model;
+use crate::lft::Parameter;
+
+/// Largest number of parameters whose box corners are all visited (`2^10`).
+pub const MAX_CORNER_PARAMS: usize = 10;
+
+/// Random corners visited when a body depends on more parameters.
+pub const SAMPLES: usize = 1024;
+
+/// Relative tolerance of the triangle inequality `I1 + I2 >= I3` and of a
+/// wheel's `I_axial <= 2 I_radial`.
+const TRIANGLE_TOL: f64 = 1e-9;
+
+/// A finding at one parameter point.
+struct Issue {
+    /// Key path of the datum.
+    key: String,
+    /// What it is (one finding per body and `what`).
+    what: &'static str,
+    reason: String,
+    /// Only the triangle inequality: a warning off the nominal.
+    triangle: bool,
+}
+
+/// The admissibility remarks of every body at the parameter values `at`
+/// (physical units; parameters not listed at their nominal): principal
+/// inertias that break the triangle inequality there, and any datum that is
+/// not admissible there, one line each with the key path. For `--set`: a
+/// model evaluated at such a point is no physical body.
+pub fn warnings_at(spec: &ModelSpec, file: &str, at: &Point) -> Result<Vec<String>> {
+    let scope = &Scope::new(spec, file)?;
+    let mut out = Vec::new();
+    for (name, body) in &spec.bodies {
+        let Some(data) = Data::of(spec, name, body) else {
+            continue;
+        };
+        for issue in data.issues(scope, at)? {
+            out.push(format!(
+                "{}: at {}: {}",
+                issue.key,
+                describe(at),
+                issue.reason
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// Checks every body over its parameter box; errors and warnings go to `f`.
+pub(crate) fn check_box(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
+    for (name, body) in &spec.bodies {
+        if let Some(data) = Data::of(spec, name, body) {
+            data.check(scope, f);
+        }
+    }
+}
+
+/// `m = 800, J1 = 60` (the values of the point), or "the nominal".
+fn describe(at: &Point) -> String {
+    if at.is_empty() {
+        return "the nominal".into();
+    }
+    at.iter()
+        .map(|(n, x)| format!("{n} = {x}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One body whose data admissibility reads (rigid, flexible, wheel, slosh).
+struct Data<'a> {
+    kind: BodyKind,
+    body: &'a BodySpec,
+    /// `bodies.NAME`.
+    key: String,
+    /// Flexible: the parent port's point (its joint point, or the base point).
+    parent: Option<&'a str>,
+}
+
+/// Values with their key paths.
+type Keyed<'a> = Vec<(String, &'a ValueSpec)>;
+
+impl<'a> Data<'a> {
+    fn of(spec: &'a ModelSpec, name: &str, body: &'a BodySpec) -> Option<Data<'a>> {
+        let kind = body.kind?;
+        if !matches!(
+            kind,
+            BodyKind::Rigid | BodyKind::Flexible | BodyKind::Wheel | BodyKind::Slosh
+        ) {
+            return None;
+        }
+        let parent = spec
+            .joints
+            .values()
+            .find_map(|j| {
+                super::validate::split_point(&j.child)
+                    .filter(|(b, _)| *b == name)
+                    .map(|(_, p)| p)
+            })
+            .or((spec.base.body == name).then_some(spec.base.point.as_str()));
+        Some(Data {
+            kind,
+            body,
+            key: format!("bodies.{name}"),
+            parent: (kind == BodyKind::Flexible).then_some(parent).flatten(),
+        })
+    }
+
+    /// A scalar field with its key.
+    fn scalar(&self, field: &str) -> Keyed<'a> {
+        let b = self.body;
+        let v = match field {
+            "mass" => &b.mass,
+            "axial_inertia" => &b.axial_inertia,
+            "radial_inertia" => &b.radial_inertia,
+            "omega" => &b.omega,
+            _ => &None,
+        };
+        v.iter()
+            .map(|v| (format!("{}.{field}", self.key), v))
+            .collect()
+    }
+
+    /// The inertia entries (row-major) with their keys; none unless 3x3
+    /// (validation reports the size).
+    fn inertia(&self) -> Keyed<'a> {
+        let mut out = Vec::new();
+        let rows = self.body.inertia.iter().flatten();
+        if rows.clone().count() != 3 || rows.clone().any(|r| r.len() != 3) {
+            return out;
+        }
+        for (i, row) in self.body.inertia.iter().flatten().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                out.push((format!("{}.inertia[{i}][{j}]", self.key), v));
+            }
+        }
+        out
+    }
+
+    /// A vector field (`com`, a point, a participation row) with its keys.
+    fn vector(&self, key: String, v: Option<&'a Vec<ValueSpec>>) -> Keyed<'a> {
+        v.into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, x)| (format!("{key}[{i}]"), x))
+            .collect()
+    }
+
+    fn com(&self) -> Keyed<'a> {
+        self.vector(format!("{}.com", self.key), self.body.com.as_ref())
+    }
+
+    fn parent_point(&self) -> Keyed<'a> {
+        match self.parent {
+            Some(p) => self.vector(format!("{}.points.{p}", self.key), self.body.points.get(p)),
+            None => Vec::new(),
+        }
+    }
+
+    /// The participation rows of a flexible body, each with its keys.
+    fn participation(&self) -> Vec<Keyed<'a>> {
+        let Some(ModesSpec::List(modes)) = &self.body.modes else {
+            return Vec::new();
+        };
+        modes
+            .iter()
+            .enumerate()
+            .map(|(m, mode)| {
+                let key = format!("{}.modes[{m}].participation", self.key);
+                self.vector(key, Some(&mode.participation))
+            })
+            .collect()
+    }
+
+    /// Every value this body's checks read, with its key.
+    fn all_values(&self) -> Keyed<'a> {
+        let mut all = Vec::new();
+        for field in ["mass", "axial_inertia", "radial_inertia", "omega"] {
+            all.extend(self.scalar(field));
+        }
+        if matches!(self.kind, BodyKind::Rigid | BodyKind::Flexible) {
+            all.extend(self.inertia());
+            all.extend(self.com());
+        }
+        if self.kind == BodyKind::Flexible {
+            all.extend(self.parent_point());
+            all.extend(self.participation().into_iter().flatten());
+        }
+        all
+    }
+
+    /// The checks of the body (the `what` of their issues), each with the
+    /// values it reads: the corners of each check are those of the
+    /// parameters its own data depend on.
+    fn groups(&self) -> Vec<(&'static [&'static str], Keyed<'a>)> {
+        let mass: (&'static [&'static str], Keyed<'a>) = (&["mass"], self.scalar("mass"));
+        match self.kind {
+            BodyKind::Wheel => {
+                let mut inertias = self.scalar("axial_inertia");
+                inertias.extend(self.scalar("radial_inertia"));
+                vec![mass, (&["axial", "radial", "triangle"], inertias)]
+            }
+            BodyKind::Slosh => vec![mass, (&["omega"], self.scalar("omega"))],
+            BodyKind::Flexible => vec![
+                mass,
+                (&["inertia", "triangle"], self.inertia()),
+                (&["residual"], self.all_values()),
+            ],
+            _ => vec![mass, (&["inertia", "triangle"], self.inertia())],
+        }
+    }
+
+    /// The nominal, then for each check the corners of the box of the
+    /// parameters it depends on (all of them up to [`MAX_CORNER_PARAMS`]
+    /// parameters, else [`SAMPLES`] seeded at random).
+    fn check(&self, scope: &Scope, f: &mut Findings) {
+        // Data that cannot be read are reported by validation already.
+        if self
+            .all_values()
+            .iter()
+            .any(|(k, v)| scope.value(v, k).is_err())
+        {
+            return;
+        }
+        let nominal = match self.issues(scope, &[]) {
+            Ok(issues) => issues,
+            Err(e) => return f.push(e),
+        };
+        let mut reported: Vec<&'static str> = Vec::new();
+        for issue in nominal {
+            reported.push(issue.what);
+            f.push(scope.error(&issue.key, issue.reason));
+        }
+        for (whats, values) in self.groups() {
+            if whats.iter().any(|w| reported.contains(w)) {
+                continue;
+            }
+            let params: Vec<&Parameter> = scope
+                .parameters()
+                .filter(|p| {
+                    values
+                        .iter()
+                        .any(|(_, v)| scope.params_of(v).iter().any(|q| q.name() == p.name()))
+                })
+                .collect();
+            if params.is_empty() {
+                continue;
+            }
+            if let Err(e) = self.check_corners(scope, f, whats, &params) {
+                f.push(e);
+            }
+        }
+    }
+
+    fn check_corners(
+        &self,
+        scope: &Scope,
+        f: &mut Findings,
+        whats: &[&'static str],
+        params: &[&Parameter],
+    ) -> Result<()> {
+        let k = params.len();
+        // Each corner: for every parameter, its upper bound (true) or lower.
+        let corners: Vec<Vec<bool>> = if k <= MAX_CORNER_PARAMS {
+            (0..1usize << k)
+                .map(|bits| (0..k).map(|i| bits >> i & 1 == 1).collect())
+                .collect()
+        } else {
+            let mut rng = StdRng::seed_from_u64(0x5d7_b0c5);
+            (0..SAMPLES)
+                .map(|_| (0..k).map(|_| rng.gen::<bool>()).collect())
+                .collect()
+        };
+        // The first corner where the triangle inequality breaks, and how many.
+        let mut warned: Option<(String, usize)> = None;
+        for corner in &corners {
+            let at: Vec<(&str, f64)> = params
+                .iter()
+                .zip(corner)
+                .map(|(p, &upper)| (p.name(), if upper { p.hi() } else { p.lo() }))
+                .collect();
+            let place = format!("at the corner {} of the parameter box", describe(&at));
+            for issue in self.issues(scope, &at)? {
+                if !whats.contains(&issue.what) {
+                    continue;
+                }
+                if !issue.triangle {
+                    f.push(scope.error(
+                        &issue.key,
+                        format!("{place}, {} (the model is singular there)", issue.reason),
+                    ));
+                    return Ok(());
+                }
+                match &mut warned {
+                    Some((_, n)) => *n += 1,
+                    None => warned = Some((format!("{}: {place}, {}", issue.key, issue.reason), 1)),
+                }
+            }
+        }
+        if let Some((text, n)) = warned {
+            f.warnings.push(format!(
+                "{text} ({n} of {} corners; the nominal keeps it)",
+                corners.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// What is wrong with the body's data at `at`.
+    fn issues(&self, scope: &Scope, at: &Point) -> Result<Vec<Issue>> {
+        let value = |field: &str| -> Result<Option<f64>> {
+            self.scalar(field)
+                .first()
+                .map(|(k, v)| scope.value_at(v, k, at))
+                .transpose()
+        };
+        let mut out = Vec::new();
+        let mut issue = |field: &str, what, reason: String, triangle| {
+            out.push(Issue {
+                key: format!("{}.{field}", self.key),
+                what,
+                reason,
+                triangle,
+            })
+        };
+        match self.kind {
+            BodyKind::Wheel => {
+                let (m, axial, radial) = (
+                    value("mass")?,
+                    value("axial_inertia")?,
+                    value("radial_inertia")?,
+                );
+                if let Some(m) = m.filter(|m| *m < 0.0) {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the wheel mass {m} is negative"),
+                        false,
+                    );
+                }
+                if let Some(r) = radial.filter(|r| *r < 0.0) {
+                    issue(
+                        "radial_inertia",
+                        "radial",
+                        format!("the radial inertia {r} is negative"),
+                        false,
+                    );
+                }
+                match (axial, radial) {
+                    (Some(a), _) if a <= 0.0 => issue(
+                        "axial_inertia",
+                        "axial",
+                        format!("the axial inertia {a} is not positive"),
+                        false,
+                    ),
+                    // A momentum device (radial inertia 0, counted in its
+                    // parent) has no inertia ellipsoid to check.
+                    (Some(a), Some(r)) if r > 0.0 && a > 2.0 * r * (1.0 + TRIANGLE_TOL) => issue(
+                        "axial_inertia",
+                        "triangle",
+                        format!("the axial inertia {a} exceeds twice the radial inertia {r} (the triangle inequality; a thin disc is the limit)"),
+                        true,
+                    ),
+                    _ => {}
+                }
+            }
+            BodyKind::Slosh => {
+                if let Some(m) = value("mass")?.filter(|m| *m <= 0.0) {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the sloshing mass {m} is not positive"),
+                        false,
+                    );
+                }
+                if let Some(w) = value("omega")?.filter(|w| *w <= 0.0) {
+                    issue(
+                        "omega",
+                        "omega",
+                        format!("the sloshing frequency {w} is not positive"),
+                        false,
+                    );
+                }
+            }
+            _ => {
+                let Some(m) = value("mass")? else {
+                    return Ok(out);
+                };
+                if m <= 0.0 {
+                    issue(
+                        "mass",
+                        "mass",
+                        format!("the mass {m} is not positive"),
+                        false,
+                    );
+                }
+                let Some(j) = matrix3(scope, at, &self.inertia())? else {
+                    return Ok(out);
+                };
+                let moments = principal_moments(&j);
+                let definite = matches!(moments, Ok(p) if p[0] > 0.0);
+                match moments {
+                    Err(reason) => issue("inertia", "inertia", reason, false),
+                    Ok(p) if p[0] <= 0.0 => issue(
+                        "inertia",
+                        "inertia",
+                        format!("the inertia is not positive definite (principal moments {})", list(&p)),
+                        false,
+                    ),
+                    Ok(p) if p[0] + p[1] < p[2] * (1.0 - TRIANGLE_TOL) => issue(
+                        "inertia",
+                        "triangle",
+                        format!("the principal moments {} violate the triangle inequality I1 + I2 >= I3", list(&p)),
+                        true,
+                    ),
+                    Ok(_) => {}
+                }
+                // The residual mass of a singular body says nothing more.
+                if m > 0.0 && definite {
+                    if let Some(reason) = self.residual_issue(scope, at, m, &j)? {
+                        issue("modes", "residual", reason, false);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The residual mass `D_P - L^T L` of a flexible body, which must be
+    /// positive semi-definite: the mass left at high frequency, when every
+    /// mode lags behind.
+    fn residual_issue(
+        &self,
+        scope: &Scope,
+        at: &Point,
+        m: f64,
+        j: &Matrix3<f64>,
+    ) -> Result<Option<String>> {
+        let rows = self.participation();
+        let (Some(com), Some(p), false) = (
+            vector3(scope, at, &self.com())?,
+            vector3(scope, at, &self.parent_point())?,
+            rows.is_empty(),
+        ) else {
+            return Ok(None);
+        };
+        let d_p = rigid_model(m, j, &(p - com));
+        let mut ltl = Matrix6::zeros();
+        for row in &rows {
+            if row.len() != 6 {
+                return Ok(None);
+            }
+            let mut l = nalgebra::RowVector6::zeros();
+            for (i, (k, v)) in row.iter().enumerate() {
+                l[i] = scope.value_at(v, k, at)?;
+            }
+            ltl += l.transpose() * l;
+        }
+        let residual = d_p - ltl;
+        let (Some(scale), Some(smallest)) = (
+            symmetric_eigenvalues(&d_p).map(|e| e.iter().fold(0.0f64, |s, x| s.max(x.abs()))),
+            symmetric_eigenvalues(&(0.5 * (residual + residual.transpose())))
+                .map(|e| e.iter().fold(f64::INFINITY, |s, x| s.min(*x))),
+        ) else {
+            return Ok(Some(
+                "the residual mass D_P - L^T L has no eigenvalues (not finite?)".into(),
+            ));
+        };
+        Ok((smallest < -RESIDUAL_TOL * scale).then(|| {
+            format!(
+                "the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units; the modes carry more mass than the body)",
+                short(smallest)
+            )
+        }))
+    }
+}
+
+/// A 3-vector of keyed values at `at` (`None` unless there are 3).
+fn vector3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Vector3<f64>>> {
+    if v.len() != 3 {
+        return Ok(None);
+    }
+    let mut x = Vector3::zeros();
+    for (i, (k, e)) in v.iter().enumerate() {
+        x[i] = scope.value_at(e, k, at)?;
+    }
+    Ok(Some(x))
+}
+
+/// A 3x3 matrix of keyed values (row-major) at `at` (`None` unless there are 9).
+fn matrix3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Matrix3<f64>>> {
+    if v.len() != 9 {
+        return Ok(None);
+    }
+    let mut m = Matrix3::zeros();
+    for (i, (k, e)) in v.iter().enumerate() {
+        m[(i / 3, i % 3)] = scope.value_at(e, k, at)?;
+    }
+    Ok(Some(m))
+}
+
+/// Eigenvalues of a symmetric 6x6 matrix (the bounded kernel of
+/// [`crate::linalg`]); `None` if it has non-finite entries or the
+/// iteration fails.
+fn symmetric_eigenvalues(m: &Matrix6<f64>) -> Option<Vec<f64>> {
+    let m = nalgebra::DMatrix::from_column_slice(6, 6, m.as_slice());
+    crate::linalg::symmetric_eigenvalues(&m, "residual mass").ok()
+}
+
+/// The principal moments, ascending, of a symmetric inertia (kg m^2).
+fn principal_moments(j: &Matrix3<f64>) -> std::result::Result<[f64; 3], String> {
+    if j.iter().any(|x| !x.is_finite()) {
+        return Err("the inertia has non-finite entries".into());
+    }
+    let scale = j.norm().max(f64::MIN_POSITIVE);
+    if (j - j.transpose()).norm() > 1e-9 * scale {
+        return Err(format!("the inertia is not symmetric: {j:?}"));
+    }
+    let sym = 0.5 * (j + j.transpose());
+    let e = crate::linalg::symmetric_eigenvalues(
+        &nalgebra::DMatrix::from_column_slice(3, 3, sym.as_slice()),
+        "principal moments of the inertia",
+    )
+    .map_err(|e| e.to_string())?;
+    let mut m = [e[0], e[1], e[2]];
+    m.sort_by(f64::total_cmp);
+    Ok(m)
+}
+
+/// `x` to at most 7 significant digits, as Rust prints it (`-614.1176`, `1e-9`).
+fn short(x: f64) -> String {
+    format!("{x:.6e}").parse::<f64>().unwrap_or(x).to_string()
+}
+
+/// `[32, 60, 96]` with at most 7 significant digits.
+fn list(x: &[f64]) -> String {
+    let parts: Vec<String> = x.iter().map(|v| short(*v)).collect();
+    format!("[{}]", parts.join(", "))
+}
