@@ -77,8 +77,20 @@ impl Parameter {
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(err(format!("range [{lo}, {hi}] is not finite")));
         }
-        if lo >= hi {
-            return Err(err(format!("range [{lo}, {hi}] is empty or has zero width (a zero nominal with a percentage range has no width; use a constant or plus_minus)")));
+        if lo > hi {
+            return Err(err(format!(
+                "range [{lo}, {hi}] is reversed: give the lower bound first"
+            )));
+        }
+        if lo == hi {
+            // Only a percentage of a zero nominal gets here by a rule the
+            // user may not see; an interval of zero width is plain.
+            let hint = if matches!(range, Range::Percent(_)) {
+                " (a percentage of a zero nominal has no width: use plus_minus, or a constant)"
+            } else {
+                " (a parameter needs a range of nonzero width: use a constant instead)"
+            };
+            return Err(err(format!("range [{lo}, {hi}] has zero width{hint}")));
         }
         if nominal < lo || nominal > hi {
             return Err(err(format!(
@@ -206,6 +218,25 @@ mod tests {
     fn inadmissible_definitions_are_errors() {
         assert!(Parameter::new("m", 5.0, Range::Interval(6.0, 7.0)).is_err());
         assert!(Parameter::new("m", 0.0, Range::Percent(10.0)).is_err());
+        // A reversed interval says so, with no word about percentages.
+        let reversed = Parameter::new("m", 1.0, Range::Interval(2.0, 0.0))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            reversed,
+            "parameter `m`: range [2, 0] is reversed: give the lower bound first"
+        );
+        let zero = Parameter::new("m", 0.0, Range::Percent(10.0))
+            .unwrap_err()
+            .to_string();
+        assert!(zero.contains("a percentage of a zero nominal"), "{zero}");
+        let flat = Parameter::new("m", 1.0, Range::Interval(1.0, 1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            flat.contains("zero width") && !flat.contains("percent"),
+            "{flat}"
+        );
         assert!(Parameter::new("m", f64::NAN, Range::PlusMinus(1.0)).is_err());
         assert!(Parameter::new("", 1.0, Range::PlusMinus(1.0)).is_err());
         let m = Parameter::new("m", 1.0, Range::PlusMinus(0.1)).unwrap();
