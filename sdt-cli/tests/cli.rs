@@ -323,11 +323,18 @@ fn errors_are_one_line_with_the_place_and_the_status() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "case {key}: {stderr}");
         assert!(out.stdout.is_empty(), "nothing on stdout on error");
-        assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+        // The first error is the one the case makes; a change that hits
+        // both arrays (`mass = -18`) gives one line per array.
         assert!(
             stderr.starts_with(&format!("error: {}: {key}", path.display())),
             "case {key}: {stderr}"
         );
+        for line in stderr.lines() {
+            assert!(
+                line.starts_with(&format!("error: {}: ", path.display())),
+                "case {key}: {stderr}"
+            );
+        }
     }
     let m = models_dir().join("sc_two_arrays.toml");
     let m = m.to_str().unwrap();

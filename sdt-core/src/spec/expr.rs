@@ -580,7 +580,7 @@ mod tests {
             }
             let text = format!(
                 r#"
-name = "long"
+name = "long_expressions"
 [constants]
 c = "{chain}"
 [params.m]
