@@ -210,6 +210,35 @@ fn mutate_tree(doc: &mut Value, rng: &mut StdRng) {
     }
 }
 
+/// A mild mutation: one number scaled by a factor in [0.5, 2], so that
+/// most such models stay valid and the runs reach the assembly and the
+/// analyses, not only the validation.
+fn mutate_mildly(doc: &mut Value, rng: &mut StdRng) {
+    let mut all = Vec::new();
+    paths(doc, &mut Vec::new(), &mut all);
+    let numbers: Vec<&Vec<Step>> = all
+        .iter()
+        .filter(|p| {
+            let mut copy = doc.clone();
+            matches!(at(&mut copy, p), Some(Value::Float(_) | Value::Integer(_)))
+        })
+        .collect();
+    if numbers.is_empty() {
+        return;
+    }
+    let path = numbers[rng.gen_range(0..numbers.len())].clone();
+    let factor = rng.gen_range(0.5..2.0);
+    match at(doc, &path) {
+        Some(Value::Float(x)) => *x *= factor,
+        Some(v @ Value::Integer(_)) => {
+            if let Value::Integer(k) = *v {
+                *v = Value::Float(k as f64 * factor);
+            }
+        }
+        _ => {}
+    }
+}
+
 /// One textual mutation (what a tree cannot express).
 fn mutate_text(text: &str, rng: &mut StdRng) -> Vec<u8> {
     let lines: Vec<&str> = text.lines().collect();
@@ -290,6 +319,12 @@ fn mutated_files(dir: &Path) -> Vec<PathBuf> {
         let stem = source.file_stem().unwrap().to_string_lossy();
         let (bytes, ext) = if rng.gen_bool(0.25) {
             (mutate_text(&text, &mut rng), "toml")
+        } else if rng.gen_bool(0.3) && !["chaser_arm", "sc_ten_mode_arrays"].contains(&&*stem) {
+            // (The two largest models, valid, cost seconds per command in
+            // the unoptimised test build: they get the fatal mutations only.)
+            let mut doc = doc.clone();
+            mutate_mildly(&mut doc, &mut rng);
+            (toml::to_string(&doc).unwrap().into_bytes(), "toml")
         } else {
             let mut doc = doc.clone();
             for _ in 0..rng.gen_range(1..4) {
@@ -389,6 +424,8 @@ struct Pool {
     done: Arc<AtomicUsize>,
     /// Runs that ended with exit 0, 1 and 2.
     statuses: Arc<[AtomicUsize; 3]>,
+    /// The slowest runs: seconds and the command line.
+    slowest: Arc<Mutex<Vec<(f64, String)>>>,
 }
 
 impl Pool {
@@ -398,13 +435,14 @@ impl Pool {
             slots.push(None);
             slots.len() - 1
         };
-        let (jobs, next, slots, failures, done, statuses) = (
+        let (jobs, next, slots, failures, done, statuses, slowest) = (
             self.jobs.clone(),
             self.next.clone(),
             self.slots.clone(),
             self.failures.clone(),
             self.done.clone(),
             self.statuses.clone(),
+            self.slowest.clone(),
         );
         // The binary's main thread has 8 MiB of stack; so do the workers.
         std::thread::Builder::new()
@@ -418,7 +456,14 @@ impl Pool {
                 let args: Vec<String> = std::iter::once("sdt".to_string())
                     .chain(job.args.clone())
                     .collect();
+                let t0 = Instant::now();
                 let outcome = std::panic::catch_unwind(|| sdt_cli::run(args));
+                {
+                    let mut slowest = slowest.lock().unwrap();
+                    slowest.push((t0.elapsed().as_secs_f64(), job.args.join(" ")));
+                    slowest.sort_by(|a, b| b.0.total_cmp(&a.0));
+                    slowest.truncate(5);
+                }
                 if let Ok(r) = &outcome {
                     if let Some(n) = statuses.get(usize::from(r.status)) {
                         n.fetch_add(1, Ordering::SeqCst);
@@ -476,6 +521,7 @@ fn mutated_models_through_every_command() {
         failures: Arc::new(Mutex::new(Vec::new())),
         done: Arc::new(AtomicUsize::new(0)),
         statuses: Arc::new(std::array::from_fn(|_| AtomicUsize::new(0))),
+        slowest: Arc::new(Mutex::new(Vec::new())),
     };
     let workers = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
@@ -530,6 +576,9 @@ fn mutated_models_through_every_command() {
         numerical.load(Ordering::SeqCst),
         input.load(Ordering::SeqCst)
     );
+    for (t, run) in pool.slowest.lock().unwrap().iter() {
+        eprintln!("  {t:.2} s: sdt {run}");
+    }
 
     // A sample through the binary, killed after the time limit.
     for _ in 0..BINARY_RUNS {
