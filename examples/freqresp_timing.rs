@@ -38,7 +38,7 @@ use std::time::Instant;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
-use sdt::generated::{Model, StateSpace as Fixed, OK};
+use sdt::generated::{Model, StateSpace as Fixed};
 use sdt::linsys::FrequencyEvaluator;
 use sdt::StateSpace;
 use serde_json::{json, Value};
@@ -134,7 +134,7 @@ fn time_model<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
             ));
         }
         let p = M::params_from_slice(&values);
-        if M::status(&p) != OK {
+        if !M::status(&p).is_ok() {
             return Err(format!(
                 "{}: {values:?} is outside the parameter ranges",
                 M::NAME
@@ -146,7 +146,8 @@ fn time_model<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
         let t_generated = best_of(repeat, || {
             let status = M::freq_response_many(black_box(&p), &w, &mut generated);
             black_box(&generated);
-            (status == OK)
+            status
+                .is_ok()
                 .then_some(())
                 .ok_or(format!("freq_response_many: status {status}"))
         })?;
@@ -155,7 +156,7 @@ fn time_model<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
         let mut ss = Fixed::<NX, NU, NY>::zeroed();
         let t_eval = best_of(repeat, || {
             for _ in 0..eval_repeat {
-                M::eval_into(black_box(&p), &mut ss);
+                black_box(M::eval_into(black_box(&p), &mut ss));
                 black_box(&ss);
             }
             Ok(())
@@ -190,7 +191,10 @@ fn time_model<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
             Ok(())
         })? / (eval_repeat / 100).max(1) as f64;
 
-        M::eval_into(&p, &mut ss);
+        let status = M::eval_into(&p, &mut ss);
+        if !status.is_ok() {
+            return Err(format!("eval_into: status {status}"));
+        }
         let (g_re, g_im) = parts(
             generated
                 .iter()

@@ -11,7 +11,7 @@ mod sc_two_arrays {
 }
 
 use sc_two_arrays::{Params, ScTwoArrays};
-use sdt::generated::{Model, OK};
+use sdt::generated::Model;
 
 const NX: usize = 16;
 const NU: usize = 8;
@@ -29,9 +29,9 @@ fn main() {
         // The arrays turn at 0.01 rad/s (one revolution per orbit would be ~1e-3).
         let pi = std::f64::consts::PI;
         p.theta = (0.2 + 0.01 * t + pi).rem_euclid(2.0 * pi) - pi;
-        let model = ScTwoArrays::discretize(&p, DT);
-        let status = ScTwoArrays::status(&p);
-        assert_eq!(status, OK, "theta = {} is inside its range", p.theta);
+        let (model, status) = ScTwoArrays::discretize(&p, DT);
+        // Inside the range of theta, finite and well-conditioned: nothing set.
+        assert!(status.is_ok(), "theta = {}: {status}", p.theta);
         // A 10 N m thruster torque about x on the hub during the first second.
         let mut u = [0.0f64; NU];
         u[3] = if t < 1.0 { 10.0 } else { 0.0 };

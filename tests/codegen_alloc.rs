@@ -50,7 +50,7 @@ fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
 #[test]
 fn generated_code_does_not_allocate() {
     use sc_two_arrays::{Params, ScTwoArrays};
-    use sdt::generated::{Complex64, Model};
+    use sdt::generated::{Complex64, Model, Status};
     let p = Params {
         theta: 0.7,
         m_hub: 900.0,
@@ -58,11 +58,11 @@ fn generated_code_does_not_allocate() {
     // The counter works.
     let (n, v) = allocations(|| vec![1u8; 10]);
     assert_eq!((n, v.len()), (1, 10));
-    let (n, ss) = allocations(|| ScTwoArrays::eval(&p));
-    assert_eq!(n, 0);
+    let (n, (ss, status)) = allocations(|| ScTwoArrays::eval(&p));
+    assert_eq!((n, status), (0, Status::OK));
     assert!(ss.a[0].iter().all(|x| x.is_finite()));
-    let (n, g) = allocations(|| ScTwoArrays::freq_response(&p, 1.3));
-    assert_eq!(n, 0);
+    let (n, (g, status)) = allocations(|| ScTwoArrays::freq_response(&p, 1.3));
+    assert_eq!((n, status), (0, Status::OK));
     assert!(g[0][0].re.is_finite());
     // A few frequencies (Hessenberg form) and many (block-diagonal form).
     let w: [f64; 40] = core::array::from_fn(|k| 0.1 * 1.2f64.powi(k as i32));
@@ -71,24 +71,24 @@ fn generated_code_does_not_allocate() {
     for k in [3, 40] {
         let (n, status) =
             allocations(|| ScTwoArrays::freq_response_many(&p, &w[..k], &mut out[..k]));
-        assert_eq!((n, status), (0, 0));
+        assert_eq!((n, status), (0, Status::OK));
     }
-    let (n, _) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
-    assert_eq!(n, 0);
+    let (n, (_, status)) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
+    assert_eq!((n, status), (0, Status::OK));
     // The 44-state spacecraft.
     use sc_ten_mode_arrays::ScTenModeArrays;
     let p = sc_ten_mode_arrays::Params {
         theta: -1.2,
         m_hub: 1100.0,
     };
-    let (n, ss) = allocations(|| ScTenModeArrays::eval(&p));
-    assert_eq!(n, 0);
+    let (n, (ss, status)) = allocations(|| ScTenModeArrays::eval(&p));
+    assert_eq!((n, status), (0, Status::OK));
     assert!(ss.a[43].iter().all(|x| x.is_finite()));
     let (n, status) = allocations(|| ScTenModeArrays::freq_response_many(&p, &w, &mut out));
-    assert_eq!((n, status), (0, 0));
-    let (n, _) = allocations(|| ScTenModeArrays::discretize(&p, 0.01));
-    assert_eq!(n, 0);
+    assert_eq!((n, status), (0, Status::OK));
+    let (n, (_, status)) = allocations(|| ScTenModeArrays::discretize(&p, 0.01));
+    assert_eq!((n, status), (0, Status::OK));
     let q = chaser_arm::Params::nominal();
-    let (n, _) = allocations(|| chaser_arm::ChaserArm::eval(&q));
-    assert_eq!(n, 0);
+    let (n, (_, status)) = allocations(|| chaser_arm::ChaserArm::eval(&q));
+    assert_eq!((n, status), (0, Status::OK));
 }

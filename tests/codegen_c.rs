@@ -1,6 +1,7 @@
 //! The checked-in generated C (`generated/c/`) of every bundled model:
-//! `NAME.c` builds with `gcc -std=c99 -Wall -Wextra -Werror -pedantic -c`,
-//! and a small C program printing (`%.17g`) `NAME_eval`,
+//! `NAME.c` builds with `-std=c99 -Wall -Wextra -Werror -pedantic -c` at
+//! `-O0` and `-O2`, with gcc and (when on `PATH`) clang, and a small C
+//! program (built with gcc at `-O2`) printing (`%.17g`) `NAME_eval`,
 //! `NAME_freqresp_many` (block-diagonal form from 16 frequencies on,
 //! Hessenberg form below), `NAME_freqresp` and `NAME_discretize` at random
 //! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
@@ -13,54 +14,21 @@
 mod common;
 
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
+use common::cc::{build_everywhere, gcc_available, run_harness};
 use common::{fixed, in_random_basis, log_frequencies, mode};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::assembly;
-use sdt::generated::{FreqResponse, BLOCK_DIAGONAL_FROM, OK};
+use sdt::generated::{FreqResponse, Status, BLOCK_DIAGONAL_FROM};
 use sdt::linsys::logspace;
 use sdt::StateSpace;
 
-const FLAGS: [&str; 5] = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"];
-
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn gcc_available() -> bool {
-    Command::new("gcc").arg("--version").output().is_ok()
-}
-
-fn gcc(dir: &Path, args: &[&str]) {
-    let out = Command::new("gcc")
-        .current_dir(dir)
-        .args(FLAGS)
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "gcc {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-/// Builds `main` (the harness) against `NAME.c` in `dir`, runs it and
-/// returns the numbers it printed, one per line.
-fn run_harness(dir: &Path, name: &str, main: &str) -> Vec<f64> {
-    std::fs::write(dir.join("main.c"), main).unwrap();
-    gcc(dir, &["-o", "main", "main.c", &format!("{name}.c"), "-lm"]);
-    let out = Command::new(dir.join("main")).output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    text.lines()
-        .map(|l| l.trim().parse::<f64>().unwrap())
-        .collect()
 }
 
 fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
@@ -185,8 +153,8 @@ fn check(name: &str) -> Worst {
         )
         .unwrap();
     }
-    // The contract's build line, on its own.
-    gcc(&dir, &["-c", &format!("{name}.c")]);
+    // The contract's build line, on its own, with every compiler at -O0 and -O2.
+    build_everywhere(&dir, name);
 
     let mut rng = StdRng::seed_from_u64(11);
     let points: Vec<Vec<f64>> = (0..5)
@@ -309,14 +277,15 @@ fn generated_c_builds_and_agrees_with_the_runtime() {
         eprintln!("gcc not found: the C build-and-compare test is skipped");
         return;
     }
-    for name in [
-        "sc_two_arrays",
-        "sc_ten_mode_arrays",
-        "wheel_platform",
-        "chaser_arm",
-        "four_bar",
-        "four_bar_free",
-    ] {
+    let mut names: Vec<String> = std::fs::read_dir(root().join("examples/models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 6, "bundled models: {names:?}");
+    for name in &names {
         let worst = check(name);
         eprintln!("{name}: largest relative error of the frequency responses {worst:?}");
     }
@@ -348,8 +317,7 @@ fn check_constant<const N: usize, const U: usize, const Y: usize>(
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
     std::fs::write(dir.join(format!("{name}.c")), c).unwrap();
-    gcc(&dir, &["-c", &format!("{name}.c")]);
-    gcc(&dir, &["-O2", "-c", &format!("{name}.c")]);
+    build_everywhere(&dir, name);
     let list = |w: &[f64]| {
         w.iter()
             .map(|x| format!("{x:e}"))
@@ -390,7 +358,7 @@ fn check_constant<const N: usize, const U: usize, const Y: usize>(
     ] {
         let mut out = [[Complex64::new(0.0, 0.0); U]; Y];
         for (&wk, g) in list.iter().zip(got) {
-            assert_eq!(prepared.eval(wk, &mut out), OK);
+            assert_eq!(prepared.eval(wk, &mut out), Status::OK);
             let rust = DMatrix::from_fn(Y, U, |i, j| out[i][j]);
             let e = crel(g, &rust);
             assert!(e <= 1e-10, "{name}: C against Rust at w = {wk}: {e:e}");

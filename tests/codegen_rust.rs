@@ -39,7 +39,7 @@ use num_complex::Complex64;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::assembly::{self, Model as Assembled};
-use sdt::generated::{Model, StateSpace, OK, OUT_OF_RANGE};
+use sdt::generated::{Model, StateSpace, Status};
 use sdt::linsys::logspace;
 
 fn load(name: &str) -> Assembled {
@@ -114,7 +114,11 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
             .collect();
         let sys = lft.eval(&pairs).unwrap();
         let mut ss = StateSpace::zeroed();
-        assert_eq!(M::eval_into(&p, &mut ss), OK, "{name} at {values:?}");
+        assert_eq!(
+            M::eval_into(&p, &mut ss),
+            Status::OK,
+            "{name} at {values:?}"
+        );
         let errs = [
             rel(&dm(&ss.a), sys.a()),
             rel(&dm(&ss.b), sys.b()),
@@ -125,14 +129,16 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
             errs.iter().all(|&e| e <= 1e-12),
             "{name} at {values:?}: {errs:?}"
         );
-        assert_eq!(M::eval(&p), ss);
+        assert_eq!(M::eval(&p), (ss, Status::OK));
 
         let reference = sys.freqresp(&w).unwrap();
         let mut many = vec![[[Complex64::new(0.0, 0.0); NU]; NY]; w.len()];
-        assert_eq!(M::freq_response_many(&p, &w, &mut many), OK);
+        assert_eq!(M::freq_response_many(&p, &w, &mut many), Status::OK);
         for (i, (&wi, g)) in w.iter().zip(&reference.response).enumerate() {
             // One frequency: Hessenberg form; many: block-diagonal form.
-            for (path, resp) in [("one", M::freq_response(&p, wi)), ("many", many[i])] {
+            let (one, status) = M::freq_response(&p, wi);
+            assert_eq!(status, Status::OK, "{name} at w = {wi}");
+            for (path, resp) in [("one", one), ("many", many[i])] {
                 let rows: Vec<Vec<Complex64>> = resp.iter().map(|r| r.to_vec()).collect();
                 let e = crel(&rows, g);
                 assert!(e <= 1e-10, "{name} ({path}) at {values:?}, w = {wi}: {e:e}");
@@ -140,7 +146,8 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
         }
 
         for dt in [1e-3, 0.1, 2.0] {
-            let zoh = M::discretize(&p, dt);
+            let (zoh, status) = M::discretize(&p, dt);
+            assert_eq!(status, Status::OK, "{name} dt = {dt}");
             let (n, m) = (NX, NU);
             let mut aug = DMatrix::zeros(n + m, n + m);
             aug.view_mut((0, 0), (n, n)).copy_from(&(sys.a() * dt));
@@ -161,14 +168,14 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
     if let Some(first) = model.parameters.first() {
         outside[0] = first.hi() + 0.5 * (first.hi() - first.lo()).min(1.0);
         let p = M::params_from_slice(&outside);
-        assert_eq!(M::status(&p), OUT_OF_RANGE);
+        assert_eq!(M::status(&p), Status::OUT_OF_RANGE);
         let mut ss = StateSpace::zeroed();
-        assert_eq!(M::eval_into(&p, &mut ss), OUT_OF_RANGE);
+        assert_eq!(M::eval_into(&p, &mut ss), Status::OUT_OF_RANGE);
         let mut nan = nominal.clone();
         nan[0] = f64::NAN;
-        assert_eq!(M::status(&M::params_from_slice(&nan)), OUT_OF_RANGE);
+        assert_eq!(M::status(&M::params_from_slice(&nan)), Status::OUT_OF_RANGE);
     }
-    assert_eq!(M::status(&M::nominal()), OK);
+    assert_eq!(M::status(&M::nominal()), Status::OK);
 }
 
 #[test]

@@ -11,7 +11,7 @@ mod common;
 use common::{dense_response, fixed, in_random_basis, log_frequencies, mode, rel_err_c, rng};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
-use sdt::generated::{FreqResponse, StateSpace as Fixed, OK, SINGULAR};
+use sdt::generated::{FreqResponse, StateSpace as Fixed, Status};
 use sdt::StateSpace;
 
 /// Relative error allowed at every frequency (Frobenius norm of the error
@@ -32,7 +32,7 @@ fn worst<const N: usize, const U: usize, const Y: usize>(
     for &wk in w {
         let reference = dense_response(sys, wk);
         for prepared in [&mut modal, &mut hess] {
-            assert_eq!(prepared.eval(wk, &mut out), OK, "w = {wk}");
+            assert_eq!(prepared.eval(wk, &mut out), Status::OK, "w = {wk}");
             let g = DMatrix::from_fn(Y, U, |i, j| out[i][j]);
             worst = worst.max(rel_err_c(&g, &reference));
         }
@@ -100,10 +100,24 @@ fn pole_on_the_axis_is_reported() {
     let sys = in_random_basis(9, &[mode(3.0, 0.0), mode(7.0, 0.02)], 2, 2);
     let f = fixed::<4, 2, 2>(&sys);
     let mut out = [[Complex64::new(0.0, 0.0); 2]; 2];
-    assert_eq!(FreqResponse::new(&f).eval(3.0, &mut out), SINGULAR);
-    assert_eq!(FreqResponse::hessenberg(&f).eval(3.0, &mut out), SINGULAR);
-    assert_eq!(FreqResponse::new(&f).eval(f64::NAN, &mut out), SINGULAR);
-    assert_eq!(FreqResponse::new(&f).eval(2.0, &mut out), OK);
+    // j w at the undamped pole: the pivot is numerically zero (the response
+    // may still be finite, rounding keeps it off the pole).
+    assert!(FreqResponse::new(&f)
+        .eval(3.0, &mut out)
+        .contains(Status::SINGULAR));
+    assert!(FreqResponse::hessenberg(&f)
+        .eval(3.0, &mut out)
+        .contains(Status::SINGULAR));
+    // A frequency that is not finite is a bad argument: nothing is written.
+    let before = out;
+    for w in [f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            FreqResponse::new(&f).eval(w, &mut out),
+            Status::BAD_ARGUMENT
+        );
+    }
+    assert_eq!(out, before);
+    assert_eq!(FreqResponse::new(&f).eval(2.0, &mut out), Status::OK);
 }
 
 #[test]
@@ -115,7 +129,7 @@ fn static_and_one_state_models() {
         d: [[1.5, -2.0]],
     };
     let mut out = [[Complex64::new(0.0, 0.0); 2]; 1];
-    assert_eq!(FreqResponse::new(&d).eval(1.0, &mut out), OK);
+    assert_eq!(FreqResponse::new(&d).eval(1.0, &mut out), Status::OK);
     assert_eq!(
         out[0],
         [Complex64::new(1.5, 0.0), Complex64::new(-2.0, 0.0)]
@@ -129,7 +143,7 @@ fn static_and_one_state_models() {
     };
     let mut out = [[Complex64::new(0.0, 0.0); 1]; 1];
     for mut prepared in [FreqResponse::new(&one), FreqResponse::hessenberg(&one)] {
-        assert_eq!(prepared.eval(2.0, &mut out), OK);
+        assert_eq!(prepared.eval(2.0, &mut out), Status::OK);
         assert!((out[0][0] - Complex64::new(0.25, -0.25)).norm() < 1e-16);
     }
     // 1 / ((s + 1)(s + 3)) at s = 1j: 1 / (2 + 4j) = (2 - 4j) / 20.
@@ -140,13 +154,17 @@ fn static_and_one_state_models() {
         d: [[0.0]],
     };
     for mut prepared in [FreqResponse::new(&two), FreqResponse::hessenberg(&two)] {
-        assert_eq!(prepared.eval(1.0, &mut out), OK);
+        assert_eq!(prepared.eval(1.0, &mut out), Status::OK);
         assert!((out[0][0] - Complex64::new(0.1, -0.2)).norm() < 1e-16);
     }
-    // A model that is not finite is reported, not returned as OK.
+    // A model that is not finite is reported, not returned as OK: its
+    // pivots are NaN (singular) and so is the response.
     let mut nan = two;
     nan.a[1][0] = f64::NAN;
     for mut prepared in [FreqResponse::new(&nan), FreqResponse::hessenberg(&nan)] {
-        assert_eq!(prepared.eval(1.0, &mut out), SINGULAR);
+        assert_eq!(
+            prepared.eval(1.0, &mut out),
+            Status::SINGULAR | Status::NOT_FINITE
+        );
     }
 }

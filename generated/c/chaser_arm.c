@@ -30,6 +30,9 @@ static const double chaser_arm_D0[12][12] = {
 
 void chaser_arm_params_nominal(chaser_arm_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->q1 = 3e-1;
     p->q2 = -6e-1;
     p->q3 = 1.1e0;
@@ -42,63 +45,255 @@ static int chaser_arm_status(const chaser_arm_params_t *p)
 {
     int status = 0;
     if (!(p->q1 >= -3.141592653589793e0 && p->q1 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->q2 >= -3.141592653589793e0 && p->q2 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->q3 >= -3.141592653589793e0 && p->q3 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->q4 >= -3.141592653589793e0 && p->q4 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->q5 >= -3.141592653589793e0 && p->q5 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->q6 >= -3.141592653589793e0 && p->q6 <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int chaser_arm_lu_96_12(double a[96][96], double b[96][12])
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void chaser_arm_lu_solve_96_1(double a[96][96], int piv[96], double b[96][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 96; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 96; ++k) {
+        for (i = k + 1; i < 96; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
+                for (j = 0; j < 1; ++j) {
+                    b[i][j] -= l * b[k][j];
+                }
+            }
+        }
+    }
+    for (i = 96 - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < 96; ++j) {
+            double u = a[i][j];
+            if (u != 0.0) {
+                for (c = 0; c < 1; ++c) {
+                    b[i][c] -= u * b[j][c];
+                }
+            }
+        }
+        inv = 1.0 / a[i][i];
+        for (c = 0; c < 1; ++c) {
+            b[i][c] *= inv;
+        }
+    }
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double chaser_arm_lu_norm1_96(double a[96][96])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 96; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 96; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int chaser_arm_lu_factor_96(double a[96][96], int piv[96])
 {
     int status = 0;
-    int i, j, k, c;
+    int i, j, k;
     for (k = 0; k < 96; ++k) {
-        int piv = k;
+        int p = k;
         double big = fabs(a[k][k]);
         double inv;
         for (i = k + 1; i < 96; ++i) {
             if (fabs(a[i][k]) > big) {
                 big = fabs(a[i][k]);
-                piv = i;
+                p = i;
             }
         }
-        if (piv != k) {
+        piv[k] = p;
+        if (p != k) {
             for (j = 0; j < 96; ++j) {
                 double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
-            for (j = 0; j < 12; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                a[k][j] = a[p][j];
+                a[p][j] = x;
             }
         }
         if (a[k][k] == 0.0) {
             status = 2;
+            continue;
         }
         inv = 1.0 / a[k][k];
         for (i = k + 1; i < 96; ++i) {
             double l = a[i][k] * inv;
+            a[i][k] = l;
             if (l != 0.0) {
                 for (j = k + 1; j < 96; ++j) {
                     a[i][j] -= l * a[k][j];
                 }
+            }
+        }
+    }
+    return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void chaser_arm_lu_solve_t_96(double a[96][96], int piv[96], double b[96])
+{
+    int i, j;
+    for (i = 0; i < 96; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = 96 - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < 96; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = 96 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double chaser_arm_lu_column_norm1_96(double x[96][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 96; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int chaser_arm_lu_argmax_96(double z[96])
+{
+    int i, j = 0;
+    for (i = 1; i < 96; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double chaser_arm_lu_inverse_norm1_96(double a[96][96], int piv[96])
+{
+    const double n = (double)96;
+    double x[96][1], sign[96], z[96], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 96; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    chaser_arm_lu_solve_96_1(a, piv, x);
+    est = chaser_arm_lu_column_norm1_96(x);
+    if (96 == 1) {
+        return est;
+    }
+    for (i = 0; i < 96; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    chaser_arm_lu_solve_t_96(a, piv, z);
+    j = chaser_arm_lu_argmax_96(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 96; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        chaser_arm_lu_solve_96_1(a, piv, x);
+        new_est = chaser_arm_lu_column_norm1_96(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 96; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 96; ++i) {
+            z[i] = sign[i];
+        }
+        chaser_arm_lu_solve_t_96(a, piv, z);
+        last = j;
+        j = chaser_arm_lu_argmax_96(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 96; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    chaser_arm_lu_solve_96_1(a, piv, x);
+    alt = 2.0 * chaser_arm_lu_column_norm1_96(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void chaser_arm_lu_solve_96_12(double a[96][96], int piv[96], double b[96][12])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 96; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 12; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 96; ++k) {
+        for (i = k + 1; i < 96; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
                 for (j = 0; j < 12; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -120,7 +315,23 @@ static int chaser_arm_lu_96_12(double a[96][96], double b[96][12])
             b[i][c] *= inv;
         }
     }
-    return status;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int chaser_arm_lu_96_12(double a[96][96], double b[96][12])
+{
+    int piv[96];
+    const double norm = chaser_arm_lu_norm1_96(a);
+    const int status = chaser_arm_lu_factor_96(a, piv);
+    double cond;
+    chaser_arm_lu_solve_96_12(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * chaser_arm_lu_inverse_norm1_96(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void chaser_arm_axpy(int n, double a, const double *x, double *y)
@@ -131,9 +342,20 @@ static void chaser_arm_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+static int chaser_arm_finite(const double *x, int n)
+{
+    double acc = 0.0;
+    int k;
+    for (k = 0; k < n; ++k) {
+        acc += x[k] - x[k];
+    }
+    return acc == 0.0 ? 0 : 4;
+}
+
 int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
 {
-    int status = chaser_arm_status(p);
+    int status;
     int i, j, c;
     double d[6];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
@@ -149,12 +371,15 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     (void)j;
     (void)c;
     (void)chaser_arm_axpy;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = chaser_arm_status(p);
     {
         /* 96 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
         double l[96][96];
         double t[96][12];
-        int s2;
         static const struct { int a, b, k; double v; } loop[9216] = {
             {0, 0, 0, -1.1438734370348248e-2}, {0, 1, 0, -8.631286223560138e-1}, {0, 2, 0, -1.1438734370348248e-2}, {0, 3, 0, 1.3687137764398608e-1},
             {0, 4, 0, 2.3029265456097254e-2}, {0, 5, 0, 1.489478286076642e-3}, {0, 6, 0, 2.3029265456097254e-2}, {0, 7, 0, 1.489478286076642e-3},
@@ -2791,10 +3016,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
         for (i = 0; i < 1152; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        s2 = chaser_arm_lu_96_12(l, t);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= chaser_arm_lu_96_12(l, t);
         for (i = 0; i < 96; ++i) {
             for (c = 0; c < 12; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2820,11 +3042,6 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
             {0}, {1}, {2}, {3},
             {4}, {5}, {6}, {7},
             {8}, {9}, {10}, {11},
-        };
-        static const struct { int row, first, end; } out_rows[12] = {
-            {0, 0, 96}, {1, 96, 192}, {2, 192, 288}, {3, 288, 384},
-            {4, 384, 480}, {5, 480, 576}, {6, 576, 672}, {7, 672, 768},
-            {8, 768, 864}, {9, 864, 960}, {10, 960, 1056}, {11, 1056, 1152},
         };
         static const struct { int j; double v; } out_terms[1152] = {
             {0, -2.9086266958184138e-5}, {1, 8.236568685490188e-2}, {2, -2.9086266958184138e-5}, {3, 8.236568685490188e-2},
@@ -3116,58 +3333,73 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
             {88, 1.3734778109588937e0}, {89, -1.0531446175022525e-6}, {90, 1.3734778109588937e0}, {91, -1.0531446175022525e-6},
             {92, 2.486031054925316e-6}, {93, 1.331761797811048e1}, {94, 2.486031054925316e-6}, {95, 1.331761797811048e1},
         };
+        static const struct { int row, first, end; } output_rows[12] = {
+            {0, 0, 96}, {1, 96, 192}, {2, 192, 288}, {3, 288, 384},
+            {4, 384, 480}, {5, 480, 576}, {6, 576, 672}, {7, 672, 768},
+            {8, 768, 864}, {9, 864, 960}, {10, 960, 1056}, {11, 1056, 1152},
+        };
         for (i = 0; i < 12; ++i) {
-            const int row = out_rows[i].row;
+            const int row = output_rows[i].row;
             for (c = 0; c < 12; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
                 chaser_arm_axpy(12, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 0) {
-                for (c = 0; c < 0; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 12; ++c) {
-                    out->b[row][cols[c].c - 0] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 0; ++c) {
-                    out->c[row - 0][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 12; ++c) {
-                    out->d[row - 0][cols[c].c - 0] += acc[c];
-                }
+            for (c = 0; c < 12; ++c) {
+                out->d[row][cols[c].c] += acc[c];
             }
         }
     }
+    status |= chaser_arm_finite(&out->d[0][0], 144);
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int chaser_arm_bad_frequencies(const chaser_arm_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* No states: G(j w) = D. */
 int chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU])
 {
     chaser_arm_ss_t ss;
-    int status = chaser_arm_eval(p, &ss);
+    int status;
     int i, j;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = chaser_arm_eval(p, &ss);
     for (i = 0; i < 12; ++i) {
         for (j = 0; j < 12; ++j) {
             re[i][j] = ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
-    return (w - w == 0.0) ? status : 2;
+    return status;
 }
 
 int chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im)
 {
     chaser_arm_ss_t ss;
-    int status = chaser_arm_eval(p, &ss);
+    int status;
     int i, j, k;
+    if (chaser_arm_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = chaser_arm_eval(p, &ss);
     for (k = 0; k < n; ++k) {
-        if (!(w[k] - w[k] == 0.0)) {
-            status = 2;
-        }
         for (i = 0; i < 12; ++i) {
             for (j = 0; j < 12; ++j) {
                 re[(size_t)k * 12 * 12 + (size_t)i * 12 + j] = ss.d[i][j];
@@ -3180,6 +3412,8 @@ int chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int 
 
 int chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out)
 {
-    int status = chaser_arm_eval(p, out);
-    return (dt - dt == 0.0) ? status : 2;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    return chaser_arm_eval(p, out);
 }

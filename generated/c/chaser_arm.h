@@ -47,8 +47,16 @@ extern const char *const chaser_arm_input_names[chaser_arm_NU];
 extern const char *const chaser_arm_output_names[chaser_arm_NY];
 
 void chaser_arm_params_nominal(chaser_arm_params_t *p);
-/* 0 on success; 1 if a parameter lies outside its range (the model is still evaluated);
-   2 if a pivot vanished (a singular loop, or j w a pole): results may be non-finite. */
+/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define chaser_arm_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
+#define chaser_arm_SINGULAR 2
+/* A result is not finite. */
+#define chaser_arm_NOT_FINITE 4
+/* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
+#define chaser_arm_BAD_ARGUMENT 8
+
 int  chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out);
 /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
 int  chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU]);

@@ -22,6 +22,9 @@ static const double four_bar_D0[9][1] = {
 
 void four_bar_params_nominal(four_bar_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->theta = 1e0;
 }
 
@@ -29,48 +32,29 @@ static int four_bar_status(const four_bar_params_t *p)
 {
     int status = 0;
     if (!(p->theta >= 2e-1 && p->theta <= 2.9e0)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int four_bar_lu_4_1(double a[4][4], double b[4][1])
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void four_bar_lu_solve_4_1(double a[4][4], int piv[4], double b[4][1])
 {
-    int status = 0;
     int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
     for (k = 0; k < 4; ++k) {
-        int piv = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < 4; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
-                piv = i;
-            }
-        }
-        if (piv != k) {
-            for (j = 0; j < 4; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
+        if (piv[k] != k) {
             for (j = 0; j < 1; ++j) {
                 double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
             }
         }
-        if (a[k][k] == 0.0) {
-            status = 2;
-        }
-        inv = 1.0 / a[k][k];
+    }
+    for (k = 0; k < 4; ++k) {
         for (i = k + 1; i < 4; ++i) {
-            double l = a[i][k] * inv;
+            double l = a[i][k];
             if (l != 0.0) {
-                for (j = k + 1; j < 4; ++j) {
-                    a[i][j] -= l * a[k][j];
-                }
                 for (j = 0; j < 1; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -92,7 +76,193 @@ static int four_bar_lu_4_1(double a[4][4], double b[4][1])
             b[i][c] *= inv;
         }
     }
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double four_bar_lu_norm1_4(double a[4][4])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 4; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 4; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int four_bar_lu_factor_4(double a[4][4], int piv[4])
+{
+    int status = 0;
+    int i, j, k;
+    for (k = 0; k < 4; ++k) {
+        int p = k;
+        double big = fabs(a[k][k]);
+        double inv;
+        for (i = k + 1; i < 4; ++i) {
+            if (fabs(a[i][k]) > big) {
+                big = fabs(a[i][k]);
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if (p != k) {
+            for (j = 0; j < 4; ++j) {
+                double x = a[k][j];
+                a[k][j] = a[p][j];
+                a[p][j] = x;
+            }
+        }
+        if (a[k][k] == 0.0) {
+            status = 2;
+            continue;
+        }
+        inv = 1.0 / a[k][k];
+        for (i = k + 1; i < 4; ++i) {
+            double l = a[i][k] * inv;
+            a[i][k] = l;
+            if (l != 0.0) {
+                for (j = k + 1; j < 4; ++j) {
+                    a[i][j] -= l * a[k][j];
+                }
+            }
+        }
+    }
     return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void four_bar_lu_solve_t_4(double a[4][4], int piv[4], double b[4])
+{
+    int i, j;
+    for (i = 0; i < 4; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = 4 - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < 4; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = 4 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double four_bar_lu_column_norm1_4(double x[4][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 4; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int four_bar_lu_argmax_4(double z[4])
+{
+    int i, j = 0;
+    for (i = 1; i < 4; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double four_bar_lu_inverse_norm1_4(double a[4][4], int piv[4])
+{
+    const double n = (double)4;
+    double x[4][1], sign[4], z[4], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 4; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    four_bar_lu_solve_4_1(a, piv, x);
+    est = four_bar_lu_column_norm1_4(x);
+    if (4 == 1) {
+        return est;
+    }
+    for (i = 0; i < 4; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    four_bar_lu_solve_t_4(a, piv, z);
+    j = four_bar_lu_argmax_4(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 4; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        four_bar_lu_solve_4_1(a, piv, x);
+        new_est = four_bar_lu_column_norm1_4(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 4; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 4; ++i) {
+            z[i] = sign[i];
+        }
+        four_bar_lu_solve_t_4(a, piv, z);
+        last = j;
+        j = four_bar_lu_argmax_4(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 4; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    four_bar_lu_solve_4_1(a, piv, x);
+    alt = 2.0 * four_bar_lu_column_norm1_4(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int four_bar_lu_4_1(double a[4][4], double b[4][1])
+{
+    int piv[4];
+    const double norm = four_bar_lu_norm1_4(a);
+    const int status = four_bar_lu_factor_4(a, piv);
+    double cond;
+    four_bar_lu_solve_4_1(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * four_bar_lu_inverse_norm1_4(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void four_bar_axpy(int n, double a, const double *x, double *y)
@@ -103,9 +273,20 @@ static void four_bar_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+static int four_bar_finite(const double *x, int n)
+{
+    double acc = 0.0;
+    int k;
+    for (k = 0; k < n; ++k) {
+        acc += x[k] - x[k];
+    }
+    return acc == 0.0 ? 0 : 4;
+}
+
 int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
 {
-    int status = four_bar_status(p);
+    int status;
     int i, j, c;
     double d[1];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
@@ -116,12 +297,15 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     (void)j;
     (void)c;
     (void)four_bar_axpy;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = four_bar_status(p);
     {
         /* 4 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
         double l[4][4];
         double t[4][1];
-        int s2;
         static const struct { int a, b, k; double v; } loop[16] = {
             {0, 0, 0, 8.921823065276328e-2}, {0, 1, 0, 7.666619118526765e-1}, {0, 2, 0, 3.457363204567972e-17}, {0, 3, 0, 2.3088167639937835e-17},
             {1, 0, 0, 7.666619118526691e-1}, {1, 1, 0, -1.6045836650768328e-1}, {1, 2, 0, 3.066647647410787e-1}, {1, 3, 0, -1.7793344909124133e-17},
@@ -148,10 +332,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         for (i = 0; i < 4; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        s2 = four_bar_lu_4_1(l, t);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= four_bar_lu_4_1(l, t);
         for (i = 0; i < 4; ++i) {
             for (c = 0; c < 1; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -176,10 +357,6 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         static const struct { int c; } cols[1] = {
             {0},
         };
-        static const struct { int row, first, end; } out_rows[5] = {
-            {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
-            {4, 16, 20},
-        };
         static const struct { int j; double v; } out_terms[20] = {
             {0, -2.4936122365233128e-15}, {1, 3.355628543331115e-14}, {2, -1.8732063640376154e-14}, {3, -5.044864677054492e-13},
             {0, 2.14808415077955e-14}, {1, -7.465619875085351e-15}, {2, -6.338796663232779e-14}, {3, 2.900611321778603e-14},
@@ -187,58 +364,72 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
             {0, 5.441515893147966e-1}, {1, 2.937351749565378e-17}, {2, 1.3229862898419631e-17}, {3, -1.5794011728856697e-17},
             {0, 2.421786262121917e-16}, {1, 6.919342883919667e-16}, {2, -1.1941914418235959e-15}, {3, -1.225750821282558e-14},
         };
+        static const struct { int row, first, end; } output_rows[5] = {
+            {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
+            {4, 16, 20},
+        };
         for (i = 0; i < 5; ++i) {
-            const int row = out_rows[i].row;
+            const int row = output_rows[i].row;
             for (c = 0; c < 1; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
                 four_bar_axpy(1, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 0) {
-                for (c = 0; c < 0; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 1; ++c) {
-                    out->b[row][cols[c].c - 0] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 0; ++c) {
-                    out->c[row - 0][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 1; ++c) {
-                    out->d[row - 0][cols[c].c - 0] += acc[c];
-                }
+            for (c = 0; c < 1; ++c) {
+                out->d[row][cols[c].c] += acc[c];
             }
         }
     }
+    status |= four_bar_finite(&out->d[0][0], 9);
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int four_bar_bad_frequencies(const four_bar_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* No states: G(j w) = D. */
 int four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU])
 {
     four_bar_ss_t ss;
-    int status = four_bar_eval(p, &ss);
+    int status;
     int i, j;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = four_bar_eval(p, &ss);
     for (i = 0; i < 9; ++i) {
         for (j = 0; j < 1; ++j) {
             re[i][j] = ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
-    return (w - w == 0.0) ? status : 2;
+    return status;
 }
 
 int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im)
 {
     four_bar_ss_t ss;
-    int status = four_bar_eval(p, &ss);
+    int status;
     int i, j, k;
+    if (four_bar_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = four_bar_eval(p, &ss);
     for (k = 0; k < n; ++k) {
-        if (!(w[k] - w[k] == 0.0)) {
-            status = 2;
-        }
         for (i = 0; i < 9; ++i) {
             for (j = 0; j < 1; ++j) {
                 re[(size_t)k * 9 * 1 + (size_t)i * 1 + j] = ss.d[i][j];
@@ -251,6 +442,8 @@ int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, d
 
 int four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out)
 {
-    int status = four_bar_eval(p, out);
-    return (dt - dt == 0.0) ? status : 2;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    return four_bar_eval(p, out);
 }

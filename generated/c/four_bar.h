@@ -42,8 +42,16 @@ extern const char *const four_bar_input_names[four_bar_NU];
 extern const char *const four_bar_output_names[four_bar_NY];
 
 void four_bar_params_nominal(four_bar_params_t *p);
-/* 0 on success; 1 if a parameter lies outside its range (the model is still evaluated);
-   2 if a pivot vanished (a singular loop, or j w a pole): results may be non-finite. */
+/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define four_bar_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
+#define four_bar_SINGULAR 2
+/* A result is not finite. */
+#define four_bar_NOT_FINITE 4
+/* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
+#define four_bar_BAD_ARGUMENT 8
+
 int  four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out);
 /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
 int  four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU]);

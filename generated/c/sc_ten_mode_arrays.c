@@ -120,6 +120,9 @@ static const double sc_ten_mode_arrays_D0[6][8] = {
 
 void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->theta = 0e0;
     p->m_hub = 1e3;
 }
@@ -128,51 +131,454 @@ static int sc_ten_mode_arrays_status(const sc_ten_mode_arrays_params_t *p)
 {
     int status = 0;
     if (!(p->theta >= -3.141592653589793e0 && p->theta <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     if (!(p->m_hub >= 8e2 && p->m_hub <= 1.2e3)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int sc_ten_mode_arrays_lu_34_25(double a[34][34], double b[34][25])
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void sc_ten_mode_arrays_lu_solve_34_1(double a[34][34], int piv[34], double b[34][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 34; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 34; ++k) {
+        for (i = k + 1; i < 34; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
+                for (j = 0; j < 1; ++j) {
+                    b[i][j] -= l * b[k][j];
+                }
+            }
+        }
+    }
+    for (i = 34 - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < 34; ++j) {
+            double u = a[i][j];
+            if (u != 0.0) {
+                for (c = 0; c < 1; ++c) {
+                    b[i][c] -= u * b[j][c];
+                }
+            }
+        }
+        inv = 1.0 / a[i][i];
+        for (c = 0; c < 1; ++c) {
+            b[i][c] *= inv;
+        }
+    }
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double sc_ten_mode_arrays_lu_norm1_34(double a[34][34])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 34; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 34; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int sc_ten_mode_arrays_lu_factor_34(double a[34][34], int piv[34])
 {
     int status = 0;
-    int i, j, k, c;
+    int i, j, k;
     for (k = 0; k < 34; ++k) {
-        int piv = k;
+        int p = k;
         double big = fabs(a[k][k]);
         double inv;
         for (i = k + 1; i < 34; ++i) {
             if (fabs(a[i][k]) > big) {
                 big = fabs(a[i][k]);
-                piv = i;
+                p = i;
             }
         }
-        if (piv != k) {
+        piv[k] = p;
+        if (p != k) {
             for (j = 0; j < 34; ++j) {
                 double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
-            for (j = 0; j < 25; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                a[k][j] = a[p][j];
+                a[p][j] = x;
             }
         }
         if (a[k][k] == 0.0) {
             status = 2;
+            continue;
         }
         inv = 1.0 / a[k][k];
         for (i = k + 1; i < 34; ++i) {
             double l = a[i][k] * inv;
+            a[i][k] = l;
             if (l != 0.0) {
                 for (j = k + 1; j < 34; ++j) {
                     a[i][j] -= l * a[k][j];
                 }
+            }
+        }
+    }
+    return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void sc_ten_mode_arrays_lu_solve_t_34(double a[34][34], int piv[34], double b[34])
+{
+    int i, j;
+    for (i = 0; i < 34; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = 34 - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < 34; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = 34 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double sc_ten_mode_arrays_lu_column_norm1_34(double x[34][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 34; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int sc_ten_mode_arrays_lu_argmax_34(double z[34])
+{
+    int i, j = 0;
+    for (i = 1; i < 34; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double sc_ten_mode_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
+{
+    const double n = (double)34;
+    double x[34][1], sign[34], z[34], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 34; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    sc_ten_mode_arrays_lu_solve_34_1(a, piv, x);
+    est = sc_ten_mode_arrays_lu_column_norm1_34(x);
+    if (34 == 1) {
+        return est;
+    }
+    for (i = 0; i < 34; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    sc_ten_mode_arrays_lu_solve_t_34(a, piv, z);
+    j = sc_ten_mode_arrays_lu_argmax_34(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 34; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        sc_ten_mode_arrays_lu_solve_34_1(a, piv, x);
+        new_est = sc_ten_mode_arrays_lu_column_norm1_34(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 34; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 34; ++i) {
+            z[i] = sign[i];
+        }
+        sc_ten_mode_arrays_lu_solve_t_34(a, piv, z);
+        last = j;
+        j = sc_ten_mode_arrays_lu_argmax_34(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 34; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    sc_ten_mode_arrays_lu_solve_34_1(a, piv, x);
+    alt = 2.0 * sc_ten_mode_arrays_lu_column_norm1_34(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void sc_ten_mode_arrays_lu_solve_52_1(double a[52][52], int piv[52], double b[52][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 52; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 52; ++k) {
+        for (i = k + 1; i < 52; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
+                for (j = 0; j < 1; ++j) {
+                    b[i][j] -= l * b[k][j];
+                }
+            }
+        }
+    }
+    for (i = 52 - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < 52; ++j) {
+            double u = a[i][j];
+            if (u != 0.0) {
+                for (c = 0; c < 1; ++c) {
+                    b[i][c] -= u * b[j][c];
+                }
+            }
+        }
+        inv = 1.0 / a[i][i];
+        for (c = 0; c < 1; ++c) {
+            b[i][c] *= inv;
+        }
+    }
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double sc_ten_mode_arrays_lu_norm1_52(double a[52][52])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 52; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 52; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int sc_ten_mode_arrays_lu_factor_52(double a[52][52], int piv[52])
+{
+    int status = 0;
+    int i, j, k;
+    for (k = 0; k < 52; ++k) {
+        int p = k;
+        double big = fabs(a[k][k]);
+        double inv;
+        for (i = k + 1; i < 52; ++i) {
+            if (fabs(a[i][k]) > big) {
+                big = fabs(a[i][k]);
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if (p != k) {
+            for (j = 0; j < 52; ++j) {
+                double x = a[k][j];
+                a[k][j] = a[p][j];
+                a[p][j] = x;
+            }
+        }
+        if (a[k][k] == 0.0) {
+            status = 2;
+            continue;
+        }
+        inv = 1.0 / a[k][k];
+        for (i = k + 1; i < 52; ++i) {
+            double l = a[i][k] * inv;
+            a[i][k] = l;
+            if (l != 0.0) {
+                for (j = k + 1; j < 52; ++j) {
+                    a[i][j] -= l * a[k][j];
+                }
+            }
+        }
+    }
+    return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void sc_ten_mode_arrays_lu_solve_t_52(double a[52][52], int piv[52], double b[52])
+{
+    int i, j;
+    for (i = 0; i < 52; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = 52 - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < 52; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = 52 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double sc_ten_mode_arrays_lu_column_norm1_52(double x[52][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 52; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int sc_ten_mode_arrays_lu_argmax_52(double z[52])
+{
+    int i, j = 0;
+    for (i = 1; i < 52; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double sc_ten_mode_arrays_lu_inverse_norm1_52(double a[52][52], int piv[52])
+{
+    const double n = (double)52;
+    double x[52][1], sign[52], z[52], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 52; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    sc_ten_mode_arrays_lu_solve_52_1(a, piv, x);
+    est = sc_ten_mode_arrays_lu_column_norm1_52(x);
+    if (52 == 1) {
+        return est;
+    }
+    for (i = 0; i < 52; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    sc_ten_mode_arrays_lu_solve_t_52(a, piv, z);
+    j = sc_ten_mode_arrays_lu_argmax_52(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 52; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        sc_ten_mode_arrays_lu_solve_52_1(a, piv, x);
+        new_est = sc_ten_mode_arrays_lu_column_norm1_52(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 52; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 52; ++i) {
+            z[i] = sign[i];
+        }
+        sc_ten_mode_arrays_lu_solve_t_52(a, piv, z);
+        last = j;
+        j = sc_ten_mode_arrays_lu_argmax_52(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 52; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    sc_ten_mode_arrays_lu_solve_52_1(a, piv, x);
+    alt = 2.0 * sc_ten_mode_arrays_lu_column_norm1_52(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void sc_ten_mode_arrays_lu_solve_34_25(double a[34][34], int piv[34], double b[34][25])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 34; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 25; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 34; ++k) {
+        for (i = k + 1; i < 34; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
                 for (j = 0; j < 25; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -194,46 +600,43 @@ static int sc_ten_mode_arrays_lu_34_25(double a[34][34], double b[34][25])
             b[i][c] *= inv;
         }
     }
-    return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int sc_ten_mode_arrays_lu_52_52(double a[52][52], double b[52][52])
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int sc_ten_mode_arrays_lu_34_25(double a[34][34], double b[34][25])
 {
-    int status = 0;
+    int piv[34];
+    const double norm = sc_ten_mode_arrays_lu_norm1_34(a);
+    const int status = sc_ten_mode_arrays_lu_factor_34(a, piv);
+    double cond;
+    sc_ten_mode_arrays_lu_solve_34_25(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * sc_ten_mode_arrays_lu_inverse_norm1_34(a, piv);
+    return cond <= 1e12 ? 0 : 2;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void sc_ten_mode_arrays_lu_solve_52_52(double a[52][52], int piv[52], double b[52][52])
+{
     int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
     for (k = 0; k < 52; ++k) {
-        int piv = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < 52; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
-                piv = i;
-            }
-        }
-        if (piv != k) {
-            for (j = 0; j < 52; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
+        if (piv[k] != k) {
             for (j = 0; j < 52; ++j) {
                 double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
             }
         }
-        if (a[k][k] == 0.0) {
-            status = 2;
-        }
-        inv = 1.0 / a[k][k];
+    }
+    for (k = 0; k < 52; ++k) {
         for (i = k + 1; i < 52; ++i) {
-            double l = a[i][k] * inv;
+            double l = a[i][k];
             if (l != 0.0) {
-                for (j = k + 1; j < 52; ++j) {
-                    a[i][j] -= l * a[k][j];
-                }
                 for (j = 0; j < 52; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -255,7 +658,23 @@ static int sc_ten_mode_arrays_lu_52_52(double a[52][52], double b[52][52])
             b[i][c] *= inv;
         }
     }
-    return status;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int sc_ten_mode_arrays_lu_52_52(double a[52][52], double b[52][52])
+{
+    int piv[52];
+    const double norm = sc_ten_mode_arrays_lu_norm1_52(a);
+    const int status = sc_ten_mode_arrays_lu_factor_52(a, piv);
+    double cond;
+    sc_ten_mode_arrays_lu_solve_52_52(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * sc_ten_mode_arrays_lu_inverse_norm1_52(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void sc_ten_mode_arrays_axpy(int n, double a, const double *x, double *y)
@@ -266,9 +685,20 @@ static void sc_ten_mode_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+static int sc_ten_mode_arrays_finite(const double *x, int n)
+{
+    double acc = 0.0;
+    int k;
+    for (k = 0; k < n; ++k) {
+        acc += x[k] - x[k];
+    }
+    return acc == 0.0 ? 0 : 4;
+}
+
 int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out)
 {
-    int status = sc_ten_mode_arrays_status(p);
+    int status;
     int i, j, c;
     double d[2];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
@@ -280,12 +710,15 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     (void)j;
     (void)c;
     (void)sc_ten_mode_arrays_axpy;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = sc_ten_mode_arrays_status(p);
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
         double l[34][34];
         double t[34][25];
-        int s2;
         static const struct { int a, b, k; double v; } loop[578] = {
             {0, 0, 0, -1.9793812338140257e-1}, {0, 3, 1, 1.0309383092987264e-2}, {0, 5, 1, 1.0309383092987264e-2}, {0, 6, 1, 2.959895755902633e-3},
             {0, 8, 1, 2.959895755902633e-3}, {0, 11, 1, 1.9793812338140255e-3}, {0, 13, 1, 1.9793812338140255e-3}, {0, 14, 1, 6.309886913397887e-19},
@@ -562,10 +995,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         for (i = 0; i < 408; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        s2 = sc_ten_mode_arrays_lu_34_25(l, t);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= sc_ten_mode_arrays_lu_34_25(l, t);
         for (i = 0; i < 34; ++i) {
             for (c = 0; c < 25; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -587,7 +1017,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         }
         g = 1.0 - -1.9305019305019305e-1 * d[0];
         if (g == 0.0) {
-            status = 2;
+            status |= 2;
         }
         g = d[0] / g;
         for (c = 0; c < 25; ++c) {
@@ -623,12 +1053,6 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
             {34}, {35}, {37}, {39},
             {44}, {45}, {46}, {47},
             {49},
-        };
-        static const struct { int row, first, end; } out_rows[15] = {
-            {10, 0, 17}, {12, 17, 34}, {13, 34, 51}, {15, 51, 68},
-            {17, 68, 85}, {32, 85, 102}, {34, 102, 119}, {35, 119, 136},
-            {37, 136, 153}, {39, 153, 170}, {44, 170, 187}, {45, 187, 188},
-            {46, 188, 205}, {47, 205, 222}, {49, 222, 239},
         };
         static const struct { int j; double v; } out_terms[239] = {
             {2, 6.611926868854865e-1}, {3, -5.80755536674984e0}, {5, -5.80755536674984e0}, {8, 1.673333705880651e1},
@@ -692,32 +1116,67 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
             {22, 1.3623202460939393e-1}, {23, 5.089753675668138e-2}, {25, 5.089753675668138e-2}, {28, 2.0321760965848118e-2},
             {30, 2.0321760965848118e-2}, {31, -2.0321760965848118e-2}, {33, -2.0321760965848118e-2},
         };
-        for (i = 0; i < 15; ++i) {
-            const int row = out_rows[i].row;
+        static const struct { int row, first, end; } state_rows[10] = {
+            {10, 0, 17}, {12, 17, 34}, {13, 34, 51}, {15, 51, 68},
+            {17, 68, 85}, {32, 85, 102}, {34, 102, 119}, {35, 119, 136},
+            {37, 136, 153}, {39, 153, 170},
+        };
+        for (i = 0; i < 10; ++i) {
+            const int row = state_rows[i].row;
             for (c = 0; c < 25; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = state_rows[i].first; j < state_rows[i].end; ++j) {
                 sc_ten_mode_arrays_axpy(25, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 44) {
-                for (c = 0; c < 20; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 20; c < 25; ++c) {
-                    out->b[row][cols[c].c - 44] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 20; ++c) {
-                    out->c[row - 44][cols[c].c] += acc[c];
-                }
-                for (c = 20; c < 25; ++c) {
-                    out->d[row - 44][cols[c].c - 44] += acc[c];
-                }
+            for (c = 0; c < 20; ++c) {
+                out->a[row][cols[c].c] += acc[c];
+            }
+            for (c = 20; c < 25; ++c) {
+                out->b[row][cols[c].c - 44] += acc[c];
+            }
+        }
+        static const struct { int row, first, end; } output_rows[5] = {
+            {0, 170, 187}, {1, 187, 188}, {2, 188, 205}, {3, 205, 222},
+            {5, 222, 239},
+        };
+        for (i = 0; i < 5; ++i) {
+            const int row = output_rows[i].row;
+            for (c = 0; c < 25; ++c) {
+                acc[c] = 0.0;
+            }
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
+                sc_ten_mode_arrays_axpy(25, out_terms[j].v, w[out_terms[j].j], acc);
+            }
+            for (c = 0; c < 20; ++c) {
+                out->c[row][cols[c].c] += acc[c];
+            }
+            for (c = 20; c < 25; ++c) {
+                out->d[row][cols[c].c - 44] += acc[c];
             }
         }
     }
+    status |= sc_ten_mode_arrays_finite(&out->a[0][0], 1936);
+    status |= sc_ten_mode_arrays_finite(&out->b[0][0], 352);
+    status |= sc_ten_mode_arrays_finite(&out->c[0][0], 264);
+    status |= sc_ten_mode_arrays_finite(&out->d[0][0], 48);
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int sc_ten_mode_arrays_bad_frequencies(const sc_ten_mode_arrays_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* Frequency response, prepared once per parameter point: H = Q^T A Q upper
@@ -1474,7 +1933,7 @@ static int sc_ten_mode_arrays_fr_solve_group(sc_ten_mode_arrays_fr_t *f, int s0,
             }
         }
         m2 = pr * pr + pi * pi;
-        if (sqrt(m2) <= f->tiny) {
+        if (!(sqrt(m2) > f->tiny)) {
             status = 2;
         }
         qr = pr / m2;
@@ -1487,11 +1946,12 @@ static int sc_ten_mode_arrays_fr_solve_group(sc_ten_mode_arrays_fr_t *f, int s0,
     return status;
 }
 
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole. */
+/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole
+   (or the model is not finite), 4 if an entry is not finite. */
 static int sc_ten_mode_arrays_fr_eval(sc_ten_mode_arrays_fr_t *f, double w, double *re, double *im)
 {
     double gr[6][8], gi[6][8];
-    int status = (w - w == 0.0) ? 0 : 2;
+    int status = 0;
     int g, r, u, k;
     for (r = 0; r < 6; ++r) {
         for (u = 0; u < 8; ++u) {
@@ -1506,8 +1966,8 @@ static int sc_ten_mode_arrays_fr_eval(sc_ten_mode_arrays_fr_t *f, double w, doub
             double l = f->t[s][s];
             double den = l * l + w * w;
             double zr, zi;
-            if (sqrt(den) <= f->tiny) {
-                status = 2;
+            if (!(sqrt(den) > f->tiny)) {
+                status |= 2;
             }
             zr = -l / den;
             zi = -w / den;
@@ -1524,8 +1984,8 @@ static int sc_ten_mode_arrays_fr_eval(sc_ten_mode_arrays_fr_t *f, double w, doub
             double m2 = dr * dr + di * di;
             double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
             double br, bi, ar, ai;
-            if (sqrt(m2) <= f->tiny * scale) {
-                status = 2;
+            if (!(sqrt(m2) > f->tiny * scale)) {
+                status |= 2;
             }
             br = dr / m2;
             bi = -di / m2;
@@ -1539,10 +1999,7 @@ static int sc_ten_mode_arrays_fr_eval(sc_ten_mode_arrays_fr_t *f, double w, doub
                 }
             }
         } else {
-            int s2 = sc_ten_mode_arrays_fr_solve_group(f, s, s + size, w);
-            if (s2 > status) {
-                status = s2;
-            }
+            status |= sc_ten_mode_arrays_fr_solve_group(f, s, s + size, w);
             for (r = 0; r < 6; ++r) {
                 for (k = s; k < s + size; ++k) {
                     double ck = f->c[r][k];
@@ -1560,7 +2017,7 @@ static int sc_ten_mode_arrays_fr_eval(sc_ten_mode_arrays_fr_t *f, double w, doub
             im[r * 8 + u] = gi[r][u];
         }
     }
-    return status;
+    return status | sc_ten_mode_arrays_finite(re, 6 * 8) | sc_ten_mode_arrays_finite(im, 6 * 8);
 }
 
 /* One frequency: Hessenberg form. */
@@ -1568,11 +2025,13 @@ int sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, 
 {
     sc_ten_mode_arrays_ss_t ss;
     sc_ten_mode_arrays_fr_t f;
-    int status = sc_ten_mode_arrays_eval(p, &ss);
-    int s2;
+    int status;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = sc_ten_mode_arrays_eval(p, &ss);
     sc_ten_mode_arrays_fr_hessenberg(&f, &ss);
-    s2 = sc_ten_mode_arrays_fr_eval(&f, w, &re[0][0], &im[0][0]);
-    return s2 > status ? s2 : status;
+    return status | sc_ten_mode_arrays_fr_eval(&f, w, &re[0][0], &im[0][0]);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
@@ -1580,18 +2039,19 @@ int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const
 {
     sc_ten_mode_arrays_ss_t ss;
     sc_ten_mode_arrays_fr_t f;
-    int status = sc_ten_mode_arrays_eval(p, &ss);
+    int status;
     int k;
+    if (sc_ten_mode_arrays_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = sc_ten_mode_arrays_eval(p, &ss);
     if (n >= 16) {
         sc_ten_mode_arrays_fr_block_diagonal(&f, &ss);
     } else {
         sc_ten_mode_arrays_fr_hessenberg(&f, &ss);
     }
     for (k = 0; k < n; ++k) {
-        int s2 = sc_ten_mode_arrays_fr_eval(&f, w[k], re + (size_t)k * 6 * 8, im + (size_t)k * 6 * 8);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= sc_ten_mode_arrays_fr_eval(&f, w[k], re + (size_t)k * 6 * 8, im + (size_t)k * 6 * 8);
     }
     return status;
 }
@@ -1615,7 +2075,10 @@ static void sc_ten_mode_arrays_matmul(double a[52][52], double b[52][52], double
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
-   (Higham 2005), at most 64 squarings. */
+   (Higham 2005), at most 64 squarings; 2 if |A dt|_1 > 1e12 (the relative
+   condition number of the exponential is at least that) or |M|_1 is beyond
+   the squarings, 4 if a result is not finite, 8 (nothing computed) unless
+   dt is positive and finite. */
 int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out)
 {
     static const double b[14] = {
@@ -1624,9 +2087,12 @@ int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double d
         33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
     double m[52][52], a2[52][52], a4[52][52], a6[52][52];
     double u1[52][52], v1[52][52], u2[52][52], v[52][52];
-    double norm = 0.0, scale = 1.0;
-    int status = sc_ten_mode_arrays_eval(p, out);
-    int s2, sq = 0, i, j, k;
+    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
+    int status, sq = 0, i, j, k;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    status = sc_ten_mode_arrays_eval(p, out);
     for (i = 0; i < 52; ++i) {
         for (j = 0; j < 52; ++j) {
             m[i][j] = 0.0;
@@ -1641,22 +2107,31 @@ int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double d
         }
     }
     for (j = 0; j < 52; ++j) {
-        double s = 0.0;
+        double s = 0.0, s_lead = 0.0;
         for (i = 0; i < 52; ++i) {
             s += fabs(m[i][j]);
+            if (i < 44 && j < 44) {
+                s_lead += fabs(m[i][j]);
+            }
         }
         if (s > norm) {
             norm = s;
         }
+        if (s_lead > lead_norm) {
+            lead_norm = s_lead;
+        }
     }
-    if (!(norm - norm == 0.0) || !(dt - dt == 0.0)) {
-        status = 2;
+    if (lead_norm > 1e12) {
+        status |= 2;
     }
     for (k = 0; k < 64; ++k) {
         if (norm * scale > 5.371920351148152) {
             scale *= 0.5;
             ++sq;
         }
+    }
+    if (norm * scale > 5.371920351148152) {
+        status |= 2;
     }
     for (i = 0; i < 52; ++i) {
         for (j = 0; j < 52; ++j) {
@@ -1689,10 +2164,7 @@ int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double d
             a4[i][j] = v[i][j] + u1[i][j]; /* V + U, becomes R */
         }
     }
-    s2 = sc_ten_mode_arrays_lu_52_52(a2, a4);
-    if (s2 > status) {
-        status = s2;
-    }
+    status |= sc_ten_mode_arrays_lu_52_52(a2, a4);
     for (k = 0; k < 64; ++k) {
         if (k < sq) {
             sc_ten_mode_arrays_matmul(a4, a4, a6);
@@ -1711,5 +2183,5 @@ int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double d
             out->b[i][j] = a4[i][44 + j];
         }
     }
-    return status;
+    return status | sc_ten_mode_arrays_finite(&out->a[0][0], 44 * 44) | sc_ten_mode_arrays_finite(&out->b[0][0], 44 * 8);
 }

@@ -43,8 +43,16 @@ extern const char *const sc_ten_mode_arrays_input_names[sc_ten_mode_arrays_NU];
 extern const char *const sc_ten_mode_arrays_output_names[sc_ten_mode_arrays_NY];
 
 void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p);
-/* 0 on success; 1 if a parameter lies outside its range (the model is still evaluated);
-   2 if a pivot vanished (a singular loop, or j w a pole): results may be non-finite. */
+/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define sc_ten_mode_arrays_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
+#define sc_ten_mode_arrays_SINGULAR 2
+/* A result is not finite. */
+#define sc_ten_mode_arrays_NOT_FINITE 4
+/* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
+#define sc_ten_mode_arrays_BAD_ARGUMENT 8
+
 int  sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out);
 /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);

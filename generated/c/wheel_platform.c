@@ -71,6 +71,9 @@ static const double wheel_platform_D0[12][6] = {
 
 void wheel_platform_params_nominal(wheel_platform_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->Omega = 2e2;
 }
 
@@ -78,48 +81,240 @@ static int wheel_platform_status(const wheel_platform_params_t *p)
 {
     int status = 0;
     if (!(p->Omega >= 1e2 && p->Omega <= 3e2)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int wheel_platform_lu_20_20(double a[20][20], double b[20][20])
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void wheel_platform_lu_solve_20_1(double a[20][20], int piv[20], double b[20][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 20; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 20; ++k) {
+        for (i = k + 1; i < 20; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
+                for (j = 0; j < 1; ++j) {
+                    b[i][j] -= l * b[k][j];
+                }
+            }
+        }
+    }
+    for (i = 20 - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < 20; ++j) {
+            double u = a[i][j];
+            if (u != 0.0) {
+                for (c = 0; c < 1; ++c) {
+                    b[i][c] -= u * b[j][c];
+                }
+            }
+        }
+        inv = 1.0 / a[i][i];
+        for (c = 0; c < 1; ++c) {
+            b[i][c] *= inv;
+        }
+    }
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double wheel_platform_lu_norm1_20(double a[20][20])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 20; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 20; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int wheel_platform_lu_factor_20(double a[20][20], int piv[20])
 {
     int status = 0;
-    int i, j, k, c;
+    int i, j, k;
     for (k = 0; k < 20; ++k) {
-        int piv = k;
+        int p = k;
         double big = fabs(a[k][k]);
         double inv;
         for (i = k + 1; i < 20; ++i) {
             if (fabs(a[i][k]) > big) {
                 big = fabs(a[i][k]);
-                piv = i;
+                p = i;
             }
         }
-        if (piv != k) {
+        piv[k] = p;
+        if (p != k) {
             for (j = 0; j < 20; ++j) {
                 double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
-            for (j = 0; j < 20; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                a[k][j] = a[p][j];
+                a[p][j] = x;
             }
         }
         if (a[k][k] == 0.0) {
             status = 2;
+            continue;
         }
         inv = 1.0 / a[k][k];
         for (i = k + 1; i < 20; ++i) {
             double l = a[i][k] * inv;
+            a[i][k] = l;
             if (l != 0.0) {
                 for (j = k + 1; j < 20; ++j) {
                     a[i][j] -= l * a[k][j];
                 }
+            }
+        }
+    }
+    return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void wheel_platform_lu_solve_t_20(double a[20][20], int piv[20], double b[20])
+{
+    int i, j;
+    for (i = 0; i < 20; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = 20 - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < 20; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = 20 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double wheel_platform_lu_column_norm1_20(double x[20][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 20; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int wheel_platform_lu_argmax_20(double z[20])
+{
+    int i, j = 0;
+    for (i = 1; i < 20; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double wheel_platform_lu_inverse_norm1_20(double a[20][20], int piv[20])
+{
+    const double n = (double)20;
+    double x[20][1], sign[20], z[20], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 20; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    wheel_platform_lu_solve_20_1(a, piv, x);
+    est = wheel_platform_lu_column_norm1_20(x);
+    if (20 == 1) {
+        return est;
+    }
+    for (i = 0; i < 20; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    wheel_platform_lu_solve_t_20(a, piv, z);
+    j = wheel_platform_lu_argmax_20(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 20; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        wheel_platform_lu_solve_20_1(a, piv, x);
+        new_est = wheel_platform_lu_column_norm1_20(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 20; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 20; ++i) {
+            z[i] = sign[i];
+        }
+        wheel_platform_lu_solve_t_20(a, piv, z);
+        last = j;
+        j = wheel_platform_lu_argmax_20(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 20; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    wheel_platform_lu_solve_20_1(a, piv, x);
+    alt = 2.0 * wheel_platform_lu_column_norm1_20(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void wheel_platform_lu_solve_20_20(double a[20][20], int piv[20], double b[20][20])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 20; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 20; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    for (k = 0; k < 20; ++k) {
+        for (i = k + 1; i < 20; ++i) {
+            double l = a[i][k];
+            if (l != 0.0) {
                 for (j = 0; j < 20; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -141,7 +336,23 @@ static int wheel_platform_lu_20_20(double a[20][20], double b[20][20])
             b[i][c] *= inv;
         }
     }
-    return status;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int wheel_platform_lu_20_20(double a[20][20], double b[20][20])
+{
+    int piv[20];
+    const double norm = wheel_platform_lu_norm1_20(a);
+    const int status = wheel_platform_lu_factor_20(a, piv);
+    double cond;
+    wheel_platform_lu_solve_20_20(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * wheel_platform_lu_inverse_norm1_20(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void wheel_platform_axpy(int n, double a, const double *x, double *y)
@@ -152,9 +363,20 @@ static void wheel_platform_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+static int wheel_platform_finite(const double *x, int n)
+{
+    double acc = 0.0;
+    int k;
+    for (k = 0; k < n; ++k) {
+        acc += x[k] - x[k];
+    }
+    return acc == 0.0 ? 0 : 4;
+}
+
 int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out)
 {
-    int status = wheel_platform_status(p);
+    int status;
     int i, j, c;
     double d[1];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
@@ -165,6 +387,10 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     (void)j;
     (void)c;
     (void)wheel_platform_axpy;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = wheel_platform_status(p);
     {
         /* occurrence 0 */
         double t[8];
@@ -247,13 +473,6 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
             {0}, {1}, {2}, {3},
             {4}, {5}, {6}, {7},
         };
-        static const struct { int row, first, end; } out_rows[20] = {
-            {0, 0, 3}, {1, 3, 6}, {2, 6, 9}, {3, 9, 12},
-            {4, 12, 15}, {5, 15, 18}, {6, 18, 21}, {7, 21, 24},
-            {8, 24, 27}, {9, 27, 30}, {10, 30, 33}, {11, 33, 36},
-            {12, 36, 39}, {13, 39, 42}, {14, 42, 45}, {15, 45, 48},
-            {16, 48, 51}, {17, 51, 54}, {18, 54, 57}, {19, 57, 60},
-        };
         static const struct { int j; double v; } out_terms[60] = {
             {0, 1.2394810416265048e-1}, {1, 1.030398319162538e-1}, {2, -2.8876269349057434e-17}, {0, 7.156147130384993e-2},
             {1, -5.949007469410288e-2}, {2, -1.049343999794938e-1}, {0, -1.239481041626504e-1}, {1, -1.7462952573624508e-17},
@@ -271,32 +490,62 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
             {1, -1.4572032776061028e-1}, {2, -4.8634612170415784e-17}, {0, 3.626357694387339e-17}, {1, -1.0284251208374972e-16},
             {2, 1.285178682074386e-1}, {0, 1.752890899372533e-1}, {1, -6.738912987336238e-17}, {2, -8.391791047556531e-17},
         };
-        for (i = 0; i < 20; ++i) {
-            const int row = out_rows[i].row;
+        static const struct { int row, first, end; } state_rows[14] = {
+            {0, 0, 3}, {1, 3, 6}, {2, 6, 9}, {3, 9, 12},
+            {4, 12, 15}, {5, 15, 18}, {6, 18, 21}, {7, 21, 24},
+            {8, 24, 27}, {9, 27, 30}, {10, 30, 33}, {11, 33, 36},
+            {12, 36, 39}, {13, 39, 42},
+        };
+        for (i = 0; i < 14; ++i) {
+            const int row = state_rows[i].row;
             for (c = 0; c < 8; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = state_rows[i].first; j < state_rows[i].end; ++j) {
                 wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 14) {
-                for (c = 0; c < 8; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 8; c < 8; ++c) {
-                    out->b[row][cols[c].c - 14] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 8; ++c) {
-                    out->c[row - 14][cols[c].c] += acc[c];
-                }
-                for (c = 8; c < 8; ++c) {
-                    out->d[row - 14][cols[c].c - 14] += acc[c];
-                }
+            for (c = 0; c < 8; ++c) {
+                out->a[row][cols[c].c] += acc[c];
+            }
+        }
+        static const struct { int row, first, end; } output_rows[6] = {
+            {0, 42, 45}, {1, 45, 48}, {2, 48, 51}, {3, 51, 54},
+            {4, 54, 57}, {5, 57, 60},
+        };
+        for (i = 0; i < 6; ++i) {
+            const int row = output_rows[i].row;
+            for (c = 0; c < 8; ++c) {
+                acc[c] = 0.0;
+            }
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
+                wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
+            }
+            for (c = 0; c < 8; ++c) {
+                out->c[row][cols[c].c] += acc[c];
             }
         }
     }
+    status |= wheel_platform_finite(&out->a[0][0], 196);
+    status |= wheel_platform_finite(&out->b[0][0], 84);
+    status |= wheel_platform_finite(&out->c[0][0], 168);
+    status |= wheel_platform_finite(&out->d[0][0], 72);
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int wheel_platform_bad_frequencies(const wheel_platform_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* Frequency response, prepared once per parameter point: H = Q^T A Q upper
@@ -1053,7 +1302,7 @@ static int wheel_platform_fr_solve_group(wheel_platform_fr_t *f, int s0, int e, 
             }
         }
         m2 = pr * pr + pi * pi;
-        if (sqrt(m2) <= f->tiny) {
+        if (!(sqrt(m2) > f->tiny)) {
             status = 2;
         }
         qr = pr / m2;
@@ -1066,11 +1315,12 @@ static int wheel_platform_fr_solve_group(wheel_platform_fr_t *f, int s0, int e, 
     return status;
 }
 
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole. */
+/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole
+   (or the model is not finite), 4 if an entry is not finite. */
 static int wheel_platform_fr_eval(wheel_platform_fr_t *f, double w, double *re, double *im)
 {
     double gr[12][6], gi[12][6];
-    int status = (w - w == 0.0) ? 0 : 2;
+    int status = 0;
     int g, r, u, k;
     for (r = 0; r < 12; ++r) {
         for (u = 0; u < 6; ++u) {
@@ -1085,8 +1335,8 @@ static int wheel_platform_fr_eval(wheel_platform_fr_t *f, double w, double *re, 
             double l = f->t[s][s];
             double den = l * l + w * w;
             double zr, zi;
-            if (sqrt(den) <= f->tiny) {
-                status = 2;
+            if (!(sqrt(den) > f->tiny)) {
+                status |= 2;
             }
             zr = -l / den;
             zi = -w / den;
@@ -1103,8 +1353,8 @@ static int wheel_platform_fr_eval(wheel_platform_fr_t *f, double w, double *re, 
             double m2 = dr * dr + di * di;
             double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
             double br, bi, ar, ai;
-            if (sqrt(m2) <= f->tiny * scale) {
-                status = 2;
+            if (!(sqrt(m2) > f->tiny * scale)) {
+                status |= 2;
             }
             br = dr / m2;
             bi = -di / m2;
@@ -1118,10 +1368,7 @@ static int wheel_platform_fr_eval(wheel_platform_fr_t *f, double w, double *re, 
                 }
             }
         } else {
-            int s2 = wheel_platform_fr_solve_group(f, s, s + size, w);
-            if (s2 > status) {
-                status = s2;
-            }
+            status |= wheel_platform_fr_solve_group(f, s, s + size, w);
             for (r = 0; r < 12; ++r) {
                 for (k = s; k < s + size; ++k) {
                     double ck = f->c[r][k];
@@ -1139,7 +1386,7 @@ static int wheel_platform_fr_eval(wheel_platform_fr_t *f, double w, double *re, 
             im[r * 6 + u] = gi[r][u];
         }
     }
-    return status;
+    return status | wheel_platform_finite(re, 12 * 6) | wheel_platform_finite(im, 12 * 6);
 }
 
 /* One frequency: Hessenberg form. */
@@ -1147,11 +1394,13 @@ int wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double r
 {
     wheel_platform_ss_t ss;
     wheel_platform_fr_t f;
-    int status = wheel_platform_eval(p, &ss);
-    int s2;
+    int status;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = wheel_platform_eval(p, &ss);
     wheel_platform_fr_hessenberg(&f, &ss);
-    s2 = wheel_platform_fr_eval(&f, w, &re[0][0], &im[0][0]);
-    return s2 > status ? s2 : status;
+    return status | wheel_platform_fr_eval(&f, w, &re[0][0], &im[0][0]);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
@@ -1159,18 +1408,19 @@ int wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double 
 {
     wheel_platform_ss_t ss;
     wheel_platform_fr_t f;
-    int status = wheel_platform_eval(p, &ss);
+    int status;
     int k;
+    if (wheel_platform_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = wheel_platform_eval(p, &ss);
     if (n >= 16) {
         wheel_platform_fr_block_diagonal(&f, &ss);
     } else {
         wheel_platform_fr_hessenberg(&f, &ss);
     }
     for (k = 0; k < n; ++k) {
-        int s2 = wheel_platform_fr_eval(&f, w[k], re + (size_t)k * 12 * 6, im + (size_t)k * 12 * 6);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= wheel_platform_fr_eval(&f, w[k], re + (size_t)k * 12 * 6, im + (size_t)k * 12 * 6);
     }
     return status;
 }
@@ -1194,7 +1444,10 @@ static void wheel_platform_matmul(double a[20][20], double b[20][20], double c[2
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
-   (Higham 2005), at most 64 squarings. */
+   (Higham 2005), at most 64 squarings; 2 if |A dt|_1 > 1e12 (the relative
+   condition number of the exponential is at least that) or |M|_1 is beyond
+   the squarings, 4 if a result is not finite, 8 (nothing computed) unless
+   dt is positive and finite. */
 int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out)
 {
     static const double b[14] = {
@@ -1203,9 +1456,12 @@ int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel
         33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
     double m[20][20], a2[20][20], a4[20][20], a6[20][20];
     double u1[20][20], v1[20][20], u2[20][20], v[20][20];
-    double norm = 0.0, scale = 1.0;
-    int status = wheel_platform_eval(p, out);
-    int s2, sq = 0, i, j, k;
+    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
+    int status, sq = 0, i, j, k;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    status = wheel_platform_eval(p, out);
     for (i = 0; i < 20; ++i) {
         for (j = 0; j < 20; ++j) {
             m[i][j] = 0.0;
@@ -1220,22 +1476,31 @@ int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel
         }
     }
     for (j = 0; j < 20; ++j) {
-        double s = 0.0;
+        double s = 0.0, s_lead = 0.0;
         for (i = 0; i < 20; ++i) {
             s += fabs(m[i][j]);
+            if (i < 14 && j < 14) {
+                s_lead += fabs(m[i][j]);
+            }
         }
         if (s > norm) {
             norm = s;
         }
+        if (s_lead > lead_norm) {
+            lead_norm = s_lead;
+        }
     }
-    if (!(norm - norm == 0.0) || !(dt - dt == 0.0)) {
-        status = 2;
+    if (lead_norm > 1e12) {
+        status |= 2;
     }
     for (k = 0; k < 64; ++k) {
         if (norm * scale > 5.371920351148152) {
             scale *= 0.5;
             ++sq;
         }
+    }
+    if (norm * scale > 5.371920351148152) {
+        status |= 2;
     }
     for (i = 0; i < 20; ++i) {
         for (j = 0; j < 20; ++j) {
@@ -1268,10 +1533,7 @@ int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel
             a4[i][j] = v[i][j] + u1[i][j]; /* V + U, becomes R */
         }
     }
-    s2 = wheel_platform_lu_20_20(a2, a4);
-    if (s2 > status) {
-        status = s2;
-    }
+    status |= wheel_platform_lu_20_20(a2, a4);
     for (k = 0; k < 64; ++k) {
         if (k < sq) {
             wheel_platform_matmul(a4, a4, a6);
@@ -1290,5 +1552,5 @@ int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel
             out->b[i][j] = a4[i][14 + j];
         }
     }
-    return status;
+    return status | wheel_platform_finite(&out->a[0][0], 14 * 14) | wheel_platform_finite(&out->b[0][0], 14 * 6);
 }

@@ -42,8 +42,16 @@ extern const char *const wheel_platform_input_names[wheel_platform_NU];
 extern const char *const wheel_platform_output_names[wheel_platform_NY];
 
 void wheel_platform_params_nominal(wheel_platform_params_t *p);
-/* 0 on success; 1 if a parameter lies outside its range (the model is still evaluated);
-   2 if a pivot vanished (a singular loop, or j w a pole): results may be non-finite. */
+/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define wheel_platform_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
+#define wheel_platform_SINGULAR 2
+/* A result is not finite. */
+#define wheel_platform_NOT_FINITE 4
+/* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
+#define wheel_platform_BAD_ARGUMENT 8
+
 int  wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out);
 /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
 int  wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU]);

@@ -3,7 +3,7 @@
 // Include it as a module body (`mod chaser_arm { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "chaser_arm";
@@ -142,30 +142,30 @@ impl Model<0, 12, 12> for ChaserArm {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.q1 >= -3.141592653589793e0 && p.q1 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q2 >= -3.141592653589793e0 && p.q2 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q3 >= -3.141592653589793e0 && p.q3 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q4 >= -3.141592653589793e0 && p.q4 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q5 >= -3.141592653589793e0 && p.q5 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q6 >= -3.141592653589793e0 && p.q6 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 6] = [
@@ -2819,7 +2819,7 @@ impl Model<0, 12, 12> for ChaserArm {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status = status.max(rt::lu_solve(&mut l, &mut t));
+            status |= rt::lu_solve(&mut l, &mut t);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..12 {
                     w[i][c] = d[k] * t[a][c];
@@ -3144,12 +3144,16 @@ impl Model<0, 12, 12> for ChaserArm {
                 }
             }
         }
-        status
+        status | out.finite()
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 12>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 12>(&ss, dt, out)
     }
 }

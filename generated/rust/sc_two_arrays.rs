@@ -3,7 +3,7 @@
 // Include it as a module body (`mod sc_two_arrays { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "sc_two_arrays";
@@ -144,18 +144,18 @@ impl Model<16, 8, 6> for ScTwoArrays {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.theta >= -3.141592653589793e0 && p.theta <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.m_hub >= 8e2 && p.m_hub <= 1.2e3) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 2] = [
@@ -411,7 +411,7 @@ impl Model<16, 8, 6> for ScTwoArrays {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status = status.max(rt::lu_solve(&mut l, &mut t));
+            status |= rt::lu_solve(&mut l, &mut t);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..17 {
                     w[i][c] = d[k] * t[a][c];
@@ -433,7 +433,7 @@ impl Model<16, 8, 6> for ScTwoArrays {
             }
             let den = 1.0 - -1.9305019305019305e-1 * d[0];
             if den == 0.0 {
-                status = rt::SINGULAR;
+                status |= Status::SINGULAR;
             }
             let g = d[0] / den;
             for k in 0..17 {
@@ -515,12 +515,16 @@ impl Model<16, 8, 6> for ScTwoArrays {
                 }
             }
         }
-        status
+        status | out.finite()
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 24>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 24>(&ss, dt, out)
     }
 }

@@ -3,7 +3,7 @@
 // Include it as a module body (`mod wheel_platform { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "wheel_platform";
@@ -147,15 +147,15 @@ impl Model<14, 6, 12> for WheelPlatform {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.Omega >= 1e2 && p.Omega <= 3e2) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -267,12 +267,16 @@ impl Model<14, 6, 12> for WheelPlatform {
                 }
             }
         }
-        status
+        status | out.finite()
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out)
     }
 }

@@ -23,7 +23,7 @@ use criterion::{Criterion, SamplingMode};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use sdt_core::assembly::{self, Model as Assembled};
-use sdt_core::generated::{Model, StateSpace as Fixed, OK};
+use sdt_core::generated::{Model, StateSpace as Fixed, Status};
 use sdt_core::linsys::logspace;
 use sdt_core::spec::ModelSpec;
 use sdt_core::StateSpace;
@@ -165,7 +165,11 @@ pub fn compare<M, const NX: usize, const NU: usize, const NY: usize>(
     let given: Vec<&str> = point.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, given, "{label}: parameters");
     let p = M::params_from_slice(&point.iter().map(|&(_, v)| v).collect::<Vec<_>>());
-    assert_eq!(M::status(&p), OK, "{label}: the point is inside the ranges");
+    assert_eq!(
+        M::status(&p),
+        Status::OK,
+        "{label}: the point is inside the ranges"
+    );
     // The runtime takes the parameters the LFT depends on.
     let values: Vec<(&str, f64)> = point
         .iter()
@@ -177,13 +181,17 @@ pub fn compare<M, const NX: usize, const NU: usize, const NY: usize>(
     // Agreement first.
     let rt = lft.eval(&values).unwrap();
     let mut gen = Fixed::zeroed();
-    assert_eq!(M::eval_into(&p, &mut gen), OK, "{label}: eval status");
+    assert_eq!(
+        M::eval_into(&p, &mut gen),
+        Status::OK,
+        "{label}: eval status"
+    );
     let e_eval = eval_rel_err(&gen, &rt);
     assert!(e_eval < 1e-12, "{label}: eval relative error {e_eval:e}");
     let mut out = vec![[[Complex64::new(0.0, 0.0); NU]; NY]; w.len()];
     assert_eq!(
         M::freq_response_many(&p, &w, &mut out),
-        OK,
+        Status::OK,
         "{label}: freq_response_many status"
     );
     let fr = rt.freqresp(&w).unwrap();

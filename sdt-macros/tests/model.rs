@@ -154,15 +154,17 @@ mod checked_in {
 fn the_macro_emits_the_code_of_sdt_codegen() {
     use sdt_core::generated::Model;
     for theta in [1.0, 0.3, 2.7] {
-        let ours = four_bar::FourBar::eval(&four_bar::Params { theta });
-        let theirs = checked_in::FourBar::eval(&checked_in::Params { theta });
+        let (ours, status) = four_bar::FourBar::eval(&four_bar::Params { theta });
+        let (theirs, checked_in_status) = checked_in::FourBar::eval(&checked_in::Params { theta });
+        assert_eq!(status, checked_in_status);
         assert_eq!((ours.a, ours.b), (theirs.a, theirs.b));
         assert_eq!((ours.c, ours.d), (theirs.c, theirs.d));
     }
     assert_eq!(four_bar::OUTPUT_NAMES, checked_in::OUTPUT_NAMES);
     // The spacecraft through the trait, as any generated model.
     let nominal = sc_two_arrays::ScTwoArrays::nominal();
-    let g = sc_two_arrays::ScTwoArrays::freq_response(&nominal, 1.0);
+    let (g, status) = sc_two_arrays::ScTwoArrays::freq_response(&nominal, 1.0);
+    assert!(status.is_ok(), "{status}");
     assert!(g
         .iter()
         .flatten()

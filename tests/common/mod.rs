@@ -2,6 +2,8 @@
 //! frequency-response reference and relative error measures.
 #![allow(dead_code)]
 
+pub mod cc;
+
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rand::rngs::StdRng;

@@ -19,10 +19,10 @@ model!(sc_ten_mode_arrays, "../../rust/sc_ten_mode_arrays.rs");
 model!(sc_two_arrays, "../../rust/sc_two_arrays.rs");
 model!(wheel_platform, "../../rust/wheel_platform.rs");
 
-use sdt_core::generated::{Complex64, Model};
+use sdt_core::generated::{Complex64, Model, Status};
 
-/// Something to keep: the spacecraft's response at one frequency.
-pub fn spacecraft_response(theta: f64, w: f64) -> [[Complex64; 8]; 6] {
+/// Something to keep: the spacecraft's response at one frequency, and its status.
+pub fn spacecraft_response(theta: f64, w: f64) -> ([[Complex64; 8]; 6], Status) {
     let p = sc_two_arrays::Params {
         theta,
         ..sc_two_arrays::Params::nominal()

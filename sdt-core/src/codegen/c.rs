@@ -13,7 +13,7 @@
 use std::fmt::Write;
 
 use super::{lit, Plan, Step};
-use crate::generated::BLOCK_DIAGONAL_FROM;
+use crate::generated::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
 fn table(
     s: &mut String,
@@ -78,44 +78,28 @@ fn c_string(name: &str) -> String {
     out
 }
 
-const LU: &str = r#"
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@])
+/// `@P@_lu_solve_@S@_@K@`: `a x = b` in place with the factors of
+/// `@P@_lu_factor_@S@` (emitted for `K = 1`, the estimator's, and for every
+/// loop solve's `K`).
+const LU_SOLVE: &str = r#"
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void @P@_lu_solve_@S@_@K@(double a[@S@][@S@], int piv[@S@], double b[@S@][@K@])
 {
-    int status = 0;
     int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
     for (k = 0; k < @S@; ++k) {
-        int piv = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < @S@; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
-                piv = i;
-            }
-        }
-        if (piv != k) {
-            for (j = 0; j < @S@; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
+        if (piv[k] != k) {
             for (j = 0; j < @K@; ++j) {
                 double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
             }
         }
-        if (a[k][k] == 0.0) {
-            status = 2;
-        }
-        inv = 1.0 / a[k][k];
+    }
+    for (k = 0; k < @S@; ++k) {
         for (i = k + 1; i < @S@; ++i) {
-            double l = a[i][k] * inv;
+            double l = a[i][k];
             if (l != 0.0) {
-                for (j = k + 1; j < @S@; ++j) {
-                    a[i][j] -= l * a[k][j];
-                }
                 for (j = 0; j < @K@; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -137,7 +121,202 @@ static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@])
             b[i][c] *= inv;
         }
     }
+}
+"#;
+
+/// The LU kernels of one size `@S@`: the factorisation, the transposed
+/// solve, the 1-norm and the condition estimate (as the runtime's `lu`
+/// module, in the same order of operations).
+const LU_SIZE: &str = r#"
+/* |a|_1, the largest absolute column sum. */
+static double @P@_lu_norm1_@S@(double a[@S@][@S@])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < @S@; ++j) {
+        double s = 0.0;
+        for (i = 0; i < @S@; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int @P@_lu_factor_@S@(double a[@S@][@S@], int piv[@S@])
+{
+    int status = 0;
+    int i, j, k;
+    for (k = 0; k < @S@; ++k) {
+        int p = k;
+        double big = fabs(a[k][k]);
+        double inv;
+        for (i = k + 1; i < @S@; ++i) {
+            if (fabs(a[i][k]) > big) {
+                big = fabs(a[i][k]);
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if (p != k) {
+            for (j = 0; j < @S@; ++j) {
+                double x = a[k][j];
+                a[k][j] = a[p][j];
+                a[p][j] = x;
+            }
+        }
+        if (a[k][k] == 0.0) {
+            status = 2;
+            continue;
+        }
+        inv = 1.0 / a[k][k];
+        for (i = k + 1; i < @S@; ++i) {
+            double l = a[i][k] * inv;
+            a[i][k] = l;
+            if (l != 0.0) {
+                for (j = k + 1; j < @S@; ++j) {
+                    a[i][j] -= l * a[k][j];
+                }
+            }
+        }
+    }
     return status;
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void @P@_lu_solve_t_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
+{
+    int i, j;
+    for (i = 0; i < @S@; ++i) {
+        double s = b[i];
+        for (j = 0; j < i; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s / a[i][i];
+    }
+    for (i = @S@ - 1; i >= 0; --i) {
+        double s = b[i];
+        for (j = i + 1; j < @S@; ++j) {
+            s -= a[j][i] * b[j];
+        }
+        b[i] = s;
+    }
+    for (i = @S@ - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1 of a column. */
+static double @P@_lu_column_norm1_@S@(double x[@S@][1])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < @S@; ++i) {
+        s += fabs(x[i][0]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int @P@_lu_argmax_@S@(double z[@S@])
+{
+    int i, j = 0;
+    for (i = 1; i < @S@; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
+   factor 3, for at most 12 solves with a and a^T. */
+static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
+{
+    const double n = (double)@S@;
+    double x[@S@][1], sign[@S@], z[@S@], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < @S@; ++i) {
+        x[i][0] = 1.0 / n;
+    }
+    @P@_lu_solve_@S@_1(a, piv, x);
+    est = @P@_lu_column_norm1_@S@(x);
+    if (@S@ == 1) {
+        return est;
+    }
+    for (i = 0; i < @S@; ++i) {
+        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    @P@_lu_solve_t_@S@(a, piv, z);
+    j = @P@_lu_argmax_@S@(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < @S@; ++i) {
+            x[i][0] = 0.0;
+        }
+        x[j][0] = 1.0;
+        @P@_lu_solve_@S@_1(a, piv, x);
+        new_est = @P@_lu_column_norm1_@S@(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < @S@; ++i) {
+            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < @S@; ++i) {
+            z[i] = sign[i];
+        }
+        @P@_lu_solve_t_@S@(a, piv, z);
+        last = j;
+        j = @P@_lu_argmax_@S@(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < @S@; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i][0] = i % 2 == 0 ? m : -m;
+    }
+    @P@_lu_solve_@S@_1(a, piv, x);
+    alt = 2.0 * @P@_lu_column_norm1_@S@(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+"#;
+
+/// `@P@_lu_@S@_@K@`: the loop solve (and the Pade denominator) with its
+/// condition check.
+const LU_DRIVER: &str = r#"
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@])
+{
+    int piv[@S@];
+    const double norm = @P@_lu_norm1_@S@(a);
+    const int status = @P@_lu_factor_@S@(a, piv);
+    double cond;
+    @P@_lu_solve_@S@_@K@(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * @P@_lu_inverse_norm1_@S@(a, piv);
+    return cond <= @LIMIT@ ? 0 : 2;
 }
 "#;
 
@@ -633,7 +812,7 @@ static int @P@_fr_solve_group(@P@_fr_t *f, int s0, int e, double w)
             }
         }
         m2 = pr * pr + pi * pi;
-        if (sqrt(m2) <= f->tiny) {
+        if (!(sqrt(m2) > f->tiny)) {
             status = 2;
         }
         qr = pr / m2;
@@ -646,11 +825,12 @@ static int @P@_fr_solve_group(@P@_fr_t *f, int s0, int e, double w)
     return status;
 }
 
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole. */
+/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole
+   (or the model is not finite), 4 if an entry is not finite. */
 static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
 {
     double gr[@NY@][@NU@], gi[@NY@][@NU@];
-    int status = (w - w == 0.0) ? 0 : 2;
+    int status = 0;
     int g, r, u, k;
     for (r = 0; r < @NY@; ++r) {
         for (u = 0; u < @NU@; ++u) {
@@ -665,8 +845,8 @@ static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
             double l = f->t[s][s];
             double den = l * l + w * w;
             double zr, zi;
-            if (sqrt(den) <= f->tiny) {
-                status = 2;
+            if (!(sqrt(den) > f->tiny)) {
+                status |= 2;
             }
             zr = -l / den;
             zi = -w / den;
@@ -683,8 +863,8 @@ static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
             double m2 = dr * dr + di * di;
             double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
             double br, bi, ar, ai;
-            if (sqrt(m2) <= f->tiny * scale) {
-                status = 2;
+            if (!(sqrt(m2) > f->tiny * scale)) {
+                status |= 2;
             }
             br = dr / m2;
             bi = -di / m2;
@@ -698,10 +878,7 @@ static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
                 }
             }
         } else {
-            int s2 = @P@_fr_solve_group(f, s, s + size, w);
-            if (s2 > status) {
-                status = s2;
-            }
+            status |= @P@_fr_solve_group(f, s, s + size, w);
             for (r = 0; r < @NY@; ++r) {
                 for (k = s; k < s + size; ++k) {
                     double ck = f->c[r][k];
@@ -719,7 +896,7 @@ static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
             im[r * @NU@ + u] = gi[r][u];
         }
     }
-    return status;
+    return status | @P@_finite(re, @NY@ * @NU@) | @P@_finite(im, @NY@ * @NU@);
 }
 
 /* One frequency: Hessenberg form. */
@@ -727,11 +904,13 @@ int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], dou
 {
     @P@_ss_t ss;
     @P@_fr_t f;
-    int status = @P@_eval(p, &ss);
-    int s2;
+    int status;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = @P@_eval(p, &ss);
     @P@_fr_hessenberg(&f, &ss);
-    s2 = @P@_fr_eval(&f, w, &re[0][0], &im[0][0]);
-    return s2 > status ? s2 : status;
+    return status | @P@_fr_eval(&f, w, &re[0][0], &im[0][0]);
 }
 
 /* Block-diagonal form from @BD_FROM@ frequencies on, else Hessenberg form. */
@@ -739,18 +918,19 @@ int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re,
 {
     @P@_ss_t ss;
     @P@_fr_t f;
-    int status = @P@_eval(p, &ss);
+    int status;
     int k;
+    if (@P@_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = @P@_eval(p, &ss);
     if (n >= @BD_FROM@) {
         @P@_fr_block_diagonal(&f, &ss);
     } else {
         @P@_fr_hessenberg(&f, &ss);
     }
     for (k = 0; k < n; ++k) {
-        int s2 = @P@_fr_eval(&f, w[k], re + (size_t)k * @NY@ * @NU@, im + (size_t)k * @NY@ * @NU@);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= @P@_fr_eval(&f, w[k], re + (size_t)k * @NY@ * @NU@, im + (size_t)k * @NY@ * @NU@);
     }
     return status;
 }
@@ -1034,31 +1214,55 @@ static int @P@_fr_schur(@P@_fr_t *f)
 }
 "#;
 
+/// The argument check of `freqresp_many`.
+const BAD_FREQUENCIES: &str = r#"
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int @P@_bad_frequencies(const @P@_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+"#;
+
 const FREQ_STATIC: &str = r#"
 /* No states: G(j w) = D. */
 int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
 {
     @P@_ss_t ss;
-    int status = @P@_eval(p, &ss);
+    int status;
     int i, j;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = @P@_eval(p, &ss);
     for (i = 0; i < @NY@; ++i) {
         for (j = 0; j < @NU@; ++j) {
             re[i][j] = ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
-    return (w - w == 0.0) ? status : 2;
+    return status;
 }
 
 int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
 {
     @P@_ss_t ss;
-    int status = @P@_eval(p, &ss);
+    int status;
     int i, j, k;
+    if (@P@_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = @P@_eval(p, &ss);
     for (k = 0; k < n; ++k) {
-        if (!(w[k] - w[k] == 0.0)) {
-            status = 2;
-        }
         for (i = 0; i < @NY@; ++i) {
             for (j = 0; j < @NU@; ++j) {
                 re[(size_t)k * @NY@ * @NU@ + (size_t)i * @NU@ + j] = ss.d[i][j];
@@ -1071,8 +1275,10 @@ int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re,
 
 int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 {
-    int status = @P@_eval(p, out);
-    return (dt - dt == 0.0) ? status : 2;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    return @P@_eval(p, out);
 }
 "#;
 
@@ -1096,7 +1302,10 @@ static void @P@_matmul(double a[@N@][@N@], double b[@N@][@N@], double c[@N@][@N@
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
-   (Higham 2005), at most 64 squarings. */
+   (Higham 2005), at most 64 squarings; 2 if |A dt|_1 > 1e12 (the relative
+   condition number of the exponential is at least that) or |M|_1 is beyond
+   the squarings, 4 if a result is not finite, 8 (nothing computed) unless
+   dt is positive and finite. */
 int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 {
     static const double b[14] = {
@@ -1105,9 +1314,12 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
         33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
     double m[@N@][@N@], a2[@N@][@N@], a4[@N@][@N@], a6[@N@][@N@];
     double u1[@N@][@N@], v1[@N@][@N@], u2[@N@][@N@], v[@N@][@N@];
-    double norm = 0.0, scale = 1.0;
-    int status = @P@_eval(p, out);
-    int s2, sq = 0, i, j, k;
+    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
+    int status, sq = 0, i, j, k;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    status = @P@_eval(p, out);
     for (i = 0; i < @N@; ++i) {
         for (j = 0; j < @N@; ++j) {
             m[i][j] = 0.0;
@@ -1122,22 +1334,31 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
         }
     }
     for (j = 0; j < @N@; ++j) {
-        double s = 0.0;
+        double s = 0.0, s_lead = 0.0;
         for (i = 0; i < @N@; ++i) {
             s += fabs(m[i][j]);
+            if (i < @NX@ && j < @NX@) {
+                s_lead += fabs(m[i][j]);
+            }
         }
         if (s > norm) {
             norm = s;
         }
+        if (s_lead > lead_norm) {
+            lead_norm = s_lead;
+        }
     }
-    if (!(norm - norm == 0.0) || !(dt - dt == 0.0)) {
-        status = 2;
+    if (lead_norm > @LIMIT@) {
+        status |= 2;
     }
     for (k = 0; k < 64; ++k) {
         if (norm * scale > 5.371920351148152) {
             scale *= 0.5;
             ++sq;
         }
+    }
+    if (norm * scale > 5.371920351148152) {
+        status |= 2;
     }
     for (i = 0; i < @N@; ++i) {
         for (j = 0; j < @N@; ++j) {
@@ -1170,10 +1391,7 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
             a4[i][j] = v[i][j] + u1[i][j]; /* V + U, becomes R */
         }
     }
-    s2 = @P@_lu_@N@_@N@(a2, a4);
-    if (s2 > status) {
-        status = s2;
-    }
+    status |= @P@_lu_@N@_@N@(a2, a4);
     for (k = 0; k < 64; ++k) {
         if (k < sq) {
             @P@_matmul(a4, a4, a6);
@@ -1192,9 +1410,72 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
             out->b[i][j] = a4[i][@NX@ + j];
         }
     }
-    return status;
+    return status | @P@_finite(&out->a[0][0], @NX@ * @NX@) | @P@_finite(&out->b[0][0], @NX@ * @NU@);
 }
 "#;
+
+/// `[A B; C D] += [B2; D12] w` over the nonzero terms, inside `eval`: the
+/// rows of `[A B]` and those of `[C D]` in two loops (a model without
+/// states has no loop over state rows), each range of columns (those of
+/// `x`, then those of `u`, in `cols`) only where it is not empty. No
+/// branch is dead, so no index in it can be out of bounds: gcc checks
+/// array bounds at -O2 in dead branches too.
+fn out_product(s: &mut String, plan: &Plan) {
+    let p = plan.name.as_str();
+    let (nx, nk, nkx) = (plan.nx, plan.nk(), plan.nk_x());
+    let (state_rows, output_rows): (Vec<_>, Vec<_>) =
+        plan.out_rows.iter().copied().partition(|r| r.0 < nx);
+    if plan.out_rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "    {{\n        double acc[{nk}];");
+    entries(s, "cols", "int c;", &plan.cols, |c| format!("{{{c}}}"));
+    entries(
+        s,
+        "out_terms",
+        "int j; double v;",
+        &plan.out_terms,
+        |&(j, v)| format!("{{{j}, {}}}", lit(v)),
+    );
+    let minus_nx = if nx > 0 {
+        format!(" - {nx}")
+    } else {
+        String::new()
+    };
+    for (rows, table, x_part, u_part, first_row) in [
+        (&state_rows, "state_rows", "a", "b", 0),
+        (&output_rows, "output_rows", "c", "d", nx),
+    ] {
+        if rows.is_empty() {
+            continue;
+        }
+        // Rows of the matrix written (`[A B]` or `[C D]`), not of `[xd; y]`.
+        entries(s, table, "int row, first, end;", rows, |&(r, a, b)| {
+            format!("{{{}, {a}, {b}}}", r - first_row)
+        });
+        let _ = writeln!(
+            s,
+            "        for (i = 0; i < {n}; ++i) {{\n            const int row = {table}[i].row;\n            \
+             for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
+             for (j = {table}[i].first; j < {table}[i].end; ++j) {{\n                {p}_axpy({nk}, out_terms[j].v, w[out_terms[j].j], acc);\n            }}",
+            n = rows.len()
+        );
+        if nkx > 0 {
+            let _ = writeln!(
+                s,
+                "            for (c = 0; c < {nkx}; ++c) {{\n                out->{x_part}[row][cols[c].c] += acc[c];\n            }}"
+            );
+        }
+        if nk > nkx {
+            let _ = writeln!(
+                s,
+                "            for (c = {nkx}; c < {nk}; ++c) {{\n                out->{u_part}[row][cols[c].c{minus_nx}] += acc[c];\n            }}"
+            );
+        }
+        s.push_str("        }\n");
+    }
+    s.push_str("    }\n");
+}
 
 pub(crate) fn emit(plan: &Plan) -> (String, String) {
     let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
@@ -1207,6 +1488,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
             .replace("@NU@", &nu.to_string())
             .replace("@NY@", &ny.to_string())
             .replace("@N@", &(nx + nu).to_string())
+            .replace("@LIMIT@", &lit(CONDITION_LIMIT))
     };
 
     // Header.
@@ -1264,8 +1546,15 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         h,
         "extern const char *const {p}_input_names[{p}_NU];\nextern const char *const {p}_output_names[{p}_NY];\n\n\
          void {p}_params_nominal({p}_params_t *p);\n\
-         /* 0 on success; 1 if a parameter lies outside its range (the model is still evaluated);\n   \
-         2 if a pivot vanished (a singular loop, or j w a pole): results may be non-finite. */\n\
+         /* Every function below returns a status: bit flags combined by OR, 0 on success. */\n\
+         /* A parameter lies outside its declared range (the model is still evaluated). */\n\
+         #define {p}_OUT_OF_RANGE 1\n\
+         /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */\n\
+         #define {p}_SINGULAR 2\n\
+         /* A result is not finite. */\n\
+         #define {p}_NOT_FINITE 4\n\
+         /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */\n\
+         #define {p}_BAD_ARGUMENT 8\n\n\
          int  {p}_eval(const {p}_params_t *p, {p}_ss_t *out);\n\
          /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */\n\
          int  {p}_freqresp(const {p}_params_t *p, double w, double re[{p}_NY][{p}_NU], double im[{p}_NY][{p}_NU]);\n\
@@ -1311,7 +1600,10 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     table(&mut s, &format!("{p}_C0"), &plan.m0, nx, 0, ny, nx);
     table(&mut s, &format!("{p}_D0"), &plan.m0, nx, nx, ny, nu);
 
-    let _ = writeln!(s, "\nvoid {p}_params_nominal({p}_params_t *p)\n{{");
+    let _ = writeln!(
+        s,
+        "\nvoid {p}_params_nominal({p}_params_t *p)\n{{\n    if (p == NULL) {{\n        return;\n    }}"
+    );
     for q in &plan.params {
         let _ = writeln!(s, "    p->{} = {};", q.name, lit(q.nominal));
     }
@@ -1326,7 +1618,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     for q in &plan.params {
         let _ = writeln!(
             s,
-            "    if (!(p->{0} >= {1} && p->{0} <= {2})) {{\n        status = 1;\n    }}",
+            "    if (!(p->{0} >= {1} && p->{0} <= {2})) {{\n        status |= 1;\n    }}",
             q.name,
             lit(q.lo),
             lit(q.hi)
@@ -1337,7 +1629,8 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     }
     s.push_str("    return status;\n}\n");
 
-    // LU kernels: one per SCC size (K = NC), one for the exponential.
+    // LU kernels: one per SCC size (K = NC), one for the exponential; the
+    // kernels of one size once, with the one-column solve of the estimator.
     let nk_w = plan.nk().max(1);
     let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|sz| (sz, nk_w)).collect();
     if nx > 0 {
@@ -1345,12 +1638,22 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     }
     lus.sort_unstable();
     lus.dedup();
-    for (sz, k) in lus {
-        s.push_str(
-            &fill(LU)
-                .replace("@S@", &sz.to_string())
-                .replace("@K@", &k.to_string()),
-        );
+    let sized = |t: &str, sz: usize, k: usize| {
+        fill(t)
+            .replace("@S@", &sz.to_string())
+            .replace("@K@", &k.to_string())
+    };
+    let mut sizes: Vec<usize> = lus.iter().map(|&(sz, _)| sz).collect();
+    sizes.dedup();
+    for &sz in &sizes {
+        s.push_str(&sized(LU_SOLVE, sz, 1));
+        s.push_str(&sized(LU_SIZE, sz, 1));
+    }
+    for &(sz, k) in &lus {
+        if k != 1 {
+            s.push_str(&sized(LU_SOLVE, sz, k));
+        }
+        s.push_str(&sized(LU_DRIVER, sz, k));
     }
 
     // y += a x, the terms of the loop solve and of the output product.
@@ -1360,11 +1663,19 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
          for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
     );
 
+    // 4 unless every value is finite (the same test as the Rust runtime's).
+    let _ = writeln!(
+        s,
+        "\n/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */\n\
+         static int {p}_finite(const double *x, int n)\n{{\n    double acc = 0.0;\n    int k;\n    \
+         for (k = 0; k < n; ++k) {{\n        acc += x[k] - x[k];\n    }}\n    return acc == 0.0 ? 0 : 4;\n}}"
+    );
+
     // eval
     let nk = plan.nk();
     // ISO C has no zero-size arrays: W keeps at least one (unused) column.
     let nk_alloc = nk.max(1);
-    let _ = writeln!(s, "\nint {p}_eval(const {p}_params_t *p, {p}_ss_t *out)\n{{\n    int status = {p}_status(p);\n    int i, j, c;");
+    let _ = writeln!(s, "\nint {p}_eval(const {p}_params_t *p, {p}_ss_t *out)\n{{\n    int status;\n    int i, j, c;");
     if nb > 0 {
         let _ = writeln!(s, "    double d[{nb}];");
     }
@@ -1392,7 +1703,8 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     // Not every model uses all of them (ISO C warns on unused ones).
     let _ = writeln!(
         s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;"
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
+         if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
     );
     for step in &plan.steps {
         match step {
@@ -1423,7 +1735,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 if *self_coef != 0.0 {
                     let _ = writeln!(
                         s,
-                        "        g = 1.0 - {} * d[{block}];\n        if (g == 0.0) {{\n            status = 2;\n        }}\n        g = d[{block}] / g;",
+                        "        g = 1.0 - {} * d[{block}];\n        if (g == 0.0) {{\n            status |= 2;\n        }}\n        g = d[{block}] / g;",
                         lit(*self_coef)
                     );
                 } else {
@@ -1441,7 +1753,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 let sz = rows.len();
                 let _ = writeln!(
                     s,
-                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        int s2;"
+                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];"
                 );
                 entries(
                     &mut s,
@@ -1476,7 +1788,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 }
                 let _ = writeln!(
                     s,
-                    "        s2 = {p}_lu_{sz}_{nk_alloc}(l, t);\n        if (s2 > status) {{\n            status = s2;\n        }}\n        \
+                    "        status |= {p}_lu_{sz}_{nk_alloc}(l, t);\n        \
                      for (i = 0; i < {sz}; ++i) {{\n            for (c = 0; c < {nk}; ++c) {{\n                w[solved[i].i][c] = d[solved[i].k] * t[i][c];\n            }}\n        }}\n    }}"
                 );
             }
@@ -1501,40 +1813,25 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         s,
         "    for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nu}; ++j) {{\n            out->d[i][j] = {p}_D0[i][j];\n        }}\n    }}"
     );
-    let (out_rows, out_terms) = (&plan.out_rows, &plan.out_terms);
-    if !out_rows.is_empty() && nk > 0 {
-        s.push_str("    {\n        double acc[");
-        let _ = writeln!(s, "{nk}];");
-        entries(&mut s, "cols", "int c;", &plan.cols, |c| format!("{{{c}}}"));
-        entries(
-            &mut s,
-            "out_rows",
-            "int row, first, end;",
-            out_rows,
-            |&(r, a, b)| format!("{{{r}, {a}, {b}}}"),
-        );
-        entries(
-            &mut s,
-            "out_terms",
-            "int j; double v;",
-            out_terms,
-            |&(j, v)| format!("{{{j}, {}}}", lit(v)),
-        );
-        let nkx = plan.nk_x();
-        let _ = writeln!(
-            s,
-            "        for (i = 0; i < {nr}; ++i) {{\n            const int row = out_rows[i].row;\n            \
-             for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
-             for (j = out_rows[i].first; j < out_rows[i].end; ++j) {{\n                {p}_axpy({nk}, out_terms[j].v, w[out_terms[j].j], acc);\n            }}\n            \
-             if (row < {nx}) {{\n                for (c = 0; c < {nkx}; ++c) {{\n                    out->a[row][cols[c].c] += acc[c];\n                }}\n                \
-             for (c = {nkx}; c < {nk}; ++c) {{\n                    out->b[row][cols[c].c - {nx}] += acc[c];\n                }}\n            }} else {{\n                \
-             for (c = 0; c < {nkx}; ++c) {{\n                    out->c[row - {nx}][cols[c].c] += acc[c];\n                }}\n                \
-             for (c = {nkx}; c < {nk}; ++c) {{\n                    out->d[row - {nx}][cols[c].c - {nx}] += acc[c];\n                }}\n            }}\n        }}\n    }}",
-            nr = out_rows.len()
-        );
+    if nk > 0 {
+        out_product(&mut s, plan);
+    }
+    // Every entry of the result (the placeholders of a model without
+    // states are zero).
+    let sizes = [
+        ("a[0][0]", nx * nx),
+        ("b[0][0]", nx * nu),
+        ("c[0][0]", ny * nx),
+        ("d[0][0]", ny * nu),
+    ];
+    for (m, n) in sizes {
+        if n > 0 {
+            let _ = writeln!(s, "    status |= {p}_finite(&out->{m}, {n});");
+        }
     }
     s.push_str("    return status;\n}\n");
 
+    s.push_str(&fill(BAD_FREQUENCIES));
     if nx > 0 {
         let schur = if nx >= 3 {
             SCHUR.replace("@ITMAX@", &(30 * nx.max(10)).to_string())

@@ -57,7 +57,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "use {runtime} as rt;\npub use rt::{{Complex64, Model, ParamInfo, StateSpace}};\n"
+        "use {runtime} as rt;\npub use rt::{{Complex64, Model, ParamInfo, StateSpace, Status}};\n"
     );
     let _ = writeln!(
         s,
@@ -166,11 +166,11 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str("    const NAME: &'static str = NAME;\n    const PARAMS: &'static [ParamInfo] = &PARAMS;\n    const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;\n    const OUTPUT_NAMES: [&'static str; NY] = OUTPUT_NAMES;\n    type Params = Params;\n\n");
     s.push_str("    fn nominal() -> Params {\n        Params::nominal()\n    }\n\n");
     s.push_str("    fn params_from_slice(values: &[f64]) -> Params {\n        Params::from_slice(values)\n    }\n\n");
-    s.push_str("    fn status(p: &Params) -> i32 {\n        let mut status = rt::OK;\n");
+    s.push_str("    fn status(p: &Params) -> Status {\n        let mut status = Status::OK;\n");
     for p in &plan.params {
         let _ = writeln!(
             s,
-            "        if !(p.{0} >= {1} && p.{0} <= {2}) {{\n            status = rt::OUT_OF_RANGE;\n        }}",
+            "        if !(p.{0} >= {1} && p.{0} <= {2}) {{\n            status |= Status::OUT_OF_RANGE;\n        }}",
             p.name,
             lit(p.lo),
             lit(p.hi)
@@ -179,7 +179,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str("        status\n    }\n\n");
 
     // eval
-    s.push_str("    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {\n");
+    s.push_str("    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {\n");
     s.push_str("        let mut status = Self::status(p);\n");
     s.push_str("        // Normalised value of each LFT block.\n");
     let _ = writeln!(s, "        let d: [f64; {nb}] = [");
@@ -229,7 +229,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                 if *self_coef != 0.0 {
                     let _ = writeln!(
                         s,
-                        "            let den = 1.0 - {} * d[{block}];\n            if den == 0.0 {{\n                status = rt::SINGULAR;\n            }}\n            let g = d[{block}] / den;",
+                        "            let den = 1.0 - {} * d[{block}];\n            if den == 0.0 {{\n                status |= Status::SINGULAR;\n            }}\n            let g = d[{block}] / den;",
                         lit(*self_coef)
                     );
                 } else {
@@ -278,7 +278,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                      let mut t = [[0.0f64; {nk}]; {sz}];\n            \
                      for &(a, k, v) in INIT.iter() {{\n                t[a][k] = v;\n            }}\n            \
                      for &(a, j, v) in DEPS.iter() {{\n                rt::axpy(v, &w[j], &mut t[a]);\n            }}\n            \
-                     status = status.max(rt::lu_solve(&mut l, &mut t));\n            \
+                     status |= rt::lu_solve(&mut l, &mut t);\n            \
                      for (a, &(i, k)) in SOLVED.iter().enumerate() {{\n                \
                      for c in 0..{nk} {{\n                    w[i][c] = d[k] * t[a][c];\n                }}\n            }}\n        }}"
                 );
@@ -312,13 +312,15 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
              rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);\n                }}\n            }}\n        }}"
         );
     }
-    s.push_str("        status\n    }\n\n");
+    s.push_str("        status | out.finite()\n    }\n\n");
     let _ = writeln!(
         s,
-        "    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {{\n        \
+        "    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {{\n        \
+         let bad = rt::check_step(dt);\n        \
+         if !bad.is_ok() {{\n            return bad;\n        }}\n        \
          let mut ss = StateSpace::zeroed();\n        \
          let status = Self::eval_into(p, &mut ss);\n        \
-         status.max(rt::zero_order_hold::<NX, NU, NY, {}>(&ss, dt, out))\n    }}",
+         status | rt::zero_order_hold::<NX, NU, NY, {}>(&ss, dt, out)\n    }}",
         nx + nu
     );
     s.push_str("}\n");

@@ -1,6 +1,6 @@
 //! Zero-order hold by the matrix exponential (Pade 13, scaling and squaring).
 
-use super::{lu_solve, StateSpace, OK, SINGULAR};
+use super::{check_step, lu_solve, StateSpace, Status, CONDITION_LIMIT};
 
 /// `c = a b` for square matrices.
 fn matmul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
@@ -36,19 +36,34 @@ const PADE13: [f64; 14] = [
     1.0,
 ];
 
+/// Largest 1-norm that the degree-13 Pade approximant takes without loss
+/// (Higham 2005).
+const THETA13: f64 = 5.371920351148152;
+
 /// `exp(m)` by scaling and squaring with the degree-13 Pade approximant
-/// (Higham 2005); at most 64 squarings.
-pub fn expm<const N: usize>(m: &[[f64; N]; N]) -> ([[f64; N]; N], i32) {
-    const THETA13: f64 = 5.371920351148152;
-    let mut norm = 0.0f64;
+/// (Higham 2005); at most 64 squarings. The status is
+/// [`Status::SINGULAR`] when the exponential is ill-conditioned or out of
+/// reach: `|m_s|_1 > CONDITION_LIMIT`, `m_s` the leading `lead x lead`
+/// block (`lead = N` for a plain matrix; the relative condition number
+/// of `exp` is at least that norm), or `|m|_1 > 2^64 THETA13` (beyond
+/// the squarings); [`Status::NOT_FINITE`] when the result is not finite.
+pub fn expm<const N: usize>(m: &[[f64; N]; N], lead: usize) -> ([[f64; N]; N], Status) {
+    let (mut norm, mut lead_norm) = (0.0f64, 0.0f64);
     for j in 0..N {
-        let mut s = 0.0;
+        let (mut s, mut s_lead) = (0.0, 0.0);
         for i in 0..N {
             s += m[i][j].abs();
+            if i < lead && j < lead {
+                s_lead += m[i][j].abs();
+            }
         }
         norm = norm.max(s);
+        lead_norm = lead_norm.max(s_lead);
     }
-    let mut status = if norm.is_finite() { OK } else { SINGULAR };
+    let mut status = Status::OK;
+    if lead_norm > CONDITION_LIMIT {
+        status |= Status::SINGULAR;
+    }
     let mut s = 0u32;
     let mut scale = 1.0f64;
     for _ in 0..64 {
@@ -56,6 +71,9 @@ pub fn expm<const N: usize>(m: &[[f64; N]; N]) -> ([[f64; N]; N], i32) {
             scale *= 0.5;
             s += 1;
         }
+    }
+    if norm * scale > THETA13 {
+        status |= Status::SINGULAR;
     }
     let mut a = *m;
     for row in a.iter_mut() {
@@ -95,28 +113,35 @@ pub fn expm<const N: usize>(m: &[[f64; N]; N]) -> ([[f64; N]; N], i32) {
             q[i][j] = v[i][j] + u[i][j];
         }
     }
-    status = status.max(lu_solve(&mut p, &mut q));
+    status |= lu_solve(&mut p, &mut q);
     let mut r = q;
     for k in 0..64 {
         if k < s {
             r = matmul(&r, &r);
         }
     }
+    status |= Status::finite(r.iter().flatten().copied());
     (r, status)
 }
 
 /// Zero-order hold of `ss` with step `dt`: `exp([[A, B], [0, 0]] dt)` holds
-/// `Ad` and `Bd`; `c`, `d` are copied. `N` must be `NX + NU` (else the
-/// result is `ss` unchanged with status [`SINGULAR`]).
+/// `Ad` and `Bd`; `c`, `d` are copied. [`Status::BAD_ARGUMENT`] (`out`
+/// untouched) unless `dt` is positive and finite and `N` is `NX + NU`;
+/// [`Status::SINGULAR`] if `|A dt|_1` exceeds [`CONDITION_LIMIT`] (see
+/// [`expm`]); [`Status::NOT_FINITE`] if a result is not finite.
 pub fn zero_order_hold<const NX: usize, const NU: usize, const NY: usize, const N: usize>(
     ss: &StateSpace<NX, NU, NY>,
     dt: f64,
     out: &mut StateSpace<NX, NU, NY>,
-) -> i32 {
-    *out = *ss;
+) -> Status {
     if N != NX + NU {
-        return SINGULAR;
+        return Status::BAD_ARGUMENT;
     }
+    let bad = check_step(dt);
+    if !bad.is_ok() {
+        return bad;
+    }
+    *out = *ss;
     let mut m = [[0.0; N]; N];
     for i in 0..NX {
         for j in 0..NX {
@@ -126,7 +151,7 @@ pub fn zero_order_hold<const NX: usize, const NU: usize, const NY: usize, const 
             m[i][NX + j] = ss.b[i][j] * dt;
         }
     }
-    let (e, status) = expm(&m);
+    let (e, status) = expm(&m, NX);
     for i in 0..NX {
         for j in 0..NX {
             out.a[i][j] = e[i][j];
@@ -135,9 +160,5 @@ pub fn zero_order_hold<const NX: usize, const NU: usize, const NY: usize, const 
             out.b[i][j] = e[i][NX + j];
         }
     }
-    if dt.is_finite() {
-        status
-    } else {
-        SINGULAR
-    }
+    status | out.finite()
 }

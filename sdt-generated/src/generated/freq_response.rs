@@ -2,8 +2,7 @@
 //! model, prepared once and evaluated at many frequencies.
 
 use super::{
-    balance, block_diagonal, closed_form, hessenberg, schur, sqrt, Complex64, StateSpace, OK,
-    SINGULAR,
+    balance, block_diagonal, closed_form, hessenberg, schur, sqrt, Complex64, StateSpace, Status,
 };
 
 /// A model prepared for repeated frequency evaluation.
@@ -155,26 +154,32 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
         self.reals = real;
     }
 
-    /// `G(j w)` into `out`: [`OK`], or [`SINGULAR`] if `j w` is numerically a
-    /// pole (or `w` is not finite).
-    pub fn eval(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
+    /// `G(j w)` into `out`: [`Status::OK`]; [`Status::SINGULAR`] if `j w` is
+    /// numerically a pole (or the model is not finite); [`Status::NOT_FINITE`]
+    /// if an entry of the response is not finite; [`Status::BAD_ARGUMENT`]
+    /// (`out` untouched) if `w` is not finite.
+    pub fn eval(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> Status {
         self.eval_many(core::slice::from_ref(&w), core::slice::from_mut(out))
     }
 
-    /// `G(j w_k)` into `out[k]` for `k < min(w.len(), out.len())`: the worst
-    /// status of [`FreqResponse::eval`] over the frequencies. Frequencies
-    /// are taken two at a time, so that the terms of the closed-form groups
-    /// are read once for both.
-    pub fn eval_many(&mut self, w: &[f64], out: &mut [[[Complex64; NU]; NY]]) -> i32 {
-        let mut status = OK;
-        let n = w.len().min(out.len());
+    /// `G(j w_k)` into `out[k]` for every `k < w.len()`: the flags of
+    /// [`FreqResponse::eval`] over the frequencies, [`Status::BAD_ARGUMENT`]
+    /// (nothing computed) if a frequency is not finite or `out` is shorter
+    /// than `w`. Frequencies are taken two at a time, so that the terms of
+    /// the closed-form groups are read once for both.
+    pub fn eval_many(&mut self, w: &[f64], out: &mut [[[Complex64; NU]; NY]]) -> Status {
+        if out.len() < w.len() || w.iter().any(|x| !x.is_finite()) {
+            return Status::BAD_ARGUMENT;
+        }
+        let mut status = Status::OK;
+        let n = w.len();
         let terms = 2 * self.pairs + self.reals;
         let mut k = 0;
         while k < n {
             let pair = (n - k).min(2);
             let mut coef = [[[0.0f64; NX]; 2]; 2];
             for f in 0..pair {
-                status = status.max(self.coefficients(w[k + f], &mut coef[f]));
+                status |= self.coefficients(w[k + f], &mut coef[f]);
             }
             if terms > 0 {
                 closed_form::sum(
@@ -195,18 +200,19 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
                 }
             }
             for f in 0..pair {
-                status = status.max(self.add_solved_groups(w[k + f], &mut out[k + f]));
+                status |= self.add_solved_groups(w[k + f], &mut out[k + f]);
             }
             k += pair;
         }
-        status
+        let values = out[..n].iter().flatten().flatten();
+        status | Status::finite(values.flat_map(|z| [z.re, z.im]))
     }
 
     /// The complex coefficients of the closed forms at `w`, in the order
     /// of `terms`: `j w / det` and `1 / det` (`det = det(j w I - T_g)`) of
     /// the pairs, `1 / (j w - l)` of the real poles. Plain loops over
     /// contiguous arrays, so that they vectorise.
-    fn coefficients(&self, w: f64, coef: &mut [[f64; NX]; 2]) -> i32 {
+    fn coefficients(&self, w: f64, coef: &mut [[f64; NX]; 2]) -> Status {
         let (np, nr) = (self.pairs, self.reals);
         let tiny2 = self.tiny * self.tiny;
         let w2 = w * w;
@@ -235,20 +241,20 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             rest_r[np + g] = -l * inv;
             rest_i[np + g] = -w * inv;
         }
-        if poles == 0 && w.is_finite() {
-            OK
+        if poles == 0 {
+            Status::OK
         } else {
-            SINGULAR
+            Status::SINGULAR
         }
     }
 
     /// Adds `C_g (j w I - T_g)^-1 B_g` of the groups larger than two.
-    fn add_solved_groups(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
-        let mut status = OK;
+    fn add_solved_groups(&mut self, w: f64, out: &mut [[Complex64; NU]; NY]) -> Status {
+        let mut status = Status::OK;
         for g in 0..self.count {
             let (s, size) = self.groups[g];
             if size > 2 {
-                status = status.max(self.solve_group(s, s + size, w));
+                status |= self.solve_group(s, s + size, w);
                 for r in 0..NY {
                     for k in s..s + size {
                         let ck = self.c[r][k];
@@ -265,8 +271,8 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
     /// `(j w I - T_g) X = B_g` for the Hessenberg group of states `s0..e`
     /// into `xr`, `xi`: the subdiagonal is eliminated with pivoting between
     /// adjacent rows, then one back substitution (`O(size^2 NU)`).
-    fn solve_group(&mut self, s0: usize, e: usize, w: f64) -> i32 {
-        let mut status = OK;
+    fn solve_group(&mut self, s0: usize, e: usize, w: f64) -> Status {
+        let mut status = Status::OK;
         let h = &self.t;
         let (ur, ui, xr, xi) = (&mut self.ur, &mut self.ui, &mut self.xr, &mut self.xi);
         // The current (eliminated) row, starting as row s0 of j w I - T.
@@ -346,7 +352,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             let (pr, pi) = (ur[i][i], ui[i][i]);
             let m2 = pr * pr + pi * pi;
             if is_pole(sqrt(m2), self.tiny) {
-                status = SINGULAR;
+                status = Status::SINGULAR;
             }
             let (qr, qi) = (pr / m2, -pi / m2);
             for u in 0..NU {

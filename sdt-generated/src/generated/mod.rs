@@ -6,27 +6,32 @@ mod closed_form;
 mod expm;
 mod freq_response;
 mod hessenberg;
+mod lu;
 mod schur;
 #[cfg(target_arch = "x86_64")]
 mod simd;
+mod status;
 
 pub use balance::balance_row_major;
 pub use expm::{expm, zero_order_hold};
 pub use freq_response::FreqResponse;
+pub use lu::{
+    inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
+    lu_solve_transposed, norm1,
+};
 pub use num_complex::Complex64;
+pub use status::Status;
 
 /// From this many frequencies on, [`Model::freq_response_many`] prepares the
 /// block-diagonal form ([`FreqResponse::new`]); below, the Hessenberg form
 /// ([`FreqResponse::hessenberg`]), cheaper to prepare.
 pub const BLOCK_DIAGONAL_FROM: usize = 16;
 
-/// `0` when every parameter lies in its range and the results are finite.
-pub const OK: i32 = 0;
-/// A parameter lies outside its declared range (the model is still evaluated).
-pub const OUT_OF_RANGE: i32 = 1;
-/// A pivot vanished: `j w` is (numerically) a pole, or a matrix to invert
-/// is singular; the results may hold infinities or NaNs.
-pub const SINGULAR: i32 = 2;
+/// Condition number above which a loop solve is reported
+/// [`Status::SINGULAR`]: the threshold above which the library's runtime
+/// evaluation refuses to invert `I - D22 Delta` (`sdt_core::linalg::CONDITION_LIMIT`),
+/// about `1 / (1e4 eps)`, i.e. at least four significant digits survive.
+pub const CONDITION_LIMIT: f64 = 1e12;
 
 /// A state-space model of fixed size: `xd = A x + B u`, `y = C x + D u`
 /// (or, after [`Model::discretize`], `x[k+1] = Ad x[k] + Bd u[k]`).
@@ -51,6 +56,18 @@ impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
             c: [[0.0; NX]; NY],
             d: [[0.0; NU]; NY],
         }
+    }
+}
+
+impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
+    /// [`Status::NOT_FINITE`] unless every entry of `A, B, C, D` is finite.
+    pub fn finite(&self) -> Status {
+        let rows = self.a.iter().flatten().chain(self.b.iter().flatten());
+        Status::finite(
+            rows.chain(self.c.iter().flatten())
+                .chain(self.d.iter().flatten())
+                .copied(),
+        )
     }
 }
 
@@ -81,8 +98,10 @@ pub struct ParamInfo {
 /// const parameters (stable Rust cannot size arrays by associated consts,
 /// so the sizes are both const parameters and the consts `NX`, `NU`, `NY`).
 ///
-/// The `*_into` methods return a status: [`OK`], [`OUT_OF_RANGE`] (the
-/// model is still evaluated at the values given) or [`SINGULAR`].
+/// Every method returns a [`Status`] (bit flags, [`Status::OK`] on
+/// success): the results are finite or the status is not OK, for every
+/// input. Out of its range a parameter sets [`Status::OUT_OF_RANGE`] and the
+/// model is still evaluated; a [`Status::BAD_ARGUMENT`] computes nothing.
 pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
     /// Model name.
     const NAME: &'static str;
@@ -105,55 +124,80 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
     fn nominal() -> Self::Params;
     /// Parameters from values in declaration order (missing ones nominal).
     fn params_from_slice(values: &[f64]) -> Self::Params;
-    /// [`OK`], or [`OUT_OF_RANGE`] if a parameter is outside its range or not finite.
-    fn status(p: &Self::Params) -> i32;
+    /// [`Status::OK`], or [`Status::OUT_OF_RANGE`] if a parameter is outside
+    /// its range or not a number.
+    fn status(p: &Self::Params) -> Status;
     /// `A, B, C, D` at `p`, written into `out`.
-    fn eval_into(p: &Self::Params, out: &mut StateSpace<NX, NU, NY>) -> i32;
+    fn eval_into(p: &Self::Params, out: &mut StateSpace<NX, NU, NY>) -> Status;
 
     /// `A, B, C, D` at `p`.
-    fn eval(p: &Self::Params) -> StateSpace<NX, NU, NY> {
+    fn eval(p: &Self::Params) -> (StateSpace<NX, NU, NY>, Status) {
         let mut out = StateSpace::zeroed();
-        Self::eval_into(p, &mut out);
-        out
+        let status = Self::eval_into(p, &mut out);
+        (out, status)
     }
 
-    /// `G(j w)` at one frequency (rad/s), written into `out`.
-    fn freq_response_into(p: &Self::Params, w: f64, out: &mut [[Complex64; NU]; NY]) -> i32 {
+    /// `G(j w)` at one frequency (rad/s), written into `out`;
+    /// [`Status::BAD_ARGUMENT`] (`out` untouched) if `w` is not finite.
+    fn freq_response_into(p: &Self::Params, w: f64, out: &mut [[Complex64; NU]; NY]) -> Status {
+        if !w.is_finite() {
+            return Status::BAD_ARGUMENT;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         let mut f = FreqResponse::hessenberg(&ss);
-        status.max(f.eval(w, out))
+        status | f.eval(w, out)
     }
 
     /// `G(j w) = C (j w I - A)^-1 B + D` at one frequency (rad/s).
-    fn freq_response(p: &Self::Params, w: f64) -> [[Complex64; NU]; NY] {
+    fn freq_response(p: &Self::Params, w: f64) -> ([[Complex64; NU]; NY], Status) {
         let mut out = [[Complex64::new(0.0, 0.0); NU]; NY];
-        Self::freq_response_into(p, w, &mut out);
-        out
+        let status = Self::freq_response_into(p, w, &mut out);
+        (out, status)
     }
 
-    /// `G(j w_k)` into `out[k]` for `k < min(w.len(), out.len())`; the
-    /// model is evaluated and reduced once (block-diagonal form from
+    /// `G(j w_k)` into `out[k]` for every `k < w.len()`; the model is
+    /// evaluated and reduced once (block-diagonal form from
     /// [`BLOCK_DIAGONAL_FROM`] frequencies on, else Hessenberg form).
-    fn freq_response_many(p: &Self::Params, w: &[f64], out: &mut [[[Complex64; NU]; NY]]) -> i32 {
+    /// [`Status::BAD_ARGUMENT`] (nothing computed) if a frequency is not
+    /// finite or `out` is shorter than `w`.
+    fn freq_response_many(
+        p: &Self::Params,
+        w: &[f64],
+        out: &mut [[[Complex64; NU]; NY]],
+    ) -> Status {
+        if out.len() < w.len() || w.iter().any(|x| !x.is_finite()) {
+            return Status::BAD_ARGUMENT;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        let mut f = if w.len().min(out.len()) >= BLOCK_DIAGONAL_FROM {
+        let mut f = if w.len() >= BLOCK_DIAGONAL_FROM {
             FreqResponse::new(&ss)
         } else {
             FreqResponse::hessenberg(&ss)
         };
-        status.max(f.eval_many(w, out))
+        status | f.eval_many(w, &mut out[..w.len()])
     }
 
-    /// Zero-order-hold discretisation with step `dt` (s), written into `out`.
-    fn discretize_into(p: &Self::Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32;
+    /// Zero-order-hold discretisation with step `dt` (s), written into
+    /// `out`; [`Status::BAD_ARGUMENT`] (`out` untouched) unless `dt` is
+    /// positive and finite.
+    fn discretize_into(p: &Self::Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status;
 
     /// Zero-order-hold discretisation with step `dt` (s): `a`, `b` hold `Ad`, `Bd`.
-    fn discretize(p: &Self::Params, dt: f64) -> StateSpace<NX, NU, NY> {
+    fn discretize(p: &Self::Params, dt: f64) -> (StateSpace<NX, NU, NY>, Status) {
         let mut out = StateSpace::zeroed();
-        Self::discretize_into(p, dt, &mut out);
-        out
+        let status = Self::discretize_into(p, dt, &mut out);
+        (out, status)
+    }
+}
+
+/// [`Status::BAD_ARGUMENT`] unless the step `dt` (s) is positive and finite.
+pub fn check_step(dt: f64) -> Status {
+    if dt > 0.0 && dt.is_finite() {
+        Status::OK
+    } else {
+        Status::BAD_ARGUMENT
     }
 }
 
@@ -192,59 +236,4 @@ pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
             u_row[c - NX] += v;
         }
     }
-}
-
-/// Solves `a x = b` in place (`b` becomes `x`) by LU with partial pivoting;
-/// `a` is overwritten. Returns [`SINGULAR`] if a pivot is zero (the result
-/// then holds infinities or NaNs), else [`OK`].
-pub fn lu_solve<const S: usize, const K: usize>(
-    a: &mut [[f64; S]; S],
-    b: &mut [[f64; K]; S],
-) -> i32 {
-    let mut status = OK;
-    for k in 0..S {
-        let mut p = k;
-        let mut big = a[k][k].abs();
-        for i in k + 1..S {
-            if a[i][k].abs() > big {
-                big = a[i][k].abs();
-                p = i;
-            }
-        }
-        if p != k {
-            a.swap(p, k);
-            b.swap(p, k);
-        }
-        let pivot = a[k][k];
-        if pivot == 0.0 {
-            status = SINGULAR;
-        }
-        let inv = 1.0 / pivot;
-        for i in k + 1..S {
-            let l = a[i][k] * inv;
-            if l != 0.0 {
-                for j in k + 1..S {
-                    a[i][j] -= l * a[k][j];
-                }
-                for j in 0..K {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
-    }
-    for i in (0..S).rev() {
-        for j in i + 1..S {
-            let u = a[i][j];
-            if u != 0.0 {
-                for c in 0..K {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        let inv = 1.0 / a[i][i];
-        for c in 0..K {
-            b[i][c] *= inv;
-        }
-    }
-    status
 }
