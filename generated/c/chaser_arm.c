@@ -216,8 +216,8 @@ static int chaser_arm_lu_argmax_96(double z[96])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double chaser_arm_lu_inverse_norm1_96(double a[96][96], int piv[96])
 {
     const double n = (double)96;

@@ -188,8 +188,8 @@ static int four_bar_free_lu_argmax_8(double z[8])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double four_bar_free_lu_inverse_norm1_8(double a[8][8], int piv[8])
 {
     const double n = (double)8;

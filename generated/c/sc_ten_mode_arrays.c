@@ -290,8 +290,8 @@ static int sc_ten_mode_arrays_lu_argmax_34(double z[34])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double sc_ten_mode_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
 {
     const double n = (double)34;
@@ -501,8 +501,8 @@ static int sc_ten_mode_arrays_lu_argmax_52(double z[52])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double sc_ten_mode_arrays_lu_inverse_norm1_52(double a[52][52], int piv[52])
 {
     const double n = (double)52;

@@ -234,8 +234,8 @@ static int sc_two_arrays_lu_argmax_24(double z[24])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double sc_two_arrays_lu_inverse_norm1_24(double a[24][24], int piv[24])
 {
     const double n = (double)24;
@@ -445,8 +445,8 @@ static int sc_two_arrays_lu_argmax_34(double z[34])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double sc_two_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
 {
     const double n = (double)34;

@@ -237,8 +237,8 @@ static int wheel_platform_lu_argmax_20(double z[20])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double wheel_platform_lu_inverse_norm1_20(double a[20][20], int piv[20])
 {
     const double n = (double)20;

@@ -238,8 +238,8 @@ static int @P@_lu_argmax_@S@(double z[@S@])
 }
 
 /* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, nearly always within a
-   factor 3, for at most 12 solves with a and a^T. */
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
 static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
 {
     const double n = (double)@S@;

@@ -124,9 +124,9 @@ fn column_norm1<const S: usize>(x: &[[f64; 1]; S]) -> f64 {
 }
 
 /// An estimate of `|A^-1|_1` from the factors of [`lu_factor`] (Hager's
-/// method as refined by Higham, LAPACK dlacn2): a lower bound, nearly
-/// always within a factor 3 of the truth, for a few solves with `A` and
-/// `A^T` (at most `2 ESTIMATOR_ITERATIONS + 2`, `O(S^2)` each).
+/// method as refined by Higham, LAPACK dlacn2): a lower bound, exact for
+/// most matrices and rarely below a third of the truth, for a few solves
+/// with `A` and `A^T` (at most `2 ESTIMATOR_ITERATIONS + 3`, `O(S^2)` each).
 pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S]) -> f64 {
     if S == 0 {
         return 0.0;
