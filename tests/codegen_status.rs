@@ -295,3 +295,422 @@ fn guide_four_bar_is_singular_at_the_ends_of_its_range() {
     let (_, status) = GuideFourBar::eval(&FourBarParams { theta: -0.5 });
     assert_eq!(status, Status::OUT_OF_RANGE);
 }
+
+/// Frequencies (rad/s) of the sweep: ordinary, huge (the response
+/// overflows from about 1e154 on), and not finite (bad arguments).
+const FREQUENCIES: [f64; 9] = [
+    0.0,
+    1e-300,
+    2.5,
+    -7.0,
+    1e150,
+    1e160,
+    1e308,
+    f64::NAN,
+    f64::INFINITY,
+];
+/// Steps (s) of the sweep: ordinary, extreme, and bad arguments.
+const STEPS: [f64; 8] = [1e-300, 1e-3, 1e3, 1e300, 0.0, -1.0, f64::NAN, f64::INFINITY];
+
+/// Odd values of a parameter: its nominal, its ends, outside, huge, not finite.
+fn odd_values(lo: f64, hi: f64, nominal: f64) -> Vec<f64> {
+    let span = (hi - lo).max(1.0);
+    vec![
+        nominal,
+        lo,
+        hi,
+        hi + 0.5 * span,
+        lo - 1e6 * span,
+        1e300,
+        -1e300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ]
+}
+
+/// The parameter points of the sweep, in declaration order: the nominal,
+/// then each parameter at each of its odd values, the others nominal.
+fn points(params: &[sdt::generated::ParamInfo]) -> Vec<Vec<f64>> {
+    let nominal: Vec<f64> = params.iter().map(|q| q.nominal).collect();
+    let mut out = vec![nominal.clone()];
+    for (k, q) in params.iter().enumerate() {
+        for v in odd_values(q.lo, q.hi, q.nominal) {
+            let mut p = nominal.clone();
+            p[k] = v;
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Frequencies for `freq_response_many`: 20 (the block-diagonal form) of
+/// which the huge ones above.
+fn many_frequencies() -> Vec<f64> {
+    let mut w = common::log_frequencies(1e-2, 1e2, 17);
+    w.extend([1e150, 1e160, 1e308]);
+    w
+}
+
+fn finite_ss<const NX: usize, const NU: usize, const NY: usize>(
+    ss: &StateSpace<NX, NU, NY>,
+) -> bool {
+    ss.finite().is_ok()
+}
+
+fn finite_response<const NU: usize, const NY: usize>(g: &[[Complex64; NU]; NY]) -> bool {
+    g.iter()
+        .flatten()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+}
+
+/// One call of the sweep: its status and whether its results are finite.
+type Call = (Status, bool);
+
+/// Every entry point of `M` at every point, frequency and step of the
+/// sweep, in the order of [`c_sweep`]'s harness. Checks on the way that
+/// each gives finite results or a nonzero status, that the out-of-range
+/// bit is set exactly outside the ranges (or for a NaN), and that a bad
+/// argument leaves the output as it was.
+fn rust_sweep<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>>() -> Vec<Call>
+{
+    let mut calls = Vec::new();
+    let wm = many_frequencies();
+    for values in points(M::PARAMS) {
+        let p = M::params_from_slice(&values);
+        let outside = M::PARAMS
+            .iter()
+            .zip(&values)
+            .any(|(q, &v)| !(v >= q.lo && v <= q.hi));
+        let what = format!("{} at {values:?}", M::NAME);
+        let (ss, status) = M::eval(&p);
+        assert_eq!(
+            status.contains(Status::OUT_OF_RANGE),
+            outside,
+            "{what}: {status}"
+        );
+        assert_eq!(
+            M::status(&p).contains(Status::OUT_OF_RANGE),
+            outside,
+            "{what}"
+        );
+        calls.push((status, finite_ss(&ss)));
+        for w in FREQUENCIES {
+            let (g, status) = M::freq_response(&p, w);
+            if !w.is_finite() {
+                assert_eq!(status, Status::BAD_ARGUMENT, "{what}, w = {w}");
+                assert!(g.iter().flatten().all(|z| *z == Complex64::new(0.0, 0.0)));
+            }
+            calls.push((status, finite_response(&g)));
+        }
+        let mut many = vec![[[Complex64::new(0.0, 0.0); NU]; NY]; wm.len()];
+        let status = M::freq_response_many(&p, &wm, &mut many);
+        calls.push((status, many.iter().all(finite_response)));
+        for dt in STEPS {
+            let mut out = StateSpace::zeroed();
+            out.d[0][0] = 42.0;
+            let status = M::discretize_into(&p, dt, &mut out);
+            if !(dt > 0.0 && dt.is_finite()) {
+                assert_eq!(status, Status::BAD_ARGUMENT, "{what}, dt = {dt}");
+                assert_eq!(out.d[0][0], 42.0, "nothing is computed");
+            }
+            calls.push((status, finite_ss(&out)));
+        }
+    }
+    // Bad arguments of freq_response_many: a frequency that is not finite,
+    // an output shorter than the frequencies; nothing is written.
+    let p = M::nominal();
+    let mut many = vec![[[Complex64::new(1.0, 0.0); NU]; NY]; 3];
+    for (w, n) in [(vec![1.0, f64::NAN, 2.0], 3), (vec![1.0, 2.0, 3.0], 2)] {
+        let status = M::freq_response_many(&p, &w, &mut many[..n]);
+        assert_eq!(status, Status::BAD_ARGUMENT, "{}: {w:?} into {n}", M::NAME);
+        assert!(many
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|z| *z == Complex64::new(1.0, 0.0)));
+    }
+    for (k, &(status, finite)) in calls.iter().enumerate() {
+        assert!(
+            finite || !status.is_ok(),
+            "{}: call {k} is not finite with status ok",
+            M::NAME
+        );
+    }
+    calls
+}
+
+#[test]
+fn every_entry_point_gives_finite_results_or_a_nonzero_status() {
+    let sweeps = [
+        (
+            "chaser_arm",
+            rust_sweep::<0, 12, 12, chaser_arm::ChaserArm>(),
+        ),
+        ("four_bar", rust_sweep::<0, 1, 9, four_bar::FourBar>()),
+        (
+            "four_bar_free",
+            rust_sweep::<0, 1, 9, four_bar_free::FourBarFree>(),
+        ),
+        (
+            "sc_ten_mode_arrays",
+            rust_sweep::<44, 8, 6, sc_ten_mode_arrays::ScTenModeArrays>(),
+        ),
+        (
+            "sc_two_arrays",
+            rust_sweep::<16, 8, 6, sc_two_arrays::ScTwoArrays>(),
+        ),
+        (
+            "wheel_platform",
+            rust_sweep::<14, 6, 12, wheel_platform::WheelPlatform>(),
+        ),
+        ("guide_four_bar", rust_sweep::<0, 1, 9, GuideFourBar>()),
+    ];
+    for (name, calls) in &sweeps {
+        let flagged = calls.iter().filter(|c| !c.0.is_ok()).count();
+        eprintln!(
+            "{name}: {} calls, {flagged} with a nonzero status",
+            calls.len()
+        );
+    }
+}
+
+#[test]
+fn non_finite_results_and_bad_arguments_are_flagged() {
+    use sc_two_arrays::{Params, ScTwoArrays as Sc};
+    let p = Params::nominal();
+    // A step of 1e300 s: |A dt|_1 far above 1e12, and Bd overflows.
+    assert_eq!(
+        Sc::discretize(&p, 1e300).1,
+        Status::SINGULAR | Status::NOT_FINITE
+    );
+    // 1e12 s: finite (the flexible modes have decayed) but ill-conditioned.
+    let (zoh, status) = Sc::discretize(&p, 1e12);
+    assert_eq!((status, zoh.finite()), (Status::SINGULAR, Status::OK));
+    assert_eq!(Sc::discretize(&p, 1e6).1, Status::OK);
+    for dt in [0.0, -1e-3, f64::NAN, f64::NEG_INFINITY] {
+        assert_eq!(Sc::discretize(&p, dt).1, Status::BAD_ARGUMENT, "dt = {dt}");
+    }
+    // j w = 1e308 j: w^2 overflows in the pole test and the response.
+    let (g, status) = Sc::freq_response(&p, 1e308);
+    assert_eq!(status, Status::SINGULAR | Status::NOT_FINITE);
+    assert!(g[0][0].re.is_nan());
+    // At 1e160 the Hessenberg solve (one frequency) still gives D, the
+    // block-diagonal closed forms (16 frequencies and more) overflow.
+    let (g, status) = Sc::freq_response(&p, 1e160);
+    assert_eq!(status, Status::OK);
+    assert_eq!(g[0][0].re, Sc::eval(&p).0.d[0][0]);
+    let mut many = [[[Complex64::new(0.0, 0.0); 8]; 6]; 20];
+    assert_eq!(
+        Sc::freq_response_many(&p, &[1e160; 20], &mut many),
+        Status::NOT_FINITE
+    );
+    assert_eq!(Sc::freq_response(&p, f64::NAN).1, Status::BAD_ARGUMENT);
+    // A parameter that is not a number: out of range, and the model is not finite.
+    let nan = Params {
+        m_hub: f64::NAN,
+        ..p
+    };
+    let (_, status) = Sc::eval(&nan);
+    assert!(
+        status.contains(Status::OUT_OF_RANGE | Status::NOT_FINITE),
+        "{status}"
+    );
+    // The flags print by name.
+    assert_eq!(
+        (Status::SINGULAR | Status::NOT_FINITE).to_string(),
+        "singular | not finite"
+    );
+    assert_eq!(Status::OK.to_string(), "ok");
+}
+
+/// A C literal for `x` (`NAN`, `INFINITY` from `<math.h>`).
+fn c_lit(x: f64) -> String {
+    if x.is_nan() {
+        "NAN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "INFINITY" } else { "-INFINITY" }.into()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn c_list(v: &[f64]) -> String {
+    v.iter().map(|&x| c_lit(x)).collect::<Vec<_>>().join(", ")
+}
+
+/// A fresh directory for one C build.
+fn c_dir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("sdt-codegen-status-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The sweep of [`rust_sweep`] through the generated C `h`, `c` of model
+/// `name` (built with every compiler at -O0 and -O2, the harness at -O2),
+/// then the C bad arguments (null pointers, `n < 0`, a frequency that is
+/// not finite), which must each return 8. Returns the calls of the sweep.
+fn c_sweep(
+    name: &str,
+    h: &str,
+    c: &str,
+    params: &[sdt::generated::ParamInfo],
+    ny: usize,
+    nu: usize,
+) -> Vec<Call> {
+    let dir = c_dir(name);
+    std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
+    std::fs::write(dir.join(format!("{name}.c")), c).unwrap();
+    build_everywhere(&dir, name);
+    let wm = many_frequencies();
+    let mut main = format!(
+        "#include <stdio.h>\n#include \"{name}.h\"\n\n\
+         static int all_finite(const double *x, size_t n)\n{{\n    size_t i;\n    for (i = 0; i < n; ++i) {{\n        if (!(x[i] - x[i] == 0.0)) {{\n            return 0;\n        }}\n    }}\n    return 1;\n}}\n\n\
+         static void call(int status, int finite)\n{{\n    printf(\"%d\\n%d\\n\", status, finite);\n}}\n\n\
+         #define FINITE(x) all_finite((const double *)(x), sizeof(x) / sizeof(double))\n\
+         #define FINITE_SS(ss) (FINITE((ss).a) && FINITE((ss).b) && FINITE((ss).c) && FINITE((ss).d))\n\n\
+         int main(void)\n{{\n    static const double w[{nf}] = {{{w}}};\n    static const double dt[{nd}] = {{{dt}}};\n    \
+         static const double wm[{nm}] = {{{wms}}};\n    static const double w_bad[3] = {{1.0, NAN, 2.0}};\n    \
+         static double re_m[{nm} * {ny} * {nu}], im_m[{nm} * {ny} * {nu}];\n    double re[{ny}][{nu}], im[{ny}][{nu}];\n    \
+         {name}_params_t p;\n    {name}_ss_t ss;\n    int k;\n",
+        nf = FREQUENCIES.len(),
+        w = c_list(&FREQUENCIES),
+        nd = STEPS.len(),
+        dt = c_list(&STEPS),
+        nm = wm.len(),
+        wms = c_list(&wm),
+    );
+    for values in points(params) {
+        let _ = writeln!(main, "    {name}_params_nominal(&p);");
+        for (q, &v) in params.iter().zip(&values) {
+            let _ = writeln!(main, "    p.{} = {};", q.name, c_lit(v));
+        }
+        let _ = writeln!(
+            main,
+            "    k = {name}_eval(&p, &ss);\n    call(k, FINITE_SS(ss));\n    \
+             for (k = 0; k < {nf}; ++k) {{\n        int s = {name}_freqresp(&p, w[k], re, im);\n        call(s, FINITE(re) && FINITE(im));\n    }}\n    \
+             k = {name}_freqresp_many(&p, wm, {nm}, re_m, im_m);\n    call(k, FINITE(re_m) && FINITE(im_m));\n    \
+             for (k = 0; k < {nd}; ++k) {{\n        int s = {name}_discretize(&p, dt[k], &ss);\n        call(s, FINITE_SS(ss));\n    }}",
+            nf = FREQUENCIES.len(),
+            nm = wm.len(),
+            nd = STEPS.len(),
+        );
+    }
+    let _ = writeln!(
+        main,
+        "    {name}_params_nominal(&p);\n    \
+         printf(\"%d\\n\", {name}_eval(NULL, &ss));\n    printf(\"%d\\n\", {name}_eval(&p, NULL));\n    \
+         printf(\"%d\\n\", {name}_freqresp(NULL, 1.0, re, im));\n    printf(\"%d\\n\", {name}_freqresp(&p, 1.0, NULL, im));\n    \
+         printf(\"%d\\n\", {name}_freqresp(&p, 1.0, re, NULL));\n    \
+         printf(\"%d\\n\", {name}_freqresp_many(&p, wm, -1, re_m, im_m));\n    printf(\"%d\\n\", {name}_freqresp_many(&p, w_bad, 3, re_m, im_m));\n    \
+         printf(\"%d\\n\", {name}_freqresp_many(NULL, wm, 2, re_m, im_m));\n    printf(\"%d\\n\", {name}_freqresp_many(&p, NULL, 2, re_m, im_m));\n    \
+         printf(\"%d\\n\", {name}_freqresp_many(&p, wm, 2, NULL, im_m));\n    printf(\"%d\\n\", {name}_freqresp_many(&p, wm, 2, re_m, NULL));\n    \
+         printf(\"%d\\n\", {name}_discretize(NULL, 0.1, &ss));\n    printf(\"%d\\n\", {name}_discretize(&p, 0.1, NULL));\n    \
+         {name}_params_nominal(NULL);\n    return 0;\n}}"
+    );
+    let numbers = run_harness(&dir, name, &main);
+    let _ = std::fs::remove_dir_all(&dir);
+    let (sweep, bad) = numbers.split_at(numbers.len() - 13);
+    assert!(
+        bad.iter().all(|&s| s == 8.0),
+        "{name}: bad arguments {bad:?}"
+    );
+    let calls: Vec<Call> = sweep
+        .chunks(2)
+        .map(|c| (Status::from_bits(c[0] as u32), c[1] == 1.0))
+        .collect();
+    for (k, &(status, finite)) in calls.iter().enumerate() {
+        assert!(
+            finite || !status.is_ok(),
+            "{name} (C): call {k} is not finite with status 0"
+        );
+    }
+    calls
+}
+
+/// The C and the Rust of one model give the same status at every call of
+/// the sweep.
+fn same_statuses(name: &str, c: &[Call], rust: &[Call]) {
+    assert_eq!(c.len(), rust.len(), "{name}: calls");
+    for (k, (a, b)) in c.iter().zip(rust).enumerate() {
+        assert_eq!(a.0, b.0, "{name}: call {k}: C {} against Rust {}", a.0, b.0);
+    }
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn generated_c_statuses_agree_with_the_rust() {
+    if !gcc_available() {
+        eprintln!("gcc not found: the C status test is skipped");
+        return;
+    }
+    // A model with states, from generated/c.
+    let read = |ext: &str| {
+        std::fs::read_to_string(root().join(format!("generated/c/sc_two_arrays.{ext}"))).unwrap()
+    };
+    let c = c_sweep(
+        "sc_two_arrays",
+        &read("h"),
+        &read("c"),
+        &sc_two_arrays::PARAMS,
+        6,
+        8,
+    );
+    same_statuses(
+        "sc_two_arrays",
+        &c,
+        &rust_sweep::<16, 8, 6, sc_two_arrays::ScTwoArrays>(),
+    );
+    // The guide's four-bar (no states), generated here.
+    let (h, src) = sdt::codegen::c(&four_bar_model()).unwrap();
+    let c = c_sweep("guide_four_bar", &h, &src, &guide_four_bar::PARAMS, 9, 1);
+    same_statuses("guide_four_bar", &c, &rust_sweep::<0, 1, 9, GuideFourBar>());
+}
+
+#[test]
+fn guide_four_bar_in_c_is_singular_at_the_ends_of_its_range() {
+    if !gcc_available() {
+        eprintln!("gcc not found: the C four-bar test is skipped");
+        return;
+    }
+    let model = four_bar_model();
+    let (h, src) = sdt::codegen::c(&model).unwrap();
+    let name = "guide_four_bar";
+    let dir = c_dir("guide_values");
+    std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
+    std::fs::write(dir.join(format!("{name}.c")), src).unwrap();
+    let thetas: Vec<f64> = WELL.iter().chain(&SINGULAR_POINTS).copied().collect();
+    let main = format!(
+        "#include <stdio.h>\n#include \"{name}.h\"\n\nint main(void)\n{{\n    \
+         static const double theta[{n}] = {{{list}}};\n    {name}_params_t p;\n    {name}_ss_t ss;\n    int k, i;\n    \
+         for (k = 0; k < {n}; ++k) {{\n        p.theta = theta[k];\n        printf(\"%d\\n\", {name}_eval(&p, &ss));\n        \
+         for (i = 0; i < 9; ++i) {{\n            printf(\"%.17g\\n\", ss.d[i][0]);\n        }}\n    }}\n    return 0;\n}}\n",
+        n = thetas.len(),
+        list = c_list(&thetas),
+    );
+    let numbers = run_harness(&dir, name, &main);
+    let _ = std::fs::remove_dir_all(&dir);
+    for (k, &theta) in thetas.iter().enumerate() {
+        let out = &numbers[10 * k..10 * k + 10];
+        let status = Status::from_bits(out[0] as u32);
+        let d: [[f64; 1]; 9] = core::array::from_fn(|i| [out[1 + i]]);
+        let cond = cond1(&loop_matrix(&model, &[("theta", theta)]));
+        if SINGULAR_POINTS.contains(&theta) {
+            assert_eq!(status, Status::SINGULAR, "theta {theta}: cond {cond:e}");
+            assert!(d[3][0].abs() > 1e12, "theta {theta}: {}", d[3][0]);
+        } else {
+            assert_eq!(status, Status::OK, "theta {theta}: cond {cond:e}");
+            let sys = model.lft.eval(&[("theta", theta)]).unwrap();
+            let e = common::rel_err(&DMatrix::from_fn(9, 1, |i, _| d[i][0]), sys.d());
+            let tol = 1e-12f64.max(10.0 * cond * f64::EPSILON);
+            assert!(e <= tol, "theta {theta}: {e:e} (tolerance {tol:e})");
+            if cond < 100.0 {
+                check_guide_values(&d, theta);
+            }
+        }
+    }
+}

@@ -361,12 +361,6 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[96][12];
-    d[0] = (tan(p->q1 / 4.0) - 0e0) / 9.999999999999999e-1;
-    d[1] = (tan(p->q2 / 4.0) - 0e0) / 9.999999999999999e-1;
-    d[2] = (tan(p->q3 / 4.0) - 0e0) / 9.999999999999999e-1;
-    d[3] = (tan(p->q4 / 4.0) - 0e0) / 9.999999999999999e-1;
-    d[4] = (tan(p->q5 / 4.0) - 0e0) / 9.999999999999999e-1;
-    d[5] = (tan(p->q6 / 4.0) - 0e0) / 9.999999999999999e-1;
     (void)i;
     (void)j;
     (void)c;
@@ -375,6 +369,12 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
         return 8;
     }
     status = chaser_arm_status(p);
+    d[0] = (tan(p->q1 / 4.0) - 0e0) / 9.999999999999999e-1;
+    d[1] = (tan(p->q2 / 4.0) - 0e0) / 9.999999999999999e-1;
+    d[2] = (tan(p->q3 / 4.0) - 0e0) / 9.999999999999999e-1;
+    d[3] = (tan(p->q4 / 4.0) - 0e0) / 9.999999999999999e-1;
+    d[4] = (tan(p->q5 / 4.0) - 0e0) / 9.999999999999999e-1;
+    d[5] = (tan(p->q6 / 4.0) - 0e0) / 9.999999999999999e-1;
     {
         /* 96 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

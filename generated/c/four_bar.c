@@ -292,7 +292,6 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[4][1];
-    d[0] = (tan(p->theta / 4.0) - 4.6799744388333614e-1) / 4.1795573550779735e-1;
     (void)i;
     (void)j;
     (void)c;
@@ -301,6 +300,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         return 8;
     }
     status = four_bar_status(p);
+    d[0] = (tan(p->theta / 4.0) - 4.6799744388333614e-1) / 4.1795573550779735e-1;
     {
         /* 4 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

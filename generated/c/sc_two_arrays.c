@@ -648,8 +648,6 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[35][17];
-    d[0] = (p->m_hub - 1e3) / 2e2;
-    d[1] = (tan(p->theta / 4.0) - 0e0) / 9.999999999999999e-1;
     (void)i;
     (void)j;
     (void)c;
@@ -658,6 +656,8 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         return 8;
     }
     status = sc_two_arrays_status(p);
+    d[0] = (p->m_hub - 1e3) / 2e2;
+    d[1] = (tan(p->theta / 4.0) - 0e0) / 9.999999999999999e-1;
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */

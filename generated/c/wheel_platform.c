@@ -382,7 +382,6 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[3][8];
-    d[0] = (p->Omega - 2e2) / 1e2;
     (void)i;
     (void)j;
     (void)c;
@@ -391,6 +390,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
         return 8;
     }
     status = wheel_platform_status(p);
+    d[0] = (p->Omega - 2e2) / 1e2;
     {
         /* occurrence 0 */
         double t[8];

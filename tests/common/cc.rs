@@ -66,7 +66,12 @@ pub fn run_harness(dir: &Path, name: &str, main: &str) -> Vec<f64> {
         &["-O2", "-o", "main", "main.c", &format!("{name}.c"), "-lm"],
     );
     let out = Command::new(dir.join("main")).output().unwrap();
-    assert!(out.status.success());
+    assert!(
+        out.status.success(),
+        "the harness of {name} failed ({}): {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     text.lines()
         .map(|l| l.trim().parse::<f64>().unwrap())

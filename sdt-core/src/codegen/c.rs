@@ -1686,6 +1686,12 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
              columns cols of [x; u] (the others are zero). */\n    double w[{nw}][{nk_alloc}];"
         );
     }
+    // Nothing is read before the pointers are checked. Not every model uses all of them (ISO C warns on unused ones).
+    let _ = writeln!(
+        s,
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
+         if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
+    );
     for (k, b) in plan.blocks.iter().enumerate() {
         let q = &plan.params[b.param];
         let v = if q.angle {
@@ -1700,12 +1706,6 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
             lit(b.half_width)
         );
     }
-    // Not every model uses all of them (ISO C warns on unused ones).
-    let _ = writeln!(
-        s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
-         if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
-    );
     for step in &plan.steps {
         match step {
             Step::Row {
