@@ -148,7 +148,7 @@ fn hilbert(n: usize) -> DMatrix<f64> {
 fn check_estimate<const S: usize>(m: &DMatrix<f64>, what: &str) -> f64 {
     let exact = cond1(m);
     assert!(
-        exact < CONDITION_LIMIT / 100.0 || exact > CONDITION_LIMIT * 100.0,
+        !(CONDITION_LIMIT / 100.0..=CONDITION_LIMIT * 100.0).contains(&exact),
         "{what}: cond {exact:e} too near the limit for this test"
     );
     let (est, status) = estimate::<S>(m);
@@ -420,7 +420,7 @@ fn rust_sweep<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
     // Bad arguments of freq_response_many: a frequency that is not finite,
     // an output shorter than the frequencies; nothing is written.
     let p = M::nominal();
-    let mut many = vec![[[Complex64::new(1.0, 0.0); NU]; NY]; 3];
+    let mut many = [[[Complex64::new(1.0, 0.0); NU]; NY]; 3];
     for (w, n) in [(vec![1.0, f64::NAN, 2.0], 3), (vec![1.0, 2.0, 3.0], 2)] {
         let status = M::freq_response_many(&p, &w, &mut many[..n]);
         assert_eq!(status, Status::BAD_ARGUMENT, "{}: {w:?} into {n}", M::NAME);

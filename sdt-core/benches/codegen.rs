@@ -118,7 +118,7 @@ fn bench(c: &mut Criterion) {
             let mut out = vec![[[Complex64::new(0.0, 0.0); 8]; 6]; w.len()];
             b.iter(|| {
                 let mut f = prepare(black_box(&fixed));
-                f.eval_many(&w, &mut out);
+                assert!(f.eval_many(&w, &mut out).is_ok());
                 black_box(&out);
             })
         });

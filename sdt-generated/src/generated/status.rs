@@ -62,13 +62,12 @@ impl Status {
 
     /// [`Status::NOT_FINITE`] unless every value is finite.
     pub fn finite(values: impl IntoIterator<Item = f64>) -> Status {
-        // One pass without early exit: a NaN or an infinity anywhere makes
-        // the sum of the `x - x` terms a NaN.
-        let mut acc = 0.0f64;
+        // One pass without early exit (a branch-free loop).
+        let mut all = true;
         for x in values {
-            acc += x - x;
+            all &= x.is_finite();
         }
-        if acc == 0.0 {
+        if all {
             Status::OK
         } else {
             Status::NOT_FINITE
