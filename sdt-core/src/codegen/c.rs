@@ -1,10 +1,14 @@
 //! The C99 back end: `NAME.h` and `NAME.c` (CODEGEN.md). The kernels
-//! (LU; the frequency response by Hessenberg form, or for
+//! (LU with the 1-norm condition estimate of the loop solves; the frequency response by Hessenberg form, or for
 //! `BLOCK_DIAGONAL_FROM` frequencies and more by real Schur and block-diagonal
 //! form; Pade-13 exponential) are the same algorithms, in the same order of
 //! operations and with the same constants, as the Rust runtime crate
 //! `sdt-generated`, emitted per model with the model's sizes as literal loop
 //! bounds.
+//!
+//! Every entry point returns the status bits of CODEGEN.md (1 out of
+//! range, 2 singular or ill-conditioned, 4 not finite, 8 bad argument),
+//! the same as the Rust runtime's `Status` at the same input.
 //!
 //! ISO C has no zero-size arrays: a model without states keeps `NAME_NX`
 //! at 0 but sizes the state arrays of `NAME_ss_t` 1 (unused placeholders),
