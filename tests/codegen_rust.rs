@@ -5,32 +5,13 @@
 //! exponential of `[[A, B], [0, 0]] dt`, at random parameter points; the
 //! status codes; the parameter and channel metadata.
 
-#[allow(clippy::all, unused)]
-mod chaser_arm {
-    include!("../generated/rust/chaser_arm.rs");
-}
-#[allow(clippy::all, unused)]
-mod four_bar {
-    include!("../generated/rust/four_bar.rs");
-}
-#[allow(clippy::all, unused)]
-mod four_bar_free {
-    include!("../generated/rust/four_bar_free.rs");
-}
-#[allow(clippy::all, unused)]
-mod sc_ten_mode_arrays {
-    include!("../generated/rust/sc_ten_mode_arrays.rs");
-}
-#[allow(clippy::all, unused)]
-mod sc_two_arrays {
-    include!("../generated/rust/sc_two_arrays.rs");
-}
-#[allow(clippy::all, unused)]
-mod wheel_platform {
-    include!("../generated/rust/wheel_platform.rs");
-}
-
+#[path = "common/bundled.rs"]
+mod bundled;
 mod common;
+
+use bundled::{
+    chaser_arm, four_bar, four_bar_free, sc_ten_mode_arrays, sc_two_arrays, wheel_platform,
+};
 
 use std::path::Path;
 

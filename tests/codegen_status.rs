@@ -5,32 +5,13 @@
 //! times away from the threshold on either side; bad arguments; and, for
 //! every bundled model, finite results or a nonzero status at odd inputs.
 
-#[allow(clippy::all, unused)]
-mod chaser_arm {
-    include!("../generated/rust/chaser_arm.rs");
-}
-#[allow(clippy::all, unused)]
-mod four_bar {
-    include!("../generated/rust/four_bar.rs");
-}
-#[allow(clippy::all, unused)]
-mod four_bar_free {
-    include!("../generated/rust/four_bar_free.rs");
-}
-#[allow(clippy::all, unused)]
-mod sc_ten_mode_arrays {
-    include!("../generated/rust/sc_ten_mode_arrays.rs");
-}
-#[allow(clippy::all, unused)]
-mod sc_two_arrays {
-    include!("../generated/rust/sc_two_arrays.rs");
-}
-#[allow(clippy::all, unused)]
-mod wheel_platform {
-    include!("../generated/rust/wheel_platform.rs");
-}
-
+#[path = "common/bundled.rs"]
+mod bundled;
 mod common;
+
+use bundled::{
+    chaser_arm, four_bar, four_bar_free, sc_ten_mode_arrays, sc_two_arrays, wheel_platform,
+};
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt::Write as _;
