@@ -79,8 +79,10 @@ static void chaser_arm_lu_solve_96_1(double a[96][96], int piv[96], double b[96]
             }
         }
     }
-    for (k = 0; k < 96; ++k) {
-        for (i = k + 1; i < 96; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 96; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
@@ -169,19 +171,20 @@ static int chaser_arm_lu_factor_96(double a[96][96], int piv[96])
 static void chaser_arm_lu_solve_t_96(double a[96][96], int piv[96], double b[96])
 {
     int i, j;
-    for (i = 0; i < 96; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 96; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 96; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = 96 - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < 96; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = 96 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = 96 - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -290,8 +293,10 @@ static void chaser_arm_lu_solve_96_12(double a[96][96], int piv[96], double b[96
             }
         }
     }
-    for (k = 0; k < 96; ++k) {
-        for (i = k + 1; i < 96; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 96; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 12; ++j) {
@@ -342,15 +347,16 @@ static void chaser_arm_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
 static int chaser_arm_finite(const double *x, int n)
 {
-    double acc = 0.0;
+    int finite = 1;
     int k;
     for (k = 0; k < n; ++k) {
-        acc += x[k] - x[k];
+        finite &= x[k] - x[k] == 0.0;
     }
-    return acc == 0.0 ? 0 : 4;
+    return finite ? 0 : 4;
 }
 
 int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)

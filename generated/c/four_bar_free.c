@@ -51,8 +51,10 @@ static void four_bar_free_lu_solve_8_1(double a[8][8], int piv[8], double b[8][1
             }
         }
     }
-    for (k = 0; k < 8; ++k) {
-        for (i = k + 1; i < 8; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 8; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
@@ -141,19 +143,20 @@ static int four_bar_free_lu_factor_8(double a[8][8], int piv[8])
 static void four_bar_free_lu_solve_t_8(double a[8][8], int piv[8], double b[8])
 {
     int i, j;
-    for (i = 0; i < 8; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 8; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 8; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = 8 - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < 8; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = 8 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = 8 - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -273,15 +276,16 @@ static void four_bar_free_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
 static int four_bar_free_finite(const double *x, int n)
 {
-    double acc = 0.0;
+    int finite = 1;
     int k;
     for (k = 0; k < n; ++k) {
-        acc += x[k] - x[k];
+        finite &= x[k] - x[k] == 0.0;
     }
-    return acc == 0.0 ? 0 : 4;
+    return finite ? 0 : 4;
 }
 
 int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)

@@ -97,8 +97,10 @@ static void sc_two_arrays_lu_solve_24_1(double a[24][24], int piv[24], double b[
             }
         }
     }
-    for (k = 0; k < 24; ++k) {
-        for (i = k + 1; i < 24; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 24; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
@@ -187,19 +189,20 @@ static int sc_two_arrays_lu_factor_24(double a[24][24], int piv[24])
 static void sc_two_arrays_lu_solve_t_24(double a[24][24], int piv[24], double b[24])
 {
     int i, j;
-    for (i = 0; i < 24; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 24; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 24; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = 24 - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < 24; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = 24 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = 24 - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -308,8 +311,10 @@ static void sc_two_arrays_lu_solve_34_1(double a[34][34], int piv[34], double b[
             }
         }
     }
-    for (k = 0; k < 34; ++k) {
-        for (i = k + 1; i < 34; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 34; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
@@ -398,19 +403,20 @@ static int sc_two_arrays_lu_factor_34(double a[34][34], int piv[34])
 static void sc_two_arrays_lu_solve_t_34(double a[34][34], int piv[34], double b[34])
 {
     int i, j;
-    for (i = 0; i < 34; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 34; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 34; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = 34 - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < 34; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = 34 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = 34 - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -519,8 +525,10 @@ static void sc_two_arrays_lu_solve_24_24(double a[24][24], int piv[24], double b
             }
         }
     }
-    for (k = 0; k < 24; ++k) {
-        for (i = k + 1; i < 24; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 24; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 24; ++j) {
@@ -577,8 +585,10 @@ static void sc_two_arrays_lu_solve_34_17(double a[34][34], int piv[34], double b
             }
         }
     }
-    for (k = 0; k < 34; ++k) {
-        for (i = k + 1; i < 34; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 34; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 17; ++j) {
@@ -629,15 +639,16 @@ static void sc_two_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
 static int sc_two_arrays_finite(const double *x, int n)
 {
-    double acc = 0.0;
+    int finite = 1;
     int k;
     for (k = 0; k < n; ++k) {
-        acc += x[k] - x[k];
+        finite &= x[k] - x[k] == 0.0;
     }
-    return acc == 0.0 ? 0 : 4;
+    return finite ? 0 : 4;
 }
 
 int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)

@@ -100,8 +100,10 @@ static void wheel_platform_lu_solve_20_1(double a[20][20], int piv[20], double b
             }
         }
     }
-    for (k = 0; k < 20; ++k) {
-        for (i = k + 1; i < 20; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 20; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
@@ -190,19 +192,20 @@ static int wheel_platform_lu_factor_20(double a[20][20], int piv[20])
 static void wheel_platform_lu_solve_t_20(double a[20][20], int piv[20], double b[20])
 {
     int i, j;
-    for (i = 0; i < 20; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 20; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 20; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = 20 - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < 20; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = 20 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = 20 - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -311,8 +314,10 @@ static void wheel_platform_lu_solve_20_20(double a[20][20], int piv[20], double 
             }
         }
     }
-    for (k = 0; k < 20; ++k) {
-        for (i = k + 1; i < 20; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 20; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < 20; ++j) {
@@ -363,15 +368,16 @@ static void wheel_platform_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
 static int wheel_platform_finite(const double *x, int n)
 {
-    double acc = 0.0;
+    int finite = 1;
     int k;
     for (k = 0; k < n; ++k) {
-        acc += x[k] - x[k];
+        finite &= x[k] - x[k] == 0.0;
     }
-    return acc == 0.0 ? 0 : 4;
+    return finite ? 0 : 4;
 }
 
 int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out)

@@ -100,8 +100,10 @@ static void @P@_lu_solve_@S@_@K@(double a[@S@][@S@], int piv[@S@], double b[@S@]
             }
         }
     }
-    for (k = 0; k < @S@; ++k) {
-        for (i = k + 1; i < @S@; ++i) {
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < @S@; ++i) {
+        for (k = 0; k < i; ++k) {
             double l = a[i][k];
             if (l != 0.0) {
                 for (j = 0; j < @K@; ++j) {
@@ -195,19 +197,20 @@ static int @P@_lu_factor_@S@(double a[@S@][@S@], int piv[@S@])
 static void @P@_lu_solve_t_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
 {
     int i, j;
-    for (i = 0; i < @S@; ++i) {
-        double s = b[i];
-        for (j = 0; j < i; ++j) {
-            s -= a[j][i] * b[j];
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < @S@; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < @S@; ++i) {
+            b[i] -= a[j][i] * y;
         }
-        b[i] = s / a[i][i];
     }
-    for (i = @S@ - 1; i >= 0; --i) {
-        double s = b[i];
-        for (j = i + 1; j < @S@; ++j) {
-            s -= a[j][i] * b[j];
+    for (j = @S@ - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
         }
-        b[i] = s;
     }
     for (i = @S@ - 1; i >= 0; --i) {
         if (piv[i] != i) {
@@ -1670,9 +1673,10 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     // 4 unless every value is finite (the same test as the Rust runtime's).
     let _ = writeln!(
         s,
-        "\n/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0. */\n\
-         static int {p}_finite(const double *x, int n)\n{{\n    double acc = 0.0;\n    int k;\n    \
-         for (k = 0; k < n; ++k) {{\n        acc += x[k] - x[k];\n    }}\n    return acc == 0.0 ? 0 : 4;\n}}"
+        "\n/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;\n   \
+         one pass without early exit, so that it vectorises. */\n\
+         static int {p}_finite(const double *x, int n)\n{{\n    int finite = 1;\n    int k;\n    \
+         for (k = 0; k < n; ++k) {{\n        finite &= x[k] - x[k] == 0.0;\n    }}\n    return finite ? 0 : 4;\n}}"
     );
 
     // eval

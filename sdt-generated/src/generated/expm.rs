@@ -120,7 +120,7 @@ pub fn expm<const N: usize>(m: &[[f64; N]; N], lead: usize) -> ([[f64; N]; N], S
             r = matmul(&r, &r);
         }
     }
-    status |= Status::finite(r.iter().flatten().copied());
+    status |= Status::finite(r.as_flattened());
     (r, status)
 }
 

@@ -204,8 +204,15 @@ impl<const NX: usize, const NU: usize, const NY: usize> FreqResponse<NX, NU, NY>
             }
             k += pair;
         }
-        let values = out[..n].iter().flatten().flatten();
-        status | Status::finite(values.flat_map(|z| [z.re, z.im]))
+        let mut finite = true;
+        for z in out[..n].iter().flat_map(|g| g.as_flattened()) {
+            finite &= z.re.is_finite() & z.im.is_finite();
+        }
+        if finite {
+            status
+        } else {
+            status | Status::NOT_FINITE
+        }
     }
 
     /// The complex coefficients of the closed forms at `w`, in the order

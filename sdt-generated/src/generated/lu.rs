@@ -67,8 +67,10 @@ pub fn lu_solve_factored<const S: usize, const K: usize>(
             b.swap(piv[k], k);
         }
     }
-    for k in 0..S {
-        for i in k + 1..S {
+    // Row after row (the factors read along their rows, contiguous): the
+    // same operations in the same order as column after column.
+    for i in 1..S {
+        for k in 0..i {
             let l = lu[i][k];
             if l != 0.0 {
                 for j in 0..K {
@@ -96,19 +98,20 @@ pub fn lu_solve_factored<const S: usize, const K: usize>(
 /// `A^T x = b` in place for one right-hand side, with the factors of
 /// [`lu_factor`] (`A^T = U^T L^T P`).
 pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S], b: &mut [f64; S]) {
-    for i in 0..S {
-        let mut s = b[i];
-        for j in 0..i {
-            s -= lu[j][i] * b[j];
+    // U^T y = b, then L^T z = y, each unknown eliminated from the others
+    // along a row of the factors (contiguous).
+    for j in 0..S {
+        let y = b[j] / lu[j][j];
+        b[j] = y;
+        for i in j + 1..S {
+            b[i] -= lu[j][i] * y;
         }
-        b[i] = s / lu[i][i];
     }
-    for i in (0..S).rev() {
-        let mut s = b[i];
-        for j in i + 1..S {
-            s -= lu[j][i] * b[j];
+    for j in (0..S).rev() {
+        let z = b[j];
+        for i in 0..j {
+            b[i] -= lu[j][i] * z;
         }
-        b[i] = s;
     }
     // x = P^T z: the exchanges in reverse order.
     for i in (0..S).rev() {

@@ -62,12 +62,10 @@ impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
 impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
     /// [`Status::NOT_FINITE`] unless every entry of `A, B, C, D` is finite.
     pub fn finite(&self) -> Status {
-        let rows = self.a.iter().flatten().chain(self.b.iter().flatten());
-        Status::finite(
-            rows.chain(self.c.iter().flatten())
-                .chain(self.d.iter().flatten())
-                .copied(),
-        )
+        Status::finite(self.a.as_flattened())
+            | Status::finite(self.b.as_flattened())
+            | Status::finite(self.c.as_flattened())
+            | Status::finite(self.d.as_flattened())
     }
 }
 

@@ -61,8 +61,8 @@ impl Status {
     }
 
     /// [`Status::NOT_FINITE`] unless every value is finite.
-    pub fn finite(values: impl IntoIterator<Item = f64>) -> Status {
-        // One pass without early exit (a branch-free loop).
+    pub fn finite(values: &[f64]) -> Status {
+        // One pass without early exit, so that it vectorises.
         let mut all = true;
         for x in values {
             all &= x.is_finite();
@@ -127,8 +127,8 @@ mod tests {
         let mut t = Status::OK;
         t |= Status::BAD_ARGUMENT;
         assert_eq!(t, Status::from_bits(8 | 64));
-        assert_eq!(Status::finite([1.0, f64::MAX]), Status::OK);
-        assert_eq!(Status::finite([1.0, f64::NAN]), Status::NOT_FINITE);
-        assert_eq!(Status::finite([f64::NEG_INFINITY]), Status::NOT_FINITE);
+        assert_eq!(Status::finite(&[1.0, f64::MAX]), Status::OK);
+        assert_eq!(Status::finite(&[1.0, f64::NAN]), Status::NOT_FINITE);
+        assert_eq!(Status::finite(&[f64::NEG_INFINITY]), Status::NOT_FINITE);
     }
 }
