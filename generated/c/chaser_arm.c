@@ -65,47 +65,22 @@ static int chaser_arm_status(const chaser_arm_params_t *p)
     return status;
 }
 
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void chaser_arm_lu_solve_96_1(double a[96][96], int piv[96], double b[96][1])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double chaser_arm_dot(const double *x, const double *y, int n)
 {
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 96; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
         }
     }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 96; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 1; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
     }
-    for (i = 96 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 96; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 1; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 1; ++c) {
-            b[i][c] *= inv;
-        }
-    }
+    return s;
 }
 
 /* |a|_1, the largest absolute column sum. */
@@ -167,6 +142,26 @@ static int chaser_arm_lu_factor_96(double a[96][96], int piv[96])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void chaser_arm_lu_solve_v_96(double a[96][96], int piv[96], double b[96])
+{
+    int i;
+    for (i = 0; i < 96; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 96; ++i) {
+        b[i] -= chaser_arm_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 96 - 1; i >= 0; --i) {
+        b[i] = (b[i] - chaser_arm_dot(&a[i][i + 1], &b[i + 1], 96 - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void chaser_arm_lu_solve_t_96(double a[96][96], int piv[96], double b[96])
 {
@@ -195,13 +190,13 @@ static void chaser_arm_lu_solve_t_96(double a[96][96], int piv[96], double b[96]
     }
 }
 
-/* |x|_1 of a column. */
-static double chaser_arm_lu_column_norm1_96(double x[96][1])
+/* |x|_1. */
+static double chaser_arm_lu_vector_norm1_96(double x[96])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < 96; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -224,18 +219,18 @@ static int chaser_arm_lu_argmax_96(double z[96])
 static double chaser_arm_lu_inverse_norm1_96(double a[96][96], int piv[96])
 {
     const double n = (double)96;
-    double x[96][1], sign[96], z[96], est, alt;
+    double x[96], sign[96], z[96], est, alt;
     int i, iter, j, last;
     for (i = 0; i < 96; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    chaser_arm_lu_solve_96_1(a, piv, x);
-    est = chaser_arm_lu_column_norm1_96(x);
+    chaser_arm_lu_solve_v_96(a, piv, x);
+    est = chaser_arm_lu_vector_norm1_96(x);
     if (96 == 1) {
         return est;
     }
     for (i = 0; i < 96; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     chaser_arm_lu_solve_t_96(a, piv, z);
@@ -244,14 +239,14 @@ static double chaser_arm_lu_inverse_norm1_96(double a[96][96], int piv[96])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < 96; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        chaser_arm_lu_solve_96_1(a, piv, x);
-        new_est = chaser_arm_lu_column_norm1_96(x);
+        x[j] = 1.0;
+        chaser_arm_lu_solve_v_96(a, piv, x);
+        new_est = chaser_arm_lu_vector_norm1_96(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < 96; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -272,10 +267,10 @@ static double chaser_arm_lu_inverse_norm1_96(double a[96][96], int piv[96])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < 96; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    chaser_arm_lu_solve_96_1(a, piv, x);
-    alt = 2.0 * chaser_arm_lu_column_norm1_96(x) / (3.0 * n);
+    chaser_arm_lu_solve_v_96(a, piv, x);
+    alt = 2.0 * chaser_arm_lu_vector_norm1_96(x) / (3.0 * n);
     return alt > est ? alt : est;
 }
 
@@ -371,6 +366,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     (void)j;
     (void)c;
     (void)chaser_arm_axpy;
+    (void)chaser_arm_dot;
     if (p == NULL || out == NULL) {
         return 8;
     }

@@ -37,47 +37,22 @@ static int four_bar_free_status(const four_bar_free_params_t *p)
     return status;
 }
 
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void four_bar_free_lu_solve_8_1(double a[8][8], int piv[8], double b[8][1])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double four_bar_free_dot(const double *x, const double *y, int n)
 {
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 8; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
         }
     }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 8; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 1; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
     }
-    for (i = 8 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 8; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 1; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 1; ++c) {
-            b[i][c] *= inv;
-        }
-    }
+    return s;
 }
 
 /* |a|_1, the largest absolute column sum. */
@@ -139,6 +114,26 @@ static int four_bar_free_lu_factor_8(double a[8][8], int piv[8])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void four_bar_free_lu_solve_v_8(double a[8][8], int piv[8], double b[8])
+{
+    int i;
+    for (i = 0; i < 8; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 8; ++i) {
+        b[i] -= four_bar_free_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 8 - 1; i >= 0; --i) {
+        b[i] = (b[i] - four_bar_free_dot(&a[i][i + 1], &b[i + 1], 8 - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void four_bar_free_lu_solve_t_8(double a[8][8], int piv[8], double b[8])
 {
@@ -167,13 +162,13 @@ static void four_bar_free_lu_solve_t_8(double a[8][8], int piv[8], double b[8])
     }
 }
 
-/* |x|_1 of a column. */
-static double four_bar_free_lu_column_norm1_8(double x[8][1])
+/* |x|_1. */
+static double four_bar_free_lu_vector_norm1_8(double x[8])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < 8; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -196,18 +191,18 @@ static int four_bar_free_lu_argmax_8(double z[8])
 static double four_bar_free_lu_inverse_norm1_8(double a[8][8], int piv[8])
 {
     const double n = (double)8;
-    double x[8][1], sign[8], z[8], est, alt;
+    double x[8], sign[8], z[8], est, alt;
     int i, iter, j, last;
     for (i = 0; i < 8; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    four_bar_free_lu_solve_8_1(a, piv, x);
-    est = four_bar_free_lu_column_norm1_8(x);
+    four_bar_free_lu_solve_v_8(a, piv, x);
+    est = four_bar_free_lu_vector_norm1_8(x);
     if (8 == 1) {
         return est;
     }
     for (i = 0; i < 8; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     four_bar_free_lu_solve_t_8(a, piv, z);
@@ -216,14 +211,14 @@ static double four_bar_free_lu_inverse_norm1_8(double a[8][8], int piv[8])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < 8; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        four_bar_free_lu_solve_8_1(a, piv, x);
-        new_est = four_bar_free_lu_column_norm1_8(x);
+        x[j] = 1.0;
+        four_bar_free_lu_solve_v_8(a, piv, x);
+        new_est = four_bar_free_lu_vector_norm1_8(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < 8; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -244,11 +239,54 @@ static double four_bar_free_lu_inverse_norm1_8(double a[8][8], int piv[8])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < 8; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    four_bar_free_lu_solve_8_1(a, piv, x);
-    alt = 2.0 * four_bar_free_lu_column_norm1_8(x) / (3.0 * n);
+    four_bar_free_lu_solve_v_8(a, piv, x);
+    alt = 2.0 * four_bar_free_lu_vector_norm1_8(x) / (3.0 * n);
     return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void four_bar_free_lu_solve_8_1(double a[8][8], int piv[8], double b[8][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 8; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 8; ++i) {
+        for (k = 0; k < i; ++k) {
+            double l = a[i][k];
+            if (l != 0.0) {
+                for (j = 0; j < 1; ++j) {
+                    b[i][j] -= l * b[k][j];
+                }
+            }
+        }
+    }
+    for (i = 8 - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < 8; ++j) {
+            double u = a[i][j];
+            if (u != 0.0) {
+                for (c = 0; c < 1; ++c) {
+                    b[i][c] -= u * b[j][c];
+                }
+            }
+        }
+        inv = 1.0 / a[i][i];
+        for (c = 0; c < 1; ++c) {
+            b[i][c] *= inv;
+        }
+    }
 }
 
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
@@ -300,6 +338,7 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
     (void)j;
     (void)c;
     (void)four_bar_free_axpy;
+    (void)four_bar_free_dot;
     if (p == NULL || out == NULL) {
         return 8;
     }

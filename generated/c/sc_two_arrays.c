@@ -83,47 +83,22 @@ static int sc_two_arrays_status(const sc_two_arrays_params_t *p)
     return status;
 }
 
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void sc_two_arrays_lu_solve_24_1(double a[24][24], int piv[24], double b[24][1])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double sc_two_arrays_dot(const double *x, const double *y, int n)
 {
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 24; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
         }
     }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 24; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 1; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
     }
-    for (i = 24 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 24; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 1; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 1; ++c) {
-            b[i][c] *= inv;
-        }
-    }
+    return s;
 }
 
 /* |a|_1, the largest absolute column sum. */
@@ -185,6 +160,26 @@ static int sc_two_arrays_lu_factor_24(double a[24][24], int piv[24])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void sc_two_arrays_lu_solve_v_24(double a[24][24], int piv[24], double b[24])
+{
+    int i;
+    for (i = 0; i < 24; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 24; ++i) {
+        b[i] -= sc_two_arrays_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 24 - 1; i >= 0; --i) {
+        b[i] = (b[i] - sc_two_arrays_dot(&a[i][i + 1], &b[i + 1], 24 - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void sc_two_arrays_lu_solve_t_24(double a[24][24], int piv[24], double b[24])
 {
@@ -213,13 +208,13 @@ static void sc_two_arrays_lu_solve_t_24(double a[24][24], int piv[24], double b[
     }
 }
 
-/* |x|_1 of a column. */
-static double sc_two_arrays_lu_column_norm1_24(double x[24][1])
+/* |x|_1. */
+static double sc_two_arrays_lu_vector_norm1_24(double x[24])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < 24; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -242,18 +237,18 @@ static int sc_two_arrays_lu_argmax_24(double z[24])
 static double sc_two_arrays_lu_inverse_norm1_24(double a[24][24], int piv[24])
 {
     const double n = (double)24;
-    double x[24][1], sign[24], z[24], est, alt;
+    double x[24], sign[24], z[24], est, alt;
     int i, iter, j, last;
     for (i = 0; i < 24; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    sc_two_arrays_lu_solve_24_1(a, piv, x);
-    est = sc_two_arrays_lu_column_norm1_24(x);
+    sc_two_arrays_lu_solve_v_24(a, piv, x);
+    est = sc_two_arrays_lu_vector_norm1_24(x);
     if (24 == 1) {
         return est;
     }
     for (i = 0; i < 24; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     sc_two_arrays_lu_solve_t_24(a, piv, z);
@@ -262,14 +257,14 @@ static double sc_two_arrays_lu_inverse_norm1_24(double a[24][24], int piv[24])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < 24; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        sc_two_arrays_lu_solve_24_1(a, piv, x);
-        new_est = sc_two_arrays_lu_column_norm1_24(x);
+        x[j] = 1.0;
+        sc_two_arrays_lu_solve_v_24(a, piv, x);
+        new_est = sc_two_arrays_lu_vector_norm1_24(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < 24; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -290,54 +285,11 @@ static double sc_two_arrays_lu_inverse_norm1_24(double a[24][24], int piv[24])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < 24; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    sc_two_arrays_lu_solve_24_1(a, piv, x);
-    alt = 2.0 * sc_two_arrays_lu_column_norm1_24(x) / (3.0 * n);
+    sc_two_arrays_lu_solve_v_24(a, piv, x);
+    alt = 2.0 * sc_two_arrays_lu_vector_norm1_24(x) / (3.0 * n);
     return alt > est ? alt : est;
-}
-
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void sc_two_arrays_lu_solve_34_1(double a[34][34], int piv[34], double b[34][1])
-{
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 34; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
-        }
-    }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 34; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 1; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
-    }
-    for (i = 34 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 34; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 1; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 1; ++c) {
-            b[i][c] *= inv;
-        }
-    }
 }
 
 /* |a|_1, the largest absolute column sum. */
@@ -399,6 +351,26 @@ static int sc_two_arrays_lu_factor_34(double a[34][34], int piv[34])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void sc_two_arrays_lu_solve_v_34(double a[34][34], int piv[34], double b[34])
+{
+    int i;
+    for (i = 0; i < 34; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 34; ++i) {
+        b[i] -= sc_two_arrays_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 34 - 1; i >= 0; --i) {
+        b[i] = (b[i] - sc_two_arrays_dot(&a[i][i + 1], &b[i + 1], 34 - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void sc_two_arrays_lu_solve_t_34(double a[34][34], int piv[34], double b[34])
 {
@@ -427,13 +399,13 @@ static void sc_two_arrays_lu_solve_t_34(double a[34][34], int piv[34], double b[
     }
 }
 
-/* |x|_1 of a column. */
-static double sc_two_arrays_lu_column_norm1_34(double x[34][1])
+/* |x|_1. */
+static double sc_two_arrays_lu_vector_norm1_34(double x[34])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < 34; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -456,18 +428,18 @@ static int sc_two_arrays_lu_argmax_34(double z[34])
 static double sc_two_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
 {
     const double n = (double)34;
-    double x[34][1], sign[34], z[34], est, alt;
+    double x[34], sign[34], z[34], est, alt;
     int i, iter, j, last;
     for (i = 0; i < 34; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    sc_two_arrays_lu_solve_34_1(a, piv, x);
-    est = sc_two_arrays_lu_column_norm1_34(x);
+    sc_two_arrays_lu_solve_v_34(a, piv, x);
+    est = sc_two_arrays_lu_vector_norm1_34(x);
     if (34 == 1) {
         return est;
     }
     for (i = 0; i < 34; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     sc_two_arrays_lu_solve_t_34(a, piv, z);
@@ -476,14 +448,14 @@ static double sc_two_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < 34; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        sc_two_arrays_lu_solve_34_1(a, piv, x);
-        new_est = sc_two_arrays_lu_column_norm1_34(x);
+        x[j] = 1.0;
+        sc_two_arrays_lu_solve_v_34(a, piv, x);
+        new_est = sc_two_arrays_lu_vector_norm1_34(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < 34; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -504,10 +476,10 @@ static double sc_two_arrays_lu_inverse_norm1_34(double a[34][34], int piv[34])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < 34; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    sc_two_arrays_lu_solve_34_1(a, piv, x);
-    alt = 2.0 * sc_two_arrays_lu_column_norm1_34(x) / (3.0 * n);
+    sc_two_arrays_lu_solve_v_34(a, piv, x);
+    alt = 2.0 * sc_two_arrays_lu_vector_norm1_34(x) / (3.0 * n);
     return alt > est ? alt : est;
 }
 
@@ -663,6 +635,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     (void)j;
     (void)c;
     (void)sc_two_arrays_axpy;
+    (void)sc_two_arrays_dot;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -1200,24 +1173,6 @@ static void sc_two_arrays_fr_balance(sc_two_arrays_fr_t *f)
     }
 }
 
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double sc_two_arrays_fr_dot(const double *x, const double *y, int n)
-{
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    double s;
-    int i, l;
-    for (i = 0; i + 4 <= n; i += 4) {
-        for (l = 0; l < 4; ++l) {
-            acc[l] += x[i + l] * y[i + l];
-        }
-    }
-    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (; i < n; ++i) {
-        s += x[i] * y[i];
-    }
-    return s;
-}
-
 static void sc_two_arrays_fr_hessenberg(sc_two_arrays_fr_t *f, const sc_two_arrays_ss_t *ss)
 {
     double v[16];
@@ -1239,7 +1194,6 @@ static void sc_two_arrays_fr_hessenberg(sc_two_arrays_fr_t *f, const sc_two_arra
         }
     }
     sc_two_arrays_fr_balance(f);
-    (void)sc_two_arrays_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < 16; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < 16; ++i) {
@@ -1278,13 +1232,13 @@ static void sc_two_arrays_fr_hessenberg(sc_two_arrays_fr_t *f, const sc_two_arra
             }
         }
         for (i = 0; i < 16; ++i) {
-            double s = beta * sc_two_arrays_fr_dot(&f->t[i][k + 1], &v[k + 1], 16 - k - 1);
+            double s = beta * sc_two_arrays_dot(&f->t[i][k + 1], &v[k + 1], 16 - k - 1);
             for (j = k + 1; j < 16; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < 6; ++i) {
-            double s = beta * sc_two_arrays_fr_dot(&f->c[i][k + 1], &v[k + 1], 16 - k - 1);
+            double s = beta * sc_two_arrays_dot(&f->c[i][k + 1], &v[k + 1], 16 - k - 1);
             for (j = k + 1; j < 16; ++j) {
                 f->c[i][j] -= s * v[j];
             }

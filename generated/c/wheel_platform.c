@@ -86,47 +86,22 @@ static int wheel_platform_status(const wheel_platform_params_t *p)
     return status;
 }
 
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void wheel_platform_lu_solve_20_1(double a[20][20], int piv[20], double b[20][1])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double wheel_platform_dot(const double *x, const double *y, int n)
 {
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 20; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
         }
     }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 20; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 1; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
     }
-    for (i = 20 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 20; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 1; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 1; ++c) {
-            b[i][c] *= inv;
-        }
-    }
+    return s;
 }
 
 /* |a|_1, the largest absolute column sum. */
@@ -188,6 +163,26 @@ static int wheel_platform_lu_factor_20(double a[20][20], int piv[20])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void wheel_platform_lu_solve_v_20(double a[20][20], int piv[20], double b[20])
+{
+    int i;
+    for (i = 0; i < 20; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 20; ++i) {
+        b[i] -= wheel_platform_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 20 - 1; i >= 0; --i) {
+        b[i] = (b[i] - wheel_platform_dot(&a[i][i + 1], &b[i + 1], 20 - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void wheel_platform_lu_solve_t_20(double a[20][20], int piv[20], double b[20])
 {
@@ -216,13 +211,13 @@ static void wheel_platform_lu_solve_t_20(double a[20][20], int piv[20], double b
     }
 }
 
-/* |x|_1 of a column. */
-static double wheel_platform_lu_column_norm1_20(double x[20][1])
+/* |x|_1. */
+static double wheel_platform_lu_vector_norm1_20(double x[20])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < 20; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -245,18 +240,18 @@ static int wheel_platform_lu_argmax_20(double z[20])
 static double wheel_platform_lu_inverse_norm1_20(double a[20][20], int piv[20])
 {
     const double n = (double)20;
-    double x[20][1], sign[20], z[20], est, alt;
+    double x[20], sign[20], z[20], est, alt;
     int i, iter, j, last;
     for (i = 0; i < 20; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    wheel_platform_lu_solve_20_1(a, piv, x);
-    est = wheel_platform_lu_column_norm1_20(x);
+    wheel_platform_lu_solve_v_20(a, piv, x);
+    est = wheel_platform_lu_vector_norm1_20(x);
     if (20 == 1) {
         return est;
     }
     for (i = 0; i < 20; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     wheel_platform_lu_solve_t_20(a, piv, z);
@@ -265,14 +260,14 @@ static double wheel_platform_lu_inverse_norm1_20(double a[20][20], int piv[20])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < 20; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        wheel_platform_lu_solve_20_1(a, piv, x);
-        new_est = wheel_platform_lu_column_norm1_20(x);
+        x[j] = 1.0;
+        wheel_platform_lu_solve_v_20(a, piv, x);
+        new_est = wheel_platform_lu_vector_norm1_20(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < 20; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -293,10 +288,10 @@ static double wheel_platform_lu_inverse_norm1_20(double a[20][20], int piv[20])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < 20; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    wheel_platform_lu_solve_20_1(a, piv, x);
-    alt = 2.0 * wheel_platform_lu_column_norm1_20(x) / (3.0 * n);
+    wheel_platform_lu_solve_v_20(a, piv, x);
+    alt = 2.0 * wheel_platform_lu_vector_norm1_20(x) / (3.0 * n);
     return alt > est ? alt : est;
 }
 
@@ -392,6 +387,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     (void)j;
     (void)c;
     (void)wheel_platform_axpy;
+    (void)wheel_platform_dot;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -674,24 +670,6 @@ static void wheel_platform_fr_balance(wheel_platform_fr_t *f)
     }
 }
 
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double wheel_platform_fr_dot(const double *x, const double *y, int n)
-{
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    double s;
-    int i, l;
-    for (i = 0; i + 4 <= n; i += 4) {
-        for (l = 0; l < 4; ++l) {
-            acc[l] += x[i + l] * y[i + l];
-        }
-    }
-    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (; i < n; ++i) {
-        s += x[i] * y[i];
-    }
-    return s;
-}
-
 static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_platform_ss_t *ss)
 {
     double v[14];
@@ -713,7 +691,6 @@ static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_pla
         }
     }
     wheel_platform_fr_balance(f);
-    (void)wheel_platform_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < 14; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < 14; ++i) {
@@ -752,13 +729,13 @@ static void wheel_platform_fr_hessenberg(wheel_platform_fr_t *f, const wheel_pla
             }
         }
         for (i = 0; i < 14; ++i) {
-            double s = beta * wheel_platform_fr_dot(&f->t[i][k + 1], &v[k + 1], 14 - k - 1);
+            double s = beta * wheel_platform_dot(&f->t[i][k + 1], &v[k + 1], 14 - k - 1);
             for (j = k + 1; j < 14; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < 12; ++i) {
-            double s = beta * wheel_platform_fr_dot(&f->c[i][k + 1], &v[k + 1], 14 - k - 1);
+            double s = beta * wheel_platform_dot(&f->c[i][k + 1], &v[k + 1], 14 - k - 1);
             for (j = k + 1; j < 14; ++j) {
                 f->c[i][j] -= s * v[j];
             }

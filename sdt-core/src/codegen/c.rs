@@ -83,8 +83,7 @@ fn c_string(name: &str) -> String {
 }
 
 /// `@P@_lu_solve_@S@_@K@`: `a x = b` in place with the factors of
-/// `@P@_lu_factor_@S@` (emitted for `K = 1`, the estimator's, and for every
-/// loop solve's `K`).
+/// `@P@_lu_factor_@S@`, for every loop solve's `K`.
 const LU_SOLVE: &str = r#"
 /* a x = b in place (b becomes x) with the factors of lu_factor. */
 static void @P@_lu_solve_@S@_@K@(double a[@S@][@S@], int piv[@S@], double b[@S@][@K@])
@@ -130,8 +129,8 @@ static void @P@_lu_solve_@S@_@K@(double a[@S@][@S@], int piv[@S@], double b[@S@]
 }
 "#;
 
-/// The LU kernels of one size `@S@`: the factorisation, the transposed
-/// solve, the 1-norm and the condition estimate (as the runtime's `lu`
+/// The LU kernels of one size `@S@`: the factorisation, the one-column
+/// and transposed solves, the 1-norm and the condition estimate (as the runtime's `lu`
 /// module, in the same order of operations).
 const LU_SIZE: &str = r#"
 /* |a|_1, the largest absolute column sum. */
@@ -193,6 +192,26 @@ static int @P@_lu_factor_@S@(double a[@S@][@S@], int piv[@S@])
     return status;
 }
 
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void @P@_lu_solve_v_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
+{
+    int i;
+    for (i = 0; i < @S@; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < @S@; ++i) {
+        b[i] -= @P@_dot(&a[i][0], &b[0], i);
+    }
+    for (i = @S@ - 1; i >= 0; --i) {
+        b[i] = (b[i] - @P@_dot(&a[i][i + 1], &b[i + 1], @S@ - 1 - i)) / a[i][i];
+    }
+}
+
 /* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
 static void @P@_lu_solve_t_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
 {
@@ -221,13 +240,13 @@ static void @P@_lu_solve_t_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
     }
 }
 
-/* |x|_1 of a column. */
-static double @P@_lu_column_norm1_@S@(double x[@S@][1])
+/* |x|_1. */
+static double @P@_lu_vector_norm1_@S@(double x[@S@])
 {
     double s = 0.0;
     int i;
     for (i = 0; i < @S@; ++i) {
-        s += fabs(x[i][0]);
+        s += fabs(x[i]);
     }
     return s;
 }
@@ -250,18 +269,18 @@ static int @P@_lu_argmax_@S@(double z[@S@])
 static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
 {
     const double n = (double)@S@;
-    double x[@S@][1], sign[@S@], z[@S@], est, alt;
+    double x[@S@], sign[@S@], z[@S@], est, alt;
     int i, iter, j, last;
     for (i = 0; i < @S@; ++i) {
-        x[i][0] = 1.0 / n;
+        x[i] = 1.0 / n;
     }
-    @P@_lu_solve_@S@_1(a, piv, x);
-    est = @P@_lu_column_norm1_@S@(x);
+    @P@_lu_solve_v_@S@(a, piv, x);
+    est = @P@_lu_vector_norm1_@S@(x);
     if (@S@ == 1) {
         return est;
     }
     for (i = 0; i < @S@; ++i) {
-        sign[i] = x[i][0] >= 0.0 ? 1.0 : -1.0;
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
     @P@_lu_solve_t_@S@(a, piv, z);
@@ -270,14 +289,14 @@ static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
         double old = est, new_est;
         int repeated = 1;
         for (i = 0; i < @S@; ++i) {
-            x[i][0] = 0.0;
+            x[i] = 0.0;
         }
-        x[j][0] = 1.0;
-        @P@_lu_solve_@S@_1(a, piv, x);
-        new_est = @P@_lu_column_norm1_@S@(x);
+        x[j] = 1.0;
+        @P@_lu_solve_v_@S@(a, piv, x);
+        new_est = @P@_lu_vector_norm1_@S@(x);
         est = new_est > est ? new_est : est;
         for (i = 0; i < @S@; ++i) {
-            double s = x[i][0] >= 0.0 ? 1.0 : -1.0;
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
             repeated = repeated && s == sign[i];
             sign[i] = s;
         }
@@ -298,10 +317,10 @@ static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
     /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
     for (i = 0; i < @S@; ++i) {
         double m = 1.0 + (double)i / (n - 1.0);
-        x[i][0] = i % 2 == 0 ? m : -m;
+        x[i] = i % 2 == 0 ? m : -m;
     }
-    @P@_lu_solve_@S@_1(a, piv, x);
-    alt = 2.0 * @P@_lu_column_norm1_@S@(x) / (3.0 * n);
+    @P@_lu_solve_v_@S@(a, piv, x);
+    alt = 2.0 * @P@_lu_vector_norm1_@S@(x) / (3.0 * n);
     return alt > est ? alt : est;
 }
 "#;
@@ -448,24 +467,6 @@ static void @P@_fr_balance(@P@_fr_t *f)
     }
 }
 
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double @P@_fr_dot(const double *x, const double *y, int n)
-{
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    double s;
-    int i, l;
-    for (i = 0; i + 4 <= n; i += 4) {
-        for (l = 0; l < 4; ++l) {
-            acc[l] += x[i + l] * y[i + l];
-        }
-    }
-    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (; i < n; ++i) {
-        s += x[i] * y[i];
-    }
-    return s;
-}
-
 static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
 {
     double v[@NX@];
@@ -487,7 +488,6 @@ static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
         }
     }
     @P@_fr_balance(f);
-    (void)@P@_fr_dot; /* unused with fewer than three states */
     for (k = 0; k + 2 < @NX@; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < @NX@; ++i) {
@@ -526,13 +526,13 @@ static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
             }
         }
         for (i = 0; i < @NX@; ++i) {
-            double s = beta * @P@_fr_dot(&f->t[i][k + 1], &v[k + 1], @NX@ - k - 1);
+            double s = beta * @P@_dot(&f->t[i][k + 1], &v[k + 1], @NX@ - k - 1);
             for (j = k + 1; j < @NX@; ++j) {
                 f->t[i][j] -= s * v[j];
             }
         }
         for (i = 0; i < @NY@; ++i) {
-            double s = beta * @P@_fr_dot(&f->c[i][k + 1], &v[k + 1], @NX@ - k - 1);
+            double s = beta * @P@_dot(&f->c[i][k + 1], &v[k + 1], @NX@ - k - 1);
             for (j = k + 1; j < @NX@; ++j) {
                 f->c[i][j] -= s * v[j];
             }
@@ -1221,6 +1221,28 @@ static int @P@_fr_schur(@P@_fr_t *f)
 }
 "#;
 
+/// `x . y` in four partial sums: the Hessenberg reduction's right update
+/// and the condition estimate's solves.
+const DOT: &str = r#"
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double @P@_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+"#;
+
 /// The argument check of `freqresp_many`.
 const BAD_FREQUENCIES: &str = r#"
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
@@ -1637,7 +1659,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     s.push_str("    return status;\n}\n");
 
     // LU kernels: one per SCC size (K = NC), one for the exponential; the
-    // kernels of one size once, with the one-column solve of the estimator.
+    // kernels of one size (with the estimator's) once.
     let nk_w = plan.nk().max(1);
     let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|sz| (sz, nk_w)).collect();
     if nx > 0 {
@@ -1652,14 +1674,12 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     };
     let mut sizes: Vec<usize> = lus.iter().map(|&(sz, _)| sz).collect();
     sizes.dedup();
+    s.push_str(&fill(DOT));
     for &sz in &sizes {
-        s.push_str(&sized(LU_SOLVE, sz, 1));
         s.push_str(&sized(LU_SIZE, sz, 1));
     }
     for &(sz, k) in &lus {
-        if k != 1 {
-            s.push_str(&sized(LU_SOLVE, sz, k));
-        }
+        s.push_str(&sized(LU_SOLVE, sz, k));
         s.push_str(&sized(LU_DRIVER, sz, k));
     }
 
@@ -1697,7 +1717,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     // Nothing is read before the pointers are checked. Not every model uses all of them (ISO C warns on unused ones).
     let _ = writeln!(
         s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    (void){p}_dot;\n    \
          if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
     );
     for (k, b) in plan.blocks.iter().enumerate() {

@@ -1,6 +1,6 @@
 //! Householder reduction of `(A, B, C)` to upper Hessenberg form.
 
-use super::sqrt;
+use super::{dot, sqrt};
 
 /// Overwrites `h` (holding `A`) with `H = Q^T A Q` upper Hessenberg, `b`
 /// with `Q^T B` and `c` with `C Q`, `Q` orthogonal (never formed: each
@@ -62,21 +62,4 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
             h[i][k] = 0.0;
         }
     }
-}
-
-/// `x . y` in four partial sums, so that the compiler can vectorise it.
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let (xr, yr) = (xc.remainder(), yc.remainder());
-    for (a, b) in xc.zip(yc) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (a, b) in xr.iter().zip(yr) {
-        s += a * b;
-    }
-    s
 }

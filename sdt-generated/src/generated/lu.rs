@@ -2,7 +2,7 @@
 //! 1-norm condition estimate of Hager and Higham on them: the loop solve of
 //! a generated `eval` and the Pade denominator of the matrix exponential.
 
-use super::{Status, CONDITION_LIMIT};
+use super::{dot, Status, CONDITION_LIMIT};
 
 /// Iterations of the condition estimator (LAPACK dlacn2's `ITMAX`).
 const ESTIMATOR_ITERATIONS: usize = 5;
@@ -95,6 +95,26 @@ pub fn lu_solve_factored<const S: usize, const K: usize>(
     }
 }
 
+/// `A x = b` in place for one right-hand side, with the factors of
+/// [`lu_factor`]: dot products along the rows of `L` and `U`, dense and
+/// vectorised (the condition estimate's solves; [`lu_solve_factored`]
+/// skips zero multipliers and vectorises along the right-hand sides).
+pub fn lu_solve_vector<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S], b: &mut [f64; S]) {
+    for k in 0..S {
+        if piv[k] != k {
+            b.swap(piv[k], k);
+        }
+    }
+    for i in 1..S {
+        let d = dot(&lu[i][..i], &b[..i]);
+        b[i] -= d;
+    }
+    for i in (0..S).rev() {
+        let d = dot(&lu[i][i + 1..], &b[i + 1..]);
+        b[i] = (b[i] - d) / lu[i][i];
+    }
+}
+
 /// `A^T x = b` in place for one right-hand side, with the factors of
 /// [`lu_factor`] (`A^T = U^T L^T P`).
 pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S], b: &mut [f64; S]) {
@@ -121,9 +141,9 @@ pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S],
     }
 }
 
-/// `|x|_1` of a column.
-fn column_norm1<const S: usize>(x: &[[f64; 1]; S]) -> f64 {
-    x.iter().map(|r| r[0].abs()).sum()
+/// `|x|_1`.
+fn vector_norm1<const S: usize>(x: &[f64; S]) -> f64 {
+    x.iter().map(|v| v.abs()).sum()
 }
 
 /// An estimate of `|A^-1|_1` from the factors of [`lu_factor`] (Hager's
@@ -135,32 +155,31 @@ pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; 
         return 0.0;
     }
     let n = S as f64;
-    let mut x = [[1.0 / n]; S];
-    lu_solve_factored(lu, piv, &mut x);
-    let mut est = column_norm1(&x);
+    let mut x = [1.0 / n; S];
+    lu_solve_vector(lu, piv, &mut x);
+    let mut est = vector_norm1(&x);
     if S == 1 {
         return est;
     }
     // The sign vector of the last solution, and the index of the unit
     // vector to try next.
     let mut sign = [0.0f64; S];
-    let mut z = [0.0f64; S];
     for i in 0..S {
-        sign[i] = if x[i][0] >= 0.0 { 1.0 } else { -1.0 };
-        z[i] = sign[i];
+        sign[i] = if x[i] >= 0.0 { 1.0 } else { -1.0 };
     }
+    let mut z = sign;
     lu_solve_transposed(lu, piv, &mut z);
     let mut j = argmax_abs(&z);
     for _ in 0..ESTIMATOR_ITERATIONS {
-        x = [[0.0]; S];
-        x[j][0] = 1.0;
-        lu_solve_factored(lu, piv, &mut x);
+        x = [0.0; S];
+        x[j] = 1.0;
+        lu_solve_vector(lu, piv, &mut x);
         let old = est;
-        let new = column_norm1(&x);
+        let new = vector_norm1(&x);
         est = if new > est { new } else { est };
         let mut repeated = true;
         for i in 0..S {
-            let s = if x[i][0] >= 0.0 { 1.0 } else { -1.0 };
+            let s = if x[i] >= 0.0 { 1.0 } else { -1.0 };
             repeated &= s == sign[i];
             sign[i] = s;
         }
@@ -180,10 +199,10 @@ pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; 
     // vectors miss: x_i = (-1)^i (1 + i / (n - 1)), estimate 2 |A^-1 x|_1 / (3 n).
     for i in 0..S {
         let m = 1.0 + i as f64 / (n - 1.0);
-        x[i][0] = if i % 2 == 0 { m } else { -m };
+        x[i] = if i % 2 == 0 { m } else { -m };
     }
-    lu_solve_factored(lu, piv, &mut x);
-    let alt = 2.0 * column_norm1(&x) / (3.0 * n);
+    lu_solve_vector(lu, piv, &mut x);
+    let alt = 2.0 * vector_norm1(&x) / (3.0 * n);
     if alt > est {
         alt
     } else {

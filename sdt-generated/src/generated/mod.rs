@@ -17,7 +17,7 @@ pub use expm::{expm, zero_order_hold};
 pub use freq_response::FreqResponse;
 pub use lu::{
     inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
-    lu_solve_transposed, norm1,
+    lu_solve_transposed, lu_solve_vector, norm1,
 };
 pub use num_complex::Complex64;
 pub use status::Status;
@@ -207,6 +207,25 @@ pub fn sqrt(x: f64) -> f64 {
 /// Tangent (libm).
 pub fn tan(x: f64) -> f64 {
     libm::tan(x)
+}
+
+/// `x . y` in four partial sums, so that the compiler can vectorise it
+/// (the Hessenberg reduction's right update, the condition estimate's
+/// solves).
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (a, b) in xc.zip(yc) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (a, b) in xr.iter().zip(yr) {
+        s += a * b;
+    }
+    s
 }
 
 /// `y += a x`: one term of the loop solve or of the output product of a
