@@ -367,6 +367,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     (void)c;
     (void)chaser_arm_axpy;
     (void)chaser_arm_dot;
+    (void)chaser_arm_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -3040,6 +3041,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     }
     {
         double acc[12];
+        int finite = 1;
         static const struct { int c; } cols[12] = {
             {0}, {1}, {2}, {3},
             {4}, {5}, {6}, {7},
@@ -3349,11 +3351,15 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
                 chaser_arm_axpy(12, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 12; ++c) {
-                out->d[row][cols[c].c] += acc[c];
+                double *e = &out->d[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
+        if (!finite) {
+            status |= 4;
+        }
     }
-    status |= chaser_arm_finite(&out->d[0][0], 144);
     return status;
 }
 

@@ -339,6 +339,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     (void)c;
     (void)four_bar_axpy;
     (void)four_bar_dot;
+    (void)four_bar_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -397,6 +398,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     }
     {
         double acc[1];
+        int finite = 1;
         static const struct { int c; } cols[1] = {
             {0},
         };
@@ -420,11 +422,15 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
                 four_bar_axpy(1, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 1; ++c) {
-                out->d[row][cols[c].c] += acc[c];
+                double *e = &out->d[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
+        if (!finite) {
+            status |= 4;
+        }
     }
-    status |= four_bar_finite(&out->d[0][0], 9);
     return status;
 }
 

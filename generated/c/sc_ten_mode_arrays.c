@@ -692,6 +692,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     (void)c;
     (void)sc_ten_mode_arrays_axpy;
     (void)sc_ten_mode_arrays_dot;
+    (void)sc_ten_mode_arrays_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -1029,6 +1030,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     }
     {
         double acc[25];
+        int finite = 1;
         static const struct { int c; } cols[25] = {
             {0}, {2}, {3}, {5},
             {7}, {10}, {12}, {13},
@@ -1114,10 +1116,14 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
                 sc_ten_mode_arrays_axpy(25, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 20; ++c) {
-                out->a[row][cols[c].c] += acc[c];
+                double *e = &out->a[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
             for (c = 20; c < 25; ++c) {
-                out->b[row][cols[c].c - 44] += acc[c];
+                double *e = &out->b[row][cols[c].c - 44];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
         static const struct { int row, first, end; } output_rows[5] = {
@@ -1133,17 +1139,20 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
                 sc_ten_mode_arrays_axpy(25, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 20; ++c) {
-                out->c[row][cols[c].c] += acc[c];
+                double *e = &out->c[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
             for (c = 20; c < 25; ++c) {
-                out->d[row][cols[c].c - 44] += acc[c];
+                double *e = &out->d[row][cols[c].c - 44];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
+        if (!finite) {
+            status |= 4;
+        }
     }
-    status |= sc_ten_mode_arrays_finite(&out->a[0][0], 1936);
-    status |= sc_ten_mode_arrays_finite(&out->b[0][0], 352);
-    status |= sc_ten_mode_arrays_finite(&out->c[0][0], 264);
-    status |= sc_ten_mode_arrays_finite(&out->d[0][0], 48);
     return status;
 }
 

@@ -636,6 +636,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     (void)c;
     (void)sc_two_arrays_axpy;
     (void)sc_two_arrays_dot;
+    (void)sc_two_arrays_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -939,6 +940,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     }
     {
         double acc[17];
+        int finite = 1;
         static const struct { int c; } cols[17] = {
             {0}, {1}, {2}, {3},
             {4}, {5}, {8}, {9},
@@ -1004,10 +1006,14 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
                 sc_two_arrays_axpy(17, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 12; ++c) {
-                out->a[row][cols[c].c] += acc[c];
+                double *e = &out->a[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
             for (c = 12; c < 17; ++c) {
-                out->b[row][cols[c].c - 16] += acc[c];
+                double *e = &out->b[row][cols[c].c - 16];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
         static const struct { int row, first, end; } output_rows[5] = {
@@ -1023,17 +1029,20 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
                 sc_two_arrays_axpy(17, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 12; ++c) {
-                out->c[row][cols[c].c] += acc[c];
+                double *e = &out->c[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
             for (c = 12; c < 17; ++c) {
-                out->d[row][cols[c].c - 16] += acc[c];
+                double *e = &out->d[row][cols[c].c - 16];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
+        if (!finite) {
+            status |= 4;
+        }
     }
-    status |= sc_two_arrays_finite(&out->a[0][0], 256);
-    status |= sc_two_arrays_finite(&out->b[0][0], 128);
-    status |= sc_two_arrays_finite(&out->c[0][0], 96);
-    status |= sc_two_arrays_finite(&out->d[0][0], 48);
     return status;
 }
 

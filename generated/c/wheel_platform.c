@@ -388,6 +388,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     (void)c;
     (void)wheel_platform_axpy;
     (void)wheel_platform_dot;
+    (void)wheel_platform_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -471,6 +472,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     }
     {
         double acc[8];
+        int finite = 1;
         static const struct { int c; } cols[8] = {
             {0}, {1}, {2}, {3},
             {4}, {5}, {6}, {7},
@@ -507,7 +509,9 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
                 wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 8; ++c) {
-                out->a[row][cols[c].c] += acc[c];
+                double *e = &out->a[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
         static const struct { int row, first, end; } output_rows[6] = {
@@ -523,14 +527,15 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
                 wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
             }
             for (c = 0; c < 8; ++c) {
-                out->c[row][cols[c].c] += acc[c];
+                double *e = &out->c[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
         }
+        if (!finite) {
+            status |= 4;
+        }
     }
-    status |= wheel_platform_finite(&out->a[0][0], 196);
-    status |= wheel_platform_finite(&out->b[0][0], 84);
-    status |= wheel_platform_finite(&out->c[0][0], 168);
-    status |= wheel_platform_finite(&out->d[0][0], 72);
     return status;
 }
 

@@ -3132,19 +3132,25 @@ impl Model<0, 12, 12> for ChaserArm {
                 (88, 1.3734778109588937e0), (89, -1.0531446175022525e-6), (90, 1.3734778109588937e0), (91, -1.0531446175022525e-6),
                 (92, 2.486031054925316e-6), (93, 1.331761797811048e1), (94, 2.486031054925316e-6), (95, 1.331761797811048e1),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 12];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
-        status | out.finite()
+        status
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {

@@ -204,19 +204,25 @@ impl Model<0, 1, 9> for FourBarFree {
                 (0, -4.1933195727596906e-2), (1, 1.2984670862690945e-2), (2, 3.98967602429941e-3), (3, 5.089581385263561e-3),
                 (4, -2.7334733705129035e-3), (5, -4.249489802415719e-3), (6, -3.523131550954106e-3), (7, 3.034595156572752e-4),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 1];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
-        status | out.finite()
+        status
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {

@@ -613,19 +613,25 @@ impl Model<44, 8, 6> for ScTenModeArrays {
                 (22, 1.3623202460939393e-1), (23, 5.089753675668138e-2), (25, 5.089753675668138e-2), (28, 2.0321760965848118e-2),
                 (30, 2.0321760965848118e-2), (31, -2.0321760965848118e-2), (33, -2.0321760965848118e-2),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 25];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
-        status | out.finite()
+        status
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {

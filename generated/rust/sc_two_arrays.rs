@@ -503,19 +503,25 @@ impl Model<16, 8, 6> for ScTwoArrays {
                 (22, 2.6536822884966577e-1), (23, 5.02767875257225e-1), (25, 5.02767875257225e-1), (28, 5.796597397327762e-3),
                 (30, 5.796597397327762e-3), (31, -5.796597397327791e-3), (33, -5.796597397327791e-3),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 17];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
-        status | out.finite()
+        status
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {

@@ -255,19 +255,25 @@ impl Model<14, 6, 12> for WheelPlatform {
                 (1, -1.4572032776061028e-1), (2, -4.8634612170415784e-17), (0, 3.626357694387339e-17), (1, -1.0284251208374972e-16),
                 (2, 1.285178682074386e-1), (0, 1.752890899372533e-1), (1, -6.738912987336238e-17), (2, -8.391791047556531e-17),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 8];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
-        status | out.finite()
+        status
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {

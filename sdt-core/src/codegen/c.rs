@@ -1457,7 +1457,12 @@ fn out_product(s: &mut String, plan: &Plan) {
     if plan.out_rows.is_empty() {
         return;
     }
-    let _ = writeln!(s, "    {{\n        double acc[{nk}];");
+    // Only the entries written here can be non-finite (the constant part
+    // was checked at generation).
+    let _ = writeln!(
+        s,
+        "    {{\n        double acc[{nk}];\n        int finite = 1;"
+    );
     entries(s, "cols", "int c;", &plan.cols, |c| format!("{{{c}}}"));
     entries(
         s,
@@ -1492,18 +1497,20 @@ fn out_product(s: &mut String, plan: &Plan) {
         if nkx > 0 {
             let _ = writeln!(
                 s,
-                "            for (c = 0; c < {nkx}; ++c) {{\n                out->{x_part}[row][cols[c].c] += acc[c];\n            }}"
+                "            for (c = 0; c < {nkx}; ++c) {{\n                double *e = &out->{x_part}[row][cols[c].c];\n                \
+                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
         if nk > nkx {
             let _ = writeln!(
                 s,
-                "            for (c = {nkx}; c < {nk}; ++c) {{\n                out->{u_part}[row][cols[c].c{minus_nx}] += acc[c];\n            }}"
+                "            for (c = {nkx}; c < {nk}; ++c) {{\n                double *e = &out->{u_part}[row][cols[c].c{minus_nx}];\n                \
+                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
         s.push_str("        }\n");
     }
-    s.push_str("    }\n");
+    s.push_str("        if (!finite) {\n            status |= 4;\n        }\n    }\n");
 }
 
 pub(crate) fn emit(plan: &Plan) -> (String, String) {
@@ -1717,7 +1724,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     // Nothing is read before the pointers are checked. Not every model uses all of them (ISO C warns on unused ones).
     let _ = writeln!(
         s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    (void){p}_dot;\n    \
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    (void){p}_dot;\n    (void){p}_finite;\n    \
          if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
     );
     for (k, b) in plan.blocks.iter().enumerate() {
@@ -1843,19 +1850,6 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     );
     if nk > 0 {
         out_product(&mut s, plan);
-    }
-    // Every entry of the result (the placeholders of a model without
-    // states are zero).
-    let sizes = [
-        ("a[0][0]", nx * nx),
-        ("b[0][0]", nx * nu),
-        ("c[0][0]", ny * nx),
-        ("d[0][0]", ny * nu),
-    ];
-    for (m, n) in sizes {
-        if n > 0 {
-            let _ = writeln!(s, "    status |= {p}_finite(&out->{m}, {n});");
-        }
     }
     s.push_str("    return status;\n}\n");
 

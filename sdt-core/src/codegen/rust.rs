@@ -305,14 +305,18 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
         });
         let _ = writeln!(
             s,
-            "            for &(row, first, end) in OUT_ROWS.iter() {{\n                \
+            "            // Only the entries written here can be non-finite (the\n            \
+             // constant part was checked at generation).\n            \
+             let mut finite = true;\n            \
+             for &(row, first, end) in OUT_ROWS.iter() {{\n                \
              let mut acc = [0.0f64; {nk}];\n                \
              for &(j, v) in OUT_TERMS[first..end].iter() {{\n                    rt::axpy(v, &w[j], &mut acc);\n                }}\n                \
-             if row < NX {{\n                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);\n                }} else {{\n                    \
-             rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);\n                }}\n            }}\n        }}"
+             finite &= if row < NX {{\n                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])\n                }} else {{\n                    \
+             rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])\n                }};\n            }}\n            \
+             if !finite {{\n                status |= Status::NOT_FINITE;\n            }}\n        }}"
         );
     }
-    s.push_str("        status | out.finite()\n    }\n\n");
+    s.push_str("        status\n    }\n\n");
     let _ = writeln!(
         s,
         "    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {{\n        \

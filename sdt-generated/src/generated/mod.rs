@@ -238,19 +238,25 @@ pub fn axpy<const N: usize>(a: f64, x: &[f64; N], y: &mut [f64; N]) {
 }
 
 /// Adds `acc`, a row of `[B2; D12] W` on the columns `cols` of `[x; u]`,
-/// into the row `[x_row u_row]` of `[A B]` or `[C D]`.
+/// into the row `[x_row u_row]` of `[A B]` or `[C D]`. Returns whether
+/// the entries written are finite: the others hold the constant part of
+/// the model, which the generator checked.
 #[inline]
 pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
     acc: &[f64; K],
     cols: &[usize; K],
     x_row: &mut [f64; NX],
     u_row: &mut [f64; NU],
-) {
+) -> bool {
+    let mut finite = true;
     for (&c, &v) in cols.iter().zip(acc) {
-        if c < NX {
-            x_row[c] += v;
+        let entry = if c < NX {
+            &mut x_row[c]
         } else {
-            u_row[c - NX] += v;
-        }
+            &mut u_row[c - NX]
+        };
+        *entry += v;
+        finite &= entry.is_finite();
     }
+    finite
 }

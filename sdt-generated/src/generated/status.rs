@@ -62,9 +62,17 @@ impl Status {
 
     /// [`Status::NOT_FINITE`] unless every value is finite.
     pub fn finite(values: &[f64]) -> Status {
-        // One pass without early exit, so that it vectorises.
-        let mut all = true;
-        for x in values {
+        // One pass without early exit, in four lanes, so that it vectorises.
+        let mut lanes = [true; 4];
+        let chunks = values.chunks_exact(4);
+        let rest = chunks.remainder();
+        for q in chunks {
+            for l in 0..4 {
+                lanes[l] &= q[l].is_finite();
+            }
+        }
+        let mut all = (lanes[0] & lanes[1]) & (lanes[2] & lanes[3]);
+        for x in rest {
             all &= x.is_finite();
         }
         if all {
