@@ -22,6 +22,9 @@ static const double four_bar_D0[9][1] = {
 
 void four_bar_params_nominal(four_bar_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->theta = 1.5707963267948966e0;
 }
 
@@ -29,48 +32,240 @@ static int four_bar_status(const four_bar_params_t *p)
 {
     int status = 0;
     if (!(p->theta >= 0e0 && p->theta <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int four_bar_lu_4_1(double a[4][4], double b[4][1])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double four_bar_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double four_bar_lu_norm1_4(double a[4][4])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 4; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 4; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int four_bar_lu_factor_4(double a[4][4], int piv[4])
 {
     int status = 0;
-    int i, j, k, c;
+    int i, j, k;
     for (k = 0; k < 4; ++k) {
-        int piv = k;
+        int p = k;
         double big = fabs(a[k][k]);
         double inv;
         for (i = k + 1; i < 4; ++i) {
             if (fabs(a[i][k]) > big) {
                 big = fabs(a[i][k]);
-                piv = i;
+                p = i;
             }
         }
-        if (piv != k) {
+        piv[k] = p;
+        if (p != k) {
             for (j = 0; j < 4; ++j) {
                 double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
-            for (j = 0; j < 1; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                a[k][j] = a[p][j];
+                a[p][j] = x;
             }
         }
         if (a[k][k] == 0.0) {
             status = 2;
+            continue;
         }
         inv = 1.0 / a[k][k];
         for (i = k + 1; i < 4; ++i) {
             double l = a[i][k] * inv;
+            a[i][k] = l;
             if (l != 0.0) {
                 for (j = k + 1; j < 4; ++j) {
                     a[i][j] -= l * a[k][j];
                 }
+            }
+        }
+    }
+    return status;
+}
+
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void four_bar_lu_solve_v_4(double a[4][4], int piv[4], double b[4])
+{
+    int i;
+    for (i = 0; i < 4; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 4; ++i) {
+        b[i] -= four_bar_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 4 - 1; i >= 0; --i) {
+        b[i] = (b[i] - four_bar_dot(&a[i][i + 1], &b[i + 1], 4 - 1 - i)) / a[i][i];
+    }
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void four_bar_lu_solve_t_4(double a[4][4], int piv[4], double b[4])
+{
+    int i, j;
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 4; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 4; ++i) {
+            b[i] -= a[j][i] * y;
+        }
+    }
+    for (j = 4 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
+        }
+    }
+    for (i = 4 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1. */
+static double four_bar_lu_vector_norm1_4(double x[4])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 4; ++i) {
+        s += fabs(x[i]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int four_bar_lu_argmax_4(double z[4])
+{
+    int i, j = 0;
+    for (i = 1; i < 4; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
+static double four_bar_lu_inverse_norm1_4(double a[4][4], int piv[4])
+{
+    const double n = (double)4;
+    double x[4], sign[4], z[4], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 4; ++i) {
+        x[i] = 1.0 / n;
+    }
+    four_bar_lu_solve_v_4(a, piv, x);
+    est = four_bar_lu_vector_norm1_4(x);
+    if (4 == 1) {
+        return est;
+    }
+    for (i = 0; i < 4; ++i) {
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    four_bar_lu_solve_t_4(a, piv, z);
+    j = four_bar_lu_argmax_4(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 4; ++i) {
+            x[i] = 0.0;
+        }
+        x[j] = 1.0;
+        four_bar_lu_solve_v_4(a, piv, x);
+        new_est = four_bar_lu_vector_norm1_4(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 4; ++i) {
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 4; ++i) {
+            z[i] = sign[i];
+        }
+        four_bar_lu_solve_t_4(a, piv, z);
+        last = j;
+        j = four_bar_lu_argmax_4(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 4; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i] = i % 2 == 0 ? m : -m;
+    }
+    four_bar_lu_solve_v_4(a, piv, x);
+    alt = 2.0 * four_bar_lu_vector_norm1_4(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void four_bar_lu_solve_4_1(double a[4][4], int piv[4], double b[4][1])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 4; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 1; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 4; ++i) {
+        for (k = 0; k < i; ++k) {
+            double l = a[i][k];
+            if (l != 0.0) {
                 for (j = 0; j < 1; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -92,7 +287,23 @@ static int four_bar_lu_4_1(double a[4][4], double b[4][1])
             b[i][c] *= inv;
         }
     }
-    return status;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int four_bar_lu_4_1(double a[4][4], double b[4][1])
+{
+    int piv[4];
+    const double norm = four_bar_lu_norm1_4(a);
+    const int status = four_bar_lu_factor_4(a, piv);
+    double cond;
+    four_bar_lu_solve_4_1(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * four_bar_lu_inverse_norm1_4(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void four_bar_axpy(int n, double a, const double *x, double *y)
@@ -103,25 +314,42 @@ static void four_bar_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
+static int four_bar_finite(const double *x, int n)
+{
+    int finite = 1;
+    int k;
+    for (k = 0; k < n; ++k) {
+        finite &= x[k] - x[k] == 0.0;
+    }
+    return finite ? 0 : 4;
+}
+
 int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
 {
-    int status = four_bar_status(p);
+    int status;
     int i, j, c;
     double d[1];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[4][1];
-    d[0] = (tan(p->theta / 4.0) - 4.9999999999999994e-1) / 4.9999999999999994e-1;
     (void)i;
     (void)j;
     (void)c;
     (void)four_bar_axpy;
+    (void)four_bar_dot;
+    (void)four_bar_finite;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = four_bar_status(p);
+    d[0] = (tan(p->theta / 4.0) - 4.9999999999999994e-1) / 4.9999999999999994e-1;
     {
         /* 4 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
         double l[4][4];
         double t[4][1];
-        int s2;
         static const struct { int a, b, k; double v; } loop[16] = {
             {0, 0, 0, 2.6666666666667604e-1}, {0, 1, 0, 8.944271909999202e-1}, {0, 2, 0, -4.4143872265796886e-17}, {0, 3, 0, -1.208971028267535e-16},
             {1, 0, 0, 8.944271909999109e-1}, {1, 1, 0, -2.0000000000001034e-1}, {1, 2, 0, 3.5777087639997274e-1}, {1, 3, 0, 1.5938377473091344e-17},
@@ -148,10 +376,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         for (i = 0; i < 4; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        s2 = four_bar_lu_4_1(l, t);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= four_bar_lu_4_1(l, t);
         for (i = 0; i < 4; ++i) {
             for (c = 0; c < 1; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -173,12 +398,9 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     }
     {
         double acc[1];
+        int finite = 1;
         static const struct { int c; } cols[1] = {
             {0},
-        };
-        static const struct { int row, first, end; } out_rows[5] = {
-            {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
-            {4, 16, 20},
         };
         static const struct { int j; double v; } out_terms[20] = {
             {0, 9.094542712102286e-16}, {1, -2.8255559351841536e-14}, {2, 3.6765248999765514e-14}, {3, 4.21928988257103e-13},
@@ -187,58 +409,76 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
             {0, 6.58807845868412e-1}, {1, -3.885782261489212e-17}, {2, -9.582280652301561e-18}, {3, 1.3148278717757872e-17},
             {0, -2.588249907892938e-17}, {1, -7.222037892924016e-16}, {2, 1.0804430993759691e-15}, {3, 1.1126311208390182e-14},
         };
+        static const struct { int row, first, end; } output_rows[5] = {
+            {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
+            {4, 16, 20},
+        };
         for (i = 0; i < 5; ++i) {
-            const int row = out_rows[i].row;
+            const int row = output_rows[i].row;
             for (c = 0; c < 1; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
                 four_bar_axpy(1, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 0) {
-                for (c = 0; c < 0; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 1; ++c) {
-                    out->b[row][cols[c].c - 0] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 0; ++c) {
-                    out->c[row - 0][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 1; ++c) {
-                    out->d[row - 0][cols[c].c - 0] += acc[c];
-                }
+            for (c = 0; c < 1; ++c) {
+                double *e = &out->d[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
+        }
+        if (!finite) {
+            status |= 4;
         }
     }
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int four_bar_bad_frequencies(const four_bar_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* No states: G(j w) = D. */
 int four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU])
 {
     four_bar_ss_t ss;
-    int status = four_bar_eval(p, &ss);
+    int status;
     int i, j;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = four_bar_eval(p, &ss);
     for (i = 0; i < 9; ++i) {
         for (j = 0; j < 1; ++j) {
             re[i][j] = ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
-    return (w - w == 0.0) ? status : 2;
+    return status;
 }
 
 int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im)
 {
     four_bar_ss_t ss;
-    int status = four_bar_eval(p, &ss);
+    int status;
     int i, j, k;
+    if (four_bar_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = four_bar_eval(p, &ss);
     for (k = 0; k < n; ++k) {
-        if (!(w[k] - w[k] == 0.0)) {
-            status = 2;
-        }
         for (i = 0; i < 9; ++i) {
             for (j = 0; j < 1; ++j) {
                 re[(size_t)k * 9 * 1 + (size_t)i * 1 + j] = ss.d[i][j];
@@ -251,6 +491,8 @@ int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, d
 
 int four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out)
 {
-    int status = four_bar_eval(p, out);
-    return (dt - dt == 0.0) ? status : 2;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    return four_bar_eval(p, out);
 }

@@ -28,6 +28,9 @@ static const double four_bar_free_D0[15][7] = {
 
 void four_bar_free_params_nominal(four_bar_free_params_t *p)
 {
+    if (p == NULL) {
+        return;
+    }
     p->theta = 1.5707963267948966e0;
 }
 
@@ -35,48 +38,240 @@ static int four_bar_free_status(const four_bar_free_params_t *p)
 {
     int status = 0;
     if (!(p->theta >= 0e0 && p->theta <= 3.141592653589793e0)) {
-        status = 1;
+        status |= 1;
     }
     return status;
 }
 
-/* a x = b in place (b becomes x), LU with partial pivoting; 2 if a pivot is zero. */
-static int four_bar_free_lu_24_7(double a[24][24], double b[24][7])
+/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
+static double four_bar_free_dot(const double *x, const double *y, int n)
+{
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    double s;
+    int i, l;
+    for (i = 0; i + 4 <= n; i += 4) {
+        for (l = 0; l < 4; ++l) {
+            acc[l] += x[i + l] * y[i + l];
+        }
+    }
+    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (; i < n; ++i) {
+        s += x[i] * y[i];
+    }
+    return s;
+}
+
+/* |a|_1, the largest absolute column sum. */
+static double four_bar_free_lu_norm1_24(double a[24][24])
+{
+    double norm = 0.0;
+    int i, j;
+    for (j = 0; j < 24; ++j) {
+        double s = 0.0;
+        for (i = 0; i < 24; ++i) {
+            s += fabs(a[i][j]);
+        }
+        if (s > norm) {
+            norm = s;
+        }
+    }
+    return norm;
+}
+
+/* P a = L U in place (L unit lower triangular below the diagonal, U on and
+   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
+static int four_bar_free_lu_factor_24(double a[24][24], int piv[24])
 {
     int status = 0;
-    int i, j, k, c;
+    int i, j, k;
     for (k = 0; k < 24; ++k) {
-        int piv = k;
+        int p = k;
         double big = fabs(a[k][k]);
         double inv;
         for (i = k + 1; i < 24; ++i) {
             if (fabs(a[i][k]) > big) {
                 big = fabs(a[i][k]);
-                piv = i;
+                p = i;
             }
         }
-        if (piv != k) {
+        piv[k] = p;
+        if (p != k) {
             for (j = 0; j < 24; ++j) {
                 double x = a[k][j];
-                a[k][j] = a[piv][j];
-                a[piv][j] = x;
-            }
-            for (j = 0; j < 7; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv][j];
-                b[piv][j] = x;
+                a[k][j] = a[p][j];
+                a[p][j] = x;
             }
         }
         if (a[k][k] == 0.0) {
             status = 2;
+            continue;
         }
         inv = 1.0 / a[k][k];
         for (i = k + 1; i < 24; ++i) {
             double l = a[i][k] * inv;
+            a[i][k] = l;
             if (l != 0.0) {
                 for (j = k + 1; j < 24; ++j) {
                     a[i][j] -= l * a[k][j];
                 }
+            }
+        }
+    }
+    return status;
+}
+
+/* a x = b in place for one right-hand side with the factors of lu_factor:
+   dot products along the rows of L and U (the condition estimate's solves). */
+static void four_bar_free_lu_solve_v_24(double a[24][24], int piv[24], double b[24])
+{
+    int i;
+    for (i = 0; i < 24; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < 24; ++i) {
+        b[i] -= four_bar_free_dot(&a[i][0], &b[0], i);
+    }
+    for (i = 24 - 1; i >= 0; --i) {
+        b[i] = (b[i] - four_bar_free_dot(&a[i][i + 1], &b[i + 1], 24 - 1 - i)) / a[i][i];
+    }
+}
+
+/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
+static void four_bar_free_lu_solve_t_24(double a[24][24], int piv[24], double b[24])
+{
+    int i, j;
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < 24; ++j) {
+        const double y = b[j] / a[j][j];
+        b[j] = y;
+        for (i = j + 1; i < 24; ++i) {
+            b[i] -= a[j][i] * y;
+        }
+    }
+    for (j = 24 - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= a[j][i] * z;
+        }
+    }
+    for (i = 24 - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1. */
+static double four_bar_free_lu_vector_norm1_24(double x[24])
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < 24; ++i) {
+        s += fabs(x[i]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int four_bar_free_lu_argmax_24(double z[24])
+{
+    int i, j = 0;
+    for (i = 1; i < 24; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
+   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
+   and rarely below a third, for at most 13 solves with a and a^T. */
+static double four_bar_free_lu_inverse_norm1_24(double a[24][24], int piv[24])
+{
+    const double n = (double)24;
+    double x[24], sign[24], z[24], est, alt;
+    int i, iter, j, last;
+    for (i = 0; i < 24; ++i) {
+        x[i] = 1.0 / n;
+    }
+    four_bar_free_lu_solve_v_24(a, piv, x);
+    est = four_bar_free_lu_vector_norm1_24(x);
+    if (24 == 1) {
+        return est;
+    }
+    for (i = 0; i < 24; ++i) {
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    four_bar_free_lu_solve_t_24(a, piv, z);
+    j = four_bar_free_lu_argmax_24(z);
+    for (iter = 0; iter < 5; ++iter) {
+        double old = est, new_est;
+        int repeated = 1;
+        for (i = 0; i < 24; ++i) {
+            x[i] = 0.0;
+        }
+        x[j] = 1.0;
+        four_bar_free_lu_solve_v_24(a, piv, x);
+        new_est = four_bar_free_lu_vector_norm1_24(x);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < 24; ++i) {
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
+            repeated = repeated && s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < 24; ++i) {
+            z[i] = sign[i];
+        }
+        four_bar_free_lu_solve_t_24(a, piv, z);
+        last = j;
+        j = four_bar_free_lu_argmax_24(z);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
+    for (i = 0; i < 24; ++i) {
+        double m = 1.0 + (double)i / (n - 1.0);
+        x[i] = i % 2 == 0 ? m : -m;
+    }
+    four_bar_free_lu_solve_v_24(a, piv, x);
+    alt = 2.0 * four_bar_free_lu_vector_norm1_24(x) / (3.0 * n);
+    return alt > est ? alt : est;
+}
+
+/* a x = b in place (b becomes x) with the factors of lu_factor. */
+static void four_bar_free_lu_solve_24_7(double a[24][24], int piv[24], double b[24][7])
+{
+    int i, j, k, c;
+    /* The exchanges first: the rows of L were exchanged with those of a. */
+    for (k = 0; k < 24; ++k) {
+        if (piv[k] != k) {
+            for (j = 0; j < 7; ++j) {
+                double x = b[k][j];
+                b[k][j] = b[piv[k]][j];
+                b[piv[k]][j] = x;
+            }
+        }
+    }
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < 24; ++i) {
+        for (k = 0; k < i; ++k) {
+            double l = a[i][k];
+            if (l != 0.0) {
                 for (j = 0; j < 7; ++j) {
                     b[i][j] -= l * b[k][j];
                 }
@@ -98,7 +293,23 @@ static int four_bar_free_lu_24_7(double a[24][24], double b[24][7])
             b[i][c] *= inv;
         }
     }
-    return status;
+}
+
+/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
+   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
+   exceeds 1e12 (also when the estimate is not a number). */
+static int four_bar_free_lu_24_7(double a[24][24], double b[24][7])
+{
+    int piv[24];
+    const double norm = four_bar_free_lu_norm1_24(a);
+    const int status = four_bar_free_lu_factor_24(a, piv);
+    double cond;
+    four_bar_free_lu_solve_24_7(a, piv, b);
+    if (status != 0) {
+        return status;
+    }
+    cond = norm * four_bar_free_lu_inverse_norm1_24(a, piv);
+    return cond <= 1e12 ? 0 : 2;
 }
 
 static void four_bar_free_axpy(int n, double a, const double *x, double *y)
@@ -109,25 +320,42 @@ static void four_bar_free_axpy(int n, double a, const double *x, double *y)
     }
 }
 
+/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
+   one pass without early exit, so that it vectorises. */
+static int four_bar_free_finite(const double *x, int n)
+{
+    int finite = 1;
+    int k;
+    for (k = 0; k < n; ++k) {
+        finite &= x[k] - x[k] == 0.0;
+    }
+    return finite ? 0 : 4;
+}
+
 int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
 {
-    int status = four_bar_free_status(p);
+    int status;
     int i, j, c;
     double d[1];
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
     double w[24][7];
-    d[0] = (tan(p->theta / 4.0) - 4.9999999999999994e-1) / 4.9999999999999994e-1;
     (void)i;
     (void)j;
     (void)c;
     (void)four_bar_free_axpy;
+    (void)four_bar_free_dot;
+    (void)four_bar_free_finite;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    status = four_bar_free_status(p);
+    d[0] = (tan(p->theta / 4.0) - 4.9999999999999994e-1) / 4.9999999999999994e-1;
     {
         /* 24 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
         double l[24][24];
         double t[24][7];
-        int s2;
         static const struct { int a, b, k; double v; } loop[576] = {
             {0, 0, 0, 1.521531412088875e0}, {0, 1, 0, -1.1274841707001172e-14}, {0, 2, 0, 4.49657285700188e-1}, {0, 3, 0, -6.210512824536413e-15},
             {0, 4, 0, 8.472029990247882e-15}, {0, 5, 0, -4.161129231527546e-14}, {0, 6, 0, 3.63623879474709e1}, {0, 7, 0, 1.1917342125997886e-12},
@@ -340,10 +568,7 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
         for (i = 0; i < 168; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        s2 = four_bar_free_lu_24_7(l, t);
-        if (s2 > status) {
-            status = s2;
-        }
+        status |= four_bar_free_lu_24_7(l, t);
         for (i = 0; i < 24; ++i) {
             for (c = 0; c < 7; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -365,14 +590,10 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
     }
     {
         double acc[7];
+        int finite = 1;
         static const struct { int c; } cols[7] = {
             {0}, {1}, {2}, {3},
             {4}, {5}, {6},
-        };
-        static const struct { int row, first, end; } out_rows[11] = {
-            {0, 0, 24}, {1, 24, 48}, {2, 48, 72}, {3, 72, 96},
-            {4, 96, 120}, {5, 120, 144}, {6, 144, 168}, {7, 168, 192},
-            {8, 192, 216}, {9, 216, 240}, {10, 240, 264},
         };
         static const struct { int j; double v; } out_terms[264] = {
             {0, 4.2315887093648347e-16}, {1, 6.240137831838238e-2}, {2, -1.0063992095593205e-15}, {3, 3.0363666487587543e-1},
@@ -442,58 +663,77 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
             {16, -3.862464672520954e-15}, {17, -1.2050741189518097e-1}, {18, 2.351486254560236e-2}, {19, -6.864218285815651e-2},
             {20, -3.7458051972901146e-15}, {21, 1.5887083593304457e-2}, {22, 7.889014365473983e-2}, {23, 4.2629270577500086e-2},
         };
+        static const struct { int row, first, end; } output_rows[11] = {
+            {0, 0, 24}, {1, 24, 48}, {2, 48, 72}, {3, 72, 96},
+            {4, 96, 120}, {5, 120, 144}, {6, 144, 168}, {7, 168, 192},
+            {8, 192, 216}, {9, 216, 240}, {10, 240, 264},
+        };
         for (i = 0; i < 11; ++i) {
-            const int row = out_rows[i].row;
+            const int row = output_rows[i].row;
             for (c = 0; c < 7; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = out_rows[i].first; j < out_rows[i].end; ++j) {
+            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
                 four_bar_free_axpy(7, out_terms[j].v, w[out_terms[j].j], acc);
             }
-            if (row < 0) {
-                for (c = 0; c < 0; ++c) {
-                    out->a[row][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 7; ++c) {
-                    out->b[row][cols[c].c - 0] += acc[c];
-                }
-            } else {
-                for (c = 0; c < 0; ++c) {
-                    out->c[row - 0][cols[c].c] += acc[c];
-                }
-                for (c = 0; c < 7; ++c) {
-                    out->d[row - 0][cols[c].c - 0] += acc[c];
-                }
+            for (c = 0; c < 7; ++c) {
+                double *e = &out->d[row][cols[c].c];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
             }
+        }
+        if (!finite) {
+            status |= 4;
         }
     }
     return status;
+}
+
+/* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
+   that is not finite. */
+static int four_bar_free_bad_frequencies(const four_bar_free_params_t *p, const double *w, int n, const double *re, const double *im)
+{
+    int k;
+    if (p == NULL || w == NULL || re == NULL || im == NULL || n < 0) {
+        return 1;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* No states: G(j w) = D. */
 int four_bar_free_freqresp(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU])
 {
     four_bar_free_ss_t ss;
-    int status = four_bar_free_eval(p, &ss);
+    int status;
     int i, j;
+    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+        return 8;
+    }
+    status = four_bar_free_eval(p, &ss);
     for (i = 0; i < 15; ++i) {
         for (j = 0; j < 7; ++j) {
             re[i][j] = ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
-    return (w - w == 0.0) ? status : 2;
+    return status;
 }
 
 int four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im)
 {
     four_bar_free_ss_t ss;
-    int status = four_bar_free_eval(p, &ss);
+    int status;
     int i, j, k;
+    if (four_bar_free_bad_frequencies(p, w, n, re, im)) {
+        return 8;
+    }
+    status = four_bar_free_eval(p, &ss);
     for (k = 0; k < n; ++k) {
-        if (!(w[k] - w[k] == 0.0)) {
-            status = 2;
-        }
         for (i = 0; i < 15; ++i) {
             for (j = 0; j < 7; ++j) {
                 re[(size_t)k * 15 * 7 + (size_t)i * 7 + j] = ss.d[i][j];
@@ -506,6 +746,8 @@ int four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w
 
 int four_bar_free_discretize(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out)
 {
-    int status = four_bar_free_eval(p, out);
-    return (dt - dt == 0.0) ? status : 2;
+    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+        return 8;
+    }
+    return four_bar_free_eval(p, out);
 }

@@ -3,7 +3,7 @@
 // Include it as a module body (`mod chaser_arm { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "chaser_arm";
@@ -142,30 +142,30 @@ impl Model<0, 12, 12> for ChaserArm {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.q1 >= -3.141592653589793e0 && p.q1 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q2 >= -3.141592653589793e0 && p.q2 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q3 >= -3.141592653589793e0 && p.q3 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q4 >= -3.141592653589793e0 && p.q4 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q5 >= -3.141592653589793e0 && p.q5 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         if !(p.q6 >= -3.141592653589793e0 && p.q6 <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 6] = [
@@ -2819,7 +2819,7 @@ impl Model<0, 12, 12> for ChaserArm {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status = status.max(rt::lu_solve(&mut l, &mut t));
+            status |= rt::lu_solve(&mut l, &mut t);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..12 {
                     w[i][c] = d[k] * t[a][c];
@@ -3132,24 +3132,34 @@ impl Model<0, 12, 12> for ChaserArm {
                 (88, 1.3734778109588937e0), (89, -1.0531446175022525e-6), (90, 1.3734778109588937e0), (91, -1.0531446175022525e-6),
                 (92, 2.486031054925316e-6), (93, 1.331761797811048e1), (94, 2.486031054925316e-6), (95, 1.331761797811048e1),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 12];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 12>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 12>(&ss, dt, out)
     }
 }

@@ -3,7 +3,7 @@
 // Include it as a module body (`mod four_bar { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "four_bar";
@@ -111,15 +111,15 @@ impl Model<0, 1, 9> for FourBar {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.theta >= 0e0 && p.theta <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -158,7 +158,7 @@ impl Model<0, 1, 9> for FourBar {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status = status.max(rt::lu_solve(&mut l, &mut t));
+            status |= rt::lu_solve(&mut l, &mut t);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..1 {
                     w[i][c] = d[k] * t[a][c];
@@ -185,24 +185,34 @@ impl Model<0, 1, 9> for FourBar {
                 (0, 6.58807845868412e-1), (1, -3.885782261489212e-17), (2, -9.582280652301561e-18), (3, 1.3148278717757872e-17),
                 (0, -2.588249907892938e-17), (1, -7.222037892924016e-16), (2, 1.0804430993759691e-15), (3, 1.1126311208390182e-14),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 1];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 1>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 1>(&ss, dt, out)
     }
 }

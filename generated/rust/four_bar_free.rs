@@ -3,7 +3,7 @@
 // Include it as a module body (`mod four_bar_free { include!(...) }`); it builds under `#![no_std]`.
 
 use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace};
+pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
 
 /// Model name.
 pub const NAME: &str = "four_bar_free";
@@ -123,15 +123,15 @@ impl Model<0, 7, 15> for FourBarFree {
         Params::from_slice(values)
     }
 
-    fn status(p: &Params) -> i32 {
-        let mut status = rt::OK;
+    fn status(p: &Params) -> Status {
+        let mut status = Status::OK;
         if !(p.theta >= 0e0 && p.theta <= 3.141592653589793e0) {
-            status = rt::OUT_OF_RANGE;
+            status |= Status::OUT_OF_RANGE;
         }
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -356,7 +356,7 @@ impl Model<0, 7, 15> for FourBarFree {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status = status.max(rt::lu_solve(&mut l, &mut t));
+            status |= rt::lu_solve(&mut l, &mut t);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..7 {
                     w[i][c] = d[k] * t[a][c];
@@ -446,24 +446,34 @@ impl Model<0, 7, 15> for FourBarFree {
                 (16, -3.862464672520954e-15), (17, -1.2050741189518097e-1), (18, 2.351486254560236e-2), (19, -6.864218285815651e-2),
                 (20, -3.7458051972901146e-15), (21, 1.5887083593304457e-2), (22, 7.889014365473983e-2), (23, 4.2629270577500086e-2),
             ];
+            // Only the entries written here can be non-finite (the
+            // constant part was checked at generation).
+            let mut finite = true;
             for &(row, first, end) in OUT_ROWS.iter() {
                 let mut acc = [0.0f64; 7];
                 for &(j, v) in OUT_TERMS[first..end].iter() {
                     rt::axpy(v, &w[j], &mut acc);
                 }
-                if row < NX {
-                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row]);
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &COLS, &mut out.a[row], &mut out.b[row])
                 } else {
-                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX]);
-                }
+                    rt::scatter_add(&acc, &COLS, &mut out.c[row - NX], &mut out.d[row - NX])
+                };
+            }
+            if !finite {
+                status |= Status::NOT_FINITE;
             }
         }
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> i32 {
+    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
         let mut ss = StateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        status.max(rt::zero_order_hold::<NX, NU, NY, 7>(&ss, dt, out))
+        status | rt::zero_order_hold::<NX, NU, NY, 7>(&ss, dt, out)
     }
 }

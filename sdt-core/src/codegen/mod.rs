@@ -314,99 +314,19 @@ fn codegen_error(reason: String) -> Error {
     }
 }
 
-const KEYWORDS: &[&str] = &[
-    // Rust
-    "as",
-    "break",
-    "const",
-    "continue",
-    "crate",
-    "else",
-    "enum",
-    "extern",
-    "false",
-    "fn",
-    "for",
-    "if",
-    "impl",
-    "in",
-    "let",
-    "loop",
-    "match",
-    "mod",
-    "move",
-    "mut",
-    "pub",
-    "ref",
-    "return",
-    "self",
-    "Self",
-    "static",
-    "struct",
-    "super",
-    "trait",
-    "true",
-    "type",
-    "unsafe",
-    "use",
-    "where",
-    "while",
-    "async",
-    "await",
-    "dyn",
-    "abstract",
-    "become",
-    "box",
-    "do",
-    "final",
-    "macro",
-    "override",
-    "priv",
-    "typeof",
-    "unsized",
-    "virtual",
-    "yield",
-    "try",
-    "gen", // C99
-    "auto",
-    "case",
-    "char",
-    "default",
-    "double",
-    "float",
-    "goto",
-    "inline",
-    "int",
-    "long",
-    "register",
-    "restrict",
-    "short",
-    "signed",
-    "sizeof",
-    "switch",
-    "typedef",
-    "union",
-    "unsigned",
-    "void",
-    "volatile",
-    "_Bool",
-    "_Complex",
-    "_Imaginary",
-];
-
-/// A name usable as a Rust and C identifier (and not a keyword of either).
+/// A name usable as a Rust and C identifier: MODEL_FORMAT.md's name grammar
+/// and no keyword of either language ([`crate::names`], the rules
+/// validation applies; a model built through the API is checked here).
 fn check_identifier(name: &str, what: &str) -> Result<()> {
-    let mut chars = name.chars();
-    let ok = matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !KEYWORDS.contains(&name);
-    if ok {
-        Ok(())
-    } else {
-        Err(codegen_error(format!(
-            "{what} `{name}` is not usable as an identifier in Rust and C"
-        )))
+    if let Some(problem) = crate::names::grammar_problem(name) {
+        return Err(codegen_error(format!("{what}: {problem}")));
     }
+    if let Some(language) = crate::names::keyword_of(name) {
+        return Err(codegen_error(format!(
+            "{what} `{name}` is a {language} keyword: it names generated items"
+        )));
+    }
+    Ok(())
 }
 
 /// `sc_two_arrays` -> `ScTwoArrays`.
