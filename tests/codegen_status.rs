@@ -431,7 +431,7 @@ fn every_entry_point_gives_finite_results_or_a_nonzero_status() {
         ("four_bar", rust_sweep::<0, 1, 9, four_bar::FourBar>()),
         (
             "four_bar_free",
-            rust_sweep::<0, 1, 9, four_bar_free::FourBarFree>(),
+            rust_sweep::<0, 7, 15, four_bar_free::FourBarFree>(),
         ),
         (
             "sc_ten_mode_arrays",
