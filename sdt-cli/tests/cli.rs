@@ -1,50 +1,8 @@
 //! The `sdt` binary on every bundled model, and its errors (CLI.md).
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn models_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/models")
-}
-
-fn models() -> Vec<PathBuf> {
-    let mut m: Vec<PathBuf> = std::fs::read_dir(models_dir())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    m.sort();
-    assert!(m.len() >= 6, "bundled models: {m:?}");
-    m
-}
-
-fn sdt(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_sdt"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !stderr.contains("panicked"),
-        "sdt {args:?} panicked: {stderr}"
-    );
-    out
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = sdt(args);
-    assert!(
-        out.status.success(),
-        "sdt {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "sdt {args:?}: not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
-}
+use common::{json, models, models_dir, sdt};
 
 fn matrix(v: &serde_json::Value) -> Vec<Vec<f64>> {
     v.as_array()

@@ -2,31 +2,12 @@
 //! disk, `sdt` alone, labelled tables, suggestions, 1-based channel
 //! indices, errors that name the file.
 
+mod common;
+
 use std::io::Read;
-use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn model(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/models")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn sdt(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_sdt"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "sdt {args:?}: {stderr}");
-    out
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use common::{model, sdt, text};
 
 #[test]
 fn a_closed_stdout_ends_quietly() {

@@ -9,6 +9,8 @@
 //! 0, 1 or 2, no panic, no signal, no hang; an exit-2 run prints only
 //! `error:` (and `warning:`) lines, and every error names the file.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -19,6 +21,8 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use toml::Value;
 
+use common::models_dir;
+
 /// Mutated files in all (at least 500, CLI acceptance).
 const FILES: usize = 520;
 /// Binary runs (a sample of files and commands).
@@ -26,10 +30,6 @@ const BINARY_RUNS: usize = 40;
 /// A run longer than this is a hang. Generous: the test profile builds
 /// sdt-core unoptimised and CI has two cores.
 const TIME_LIMIT: Duration = Duration::from_secs(20);
-
-fn models_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/models")
-}
 
 /// One step along a path into a TOML document.
 #[derive(Clone, Debug)]

@@ -1,33 +1,9 @@
 //! Results that are not finite never come out as a success: the frequency
 //! response at the top of the range is the finite `G(jw) ~ D`, not `null`.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn models() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/models");
-    let mut m: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    m.sort();
-    assert!(m.len() >= 6, "bundled models: {m:?}");
-    m
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_sdt"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "sdt {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use common::{json, models};
 
 fn numbers(v: &serde_json::Value) -> Vec<f64> {
     match v {
