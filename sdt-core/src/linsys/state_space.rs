@@ -183,7 +183,7 @@ impl StateSpace {
             return Err(Error::dimension(
                 "naming states",
                 format!(
-                    "{} state names for a model with {} states",
+                    "{} state name(s) for a model with {} state(s)",
                     states.len(),
                     self.nx()
                 ),
