@@ -725,7 +725,7 @@ fn naming_checks_the_count() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("1 state names") && err.contains("2 states"),
+        err.contains("1 state name for a model with 2 states"),
         "{err}"
     );
     let err = Lft::from(g2())
@@ -733,7 +733,7 @@ fn naming_checks_the_count() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("2 state names") && err.contains("1 states"),
+        err.contains("2 state names for a model with 1 state"),
         "{err}"
     );
     let default = StateSpace::new(

@@ -34,6 +34,15 @@ pub(crate) fn default_state_names(n: usize) -> Vec<String> {
     (1..=n).map(|i| format!("x{i}")).collect()
 }
 
+/// `1 state`, `2 states`.
+fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
 /// Default channel names `prefix(1)..prefix(n)`.
 pub(crate) fn default_names(prefix: &str, n: usize) -> Vec<String> {
     (1..=n).map(|i| format!("{prefix}({i})")).collect()
@@ -183,9 +192,9 @@ impl StateSpace {
             return Err(Error::dimension(
                 "naming states",
                 format!(
-                    "{} state name(s) for a model with {} state(s)",
-                    states.len(),
-                    self.nx()
+                    "{} for a model with {}",
+                    count(states.len(), "state name"),
+                    count(self.nx(), "state")
                 ),
             ));
         }
