@@ -10,6 +10,7 @@ pub mod assembly;
 pub mod blocks;
 pub mod codegen;
 pub mod error;
+pub mod io;
 /// The `no_std` runtime of generated models (crate `sdt-generated`).
 pub use sdt_generated::generated;
 pub mod kinematics;

@@ -1,0 +1,3 @@
+//! Readers of the data files that models refer to.
+
+pub mod nastran;

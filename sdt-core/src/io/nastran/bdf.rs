@@ -1,0 +1,1 @@
+//! The `.bdf` reader (SUPERELEMENTS.md section 4.4).

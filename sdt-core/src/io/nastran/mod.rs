@@ -1,0 +1,6 @@
+//! NASTRAN SOL 103 results (`.f06`) and bulk data (`.bdf`), as
+//! SUPERELEMENTS.md section 4 specifies them: what flexible bodies are
+//! built from.
+
+pub mod bdf;
+pub mod f06;
