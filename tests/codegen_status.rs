@@ -25,50 +25,13 @@ use sdt::generated::{
     lu_factor, lu_solve_cond, lu_solve_transposed, Model, StateSpace, Status, CONDITION_LIMIT,
 };
 
-sdt::sdt_model! {
-    name = "guide_four_bar",
-    constants: {
-        rho = 2700,
-        h = 0.01,
-        l1 = 0.75,
-        l2 = 1,
-        m1 = rho * l1 * h^2,
-        m2 = rho * l2 * h^2,
-        ix1 = m1 * h^2 / 6,
-        it1 = m1 * (h^2 + l1^2) / 12,
-        ix2 = m2 * h^2 / 6,
-        it2 = m2 * (h^2 + l2^2) / 12,
-    },
-    params: { theta: { nominal = pi / 2, range = [0, pi], angle = true } },
-    bodies: {
-        ground: { kind = massless, points: { P1 = [0, 0, 0], P4 = [l2, 0, 0] } },
-        link1: { kind = rigid, mass = m1, inertia = [[ix1, 0, 0], [0, it1, 0], [0, 0, it1]], com = [l1 / 2, 0, 0], points: { P = [0, 0, 0], C = [l1, 0, 0] } },
-        link2: { kind = rigid, mass = m2, inertia = [[ix2, 0, 0], [0, it2, 0], [0, 0, it2]], com = [l2 / 2, 0, 0], points: { P = [0, 0, 0], C = [l2, 0, 0] } },
-        link3: { kind = rigid, mass = m1, inertia = [[ix1, 0, 0], [0, it1, 0], [0, 0, it1]], com = [l1 / 2, 0, 0], points: { P = [0, 0, 0], C = [l1, 0, 0] } },
-    },
-    joints: {
-        r1: { kind = revolute, parent = ground.P1, child = link1.P, axis = [0, 0, 1], angle = theta },
-        r2: { kind = revolute, parent = link1.C, child = link2.P, axis = [0, 0, -1], angle = theta },
-        r3: { kind = revolute, parent = link2.C, child = link3.P, orientation = [[-1, 0, 0], [0, -1, 0], [0, 0, 1]], axis = [0, 0, 1], angle = theta },
-    },
-    closures: [{ name = "pin", kind = rigid, a = link3.C, b = ground.P4, dofs = ["x", "y"] }],
-    base: { body = ground, point = P1, free = false },
-    inputs: [{ name = "u", torque = r1 }],
-    outputs: [
-        { name = "thdd1", joint_accel = r1 },
-        { name = "thdd2", joint_accel = r2 },
-        { name = "thdd3", joint_accel = r3 },
-        { name = "F_pin", wrench = pin },
-    ],
-}
+use four_bar::{FourBar, Params as FourBarParams};
 
-use guide_four_bar::{GuideFourBar, Params as FourBarParams};
-
-/// The guide's four-bar assembled at run time from the macro's description.
+/// The guide's four-bar (the bundled `four_bar.toml`: TUTORIALS.md,
+/// tutorial 11) assembled at run time.
 fn four_bar_model() -> sdt::assembly::Model {
-    let spec =
-        sdt::spec::ModelSpec::from_json(guide_four_bar::SPEC_JSON, "guide_four_bar").unwrap();
-    sdt::assembly::build(&spec, "guide_four_bar", std::path::Path::new(".")).unwrap()
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/models/four_bar.toml");
+    sdt::assembly::load(&path).unwrap()
 }
 
 /// `I - D22 Delta` of `model` at physical values `values` (every block).
@@ -243,7 +206,7 @@ fn guide_four_bar_is_singular_at_the_ends_of_its_range() {
         let cond = cond1(&loop_matrix(&model, &[("theta", theta)]));
         assert!(cond < 1e10, "theta {theta}: cond {cond:e}");
         let p = FourBarParams { theta };
-        let (ss, status) = GuideFourBar::eval(&p);
+        let (ss, status) = FourBar::eval(&p);
         assert_eq!(status, Status::OK, "theta {theta}: cond {cond:e}");
         // CODEGEN.md's agreement: max(1e-12, 10 cond eps) relative.
         let sys = model.lft.eval(&[("theta", theta)]).unwrap();
@@ -254,7 +217,7 @@ fn guide_four_bar_is_singular_at_the_ends_of_its_range() {
         if cond < 100.0 {
             check_guide_values(&ss.d, theta);
         }
-        let (g, status) = GuideFourBar::freq_response(&p, 2.0);
+        let (g, status) = FourBar::freq_response(&p, 2.0);
         assert_eq!((g[3][0].re, status), (ss.d[3][0], Status::OK));
     }
     for theta in SINGULAR_POINTS {
@@ -263,17 +226,17 @@ fn guide_four_bar_is_singular_at_the_ends_of_its_range() {
         // The runtime refuses the point; the generated code says why.
         assert!(model.lft.eval(&[("theta", theta)]).is_err());
         let p = FourBarParams { theta };
-        let (ss, status) = GuideFourBar::eval(&p);
+        let (ss, status) = FourBar::eval(&p);
         assert_eq!(status, Status::SINGULAR, "theta {theta}");
         // The force it computed is meaningless (1e14 at theta = 0).
         assert!(ss.d[3][0].abs() > 1e12, "{}", ss.d[3][0]);
-        assert_eq!(GuideFourBar::freq_response(&p, 2.0).1, Status::SINGULAR);
-        assert_eq!(GuideFourBar::discretize(&p, 0.1).1, Status::SINGULAR);
+        assert_eq!(FourBar::freq_response(&p, 2.0).1, Status::SINGULAR);
+        assert_eq!(FourBar::discretize(&p, 0.1).1, Status::SINGULAR);
     }
     // Outside the range, and singular there too.
-    let (_, status) = GuideFourBar::eval(&FourBarParams { theta: -PI });
+    let (_, status) = FourBar::eval(&FourBarParams { theta: -PI });
     assert_eq!(status, Status::OUT_OF_RANGE | Status::SINGULAR);
-    let (_, status) = GuideFourBar::eval(&FourBarParams { theta: -0.5 });
+    let (_, status) = FourBar::eval(&FourBarParams { theta: -0.5 });
     assert_eq!(status, Status::OUT_OF_RANGE);
 }
 
@@ -445,7 +408,6 @@ fn every_entry_point_gives_finite_results_or_a_nonzero_status() {
             "wheel_platform",
             rust_sweep::<14, 6, 12, wheel_platform::WheelPlatform>(),
         ),
-        ("guide_four_bar", rust_sweep::<0, 1, 9, GuideFourBar>()),
     ];
     for (name, calls) in &sweeps {
         let flagged = calls.iter().filter(|c| !c.0.is_ok()).count();
@@ -646,10 +608,10 @@ fn generated_c_statuses_agree_with_the_rust() {
         &c,
         &rust_sweep::<16, 8, 6, sc_two_arrays::ScTwoArrays>(),
     );
-    // The guide's four-bar (no states), generated here.
+    // The guide's four-bar (no states), generated here from its model file.
     let (h, src) = sdt::codegen::c(&four_bar_model()).unwrap();
-    let c = c_sweep("guide_four_bar", &h, &src, &guide_four_bar::PARAMS, 9, 1);
-    same_statuses("guide_four_bar", &c, &rust_sweep::<0, 1, 9, GuideFourBar>());
+    let c = c_sweep("four_bar", &h, &src, &four_bar::PARAMS, 9, 1);
+    same_statuses("four_bar", &c, &rust_sweep::<0, 1, 9, FourBar>());
 }
 
 #[test]
@@ -660,7 +622,7 @@ fn guide_four_bar_in_c_is_singular_at_the_ends_of_its_range() {
     }
     let model = four_bar_model();
     let (h, src) = sdt::codegen::c(&model).unwrap();
-    let name = "guide_four_bar";
+    let name = "four_bar";
     let dir = c_dir("guide_values");
     std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
     std::fs::write(dir.join(format!("{name}.c")), src).unwrap();
