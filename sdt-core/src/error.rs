@@ -107,6 +107,15 @@ pub enum Error {
     #[error("{context}: {reason}")]
     Numerical { context: String, reason: String },
 
+    /// A NASTRAN file (`.bdf` or `.f06`) that cannot be read: the file, the
+    /// 1-based line (0 when the fault is not on one line) and the reason.
+    #[error("{file}:{line}: {reason}")]
+    Nastran {
+        file: String,
+        line: usize,
+        reason: String,
+    },
+
     /// Several errors found at once (validation collects every error it
     /// finds); displayed one per line. Never empty, never nested.
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
