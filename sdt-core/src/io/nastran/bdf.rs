@@ -12,7 +12,7 @@ mod cards;
 use std::collections::BTreeMap;
 
 use crate::error::Result;
-use cards::{err, integer, real, Card};
+use cards::{echo, err, integer, real, Card};
 
 /// A 3x3 direction-cosine matrix, row-major: `t[i][j]` is component `i`
 /// (basic X, Y, Z) of axis `j` (local x, y, z), so its columns are the
@@ -119,8 +119,9 @@ impl Bdf {
                         let w = c.real(1, "V1")?;
                         if w != 1.0 {
                             return Err(c.error(format!(
-                                "PARAM WTMASS = {w} is not supported: remove it and set \
-                                 the body's mass_scale (kg per mass unit) instead"
+                                "PARAM WTMASS = {} is not supported: remove it and set \
+                                 the body's mass_scale (kg per mass unit) instead",
+                                echo(c.text(1))
                             )));
                         }
                     }

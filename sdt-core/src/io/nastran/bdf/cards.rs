@@ -300,7 +300,7 @@ pub(crate) fn real(text: &str) -> std::result::Result<f64, String> {
 }
 
 /// A field's text as shown in a message (bounded, control characters escaped).
-fn echo(text: &str) -> String {
+pub(crate) fn echo(text: &str) -> String {
     crate::names::echo(text, 40)
 }
 
