@@ -119,6 +119,21 @@ fn free(name: &str, fields: &[&str]) -> String {
     out + "$ comment, with a comma\n"
 }
 
+/// Writes a card in large free field: 4 data fields a line, `*` continuations.
+fn free_large(name: &str, fields: &[&str]) -> String {
+    let mut out = format!("{name}*");
+    for (k, chunk) in fields.chunks(4).enumerate() {
+        if k > 0 {
+            out.push_str(",*\n*");
+        }
+        for f in chunk {
+            out.push(',');
+            out.push_str(f);
+        }
+    }
+    out + "\n"
+}
+
 fn deck(write: fn(&str, &[&str]) -> String) -> String {
     let mut s = String::from("SOL 103\r\nCEND\r\nMEFFMASS(GRID=1,ALL)=YES\r\nBEGIN BULK\r\n");
     for (name, fields) in chain_cards() {
@@ -180,6 +195,8 @@ fn small_large_and_free_field_read_alike() {
     };
     assert_eq!(geometry(&s), geometry(&l));
     assert_eq!(geometry(&s), geometry(&f));
+    let fl = Bdf::parse("fl.bdf", deck(free_large).as_bytes()).unwrap();
+    assert_eq!(geometry(&s), geometry(&fl));
     assert_eq!(s.grids.len(), 4);
     assert_eq!(s.systems.len(), 3);
     // Large-field numbers may touch: only the columns separate them.
@@ -316,6 +333,7 @@ fn mutated_decks_never_panic_hang_or_give_non_finite_values() {
         deck(small).into_bytes(),
         deck(large).into_bytes(),
         deck(free).into_bytes(),
+        deck(free_large).into_bytes(),
     ];
     let mut rng = Lcg(0x5eed);
     let started = Instant::now();

@@ -119,19 +119,32 @@ struct LineFields {
     fields: Vec<String>,
 }
 
-/// Reads one non-empty, comment-free bulk line in its own format.
-fn split_line(line: &str) -> LineFields {
+/// Reads one non-empty, comment-free bulk line in its own format; `Err`
+/// holds the reason a free-field line cannot be read.
+fn split_line(line: &str) -> std::result::Result<LineFields, String> {
     if line.contains(',') {
-        let mut parts = line.split(',').map(|f| f.trim().to_string());
-        let first = parts.next().unwrap_or_default();
-        let mut fields: Vec<String> = parts.take(FREE_FIELDS).collect();
-        fields.resize(FREE_FIELDS, String::new());
+        let parts: Vec<String> = line.split(',').map(|f| f.trim().to_string()).collect();
+        let first = &parts[0];
+        // A large-field card in free field (`GRID*,...`, continued by
+        // `*,...`) carries four data fields a line, as in fixed columns.
+        let large = first.ends_with('*') || first.starts_with('*');
+        let count = if large { LARGE_FIELDS } else { FREE_FIELDS };
+        if parts.len() > count + 2 {
+            return Err(format!(
+                "a free-field line of {} fields: at most {} (name, {count} data fields, \
+                 continuation marker)",
+                parts.len(),
+                count + 2
+            ));
+        }
+        let mut fields: Vec<String> = parts[1..parts.len().min(count + 1)].to_vec();
+        fields.resize(count, String::new());
         let name = if first.is_empty() || first.starts_with('+') || first.starts_with('*') {
             None
         } else {
-            Some(first.trim_end_matches('*').to_ascii_uppercase())
+            Some(first.trim_end_matches('*').trim().to_ascii_uppercase())
         };
-        return LineFields { name, fields };
+        return Ok(LineFields { name, fields });
     }
     let head = columns(line, 0, 8);
     let fixed = |width: usize, count: usize| -> Vec<String> {
@@ -144,19 +157,19 @@ fn split_line(line: &str) -> LineFields {
             .collect()
     };
     if head.starts_with('*') {
-        return LineFields {
+        return Ok(LineFields {
             name: None,
             fields: fixed(16, LARGE_FIELDS),
-        };
+        });
     }
     if head.starts_with('+') || head.trim().is_empty() {
-        return LineFields {
+        return Ok(LineFields {
             name: None,
             fields: fixed(8, SMALL_FIELDS),
-        };
+        });
     }
     let head = head.trim();
-    match head.strip_suffix('*') {
+    Ok(match head.strip_suffix('*') {
         Some(name) => LineFields {
             name: Some(name.trim().to_ascii_uppercase()),
             fields: fixed(16, LARGE_FIELDS),
@@ -165,7 +178,7 @@ fn split_line(line: &str) -> LineFields {
             name: Some(head.to_ascii_uppercase()),
             fields: fixed(8, SMALL_FIELDS),
         },
-    }
+    })
 }
 
 /// The bulk-data cards of a `.bdf` held in `bytes`, in file order.
@@ -191,7 +204,7 @@ pub(crate) fn cards(file: &str, bytes: &[u8]) -> Result<Vec<Card>> {
                 "INCLUDE is not supported: merge the included files into this one",
             ));
         }
-        let parsed = split_line(text);
+        let parsed = split_line(text).map_err(|r| err(file, line, r))?;
         let fields = parsed.fields.into_iter().map(|text| Field { text, line });
         match parsed.name {
             Some(name) => {
@@ -379,6 +392,18 @@ GRID 99\n";
         }
         assert_eq!(cards[1].line, 4);
         assert_eq!(cards[1].fields[9].line, 6);
+    }
+
+    #[test]
+    fn free_field_large_cards_carry_four_fields_a_line() {
+        let c = cards("f", b"GRID*,7,,1.,2.,+\n*,3.,4\n").unwrap();
+        let texts: Vec<&str> = c[0].fields.iter().map(|f| f.text.as_str()).collect();
+        assert_eq!(texts, ["7", "", "1.", "2.", "3.", "4", "", ""]);
+        let e = cards("f", b"GRID,1,,0.,0.,0.,,,,,9.\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "f:1: a free-field line of 11 fields: at most 10 (name, 8 data fields, continuation marker)"
+        );
     }
 
     #[test]
