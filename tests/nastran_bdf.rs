@@ -388,3 +388,62 @@ fn a_long_cord2r_chain_resolves_without_recursion() {
     let bdf = Bdf::parse("long.bdf", s.as_bytes()).unwrap();
     assert_eq!(bdf.grids[&1].position, [n as f64 + 0.5, 0.0, 0.0]);
 }
+
+/// Two oblique systems (6 in 5 in 3) in the three formats mixed; the
+/// expected values are pyNastran 1.4.1's `get_position()` and
+/// `coords[cd].beta().T` for the same deck.
+#[test]
+fn an_oblique_chain_agrees_with_pynastran() {
+    let deck = r"BEGIN BULK
+CORD2R,3,0,0.,0.,0.,0.,0.,2.,+
++,3.,4.,5.
+CORD2R*,5,3,.3,-1.2,*
+*,2.7,1.9,.4,-.8,*
+*,-2.2,1.1,.6
+CORD2R   6       5       1.5     .25     -.75    -.6     2.2     1.3
++       .9      -1.7    2.4
+GRID,20,6,.123,4.56,-7.89,5
+GRID,21,5,-3.3,2.2,1.1,6
+ENDDATA
+";
+    let t5 = [
+        [
+            -0.8868615393120733,
+            -0.4556110056204777,
+            -0.07678034674652744,
+        ],
+        [-0.4216990344208952, 0.7302767035098083, 0.5374624272256919],
+        [-0.1888028984351262, 0.5090329536172925, -0.8397850425401436],
+    ];
+    let t6 = [
+        [0.2569775793910454, -0.938218864786001, 0.23174961801475807],
+        [-0.1544824756899686, 0.19683980298925244, 0.9681886472500338],
+        [
+            -0.9539904026744803,
+            -0.28460402969532883,
+            -0.09435495687118498,
+        ],
+    ];
+    let want = [
+        (
+            20,
+            [-6.32178406760884, -8.093496465854802, 2.5032180874307306],
+            t5,
+        ),
+        (
+            21,
+            [2.9798404859436105, 3.1094242312587936, 3.519158515999802],
+            t6,
+        ),
+    ];
+    let bdf = Bdf::parse("oblique.bdf", deck.as_bytes()).unwrap();
+    for (id, x, t) in want {
+        let g = bdf.grid(id).unwrap();
+        assert!(close(&g.position, &x, 1e-12), "GRID {id}: {:?}", g.position);
+        assert!(
+            close(&flat(&g.axes), &flat(&t), 1e-12),
+            "GRID {id}: {:?}",
+            g.axes
+        );
+    }
+}
