@@ -337,7 +337,7 @@ fn mutated_decks_never_panic_hang_or_give_non_finite_values() {
     ];
     let mut rng = Lcg(0x5eed);
     let started = Instant::now();
-    let (mut ok, mut refused) = (0, 0);
+    let (mut ok, mut refused, mut cycles) = (0, 0, 0);
     for round in 0..20_000 {
         let mut input = bases[round % bases.len()].clone();
         for _ in 0..1 + rng.next(3) {
@@ -363,12 +363,14 @@ fn mutated_decks_never_panic_hang_or_give_non_finite_values() {
                 let msg = e.to_string();
                 assert!(msg.starts_with("m.bdf:"), "{msg}");
                 assert!(msg.len() < 400, "a bounded message: {msg}");
+                cycles += usize::from(msg.contains("form a cycle"));
             }
         }
     }
     let elapsed = started.elapsed();
-    eprintln!("20000 mutants: {ok} read, {refused} refused, in {elapsed:?}");
+    eprintln!("20000 mutants: {ok} read, {refused} refused ({cycles} cycles), in {elapsed:?}");
     assert!(ok > 1000 && refused > 1000, "{ok} read, {refused} refused");
+    assert!(cycles > 50, "{cycles} cyclic CORD2R chains");
     assert!(elapsed.as_secs() < 30, "{elapsed:?}");
 }
 
