@@ -448,7 +448,8 @@ impl<'a> Reader<'a, '_> {
         }
         let modes: Vec<RealMode> = self.eigen.into_values().map(|(_, m)| m).collect();
         let mut participation = Vec::new();
-        if let Some((title, table)) = &self.mpf {
+        // Without modes the participation rows have nothing to match.
+        if let (Some((title, table)), false) = (&self.mpf, modes.is_empty()) {
             let no = self.lines[*title].no;
             for m in &modes {
                 match table.get(&m.number) {
