@@ -47,18 +47,14 @@ fn weight_generator() {
     let f = fixture();
     assert_eq!(f.weight.reference_point, 0);
     let mo = f.weight.mo;
-    for k in 0..3 {
-        assert_eq!(mo[k][k], 21.20575);
-    }
+    assert_eq!([mo[0][0], mo[1][1], mo[2][2]], [21.20575; 3]);
     assert_eq!(mo[1][5], 10.60287);
     assert_eq!(mo[2][4], -10.60287);
     assert_eq!(mo[5][1], 10.60287);
     assert_eq!(mo[4][4], 7.952155);
     assert_eq!(mo[5][5], 7.952155);
-    for k in 0..6 {
-        assert_eq!(mo[3][k], 0.0);
-        assert_eq!(mo[k][3], 0.0);
-    }
+    assert_eq!(mo[3], [0.0; 6]);
+    assert!(mo.iter().all(|row| row[3] == 0.0));
     // pyNastran's mass of the deck, to 7 digits.
     assert!((mo[0][0] - 21.2057504).abs() / 21.2057504 < 5e-7);
 }
@@ -522,4 +518,49 @@ fn mutations_never_panic() {
     eprintln!("{count} mutated .f06 inputs: {ok} read, {err} refused, in {elapsed:?}");
     assert!(ok > 0 && err > 0);
     assert!(elapsed.as_secs() < 120, "{elapsed:?}");
+}
+
+/// Section 4.5: the fixture read as an mm-tonne-s run. Each conversion
+/// is checked on a printed value, and the residual `MO - L^T L` must
+/// scale as `MO` does (`S (MO - L^T L) S`), to 1e-15 relative.
+#[test]
+fn units_to_si() {
+    let f = fixture();
+    assert_eq!(f.to_si(1.0, 1.0).unwrap(), f);
+    let (ls, ms) = (1e-3, 1e3);
+    let si = f.to_si(ls, ms).unwrap();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * b.abs();
+    assert!(close(si.weight.mo[0][0], 21205.75));
+    assert!(close(si.weight.mo[1][5], 10.60287));
+    assert!(close(si.weight.mo[4][4], 7.952155e-3));
+    assert!(close(si.participation[0][1], -3.462030 * ms.sqrt()));
+    assert!(close(si.participation[0][5], -2.774607 * ms.sqrt() * ls));
+    let row = si.shape(3, 3).unwrap();
+    assert!(close(row[1], 0.1833773 / ms.sqrt()));
+    assert!(close(row[5], 1.377434 / (ms.sqrt() * ls)));
+    assert_eq!(si.modes, f.modes);
+    let s = [
+        ms.sqrt(),
+        ms.sqrt(),
+        ms.sqrt(),
+        ms.sqrt() * ls,
+        ms.sqrt() * ls,
+        ms.sqrt() * ls,
+    ];
+    let residual = |g: &F06, i: usize, j: usize| {
+        g.weight.mo[i][j] - g.participation.iter().map(|l| l[i] * l[j]).sum::<f64>()
+    };
+    for i in 0..6 {
+        for j in 0..6 {
+            let want = residual(&f, i, j) * s[i] * s[j];
+            let got = residual(&si, i, j);
+            assert!((got - want).abs() <= 1e-15 * si.weight.mo[i][i].max(si.weight.mo[j][j]));
+        }
+    }
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            f.to_si(bad, 1.0).unwrap_err().to_string(),
+            format!("rod.f06: units: length_scale = {bad} must be finite and positive")
+        );
+    }
 }

@@ -222,7 +222,9 @@ impl<'a> Reader<'a, '_> {
             )),
             _ => {
                 self.weight = Some(w);
-                Ok(end)
+                // The block's lines hold no other title: scanning goes on
+                // after the title, so a damaged block cannot hide a table.
+                Ok(title + 1)
             }
         }
     }
@@ -279,7 +281,8 @@ impl<'a> Reader<'a, '_> {
                 ),
             ));
         }
-        let heading = (title + 1..(title + 1 + GPWG_SPAN).min(self.lines.len())).find(|&i| {
+        let span = (title + 1 + lex::MAX_HEADING).min(self.lines.len());
+        let heading = (title + 1..span).find(|&i| {
             let t = self.lines[i].tokens();
             t.contains(&"MODE") && t.contains(&"FREQUENCY")
         });
@@ -295,7 +298,7 @@ impl<'a> Reader<'a, '_> {
         let mut last = None;
         for l in labels {
             match COMPONENTS.iter().position(|c| c == l) {
-                Some(c) if last.map_or(true, |p| c > p) => {
+                Some(c) if last.is_none_or(|p| c > p) => {
                     columns.push(c);
                     last = Some(c);
                 }
@@ -493,6 +496,48 @@ impl<'a> Reader<'a, '_> {
 }
 
 impl F06 {
+    /// The same data in SI units (section 4.5), for a run in consistent
+    /// units with `length_scale` metres and `mass_scale` kilograms per
+    /// model unit, time in seconds. With `s = [sqrt(ms); 3] ++
+    /// [sqrt(ms) ls; 3]`: `MO[i][j] x s_i s_j` (translation block x ms,
+    /// coupling x ms ls, rotation x ms ls^2), participation columns x `s`,
+    /// eigenvector components / `s` (mass normalisation gives the modal
+    /// coordinate the unit sqrt(mass) x length). Frequencies, eigenvalues
+    /// and the (unit) generalized masses are unchanged; reference points
+    /// are ids. Both scales must be finite and positive.
+    pub fn to_si(&self, length_scale: f64, mass_scale: f64) -> Result<F06> {
+        for (name, v) in [("length_scale", length_scale), ("mass_scale", mass_scale)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Argument {
+                    context: format!("{}: units", self.file),
+                    reason: format!("{name} = {v} must be finite and positive"),
+                });
+            }
+        }
+        let t = mass_scale.sqrt();
+        let s = [
+            t,
+            t,
+            t,
+            t * length_scale,
+            t * length_scale,
+            t * length_scale,
+        ];
+        let mut out = self.clone();
+        for (i, row) in out.weight.mo.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v *= s[i] * s[j];
+            }
+        }
+        for row in &mut out.participation {
+            row.iter_mut().zip(&s).for_each(|(v, s)| *v *= s);
+        }
+        for row in out.eigenvectors.values_mut().flat_map(|m| m.values_mut()) {
+            row.iter_mut().zip(&s).for_each(|(v, s)| *v /= s);
+        }
+        Ok(out)
+    }
+
     /// The printed row of `grid` in `mode` (`T1 T2 T3 R1 R2 R3`, model
     /// units), or the error that names the missing table or row and the
     /// case-control request that prints it.

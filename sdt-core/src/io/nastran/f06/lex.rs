@@ -149,7 +149,7 @@ fn digits(b: &[u8], from: usize) -> usize {
 
 /// Heading lines a table may have before its first data row; past these
 /// the title is taken for a table without rows.
-const MAX_HEADING: usize = 8;
+pub(super) const MAX_HEADING: usize = 8;
 
 /// The rows of the table whose title is `lines[title]` (section 4.2): the
 /// data rows (as `is_row` tells them) with the index of their line, and
