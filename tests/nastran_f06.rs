@@ -428,7 +428,7 @@ fn mutations_never_panic() {
     ];
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let start = std::time::Instant::now();
-    let count = 15_000;
+    let count = 18_000;
     let (mut ok, mut err) = (0usize, 0usize);
     for n in 0..count {
         let mut bytes = FIXTURE.to_vec();

@@ -43,7 +43,10 @@ pub(super) fn lines<'a>(file: &str, bytes: &'a [u8]) -> Result<Vec<Line<'a>>> {
     let body = bytes.strip_suffix(b"\n").unwrap_or(bytes);
     for (i, raw) in body.split(|&b| b == b'\n').enumerate() {
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        if let Some(pos) = raw.iter().position(|b| !b.is_ascii()) {
+        if let Some(pos) = (!raw.is_ascii())
+            .then(|| raw.iter().position(|b| !b.is_ascii()))
+            .flatten()
+        {
             return Err(at(
                 file,
                 i + 1,
@@ -124,13 +127,15 @@ pub fn parse_number(tok: &str) -> Option<f64> {
     } else {
         return None;
     };
-    // Rust's float parser rounds correctly: the float64 nearest to the decimal.
-    let text = if exponent.is_empty() {
-        mantissa.to_string()
+    // Rust's float parser rounds correctly: the float64 nearest to the
+    // decimal. It reads `d+[.d*]`, `.d+` and an `E` exponent as they are;
+    // a `D` exponent or a dropped `E` is rewritten first.
+    let value = if exponent.is_empty() || matches!(b[i], b'E' | b'e') {
+        tok.parse::<f64>()
     } else {
-        format!("{mantissa}e{exponent}")
+        format!("{mantissa}e{exponent}").parse::<f64>()
     };
-    text.parse::<f64>().ok().filter(|v| v.is_finite())
+    value.ok().filter(|v| v.is_finite())
 }
 
 /// A non-negative integer token (grid ids, mode numbers, reference points).
