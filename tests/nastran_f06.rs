@@ -564,3 +564,28 @@ fn units_to_si() {
         );
     }
 }
+
+/// Section 4.3 item 5 and 4.2: grid ids are not row numbers (five digits,
+/// not consecutive), scalar-point rows are ignored, and three-digit
+/// exponents without `E` read inside a table.
+#[test]
+fn grid_ids_scalar_points_and_fortran_exponents() {
+    let mut l = lines();
+    for line in &mut l {
+        if line.trim_start().starts_with("3      G") {
+            *line = line.replacen("             3      G", "         10003      G", 1);
+        }
+    }
+    let v2 = find(&l, "R E A L   E I G E N V E C T O R   N O .          2");
+    l.insert(v2 + 4, "           501      S      1.000000E-01".into());
+    l[v2 + 5] = l[v2 + 5].replacen("4.566527E-29", "4.566527-129", 1);
+    let f = f06::parse(NAME, &join(&l)).unwrap();
+    let grids: Vec<u32> = f.eigenvectors[&2].keys().copied().collect();
+    assert_eq!(grids, [1, 2, 10003]);
+    assert_eq!(f.shape(2, 2).unwrap()[0], 4.566527e-129);
+    assert_eq!(f.shape(3, 10003).unwrap(), fixture().shape(3, 3).unwrap());
+    assert_eq!(
+        f.shape(3, 3).unwrap_err().to_string(),
+        "rod.f06: REAL EIGENVECTOR 3 has no row for GRID 3: add it to the DISPLACEMENT output set"
+    );
+}
