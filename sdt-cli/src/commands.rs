@@ -743,3 +743,103 @@ pub fn codegen(
     }
     Ok(paths.join("\n"))
 }
+
+/// `sdt modes`: the modal effective masses of a NASTRAN run (CLI.md).
+pub fn modes(
+    f06: &std::path::Path,
+    bdf: Option<&std::path::Path>,
+    grid: Option<u32>,
+    json: bool,
+) -> Outcome {
+    use sdt_core::io::nastran::{bdf::Bdf, effective_mass, f06 as reader};
+    let run = reader::read(f06)?;
+    let deck = bdf.map(Bdf::read).transpose()?;
+    let table = effective_mass::effective_masses(&run, deck.as_ref(), grid)?;
+    let six = |x: &[f64; 6]| Json::Array(x.iter().map(|v| Json::Number(*v)).collect());
+    let shares = |x: &[Option<f64>; 6]| {
+        Json::Array(
+            x.iter()
+                .map(|v| v.map_or(Json::Null, Json::Number))
+                .collect(),
+        )
+    };
+    if json {
+        let modes = table
+            .modes
+            .iter()
+            .map(|m| {
+                Json::object([
+                    ("mode", Json::Int(i64::from(m.mode))),
+                    ("omega", Json::Number(m.omega)),
+                    ("hz", Json::Number(m.hz)),
+                    ("effective_mass", six(&m.effective_mass)),
+                    ("share", shares(&m.share)),
+                    ("cumulative", shares(&m.cumulative)),
+                ])
+            })
+            .collect();
+        return Ok(Json::object([
+            ("grid", Json::Int(i64::from(table.grid))),
+            ("total", six(&table.total)),
+            ("total_mass", Json::Number(table.total_mass)),
+            ("modes", Json::Array(modes)),
+        ])
+        .render());
+    }
+    let percent = |x: &Option<f64>| x.map_or("-".to_string(), |v| format!("{:.2}", 100.0 * v));
+    let mut out = format!(
+        "{}: {} modes; rigid mass at {} (run's units): {}\n",
+        f06.display(),
+        table.modes.len(),
+        if table.grid == 0 {
+            "the basic origin".to_string()
+        } else {
+            format!("GRID {}", table.grid)
+        },
+        table
+            .total
+            .iter()
+            .zip(["x", "y", "z", "rx", "ry", "rz"])
+            .map(|(v, d)| format!("{d} {v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let cols: Vec<String> = ["mode", "omega (rad/s)", "f (Hz)"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(
+            ["x", "y", "z", "rx", "ry", "rz"]
+                .iter()
+                .map(|d| format!("{d} % (cum.)")),
+        )
+        .collect();
+    let rows: Vec<String> = table.modes.iter().map(|m| m.mode.to_string()).collect();
+    let cells: Vec<Vec<String>> = table
+        .modes
+        .iter()
+        .map(|m| {
+            let mut row = vec![format!("{:.6e}", m.omega), format!("{:.6e}", m.hz)];
+            row.extend(
+                m.share
+                    .iter()
+                    .zip(&m.cumulative)
+                    .map(|(s, c)| format!("{} ({})", percent(s), percent(c))),
+            );
+            row
+        })
+        .collect();
+    grid_table(&mut out, &rows, &cols, &cells);
+    Ok(out.trim_end().to_string())
+}
+
+/// [`grid`] with a header for the row labels too.
+fn grid_table(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>]) {
+    let mut labelled = Vec::with_capacity(cells.len());
+    for (r, row) in rows.iter().zip(cells) {
+        let mut line = vec![r.clone()];
+        line.extend(row.iter().cloned());
+        labelled.push(line);
+    }
+    let blank: Vec<String> = vec![String::new(); rows.len()];
+    grid(out, &blank, cols, &labelled);
+}

@@ -136,6 +136,28 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Modal effective masses of a NASTRAN SOL 103 run, to choose the modes to keep.
+    #[command(
+        after_help = "Example:\n  sdt modes tests/fixtures/nastran/rod_2cbar_sol103.f06 --bdf tests/fixtures/nastran/rod_2cbar_sol103.bdf\n\n\
+                      Per mode: the frequency (rad/s and Hz), the effective mass in each direction\n\
+                      x y z rx ry rz at the reference grid, its share of the rigid mass there and the\n\
+                      cumulative share, in the run's units. The reference grid is the MEFFMASS point\n\
+                      unless --grid says otherwise; a grid the .f06 tables are not printed about needs\n\
+                      --bdf for its position."
+    )]
+    Modes {
+        /// The SOL 103 results file (.f06).
+        f06: PathBuf,
+        /// The bulk data file (.bdf), for grid positions.
+        #[arg(long, value_name = "FILE")]
+        bdf: Option<PathBuf>,
+        /// The reference grid (default: the MEFFMASS reference point; 0 is the basic origin).
+        #[arg(long, value_name = "G")]
+        grid: Option<u32>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time simulation (not available yet).
     #[command(
         after_help = "Example:\n  sdt simulate examples/models/sc_two_arrays.toml --t-end 10 --dt 0.01"
@@ -249,8 +271,14 @@ where
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
         }
+        Command::Modes {
+            f06,
+            bdf,
+            grid,
+            json,
+        } => commands::modes(f06, bdf.as_deref(), *grid, *json),
     };
-    let model = cli.command.common().model.display().to_string();
+    let model = cli.command.file().display().to_string();
     match result {
         Ok(text) => Report {
             stdout: text,
@@ -289,18 +317,20 @@ fn naming_the_file(model: &str, message: &str) -> String {
 }
 
 impl Command {
-    fn common(&self) -> &Common {
+    /// The file the command reads (errors name it).
+    fn file(&self) -> &std::path::Path {
         match self {
             Command::Check(c)
             | Command::Info(c)
             | Command::Eval(c)
             | Command::Dcgain(c)
-            | Command::Lft(c) => c,
+            | Command::Lft(c) => &c.model,
             Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
-            | Command::Simulate { common, .. } => common,
+            | Command::Simulate { common, .. } => &common.model,
+            Command::Modes { f06, .. } => f06,
         }
     }
 }

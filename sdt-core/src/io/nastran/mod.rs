@@ -3,4 +3,5 @@
 //! built from.
 
 pub mod bdf;
+pub mod effective_mass;
 pub mod f06;
