@@ -9,7 +9,7 @@ const FIXTURE: &[u8] = include_bytes!("fixtures/nastran/rod_2cbar_sol103.f06");
 const NAME: &str = "rod.f06";
 
 fn fixture() -> F06 {
-    f06::parse(NAME, FIXTURE).expect("the fixture reads")
+    f06::parse(NAME, FIXTURE, Some(1)).expect("the fixture reads")
 }
 
 /// The fixture's lines (CRLF removed) and a rebuilt file from them.
@@ -27,7 +27,9 @@ fn join(lines: &[String]) -> Vec<u8> {
 
 /// The error message of a parse of `lines`.
 fn error_of(lines: &[String]) -> String {
-    f06::parse(NAME, &join(lines)).unwrap_err().to_string()
+    f06::parse(NAME, &join(lines), Some(1))
+        .unwrap_err()
+        .to_string()
 }
 
 /// The fixture without the lines `from..to` (1-based, inclusive).
@@ -155,13 +157,16 @@ fn page_break_inside_tables() {
     let mut insert: Vec<String> = page.iter().map(|s| s.to_string()).collect();
     insert.extend(l[mpf..mpf + 5].iter().cloned());
     l.splice(mpf + 9..mpf + 9, insert);
-    let moved = f06::parse(NAME, &join(&l)).unwrap();
+    let moved = f06::parse(NAME, &join(&l), Some(1)).unwrap();
     assert_eq!(moved.eigenvectors, fixture().eigenvectors);
     assert_eq!(moved.modes, fixture().modes);
     assert_eq!(moved.participation, fixture().participation);
     assert_eq!(moved.weight, fixture().weight);
     // LF line endings read alike.
-    assert_eq!(f06::parse(NAME, l.join("\n").as_bytes()).unwrap(), moved);
+    assert_eq!(
+        f06::parse(NAME, l.join("\n").as_bytes(), Some(1)).unwrap(),
+        moved
+    );
 }
 
 /// Check 10: each required table removed gives its error, naming the
@@ -177,20 +182,20 @@ fn missing_tables() {
     let gp = find(&l, "W E I G H T   G E N E R A T O R") + 1;
     assert_eq!(
         error_of(&without(gp, gp + 29)),
-        "rod.f06: no OUTPUT FROM GRID POINT WEIGHT GENERATOR in the .f06: add PARAM,GRDPNT,P \
+        "rod.f06: no OUTPUT FROM GRID POINT WEIGHT GENERATOR in the .f06: add PARAM,GRDPNT,1 \
          to the bulk data"
     );
     let mpf = find(&l, "MODAL PARTICIPATION FACTORS") + 1;
     assert_eq!(
         error_of(&without(mpf, mpf + 11)),
         "rod.f06: no MODAL PARTICIPATION FACTORS table in the .f06: add \
-         MEFFMASS(GRID=P,PARTFAC,SUMMARY)=YES (or MEFFMASS(GRID=P,ALL)=YES) to the case control"
+         MEFFMASS(GRID=1,PARTFAC,SUMMARY)=YES (or MEFFMASS(GRID=1,ALL)=YES) to the case control"
     );
     let rp = find(&l, "AT REFERENCE POINT") + 1;
     assert_eq!(
         error_of(&without(rp, rp)),
         "rod.f06: the MEFFMASS summary (AT REFERENCE POINT ...) is missing: add \
-         MEFFMASS(GRID=P,ALL)=YES to the case control"
+         MEFFMASS(GRID=1,ALL)=YES to the case control"
     );
     // All at once: every one reported.
     let mut all = l.clone();
@@ -204,10 +209,17 @@ fn missing_tables() {
         all[i] = String::new();
     }
     assert_eq!(error_of(&all).lines().count(), 4);
+    // Without a parent grid the requests say `P`.
+    let e = f06::parse(NAME, &join(&all), None).unwrap_err().to_string();
+    assert!(e.contains("add PARAM,GRDPNT,P to the bulk data"), "{e}");
+    assert!(
+        e.contains("add MEFFMASS(GRID=P,ALL)=YES to the case control"),
+        "{e}"
+    );
 
     // The eigenvector table of mode 3 removed.
     let v3 = find(&l, "R E A L   E I G E N V E C T O R   N O .          3") + 1;
-    let f = f06::parse(NAME, &join(&without(v3, v3 + 5))).unwrap();
+    let f = f06::parse(NAME, &join(&without(v3, v3 + 5)), Some(1)).unwrap();
     assert_eq!(
         f.check_kept(5, 1).unwrap_err().to_string(),
         "rod.f06: no REAL EIGENVECTOR table for mode 3: add DISPLACEMENT(PRINT)=ALL (or a SET \
@@ -221,7 +233,7 @@ fn missing_tables() {
     );
     // GRID 3's row of mode 2 removed.
     let v2 = find(&l, "R E A L   E I G E N V E C T O R   N O .          2") + 1;
-    let f = f06::parse(NAME, &join(&without(v2 + 5, v2 + 5))).unwrap();
+    let f = f06::parse(NAME, &join(&without(v2 + 5, v2 + 5)), None).unwrap();
     assert_eq!(
         f.shape(2, 3).unwrap_err().to_string(),
         "rod.f06: REAL EIGENVECTOR 2 has no row for GRID 3: add it to the DISPLACEMENT output set"
@@ -251,7 +263,7 @@ fn kept_mode_errors() {
     let mut l = lines();
     let v4 = find(&l, "R E A L   E I G E N V E C T O R   N O .          4");
     l[v4 + 3] = l[v4 + 3].replacen("0.0          ", "1.4E-06      ", 1);
-    let e = f06::parse(NAME, &join(&l))
+    let e = f06::parse(NAME, &join(&l), Some(1))
         .unwrap()
         .check_kept(5, 1)
         .unwrap_err();
@@ -260,7 +272,7 @@ fn kept_mode_errors() {
         "rod.f06: mode 4 moves GRID 1: the model must be clamped at the parent grid (SPC1 123456 on it)"
     );
     l[v4 + 3] = l[v4 + 3].replacen("1.4E-06", "1.3E-06", 1);
-    f06::parse(NAME, &join(&l))
+    f06::parse(NAME, &join(&l), Some(1))
         .unwrap()
         .check_kept(5, 1)
         .unwrap();
@@ -270,7 +282,7 @@ fn kept_mode_errors() {
     let ev = find(&l, "R E A L   E I G E N V A L U E S");
     l[ev + 4] = l[ev + 4].replacen("1.000000E+00", "1.000200E+00", 1);
     l[ev + 7] = l[ev + 7].replacen("7.794115E+03", "0.000000E+00", 1);
-    let f = f06::parse(NAME, &join(&l)).unwrap();
+    let f = f06::parse(NAME, &join(&l), Some(1)).unwrap();
     assert_eq!(
         f.check_kept(5, 1).unwrap_err().to_string(),
         "rod.f06: mode 2 has generalized mass 1.0002: the modes must be mass normalised (NORM = MASS on EIGRL/EIGR)\n\
@@ -279,7 +291,7 @@ fn kept_mode_errors() {
     f.check_kept(1, 1).unwrap();
     // 1 + 1e-4 passes.
     l[ev + 4] = l[ev + 4].replacen("1.000200E+00", "1.000100E+00", 1);
-    f06::parse(NAME, &join(&l))
+    f06::parse(NAME, &join(&l), Some(1))
         .unwrap()
         .check_kept(4, 1)
         .unwrap();
@@ -314,7 +326,7 @@ fn inconsistent_blocks() {
     copy[3] = l[gp + 3].clone();
     let mut same = l.clone();
     same.splice(gp + 30..gp + 30, copy);
-    assert_eq!(f06::parse(NAME, &join(&same)).unwrap(), fixture());
+    assert_eq!(f06::parse(NAME, &join(&same), Some(1)).unwrap(), fixture());
 
     // A mode repeated with other values.
     let ev = find(&l, "R E A L   E I G E N V A L U E S");
@@ -379,7 +391,7 @@ fn participation_subset_of_columns() {
             *line = format!("    {}", t.join("   "));
         }
     }
-    let f = f06::parse(NAME, &join(&l)).unwrap();
+    let f = f06::parse(NAME, &join(&l), Some(1)).unwrap();
     assert_eq!(f.participation, fixture().participation);
     // Out of order: an error naming the heading line.
     let mut bad = l.clone();
@@ -496,7 +508,7 @@ fn mutations_never_panic() {
             }
             _ => {}
         }
-        match f06::parse(NAME, &bytes) {
+        match f06::parse(NAME, &bytes, Some(1)) {
             Ok(f) => {
                 ok += 1;
                 // What the reader returns is finite and consistent.
@@ -579,7 +591,7 @@ fn grid_ids_scalar_points_and_fortran_exponents() {
     let v2 = find(&l, "R E A L   E I G E N V E C T O R   N O .          2");
     l.insert(v2 + 4, "           501      S      1.000000E-01".into());
     l[v2 + 5] = l[v2 + 5].replacen("4.566527E-29", "4.566527-129", 1);
-    let f = f06::parse(NAME, &join(&l)).unwrap();
+    let f = f06::parse(NAME, &join(&l), Some(1)).unwrap();
     let grids: Vec<u32> = f.eigenvectors[&2].keys().copied().collect();
     assert_eq!(grids, [1, 2, 10003]);
     assert_eq!(f.shape(2, 2).unwrap()[0], 4.566527e-129);

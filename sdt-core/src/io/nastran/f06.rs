@@ -78,17 +78,18 @@ const MASS_NORM_TOL: f64 = 1e-4;
 const CLAMP_TOL: f64 = 1e-6;
 
 /// Reads a `.f06` file (see [`parse`]).
-pub fn read(path: &Path) -> Result<F06> {
+pub fn read(path: &Path, parent_grid: Option<u32>) -> Result<F06> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| at(&file, 0, format!("cannot read: {e}")))?;
-    parse(&file, &bytes)
+    parse(&file, &bytes, parent_grid)
 }
 
 /// Parses the bytes of a `.f06`; `file` names it in the messages. Every
 /// required table that is missing is reported (with the request that
 /// produces it) in one [`Error::Many`]; a `FATAL MESSAGE` line is an error
-/// quoting it.
-pub fn parse(file: &str, bytes: &[u8]) -> Result<F06> {
+/// quoting it. `parent_grid` is the grid the body is clamped at, which
+/// the requests in the messages name (`P` when it is not known).
+pub fn parse(file: &str, bytes: &[u8], parent_grid: Option<u32>) -> Result<F06> {
     let lines = lex::lines(file, bytes)?;
     let fatal: Vec<Error> = lines
         .iter()
@@ -116,7 +117,7 @@ pub fn parse(file: &str, bytes: &[u8]) -> Result<F06> {
         vectors: BTreeMap::new(),
     };
     reader.scan()?;
-    reader.finish()
+    reader.finish(parent_grid.map_or("P".to_string(), |g| g.to_string()))
 }
 
 /// The blocks found so far, with the line each came from.
@@ -376,7 +377,8 @@ impl<'a> Reader<'a, '_> {
 
     /// The required blocks (4.1), the mode numbering (4.3 item 2) and the
     /// MEFFMASS reference point (4.3 item 3).
-    fn finish(self) -> Result<F06> {
+    /// `p` names the parent grid in the requests.
+    fn finish(self, p: String) -> Result<F06> {
         let file = self.file;
         let mut errors = Vec::new();
         if self.eigen.is_empty() {
@@ -390,19 +392,21 @@ impl<'a> Reader<'a, '_> {
             errors.push(at(
                 file,
                 0,
-                "no OUTPUT FROM GRID POINT WEIGHT GENERATOR in the .f06: add PARAM,GRDPNT,P \
-                 to the bulk data"
-                    .into(),
+                format!(
+                    "no OUTPUT FROM GRID POINT WEIGHT GENERATOR in the .f06: add PARAM,GRDPNT,{p} \
+                     to the bulk data"
+                ),
             ));
         }
         if self.mpf.is_none() {
             errors.push(at(
                 file,
                 0,
-                "no MODAL PARTICIPATION FACTORS table in the .f06: add \
-                 MEFFMASS(GRID=P,PARTFAC,SUMMARY)=YES (or MEFFMASS(GRID=P,ALL)=YES) to the \
-                 case control"
-                    .into(),
+                format!(
+                    "no MODAL PARTICIPATION FACTORS table in the .f06: add \
+                     MEFFMASS(GRID={p},PARTFAC,SUMMARY)=YES (or MEFFMASS(GRID={p},ALL)=YES) to \
+                     the case control"
+                ),
             ));
         }
         let point = self.lines.iter().find_map(|l| {
@@ -418,9 +422,10 @@ impl<'a> Reader<'a, '_> {
                 errors.push(at(
                     file,
                     0,
-                    "the MEFFMASS summary (AT REFERENCE POINT ...) is missing: add \
-                     MEFFMASS(GRID=P,ALL)=YES to the case control"
-                        .into(),
+                    format!(
+                        "the MEFFMASS summary (AT REFERENCE POINT ...) is missing: add \
+                         MEFFMASS(GRID={p},ALL)=YES to the case control"
+                    ),
                 ));
                 0
             }
