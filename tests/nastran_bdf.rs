@@ -35,7 +35,7 @@ fn the_fixture_reads_exactly() {
     }
     let e = bdf.grid(7).unwrap_err();
     assert!(
-        e.to_string().ends_with(":0: GRID 7 is not in the .bdf"),
+        e.to_string().ends_with(".bdf: GRID 7 is not in the .bdf"),
         "{e}"
     );
 }
@@ -254,7 +254,7 @@ fn each_error_names_the_file_the_line_and_the_card() {
     let missing = Bdf::read(std::path::Path::new("/nonexistent/x.bdf")).unwrap_err();
     assert!(missing
         .to_string()
-        .starts_with("/nonexistent/x.bdf:0: cannot read the file"));
+        .starts_with("/nonexistent/x.bdf: cannot read the file"));
 }
 
 /// A small deterministic generator (no dependence on a crate's stream).

@@ -300,7 +300,7 @@ fn kept_mode_errors() {
     l.insert(300, " *** USER FATAL MESSAGE 9050 (SEKRRS)".into());
     assert_eq!(
         error_of(&l),
-        "rod.f06: line 301: the run failed: `*** USER FATAL MESSAGE 9050 (SEKRRS)`"
+        "rod.f06:301: the run failed: `*** USER FATAL MESSAGE 9050 (SEKRRS)`"
     );
 }
 
@@ -317,7 +317,7 @@ fn inconsistent_blocks() {
     assert_eq!(
         error_of(&twice),
         format!(
-            "rod.f06: line {}: a second grid point weight generator output differs from the \
+            "rod.f06:{}: a second grid point weight generator output differs from the \
              first: superelements are not supported",
             gp + 31
         )
@@ -338,7 +338,7 @@ fn inconsistent_blocks() {
     assert_eq!(
         error_of(&rep),
         format!(
-            "rod.f06: line {}: mode 5 is printed again with other values (first at line {}): \
+            "rod.f06:{}: mode 5 is printed again with other values (first at line {}): \
              several subcases are not supported",
             ev + 9,
             ev + 8
@@ -357,7 +357,7 @@ fn inconsistent_blocks() {
     assert_eq!(
         error_of(&two),
         format!(
-            "rod.f06: line {}: a second MODAL PARTICIPATION FACTORS table (the first is at \
+            "rod.f06:{}: a second MODAL PARTICIPATION FACTORS table (the first is at \
              line {}): several subcases are not supported",
             mpf + 13,
             mpf + 1
@@ -369,10 +369,7 @@ fn inconsistent_blocks() {
     dup.insert(v5 + 5, l[v5 + 4].clone());
     assert_eq!(
         error_of(&dup),
-        format!(
-            "rod.f06: line {}: REAL EIGENVECTOR 5 prints GRID 2 twice",
-            v5 + 6
-        )
+        format!("rod.f06:{}: REAL EIGENVECTOR 5 prints GRID 2 twice", v5 + 6)
     );
 }
 
@@ -397,7 +394,7 @@ fn participation_subset_of_columns() {
     let mut bad = l.clone();
     bad[mpf + 2] = bad[mpf + 2].replacen("T1", "R3", 1);
     assert!(error_of(&bad).starts_with(&format!(
-        "rod.f06: line {}: MODAL PARTICIPATION FACTORS column `T2`: the columns must be a subset",
+        "rod.f06:{}: MODAL PARTICIPATION FACTORS column `T2`: the columns must be a subset",
         mpf + 3
     )));
 }
@@ -522,7 +519,7 @@ fn mutations_never_panic() {
             }
             Err(e) => {
                 err += 1;
-                assert!(e.to_string().starts_with("rod.f06: "), "{e}");
+                assert!(e.to_string().starts_with("rod.f06:"), "{e}");
             }
         }
     }

@@ -752,7 +752,7 @@ pub fn modes(
     json: bool,
 ) -> Outcome {
     use sdt_core::io::nastran::{bdf::Bdf, effective_mass, f06 as reader};
-    let run = reader::read(f06)?;
+    let run = reader::read(f06, None)?;
     let deck = bdf.map(Bdf::read).transpose()?;
     let table = effective_mass::effective_masses(&run, deck.as_ref(), grid)?;
     let six = |x: &[f64; 6]| Json::Array(x.iter().map(|v| Json::Number(*v)).collect());

@@ -37,18 +37,23 @@ fn effective_masses_of_the_fixture_match_its_printed_fractions() {
     let modes = t["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 5);
     // NASTRAN prints MODAL EFFECTIVE MASS FRACTION against the A-set mass
-    // (the clamped grid's m/4 left out: 15.90431 in T2 and T3); its table
-    // gives mode 1 in T2, mode 2 in T3 7.536103e-1, modes 3 and 4
-    // 2.463897e-1, mode 5 in T1 9.714045e-1 of 15.44952 (7 digits).
-    for (mode, k, fraction, a_set) in [
-        (0, 1, 7.536103e-1, 15.90431),
-        (1, 2, 7.536103e-1, 15.90431),
-        (2, 1, 2.463897e-1, 15.90431),
-        (3, 2, 2.463897e-1, 15.90431),
-        (4, 0, 9.714045e-1, 15.44952),
+    // (the clamped grid's m/4 left out: 15.90431); its table gives mode 1
+    // in T2 and mode 2 in T3 7.536103e-1, modes 3 and 4 2.463897e-1, mode 5
+    // in T1 9.714045e-1 (7 digits).
+    let a_set = 15.90431;
+    for (mode, k, fraction) in [
+        (0, 1, 7.536103e-1),
+        (1, 2, 7.536103e-1),
+        (2, 1, 2.463897e-1),
+        (3, 2, 2.463897e-1),
+        (4, 0, 9.714045e-1),
     ] {
         let e = six(&modes[mode]["effective_mass"])[k];
-        assert!((e / a_set - fraction).abs() < 2e-6 * fraction, "mode {}: {e}", mode + 1);
+        assert!(
+            (e / a_set - fraction).abs() < 2e-6 * fraction,
+            "mode {}: {e}",
+            mode + 1
+        );
         let share = six(&modes[mode]["share"])[k];
         assert!((share - e / total[k]).abs() < 1e-15);
     }
@@ -70,16 +75,19 @@ fn at_another_grid_rotations_pick_up_the_translations() {
     let at_1 = json(&["modes", &f06, "--bdf", &bdf, "--json"]);
     let at_3 = json(&["modes", &f06, "--bdf", &bdf, "--grid", "3", "--json"]);
     assert_eq!(at_3["grid"], 3);
-    // The rigid mass at the tip: rz is 7.952155 + m (1 - 0.5)^2 - m 0.5^2 ...
-    // computed here from the transport of the rigid mass at GRID 1.
     let m = 21.20575;
     let total_1 = six(&at_1["total"]);
     let total_3 = six(&at_3["total"]);
     for k in 0..3 {
         assert!((total_3[k] - total_1[k]).abs() < 1e-12);
     }
-    // The mass centre is at x = 0.5: J_rz(tip) = J_rz(1) - 2 m 0.5 * 1 + m 1^2 = J_rz(1).
-    assert!((total_3[5] - (total_1[5] - 2.0 * m * 0.5 + m)).abs() < 1e-6, "{total_3:?}");
+    // About the tip, J_rz = J_rz(GRID 1) - 2 m x_G + m, x_G the centre of
+    // mass: 0.5 m in exact arithmetic, 0.4999998 m from the printed MO
+    // (SUPERELEMENTS.md 4.8), hence the 1e-5 tolerance.
+    assert!(
+        (total_3[5] - (total_1[5] - 2.0 * m * 0.5 + m)).abs() < 1e-5,
+        "{total_3:?}"
+    );
     for (a, b) in at_1["modes"]
         .as_array()
         .unwrap()
@@ -113,5 +121,9 @@ fn a_grid_away_from_the_printed_points_needs_the_bdf() {
     assert!(stderr.contains("give the .bdf (--bdf)"), "{stderr}");
     let out = sdt(&["modes", &f06, "--bdf", &fixture("bdf"), "--grid", "99"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("GRID 99"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("GRID 99"),
+        "{}",
+        text(&out.stderr)
+    );
 }

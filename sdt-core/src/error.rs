@@ -108,8 +108,9 @@ pub enum Error {
     Numerical { context: String, reason: String },
 
     /// A NASTRAN file (`.bdf` or `.f06`) that cannot be read: the file, the
-    /// 1-based line (0 when the fault is not on one line) and the reason.
-    #[error("{file}:{line}: {reason}")]
+    /// 1-based line (0 when the fault is not on one line) and the reason;
+    /// displayed `file:line: reason`, or `file: reason` for line 0.
+    #[error("{}", nastran_message(.file, *.line, .reason))]
     Nastran {
         file: String,
         line: usize,
@@ -125,6 +126,14 @@ pub enum Error {
 /// `file: key: reason` on one line; a key path holds the user's names,
 /// which may be long or hold control characters: it is shown with
 /// [`crate::names::echo`].
+fn nastran_message(file: &str, line: usize, reason: &str) -> String {
+    if line == 0 {
+        format!("{file}: {reason}")
+    } else {
+        format!("{file}:{line}: {reason}")
+    }
+}
+
 fn spec_message(file: &str, key: &str, reason: &str) -> String {
     if key.is_empty() {
         format!("{file}: {reason}")

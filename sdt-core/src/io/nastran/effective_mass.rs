@@ -66,7 +66,11 @@ fn position(f06: &F06, bdf: Option<&Bdf>, grid: u32, why: &str) -> Result<Vector
 /// MEFFMASS reference point). Positions come from `bdf`, which is needed
 /// only when the reference grid is not a point the `.f06` tables are
 /// printed about.
-pub fn effective_masses(f06: &F06, bdf: Option<&Bdf>, grid: Option<u32>) -> Result<EffectiveMasses> {
+pub fn effective_masses(
+    f06: &F06,
+    bdf: Option<&Bdf>,
+    grid: Option<u32>,
+) -> Result<EffectiveMasses> {
     let q = f06.meffmass_point;
     let r = f06.weight.reference_point;
     let g = grid.unwrap_or(q);

@@ -76,13 +76,9 @@ pub(super) fn lines<'a>(file: &str, bytes: &'a [u8]) -> Result<Vec<Line<'a>>> {
 
 /// An error at a line of the `.f06` (line 0: the file as a whole).
 pub(super) fn at(file: &str, line: usize, reason: String) -> Error {
-    Error::Spec {
+    Error::Nastran {
         file: file.to_string(),
-        key: if line == 0 {
-            String::new()
-        } else {
-            format!("line {line}")
-        },
+        line,
         reason,
     }
 }
@@ -229,7 +225,7 @@ mod tests {
         let e = lines("x.f06", b"ok\n\xC3\xA9\n").unwrap_err().to_string();
         assert_eq!(
             e,
-            "x.f06: line 2: byte 0xC3 at column 1 is not ASCII: an .f06 is plain ASCII"
+            "x.f06:2: byte 0xC3 at column 1 is not ASCII: an .f06 is plain ASCII"
         );
     }
 }
