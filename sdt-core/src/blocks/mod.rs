@@ -14,6 +14,7 @@
 //! unit axes) is checked at the nominal and, where a datum's range is known,
 //! at its bounds.
 
+pub mod beam;
 pub mod flexible;
 pub mod joint;
 pub mod jointed_body;

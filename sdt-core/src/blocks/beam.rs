@@ -1,0 +1,581 @@
+//! The three-dimensional beam superelement (SUPERELEMENTS.md sections 1 and 2).
+//!
+//! A uniform beam along `x` of its frame, from the parent port `P = (0, 0, 0)`
+//! to the child port `C = (l, 0, 0)`. Its motion splits into four uncoupled
+//! families: bending in `(x, y)` and in `(x, z)` (quintic Hermite elements,
+//! coordinates `(v, v', v'')` per node, Euler-Bernoulli: no rotary inertia of
+//! the section), torsion and traction (linear elements). Each family is a free
+//! finite-element model that is clamped at `P` and reduced to clamped modes
+//! (section 1); the modes of the four families, merged and sorted by
+//! frequency, are the data of the flexible N-port body
+//! ([`super::flexible::flexible_body`]): the beam is another way of computing
+//! those data, not another block.
+//!
+//! `elements = 1` is the reference superelement: 4 + 4 bending, 1 torsion
+//! and 1 traction modes, 20 states.
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use super::block_error;
+use super::flexible::{FlexibleBodyData, Mode};
+use super::{check_damping_ratio, diag3, vec3};
+use crate::error::Result;
+use crate::kinematics::{rigid_model, tau};
+use crate::lft::Value;
+use crate::linalg::symmetric_eigen;
+
+/// Largest number of elements accepted: the reduction is dense, `O((3N)^3)`.
+pub const MAX_ELEMENTS: usize = 200;
+
+/// The shear modulus, given directly or through Poisson's ratio.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Elasticity {
+    /// Shear modulus `G`, Pa (> 0).
+    Shear(f64),
+    /// Poisson's ratio `nu` (dimensionless, in `(-1, 0.5]`): `G = E / (2 (1 + nu))`.
+    Poisson(f64),
+}
+
+/// The damping ratios of the kept modes (dimensionless, in `[0, 1)`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum BeamDamping {
+    /// One ratio for every mode; may be a parameter.
+    Common(Value),
+    /// One ratio per kept mode, in the state order (ascending frequency).
+    PerMode(Vec<Value>),
+}
+
+/// The data of a uniform beam (SUPERELEMENTS.md section 2.1), SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamData {
+    /// Length `l`, m (> 0).
+    pub length: f64,
+    /// Cross-section area `S`, m^2 (> 0).
+    pub section: f64,
+    /// Density `rho`, kg/m^3 (> 0).
+    pub density: f64,
+    /// Young's modulus `E`, Pa (> 0).
+    pub young: f64,
+    /// Shear modulus or Poisson's ratio.
+    pub elasticity: Elasticity,
+    /// Second moment of area about `y`, m^4 (> 0): bending in `(x, z)`.
+    pub iy: f64,
+    /// Second moment of area about `z`, m^4 (> 0): bending in `(x, y)`.
+    pub iz: f64,
+    /// St-Venant torsion constant `J`, m^4 (> 0); `None` takes `iy + iz`,
+    /// exact for circular and annular sections only.
+    pub torsion_constant: Option<f64>,
+    /// Damping ratios of the kept modes.
+    pub damping: BeamDamping,
+    /// Number of equal elements `N` (1 to [`MAX_ELEMENTS`]).
+    pub elements: usize,
+    /// Number of kept modes (1 to `2 (3N + 1) + 2N`); `None` keeps all.
+    pub modes: Option<usize>,
+}
+
+impl BeamData {
+    /// Number of clamped modes of the beam: `2 (3N + 1) + 2N`.
+    pub fn mode_count(&self) -> usize {
+        2 * (3 * self.elements + 1) + 2 * self.elements
+    }
+}
+
+/// The flexible N-port data of beam `block` (SUPERELEMENTS.md section 2):
+/// rigid data in closed form (mass kg, inertia at the centre of mass kg m^2,
+/// points m), the child port `C` at `(l, 0, 0)`, and the kept clamped-at-`P`
+/// modes sorted by frequency (rad/s), with participation factors
+/// (kg^(1/2), kg^(1/2) m) and shapes at `C` (kg^(-1/2), kg^(-1/2) m^(-1)).
+///
+/// Errors (`Error::Block`, naming the beam and the key): a datum that is not
+/// finite or out of range, a mode count out of range or one that splits a
+/// cluster of equal frequencies of one family, or a reduction whose checks
+/// fail (section 1: rigid map in the null space of the stiffness, massless
+/// clamped coordinates, a mechanism, a rigid mass that differs from the
+/// closed form).
+pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> {
+    let mat = Material::new(block, data)?;
+    let total = data.mode_count();
+    let kept = data.modes.unwrap_or(total);
+    if kept == 0 || kept > total {
+        return Err(block_error(
+            block,
+            format!(
+                "modes = {kept}: a beam of {} elements has 1 to {total} modes",
+                data.elements
+            ),
+        ));
+    }
+    let rigid = rigid_data(&mat);
+    let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
+    let t_cp = tau(&Vector3::new(-mat.l, 0.0, 0.0));
+    let mut all: Vec<(f64, usize, usize, [f64; 6], [f64; 6])> = Vec::new();
+    let mut families = Vec::new();
+    for family in FAMILIES {
+        let fe = family.model(&mat);
+        let dirs = family.directions();
+        let restrict = |m: &nalgebra::Matrix6<f64>| {
+            DMatrix::from_fn(dirs.len(), dirs.len(), |a, b| {
+                dirs[a].1 * dirs[b].1 * m[(dirs[a].0, dirs[b].0)]
+            })
+        };
+        let red = reduce(block, family.name(), &fe, &restrict(&d_p), &restrict(&t_cp))?;
+        for j in 0..red.omega.len() {
+            let mut l = [0.0; 6];
+            let mut phi = [0.0; 6];
+            for (r, &(k, sign)) in dirs.iter().enumerate() {
+                l[k] = sign * red.participation[(j, r)];
+                phi[k] = sign * red.shapes[(r, j)];
+            }
+            all.push((red.omega[j], family as usize, j, l, phi));
+        }
+        families.push(red.omega);
+    }
+    // Stable: equal frequencies stay in family order, then index order.
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    check_clusters(block, &all, &families, kept)?;
+    let per_mode = match &data.damping {
+        BeamDamping::Common(xi) => {
+            check_damping_ratio(block, "damping", xi)?;
+            None
+        }
+        BeamDamping::PerMode(list) => {
+            if list.len() != kept {
+                return Err(block_error(
+                    block,
+                    format!(
+                        "damping has {} ratios for {kept} kept modes (give one, or one per kept mode)",
+                        list.len()
+                    ),
+                ));
+            }
+            Some(list)
+        }
+    };
+    let modes = all[..kept]
+        .iter()
+        .enumerate()
+        .map(|(j, (omega, _, _, l, phi))| Mode {
+            omega: Value::Number(*omega),
+            damping: per_mode.map(|list| list[j].clone()),
+            participation: l.map(Value::Number),
+            shapes: vec![phi.map(Value::Number)],
+        })
+        .collect();
+    let j = rigid.inertia;
+    Ok(FlexibleBodyData {
+        mass: Value::Number(rigid.mass),
+        inertia: diag3(j[(0, 0)], j[(1, 1)], j[(2, 2)]),
+        com: vec3(rigid.com.x, rigid.com.y, rigid.com.z),
+        parent: vec3(0.0, 0.0, 0.0),
+        damping: match &data.damping {
+            BeamDamping::Common(xi) => xi.clone(),
+            BeamDamping::PerMode(_) => Value::Number(0.0),
+        },
+        modes,
+        children: vec![("C".to_string(), vec3(mat.l, 0.0, 0.0))],
+    })
+}
+
+// ---------------------------------------------------------------- data
+
+/// The checked numbers of a beam (SI units).
+#[derive(Debug, Clone, Copy)]
+struct Material {
+    l: f64,
+    s: f64,
+    rho: f64,
+    e: f64,
+    g: f64,
+    iy: f64,
+    iz: f64,
+    j: f64,
+    n: usize,
+}
+
+impl Material {
+    fn new(block: &str, d: &BeamData) -> Result<Self> {
+        let positive = |key: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(x)
+            } else {
+                Err(block_error(
+                    block,
+                    format!("{key} = {x}: must be finite and positive"),
+                ))
+            }
+        };
+        let g = match d.elasticity {
+            Elasticity::Shear(g) => positive("shear", g)?,
+            Elasticity::Poisson(nu) => {
+                if !(nu.is_finite() && nu > -1.0 && nu <= 0.5) {
+                    return Err(block_error(
+                        block,
+                        format!("poisson = {nu}: must lie in (-1, 0.5]"),
+                    ));
+                }
+                positive("young", d.young)? / (2.0 * (1.0 + nu))
+            }
+        };
+        if d.elements == 0 || d.elements > MAX_ELEMENTS {
+            return Err(block_error(
+                block,
+                format!("elements = {}: must lie in 1..={MAX_ELEMENTS}", d.elements),
+            ));
+        }
+        let (iy, iz) = (positive("iy", d.iy)?, positive("iz", d.iz)?);
+        Ok(Material {
+            l: positive("length", d.length)?,
+            s: positive("section", d.section)?,
+            rho: positive("density", d.density)?,
+            e: positive("young", d.young)?,
+            g,
+            iy,
+            iz,
+            j: positive("torsion_constant", d.torsion_constant.unwrap_or(iy + iz))?,
+            n: d.elements,
+        })
+    }
+
+    /// Element length `h = l / N`, m.
+    fn h(&self) -> f64 {
+        self.l / self.n as f64
+    }
+}
+
+/// Closed-form rigid data (section 2.4).
+struct Rigid {
+    mass: f64,
+    inertia: Matrix3<f64>,
+    com: Vector3<f64>,
+}
+
+/// `m = rho S l`, `G = (l/2, 0, 0)`, `J_G = diag(rho l (I_y + I_z), m l^2/12,
+/// m l^2/12)`: no rotary inertia of the section about `y` and `z`.
+fn rigid_data(mat: &Material) -> Rigid {
+    let m = mat.rho * mat.s * mat.l;
+    let lat = m * mat.l * mat.l / 12.0;
+    Rigid {
+        mass: m,
+        inertia: Matrix3::from_diagonal(&Vector3::new(
+            mat.rho * mat.l * (mat.iy + mat.iz),
+            lat,
+            lat,
+        )),
+        com: Vector3::new(mat.l / 2.0, 0.0, 0.0),
+    }
+}
+
+// ---------------------------------------------------------------- families
+
+/// The four uncoupled families, in the order that breaks frequency ties.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Family {
+    BendXy = 0,
+    BendXz = 1,
+    Torsion = 2,
+    Traction = 3,
+}
+
+const FAMILIES: [Family; 4] = [
+    Family::BendXy,
+    Family::BendXz,
+    Family::Torsion,
+    Family::Traction,
+];
+
+impl Family {
+    fn name(self) -> &'static str {
+        match self {
+            Family::BendXy => "bend_xy",
+            Family::BendXz => "bend_xz",
+            Family::Torsion => "torsion",
+            Family::Traction => "traction",
+        }
+    }
+
+    /// The port components `[x y z rx ry rz]` of the family's `k` directions
+    /// and their signs: `ry = -w'` in the `(x, z)` plane (a positive rotation
+    /// about `y` moves `+x` towards `-z`).
+    fn directions(self) -> &'static [(usize, f64)] {
+        match self {
+            Family::BendXy => &[(1, 1.0), (5, 1.0)],
+            Family::BendXz => &[(2, 1.0), (4, -1.0)],
+            Family::Torsion => &[(3, 1.0)],
+            Family::Traction => &[(0, 1.0)],
+        }
+    }
+
+    fn model(self, mat: &Material) -> FeModel {
+        let rho_i = mat.rho * (mat.iy + mat.iz);
+        match self {
+            Family::BendXy => bending_model(mat, mat.rho * mat.s, mat.e * mat.iz),
+            Family::BendXz => bending_model(mat, mat.rho * mat.s, mat.e * mat.iy),
+            Family::Torsion => linear_model(mat, rho_i, mat.g * mat.j),
+            Family::Traction => linear_model(mat, mat.rho * mat.s, mat.e * mat.s),
+        }
+    }
+}
+
+/// A free finite-element model of one family (section 1.1).
+#[derive(Debug, Clone)]
+struct FeModel {
+    /// Mass `M` (`d x d`).
+    mass: DMatrix<f64>,
+    /// Stiffness `K` (`d x d`).
+    stiffness: DMatrix<f64>,
+    /// Rigid map `R` (`d x k`).
+    rigid: DMatrix<f64>,
+    /// Clamped set `c` (coordinate indices).
+    clamped: Vec<usize>,
+    /// Port map `G_C` (`k x d`) of the child.
+    port: DMatrix<f64>,
+    /// Physical value of each coordinate per unit model coordinate (the
+    /// scaling of section 1.3): the sign rule is applied to physical values.
+    unit: Vec<f64>,
+}
+
+/// Quintic Hermite element matrices for `h = 1` (section 2.2): mass
+/// `M_e / (mu h)`, stiffness `K_e h^3 / EI`, in the scaled coordinates
+/// `(v, h v', h^2 v'')` of each node.
+fn quintic_element() -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
+    let m = [
+        [21720.0, 3732.0, 281.0, 6000.0, -1812.0, 181.0],
+        [3732.0, 832.0, 69.0, 1812.0, -532.0, 52.0],
+        [281.0, 69.0, 6.0, 181.0, -52.0, 5.0],
+        [6000.0, 1812.0, 181.0, 21720.0, -3732.0, 281.0],
+        [-1812.0, -532.0, -52.0, -3732.0, 832.0, -69.0],
+        [181.0, 52.0, 5.0, 281.0, -69.0, 6.0],
+    ]
+    .map(|r| r.map(|x| x / 55440.0));
+    let k = [
+        [1200.0, 600.0, 30.0, -1200.0, 600.0, -30.0],
+        [600.0, 384.0, 22.0, -600.0, 216.0, -8.0],
+        [30.0, 22.0, 6.0, -30.0, 8.0, 1.0],
+        [-1200.0, -600.0, -30.0, 1200.0, -600.0, 30.0],
+        [600.0, 216.0, 8.0, -600.0, 384.0, -22.0],
+        [-30.0, -8.0, 1.0, 30.0, -22.0, 6.0],
+    ]
+    .map(|r| r.map(|x| x / 70.0));
+    (m, k)
+}
+
+/// Sum of `N` equal overlapping element blocks of size `2 p` (`p`
+/// coordinates per node), scaled by `me` and `ke`.
+fn assemble<const S: usize>(
+    n: usize,
+    per_node: usize,
+    (m_e, k_e): ([[f64; S]; S], [[f64; S]; S]),
+    me: f64,
+    ke: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let d = per_node * (n + 1);
+    let (mut m, mut k) = (DMatrix::zeros(d, d), DMatrix::zeros(d, d));
+    for e in 0..n {
+        let o = per_node * e;
+        for a in 0..S {
+            for b in 0..S {
+                m[(o + a, o + b)] += me * m_e[a][b];
+                k[(o + a, o + b)] += ke * k_e[a][b];
+            }
+        }
+    }
+    (m, k)
+}
+
+/// A bending family: per-length mass `mu` (kg/m), stiffness `EI` (N m^2).
+/// Coordinates `3 i + k` = `(v_i, h v'_i, h^2 v''_i)`; `R` columns
+/// `(v_P, theta_P)`; clamped `{v_0, v'_0}`; child rows `v_N`, `v'_N`.
+fn bending_model(mat: &Material, mu: f64, ei: f64) -> FeModel {
+    let (n, h) = (mat.n, mat.h());
+    let (mass, stiffness) = assemble(n, 3, quintic_element(), mu * h, ei / h.powi(3));
+    let d = 3 * (n + 1);
+    let mut rigid = DMatrix::zeros(d, 2);
+    for i in 0..=n {
+        rigid[(3 * i, 0)] = 1.0;
+        rigid[(3 * i, 1)] = i as f64 * h;
+        rigid[(3 * i + 1, 1)] = h;
+    }
+    let mut port = DMatrix::zeros(2, d);
+    port[(0, 3 * n)] = 1.0;
+    port[(1, 3 * n + 1)] = 1.0 / h;
+    FeModel {
+        mass,
+        stiffness,
+        rigid,
+        clamped: vec![0, 1],
+        port,
+        unit: (0..d).map(|c| h.powi(-((c % 3) as i32))).collect(),
+    }
+}
+
+/// Torsion or traction: per-length inertia `mu` (kg m or kg/m), stiffness
+/// `kappa` (N m^2 or N); linear elements, one coordinate per node.
+fn linear_model(mat: &Material, mu: f64, kappa: f64) -> FeModel {
+    let (n, h) = (mat.n, mat.h());
+    let element = (
+        [[1.0 / 3.0, 1.0 / 6.0], [1.0 / 6.0, 1.0 / 3.0]],
+        [[1.0, -1.0], [-1.0, 1.0]],
+    );
+    let (mass, stiffness) = assemble(n, 1, element, mu * h, kappa / h);
+    let mut port = DMatrix::zeros(1, n + 1);
+    port[(0, n)] = 1.0;
+    FeModel {
+        mass,
+        stiffness,
+        rigid: DMatrix::from_element(n + 1, 1, 1.0),
+        clamped: vec![0],
+        port,
+        unit: vec![1.0; n + 1],
+    }
+}
+
+// ---------------------------------------------------------------- reduction
+
+/// Clamped-at-`P` modal data of one family (section 1.4), `k` directions.
+#[derive(Debug, Clone)]
+struct Reduced {
+    /// `omega_j`, rad/s, ascending.
+    omega: Vec<f64>,
+    /// `L = V^T Mt_fr` (`f x k`).
+    participation: DMatrix<f64>,
+    /// `Phi_C = G_C E V` (`k x f`).
+    shapes: DMatrix<f64>,
+}
+
+fn reduction_error(block: &str, family: &str, reason: String) -> crate::error::Error {
+    block_error(block, format!("{family}: {reason}"))
+}
+
+/// `max |a - b| / max |b|` (0 when both vanish).
+fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    let scale = b.amax();
+    let diff = (a - b).amax();
+    if diff == 0.0 {
+        0.0
+    } else {
+        diff / scale
+    }
+}
+
+/// Section 1: checks the free model against its rigid map (`K R = 0`, the
+/// port map against `tau_CP`, `tau` below, in the family's directions),
+/// clamps it on `c`, solves `Kt_ff v = lambda Mt_ff v` (Cholesky of
+/// `Mt_ff`, then a symmetric eigensolver), normalises each mode by mass and
+/// sign, and checks `Mt_rr` against the closed-form rigid mass `d_p`.
+fn reduce(
+    block: &str,
+    family: &str,
+    fe: &FeModel,
+    d_p: &DMatrix<f64>,
+    tau: &DMatrix<f64>,
+) -> Result<Reduced> {
+    let err = |reason: String| reduction_error(block, family, reason);
+    let d = fe.mass.nrows();
+    let kr = &fe.stiffness * &fe.rigid;
+    if kr.amax() > 1e-9 * fe.stiffness.amax() {
+        return Err(err(format!(
+            "the rigid map stores strain: max|K R| = {:e} for max|K| = {:e}",
+            kr.amax(),
+            fe.stiffness.amax()
+        )));
+    }
+    let clamped_rows = crate::linalg::select_rows(&fe.rigid, &fe.clamped);
+    if clamped_rows.clone().lu().try_inverse().is_none() {
+        return Err(err("the rigid map is singular on the clamped set".into()));
+    }
+    let gr = &fe.port * &fe.rigid;
+    if rel_diff(&gr, tau) > 1e-12 {
+        return Err(err(format!(
+            "the child port map gives G R = {gr} where tau_CP is {tau}"
+        )));
+    }
+    let free: Vec<usize> = (0..d).filter(|c| !fe.clamped.contains(c)).collect();
+    let f = free.len();
+    let m_rr = fe.rigid.transpose() * &fe.mass * &fe.rigid;
+    let m_fr = crate::linalg::select_rows(&(&fe.mass * &fe.rigid), &free);
+    let m_ff = crate::linalg::submatrix(&fe.mass, &free, &free);
+    let k_ff = crate::linalg::submatrix(&fe.stiffness, &free, &free);
+    if rel_diff(&m_rr, d_p) > 1e-12 {
+        return Err(err(format!(
+            "the model's rigid mass R^T M R = {m_rr} differs from the closed form {d_p}"
+        )));
+    }
+    let chol = nalgebra::Cholesky::new(m_ff.clone()).ok_or_else(|| {
+        err("the clamped model has massless coordinates (Mt_ff is not positive definite)".into())
+    })?;
+    // A = L^-1 K L^-T, symmetric; v = L^-T w.
+    let l = chol.l();
+    let x = l
+        .solve_lower_triangular(&k_ff)
+        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
+    let a = l
+        .solve_lower_triangular(&x.transpose())
+        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
+    let (lambda, w) = symmetric_eigen(&a, &format!("block `{block}`: {family} clamped modes"))?;
+    let lmax = lambda.last().copied().unwrap_or(0.0);
+    if lambda[0].is_nan() || lambda[0] <= 1e-12 * lmax {
+        return Err(err(format!(
+            "the clamped model is a mechanism (lowest eigenvalue {:e}, largest {lmax:e})",
+            lambda[0]
+        )));
+    }
+    let lt = l.transpose();
+    let mut v = lt
+        .solve_upper_triangular(&w)
+        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
+    for j in 0..f {
+        let mut col = v.column(j).into_owned();
+        let norm2 = (col.transpose() * &m_ff * &col)[(0, 0)];
+        col /= norm2.sqrt();
+        // The entry of largest physical magnitude, first on ties, is positive.
+        let mut best = 0;
+        for i in 1..f {
+            if (col[i] * fe.unit[free[i]]).abs() > (col[best] * fe.unit[free[best]]).abs() {
+                best = i;
+            }
+        }
+        if col[best] < 0.0 {
+            col = -col;
+        }
+        v.set_column(j, &col);
+    }
+    let g_e = crate::linalg::select_cols(&fe.port, &free);
+    Ok(Reduced {
+        omega: lambda.iter().map(|x| x.sqrt()).collect(),
+        participation: v.transpose() * m_fr,
+        shapes: g_e * v,
+    })
+}
+
+/// The cluster rule of section 1.5 within each family: the kept modes must
+/// not end between two equal frequencies (`omega_{n+1} - omega_n <= 1e-6
+/// omega_n`) of one family. `all` is the merged sorted list `(omega,
+/// family, index, ..)`, `families` each family's ascending frequencies.
+fn check_clusters<T>(
+    block: &str,
+    all: &[(f64, usize, usize, T, T)],
+    families: &[Vec<f64>],
+    kept: usize,
+) -> Result<()> {
+    for (fam, omegas) in families.iter().enumerate() {
+        let n = all[..kept].iter().filter(|m| m.1 == fam).count();
+        if n == 0 || n == omegas.len() {
+            continue;
+        }
+        let (lo, hi) = (omegas[n - 1], omegas[n]);
+        if hi - lo <= 1e-6 * lo {
+            let need = all
+                .iter()
+                .position(|m| m.1 == fam && m.2 == n)
+                .map_or(kept + 1, |p| p + 1);
+            return Err(block_error(
+                block,
+                format!(
+                    "modes = {kept} splits the equal frequencies {lo} and {hi} rad/s of {}: keep modes = {need}",
+                    FAMILIES[fam].name()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
