@@ -579,3 +579,164 @@ fn check_clusters<T>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reference(n: usize) -> BeamData {
+        let h: f64 = 0.01;
+        BeamData {
+            length: 1.0,
+            section: h * h,
+            density: 2700.0,
+            young: 70e9,
+            elasticity: Elasticity::Poisson(0.35),
+            iy: h.powi(4) / 12.0,
+            iz: h.powi(4) / 12.0,
+            torsion_constant: None,
+            damping: BeamDamping::Common(Value::Number(0.0)),
+            elements: n,
+            modes: None,
+        }
+    }
+
+    /// A family's model, its closed-form rigid mass and `tau_CP`, restricted
+    /// and signed as in [`beam_body_data`].
+    fn family_case(n: usize, family: Family) -> (FeModel, DMatrix<f64>, DMatrix<f64>) {
+        let mat = Material::new("b", &reference(n)).unwrap();
+        let rigid = rigid_data(&mat);
+        let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
+        let t = tau(&Vector3::new(-mat.l, 0.0, 0.0));
+        let dirs = family.directions();
+        let restrict = |m: &nalgebra::Matrix6<f64>| {
+            DMatrix::from_fn(dirs.len(), dirs.len(), |a, b| {
+                dirs[a].1 * dirs[b].1 * m[(dirs[a].0, dirs[b].0)]
+            })
+        };
+        (family.model(&mat), restrict(&d_p), restrict(&t))
+    }
+
+    /// `G(jw)` of one family, channels `[W_C; Xdd_P]` to `[Xdd_C; W_P]`:
+    /// `rigid + [Phi; -L^T] diag(-w^2 / (omega^2 - w^2)) [Phi^T, -L]` (modal)
+    /// and `rigid + [Phi_f; -Mt_rf] (-w^2) (Kt_ff - w^2 Mt_ff)^-1 [Phi_f^T, -Mt_fr]`
+    /// (physical coordinates, section 1.7), undamped.
+    fn family_responses(fe: &FeModel, red: &Reduced, w: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let k = fe.rigid.ncols();
+        let free: Vec<usize> = (0..fe.mass.nrows())
+            .filter(|c| !fe.clamped.contains(c))
+            .collect();
+        let stack = |top: &DMatrix<f64>, bottom: &DMatrix<f64>| {
+            let mut s = DMatrix::zeros(2 * k, top.ncols());
+            s.view_mut((0, 0), (k, top.ncols())).copy_from(top);
+            s.view_mut((k, 0), (k, top.ncols())).copy_from(bottom);
+            s
+        };
+        let h = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            red.omega.len(),
+            red.omega.iter().map(|o| -w * w / (o * o - w * w)),
+        ));
+        let left = stack(&red.shapes, &(-red.participation.transpose()));
+        let modal = &left * h * left.transpose();
+        let phi_f = crate::linalg::select_cols(&fe.port, &free);
+        let m_fr = crate::linalg::select_rows(&(&fe.mass * &fe.rigid), &free);
+        let m_ff = crate::linalg::submatrix(&fe.mass, &free, &free);
+        let k_ff = crate::linalg::submatrix(&fe.stiffness, &free, &free);
+        let z = (k_ff - &m_ff * (w * w)).lu().try_inverse().unwrap() * (-w * w);
+        let left = stack(&phi_f, &(-m_fr.transpose()));
+        (modal, &left * z * left.transpose())
+    }
+
+    #[test]
+    fn all_modes_equal_the_physical_coordinate_model() {
+        let mut worst = 0.0f64;
+        for family in FAMILIES {
+            let (fe, d_p, t) = family_case(2, family);
+            let red = reduce("b", family.name(), &fe, &d_p, &t).unwrap();
+            for w in [1.0, 40.0, 200.0, 700.0, 3000.0, 2.0e4] {
+                let (modal, physical) = family_responses(&fe, &red, w);
+                let err = (&modal - &physical).norm() / physical.norm();
+                worst = worst.max(err);
+            }
+        }
+        println!("modal vs physical coordinates, N = 2: {worst:e}");
+        assert!(worst < 1e-9, "{worst:e}");
+    }
+
+    #[test]
+    fn reduction_checks_refuse_inconsistent_models() {
+        let (fe, d_p, t) = family_case(1, Family::BendXy);
+        let msg = |fe: &FeModel, d_p: &DMatrix<f64>, t: &DMatrix<f64>| {
+            reduce("b", "bend_xy", fe, d_p, t).unwrap_err().to_string()
+        };
+        let mut wrong = d_p.clone();
+        wrong[(0, 1)] *= -1.0;
+        wrong[(1, 0)] *= -1.0;
+        assert!(msg(&fe, &wrong, &t).contains("differs from the closed form"));
+        let mut strained = fe.clone();
+        strained.stiffness[(0, 0)] += 1.0;
+        assert!(msg(&strained, &d_p, &t).contains("stores strain"));
+        let mut port = fe.clone();
+        port.port[(1, 4)] = 2.0;
+        assert!(msg(&port, &d_p, &t).contains("G R ="));
+        let mut massless = fe.clone();
+        for i in 0..6 {
+            massless.mass[(2, i)] = 0.0;
+            massless.mass[(i, 2)] = 0.0;
+        }
+        let err = msg(&massless, &d_p, &t);
+        assert!(err.contains("massless coordinates"), "{err}");
+        let mut loose = fe.clone();
+        loose.stiffness.fill(0.0);
+        assert!(msg(&loose, &d_p, &t)
+            .starts_with("block `b`: bend_xy: the clamped model is a mechanism"));
+        let mut unclamped = fe;
+        unclamped.clamped = vec![0, 2];
+        assert!(msg(&unclamped, &d_p, &t).contains("singular on the clamped set"));
+    }
+
+    #[test]
+    fn the_cut_may_not_split_a_cluster_of_one_family() {
+        let all = [
+            (1.0, 0, 0, (), ()),
+            (1.0 + 1e-7, 0, 1, (), ()),
+            (2.0, 1, 0, (), ()),
+            (3.0, 0, 2, (), ()),
+        ];
+        let families = [vec![1.0, 1.0 + 1e-7, 3.0], vec![2.0]];
+        let err = check_clusters("b", &all, &families, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("modes = 1 splits the equal frequencies 1 and 1.0000001 rad/s of bend_xy: keep modes = 2"),
+            "{err}"
+        );
+        for kept in 2..=4 {
+            assert!(check_clusters("b", &all, &families, kept).is_ok());
+        }
+        // Between families an equal pair may be split (I_y = I_z).
+        let mut b = reference(1);
+        b.modes = Some(1);
+        let d = beam_body_data("b", &b).unwrap();
+        assert_eq!(d.modes.len(), 1);
+        // bend_xy first on a tie: its mode moves y and rz only.
+        let l: Vec<f64> = d.modes[0]
+            .participation
+            .iter()
+            .map(|v| v.nominal().unwrap())
+            .collect();
+        assert!(l[1] > 0.0 || l[1] < 0.0);
+        assert!(l[5] != 0.0 && l[0] == 0.0 && l[2] == 0.0 && l[3] == 0.0 && l[4] == 0.0);
+    }
+
+    #[test]
+    fn largest_physical_entry_of_each_mode_is_positive() {
+        let (fe, d_p, t) = family_case(2, Family::BendXz);
+        let red = reduce("b", "bend_xz", &fe, &d_p, &t).unwrap();
+        // Phi_C = G E V: the tip of the first mode (its largest deflection) is positive.
+        assert!(red.shapes[(0, 0)] > 0.0);
+        let mat = Material::new("b", &reference(8)).unwrap();
+        assert_eq!(mat.n, 8);
+        assert!((mat.g - 70e9 / 2.7).abs() < 1e-3);
+    }
+}
