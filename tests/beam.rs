@@ -439,9 +439,12 @@ fn residual_mass_is_positive_semi_definite() {
 
 // ------------------------------------------------------------ errors
 
+/// A change of the reference data.
+type Edit = Box<dyn Fn(&mut BeamData)>;
+
 #[test]
 fn bad_data_are_refused_with_the_key() {
-    let cases: Vec<(Box<dyn Fn(&mut BeamData)>, &str)> = vec![
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(|b| b.length = -1.0), "length = -1"),
         (Box::new(|b| b.young = f64::NAN), "young = NaN"),
         (

@@ -108,7 +108,7 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
     let rigid = rigid_data(&mat);
     let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
     let t_cp = tau(&Vector3::new(-mat.l, 0.0, 0.0));
-    let mut all: Vec<(f64, usize, usize, [f64; 6], [f64; 6])> = Vec::new();
+    let mut all: Vec<FamilyMode> = Vec::new();
     let mut families = Vec::new();
     for family in FAMILIES {
         let fe = family.model(&mat);
@@ -126,12 +126,18 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
                 l[k] = sign * red.participation[(j, r)];
                 phi[k] = sign * red.shapes[(r, j)];
             }
-            all.push((red.omega[j], family as usize, j, l, phi));
+            all.push(FamilyMode {
+                omega: red.omega[j],
+                family: family as usize,
+                index: j,
+                participation: l,
+                shape: phi,
+            });
         }
         families.push(red.omega);
     }
     // Stable: equal frequencies stay in family order, then index order.
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    all.sort_by(|a, b| a.omega.total_cmp(&b.omega));
     check_clusters(block, &all, &families, kept)?;
     let per_mode = match &data.damping {
         BeamDamping::Common(xi) => {
@@ -154,11 +160,11 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
     let modes = all[..kept]
         .iter()
         .enumerate()
-        .map(|(j, (omega, _, _, l, phi))| Mode {
-            omega: Value::Number(*omega),
+        .map(|(j, m)| Mode {
+            omega: Value::Number(m.omega),
             damping: per_mode.map(|list| list[j].clone()),
-            participation: l.map(Value::Number),
-            shapes: vec![phi.map(Value::Number)],
+            participation: m.participation.map(Value::Number),
+            shapes: vec![m.shape.map(Value::Number)],
         })
         .collect();
     let j = rigid.inertia;
@@ -547,18 +553,33 @@ fn reduce(
     })
 }
 
+/// One clamped mode of one family, embedded in six components.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FamilyMode {
+    /// rad/s.
+    omega: f64,
+    /// Position of the family in [`FAMILIES`].
+    family: usize,
+    /// Index within the family (ascending frequency).
+    index: usize,
+    /// Row of `L` (kg^(1/2), kg^(1/2) m).
+    participation: [f64; 6],
+    /// Column of `Phi_C` (kg^(-1/2), kg^(-1/2) m^(-1)).
+    shape: [f64; 6],
+}
+
 /// The cluster rule of section 1.5 within each family: the kept modes must
 /// not end between two equal frequencies (`omega_{n+1} - omega_n <= 1e-6
-/// omega_n`) of one family. `all` is the merged sorted list `(omega,
-/// family, index, ..)`, `families` each family's ascending frequencies.
-fn check_clusters<T>(
+/// omega_n`) of one family. `all` is the merged sorted list, `families`
+/// each family's ascending frequencies.
+fn check_clusters(
     block: &str,
-    all: &[(f64, usize, usize, T, T)],
+    all: &[FamilyMode],
     families: &[Vec<f64>],
     kept: usize,
 ) -> Result<()> {
     for (fam, omegas) in families.iter().enumerate() {
-        let n = all[..kept].iter().filter(|m| m.1 == fam).count();
+        let n = all[..kept].iter().filter(|m| m.family == fam).count();
         if n == 0 || n == omegas.len() {
             continue;
         }
@@ -566,7 +587,7 @@ fn check_clusters<T>(
         if hi - lo <= 1e-6 * lo {
             let need = all
                 .iter()
-                .position(|m| m.1 == fam && m.2 == n)
+                .position(|m| m.family == fam && m.index == n)
                 .map_or(kept + 1, |p| p + 1);
             return Err(block_error(
                 block,
@@ -697,11 +718,18 @@ mod tests {
 
     #[test]
     fn the_cut_may_not_split_a_cluster_of_one_family() {
+        let mode = |omega, family, index| FamilyMode {
+            omega,
+            family,
+            index,
+            participation: [0.0; 6],
+            shape: [0.0; 6],
+        };
         let all = [
-            (1.0, 0, 0, (), ()),
-            (1.0 + 1e-7, 0, 1, (), ()),
-            (2.0, 1, 0, (), ()),
-            (3.0, 0, 2, (), ()),
+            mode(1.0, 0, 0),
+            mode(1.0 + 1e-7, 0, 1),
+            mode(2.0, 1, 0),
+            mode(3.0, 0, 2),
         ];
         let families = [vec![1.0, 1.0 + 1e-7, 3.0], vec![2.0]];
         let err = check_clusters("b", &all, &families, 1)
@@ -725,7 +753,7 @@ mod tests {
             .iter()
             .map(|v| v.nominal().unwrap())
             .collect();
-        assert!(l[1] > 0.0 || l[1] < 0.0);
+        assert!(l[1] != 0.0);
         assert!(l[5] != 0.0 && l[0] == 0.0 && l[2] == 0.0 && l[3] == 0.0 && l[4] == 0.0);
     }
 
