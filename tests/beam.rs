@@ -461,6 +461,10 @@ fn bad_data_are_refused_with_the_key() {
             "torsion_constant = -1",
         ),
         (Box::new(|b| b.elements = 0), "elements = 0"),
+        (
+            Box::new(|b| b.elements = 201),
+            "elements = 201: must lie in 1..=200",
+        ),
         (Box::new(|b| b.modes = Some(0)), "modes = 0"),
         (Box::new(|b| b.modes = Some(11)), "1 to 10 modes"),
         (

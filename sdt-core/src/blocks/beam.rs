@@ -106,19 +106,12 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
         ));
     }
     let rigid = rigid_data(&mat);
-    let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
-    let t_cp = tau(&Vector3::new(-mat.l, 0.0, 0.0));
     let mut all: Vec<FamilyMode> = Vec::new();
     let mut families = Vec::new();
     for family in FAMILIES {
-        let fe = family.model(&mat);
         let dirs = family.directions();
-        let restrict = |m: &nalgebra::Matrix6<f64>| {
-            DMatrix::from_fn(dirs.len(), dirs.len(), |a, b| {
-                dirs[a].1 * dirs[b].1 * m[(dirs[a].0, dirs[b].0)]
-            })
-        };
-        let red = reduce(block, family.name(), &fe, &restrict(&d_p), &restrict(&t_cp))?;
+        let (d_p, t_cp) = family.rigid_blocks(&mat);
+        let red = reduce(block, family.name(), &family.model(&mat), &d_p, &t_cp)?;
         for j in 0..red.omega.len() {
             let mut l = [0.0; 6];
             let mut phi = [0.0; 6];
@@ -309,6 +302,22 @@ impl Family {
             Family::Torsion => &[(3, 1.0)],
             Family::Traction => &[(0, 1.0)],
         }
+    }
+
+    /// The family's blocks of the closed-form rigid mass `D_P` and of
+    /// `tau_CP` (`k x k`, signed as [`Family::directions`]): what the model's
+    /// `R^T M R` and `G_C R` must equal.
+    fn rigid_blocks(self, mat: &Material) -> (DMatrix<f64>, DMatrix<f64>) {
+        let rigid = rigid_data(mat);
+        let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
+        let t_cp = tau(&Vector3::new(-mat.l, 0.0, 0.0));
+        let dirs = self.directions();
+        let restrict = |m: &nalgebra::Matrix6<f64>| {
+            DMatrix::from_fn(dirs.len(), dirs.len(), |a, b| {
+                dirs[a].1 * dirs[b].1 * m[(dirs[a].0, dirs[b].0)]
+            })
+        };
+        (restrict(&d_p), restrict(&t_cp))
     }
 
     fn model(self, mat: &Material) -> FeModel {
@@ -622,20 +631,11 @@ mod tests {
         }
     }
 
-    /// A family's model, its closed-form rigid mass and `tau_CP`, restricted
-    /// and signed as in [`beam_body_data`].
+    /// A family's model, its closed-form rigid mass and `tau_CP`.
     fn family_case(n: usize, family: Family) -> (FeModel, DMatrix<f64>, DMatrix<f64>) {
         let mat = Material::new("b", &reference(n)).unwrap();
-        let rigid = rigid_data(&mat);
-        let d_p = rigid_model(rigid.mass, &rigid.inertia, &(-rigid.com));
-        let t = tau(&Vector3::new(-mat.l, 0.0, 0.0));
-        let dirs = family.directions();
-        let restrict = |m: &nalgebra::Matrix6<f64>| {
-            DMatrix::from_fn(dirs.len(), dirs.len(), |a, b| {
-                dirs[a].1 * dirs[b].1 * m[(dirs[a].0, dirs[b].0)]
-            })
-        };
-        (family.model(&mat), restrict(&d_p), restrict(&t))
+        let (d_p, t) = family.rigid_blocks(&mat);
+        (family.model(&mat), d_p, t)
     }
 
     /// `G(jw)` of one family, channels `[W_C; Xdd_P]` to `[Xdd_C; W_P]`:
