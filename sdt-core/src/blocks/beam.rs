@@ -24,8 +24,13 @@ use crate::kinematics::{rigid_model, tau};
 use crate::lft::Value;
 use crate::linalg::symmetric_eigen;
 
-/// Largest number of elements accepted: the reduction is dense, `O((3N)^3)`.
-pub const MAX_ELEMENTS: usize = 200;
+/// Largest number of elements accepted. The clamped bending spectrum spans
+/// `lambda_max / lambda_1 ~ 1.6e-1 N^4` whatever the material and section
+/// (2.5e16 / 2.7e3 at `N = 200`): past about `N = 100` it exceeds the
+/// `1e12` beyond which section 1.3 calls the model a mechanism. The
+/// reduction is dense, `O((3N)^3)`. Quintic elements reach `3e-7` on the
+/// first four frequencies at `N = 8` already.
+pub const MAX_ELEMENTS: usize = 100;
 
 /// The shear modulus, given directly or through Poisson's ratio.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,7 +223,7 @@ impl Material {
         if d.elements == 0 || d.elements > MAX_ELEMENTS {
             return Err(block_error(
                 block,
-                format!("elements = {}: must lie in 1..={MAX_ELEMENTS}", d.elements),
+                format!("elements = {}: must lie in 1..={MAX_ELEMENTS} (finer meshes span more than 1e12 in stiffness)", d.elements),
             ));
         }
         let (iy, iz) = (positive("iy", d.iy)?, positive("iz", d.iz)?);
