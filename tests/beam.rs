@@ -462,8 +462,8 @@ fn bad_data_are_refused_with_the_key() {
         ),
         (Box::new(|b| b.elements = 0), "elements = 0"),
         (
-            Box::new(|b| b.elements = 201),
-            "elements = 201: must lie in 1..=200",
+            Box::new(|b| b.elements = 101),
+            "elements = 101: must lie in 1..=100",
         ),
         (Box::new(|b| b.modes = Some(0)), "modes = 0"),
         (Box::new(|b| b.modes = Some(11)), "1 to 10 modes"),
