@@ -475,6 +475,14 @@ fn bad_data_are_refused_with_the_key() {
             Box::new(|b| b.damping = BeamDamping::PerMode(vec![Value::Number(0.1); 3])),
             "damping has 3 ratios for 10 kept modes",
         ),
+        (
+            Box::new(|b| {
+                let mut xi = vec![Value::Number(0.01); 10];
+                xi[6] = Value::Number(-0.5);
+                b.damping = BeamDamping::PerMode(xi);
+            }),
+            "damping[7] must lie in [0, 1)",
+        ),
     ];
     for (edit, want) in cases {
         let mut b = reference(1.0, 1, 0.01);

@@ -152,6 +152,9 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
                     ),
                 ));
             }
+            for (j, xi) in list.iter().enumerate() {
+                check_damping_ratio(block, &format!("damping[{}]", j + 1), xi)?;
+            }
             Some(list)
         }
     };
