@@ -246,6 +246,34 @@ fn one_port_poles_are_the_damped_modes() {
 }
 
 #[test]
+fn stiff_modes_are_built_exactly() {
+    // The test body with its modes moved up to 1e3 .. 1e4 rad/s (a beam's
+    // traction mode, a NASTRAN run's top modes): the integrator loop of the
+    // block is unit block-triangular whatever the frequencies, so the block
+    // is built, with the static gain of the rigid body and the damped poles.
+    // (Closing it as a general loop judged it by a condition number of
+    // about omega^4, 6e15 at 8819 rad/s, and refused it.)
+    let omegas = [1.0e3, 4.139e3, 8.819e3];
+    let mut data = one_port_data();
+    for (m, w) in data.modes.iter_mut().zip(omegas) {
+        m.omega = Value::Number(w);
+    }
+    let sys = flexible_body("rod", &data).unwrap().nominal().unwrap();
+    let g0 = sys.dcgain().unwrap().matrix().unwrap();
+    let d_p = dense6(&rigid_model(MASS, &inertia(), &gp()));
+    let err = rel(&g0, &(-&d_p));
+    assert!(err < 1e-10, "static gain error {err:e}");
+    let xi = [XI, XI_MODE_2, XI];
+    let mut poles = sys.poles().unwrap();
+    poles.retain(|p| p.im > 0.0);
+    poles.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    for ((p, w), z) in poles.iter().zip(omegas).zip(xi) {
+        let want = Complex64::new(-z * w, w * (1.0 - z * z).sqrt());
+        assert!((p - want).norm() < 1e-10 * w, "{p} vs {want}");
+    }
+}
+
+#[test]
 fn residual_mass_that_is_not_psd_is_refused_with_its_smallest_eigenvalue() {
     // D_P = I6 (unit mass and inertia at P = G); l = [2, 0, ...]: the
     // residual mass is diag(1 - 4, 1, 1, 1, 1, 1), smallest eigenvalue -3.

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 
 use super::param::Parameter;
 use crate::error::{Error, Result};
-use crate::linalg::{checked_inverse, svd};
+use crate::linalg::{checked_inverse, submatrix, svd};
 use crate::linsys::interconnect::{self, Split};
 use crate::linsys::state_space::{default_names, find_channel};
 use crate::linsys::{FeedbackSign, StateSpace};
@@ -135,15 +135,37 @@ impl Lft {
         if nx == 0 {
             return Ok(abcd.clone());
         }
-        let integrators: Lft = StateSpace::new(
-            DMatrix::zeros(nx, nx),
-            DMatrix::identity(nx, nx),
-            DMatrix::identity(nx, nx),
-            DMatrix::zeros(nx, nx),
-        )?
-        .into();
-        let sys = interconnect::star(integrators.split(), abcd.split(), nx, nx)?;
-        integrators.combined(abcd, sys, abcd.nu - nx, abcd.ny - nx, false)
+        // Closing `nx` integrators (D = 0) from `xd` to `x` is the loop
+        // [[I, 0], [-D_xd,x, I]]: unit block-triangular, its inverse exact.
+        // So the closed model is a partition of the static matrix, read off
+        // without an inversion (a general loop closure would judge the
+        // loop by its condition number, about ||A||^2: 1e16 for a mode at
+        // 1e4 rad/s, and refuse a model that has no loop problem at all).
+        let m = abcd.sys.d();
+        let (rows, cols) = (m.nrows(), m.ncols());
+        let (x, rest_in): (Vec<usize>, Vec<usize>) = ((0..nx).collect(), (nx..cols).collect());
+        let rest_out: Vec<usize> = (nx..rows).collect();
+        let sys = StateSpace::from_parts(
+            submatrix(m, &x, &x),
+            submatrix(m, &x, &rest_in),
+            submatrix(m, &rest_out, &x),
+            submatrix(m, &rest_out, &rest_in),
+            rest_in
+                .iter()
+                .map(|&i| abcd.sys.inputs[i].clone())
+                .collect(),
+            rest_out
+                .iter()
+                .map(|&i| abcd.sys.outputs[i].clone())
+                .collect(),
+        );
+        Lft {
+            sys,
+            nu: abcd.nu - nx,
+            ny: abcd.ny - nx,
+            blocks: abcd.blocks.clone(),
+        }
+        .regrouped()
     }
 
     /// Number of states.
