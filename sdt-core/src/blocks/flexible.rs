@@ -270,34 +270,48 @@ fn check_mode(block: &str, data: &FlexibleBodyData, j: usize, mode: &Mode) -> Re
 /// zero, for participation factors printed to 6 or 7 digits.
 pub const RESIDUAL_TOL: f64 = 1e-6;
 
-/// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
-/// lags behind, cannot be negative.
-fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
-    let d_p = nominal_rigid_model(data)?;
-    let residual = residual_mass(data)?;
-    let eig = |m: &Matrix6<f64>, what: &str| {
+/// The smallest eigenvalue of the residual mass `D_P - L^T L` when it lies
+/// more than [`RESIDUAL_TOL`] of the largest eigenvalue of `D_P` below zero
+/// (`None` when the residual is admissible); `what` names the body in a
+/// kernel error. The one test of the block and of the box check.
+pub fn residual_mass_deficit(
+    d_p: &Matrix6<f64>,
+    residual: &Matrix6<f64>,
+    what: &str,
+) -> Result<Option<f64>> {
+    let eig = |m: &Matrix6<f64>, of: &str| {
         symmetric_eigenvalues(
             &DMatrix::from_column_slice(6, 6, m.as_slice()),
-            &format!("block `{block}`: {what}"),
+            &format!("{what}: {of}"),
         )
     };
-    let scale = eig(&d_p, "rigid mass D_P")?
+    let scale = eig(d_p, "rigid mass D_P")?
         .iter()
         .fold(0.0f64, |s, x| s.max(x.abs()));
     let smallest = eig(
         &(0.5 * (residual + residual.transpose())),
         "residual mass D_P - L^T L",
-    )?[0];
-    if smallest >= -RESIDUAL_TOL * scale {
-        return Ok(());
+    )?
+    .iter()
+    .fold(f64::INFINITY, |s, x| s.min(*x));
+    Ok((smallest < -RESIDUAL_TOL * scale).then_some(smallest))
+}
+
+/// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
+/// lags behind, cannot be negative.
+fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
+    let d_p = nominal_rigid_model(data)?;
+    let residual = residual_mass(data)?;
+    match residual_mass_deficit(&d_p, &residual, &format!("block `{block}`"))? {
+        None => Ok(()),
+        Some(smallest) => Err(block_error(
+            block,
+            format!(
+                "residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units)",
+                short(smallest)
+            ),
+        )),
     }
-    Err(block_error(
-        block,
-        format!(
-            "residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units)",
-            short(smallest)
-        ),
-    ))
 }
 
 /// A number with at most 6 decimals and no trailing zeros (scientific when tiny).

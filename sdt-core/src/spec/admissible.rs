@@ -18,7 +18,7 @@ use rand::{rngs::StdRng, Rng, SeedableRng};
 use super::scope::{Point, Scope};
 use super::validate::Findings;
 use super::{BodyKind, BodySpec, ModelSpec, ModesSpec, ValueSpec};
-use crate::blocks::flexible::RESIDUAL_TOL;
+use crate::blocks::flexible::residual_mass_deficit;
 use crate::error::Result;
 use crate::kinematics::rigid_model;
 use crate::lft::Parameter;
@@ -478,16 +478,12 @@ impl<'a> Data<'a> {
             ltl += l.transpose() * l;
         }
         let residual = d_p - ltl;
-        let (Some(scale), Some(smallest)) = (
-            symmetric_eigenvalues(&d_p).map(|e| e.iter().fold(0.0f64, |s, x| s.max(x.abs()))),
-            symmetric_eigenvalues(&(0.5 * (residual + residual.transpose())))
-                .map(|e| e.iter().fold(f64::INFINITY, |s, x| s.min(*x))),
-        ) else {
+        let Ok(deficit) = residual_mass_deficit(&d_p, &residual, "the residual mass check") else {
             return Ok(Some(
                 "the residual mass D_P - L^T L has no eigenvalues (not finite?)".into(),
             ));
         };
-        Ok((smallest < -RESIDUAL_TOL * scale).then(|| {
+        Ok(deficit.map(|smallest| {
             format!(
                 "the residual mass D_P - L^T L is not positive semi-definite: smallest eigenvalue {} (kg, kg m, kg m^2 units; the modes carry more mass than the body)",
                 short(smallest)
@@ -518,14 +514,6 @@ fn matrix3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Matrix3<f64>>>
         m[(i / 3, i % 3)] = scope.value_at(e, k, at)?;
     }
     Ok(Some(m))
-}
-
-/// Eigenvalues of a symmetric 6x6 matrix (the bounded kernel of
-/// [`crate::linalg`]); `None` if it has non-finite entries or the
-/// iteration fails.
-fn symmetric_eigenvalues(m: &Matrix6<f64>) -> Option<Vec<f64>> {
-    let m = nalgebra::DMatrix::from_column_slice(6, 6, m.as_slice());
-    crate::linalg::symmetric_eigenvalues(&m, "residual mass").ok()
 }
 
 /// The principal moments, ascending, of a symmetric inertia (kg m^2).
