@@ -90,7 +90,10 @@ impl Panel {
             mass: number(b.mass.as_ref().unwrap()),
             inertia: Matrix3::from_fn(|r, k| number(&j[r][k])),
             com: Vector3::new(number(&c[0]), number(&c[1]), number(&c[2])),
-            damping: number(b.damping.as_ref().unwrap()),
+            damping: match b.damping.as_ref().unwrap() {
+                sdt::spec::ValuesSpec::One(v) => number(v),
+                other => panic!("one damping ratio expected, got {other:?}"),
+            },
             omega: modes.iter().map(|m| number(&m.omega)).collect(),
             l: DMatrix::from_fn(modes.len(), 6, |r, k| number(&modes[r].participation[k])),
         }

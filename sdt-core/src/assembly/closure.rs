@@ -35,6 +35,8 @@ const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 pub(crate) struct Frames {
     rotation: IndexMap<String, Lft>,
     links: IndexMap<String, Link>, // every body but the base
+    /// The closure points, `body.point` -> position (m, body frame).
+    closure_points: IndexMap<String, Vector3<f64>>,
 }
 
 /// How a body hangs from its parent: `x_body = x_parent + R_parent p_parent
@@ -49,30 +51,29 @@ struct Link {
     turn: Option<(UnitAxis, Angle)>,
 }
 
-fn point(spec: &ModelSpec, scope: &Scope, body: &str, p: &str) -> Result<Vector3<f64>> {
-    let v = spec.bodies[body].points.get(p).ok_or_else(|| {
-        scope.error(
-            &format!("bodies.{body}.points"),
-            format!("point `{p}` needs coordinates"),
-        )
-    })?;
-    let x = scope
-        .numbers(v, 3, &format!("bodies.{body}.points.{p}"))
-        .map_err(|_| {
-            scope.error(
-                &format!("bodies.{body}.points.{p}"),
-                "a closure point must have constant coordinates",
-            )
-        })?;
-    Ok(Vector3::new(x[0], x[1], x[2]))
-}
+/// The position of a point (m, body frame) by body and point name.
+pub(crate) type PointLookup<'a> = dyn Fn(&str, &str) -> Result<Vector3<f64>> + 'a;
 
 impl Frames {
-    pub fn new(spec: &ModelSpec, scope: &Scope, order: &[String]) -> Result<Frames> {
+    /// The frames of the bodies in `order` (parents first), with the
+    /// point positions of `point`.
+    pub fn new(
+        spec: &ModelSpec,
+        scope: &Scope,
+        order: &[String],
+        point: &PointLookup,
+    ) -> Result<Frames> {
         let mut f = Frames {
             rotation: IndexMap::new(),
             links: IndexMap::new(),
+            closure_points: IndexMap::new(),
         };
+        for (k, c) in spec.closures.iter().enumerate() {
+            for (side, bp) in [("a", &c.a), ("b", &c.b)] {
+                let (b, p) = scope.body_point(bp, &format!("closures[{k}].{side}"))?;
+                f.closure_points.insert(bp.clone(), point(b, p)?);
+            }
+        }
         let base = &order[0];
         f.rotation
             .insert(base.clone(), Lft::constant(DMatrix::identity(3, 3))?);
@@ -120,8 +121,8 @@ impl Frames {
                 Link {
                     parent: pb.to_string(),
                     joint: jname.clone(),
-                    parent_point: point(spec, scope, pb, pp)?,
-                    child_point: point(spec, scope, body, cp)?,
+                    parent_point: point(pb, pp)?,
+                    child_point: point(body, cp)?,
                     orientation: r0,
                     turn,
                 },
@@ -306,8 +307,11 @@ fn matrix6(scope: &Scope, m: &Option<Matrix6Spec>, key: &str) -> Result<Mat6> {
     match m {
         None => {}
         Some(Matrix6Spec::Diagonal(d)) => {
-            for (i, v) in scope.values(d, 6, key)?.into_iter().enumerate() {
-                out[i][i] = v;
+            if d.len() != 6 {
+                return Err(scope.error(key, format!("expected 6 values, got {}", d.len())));
+            }
+            for (i, v) in d.iter().enumerate() {
+                out[i][i] = super::lower::spec_value(scope, v, &format!("{key}[{i}]"))?;
             }
         }
         Some(Matrix6Spec::Full(rows)) => {
@@ -315,12 +319,12 @@ fn matrix6(scope: &Scope, m: &Option<Matrix6Spec>, key: &str) -> Result<Mat6> {
                 return Err(scope.error(key, format!("expected 6 rows, got {}", rows.len())));
             }
             for (i, row) in rows.iter().enumerate() {
-                for (j, v) in scope
-                    .values(row, 6, &format!("{key}[{i}]"))?
-                    .into_iter()
-                    .enumerate()
-                {
-                    out[i][j] = v;
+                let rk = format!("{key}[{i}]");
+                if row.len() != 6 {
+                    return Err(scope.error(&rk, format!("expected 6 values, got {}", row.len())));
+                }
+                for (j, v) in row.iter().enumerate() {
+                    out[i][j] = super::lower::spec_value(scope, v, &format!("{rk}[{j}]"))?;
                 }
             }
         }
@@ -332,22 +336,28 @@ fn matrix6(scope: &Scope, m: &Option<Matrix6Spec>, key: &str) -> Result<Mat6> {
 pub(crate) fn apply(
     model: &Lft,
     frames: &Frames,
-    spec: &ModelSpec,
     scope: &Scope,
     index: usize,
     c: &ClosureSpec,
 ) -> Result<Lft> {
     let key = format!("closures[{index}]");
-    let (ba, pa) = scope.body_point(&c.a, &format!("{key}.a"))?;
-    let (bb, pb) = scope.body_point(&c.b, &format!("{key}.b"))?;
+    let (ba, _) = scope.body_point(&c.a, &format!("{key}.a"))?;
+    let (bb, _) = scope.body_point(&c.b, &format!("{key}.b"))?;
     let joints = frames.loop_joints(ba, bb);
+    let position = |bp: &String| {
+        frames
+            .closure_points
+            .get(bp)
+            .copied()
+            .ok_or_else(|| scope.error(&key, format!("internal: no position for `{bp}`")))
+    };
     check_closure_points(
         frames,
         scope,
         &key,
         c,
-        (ba, &point(spec, scope, ba, pa)?),
-        (bb, &point(spec, scope, bb, pb)?),
+        (ba, &position(&c.a)?),
+        (bb, &position(&c.b)?),
         &joints,
     )?;
     // R6 = diag(R_a^T R_b): b's frame to a's.

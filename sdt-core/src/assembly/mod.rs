@@ -6,6 +6,8 @@
 //! angles, and the Delta structure reduced.
 
 mod closure;
+mod lower;
+mod superelement;
 mod tree;
 
 use std::path::Path;
@@ -13,12 +15,14 @@ use std::path::Path;
 use indexmap::IndexMap;
 use nalgebra::DMatrix;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lft::{Lft, Parameter};
 use crate::linsys::StateSpace;
+use crate::spec::kinds::Body;
 use crate::spec::scope::Scope;
 use crate::spec::validate;
 use crate::spec::{BodyKind, ModelSpec};
+use superelement::Superelement;
 use tree::Tree;
 
 /// An assembled model.
@@ -28,8 +32,9 @@ pub struct Model {
     pub name: String,
     /// The parameterised model: inputs and outputs as listed in the description.
     pub lft: Lft,
-    /// Every declared parameter, in order (a parameter the model turns out
-    /// not to depend on has no block in `lft`).
+    /// Every declared parameter, in order, then the frequency parameters
+    /// of the superelements (a parameter the model turns out not to depend
+    /// on has no block in `lft`).
     pub parameters: Vec<Parameter>,
     /// Non-fatal remarks (e.g. an axis normalised).
     pub warnings: Vec<String>,
@@ -89,7 +94,6 @@ const DOFS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 /// Validates and assembles a description; `file` names it in errors and
 /// `dir` is where its relative paths (NASTRAN files) start.
 pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
-    let _ = dir;
     let (scope, topology) = validate::validate(spec, file)?;
     if spec.inputs.is_empty() || spec.outputs.is_empty() {
         return Err(scope.error(
@@ -102,9 +106,9 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
         ));
     }
     let base = &spec.base;
-    let base_key = format!("bodies.{}.kind", base.body);
-    let base_kind = *scope.required(&spec.bodies[&base.body].kind, &base_key)?;
-    let rigid_free_base = base.free && base_kind == BodyKind::Rigid;
+    let base_kind = topology.bodies.get(&base.body).map(Body::kind);
+    let rigid_free_base = base.free && base_kind == Some(BodyKind::Rigid);
+    let superelements = superelements(spec, &scope, &topology, dir)?;
 
     // Points that carry external channels, per body (the base point of a
     // rigid free base always: it is where the inverse model is taken).
@@ -156,6 +160,8 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
     let mut tree = Tree {
         spec,
         scope: &scope,
+        bodies: &topology.bodies,
+        superelements: &superelements,
         ext_points,
         wrench_joints,
         slosh_outputs,
@@ -210,19 +216,57 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
     warnings.append(&mut tree.warnings);
     let mut root = root;
     if !spec.closures.is_empty() {
-        let frames = closure::Frames::new(spec, &scope, &topology.order)?;
+        let frames = closure::Frames::new(spec, &scope, &topology.order, &|body, point| {
+            tree.point_nominal(body, point)
+        })?;
         for (i, c) in spec.closures.iter().enumerate() {
-            root = closure::apply(&root, &frames, spec, &scope, i, c)?.qualified_states(&c.name);
+            root = closure::apply(&root, &frames, &scope, i, c)?.qualified_states(&c.name);
         }
     }
     let lft = select_channels(spec, &scope, &root)?.reduce(None)?.model;
-    let parameters = scope.parameters().cloned().collect();
+    // The declared parameters, then the frequency parameters of the
+    // superelements in body order and by mode (SUPERELEMENTS.md section 5).
+    let parameters = scope
+        .parameters()
+        .cloned()
+        .chain(superelements.values().flat_map(|s| s.parameters.clone()))
+        .collect();
     Ok(Model {
         name: spec.name.clone(),
         lft,
         parameters,
         warnings,
     })
+}
+
+/// The data of every superelement body, clamped at its parent point (its
+/// joint's child point, or the base point).
+fn superelements(
+    spec: &ModelSpec,
+    scope: &Scope,
+    topology: &validate::Topology,
+    dir: &Path,
+) -> Result<IndexMap<String, Superelement>> {
+    let mut out = IndexMap::new();
+    let mut errors = Vec::new();
+    for (name, body) in &topology.bodies {
+        let parent = match topology.joint_of.get(name) {
+            Some(j) => validate::split_point(&spec.joints[j].child).map(|(_, p)| p),
+            None => Some(spec.base.point.as_str()),
+        };
+        let Some(parent) = parent else { continue };
+        match superelement::compute(scope, name, body, parent, dir) {
+            Ok(Some(s)) => {
+                out.insert(name.clone(), s);
+            }
+            Ok(None) => {}
+            Err(e) => errors.push(e),
+        }
+    }
+    match Error::collect(errors) {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
 }
 
 /// Picks the description's inputs and outputs from the tree's channels, in

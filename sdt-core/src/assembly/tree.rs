@@ -15,6 +15,8 @@
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+use super::lower;
+use super::superelement::Superelement;
 use crate::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
 use crate::blocks::joint::{
     revolute_joint_configured, with_mechanism, MechanismData, RevoluteData,
@@ -24,17 +26,22 @@ use crate::blocks::rigid::{massless_body, rigid_body, RigidBodyData};
 use crate::blocks::rotation::diag6;
 use crate::blocks::slosh::{slosh, SloshData};
 use crate::blocks::wheel::{wheel, WheelData};
-use crate::blocks::{accel_names, wrench_names, Angle, Mat3, UnitAxis, Vec3};
+use crate::blocks::{accel_names, wrench_names, Angle, UnitAxis, Vec3};
 use crate::error::Result;
 use crate::lft::{Lft, Value};
+use crate::spec::kinds::{Body, Points};
 use crate::spec::scope::Scope;
 use crate::spec::validate::{rotation_matrix, split_point};
-use crate::spec::{BodyKind, BodySpec, JointKind, ModelSpec, ModesSpec};
+use crate::spec::{JointKind, ModelSpec};
 
 /// What the assembly needs while it walks the tree.
 pub(crate) struct Tree<'a> {
     pub spec: &'a ModelSpec,
     pub scope: &'a Scope,
+    /// The typed bodies (validated).
+    pub bodies: &'a IndexMap<String, Body>,
+    /// The modal data of the superelement bodies (beam, plate, NASTRAN).
+    pub superelements: &'a IndexMap<String, Superelement>,
     /// Points of each body that carry external channels.
     pub ext_points: IndexMap<String, Vec<String>>,
     /// Joints whose wrench is an output.
@@ -44,58 +51,47 @@ pub(crate) struct Tree<'a> {
     pub warnings: Vec<String>,
 }
 
-fn vec3(values: Vec<Value>) -> Vec3 {
-    let mut it = values.into_iter();
-    [
-        it.next().unwrap_or(Value::Number(0.0)),
-        it.next().unwrap_or(Value::Number(0.0)),
-        it.next().unwrap_or(Value::Number(0.0)),
-    ]
+/// The block value of point `point` of a body with named points.
+fn named_point(scope: &Scope, points: &Points, body: &str, point: &str) -> Result<Vec3> {
+    let q = points.get(point).ok_or_else(|| {
+        scope.error(
+            &format!("bodies.{body}.points"),
+            format!("point `{point}` needs coordinates"),
+        )
+    })?;
+    lower::vec3(scope, q)
 }
 
 impl Tree<'_> {
-    fn body(&self, name: &str) -> &BodySpec {
-        &self.spec.bodies[name]
+    fn body(&self, name: &str) -> Result<&Body> {
+        self.bodies.get(name).ok_or_else(|| {
+            self.scope
+                .error(&format!("bodies.{name}"), "internal: a body not validated")
+        })
     }
 
-    fn point(&self, body: &str, point: &str) -> Result<Vec3> {
-        let key = format!("bodies.{body}.points.{point}");
-        let v = self.body(body).points.get(point).ok_or_else(|| {
+    fn superelement(&self, name: &str) -> Result<&Superelement> {
+        self.superelements.get(name).ok_or_else(|| {
             self.scope.error(
-                &format!("bodies.{body}.points"),
-                format!("point `{point}` needs coordinates"),
+                &format!("bodies.{name}"),
+                "internal: the superelement's data were not computed",
             )
-        })?;
-        Ok(vec3(self.scope.values(v, 3, &key)?))
+        })
     }
 
-    fn mass_data(&self, name: &str) -> Result<(Value, Mat3, Vec3)> {
-        let b = self.body(name);
-        let key = format!("bodies.{name}");
-        let mass = self.scope.value(
-            self.scope.required(&b.mass, &format!("{key}.mass"))?,
-            &format!("{key}.mass"),
-        )?;
-        let rows = self.scope.required(&b.inertia, &format!("{key}.inertia"))?;
-        let mut read = Vec::with_capacity(3);
-        for (i, row) in rows.iter().enumerate() {
-            read.push(vec3(self.scope.values(
-                row,
-                3,
-                &format!("{key}.inertia[{i}]"),
-            )?));
+    /// The position of `point` of body `body` (m, body frame).
+    fn point(&self, body: &str, point: &str) -> Result<Vec3> {
+        match self.body(body)? {
+            Body::Rigid(b) => named_point(self.scope, &b.points, body, point),
+            Body::Massless(b) => named_point(self.scope, &b.points, body, point),
+            Body::Flexible(b) => named_point(self.scope, &b.points, body, point),
+            Body::Wheel(b) => named_point(self.scope, &b.points, body, point),
+            Body::Slosh(b) => named_point(self.scope, &b.points, body, point),
+            Body::Beam(_) | Body::Plate(_) | Body::Nastran(_) => {
+                let x = self.superelement(body)?.point(self.scope, body, point)?;
+                Ok([x[0].into(), x[1].into(), x[2].into()])
+            }
         }
-        let mut it = read.into_iter();
-        let inertia: Mat3 = std::array::from_fn(|_| {
-            it.next()
-                .unwrap_or([Value::Number(0.0), Value::Number(0.0), Value::Number(0.0)])
-        });
-        let com = vec3(self.scope.values(
-            self.scope.required(&b.com, &format!("{key}.com"))?,
-            3,
-            &format!("{key}.com"),
-        )?);
-        Ok((mass, inertia, com))
     }
 
     /// Child joints of `body`, in declaration order.
@@ -116,13 +112,12 @@ impl Tree<'_> {
         ports: &[(String, String)],
         parent: Option<&str>,
     ) -> Result<Lft> {
-        let spec = self.spec;
-        let b = &spec.bodies[name];
+        let scope = self.scope;
         let key = format!("bodies.{name}");
         let in_key = |e: crate::Error| -> crate::Error {
             match e {
-                crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
-                other => self.scope.error(&key, other.to_string()),
+                crate::Error::Block { reason, .. } => scope.error(&key, reason),
+                other => scope.error(&key, other.to_string()),
             }
         };
         let coords = |s: &Self, list: &[(String, String)]| -> Result<Vec<(String, Vec3)>> {
@@ -130,32 +125,37 @@ impl Tree<'_> {
                 .map(|(port, point)| Ok((port.clone(), s.point(name, point)?)))
                 .collect()
         };
-        let kind = *self.scope.required(&b.kind, &format!("{key}.kind"))?;
-        let only_parent = |what: &str| -> Result<()> {
-            if ports.is_empty() && parent.is_some() {
-                Ok(())
-            } else {
-                Err(self.scope.error(&key, format!("a {what} has only its parent port: it cannot be the free base or carry joints, inputs, outputs or closures")))
+        let only_parent = |what: &str| -> Result<&str> {
+            match parent {
+                Some(p) if ports.is_empty() => Ok(p),
+                _ => Err(scope.error(&key, format!("a {what} has only its parent port: it cannot be the free base or carry joints, inputs, outputs or closures"))),
             }
         };
-        match kind {
-            BodyKind::Rigid => {
-                let (mass, inertia, com) = self.mass_data(name)?;
+        let with_parent = |what: &str| -> Result<&str> {
+            parent.ok_or_else(|| {
+                scope.error(
+                    &key,
+                    format!("internal: a {what} body is built with a parent port"),
+                )
+            })
+        };
+        match self.body(name)? {
+            Body::Rigid(b) => {
                 let mut all = coords(self, ports)?;
                 if let Some(p) = parent {
                     all.push((p.to_string(), self.point(name, p)?));
                 }
                 let data = RigidBodyData {
-                    mass,
-                    inertia,
-                    com,
+                    mass: lower::value(scope, &b.mass)?,
+                    inertia: lower::mat3(scope, &b.inertia)?,
+                    com: lower::vec3(scope, &b.com)?,
                     ports: all,
                 };
                 rigid_body(name, &data, parent.map(|_| ports.len())).map_err(in_key)
             }
-            BodyKind::Massless => {
+            Body::Massless(_) => {
                 let p = parent.ok_or_else(|| {
-                    self.scope.error(
+                    scope.error(
                         &key,
                         "a massless body cannot be the free base (it has no inverse model)",
                     )
@@ -164,134 +164,64 @@ impl Tree<'_> {
                 all.push((p.to_string(), self.point(name, p)?));
                 massless_body(name, &all, ports.len()).map_err(in_key)
             }
-            BodyKind::Flexible => {
-                let (mass, inertia, com) = self.mass_data(name)?;
-                let Some(ModesSpec::List(modes)) = &b.modes else {
-                    unreachable!("validated")
-                };
-                let parent_point = parent.ok_or_else(|| {
-                    self.scope.error(
-                        &key,
-                        "internal: a flexible body is built with a parent port",
-                    )
-                })?;
-                let mut out_modes = Vec::with_capacity(modes.len());
-                for (i, m) in modes.iter().enumerate() {
-                    let mk = format!("{key}.modes[{i}]");
-                    let participation =
-                        self.scope
-                            .values(&m.participation, 6, &format!("{mk}.participation"))?;
+            Body::Flexible(b) => {
+                let parent_point = with_parent("flexible")?;
+                let mut modes = Vec::with_capacity(b.modes.len());
+                for (i, m) in b.modes.iter().enumerate() {
                     let mut shapes = Vec::new();
                     for (_, point) in ports {
-                        let shape = m.shapes.get(point).ok_or_else(|| self.scope.error(&format!("{mk}.shapes"), format!("the mode shape at point `{point}` is needed (a joint, input, output or closure uses it)")))?;
-                        shapes.push(to6(self.scope.values(
-                            shape,
-                            6,
-                            &format!("{mk}.shapes.{point}"),
-                        )?));
+                        let shape = m.shapes.get(point).ok_or_else(|| scope.error(&format!("{key}.modes[{i}].shapes"), format!("the mode shape at point `{point}` is needed (a joint, input, output or closure uses it)")))?;
+                        shapes.push(lower::vec6(scope, shape)?);
                     }
-                    out_modes.push(Mode {
-                        omega: self.scope.value(&m.omega, &format!("{mk}.omega"))?,
+                    modes.push(Mode {
+                        omega: lower::value(scope, &m.omega)?,
                         damping: m
                             .damping
                             .as_ref()
-                            .map(|d| self.scope.value(d, &format!("{mk}.damping")))
+                            .map(|d| lower::value(scope, d))
                             .transpose()?,
-                        participation: to6(participation),
+                        participation: lower::vec6(scope, &m.participation)?,
                         shapes,
                     });
                 }
                 let data = FlexibleBodyData {
-                    mass,
-                    inertia,
-                    com,
+                    mass: lower::value(scope, &b.mass)?,
+                    inertia: lower::mat3(scope, &b.inertia)?,
+                    com: lower::vec3(scope, &b.com)?,
                     parent: self.point(name, parent_point)?,
-                    damping: self.scope.value(
-                        self.scope.required(&b.damping, &format!("{key}.damping"))?,
-                        &format!("{key}.damping"),
-                    )?,
-                    modes: out_modes,
+                    damping: lower::value(scope, &b.damping)?,
+                    modes,
                     children: coords(self, ports)?,
                 };
                 flexible_body(name, &data).map_err(in_key)
             }
-            BodyKind::Wheel => {
-                only_parent("wheel")?;
-                let p = parent.expect("checked");
-                let axis = match (&b.axis, &b.azimuth, &b.elevation) {
-                    (Some(a), _, _) => {
-                        let v = self.scope.numbers(a, 3, &format!("{key}.axis"))?;
-                        let (axis, warning) = UnitAxis::new(
-                            Vector3::new(v[0], v[1], v[2]),
-                            &format!("{key}.axis"),
-                        )
-                        .map_err(|e| self.scope.error(&format!("{key}.axis"), e.to_string()))?;
-                        self.warnings.extend(warning);
-                        axis
-                    }
-                    (None, Some(az), Some(el)) => UnitAxis::from_azimuth_elevation(
-                        self.scope.number(az, &format!("{key}.azimuth"))?,
-                        self.scope.number(el, &format!("{key}.elevation"))?,
-                    )?,
-                    _ => unreachable!("validated"),
-                };
+            Body::Beam(_) | Body::Plate(_) | Body::Nastran(_) => {
+                let parent_point = with_parent("superelement")?;
+                let data = self
+                    .superelement(name)?
+                    .with_ports(scope, name, parent_point, ports)?;
+                flexible_body(name, &data).map_err(in_key)
+            }
+            Body::Wheel(b) => {
+                let p = only_parent("wheel")?;
                 let data = WheelData {
-                    axis,
-                    mass: self.scope.value(
-                        self.scope.required(&b.mass, &format!("{key}.mass"))?,
-                        &format!("{key}.mass"),
-                    )?,
-                    axial_inertia: self.scope.value(
-                        self.scope
-                            .required(&b.axial_inertia, &format!("{key}.axial_inertia"))?,
-                        &format!("{key}.axial_inertia"),
-                    )?,
-                    radial_inertia: self.scope.value(
-                        self.scope
-                            .required(&b.radial_inertia, &format!("{key}.radial_inertia"))?,
-                        &format!("{key}.radial_inertia"),
-                    )?,
-                    spin: self.scope.value(
-                        self.scope.required(&b.spin, &format!("{key}.spin"))?,
-                        &format!("{key}.spin"),
-                    )?,
-                    center: vec3(self.scope.values(
-                        self.scope.required(&b.com, &format!("{key}.com"))?,
-                        3,
-                        &format!("{key}.com"),
-                    )?),
+                    axis: b.axis,
+                    mass: lower::value(scope, &b.mass)?,
+                    axial_inertia: lower::value(scope, &b.axial_inertia)?,
+                    radial_inertia: lower::value(scope, &b.radial_inertia)?,
+                    spin: lower::value(scope, &b.spin)?,
+                    center: lower::vec3(scope, &b.com)?,
                     point: self.point(name, p)?,
                 };
                 wheel(name, &data).map_err(in_key)
             }
-            BodyKind::Slosh => {
+            Body::Slosh(b) => {
                 only_parent("sloshing mass")?;
-                let v = self.scope.numbers(
-                    self.scope
-                        .required(&b.direction, &format!("{key}.direction"))?,
-                    3,
-                    &format!("{key}.direction"),
-                )?;
-                let (direction, warning) =
-                    UnitAxis::new(Vector3::new(v[0], v[1], v[2]), &format!("{key}.direction"))
-                        .map_err(|e| {
-                            self.scope.error(&format!("{key}.direction"), e.to_string())
-                        })?;
-                self.warnings.extend(warning);
                 let data = SloshData {
-                    direction,
-                    mass: self.scope.value(
-                        self.scope.required(&b.mass, &format!("{key}.mass"))?,
-                        &format!("{key}.mass"),
-                    )?,
-                    frequency: self.scope.value(
-                        self.scope.required(&b.omega, &format!("{key}.omega"))?,
-                        &format!("{key}.omega"),
-                    )?,
-                    damping: self.scope.value(
-                        self.scope.required(&b.damping, &format!("{key}.damping"))?,
-                        &format!("{key}.damping"),
-                    )?,
+                    direction: b.direction,
+                    mass: lower::value(scope, &b.mass)?,
+                    frequency: lower::value(scope, &b.omega)?,
+                    damping: lower::value(scope, &b.damping)?,
                 };
                 let block = slosh(name, &data).map_err(in_key)?;
                 if self.slosh_outputs.iter().any(|s| s == name) {
@@ -302,13 +232,6 @@ impl Tree<'_> {
                     block.select(&kept, &kept)
                 }
             }
-            BodyKind::Beam | BodyKind::Plate | BodyKind::Nastran => Err(self.scope.error(
-                &format!("{key}.kind"),
-                format!(
-                    "{} bodies are not available yet in this version",
-                    kind.keyword()
-                ),
-            )),
         }
     }
 
@@ -418,7 +341,7 @@ impl Tree<'_> {
             }
             JointKind::Revolute => {
                 let v = self.scope.numbers(
-                    self.scope.required(&joint.axis, &format!("{key}.axis"))?,
+                    joint.axis.as_deref().unwrap_or_default(),
                     3,
                     &format!("{key}.axis"),
                 )?;
@@ -455,12 +378,16 @@ impl Tree<'_> {
                 };
                 if let Some(m) = &joint.mechanism {
                     let data = MechanismData {
-                        stiffness: self
-                            .scope
-                            .value(&m.stiffness, &format!("{key}.mechanism.stiffness"))?,
-                        damping: self
-                            .scope
-                            .value(&m.damping, &format!("{key}.mechanism.damping"))?,
+                        stiffness: lower::spec_value(
+                            self.scope,
+                            &m.stiffness,
+                            &format!("{key}.mechanism.stiffness"),
+                        )?,
+                        damping: lower::spec_value(
+                            self.scope,
+                            &m.damping,
+                            &format!("{key}.mechanism.damping"),
+                        )?,
                     };
                     jointed = with_mechanism(j, &jointed, &data)
                         .map_err(in_key)?
@@ -469,8 +396,10 @@ impl Tree<'_> {
                 // The joint pair keeps the joint's names, whatever the block called them.
                 let mut inputs = jointed.inputs().to_vec();
                 let mut outputs = jointed.outputs().to_vec();
-                *inputs.last_mut().expect("non-empty") = format!("{j}.Cm");
-                *outputs.last_mut().expect("non-empty") = format!("{j}.thdd");
+                if let (Some(cm), Some(thdd)) = (inputs.last_mut(), outputs.last_mut()) {
+                    *cm = format!("{j}.Cm");
+                    *thdd = format!("{j}.thdd");
+                }
                 jointed.renamed(inputs, outputs)
             }
         }
@@ -485,7 +414,7 @@ impl Tree<'_> {
         let Some(v) = &self.spec.joints[j].shaft_inertia else {
             return Ok(None);
         };
-        let value = self.scope.value(v, &key)?;
+        let value = lower::spec_value(self.scope, v, &key)?;
         match value {
             Value::Number(0.0) => Ok(None),
             Value::Number(x) if x.is_nan() || x < 0.0 => Err(self
@@ -511,11 +440,6 @@ fn on_shaft(sub: &Lft, joint: &Lft) -> Result<Lft> {
     }
     let keep: Vec<usize> = (0..n - 6).chain(n + 6..n + 13).collect();
     joined.connect(&connections, &keep, &keep)
-}
-
-fn to6(v: Vec<Value>) -> [Value; 6] {
-    let mut it = v.into_iter();
-    std::array::from_fn(|_| it.next().unwrap_or(Value::Number(0.0)))
 }
 
 /// Adds a port at the body's own parent point to a body block (inputs
@@ -622,4 +546,25 @@ fn rotate_parent_port(sub: &Lft, r0: &Matrix3<f64>) -> Result<Lft> {
         .series(sub)?
         .series(&Lft::constant(post)?)?
         .renamed(names.0, names.1)
+}
+
+impl Tree<'_> {
+    /// The position of `point` of `body` (m, body frame), which must not
+    /// depend on a parameter: the frames of a closed loop are placed with it.
+    pub fn point_nominal(&self, body: &str, point: &str) -> Result<Vector3<f64>> {
+        let x = self.point(body, point)?;
+        let mut out = Vector3::zeros();
+        for (o, v) in out.iter_mut().zip(&x) {
+            *o = match v {
+                Value::Number(x) => *x,
+                Value::Lft(_) => {
+                    return Err(self.scope.error(
+                        &format!("bodies.{body}.points.{point}"),
+                        "the points of the joints and closures of a closed loop must have constant coordinates (this one depends on a parameter)",
+                    ))
+                }
+            };
+        }
+        Ok(out)
+    }
 }

@@ -12,12 +12,14 @@
 //! entry (each of three inertias 20 %), and such corners are no physical
 //! body but a valid LFT.
 
+use indexmap::IndexMap;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
-use super::scope::{Point, Scope};
+use super::kinds::Body;
+use super::scope::{Point, Quantity, Scope};
 use super::validate::Findings;
-use super::{BodyKind, BodySpec, ModelSpec, ModesSpec, ValueSpec};
+use super::{BodyKind, ModelSpec};
 use crate::blocks::flexible::residual_mass_deficit;
 use crate::error::Result;
 use crate::kinematics::rigid_model;
@@ -53,7 +55,11 @@ pub fn warnings_at(spec: &ModelSpec, file: &str, at: &Point) -> Result<Vec<Strin
     let scope = &Scope::new(spec, file)?;
     let mut out = Vec::new();
     for (name, body) in &spec.bodies {
-        let Some(data) = Data::of(spec, name, body) else {
+        let (mut errors, mut warnings) = (Vec::new(), Vec::new());
+        let Some(typed) = super::kinds::read(scope, name, body, &mut errors, &mut warnings) else {
+            continue;
+        };
+        let Some(data) = Data::of(spec, name, &typed) else {
             continue;
         };
         for issue in data.issues(scope, at)? {
@@ -69,8 +75,13 @@ pub fn warnings_at(spec: &ModelSpec, file: &str, at: &Point) -> Result<Vec<Strin
 }
 
 /// Checks every body over its parameter box; errors and warnings go to `f`.
-pub(crate) fn check_box(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
-    for (name, body) in &spec.bodies {
+pub(crate) fn check_box(
+    spec: &ModelSpec,
+    scope: &Scope,
+    bodies: &IndexMap<String, Body>,
+    f: &mut Findings,
+) {
+    for (name, body) in bodies {
         if let Some(data) = Data::of(spec, name, body) {
             data.check(scope, f);
         }
@@ -88,140 +99,103 @@ fn describe(at: &Point) -> String {
         .join(", ")
 }
 
-/// One body whose data admissibility reads (rigid, flexible, wheel, slosh).
+/// The data of one body that admissibility reads (rigid, flexible, wheel,
+/// slosh; the superelements are checked when their data are computed).
 struct Data<'a> {
     kind: BodyKind,
-    body: &'a BodySpec,
     /// `bodies.NAME`.
     key: String,
+    mass: &'a Quantity,
+    /// Rigid, flexible: the inertia at the centre of mass (rows).
+    inertia: Option<&'a [[Quantity; 3]; 3]>,
+    /// Rigid, flexible: the centre of mass.
+    com: Option<&'a [Quantity; 3]>,
     /// Flexible: the parent port's point (its joint point, or the base point).
-    parent: Option<&'a str>,
+    parent: Option<&'a [Quantity; 3]>,
+    /// Flexible: the participation rows.
+    participation: Vec<&'a [Quantity; 6]>,
+    /// Wheel: axial and radial inertias.
+    wheel: Option<(&'a Quantity, &'a Quantity)>,
+    /// Slosh: the frequency.
+    omega: Option<&'a Quantity>,
 }
 
-/// Values with their key paths.
-type Keyed<'a> = Vec<(String, &'a ValueSpec)>;
-
 impl<'a> Data<'a> {
-    fn of(spec: &'a ModelSpec, name: &str, body: &'a BodySpec) -> Option<Data<'a>> {
-        let kind = body.kind?;
-        if !matches!(
-            kind,
-            BodyKind::Rigid | BodyKind::Flexible | BodyKind::Wheel | BodyKind::Slosh
-        ) {
-            return None;
-        }
-        let parent = spec
-            .joints
-            .values()
-            .find_map(|j| {
-                super::validate::split_point(&j.child)
-                    .filter(|(b, _)| *b == name)
-                    .map(|(_, p)| p)
-            })
-            .or((spec.base.body == name).then_some(spec.base.point.as_str()));
-        Some(Data {
-            kind,
-            body,
+    fn of(spec: &'a ModelSpec, name: &str, body: &'a Body) -> Option<Data<'a>> {
+        let parent_point = || {
+            spec.joints
+                .values()
+                .find_map(|j| {
+                    super::validate::split_point(&j.child)
+                        .filter(|(b, _)| *b == name)
+                        .map(|(_, p)| p)
+                })
+                .or((spec.base.body == name).then_some(spec.base.point.as_str()))
+        };
+        let mut d = Data {
+            kind: body.kind(),
             key: format!("bodies.{name}"),
-            parent: (kind == BodyKind::Flexible).then_some(parent).flatten(),
-        })
-    }
-
-    /// A scalar field with its key.
-    fn scalar(&self, field: &str) -> Keyed<'a> {
-        let b = self.body;
-        let v = match field {
-            "mass" => &b.mass,
-            "axial_inertia" => &b.axial_inertia,
-            "radial_inertia" => &b.radial_inertia,
-            "omega" => &b.omega,
-            _ => &None,
+            mass: match body {
+                Body::Rigid(b) => &b.mass,
+                Body::Flexible(b) => &b.mass,
+                Body::Wheel(b) => &b.mass,
+                Body::Slosh(b) => &b.mass,
+                _ => return None,
+            },
+            inertia: None,
+            com: None,
+            parent: None,
+            participation: Vec::new(),
+            wheel: None,
+            omega: None,
         };
-        v.iter()
-            .map(|v| (format!("{}.{field}", self.key), v))
-            .collect()
-    }
-
-    /// The inertia entries (row-major) with their keys; none unless 3x3
-    /// (validation reports the size).
-    fn inertia(&self) -> Keyed<'a> {
-        let mut out = Vec::new();
-        let rows = self.body.inertia.iter().flatten();
-        if rows.clone().count() != 3 || rows.clone().any(|r| r.len() != 3) {
-            return out;
-        }
-        for (i, row) in self.body.inertia.iter().flatten().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                out.push((format!("{}.inertia[{i}][{j}]", self.key), v));
+        match body {
+            Body::Rigid(b) => {
+                d.inertia = Some(&b.inertia);
+                d.com = Some(&b.com);
             }
+            Body::Flexible(b) => {
+                d.inertia = Some(&b.inertia);
+                d.com = Some(&b.com);
+                d.parent = parent_point().and_then(|p| b.points.get(p));
+                d.participation = b.modes.iter().map(|m| &m.participation).collect();
+            }
+            Body::Wheel(b) => d.wheel = Some((&b.axial_inertia, &b.radial_inertia)),
+            Body::Slosh(b) => d.omega = Some(&b.omega),
+            _ => {}
         }
-        out
+        Some(d)
     }
 
-    /// A vector field (`com`, a point, a participation row) with its keys.
-    fn vector(&self, key: String, v: Option<&'a Vec<ValueSpec>>) -> Keyed<'a> {
-        v.into_iter()
-            .flatten()
-            .enumerate()
-            .map(|(i, x)| (format!("{key}[{i}]"), x))
-            .collect()
+    fn inertia(&self) -> Vec<&'a Quantity> {
+        self.inertia.into_iter().flatten().flatten().collect()
     }
 
-    fn com(&self) -> Keyed<'a> {
-        self.vector(format!("{}.com", self.key), self.body.com.as_ref())
-    }
-
-    fn parent_point(&self) -> Keyed<'a> {
-        match self.parent {
-            Some(p) => self.vector(format!("{}.points.{p}", self.key), self.body.points.get(p)),
-            None => Vec::new(),
+    /// Every value this body's checks read.
+    fn all_values(&self) -> Vec<&'a Quantity> {
+        let mut all = vec![self.mass];
+        if let Some((a, r)) = self.wheel {
+            all.extend([a, r]);
         }
-    }
-
-    /// The participation rows of a flexible body, each with its keys.
-    fn participation(&self) -> Vec<Keyed<'a>> {
-        let Some(ModesSpec::List(modes)) = &self.body.modes else {
-            return Vec::new();
-        };
-        modes
-            .iter()
-            .enumerate()
-            .map(|(m, mode)| {
-                let key = format!("{}.modes[{m}].participation", self.key);
-                self.vector(key, Some(&mode.participation))
-            })
-            .collect()
-    }
-
-    /// Every value this body's checks read, with its key.
-    fn all_values(&self) -> Keyed<'a> {
-        let mut all = Vec::new();
-        for field in ["mass", "axial_inertia", "radial_inertia", "omega"] {
-            all.extend(self.scalar(field));
-        }
-        if matches!(self.kind, BodyKind::Rigid | BodyKind::Flexible) {
-            all.extend(self.inertia());
-            all.extend(self.com());
-        }
-        if self.kind == BodyKind::Flexible {
-            all.extend(self.parent_point());
-            all.extend(self.participation().into_iter().flatten());
-        }
+        all.extend(self.omega);
+        all.extend(self.inertia());
+        all.extend(self.com.into_iter().flatten());
+        all.extend(self.parent.into_iter().flatten());
+        all.extend(self.participation.iter().copied().flatten());
         all
     }
 
     /// The checks of the body (the `what` of their issues), each with the
     /// values it reads: the corners of each check are those of the
     /// parameters its own data depend on.
-    fn groups(&self) -> Vec<(&'static [&'static str], Keyed<'a>)> {
-        let mass: (&'static [&'static str], Keyed<'a>) = (&["mass"], self.scalar("mass"));
+    fn groups(&self) -> Vec<(&'static [&'static str], Vec<&'a Quantity>)> {
+        let mass: (&'static [&'static str], Vec<&'a Quantity>) = (&["mass"], vec![self.mass]);
         match self.kind {
             BodyKind::Wheel => {
-                let mut inertias = self.scalar("axial_inertia");
-                inertias.extend(self.scalar("radial_inertia"));
+                let inertias = self.wheel.map(|(a, r)| vec![a, r]).unwrap_or_default();
                 vec![mass, (&["axial", "radial", "triangle"], inertias)]
             }
-            BodyKind::Slosh => vec![mass, (&["omega"], self.scalar("omega"))],
+            BodyKind::Slosh => vec![mass, (&["omega"], self.omega.into_iter().collect())],
             BodyKind::Flexible => vec![
                 mass,
                 (&["inertia", "triangle"], self.inertia()),
@@ -235,14 +209,6 @@ impl<'a> Data<'a> {
     /// parameters it depends on (all of them up to [`MAX_CORNER_PARAMS`]
     /// parameters, else [`SAMPLES`] seeded at random).
     fn check(&self, scope: &Scope, f: &mut Findings) {
-        // Data that cannot be read are reported by validation already.
-        if self
-            .all_values()
-            .iter()
-            .any(|(k, v)| scope.value(v, k).is_err())
-        {
-            return;
-        }
         let nominal = match self.issues(scope, &[]) {
             Ok(issues) => issues,
             Err(e) => return f.push(e),
@@ -261,7 +227,7 @@ impl<'a> Data<'a> {
                 .filter(|p| {
                     values
                         .iter()
-                        .any(|(_, v)| scope.params_of(v).iter().any(|q| q.name() == p.name()))
+                        .any(|q| q.parameter_names().contains(&p.name()))
                 })
                 .collect();
             if params.is_empty() {
@@ -329,11 +295,8 @@ impl<'a> Data<'a> {
 
     /// What is wrong with the body's data at `at`.
     fn issues(&self, scope: &Scope, at: &Point) -> Result<Vec<Issue>> {
-        let value = |field: &str| -> Result<Option<f64>> {
-            self.scalar(field)
-                .first()
-                .map(|(k, v)| scope.value_at(v, k, at))
-                .transpose()
+        let value = |q: Option<&Quantity>| -> Result<Option<f64>> {
+            q.map(|q| scope.at(q, at)).transpose()
         };
         let mut out = Vec::new();
         let mut issue = |field: &str, what, reason: String, triangle| {
@@ -347,9 +310,9 @@ impl<'a> Data<'a> {
         match self.kind {
             BodyKind::Wheel => {
                 let (m, axial, radial) = (
-                    value("mass")?,
-                    value("axial_inertia")?,
-                    value("radial_inertia")?,
+                    value(Some(self.mass))?,
+                    value(self.wheel.map(|w| w.0))?,
+                    value(self.wheel.map(|w| w.1))?,
                 );
                 if let Some(m) = m.filter(|m| *m < 0.0) {
                     issue(
@@ -386,7 +349,7 @@ impl<'a> Data<'a> {
                 }
             }
             BodyKind::Slosh => {
-                if let Some(m) = value("mass")?.filter(|m| *m <= 0.0) {
+                if let Some(m) = value(Some(self.mass))?.filter(|m| *m <= 0.0) {
                     issue(
                         "mass",
                         "mass",
@@ -394,7 +357,7 @@ impl<'a> Data<'a> {
                         false,
                     );
                 }
-                if let Some(w) = value("omega")?.filter(|w| *w <= 0.0) {
+                if let Some(w) = value(self.omega)?.filter(|w| *w <= 0.0) {
                     issue(
                         "omega",
                         "omega",
@@ -404,7 +367,7 @@ impl<'a> Data<'a> {
                 }
             }
             _ => {
-                let Some(m) = value("mass")? else {
+                let Some(m) = value(Some(self.mass))? else {
                     return Ok(out);
                 };
                 if m <= 0.0 {
@@ -415,7 +378,7 @@ impl<'a> Data<'a> {
                         false,
                     );
                 }
-                let Some(j) = matrix3(scope, at, &self.inertia())? else {
+                let Some(j) = matrix3(scope, at, self.inertia)? else {
                     return Ok(out);
                 };
                 let moments = principal_moments(&j);
@@ -457,23 +420,20 @@ impl<'a> Data<'a> {
         m: f64,
         j: &Matrix3<f64>,
     ) -> Result<Option<String>> {
-        let rows = self.participation();
+        let rows = &self.participation;
         let (Some(com), Some(p), false) = (
-            vector3(scope, at, &self.com())?,
-            vector3(scope, at, &self.parent_point())?,
+            vector3(scope, at, self.com)?,
+            vector3(scope, at, self.parent)?,
             rows.is_empty(),
         ) else {
             return Ok(None);
         };
         let d_p = rigid_model(m, j, &(p - com));
         let mut ltl = Matrix6::zeros();
-        for row in &rows {
-            if row.len() != 6 {
-                return Ok(None);
-            }
+        for row in rows {
             let mut l = nalgebra::RowVector6::zeros();
-            for (i, (k, v)) in row.iter().enumerate() {
-                l[i] = scope.value_at(v, k, at)?;
+            for (i, q) in row.iter().enumerate() {
+                l[i] = scope.at(q, at)?;
             }
             ltl += l.transpose() * l;
         }
@@ -492,26 +452,28 @@ impl<'a> Data<'a> {
     }
 }
 
-/// A 3-vector of keyed values at `at` (`None` unless there are 3).
-fn vector3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Vector3<f64>>> {
-    if v.len() != 3 {
-        return Ok(None);
-    }
-    let mut x = Vector3::zeros();
-    for (i, (k, e)) in v.iter().enumerate() {
-        x[i] = scope.value_at(e, k, at)?;
-    }
-    Ok(Some(x))
+/// A 3-vector of quantities at `at`.
+fn vector3(scope: &Scope, at: &Point, v: Option<&[Quantity; 3]>) -> Result<Option<Vector3<f64>>> {
+    let Some(v) = v else { return Ok(None) };
+    Ok(Some(Vector3::new(
+        scope.at(&v[0], at)?,
+        scope.at(&v[1], at)?,
+        scope.at(&v[2], at)?,
+    )))
 }
 
-/// A 3x3 matrix of keyed values (row-major) at `at` (`None` unless there are 9).
-fn matrix3(scope: &Scope, at: &Point, v: &Keyed) -> Result<Option<Matrix3<f64>>> {
-    if v.len() != 9 {
-        return Ok(None);
-    }
+/// A 3x3 matrix of quantities (rows) at `at`.
+fn matrix3(
+    scope: &Scope,
+    at: &Point,
+    v: Option<&[[Quantity; 3]; 3]>,
+) -> Result<Option<Matrix3<f64>>> {
+    let Some(v) = v else { return Ok(None) };
     let mut m = Matrix3::zeros();
-    for (i, (k, e)) in v.iter().enumerate() {
-        m[(i / 3, i % 3)] = scope.value_at(e, k, at)?;
+    for (i, row) in v.iter().enumerate() {
+        for (j, q) in row.iter().enumerate() {
+            m[(i, j)] = scope.at(q, at)?;
+        }
     }
     Ok(Some(m))
 }

@@ -4,6 +4,7 @@
 
 pub mod admissible;
 pub mod expr;
+pub mod kinds;
 pub mod scope;
 pub mod validate;
 
@@ -192,170 +193,190 @@ impl<'de> Deserialize<'de> for ModesSpec {
     }
 }
 
-/// A body: `kind` and the keys of that kind (MODEL_FORMAT.md, "Bodies").
-/// Keys are all optional here so that parse errors keep their key path;
-/// validation says which keys a kind requires or does not accept.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BodySpec {
-    /// Kind of body.
-    pub kind: Option<BodyKind>,
-    /// Named points, body frame, m.
-    #[serde(
-        deserialize_with = "unique_keys",
-        default,
-        skip_serializing_if = "IndexMap::is_empty"
-    )]
-    pub points: PointsSpec,
+/// One value for every kept mode, or a list with one value per kept mode
+/// (`damping` and `freq_uncertainty_percent` of a superelement body).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ValuesSpec {
+    /// The same value for every mode.
+    One(ValueSpec),
+    /// One value per kept mode, in mode order.
+    List(Vec<ValueSpec>),
+}
+
+impl<'de> Deserialize<'de> for ValuesSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = ValuesSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or an expression, or a list of them (one per kept mode)")
+            }
+            fn visit_f64<E>(self, x: f64) -> std::result::Result<ValuesSpec, E> {
+                Ok(ValuesSpec::One(ValueSpec::Number(x)))
+            }
+            fn visit_i64<E>(self, x: i64) -> std::result::Result<ValuesSpec, E> {
+                Ok(ValuesSpec::One(ValueSpec::Number(x as f64)))
+            }
+            fn visit_u64<E>(self, x: u64) -> std::result::Result<ValuesSpec, E> {
+                Ok(ValuesSpec::One(ValueSpec::Number(x as f64)))
+            }
+            fn visit_str<E>(self, s: &str) -> std::result::Result<ValuesSpec, E> {
+                Ok(ValuesSpec::One(ValueSpec::Text(s.to_string())))
+            }
+            // Element by element, so that an error keeps its index.
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<ValuesSpec, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<ValueSpec>()? {
+                    out.push(v);
+                }
+                Ok(ValuesSpec::List(out))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// Declares the loose body table: every key any kind takes, each optional,
+/// so that a parse error keeps its key path and line. Which keys a kind
+/// requires or accepts is said once, by the reader of that kind
+/// ([`kinds`]); this list is only their union.
+macro_rules! loose_body {
+    ($(#[doc = $doc:literal] $field:ident: $ty:ty,)*) => {
+        /// A body: `kind` and the keys of that kind (MODEL_FORMAT.md, "Bodies").
+        /// Keys are all optional here so that parse errors keep their key path;
+        /// validation reads the keys of the kind into a typed [`kinds::Body`].
+        #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct BodySpec {
+            /// Kind of body.
+            pub kind: Option<BodyKind>,
+            /// Named points, body frame, m (a plate: two coordinates in its plane).
+            #[serde(
+                deserialize_with = "unique_keys",
+                default,
+                skip_serializing_if = "IndexMap::is_empty"
+            )]
+            pub points: PointsSpec,
+            /// NASTRAN: child points and their grids.
+            #[serde(
+                deserialize_with = "unique_keys",
+                default,
+                skip_serializing_if = "IndexMap::is_empty"
+            )]
+            pub child_grids: IndexMap<String, u32>,
+            $(
+                #[doc = $doc]
+                #[serde(default, skip_serializing_if = "Option::is_none")]
+                pub $field: Option<$ty>,
+            )*
+        }
+
+        impl BodySpec {
+            /// The keys given, in declaration order of the body table.
+            pub fn keys_given(&self) -> Vec<&'static str> {
+                let mut k = Vec::new();
+                $( if self.$field.is_some() { k.push(stringify!($field)); } )*
+                if !self.points.is_empty() {
+                    k.push("points");
+                }
+                if !self.child_grids.is_empty() {
+                    k.push("child_grids");
+                }
+                k
+            }
+        }
+    };
+}
+
+loose_body! {
     /// Mass, kg.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mass: Option<ValueSpec>,
+    mass: ValueSpec,
     /// Inertia at the centre of mass, body frame, kg m^2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub inertia: Option<Matrix3Spec>,
+    inertia: Matrix3Spec,
     /// Centre of mass, body frame, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub com: Option<Vec<ValueSpec>>,
-    /// Modal damping ratio (flexible, beam, plate, nastran, slosh).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub damping: Option<ValueSpec>,
-    /// Flexible: the modes; NASTRAN: the number of modes kept.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub modes: Option<ModesSpec>,
-    /// Beam, plate: length, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub length: Option<ValueSpec>,
+    com: Vec<ValueSpec>,
+    /// Modal damping ratio: one (flexible, slosh), one or one per kept mode (beam, plate, nastran).
+    damping: ValuesSpec,
+    /// Flexible: the modes; beam, plate, NASTRAN: the number of modes kept.
+    modes: ModesSpec,
+    /// Beam, plate: length (plate: along x), m.
+    length: ValueSpec,
     /// Beam: cross-section area, m^2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub section: Option<ValueSpec>,
+    section: ValueSpec,
     /// Beam, plate: density, kg/m^3.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub density: Option<ValueSpec>,
+    density: ValueSpec,
     /// Beam, plate: Young's modulus, Pa.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub young: Option<ValueSpec>,
+    young: ValueSpec,
     /// Beam, plate: Poisson ratio.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub poisson: Option<ValueSpec>,
+    poisson: ValueSpec,
     /// Beam: shear modulus, Pa (instead of `poisson`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shear: Option<ValueSpec>,
+    shear: ValueSpec,
     /// Beam: second moment of area about y, m^4.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub iy: Option<ValueSpec>,
+    iy: ValueSpec,
     /// Beam: second moment of area about z, m^4.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub iz: Option<ValueSpec>,
+    iz: ValueSpec,
+    /// Beam: St-Venant torsion constant, m^4 (default `iy + iz`).
+    torsion_constant: ValueSpec,
     /// Beam: number of elements.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub elements: Option<u32>,
-    /// Plate: width, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub width: Option<ValueSpec>,
+    elements: u32,
+    /// Plate: width (along y), m.
+    width: ValueSpec,
     /// Plate: thickness, m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub thickness: Option<ValueSpec>,
+    thickness: ValueSpec,
+    /// Plate: Bogner-Fox-Schmit mesh `[nx, ny]` (default: the reference superelement).
+    mesh: Vec<u32>,
+    /// Plate: the clamped edge (`x0`, `x1`, `y0` or `y1`; mesh only).
+    clamped_edge: String,
     /// NASTRAN: `.f06` path relative to the model file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub f06: Option<String>,
+    f06: String,
     /// NASTRAN: `.bdf` path relative to the model file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bdf: Option<String>,
+    bdf: String,
     /// NASTRAN: grid of the parent point.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub parent_grid: Option<u32>,
-    /// NASTRAN: child points and their grids.
-    #[serde(
-        deserialize_with = "unique_keys",
-        default,
-        skip_serializing_if = "IndexMap::is_empty"
-    )]
-    pub child_grids: IndexMap<String, u32>,
-    /// NASTRAN: uncertainty of the modal frequencies, %.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub freq_uncertainty_percent: Option<ValueSpec>,
+    parent_grid: u32,
+    /// NASTRAN: name of the parent point (default `P`).
+    parent_point: String,
+    /// NASTRAN: model length unit, m (default 1).
+    length_scale: ValueSpec,
+    /// NASTRAN: model mass unit, kg (default 1).
+    mass_scale: ValueSpec,
+    /// Beam, plate, NASTRAN: uncertainty of the modal frequencies, % (one, or one per kept mode).
+    freq_uncertainty_percent: ValuesSpec,
     /// Wheel: unit spin axis, parent frame.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub axis: Option<Vec<ValueSpec>>,
+    axis: Vec<ValueSpec>,
     /// Wheel: azimuth of the axis, rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub azimuth: Option<ValueSpec>,
+    azimuth: ValueSpec,
     /// Wheel: elevation of the axis, rad.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub elevation: Option<ValueSpec>,
+    elevation: ValueSpec,
     /// Wheel: axial inertia, kg m^2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub axial_inertia: Option<ValueSpec>,
+    axial_inertia: ValueSpec,
     /// Wheel: radial inertia, kg m^2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radial_inertia: Option<ValueSpec>,
+    radial_inertia: ValueSpec,
     /// Wheel: spin rate, rad/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub spin: Option<ValueSpec>,
+    spin: ValueSpec,
     /// Slosh: unit direction, body frame.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub direction: Option<Vec<ValueSpec>>,
+    direction: Vec<ValueSpec>,
     /// Slosh: frequency, rad/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub omega: Option<ValueSpec>,
+    omega: ValueSpec,
 }
 
 impl BodySpec {
-    /// The points declared (for a beam, also its implicit `P` and `C`; for a
-    /// NASTRAN body, its child grid points).
+    /// The points declared (for a beam, its implicit `P` and `C`; for a
+    /// NASTRAN body, its parent point and child grid points).
     pub fn point_names(&self) -> Vec<&str> {
         let mut out: Vec<&str> = self.points.keys().map(String::as_str).collect();
         match self.kind {
             Some(BodyKind::Beam) => out.extend(["P", "C"]),
-            Some(BodyKind::Nastran) => out.extend(self.child_grids.keys().map(String::as_str)),
+            Some(BodyKind::Nastran) => {
+                out.push(self.parent_point.as_deref().unwrap_or("P"));
+                out.extend(self.child_grids.keys().map(String::as_str));
+            }
             _ => {}
         }
         out
-    }
-
-    /// The keys given (for validation against the kind).
-    pub fn keys_given(&self) -> Vec<&'static str> {
-        let mut k = Vec::new();
-        macro_rules! given {
-            ($($f:ident),*) => {$( if self.$f.is_some() { k.push(stringify!($f)); } )*};
-        }
-        given!(
-            mass,
-            inertia,
-            com,
-            damping,
-            modes,
-            length,
-            section,
-            density,
-            young,
-            poisson,
-            shear,
-            iy,
-            iz,
-            elements,
-            width,
-            thickness,
-            f06,
-            bdf,
-            parent_grid,
-            freq_uncertainty_percent,
-            axis,
-            azimuth,
-            elevation,
-            axial_inertia,
-            radial_inertia,
-            spin,
-            direction,
-            omega
-        );
-        if !self.points.is_empty() {
-            k.push("points");
-        }
-        if !self.child_grids.is_empty() {
-            k.push("child_grids");
-        }
-        k
     }
 }
 
@@ -677,7 +698,7 @@ mod tests {
         assert_eq!(modes.len(), 3);
         assert_eq!(modes[1].omega, ValueSpec::Number(19.3));
         assert_eq!(modes[0].participation[3], ValueSpec::Number(4.0));
-        assert_eq!(sa1.damping, Some(ValueSpec::Number(0.003)));
+        assert_eq!(sa1.damping, Some(ValuesSpec::One(ValueSpec::Number(0.003))));
         assert_eq!(sa1.mass, Some(ValueSpec::Number(18.0)));
         assert_eq!(
             sa1.keys_given(),

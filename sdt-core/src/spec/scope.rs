@@ -1,5 +1,9 @@
 //! Names in scope while a model description is read: constants (folded to
-//! numbers in order) and parameters; turns value fields into block data.
+//! numbers in order) and parameters; reads value fields into
+//! [`Quantity`]s (constants folded, parameters kept by name) and evaluates
+//! them at parameter points. Turning a quantity into an LFT is the
+//! assembly's work (`assembly::lower`): the description stays numbers and
+//! names.
 
 use indexmap::IndexMap;
 
@@ -7,7 +11,56 @@ use super::expr::{self, Expr, Op};
 use super::{ModelSpec, ParamSpec, ValueSpec};
 use crate::blocks::Angle;
 use crate::error::{Error, Result};
-use crate::lft::{Lft, Parameter, Range, Value};
+use crate::lft::{Parameter, Range};
+
+/// A numeric field read from the description: its key path and its
+/// expression, with every constant folded in, so that the only names left
+/// are (non-angle) parameters. A field that depends on no parameter is a
+/// [`Expr::Number`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quantity {
+    key: String,
+    expr: Expr,
+}
+
+impl Quantity {
+    /// A constant quantity at `key`.
+    pub fn number(key: &str, x: f64) -> Quantity {
+        Quantity {
+            key: key.to_string(),
+            expr: Expr::Number(x),
+        }
+    }
+
+    /// The key path of the field (`bodies.hub.mass`).
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+
+    /// The folded expression: numbers, parameter names and operators.
+    pub fn expr(&self) -> &Expr {
+        &self.expr
+    }
+
+    /// The value when it depends on no parameter.
+    pub fn as_number(&self) -> Option<f64> {
+        match self.expr {
+            Expr::Number(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// The parameters it depends on, each once, in order of appearance.
+    pub fn parameter_names(&self) -> Vec<&str> {
+        let mut out: Vec<&str> = Vec::new();
+        for n in self.expr.names() {
+            if !out.contains(&n) {
+                out.push(n);
+            }
+        }
+        out
+    }
+}
 
 /// Constants and parameters of a model, with the file name for errors.
 #[derive(Debug, Clone)]
@@ -82,7 +135,7 @@ impl Scope {
         }
         for (name, p) in &spec.params {
             let key = format!("params.{name}");
-            match scope.parameter(name, p, &key) {
+            match scope.define(name, p, &key) {
                 Ok(parameter) => {
                     scope.params.insert(name.clone(), parameter);
                 }
@@ -95,7 +148,7 @@ impl Scope {
         (scope, errors)
     }
 
-    fn parameter(&self, name: &str, p: &ParamSpec, key: &str) -> Result<Parameter> {
+    fn define(&self, name: &str, p: &ParamSpec, key: &str) -> Result<Parameter> {
         self.check_new_name(name, key, true)?;
         let nominal = self.number(&p.nominal, &format!("{key}.nominal"));
         let range = match (&p.range, &p.percent, &p.plus_minus) {
@@ -211,34 +264,51 @@ impl Scope {
         }
     }
 
-    /// A field that must not depend on a parameter.
-    pub fn number(&self, v: &ValueSpec, key: &str) -> Result<f64> {
-        match self.value(v, key)? {
-            Value::Number(x) => Ok(x),
-            Value::Lft(_) => Err(self.error(key, "must be a constant (it depends on a parameter)")),
-        }
+    /// The parameter `name` (declared in `[params]`).
+    pub fn parameter(&self, name: &str) -> Option<&Parameter> {
+        self.params.get(name)
     }
 
-    /// A numeric field (may depend on parameters other than angles): finite
-    /// and at most [`MAX_MAGNITUDE`] in magnitude (at the nominal and, when
-    /// known, at the bounds over the parameter box).
-    pub fn value(&self, v: &ValueSpec, key: &str) -> Result<Value> {
-        let value = self.eval(&self.parse(v, key)?, key, None)?;
-        self.magnitude(value.nominal()?, key)?;
-        if let Some((lo, hi)) = value.bounds() {
-            self.magnitude(lo, key)?;
-            self.magnitude(hi, key)?;
+    /// A numeric field that must not depend on a parameter.
+    pub fn number(&self, v: &ValueSpec, key: &str) -> Result<f64> {
+        self.quantity(v, key)?
+            .as_number()
+            .ok_or_else(|| self.error(key, "must be a constant (it depends on a parameter)"))
+    }
+
+    /// A numeric field (may depend on parameters other than angles), with
+    /// its constants folded: finite and at most [`MAX_MAGNITUDE`] in
+    /// magnitude at the nominal and, for a field with one occurrence of one
+    /// parameter (monotone between its bounds), at both bounds.
+    pub fn quantity(&self, v: &ValueSpec, key: &str) -> Result<Quantity> {
+        let q = Quantity {
+            key: key.to_string(),
+            expr: self.fold(&self.parse(v, key)?, key)?,
+        };
+        self.at(&q, &[])?;
+        let names = q.expr.names();
+        if let [name] = names.as_slice() {
+            if let Some(p) = self.params.get(*name) {
+                for x in [p.lo(), p.hi()] {
+                    self.at(&q, &[(name, x)])?;
+                }
+            }
         }
-        Ok(value)
+        Ok(q)
+    }
+
+    /// The number quantity `q` takes at parameter values `at` (the
+    /// parameters not listed at their nominal): finite and at most
+    /// [`MAX_MAGNITUDE`] in magnitude.
+    pub fn at(&self, q: &Quantity, at: &Point) -> Result<f64> {
+        let x = self.eval_at(&q.expr, at);
+        self.magnitude(x, &q.key).map(|()| x)
     }
 
     /// The number a numeric field takes at parameter values `at` (the
     /// parameters not listed at their nominal).
     pub fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
-        match self.eval(&self.parse(v, key)?, key, Some(at))? {
-            Value::Number(x) => self.magnitude(x, key).map(|()| x),
-            Value::Lft(_) => Err(self.error(key, "internal: a parameter left at a point")),
-        }
+        self.at(&self.quantity(v, key)?, at)
     }
 
     /// The parameters a numeric field depends on (none if it does not parse).
@@ -272,14 +342,22 @@ impl Scope {
     }
 
     /// A vector of `n` numeric fields.
-    pub fn values(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Value>> {
+    pub fn quantities(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Quantity>> {
         if v.len() != n {
             return Err(self.error(key, format!("expected {n} values, got {}", v.len())));
         }
-        v.iter()
-            .enumerate()
-            .map(|(i, x)| self.value(x, &format!("{key}[{i}]")))
-            .collect()
+        let mut out = Vec::with_capacity(n);
+        let mut errors = Vec::new();
+        for (i, x) in v.iter().enumerate() {
+            match self.quantity(x, &format!("{key}[{i}]")) {
+                Ok(q) => out.push(q),
+                Err(e) => errors.push(e),
+            }
+        }
+        match Error::collect(errors) {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
     }
 
     /// A vector of `n` constant fields.
@@ -331,18 +409,10 @@ impl Scope {
             return Err(refuse());
         };
         let constant = |x: &Expr| -> Option<f64> {
-            x.names()
-                .iter()
-                .all(|n| !self.params.contains_key(*n))
-                .then(|| self.eval(x, key, None).ok())
-                .flatten()
-                .and_then(|v| {
-                    if let Value::Number(x) = v {
-                        Some(x)
-                    } else {
-                        None
-                    }
-                })
+            match self.fold(x, key) {
+                Ok(Expr::Number(x)) => Some(x),
+                _ => None,
+            }
         };
         let (parameter, negated, offset) = match (param(a)?, param(b)?, *op) {
             (Some((p, n)), None, Op::Add) => (p, n, constant(b).ok_or_else(refuse)?),
@@ -358,19 +428,24 @@ impl Scope {
         })
     }
 
-    /// The value of `e`; with `at`, parameters are replaced by numbers (the
-    /// listed values, else their nominal) and the value is a number.
-    fn eval(&self, e: &Expr, key: &str, at: Option<&Point>) -> Result<Value> {
-        let lft = |v: Value| v.to_lft();
-        let wrap = |r: Result<Lft>| -> Result<Value> {
-            Value::from_lft(r.map_err(|err| self.error(key, err.to_string()))?)
+    /// `e` with its constants folded: the names left are non-angle
+    /// parameters; an unknown name, an angle parameter outside a joint
+    /// angle, a function of a parameter or a non-finite constant part is
+    /// an error at `key`.
+    fn fold(&self, e: &Expr, key: &str) -> Result<Expr> {
+        let finite = |r: f64, what: &dyn Fn() -> String| -> Result<Expr> {
+            if r.is_finite() {
+                Ok(Expr::Number(r))
+            } else {
+                Err(self.error(key, what()))
+            }
         };
         Ok(match e {
-            Expr::Number(x) => Value::Number(*x),
-            Expr::Name(n) if n == "pi" => Value::Number(std::f64::consts::PI),
+            Expr::Number(x) => Expr::Number(*x),
+            Expr::Name(n) if n == "pi" => Expr::Number(std::f64::consts::PI),
             Expr::Name(n) => {
                 if let Some(x) = self.constants.get(n.as_str()) {
-                    Value::Number(*x)
+                    Expr::Number(*x)
                 } else if let Some(p) = self.params.get(n.as_str()) {
                     if p.is_angle() {
                         return Err(self.error(
@@ -378,14 +453,7 @@ impl Scope {
                             format!("angle parameter `{n}` can only be a joint angle"),
                         ));
                     }
-                    match at {
-                        Some(at) => Value::Number(
-                            at.iter()
-                                .find(|(name, _)| name == n)
-                                .map_or(p.nominal(), |(_, x)| *x),
-                        ),
-                        None => Value::from(p),
-                    }
+                    Expr::Name(n.clone())
                 } else if self.broken.contains(n) {
                     return Err(self.error(key, format!("`{n}`{CONSEQUENCE}")));
                 } else {
@@ -405,63 +473,28 @@ impl Scope {
                     ));
                 }
             }
-            Expr::Neg(a) => match self.eval(a, key, at)? {
-                Value::Number(x) => Value::Number(-x),
-                v => wrap(lft(v)?.scaled(-1.0))?,
+            Expr::Neg(a) => match self.fold(a, key)? {
+                Expr::Number(x) => Expr::Number(-x),
+                a => Expr::Neg(Box::new(a)),
             },
-            Expr::Binary(op, a, b) => match (self.eval(a, key, at)?, self.eval(b, key, at)?) {
-                (Value::Number(x), Value::Number(y)) => {
-                    let r = match op {
-                        Op::Add => x + y,
-                        Op::Sub => x - y,
-                        Op::Mul => x * y,
-                        Op::Div => x / y,
-                    };
-                    if !r.is_finite() {
-                        return Err(self
-                            .error(key, format!("the expression gives {r} (division by zero?)")));
-                    }
-                    Value::Number(r)
-                }
-                (x, y) => {
-                    let (x, y) = (lft(x)?, lft(y)?);
-                    wrap(match op {
-                        Op::Add => (x + y).build(),
-                        Op::Sub => (x - y).build(),
-                        Op::Mul => (x * y).build(),
-                        Op::Div => (x / y).build(),
-                    })?
-                }
+            Expr::Binary(op, a, b) => match (self.fold(a, key)?, self.fold(b, key)?) {
+                (Expr::Number(x), Expr::Number(y)) => finite(binary(*op, x, y), &|| {
+                    format!(
+                        "the expression gives {} (division by zero?)",
+                        binary(*op, x, y)
+                    )
+                })?,
+                (a, b) => Expr::Binary(*op, Box::new(a), Box::new(b)),
             },
-            Expr::Pow(a, k) => match self.eval(a, key, at)? {
-                Value::Number(x) => {
-                    let r = x.powi(*k);
-                    if !r.is_finite() {
-                        return Err(self.error(key, format!("{x}^{k} is not finite")));
-                    }
-                    Value::Number(r)
-                }
-                v => {
-                    let base = lft(v)?;
-                    let mut acc = Lft::scalar(1.0)?;
-                    for _ in 0..k.unsigned_abs() {
-                        acc = wrap((&acc * &base).build())?.to_lft()?;
-                    }
-                    if *k < 0 {
-                        acc = wrap((1.0 / acc).build())?.to_lft()?;
-                    }
-                    wrap(Ok(acc))?
-                }
+            Expr::Pow(a, k) => match self.fold(a, key)? {
+                Expr::Number(x) => finite(x.powi(*k), &|| format!("{x}^{k} is not finite"))?,
+                a => Expr::Pow(Box::new(a), *k),
             },
-            Expr::Call(f, a) => match self.eval(a, key, at)? {
-                Value::Number(x) => {
-                    let r = f.apply(x);
-                    if !r.is_finite() {
-                        return Err(self.error(key, format!("{}({x}) is not finite", f.name())));
-                    }
-                    Value::Number(r)
+            Expr::Call(f, a) => match self.fold(a, key)? {
+                Expr::Number(x) => {
+                    finite(f.apply(x), &|| format!("{}({x}) is not finite", f.name()))?
                 }
-                Value::Lft(_) => {
+                _ => {
                     return Err(self.error(
                         key,
                         format!(
@@ -472,6 +505,34 @@ impl Scope {
                 }
             },
         })
+    }
+
+    /// The number a folded expression takes with the parameters at `at`
+    /// (the others at their nominal); not checked for finiteness.
+    fn eval_at(&self, e: &Expr, at: &Point) -> f64 {
+        match e {
+            Expr::Number(x) => *x,
+            Expr::Name(n) => at
+                .iter()
+                .find(|(name, _)| name == n)
+                .map(|(_, x)| *x)
+                .or_else(|| self.params.get(n.as_str()).map(Parameter::nominal))
+                .unwrap_or(f64::NAN),
+            Expr::Neg(a) => -self.eval_at(a, at),
+            Expr::Binary(op, a, b) => binary(*op, self.eval_at(a, at), self.eval_at(b, at)),
+            Expr::Pow(a, k) => self.eval_at(a, at).powi(*k),
+            Expr::Call(f, a) => f.apply(self.eval_at(a, at)),
+        }
+    }
+}
+
+/// `x op y`.
+fn binary(op: Op, x: f64, y: f64) -> f64 {
+    match op {
+        Op::Add => x + y,
+        Op::Sub => x - y,
+        Op::Mul => x * y,
+        Op::Div => x / y,
     }
 }
 
@@ -515,28 +576,44 @@ free = true
     }
 
     #[test]
-    fn constants_fold_and_parameters_become_lfts() {
+    fn constants_fold_and_parameters_stay_names() {
         let s = scope();
         assert_eq!(
             s.number(&ValueSpec::Text("half * 3 + sqrt(4)".into()), "k")
                 .unwrap(),
             5.0
         );
-        let v = s
-            .value(&ValueSpec::Text("2 * m + L^2".into()), "k")
+        let q = s
+            .quantity(&ValueSpec::Text("2 * m + L^2".into()), "k")
             .unwrap();
-        let Value::Lft(l) = &v else { panic!("{v:?}") };
-        assert_eq!(l.eval(&[("m", 11.0)]).unwrap().d()[(0, 0)], 26.0);
+        // The constant part is folded: 2 m + 4.
+        assert_eq!(
+            q.expr(),
+            &Expr::Binary(
+                Op::Add,
+                Box::new(Expr::Binary(
+                    Op::Mul,
+                    Box::new(Expr::Number(2.0)),
+                    Box::new(Expr::Name("m".into()))
+                )),
+                Box::new(Expr::Number(4.0))
+            )
+        );
+        assert_eq!(q.parameter_names(), ["m"]);
+        assert_eq!(s.at(&q, &[("m", 11.0)]).unwrap(), 26.0);
+        assert_eq!(s.at(&q, &[]).unwrap(), 24.0);
         assert_eq!(
             s.parameters().map(|p| p.name()).collect::<Vec<_>>(),
             ["m", "theta"]
         );
-        let inv = s
-            .value(&ValueSpec::Text("m^-2".into()), "k")
-            .unwrap()
-            .to_lft()
-            .unwrap();
-        assert!((inv.eval(&[("m", 9.5)]).unwrap().d()[(0, 0)] - 9.5f64.powi(-2)).abs() < 1e-15);
+        let inv = s.quantity(&ValueSpec::Text("m^-2".into()), "k").unwrap();
+        assert!((s.at(&inv, &[("m", 9.5)]).unwrap() - 9.5f64.powi(-2)).abs() < 1e-15);
+        // One occurrence of one parameter: checked at both bounds (m in [9, 11]).
+        let e = s
+            .quantity(&ValueSpec::Text("1 / (m - 9)".into()), "k")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "t.toml: k: inf is not a finite number");
     }
 
     #[test]
@@ -560,10 +637,10 @@ free = true
             let e = a(bad).unwrap_err().to_string();
             assert!(e.starts_with("t.toml: joints.j.angle: "), "{bad}: {e}");
         }
-        assert!(s.value(&ValueSpec::Text("theta".into()), "k").is_err());
-        assert!(s.value(&ValueSpec::Text("sin(m)".into()), "k").is_err());
+        assert!(s.quantity(&ValueSpec::Text("theta".into()), "k").is_err());
+        assert!(s.quantity(&ValueSpec::Text("sin(m)".into()), "k").is_err());
         assert!(s
-            .value(&ValueSpec::Text("nope + 1".into()), "k")
+            .quantity(&ValueSpec::Text("nope + 1".into()), "k")
             .unwrap_err()
             .to_string()
             .contains("unknown name `nope`"));

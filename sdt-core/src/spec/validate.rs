@@ -9,8 +9,9 @@
 use indexmap::IndexMap;
 use nalgebra::{Matrix3, Vector3};
 
+use super::kinds::Body;
 use super::scope::{Scope, ECHO_LEN};
-use super::{BodyKind, BodySpec, JointKind, Matrix6Spec, ModelSpec, ModesSpec, ValueSpec};
+use super::{BodyKind, BodySpec, JointKind, Matrix6Spec, ModelSpec, ValueSpec};
 use crate::blocks::UnitAxis;
 use crate::error::{Error, Result};
 use crate::names::{did_you_mean, echo, grammar_problem, keyword_of};
@@ -22,6 +23,8 @@ pub struct Topology {
     pub order: Vec<String>,
     /// For each non-base body, the joint it hangs from.
     pub joint_of: IndexMap<String, String>,
+    /// The typed bodies, in declaration order.
+    pub bodies: IndexMap<String, Body>,
     /// Remarks that do not stop the model (key path first).
     pub warnings: Vec<String>,
 }
@@ -71,23 +74,25 @@ pub fn validate(spec: &ModelSpec, file: &str) -> Result<(Scope, Topology)> {
     for e in errors {
         f.push(e);
     }
-    let tree = structure(spec, &scope, &mut f);
-    super::admissible::check_box(spec, &scope, &mut f);
-    finish(f, tree).map(|t| (scope, t))
+    let mut bodies = IndexMap::new();
+    let tree = structure(spec, &scope, &mut f, &mut bodies);
+    super::admissible::check_box(spec, &scope, &bodies, &mut f);
+    finish(f, tree, bodies).map(|t| (scope, t))
 }
 
 /// Validates the description with the constants and parameters of
 /// `scope` (see [`validate`]).
 pub fn check(spec: &ModelSpec, scope: &Scope) -> Result<Topology> {
     let mut f = Findings::default();
-    let tree = structure(spec, scope, &mut f);
-    super::admissible::check_box(spec, scope, &mut f);
-    finish(f, tree)
+    let mut bodies = IndexMap::new();
+    let tree = structure(spec, scope, &mut f, &mut bodies);
+    super::admissible::check_box(spec, scope, &bodies, &mut f);
+    finish(f, tree, bodies)
 }
 
 type Tree = (Vec<String>, IndexMap<String, String>);
 
-fn finish(f: Findings, tree: Option<Tree>) -> Result<Topology> {
+fn finish(f: Findings, tree: Option<Tree>, bodies: IndexMap<String, Body>) -> Result<Topology> {
     if let Some(e) = Error::collect(f.errors) {
         return Err(e);
     }
@@ -98,55 +103,9 @@ fn finish(f: Findings, tree: Option<Tree>) -> Result<Topology> {
     Ok(Topology {
         order,
         joint_of,
+        bodies,
         warnings: f.warnings,
     })
-}
-
-/// Keys required (all of them) and accepted (besides) by each body kind.
-fn keys_of(kind: BodyKind) -> (&'static [&'static str], &'static [&'static str]) {
-    match kind {
-        BodyKind::Rigid => (&["mass", "inertia", "com", "points"], &[]),
-        BodyKind::Massless => (&["points"], &[]),
-        BodyKind::Flexible => (
-            &["mass", "inertia", "com", "points", "damping", "modes"],
-            &[],
-        ),
-        BodyKind::Beam => (
-            &[
-                "length", "section", "density", "young", "iy", "iz", "damping",
-            ],
-            &["poisson", "shear", "elements", "points"],
-        ),
-        BodyKind::Plate => (
-            &[
-                "length",
-                "width",
-                "thickness",
-                "density",
-                "young",
-                "poisson",
-                "damping",
-                "points",
-            ],
-            &[],
-        ),
-        BodyKind::Nastran => (
-            &["f06", "bdf", "parent_grid", "modes", "damping"],
-            &["child_grids", "freq_uncertainty_percent", "points"],
-        ),
-        BodyKind::Wheel => (
-            &[
-                "mass",
-                "axial_inertia",
-                "radial_inertia",
-                "spin",
-                "com",
-                "points",
-            ],
-            &["axis", "azimuth", "elevation"],
-        ),
-        BodyKind::Slosh => (&["direction", "mass", "omega", "damping", "points"], &[]),
-    }
 }
 
 /// A name of the description at `key`: the grammar, and for the model name
@@ -164,134 +123,51 @@ fn check_name(scope: &Scope, f: &mut Findings, name: &str, key: &str, code: bool
     }
 }
 
-fn check_body(scope: &Scope, f: &mut Findings, name: &str, body: &BodySpec) {
+/// Names of the body and its points, then its keys, read into the typed
+/// body (kept in `bodies` when it has no error).
+fn check_body(
+    scope: &Scope,
+    f: &mut Findings,
+    name: &str,
+    body: &BodySpec,
+    bodies: &mut IndexMap<String, Body>,
+) {
     let key = format!("bodies.{name}");
     check_name(scope, f, name, &key, false);
-    for p in body.points.keys().chain(body.child_grids.keys()) {
+    for p in body.points.keys() {
         check_name(scope, f, p, &format!("{key}.points.{p}"), false);
     }
-    let Some(kind) = body.kind else {
-        f.push(scope.error(
-            &key,
-            "missing `kind` (rigid, massless, flexible, beam, plate, nastran, wheel or slosh)",
-        ));
-        return;
-    };
-    let (required, optional) = keys_of(kind);
-    let given = body.keys_given();
-    let missing: Vec<String> = required
-        .iter()
-        .filter(|r| !given.contains(r))
-        .map(|r| format!("`{r}`"))
-        .collect();
-    if !missing.is_empty() {
-        f.push(scope.error(
-            &key,
-            format!("a {} body needs {}", kind.keyword(), missing.join(", ")),
-        ));
+    for p in body.child_grids.keys() {
+        check_name(scope, f, p, &format!("{key}.child_grids.{p}"), false);
     }
-    for g in &given {
-        if !required.contains(g) && !optional.contains(g) {
-            f.push(scope.error(
-                &format!("{key}.{g}"),
-                format!("`{g}` does not apply to a {} body", kind.keyword()),
-            ));
+    if let Some(p) = &body.parent_point {
+        check_name(scope, f, p, &format!("{key}.parent_point"), false);
+    }
+    let mut errors = Vec::new();
+    let typed = super::kinds::read(scope, name, body, &mut errors, &mut f.warnings);
+    for e in errors {
+        f.push(e);
+    }
+    if let Some(typed) = typed {
+        bodies.insert(name.to_string(), typed);
+    }
+}
+
+/// The names `w_<body>_<j>` of the frequency parameters of the bodies with
+/// `freq_uncertainty_percent` are theirs: a declared parameter may not take one.
+fn frequency_parameter_names(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
+    for (body, b) in &spec.bodies {
+        if b.freq_uncertainty_percent.is_none() {
+            continue;
         }
-    }
-    match (kind, &body.modes) {
-        (BodyKind::Flexible, Some(ModesSpec::Count(_))) => f.push(scope.error(
-            &format!("{key}.modes"),
-            "a flexible body needs a list of modes",
-        )),
-        (BodyKind::Nastran, Some(ModesSpec::List(_))) => f.push(scope.error(
-            &format!("{key}.modes"),
-            "a nastran body takes the number of modes to keep",
-        )),
-        _ => {}
-    }
-    if kind == BodyKind::Beam && body.poisson.is_some() == body.shear.is_some() {
-        f.push(scope.error(&key, "a beam needs exactly one of `poisson` and `shear`"));
-    }
-    if kind == BodyKind::Wheel {
-        let angles = body.azimuth.is_some() || body.elevation.is_some();
-        let reason = match (body.axis.is_some(), angles) {
-            (true, true) => {
-                Some("the wheel gives both `axis` and `azimuth`/`elevation`: give one of them")
-            }
-            (false, false) => Some("a wheel needs `axis`, or `azimuth` and `elevation`"),
-            (false, true) if body.azimuth.is_none() || body.elevation.is_none() => {
-                Some("a wheel needs both `azimuth` and `elevation`")
-            }
-            _ => None,
-        };
-        if let Some(r) = reason {
-            f.push(scope.error(&key, r));
-        }
-    }
-    macro_rules! scalars {
-        ($($field:ident),*) => {$(
-            if let Some(v) = &body.$field {
-                f.ok(scope.value(v, &format!("{key}.{}", stringify!($field))));
-            }
-        )*};
-    }
-    scalars!(
-        mass,
-        damping,
-        length,
-        section,
-        density,
-        young,
-        poisson,
-        shear,
-        iy,
-        iz,
-        width,
-        thickness,
-        freq_uncertainty_percent,
-        azimuth,
-        elevation,
-        axial_inertia,
-        radial_inertia,
-        spin,
-        omega
-    );
-    for (field, v) in [("axis", &body.axis), ("direction", &body.direction)] {
-        if let Some(v) = v {
-            unit_axis(scope, f, v, &format!("{key}.{field}"));
-        }
-    }
-    for (p, v) in &body.points {
-        f.ok(scope.values(v, 3, &format!("{key}.points.{p}")));
-    }
-    if let Some(c) = &body.com {
-        f.ok(scope.values(c, 3, &format!("{key}.com")));
-    }
-    if let Some(j) = &body.inertia {
-        rows(scope, f, j, 3, &format!("{key}.inertia"));
-    }
-    if let Some(ModesSpec::List(modes)) = &body.modes {
-        for (i, m) in modes.iter().enumerate() {
-            let mk = format!("{key}.modes[{i}]");
-            f.ok(scope.value(&m.omega, &format!("{mk}.omega")));
-            if let Some(d) = &m.damping {
-                f.ok(scope.value(d, &format!("{mk}.damping")));
-            }
-            f.ok(scope.values(&m.participation, 6, &format!("{mk}.participation")));
-            for (point, shape) in &m.shapes {
-                let sk = format!("{mk}.shapes.{point}");
-                if !body.points.contains_key(point) {
-                    f.push(scope.error(
-                        &sk,
-                        format!(
-                            "`{}` is not a point of `{name}`{}",
-                            echo(point, ECHO_LEN),
-                            did_you_mean(point, body.points.keys().map(String::as_str))
-                        ),
-                    ));
-                } else {
-                    f.ok(scope.values(shape, 6, &sk));
-                }
+        let prefix = format!("w_{body}_");
+        for p in spec.params.keys() {
+            let index = p.strip_prefix(&prefix);
+            if index.is_some_and(|j| !j.is_empty() && j.bytes().all(|c| c.is_ascii_digit())) {
+                f.push(scope.error(
+                    &format!("params.{p}"),
+                    format!("`{p}` is the name of a frequency parameter of `{body}` (its freq_uncertainty_percent makes it): choose another name"),
+                ));
             }
         }
     }
@@ -317,7 +193,7 @@ fn rows(scope: &Scope, f: &mut Findings, m: &[Vec<ValueSpec>], n: usize, key: &s
         return;
     }
     for (i, row) in m.iter().enumerate() {
-        f.ok(scope.values(row, n, &format!("{key}[{i}]")));
+        f.ok(scope.quantities(row, n, &format!("{key}[{i}]")));
     }
 }
 
@@ -434,15 +310,21 @@ fn resolve<'a>(
 }
 
 /// Everything but the admissibility over the box; the tree when it is sound.
-fn structure(spec: &ModelSpec, scope: &Scope, f: &mut Findings) -> Option<Tree> {
+fn structure(
+    spec: &ModelSpec,
+    scope: &Scope,
+    f: &mut Findings,
+    bodies: &mut IndexMap<String, Body>,
+) -> Option<Tree> {
     check_name(scope, f, &spec.name, "name", true);
     if spec.bodies.is_empty() {
         f.push(scope.error("bodies", "the model has no body"));
         return None;
     }
     for (name, body) in &spec.bodies {
-        check_body(scope, f, name, body);
+        check_body(scope, f, name, body, bodies);
     }
+    frequency_parameter_names(spec, scope, f);
     let base = &spec.base;
     let base_ok = f
         .ok(resolve(
@@ -479,8 +361,8 @@ fn joints(spec: &ModelSpec, scope: &Scope, f: &mut Findings, base_ok: bool) -> O
                     f.ok(scope.angle(a, &format!("{key}.angle")));
                 }
                 if let Some(m) = &j.mechanism {
-                    f.ok(scope.value(&m.stiffness, &format!("{key}.mechanism.stiffness")));
-                    f.ok(scope.value(&m.damping, &format!("{key}.mechanism.damping")));
+                    f.ok(scope.quantity(&m.stiffness, &format!("{key}.mechanism.stiffness")));
+                    f.ok(scope.quantity(&m.damping, &format!("{key}.mechanism.damping")));
                 }
             }
             JointKind::Clamped => {
@@ -601,7 +483,7 @@ fn dofs(scope: &Scope, f: &mut Findings, d: &[String], key: &str) {
 fn matrix6(scope: &Scope, f: &mut Findings, m: &Matrix6Spec, key: &str) {
     match m {
         Matrix6Spec::Diagonal(d) => {
-            f.ok(scope.values(d, 6, key));
+            f.ok(scope.quantities(d, 6, key));
         }
         Matrix6Spec::Full(r) => rows(scope, f, r, 6, key),
     }
