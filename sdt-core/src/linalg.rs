@@ -386,6 +386,69 @@ fn symmetric_part(m: &DMatrix<f64>, what: &str) -> Result<(faer::Mat<f64>, f64)>
     ))
 }
 
+/// The symmetric-definite problem `K v = lambda M v` (`K` symmetric, `M`
+/// symmetric positive definite, same size): eigenvalues ascending and the
+/// vectors `v = L^-T w` (columns, same order), with `M = L L^T` (Cholesky)
+/// and `w` the orthonormal eigenvectors of `L^-1 K L^-T` (its symmetric
+/// part). The vectors are `M`-orthonormal up to rounding: a caller that
+/// needs the normalisation exactly applies it. `Ok(None)` when `M` is not
+/// positive definite (its Cholesky factorisation fails). Errors as
+/// [`eigenvalues`], and for matrices of different sizes.
+pub fn symmetric_definite_eigen(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+    what: &str,
+) -> Result<Option<(Vec<f64>, DMatrix<f64>)>> {
+    let n = m.nrows();
+    if m.ncols() != n || k.nrows() != n || k.ncols() != n {
+        return Err(Error::dimension(
+            what,
+            format!(
+                "K v = lambda M v with K {}x{} and M {}x{} (square, same size)",
+                k.nrows(),
+                k.ncols(),
+                m.nrows(),
+                m.ncols()
+            ),
+        ));
+    }
+    require_finite(k, what)?;
+    require_finite(m, what)?;
+    if n == 0 {
+        return Ok(Some((Vec::new(), DMatrix::zeros(0, 0))));
+    }
+    let mf = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let Ok(llt) = mf.llt(faer::Side::Lower) else {
+        return Ok(None);
+    };
+    let l = llt.L();
+    // A = L^-1 K L^-T, formed as L^-1 (L^-1 K)^T (K symmetric).
+    let mut x = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (k[(i, j)] + k[(j, i)]));
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
+    let mut a = x.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
+    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    let e = a
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::of(k)))?;
+    let s = e.S().column_vector();
+    let values: Vec<f64> = (0..n).map(|i| s[i]).collect();
+    let mut v = e.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l.transpose(),
+        v.as_mut(),
+        faer::Par::Seq,
+    );
+    let vectors = from_faer(v.as_ref());
+    require_finite_result(
+        values.iter().chain(vectors.iter()),
+        what,
+        "symmetric-definite eigenvalue decomposition",
+        &Described::of(k),
+    )?;
+    Ok(Some((values, vectors)))
+}
+
 /// Spectral norm (largest singular value); 0 for an empty matrix. Errors as
 /// [`singular_values`].
 pub fn norm2(m: &DMatrix<f64>, what: &str) -> Result<f64> {

@@ -17,12 +17,16 @@
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use super::block_error;
-use super::flexible::{FlexibleBodyData, Mode};
-use super::{check_damping_ratio, diag3, vec3};
+use super::flexible::FlexibleBodyData;
+#[cfg(test)]
+use super::superelement::Reduced;
+use super::superelement::{
+    body_data, cluster_split, reduce, EmbeddedMode, FeModel, ModalDamping, RigidData,
+};
 use crate::error::Result;
 use crate::kinematics::{rigid_model, tau};
+#[cfg(test)]
 use crate::lft::Value;
-use crate::linalg::symmetric_eigen;
 
 /// Largest number of elements accepted. The clamped bending spectrum spans
 /// `lambda_max / lambda_1 ~ 1.6e-1 N^4` whatever the material and section
@@ -41,14 +45,8 @@ pub enum Elasticity {
     Poisson(f64),
 }
 
-/// The damping ratios of the kept modes (dimensionless, in `[0, 1)`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum BeamDamping {
-    /// One ratio for every mode; may be a parameter.
-    Common(Value),
-    /// One ratio per kept mode, in the state order (ascending frequency).
-    PerMode(Vec<Value>),
-}
+/// The damping ratios of the kept modes: the superelements' common type.
+pub type BeamDamping = ModalDamping;
 
 /// The data of a uniform beam (SUPERELEMENTS.md section 2.1), SI units.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,22 +112,15 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
     let mut all: Vec<FamilyMode> = Vec::new();
     let mut families = Vec::new();
     for family in FAMILIES {
-        let dirs = family.directions();
         let (d_p, t_cp) = family.rigid_blocks(&mat);
         let red = reduce(block, family.name(), &family.model(&mat), &d_p, &t_cp)?;
-        for j in 0..red.omega.len() {
-            let mut l = [0.0; 6];
-            let mut phi = [0.0; 6];
-            for (r, &(k, sign)) in dirs.iter().enumerate() {
-                l[k] = sign * red.participation[(j, r)];
-                phi[k] = sign * red.shapes[(r, j)];
-            }
+        for (j, m) in red.embedded(family.directions()).into_iter().enumerate() {
             all.push(FamilyMode {
-                omega: red.omega[j],
+                omega: m.omega,
                 family: family as usize,
                 index: j,
-                participation: l,
-                shape: phi,
+                participation: m.participation,
+                shape: m.shapes[0],
             });
         }
         families.push(red.omega);
@@ -137,50 +128,22 @@ pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> 
     // Stable: equal frequencies stay in family order, then index order.
     all.sort_by(|a, b| a.omega.total_cmp(&b.omega));
     check_clusters(block, &all, &families, kept)?;
-    let per_mode = match &data.damping {
-        BeamDamping::Common(xi) => {
-            check_damping_ratio(block, "damping", xi)?;
-            None
-        }
-        BeamDamping::PerMode(list) => {
-            if list.len() != kept {
-                return Err(block_error(
-                    block,
-                    format!(
-                        "damping has {} ratios for {kept} kept modes (give one, or one per kept mode)",
-                        list.len()
-                    ),
-                ));
-            }
-            for (j, xi) in list.iter().enumerate() {
-                check_damping_ratio(block, &format!("damping[{}]", j + 1), xi)?;
-            }
-            Some(list)
-        }
-    };
-    let modes = all[..kept]
+    let modes: Vec<EmbeddedMode> = all[..kept]
         .iter()
-        .enumerate()
-        .map(|(j, m)| Mode {
-            omega: Value::Number(m.omega),
-            damping: per_mode.map(|list| list[j].clone()),
-            participation: m.participation.map(Value::Number),
-            shapes: vec![m.shape.map(Value::Number)],
+        .map(|m| EmbeddedMode {
+            omega: m.omega,
+            participation: m.participation,
+            shapes: vec![m.shape],
         })
         .collect();
-    let j = rigid.inertia;
-    Ok(FlexibleBodyData {
-        mass: Value::Number(rigid.mass),
-        inertia: diag3(j[(0, 0)], j[(1, 1)], j[(2, 2)]),
-        com: vec3(rigid.com.x, rigid.com.y, rigid.com.z),
-        parent: vec3(0.0, 0.0, 0.0),
-        damping: match &data.damping {
-            BeamDamping::Common(xi) => xi.clone(),
-            BeamDamping::PerMode(_) => Value::Number(0.0),
-        },
-        modes,
-        children: vec![("C".to_string(), vec3(mat.l, 0.0, 0.0))],
-    })
+    body_data(
+        block,
+        &rigid,
+        Vector3::zeros(),
+        vec![("C".to_string(), Vector3::new(mat.l, 0.0, 0.0))],
+        &modes,
+        &data.damping,
+    )
 }
 
 // ---------------------------------------------------------------- data
@@ -249,19 +212,12 @@ impl Material {
     }
 }
 
-/// Closed-form rigid data (section 2.4).
-struct Rigid {
-    mass: f64,
-    inertia: Matrix3<f64>,
-    com: Vector3<f64>,
-}
-
 /// `m = rho S l`, `G = (l/2, 0, 0)`, `J_G = diag(rho l (I_y + I_z), m l^2/12,
 /// m l^2/12)`: no rotary inertia of the section about `y` and `z`.
-fn rigid_data(mat: &Material) -> Rigid {
+fn rigid_data(mat: &Material) -> RigidData {
     let m = mat.rho * mat.s * mat.l;
     let lat = m * mat.l * mat.l / 12.0;
-    Rigid {
+    RigidData {
         mass: m,
         inertia: Matrix3::from_diagonal(&Vector3::new(
             mat.rho * mat.l * (mat.iy + mat.iz),
@@ -337,24 +293,6 @@ impl Family {
             Family::Traction => linear_model(mat, mat.rho * mat.s, mat.e * mat.s),
         }
     }
-}
-
-/// A free finite-element model of one family (section 1.1).
-#[derive(Debug, Clone)]
-struct FeModel {
-    /// Mass `M` (`d x d`).
-    mass: DMatrix<f64>,
-    /// Stiffness `K` (`d x d`).
-    stiffness: DMatrix<f64>,
-    /// Rigid map `R` (`d x k`).
-    rigid: DMatrix<f64>,
-    /// Clamped set `c` (coordinate indices).
-    clamped: Vec<usize>,
-    /// Port map `G_C` (`k x d`) of the child.
-    port: DMatrix<f64>,
-    /// Physical value of each coordinate per unit model coordinate (the
-    /// scaling of section 1.3): the sign rule is applied to physical values.
-    unit: Vec<f64>,
 }
 
 /// Quintic Hermite element matrices for `h = 1` (section 2.2): mass
@@ -452,123 +390,7 @@ fn linear_model(mat: &Material, mu: f64, kappa: f64) -> FeModel {
     }
 }
 
-// ---------------------------------------------------------------- reduction
-
-/// Clamped-at-`P` modal data of one family (section 1.4), `k` directions.
-#[derive(Debug, Clone)]
-struct Reduced {
-    /// `omega_j`, rad/s, ascending.
-    omega: Vec<f64>,
-    /// `L = V^T Mt_fr` (`f x k`).
-    participation: DMatrix<f64>,
-    /// `Phi_C = G_C E V` (`k x f`).
-    shapes: DMatrix<f64>,
-}
-
-fn reduction_error(block: &str, family: &str, reason: String) -> crate::error::Error {
-    block_error(block, format!("{family}: {reason}"))
-}
-
-/// `max |a - b| / max |b|` (0 when both vanish).
-fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    let scale = b.amax();
-    let diff = (a - b).amax();
-    if diff == 0.0 {
-        0.0
-    } else {
-        diff / scale
-    }
-}
-
-/// Section 1: checks the free model against its rigid map (`K R = 0`, the
-/// port map against `tau_CP`, `tau` below, in the family's directions),
-/// clamps it on `c`, solves `Kt_ff v = lambda Mt_ff v` (Cholesky of
-/// `Mt_ff`, then a symmetric eigensolver), normalises each mode by mass and
-/// sign, and checks `Mt_rr` against the closed-form rigid mass `d_p`.
-fn reduce(
-    block: &str,
-    family: &str,
-    fe: &FeModel,
-    d_p: &DMatrix<f64>,
-    tau: &DMatrix<f64>,
-) -> Result<Reduced> {
-    let err = |reason: String| reduction_error(block, family, reason);
-    let d = fe.mass.nrows();
-    let kr = &fe.stiffness * &fe.rigid;
-    if kr.amax() > 1e-9 * fe.stiffness.amax() {
-        return Err(err(format!(
-            "the rigid map stores strain: max|K R| = {:e} for max|K| = {:e}",
-            kr.amax(),
-            fe.stiffness.amax()
-        )));
-    }
-    let clamped_rows = crate::linalg::select_rows(&fe.rigid, &fe.clamped);
-    if clamped_rows.clone().lu().try_inverse().is_none() {
-        return Err(err("the rigid map is singular on the clamped set".into()));
-    }
-    let gr = &fe.port * &fe.rigid;
-    if rel_diff(&gr, tau) > 1e-12 {
-        return Err(err(format!(
-            "the child port map gives G R = {gr} where tau_CP is {tau}"
-        )));
-    }
-    let free: Vec<usize> = (0..d).filter(|c| !fe.clamped.contains(c)).collect();
-    let f = free.len();
-    let m_rr = fe.rigid.transpose() * &fe.mass * &fe.rigid;
-    let m_fr = crate::linalg::select_rows(&(&fe.mass * &fe.rigid), &free);
-    let m_ff = crate::linalg::submatrix(&fe.mass, &free, &free);
-    let k_ff = crate::linalg::submatrix(&fe.stiffness, &free, &free);
-    if rel_diff(&m_rr, d_p) > 1e-12 {
-        return Err(err(format!(
-            "the model's rigid mass R^T M R = {m_rr} differs from the closed form {d_p}"
-        )));
-    }
-    let chol = nalgebra::Cholesky::new(m_ff.clone()).ok_or_else(|| {
-        err("the clamped model has massless coordinates (Mt_ff is not positive definite)".into())
-    })?;
-    // A = L^-1 K L^-T, symmetric; v = L^-T w.
-    let l = chol.l();
-    let x = l
-        .solve_lower_triangular(&k_ff)
-        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
-    let a = l
-        .solve_lower_triangular(&x.transpose())
-        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
-    let (lambda, w) = symmetric_eigen(&a, &format!("block `{block}`: {family} clamped modes"))?;
-    let lmax = lambda.last().copied().unwrap_or(0.0);
-    if lambda[0].is_nan() || lambda[0] <= 1e-12 * lmax {
-        return Err(err(format!(
-            "the clamped model is a mechanism (lowest eigenvalue {:e}, largest {lmax:e})",
-            lambda[0]
-        )));
-    }
-    let lt = l.transpose();
-    let mut v = lt
-        .solve_upper_triangular(&w)
-        .ok_or_else(|| err("singular Cholesky factor of Mt_ff".into()))?;
-    for j in 0..f {
-        let mut col = v.column(j).into_owned();
-        let norm2 = (col.transpose() * &m_ff * &col)[(0, 0)];
-        col /= norm2.sqrt();
-        // The entry of largest physical magnitude, first on ties, is positive.
-        let mut best = 0;
-        for i in 1..f {
-            if (col[i] * fe.unit[free[i]]).abs() > (col[best] * fe.unit[free[best]]).abs() {
-                best = i;
-            }
-        }
-        if col[best] < 0.0 {
-            col = -col;
-        }
-        v.set_column(j, &col);
-    }
-    let g_e = crate::linalg::select_cols(&fe.port, &free);
-    Ok(Reduced {
-        omega: lambda.iter().map(|x| x.sqrt()).collect(),
-        participation: v.transpose() * m_fr,
-        shapes: g_e * v,
-    })
-}
+// ---------------------------------------------------------------- clusters
 
 /// One clamped mode of one family, embedded in six components.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -597,11 +419,7 @@ fn check_clusters(
 ) -> Result<()> {
     for (fam, omegas) in families.iter().enumerate() {
         let n = all[..kept].iter().filter(|m| m.family == fam).count();
-        if n == 0 || n == omegas.len() {
-            continue;
-        }
-        let (lo, hi) = (omegas[n - 1], omegas[n]);
-        if hi - lo <= 1e-6 * lo {
+        if let Some((lo, hi)) = cluster_split(omegas, n) {
             let need = all
                 .iter()
                 .position(|m| m.family == fam && m.index == n)

@@ -18,11 +18,13 @@ pub mod beam;
 pub mod flexible;
 pub mod joint;
 pub mod jointed_body;
+pub mod plate;
 pub mod rigid;
 pub mod rotation;
 pub mod slosh;
 pub mod spring_damper;
 pub mod spring_mass;
+pub mod superelement;
 pub mod wheel;
 
 use nalgebra::{Matrix3, Vector3};
