@@ -30,7 +30,8 @@ use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
 
 use super::{
     accel_names, block_error, check_damping_ratio, check_inertia_values, check_point,
-    check_positive, nominal_mat3, nominal_vec3, wrench_names, Mat3, Vec3,
+    check_positive, check_semidefinite_inertia_values, nominal_mat3, nominal_vec3, wrench_names,
+    Mat3, Vec3,
 };
 use crate::error::{Error, Result};
 use crate::kinematics::{difference, rigid_model, tau_lft};
@@ -88,7 +89,42 @@ pub struct FlexibleBodyData {
 /// `D_P - L_P^T L_P` that is not positive semi-definite at the nominal
 /// (tolerance `1e-9 |D_P|`; the error gives the smallest eigenvalue).
 pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
-    check_data(block, data)?;
+    flexible_body_with(block, data, &Tolerances::default())
+}
+
+/// How strictly [`flexible_body_with`] checks the data of a body whose
+/// numbers come from a printout rather than from a closed form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// `None`: the inertia at `G` must be positive definite
+    /// ([`crate::kinematics::check_inertia`]). `Some(t)`: it may be
+    /// semi-definite, with principal moments `I1 <= I2 <= I3` such that
+    /// `I1 >= -t I3` and `I1 + I2 >= I3 (1 - t)` (dimensionless `t`; a
+    /// model whose masses lie on a line has `I1 = 0`).
+    pub inertia_semidefinite: Option<f64>,
+    /// The residual mass `D_P - L^T L` may have a smallest eigenvalue down
+    /// to `-residual lambda_max(D_P)` (dimensionless).
+    pub residual: f64,
+}
+
+impl Default for Tolerances {
+    /// A positive-definite inertia and [`RESIDUAL_TOL`].
+    fn default() -> Self {
+        Tolerances {
+            inertia_semidefinite: None,
+            residual: RESIDUAL_TOL,
+        }
+    }
+}
+
+/// [`flexible_body`] with the admissibility tolerances `tolerances`
+/// (the NASTRAN bodies pass their own: SUPERELEMENTS.md 4.6 steps 3 and 8).
+pub fn flexible_body_with(
+    block: &str,
+    data: &FlexibleBodyData,
+    tolerances: &Tolerances,
+) -> Result<Lft> {
+    check_data(block, data, tolerances)?;
     let n = data.modes.len();
     let nc = data.children.len();
     let stage1 = modal_stage(data)?;
@@ -190,7 +226,7 @@ pub fn residual_mass(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
 
 // ---------------------------------------------------------------- checks
 
-fn check_data(block: &str, data: &FlexibleBodyData) -> Result<()> {
+fn check_data(block: &str, data: &FlexibleBodyData, tolerances: &Tolerances) -> Result<()> {
     if data.modes.is_empty() {
         return Err(block_error(
             block,
@@ -198,14 +234,17 @@ fn check_data(block: &str, data: &FlexibleBodyData) -> Result<()> {
         ));
     }
     check_positive(block, "mass", &data.mass)?;
-    check_inertia_values(block, &data.inertia)?;
+    match tolerances.inertia_semidefinite {
+        None => check_inertia_values(block, &data.inertia)?,
+        Some(t) => check_semidefinite_inertia_values(block, &data.inertia, t)?,
+    }
     check_point(block, "centre of mass", &data.com)?;
     check_point(block, "parent port P", &data.parent)?;
     check_ports(block, data)?;
     for (j, mode) in data.modes.iter().enumerate() {
         check_mode(block, data, j, mode)?;
     }
-    check_residual_mass(block, data)
+    check_residual_mass(block, data, tolerances.residual)
 }
 
 fn check_ports(block: &str, data: &FlexibleBodyData) -> Result<()> {
@@ -279,6 +318,17 @@ pub fn residual_mass_deficit(
     residual: &Matrix6<f64>,
     what: &str,
 ) -> Result<Option<f64>> {
+    residual_mass_deficit_with(d_p, residual, what, RESIDUAL_TOL)
+}
+
+/// [`residual_mass_deficit`] with the relative tolerance `tol` in place of
+/// [`RESIDUAL_TOL`].
+pub fn residual_mass_deficit_with(
+    d_p: &Matrix6<f64>,
+    residual: &Matrix6<f64>,
+    what: &str,
+    tol: f64,
+) -> Result<Option<f64>> {
     let eig = |m: &Matrix6<f64>, of: &str| {
         symmetric_eigenvalues(
             &DMatrix::from_column_slice(6, 6, m.as_slice()),
@@ -294,15 +344,15 @@ pub fn residual_mass_deficit(
     )?
     .iter()
     .fold(f64::INFINITY, |s, x| s.min(*x));
-    Ok((smallest < -RESIDUAL_TOL * scale).then_some(smallest))
+    Ok((smallest < -tol * scale).then_some(smallest))
 }
 
 /// `D_P - L^T L >= 0`: the mass left at high frequency, when every mode
 /// lags behind, cannot be negative.
-fn check_residual_mass(block: &str, data: &FlexibleBodyData) -> Result<()> {
+fn check_residual_mass(block: &str, data: &FlexibleBodyData, tol: f64) -> Result<()> {
     let d_p = nominal_rigid_model(data)?;
     let residual = residual_mass(data)?;
-    match residual_mass_deficit(&d_p, &residual, &format!("block `{block}`"))? {
+    match residual_mass_deficit_with(&d_p, &residual, &format!("block `{block}`"), tol)? {
         None => Ok(()),
         Some(smallest) => Err(block_error(
             block,

@@ -28,7 +28,7 @@ pub mod wheel;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::kinematics::check_inertia;
+use crate::kinematics::{check_inertia, check_semidefinite_inertia};
 use crate::lft::{nominal_matrix, Parameter, Value};
 
 /// A point or vector of parameter-dependent coordinates (m).
@@ -245,6 +245,14 @@ pub fn nominal_mat3(m: &Mat3) -> Result<Matrix3<f64>> {
 pub fn check_inertia_values(block: &str, j: &Mat3) -> Result<()> {
     let nominal = nominal_mat3(j)?;
     check_inertia(&nominal).map_err(|r| block_error(block, format!("inertia: {r}")))
+}
+
+/// An inertia at the centre of mass (kg m^2) that may be singular, at the
+/// nominal: see [`check_semidefinite_inertia`] (relative tolerance `tol`).
+pub fn check_semidefinite_inertia_values(block: &str, j: &Mat3, tol: f64) -> Result<()> {
+    let nominal = nominal_mat3(j)?;
+    check_semidefinite_inertia(&nominal, tol)
+        .map_err(|r| block_error(block, format!("inertia: {r}")))
 }
 
 /// A point whose nominal coordinates are finite.

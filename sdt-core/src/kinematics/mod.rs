@@ -125,6 +125,37 @@ pub fn check_inertia(j: &Matrix3<f64>) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// Checks that a 3x3 inertia (kg m^2) is symmetric and positive
+/// semi-definite up to the relative tolerance `tol`: its principal moments
+/// `I1 <= I2 <= I3` satisfy `I3 > 0`, `I1 >= -tol I3` and
+/// `I1 + I2 >= I3 (1 - tol)`. A body whose masses lie on a line has
+/// `I1 = 0` (SUPERELEMENTS.md 4.6 step 3); returns the reason otherwise.
+pub fn check_semidefinite_inertia(j: &Matrix3<f64>, tol: f64) -> std::result::Result<(), String> {
+    if j.iter().any(|x| !x.is_finite()) {
+        return Err("the inertia has non-finite entries".into());
+    }
+    let scale = j.norm().max(f64::MIN_POSITIVE);
+    if (j - j.transpose()).norm() > 1e-9 * scale {
+        return Err(format!("the inertia is not symmetric: {j:?}"));
+    }
+    let m = crate::linalg::symmetric_eigenvalues(
+        &DMatrix::from_column_slice(3, 3, j.as_slice()),
+        "the inertia",
+    )
+    .map_err(|e| e.to_string())?;
+    if !(m[2] > 0.0) || m[0] < -tol * m[2] {
+        return Err(format!(
+            "the inertia is not positive semi-definite (principal moments {m:?})"
+        ));
+    }
+    if m[0] + m[1] < m[2] * (1.0 - tol) {
+        return Err(format!(
+            "the principal moments {m:?} violate the triangle inequality I1 + I2 >= I3"
+        ));
+    }
+    Ok(())
+}
+
 /// `[x]x` as a 3x3 static LFT of parameter-dependent coordinates.
 pub fn skew_lft(x: &[Value; 3]) -> Result<Lft> {
     matrix(&skew_entries(x)?)

@@ -3,5 +3,6 @@
 //! built from.
 
 pub mod bdf;
+pub mod body;
 pub mod effective_mass;
 pub mod f06;
