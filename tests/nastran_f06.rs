@@ -415,117 +415,258 @@ impl Rng {
     }
 }
 
-/// Mutations of the fixture: truncations, flipped bytes, deleted and
-/// duplicated lines, huge numbers and ids, removed titles. Each must give
-/// `Ok` or `Err`, never a panic; the count is bounded so that an
-/// unoptimised build runs it in a few seconds, and the total time is
-/// asserted as a guard against a hang or a quadratic blow-up.
+/// Bytes allocated and not yet freed on this thread, and their peak: a
+/// reader that allocates in proportion to a number it read (a mode count,
+/// a grid id) rather than to its input shows here.
+struct Counting;
+
+thread_local! {
+    static LIVE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    static PEAK: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn account(add: usize, sub: usize) {
+    let _ = LIVE.try_with(|l| {
+        let v = l.get().saturating_add(add).saturating_sub(sub);
+        l.set(v);
+        let _ = PEAK.try_with(|p| p.set(p.get().max(v)));
+    });
+}
+
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        account(layout.size(), 0);
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        account(0, layout.size());
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        account(new_size, layout.size());
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The peak of live bytes allocated by `f` on this thread, above what was
+/// live when it started.
+fn peak_bytes<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let base = LIVE.with(|l| l.get());
+    PEAK.with(|p| p.set(base));
+    let r = f();
+    (PEAK.with(|p| p.get()) - base, r)
+}
+
+/// One line of a mutant: a line of the fixture, or an edited copy.
+#[derive(Clone, Copy)]
+enum Piece {
+    Base(usize),
+    Own(usize),
+}
+
+/// Mutations of the real fixture, 10^5 of them: truncations, flipped
+/// bytes, deleted and duplicated lines and blocks of lines, tokens made
+/// huge or odd, changed characters, and removed table titles (missing
+/// tables). Each input must give `Ok` or `Err` (never a panic), and an
+/// `Ok` must hold finite, consistent data that the body can be built from
+/// or refused; a parse may not allocate more than 8 bytes per input byte
+/// plus 64 KiB (no allocation sized by a number read), and the sweep
+/// must end within 120 s (no hang; about 11 s with the optimised
+/// `sdt-core` of the dev profile).
 #[test]
-fn mutations_never_panic() {
-    let base = lines();
-    let huge = [
-        "9.999999E+99999",
-        "1.0-999",
-        "-9.9+999",
-        "4294967296",
-        "99999999999999999999",
-        "1.0E+308",
-        "1.7976931348623157E+308",
-        "NaN",
-        "inf",
-        "0.0",
+fn mutations_never_panic_hang_or_allocate_without_bound() {
+    use sdt_core::io::nastran::bdf::Bdf;
+    use sdt_core::io::nastran::body::{nastran_body_data, NastranDamping, NastranOptions};
+    let base: Vec<&[u8]> = FIXTURE.split(|&b| b == b'\n').collect();
+    let titles: Vec<usize> = base
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| {
+            let t = String::from_utf8_lossy(l);
+            [
+                "G R I D   P O I N T   W E I G H T",
+                "R E A L   E I G E N V A L U E S",
+                "MODAL PARTICIPATION FACTORS",
+                "R E A L   E I G E N V E C T O R",
+                "AT REFERENCE POINT",
+                "M O\r",
+            ]
+            .iter()
+            .any(|k| t.contains(k))
+        })
+        .map(|(i, _)| i)
+        .collect();
+    assert!(titles.len() >= 10, "{titles:?}");
+    let huge: [&[u8]; 14] = [
+        b"9.999999E+99999",
+        b"1.0-999",
+        b"-9.9+999",
+        b"4294967296",
+        b"4294967295",
+        b"2147483647",
+        b"99999999999999999999",
+        b"1.0E+308",
+        b"1.7976931348623157E+308",
+        b"NaN",
+        b"inf",
+        b"0.0",
+        b"-0",
+        b"999999",
     ];
+    let bdf = Bdf::parse(
+        "rod.bdf",
+        include_bytes!("fixtures/nastran/rod_2cbar_sol103.bdf"),
+    )
+    .unwrap();
+    let options = NastranOptions {
+        parent_grid: 1,
+        children: vec![("TIP".into(), 3)],
+        modes: None,
+        damping: NastranDamping::Common(sdt_core::lft::Value::Number(0.01)),
+        length_scale: 1.0,
+        mass_scale: 1.0,
+    };
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let start = std::time::Instant::now();
-    let count = 18_000;
-    let (mut ok, mut err) = (0usize, 0usize);
+    let count = 100_000;
+    let (mut ok, mut err, mut bodies) = (0usize, 0usize, 0usize);
+    let (mut worst, mut largest) = (0.0f64, 0usize);
+    let mut own: Vec<Vec<u8>> = Vec::new();
+    let mut bytes: Vec<u8> = Vec::with_capacity(2 * FIXTURE.len());
+    let everything: Vec<Piece> = (0..base.len()).map(Piece::Base).collect();
     for n in 0..count {
-        let mut bytes = FIXTURE.to_vec();
-        let mut l = base.clone();
+        own.clear();
+        let mut l = everything.clone();
+        let text = |p: Piece, own: &[Vec<u8>]| -> Vec<u8> {
+            match p {
+                Piece::Base(i) => base[i].to_vec(),
+                Piece::Own(i) => own[i].clone(),
+            }
+        };
         for _ in 0..1 + rng.below(3) {
-            match rng.below(8) {
+            if l.is_empty() {
+                break;
+            }
+            let i = rng.below(l.len());
+            match rng.below(9) {
                 0 => {
-                    let i = rng.below(l.len());
                     l.remove(i);
                 }
-                1 => {
-                    let i = rng.below(l.len());
-                    let s = l[i].clone();
-                    l.insert(i, s);
-                }
+                1 => l.insert(i, l[i]),
                 2 => {
                     // A token replaced by a huge or odd number.
-                    let i = rng.below(l.len());
-                    let toks: Vec<String> = l[i].split(' ').map(str::to_string).collect();
+                    let line = text(l[i], &own);
+                    let mut toks: Vec<&[u8]> = line.split(|&b| b == b' ').collect();
                     let k = rng.below(toks.len());
-                    let mut toks = toks;
                     if !toks[k].is_empty() {
-                        toks[k] = huge[rng.below(huge.len())].to_string();
+                        toks[k] = huge[rng.below(huge.len())];
                     }
-                    l[i] = toks.join(" ");
+                    own.push(toks.join(&b' '));
+                    l[i] = Piece::Own(own.len() - 1);
                 }
                 3 => {
-                    // A block of lines removed.
-                    let i = rng.below(l.len());
                     let j = (i + rng.below(40)).min(l.len());
                     l.drain(i..j);
                 }
                 4 => {
-                    // A block of lines duplicated elsewhere.
-                    let i = rng.below(l.len());
                     let j = (i + rng.below(40)).min(l.len());
-                    let block: Vec<String> = l[i..j].to_vec();
+                    let block: Vec<Piece> = l[i..j].to_vec();
                     let at = rng.below(l.len());
                     l.splice(at..at, block);
                 }
                 5 => {
-                    // A character of a line changed.
-                    let i = rng.below(l.len());
-                    if !l[i].is_empty() {
-                        let mut b = l[i].clone().into_bytes();
-                        let k = rng.below(b.len());
-                        b[k] = b" 01-+.E*GT"[rng.below(10)];
-                        l[i] = String::from_utf8(b).unwrap();
+                    let mut line = text(l[i], &own);
+                    if !line.is_empty() {
+                        let k = rng.below(line.len());
+                        line[k] = b" 01-+.E*GT"[rng.below(10)];
                     }
+                    own.push(line);
+                    l[i] = Piece::Own(own.len() - 1);
+                }
+                6 | 7 => {
+                    // A table (or its reference line) goes missing.
+                    let t = titles[rng.below(titles.len())];
+                    l.retain(|p| !matches!(p, Piece::Base(b) if *b == t));
                 }
                 _ => {}
             }
         }
-        if n % 8 != 7 {
-            bytes = join(&l);
+        bytes.clear();
+        if n % 8 == 7 {
+            bytes.extend_from_slice(FIXTURE);
+        } else {
+            for (k, p) in l.iter().enumerate() {
+                if k > 0 {
+                    bytes.push(b'\n');
+                }
+                match *p {
+                    Piece::Base(i) => bytes.extend_from_slice(base[i]),
+                    Piece::Own(i) => bytes.extend_from_slice(&own[i]),
+                }
+            }
         }
         match rng.below(4) {
             0 => {
                 let cut = rng.below(bytes.len());
                 bytes.truncate(cut);
             }
-            1 => {
+            1 if !bytes.is_empty() => {
                 let k = rng.below(bytes.len());
                 bytes[k] ^= 1 << rng.below(8);
             }
             _ => {}
         }
-        match f06::parse(NAME, &bytes, Some(1)) {
+        let (peak, parsed) = peak_bytes(|| f06::parse(NAME, &bytes, Some(1)));
+        let bound = 8 * bytes.len() + (64 << 10);
+        assert!(
+            peak <= bound,
+            "input {n}: {peak} bytes allocated for {}",
+            bytes.len()
+        );
+        if bytes.len() >= 1024 {
+            worst = worst.max(peak as f64 / bytes.len() as f64);
+        }
+        largest = largest.max(peak);
+        match parsed {
             Ok(f) => {
                 ok += 1;
                 // What the reader returns is finite and consistent.
                 assert_eq!(f.participation.len(), f.modes.len());
                 for m in &f.modes {
                     assert!(m.radians.is_finite() && m.generalized_mass.is_finite());
-                    let _ = f.check_kept(f.modes.len(), 1);
                     let _ = f.shape(m.number, 3);
                 }
+                let _ = f.check_kept(f.modes.len(), 1);
                 assert!(f.weight.mo.iter().flatten().all(|v| v.is_finite()));
+                if let Ok(data) = nastran_body_data("rod", &f, Some(&bdf), &options) {
+                    bodies += 1;
+                    for m in &data.modes {
+                        let row = m.participation.iter().chain(m.shapes.iter().flatten());
+                        assert!(row.map(|v| v.nominal().unwrap()).all(f64::is_finite));
+                    }
+                }
             }
             Err(e) => {
                 err += 1;
-                assert!(e.to_string().starts_with("rod.f06:"), "{e}");
+                let msg = e.to_string();
+                assert!(msg.starts_with("rod.f06:"), "{msg}");
             }
         }
     }
     let elapsed = start.elapsed();
-    eprintln!("{count} mutated .f06 inputs: {ok} read, {err} refused, in {elapsed:?}");
-    assert!(ok > 0 && err > 0);
+    eprintln!(
+        "{count} mutated .f06 inputs: {ok} read ({bodies} built a body), {err} refused, in \
+         {elapsed:?} ({:.0} inputs/s); peak allocation {largest} bytes, at most {worst:.1} bytes per input byte (inputs of 1 KiB \
+         or more)",
+        count as f64 / elapsed.as_secs_f64()
+    );
+    assert!(
+        ok > 1000 && err > 1000 && bodies > 1000,
+        "{ok} {err} {bodies}"
+    );
     assert!(elapsed.as_secs() < 120, "{elapsed:?}");
 }
 

@@ -236,6 +236,20 @@ mod tests {
     }
 
     #[test]
+    fn semidefinite_inertia_accepts_masses_on_a_line() {
+        let d = |a: f64, b: f64, c: f64| Matrix3::from_diagonal(&Vector3::new(a, b, c));
+        // Masses on the x axis: I1 = 0, I2 = I3 (the NASTRAN rod).
+        assert!(check_semidefinite_inertia(&d(0.0, 2.65, 2.65), 1e-5).is_ok());
+        assert!(check_inertia(&d(0.0, 2.65, 2.65)).is_err());
+        // Rounding within the tolerance: I1 = -0.9e-5 I3, I1 + I2 = I3 (1 - 0.9e-5).
+        assert!(check_semidefinite_inertia(&d(-0.9e-5, 1.0, 1.0), 1e-5).is_ok());
+        assert!(check_semidefinite_inertia(&d(-1.1e-5, 1.0, 1.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(0.0, 1.0 - 1.1e-5, 1.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(0.0, 0.0, 0.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(f64::NAN, 1.0, 1.0), 1e-5).is_err());
+    }
+
+    #[test]
     fn transport_is_the_parallel_axis_theorem() {
         // A point mass m at distance r along x: inertia about the point is m r^2 on y and z.
         let (m, r) = (3.0, 0.7);

@@ -93,7 +93,7 @@ pub fn parse(file: &str, bytes: &[u8], parent_grid: Option<u32>) -> Result<F06> 
     let lines = lex::lines(file, bytes)?;
     let fatal: Vec<Error> = lines
         .iter()
-        .filter(|l| l.raw.contains("FATAL MESSAGE"))
+        .filter(|l| has(l.raw, b'F', "FATAL MESSAGE"))
         .map(|l| {
             at(
                 file,
@@ -133,7 +133,20 @@ struct Reader<'a, 'b> {
 /// A line that opens one of the tables read.
 fn is_title(l: &Line) -> bool {
     let t = l.trimmed();
-    t == GPWG_TITLE || t == EIGENVALUES_TITLE || t == MPF_TITLE || t.contains(EIGENVECTOR_TITLE)
+    t == GPWG_TITLE || t == EIGENVALUES_TITLE || t == MPF_TITLE || is_eigenvector_title(t)
+}
+
+/// `text` contains `needle`, whose byte `key` most lines lack: a byte scan
+/// rules those lines out before the substring search, whose set-up costs
+/// more than the scan on the short lines of an `.f06`.
+fn has(text: &str, key: u8, needle: &str) -> bool {
+    text.as_bytes().contains(&key) && text.contains(needle)
+}
+
+/// A line that opens or continues an eigenvector table (no number row
+/// holds a `V`).
+fn is_eigenvector_title(t: &str) -> bool {
+    has(t, b'V', EIGENVECTOR_TITLE)
 }
 
 impl<'a> Reader<'a, '_> {
@@ -152,7 +165,7 @@ impl<'a> Reader<'a, '_> {
                 self.eigenvalues(i)?
             } else if t == MPF_TITLE {
                 self.participation(i)?
-            } else if t.contains(EIGENVECTOR_TITLE) {
+            } else if is_eigenvector_title(t) {
                 self.eigenvector(i)?
             } else {
                 i + 1
@@ -410,6 +423,9 @@ impl<'a> Reader<'a, '_> {
             ));
         }
         let point = self.lines.iter().find_map(|l| {
+            if !has(l.text, b'A', MEFFMASS_POINT) {
+                return None;
+            }
             let pos = l.text.find(MEFFMASS_POINT)?;
             let rest = &l.text[pos + MEFFMASS_POINT.len()..];
             Some((
