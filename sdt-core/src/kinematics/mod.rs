@@ -125,6 +125,37 @@ pub fn check_inertia(j: &Matrix3<f64>) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// Checks that a 3x3 inertia (kg m^2) is symmetric and positive
+/// semi-definite up to the relative tolerance `tol`: its principal moments
+/// `I1 <= I2 <= I3` satisfy `I3 > 0`, `I1 >= -tol I3` and
+/// `I1 + I2 >= I3 (1 - tol)`. A body whose masses lie on a line has
+/// `I1 = 0` (SUPERELEMENTS.md 4.6 step 3); returns the reason otherwise.
+pub fn check_semidefinite_inertia(j: &Matrix3<f64>, tol: f64) -> std::result::Result<(), String> {
+    if j.iter().any(|x| !x.is_finite()) {
+        return Err("the inertia has non-finite entries".into());
+    }
+    let scale = j.norm().max(f64::MIN_POSITIVE);
+    if (j - j.transpose()).norm() > 1e-9 * scale {
+        return Err(format!("the inertia is not symmetric: {j:?}"));
+    }
+    let m = crate::linalg::symmetric_eigenvalues(
+        &DMatrix::from_column_slice(3, 3, j.as_slice()),
+        "the inertia",
+    )
+    .map_err(|e| e.to_string())?;
+    if !(m[2] > 0.0) || m[0] < -tol * m[2] {
+        return Err(format!(
+            "the inertia is not positive semi-definite (principal moments {m:?})"
+        ));
+    }
+    if m[0] + m[1] < m[2] * (1.0 - tol) {
+        return Err(format!(
+            "the principal moments {m:?} violate the triangle inequality I1 + I2 >= I3"
+        ));
+    }
+    Ok(())
+}
+
 /// `[x]x` as a 3x3 static LFT of parameter-dependent coordinates.
 pub fn skew_lft(x: &[Value; 3]) -> Result<Lft> {
     matrix(&skew_entries(x)?)
@@ -202,6 +233,20 @@ mod tests {
         // And back: D_O = tau_GO^T D_G tau_GO with GO = -OG.
         let back = rigid_model(p.mass, &p.inertia_g, &(-p.com));
         assert!((back - d).norm() < 1e-12);
+    }
+
+    #[test]
+    fn semidefinite_inertia_accepts_masses_on_a_line() {
+        let d = |a: f64, b: f64, c: f64| Matrix3::from_diagonal(&Vector3::new(a, b, c));
+        // Masses on the x axis: I1 = 0, I2 = I3 (the NASTRAN rod).
+        assert!(check_semidefinite_inertia(&d(0.0, 2.65, 2.65), 1e-5).is_ok());
+        assert!(check_inertia(&d(0.0, 2.65, 2.65)).is_err());
+        // Rounding within the tolerance: I1 = -0.9e-5 I3, I1 + I2 = I3 (1 - 0.9e-5).
+        assert!(check_semidefinite_inertia(&d(-0.9e-5, 1.0, 1.0), 1e-5).is_ok());
+        assert!(check_semidefinite_inertia(&d(-1.1e-5, 1.0, 1.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(0.0, 1.0 - 1.1e-5, 1.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(0.0, 0.0, 0.0), 1e-5).is_err());
+        assert!(check_semidefinite_inertia(&d(f64::NAN, 1.0, 1.0), 1e-5).is_err());
     }
 
     #[test]
