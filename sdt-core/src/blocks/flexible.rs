@@ -34,8 +34,9 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::kinematics::{difference, rigid_model, tau_lft};
-use crate::lft::{matrix, Lft, Value};
+use crate::lft::{matrix, DeltaBlock, Lft, Value};
 use crate::linalg::{singular_values, symmetric_eigenvalues};
+use crate::linsys::StateSpace;
 
 /// One clamped-at-`P` mode of a flexible body.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,19 +90,14 @@ pub struct FlexibleBodyData {
 /// (tolerance `1e-9 |D_P|`; the error gives the smallest eigenvalue).
 pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
     check_data(block, data)?;
-    let n = data.modes.len();
-    let nc = data.children.len();
-    let stage1 = modal_stage(data)?;
-    let stage2 = output_stage(data)?;
-    let abcd = stage1.series(&stage2)?;
     let (inputs, outputs) = channel_names(block, data);
-    debug_assert_eq!(
-        (abcd.nu(), abcd.ny()),
-        (2 * n + 6 * nc + 6, 2 * n + 6 * nc + 6)
-    );
-    let body = Lft::with_states(&abcd, 2 * n)?
+    let body = modal_network(data)?
         .renamed(inputs, outputs)?
-        .with_state_names(state_names(n))?;
+        .with_state_names(state_names(data.modes.len()))?;
+    if body.blocks().is_empty() {
+        // No parameter: nothing to reduce (the states are never reduced here).
+        return Ok(body);
+    }
     Ok(body.reduce(None)?.model)
 }
 
@@ -356,15 +352,6 @@ fn prod(a: &Lft, b: &Lft) -> Result<Lft> {
     b.series(a)
 }
 
-/// The `len x total` matrix that picks entries `from..from + len`.
-fn pick(from: usize, len: usize, total: usize) -> Result<Lft> {
-    let mut s = DMatrix::zeros(len, total);
-    for k in 0..len {
-        s[(k, from + k)] = 1.0;
-    }
-    Lft::constant(s)
-}
-
 fn scaled_value(v: &Value, k: f64) -> Result<Value> {
     match v {
         Value::Number(x) => Ok(Value::Number(k * x)),
@@ -372,101 +359,184 @@ fn scaled_value(v: &Value, k: f64) -> Result<Value> {
     }
 }
 
-fn diagonal(entries: Vec<Value>) -> Result<Lft> {
-    let n = entries.len();
-    let rows: Vec<Vec<Value>> = entries
-        .into_iter()
-        .enumerate()
-        .map(|(i, v)| {
-            (0..n)
-                .map(|j| {
-                    if i == j {
-                        v.clone()
-                    } else {
-                        Value::Number(0.0)
-                    }
-                })
-                .collect()
-        })
+/// A signal of the block's network: a linear combination `sum c_k v_k` of
+/// the columns `v = [x; u; w]` of the block's matrix, as `(column, c)`
+/// terms (a column may repeat: repeated terms add up).
+type Signal = Vec<(usize, f64)>;
+
+/// `sum_k c_k s_k` with the terms of equal columns gathered.
+fn combination(terms: &[(f64, &Signal)]) -> Signal {
+    let mut out: Signal = terms
+        .iter()
+        .filter(|(c, _)| *c != 0.0)
+        .flat_map(|(c, s)| s.iter().map(move |&(k, x)| (k, c * x)))
         .collect();
-    matrix(&rows)
-}
-
-/// Column positions of the first stage's inputs `[eta; etad; W_C1..; Xdd_P]`.
-struct Layout {
-    n: usize,
-    nc: usize,
-}
-
-impl Layout {
-    fn new(data: &FlexibleBodyData) -> Self {
-        Layout {
-            n: data.modes.len(),
-            nc: data.children.len(),
+    out.sort_by_key(|&(k, _)| k);
+    let mut merged: Signal = Vec::with_capacity(out.len());
+    for (k, x) in out {
+        match merged.last_mut() {
+            Some((last, sum)) if *last == k => *sum += x,
+            _ => merged.push((k, x)),
         }
     }
-    fn eta(&self) -> usize {
-        0
+    merged
+}
+
+/// The block as a network of static sub-models (the scalar values of the
+/// data, `D_P`, `L_P`, the shapes, the child kinematics) wired by the
+/// block equations, written directly into one LFT matrix: each sub-model
+/// `G` fed with signals `s` gives `D11 s + D12 w_G` and adds its
+/// occurrences `z_G = D21 s + D22 w_G`. The cost is that of filling the
+/// matrix (`O(n^2)` for `n` modes: no product or inversion of matrices of
+/// size `n`), where a series of the two static stages would multiply and
+/// invert matrices of size `3 n`.
+struct Network {
+    /// First column of the occurrences, `nx + nu`.
+    w0: usize,
+    /// Row of each occurrence `z`, in allocation order.
+    z: Vec<Signal>,
+    /// The sub-models' blocks, in allocation order (not yet gathered).
+    blocks: Vec<DeltaBlock>,
+}
+
+impl Network {
+    /// The outputs of the static LFT `g` (a sub-model) fed with `inputs`.
+    fn apply(&mut self, g: &Lft, inputs: &[Signal]) -> Result<Vec<Signal>> {
+        if g.nx() != 0 || g.nu() != inputs.len() {
+            return Err(Error::dimension(
+                "flexible body network",
+                format!(
+                    "a sub-model with {} inputs and {} states fed with {} signals",
+                    g.nu(),
+                    g.nx(),
+                    inputs.len()
+                ),
+            ));
+        }
+        let (nu, ny, r) = (g.nu(), g.ny(), g.delta_size());
+        let d = g.augmented().d();
+        let first = self.w0 + self.z.len();
+        let own: Vec<Signal> = (0..r).map(|l| vec![(first + l, 1.0)]).collect();
+        let row = |i: usize| -> Signal {
+            let terms: Vec<(f64, &Signal)> = (0..nu)
+                .map(|k| (d[(i, k)], &inputs[k]))
+                .chain((0..r).map(|l| (d[(i, nu + l)], &own[l])))
+                .collect();
+            combination(&terms)
+        };
+        let outputs: Vec<Signal> = (0..ny).map(row).collect();
+        let z: Vec<Signal> = (ny..ny + r).map(row).collect();
+        self.z.extend(z);
+        self.blocks.extend(g.blocks().iter().cloned());
+        Ok(outputs)
     }
-    fn etad(&self) -> usize {
-        self.n
-    }
-    fn wrenches(&self) -> usize {
-        2 * self.n
-    }
-    fn accel(&self) -> usize {
-        2 * self.n + 6 * self.nc
-    }
-    /// Width of `[eta; etad; u]`.
-    fn width(&self) -> usize {
-        2 * self.n + 6 * self.nc + 6
+
+    /// `v s` for a scalar value `v`.
+    fn times(&mut self, v: &Value, s: &Signal) -> Result<Signal> {
+        match v {
+            Value::Number(x) => Ok(combination(&[(*x, s)])),
+            Value::Lft(l) => {
+                let mut out = self.apply(l, std::slice::from_ref(s))?;
+                out.pop().ok_or_else(|| {
+                    Error::dimension("flexible body network", "a scalar value has no output")
+                })
+            }
+        }
     }
 }
 
-/// Stage 1: `[eta; etad; u] -> [eta; etad; u; etadd]`, with
-/// `etadd = -Om (Om eta + 2 xi etad) - L_P Xdd_P + sum_i Phi_Ci^T W_i`.
-fn modal_stage(data: &FlexibleBodyData) -> Result<Lft> {
-    let lay = Layout::new(data);
-    let (n, w) = (lay.n, lay.width());
-    let om = diagonal(data.modes.iter().map(|m| m.omega.clone()).collect())?;
-    let two_xi = diagonal(
-        data.modes
-            .iter()
-            .map(|m| scaled_value(m.damping.as_ref().unwrap_or(&data.damping), 2.0))
-            .collect::<Result<_>>()?,
-    )?;
+/// The flexible body's LFT (BLOCKS.md section 3, equations in the module
+/// documentation), unnamed: inputs `[W_C1..; Xdd_P]`, outputs
+/// `[Xdd_C1..; W_{b/.,P}]`, states `[eta; etad]`. Each datum is used as
+/// often as the equations name it: `omega_j` twice (`Om (Om eta + 2 xi
+/// etad)`), `xi_j` once, `D_P` (the mass 3 times, an inertia entry once per
+/// position) once, `L_P` twice (`L_P Xdd_P` and `L_P^T etadd`), the shapes
+/// twice and the child kinematics twice (`tau_{Ci P}` and its transpose).
+fn modal_network(data: &FlexibleBodyData) -> Result<Lft> {
+    let (n, nc) = (data.modes.len(), data.children.len());
+    let (nx, nu, ny) = (2 * n, 6 * nc + 6, 6 * nc + 6);
+    let unit = |k: usize| -> Signal { vec![(k, 1.0)] };
+    let eta: Vec<Signal> = (0..n).map(unit).collect();
+    let etad: Vec<Signal> = (n..2 * n).map(unit).collect();
+    let wrenches: Vec<Signal> = (nx..nx + 6 * nc).map(unit).collect();
+    let accel: Vec<Signal> = (nx + 6 * nc..nx + nu).map(unit).collect();
+    let mut net = Network {
+        w0: nx + nu,
+        z: Vec::new(),
+        blocks: Vec::new(),
+    };
+    // q = Om eta + 2 xi etad, then etadd = -Om q - L_P Xdd_P + Phi^T W.
+    let inner = data
+        .modes
+        .iter()
+        .zip(&eta)
+        .map(|(m, e)| net.times(&m.omega, e))
+        .collect::<Result<Vec<_>>>()?;
+    let damping = data
+        .modes
+        .iter()
+        .zip(&etad)
+        .map(|(m, e)| {
+            net.times(
+                &scaled_value(m.damping.as_ref().unwrap_or(&data.damping), 2.0)?,
+                e,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let q: Vec<Signal> = inner
+        .iter()
+        .zip(&damping)
+        .map(|(a, b)| combination(&[(1.0, a), (1.0, b)]))
+        .collect();
+    let outer = data
+        .modes
+        .iter()
+        .zip(&q)
+        .map(|(m, q)| net.times(&m.omega, q))
+        .collect::<Result<Vec<_>>>()?;
     let participation: Vec<Vec<Value>> = data
         .modes
         .iter()
         .map(|m| m.participation.to_vec())
         .collect();
-    let q =
-        prod(&om, &pick(lay.eta(), n, w)?)?.try_add(&prod(&two_xi, &pick(lay.etad(), n, w)?)?)?;
-    let mut etadd = prod(&om, &q)?
-        .scaled(-1.0)?
-        .try_sub(&prod(&matrix(&participation)?, &pick(lay.accel(), 6, w)?)?)?;
-    if lay.nc > 0 {
+    let l_a = net.apply(&matrix(&participation)?, &accel)?;
+    let phi_t_w = if nc > 0 {
         // Row j of [Phi_C1^T, ..., Phi_CN^T]: the shapes of mode j at every child.
         let phi_t: Vec<Vec<Value>> = data
             .modes
             .iter()
             .map(|m| m.shapes.iter().flat_map(|s| s.iter().cloned()).collect())
             .collect();
-        etadd = etadd.try_add(&prod(
-            &matrix(&phi_t)?,
-            &pick(lay.wrenches(), 6 * lay.nc, w)?,
-        )?)?;
+        net.apply(&matrix(&phi_t)?, &wrenches)?
+    } else {
+        vec![Vec::new(); n]
+    };
+    let etadd: Vec<Signal> = (0..n)
+        .map(|j| combination(&[(-1.0, &outer[j]), (-1.0, &l_a[j]), (1.0, &phi_t_w[j])]))
+        .collect();
+    // Xdd_C = tau_{C P} Xdd_P + Phi etadd, W_{b/.,P} = -(D_P Xdd_P + L_P^T etadd) + tau^T W.
+    let mut xdd_c = Vec::new();
+    let mut through = Vec::new();
+    let taus = if nc > 0 {
+        Some(child_kinematics(data)?)
+    } else {
+        None
+    };
+    if let Some(taus) = &taus {
+        let moved = net.apply(taus, &accel)?;
+        let phi: Vec<Vec<Value>> = (0..nc)
+            .flat_map(|i| (0..6).map(move |k| (i, k)))
+            .map(|(i, k)| data.modes.iter().map(|m| m.shapes[i][k].clone()).collect())
+            .collect();
+        let flex = net.apply(&matrix(&phi)?, &etadd)?;
+        xdd_c = moved
+            .iter()
+            .zip(&flex)
+            .map(|(a, b)| combination(&[(1.0, a), (1.0, b)]))
+            .collect();
     }
-    Lft::constant(DMatrix::identity(w, w))?.stack_outputs(&etadd)
-}
-
-/// Stage 2: `[eta; etad; u; etadd] -> [etad; etadd; Xdd_C1..; W_{b/.,P}]`.
-fn output_stage(data: &FlexibleBodyData) -> Result<Lft> {
-    let lay = Layout::new(data);
-    let (n, nc) = (lay.n, lay.nc);
-    let w = lay.width() + n;
-    let at_etadd = pick(lay.width(), n, w)?;
-    let at_accel = pick(lay.accel(), 6, w)?;
+    let d_p = rigid_model_lft(&data.mass, &data.inertia, &data.com, &data.parent)?;
+    let rigid = net.apply(&d_p, &accel)?;
     let l_t: Vec<Vec<Value>> = (0..6)
         .map(|k| {
             data.modes
@@ -475,24 +545,58 @@ fn output_stage(data: &FlexibleBodyData) -> Result<Lft> {
                 .collect()
         })
         .collect();
-    let d_p = rigid_model_lft(&data.mass, &data.inertia, &data.com, &data.parent)?;
-    let mut w_p = prod(&d_p, &at_accel)?
-        .try_add(&prod(&matrix(&l_t)?, &at_etadd)?)?
-        .scaled(-1.0)?;
-    let mut out = pick(lay.etad(), n, w)?.stack_outputs(&at_etadd)?;
-    if nc > 0 {
-        let taus = child_kinematics(data)?;
-        let phi: Vec<Vec<Value>> = (0..nc)
-            .flat_map(|i| (0..6).map(move |k| (i, k)))
-            .map(|(i, k)| data.modes.iter().map(|m| m.shapes[i][k].clone()).collect())
-            .collect();
-        let xdd_c = prod(&taus, &at_accel)?.try_add(&prod(&matrix(&phi)?, &at_etadd)?)?;
-        out = out.stack_outputs(&xdd_c)?;
+    let reaction = net.apply(&matrix(&l_t)?, &etadd)?;
+    if let Some(taus) = &taus {
         // Child wrenches reach P through tau_{Ci P}^T.
-        let at_wrenches = pick(lay.wrenches(), 6 * nc, w)?;
-        w_p = w_p.try_add(&prod(&taus.transpose()?, &at_wrenches)?)?;
+        through = net.apply(&taus.transpose()?, &wrenches)?;
     }
-    out.stack_outputs(&w_p)
+    let w_p: Vec<Signal> = (0..6)
+        .map(|k| {
+            let mut terms = vec![(-1.0, &rigid[k]), (-1.0, &reaction[k])];
+            if let Some(t) = through.get(k) {
+                terms.push((1.0, t));
+            }
+            combination(&terms)
+        })
+        .collect();
+    // Rows [xd; y; z] = [etad; etadd; Xdd_C; W_P; z], columns [x; u; w].
+    let nw = net.z.len();
+    let (mut a, mut b) = (DMatrix::zeros(nx, nx), DMatrix::zeros(nx, nu + nw));
+    let (mut c, mut d) = (
+        DMatrix::zeros(ny + nw, nx),
+        DMatrix::zeros(ny + nw, nu + nw),
+    );
+    let rows = etad
+        .iter()
+        .chain(&etadd)
+        .map(|s| (true, s))
+        .chain(xdd_c.iter().chain(&w_p).chain(&net.z).map(|s| (false, s)));
+    let (mut state_row, mut out_row) = (0, 0);
+    for (is_state, signal) in rows {
+        for &(k, x) in signal {
+            match (is_state, k < nx) {
+                (true, true) => a[(state_row, k)] += x,
+                (true, false) => b[(state_row, k - nx)] += x,
+                (false, true) => c[(out_row, k)] += x,
+                (false, false) => d[(out_row, k - nx)] += x,
+            }
+        }
+        if is_state {
+            state_row += 1;
+        } else {
+            out_row += 1;
+        }
+    }
+    let names = |stem: &str, count: usize| -> Vec<String> {
+        (1..=count).map(|k| format!("{stem}({k})")).collect()
+    };
+    let (mut inputs, mut outputs) = (names("u", nu), names("y", ny));
+    inputs.extend(std::iter::repeat_n(String::new(), nw));
+    outputs.extend(std::iter::repeat_n(String::new(), nw));
+    let sys = StateSpace::from_parts(a, b, c, d, inputs, outputs);
+    // Each sub-model's z depends on the signals built before it (states,
+    // inputs, earlier sub-models) and on its own w only.
+    Lft::from_triangular_network(sys, nu, ny, net.blocks)
 }
 
 /// `[tau_{C1 P}; ...; tau_{CN P}]` (`6N x 6`), `C_i P = P - C_i`.

@@ -120,6 +120,38 @@ impl Lft {
         Ok(lft)
     }
 
+    /// [`from_augmented`](Self::from_augmented) for a model whose `D22`,
+    /// with the occurrences in the order of `blocks` before they are
+    /// gathered, is block lower-triangular, each diagonal block the `D22`
+    /// of a well-posed sub-model (a network of sub-models where each one's
+    /// `z` depends only on the `w` of those before it and on its own).
+    /// `I - D22 Delta` is then block triangular with invertible diagonal
+    /// blocks, hence invertible: the check of `from_augmented` (an
+    /// inversion of size the total occurrence count) is not needed.
+    /// Sizes must agree (debug-checked).
+    pub(crate) fn from_triangular_network(
+        sys: StateSpace,
+        nu: usize,
+        ny: usize,
+        blocks: Vec<DeltaBlock>,
+    ) -> Result<Lft> {
+        debug_assert_eq!(
+            sys.nu(),
+            nu + blocks.iter().map(|b| b.occurrences).sum::<usize>()
+        );
+        debug_assert_eq!(
+            sys.ny(),
+            ny + blocks.iter().map(|b| b.occurrences).sum::<usize>()
+        );
+        Lft {
+            sys,
+            nu,
+            ny,
+            blocks,
+        }
+        .regrouped()
+    }
+
     /// The dynamic model whose matrix `[A, B; C, D]` is the static LFT
     /// `abcd` (rows `[xd; y]`, columns `[x; u]`, the first `nx` of each for
     /// the states): `nx` integrators close the loop from `xd` to `x`. The
