@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod cc;
+pub mod random_flexible;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;

@@ -91,14 +91,13 @@ pub struct FlexibleBodyData {
 pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
     check_data(block, data)?;
     let (inputs, outputs) = channel_names(block, data);
-    let body = modal_network(data)?
+    // Minimal as built: each datum occurs as often as the equations use it
+    // (module documentation), each sub-model is reduced on its own, and a
+    // generic reduction of the whole Delta block (thousands of occurrences
+    // for a body with many parametric modes) would cost the cube of its size.
+    modal_network(data)?
         .renamed(inputs, outputs)?
-        .with_state_names(state_names(data.modes.len()))?;
-    if body.blocks().is_empty() {
-        // No parameter: nothing to reduce (the states are never reduced here).
-        return Ok(body);
-    }
-    Ok(body.reduce(None)?.model)
+        .with_state_names(state_names(data.modes.len()))
 }
 
 /// Local state names of `n` modes, in the order of `x = [eta; etad]`:
