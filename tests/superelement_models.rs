@@ -244,3 +244,267 @@ fn superelement_errors_name_the_body_and_the_key() {
         assert!(e.starts_with(expected), "expected `{expected}`, got `{e}`");
     }
 }
+
+// ---------------------------------------------------------------------------
+// The guide's tutorial 9 three-panel array (SUPERELEMENTS.md 3.8 check 7).
+
+fn three_panels(text_change: impl Fn(String) -> String) -> Model {
+    let text = std::fs::read_to_string("examples/models/three_panel_array.toml").unwrap();
+    let spec = ModelSpec::from_toml(&text_change(text), "three_panel_array.toml").unwrap();
+    assembly::build(
+        &spec,
+        "three_panel_array.toml",
+        Path::new("examples/models"),
+    )
+    .unwrap()
+}
+
+/// `D_SA_P1`: the rigid 3 m x 1 m x 0.01 m plate of 14.22 kg at `P1 = (0,
+/// 0.5, 0)`, its centre of mass `G = (1.5, 0.5, 0)`.
+fn array_rigid_at_p1() -> DMatrix<f64> {
+    let (m, a, b, h) = (14.22, 3.0, 1.0, 0.01);
+    let j = Matrix3::from_diagonal(&Vector3::new(
+        m / 12.0 * (b * b + h * h),
+        m / 12.0 * (a * a + h * h),
+        m / 12.0 * (a * a + b * b),
+    ));
+    let d = dm(&rigid_model(m, &j, &Vector3::new(-1.5, 0.0, 0.0)));
+    // The guide's printed entries, with the plate thickness (TUTORIALS.md 9).
+    for (i, k, x) in [
+        (0, 0, 14.22),
+        (3, 3, 1.1851185),
+        (4, 4, 42.6601185),
+        (5, 5, 43.845),
+        (1, 5, 21.33),
+        (2, 4, -21.33),
+    ] {
+        assert!((d[(i, k)] - x).abs() < 1e-9, "D({i},{k}) = {}", d[(i, k)]);
+        assert!((d[(k, i)] - x).abs() < 1e-9);
+    }
+    d
+}
+
+#[test]
+fn the_three_panel_array_free_at_p1_has_the_inverse_rigid_mass() {
+    let model = three_panels(|t| t);
+    let sys = model.lft.nominal().unwrap();
+    assert_eq!((sys.nx(), sys.nu(), sys.ny()), (108, 6, 6));
+    let fast = sys.remove_slow_modes(0.9).unwrap();
+    // Two eigenvalues at 0 per closed direction: 2 closures x 3 x 2.
+    assert_eq!(fast.removed, 12);
+    let gain = fast.system.dcgain().unwrap().matrix().unwrap();
+    let expected = array_rigid_at_p1().try_inverse().unwrap();
+    assert!(rel(&gain, &expected) < 1e-9, "{:e}", rel(&gain, &expected));
+}
+
+/// The clamped-at-P1 frequencies of the array (rad/s, ascending), with
+/// Young's modulus `young`.
+fn clamped_frequencies(young: &str) -> Vec<f64> {
+    let model = three_panels(|t| {
+        t.replace("E = 70e9", &format!("E = {young}"))
+            .replace("free = true", "free = false")
+            .replace(
+                "B = [0, 0.75] }\n\n[joints",
+                "B = [0, 0.75], T = [1, 0.5] }\n\n[joints",
+            )
+            .replace("wrench = \"panel1.P1\"", "wrench = \"panel3.T\"")
+            .replace("accel = \"panel1.P1\"", "accel = \"panel3.T\"")
+    });
+    let sys = model.lft.nominal().unwrap();
+    let mut w: Vec<f64> = sys
+        .damp()
+        .unwrap()
+        .iter()
+        .filter(|p| p.im > 0.0 && p.wn > 1.0)
+        .map(|p| p.wn)
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w
+}
+
+#[test]
+fn the_three_panel_array_clamped_at_p1_has_the_guide_s_frequencies() {
+    // E = 70 GPa: the first flexible frequency is 13.1404 rad/s (3.8 check 7).
+    let w = clamped_frequencies("70e9");
+    assert_eq!(w.len(), 48);
+    assert!((w[0] - 13.1404).abs() < 5e-5, "{}", w[0]);
+    // E = 44.03 GPa reproduces the guide's first 16 printed values (3 digits).
+    let printed = [
+        10.4, 57.6, 66.5, 184.0, 186.0, 335.0, 355.0, 520.0, 526.0, 658.0, 721.0, 761.0, 796.0,
+        999.0, 1020.0, 1040.0,
+    ];
+    let w = clamped_frequencies("44.03e9");
+    for (got, want) in w.iter().zip(printed) {
+        assert!(
+            (got / want - 1.0).abs() < 2.5e-3,
+            "{got} vs the guide's {want}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// NASTRAN bodies (SUPERELEMENTS.md 4.8 check 6, at the model level).
+
+const ROD_ON_HUB: &str = r#"
+name = "rod_on_hub"
+
+[bodies.hub]
+kind = "rigid"
+mass = 100
+inertia = [[20, 0, 0], [0, 25, 0], [0, 0, 30]]
+com = [0, 0, 0]
+points = { O = [0, 0, 0], A = [0.6, 0, 0] }
+
+[bodies.rod]
+kind = "nastran"
+f06 = "rod_2cbar_sol103.f06"
+bdf = "rod_2cbar_sol103.bdf"
+parent_grid = 1
+modes = 5
+damping = 0
+
+[joints.root]
+kind = "clamped"
+parent = "hub.A"
+child = "rod.P"
+
+[base]
+body = "hub"
+point = "O"
+free = true
+
+[[inputs]]
+name = "W"
+wrench = "hub.O"
+
+[[outputs]]
+name = "A"
+accel = "hub.O"
+"#;
+
+/// The fixture's weight-generator mass `MO` about the basic origin (its
+/// GRID 1, the rod's root), symmetrised, read from the `.f06` here.
+fn fixture_mo() -> DMatrix<f64> {
+    let f06 = sdt::io::nastran::f06::read(
+        Path::new("tests/fixtures/nastran/rod_2cbar_sol103.f06"),
+        Some(1),
+    )
+    .unwrap();
+    let mo = DMatrix::from_fn(6, 6, |i, j| f06.weight.mo[i][j]);
+    assert!((mo[(0, 0)] - 21.20575).abs() < 1e-12);
+    0.5 * (&mo + mo.transpose())
+}
+
+#[test]
+fn a_nastran_rod_on_a_free_hub_has_the_free_free_frequencies_of_the_hybrid_problem() {
+    let model = build(ROD_ON_HUB).unwrap();
+    let sys = model.lft.nominal().unwrap();
+    assert_eq!(sys.nx(), 10);
+    let d_hub = dm(&rigid_model(
+        100.0,
+        &Matrix3::from_diagonal(&Vector3::new(20.0, 25.0, 30.0)),
+        &Vector3::zeros(),
+    ));
+    let t = dm(&tau(&(-Vector3::new(0.6, 0.0, 0.0))));
+    let expected = (d_hub + t.transpose() * fixture_mo() * &t)
+        .try_inverse()
+        .unwrap();
+    let gain = sys.dcgain().unwrap().matrix().unwrap();
+    assert!(rel(&gain, &expected) < 1e-9, "{:e}", rel(&gain, &expected));
+    let mut w: Vec<f64> = sys
+        .damp()
+        .unwrap()
+        .iter()
+        .filter(|p| p.im > 0.0)
+        .map(|p| p.wn)
+        .collect();
+    w.sort_by(f64::total_cmp);
+    let table = [
+        526.7256136,
+        542.4291911,
+        2131.754066,
+        2147.515331,
+        8344.022084,
+    ];
+    assert_eq!(w.len(), 5);
+    for (got, want) in w.iter().zip(table) {
+        assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
+    }
+}
+
+#[test]
+fn nastran_frequency_uncertainty_gives_parameters_with_two_occurrences() {
+    let text = ROD_ON_HUB.replace(
+        "damping = 0",
+        "damping = 0.01\nfreq_uncertainty_percent = [20, 10, 10, 0, 0]",
+    );
+    let model = build(&text).unwrap();
+    let names: Vec<&str> = model.parameters.iter().map(|p| p.name()).collect();
+    assert_eq!(names, ["w_rod_1", "w_rod_2", "w_rod_3"]);
+    let w = &model.parameters[0];
+    // RADIANS of mode 1 in the fixture, 20 %.
+    assert!((w.nominal() - 400.2596).abs() < 1e-9);
+    assert!((w.lo() - 0.8 * 400.2596).abs() < 1e-9);
+    for n in names {
+        assert_eq!(model.occurrences(n), 2, "{n}");
+    }
+    // The parameter is exact over its range: on a clamped hub the rod's
+    // modes are its own, so at w_rod_1 = its lower bound a pole pair is
+    // -xi w +- j w sqrt(1 - xi^2) with that w. (The Delta reduction once
+    // judged the 2 xi omega coupling round-off next to omega_5^2 = 6e7 and
+    // dropped that occurrence.)
+    let clamped = build(
+        &text
+            .replace("free = true", "free = false")
+            .replace("hub.O", "hub.A"),
+    )
+    .unwrap();
+    let lo = clamped.parameters[0].lo();
+    let poles = clamped
+        .substitute(&[("w_rod_1", lo)])
+        .unwrap()
+        .nominal()
+        .unwrap()
+        .damp()
+        .unwrap();
+    let pole = poles
+        .iter()
+        .min_by(|a, b| (a.wn - lo).abs().total_cmp(&(b.wn - lo).abs()))
+        .unwrap();
+    assert!((pole.wn / lo - 1.0).abs() < 1e-9, "{} vs {lo}", pole.wn);
+    assert!((pole.zeta.unwrap() - 0.01).abs() < 1e-9, "{:?}", pole.zeta);
+}
+
+#[test]
+fn nastran_errors_name_the_key() {
+    let cases = [
+        (
+            ROD_ON_HUB.replace("modes = 5", "modes = 6"),
+            "modes = 6 but the .f06 has 5 modes",
+        ),
+        (
+            ROD_ON_HUB.replace("f06 = \"rod_2cbar_sol103.f06\"", "f06 = \"missing.f06\""),
+            "m.toml: bodies.rod.f06: ",
+        ),
+        (
+            ROD_ON_HUB.replace("modes = 5", "modes = 5\nchild_grids = { TIP = 1 }"),
+            "m.toml: bodies.rod.child_grids.TIP: GRID 1 is the parent grid",
+        ),
+        (
+            ROD_ON_HUB.replace("modes = 5", "modes = 5\nchild_grids = { TIP = 7 }"),
+            "GRID 7 is not in the .bdf",
+        ),
+        (
+            ROD_ON_HUB.replace("modes = 5", "modes = 5\npoints = { Q = [0, 0, 0] }"),
+            "m.toml: bodies.rod.points: `points` does not apply to a nastran body",
+        ),
+        (
+            ROD_ON_HUB.replace("modes = 5", "modes = 5\nmass = 2"),
+            "m.toml: bodies.rod.mass: `mass` does not apply to a nastran body",
+        ),
+    ];
+    for (text, expected) in cases {
+        let e = error_of(&text);
+        assert!(e.contains(expected), "expected `{expected}` in `{e}`");
+    }
+}

@@ -13,11 +13,18 @@ use indexmap::IndexMap;
 use nalgebra::Vector3;
 
 use super::lower;
-use crate::blocks::beam::{beam_body_data, BeamDamping, BeamData, Elasticity};
-use crate::blocks::flexible::FlexibleBodyData;
+use crate::blocks::beam::{beam_body_data, BeamData, Elasticity};
+use crate::blocks::flexible::{FlexibleBodyData, Tolerances};
+use crate::blocks::plate::{self, plate_body_data, PlateData};
+use crate::blocks::superelement::ModalDamping;
 use crate::error::Result;
+use crate::io::nastran::bdf::Bdf;
+use crate::io::nastran::body::{
+    nastran_body_data, NastranDamping, NastranOptions, NASTRAN_TOLERANCES,
+};
+use crate::io::nastran::f06;
 use crate::lft::{Parameter, Range, Value};
-use crate::spec::kinds::{Body, PerMode, Shear};
+use crate::spec::kinds::{Body, Edge, PerMode, Shear};
 use crate::spec::scope::{Quantity, Scope};
 
 /// A superelement's data, with every point as a child port.
@@ -29,6 +36,9 @@ pub(crate) struct Superelement {
     data: FlexibleBodyData,
     /// The position of every point, body frame, m.
     points: IndexMap<String, Vector3<f64>>,
+    /// The admissibility tolerances of its data (those of printed data
+    /// for a NASTRAN body).
+    pub tolerances: Tolerances,
     /// The frequency parameters `w_<body>_<j>` it adds, by mode.
     pub parameters: Vec<Parameter>,
 }
@@ -103,7 +113,7 @@ pub(crate) fn compute(
             other => other,
         }
     };
-    let _ = dir;
+    let mut tolerances = Tolerances::default();
     let (data, points) = match body {
         Body::Beam(b) => {
             if parent != "P" {
@@ -124,10 +134,7 @@ pub(crate) fn compute(
                 iy: b.iy,
                 iz: b.iz,
                 torsion_constant: b.torsion_constant,
-                damping: match damping(scope, &b.damping)? {
-                    PerMode::Common(x) => BeamDamping::Common(x),
-                    PerMode::Each(v) => BeamDamping::PerMode(v),
-                },
+                damping: damping(scope, &b.damping)?,
                 elements: b.elements,
                 modes: b.modes,
             };
@@ -138,14 +145,83 @@ pub(crate) fn compute(
             ]);
             (data, points)
         }
-        Body::Plate(_) | Body::Nastran(_) => {
-            return Err(scope.error(
-                &format!("{key}.kind"),
-                format!(
-                    "{} bodies are not available yet in this version",
-                    body.kind().keyword()
-                ),
-            ))
+        Body::Plate(p) => {
+            let at = |point: &str| {
+                p.points.get(point).copied().ok_or_else(|| {
+                    scope.error(&key, format!("`{point}` is not a point of the plate"))
+                })
+            };
+            let data = PlateData {
+                length: p.length,
+                width: p.width,
+                thickness: p.thickness,
+                density: p.density,
+                young: p.young,
+                poisson: p.poisson,
+                damping: damping(scope, &p.damping)?,
+                parent: at(parent)?,
+                children: p
+                    .points
+                    .iter()
+                    .filter(|(n, _)| *n != parent)
+                    .map(|(n, x)| (n.clone(), *x))
+                    .collect(),
+                mesh: p.mesh,
+                clamped_edge: p.clamped_edge.map(|e| match e {
+                    Edge::X0 => plate::Edge::X0,
+                    Edge::X1 => plate::Edge::X1,
+                    Edge::Y0 => plate::Edge::Y0,
+                    Edge::Y1 => plate::Edge::Y1,
+                }),
+                modes: p.modes,
+            };
+            let data = plate_body_data(name, &data).map_err(in_key)?;
+            let points = p
+                .points
+                .iter()
+                .map(|(n, x)| (n.clone(), Vector3::new(x[0], x[1], 0.0)))
+                .collect();
+            (data, points)
+        }
+        Body::Nastran(n) => {
+            if parent != n.parent_point {
+                return Err(scope.error(
+                    &key,
+                    format!(
+                        "a NASTRAN body hangs from its parent_point `{}` (GRID {}), not `{parent}`",
+                        n.parent_point, n.parent_grid
+                    ),
+                ));
+            }
+            let f06 = f06::read(&dir.join(&n.f06), Some(n.parent_grid))
+                .map_err(|e| scope.error(&format!("{key}.f06"), e.to_string()))?;
+            let bdf = n
+                .bdf
+                .as_ref()
+                .map(|b| Bdf::read(&dir.join(b)))
+                .transpose()
+                .map_err(|e| scope.error(&format!("{key}.bdf"), e.to_string()))?;
+            let options = NastranOptions {
+                parent_grid: n.parent_grid,
+                children: n.child_grids.iter().map(|(p, g)| (p.clone(), *g)).collect(),
+                modes: n.modes,
+                damping: match damping(scope, &n.damping)? {
+                    ModalDamping::Common(x) => NastranDamping::Common(x),
+                    ModalDamping::PerMode(v) => NastranDamping::PerMode(v),
+                },
+                length_scale: n.length_scale,
+                mass_scale: n.mass_scale,
+            };
+            let data = nastran_body_data(name, &f06, bdf.as_ref(), &options).map_err(in_key)?;
+            tolerances = NASTRAN_TOLERANCES;
+            let number = |v: &[Value; 3]| -> Vector3<f64> {
+                Vector3::from_fn(|i, _| v[i].nominal().unwrap_or(f64::NAN))
+            };
+            let mut points = IndexMap::from([(n.parent_point.clone(), number(&data.parent))]);
+            for (c, x) in &data.children {
+                points.insert(c.clone(), number(x));
+            }
+            (data, points)
         }
         _ => return Ok(None),
     };
@@ -153,6 +229,7 @@ pub(crate) fn compute(
         parent: parent.to_string(),
         data,
         points,
+        tolerances,
         parameters: Vec::new(),
     };
     if let Some(p) = body.freq_uncertainty() {
@@ -162,10 +239,10 @@ pub(crate) fn compute(
 }
 
 /// The damping ratios as block values.
-fn damping(scope: &Scope, d: &PerMode<Quantity>) -> Result<PerMode<Value>> {
+fn damping(scope: &Scope, d: &PerMode<Quantity>) -> Result<ModalDamping> {
     Ok(match d {
-        PerMode::Common(q) => PerMode::Common(lower::value(scope, q)?),
-        PerMode::Each(list) => PerMode::Each(
+        PerMode::Common(q) => ModalDamping::Common(lower::value(scope, q)?),
+        PerMode::Each(list) => ModalDamping::PerMode(
             list.iter()
                 .map(|q| lower::value(scope, q))
                 .collect::<Result<_>>()?,

@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use super::lower;
 use super::superelement::Superelement;
-use crate::blocks::flexible::{flexible_body, FlexibleBodyData, Mode};
+use crate::blocks::flexible::{flexible_body, flexible_body_with, FlexibleBodyData, Mode};
 use crate::blocks::joint::{
     revolute_joint_configured, with_mechanism, MechanismData, RevoluteData,
 };
@@ -197,10 +197,9 @@ impl Tree<'_> {
             }
             Body::Beam(_) | Body::Plate(_) | Body::Nastran(_) => {
                 let parent_point = with_parent("superelement")?;
-                let data = self
-                    .superelement(name)?
-                    .with_ports(scope, name, parent_point, ports)?;
-                flexible_body(name, &data).map_err(in_key)
+                let se = self.superelement(name)?;
+                let data = se.with_ports(scope, name, parent_point, ports)?;
+                flexible_body_with(name, &data, &se.tolerances).map_err(in_key)
             }
             Body::Wheel(b) => {
                 let p = only_parent("wheel")?;
