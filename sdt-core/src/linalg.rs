@@ -427,13 +427,11 @@ pub fn symmetric_definite_eigen(
     faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
     let mut a = x.transpose().to_owned();
     faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, a.as_mut(), faer::Par::Seq);
-    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let e = a
-        .self_adjoint_eigen(faer::Side::Lower)
-        .map_err(|_| no_convergence(what, "symmetric eigenvalue iteration", &Described::of(k)))?;
-    let s = e.S().column_vector();
-    let values: Vec<f64> = (0..n).map(|i| s[i]).collect();
-    let mut v = e.U().to_owned();
+    // The scaled symmetric kernel: faer's iteration is accurate on entries
+    // of order one (unscaled, the lowest eigenvalue of a plate mesh whose
+    // A reaches 1e10 came out 7e-6 off).
+    let (values, w) = symmetric_eigen(&from_faer(a.as_ref()), what)?;
+    let mut v = faer::Mat::<f64>::from_fn(n, n, |i, j| w[(i, j)]);
     faer::linalg::triangular_solve::solve_upper_triangular_in_place(
         l.transpose(),
         v.as_mut(),

@@ -117,8 +117,9 @@ pub(crate) fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 /// the stacked `tau_{Ci P}`, `tau` below, in the model's directions),
 /// clamps it on `c`, solves `Kt_ff v = lambda Mt_ff v` (Cholesky of
 /// `Mt_ff`, then a symmetric eigensolver:
-/// [`crate::linalg::symmetric_definite_eigen`]), normalises each mode by mass and
-/// sign, and checks `Mt_rr` against the closed-form rigid mass `d_p`.
+/// [`crate::linalg::symmetric_definite_eigen`]), normalises each mode by
+/// mass and sign, takes its Rayleigh quotient as `lambda`, and checks
+/// `Mt_rr` against the closed-form rigid mass `d_p`.
 /// `what` names the model in the errors (`block `b`: what: reason`).
 pub(crate) fn reduce(
     block: &str,
@@ -196,9 +197,22 @@ pub(crate) fn reduce(
         }
         v.set_column(j, &col);
     }
+    // lambda_j = v_j^T Kt_ff v_j (Rayleigh quotient, v_j mass-normalised):
+    // second order in the vector's error, where the solver's eigenvalue is
+    // off by up to eps lambda_max (3e-11 relative on the first bending
+    // mode of an 8-element beam, 9e-13 with the quotient).
+    let kv = &k_ff * &v;
+    let mut lambda: Vec<(f64, usize)> = (0..f)
+        .map(|j| (v.column(j).dot(&kv.column(j)), j))
+        .collect();
+    lambda.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if lambda.iter().enumerate().any(|(i, &(_, j))| i != j) {
+        let order: Vec<usize> = lambda.iter().map(|&(_, j)| j).collect();
+        v = select_cols(&v, &order);
+    }
     let g_e = select_cols(&fe.port, &free);
     Ok(Reduced {
-        omega: lambda.iter().map(|x| x.sqrt()).collect(),
+        omega: lambda.iter().map(|x| x.0.sqrt()).collect(),
         participation: v.transpose() * m_fr,
         shapes: g_e * v,
     })
