@@ -838,8 +838,8 @@ fn three_panel_array_of_tutorial_9() {
             4.74 / 12.0 * (1.0 + 1e-4),
             4.74 / 6.0,
         ];
-        for r in 0..3 {
-            assert!((num(&d.inertia[r][r]) - j[r]).abs() < 1e-14);
+        for (r, want) in j.iter().enumerate() {
+            assert!((num(&d.inertia[r][r]) - want).abs() < 1e-14);
         }
         assert_eq!(d.children.len(), p.children.len());
         for ((name, c), (want_name, want)) in d.children.iter().zip(&p.children) {
@@ -923,7 +923,8 @@ fn three_panel_array_of_tutorial_9() {
 #[test]
 fn bad_data_are_refused_with_the_key() {
     let base = || check1([0.0, 0.5], &[("T", [1.0, 1.0])], Some([4, 4]));
-    let cases: Vec<(Box<dyn Fn(&mut PlateData)>, &str)> = vec![
+    type Change = Box<dyn Fn(&mut PlateData)>;
+    let cases: Vec<(Change, &str)> = vec![
         (Box::new(|p| p.length = -1.0), "length = -1: must be finite and positive"),
         (Box::new(|p| p.width = f64::NAN), "width = NaN"),
         (Box::new(|p| p.thickness = 0.0), "thickness = 0"),
