@@ -338,7 +338,8 @@ fn mutated_decks_never_panic_hang_or_give_non_finite_values() {
     let mut rng = Lcg(0x5eed);
     let started = Instant::now();
     let (mut ok, mut refused, mut cycles) = (0, 0, 0);
-    for round in 0..20_000 {
+    let count = 100_000;
+    for round in 0..count {
         let mut input = bases[round % bases.len()].clone();
         for _ in 0..1 + rng.next(3) {
             input = mutate(&input, &mut rng);
@@ -368,7 +369,11 @@ fn mutated_decks_never_panic_hang_or_give_non_finite_values() {
         }
     }
     let elapsed = started.elapsed();
-    eprintln!("20000 mutants: {ok} read, {refused} refused ({cycles} cycles), in {elapsed:?}");
+    eprintln!(
+        "{count} mutants: {ok} read, {refused} refused ({cycles} cycles), in {elapsed:?} \
+         ({:.0} inputs/s)",
+        count as f64 / elapsed.as_secs_f64()
+    );
     assert!(ok > 1000 && refused > 1000, "{ok} read, {refused} refused");
     assert!(cycles > 50, "{cycles} cyclic CORD2R chains");
     assert!(elapsed.as_secs() < 30, "{elapsed:?}");
