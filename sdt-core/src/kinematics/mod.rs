@@ -143,7 +143,7 @@ pub fn check_semidefinite_inertia(j: &Matrix3<f64>, tol: f64) -> std::result::Re
         "the inertia",
     )
     .map_err(|e| e.to_string())?;
-    if !(m[2] > 0.0) || m[0] < -tol * m[2] {
+    if m[2] <= 0.0 || m[0] < -tol * m[2] {
         return Err(format!(
             "the inertia is not positive semi-definite (principal moments {m:?})"
         ));

@@ -323,7 +323,7 @@ fn rigid_data(block: &str, d_p: &Matrix6<f64>) -> Result<Rigid> {
         ));
     }
     let mass = d_p[(0, 0)];
-    if !(mass > 0.0) {
+    if mass <= 0.0 {
         return Err(block_error(
             block,
             format!("the weight generator gives the mass {mass}: it must be positive"),
