@@ -474,7 +474,7 @@ enum Piece {
 /// `Ok` must hold finite, consistent data that the body can be built from
 /// or refused; a parse may not allocate more than 8 bytes per input byte
 /// plus 64 KiB (no allocation sized by a number read), and the sweep
-/// must end within 120 s (no hang; about 11 s with the optimised
+/// must end within 120 s (no hang; about 19 s of CPU with the optimised
 /// `sdt-core` of the dev profile).
 #[test]
 fn mutations_never_panic_hang_or_allocate_without_bound() {
