@@ -124,3 +124,36 @@ fn a_300_mode_body_with_parametric_frequencies_has_two_occurrences_each_and_eval
         assert!(e < 1e-12, "{what}: {e:e}");
     }
 }
+
+/// The Delta reduction keeps both occurrences of the frequency of a mode at
+/// 450 rad/s in a body whose matrix is dominated by omega^2 = 2e5 (the
+/// coupling of its second occurrence is 1e-10 of the whole matrix, but
+/// not of the parameter's own entries), and the reduced model is the
+/// numeric block at a point off nominal (1e-12 relative).
+#[test]
+fn the_reduction_keeps_the_occurrences_of_high_parametric_modes() {
+    let body = random_body(MODES, PORTS, 302);
+    let mut data = body.data.clone();
+    let mut at = body.data.clone();
+    let mut values = Vec::new();
+    for j in (0..5).chain(MODES - 5..MODES) {
+        let name = format!("w{}", j + 1);
+        let p = Parameter::new(&name, body.omega[j], Range::Percent(5.0)).unwrap();
+        data.modes[j].omega = Value::from(&p);
+        let v = body.omega[j] * 1.03;
+        at.modes[j].omega = Value::Number(v);
+        values.push((name, v));
+    }
+    let lft = flexible_body("flex", &data).unwrap();
+    let reduced = lft.reduce(None).unwrap();
+    assert!(
+        reduced.blocks.iter().all(|b| (b.before, b.after) == (2, 2)),
+        "{:?}",
+        reduced.blocks
+    );
+    let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let got = reduced.model.eval(&pairs).unwrap();
+    let want = flexible_body("flex", &at).unwrap().nominal().unwrap();
+    let e = rel(got.a(), want.a());
+    assert!(e < 1e-12, "A: {e:e}");
+}

@@ -20,6 +20,11 @@ use crate::linalg::{norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
 
+/// Relative size, against the norm of the whole constant matrix, below
+/// which a coupling of a Delta block is round-off (about 50 `f64`
+/// epsilons: what the products of an interconnection leave).
+const ROUND_OFF: f64 = 1e-14;
+
 /// Occurrences of one parameter before and after a reduction.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BlockReduction {
@@ -103,9 +108,16 @@ impl Partitioned {
             let other_cols = outside(&col_range, self.m.ncols());
             (a, submatrix(&self.m, &rows, &other_cols))
         };
-        // Relative to the whole constant matrix: a block whose coupling is
-        // round-off compared with the model is not coupled.
-        let abs_tol = tol * self.scale.max(norm2(&a, what)?);
+        // Relative to the group's own coupling `[a, b]`: a direction is
+        // dropped when it is negligible beside what the group exchanges
+        // with the model. (Relative to the whole matrix, the occurrences of
+        // a parameter whose entries are small beside the largest ones were
+        // dropped although they matter: the second occurrence of the
+        // frequency of a mode at 300 rad/s beside modes at 1000 rad/s.)
+        // Never below round-off of the whole matrix: a coupling that is
+        // round-off compared with the model is not a coupling.
+        let local = norm2(&a, what)?.max(norm2(&b, what)?);
+        let abs_tol = (tol * local).max(ROUND_OFF * self.scale);
         let (q, kept) = controllable_staircase(&a, &b, abs_tol, what)?;
         if kept == r {
             return Ok(false);
