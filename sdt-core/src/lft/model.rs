@@ -657,6 +657,26 @@ impl Lft {
     /// `I - D22 Delta` at normalised values `deltas` (one per block): an
     /// `IllPosed` error naming the parameters in its near-null space if singular.
     pub(crate) fn well_posed_at(&self, deltas: &[f64], context: &str) -> Result<()> {
+        // With N = D22 Delta and |N|_1 <= 1/2, I - N is invertible and its
+        // 1-norm condition number is at most (1 + 1/2) / (1 - 1/2) = 3:
+        // well posed, known in O(nw^2) without the O(nw^3) inversion (the
+        // common case of deltas at or within round-off of 0).
+        let nw = self.delta_size();
+        let d22 = self.sys.d.view((self.ny, self.nu), (nw, nw));
+        let expanded = self.expand(deltas);
+        let norm1 = (0..nw)
+            .map(|j| expanded[j].abs() * d22.column(j).iter().map(|x| x.abs()).sum::<f64>())
+            // A NaN (a non-finite entry) leaves the decision to the inversion.
+            .fold(0.0, |m: f64, x: f64| {
+                if m.is_nan() || x.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(x)
+                }
+            });
+        if norm1 <= 0.5 {
+            return Ok(());
+        }
         match checked_inverse(&self.loop_matrix(deltas)) {
             Ok(_) => Ok(()),
             Err(cond) => Err(self.ill_posed(deltas, context, cond)),
