@@ -152,6 +152,33 @@ fn occurrences_and_reduction() {
     assert!(zero.model.blocks().is_empty());
 }
 
+/// The reduction keeps a parameter whose coupling is small only next to
+/// the states of an unrelated stiff part: a state coordinate change (here
+/// the scale of the oscillator's matrices) does not make `m u` constant.
+/// The stiffness of a flexible body (omega^2 = 1e12 s^-2 here) used to set
+/// the rank tolerance of every block and drop such parameters.
+#[test]
+fn reduction_keeps_a_parameter_beside_stiff_states() {
+    let (m, _, _) = params();
+    let w2 = 1e12;
+    let stiff = StateSpace::new(
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w2, -2e-3 * w2.sqrt()]),
+        DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+        DMatrix::from_row_slice(1, 2, &[-w2, 0.0]),
+        DMatrix::from_row_slice(1, 1, &[1.0]),
+    )
+    .unwrap();
+    let joined = Lft::parameter(&m).append(&Lft::from(stiff)).unwrap();
+    let red = joined.reduce(None).unwrap();
+    assert_eq!((red.blocks[0].before, red.blocks[0].after), (1, 1));
+    for v in [1.4, 2.0, 2.6] {
+        let a = joined.eval(&[("m", v)]).unwrap();
+        let b = red.model.eval(&[("m", v)]).unwrap();
+        assert!((b.d()[(0, 0)] - v).abs() < 1e-12, "{}", b.d());
+        assert!(rel_err(b.d(), a.d()) < 1e-12);
+    }
+}
+
 #[test]
 fn substitution_equals_full_evaluation() {
     let (m, k, c) = params();

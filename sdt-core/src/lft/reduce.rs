@@ -20,6 +20,11 @@ use crate::linalg::{norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
 
+/// Size (relative to the norm of the whole constant matrix) below which a
+/// group of a block's coupling columns is round-off of the assembly, a
+/// thousand times the machine epsilon.
+pub const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
+
 /// Occurrences of one parameter before and after a reduction.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BlockReduction {
@@ -52,9 +57,9 @@ struct Partitioned {
     ny: usize,
     /// Sizes: states first, then one per block.
     sizes: Vec<usize>,
-    /// Frobenius norm of `m` before any reduction: the scale of the rank
-    /// tolerance (orthogonal changes of coordinates keep the norm, and
-    /// dropping rows and columns only lowers it).
+    /// Frobenius norm of `m` before any reduction: the scale of the
+    /// round-off floor [`ROUNDOFF`] (orthogonal changes of coordinates keep
+    /// the norm, and dropping rows and columns only lowers it).
     scale: f64,
 }
 
@@ -103,9 +108,41 @@ impl Partitioned {
             let other_cols = outside(&col_range, self.m.ncols());
             (a, submatrix(&self.m, &rows, &other_cols))
         };
-        // Relative to the whole constant matrix: a block whose coupling is
-        // round-off compared with the model is not coupled.
-        let abs_tol = tol * self.scale.max(norm2(&a, what)?);
+        // The controllable subspace of (a, b) does not change when the
+        // columns of b are scaled, and the scale of one group of channels
+        // (the states, the inputs or outputs, another block) is unrelated
+        // to another's: the states of a flexible body bring omega^2 (up to
+        // 1e8 s^-2 for a 0.75 m aluminium bar) into b, ten orders above a
+        // joint's rotation entries, and a tolerance relative to them
+        // dropped genuine occurrences of the joint angle. So each group of
+        // columns of b is scaled to norm 1 (its entries keep their relative
+        // sizes, so round-off within a group stays round-off), and the
+        // tolerance is relative to that and to a. A group that is round-off
+        // compared with the whole model (below ROUNDOFF times its norm) is
+        // no coupling: it is zeroed.
+        // Groups of M's columns (rows for the dual): [x | u | w_1 | w_2 ...]
+        // ([xd | y | z_1 | ...]); the block's own group is not in b, whose
+        // column for M's index i >= own.end is i - own.len().
+        let own = if dual { &row_range } else { &col_range };
+        let n_io = if dual { self.ny } else { self.nu };
+        let mut lengths = vec![self.sizes[0], n_io];
+        lengths.extend(&self.sizes[1..]);
+        let floor = ROUNDOFF * self.scale;
+        let mut b = b;
+        let mut start = 0;
+        for len in lengths {
+            let group = start..start + len;
+            start += len;
+            if group.start == own.start || len == 0 {
+                continue;
+            }
+            let shift = if group.start >= own.end { own.len() } else { 0 };
+            let cols = group.start - shift..group.end - shift;
+            let norm = b.columns_range(cols.clone()).norm();
+            let factor = if norm <= floor { 0.0 } else { 1.0 / norm };
+            b.columns_range_mut(cols).scale_mut(factor);
+        }
+        let abs_tol = tol * norm2(&a, what)?.max(1.0);
         let (q, kept) = controllable_staircase(&a, &b, abs_tol, what)?;
         if kept == r {
             return Ok(false);
