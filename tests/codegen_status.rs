@@ -10,7 +10,8 @@ mod bundled;
 mod common;
 
 use bundled::{
-    chaser_arm, four_bar, four_bar_free, sc_ten_mode_arrays, sc_two_arrays, wheel_platform,
+    chaser_arm, four_bar, four_bar_flexible, four_bar_free, sc_ten_mode_arrays, sc_two_arrays,
+    two_link_flexible_arm, wheel_platform,
 };
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -393,6 +394,10 @@ fn every_entry_point_gives_finite_results_or_a_nonzero_status() {
         ),
         ("four_bar", rust_sweep::<0, 1, 9, four_bar::FourBar>()),
         (
+            "four_bar_flexible",
+            rust_sweep::<60, 1, 9, four_bar_flexible::FourBarFlexible>(),
+        ),
+        (
             "four_bar_free",
             rust_sweep::<0, 7, 15, four_bar_free::FourBarFree>(),
         ),
@@ -403,6 +408,10 @@ fn every_entry_point_gives_finite_results_or_a_nonzero_status() {
         (
             "sc_two_arrays",
             rust_sweep::<16, 8, 6, sc_two_arrays::ScTwoArrays>(),
+        ),
+        (
+            "two_link_flexible_arm",
+            rust_sweep::<20, 8, 14, two_link_flexible_arm::TwoLinkFlexibleArm>(),
         ),
         (
             "wheel_platform",

@@ -95,8 +95,8 @@ fn composite_gain(q1: f64, q2: f64) -> DMatrix<f64> {
 fn two_link_arm_has_its_size_and_parameters() {
     let model = load();
     let l = &model.lft;
-    // Link 1: 8 kept modes, link 2: 10, and one mode per joint spring.
-    assert_eq!((l.nx(), l.nu(), l.ny()), (2 * (8 + 10) + 2 * 2, 8, 14));
+    // 4 kept modes per link, and one mode per joint spring.
+    assert_eq!((l.nx(), l.nu(), l.ny()), (2 * (4 + 4) + 2 * 2, 8, 14));
     let names: Vec<&str> = model.parameters.iter().map(|p| p.name()).collect();
     assert_eq!(names, ["q1", "q2"]);
     assert_eq!(model.occurrences("q1"), 16);

@@ -17,8 +17,10 @@ macro_rules! bundled {
 bundled!(
     chaser_arm,
     four_bar,
+    four_bar_flexible,
     four_bar_free,
     sc_ten_mode_arrays,
     sc_two_arrays,
+    two_link_flexible_arm,
     wheel_platform
 );

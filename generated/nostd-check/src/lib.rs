@@ -14,9 +14,11 @@ macro_rules! model {
 
 model!(chaser_arm, "../../rust/chaser_arm.rs");
 model!(four_bar, "../../rust/four_bar.rs");
+model!(four_bar_flexible, "../../rust/four_bar_flexible.rs");
 model!(four_bar_free, "../../rust/four_bar_free.rs");
 model!(sc_ten_mode_arrays, "../../rust/sc_ten_mode_arrays.rs");
 model!(sc_two_arrays, "../../rust/sc_two_arrays.rs");
+model!(two_link_flexible_arm, "../../rust/two_link_flexible_arm.rs");
 model!(wheel_platform, "../../rust/wheel_platform.rs");
 
 use sdt_core::generated::{Complex64, Model, Status};
