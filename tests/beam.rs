@@ -13,8 +13,9 @@ mod common;
 use common::{dense_response, rel_err, rel_err_c};
 use nalgebra::{DMatrix, Matrix2};
 use num_complex::Complex64;
-use sdt::blocks::beam::{beam_body_data, BeamDamping, BeamData, Elasticity};
+use sdt::blocks::beam::{beam_body_data, BeamData, Elasticity};
 use sdt::blocks::flexible::{flexible_body, FlexibleBodyData};
+use sdt::blocks::superelement::ModalDamping;
 use sdt::lft::Value;
 use sdt::StateSpace;
 
@@ -34,7 +35,7 @@ fn reference(l: f64, n: usize, xi: f64) -> BeamData {
         iy: H.powi(4) / 12.0,
         iz: H.powi(4) / 12.0,
         torsion_constant: None,
-        damping: BeamDamping::Common(Value::Number(xi)),
+        damping: ModalDamping::Common(Value::Number(xi)),
         elements: n,
         modes: None,
     }
@@ -468,18 +469,18 @@ fn bad_data_are_refused_with_the_key() {
         (Box::new(|b| b.modes = Some(0)), "modes = 0"),
         (Box::new(|b| b.modes = Some(11)), "1 to 10 modes"),
         (
-            Box::new(|b| b.damping = BeamDamping::Common(Value::Number(1.0))),
+            Box::new(|b| b.damping = ModalDamping::Common(Value::Number(1.0))),
             "damping must lie in [0, 1)",
         ),
         (
-            Box::new(|b| b.damping = BeamDamping::PerMode(vec![Value::Number(0.1); 3])),
+            Box::new(|b| b.damping = ModalDamping::PerMode(vec![Value::Number(0.1); 3])),
             "damping has 3 ratios for 10 kept modes",
         ),
         (
             Box::new(|b| {
                 let mut xi = vec![Value::Number(0.01); 10];
                 xi[6] = Value::Number(-0.5);
-                b.damping = BeamDamping::PerMode(xi);
+                b.damping = ModalDamping::PerMode(xi);
             }),
             "damping[7] must lie in [0, 1)",
         ),
@@ -498,7 +499,7 @@ fn bad_data_are_refused_with_the_key() {
     let per: Vec<Value> = (0..4)
         .map(|j| Value::Number(0.01 * (j + 1) as f64))
         .collect();
-    b.damping = BeamDamping::PerMode(per.clone());
+    b.damping = ModalDamping::PerMode(per.clone());
     let d = data(&b);
     assert_eq!(
         d.modes

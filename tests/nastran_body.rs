@@ -11,11 +11,10 @@ use nalgebra::{DMatrix, Matrix3, Matrix6};
 use num_complex::Complex64;
 use sdt_core::blocks::flexible::{flexible_body, FlexibleBodyData};
 use sdt_core::blocks::rigid::{rigid_body, RigidBodyData};
+use sdt_core::blocks::superelement::ModalDamping;
 use sdt_core::blocks::{diag3, vec3};
 use sdt_core::io::nastran::bdf::Bdf;
-use sdt_core::io::nastran::body::{
-    nastran_body, nastran_body_data, NastranDamping, NastranOptions,
-};
+use sdt_core::io::nastran::body::{nastran_body, nastran_body_data, NastranOptions};
 use sdt_core::io::nastran::f06::{self, F06};
 use sdt_core::lft::{Lft, Value};
 use sdt_core::linalg;
@@ -45,7 +44,7 @@ fn options(children: &[(&str, u32)]) -> NastranOptions {
         parent_grid: 1,
         children: children.iter().map(|(n, g)| (n.to_string(), *g)).collect(),
         modes: Some(5),
-        damping: NastranDamping::Common(Value::Number(XI)),
+        damping: ModalDamping::Common(Value::Number(XI)),
         length_scale: 1.0,
         mass_scale: 1.0,
     }
@@ -235,7 +234,7 @@ fn rod_on_a_free_hub() {
     let b = bdf();
     // Undamped: the free-free frequencies are the poles.
     let undamped = NastranOptions {
-        damping: NastranDamping::Common(Value::Number(0.0)),
+        damping: ModalDamping::Common(Value::Number(0.0)),
         ..options(&[])
     };
     let rod = nastran_body("rod", &f, Some(&b), &undamped).unwrap();
@@ -445,12 +444,12 @@ fn model_level_errors() {
     );
     // Per-mode damping needs one ratio per kept mode.
     let damping = NastranOptions {
-        damping: NastranDamping::PerMode(vec![Value::Number(0.01); 4]),
+        damping: ModalDamping::PerMode(vec![Value::Number(0.01); 4]),
         ..options(&[])
     };
     assert!(err_of(&f, &damping).contains("damping has 4 ratios for 5 kept modes"));
     let per_mode = NastranOptions {
-        damping: NastranDamping::PerMode((1..=5).map(|j| Value::Number(0.01 * j as f64)).collect()),
+        damping: ModalDamping::PerMode((1..=5).map(|j| Value::Number(0.01 * j as f64)).collect()),
         ..options(&[])
     };
     let data = nastran_body_data("rod", &f, Some(&b), &per_mode).unwrap();

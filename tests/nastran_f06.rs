@@ -478,8 +478,9 @@ enum Piece {
 /// `sdt-core` of the dev profile).
 #[test]
 fn mutations_never_panic_hang_or_allocate_without_bound() {
+    use sdt_core::blocks::superelement::ModalDamping;
     use sdt_core::io::nastran::bdf::Bdf;
-    use sdt_core::io::nastran::body::{nastran_body_data, NastranDamping, NastranOptions};
+    use sdt_core::io::nastran::body::{nastran_body_data, NastranOptions};
     let base: Vec<&[u8]> = FIXTURE.split(|&b| b == b'\n').collect();
     let titles: Vec<usize> = base
         .iter()
@@ -525,7 +526,7 @@ fn mutations_never_panic_hang_or_allocate_without_bound() {
         parent_grid: 1,
         children: vec![("TIP".into(), 3)],
         modes: None,
-        damping: NastranDamping::Common(sdt_core::lft::Value::Number(0.01)),
+        damping: ModalDamping::Common(sdt_core::lft::Value::Number(0.01)),
         length_scale: 1.0,
         mass_scale: 1.0,
     };

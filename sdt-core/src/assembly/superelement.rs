@@ -19,9 +19,7 @@ use crate::blocks::plate::{self, plate_body_data, PlateData};
 use crate::blocks::superelement::ModalDamping;
 use crate::error::Result;
 use crate::io::nastran::bdf::Bdf;
-use crate::io::nastran::body::{
-    nastran_body_data, NastranDamping, NastranOptions, NASTRAN_TOLERANCES,
-};
+use crate::io::nastran::body::{nastran_body_data, NastranOptions, NASTRAN_TOLERANCES};
 use crate::io::nastran::f06;
 use crate::lft::{Parameter, Range, Value};
 use crate::spec::kinds::{Body, Edge, PerMode, Shear};
@@ -205,10 +203,7 @@ pub(crate) fn compute(
                 parent_grid: n.parent_grid,
                 children: n.child_grids.iter().map(|(p, g)| (p.clone(), *g)).collect(),
                 modes: n.modes,
-                damping: match damping(scope, &n.damping)? {
-                    ModalDamping::Common(x) => NastranDamping::Common(x),
-                    ModalDamping::PerMode(v) => NastranDamping::PerMode(v),
-                },
+                damping: damping(scope, &n.damping)?,
                 length_scale: n.length_scale,
                 mass_scale: n.mass_scale,
             };

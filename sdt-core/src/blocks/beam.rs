@@ -46,7 +46,6 @@ pub enum Elasticity {
 }
 
 /// The damping ratios of the kept modes: the superelements' common type.
-pub type BeamDamping = ModalDamping;
 
 /// The data of a uniform beam (SUPERELEMENTS.md section 2.1), SI units.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,7 +68,7 @@ pub struct BeamData {
     /// exact for circular and annular sections only.
     pub torsion_constant: Option<f64>,
     /// Damping ratios of the kept modes.
-    pub damping: BeamDamping,
+    pub damping: ModalDamping,
     /// Number of equal elements `N` (1 to [`MAX_ELEMENTS`]).
     pub elements: usize,
     /// Number of kept modes (1 to `2 (3N + 1) + 2N`); `None` keeps all.
@@ -451,7 +450,7 @@ mod tests {
             iy: h.powi(4) / 12.0,
             iz: h.powi(4) / 12.0,
             torsion_constant: None,
-            damping: BeamDamping::Common(Value::Number(0.0)),
+            damping: ModalDamping::Common(Value::Number(0.0)),
             elements: n,
             modes: None,
         }

@@ -15,20 +15,12 @@ use super::f06::F06;
 use crate::blocks::flexible::{
     flexible_body_with, residual_mass_deficit_with, FlexibleBodyData, Mode, Tolerances,
 };
+use crate::blocks::superelement::ModalDamping;
 use crate::blocks::{block_error, check_damping_ratio, Mat3};
 use crate::error::Result;
 use crate::kinematics::{check_semidefinite_inertia, numbers, rigid_model, skew, tau};
 use crate::lft::{Lft, Value};
 use crate::linalg::{norm2, symmetric_eigenvalues};
-
-/// The damping ratios of the kept modes (dimensionless, in `[0, 1)`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum NastranDamping {
-    /// One ratio for every kept mode; may be a parameter.
-    Common(Value),
-    /// One ratio per kept mode, in mode-number order.
-    PerMode(Vec<Value>),
-}
 
 /// How a NASTRAN run becomes a body (the `nastran` keys of
 /// SUPERELEMENTS.md section 5).
@@ -43,7 +35,7 @@ pub struct NastranOptions {
     /// keeps every printed mode.
     pub modes: Option<usize>,
     /// Damping ratios of the kept modes.
-    pub damping: NastranDamping,
+    pub damping: ModalDamping,
     /// Metres per length unit of the run (`ls`, > 0; 1 for SI decks).
     pub length_scale: f64,
     /// Kilograms per mass unit of the run (`ms`, > 0; 1 for SI decks).
@@ -364,16 +356,16 @@ struct KeptDamping {
     per_mode: Option<Vec<Value>>,
 }
 
-fn kept_damping(block: &str, damping: &NastranDamping, n: usize) -> Result<KeptDamping> {
+fn kept_damping(block: &str, damping: &ModalDamping, n: usize) -> Result<KeptDamping> {
     match damping {
-        NastranDamping::Common(xi) => {
+        ModalDamping::Common(xi) => {
             check_damping_ratio(block, "damping", xi)?;
             Ok(KeptDamping {
                 common: xi.clone(),
                 per_mode: None,
             })
         }
-        NastranDamping::PerMode(list) => {
+        ModalDamping::PerMode(list) => {
             if list.len() != n {
                 return Err(block_error(
                     block,
