@@ -508,3 +508,40 @@ fn nastran_errors_name_the_key() {
         assert!(e.contains(expected), "expected `{expected}` in `{e}`");
     }
 }
+
+/// The bundled NASTRAN spacecraft: locked by its drive's spring at zero
+/// frequency, the gain from the hub wrench to the hub acceleration is the
+/// inverse of the rigid composite (hub, rod's weight-generator mass, the
+/// drive's shaft inertia about x), at any drive angle.
+#[test]
+fn the_nastran_spacecraft_has_the_static_gain_of_its_rigid_composite() {
+    let model = assembly::load(Path::new("examples/models/sc_nastran_rod.toml")).unwrap();
+    let names: Vec<&str> = model.parameters.iter().map(|p| p.name()).collect();
+    assert_eq!(names, ["theta", "w_rod_1", "w_rod_2", "w_rod_3"]);
+    for theta in [0.0, 0.7, -2.0] {
+        let sys = model
+            .substitute(&[("theta", theta)])
+            .unwrap()
+            .nominal()
+            .unwrap();
+        let gain = sys.dcgain().unwrap().matrix().unwrap();
+        let got = gain.view((0, 0), (6, 6)).clone_owned();
+        let (c, s) = (f64::cos(theta), f64::sin(theta));
+        // v_hub = R v_rod: a rotation by theta about x.
+        let r = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+        let mut rod = fixture_mo();
+        rod[(3, 3)] += 0.05; // the shaft, about the rod's x axis at P
+        let d_hub = dm(&rigid_model(
+            150.0,
+            &Matrix3::from_diagonal(&Vector3::new(40.0, 45.0, 50.0)),
+            &Vector3::zeros(),
+        ));
+        let t = diag6(&r.transpose()) * dm(&tau(&(-Vector3::new(0.8, 0.0, 0.0))));
+        let expected = (d_hub + t.transpose() * rod * &t).try_inverse().unwrap();
+        assert!(
+            rel(&got, &expected) < 1e-9,
+            "theta = {theta}: {:e}",
+            rel(&got, &expected)
+        );
+    }
+}
