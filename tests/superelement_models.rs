@@ -545,3 +545,26 @@ fn the_nastran_spacecraft_has_the_static_gain_of_its_rigid_composite() {
         );
     }
 }
+
+/// Over the whole box the NASTRAN spacecraft evaluates: its loop `I - D22
+/// Delta` is well posed everywhere, and once showed a condition number of
+/// 3e12 at `theta = 3.1` (omega^2 of the rod's modes beside order-1
+/// couplings) until the Delta channels were balanced.
+#[test]
+fn the_nastran_spacecraft_evaluates_at_every_corner_of_its_box() {
+    let model = assembly::load(Path::new("examples/models/sc_nastran_rod.toml")).unwrap();
+    let p = &model.parameters;
+    for bits in 0..16u32 {
+        let at: Vec<(&str, f64)> = p
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let x = if bits >> i & 1 == 1 { q.hi() } else { q.lo() };
+                // The angle's bounds are the same rotation: step inside them.
+                (q.name(), if q.name() == "theta" { 0.99 * x } else { x })
+            })
+            .collect();
+        let sys = model.lft.eval(&at);
+        assert!(sys.is_ok(), "{at:?}: {:?}", sys.err());
+    }
+}

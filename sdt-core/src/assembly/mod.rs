@@ -223,7 +223,10 @@ pub fn build(spec: &ModelSpec, file: &str, dir: &Path) -> Result<Model> {
             root = closure::apply(&root, &frames, &scope, i, c)?.qualified_states(&c.name);
         }
     }
-    let lft = select_channels(spec, &scope, &root)?.reduce(None)?.model;
+    let lft = select_channels(spec, &scope, &root)?
+        .reduce(None)?
+        .model
+        .balanced_loop();
     // The declared parameters, then the frequency parameters of the
     // superelements in body order and by mode (SUPERELEMENTS.md section 5).
     let parameters = scope

@@ -15,14 +15,14 @@ use nalgebra::Vector3;
 use super::lower;
 use crate::blocks::beam::{beam_body_data, BeamData, Elasticity};
 use crate::blocks::flexible::{FlexibleBodyData, Tolerances};
-use crate::blocks::plate::{self, plate_body_data, PlateData};
+use crate::blocks::plate::{plate_body_data, PlateData};
 use crate::blocks::superelement::ModalDamping;
 use crate::error::Result;
 use crate::io::nastran::bdf::Bdf;
 use crate::io::nastran::body::{nastran_body_data, NastranOptions, NASTRAN_TOLERANCES};
 use crate::io::nastran::f06;
 use crate::lft::{Parameter, Range, Value};
-use crate::spec::kinds::{Body, Edge, PerMode, Shear};
+use crate::spec::kinds::{Body, PerMode, Shear};
 use crate::spec::scope::{Quantity, Scope};
 
 /// A superelement's data, with every point as a child port.
@@ -165,12 +165,7 @@ pub(crate) fn compute(
                     .map(|(n, x)| (n.clone(), *x))
                     .collect(),
                 mesh: p.mesh,
-                clamped_edge: p.clamped_edge.map(|e| match e {
-                    Edge::X0 => plate::Edge::X0,
-                    Edge::X1 => plate::Edge::X1,
-                    Edge::Y0 => plate::Edge::Y0,
-                    Edge::Y1 => plate::Edge::Y1,
-                }),
+                clamped_edge: p.clamped_edge,
                 modes: p.modes,
             };
             let data = plate_body_data(name, &data).map_err(in_key)?;

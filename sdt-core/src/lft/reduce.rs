@@ -165,6 +165,53 @@ impl Partitioned {
 }
 
 impl Lft {
+    /// The same LFT with its Delta channels scaled so that the loop matrix
+    /// `D22` is balanced: `w = T w~`, `z~ = T^-1 z` with `T` diagonal in
+    /// powers of two (exact in floating point), which commutes with
+    /// `Delta` and so changes nothing in the model. Osborne's iteration
+    /// makes each occurrence's off-diagonal row and column sums of `D22`
+    /// about equal. A flexible body brings `omega^2` (1e4 to 1e8) into
+    /// some couplings and order-1 entries into others: unscaled, `I - D22
+    /// Delta` of a well-posed model could show a condition number above
+    /// 1e12 at points of the box, and be refused as ill-posed.
+    pub fn balanced_loop(&self) -> Lft {
+        let nw = self.delta_size();
+        let (nu, ny) = (self.nu, self.ny);
+        let mut out = self.clone();
+        for _sweep in 0..32 {
+            let mut changed = false;
+            for k in 0..nw {
+                let d = &out.sys.d;
+                let (mut col, mut row) = (0.0f64, 0.0f64);
+                for i in 0..nw {
+                    if i != k {
+                        col += d[(ny + i, nu + k)].abs();
+                        row += d[(ny + k, nu + i)].abs();
+                    }
+                }
+                if !(col > 0.0 && row > 0.0 && col.is_finite() && row.is_finite()) {
+                    continue;
+                }
+                // t_k = 2^e with 4^e close to row / col: column k of w
+                // times t_k, row k of z divided by it.
+                let e = (0.5 * (row / col).log2()).round() as i32;
+                if e == 0 {
+                    continue;
+                }
+                let f = 2f64.powi(e);
+                changed = true;
+                out.sys.b.column_mut(nu + k).scale_mut(f);
+                out.sys.d.column_mut(nu + k).scale_mut(f);
+                out.sys.c.row_mut(ny + k).scale_mut(1.0 / f);
+                out.sys.d.row_mut(ny + k).scale_mut(1.0 / f);
+            }
+            if !changed {
+                break;
+            }
+        }
+        out
+    }
+
     /// Reduces the Delta structure: removes, block by block, the
     /// occurrences that are uncontrollable or unobservable, until nothing
     /// changes. `tol` is the relative rank tolerance (default

@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 
 use super::scope::{Quantity, Scope, ECHO_LEN};
 use super::{BodyKind, BodySpec, Matrix3Spec, ModesSpec, ValueSpec, ValuesSpec};
+pub use crate::blocks::plate::Edge;
 use crate::blocks::UnitAxis;
 use crate::error::{Error, Result};
 use crate::names::{did_you_mean, echo};
@@ -180,36 +181,6 @@ pub struct Beam {
     pub damping: PerMode<Quantity>,
     /// Modal frequency uncertainty, %.
     pub freq_uncertainty: Option<PerMode<f64>>,
-}
-
-/// An edge of a plate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Edge {
-    /// `x = 0`.
-    X0,
-    /// `x = length`.
-    X1,
-    /// `y = 0`.
-    Y0,
-    /// `y = width`.
-    Y1,
-}
-
-impl Edge {
-    const ALL: [(&'static str, Edge); 4] = [
-        ("x0", Edge::X0),
-        ("x1", Edge::X1),
-        ("y0", Edge::Y0),
-        ("y1", Edge::Y1),
-    ];
-
-    /// The keyword (`x0`, ...).
-    pub fn keyword(self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(_, e)| *e == self)
-            .map_or("?", |(k, _)| k)
-    }
 }
 
 /// A rectangular Kirchhoff plate in its `(x, y)` plane, origin at a corner
@@ -768,8 +739,9 @@ impl Reader<'_> {
     fn edge(&mut self, field: (&'static str, &Option<String>), mesh: bool) -> Option<Edge> {
         let key = self.field_key(field.0);
         let e = self.take(field, false)?;
-        let Some((_, edge)) = Edge::ALL.iter().find(|(k, _)| k == e) else {
-            let hint = did_you_mean(e, Edge::ALL.iter().map(|(k, _)| *k));
+        const EDGES: [Edge; 4] = [Edge::X0, Edge::X1, Edge::Y0, Edge::Y1];
+        let Some(edge) = EDGES.iter().find(|x| x.name() == e) else {
+            let hint = did_you_mean(e, EDGES.iter().map(|x| x.name()));
             self.error(
                 &key,
                 format!(
