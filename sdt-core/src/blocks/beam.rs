@@ -45,8 +45,6 @@ pub enum Elasticity {
     Poisson(f64),
 }
 
-/// The damping ratios of the kept modes: the superelements' common type.
-
 /// The data of a uniform beam (SUPERELEMENTS.md section 2.1), SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BeamData {
