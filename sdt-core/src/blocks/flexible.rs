@@ -88,7 +88,8 @@ pub struct FlexibleBodyData {
 /// of range, an inadmissible inertia, non-finite data, a shape count that
 /// differs from the child count, duplicate port names, or a residual mass
 /// `D_P - L_P^T L_P` that is not positive semi-definite at the nominal
-/// (tolerance `1e-9 |D_P|`; the error gives the smallest eigenvalue).
+/// (tolerance [`RESIDUAL_TOL`] of the largest eigenvalue of `D_P`, or that of
+/// [`flexible_body_with`]; the error gives the smallest eigenvalue).
 pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
     flexible_body_with(block, data, &Tolerances::default())
 }
