@@ -22,7 +22,7 @@ use crate::io::nastran::bdf::Bdf;
 use crate::io::nastran::body::{nastran_body_data, NastranOptions, NASTRAN_TOLERANCES};
 use crate::io::nastran::f06;
 use crate::lft::{Parameter, Range, Value};
-use crate::spec::kinds::{Body, PerMode, Shear};
+use crate::spec::kinds::{frequency_parameter, Body, PerMode, Shear};
 use crate::spec::scope::{Quantity, Scope};
 
 /// A superelement's data, with every point as a child port.
@@ -204,12 +204,17 @@ pub(crate) fn compute(
             };
             let data = nastran_body_data(name, &f06, bdf.as_ref(), &options).map_err(in_key)?;
             tolerances = NASTRAN_TOLERANCES;
-            let number = |v: &[Value; 3]| -> Vector3<f64> {
-                Vector3::from_fn(|i, _| v[i].nominal().unwrap_or(f64::NAN))
+            // The grid positions are numbers (read from the .bdf).
+            let number = |v: &[Value; 3]| -> Result<Vector3<f64>> {
+                Ok(Vector3::new(
+                    v[0].nominal()?,
+                    v[1].nominal()?,
+                    v[2].nominal()?,
+                ))
             };
-            let mut points = IndexMap::from([(n.parent_point.clone(), number(&data.parent))]);
+            let mut points = IndexMap::from([(n.parent_point.clone(), number(&data.parent)?)]);
             for (c, x) in &data.children {
-                points.insert(c.clone(), number(x));
+                points.insert(c.clone(), number(x)?);
             }
             (data, points)
         }
@@ -268,7 +273,7 @@ fn frequency_parameters(
         let Value::Number(omega) = mode.omega else {
             return Err(scope.error(&key, "internal: a computed frequency is not a number"));
         };
-        let name = format!("w_{body}_{}", j + 1);
+        let name = frequency_parameter(body, j + 1);
         let parameter = Parameter::new(&name, omega, Range::Percent(p))
             .map_err(|e| scope.error(&key, e.to_string()))?;
         mode.omega = Value::from(&parameter);

@@ -18,6 +18,21 @@ use crate::blocks::UnitAxis;
 use crate::error::{Error, Result};
 use crate::names::{did_you_mean, echo};
 
+/// The name of the frequency parameter of mode `j` (from 1) of superelement
+/// `body`: `w_<body>_<j>` (SUPERELEMENTS.md section 5).
+pub fn frequency_parameter(body: &str, j: usize) -> String {
+    format!("w_{body}_{j}")
+}
+
+/// Whether `name` has the form of a frequency parameter of `body`
+/// (`w_<body>_<digits>`): such names are the body's.
+pub fn is_frequency_parameter_of(name: &str, body: &str) -> bool {
+    name.strip_prefix("w_")
+        .and_then(|r| r.strip_prefix(body))
+        .and_then(|r| r.strip_prefix('_'))
+        .is_some_and(|j| !j.is_empty() && j.bytes().all(|c| c.is_ascii_digit()))
+}
+
 /// Named points of a body, body frame, m.
 pub type Points = IndexMap<String, [Quantity; 3]>;
 

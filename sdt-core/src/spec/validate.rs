@@ -160,10 +160,8 @@ fn frequency_parameter_names(spec: &ModelSpec, scope: &Scope, f: &mut Findings) 
         if b.freq_uncertainty_percent.is_none() {
             continue;
         }
-        let prefix = format!("w_{body}_");
         for p in spec.params.keys() {
-            let index = p.strip_prefix(&prefix);
-            if index.is_some_and(|j| !j.is_empty() && j.bytes().all(|c| c.is_ascii_digit())) {
+            if super::kinds::is_frequency_parameter_of(p, body) {
                 f.push(scope.error(
                     &format!("params.{p}"),
                     format!("`{p}` is the name of a frequency parameter of `{body}` (its freq_uncertainty_percent makes it): choose another name"),
