@@ -11,18 +11,18 @@ use sdt_core::StateSpace;
 use crate::json::Json;
 use crate::{Common, Failure};
 
-type Outcome = Result<String, Failure>;
+pub(crate) type Outcome = Result<String, Failure>;
 
 /// The model, with `--set` values substituted into the LFT and `--invert` applied.
-struct Loaded {
-    model: Model,
+pub(crate) struct Loaded {
+    pub(crate) model: Model,
     /// The LFT after `--set` and `--invert`.
-    lft: Lft,
+    pub(crate) lft: Lft,
     /// `--set` values.
-    values: Vec<(String, f64)>,
+    pub(crate) values: Vec<(String, f64)>,
 }
 
-fn parse_set(items: &[String]) -> Result<Vec<(String, f64)>, Failure> {
+pub(crate) fn parse_set(items: &[String]) -> Result<Vec<(String, f64)>, Failure> {
     items
         .iter()
         .map(|item| {
@@ -36,7 +36,7 @@ fn parse_set(items: &[String]) -> Result<Vec<(String, f64)>, Failure> {
 }
 
 /// A number or a constant expression (`pi / 4`).
-fn constant(text: &str) -> Result<f64, String> {
+pub(crate) fn constant(text: &str) -> Result<f64, String> {
     let e = expr::parse(text).map_err(|e| e.to_string())?;
     fn eval(e: &expr::Expr) -> Result<f64, String> {
         use expr::{Expr, Op};
@@ -67,7 +67,7 @@ fn constant(text: &str) -> Result<f64, String> {
 }
 
 /// Channel indices (0-based) from `--invert` (1-based indices or names).
-fn channels(lft: &Lft, list: &str, what: &str) -> Result<Vec<usize>, Failure> {
+pub(crate) fn channels(lft: &Lft, list: &str, what: &str) -> Result<Vec<usize>, Failure> {
     let n = lft.nu().min(lft.ny());
     let mut picked: Vec<(usize, &str)> = Vec::new();
     for item in list.split(',').map(str::trim) {
@@ -114,7 +114,7 @@ fn pair_label(lft: &Lft, k: usize) -> String {
     format!("{} ({} -> {})", k + 1, lft.inputs()[k], lft.outputs()[k])
 }
 
-fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
+pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
     let spec = ModelSpec::load(&c.model)?;
     let file = c.model.display().to_string();
@@ -148,7 +148,7 @@ fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
 
 impl Loaded {
     /// The plain model at the parameter point (unset parameters nominal).
-    fn system(&self) -> Result<StateSpace, Failure> {
+    pub(crate) fn system(&self) -> Result<StateSpace, Failure> {
         Ok(self.lft.nominal()?)
     }
 }
@@ -250,12 +250,12 @@ pub fn info(c: &Common, warnings: &mut Vec<String>) -> Outcome {
 
 /// Entries below this fraction of a matrix's norm print as 0 in tables:
 /// they are rounding left by the assembly (JSON keeps the values).
-const TABLE_ZERO: f64 = 1e-14;
+pub(crate) const TABLE_ZERO: f64 = 1e-14;
 
 /// A matrix as a table with its row and column labels; `cell` formats one
 /// entry (already snapped to 0 below [`TABLE_ZERO`] of the matrix's
 /// Frobenius norm).
-fn labelled_table(
+pub(crate) fn labelled_table(
     out: &mut String,
     title: &str,
     m: &nalgebra::DMatrix<f64>,
@@ -286,7 +286,7 @@ fn labelled_table(
 }
 
 /// Rows of `cells` under the column labels, each after its row label.
-fn grid(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>]) {
+pub(crate) fn grid(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>]) {
     let label = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0);
     let width: Vec<usize> = (0..cols.len())
         .map(|j| {
@@ -472,7 +472,7 @@ pub fn poles(c: &Common, minreal: bool, tol: Option<f64>, warnings: &mut Vec<Str
 }
 
 /// Frequencies from `--w` or `--wrange` (default 1e-2..1e3, 200 points).
-fn frequencies(w: Option<&str>, wrange: Option<&str>) -> Result<Vec<f64>, Failure> {
+pub(crate) fn frequencies(w: Option<&str>, wrange: Option<&str>) -> Result<Vec<f64>, Failure> {
     match (w, wrange) {
         (Some(_), Some(_)) => Err(Failure::input("give --w or --wrange, not both")),
         (Some(list), None) => list
@@ -573,7 +573,7 @@ pub fn freqresp(
 }
 
 /// A channel reference: 1-based index or name.
-fn channel(names: &[String], item: &str, what: &str) -> Result<usize, Failure> {
+pub(crate) fn channel(names: &[String], item: &str, what: &str) -> Result<usize, Failure> {
     if let Ok(k) = item.parse::<usize>() {
         return if (1..=names.len()).contains(&k) {
             Ok(k - 1)
@@ -591,6 +591,18 @@ fn channel(names: &[String], item: &str, what: &str) -> Result<usize, Failure> {
             sdt_core::names::did_you_mean(item, names.iter().map(String::as_str))
         ))
     })
+}
+
+/// One `--io OUT:IN` pair (1-based indices or names) as 0-based
+/// `(output, input)` indices of `s`.
+pub(crate) fn io_pair(s: &StateSpace, item: &str) -> Result<(usize, usize), Failure> {
+    let (o, i) = item
+        .split_once(':')
+        .ok_or_else(|| Failure::input(format!("--io {item}: expected OUT:IN")))?;
+    Ok((
+        channel(s.outputs(), o.trim(), "--io")?,
+        channel(s.inputs(), i.trim(), "--io")?,
+    ))
 }
 
 pub fn bode(
@@ -612,15 +624,7 @@ pub fn bode(
             .collect()
     } else {
         io.iter()
-            .map(|p| {
-                let (o, i) = p
-                    .split_once(':')
-                    .ok_or_else(|| Failure::input(format!("--io {p}: expected OUT:IN")))?;
-                Ok((
-                    channel(s.outputs(), o.trim(), "--io")?,
-                    channel(s.inputs(), i.trim(), "--io")?,
-                ))
-            })
+            .map(|p| io_pair(&s, p))
             .collect::<Result<_, Failure>>()?
     };
     let r = s.freqresp(&w)?;
@@ -833,7 +837,12 @@ pub fn modes(
 }
 
 /// [`grid`] with a header for the row labels too.
-fn grid_table(out: &mut String, rows: &[String], cols: &[String], cells: &[Vec<String>]) {
+pub(crate) fn grid_table(
+    out: &mut String,
+    rows: &[String],
+    cols: &[String],
+    cells: &[Vec<String>],
+) {
     let mut labelled = Vec::with_capacity(cells.len());
     for (r, row) in rows.iter().zip(cells) {
         let mut line = vec![r.clone()];
