@@ -9,6 +9,7 @@
 
 mod bode;
 mod commands;
+mod export;
 mod json;
 
 use std::ffi::OsString;
@@ -134,6 +135,29 @@ enum Command {
         lang: String,
         /// Output directory.
         #[arg(long)]
+        out: PathBuf,
+    },
+    /// Export the parameterised model to MATLAB, Python, Julia or JSON.
+    #[command(
+        after_help = "Example:\n  sdt export examples/models/sc_two_arrays.toml --to python --out sc_two_arrays.py\n\n\
+                      Every target carries M (rows [xd; y; z], columns [x; u; w]), the Delta blocks\n\
+                      with their normalisation delta = (v - center) / half_width (v the value, or\n\
+                      tan(value / 4) for an angle), the parameters and the channel and state names.\n\
+                      python: a module with PARAMS, INPUTS, OUTPUTS, M, BLOCKS and model(**values),\n\
+                      a control.StateSpace at physical values. matlab: a script with one ureal\n\
+                      <name>_delta per block and sys = lft(Delta, H) (Robust Control Toolbox); its\n\
+                      numeric part (to_delta, evaluate) runs in Octave. julia: sys, a uss with one δr\n\
+                      per block (RobustAndOptimalControl.jl). json: what `sdt lft --json` gives plus\n\
+                      the names and parameters. Parameters fixed by --set leave the LFT."
+    )]
+    Export {
+        #[command(flatten)]
+        common: Common,
+        /// Target: matlab, python, julia or json.
+        #[arg(long, value_name = "TARGET")]
+        to: String,
+        /// Output file (overwritten).
+        #[arg(long, value_name = "FILE")]
         out: PathBuf,
     },
     /// Modal effective masses of a NASTRAN SOL 103 run, to choose the modes to keep.
@@ -268,6 +292,7 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
+        Command::Export { common, to, out } => export::run(common, to, out, &mut warnings),
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
         }
@@ -329,6 +354,7 @@ impl Command {
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
+            | Command::Export { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }
