@@ -9,6 +9,7 @@
 
 mod common;
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -84,8 +85,9 @@ fn matrix(v: &Value) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// `|a - b|_F <= tol |b|_F` (or `tol` absolute for a zero `b`).
-fn assert_close(a: &[Vec<f64>], b: &[Vec<f64>], tol: f64, what: &str) {
+/// `|a - b|_F <= tol |b|_F` (or `tol` absolute for a zero `b`); returns
+/// the relative difference.
+fn assert_close(a: &[Vec<f64>], b: &[Vec<f64>], tol: f64, what: &str) -> f64 {
     assert_eq!(a.len(), b.len(), "{what}: rows");
     let (mut diff, mut norm) = (0.0f64, 0.0f64);
     for (ra, rb) in a.iter().zip(b) {
@@ -100,6 +102,7 @@ fn assert_close(a: &[Vec<f64>], b: &[Vec<f64>], tol: f64, what: &str) {
         diff <= tol * norm.max(1.0),
         "{what}: |difference| = {diff:e} > {tol:e} x |reference| = {norm:e}"
     );
+    diff / norm.max(1.0)
 }
 
 /// The tool named by `var`, or `None` (with a note) when it is not set;
@@ -113,7 +116,12 @@ fn tool(var: &str, what: &str) -> Option<String> {
                 !required,
                 "SDT_REQUIRE_EXTERNAL=1 but {var} ({what}) is {other:?}: .ci/run installs it"
             );
-            eprintln!("note: {var} is not set: the {what} check is skipped");
+            // Straight to stderr: the test harness captures eprintln! of a
+            // passing test, and the note must be seen.
+            let _ = writeln!(
+                std::io::stderr(),
+                "note: {var} is not set: the {what} check is skipped"
+            );
             None
         }
     }
@@ -159,7 +167,7 @@ fn set_fixes_parameters_out_of_the_export_and_invert_is_applied() {
     export(
         &file,
         "json",
-        &["--set", "theta=0.4", "--invert", "Cm1"],
+        &["--set", "theta=0.4", "--invert", "4"],
         &out,
     );
     let e: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -169,7 +177,7 @@ fn set_fixes_parameters_out_of_the_export_and_invert_is_applied() {
         "--set",
         "theta=0.4",
         "--invert",
-        "Cm1",
+        "4",
         "--json",
     ]);
     assert_eq!(e["m"], lft["m"]);
@@ -181,8 +189,9 @@ fn set_fixes_parameters_out_of_the_export_and_invert_is_applied() {
         .collect();
     assert_eq!(names, ["m_hub"]);
     assert_eq!(e["nz"], 3, "m_hub occurs 3 times once theta is fixed");
-    // The inverted channel pair keeps its place; its names swap.
-    let eval = json(&["eval", &file, "--invert", "Cm1", "--json"]);
+    // The inverted channel pair (torque W_B(4) in, angular acceleration
+    // out) keeps its place.
+    let eval = json(&["eval", &file, "--invert", "4", "--json"]);
     assert_eq!(e["inputs"], eval["inputs"]);
     assert_eq!(e["outputs"], eval["outputs"]);
 }
@@ -340,6 +349,7 @@ fn python_export_gives_the_runtime_frequency_response() {
         let eval = json(&["eval", &file, "--json"]);
         assert_eq!(got["nstates"], eval["states"].as_array().unwrap().len());
         let w_list = W.map(|w| format!("{w}")).join(",");
+        let mut worst = 0.0f64;
         for (k, point) in points.iter().enumerate() {
             let mut args = vec![
                 "freqresp".to_string(),
@@ -358,9 +368,12 @@ fn python_export_gives_the_runtime_frequency_response() {
                 a.extend(matrix(&got["responses"][k][j]["im"]));
                 let mut b = matrix(&runtime["re"][j]);
                 b.extend(matrix(&runtime["im"][j]));
-                assert_close(&a, &b, TOL, &what);
+                worst = worst.max(assert_close(&a, &b, TOL, &what));
             }
         }
+        eprintln!(
+            "{name}: python-control against the runtime: largest relative difference {worst:.1e}"
+        );
     }
 }
 
@@ -453,6 +466,7 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
             text(&run.stderr)
         );
         let mut lines = stdout.lines();
+        let mut worst = 0.0f64;
         for (k, point) in points.iter().enumerate() {
             let mut args = vec!["eval".to_string(), file.clone()];
             args.extend(set_args(point));
@@ -482,9 +496,11 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
                     assert_eq!(dims[0] * dims[1], 0, "{name}: {part} is empty");
                     continue;
                 }
-                assert_close(&got, &reference, TOL, &format!("{name}, point {k}, {part}"));
+                let what = format!("{name}, point {k}, {part}");
+                worst = worst.max(assert_close(&got, &reference, TOL, &what));
             }
         }
+        eprintln!("{name}: Octave against the runtime: largest relative difference {worst:.1e}");
         let last = lines.next().unwrap_or("");
         let bad = blocks.last().unwrap();
         assert!(
