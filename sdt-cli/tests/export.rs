@@ -394,11 +394,52 @@ fn fix_points(mut req: Value, points: &[Vec<(String, f64)>]) -> Value {
     req
 }
 
+/// Octave statements printing the matrices `T.A` .. `T.D` of struct `var`
+/// under the label `label` (a line `label PART rows cols`, then the rows
+/// with 17 digits).
+fn octave_print(label: &str, var: &str) -> String {
+    ["A", "B", "C", "D"]
+        .iter()
+        .map(|part| {
+            format!(
+                "printf('{label} {part} %d %d\\n', rows({var}.{part}), columns({var}.{part})); \
+                 printf([repmat('%.17g ', 1, columns({var}.{part})) '\\n'], {var}.{part}.');\n"
+            )
+        })
+        .collect()
+}
+
+/// The matrices printed by [`octave_print`], by `(label, part)`.
+fn octave_matrices(stdout: &str) -> std::collections::HashMap<(String, String), Vec<Vec<f64>>> {
+    let mut found = std::collections::HashMap::new();
+    let mut lines = stdout.lines();
+    while let Some(head) = lines.next() {
+        let words: Vec<&str> = head.split_whitespace().collect();
+        if words.len() != 4 || !["A", "B", "C", "D"].contains(&words[1]) {
+            continue;
+        }
+        let rows: usize = words[2].parse().unwrap();
+        let m: Vec<Vec<f64>> = (0..rows)
+            .map(|_| {
+                lines
+                    .next()
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|s| s.parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        found.insert((words[0].to_string(), words[1].to_string()), m);
+    }
+    found
+}
+
 #[test]
 fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
     let Some(octave) = tool("SDT_OCTAVE", "MATLAB export in Octave") else {
         return;
     };
+    let required = std::env::var("SDT_REQUIRE_EXTERNAL").is_ok_and(|v| v == "1");
     for name in MODELS {
         let file = model(name);
         let stem = name.trim_end_matches(".toml");
@@ -412,20 +453,27 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
             .iter()
             .map(|b| b["name"].as_str().unwrap().to_string())
             .collect();
-        // Octave prints each matrix as rows of %.17g, one check per point.
-        let mut program = format!("run('{}');\n", out.display());
-        for point in &points {
+        // Per point: the closed formula `evaluate`, and, where Octave's
+        // control package is there, its `lft(Delta, H)`: an implementation
+        // of MATLAB's upper-LFT convention that checks the partition of H.
+        let mut program = format!(
+            "run('{}');\nhas_control = ~isempty(pkg('list', 'control'));\n\
+             if has_control\n  pkg load control\nelse\n  disp('no control package')\nend\n",
+            out.display()
+        );
+        for (k, point) in points.iter().enumerate() {
             let values: Vec<String> = blocks
                 .iter()
                 .map(|b| format!("{:.17e}", point.iter().find(|(n, _)| n == b).unwrap().1))
                 .collect();
-            program.push_str(&format!("T = evaluate([{}]);\n", values.join(", ")));
-            for part in ["A", "B", "C", "D"] {
-                program.push_str(&format!(
-                    "printf('{part} %d %d\\n', rows(T.{part}), columns(T.{part})); \
-                     printf([repmat('%.17g ', 1, columns(T.{part})) '\\n'], T.{part}.');\n"
-                ));
-            }
+            let p = format!("[{}]", values.join(", "));
+            program.push_str(&format!("T = evaluate({p});\n"));
+            program.push_str(&octave_print(&format!("evaluate{k}"), "T"));
+            program.push_str(&format!(
+                "if has_control\n  S = lft(ss(diag(repelem(to_delta({p}), occurrences))), ss(H_A, H_B, H_C, H_D));\n  \
+                 [a, b, c, d] = ssdata(S);\n  L = struct('A', a, 'B', b, 'C', c, 'D', d);\n{}end\n",
+                octave_print(&format!("lft{k}"), "L")
+            ));
         }
         // A value past the range is refused, naming the parameter.
         let info = json(&["info", &file, "--json"]);
@@ -439,9 +487,9 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
                     .iter()
                     .find(|p| p["name"] == b.as_str())
                     .unwrap();
+                let (lo, hi) = (p["lo"].as_f64().unwrap(), p["hi"].as_f64().unwrap());
                 let v = if k == blocks.len() - 1 {
-                    p["hi"].as_f64().unwrap()
-                        + 0.5 * (p["hi"].as_f64().unwrap() - p["lo"].as_f64().unwrap())
+                    hi + 0.5 * (hi - lo)
                 } else {
                     p["nominal"].as_f64().unwrap()
                 };
@@ -465,43 +513,45 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
             "{name}: octave: {}\n{stdout}",
             text(&run.stderr)
         );
-        let mut lines = stdout.lines();
-        let mut worst = 0.0f64;
+        let found = octave_matrices(&stdout);
+        let has_control = !stdout.contains("no control package");
+        assert!(
+            has_control || !required,
+            "SDT_REQUIRE_EXTERNAL=1 but Octave's control package is missing (.ci/run installs octave-control)"
+        );
+        if !has_control {
+            let _ = writeln!(
+                std::io::stderr(),
+                "note: Octave has no control package: the check of lft(Delta, H) is skipped"
+            );
+        }
+        let sources: &[&str] = if has_control {
+            &["evaluate", "lft"]
+        } else {
+            &["evaluate"]
+        };
         for (k, point) in points.iter().enumerate() {
             let mut args = vec!["eval".to_string(), file.clone()];
             args.extend(set_args(point));
             args.push("--json".into());
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
             let runtime = json(&args);
-            for part in ["A", "B", "C", "D"] {
-                let head = lines.next().unwrap();
-                let dims: Vec<usize> = head
-                    .split_whitespace()
-                    .skip(1)
-                    .map(|s| s.parse().unwrap())
-                    .collect();
-                assert_eq!(head.split_whitespace().next(), Some(part), "{stdout}");
-                let got: Vec<Vec<f64>> = (0..dims[0])
-                    .map(|_| {
-                        lines
-                            .next()
-                            .unwrap()
-                            .split_whitespace()
-                            .map(|s| s.parse().unwrap())
-                            .collect()
-                    })
-                    .collect();
-                let reference = matrix(&runtime[part.to_lowercase().as_str()]);
-                if reference.is_empty() || reference[0].is_empty() {
-                    assert_eq!(dims[0] * dims[1], 0, "{name}: {part} is empty");
-                    continue;
+            for source in sources {
+                let mut worst = 0.0f64;
+                for part in ["A", "B", "C", "D"] {
+                    let got = found
+                        .get(&(format!("{source}{k}"), part.to_string()))
+                        .unwrap_or_else(|| panic!("{name}: no {source}{k} {part} in\n{stdout}"));
+                    let reference = matrix(&runtime[part.to_lowercase().as_str()]);
+                    let what = format!("{name}, point {k}, {source}, {part}");
+                    worst = worst.max(assert_close(got, &reference, TOL, &what));
                 }
-                let what = format!("{name}, point {k}, {part}");
-                worst = worst.max(assert_close(&got, &reference, TOL, &what));
+                eprintln!(
+                    "{name}, point {k}: Octave {source} against the runtime: largest relative difference {worst:.1e}"
+                );
             }
         }
-        eprintln!("{name}: Octave against the runtime: largest relative difference {worst:.1e}");
-        let last = lines.next().unwrap_or("");
+        let last = stdout.lines().last().unwrap_or("");
         let bad = blocks.last().unwrap();
         assert!(
             last.starts_with("refused") && last.contains(bad.as_str()),

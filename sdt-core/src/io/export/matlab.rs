@@ -74,6 +74,8 @@ const HEADER: &str = "\
 %                     blocks (SI, rad); nominal_values gives the nominal ones
 %   T = evaluate(p)   T.A, T.B, T.C, T.D at p, by the closed formula
 %                     [A B; C D] = M11 + M12 D (I - M22 D)^-1 M21, D = Delta
+%   H_A, H_B, H_C, H_D  M with the uncertainty channels first: inputs
+%                     [w; u], outputs [z; y], as lft(Delta, H) takes it
 % Uncertain part (MATLAB with the Robust Control Toolbox): one ureal
 % <name>_delta per block, nominal 0, range [-1, 1], and sys = lft(Delta, H),
 % an uss; go on with wcgain, musyn or hinfstruct.
@@ -111,17 +113,22 @@ closed = @(d) M11 + M12 * sdt_D(d) * ((eye(nz) - M22 * sdt_D(d)) \\ M21);
 sdt_split = @(T) struct('A', T(1:nx, 1:nx), 'B', T(1:nx, nx+1:end), ...
   'C', T(nx+1:end, 1:nx), 'D', T(nx+1:end, nx+1:end));
 evaluate = @(p) sdt_split(closed(to_delta(p)));
+
+% H: M with the uncertainty channels first (inputs [w; u], outputs [z; y]),
+% as lft(Delta, H) wants it: MATLAB closes Delta on the first channels of
+% H, the upper LFT.
+xs = 1:nx; us = nx+1:nx+nu; ws = nx+nu+1:nx+nu+nz;
+ys = nx+1:nx+ny; zs = nx+ny+1:nx+ny+nz;
+H_A = M(xs, xs);
+H_B = [M(xs, ws), M(xs, us)];
+H_C = [M(zs, xs); M(ys, xs)];
+H_D = [M(zs, ws), M(zs, us); M(ys, ws), M(ys, us)];
 ";
 
 const UNCERTAIN: &str = "
-% Uncertain model (Robust Control Toolbox). H is M with the uncertainty
-% channels first (inputs [w; u], outputs [z; y]): lft(Delta, H) closes
-% Delta on the first channels of H, the upper LFT.
+% Uncertain model (Robust Control Toolbox; Octave has no ureal).
 if exist('ureal') > 0 && exist('OCTAVE_VERSION', 'builtin') == 0
-  xs = 1:nx; us = nx+1:nx+nu; ws = nx+nu+1:nx+nu+nz;
-  ys = nx+1:nx+ny; zs = nx+ny+1:nx+ny+nz;
-  H = ss(M(xs, xs), [M(xs, ws), M(xs, us)], [M(zs, xs); M(ys, xs)], ...
-    [M(zs, ws), M(zs, us); M(ys, ws), M(ys, us)]);
+  H = ss(H_A, H_B, H_C, H_D);
   H.InputName = [repmat({''}, nz, 1); inputs(:)];
   H.OutputName = [repmat({''}, nz, 1); outputs(:)];
   if nx > 0
