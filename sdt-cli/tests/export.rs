@@ -16,9 +16,42 @@ use std::process::Command;
 use common::{json, model, sdt, text};
 use serde_json::Value;
 
-/// Models: an angle parameter (32 occurrences), and per-mode frequency
-/// parameters of a NASTRAN body with an angle.
-const MODELS: [&str; 2] = ["sc_two_arrays.toml", "sc_nastran_rod.toml"];
+#[path = "../../tests/common/random_flexible.rs"]
+mod random_flexible;
+
+/// Bundled models: an angle parameter (32 occurrences), and per-mode
+/// frequency parameters of a NASTRAN body with an angle.
+const BUNDLED: [&str; 2] = ["sc_two_arrays.toml", "sc_nastran_rod.toml"];
+
+/// The models of the checks, `(label, file)`: the bundled ones, and a
+/// random flexible body (4 modes, one child port) on a free hub, without
+/// parameters (no Delta block at all) and with the hub mass and the first
+/// modal frequency as parameters.
+fn models() -> Vec<(String, String)> {
+    let mut list: Vec<(String, String)> = BUNDLED
+        .iter()
+        .map(|n| (n.trim_end_matches(".toml").to_string(), model(n)))
+        .collect();
+    let body = random_flexible::random_body(4, 1, 1107);
+    let plain = random_flexible::hub_model_toml(&body);
+    // `omega = <first frequency>` becomes the parameter w_1.
+    let start = plain.find("omega = ").unwrap() + "omega = ".len();
+    let end = start + plain[start..].find(',').unwrap();
+    let omega: f64 = plain[start..end].parse().unwrap();
+    let varied = format!(
+        "[params.m_hub]\nnominal = 200.0\npercent = 25\n\n[params.w_1]\nnominal = {omega:e}\npercent = 10\n\n{}",
+        format!("{}\"w_1\"{}", &plain[..start], &plain[end..]).replacen("mass = 200\n", "mass = \"m_hub\"\n", 1)
+    );
+    // The name line must come first in the file? No: TOML tables follow keys.
+    let varied = varied.replacen("name = \"flex_hub\"\n", "", 1);
+    let varied = format!("name = \"flex_hub_params\"\n{varied}");
+    for (label, text) in [("random_plain", plain), ("random_params", varied)] {
+        let file = scratch(&format!("{label}.toml"));
+        std::fs::write(&file, text).unwrap();
+        list.push((label.to_string(), file.display().to_string()));
+    }
+    list
+}
 
 /// Frequencies of the response checks (rad/s): between and off the modes.
 const W: [f64; 3] = [0.37, 3.1, 27.0];
@@ -129,8 +162,7 @@ fn tool(var: &str, what: &str) -> Option<String> {
 
 #[test]
 fn json_export_is_the_lft_json_plus_the_names() {
-    for name in MODELS {
-        let file = model(name);
+    for (name, file) in models() {
         let out = scratch(&format!("{name}.json"));
         export(&file, "json", &[], &out);
         let e: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -232,7 +264,7 @@ fn julia_m(script: &str) -> Vec<Vec<f64>> {
         .map(|s| s.parse().unwrap())
         .collect();
     let dims: Vec<usize> = rest[close + 1..]
-        .trim_start_matches(|c: char| c == ',' || c == ' ')
+        .trim_start_matches([',', ' '])
         .split(')')
         .next()
         .unwrap()
@@ -246,8 +278,7 @@ fn julia_m(script: &str) -> Vec<Vec<f64>> {
 
 #[test]
 fn julia_export_reads_back_m_and_the_blocks() {
-    for name in MODELS {
-        let file = model(name);
+    for (name, file) in models() {
         let out = scratch(&format!("{name}.jl"));
         export(&file, "julia", &[], &out);
         let script = std::fs::read_to_string(&out).unwrap();
@@ -274,10 +305,12 @@ fn julia_export_reads_back_m_and_the_blocks() {
                 format!("fill({v}, {})", b["occurrences"])
             })
             .collect();
-        assert!(
-            script.contains(&format!("Δ = vcat({})\n", fills.join(", "))),
-            "{name}"
-        );
+        let delta = if fills.is_empty() {
+            "Δ = δ{Float64, Float64}[]\n".to_string()
+        } else {
+            format!("Δ = vcat({})\n", fills.join(", "))
+        };
+        assert!(script.contains(&delta), "{name}: {delta}");
         assert!(script.contains("sys = UncertainSS(H, Δ)"));
     }
 }
@@ -315,20 +348,21 @@ fn python_export_gives_the_runtime_frequency_response() {
     };
     let check = scratch("check_python.py");
     std::fs::write(&check, PY_CHECK).unwrap();
-    for name in MODELS {
-        let file = model(name);
-        let out = scratch(&format!("{}.py", name.trim_end_matches(".toml")));
+    for (name, file) in models() {
+        let out = scratch(&format!("{name}.py"));
         export(&file, "python", &[], &out);
         let points = samples(&file);
         let info = json(&["info", &file, "--json"]);
+        // A value past the range of the first parameter, if there is one.
         let first = &info["params"][0];
-        let bad_name = first["name"].as_str().unwrap();
-        let bad =
-            first["hi"].as_f64().unwrap() + 0.01 * (1.0 + first["hi"].as_f64().unwrap().abs());
-        let req = fix_points(
-            serde_json::json!({ "w": W, "bad": { bad_name: bad } }),
-            &points,
-        );
+        let bad = match first["name"].as_str() {
+            Some(n) => {
+                let hi = first["hi"].as_f64().unwrap();
+                serde_json::json!({ n: hi + 0.01 * (1.0 + hi.abs()) })
+            }
+            None => serde_json::json!({}),
+        };
+        let req = fix_points(serde_json::json!({ "w": W, "bad": bad }), &points);
         let run = Command::new(&python)
             .arg(&check)
             .arg(&out)
@@ -341,11 +375,13 @@ fn python_export_gives_the_runtime_frequency_response() {
             text(&run.stderr)
         );
         let got: Value = serde_json::from_slice(&run.stdout).unwrap();
-        let err = got["errors"][bad_name].as_str().unwrap();
-        assert!(
-            err.contains(&format!("`{bad_name}`")) && err.contains("outside its range"),
-            "{name}: out-of-range value: {err}"
-        );
+        if let Some(bad_name) = first["name"].as_str() {
+            let err = got["errors"][bad_name].as_str().unwrap();
+            assert!(
+                err.contains(&format!("`{bad_name}`")) && err.contains("outside its range"),
+                "{name}: out-of-range value: {err}"
+            );
+        }
         let eval = json(&["eval", &file, "--json"]);
         assert_eq!(got["nstates"], eval["states"].as_array().unwrap().len());
         let w_list = W.map(|w| format!("{w}")).join(",");
@@ -440,9 +476,8 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
         return;
     };
     let required = std::env::var("SDT_REQUIRE_EXTERNAL").is_ok_and(|v| v == "1");
-    for name in MODELS {
-        let file = model(name);
-        let stem = name.trim_end_matches(".toml");
+    for (name, file) in models() {
+        let stem = &name;
         let out = scratch(&format!("{stem}.m"));
         export(&file, "matlab", &[], &out);
         let points = samples(&file);
@@ -470,7 +505,7 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
             program.push_str(&format!("T = evaluate({p});\n"));
             program.push_str(&octave_print(&format!("evaluate{k}"), "T"));
             program.push_str(&format!(
-                "if has_control\n  S = lft(ss(diag(repelem(to_delta({p}), occurrences))), ss(H_A, H_B, H_C, H_D));\n  \
+                "if has_control && nz > 0\n  S = lft(ss(diag(repelem(to_delta({p}), occurrences))), ss(H_A, H_B, H_C, H_D));\n  \
                  [a, b, c, d] = ssdata(S);\n  L = struct('A', a, 'B', b, 'C', c, 'D', d);\n{}end\n",
                 octave_print(&format!("lft{k}"), "L")
             ));
@@ -525,7 +560,7 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
                 "note: Octave has no control package: the check of lft(Delta, H) is skipped"
             );
         }
-        let sources: &[&str] = if has_control {
+        let sources: &[&str] = if has_control && !blocks.is_empty() {
             &["evaluate", "lft"]
         } else {
             &["evaluate"]
@@ -552,10 +587,13 @@ fn matlab_numeric_part_gives_the_runtime_abcd_in_octave() {
             }
         }
         let last = stdout.lines().last().unwrap_or("");
-        let bad = blocks.last().unwrap();
-        assert!(
-            last.starts_with("refused") && last.contains(bad.as_str()),
-            "{name}: {last}"
-        );
+        match blocks.last() {
+            Some(bad) => assert!(
+                last.starts_with("refused") && last.contains(bad.as_str()),
+                "{name}: {last}"
+            ),
+            // Without parameters only the empty list is a point.
+            None => assert_eq!(last, "accepted", "{name}"),
+        }
     }
 }

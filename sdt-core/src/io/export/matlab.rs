@@ -82,29 +82,38 @@ const HEADER: &str = "\
 ";
 
 const NUMERIC: &str = "
-% Block data as row vectors; the parameters of the blocks come first in params.
+% Block data as row vectors (1 x 0 without blocks); the parameters of the
+% blocks come first in params.
 nb = numel(blocks);
-occurrences = [blocks.occurrences];
-nominal_values = [blocks.nominal];
-is_angle = logical([blocks.angle]);
-lo = [params(1:nb).lo];
-hi = [params(1:nb).hi];
+row = @(v) reshape(v, 1, []);
+occurrences = row([blocks.occurrences]);
+nominal_values = row([blocks.nominal]);
+is_angle = logical(row([blocks.angle]));
+center = row([blocks.center]);
+half_width = row([blocks.half_width]);
+lo = row([params(1:nb).lo]);
+hi = row([params(1:nb).hi]);
 block_names = {blocks.name};
 
 % The LFT variable of each block: the value, or tan(value / 4) for an angle.
-lft_variable = @(p) p(:).' .* ~is_angle + tan(p(:).' / 4) .* is_angle;
+lft_variable = @(p) row(p) .* ~is_angle + tan(row(p) / 4) .* is_angle;
 % Values outside [lo, hi] (by more than 1e-12 of the width) are refused.
-sdt_ok = @(p) isfinite(p(:).') & p(:).' >= lo - 1e-12 * (hi - lo) & p(:).' <= hi + 1e-12 * (hi - lo);
+sdt_ok = @(p) isfinite(row(p)) & row(p) >= lo - 1e-12 * (hi - lo) & row(p) <= hi + 1e-12 * (hi - lo);
 in_range = @(p) numel(p) == nb && all(sdt_ok(p));
 sdt_choose = @(k, varargin) varargin{k}();
 sdt_refuse = @(p) sdt_choose(1 + (numel(p) == nb), ...
   @() error('sdt:count', 'expected %d physical values (%s), got %d', nb, strjoin(block_names, ', '), numel(p)), ...
   @() error('sdt:range', 'outside the parameter range [lo, hi]: %s', strjoin(block_names(~sdt_ok(p)), ', ')));
 to_delta = @(p) sdt_choose(1 + in_range(p), @() sdt_refuse(p), ...
-  @() max(-1, min(1, (lft_variable(min(max(p(:).', lo), hi)) - [blocks.center]) ./ [blocks.half_width])));
+  @() max(-1, min(1, (lft_variable(min(max(row(p), lo), hi)) - center) ./ half_width)));
 
 % [A B; C D] at the normalised deltas d (one per block).
-sdt_D = @(d) diag(repelem(d(:).', occurrences));
+% block_index(i): the block of uncertainty channel i (repelem refuses empty input).
+block_index = zeros(1, 0);
+for k = 1:nb
+  block_index = [block_index, k * ones(1, occurrences(k))];
+end
+sdt_D = @(d) diag(d(block_index));
 M11 = M(1:nx+ny, 1:nx+nu);
 M12 = M(1:nx+ny, nx+nu+1:end);
 M21 = M(nx+ny+1:end, 1:nx+nu);
