@@ -368,6 +368,27 @@ mod tests {
     }
 
     #[test]
+    fn every_target_writes_numbers_that_read_back() {
+        let m = DMatrix::from_row_slice(
+            2,
+            3,
+            &[-0.0, 5e-324, f64::MAX, 0.1 + 0.2, -1.0 / 3.0, 123456789.0],
+        );
+        let e = ExportModel::new("c", &Lft::constant(m.clone()).unwrap(), &[]).unwrap();
+        for target in Target::ALL {
+            let text = e.write(target);
+            for x in m.iter() {
+                let written = format!("{x:.16e}");
+                assert!(text.contains(&written), "{target:?}: {written}");
+                assert_eq!(written.parse::<f64>().unwrap().to_bits(), x.to_bits());
+            }
+        }
+        assert!(e
+            .write(Target::Python)
+            .starts_with("\"\"\"Model `c` exported"));
+    }
+
+    #[test]
     fn quoting_escapes_what_each_language_needs() {
         assert_eq!(quoted("a\"b\\c\n", &[]), r#""a\"b\\c\n""#);
         assert_eq!(quoted("$x", &['$']), r#""\$x""#);

@@ -47,7 +47,7 @@ impl Syntax for Python {
     }
 }
 
-const HEADER: &str = r#"""""Model {NAME} exported by sdt: a linear model that depends on parameters.
+const HEADER: &str = r#""""Model {NAME} exported by sdt: a linear model that depends on parameters.
 
 The model is the upper LFT
 
@@ -74,7 +74,7 @@ import numpy as np
 const BODY: &str = r#"
 PARAMS = {p["name"]: {k: v for k, v in p.items() if k != "name"} for p in _PARAM_LIST}
 
-# Rank tolerance of the LFT closure: I - M22 Delta must be invertible with a
+# Well-posedness of the LFT closure: I - M22 Delta must be invertible with a
 # 1-norm condition number below this (as the sdt library requires).
 CONDITION_LIMIT = 1e12
 
