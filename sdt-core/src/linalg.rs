@@ -494,6 +494,163 @@ pub fn block_diag(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     m
 }
 
+/// Degree-13 Pade coefficients of the exponential (Higham 2005).
+const PADE13: [f64; 14] = [
+    64764752532480000.0,
+    32382376266240000.0,
+    7771770303897600.0,
+    1187353796428800.0,
+    129060195264000.0,
+    10559470521600.0,
+    670442572800.0,
+    33522128640.0,
+    1323241920.0,
+    40840800.0,
+    960960.0,
+    16380.0,
+    182.0,
+    1.0,
+];
+
+/// Largest 1-norm the degree-13 Pade approximant takes to double precision
+/// (Higham 2005, table 2.3).
+const THETA13: f64 = 5.371920351148152;
+
+/// `exp(m)` of a square matrix: diagonal balancing by powers of 2
+/// (Parlett-Reinsch, exact in floating point), then scaling and squaring
+/// with the degree-13 Pade approximant (Higham 2005). The exponential of the
+/// augmented `[[A dt, B dt], [0, 0]]` holds the zero-order hold of a
+/// state-space model, for any `A` (singular ones included: free-floating
+/// bases, integrators).
+///
+/// This is the dense kernel of sdt-core; the runtime crate sdt-generated
+/// has a const-generic copy of the same algorithm (without the balancing)
+/// for generated code: the two are to be unified.
+///
+/// Errors: [`Error::Numerical`] for a non-finite entry of `m`, a result
+/// that is not finite (the exponential overflows) or a singular Pade
+/// denominator; [`Error::Dimension`] for a matrix that is not square.
+/// `what` names `m`.
+pub fn expm(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
+    require_finite(m, what)?;
+    let n = m.nrows();
+    if n != m.ncols() {
+        return Err(Error::dimension(
+            what,
+            format!(
+                "the exponential needs a square matrix, got {}x{}",
+                n,
+                m.ncols()
+            ),
+        ));
+    }
+    if n == 0 {
+        return Ok(m.clone());
+    }
+    let (mut a, scale) = balance(m);
+    let norm = norm1(&a);
+    // exp(a) = exp(a / 2^s)^(2^s), with |a / 2^s|_1 <= THETA13.
+    let s = if norm > THETA13 {
+        (norm / THETA13).log2().ceil().max(0.0) as i32
+    } else {
+        0
+    };
+    if s > 1000 {
+        return Err(Error::numerical(
+            what,
+            format!("the exponential of a matrix of 1-norm {norm:e} overflows"),
+        ));
+    }
+    a *= 2f64.powi(-s);
+    let b = &PADE13;
+    let id = DMatrix::<f64>::identity(n, n);
+    let a2 = &a * &a;
+    let a4 = &a2 * &a2;
+    let a6 = &a4 * &a2;
+    let u_inner = &a6 * (&a6 * b[13] + &a4 * b[11] + &a2 * b[9])
+        + &a6 * b[7]
+        + &a4 * b[5]
+        + &a2 * b[3]
+        + &id * b[1];
+    let u = &a * u_inner;
+    let v = &a6 * (&a6 * b[12] + &a4 * b[10] + &a2 * b[8])
+        + &a6 * b[6]
+        + &a4 * b[4]
+        + &a2 * b[2]
+        + &id * b[0];
+    // (V - U) R = V + U; V - U is well conditioned for |a|_1 <= THETA13.
+    let mut r = (&v - &u).lu().solve(&(&v + &u)).ok_or_else(|| {
+        Error::numerical(what, "the Pade denominator of the exponential is singular")
+    })?;
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    // Undo the balancing: exp(D^-1 M D) = D^-1 exp(M) D.
+    for i in 0..n {
+        for j in 0..n {
+            r[(i, j)] *= scale[i] / scale[j];
+        }
+    }
+    if let Some(x) = r.iter().find(|x| !x.is_finite()) {
+        return Err(Error::numerical(
+            what,
+            format!(
+                "the exponential is not finite ({x}): it overflows the range of f64 (1-norm of the matrix {:e})",
+                norm1(m)
+            ),
+        ));
+    }
+    Ok(r)
+}
+
+/// Diagonal similarity `D^-1 m D` with `D` powers of 2 that brings the
+/// row and column norms of each index together (LAPACK's `gebal` without
+/// the permutations); returns the balanced matrix and the diagonal of `D`.
+fn balance(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let n = m.nrows();
+    let mut a = m.clone();
+    let mut d = vec![1.0; n];
+    // Each sweep reduces the sum of row and column norms by 5 % or stops;
+    // the bound is a guard against cycling by rounding.
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (mut cc, mut rr, mut f) = (c, r, 1.0);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc >= rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if cc + rr < 0.95 * (c + r) {
+                done = false;
+                d[i] *= f;
+                // Column i times f, row i divided by f.
+                a.column_mut(i).scale_mut(f);
+                a.row_mut(i).scale_mut(1.0 / f);
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    (a, d)
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -680,6 +837,58 @@ pub(crate) mod tests {
                         "{text}"
                     )
                 }
+            }
+        }
+    }
+
+    /// exp of a rotation generator is the rotation; of a nilpotent Jordan
+    /// block, `I + N`; both in closed form, with a norm large enough to
+    /// need squarings.
+    #[test]
+    fn expm_closed_forms() {
+        let w = 37.3;
+        let e = expm(&DMatrix::from_row_slice(2, 2, &[0.0, w, -w, 0.0]), "rot").unwrap();
+        let want = DMatrix::from_row_slice(2, 2, &[w.cos(), w.sin(), -w.sin(), w.cos()]);
+        assert!((&e - &want).abs().max() < 1e-12, "{e}");
+        let n = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0]);
+        let e = expm(&n, "jordan").unwrap();
+        // I + N + N^2 / 2, N^2 = [0 0 6; 0 0 0; 0 0 0].
+        let want = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 0.0, 1.0, 3.0, 0.0, 0.0, 1.0]);
+        assert!((&e - &want).abs().max() < 1e-15, "{e}");
+    }
+
+    /// A symmetric matrix through its eigenvectors, `exp(S) = V e^L V^T`,
+    /// then badly scaled by `D` (entries 1e-4 to 1e4): `exp(D S D^-1) = D
+    /// exp(S) D^-1` entrywise, which the balancing makes attainable.
+    #[test]
+    fn expm_agrees_with_the_eigendecomposition_under_bad_scaling() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let n = 7;
+        let g = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+        let s = (&g + g.transpose()) * 2.0;
+        let (l, v) = symmetric_eigen(&s, "test").unwrap();
+        let el = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            n,
+            l.iter().map(|x| x.exp()),
+        ));
+        let want = &v * el * v.transpose();
+        let got = expm(&s, "test").unwrap();
+        assert!(((&got - &want).abs().max()) < 1e-12 * want.abs().max());
+        let d: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(-4.0 + 8.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let scaled = DMatrix::from_fn(n, n, |i, j| d[i] * s[(i, j)] / d[j]);
+        let got = expm(&scaled, "test").unwrap();
+        for i in 0..n {
+            for j in 0..n {
+                let w = d[i] * want[(i, j)] / d[j];
+                let scale = d[i] / d[j] * want.abs().max();
+                assert!(
+                    (got[(i, j)] - w).abs() < 1e-11 * scale,
+                    "[{i}][{j}] {} vs {w}",
+                    got[(i, j)]
+                );
             }
         }
     }
