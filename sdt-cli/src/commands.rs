@@ -693,14 +693,6 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
     Ok(out.trim_end().to_string())
 }
 
-pub fn not_yet(c: &Common, command: &str, what: &str, warnings: &mut Vec<String>) -> Outcome {
-    // Still validate the model so that bad input is reported as such.
-    load(c, warnings)?;
-    Err(Failure::input(format!(
-        "`sdt {command}`: {what} is not available yet in this version"
-    )))
-}
-
 /// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
 /// (`--lang c`) into `out`; `--set` parameters are fixed in the generated code.
 pub fn codegen(

@@ -10,6 +10,7 @@
 mod bode;
 mod commands;
 mod json;
+mod simulate;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -158,24 +159,61 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time simulation (not available yet).
-    #[command(
-        after_help = "Example:\n  sdt simulate examples/models/sc_two_arrays.toml --t-end 10 --dt 0.01"
-    )]
+    /// Time response under input signals; parameters may follow schedules of time.
+    #[command(after_help = SIMULATE_HELP)]
     Simulate {
         #[command(flatten)]
         common: Common,
-        /// Final time, s.
-        #[arg(long = "t-end")]
+        /// Final time, s (at least --dt).
+        #[arg(long = "t-end", value_name = "T")]
         t_end: f64,
-        /// Time step, s.
-        #[arg(long)]
+        /// Output and hold step, s: outputs at t = 0, dt, 2 dt, ... up to T.
+        #[arg(long, value_name = "DT")]
         dt: f64,
-        /// Input signals NAME=EXPR.
-        #[arg(long)]
+        /// An input signal NAME=SIGNAL (NAME an input channel; repeatable, a
+        /// channel named twice gets the sum; inputs not named are zero).
+        #[arg(long, value_name = "NAME=SIGNAL")]
         input: Vec<String>,
+        /// A parameter as an expression of the time t, s (repeatable):
+        /// theta=0.2+0.01*t; an angle is wrapped into (-pi, pi].
+        #[arg(long, value_name = "PARAM=EXPR")]
+        schedule: Vec<String>,
+        /// Initial state, one value per state (model order, see `sdt eval`); default 0.
+        #[arg(long, value_name = "V,...")]
+        x0: Option<String>,
+        /// Relative tolerance of the scheduled (LPV) run: state error below
+        /// TOL times the largest state magnitude.
+        #[arg(long, value_name = "TOL", default_value_t = 1e-6)]
+        tol: f64,
+        /// Write the outputs as CSV (header t,<output names>).
+        #[arg(long, value_name = "FILE.csv")]
+        out: Option<PathBuf>,
+        /// Plot the outputs against time (SVG).
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
 }
+
+/// The signals and the integration method of `sdt simulate`.
+const SIMULATE_HELP: &str = "\
+Example:
+  sdt simulate examples/models/sc_two_arrays.toml --t-end 20 --dt 0.01 --input 'W_B(4)=pulse(1, 0.5, 10)' --schedule 'theta=0.2+0.01*t' --svg sim.svg
+
+Signals (time in s, amplitudes in the channel's units):
+  step(T0, AMP)            AMP for t >= T0
+  pulse(T0, WIDTH, AMP)    AMP on [T0, T0 + WIDTH)
+  sine(AMP, W[, PHASE])    AMP sin(W t + PHASE), W in rad/s
+  chirp(AMP, W0, W1, T)    frequency linear from W0 to W1 over [0, T], zero after
+  csv(FILE, COLUMN)        a table (first column time, COLUMN a header name or a
+                           1-based index), linear interpolation, end values held
+
+Without --schedule the model is propagated exactly by its zero-order hold: each
+step holds the inputs at their value at its start and is split at the jumps of
+steps and pulses. With --schedule the model is evaluated along the schedule,
+frozen at the midpoint of each substep; substeps are halved until the
+step-doubling error estimate is under --tol (relative to the largest state,
+per unit of the run's time), so the state error stays below TOL times the
+largest state magnitude. JSON: t, y ([k][output]), outputs.";
 
 /// A failure: exit status and the errors found.
 pub struct Failure {
@@ -268,9 +306,30 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
-        Command::Simulate { common, .. } => {
-            commands::not_yet(common, "simulate", "simulation", &mut warnings)
-        }
+        Command::Simulate {
+            common,
+            t_end,
+            dt,
+            input,
+            schedule,
+            x0,
+            tol,
+            out,
+            svg,
+        } => simulate::run(
+            common,
+            &simulate::Request {
+                t_end: *t_end,
+                dt: *dt,
+                inputs: input,
+                schedules: schedule,
+                x0: x0.as_deref(),
+                tol: *tol,
+                out: out.as_deref(),
+                svg: svg.as_deref(),
+            },
+            &mut warnings,
+        ),
         Command::Modes {
             f06,
             bdf,

@@ -383,10 +383,15 @@ impl Along<'_> {
         }
         self.lft.eval(&values).map_err(|e| {
             let at: Vec<String> = values.iter().map(|(n, v)| format!("{n} = {v}")).collect();
-            Error::numerical(
-                format!("simulation at t = {t} s ({})", at.join(", ")),
-                e.to_string(),
-            )
+            let context = format!("simulation at t = {t} s ({})", at.join(", "));
+            match e {
+                // The schedule leaves the declared range: bad input.
+                Error::OutOfRange { .. } => Error::Argument {
+                    context,
+                    reason: format!("{e}: the schedule must stay inside the range"),
+                },
+                e => Error::numerical(context, e.to_string()),
+            }
         })
     }
 
