@@ -124,7 +124,6 @@ struct Drive {
     jumps: Vec<f64>,
     /// Times closer than this (s) are the same instant.
     eps: f64,
-    nu: usize,
 }
 
 impl Drive {
@@ -150,7 +149,6 @@ impl Drive {
             signals,
             jumps,
             eps,
-            nu: names.len(),
         })
     }
 
@@ -186,7 +184,6 @@ impl Drive {
                 .copied(),
         );
         out.push(b);
-        debug_assert!(self.nu == 0 || !out.is_empty());
     }
 }
 
