@@ -572,6 +572,29 @@ mod tests {
     }
 
     #[test]
+    fn a_jump_on_a_grid_time_counts_from_that_step_despite_rounding() {
+        // 11 * 0.03 = 0.32999999999999996 < 0.33: the step from that grid
+        // time holds the value after the jump; progress ends at 1.
+        let (k, m, c) = (3.0, 0.7, 0.1);
+        let sys = spring_mass(k, m, c);
+        let input = vec![("F".to_string(), Signal::Step { t0: 0.33, amp: 1.0 })];
+        let mut seen = Vec::new();
+        let sim = simulate(&sys, &input, &Options::new(3.0, 0.03), &mut |f| {
+            seen.push(f)
+        })
+        .unwrap();
+        for (t, y) in sim.t.iter().zip(&sim.y) {
+            let want = unit_step(k, m, c, t - 0.33);
+            assert!(
+                (y[0] - want).abs() < 1e-9 / k,
+                "x({t}) = {} vs {want}",
+                y[0]
+            );
+        }
+        assert!(seen.windows(2).all(|w| w[0] < w[1]) && seen.last() == Some(&1.0));
+    }
+
+    #[test]
     fn pulses_with_edges_inside_steps_are_exact() {
         // Pulse = step(t0) - step(t0 + w): superposition of closed forms;
         // the edges fall at 0.3 and 0.3 + 0.0377 inside steps of 0.1.
