@@ -1,4 +1,4 @@
-//! Analysis of linear models: poles and damping, static gain, model reduction.
+//! Analysis of linear models: poles and damping, static gain, model reduction, zeros.
 
 pub mod dcgain;
 pub mod lyapunov;
@@ -6,8 +6,10 @@ pub mod poles;
 pub mod reduction;
 #[cfg(test)]
 mod test_util;
+pub mod zeros;
 
 pub use dcgain::StaticGain;
 pub use lyapunov::{lyapunov, sylvester};
 pub use poles::Pole;
 pub use reduction::{BalancedTruncation, SlowModeRemoval};
+pub use zeros::DEFAULT_ZERO_TOL;
