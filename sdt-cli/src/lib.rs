@@ -10,6 +10,7 @@
 mod bode;
 mod commands;
 mod json;
+mod zeros;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -158,6 +159,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Transmission zeros (of a minimal realisation), of all channels or one pair.
+    #[command(
+        after_help = "Example:\n  sdt zeros examples/models/sc_two_arrays.toml --io 4:4 --json\n\n\
+                      The zeros are the invariant zeros of the Rosenbrock pencil of a minimal\n\
+                      realisation (Emami-Naeini/Van Dooren reduction; any number of channels): the\n\
+                      uncontrollable or unobservable states (e.g. the rigid-body states of a free\n\
+                      base seen from accelerations) are removed first. Sorted by modulus."
+    )]
+    Zeros {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (1-based indices or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
+    },
     /// Time simulation (not available yet).
     #[command(
         after_help = "Example:\n  sdt simulate examples/models/sc_two_arrays.toml --t-end 10 --dt 0.01"
@@ -268,6 +284,7 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
+        Command::Zeros { common, io } => zeros::zeros(common, io.as_deref(), &mut warnings),
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
         }
@@ -329,6 +346,7 @@ impl Command {
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
+            | Command::Zeros { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

@@ -95,7 +95,10 @@ fn reduce(mut q: Quad, tol: f64) -> Result<Option<Quad>> {
         let (u, sigma) = rank_basis(&q.d, tol)?;
         let c = u.transpose() * &q.c;
         let d = u.transpose() * &q.d;
-        let (c1, d1) = (c.rows(0, sigma).clone_owned(), d.rows(0, sigma).clone_owned());
+        let (c1, d1) = (
+            c.rows(0, sigma).clone_owned(),
+            d.rows(0, sigma).clone_owned(),
+        );
         if sigma == p || n == 0 {
             return Ok(Some(Quad {
                 a: q.a,
@@ -130,7 +133,9 @@ fn reduce(mut q: Quad, tol: f64) -> Result<Option<Quad>> {
         // zeros), clear the x2 columns. Left: the pencil of the system
         // (A11, B1, [A21; C11], [B2; D1]) of nu states.
         let mut c_new = DMatrix::zeros(rho + sigma, nu);
-        c_new.rows_mut(0, rho).copy_from(&at.view((nu, 0), (rho, nu)));
+        c_new
+            .rows_mut(0, rho)
+            .copy_from(&at.view((nu, 0), (rho, nu)));
         c_new.rows_mut(rho, sigma).copy_from(&ct.columns(0, nu));
         let mut d_new = DMatrix::zeros(rho + sigma, m);
         d_new.rows_mut(0, rho).copy_from(&bt.rows(nu, rho));
@@ -357,8 +362,14 @@ mod tests {
             assert!(err < 1e-9, "seed {seed}: {err:e}");
         }
         // Generic non-square systems have no zeros.
-        assert!(random_system(12, 8, 2, 4).invariant_zeros(None).unwrap().is_empty());
-        assert!(random_system(13, 8, 4, 2).invariant_zeros(None).unwrap().is_empty());
+        assert!(random_system(12, 8, 2, 4)
+            .invariant_zeros(None)
+            .unwrap()
+            .is_empty());
+        assert!(random_system(13, 8, 4, 2)
+            .invariant_zeros(None)
+            .unwrap()
+            .is_empty());
     }
 
     #[test]
@@ -380,7 +391,7 @@ mod tests {
         b[(3, 0)] = 1.0;
         let c = DMatrix::from_row_slice(1, 4, &num);
         let g = StateSpace::new(a, b, c, DMatrix::zeros(1, 1)).unwrap();
-                let im = (3.0f64 - 1.5625).sqrt();
+        let im = (3.0f64 - 1.5625).sqrt();
         let expected = [
             Complex64::new(-1.0, 0.0),
             Complex64::new(1.25, im),
