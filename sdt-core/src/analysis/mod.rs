@@ -11,5 +11,5 @@ pub mod zeros;
 pub use dcgain::StaticGain;
 pub use lyapunov::{lyapunov, sylvester};
 pub use poles::Pole;
-pub use reduction::{BalancedTruncation, SlowModeRemoval};
+pub use reduction::{BalancedTruncation, SlowModeRemoval, UnstableKeptTruncation};
 pub use zeros::DEFAULT_ZERO_TOL;

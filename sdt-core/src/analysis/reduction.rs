@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use super::lyapunov::{fmt_complex, lyapunov, sylvester, RealSchur};
 use crate::error::{Error, Result};
-use crate::linalg::{svd, symmetric_eigen};
+use crate::linalg::{eigenvalues, svd, symmetric_eigen};
 use crate::linsys::StateSpace;
 
 /// Stability margin required by balanced truncation: every pole must have
@@ -545,34 +545,284 @@ impl StateSpace {
                 ),
             ));
         }
-        // [[I, -X], [0, I]] U^T A U [[I, X], [0, I]] = diag(A11, A22) when
-        // A11 X - X A22 + A12 = 0 (unique: the spectra are disjoint).
+        let (fast, _) = self.decoupled_parts(split, a11, a12, a22, context)?;
+        Ok(SlowModeRemoval {
+            removed: split.u_rest.ncols(),
+            system: fast,
+            removed_poles: slow_poles,
+        })
+    }
+
+    /// The two parts `(G_1, G_2)` of the additive decomposition
+    /// `G = G_1 + G_2` along the split `split` (whose first subspace is
+    /// invariant: `U^T A U = [[A11, A12], [~0, A22]]`). `G_1` has `D`, `G_2`
+    /// has `D = 0`.
+    ///
+    /// `[[I, -X], [0, I]] U^T A U [[I, X], [0, I]] = diag(A11, A22)` when
+    /// `A11 X - X A22 + A12 = 0` (unique: the spectra are disjoint), so
+    /// `G_1 = (A11, U_1^T B - X U_2^T B, C U_1, D)` and
+    /// `G_2 = (A22, U_2^T B, C U_1 X + C U_2, 0)`.
+    fn decoupled_parts(
+        &self,
+        split: &Split,
+        a11: DMatrix<f64>,
+        a12: DMatrix<f64>,
+        a22: DMatrix<f64>,
+        context: &str,
+    ) -> Result<(StateSpace, StateSpace)> {
         let x = sylvester(&a11, &(-&a22), &(-&a12))?;
         let x_norm = x.norm();
         if x_norm.is_nan() || x_norm > MAX_DECOUPLING {
             return Err(Error::numerical(
                 context,
                 format!(
-                    "the slow and fast parts are too strongly coupled to separate (decoupling \
-                     matrix of norm {x_norm:.3e}); choose another w_c"
+                    "the two parts are too strongly coupled to separate (decoupling matrix of \
+                     norm {x_norm:.3e}): their eigenvalues are too close"
                 ),
             ));
         }
-        let (u_f, u_r) = (&split.u_fast, &split.u_rest);
-        let b_f = u_f.transpose() * &self.b - &x * (u_r.transpose() * &self.b);
-        let system = StateSpace::from_parts(
+        let (u_1, u_2) = (&split.u_fast, &split.u_rest);
+        let b_2 = u_2.transpose() * &self.b;
+        let b_1 = u_1.transpose() * &self.b - &x * &b_2;
+        let c_1 = &self.c * u_1;
+        let c_2 = &c_1 * &x + &self.c * u_2;
+        let first = StateSpace::from_parts(
             a11,
-            b_f,
-            &self.c * u_f,
+            b_1,
+            c_1,
             self.d.clone(),
             self.inputs.clone(),
             self.outputs.clone(),
         );
-        Ok(SlowModeRemoval {
-            removed: u_r.ncols(),
-            system,
-            removed_poles: slow_poles,
+        let second = StateSpace::from_parts(
+            a22,
+            b_2,
+            c_2,
+            DMatrix::zeros(self.ny(), self.nu()),
+            self.inputs.clone(),
+            self.outputs.clone(),
+        );
+        Ok((first, second))
+    }
+}
+
+/// Poles with `Re >= -KEEP_TOL |A|_F` are kept by
+/// [`StateSpace::balanced_truncation_keeping_unstable`] (integrators, rigid
+/// body modes, unstable poles): well above the radius `(eps |A|)^(1/2)` at
+/// which a double integrator (a 2x2 Jordan block at 0) is computed for
+/// `|A|_F` up to `1e6`, and below the real part of a structural mode of
+/// damping `1e-3` at `1e-2` rad/s for `|A|_F` up to `1e3`.
+pub const KEEP_TOL: f64 = 1e-8;
+
+/// Result of [`StateSpace::balanced_truncation_keeping_unstable`].
+#[derive(Debug, Clone)]
+pub struct UnstableKeptTruncation {
+    /// The reduced model: the balanced truncation of the stable part (its
+    /// states first, balanced coordinates) plus the kept part (its states
+    /// last); channels and `D` of the original model.
+    pub system: StateSpace,
+    /// The Hankel singular values of the stable part, descending (units of
+    /// the gain).
+    pub hankel_singular_values: Vec<f64>,
+    /// `2 * sum` of the discarded Hankel singular values of the stable
+    /// part: an upper bound on `||G - G_r||_inf` (the kept part is exact).
+    pub error_bound: f64,
+    /// Eigenvalues (1/s) of the kept part: the poles with
+    /// `Re >= -`[`KEEP_TOL`]` |A|_F`.
+    pub kept_poles: Vec<Complex64>,
+}
+
+/// The matrix sign function of `m` (no eigenvalue on or near the imaginary
+/// axis) by the Newton iteration `X <- (c X + (c X)^-1) / 2` with the
+/// determinant scaling `c = |det X|^(-1/n)` while far from convergence
+/// (Byers 1987): quadratic convergence, in about `log2(|m| / dist)` steps
+/// for eigenvalues at distance `dist` from the axis.
+fn matrix_sign(m: &DMatrix<f64>, context: &str) -> Result<DMatrix<f64>> {
+    const MAX_STEPS: usize = 100;
+    let n = m.nrows();
+    let mut x = m.clone();
+    let mut last_change = f64::INFINITY;
+    for _ in 0..MAX_STEPS {
+        let lu = x.clone().lu();
+        let log_det: f64 = lu.u().diagonal().iter().map(|u| u.abs().ln()).sum();
+        let inv = lu.try_inverse().filter(|i| i.iter().all(|v| v.is_finite()));
+        let Some(inv) = inv else {
+            return Err(Error::numerical(
+                context,
+                "the sign-function iteration met a singular matrix (an eigenvalue on the \
+                 separating line)",
+            ));
+        };
+        let c = if last_change > 1e-2 && log_det.is_finite() {
+            (-log_det / n as f64).exp()
+        } else {
+            1.0
+        };
+        let next = (&x * c + inv / c) * 0.5;
+        let change = (&next - &x).norm() / next.norm();
+        x = next;
+        if change <= 1e-13 || (change >= last_change && last_change < 1e-8) {
+            return Ok(x);
+        }
+        last_change = change;
+    }
+    Err(Error::numerical(
+        context,
+        format!("the sign-function iteration did not converge in {MAX_STEPS} steps"),
+    ))
+}
+
+impl StateSpace {
+    /// Balanced truncation that keeps the integrators and the unstable
+    /// poles: `order` is the number of states of the result (at least the
+    /// number of kept poles, at most `nx`).
+    ///
+    /// The model is split additively, `G = G_s + G_k`, into a stable part
+    /// (poles with `Re < -`[`KEEP_TOL`]` |A|_F`) and a kept part (the
+    /// others): the invariant subspaces come from the spectral projector
+    /// `(I - sign(A - alpha I)) / 2` (`alpha` midway between the two sets
+    /// of real parts; Newton iteration for the sign), refined by Newton
+    /// steps on the Sylvester equation of invariance, and the parts are
+    /// decoupled by a Sylvester solve ([`sylvester`]). The stable part is
+    /// reduced by [`balanced_truncation`](Self::balanced_truncation) to
+    /// `order - (kept states)`, and the result is that plus the exact kept
+    /// part, so the error bound is that of the stable part.
+    ///
+    /// Errors: `order > nx` or below the number of kept poles (listed);
+    /// the split failing its checks (coupling left, eigenvalues on the
+    /// wrong side, decoupling too ill-conditioned); the errors of
+    /// [`balanced_truncation`](Self::balanced_truncation) on the stable part.
+    pub fn balanced_truncation_keeping_unstable(
+        &self,
+        order: usize,
+    ) -> Result<UnstableKeptTruncation> {
+        const CTX: &str = "balanced truncation keeping the unstable part";
+        let n = self.nx();
+        if order > n {
+            return Err(Error::dimension(
+                CTX,
+                format!("order {order} requested for a model with {n} states"),
+            ));
+        }
+        let (stable_part, kept_part) = self.stable_and_kept_parts(CTX)?;
+        let kept_poles = eigenvalues(&kept_part.a, CTX)?;
+        let n_kept = kept_part.nx();
+        if order < n_kept {
+            return Err(Error::numerical(
+                CTX,
+                format!(
+                    "order {order} requested, but {n_kept} pole(s) are integrators or unstable \
+                     (Re >= -{:.3e} 1/s) and are all kept: {}; ask for at least {n_kept} states",
+                    KEEP_TOL * self.a.norm(),
+                    list_poles(&kept_poles)
+                ),
+            ));
+        }
+        let bt = stable_part.balanced_truncation(order - n_kept)?;
+        let system = if n_kept == 0 {
+            bt.system
+        } else {
+            bt.system
+                .parallel(&kept_part)?
+                .states_named(crate::linsys::state_space::default_state_names(order))
+        };
+        Ok(UnstableKeptTruncation {
+            system: system.finite_result(CTX)?,
+            hankel_singular_values: bt.hankel_singular_values,
+            error_bound: bt.error_bound,
+            kept_poles,
         })
+    }
+
+    /// The additive decomposition `G = G_s + G_k` into the stable part
+    /// (with `D`) and the kept part (`D = 0`; poles with
+    /// `Re >= -KEEP_TOL |A|_F`). Either may have no state.
+    fn stable_and_kept_parts(&self, context: &str) -> Result<(StateSpace, StateSpace)> {
+        let n = self.nx();
+        let margin = KEEP_TOL * self.a.norm();
+        let poles = if n == 0 {
+            Vec::new()
+        } else {
+            eigenvalues(&self.a, context)?
+        };
+        let (kept, stable): (Vec<Complex64>, Vec<Complex64>) =
+            poles.iter().partition(|z| z.re >= -margin);
+        let empty_part = |sys: &StateSpace| {
+            StateSpace::from_parts(
+                DMatrix::zeros(0, 0),
+                DMatrix::zeros(0, sys.nu()),
+                DMatrix::zeros(sys.ny(), 0),
+                DMatrix::zeros(sys.ny(), sys.nu()),
+                sys.inputs.clone(),
+                sys.outputs.clone(),
+            )
+        };
+        if kept.is_empty() {
+            return Ok((self.clone(), empty_part(self)));
+        }
+        if stable.is_empty() {
+            let mut kept_part = self.clone();
+            kept_part.d.fill(0.0);
+            let mut static_part = empty_part(self);
+            static_part.d = self.d.clone();
+            return Ok((static_part, kept_part));
+        }
+        // The separating line Re s = alpha, midway between the two sets.
+        let right_stable = stable
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let left_kept = kept.iter().map(|z| z.re).fold(f64::INFINITY, f64::min);
+        let alpha = 0.5 * (right_stable + left_kept.min(0.0));
+        let shifted = &self.a - DMatrix::<f64>::identity(n, n) * alpha;
+        let sign = matrix_sign(&shifted, context)?;
+        // Projector on the stable invariant subspace (eigenvalues left of alpha).
+        let projector = (DMatrix::<f64>::identity(n, n) - sign) * 0.5;
+        let d = svd(
+            &projector,
+            &format!("{context}: the SVD of the spectral projector"),
+        )?;
+        let n_s = stable.len();
+        let (s_last, s_next) = (d.singular_values[n_s - 1], d.singular_values[n_s]);
+        if !(s_next <= 1e-6 * s_last) {
+            return Err(Error::numerical(
+                context,
+                format!(
+                    "the spectral projector of the stable part has no rank gap at {n_s} (singular \
+                     values {s_last:.3e}, {s_next:.3e}): stable and kept poles too close"
+                ),
+            ));
+        }
+        let split = Split {
+            u_fast: d.u.columns(0, n_s).clone_owned(),
+            u_rest: d.u.columns(n_s, n - n_s).clone_owned(),
+        }
+        .refined(&self.a)?;
+        let coupling = split.coupling(&self.a);
+        if coupling.is_nan() || coupling > COUPLING_TOL {
+            return Err(Error::numerical(
+                context,
+                format!(
+                    "the computed stable subspace is not invariant (relative coupling {coupling:.3e})"
+                ),
+            ));
+        }
+        let [a11, a12, _, a22] = split.blocks(&self.a);
+        let stable_poles = eigenvalues(&a11, context)?;
+        let kept_poles = eigenvalues(&a22, context)?;
+        if stable_poles.iter().any(|z| z.re >= -margin) || kept_poles.iter().any(|z| z.re < -margin)
+        {
+            return Err(Error::numerical(
+                context,
+                format!(
+                    "the split at Re s = {alpha:e} 1/s put eigenvalues on the wrong side (stable: \
+                     {}; kept: {})",
+                    list_poles(&stable_poles),
+                    list_poles(&kept_poles)
+                ),
+            ));
+        }
+        self.decoupled_parts(&split, a11, a12, a22, context)
     }
 }
 
@@ -978,5 +1228,80 @@ mod tests {
             pole_err < 1e-9 && resp_err < 1e-9,
             "{pole_err:e} {resp_err:e}"
         );
+    }
+
+    #[test]
+    fn keeps_hidden_integrators_and_unstable_pole_and_truncates_the_stable_part() {
+        // Stable part: 20 random states (abscissa -0.1); kept part: a double
+        // integrator (Jordan block at 0), a single integrator and an unstable
+        // pole at +0.3, hidden by a random transformation.
+        let stable = random_model(81, 20, 3, 2, -0.1);
+        let mut kept = DMatrix::<f64>::zeros(4, 4);
+        kept[(0, 1)] = 1.0;
+        kept[(3, 3)] = 0.3;
+        let g = hide_slow_part(&stable, &kept, 82);
+        // Independent: the Hankel singular values of the stable part itself.
+        let reference = stable
+            .balanced_truncation(20)
+            .unwrap()
+            .hankel_singular_values;
+        for order in [4 + 6, 4 + 10] {
+            let bt = g.balanced_truncation_keeping_unstable(order).unwrap();
+            assert_eq!(bt.system.nx(), order);
+            assert_eq!(bt.kept_poles.len(), 4);
+            let mut kept_poles = sorted(bt.kept_poles.clone());
+            assert!((kept_poles.pop().unwrap() - Complex64::new(0.3, 0.0)).norm() < 1e-9);
+            assert!(kept_poles.iter().all(|z| z.norm() < 1e-6), "{kept_poles:?}");
+            assert_eq!(bt.hankel_singular_values.len(), 20);
+            for (a, b) in bt.hankel_singular_values.iter().zip(&reference) {
+                assert!((a - b).abs() <= 1e-9 * reference[0], "{a:e} vs {b:e}");
+            }
+            // The error is that of the stable part: between sigma_(r+1) and
+            // the bound, on a grid away from the integrators at 0.
+            let w = logspace(1e-2, 1e3, 2000).unwrap();
+            let err = peak_error(&g, &bt.system, &w);
+            let r = order - 4;
+            assert!(
+                err <= bt.error_bound,
+                "order {order}: {err:e} > {:e}",
+                bt.error_bound
+            );
+            assert!(
+                err > 0.5 * reference[r],
+                "order {order}: {err:e} vs {:e}",
+                reference[r]
+            );
+            let poles = bt.system.poles().unwrap();
+            assert_eq!(poles.iter().filter(|z| z.re > 0.29).count(), 1);
+        }
+        let msg = g
+            .balanced_truncation_keeping_unstable(3)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("at least 4 states"), "{msg}");
+        assert!(g.balanced_truncation_keeping_unstable(25).is_err());
+    }
+
+    #[test]
+    fn keeping_unstable_on_stable_and_on_unstable_only_models() {
+        // A stable model: the plain balanced truncation.
+        let g = random_model(91, 10, 2, 2, -0.3);
+        let a = g.balanced_truncation(4).unwrap();
+        let b = g.balanced_truncation_keeping_unstable(4).unwrap();
+        assert!(b.kept_poles.is_empty());
+        assert_eq!(a.system, b.system);
+        // Only integrators: nothing to truncate, the model is kept.
+        let mut r = rng(92);
+        let ints = StateSpace::new(
+            DMatrix::zeros(3, 3),
+            uniform(&mut r, 3, 2),
+            uniform(&mut r, 2, 3),
+            uniform(&mut r, 2, 2),
+        )
+        .unwrap();
+        let kept = ints.balanced_truncation_keeping_unstable(3).unwrap();
+        assert_eq!(kept.system.nx(), 3);
+        let w = [0.1, 1.0, 10.0];
+        assert!(peak_error(&ints, &kept.system, &w) < 1e-14);
     }
 }
