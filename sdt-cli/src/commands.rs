@@ -116,14 +116,19 @@ fn pair_label(lft: &Lft, k: usize) -> String {
 
 pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
-    let spec = ModelSpec::load(&c.model)?;
     let file = c.model.display().to_string();
-    let dir = c.model.parent().unwrap_or(std::path::Path::new("."));
-    let model = assembly::build(&spec, &file, dir)?;
+    let (model, spec) = match state_space_file(&c.model)? {
+        Some(model) => (model, None),
+        None => {
+            let spec = ModelSpec::load(&c.model)?;
+            let dir = c.model.parent().unwrap_or(std::path::Path::new("."));
+            (assembly::build(&spec, &file, dir)?, Some(spec))
+        }
+    };
     warnings.extend(model.warnings.iter().cloned());
     let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let mut lft = model.substitute(&pairs)?;
-    if !pairs.is_empty() {
+    if let (false, Some(spec)) = (pairs.is_empty(), &spec) {
         // Body data that is no physical body at this point (the triangle
         // inequality broken at a box corner, say): the model is still
         // evaluated, and the user told.
@@ -144,6 +149,30 @@ pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Fai
         })?;
     }
     Ok(Loaded { model, lft, values })
+}
+
+/// The model of a state-space JSON file (`sdt reduce --out`: top-level `a`,
+/// `b`, `c`, `d`, `inputs`, `outputs`), as a constant model named by its
+/// `name` or the file stem; `None` for any other file (a model description).
+fn state_space_file(path: &std::path::Path) -> Result<Option<Model>, Failure> {
+    use sdt_core::io::state_space;
+    if !path
+        .extension()
+        .is_some_and(|x| x.eq_ignore_ascii_case("json"))
+    {
+        return Ok(None);
+    }
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("{file}: cannot read the file: {e}")))?;
+    if !state_space::is_state_space_json(&text) {
+        return Ok(None);
+    }
+    let stem = path
+        .file_stem()
+        .map_or("model".to_string(), |s| s.to_string_lossy().into_owned());
+    let (name, sys) = state_space::read_json(&text, &file, &stem)?;
+    Ok(Some(Model::from_state_space(&name, sys)))
 }
 
 impl Loaded {

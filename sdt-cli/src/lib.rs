@@ -10,6 +10,7 @@
 mod bode;
 mod commands;
 mod json;
+mod reduce;
 mod zeros;
 
 use std::ffi::OsString;
@@ -159,6 +160,32 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Reduced state space: minimal realisation, slow modes removed, or balanced truncation.
+    #[command(
+        after_help = "Examples:\n  sdt reduce examples/models/sc_ten_mode_arrays.toml --balanced 20 --out reduced.json\n  \
+                      sdt codegen reduced.json --lang c --out gen/\n\n\
+                      --balanced N keeps N states in all: the integrators and unstable poles (Re >= -1e-8 |A|_F)\n\
+                      as they are, and the balanced truncation of the stable part (its Hankel singular\n\
+                      values are reported, with the error bound 2 x the sum of the discarded ones).\n\
+                      The file written by --out (top-level a, b, c, d, inputs, outputs, states, name)\n\
+                      is a model for the other commands (eval, poles, freqresp, codegen, ...)."
+    )]
+    Reduce {
+        #[command(flatten)]
+        common: Common,
+        /// Minimal realisation: remove the uncontrollable and unobservable states.
+        #[arg(long)]
+        minreal: bool,
+        /// Remove the slow modes, |s| < WC (rad/s), e.g. the zero eigenvalues of loop closures.
+        #[arg(long, value_name = "WC")]
+        slow: Option<f64>,
+        /// Balanced truncation to N states in all (integrators and unstable poles kept).
+        #[arg(long, value_name = "N")]
+        balanced: Option<usize>,
+        /// Write the reduced state space to this JSON file (a model for the other commands).
+        #[arg(long, value_name = "FILE.json")]
+        out: Option<PathBuf>,
+    },
     /// Transmission zeros (of a minimal realisation), of all channels or one pair.
     #[command(
         after_help = "Example:\n  sdt zeros examples/models/sc_two_arrays.toml --io 4:4 --json\n\n\
@@ -284,6 +311,14 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
+        Command::Reduce {
+            common,
+            minreal,
+            slow,
+            balanced,
+            out,
+        } => reduce::Method::from_options(*minreal, *slow, *balanced)
+            .and_then(|m| reduce::reduce(common, &m, out.as_deref(), &mut warnings)),
         Command::Zeros { common, io } => zeros::zeros(common, io.as_deref(), &mut warnings),
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
@@ -347,6 +382,7 @@ impl Command {
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
             | Command::Zeros { common, .. }
+            | Command::Reduce { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

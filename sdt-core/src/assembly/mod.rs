@@ -41,6 +41,19 @@ pub struct Model {
 }
 
 impl Model {
+    /// A model that is one constant state-space system (no parameters, no
+    /// Delta block): e.g. a reduced model read back from JSON
+    /// ([`crate::io::state_space`]), so that the model commands and the
+    /// code generators take it like an assembled one.
+    pub fn from_state_space(name: &str, sys: StateSpace) -> Model {
+        Model {
+            name: name.to_string(),
+            lft: Lft::from(sys),
+            parameters: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// The LFT with the parameters `values` (physical values) fixed. Names
     /// must be declared parameters and values inside their ranges; a
     /// parameter the model does not depend on is checked and ignored.
