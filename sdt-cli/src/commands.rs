@@ -665,9 +665,16 @@ pub fn bode(
     Ok(format!("wrote {} ({} curves)", svg.display(), pairs.len()))
 }
 
-pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+pub fn lft(c: &Common, minreal: bool, warnings: &mut Vec<String>) -> Outcome {
     let l = load(c, warnings)?;
-    let lft = &l.lft;
+    // With --minreal: the minimal realisation of the augmented model, exact
+    // for every Delta (states and occurrences that no channel reaches).
+    let reduction = if minreal {
+        Some(l.lft.minreal_states(None)?)
+    } else {
+        None
+    };
+    let lft = reduction.as_ref().map_or(&l.lft, |r| &r.model);
     let blocks = lft
         .blocks()
         .iter()
@@ -684,7 +691,7 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
             ])
         })
         .collect();
-    let json = Json::object([
+    let mut json = Json::object([
         ("m", Json::matrix(&lft.m())),
         ("blocks", Json::Array(blocks)),
         ("nx", Json::Int(lft.nx() as i64)),
@@ -692,6 +699,9 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
         ("ny", Json::Int(lft.ny() as i64)),
         ("nz", Json::Int(lft.delta_size() as i64)),
     ]);
+    if let (Some(r), Json::Object(fields)) = (&reduction, &mut json) {
+        fields.push(("removed".to_string(), Json::Int(r.removed as i64)));
+    }
     if c.json {
         return Ok(json.render());
     }
@@ -703,6 +713,18 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
         lft.ny(),
         lft.delta_size()
     );
+    if let Some(r) = &reduction {
+        let _ = writeln!(
+            out,
+            "minimal realisation: {} states removed ({} -> {}), exact for every parameter value",
+            r.removed,
+            r.removed + lft.nx(),
+            lft.nx()
+        );
+        for z in &r.removed_poles {
+            let _ = writeln!(out, "  removed pole {:>14.6e} {:>+14.6e}j", z.re, z.im);
+        }
+    }
     for b in lft.blocks() {
         let _ = writeln!(
             out,

@@ -122,8 +122,21 @@ enum Command {
         io: Vec<String>,
     },
     /// The LFT data: constant matrix and Delta blocks.
-    #[command(after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json")]
-    Lft(Common),
+    #[command(
+        after_help = "Examples:\n  sdt lft examples/models/sc_two_arrays.toml --json\n  \
+                      sdt lft examples/models/wheel_platform.toml --minreal\n\n\
+                      --minreal removes the states that are uncontrollable or unobservable from every\n\
+                      channel, the Delta channels included (a minimal realisation of the augmented model\n\
+                      with inputs [u; w] and outputs [y; z]); the Delta blocks are kept. The result has\n\
+                      the same frequency response for every parameter value."
+    )]
+    Lft {
+        #[command(flatten)]
+        common: Common,
+        /// Minimal realisation of the parameter-varying model (exact for every parameter value).
+        #[arg(long)]
+        minreal: bool,
+    },
     /// Generated Rust or C code.
     #[command(
         after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/"
@@ -307,7 +320,7 @@ where
             wrange,
             io,
         } => commands::bode(common, svg, wrange.as_deref(), io, &mut warnings),
-        Command::Lft(c) => commands::lft(c, &mut warnings),
+        Command::Lft { common, minreal } => commands::lft(common, *minreal, &mut warnings),
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
@@ -372,17 +385,16 @@ impl Command {
     /// The file the command reads (errors name it).
     fn file(&self) -> &std::path::Path {
         match self {
-            Command::Check(c)
-            | Command::Info(c)
-            | Command::Eval(c)
-            | Command::Dcgain(c)
-            | Command::Lft(c) => &c.model,
+            Command::Check(c) | Command::Info(c) | Command::Eval(c) | Command::Dcgain(c) => {
+                &c.model
+            }
             Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
             | Command::Zeros { common, .. }
             | Command::Reduce { common, .. }
+            | Command::Lft { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

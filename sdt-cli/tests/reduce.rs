@@ -222,3 +222,21 @@ fn minreal_and_slow_modes_report_the_removed_poles() {
         assert!(text(&out.stderr).contains("--"), "{}", text(&out.stderr));
     }
 }
+
+#[test]
+fn lft_minreal_reports_the_removed_states() {
+    // wheel_platform: the four wheels' transverse rate states (8) duplicate
+    // the platform's rate integrators at every spin.
+    let m = model("wheel_platform.toml");
+    let full = json(&["lft", &m, "--json"]);
+    let r = json(&["lft", &m, "--minreal", "--json"]);
+    assert_eq!(r["removed"].as_u64(), Some(8));
+    assert_eq!(full["nx"].as_u64(), Some(14));
+    assert_eq!(r["nx"].as_u64(), Some(6));
+    let (ny, nz) = (r["ny"].as_u64().unwrap(), r["nz"].as_u64().unwrap());
+    assert_eq!(matrix(&r["m"]).nrows() as u64, 6 + ny + nz);
+    assert_eq!(r["blocks"], full["blocks"]);
+    assert!(full.get("removed").is_none());
+    let table = text(&sdt(&["lft", &m, "--minreal"]).stdout);
+    assert!(table.contains("8 states removed (14 -> 6)"), "{table}");
+}

@@ -1,6 +1,7 @@
 //! Analysis of linear models: poles and damping, static gain, model reduction, zeros.
 
 pub mod dcgain;
+pub mod lft_minreal;
 pub mod lyapunov;
 pub mod poles;
 pub mod reduction;
@@ -9,6 +10,7 @@ mod test_util;
 pub mod zeros;
 
 pub use dcgain::StaticGain;
+pub use lft_minreal::LftStateReduction;
 pub use lyapunov::{lyapunov, sylvester};
 pub use poles::Pole;
 pub use reduction::{BalancedTruncation, SlowModeRemoval, UnstableKeptTruncation};
