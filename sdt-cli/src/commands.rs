@@ -133,7 +133,7 @@ pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Fai
         // inequality broken at a box corner, say): the model is still
         // evaluated, and the user told.
         warnings.extend(sdt_core::spec::admissible::warnings_at(
-            &spec, &file, &pairs,
+            spec, &file, &pairs,
         )?);
     }
     if let Some(list) = &c.invert {

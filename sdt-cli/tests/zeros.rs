@@ -116,7 +116,7 @@ fn zeros_of_one_channel_pair_and_errors() {
     let m = model("sc_two_arrays.toml");
     // The pair Xdd_B(4) <- W_B(4): a SISO zero set, conjugate pairs.
     let z = zeros_of(&json(&["zeros", &m, "--io", "4:4", "--json"]));
-    assert!(!z.is_empty() && z.len() % 2 == 0, "{z:?}");
+    assert!(!z.is_empty() && z.len().is_multiple_of(2), "{z:?}");
     for pair in z.chunks(2) {
         assert!((pair[0].0 - pair[1].0).abs() <= 1e-12 * pair[0].0.abs().max(1.0));
         assert!((pair[0].1 + pair[1].1).abs() <= 1e-9 * pair[0].1.abs().max(1.0));

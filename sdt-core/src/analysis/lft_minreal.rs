@@ -76,15 +76,14 @@ fn osborne(a: &DMatrix<f64>) -> Vec<f64> {
 /// decisions. Channel scales are powers of two.
 fn equilibrated(sys: &StateSpace) -> (StateSpace, Vec<f64>, Vec<f64>) {
     let t = osborne(&sys.a);
-    let n = sys.nx();
     let mut a = sys.a.clone();
     let mut b = sys.b.clone();
     let mut c = sys.c.clone();
-    for k in 0..n {
-        a.column_mut(k).scale_mut(t[k]);
-        a.row_mut(k).scale_mut(1.0 / t[k]);
-        b.row_mut(k).scale_mut(1.0 / t[k]);
-        c.column_mut(k).scale_mut(t[k]);
+    for (k, &tk) in t.iter().enumerate() {
+        a.column_mut(k).scale_mut(tk);
+        a.row_mut(k).scale_mut(1.0 / tk);
+        b.row_mut(k).scale_mut(1.0 / tk);
+        c.column_mut(k).scale_mut(tk);
     }
     let target = a.norm();
     let target = if target > 0.0 { target } else { 1.0 };

@@ -784,7 +784,7 @@ impl StateSpace {
         )?;
         let n_s = stable.len();
         let (s_last, s_next) = (d.singular_values[n_s - 1], d.singular_values[n_s]);
-        if !(s_next <= 1e-6 * s_last) {
+        if s_next.is_nan() || s_next > 1e-6 * s_last {
             return Err(Error::numerical(
                 context,
                 format!(

@@ -264,7 +264,7 @@ impl StateSpace {
         let af = (&ab * &w).columns(0, nf).clone_owned();
         let bf = w.view((0, 0), (nf, nf)).clone_owned();
         let cond = condition_number(&bf, CTX)?;
-        if !(cond <= CONDITION_LIMIT) {
+        if cond.is_nan() || cond > CONDITION_LIMIT {
             return Err(Error::numerical(
                 CTX,
                 format!(
