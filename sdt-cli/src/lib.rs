@@ -123,7 +123,7 @@ enum Command {
     },
     /// The LFT data: constant matrix and Delta blocks.
     #[command(
-        after_help = "Examples:\n  sdt lft examples/models/sc_two_arrays.toml --json\n  \
+        after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json\n  \
                       sdt lft examples/models/wheel_platform.toml --minreal\n\n\
                       --minreal removes the states that are uncontrollable or unobservable from every\n\
                       channel, the Delta channels included (a minimal realisation of the augmented model\n\
@@ -175,7 +175,7 @@ enum Command {
     },
     /// Reduced state space: minimal realisation, slow modes removed, or balanced truncation.
     #[command(
-        after_help = "Examples:\n  sdt reduce examples/models/sc_ten_mode_arrays.toml --balanced 20 --out reduced.json\n  \
+        after_help = "Example:\n  sdt reduce examples/models/sc_ten_mode_arrays.toml --balanced 20 --out reduced.json\n  \
                       sdt codegen reduced.json --lang c --out gen/\n\n\
                       --balanced N keeps N states in all: the integrators and unstable poles (Re >= -1e-8 |A|_F)\n\
                       as they are, and the balanced truncation of the stable part (its Hankel singular\n\

@@ -89,7 +89,7 @@ fn sdt_alone_prints_the_help_on_stderr_with_exit_2() {
 fn every_command_help_has_an_example() {
     for command in [
         "check", "info", "eval", "dcgain", "poles", "freqresp", "bode", "lft", "codegen",
-        "simulate",
+        "simulate", "reduce", "zeros",
     ] {
         let out = sdt(&[command, "--help"]);
         assert_eq!(out.status.code(), Some(0), "{command}");
