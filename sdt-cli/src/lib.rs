@@ -177,7 +177,7 @@ enum Command {
     #[command(
         after_help = "Example:\n  sdt reduce examples/models/sc_ten_mode_arrays.toml --balanced 20 --out reduced.json\n  \
                       sdt codegen reduced.json --lang c --out gen/\n\n\
-                      --balanced N keeps N states in all: the integrators and unstable poles (Re >= -1e-8 |A|_F)\n\
+                      --balanced N keeps N states in all: the integrators and unstable poles (Re >= -1e-9 |A|_F, A balanced)\n\
                       as they are, and the balanced truncation of the stable part (its Hankel singular\n\
                       values are reported, with the error bound 2 x the sum of the discarded ones).\n\
                       The file written by --out (top-level a, b, c, d, inputs, outputs, states, name)\n\

@@ -494,6 +494,48 @@ pub fn block_diag(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     m
 }
 
+/// Osborne balancing of a square `a` by powers of two (exact in floating
+/// point): the diagonal `t` such that the off-diagonal row and column norms of
+/// `t^-1 a t` are about equal. A structural model has `omega^2` (up to
+/// `1e8 s^-2`) next to entries of order 1 in `A`; balanced, a rank
+/// tolerance or a margin relative to `|A|` no longer drowns the couplings
+/// and the real parts of order 1. Rows and columns without off-diagonal
+/// entries keep the scale 1.
+pub fn balancing_scales(a: &DMatrix<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut t = vec![1.0f64; n];
+    let mut m = a.clone();
+    for _sweep in 0..32 {
+        let mut changed = false;
+        for k in 0..n {
+            let (mut col, mut row) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                if i != k {
+                    col += m[(i, k)].abs();
+                    row += m[(k, i)].abs();
+                }
+            }
+            if !(col > 0.0 && row > 0.0 && col.is_finite() && row.is_finite()) {
+                continue;
+            }
+            // Column k times f, row k divided by f: f^2 close to row / col.
+            let e = (0.5 * (row / col).log2()).round() as i32;
+            if e == 0 {
+                continue;
+            }
+            let f = 2f64.powi(e);
+            m.column_mut(k).scale_mut(f);
+            m.row_mut(k).scale_mut(1.0 / f);
+            t[k] *= f;
+            changed = true;
+        }
+        if !changed {
+            break;
+        }
+    }
+    t
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

@@ -10,11 +10,11 @@
 //! every `Delta`: exact over the whole parameter box, with the Delta
 //! structure unchanged.
 
-use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use crate::error::Result;
 use crate::lft::Lft;
+use crate::linalg::balancing_scales;
 use crate::linsys::StateSpace;
 
 /// Result of [`Lft::minreal_states`].
@@ -30,52 +30,12 @@ pub struct LftStateReduction {
     pub removed_poles: Vec<Complex64>,
 }
 
-/// Osborne balancing of `a` by powers of two (exact in floating point): a
-/// diagonal `t` such that the off-diagonal row and column norms of
-/// `t^-1 a t` are about equal. A structural model has `omega^2` (up to
-/// `1e8 s^-2`) next to entries of order 1 in `A`; balanced, a rank
-/// tolerance relative to `|A|` no longer drops the couplings of order 1.
-fn osborne(a: &DMatrix<f64>) -> Vec<f64> {
-    let n = a.nrows();
-    let mut t = vec![1.0f64; n];
-    let mut m = a.clone();
-    for _sweep in 0..32 {
-        let mut changed = false;
-        for k in 0..n {
-            let (mut col, mut row) = (0.0f64, 0.0f64);
-            for i in 0..n {
-                if i != k {
-                    col += m[(i, k)].abs();
-                    row += m[(k, i)].abs();
-                }
-            }
-            if !(col > 0.0 && row > 0.0 && col.is_finite() && row.is_finite()) {
-                continue;
-            }
-            // Column k times f, row k divided by f: f^2 close to row / col.
-            let e = (0.5 * (row / col).log2()).round() as i32;
-            if e == 0 {
-                continue;
-            }
-            let f = 2f64.powi(e);
-            m.column_mut(k).scale_mut(f);
-            m.row_mut(k).scale_mut(1.0 / f);
-            t[k] *= f;
-            changed = true;
-        }
-        if !changed {
-            break;
-        }
-    }
-    t
-}
-
 /// `(sys with balanced states and channels scaled to |A|, input scales,
 /// output scales)`: the same controllable and observable subspaces up to
 /// the diagonal change of coordinates, with one scale for all rank
 /// decisions. Channel scales are powers of two.
 fn equilibrated(sys: &StateSpace) -> (StateSpace, Vec<f64>, Vec<f64>) {
-    let t = osborne(&sys.a);
+    let t = balancing_scales(&sys.a);
     let mut a = sys.a.clone();
     let mut b = sys.b.clone();
     let mut c = sys.c.clone();

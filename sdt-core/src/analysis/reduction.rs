@@ -606,13 +606,16 @@ impl StateSpace {
     }
 }
 
-/// Poles with `Re >= -KEEP_TOL |A|_F` are kept by
+/// Poles with `Re >= -KEEP_TOL |A_b|_F` are kept by
 /// [`StateSpace::balanced_truncation_keeping_unstable`] (integrators, rigid
-/// body modes, unstable poles): well above the radius `(eps |A|)^(1/2)` at
-/// which a double integrator (a 2x2 Jordan block at 0) is computed for
-/// `|A|_F` up to `1e6`, and below the real part of a structural mode of
-/// damping `1e-3` at `1e-2` rad/s for `|A|_F` up to `1e3`.
-pub const KEEP_TOL: f64 = 1e-8;
+/// body modes, unstable poles), `A_b` the state matrix balanced by a
+/// diagonal scaling ([`crate::linalg::balancing_scales`]; for a structural
+/// model `|A_b|_F` is of the order of the largest frequencies, not of their
+/// squares). This is above the radius `(eps |A_b|)^(1/2)` at which a double
+/// integrator (a 2x2 Jordan block at 0) is computed (20 times above for
+/// `|A_b|_F = 1e5`) and below the real part `-zeta omega` of a structural
+/// mode of damping `1e-4` at 10 rad/s for `|A_b|_F` up to `1e6`.
+pub const KEEP_TOL: f64 = 1e-9;
 
 /// Result of [`StateSpace::balanced_truncation_keeping_unstable`].
 #[derive(Debug, Clone)]
@@ -628,7 +631,7 @@ pub struct UnstableKeptTruncation {
     /// part: an upper bound on `||G - G_r||_inf` (the kept part is exact).
     pub error_bound: f64,
     /// Eigenvalues (1/s) of the kept part: the poles with
-    /// `Re >= -`[`KEEP_TOL`]` |A|_F`.
+    /// `Re >= -`[`KEEP_TOL`]` |A_b|_F` (`A_b` the balanced `A`).
     pub kept_poles: Vec<Complex64>,
 }
 
@@ -678,8 +681,8 @@ impl StateSpace {
     /// number of kept poles, at most `nx`).
     ///
     /// The model is split additively, `G = G_s + G_k`, into a stable part
-    /// (poles with `Re < -`[`KEEP_TOL`]` |A|_F`) and a kept part (the
-    /// others): the invariant subspaces come from the spectral projector
+    /// (poles with `Re < -`[`KEEP_TOL`]` |A_b|_F`, `A_b` the balanced `A`)
+    /// and a kept part (the others): the invariant subspaces come from the spectral projector
     /// `(I - sign(A - alpha I)) / 2` (`alpha` midway between the two sets
     /// of real parts; Newton iteration for the sign), refined by Newton
     /// steps on the Sylvester equation of invariance, and the parts are
@@ -704,7 +707,16 @@ impl StateSpace {
                 format!("order {order} requested for a model with {n} states"),
             ));
         }
-        let (stable_part, kept_part) = self.stable_and_kept_parts(CTX)?;
+        // A diagonal similarity by powers of two (exact) that balances A:
+        // the margins below are relative to |A_b|, which the omega^2 of stiff
+        // modes no longer inflate. The result is in new coordinates anyway.
+        let t = crate::linalg::balancing_scales(&self.a);
+        let t_inv = DVector::from_iterator(n, t.iter().map(|x| 1.0 / x));
+        let balanced = self.transformed(
+            &DMatrix::from_diagonal(&DVector::from_vec(t)),
+            &DMatrix::from_diagonal(&t_inv),
+        );
+        let (stable_part, kept_part) = balanced.stable_and_kept_parts(CTX)?;
         let kept_poles = eigenvalues(&kept_part.a, CTX)?;
         let n_kept = kept_part.nx();
         if order < n_kept {
@@ -713,7 +725,7 @@ impl StateSpace {
                 format!(
                     "order {order} requested, but {n_kept} pole(s) are integrators or unstable \
                      (Re >= -{:.3e} 1/s) and are all kept: {}; ask for at least {n_kept} states",
-                    KEEP_TOL * self.a.norm(),
+                    KEEP_TOL * balanced.a.norm(),
                     list_poles(&kept_poles)
                 ),
             ));
@@ -736,7 +748,7 @@ impl StateSpace {
 
     /// The additive decomposition `G = G_s + G_k` into the stable part
     /// (with `D`) and the kept part (`D = 0`; poles with
-    /// `Re >= -KEEP_TOL |A|_F`). Either may have no state.
+    /// `Re >= -KEEP_TOL |A|_F` for this model's `A`). Either may have no state.
     fn stable_and_kept_parts(&self, context: &str) -> Result<(StateSpace, StateSpace)> {
         let n = self.nx();
         let margin = KEEP_TOL * self.a.norm();
