@@ -240,3 +240,61 @@ fn lft_minreal_reports_the_removed_states() {
     let table = text(&sdt(&["lft", &m, "--minreal"]).stdout);
     assert!(table.contains("8 states removed (14 -> 6)"), "{table}");
 }
+
+#[test]
+fn stiff_free_floating_model_reduces_within_the_bound() {
+    // three_panel_array: 108 states, omega^2 up to 3e8 s^-2 in A, damping
+    // down to 1e-4, 12 rigid-body integrators. Balanced first, the split
+    // keeps the integrators only.
+    let dir = temp_dir("panels");
+    let m = model("three_panel_array.toml");
+    let file = dir.join("p.json");
+    let r = json(&[
+        "reduce",
+        &m,
+        "--balanced",
+        "40",
+        "--out",
+        file.to_str().unwrap(),
+        "--json",
+    ]);
+    let hankel: Vec<f64> = r["hankel"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(hankel.len(), 96);
+    let bound = 2.0 * hankel[40 - 12..].iter().sum::<f64>();
+    let original: StateSpace = sdt::assembly::load(std::path::Path::new(&m))
+        .unwrap()
+        .lft
+        .nominal()
+        .unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let (_, reduced) = sdt::io::state_space::read_json(&text, "p.json", "p").unwrap();
+    // The 12 integrators (six double ones, Jordan blocks at 0) come out of
+    // the split perturbed at about 1e-8, so they are computed as clusters of
+    // radius ~1.5e-4 rad/s (sqrt of the perturbation); all other poles are
+    // above 80 rad/s.
+    let small = reduced
+        .poles()
+        .unwrap()
+        .iter()
+        .filter(|z| z.norm() < 1e-3)
+        .count();
+    assert_eq!(small, 12);
+    let w = logspace(1e-1, 1e4, 600).unwrap();
+    let (g, gr) = (
+        original.freqresp(&w).unwrap(),
+        reduced.freqresp(&w).unwrap(),
+    );
+    let err = g
+        .response
+        .iter()
+        .zip(&gr.response)
+        .map(|(x, y)| complex_singular_values(&(x - y), "test").unwrap()[0])
+        .fold(0.0, f64::max);
+    assert!(err <= bound, "{err:e} > {bound:e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
