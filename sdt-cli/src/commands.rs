@@ -116,19 +116,24 @@ fn pair_label(lft: &Lft, k: usize) -> String {
 
 pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Failure> {
     let values = parse_set(&c.set)?;
-    let spec = ModelSpec::load(&c.model)?;
     let file = c.model.display().to_string();
-    let dir = c.model.parent().unwrap_or(std::path::Path::new("."));
-    let model = assembly::build(&spec, &file, dir)?;
+    let (model, spec) = match state_space_file(&c.model)? {
+        Some(model) => (model, None),
+        None => {
+            let spec = ModelSpec::load(&c.model)?;
+            let dir = c.model.parent().unwrap_or(std::path::Path::new("."));
+            (assembly::build(&spec, &file, dir)?, Some(spec))
+        }
+    };
     warnings.extend(model.warnings.iter().cloned());
     let pairs: Vec<(&str, f64)> = values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let mut lft = model.substitute(&pairs)?;
-    if !pairs.is_empty() {
+    if let (false, Some(spec)) = (pairs.is_empty(), &spec) {
         // Body data that is no physical body at this point (the triangle
         // inequality broken at a box corner, say): the model is still
         // evaluated, and the user told.
         warnings.extend(sdt_core::spec::admissible::warnings_at(
-            &spec, &file, &pairs,
+            spec, &file, &pairs,
         )?);
     }
     if let Some(list) = &c.invert {
@@ -144,6 +149,30 @@ pub(crate) fn load(c: &Common, warnings: &mut Vec<String>) -> Result<Loaded, Fai
         })?;
     }
     Ok(Loaded { model, lft, values })
+}
+
+/// The model of a state-space JSON file (`sdt reduce --out`: top-level `a`,
+/// `b`, `c`, `d`, `inputs`, `outputs`), as a constant model named by its
+/// `name` or the file stem; `None` for any other file (a model description).
+fn state_space_file(path: &std::path::Path) -> Result<Option<Model>, Failure> {
+    use sdt_core::io::state_space;
+    if !path
+        .extension()
+        .is_some_and(|x| x.eq_ignore_ascii_case("json"))
+    {
+        return Ok(None);
+    }
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("{file}: cannot read the file: {e}")))?;
+    if !state_space::is_state_space_json(&text) {
+        return Ok(None);
+    }
+    let stem = path
+        .file_stem()
+        .map_or("model".to_string(), |s| s.to_string_lossy().into_owned());
+    let (name, sys) = state_space::read_json(&text, &file, &stem)?;
+    Ok(Some(Model::from_state_space(&name, sys)))
 }
 
 impl Loaded {
@@ -636,9 +665,16 @@ pub fn bode(
     Ok(format!("wrote {} ({} curves)", svg.display(), pairs.len()))
 }
 
-pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+pub fn lft(c: &Common, minreal: bool, warnings: &mut Vec<String>) -> Outcome {
     let l = load(c, warnings)?;
-    let lft = &l.lft;
+    // With --minreal: the minimal realisation of the augmented model, exact
+    // for every Delta (states and occurrences that no channel reaches).
+    let reduction = if minreal {
+        Some(l.lft.minreal_states(None)?)
+    } else {
+        None
+    };
+    let lft = reduction.as_ref().map_or(&l.lft, |r| &r.model);
     let blocks = lft
         .blocks()
         .iter()
@@ -655,7 +691,7 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
             ])
         })
         .collect();
-    let json = Json::object([
+    let mut json = Json::object([
         ("m", Json::matrix(&lft.m())),
         ("blocks", Json::Array(blocks)),
         ("nx", Json::Int(lft.nx() as i64)),
@@ -663,6 +699,9 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
         ("ny", Json::Int(lft.ny() as i64)),
         ("nz", Json::Int(lft.delta_size() as i64)),
     ]);
+    if let (Some(r), Json::Object(fields)) = (&reduction, &mut json) {
+        fields.push(("removed".to_string(), Json::Int(r.removed as i64)));
+    }
     if c.json {
         return Ok(json.render());
     }
@@ -674,6 +713,18 @@ pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
         lft.ny(),
         lft.delta_size()
     );
+    if let Some(r) = &reduction {
+        let _ = writeln!(
+            out,
+            "minimal realisation: {} states removed ({} -> {}), exact for every parameter value",
+            r.removed,
+            r.removed + lft.nx(),
+            lft.nx()
+        );
+        for z in &r.removed_poles {
+            let _ = writeln!(out, "  removed pole {:>14.6e} {:>+14.6e}j", z.re, z.im);
+        }
+    }
     for b in lft.blocks() {
         let _ = writeln!(
             out,

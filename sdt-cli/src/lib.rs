@@ -11,7 +11,9 @@ mod bode;
 mod commands;
 mod export;
 mod json;
+mod reduce;
 mod simulate;
+mod zeros;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -122,8 +124,21 @@ enum Command {
         io: Vec<String>,
     },
     /// The LFT data: constant matrix and Delta blocks.
-    #[command(after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json")]
-    Lft(Common),
+    #[command(
+        after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json\n  \
+                      sdt lft examples/models/wheel_platform.toml --minreal\n\n\
+                      --minreal removes the states that are uncontrollable or unobservable from every\n\
+                      channel, the Delta channels included (a minimal realisation of the augmented model\n\
+                      with inputs [u; w] and outputs [y; z]); the Delta blocks are kept. The result has\n\
+                      the same frequency response for every parameter value."
+    )]
+    Lft {
+        #[command(flatten)]
+        common: Common,
+        /// Minimal realisation of the parameter-varying model (exact for every parameter value).
+        #[arg(long)]
+        minreal: bool,
+    },
     /// Generated Rust or C code.
     #[command(
         after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/"
@@ -182,6 +197,47 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Reduced state space: minimal realisation, slow modes removed, or balanced truncation.
+    #[command(
+        after_help = "Example:\n  sdt reduce examples/models/sc_ten_mode_arrays.toml --balanced 20 --out reduced.json\n  \
+                      sdt codegen reduced.json --lang c --out gen/\n\n\
+                      --balanced N keeps N states in all: the integrators and unstable poles (Re >= -1e-9 |A|_F, A balanced)\n\
+                      as they are, and the balanced truncation of the stable part (its Hankel singular\n\
+                      values are reported, with the error bound 2 x the sum of the discarded ones).\n\
+                      The file written by --out (top-level a, b, c, d, inputs, outputs, states, name)\n\
+                      is a model for the other commands (eval, poles, freqresp, codegen, ...)."
+    )]
+    Reduce {
+        #[command(flatten)]
+        common: Common,
+        /// Minimal realisation: remove the uncontrollable and unobservable states.
+        #[arg(long)]
+        minreal: bool,
+        /// Remove the slow modes, |s| < WC (rad/s), e.g. the zero eigenvalues of loop closures.
+        #[arg(long, value_name = "WC")]
+        slow: Option<f64>,
+        /// Balanced truncation to N states in all (integrators and unstable poles kept).
+        #[arg(long, value_name = "N")]
+        balanced: Option<usize>,
+        /// Write the reduced state space to this JSON file (a model for the other commands).
+        #[arg(long, value_name = "FILE.json")]
+        out: Option<PathBuf>,
+    },
+    /// Transmission zeros (of a minimal realisation), of all channels or one pair.
+    #[command(
+        after_help = "Example:\n  sdt zeros examples/models/sc_two_arrays.toml --io 4:4 --json\n\n\
+                      The zeros are the invariant zeros of the Rosenbrock pencil of a minimal\n\
+                      realisation (Emami-Naeini/Van Dooren reduction; any number of channels): the\n\
+                      uncontrollable or unobservable states (e.g. the rigid-body states of a free\n\
+                      base seen from accelerations) are removed first. Sorted by modulus."
+    )]
+    Zeros {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (1-based indices or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
     },
     /// Time response under input signals; parameters may follow schedules of time.
     #[command(after_help = SIMULATE_HELP)]
@@ -326,7 +382,7 @@ where
             wrange,
             io,
         } => commands::bode(common, svg, wrange.as_deref(), io, &mut warnings),
-        Command::Lft(c) => commands::lft(c, &mut warnings),
+        Command::Lft { common, minreal } => commands::lft(common, *minreal, &mut warnings),
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
@@ -355,6 +411,15 @@ where
             },
             &mut warnings,
         ),
+        Command::Reduce {
+            common,
+            minreal,
+            slow,
+            balanced,
+            out,
+        } => reduce::Method::from_options(*minreal, *slow, *balanced)
+            .and_then(|m| reduce::reduce(common, &m, out.as_deref(), &mut warnings)),
+        Command::Zeros { common, io } => zeros::zeros(common, io.as_deref(), &mut warnings),
         Command::Modes {
             f06,
             bdf,
@@ -404,16 +469,17 @@ impl Command {
     /// The file the command reads (errors name it).
     fn file(&self) -> &std::path::Path {
         match self {
-            Command::Check(c)
-            | Command::Info(c)
-            | Command::Eval(c)
-            | Command::Dcgain(c)
-            | Command::Lft(c) => &c.model,
+            Command::Check(c) | Command::Info(c) | Command::Eval(c) | Command::Dcgain(c) => {
+                &c.model
+            }
             Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
             | Command::Export { common, .. }
+            | Command::Zeros { common, .. }
+            | Command::Reduce { common, .. }
+            | Command::Lft { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

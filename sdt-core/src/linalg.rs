@@ -603,10 +603,26 @@ pub fn expm(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>> {
     Ok(r)
 }
 
-/// Diagonal similarity `D^-1 m D` with `D` powers of 2 that brings the
-/// row and column norms of each index together (LAPACK's `gebal` without
-/// the permutations); returns the balanced matrix and the diagonal of `D`.
+/// `D^-1 m D` with `D = diag(balancing_scales(m))`, and that diagonal.
 fn balance(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let d = balancing_scales(m);
+    let mut a = m.clone();
+    for (k, f) in d.iter().enumerate() {
+        a.column_mut(k).scale_mut(*f);
+        a.row_mut(k).scale_mut(1.0 / f);
+    }
+    (a, d)
+}
+
+/// Osborne balancing of a square `a` by powers of two (exact in floating
+/// point, LAPACK's `gebal` without the permutations): the diagonal `t` such
+/// that the off-diagonal row and column norms of `t^-1 a t` are about equal.
+/// A structural model has `omega^2` (up to `1e8 s^-2`) next to entries of
+/// order 1 in `A`; balanced, a rank tolerance or a margin relative to `|A|`
+/// no longer drowns the couplings and the real parts of order 1, and the
+/// scaling and squaring of an exponential takes fewer squarings. Rows and
+/// columns without off-diagonal entries keep the scale 1.
+pub fn balancing_scales(m: &DMatrix<f64>) -> Vec<f64> {
     let n = m.nrows();
     let mut a = m.clone();
     let mut d = vec![1.0; n];
@@ -622,7 +638,7 @@ fn balance(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
                     r += a[(i, j)].abs();
                 }
             }
-            if c == 0.0 || r == 0.0 {
+            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
                 continue;
             }
             let (mut cc, mut rr, mut f) = (c, r, 1.0);
@@ -648,7 +664,7 @@ fn balance(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
             break;
         }
     }
-    (a, d)
+    d
 }
 
 #[cfg(test)]

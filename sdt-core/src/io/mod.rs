@@ -3,3 +3,4 @@
 
 pub mod export;
 pub mod nastran;
+pub mod state_space;
