@@ -1,13 +1,20 @@
-//! Analysis of linear models: poles and damping, static gain, model reduction.
+//! Analysis of linear models: poles and damping, static gain, model
+//! reduction, samples and grids of the parameter box, pole migration.
 
 pub mod dcgain;
 pub mod lyapunov;
+pub mod migration;
 pub mod poles;
 pub mod reduction;
+pub mod sample;
+pub mod sampling;
 #[cfg(test)]
 mod test_util;
 
 pub use dcgain::StaticGain;
 pub use lyapunov::{lyapunov, sylvester};
+pub use migration::{track_poles, ModeTrack, PoleMigration};
 pub use poles::Pole;
 pub use reduction::{BalancedTruncation, SlowModeRemoval};
+pub use sample::{evaluate_point, sample_models, PointModel, SamplePoint};
+pub use sampling::{grid, latin_hypercube, GridAxis, ParameterPoints};
