@@ -10,6 +10,7 @@
 mod bode;
 mod commands;
 mod json;
+mod sample;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -158,6 +159,32 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The model at random samples or on a grid of the parameter box: poles, static gain, state space.
+    #[command(
+        after_help = "Examples:\n  sdt sample examples/models/sc_two_arrays.toml --n 20 --seed 3 --json\n  \
+                      sdt sample examples/models/sc_two_arrays.toml --grid theta=-pi/2:pi/2:7 --ss --json\n\n\
+                      Samples are a Latin hypercube in physical values (radians for angles): each\n\
+                      parameter's range is cut into N equal intervals, each holding one sample. A grid\n\
+                      is the cartesian product of its axes (the first varies slowest), the other\n\
+                      parameters at their nominal (or --set) values. A point where the model is\n\
+                      singular is listed with its error; the run goes on."
+    )]
+    Sample {
+        #[command(flatten)]
+        common: Common,
+        /// Number of Latin hypercube samples.
+        #[arg(long, value_name = "N")]
+        n: Option<usize>,
+        /// Seed of the samples (the same seed gives the same points).
+        #[arg(long, value_name = "S", default_value_t = 0)]
+        seed: u64,
+        /// Grid axis: COUNT values from LO to HI (both included) of one parameter; repeatable.
+        #[arg(long, value_name = "NAME=LO:HI:COUNT")]
+        grid: Vec<String>,
+        /// Also give A, B, C, D at each point (JSON).
+        #[arg(long)]
+        ss: bool,
+    },
     /// Time simulation (not available yet).
     #[command(
         after_help = "Example:\n  sdt simulate examples/models/sc_two_arrays.toml --t-end 10 --dt 0.01"
@@ -268,6 +295,13 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
+        Command::Sample {
+            common,
+            n,
+            seed,
+            grid,
+            ss,
+        } => sample::sample(common, *n, *seed, grid, *ss, &mut warnings),
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
         }
@@ -329,6 +363,7 @@ impl Command {
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
+            | Command::Sample { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }
