@@ -1,7 +1,8 @@
-//! Analysis of linear models: poles and damping, static gain, model
-//! reduction, samples and grids of the parameter box, pole migration.
+//! Analysis of linear models: poles and damping, static gain, the
+//! H-infinity norm, model reduction, samples and grids of the parameter box, pole migration.
 
 pub mod dcgain;
+pub mod hinf;
 pub mod lyapunov;
 pub mod migration;
 pub mod poles;
@@ -12,6 +13,7 @@ pub mod sampling;
 mod test_util;
 
 pub use dcgain::StaticGain;
+pub use hinf::{HinfNorm, AXIS_DAMPING, HINF_TOLERANCE};
 pub use lyapunov::{lyapunov, sylvester};
 pub use migration::{track_poles, ModeTrack, PoleMigration};
 pub use poles::Pole;
