@@ -9,6 +9,7 @@
 
 mod bode;
 mod commands;
+mod hinf;
 mod json;
 mod sample;
 
@@ -159,6 +160,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Peak gain (H-infinity norm) over frequency, or over a band.
+    #[command(
+        after_help = "Examples:\n  sdt hinf examples/models/sc_two_arrays.toml --io 4:4 --json\n  \
+                      sdt hinf examples/models/wheel_platform.toml --band 0.1:100\n\n\
+                      The peak of the largest singular value of G(jw) (of the chosen channels) by the\n\
+                      Bruinsma-Steinbuch iteration, to 1e-10 relative; `frequency` is where it is\n\
+                      reached (0 for a static peak, null in JSON for a peak as w -> inf). A pole on\n\
+                      the imaginary axis inside the band (an integrator, an undamped mode) makes it\n\
+                      infinite: exit 1 naming the pole; a free-floating model needs --band W1:W2 with\n\
+                      W1 > 0."
+    )]
+    Hinf {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (indices from 1 or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
+        /// Frequency band W1:W2 in rad/s (W2 may be `inf`); default [0, inf).
+        #[arg(long, value_name = "W1:W2")]
+        band: Option<String>,
+        /// Channel weights OUT=W,...;IN=W,... (by name) applied before the norm.
+        #[arg(long, value_name = "OUT=W,...;IN=W,...")]
+        weights: Option<String>,
+    },
     /// The model at random samples or on a grid of the parameter box: poles, static gain, state space.
     #[command(
         after_help = "Examples:\n  sdt sample examples/models/sc_two_arrays.toml --n 20 --seed 3 --json\n  \
@@ -295,6 +320,18 @@ where
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
         }
+        Command::Hinf {
+            common,
+            io,
+            band,
+            weights,
+        } => hinf::hinf(
+            common,
+            io.as_deref(),
+            band.as_deref(),
+            weights.as_deref(),
+            &mut warnings,
+        ),
         Command::Sample {
             common,
             n,
@@ -364,6 +401,7 @@ impl Command {
             | Command::Bode { common, .. }
             | Command::Codegen { common, .. }
             | Command::Sample { common, .. }
+            | Command::Hinf { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

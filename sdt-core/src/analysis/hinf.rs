@@ -61,8 +61,8 @@ const CROSSING_TOLERANCE: f64 = 1e-6;
 const MAX_ITERATIONS: usize = 100;
 
 /// A pole on the imaginary axis: `(pole, its frequency)`.
-fn axis_poles(sys: &StateSpace, lo: f64, hi: f64) -> Result<Vec<(Complex64, f64)>> {
-    let zero = ZERO_POLE_TOLERANCE * sys.a().amax();
+/// `zero`: the modulus below which a pole is the origin.
+fn axis_poles(sys: &StateSpace, zero: f64, lo: f64, hi: f64) -> Result<Vec<(Complex64, f64)>> {
     Ok(sys
         .poles()?
         .into_iter()
@@ -146,11 +146,15 @@ impl StateSpace {
             });
         }
         let mut reduced = None;
-        if !axis_poles(self, lo, hi)?.is_empty() {
+        // The origin on the scale of the model as given: a minimal
+        // realisation in other coordinates keeps its integrators at
+        // rounding level of this scale, not of its own.
+        let zero = ZERO_POLE_TOLERANCE * self.a().amax();
+        if !axis_poles(self, zero, lo, hi)?.is_empty() {
             // An undamped mode or an integrator the channels do not see
             // leaves the norm finite: judge the minimal realisation.
             let m = self.minreal(None)?.system;
-            if let Some((s, w)) = axis_poles(&m, lo, hi)?.first() {
+            if let Some((s, w)) = axis_poles(&m, zero, lo, hi)?.first() {
                 let what = if *w == 0.0 {
                     "an integrator (pole at s = 0)".to_string()
                 } else {
