@@ -1,5 +1,6 @@
 //! Analysis of linear models: poles and damping, static gain, the
-//! H-infinity norm, model reduction, samples and grids of the parameter box, pole migration.
+//! H-infinity norm, model reduction, samples and grids of the parameter box, pole migration, the worst
+//! case over the box.
 
 pub mod dcgain;
 pub mod hinf;
@@ -11,6 +12,7 @@ pub mod sample;
 pub mod sampling;
 #[cfg(test)]
 mod test_util;
+pub mod worstcase;
 
 pub use dcgain::StaticGain;
 pub use hinf::{HinfNorm, AXIS_DAMPING, HINF_TOLERANCE};
@@ -20,3 +22,4 @@ pub use poles::Pole;
 pub use reduction::{BalancedTruncation, SlowModeRemoval};
 pub use sample::{evaluate_point, sample_models, PointModel, SamplePoint};
 pub use sampling::{grid, latin_hypercube, GridAxis, ParameterPoints};
+pub use worstcase::{worst_case, Spread, WorstCase, WorstCaseOptions};
