@@ -12,6 +12,7 @@ mod commands;
 mod hinf;
 mod json;
 mod sample;
+mod worstcase;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -184,6 +185,36 @@ enum Command {
         #[arg(long, value_name = "OUT=W,...;IN=W,...")]
         weights: Option<String>,
     },
+    /// Worst-case peak gain over the parameter box, and where it is reached.
+    #[command(
+        after_help = "Example:\n  sdt worstcase examples/models/sc_two_arrays.toml --io 'Xdd_B(5):Cm1' --band 0.5:100 --samples 500 --seed 1\n\n\
+                      The gain at a point is the peak over the band of the largest singular value of the\n\
+                      chosen (weighted) channels, as `sdt hinf`. A seeded Latin hypercube of --samples\n\
+                      points in physical values, then Nelder-Mead from the best three in the\n\
+                      normalised box. Points where the model is singular or its gain infinite are\n\
+                      skipped and counted (`refused`). The gain returned is a lower bound: the model\n\
+                      evaluated at `params`. A progress bar is drawn on stderr when the run takes\n\
+                      more than a second and stderr is a terminal."
+    )]
+    Worstcase {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (indices from 1 or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
+        /// Frequency band W1:W2 in rad/s (W2 may be `inf`); default [0, inf).
+        #[arg(long, value_name = "W1:W2")]
+        band: Option<String>,
+        /// Channel weights OUT=W,...;IN=W,... (by name) applied before the norm.
+        #[arg(long, value_name = "OUT=W,...;IN=W,...")]
+        weights: Option<String>,
+        /// Number of global samples.
+        #[arg(long, value_name = "N", default_value_t = 256)]
+        samples: usize,
+        /// Seed of the samples.
+        #[arg(long, value_name = "S", default_value_t = 0)]
+        seed: u64,
+    },
     /// The model at random samples or on a grid of the parameter box: poles, static gain, state space.
     #[command(
         after_help = "Examples:\n  sdt sample examples/models/sc_two_arrays.toml --n 20 --seed 3 --json\n  \
@@ -332,6 +363,22 @@ where
             weights.as_deref(),
             &mut warnings,
         ),
+        Command::Worstcase {
+            common,
+            io,
+            band,
+            weights,
+            samples,
+            seed,
+        } => worstcase::worstcase(
+            common,
+            io.as_deref(),
+            band.as_deref(),
+            weights.as_deref(),
+            *samples,
+            *seed,
+            &mut warnings,
+        ),
         Command::Sample {
             common,
             n,
@@ -402,6 +449,7 @@ impl Command {
             | Command::Codegen { common, .. }
             | Command::Sample { common, .. }
             | Command::Hinf { common, .. }
+            | Command::Worstcase { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }
