@@ -81,6 +81,10 @@ pub struct WorstCase {
 /// Simplex size (normalised units) at which a refinement stops.
 const SIMPLEX_TOLERANCE: f64 = 1e-10;
 
+/// Relative spread of the gains over the simplex at which a refinement
+/// stops: far below the 1e-10 accuracy of each gain.
+const FLAT_TOLERANCE: f64 = 1e-13;
+
 /// The worst case of `gain_of` (a peak gain of a plain model, e.g.
 /// `|s| s.hinf_norm(band)` on chosen channels) over the box of `lft`'s
 /// parameters. `progress(done, total)` is called after each evaluation
@@ -243,7 +247,10 @@ fn nelder_mead_max(f: &mut dyn FnMut(&[f64]) -> f64, x0: &[f64], step: f64, budg
                     .fold(0.0, f64::max)
             })
             .fold(0.0, f64::max);
-        if size < SIMPLEX_TOLERANCE {
+        // Converged: the simplex has shrunk, or the gain is flat across it
+        // (a channel the parameters do not move).
+        let (top, bottom) = (simplex[0].1, simplex[n].1);
+        if size < SIMPLEX_TOLERANCE || (top - bottom).abs() <= FLAT_TOLERANCE * top.abs() {
             break;
         }
         let worst = simplex[n].clone();
