@@ -82,3 +82,49 @@ fn errors() {
         assert!(err.contains(needle), "{all:?}: {err}");
     }
 }
+
+/// The array drive torque `Cm1` to the hub's pitch acceleration over
+/// [0.5, 10] rad/s: the channel shows no resonance there (its gain rises
+/// with frequency), so the worst case is at the band's upper edge, the
+/// same at every parameter point: `|G(10 j)|` of `sdt freqresp` (1e-9).
+#[test]
+fn an_array_torque_channel_peaks_at_the_band_edge() {
+    let m = model("sc_two_arrays.toml");
+    let w = json(&[
+        "worstcase",
+        &m,
+        "--io",
+        "Xdd_B(5):Cm1",
+        "--band",
+        "0.5:10",
+        "--samples",
+        "16",
+        "--json",
+    ]);
+    assert_eq!(w["frequency"].as_f64().unwrap(), 10.0);
+    let gain = w["gain"].as_f64().unwrap();
+    let r = json(&["freqresp", &m, "--w", "10", "--json"]);
+    let o = r["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|x| x == "Xdd_B(5)")
+        .unwrap();
+    let i = r["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|x| x == "Cm1")
+        .unwrap();
+    let (re, im) = (
+        r["re"][0][o][i].as_f64().unwrap(),
+        r["im"][0][o][i].as_f64().unwrap(),
+    );
+    let edge = re.hypot(im);
+    assert!((gain - edge).abs() <= 1e-9 * edge, "{gain} vs {edge}");
+    let (lo, hi) = (
+        w["spread"]["min"].as_f64().unwrap(),
+        w["spread"]["max"].as_f64().unwrap(),
+    );
+    assert!(hi - lo <= 1e-9 * hi, "{lo} {hi}");
+}
