@@ -10,9 +10,12 @@
 mod bode;
 mod commands;
 mod export;
+mod hinf;
 mod json;
 mod reduce;
+mod sample;
 mod simulate;
+mod worstcase;
 mod zeros;
 
 use std::ffi::OsString;
@@ -197,6 +200,86 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Peak gain (H-infinity norm) over frequency, or over a band.
+    #[command(
+        after_help = "Examples:\n  sdt hinf examples/models/sc_two_arrays.toml --io 4:4 --json\n  \
+                      sdt hinf examples/models/wheel_platform.toml --band 0.1:100\n\n\
+                      The peak of the largest singular value of G(jw) (of the chosen channels) by the\n\
+                      Bruinsma-Steinbuch iteration, to 1e-10 relative; `frequency` is where it is\n\
+                      reached (0 for a static peak, null in JSON for a peak as w -> inf). A pole on\n\
+                      the imaginary axis inside the band (an integrator, an undamped mode) makes it\n\
+                      infinite: exit 1 naming the pole; a free-floating model needs --band W1:W2 with\n\
+                      W1 > 0."
+    )]
+    Hinf {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (indices from 1 or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
+        /// Frequency band W1:W2 in rad/s (W2 may be `inf`); default [0, inf).
+        #[arg(long, value_name = "W1:W2")]
+        band: Option<String>,
+        /// Channel weights OUT=W,...;IN=W,... (by name) applied before the norm.
+        #[arg(long, value_name = "OUT=W,...;IN=W,...")]
+        weights: Option<String>,
+    },
+    /// Worst-case peak gain over the parameter box, and where it is reached.
+    #[command(
+        after_help = "Example:\n  sdt worstcase examples/models/sc_two_arrays.toml --io 'Xdd_B(5):Cm1' --band 0.5:100 --samples 500 --seed 1\n\n\
+                      The gain at a point is the peak over the band of the largest singular value of the\n\
+                      chosen (weighted) channels, as `sdt hinf`. A seeded Latin hypercube of --samples\n\
+                      points in physical values, then Nelder-Mead from the best three in the\n\
+                      normalised box. Points where the model is singular or its gain infinite are\n\
+                      skipped and counted (`refused`). The gain returned is a lower bound: the model\n\
+                      evaluated at `params`. A progress bar is drawn on stderr when the run takes\n\
+                      more than a second and stderr is a terminal."
+    )]
+    Worstcase {
+        #[command(flatten)]
+        common: Common,
+        /// One channel pair OUT:IN (indices from 1 or names); default all channels.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Option<String>,
+        /// Frequency band W1:W2 in rad/s (W2 may be `inf`); default [0, inf).
+        #[arg(long, value_name = "W1:W2")]
+        band: Option<String>,
+        /// Channel weights OUT=W,...;IN=W,... (by name) applied before the norm.
+        #[arg(long, value_name = "OUT=W,...;IN=W,...")]
+        weights: Option<String>,
+        /// Number of global samples.
+        #[arg(long, value_name = "N", default_value_t = 256)]
+        samples: usize,
+        /// Seed of the samples.
+        #[arg(long, value_name = "S", default_value_t = 0)]
+        seed: u64,
+    },
+    /// The model at random samples or on a grid of the parameter box: poles, static gain, state space.
+    #[command(
+        after_help = "Examples:\n  sdt sample examples/models/sc_two_arrays.toml --n 20 --seed 3 --json\n  \
+                      sdt sample examples/models/sc_two_arrays.toml --grid theta=-pi/2:pi/2:7 --ss --json\n\n\
+                      Samples are a Latin hypercube in physical values (radians for angles): each\n\
+                      parameter's range is cut into N equal intervals, each holding one sample. A grid\n\
+                      is the cartesian product of its axes (the first varies slowest), the other\n\
+                      parameters at their nominal (or --set) values. A point where the model is\n\
+                      singular is listed with its error; the run goes on."
+    )]
+    Sample {
+        #[command(flatten)]
+        common: Common,
+        /// Number of Latin hypercube samples.
+        #[arg(long, value_name = "N")]
+        n: Option<usize>,
+        /// Seed of the samples (the same seed gives the same points).
+        #[arg(long, value_name = "S", default_value_t = 0)]
+        seed: u64,
+        /// Grid axis: COUNT values from LO to HI (both included) of one parameter; repeatable.
+        #[arg(long, value_name = "NAME=LO:HI:COUNT")]
+        grid: Vec<String>,
+        /// Also give A, B, C, D at each point (JSON).
+        #[arg(long)]
+        ss: bool,
     },
     /// Reduced state space: minimal realisation, slow modes removed, or balanced truncation.
     #[command(
@@ -420,6 +503,41 @@ where
         } => reduce::Method::from_options(*minreal, *slow, *balanced)
             .and_then(|m| reduce::reduce(common, &m, out.as_deref(), &mut warnings)),
         Command::Zeros { common, io } => zeros::zeros(common, io.as_deref(), &mut warnings),
+        Command::Hinf {
+            common,
+            io,
+            band,
+            weights,
+        } => hinf::hinf(
+            common,
+            io.as_deref(),
+            band.as_deref(),
+            weights.as_deref(),
+            &mut warnings,
+        ),
+        Command::Worstcase {
+            common,
+            io,
+            band,
+            weights,
+            samples,
+            seed,
+        } => worstcase::worstcase(
+            common,
+            io.as_deref(),
+            band.as_deref(),
+            weights.as_deref(),
+            *samples,
+            *seed,
+            &mut warnings,
+        ),
+        Command::Sample {
+            common,
+            n,
+            seed,
+            grid,
+            ss,
+        } => sample::sample(common, *n, *seed, grid, *ss, &mut warnings),
         Command::Modes {
             f06,
             bdf,
@@ -480,6 +598,9 @@ impl Command {
             | Command::Zeros { common, .. }
             | Command::Reduce { common, .. }
             | Command::Lft { common, .. }
+            | Command::Sample { common, .. }
+            | Command::Hinf { common, .. }
+            | Command::Worstcase { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
         }

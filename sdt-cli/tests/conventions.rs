@@ -88,8 +88,22 @@ fn sdt_alone_prints_the_help_on_stderr_with_exit_2() {
 #[test]
 fn every_command_help_has_an_example() {
     for command in [
-        "check", "info", "eval", "dcgain", "poles", "freqresp", "bode", "lft", "codegen",
-        "simulate", "export", "reduce", "zeros",
+        "check",
+        "info",
+        "eval",
+        "dcgain",
+        "poles",
+        "freqresp",
+        "bode",
+        "lft",
+        "codegen",
+        "simulate",
+        "export",
+        "reduce",
+        "zeros",
+        "hinf",
+        "worstcase",
+        "sample",
     ] {
         let out = sdt(&[command, "--help"]);
         assert_eq!(out.status.code(), Some(0), "{command}");
@@ -97,6 +111,7 @@ fn every_command_help_has_an_example() {
         let example = help
             .split("Example:\n")
             .nth(1)
+            .or_else(|| help.split("Examples:\n").nth(1))
             .unwrap_or_else(|| panic!("{command}: no example in {help}"));
         assert!(
             example.trim_start().starts_with(&format!("sdt {command} ")),
