@@ -156,7 +156,8 @@ impl Balancing {
             sys.d.clone(),
             sys.inputs.clone(),
             sys.outputs.clone(),
-        );
+        )
+        .units_from(sys);
         Ok(BalancedTruncation {
             system,
             hankel_singular_values: self.hsv.clone(),
@@ -567,7 +568,8 @@ impl StateSpace {
             self.d.clone(),
             self.inputs.clone(),
             self.outputs.clone(),
-        );
+        )
+        .units_from(self);
         Ok(SlowModeRemoval {
             removed: u_r.ncols(),
             system,

@@ -17,7 +17,7 @@ use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
 use crate::lft::{Lft, Parameter};
-use crate::linsys::StateSpace;
+use crate::linsys::{StateSpace, Unit};
 use crate::spec::kinds::Body;
 use crate::spec::scope::Scope;
 use crate::spec::validate;
@@ -284,7 +284,8 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
             .map_err(|_| scope.error(key, format!("internal: no channel `{name}`")))
     };
     let six = |stem: &str| -> Vec<String> { (1..=6).map(|k| format!("{stem}({k})")).collect() };
-    let (mut inputs, mut input_names) = (Vec::new(), Vec::new());
+    // Each channel's unit goes with its name (input_units, output_units).
+    let (mut inputs, mut input_names, mut input_units) = (Vec::new(), Vec::new(), Vec::new());
     for (i, inp) in spec.inputs.iter().enumerate() {
         let key = format!("inputs[{i}]");
         if let Some(p) = &inp.wrench {
@@ -292,9 +293,11 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
                 inputs.push(find_in(n, &key)?);
                 input_names.push(format!("{}({})", inp.name, k + 1));
             }
+            input_units.extend(Unit::wrench());
         } else if let Some(j) = &inp.torque {
             inputs.push(find_in(&format!("{j}.Cm"), &key)?);
             input_names.push(inp.name.clone());
+            input_units.push(Unit::NewtonMetre);
         } else if let Some(p) = &inp.force {
             for (k, dof) in inp.dofs.iter().flatten().enumerate() {
                 let c = DOFS.iter().position(|d| d == dof).ok_or_else(|| {
@@ -305,11 +308,12 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
                 })?;
                 inputs.push(find_in(&format!("{p}.W({})", c + 1), &key)?);
                 input_names.push(format!("{}({dof})", inp.name));
+                input_units.push(Unit::wrench()[c]);
             }
         }
     }
     // (channel, integrations) per output channel.
-    let (mut outputs, mut output_names) = (Vec::new(), Vec::new());
+    let (mut outputs, mut output_names, mut output_units) = (Vec::new(), Vec::new(), Vec::new());
     for (i, out) in spec.outputs.iter().enumerate() {
         let key = format!("outputs[{i}]");
         let point = out
@@ -329,17 +333,22 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
                 outputs.push((find_out(n, &key)?, order));
                 output_names.push(format!("{}({})", out.name, k + 1));
             }
+            output_units.extend(Unit::motion(order));
         } else if let Some((j, order)) = joint {
             outputs.push((find_out(&format!("{j}.thdd"), &key)?, order));
             output_names.push(out.name.clone());
+            output_units.push(Unit::joint_motion(order));
         } else if let Some(b) = &out.slosh {
             outputs.push((find_out(&format!("{b}.d"), &key)?, 0));
             output_names.push(out.name.clone());
+            // The slosh mass's displacement along its direction.
+            output_units.push(Unit::Metre);
         } else if let Some(j) = &out.wrench {
             for (k, n) in six(&format!("{j}.W")).iter().enumerate() {
                 outputs.push((find_out(n, &key)?, 0));
                 output_names.push(format!("{}({})", out.name, k + 1));
             }
+            output_units.extend(Unit::wrench());
         }
     }
     let picked = root.select(
@@ -354,7 +363,9 @@ fn select_channels(spec: &ModelSpec, scope: &Scope, root: &Lft) -> Result<Lft> {
             picked.outputs(),
         )?))?
     };
-    integrated.renamed(input_names, output_names)
+    integrated
+        .renamed(input_names, output_names)?
+        .with_units(input_units, output_units)
 }
 
 /// A diagonal system passing each channel through `order` integrators (0, 1

@@ -85,6 +85,7 @@ impl Lft {
         // Finite data can still overflow in Delta (I - D22 Delta)^-1.
         StateSpace::from_parts(a, b, c, d, self.inputs().to_vec(), self.outputs().to_vec())
             .states_named(s.states.clone())
+            .units_set(self.input_units().to_vec(), self.output_units().to_vec())
             .finite_result("LFT evaluation")
     }
 

@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::linalg::{checked_inverse, submatrix, svd};
 use crate::linsys::interconnect::{self, Split};
 use crate::linsys::state_space::{default_names, find_channel};
-use crate::linsys::{FeedbackSign, StateSpace};
+use crate::linsys::{FeedbackSign, StateSpace, Unit};
 
 /// One repeated scalar block `delta I_r` of the Delta structure.
 #[derive(Debug, Clone, PartialEq)]
@@ -190,6 +190,10 @@ impl Lft {
                 .iter()
                 .map(|&i| abcd.sys.outputs[i].clone())
                 .collect(),
+        )
+        .units_set(
+            rest_in.iter().map(|&i| abcd.sys.input_units[i]).collect(),
+            rest_out.iter().map(|&i| abcd.sys.output_units[i]).collect(),
         );
         Lft {
             sys,
@@ -224,6 +228,36 @@ impl Lft {
     pub fn outputs(&self) -> &[String] {
         &self.sys.outputs[..self.ny]
     }
+    /// External input units (see [`StateSpace::input_units`]).
+    pub fn input_units(&self) -> &[Unit] {
+        &self.sys.input_units[..self.nu]
+    }
+    /// External output units (see [`StateSpace::output_units`]).
+    pub fn output_units(&self) -> &[Unit] {
+        &self.sys.output_units[..self.ny]
+    }
+
+    /// The same model with the external channel units `inputs` (one per
+    /// external input) and `outputs` (one per external output); errors if a
+    /// count differs. The uncertainty channels stay unknown.
+    pub fn with_units(mut self, inputs: Vec<Unit>, outputs: Vec<Unit>) -> Result<Lft> {
+        if inputs.len() != self.nu || outputs.len() != self.ny {
+            return Err(Error::dimension(
+                "LFT channel units",
+                format!(
+                    "{} input and {} output units for {} inputs and {} outputs",
+                    inputs.len(),
+                    outputs.len(),
+                    self.nu,
+                    self.ny
+                ),
+            ));
+        }
+        self.sys.input_units.splice(..self.nu, inputs);
+        self.sys.output_units.splice(..self.ny, outputs);
+        Ok(self)
+    }
+
     /// State names, in the order of the states (see
     /// [`StateSpace::state_names`]); evaluation and substitution keep them.
     pub fn state_names(&self) -> &[String] {
@@ -525,7 +559,8 @@ impl Lft {
             s.outputs.clone(),
             s.inputs.clone(),
         )
-        .states_named(s.states.clone());
+        .states_named(s.states.clone())
+        .units_set(s.output_units.clone(), s.input_units.clone());
         Ok(Lft {
             sys,
             nu: self.ny,

@@ -281,7 +281,8 @@ impl Lft {
             kept_inputs,
             kept_outputs,
         )
-        .finite_result("LFT reduction")?;
+        .finite_result("LFT reduction")?
+        .units_from(&self.sys);
         // The state group is transformed only when it shrinks: otherwise the
         // states are the original ones, with their names; after a staircase
         // they mix the original states and are named x1.. (from_parts).

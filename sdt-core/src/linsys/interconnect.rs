@@ -15,6 +15,7 @@
 use nalgebra::DMatrix;
 
 use super::state_space::StateSpace;
+use super::units::Unit;
 use crate::error::{Error, Result};
 use crate::linalg::{block_diag, checked_inverse, select_cols, select_rows};
 
@@ -137,6 +138,10 @@ fn append_raw(a: &StateSpace, b: &StateSpace) -> StateSpace {
         a.outputs.iter().chain(&b.outputs).cloned().collect(),
     )
     .states_named(a.states.iter().chain(&b.states).cloned().collect())
+    .units_set(
+        a.input_units.iter().chain(&b.input_units).copied().collect(),
+        a.output_units.iter().chain(&b.output_units).copied().collect(),
+    )
 }
 
 /// Closes static connections `u[input] = v[input] + sum gain * y[output]`
@@ -190,7 +195,8 @@ pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Re
         sys.inputs.clone(),
         sys.outputs.clone(),
     )
-    .states_named(sys.states.clone()))
+    .states_named(sys.states.clone())
+    .units_from(sys))
 }
 
 fn same_count(context: &str, what: &str, left: usize, right: usize) -> Result<()> {
@@ -272,6 +278,25 @@ pub(crate) fn combine(
         sums.push(vec![(p, 1.0)]);
         outputs.push(sys.outputs[p].clone());
     }
+    // A shared input or a summed output keeps its unit when both operands
+    // agree on it; otherwise it is unknown.
+    let agreed = |units: &[Unit], picks: &mut dyn Iterator<Item = usize>| {
+        let mut picks = picks.map(|p| units[p]);
+        let first = picks.next().unwrap_or_default();
+        if picks.all(|u| u == first) {
+            first
+        } else {
+            Unit::Unknown
+        }
+    };
+    let input_units: Vec<Unit> = drives
+        .iter()
+        .map(|d| agreed(&sys.input_units, &mut d.iter().copied()))
+        .collect();
+    let output_units: Vec<Unit> = sums
+        .iter()
+        .map(|s| agreed(&sys.output_units, &mut s.iter().map(|&(q, _)| q)))
+        .collect();
     let driven =
         |m: &DMatrix<f64>, r: usize, k: usize| drives[k].iter().map(|&p| m[(r, p)]).sum::<f64>();
     let summed = |m: &DMatrix<f64>, r: usize, c: usize| {
@@ -291,7 +316,8 @@ pub(crate) fn combine(
         inputs,
         outputs,
     )
-    .states_named(sys.states.clone()))
+    .states_named(sys.states.clone())
+    .units_set(input_units, output_units))
 }
 
 /// `first` then `second`: the external outputs of `first` drive the external inputs of `second`.

@@ -95,11 +95,18 @@ impl StateSpace {
                 d[(i, j)] = d22_inv[(r, s)];
             }
         }
+        // An inverted channel's input is what its output was, in the
+        // output's unit, and back: names and units swap together.
         let mut inputs = self.inputs.clone();
         let mut outputs = self.outputs.clone();
+        let mut input_units = self.input_units.clone();
+        let mut output_units = self.output_units.clone();
         for &i in &i2 {
             std::mem::swap(&mut inputs[i], &mut outputs[i]);
+            std::mem::swap(&mut input_units[i], &mut output_units[i]);
         }
-        Ok(StateSpace::from_parts(a, b, c, d, inputs, outputs).states_named(self.states.clone()))
+        Ok(StateSpace::from_parts(a, b, c, d, inputs, outputs)
+            .states_named(self.states.clone())
+            .units_set(input_units, output_units))
     }
 }

@@ -110,7 +110,8 @@ impl StateSpace {
             self.outputs.clone(),
             self.inputs.clone(),
         )
-        .states_named(self.states.clone());
+        .states_named(self.states.clone())
+        .units_set(self.output_units.clone(), self.input_units.clone());
         let (reduced, removed) = dual.controllable_part(tol)?;
         let back = StateSpace::from_parts(
             reduced.a.transpose(),
@@ -120,7 +121,8 @@ impl StateSpace {
             self.inputs.clone(),
             self.outputs.clone(),
         )
-        .states_named(reduced.states);
+        .states_named(reduced.states)
+        .units_from(self);
         Ok((back, removed))
     }
 

@@ -4,12 +4,17 @@ use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
 use crate::linalg::{select_cols, select_rows, submatrix};
+use crate::linsys::units::{unknown, Unit};
 
 /// A continuous-time linear model `xd = A x + B u`, `y = C x + D u`, dense
 /// `f64`, with one name per input and output channel and one per state.
 ///
 /// Units are those of the channels (SI): a wrench input in N and N m, an
-/// acceleration output in m/s^2 and rad/s^2, time in seconds.
+/// acceleration output in m/s^2 and rad/s^2, time in seconds. Each channel
+/// carries its [`Unit`] ([`input_units`](Self::input_units),
+/// [`output_units`](Self::output_units)): set by the assembly, unknown for a
+/// model built from bare matrices, carried by selections and
+/// interconnections and swapped by [`invio`](Self::invio).
 ///
 /// State names say what each state is (`sa1.eta1`, `sadm1.theta_dot`, ...,
 /// MODEL_FORMAT.md "Names"). They default to `x1..xn`; interconnections
@@ -26,6 +31,10 @@ pub struct StateSpace {
     pub(crate) outputs: Vec<String>,
     /// One name per state, in the order of the rows of `A`.
     pub(crate) states: Vec<String>,
+    /// One unit per input channel.
+    pub(crate) input_units: Vec<Unit>,
+    /// One unit per output channel.
+    pub(crate) output_units: Vec<Unit>,
 }
 
 /// Default state names `x1..xn`: the states of a model built from bare
@@ -135,6 +144,8 @@ impl StateSpace {
             b,
             c,
             d,
+            input_units: unknown(nu),
+            output_units: unknown(ny),
             inputs,
             outputs,
         })
@@ -166,6 +177,8 @@ impl StateSpace {
         debug_assert_eq!(d.shape(), (outputs.len(), inputs.len()));
         Self {
             states: default_state_names(a.nrows()),
+            input_units: unknown(inputs.len()),
+            output_units: unknown(outputs.len()),
             a,
             b,
             c,
@@ -173,6 +186,57 @@ impl StateSpace {
             inputs,
             outputs,
         }
+    }
+
+    /// The same model with the channel units of `other` when it has as
+    /// many inputs and outputs (kernel operations that keep the channels
+    /// pass their operand's units on this way); unchanged otherwise.
+    pub(crate) fn units_from(mut self, other: &StateSpace) -> Self {
+        if other.input_units.len() == self.nu() && other.output_units.len() == self.ny() {
+            self.input_units = other.input_units.clone();
+            self.output_units = other.output_units.clone();
+        }
+        self
+    }
+
+    /// The same model with the channel units `inputs`, `outputs` (sizes
+    /// debug-checked).
+    pub(crate) fn units_set(mut self, inputs: Vec<Unit>, outputs: Vec<Unit>) -> Self {
+        debug_assert_eq!(inputs.len(), self.nu());
+        debug_assert_eq!(outputs.len(), self.ny());
+        self.input_units = inputs;
+        self.output_units = outputs;
+        self
+    }
+
+    /// The same model with the units `inputs` (one per input channel) and
+    /// `outputs` (one per output channel); errors if a count differs.
+    pub fn with_units(self, inputs: Vec<Unit>, outputs: Vec<Unit>) -> Result<Self> {
+        if inputs.len() != self.nu() || outputs.len() != self.ny() {
+            return Err(Error::dimension(
+                "channel units",
+                format!(
+                    "{} input and {} output units for a {}-input, {}-output model",
+                    inputs.len(),
+                    outputs.len(),
+                    self.nu(),
+                    self.ny()
+                ),
+            ));
+        }
+        Ok(self.units_set(inputs, outputs))
+    }
+
+    /// The unit of each input channel (SI; [`Unit::Unknown`] for a model
+    /// built from bare matrices).
+    pub fn input_units(&self) -> &[Unit] {
+        &self.input_units
+    }
+
+    /// The unit of each output channel (SI; [`Unit::Unknown`] for a model
+    /// built from bare matrices).
+    pub fn output_units(&self) -> &[Unit] {
+        &self.output_units
     }
 
     /// The same model with the state names `states`, one per state (kernel
@@ -314,6 +378,10 @@ impl StateSpace {
             outputs.iter().map(|&i| self.outputs[i].clone()).collect(),
         )
         .states_named(self.states.clone())
+        .units_set(
+            inputs.iter().map(|&i| self.input_units[i]).collect(),
+            outputs.iter().map(|&i| self.output_units[i]).collect(),
+        )
     }
 
     /// Change of state coordinates `x = T x_new` with `T` given and `T_inv`
@@ -327,6 +395,7 @@ impl StateSpace {
             self.inputs.clone(),
             self.outputs.clone(),
         )
+        .units_from(self)
     }
 
     /// The first entry of `A`, `B`, `C`, `D` (in that order, column-major)
@@ -379,6 +448,7 @@ impl StateSpace {
             self.outputs.clone(),
         )
         .states_named(states.iter().map(|&i| self.states[i].clone()).collect())
+        .units_from(self)
     }
 }
 
