@@ -1,6 +1,8 @@
-//! Analysis of linear models: poles and damping, static gain, model reduction.
+//! Analysis of linear models: poles and damping, static gain, model
+//! reduction, frequency grids.
 
 pub mod dcgain;
+pub mod frequency_grid;
 pub mod lyapunov;
 pub mod poles;
 pub mod reduction;
@@ -8,6 +10,7 @@ pub mod reduction;
 mod test_util;
 
 pub use dcgain::StaticGain;
+pub use frequency_grid::{adaptive_grid, default_band};
 pub use lyapunov::{lyapunov, sylvester};
 pub use poles::Pole;
 pub use reduction::{BalancedTruncation, SlowModeRemoval};
