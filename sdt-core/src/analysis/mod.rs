@@ -1,6 +1,7 @@
 //! Analysis of linear models: poles and damping, static gain, model
 //! reduction, frequency grids.
 
+pub mod channel_paths;
 pub mod dcgain;
 pub mod frequency_grid;
 pub mod lyapunov;
@@ -9,6 +10,7 @@ pub mod reduction;
 #[cfg(test)]
 mod test_util;
 
+pub use channel_paths::structurally_zero;
 pub use dcgain::StaticGain;
 pub use frequency_grid::{adaptive_grid, default_band};
 pub use lyapunov::{lyapunov, sylvester};
