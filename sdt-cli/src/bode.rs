@@ -1,73 +1,138 @@
-//! Bode magnitude plot (SVG): one curve per channel pair, magnitude in dB
-//! over log frequency in rad/s.
+//! `sdt bode`: Bode (magnitude and phase), singular-value and Nichols
+//! plots (SVG) over the adaptive frequency grid, with structurally zero
+//! channel pairs left out.
 
 use std::path::Path;
 
-use plotters::prelude::*;
-use sdt_core::FrequencyResponse;
+use sdt_core::analysis::structurally_zero;
+use sdt_core::linsys::logspace;
 
-/// Writes the plot of the channel pairs `(output, input)`.
-pub fn plot(
-    file: &Path,
-    title: &str,
-    r: &FrequencyResponse,
-    pairs: &[(usize, usize)],
-) -> Result<(), String> {
-    let curves: Vec<(String, Vec<(f64, f64)>)> = pairs
-        .iter()
-        .map(|&(o, i)| {
-            let db = r.magnitude_db(o, i);
-            let points =
-                r.w.iter()
-                    .zip(db)
-                    .filter(|(_, m)| m.is_finite())
-                    .map(|(w, m)| (*w, m))
-                    .collect();
-            (format!("{} / {}", r.outputs[o], r.inputs[i]), points)
-        })
-        .collect();
-    let all = curves.iter().flat_map(|(_, p)| p.iter().map(|(_, m)| *m));
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
-        (a.min(m), b.max(m))
-    });
-    let (lo, hi) = if lo.is_finite() {
-        (lo - 5.0, hi + 5.0)
-    } else {
-        (-100.0, 0.0)
+use crate::commands::{constant, io_pair, load, Outcome};
+use crate::json::Json;
+use crate::plot::frequency::{figure, Channels, Kind};
+use crate::{Common, Failure};
+
+/// Band and log-point count from `--wrange LO:HI:N`.
+fn band(wrange: &str) -> Result<(f64, f64, usize), Failure> {
+    let parts: Vec<&str> = wrange.split(':').collect();
+    let [lo, hi, n] = parts.as_slice() else {
+        return Err(Failure::input(format!(
+            "--wrange {wrange}: expected LO:HI:N"
+        )));
     };
-    let (w0, w1) = (r.w[0], r.w[r.w.len() - 1].max(r.w[0] * 1.0001));
-    let root = SVGBackend::new(file, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title}: Bode magnitude"), ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d((w0..w1).log_scale(), lo..hi)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("frequency (rad/s)")
-        .y_desc("magnitude (dB, channel units)")
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for (k, (label, points)) in curves.into_iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+    let lo = constant(lo).map_err(|e| Failure::input(format!("--wrange: {e}")))?;
+    let hi = constant(hi).map_err(|e| Failure::input(format!("--wrange: {e}")))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| Failure::input(format!("--wrange: `{n}` is not a number of points")))?;
+    if !(lo > 0.0 && hi > lo) || n < 2 {
+        return Err(Failure::input(format!(
+            "--wrange {wrange}: a Bode plot needs 0 < LO < HI and N >= 2"
+        )));
     }
-    if pairs.len() <= 12 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+    Ok((lo, hi, n))
+}
+
+pub fn bode(
+    c: &Common,
+    svg: &Path,
+    kind: &str,
+    wrange: Option<&str>,
+    log_only: bool,
+    io: &[String],
+    warnings: &mut Vec<String>,
+) -> Outcome {
+    let kind = Kind::parse(kind).ok_or_else(|| {
+        Failure::input(format!(
+            "--kind {kind}: expected bode, sigma or nichols"
+        ))
+    })?;
+    if log_only && wrange.is_none() {
+        return Err(Failure::input(
+            "--log-grid uses the grid of --wrange LO:HI:N: give it",
+        ));
     }
-    root.present().map_err(|e| e.to_string())
+    let l = load(c, warnings)?;
+    let s = l.system()?;
+    let w = match wrange {
+        Some(r) => {
+            let (lo, hi, n) = band(r)?;
+            if log_only {
+                logspace(lo, hi, n).map_err(|e| Failure::input(format!("--wrange {r}: {e}")))?
+            } else {
+                sdt_core::analysis::adaptive_grid(&s.damp()?, lo, hi, n)?
+            }
+        }
+        None => s.frequency_grid(None)?,
+    };
+    let pairs: Vec<(usize, usize)> = if io.is_empty() {
+        (0..s.ny())
+            .flat_map(|o| (0..s.nu()).map(move |i| (o, i)))
+            .collect()
+    } else {
+        io.iter()
+            .map(|p| io_pair(&s, p))
+            .collect::<Result<_, Failure>>()?
+    };
+    let r = s.freqresp(&w)?;
+    let zero = structurally_zero(&s, &r, &pairs)?;
+    let kept: Vec<(usize, usize)> = pairs.iter().copied().filter(|p| !zero.contains(p)).collect();
+    let name = |&(o, i): &(usize, usize)| format!("{} / {}", s.outputs()[o], s.inputs()[i]);
+    if kept.is_empty() {
+        return Err(Failure {
+            status: 1,
+            messages: vec![format!(
+                "every channel pair asked for is structurally zero (no path from the input to the output): {}",
+                zero.iter().map(name).collect::<Vec<_>>().join(", ")
+            )],
+        });
+    }
+    if !zero.is_empty() {
+        warnings.push(format!(
+            "{} channel pair(s) left out of the plot as structurally zero (no path from the input to the output): {}",
+            zero.len(),
+            zero.iter().map(name).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    let channels = Channels {
+        inputs: s.inputs(),
+        outputs: s.outputs(),
+        input_units: s.input_units(),
+        output_units: s.output_units(),
+    };
+    let fig = figure(kind, &l.model.name, &r, &channels, &kept).map_err(|e| Failure {
+        status: 1,
+        messages: vec![e],
+    })?;
+    crate::plot::write_svg(svg, &fig)
+        .map_err(|e| Failure::input(format!("--svg {}: {e}", svg.display())))?;
+    if c.json {
+        return Ok(Json::object([
+            ("file", Json::Str(svg.display().to_string())),
+            ("w", Json::Array(w.iter().map(|x| Json::Number(*x)).collect())),
+            (
+                "omitted",
+                Json::Array(
+                    zero.iter()
+                        .map(|&(o, i)| {
+                            Json::object([
+                                ("output", Json::Str(s.outputs()[o].clone())),
+                                ("input", Json::Str(s.inputs()[i].clone())),
+                            ])
+                        })
+                        .collect(),
+                ),
+            ),
+        ])
+        .render());
+    }
+    Ok(format!(
+        "wrote {} ({} curves in {} panels over {} frequencies; {} pairs left out as structurally zero)",
+        svg.display(),
+        fig.panels.iter().filter(|p| p.legend).map(|p| p.series.len()).sum::<usize>(),
+        fig.panels.len(),
+        w.len(),
+        zero.len()
+    ))
 }

@@ -605,37 +605,6 @@ pub(crate) fn io_pair(s: &StateSpace, item: &str) -> Result<(usize, usize), Fail
     ))
 }
 
-pub fn bode(
-    c: &Common,
-    svg: &std::path::Path,
-    wrange: Option<&str>,
-    io: &[String],
-    warnings: &mut Vec<String>,
-) -> Outcome {
-    let w = frequencies(None, wrange)?;
-    if w.iter().any(|x| *x <= 0.0) {
-        return Err(Failure::input("a Bode plot needs positive frequencies"));
-    }
-    let l = load(c, warnings)?;
-    let s = l.system()?;
-    let pairs: Vec<(usize, usize)> = if io.is_empty() {
-        (0..s.ny())
-            .flat_map(|o| (0..s.nu()).map(move |i| (o, i)))
-            .collect()
-    } else {
-        io.iter()
-            .map(|p| io_pair(&s, p))
-            .collect::<Result<_, Failure>>()?
-    };
-    let r = s.freqresp(&w)?;
-    crate::bode::plot(svg, &l.model.name, &r, &pairs)
-        .map_err(|e| Failure::input(format!("{}: {e}", svg.display())))?;
-    if c.json {
-        return Ok(Json::object([("file", Json::Str(svg.display().to_string()))]).render());
-    }
-    Ok(format!("wrote {} ({} curves)", svg.display(), pairs.len()))
-}
-
 pub fn lft(c: &Common, warnings: &mut Vec<String>) -> Outcome {
     let l = load(c, warnings)?;
     let lft = &l.lft;

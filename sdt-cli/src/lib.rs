@@ -10,11 +10,25 @@
 mod bode;
 mod commands;
 mod json;
+pub mod plot;
+mod pzmap;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+
+const BODE_HELP: &str = "\
+Example:
+  sdt bode examples/models/sc_two_arrays.toml --svg bode.svg --kind sigma
+
+Channel pairs are grouped by their unit pair (output unit, input unit, from
+the channel kinds): each group has its own panels (Bode: magnitude and phase;
+sigma: the singular values of the group's block; Nichols: gain against
+phase), with the unit on the axis and a legend to the right. Pairs with no
+path from the input to the output are left out, listed in a warning and in
+the JSON key `omitted`. JSON: file, w (the frequency grid used), omitted
+(list of {output, input}).";
 
 /// Exit statuses, listed in the top-level help.
 const EXIT_CODES: &str = "\
@@ -102,22 +116,42 @@ enum Command {
         #[arg(long, value_name = "LO:HI:N")]
         wrange: Option<String>,
     },
-    /// Bode magnitude plot (SVG).
-    #[command(
-        after_help = "Example:\n  sdt bode examples/models/sc_two_arrays.toml --svg bode.svg --io 4:4"
-    )]
+    /// Bode (magnitude and phase), singular-value or Nichols plot (SVG).
+    #[command(after_help = BODE_HELP)]
     Bode {
         #[command(flatten)]
         common: Common,
         /// Output SVG file.
         #[arg(long, value_name = "FILE")]
         svg: PathBuf,
-        /// Log-spaced frequencies LO:HI:N (rad/s).
+        /// bode (magnitude and phase), sigma (singular values) or nichols.
+        #[arg(long, value_name = "KIND", default_value = "bode")]
+        kind: String,
+        /// Band LO:HI (rad/s) with N log-spaced points; the points around
+        /// lightly damped poles are added (default: 1e-2 to 1e3 rad/s widened
+        /// to a decade around the poles, 40 points per decade).
         #[arg(long, value_name = "LO:HI:N")]
         wrange: Option<String>,
+        /// Only the N log-spaced points of --wrange, no points added around the poles.
+        #[arg(long = "log-grid")]
+        log_grid: bool,
         /// Channel pair OUT:IN (indices from 1 or names); repeatable; default all.
         #[arg(long, value_name = "OUT:IN")]
         io: Vec<String>,
+    },
+    /// Pole-zero map (SVG).
+    #[command(
+        after_help = "Example:\n  sdt pzmap examples/models/sc_two_arrays.toml --svg pz.svg --set theta=0.5\n\n\
+                      Poles as crosses, transmission zeros as circles, in the complex plane\n\
+                      (real part 1/s, imaginary part rad/s). JSON: file, poles (as sdt poles),\n\
+                      zeros ({re, im})."
+    )]
+    Pzmap {
+        #[command(flatten)]
+        common: Common,
+        /// Output SVG file.
+        #[arg(long, value_name = "FILE")]
+        svg: PathBuf,
     },
     /// The LFT data: constant matrix and Delta blocks.
     #[command(after_help = "Example:\n  sdt lft examples/models/sc_two_arrays.toml --json")]
@@ -261,9 +295,20 @@ where
         Command::Bode {
             common,
             svg,
+            kind,
             wrange,
+            log_grid,
             io,
-        } => commands::bode(common, svg, wrange.as_deref(), io, &mut warnings),
+        } => bode::bode(
+            common,
+            svg,
+            kind,
+            wrange.as_deref(),
+            *log_grid,
+            io,
+            &mut warnings,
+        ),
+        Command::Pzmap { common, svg } => pzmap::pzmap(common, svg, &mut warnings),
         Command::Lft(c) => commands::lft(c, &mut warnings),
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
@@ -328,6 +373,7 @@ impl Command {
             Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
+            | Command::Pzmap { common, .. }
             | Command::Codegen { common, .. }
             | Command::Simulate { common, .. } => &common.model,
             Command::Modes { f06, .. } => f06,
