@@ -23,9 +23,16 @@ const TITLE_FONT: f64 = 16.0;
 const LEGEND_ROW: f64 = 16.0;
 const MARGIN: f64 = 10.0;
 
-/// Estimated width of `text` at font size `size` (px).
+/// Estimated width of `text` at font size `size` (px): 0.6 em per
+/// character, the average of sans-serif text.
 pub fn text_width(text: &str, size: f64) -> f64 {
     0.6 * size * text.chars().count() as f64
+}
+
+/// The room kept for `text` on the canvas: its estimated width and 20 %
+/// (wide letters, another font).
+fn room(text: &str, size: f64) -> f64 {
+    1.2 * text_width(text, size)
 }
 
 /// How a series is drawn.
@@ -261,7 +268,7 @@ pub fn render(fig: &Figure) -> String {
         .collect();
     let widest_y = scales
         .iter()
-        .flat_map(|(_, y)| y.ticks.iter().map(|t| text_width(&t.1, TICK_FONT)))
+        .flat_map(|(_, y)| y.ticks.iter().map(|t| room(&t.1, TICK_FONT)))
         .fold(0.0f64, f64::max);
     let left = MARGIN + LABEL_FONT * 1.6 + widest_y + 8.0;
     let right_of_plot = left + PLOT_WIDTH;
@@ -269,12 +276,12 @@ pub fn render(fig: &Figure) -> String {
         .panels
         .iter()
         .filter(|p| p.legend)
-        .flat_map(|p| p.series.iter().map(|s| text_width(&s.label, TICK_FONT)))
+        .flat_map(|p| p.series.iter().map(|s| room(&s.label, TICK_FONT)))
         .fold(0.0f64, f64::max);
     // The last x tick label may stick out half its width past the frame.
     let widest_x = scales
         .iter()
-        .flat_map(|(x, _)| x.ticks.iter().map(|t| text_width(&t.1, TICK_FONT)))
+        .flat_map(|(x, _)| x.ticks.iter().map(|t| room(&t.1, TICK_FONT)))
         .fold(0.0f64, f64::max);
     let legend_x = right_of_plot + 16.0;
     let width = (legend_x + 30.0 + widest_legend + MARGIN)

@@ -1,0 +1,382 @@
+//! SVG plots (`sdt bode --kind`, `sdt pzmap`, the plots across samples):
+//! the SVG text is parsed and checked for axes, series, legend entries
+//! outside the data area, tick labels inside the canvas and units on the
+//! axes.
+
+mod common;
+
+use common::{json, model, sdt, text};
+
+/// The value of attribute `name` in the tag `tag` (its text up to `>`).
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let end = tag[start..].find('"')? + start;
+    Some(tag[start..end].to_string())
+}
+
+fn num(tag: &str, name: &str) -> f64 {
+    attr(tag, name)
+        .unwrap_or_else(|| panic!("no {name} in {tag}"))
+        .parse()
+        .unwrap()
+}
+
+/// Every element `<NAME ...>` whose tag has `class="CLASS"`, as (tag, text up to `<`).
+fn elements<'a>(svg: &'a str, name: &str, class: &str) -> Vec<(&'a str, &'a str)> {
+    let open = format!("<{name} class=\"{class}\"");
+    let mut out = Vec::new();
+    let mut rest = svg;
+    while let Some(k) = rest.find(&open) {
+        let tail = &rest[k..];
+        let end = tail.find('>').unwrap();
+        let tag = &tail[..end];
+        let body = &tail[end + 1..];
+        let text = &body[..body.find('<').unwrap_or(0)];
+        out.push((tag, text));
+        rest = &tail[end..];
+    }
+    out
+}
+
+struct Svg {
+    width: f64,
+    height: f64,
+    text: String,
+}
+
+fn read(file: &str) -> Svg {
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    let head = &text[..text.find('>').unwrap()];
+    Svg {
+        width: num(head, "width"),
+        height: num(head, "height"),
+        text,
+    }
+}
+
+/// Panels in order: (frame x, y, width, height, the panel's SVG text).
+fn panels(svg: &Svg) -> Vec<(f64, f64, f64, f64, String)> {
+    svg.text
+        .split("<g class=\"panel\"")
+        .skip(1)
+        .map(|p| {
+            let (tag, _) = elements(p, "rect", "frame")[0];
+            (
+                num(tag, "x"),
+                num(tag, "y"),
+                num(tag, "width"),
+                num(tag, "height"),
+                p.to_string(),
+            )
+        })
+        .collect()
+}
+
+/// Every text label is inside the canvas (its width estimated at 0.6 em
+/// per character, as the renderer does, plus 10 % margin).
+fn labels_inside(svg: &Svg) {
+    for class in ["tick-x", "tick-y", "legend-entry", "axis-label", "panel-title"] {
+        for (tag, body) in elements(&svg.text, "text", class) {
+            let (x, y, size) = (num(tag, "x"), num(tag, "y"), num(tag, "font-size"));
+            let w = 1.1 * 0.6 * size * body.chars().count() as f64;
+            let (l, r) = match attr(tag, "text-anchor").as_deref() {
+                Some("end") => (x - w, x),
+                Some("middle") => (x - w / 2.0, x + w / 2.0),
+                _ => (x, x + w),
+            };
+            if tag.contains("rotate(-90") {
+                // Rotated about (x, y): the text runs vertically, centred on y.
+                assert!(x - size >= 0.0, "{class} `{body}` at x = {x}");
+                assert!(y - w / 2.0 >= 0.0 && y + w / 2.0 <= svg.height, "{class} `{body}`");
+                continue;
+            }
+            assert!(
+                l >= 0.0 && r <= svg.width && y - size >= 0.0 && y <= svg.height,
+                "{class} `{body}` at ({x}, {y}) outside {}x{}",
+                svg.width,
+                svg.height
+            );
+        }
+    }
+}
+
+/// Series and legend entries of one panel; every legend entry is right of
+/// the data area.
+fn series_and_legend(panel: &(f64, f64, f64, f64, String)) -> (Vec<String>, Vec<String>) {
+    let (x, _, w, _, body) = panel;
+    let series: Vec<String> = elements(body, "g", "series")
+        .iter()
+        .map(|(tag, _)| attr(tag, "data-label").unwrap())
+        .collect();
+    let legend: Vec<String> = elements(body, "text", "legend-entry")
+        .iter()
+        .map(|(tag, text)| {
+            assert!(num(tag, "x") > x + w, "legend entry `{text}` inside the data area");
+            text.to_string()
+        })
+        .collect();
+    (series, legend)
+}
+
+fn tmp(name: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("sdt-plots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name).display().to_string()
+}
+
+fn unescape(s: &str) -> String {
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&amp;", "&")
+}
+
+/// All channels of sc_two_arrays at theta = 0.5: the pairs left out are
+/// those whose response (through `sdt freqresp`, another path) is rounding
+/// noise, the others are drawn once each with a legend entry, grouped by
+/// unit pair: each magnitude panel names one unit pair on its axis.
+#[test]
+fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
+    let m = model("sc_two_arrays.toml");
+    let file = tmp("all.svg");
+    let out = json(&["bode", &m, "--set", "theta=0.5", "--svg", &file, "--json"]);
+    let w: Vec<f64> = out["w"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(w.windows(2).all(|p| p[0] < p[1]) && w[0] == 1e-2);
+    let omitted: Vec<(String, String)> = out["omitted"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["output"].as_str().unwrap().to_string(),
+                p["input"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    // The independent check: the response of each pair at five frequencies.
+    let fr = json(&["freqresp", &m, "--set", "theta=0.5", "--w", "0.1,1,5.5,20,300", "--json"]);
+    let (ins, outs) = (fr["inputs"].as_array().unwrap(), fr["outputs"].as_array().unwrap());
+    let mut largest = 0.0f64;
+    let mag = |k: usize, o: usize, i: usize| {
+        let re = fr["re"][k][o][i].as_f64().unwrap();
+        let im = fr["im"][k][o][i].as_f64().unwrap();
+        re.hypot(im)
+    };
+    for k in 0..5 {
+        for o in 0..outs.len() {
+            for i in 0..ins.len() {
+                largest = largest.max(mag(k, o, i));
+            }
+        }
+    }
+    let mut drawn = Vec::new();
+    for o in 0..outs.len() {
+        for i in 0..ins.len() {
+            let pair = (
+                outs[o].as_str().unwrap().to_string(),
+                ins[i].as_str().unwrap().to_string(),
+            );
+            let peak = (0..5).map(|k| mag(k, o, i)).fold(0.0, f64::max);
+            if omitted.contains(&pair) {
+                assert!(peak < 1e-12 * largest, "{pair:?} left out with gain {peak:e}");
+            } else {
+                assert!(peak > 1e-6 * largest, "{pair:?} drawn with gain {peak:e}");
+                drawn.push(format!("{} / {}", pair.0, pair.1));
+            }
+        }
+    }
+    assert!(!omitted.is_empty() && !drawn.is_empty());
+    assert_eq!(omitted.len() + drawn.len(), 6 * 8);
+    let svg = read(&file);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    // Magnitude and phase per unit pair.
+    assert_eq!(ps.len() % 2, 0);
+    let mut legend_all = Vec::new();
+    for (k, p) in ps.iter().enumerate() {
+        let (series, legend) = series_and_legend(p);
+        let axis: Vec<String> = elements(&p.4, "text", "axis-label")
+            .iter()
+            .map(|(_, t)| unescape(t))
+            .collect();
+        assert_eq!(axis[0], "frequency (rad/s)");
+        if k % 2 == 0 {
+            // Magnitude: a legend entry per series, the unit pair on the axis.
+            assert_eq!(series.len(), legend.len());
+            assert!(axis[1].starts_with("magnitude (dB, "), "{axis:?}");
+            let unit = &axis[1]["magnitude (dB, ".len()..axis[1].len() - 1];
+            assert!(
+                ["m/s^2", "rad/s^2"].iter().any(|o| ["N", "N m"].iter().any(|i| {
+                    let wrap = |s: &str| if s.contains(' ') || s.contains('/') { format!("({s})") } else { s.to_string() };
+                    unit == format!("{}/{}", wrap(o), wrap(i))
+                })),
+                "{unit}"
+            );
+            legend_all.extend(legend);
+        } else {
+            assert_eq!(axis[1], "phase (deg)");
+            assert!(legend.is_empty());
+            assert_eq!(series, series_and_legend(&ps[k - 1]).0);
+        }
+        assert!(elements(&p.4, "text", "tick-x").len() >= 5);
+        assert!(elements(&p.4, "text", "tick-y").len() >= 3);
+    }
+    let legend_all: Vec<String> = legend_all.iter().map(|s| unescape(s)).collect();
+    assert_eq!(legend_all, {
+        // Grouped by unit pair: the same set, in group order.
+        let mut d = drawn.clone();
+        d.sort_by_key(|p| legend_all.iter().position(|l| l == p).unwrap_or(usize::MAX));
+        d
+    });
+    assert_eq!(legend_all.len(), drawn.len());
+}
+
+/// An inverted joint channel plots its torque per imposed acceleration:
+/// (N m)/(rad/s^2) on the axis.
+#[test]
+fn inverted_channels_carry_their_units_onto_the_axes() {
+    let m = model("two_link_flexible_arm.toml");
+    let file = tmp("inv.svg");
+    json(&["bode", &m, "--invert", "7", "--io", "7:7", "--svg", &file, "--json"]);
+    let svg = read(&file);
+    labels_inside(&svg);
+    assert!(svg.text.contains("magnitude (dB, (N m)/(rad/s^2))"));
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 2);
+    assert_eq!(series_and_legend(&ps[0]).1, ["Cm_shoulder / qdd_shoulder"]);
+}
+
+/// Singular values: one panel per unit pair, as many curves as the
+/// smaller side of the group's block; Nichols: phase on x.
+#[test]
+fn sigma_and_nichols() {
+    let m = model("sc_two_arrays.toml");
+    let file = tmp("sigma.svg");
+    let io = ["--io", "1:1", "--io", "2:2", "--io", "3:3", "--io", "1:2"];
+    let mut args = vec!["bode", &m, "--svg", &file, "--kind", "sigma", "--json"];
+    args.extend(io);
+    json(&args);
+    let svg = read(&file);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 1);
+    let (series, legend) = series_and_legend(&ps[0]);
+    assert_eq!(series.len(), 3);
+    assert_eq!(legend.len(), 3);
+    assert!(svg.text.contains("singular value (dB, (m/s^2)/N)"));
+    let file = tmp("nichols.svg");
+    json(&["bode", &m, "--svg", &file, "--kind", "nichols", "--io", "1:1", "--io", "5:7", "--json"]);
+    let svg = read(&file);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 2);
+    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label").iter().map(|e| e.1).collect();
+    assert_eq!(axis[0], "phase (deg)");
+    let out = sdt(&["bode", &m, "--svg", &file, "--kind", "polar"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--kind polar: expected bode, sigma or nichols"));
+}
+
+/// A pair with no path is left out with a warning; asking only for such
+/// pairs is an error.
+#[test]
+fn zero_pairs_are_said() {
+    let m = model("sc_two_arrays.toml");
+    let file = tmp("zero.svg");
+    let out = sdt(&["bode", &m, "--svg", &file, "--io", "1:1", "--io", "1:2", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["omitted"][0]["output"], "Xdd_B(1)");
+    assert_eq!(v["omitted"][0]["input"], "W_B(2)");
+    let err = text(&out.stderr);
+    assert!(err.contains("warning:") && err.contains("Xdd_B(1) / W_B(2)"), "{err}");
+    let out = sdt(&["bode", &m, "--svg", &file, "--io", "1:2"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("structurally zero"));
+}
+
+/// The pole map: one cross per pole (the count of `sdt poles`), the JSON
+/// poles those of `sdt poles`.
+#[test]
+fn pzmap_draws_every_pole() {
+    let m = model("sc_two_arrays.toml");
+    let file = tmp("pz.svg");
+    let out = json(&["pzmap", &m, "--svg", &file, "--set", "theta=0.5", "--json"]);
+    let poles = json(&["poles", &m, "--set", "theta=0.5", "--json"]);
+    assert_eq!(out["poles"], poles["poles"]);
+    assert_eq!(out["file"], file.as_str());
+    assert!(out["zeros"].is_array());
+    let svg = read(&file);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 1);
+    let body = &ps[0].4;
+    let series: Vec<&str> = body.split("<g class=\"series\"").skip(1).collect();
+    let crosses = series[0].split("</g>").next().unwrap().matches("class=\"marker\"").count();
+    assert_eq!(crosses, poles["poles"].as_array().unwrap().len());
+    let axis: Vec<&str> = elements(body, "text", "axis-label").iter().map(|e| e.1).collect();
+    assert_eq!(axis, ["real part (1/s)", "imaginary part (rad/s)"]);
+}
+
+/// Figures of random data through the library: any number of series (up
+/// to 60), labels of any length, values over many decades: tick labels
+/// inside the canvas, one legend entry per series, right of the data.
+#[test]
+fn random_figures_keep_labels_inside_and_legends_outside() {
+    use rand::{Rng, SeedableRng};
+    use sdt_cli::plot::figure::{Axis, Figure, Panel, Series, Style};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    for case in 0..12 {
+        let mut list = Vec::new();
+        for p in 0..rng.gen_range(1..4) {
+            let log = rng.gen_bool(0.5);
+            let mut panel = Panel::new(
+                format!("panel {p}"),
+                if log { Axis::log("frequency (rad/s)") } else { Axis::linear("x (m)") },
+                Axis::linear("gain (dB, (rad/s^2)/(N m))"),
+            );
+            let scale = 10f64.powi(rng.gen_range(-6..7));
+            for s in 0..rng.gen_range(1..60) {
+                let n = rng.gen_range(2..50);
+                let points = (0..n)
+                    .map(|k| {
+                        let x = if log { 10f64.powf(-2.0 + 5.0 * k as f64 / n as f64) } else { k as f64 * scale };
+                        (x, rng.gen_range(-1.0..1.0) * scale)
+                    })
+                    .collect();
+                let len = rng.gen_range(1..40);
+                panel.series.push(Series {
+                    label: format!("{s}:{}", "q".repeat(len)),
+                    color: s,
+                    style: Style::Line,
+                    points,
+                });
+            }
+            list.push(panel);
+        }
+        let counts: Vec<usize> = list.iter().map(|p| p.series.len()).collect();
+        let fig = Figure { title: format!("case {case}"), panels: list };
+        let file = tmp(&format!("random{case}.svg"));
+        sdt_cli::plot::write_svg(std::path::Path::new(&file), &fig).unwrap();
+        let svg = read(&file);
+        labels_inside(&svg);
+        let ps = panels(&svg);
+        assert_eq!(ps.len(), counts.len());
+        for (p, n) in ps.iter().zip(counts) {
+            let (series, legend) = series_and_legend(p);
+            assert_eq!((series.len(), legend.len()), (n, n), "case {case}");
+            // Every legend entry below the panel's top and above the next one.
+            for (tag, _) in elements(&p.4, "text", "legend-entry") {
+                let y = num(tag, "y");
+                assert!(y > p.1 && y <= p.1 + p.3 + 4.0, "case {case}: legend at {y}");
+            }
+        }
+    }
+}
