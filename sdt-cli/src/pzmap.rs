@@ -10,10 +10,9 @@ use crate::json::Json;
 use crate::plot::poles::pole_zero_map;
 use crate::{Common, Failure};
 
-/// The transmission zeros of `s` drawn on the map.
-// The zeros kernel is not in the library yet: the map shows the poles only.
-fn transmission_zeros(_s: &StateSpace) -> Result<Vec<Complex64>, Failure> {
-    Ok(Vec::new())
+/// The transmission zeros of `s` drawn on the map (those of `sdt zeros`).
+fn transmission_zeros(s: &StateSpace) -> Result<Vec<Complex64>, Failure> {
+    Ok(s.zeros()?)
 }
 
 pub fn pzmap(c: &Common, svg: &Path, warnings: &mut Vec<String>) -> Outcome {

@@ -312,7 +312,9 @@ fn pzmap_draws_every_pole() {
     let poles = json(&["poles", &m, "--set", "theta=0.5", "--json"]);
     assert_eq!(out["poles"], poles["poles"]);
     assert_eq!(out["file"], file.as_str());
-    assert!(out["zeros"].is_array());
+    // The zeros are those of `sdt zeros`.
+    let zeros = json(&["zeros", &m, "--set", "theta=0.5", "--json"]);
+    assert_eq!(out["zeros"], zeros["zeros"]);
     let svg = read(&file);
     labels_inside(&svg);
     let ps = panels(&svg);
@@ -321,6 +323,8 @@ fn pzmap_draws_every_pole() {
     let series: Vec<&str> = body.split("<g class=\"series\"").skip(1).collect();
     let crosses = series[0].split("</g>").next().unwrap().matches("class=\"marker\"").count();
     assert_eq!(crosses, poles["poles"].as_array().unwrap().len());
+    let circles = series[1].split("</g>").next().unwrap().matches("<circle class=\"marker\"").count();
+    assert_eq!(circles, zeros["zeros"].as_array().unwrap().len());
     let axis: Vec<&str> = elements(body, "text", "axis-label").iter().map(|e| e.1).collect();
     assert_eq!(axis, ["real part (1/s)", "imaginary part (rad/s)"]);
 }
