@@ -14,6 +14,7 @@ pub mod plot;
 mod pzmap;
 mod zeros;
 mod sample;
+mod sample_plots;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -234,6 +235,20 @@ enum Command {
         /// Also give A, B, C, D at each point (JSON).
         #[arg(long)]
         ss: bool,
+        /// Pole map of every point, overlaid (SVG).
+        #[arg(long = "svg-poles", value_name = "FILE")]
+        svg_poles: Option<PathBuf>,
+        /// Gain of every point overlaid (SVG): per unit pair, the largest
+        /// singular value of the channels (the Bode magnitude for one pair).
+        #[arg(long = "svg-bode", value_name = "FILE")]
+        svg_bode: Option<PathBuf>,
+        /// Natural frequency and damping of each mode against the grid
+        /// parameter (SVG; needs exactly one --grid).
+        #[arg(long = "svg-migration", value_name = "FILE")]
+        svg_migration: Option<PathBuf>,
+        /// Channel pair OUT:IN of --svg-bode (indices from 1 or names); repeatable; default all.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Vec<String>,
     },
     /// Time simulation (not available yet).
     #[command(
@@ -363,7 +378,24 @@ where
             seed,
             grid,
             ss,
-        } => sample::sample(common, *n, *seed, grid, *ss, &mut warnings),
+            svg_poles,
+            svg_bode,
+            svg_migration,
+            io,
+        } => sample::sample(
+            common,
+            *n,
+            *seed,
+            grid,
+            *ss,
+            &sample::Plots {
+                poles: svg_poles.as_deref(),
+                bode: svg_bode.as_deref(),
+                migration: svg_migration.as_deref(),
+                io,
+            },
+            &mut warnings,
+        ),
         Command::Simulate { common, .. } => {
             commands::not_yet(common, "simulate", "simulation", &mut warnings)
         }

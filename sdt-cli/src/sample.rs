@@ -51,6 +51,15 @@ pub(crate) fn pole_json(p: &Pole) -> Json {
     ])
 }
 
+/// The plots asked for (`--svg-poles`, `--svg-bode`, `--svg-migration`,
+/// and the channels of the gain plot).
+pub struct Plots<'a> {
+    pub poles: Option<&'a std::path::Path>,
+    pub bode: Option<&'a std::path::Path>,
+    pub migration: Option<&'a std::path::Path>,
+    pub io: &'a [String],
+}
+
 /// Most points a run evaluates (a grid's product of counts included):
 /// beyond it the output is no longer something to read or parse whole.
 const MAX_POINTS: usize = 1_000_000;
@@ -61,6 +70,7 @@ pub fn sample(
     seed: u64,
     grids: &[String],
     ss: bool,
+    plots: &Plots,
     warnings: &mut Vec<String>,
 ) -> Outcome {
     let axes: Vec<GridAxis> = grids
@@ -94,6 +104,15 @@ pub fn sample(
             "--grid: the product of the counts exceeds {MAX_POINTS} points"
         )));
     }
+    if plots.migration.is_some() && axes.len() != 1 {
+        return Err(Failure::input(format!(
+            "--svg-migration plots the modes against one parameter: it needs exactly one --grid (got {})",
+            axes.len()
+        )));
+    }
+    if !plots.io.is_empty() && plots.bode.is_none() {
+        return Err(Failure::input("--io picks the channels of --svg-bode: give it"));
+    }
     let l = load(c, warnings)?;
     let lft = &l.lft;
     let points = match n {
@@ -107,6 +126,31 @@ pub fn sample(
             "{refused} of {} points have no model (singular there): see their `error`",
             run.len()
         ));
+    }
+    let title = &l.model.name;
+    if let Some(file) = plots.poles {
+        crate::sample_plots::poles(file, title, &run)?;
+    }
+    if let Some(file) = plots.bode {
+        let omitted = crate::sample_plots::bode(file, title, &run, plots.io)?;
+        if !omitted.is_empty() {
+            warnings.push(format!(
+                "--svg-bode: {} channel pair(s) left out as structurally zero at every point: {}",
+                omitted.len(),
+                omitted
+                    .iter()
+                    .map(|(o, i)| format!("{o} / {i}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    if let (Some(file), [axis]) = (plots.migration, axes.as_slice()) {
+        let angle = lft
+            .parameters()
+            .iter()
+            .any(|p| p.name() == axis.name && p.is_angle());
+        crate::sample_plots::migration_plot(file, title, &run, &axis.name, angle)?;
     }
     if c.json {
         let list = run.iter().map(|p| point_json(p, ss)).collect();
