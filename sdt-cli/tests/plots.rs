@@ -384,3 +384,99 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
         }
     }
 }
+
+/// `sdt sample` plots on a grid of theta: one pole series per point with
+/// that point's poles (as the JSON gives them), one gain curve per point,
+/// and the migration: as many tracks as modes (nonzero poles with
+/// `im >= 0`), in two panels (natural frequency, damping) against theta
+/// in rad.
+#[test]
+fn sample_plots_over_a_grid() {
+    let m = model("sc_two_arrays.toml");
+    let (pf, bf, mf) = (tmp("s-poles.svg"), tmp("s-bode.svg"), tmp("s-mig.svg"));
+    let out = json(&[
+        "sample", &m, "--grid", "theta=-1:1:5", "--json", "--svg-poles", &pf, "--svg-bode", &bf,
+        "--svg-migration", &mf, "--io", "5:7", "--io", "1:1",
+    ]);
+    let points = out["points"].as_array().unwrap();
+    assert_eq!(points.len(), 5);
+    let svg = read(&pf);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 1);
+    let (series, legend) = series_and_legend(&ps[0]);
+    assert_eq!((series.len(), legend.len()), (5, 5));
+    for (k, body) in ps[0].4.split("<g class=\"series\"").skip(1).enumerate() {
+        let crosses = body.split("</g>").next().unwrap().matches("class=\"marker\"").count();
+        assert_eq!(crosses, points[k]["poles"].as_array().unwrap().len(), "point {k}");
+    }
+    let svg = read(&bf);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    // Two unit pairs: (rad/s^2)/(N m) and (m/s^2)/N.
+    assert_eq!(ps.len(), 2);
+    for p in &ps {
+        assert_eq!(series_and_legend(p).0.len(), 5);
+    }
+    assert!(svg.text.contains("magnitude (dB, (rad/s^2)/(N m))"));
+    assert!(svg.text.contains("magnitude (dB, (m/s^2)/N)"));
+    let svg = read(&mf);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 2);
+    let modes = points[0]["poles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["im"].as_f64().unwrap() >= 0.0 && p["wn"].as_f64().unwrap() > 0.0)
+        .count();
+    let (wn, legend) = series_and_legend(&ps[0]);
+    assert_eq!((wn.len(), legend.len()), (modes, modes));
+    assert_eq!(series_and_legend(&ps[1]).0.len(), modes);
+    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label").iter().map(|e| e.1).collect();
+    assert_eq!(axis, ["theta (rad)", "natural frequency (rad/s)"]);
+    // The migration needs exactly one grid axis.
+    for args in [
+        vec!["sample", &m, "--n", "4", "--svg-migration", &mf],
+        vec!["sample", &m, "--grid", "theta=-1:1:3", "--grid", "m_hub=900:1100:2", "--svg-migration", &mf],
+    ] {
+        let out = sdt(&args);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(text(&out.stderr).contains("needs exactly one --grid"), "{}", text(&out.stderr));
+    }
+}
+
+/// The migration plot over synthetic tracks: a track that ends inside the
+/// grid breaks its lines (two polylines for a gap), damping on the second
+/// panel without a legend.
+#[test]
+fn migration_of_synthetic_tracks() {
+    use sdt_cli::plot::samples::{migration, TrackedMode};
+    let values: Vec<f64> = (0..9).map(|k| k as f64 * 0.25).collect();
+    let modes = vec![
+        TrackedMode {
+            label: "a".into(),
+            points: values.iter().map(|v| Some((1.0 + v, 0.01))).collect(),
+        },
+        TrackedMode {
+            label: "b".into(),
+            points: values
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (k != 4).then_some((10.0 - v, 0.02 * v)))
+                .collect(),
+        },
+    ];
+    let fig = migration("synthetic", "p (m)", &values, &modes);
+    let file = tmp("mig-synthetic.svg");
+    sdt_cli::plot::write_svg(std::path::Path::new(&file), &fig).unwrap();
+    let svg = read(&file);
+    labels_inside(&svg);
+    let ps = panels(&svg);
+    assert_eq!(ps.len(), 2);
+    assert_eq!(series_and_legend(&ps[0]).1, ["a", "b"]);
+    assert!(series_and_legend(&ps[1]).1.is_empty());
+    let b = ps[0].4.split("data-label=\"b\"").nth(1).unwrap();
+    let b = b.split("</g>").next().unwrap();
+    assert_eq!(b.matches("<polyline").count(), 2);
+}
