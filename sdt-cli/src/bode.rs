@@ -88,13 +88,6 @@ pub fn bode(
             )],
         });
     }
-    if !zero.is_empty() {
-        warnings.push(format!(
-            "{} channel pair(s) left out of the plot as structurally zero (no path from the input to the output): {}",
-            zero.len(),
-            zero.iter().map(name).collect::<Vec<_>>().join(", ")
-        ));
-    }
     let channels = Channels {
         inputs: s.inputs(),
         outputs: s.outputs(),
@@ -107,6 +100,14 @@ pub fn bode(
     })?;
     crate::plot::write_svg(svg, &fig)
         .map_err(|e| Failure::input(format!("--svg {}: {e}", svg.display())))?;
+    // Said once the plot is written: it is about what the plot shows.
+    if !zero.is_empty() {
+        warnings.push(format!(
+            "{} channel pair(s) left out of the plot as structurally zero (no path from the input to the output): {}",
+            zero.len(),
+            zero.iter().map(name).collect::<Vec<_>>().join(", ")
+        ));
+    }
     if c.json {
         return Ok(Json::object([
             ("file", Json::Str(svg.display().to_string())),

@@ -88,7 +88,7 @@ fn sdt_alone_prints_the_help_on_stderr_with_exit_2() {
 #[test]
 fn every_command_help_has_an_example() {
     for command in [
-        "check", "info", "eval", "dcgain", "poles", "freqresp", "bode", "lft", "codegen",
+        "check", "info", "eval", "dcgain", "poles", "freqresp", "bode", "pzmap", "lft", "codegen",
         "simulate",
     ] {
         let out = sdt(&[command, "--help"]);
