@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use num_complex::Complex64;
-use sdt_core::analysis::{default_band, structurally_zero, track_poles, Pole, SamplePoint};
+use sdt_core::analysis::{structurally_zero, track_poles, Pole, SamplePoint};
 
 use crate::commands::io_pair;
 use crate::plot::frequency::{block_singular_values, gain_unit, groups, Channels};
@@ -79,12 +79,12 @@ pub fn bode(
             .map(|p| io_pair(first, p))
             .collect::<Result<_, Failure>>()?
     };
-    let all_poles: Vec<Pole> = run
-        .iter()
-        .filter_map(|p| p.result.as_ref().ok())
-        .flat_map(|m| m.poles.iter().copied())
-        .collect();
-    let (lo, hi) = default_band(&all_poles);
+    // The band that covers every point's default band.
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for (_, s) in &models {
+        let ((a, b), _) = s.bode_band()?;
+        (lo, hi) = (lo.min(a), hi.max(b));
+    }
     let mut responses = Vec::with_capacity(models.len());
     let mut nonzero = vec![false; pairs.len()];
     for (_, s) in &models {

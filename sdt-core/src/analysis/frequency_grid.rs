@@ -70,12 +70,13 @@ pub fn adaptive_grid(poles: &[Pole], lo: f64, hi: f64, n: usize) -> Result<Vec<f
 }
 
 /// The default band of a model's Bode plot (rad/s): 1e-2 to 1e3, widened
-/// to a decade below and above the nonzero natural frequencies of its
-/// poles (a flexible mode at 3e3 rad/s is drawn, an integrator is not a
-/// reason to go below 1e-2).
-pub fn default_band(poles: &[Pole]) -> (f64, f64) {
+/// to a decade below and above the natural frequencies of its poles above
+/// `floor` (rad/s): a flexible mode at 3e3 rad/s is drawn, while an
+/// integrator, or the rounding-level poles that a multiple eigenvalue at
+/// the origin splits into, is not a reason to go below 1e-2.
+pub fn default_band(poles: &[Pole], floor: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (1e-2f64, 1e3f64);
-    for p in poles.iter().filter(|p| p.wn > 0.0 && p.wn.is_finite()) {
+    for p in poles.iter().filter(|p| p.wn > floor && p.wn.is_finite()) {
         lo = lo.min(p.wn / 10.0);
         hi = hi.max(p.wn * 10.0);
     }
@@ -83,16 +84,29 @@ pub fn default_band(poles: &[Pole]) -> (f64, f64) {
 }
 
 impl StateSpace {
+    /// The default band of this model's Bode plot ([`default_band`]) and
+    /// its poles: the poles below `sqrt(eps |A|_max)` do not widen it (a
+    /// `k`-fold eigenvalue at the origin is computed as `k` poles of modulus
+    /// up to `(eps |A|)^(1/k)`: 3e-9 rad/s for the 4 rigid-body pairs of a
+    /// free model with `|A|` about 1).
+    ///
+    /// Errors as [`damp`](Self::damp).
+    pub fn bode_band(&self) -> Result<((f64, f64), Vec<Pole>)> {
+        let poles = self.damp()?;
+        let floor = (f64::EPSILON * self.a.amax()).sqrt();
+        Ok((default_band(&poles, floor), poles))
+    }
+
     /// The adaptive frequency grid of this model (rad/s): over `band`
-    /// (default [`default_band`]) with [`POINTS_PER_DECADE`] log-spaced
+    /// (default [`bode_band`](Self::bode_band)) with [`POINTS_PER_DECADE`] log-spaced
     /// points per decade, plus points around each lightly damped pole
     /// ([`adaptive_grid`]).
     ///
     /// Errors if the band is not `0 < lo <= hi` finite, or as
     /// [`damp`](Self::damp).
     pub fn frequency_grid(&self, band: Option<(f64, f64)>) -> Result<Vec<f64>> {
-        let poles = self.damp()?;
-        let (lo, hi) = band.unwrap_or_else(|| default_band(&poles));
+        let (default, poles) = self.bode_band()?;
+        let (lo, hi) = band.unwrap_or(default);
         if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
             return Err(Error::Argument {
                 context: "frequency grid".into(),
@@ -236,6 +250,31 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Four rigid-body pairs (a 8-fold eigenvalue at 0, split by a
+    /// rounding-level perturbation into poles of modulus about 1e-9) and a
+    /// mode at 3 rad/s: the band stays 1e-2 to 1e3.
+    #[test]
+    fn rounding_level_poles_do_not_widen_the_band() {
+        let mut r = rng(11);
+        let n = 10;
+        let mut a = DMatrix::zeros(n, n);
+        for k in 0..4 {
+            a[(2 * k, 2 * k + 1)] = 1.0;
+        }
+        a[(8, 9)] = 1.0;
+        a[(9, 8)] = -9.0;
+        a[(9, 9)] = -0.03;
+        let a = a + uniform(&mut r, n, n) * 1e-17;
+        let s = StateSpace::new(a, uniform(&mut r, n, 1), uniform(&mut r, 1, n), DMatrix::zeros(1, 1))
+            .unwrap();
+        let w = s.frequency_grid(None).unwrap();
+        assert_eq!(w[0], 1e-2);
+        assert_eq!(*w.last().unwrap(), 1e3);
+        // Points around the mode at 3 rad/s (damping 0.005): 21 of them.
+        let near = w.iter().filter(|x| (**x - 3.0).abs() < 0.1).count();
+        assert!(near >= 21, "{near}");
     }
 
     #[test]
