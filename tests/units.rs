@@ -177,3 +177,47 @@ fn interconnections_and_reductions_carry_the_units() {
     assert_eq!(bare.input_units(), [Unknown, Unknown]);
     assert!(g.with_units(vec![Newton], vec![]).is_err());
 }
+
+/// A slosh displacement is in m, a joint's wrench in N and N m.
+#[test]
+fn slosh_and_joint_wrench_outputs() {
+    let m = model(
+        r#"
+name = "tank"
+[bodies.hub]
+kind = "rigid"
+mass = 100
+inertia = [[10, 0, 0], [0, 12, 0], [0, 0, 14]]
+com = [0, 0, 0]
+points = { B = [0, 0, 0], T = [0.2, 0.1, 0] }
+[bodies.fuel]
+kind = "slosh"
+direction = [1, 0, 0]
+mass = 5
+omega = 2
+damping = 0.05
+points = { P = [0, 0, 0] }
+[joints.tank]
+kind = "clamped"
+parent = "hub.T"
+child = "fuel.P"
+[base]
+body = "hub"
+point = "B"
+free = true
+[[inputs]]
+name = "W"
+wrench = "hub.B"
+[[outputs]]
+name = "d"
+slosh = "fuel"
+[[outputs]]
+name = "W_tank"
+wrench = "tank"
+"#,
+    );
+    let mut expected = vec![Metre];
+    expected.extend(WRENCH);
+    assert_eq!(m.lft.output_units(), expected.as_slice());
+    assert_eq!(m.lft.input_units(), WRENCH.as_slice());
+}
