@@ -27,7 +27,14 @@ const ACCEL: [Unit; 6] = [
     RadianPerSecondSquared,
     RadianPerSecondSquared,
 ];
-const WRENCH: [Unit; 6] = [Newton, Newton, Newton, NewtonMetre, NewtonMetre, NewtonMetre];
+const WRENCH: [Unit; 6] = [
+    Newton,
+    Newton,
+    Newton,
+    NewtonMetre,
+    NewtonMetre,
+    NewtonMetre,
+];
 
 #[test]
 fn sc_two_arrays_channels_carry_their_units() {
@@ -136,23 +143,27 @@ joint_accel = "j"
 fn random(seed: u64, n: usize, nu: usize, ny: usize, units: (Vec<Unit>, Vec<Unit>)) -> StateSpace {
     use rand::{Rng, SeedableRng};
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut r = |rows: usize, cols: usize| DMatrix::from_fn(rows, cols, |_, _| rng.gen_range(-1.0..1.0));
+    let mut r =
+        |rows: usize, cols: usize| DMatrix::from_fn(rows, cols, |_, _| rng.gen_range(-1.0..1.0));
     let a = r(n, n) - DMatrix::identity(n, n) * 3.0 * n as f64;
     let (b, c, d) = (r(n, nu), r(ny, n), r(ny, nu));
-    StateSpace::new(a, b, c, d).unwrap().with_units(units.0, units.1).unwrap()
+    StateSpace::new(a, b, c, d)
+        .unwrap()
+        .with_units(units.0, units.1)
+        .unwrap()
 }
 
 #[test]
 fn interconnections_and_reductions_carry_the_units() {
     let g = random(1, 5, 2, 2, (vec![Newton, NewtonMetre], vec![Metre, Radian]));
-    assert_eq!(g.select(&[1], &[0, 1]).unwrap().input_units(), [NewtonMetre]);
+    assert_eq!(
+        g.select(&[1], &[0, 1]).unwrap().input_units(),
+        [NewtonMetre]
+    );
     assert_eq!(g.select(&[1, 0], &[1]).unwrap().output_units(), [Radian]);
     let h = random(2, 3, 2, 2, (vec![Metre, Radian], vec![Newton, NewtonMetre]));
     let both = g.append(&h).unwrap();
-    assert_eq!(
-        both.input_units(),
-        [Newton, NewtonMetre, Metre, Radian]
-    );
+    assert_eq!(both.input_units(), [Newton, NewtonMetre, Metre, Radian]);
     let loop_ = g.series(&h).unwrap();
     assert_eq!(loop_.input_units(), g.input_units());
     assert_eq!(loop_.output_units(), h.output_units());
@@ -162,11 +173,23 @@ fn interconnections_and_reductions_carry_the_units() {
     // Summing outputs of different units leaves them unknown; agreeing ones stay.
     let same = g.parallel(&g).unwrap();
     assert_eq!(same.output_units(), g.output_units());
-    let g2 = random(3, 4, 2, 2, (vec![Newton, NewtonMetre], vec![Radian, Radian]));
+    let g2 = random(
+        3,
+        4,
+        2,
+        2,
+        (vec![Newton, NewtonMetre], vec![Radian, Radian]),
+    );
     assert_eq!(g.parallel(&g2).unwrap().output_units(), [Unknown, Radian]);
     // Reductions keep the channels.
-    let padded = g.append(&random(4, 2, 1, 1, (vec![Newton], vec![Metre]))).unwrap();
-    let m = padded.select(&[0, 1], &[0, 1]).unwrap().minreal(None).unwrap();
+    let padded = g
+        .append(&random(4, 2, 1, 1, (vec![Newton], vec![Metre])))
+        .unwrap();
+    let m = padded
+        .select(&[0, 1], &[0, 1])
+        .unwrap()
+        .minreal(None)
+        .unwrap();
     assert_eq!(m.removed, 2);
     assert_eq!(m.system.input_units(), g.input_units());
     assert_eq!(m.system.output_units(), g.output_units());

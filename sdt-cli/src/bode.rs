@@ -43,11 +43,8 @@ pub fn bode(
     io: &[String],
     warnings: &mut Vec<String>,
 ) -> Outcome {
-    let kind = Kind::parse(kind).ok_or_else(|| {
-        Failure::input(format!(
-            "--kind {kind}: expected bode, sigma or nichols"
-        ))
-    })?;
+    let kind = Kind::parse(kind)
+        .ok_or_else(|| Failure::input(format!("--kind {kind}: expected bode, sigma or nichols")))?;
     if log_only && wrange.is_none() {
         return Err(Failure::input(
             "--log-grid uses the grid of --wrange LO:HI:N: give it",
@@ -77,7 +74,11 @@ pub fn bode(
     };
     let r = s.freqresp(&w)?;
     let zero = structurally_zero(&s, &r, &pairs)?;
-    let kept: Vec<(usize, usize)> = pairs.iter().copied().filter(|p| !zero.contains(p)).collect();
+    let kept: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|p| !zero.contains(p))
+        .collect();
     let name = |&(o, i): &(usize, usize)| format!("{} / {}", s.outputs()[o], s.inputs()[i]);
     if kept.is_empty() {
         return Err(Failure {
@@ -111,7 +112,10 @@ pub fn bode(
     if c.json {
         return Ok(Json::object([
             ("file", Json::Str(svg.display().to_string())),
-            ("w", Json::Array(w.iter().map(|x| Json::Number(*x)).collect())),
+            (
+                "w",
+                Json::Array(w.iter().map(|x| Json::Number(*x)).collect()),
+            ),
             (
                 "omitted",
                 Json::Array(

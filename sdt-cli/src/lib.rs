@@ -12,9 +12,9 @@ mod commands;
 mod json;
 pub mod plot;
 mod pzmap;
-mod zeros;
 mod sample;
 mod sample_plots;
+mod zeros;
 
 use std::ffi::OsString;
 use std::path::PathBuf;

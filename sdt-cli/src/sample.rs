@@ -111,7 +111,9 @@ pub fn sample(
         )));
     }
     if !plots.io.is_empty() && plots.bode.is_none() {
-        return Err(Failure::input("--io picks the channels of --svg-bode: give it"));
+        return Err(Failure::input(
+            "--io picks the channels of --svg-bode: give it",
+        ));
     }
     let l = load(c, warnings)?;
     let lft = &l.lft;

@@ -124,12 +124,12 @@ pub fn bode(
         let unit = gain_unit(ou, iu);
         let (what, heading) = if list.len() == 1 {
             let (o, i) = list[0];
-            (
-                "magnitude",
-                format!("{} / {}", ch.outputs[o], ch.inputs[i]),
-            )
+            ("magnitude", format!("{} / {}", ch.outputs[o], ch.inputs[i]))
         } else {
-            ("largest singular value", format!("{} channel pairs", list.len()))
+            (
+                "largest singular value",
+                format!("{} channel pairs", list.len()),
+            )
         };
         let y_label = if unit.is_empty() {
             format!("{what} (dB)")
@@ -194,7 +194,12 @@ pub fn migration_plot(
         .iter()
         .filter(|t| t.wn.iter().flatten().any(|w| *w > 0.0))
         .map(|t| {
-            let first = t.wn.iter().flatten().find(|w| **w > 0.0).copied().unwrap_or(0.0);
+            let first =
+                t.wn.iter()
+                    .flatten()
+                    .find(|w| **w > 0.0)
+                    .copied()
+                    .unwrap_or(0.0);
             TrackedMode {
                 label: format!("mode at {first:.4} rad/s"),
                 points: t
@@ -214,5 +219,9 @@ pub fn migration_plot(
     } else {
         name.to_string()
     };
-    write(file, "--svg-migration", &migration(title, &axis, &values, &modes))
+    write(
+        file,
+        "--svg-migration",
+        &migration(title, &axis, &values, &modes),
+    )
 }

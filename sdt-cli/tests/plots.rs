@@ -77,7 +77,13 @@ fn panels(svg: &Svg) -> Vec<(f64, f64, f64, f64, String)> {
 /// Every text label is inside the canvas (its width estimated at 0.6 em
 /// per character, as the renderer does, plus 10 % margin).
 fn labels_inside(svg: &Svg) {
-    for class in ["tick-x", "tick-y", "legend-entry", "axis-label", "panel-title"] {
+    for class in [
+        "tick-x",
+        "tick-y",
+        "legend-entry",
+        "axis-label",
+        "panel-title",
+    ] {
         for (tag, body) in elements(&svg.text, "text", class) {
             let (x, y, size) = (num(tag, "x"), num(tag, "y"), num(tag, "font-size"));
             let w = 1.1 * 0.6 * size * body.chars().count() as f64;
@@ -89,7 +95,10 @@ fn labels_inside(svg: &Svg) {
             if tag.contains("rotate(-90") {
                 // Rotated about (x, y): the text runs vertically, centred on y.
                 assert!(x - size >= 0.0, "{class} `{body}` at x = {x}");
-                assert!(y - w / 2.0 >= 0.0 && y + w / 2.0 <= svg.height, "{class} `{body}`");
+                assert!(
+                    y - w / 2.0 >= 0.0 && y + w / 2.0 <= svg.height,
+                    "{class} `{body}`"
+                );
                 continue;
             }
             assert!(
@@ -113,7 +122,10 @@ fn series_and_legend(panel: &(f64, f64, f64, f64, String)) -> (Vec<String>, Vec<
     let legend: Vec<String> = elements(body, "text", "legend-entry")
         .iter()
         .map(|(tag, text)| {
-            assert!(num(tag, "x") > x + w, "legend entry `{text}` inside the data area");
+            assert!(
+                num(tag, "x") > x + w,
+                "legend entry `{text}` inside the data area"
+            );
             text.to_string()
         })
         .collect();
@@ -161,8 +173,19 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
         })
         .collect();
     // The independent check: the response of each pair at five frequencies.
-    let fr = json(&["freqresp", &m, "--set", "theta=0.5", "--w", "0.1,1,5.5,20,300", "--json"]);
-    let (ins, outs) = (fr["inputs"].as_array().unwrap(), fr["outputs"].as_array().unwrap());
+    let fr = json(&[
+        "freqresp",
+        &m,
+        "--set",
+        "theta=0.5",
+        "--w",
+        "0.1,1,5.5,20,300",
+        "--json",
+    ]);
+    let (ins, outs) = (
+        fr["inputs"].as_array().unwrap(),
+        fr["outputs"].as_array().unwrap(),
+    );
     let mut largest = 0.0f64;
     let mag = |k: usize, o: usize, i: usize| {
         let re = fr["re"][k][o][i].as_f64().unwrap();
@@ -177,15 +200,18 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
         }
     }
     let mut drawn = Vec::new();
-    for o in 0..outs.len() {
-        for i in 0..ins.len() {
+    for (o, out_name) in outs.iter().enumerate() {
+        for (i, in_name) in ins.iter().enumerate() {
             let pair = (
-                outs[o].as_str().unwrap().to_string(),
-                ins[i].as_str().unwrap().to_string(),
+                out_name.as_str().unwrap().to_string(),
+                in_name.as_str().unwrap().to_string(),
             );
             let peak = (0..5).map(|k| mag(k, o, i)).fold(0.0, f64::max);
             if omitted.contains(&pair) {
-                assert!(peak < 1e-12 * largest, "{pair:?} left out with gain {peak:e}");
+                assert!(
+                    peak < 1e-12 * largest,
+                    "{pair:?} left out with gain {peak:e}"
+                );
             } else {
                 assert!(peak > 1e-6 * largest, "{pair:?} drawn with gain {peak:e}");
                 drawn.push(format!("{} / {}", pair.0, pair.1));
@@ -213,10 +239,18 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
             assert!(axis[1].starts_with("magnitude (dB, "), "{axis:?}");
             let unit = &axis[1]["magnitude (dB, ".len()..axis[1].len() - 1];
             assert!(
-                ["m/s^2", "rad/s^2"].iter().any(|o| ["N", "N m"].iter().any(|i| {
-                    let wrap = |s: &str| if s.contains(' ') || s.contains('/') { format!("({s})") } else { s.to_string() };
-                    unit == format!("{}/{}", wrap(o), wrap(i))
-                })),
+                ["m/s^2", "rad/s^2"]
+                    .iter()
+                    .any(|o| ["N", "N m"].iter().any(|i| {
+                        let wrap = |s: &str| {
+                            if s.contains(' ') || s.contains('/') {
+                                format!("({s})")
+                            } else {
+                                s.to_string()
+                            }
+                        };
+                        unit == format!("{}/{}", wrap(o), wrap(i))
+                    })),
                 "{unit}"
             );
             legend_all.extend(legend);
@@ -244,7 +278,9 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
 fn inverted_channels_carry_their_units_onto_the_axes() {
     let m = model("two_link_flexible_arm.toml");
     let file = tmp("inv.svg");
-    json(&["bode", &m, "--invert", "7", "--io", "7:7", "--svg", &file, "--json"]);
+    json(&[
+        "bode", &m, "--invert", "7", "--io", "7:7", "--svg", &file, "--json",
+    ]);
     let svg = read(&file);
     labels_inside(&svg);
     assert!(svg.text.contains("magnitude (dB, (N m)/(rad/s^2))"));
@@ -272,12 +308,17 @@ fn sigma_and_nichols() {
     assert_eq!(legend.len(), 3);
     assert!(svg.text.contains("singular value (dB, (m/s^2)/N)"));
     let file = tmp("nichols.svg");
-    json(&["bode", &m, "--svg", &file, "--kind", "nichols", "--io", "1:1", "--io", "5:7", "--json"]);
+    json(&[
+        "bode", &m, "--svg", &file, "--kind", "nichols", "--io", "1:1", "--io", "5:7", "--json",
+    ]);
     let svg = read(&file);
     labels_inside(&svg);
     let ps = panels(&svg);
     assert_eq!(ps.len(), 2);
-    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label").iter().map(|e| e.1).collect();
+    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label")
+        .iter()
+        .map(|e| e.1)
+        .collect();
     assert_eq!(axis[0], "phase (deg)");
     let out = sdt(&["bode", &m, "--svg", &file, "--kind", "polar"]);
     assert_eq!(out.status.code(), Some(2));
@@ -290,13 +331,18 @@ fn sigma_and_nichols() {
 fn zero_pairs_are_said() {
     let m = model("sc_two_arrays.toml");
     let file = tmp("zero.svg");
-    let out = sdt(&["bode", &m, "--svg", &file, "--io", "1:1", "--io", "1:2", "--json"]);
+    let out = sdt(&[
+        "bode", &m, "--svg", &file, "--io", "1:1", "--io", "1:2", "--json",
+    ]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["omitted"][0]["output"], "Xdd_B(1)");
     assert_eq!(v["omitted"][0]["input"], "W_B(2)");
     let err = text(&out.stderr);
-    assert!(err.contains("warning:") && err.contains("Xdd_B(1) / W_B(2)"), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("Xdd_B(1) / W_B(2)"),
+        "{err}"
+    );
     let out = sdt(&["bode", &m, "--svg", &file, "--io", "1:2"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("structurally zero"));
@@ -321,11 +367,24 @@ fn pzmap_draws_every_pole() {
     assert_eq!(ps.len(), 1);
     let body = &ps[0].4;
     let series: Vec<&str> = body.split("<g class=\"series\"").skip(1).collect();
-    let crosses = series[0].split("</g>").next().unwrap().matches("class=\"marker\"").count();
+    let crosses = series[0]
+        .split("</g>")
+        .next()
+        .unwrap()
+        .matches("class=\"marker\"")
+        .count();
     assert_eq!(crosses, poles["poles"].as_array().unwrap().len());
-    let circles = series[1].split("</g>").next().unwrap().matches("<circle class=\"marker\"").count();
+    let circles = series[1]
+        .split("</g>")
+        .next()
+        .unwrap()
+        .matches("<circle class=\"marker\"")
+        .count();
     assert_eq!(circles, zeros["zeros"].as_array().unwrap().len());
-    let axis: Vec<&str> = elements(body, "text", "axis-label").iter().map(|e| e.1).collect();
+    let axis: Vec<&str> = elements(body, "text", "axis-label")
+        .iter()
+        .map(|e| e.1)
+        .collect();
     assert_eq!(axis, ["real part (1/s)", "imaginary part (rad/s)"]);
 }
 
@@ -343,7 +402,11 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
             let log = rng.gen_bool(0.5);
             let mut panel = Panel::new(
                 format!("panel {p}"),
-                if log { Axis::log("frequency (rad/s)") } else { Axis::linear("x (m)") },
+                if log {
+                    Axis::log("frequency (rad/s)")
+                } else {
+                    Axis::linear("x (m)")
+                },
                 Axis::linear("gain (dB, (rad/s^2)/(N m))"),
             );
             let scale = 10f64.powi(rng.gen_range(-6..7));
@@ -351,7 +414,11 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
                 let n = rng.gen_range(2..50);
                 let points = (0..n)
                     .map(|k| {
-                        let x = if log { 10f64.powf(-2.0 + 5.0 * k as f64 / n as f64) } else { k as f64 * scale };
+                        let x = if log {
+                            10f64.powf(-2.0 + 5.0 * k as f64 / n as f64)
+                        } else {
+                            k as f64 * scale
+                        };
                         (x, rng.gen_range(-1.0..1.0) * scale)
                     })
                     .collect();
@@ -366,7 +433,10 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
             list.push(panel);
         }
         let counts: Vec<usize> = list.iter().map(|p| p.series.len()).collect();
-        let fig = Figure { title: format!("case {case}"), panels: list };
+        let fig = Figure {
+            title: format!("case {case}"),
+            panels: list,
+        };
         let file = tmp(&format!("random{case}.svg"));
         sdt_cli::plot::write_svg(std::path::Path::new(&file), &fig).unwrap();
         let svg = read(&file);
@@ -379,7 +449,10 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
             // Every legend entry below the panel's top and above the next one.
             for (tag, _) in elements(&p.4, "text", "legend-entry") {
                 let y = num(tag, "y");
-                assert!(y > p.1 && y <= p.1 + p.3 + 4.0, "case {case}: legend at {y}");
+                assert!(
+                    y > p.1 && y <= p.1 + p.3 + 4.0,
+                    "case {case}: legend at {y}"
+                );
             }
         }
     }
@@ -395,8 +468,21 @@ fn sample_plots_over_a_grid() {
     let m = model("sc_two_arrays.toml");
     let (pf, bf, mf) = (tmp("s-poles.svg"), tmp("s-bode.svg"), tmp("s-mig.svg"));
     let out = json(&[
-        "sample", &m, "--grid", "theta=-1:1:5", "--json", "--svg-poles", &pf, "--svg-bode", &bf,
-        "--svg-migration", &mf, "--io", "5:7", "--io", "1:1",
+        "sample",
+        &m,
+        "--grid",
+        "theta=-1:1:5",
+        "--json",
+        "--svg-poles",
+        &pf,
+        "--svg-bode",
+        &bf,
+        "--svg-migration",
+        &mf,
+        "--io",
+        "5:7",
+        "--io",
+        "1:1",
     ]);
     let points = out["points"].as_array().unwrap();
     assert_eq!(points.len(), 5);
@@ -407,8 +493,17 @@ fn sample_plots_over_a_grid() {
     let (series, legend) = series_and_legend(&ps[0]);
     assert_eq!((series.len(), legend.len()), (5, 5));
     for (k, body) in ps[0].4.split("<g class=\"series\"").skip(1).enumerate() {
-        let crosses = body.split("</g>").next().unwrap().matches("class=\"marker\"").count();
-        assert_eq!(crosses, points[k]["poles"].as_array().unwrap().len(), "point {k}");
+        let crosses = body
+            .split("</g>")
+            .next()
+            .unwrap()
+            .matches("class=\"marker\"")
+            .count();
+        assert_eq!(
+            crosses,
+            points[k]["poles"].as_array().unwrap().len(),
+            "point {k}"
+        );
     }
     let svg = read(&bf);
     labels_inside(&svg);
@@ -433,16 +528,32 @@ fn sample_plots_over_a_grid() {
     let (wn, legend) = series_and_legend(&ps[0]);
     assert_eq!((wn.len(), legend.len()), (modes, modes));
     assert_eq!(series_and_legend(&ps[1]).0.len(), modes);
-    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label").iter().map(|e| e.1).collect();
+    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label")
+        .iter()
+        .map(|e| e.1)
+        .collect();
     assert_eq!(axis, ["theta (rad)", "natural frequency (rad/s)"]);
     // The migration needs exactly one grid axis.
     for args in [
         vec!["sample", &m, "--n", "4", "--svg-migration", &mf],
-        vec!["sample", &m, "--grid", "theta=-1:1:3", "--grid", "m_hub=900:1100:2", "--svg-migration", &mf],
+        vec![
+            "sample",
+            &m,
+            "--grid",
+            "theta=-1:1:3",
+            "--grid",
+            "m_hub=900:1100:2",
+            "--svg-migration",
+            &mf,
+        ],
     ] {
         let out = sdt(&args);
         assert_eq!(out.status.code(), Some(2));
-        assert!(text(&out.stderr).contains("needs exactly one --grid"), "{}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains("needs exactly one --grid"),
+            "{}",
+            text(&out.stderr)
+        );
     }
 }
 

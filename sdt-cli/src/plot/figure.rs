@@ -238,7 +238,11 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
     let few = b - a <= 2;
     let mut ticks = Vec::new();
     for k in a..=b {
-        for m in if few { &[1.0, 2.0, 5.0][..] } else { &[1.0][..] } {
+        for m in if few {
+            &[1.0, 2.0, 5.0][..]
+        } else {
+            &[1.0][..]
+        } {
             let v = m * 10f64.powi(k);
             if v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) {
                 let label = if (-2..=3).contains(&k) {
@@ -449,7 +453,13 @@ fn draw_panel(
                     }
                     let pts: Vec<String> = run
                         .iter()
-                        .map(|(x, y)| format!("{:.2},{:.2}", px(*x), py(y.clamp(ys.lo - (ys.hi - ys.lo), ys.hi + (ys.hi - ys.lo)))))
+                        .map(|(x, y)| {
+                            format!(
+                                "{:.2},{:.2}",
+                                px(*x),
+                                py(y.clamp(ys.lo - (ys.hi - ys.lo), ys.hi + (ys.hi - ys.lo)))
+                            )
+                        })
                         .collect();
                     let _ = writeln!(
                         out,

@@ -65,9 +65,13 @@ fn db_label(what: &str, unit: &str) -> String {
     }
 }
 
+/// The channel pairs `(output, input)` of one unit pair `(output unit,
+/// input unit)`.
+pub type UnitGroup = ((Unit, Unit), Vec<(usize, usize)>);
+
 /// The pairs grouped by unit pair, in order of first appearance.
-pub fn groups(ch: &Channels, pairs: &[(usize, usize)]) -> Vec<((Unit, Unit), Vec<(usize, usize)>)> {
-    let mut out: Vec<((Unit, Unit), Vec<(usize, usize)>)> = Vec::new();
+pub fn groups(ch: &Channels, pairs: &[(usize, usize)]) -> Vec<UnitGroup> {
+    let mut out: Vec<UnitGroup> = Vec::new();
     for &(o, i) in pairs {
         let key = (ch.output_units[o], ch.input_units[i]);
         match out.iter_mut().find(|(k, _)| *k == key) {
@@ -195,7 +199,12 @@ pub fn figure(
                 let count = sv.first().map_or(0, Vec::len);
                 for k in 0..count {
                     p.series.push(Series {
-                        label: format!("sigma {} ({} outputs x {} inputs)", k + 1, rows(&list).len(), cols(&list).len()),
+                        label: format!(
+                            "sigma {} ({} outputs x {} inputs)",
+                            k + 1,
+                            rows(&list).len(),
+                            cols(&list).len()
+                        ),
                         color,
                         style: Style::Line,
                         points: r

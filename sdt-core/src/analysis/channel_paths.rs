@@ -74,18 +74,25 @@ mod tests {
             let (n1, n2) = (4, 5);
             let n = n1 + n2;
             let mut a = DMatrix::zeros(n, n);
-            a.view_mut((0, 0), (n1, n1)).copy_from(&random_stable(&mut r, n1, -0.2));
-            a.view_mut((n1, n1), (n2, n2)).copy_from(&random_stable(&mut r, n2, -0.1));
+            a.view_mut((0, 0), (n1, n1))
+                .copy_from(&random_stable(&mut r, n1, -0.2));
+            a.view_mut((n1, n1), (n2, n2))
+                .copy_from(&random_stable(&mut r, n2, -0.1));
             let mut b = DMatrix::zeros(n, 3);
-            b.view_mut((0, 0), (n1, 1)).copy_from(&uniform(&mut r, n1, 1));
-            b.view_mut((n1, 1), (n2, 1)).copy_from(&uniform(&mut r, n2, 1));
-            b.column_mut(2).copy_from(&(uniform(&mut r, n, 1).column(0) * 1e-6));
+            b.view_mut((0, 0), (n1, 1))
+                .copy_from(&uniform(&mut r, n1, 1));
+            b.view_mut((n1, 1), (n2, 1))
+                .copy_from(&uniform(&mut r, n2, 1));
+            b.column_mut(2)
+                .copy_from(&(uniform(&mut r, n, 1).column(0) * 1e-6));
             let mut c = DMatrix::zeros(2, n);
-            c.view_mut((0, 0), (1, n1)).copy_from(&uniform(&mut r, 1, n1));
-            c.view_mut((1, n1), (1, n2)).copy_from(&uniform(&mut r, 1, n2));
+            c.view_mut((0, 0), (1, n1))
+                .copy_from(&uniform(&mut r, 1, n1));
+            c.view_mut((1, n1), (1, n2))
+                .copy_from(&uniform(&mut r, 1, n2));
             let (t, t_inv) = random_transform(&mut r, n);
-            let s = StateSpace::new(&t_inv * a * &t, &t_inv * b, c * &t, DMatrix::zeros(2, 3))
-                .unwrap();
+            let s =
+                StateSpace::new(&t_inv * a * &t, &t_inv * b, c * &t, DMatrix::zeros(2, 3)).unwrap();
             let w = crate::linsys::logspace(1e-2, 1e2, 50).unwrap();
             let g = s.freqresp(&w).unwrap();
             let all: Vec<(usize, usize)> =
@@ -93,7 +100,11 @@ mod tests {
             let zero = structurally_zero(&s, &g, &all).unwrap();
             assert_eq!(zero, [(0, 1), (1, 0)], "seed {seed}");
             // The rounding noise of the cross pairs is far below the guard.
-            let noise = g.response.iter().map(|m| m[(0, 1)].norm()).fold(0.0, f64::max);
+            let noise = g
+                .response
+                .iter()
+                .map(|m| m[(0, 1)].norm())
+                .fold(0.0, f64::max);
             assert!(noise < 1e-12, "seed {seed}: {noise}");
         }
     }

@@ -49,15 +49,21 @@ pub fn adaptive_grid(poles: &[Pole], lo: f64, hi: f64, n: usize) -> Result<Vec<f
     for p in poles {
         let Some(zeta) = p.zeta else { continue };
         // One point set per conjugate pair; a real pole has no peak.
-        if p.im <= 0.0 || !(zeta < RESONANCE_DAMPING) || p.im < lo || p.im > hi {
+        // (A NaN damping is no resonance either.)
+        if p.im <= 0.0 || zeta.is_nan() || zeta >= RESONANCE_DAMPING || p.im < lo || p.im > hi {
             continue;
         }
         let half = -p.re; // zeta wn, 1/s
-        if !(half > 0.0) {
+        if half <= 0.0 || half.is_nan() {
             // An undamped mode (a pole on the axis): the response is
             // infinite at wd; the points around it show the rise.
             let step = p.im * 1e-3;
-            w.extend(OFFSETS.iter().filter(|x| **x != 0.0).map(|x| p.im + x * step));
+            w.extend(
+                OFFSETS
+                    .iter()
+                    .filter(|x| **x != 0.0)
+                    .map(|x| p.im + x * step),
+            );
             continue;
         }
         w.extend(OFFSETS.iter().map(|x| p.im + x * half));
@@ -169,7 +175,11 @@ mod tests {
             assert!(w.windows(2).all(|p| p[0] < p[1]));
             let (bottom, top) = (1e-2f64.min(wn / 10.0), 1e3f64.max(10.0 * wn));
             assert!((w[0] / bottom - 1.0).abs() < 1e-12, "{}", w[0]);
-            assert!((w.last().unwrap() / top - 1.0).abs() < 1e-12, "{} {top}", w.last().unwrap());
+            assert!(
+                (w.last().unwrap() / top - 1.0).abs() < 1e-12,
+                "{} {top}",
+                w.last().unwrap()
+            );
         }
     }
 
@@ -188,7 +198,8 @@ mod tests {
             let mut wns = Vec::new();
             for k in 0..modes {
                 // Separated frequencies from 0.5 to 300 rad/s, damping 1e-3 to 2e-2.
-                let wn = 0.5 * 600f64.powf((k as f64 + 0.5 * uniform(&mut r, 1, 1)[0].abs()) / modes as f64);
+                let wn = 0.5
+                    * 600f64.powf((k as f64 + 0.5 * uniform(&mut r, 1, 1)[0].abs()) / modes as f64);
                 let zeta = 1e-3 * 20f64.powf(uniform(&mut r, 1, 1)[0].abs());
                 let (i, j) = (2 * k, 2 * k + 1);
                 a[(i, j)] = 1.0;
@@ -267,8 +278,13 @@ mod tests {
         a[(9, 8)] = -9.0;
         a[(9, 9)] = -0.03;
         let a = a + uniform(&mut r, n, n) * 1e-17;
-        let s = StateSpace::new(a, uniform(&mut r, n, 1), uniform(&mut r, 1, n), DMatrix::zeros(1, 1))
-            .unwrap();
+        let s = StateSpace::new(
+            a,
+            uniform(&mut r, n, 1),
+            uniform(&mut r, 1, n),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
         let w = s.frequency_grid(None).unwrap();
         assert_eq!(w[0], 1e-2);
         assert_eq!(*w.last().unwrap(), 1e3);

@@ -139,8 +139,16 @@ fn append_raw(a: &StateSpace, b: &StateSpace) -> StateSpace {
     )
     .states_named(a.states.iter().chain(&b.states).cloned().collect())
     .units_set(
-        a.input_units.iter().chain(&b.input_units).copied().collect(),
-        a.output_units.iter().chain(&b.output_units).copied().collect(),
+        a.input_units
+            .iter()
+            .chain(&b.input_units)
+            .copied()
+            .collect(),
+        a.output_units
+            .iter()
+            .chain(&b.output_units)
+            .copied()
+            .collect(),
     )
 }
 
