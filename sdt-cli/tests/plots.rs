@@ -233,7 +233,7 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
             .map(|(_, t)| unescape(t))
             .collect();
         assert_eq!(axis[0], "frequency (rad/s)");
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             // Magnitude: a legend entry per series, the unit pair on the axis.
             assert_eq!(series.len(), legend.len());
             assert!(axis[1].starts_with("magnitude (dB, "), "{axis:?}");
