@@ -12,8 +12,11 @@ mod commands;
 mod export;
 mod hinf;
 mod json;
+pub mod plot;
+mod pzmap;
 mod reduce;
 mod sample;
+mod sample_plots;
 mod simulate;
 mod worstcase;
 mod zeros;
@@ -22,6 +25,18 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+
+const BODE_HELP: &str = "\
+Example:
+  sdt bode examples/models/sc_two_arrays.toml --svg bode.svg --kind sigma
+
+Channel pairs are grouped by their unit pair (output unit, input unit, from
+the channel kinds): each group has its own panels (Bode: magnitude and phase;
+sigma: the singular values of the group's block; Nichols: gain against
+phase), with the unit on the axis and a legend to the right. Pairs with no
+path from the input to the output are left out, listed in a warning and in
+the JSON key `omitted`. JSON: file, w (the frequency grid used), omitted
+(list of {output, input}).";
 
 /// Exit statuses, listed in the top-level help.
 const EXIT_CODES: &str = "\
@@ -109,22 +124,42 @@ enum Command {
         #[arg(long, value_name = "LO:HI:N")]
         wrange: Option<String>,
     },
-    /// Bode magnitude plot (SVG).
-    #[command(
-        after_help = "Example:\n  sdt bode examples/models/sc_two_arrays.toml --svg bode.svg --io 4:4"
-    )]
+    /// Bode (magnitude and phase), singular-value or Nichols plot (SVG).
+    #[command(after_help = BODE_HELP)]
     Bode {
         #[command(flatten)]
         common: Common,
         /// Output SVG file.
         #[arg(long, value_name = "FILE")]
         svg: PathBuf,
-        /// Log-spaced frequencies LO:HI:N (rad/s).
+        /// bode (magnitude and phase), sigma (singular values) or nichols.
+        #[arg(long, value_name = "KIND", default_value = "bode")]
+        kind: String,
+        /// Band LO:HI (rad/s) with N log-spaced points; the points around
+        /// lightly damped poles are added (default: 1e-2 to 1e3 rad/s widened
+        /// to a decade around the poles, 40 points per decade).
         #[arg(long, value_name = "LO:HI:N")]
         wrange: Option<String>,
+        /// Only the N log-spaced points of --wrange, no points added around the poles.
+        #[arg(long = "log-grid")]
+        log_grid: bool,
         /// Channel pair OUT:IN (indices from 1 or names); repeatable; default all.
         #[arg(long, value_name = "OUT:IN")]
         io: Vec<String>,
+    },
+    /// Pole-zero map (SVG).
+    #[command(
+        after_help = "Example:\n  sdt pzmap examples/models/sc_two_arrays.toml --svg pz.svg --set theta=0.5\n\n\
+                      Poles as crosses, transmission zeros as circles, in the complex plane\n\
+                      (real part 1/s, imaginary part rad/s). JSON: file, poles (as sdt poles),\n\
+                      zeros ({re, im})."
+    )]
+    Pzmap {
+        #[command(flatten)]
+        common: Common,
+        /// Output SVG file.
+        #[arg(long, value_name = "FILE")]
+        svg: PathBuf,
     },
     /// The LFT data: constant matrix and Delta blocks.
     #[command(
@@ -280,6 +315,20 @@ enum Command {
         /// Also give A, B, C, D at each point (JSON).
         #[arg(long)]
         ss: bool,
+        /// Pole map of every point, overlaid (SVG).
+        #[arg(long = "svg-poles", value_name = "FILE")]
+        svg_poles: Option<PathBuf>,
+        /// Gain of every point overlaid (SVG): per unit pair, the largest
+        /// singular value of the channels (the Bode magnitude for one pair).
+        #[arg(long = "svg-bode", value_name = "FILE")]
+        svg_bode: Option<PathBuf>,
+        /// Natural frequency and damping of each mode against the grid
+        /// parameter (SVG; needs exactly one --grid).
+        #[arg(long = "svg-migration", value_name = "FILE")]
+        svg_migration: Option<PathBuf>,
+        /// Channel pair OUT:IN of --svg-bode (indices from 1 or names); repeatable; default all.
+        #[arg(long, value_name = "OUT:IN")]
+        io: Vec<String>,
     },
     /// Reduced state space: minimal realisation, slow modes removed, or balanced truncation.
     #[command(
@@ -462,9 +511,20 @@ where
         Command::Bode {
             common,
             svg,
+            kind,
             wrange,
+            log_grid,
             io,
-        } => commands::bode(common, svg, wrange.as_deref(), io, &mut warnings),
+        } => bode::bode(
+            common,
+            svg,
+            kind,
+            wrange.as_deref(),
+            *log_grid,
+            io,
+            &mut warnings,
+        ),
+        Command::Pzmap { common, svg } => pzmap::pzmap(common, svg, &mut warnings),
         Command::Lft { common, minreal } => commands::lft(common, *minreal, &mut warnings),
         Command::Codegen { common, lang, out } => {
             commands::codegen(common, lang, out, &mut warnings)
@@ -537,7 +597,24 @@ where
             seed,
             grid,
             ss,
-        } => sample::sample(common, *n, *seed, grid, *ss, &mut warnings),
+            svg_poles,
+            svg_bode,
+            svg_migration,
+            io,
+        } => sample::sample(
+            common,
+            *n,
+            *seed,
+            grid,
+            *ss,
+            &sample::Plots {
+                poles: svg_poles.as_deref(),
+                bode: svg_bode.as_deref(),
+                migration: svg_migration.as_deref(),
+                io,
+            },
+            &mut warnings,
+        ),
         Command::Modes {
             f06,
             bdf,
@@ -593,6 +670,7 @@ impl Command {
             Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
+            | Command::Pzmap { common, .. }
             | Command::Codegen { common, .. }
             | Command::Export { common, .. }
             | Command::Zeros { common, .. }

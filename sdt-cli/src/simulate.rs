@@ -6,11 +6,12 @@ use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use plotters::prelude::*;
 use sdt_core::analysis::signal::{self, Schedule};
 use sdt_core::analysis::simulate::{simulate, simulate_scheduled, Options, Simulation};
+use sdt_core::linsys::Unit;
 
 use crate::commands::{constant, grid, load, Outcome};
+use crate::plot::time::{time_response, TimeSeries};
 use crate::json::Json;
 use crate::{Common, Failure};
 
@@ -128,7 +129,7 @@ pub fn run(c: &Common, r: &Request<'_>, warnings: &mut Vec<String>) -> Outcome {
         wrote.push(path.to_path_buf());
     }
     if let Some(path) = r.svg {
-        plot(path, &l.model.name, &sim)
+        plot(path, &l.model.name, &sim, l.lft.output_units())
             .map_err(|e| Failure::input(format!("--svg {}: {e}", path.display())))?;
         wrote.push(path.to_path_buf());
     }
@@ -257,73 +258,18 @@ impl Bar {
     }
 }
 
-/// Largest number of curves named in the legend; the rest are counted.
-const LEGEND_ROWS: usize = 24;
-
-/// The outputs against time (s), one curve each, the legend to the right
-/// of the data.
-pub fn plot(file: &Path, title: &str, sim: &Simulation) -> Result<(), String> {
-    let e = |x: DrawingAreaErrorKind<std::io::Error>| x.to_string();
-    let (t0, t1) = (0.0, sim.t.last().copied().unwrap_or(1.0).max(1e-300));
-    let (mut lo, mut hi) = sim
-        .y
+/// The outputs against time (s), one panel per output unit, the legend to
+/// the right of the data.
+pub fn plot(file: &Path, title: &str, sim: &Simulation, units: &[Unit]) -> Result<(), String> {
+    let outputs: Vec<TimeSeries<'_>> = sim
+        .outputs
         .iter()
-        .flatten()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        (lo, hi) = (-1.0, 1.0);
-    }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        lo.abs().max(1.0) * 0.05
-    };
-    let root = SVGBackend::new(file, (1000, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(e)?;
-    let (area, legend) = root.split_horizontally(760);
-    let mut chart = ChartBuilder::on(&area)
-        .caption(format!("{title}: time response"), ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("output (channel units)")
-        .draw()
-        .map_err(e)?;
-    for (k, name) in sim.outputs.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        let points = sim.t.iter().zip(&sim.y).map(|(t, y)| (*t, y[k]));
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(e)?;
-        if k < LEGEND_ROWS {
-            let y = 40 + 20 * k as i32;
-            legend
-                .draw(&PathElement::new(
-                    vec![(10, y), (34, y)],
-                    color.stroke_width(2),
-                ))
-                .map_err(e)?;
-            legend
-                .draw(&Text::new(name.clone(), (40, y - 7), ("sans-serif", 14)))
-                .map_err(e)?;
-        }
-    }
-    if sim.outputs.len() > LEGEND_ROWS {
-        let y = 40 + 20 * LEGEND_ROWS as i32;
-        legend
-            .draw(&Text::new(
-                format!("+ {} more", sim.outputs.len() - LEGEND_ROWS),
-                (10, y - 7),
-                ("sans-serif", 14),
-            ))
-            .map_err(e)?;
-    }
-    root.present().map_err(e)
+        .enumerate()
+        .map(|(k, name)| TimeSeries {
+            name,
+            unit: units.get(k).copied().unwrap_or_default(),
+            values: sim.y.iter().map(|y| y[k]).collect(),
+        })
+        .collect();
+    crate::plot::write_svg(file, &time_response(title, &sim.t, &outputs))
 }

@@ -95,6 +95,7 @@ fn every_command_help_has_an_example() {
         "poles",
         "freqresp",
         "bode",
+        "pzmap",
         "lft",
         "codegen",
         "simulate",

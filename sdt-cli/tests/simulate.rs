@@ -222,19 +222,22 @@ fn csv_svg_and_a_scheduled_run() {
     assert!((rows[100][0] - 1.0).abs() < 1e-12);
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.contains("time (s)") && plot.contains("Xdd_B(6)"));
-    // The legend is to the right of the data area (x beyond 760 px).
-    let at = plot.find("Xdd_B(1)").unwrap();
-    let tag = &plot[plot[..at].rfind("<text").unwrap()..at];
-    let x: f64 = tag
-        .split("x=\"")
-        .nth(1)
-        .unwrap()
-        .split('"')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(x > 760.0, "legend at x = {x}");
+    // One panel per output unit (the hub's linear and angular accelerations).
+    assert!(plot.contains("output (m/s^2)") && plot.contains("output (rad/s^2)"));
+    // Every legend entry is to the right of the data area of its panel.
+    let attribute = |tag: &str, name: &str| -> f64 {
+        let start = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        tag[start..].split('"').next().unwrap().parse().unwrap()
+    };
+    let frame = plot.find("<rect class=\"frame\"").unwrap();
+    let frame = &plot[frame..frame + plot[frame..].find('>').unwrap()];
+    let right = attribute(frame, "x") + attribute(frame, "width");
+    let entries: Vec<&str> = plot.split("<text class=\"legend-entry\"").skip(1).collect();
+    assert_eq!(entries.len(), 6);
+    for entry in entries {
+        let x = attribute(&entry[..entry.find('>').unwrap()], "x");
+        assert!(x > right, "legend entry at x = {x}, data area ends at {right}");
+    }
     // The same run as JSON: the CSV's numbers round-trip.
     let v = json(&[
         "simulate",

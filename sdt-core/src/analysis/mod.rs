@@ -1,9 +1,11 @@
 //! Analysis of linear models: poles and damping, static gain, the
 //! H-infinity norm, zeros, model reduction, samples and grids of the
 //! parameter box, pole migration, the worst case over the box, time
-//! simulation.
+//! simulation, frequency grids, structurally zero channel pairs.
 
+pub mod channel_paths;
 pub mod dcgain;
+pub mod frequency_grid;
 pub mod hinf;
 pub mod lft_minreal;
 pub mod lyapunov;
@@ -19,7 +21,9 @@ mod test_util;
 pub mod worstcase;
 pub mod zeros;
 
+pub use channel_paths::structurally_zero;
 pub use dcgain::StaticGain;
+pub use frequency_grid::{adaptive_grid, default_band};
 pub use hinf::{HinfNorm, AXIS_DAMPING, HINF_TOLERANCE};
 pub use lft_minreal::LftStateReduction;
 pub use lyapunov::{lyapunov, sylvester};

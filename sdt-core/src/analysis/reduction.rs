@@ -156,7 +156,8 @@ impl Balancing {
             sys.d.clone(),
             sys.inputs.clone(),
             sys.outputs.clone(),
-        );
+        )
+        .units_from(sys);
         Ok(BalancedTruncation {
             system,
             hankel_singular_values: self.hsv.clone(),
@@ -593,7 +594,8 @@ impl StateSpace {
             self.d.clone(),
             self.inputs.clone(),
             self.outputs.clone(),
-        );
+        )
+        .units_from(self);
         let second = StateSpace::from_parts(
             a22,
             b_2,
@@ -601,7 +603,8 @@ impl StateSpace {
             DMatrix::zeros(self.ny(), self.nu()),
             self.inputs.clone(),
             self.outputs.clone(),
-        );
+        )
+        .units_from(self);
         Ok((first, second))
     }
 }
@@ -768,6 +771,7 @@ impl StateSpace {
                 sys.inputs.clone(),
                 sys.outputs.clone(),
             )
+            .units_from(sys)
         };
         if kept.is_empty() {
             return Ok((self.clone(), empty_part(self)));
