@@ -615,56 +615,47 @@ fn balance(m: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
 }
 
 /// Osborne balancing of a square `a` by powers of two (exact in floating
-/// point, LAPACK's `gebal` without the permutations): the diagonal `t` such
-/// that the off-diagonal row and column norms of `t^-1 a t` are about equal.
-/// A structural model has `omega^2` (up to `1e8 s^-2`) next to entries of
-/// order 1 in `A`; balanced, a rank tolerance or a margin relative to `|A|`
-/// no longer drowns the couplings and the real parts of order 1, and the
-/// scaling and squaring of an exponential takes fewer squarings. Rows and
-/// columns without off-diagonal entries keep the scale 1.
-pub fn balancing_scales(m: &DMatrix<f64>) -> Vec<f64> {
-    let n = m.nrows();
-    let mut a = m.clone();
-    let mut d = vec![1.0; n];
-    // Each sweep reduces the sum of row and column norms by 5 % or stops;
-    // the bound is a guard against cycling by rounding.
-    for _ in 0..100 {
-        let mut done = true;
-        for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..n {
-                if j != i {
-                    c += a[(j, i)].abs();
-                    r += a[(i, j)].abs();
+/// point): the diagonal `t` such that the off-diagonal row and column norms
+/// of `t^-1 a t` are about equal (each sweep scales an index by the power of
+/// two nearest `sqrt(row / column)`). A structural model has `omega^2` (up
+/// to `1e8 s^-2`) next to entries of order 1 in `A`; balanced, a rank
+/// tolerance or a margin relative to `|A|` no longer drowns the couplings
+/// and the real parts of order 1, and the scaling and squaring of an
+/// exponential takes fewer squarings. Rows and columns without off-diagonal
+/// entries keep the scale 1.
+pub fn balancing_scales(a: &DMatrix<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut t = vec![1.0f64; n];
+    let mut m = a.clone();
+    for _sweep in 0..32 {
+        let mut changed = false;
+        for k in 0..n {
+            let (mut col, mut row) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                if i != k {
+                    col += m[(i, k)].abs();
+                    row += m[(k, i)].abs();
                 }
             }
-            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
+            if !(col > 0.0 && row > 0.0 && col.is_finite() && row.is_finite()) {
                 continue;
             }
-            let (mut cc, mut rr, mut f) = (c, r, 1.0);
-            while cc < rr / 2.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                f *= 2.0;
+            // Column k times f, row k divided by f: f^2 close to row / col.
+            let e = (0.5 * (row / col).log2()).round() as i32;
+            if e == 0 {
+                continue;
             }
-            while cc >= rr * 2.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                f /= 2.0;
-            }
-            if cc + rr < 0.95 * (c + r) {
-                done = false;
-                d[i] *= f;
-                // Column i times f, row i divided by f.
-                a.column_mut(i).scale_mut(f);
-                a.row_mut(i).scale_mut(1.0 / f);
-            }
+            let f = 2f64.powi(e);
+            m.column_mut(k).scale_mut(f);
+            m.row_mut(k).scale_mut(1.0 / f);
+            t[k] *= f;
+            changed = true;
         }
-        if done {
+        if !changed {
             break;
         }
     }
-    d
+    t
 }
 
 #[cfg(test)]
