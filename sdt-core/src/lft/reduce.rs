@@ -16,13 +16,14 @@ use nalgebra::DMatrix;
 
 use super::model::{DeltaBlock, Lft};
 use crate::error::{Error, Result};
-use crate::linalg::{norm2, submatrix};
+use crate::linalg::{balancing_scales, norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
 
-/// Size (relative to the norm of the whole constant matrix) below which a
-/// group of a block's coupling columns is round-off of the assembly, a
-/// thousand times the machine epsilon.
+/// Size (relative to the norm of a group's own rows of the constant matrix,
+/// or its columns for the dual) below which a group of its coupling
+/// columns is round-off of the assembly, a thousand times the machine
+/// epsilon.
 pub const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
 
 /// Occurrences of one parameter before and after a reduction.
@@ -57,10 +58,6 @@ struct Partitioned {
     ny: usize,
     /// Sizes: states first, then one per block.
     sizes: Vec<usize>,
-    /// Frobenius norm of `m` before any reduction: the scale of the
-    /// round-off floor [`ROUNDOFF`] (orthogonal changes of coordinates keep
-    /// the norm, and dropping rows and columns only lowers it).
-    scale: f64,
 }
 
 impl Partitioned {
@@ -108,6 +105,29 @@ impl Partitioned {
             let other_cols = outside(&col_range, self.m.ncols());
             (a, submatrix(&self.m, &rows, &other_cols))
         };
+        // The rank decisions are made on the balanced pair
+        // `(T^-1 a T, T^-1 b)`, `T = diag(t)` in powers of two (exact): the
+        // same controllable subspace up to the diagonal change of
+        // coordinates, which commutes with `delta I` (and with `1/s` for the
+        // states). Unbalanced, the omega^2 of a structural model (1e8 s^-2)
+        // set the scale `|a|` of the tolerance and cut the couplings of the
+        // slow states (a nominal response off by a factor of 375).
+        let t = balancing_scales(&a);
+        let mut a = a;
+        let mut b = b;
+        for (k, &tk) in t.iter().enumerate() {
+            a.column_mut(k).scale_mut(tk);
+            a.row_mut(k).scale_mut(1.0 / tk);
+            b.row_mut(k).scale_mut(1.0 / tk);
+        }
+        // The change of coordinates of the original group is `S Q`, with
+        // `S = T` (columns of `w`) for controllability and `S = T^-1` for
+        // the dual (the dual pair is the transpose), and its inverse `Q^T S^-1`.
+        let s: Vec<f64> = if dual {
+            t.iter().map(|tk| 1.0 / tk).collect()
+        } else {
+            t
+        };
         // The controllable subspace of (a, b) does not change when the
         // columns of b are scaled, and the scale of one group of channels
         // (the states, the inputs or outputs, another block) is unrelated
@@ -118,8 +138,8 @@ impl Partitioned {
         // columns of b is scaled to norm 1 (its entries keep their relative
         // sizes, so round-off within a group stays round-off), and the
         // tolerance is relative to that and to a. A group that is round-off
-        // compared with the whole model (below ROUNDOFF times its norm) is
-        // no coupling: it is zeroed.
+        // compared with the block's own channels (below ROUNDOFF times
+        // their norm) is no coupling: it is zeroed.
         // Groups of M's columns (rows for the dual): [x | u | w_1 | w_2 ...]
         // ([xd | y | z_1 | ...]); the block's own group is not in b, whose
         // column for M's index i >= own.end is i - own.len().
@@ -127,8 +147,17 @@ impl Partitioned {
         let n_io = if dual { self.ny } else { self.nu };
         let mut lengths = vec![self.sizes[0], n_io];
         lengths.extend(&self.sizes[1..]);
-        let floor = ROUNDOFF * self.scale;
-        let mut b = b;
+        // Round-off of the assembly in a coupling of this block is relative
+        // to the block's own channels (its rows of M for controllability,
+        // its columns for the dual), not to the whole matrix: a block's
+        // channels carry the arbitrary scale of `balanced_loop` and of the
+        // blocks' own units, and omega^2 (1e8 s^-2) in the states' rows
+        // made the whole-matrix floor 1e-5, above a drive torque's genuine
+        // coupling (2e-6) into the occurrences of a joint angle.
+        // These channels are `[a | b]` (balanced, before the groups are
+        // scaled).
+        let own_norm = (a.norm_squared() + b.norm_squared()).sqrt();
+        let floor = ROUNDOFF * own_norm;
         let mut start = 0;
         for len in lengths {
             let group = start..start + len;
@@ -147,12 +176,20 @@ impl Partitioned {
         if kept == r {
             return Ok(false);
         }
-        // z~ = Q^T z (rows), w = Q w~ (columns).
-        let block_rows = q.transpose() * crate::linalg::select_rows(&self.m, &rows);
+        // z~ = Q^T S^-1 z (rows), w = S Q w~ (columns).
+        let mut block_rows = crate::linalg::select_rows(&self.m, &rows);
+        for (k, sk) in s.iter().enumerate() {
+            block_rows.row_mut(k).scale_mut(1.0 / sk);
+        }
+        let block_rows = q.transpose() * block_rows;
         for (k, &i) in rows.iter().enumerate() {
             self.m.set_row(i, &block_rows.row(k));
         }
-        let block_cols = crate::linalg::select_cols(&self.m, &cols) * &q;
+        let mut block_cols = crate::linalg::select_cols(&self.m, &cols);
+        for (k, &sk) in s.iter().enumerate() {
+            block_cols.column_mut(k).scale_mut(sk);
+        }
+        let block_cols = block_cols * &q;
         for (k, &j) in cols.iter().enumerate() {
             self.m.set_column(j, &block_cols.column(k));
         }
@@ -245,7 +282,6 @@ impl Lft {
             }))
             .collect();
         let mut p = Partitioned {
-            scale: m.norm(),
             m,
             nu: self.nu,
             ny: self.ny,
