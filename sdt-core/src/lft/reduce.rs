@@ -105,29 +105,6 @@ impl Partitioned {
             let other_cols = outside(&col_range, self.m.ncols());
             (a, submatrix(&self.m, &rows, &other_cols))
         };
-        // The rank decisions are made on the balanced pair
-        // `(T^-1 a T, T^-1 b)`, `T = diag(t)` in powers of two (exact): the
-        // same controllable subspace up to the diagonal change of
-        // coordinates, which commutes with `delta I` (and with `1/s` for the
-        // states). Unbalanced, the omega^2 of a structural model (1e8 s^-2)
-        // set the scale `|a|` of the tolerance and cut the couplings of the
-        // slow states (a nominal response off by a factor of 375).
-        let t = balancing_scales(&a);
-        let mut a = a;
-        let mut b = b;
-        for (k, &tk) in t.iter().enumerate() {
-            a.column_mut(k).scale_mut(tk);
-            a.row_mut(k).scale_mut(1.0 / tk);
-            b.row_mut(k).scale_mut(1.0 / tk);
-        }
-        // The change of coordinates of the original group is `S Q`, with
-        // `S = T` (columns of `w`) for controllability and `S = T^-1` for
-        // the dual (the dual pair is the transpose), and its inverse `Q^T S^-1`.
-        let s: Vec<f64> = if dual {
-            t.iter().map(|tk| 1.0 / tk).collect()
-        } else {
-            t
-        };
         // The controllable subspace of (a, b) does not change when the
         // columns of b are scaled, and the scale of one group of channels
         // (the states, the inputs or outputs, another block) is unrelated
@@ -147,35 +124,69 @@ impl Partitioned {
         let n_io = if dual { self.ny } else { self.nu };
         let mut lengths = vec![self.sizes[0], n_io];
         lengths.extend(&self.sizes[1..]);
-        // Round-off of the assembly in a coupling of this block is relative
-        // to the block's own channels (its rows of M for controllability,
-        // its columns for the dual), not to the whole matrix: a block's
-        // channels carry the arbitrary scale of `balanced_loop` and of the
-        // blocks' own units, and omega^2 (1e8 s^-2) in the states' rows
-        // made the whole-matrix floor 1e-5, above a drive torque's genuine
-        // coupling (2e-6) into the occurrences of a joint angle.
-        // These channels are `[a | b]` (balanced, before the groups are
-        // scaled).
-        let own_norm = (a.norm_squared() + b.norm_squared()).sqrt();
-        let floor = ROUNDOFF * own_norm;
-        let mut start = 0;
-        for len in lengths {
-            let group = start..start + len;
-            start += len;
-            if group.start == own.start || len == 0 {
-                continue;
+        let decide = |a: &DMatrix<f64>, mut b: DMatrix<f64>| -> Result<(DMatrix<f64>, usize)> {
+            // Round-off of the assembly in a coupling of this block is
+            // relative to the block's own channels `[a | b]` (its rows of M
+            // for controllability, its columns for the dual), not to the
+            // whole matrix: a block's channels carry the arbitrary scale of
+            // `balanced_loop` and of the blocks' own units, and omega^2
+            // (1e8 s^-2) in the states' rows made the whole-matrix floor
+            // 1e-5, above a drive torque's genuine coupling (2e-6) into the
+            // occurrences of a joint angle.
+            let floor = ROUNDOFF * (a.norm_squared() + b.norm_squared()).sqrt();
+            let mut start = 0;
+            for &len in &lengths {
+                let group = start..start + len;
+                start += len;
+                if group.start == own.start || len == 0 {
+                    continue;
+                }
+                let shift = if group.start >= own.end { own.len() } else { 0 };
+                let cols = group.start - shift..group.end - shift;
+                let norm = b.columns_range(cols.clone()).norm();
+                let factor = if norm <= floor { 0.0 } else { 1.0 / norm };
+                b.columns_range_mut(cols).scale_mut(factor);
             }
-            let shift = if group.start >= own.end { own.len() } else { 0 };
-            let cols = group.start - shift..group.end - shift;
-            let norm = b.columns_range(cols.clone()).norm();
-            let factor = if norm <= floor { 0.0 } else { 1.0 / norm };
-            b.columns_range_mut(cols).scale_mut(factor);
+            let abs_tol = tol * norm2(a, what)?.max(1.0);
+            controllable_staircase(a, &b, abs_tol, what)
+        };
+        // The rank decisions are made on the balanced pair
+        // `(T^-1 a T, T^-1 b)`, `T = diag(t)` in powers of two (exact): the
+        // same controllable subspace up to the diagonal change of
+        // coordinates, which commutes with `delta I` (and with `1/s` for the
+        // states). Unbalanced, the omega^2 of a structural model (1e8 s^-2)
+        // set the scale `|a|` of the tolerance and cut the couplings of the
+        // slow states (a nominal response off by a factor of 375).
+        let t = balancing_scales(&a);
+        let (mut a_bal, mut b_bal) = (a.clone(), b.clone());
+        for (k, &tk) in t.iter().enumerate() {
+            a_bal.column_mut(k).scale_mut(tk);
+            a_bal.row_mut(k).scale_mut(1.0 / tk);
+            b_bal.row_mut(k).scale_mut(1.0 / tk);
         }
-        let abs_tol = tol * norm2(&a, what)?.max(1.0);
-        let (q, kept) = controllable_staircase(&a, &b, abs_tol, what)?;
-        if kept == r {
+        let (q_bal, kept_bal) = decide(&a_bal, b_bal)?;
+        if kept_bal == r {
             return Ok(false);
         }
+        // The change of coordinates of the original group is `S Q`, with
+        // `S = T` (columns of `w`) for controllability and `S = T^-1` for
+        // the dual (the dual pair is the transpose), and its inverse
+        // `Q^T S^-1`. When the unbalanced staircase keeps as many, its
+        // orthogonal coordinates are used (`S = I`): the same reduction,
+        // and the same model as before balanced decisions.
+        let ones = vec![1.0; r];
+        let (q, kept, s) = if t.iter().all(|&tk| tk == 1.0) {
+            (q_bal, kept_bal, ones)
+        } else {
+            let (q0, kept0) = decide(&a, b)?;
+            if kept0 == kept_bal {
+                (q0, kept0, ones)
+            } else if dual {
+                (q_bal, kept_bal, t.iter().map(|tk| 1.0 / tk).collect())
+            } else {
+                (q_bal, kept_bal, t)
+            }
+        };
         // z~ = Q^T S^-1 z (rows), w = S Q w~ (columns).
         let mut block_rows = crate::linalg::select_rows(&self.m, &rows);
         for (k, sk) in s.iter().enumerate() {
