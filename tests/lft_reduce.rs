@@ -55,3 +55,10 @@ fn the_nastran_rod_keeps_its_response_through_the_reduction() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn debug_four_bar_flexible() {
+    let lft = bundled("four_bar_flexible");
+    eprintln!("{:?}", lft.occurrences());
+}

@@ -157,7 +157,17 @@ impl Partitioned {
         // states). Unbalanced, the omega^2 of a structural model (1e8 s^-2)
         // set the scale `|a|` of the tolerance and cut the couplings of the
         // slow states (a nominal response off by a factor of 375).
-        let t = balancing_scales(&a);
+        // Only the states are balanced: the Delta channels of an assembled
+        // model are balanced already (`balanced_loop`), and balancing a
+        // block's pair once more amplifies the round-off couplings of the
+        // assembly into its small rows, which then look genuine (the
+        // flexible four-bar kept 32 occurrences of its angle instead of 24,
+        // with the same response).
+        let t = if g == 0 {
+            balancing_scales(&a)
+        } else {
+            vec![1.0; r]
+        };
         let (mut a_bal, mut b_bal) = (a.clone(), b.clone());
         for (k, &tk) in t.iter().enumerate() {
             a_bal.column_mut(k).scale_mut(tk);
