@@ -56,9 +56,81 @@ fn the_nastran_rod_keeps_its_response_through_the_reduction() {
     }
 }
 
+/// Every bundled model, reduced again after its assembly (Delta channels
+/// and, for `minreal`, states): the occurrences do not grow and the
+/// response is the original's at random parameter points.
 #[test]
-#[ignore]
-fn debug_four_bar_flexible() {
-    let lft = bundled("four_bar_flexible");
-    eprintln!("{:?}", lft.occurrences());
+fn bundled_models_keep_their_response_through_the_reduction() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut names: Vec<String> = std::fs::read_dir(format!("{root}/examples/models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10);
+    for name in &names {
+        let lft = bundled(name);
+        for states in [false, true] {
+            let r = if states { lft.minreal(None) } else { lft.reduce(None) }.unwrap();
+            for b in &r.blocks {
+                assert!(b.after <= b.before, "{name}: {b:?}");
+            }
+            let worst = worst_difference(&lft, &r.model, 4, 5);
+            eprintln!(
+                "{name} states {states}: nx {} -> {}, {:?} -> {:?}: {worst:e}",
+                r.states_before,
+                r.states_after,
+                lft.occurrences(),
+                r.model.occurrences()
+            );
+            assert!(worst < 1e-9, "{name}, states {states}: {worst:e}");
+        }
+    }
+}
+
+/// A random flexible body (tests/common/random_flexible.rs) on a revolute
+/// drive of angle `theta` at a free hub, its frequencies as drawn (1 to 30
+/// rad/s) and raised a thousandfold (omega^2 up to 1e9 s^-2 next to the
+/// drive's order-1 entries).
+fn random_drive_model(modes: usize, seed: u64, stiffen: f64) -> Lft {
+    let mut body = common::random_flexible::random_body(modes, 2, seed);
+    for w in body.omega.iter_mut() {
+        *w *= stiffen;
+    }
+    let text = common::random_flexible::hub_model_toml(&body)
+        .replace(
+            "[bodies.hub]",
+            "[params.theta]\nnominal = 0.3\nrange = [-1, 1]\nangle = true\n\n[bodies.hub]",
+        )
+        .replace(
+            "kind = \"clamped\"",
+            "kind = \"revolute\"\naxis = [0, 0, 1]\nangle = \"theta\"\nmechanism = { stiffness = 20, damping = 0.5 }",
+        );
+    let spec = sdt::spec::ModelSpec::from_toml(&text, "flex_hub.toml").unwrap();
+    assembly::build(&spec, "flex_hub.toml", std::path::Path::new("."))
+        .unwrap()
+        .lft
+}
+
+#[test]
+fn random_flexible_drives_keep_their_response_through_the_reduction() {
+    for (modes, seed) in [(3, 41), (6, 42), (10, 43)] {
+        for stiffen in [1.0, 1e3] {
+            let lft = random_drive_model(modes, seed, stiffen);
+            for states in [false, true] {
+                let r = if states { lft.minreal(None) } else { lft.reduce(None) }.unwrap();
+                let worst = worst_difference(&lft, &r.model, 4, seed);
+                eprintln!(
+                    "modes {modes} seed {seed} x{stiffen} states {states}: nx {} -> {}, {:?} -> {:?}: {worst:e}",
+                    r.states_before,
+                    r.states_after,
+                    lft.occurrences(),
+                    r.model.occurrences()
+                );
+                assert!(worst < 1e-9, "modes {modes}, seed {seed}, x{stiffen}, states {states}: {worst:e}");
+            }
+        }
+    }
 }
