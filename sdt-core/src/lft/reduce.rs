@@ -168,7 +168,7 @@ impl Partitioned {
         } else {
             vec![1.0; r]
         };
-        let (mut a_bal, mut b_bal) = (a.clone(), b.clone());
+        let (mut a_bal, mut b_bal) = (a, b);
         for (k, &tk) in t.iter().enumerate() {
             a_bal.column_mut(k).scale_mut(tk);
             a_bal.row_mut(k).scale_mut(1.0 / tk);
@@ -181,21 +181,14 @@ impl Partitioned {
         // The change of coordinates of the original group is `S Q`, with
         // `S = T` (columns of `w`) for controllability and `S = T^-1` for
         // the dual (the dual pair is the transpose), and its inverse
-        // `Q^T S^-1`. When the unbalanced staircase keeps as many, its
-        // orthogonal coordinates are used (`S = I`): the same reduction,
-        // and the same model as before balanced decisions.
-        let ones = vec![1.0; r];
-        let (q, kept, s) = if t.iter().all(|&tk| tk == 1.0) {
-            (q_bal, kept_bal, ones)
+        // `Q^T S^-1`. (The orthogonal staircase of the unbalanced pair,
+        // even where it keeps as many states, spanned a wrong subspace on
+        // the three-panel array: a response off by a factor of 150.)
+        let (q, kept) = (q_bal, kept_bal);
+        let s: Vec<f64> = if dual {
+            t.iter().map(|tk| 1.0 / tk).collect()
         } else {
-            let (q0, kept0) = decide(&a, b)?;
-            if kept0 == kept_bal {
-                (q0, kept0, ones)
-            } else if dual {
-                (q_bal, kept_bal, t.iter().map(|tk| 1.0 / tk).collect())
-            } else {
-                (q_bal, kept_bal, t)
-            }
+            t
         };
         // z~ = Q^T S^-1 z (rows), w = S Q w~ (columns).
         let mut block_rows = crate::linalg::select_rows(&self.m, &rows);
