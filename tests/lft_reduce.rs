@@ -84,6 +84,7 @@ fn bundled_models_keep_their_response_through_the_reduction() {
                 lft.reduce(None)
             }
             .unwrap();
+            assert_eq!(r.refused, None, "{name}");
             for b in &r.blocks {
                 assert!(b.after <= b.before, "{name}: {b:?}");
             }
@@ -162,5 +163,22 @@ fn random_flexible_drives_keep_their_response_through_the_reduction() {
                 );
             }
         }
+    }
+}
+
+/// A rank tolerance far above rounding (1e-3, 1e-2) makes the staircase
+/// cut genuine couplings of the NASTRAN rod; the guard sees the response
+/// change and returns the model unreduced, saying why.
+#[test]
+fn a_reduction_that_changes_the_response_is_refused() {
+    let lft = bundled("sc_nastran_rod");
+    for tol in [1e-3, 1e-2] {
+        let r = lft.minreal(Some(tol)).unwrap();
+        eprintln!("tol {tol:e}: {:?} {:?}", r.refused, r.model.occurrences());
+        let reason = r.refused.expect("the cut is refused");
+        assert!(reason.contains("differs"), "{reason}");
+        assert_eq!(r.model.occurrences(), lft.occurrences());
+        assert_eq!(r.states_after, lft.nx());
+        assert!(worst_difference(&lft, &r.model, 2, 3) < 1e-13);
     }
 }

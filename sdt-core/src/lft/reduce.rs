@@ -48,6 +48,10 @@ pub struct LftReduction {
     pub states_before: usize,
     /// States after.
     pub states_after: usize,
+    /// Why the reduction was refused and the model returned as it was: its
+    /// response differed from the original's beyond rounding at a check
+    /// point (a rank decision cut a genuine coupling). `None` when kept.
+    pub refused: Option<String>,
 }
 
 /// The constant matrix with its partition: group 0 is the states, groups
@@ -367,14 +371,104 @@ impl Lft {
             blocks,
         }
         .renamed_delta();
+        let changed = n < self.nx() || model.delta_size() < self.delta_size();
+        if changed {
+            if let Some(reason) = self.differs_from(&model) {
+                return Ok(LftReduction {
+                    model: self.clone(),
+                    blocks: self
+                        .blocks
+                        .iter()
+                        .map(|b| BlockReduction {
+                            name: b.parameter.name().to_string(),
+                            before: b.occurrences,
+                            after: b.occurrences,
+                        })
+                        .collect(),
+                    states_before: self.nx(),
+                    states_after: self.nx(),
+                    refused: Some(reason),
+                });
+            }
+        }
         Ok(LftReduction {
             model,
             blocks: report,
             states_before: self.nx(),
             states_after: n,
+            refused: None,
         })
     }
+
+    /// The guard of a reduction: the responses of `self` and of `reduced`
+    /// (the same parameters, some possibly gone) at [`CHECK_POINTS`]
+    /// normalised parameter points and [`CHECK_FREQUENCIES`], normwise
+    /// relative to the original's over each point. Returns why they differ
+    /// beyond [`CHECK_TOL`], or `None`. A point where the original cannot be
+    /// evaluated (ill-posed, a pole on the axis) is skipped.
+    fn differs_from(&self, reduced: &Lft) -> Option<String> {
+        for p in 0..CHECK_POINTS {
+            // Deterministic points spread over the box, distinct per block.
+            let deltas: Vec<f64> = (0..self.blocks.len())
+                .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
+                .collect();
+            let Ok(g) = self.eval_normalised(&deltas) else {
+                continue;
+            };
+            let Ok(fg) = g.freqresp(&CHECK_FREQUENCIES) else {
+                continue;
+            };
+            let kept: Vec<f64> = self
+                .blocks
+                .iter()
+                .zip(&deltas)
+                .filter(|(b, _)| {
+                    reduced
+                        .blocks
+                        .iter()
+                        .any(|k| k.parameter.name() == b.parameter.name())
+                })
+                .map(|(_, &d)| d)
+                .collect();
+            let fh = match reduced
+                .eval_normalised(&kept)
+                .and_then(|h| h.freqresp(&CHECK_FREQUENCIES))
+            {
+                Ok(fh) => fh,
+                Err(e) => {
+                    return Some(format!(
+                        "the reduced model cannot be evaluated where the original can ({e})"
+                    ))
+                }
+            };
+            let scale = fg.response.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let diff = fg
+                .response
+                .iter()
+                .zip(&fh.response)
+                .map(|(x, y)| (x - y).norm())
+                .fold(0.0, f64::max);
+            if !(diff <= CHECK_TOL * scale) {
+                return Some(format!(
+                    "the reduced response differs from the original's by {:e} (relative) at normalised parameters {deltas:?}",
+                    diff / scale
+                ));
+            }
+        }
+        None
+    }
 }
+
+/// Parameter points of the guard of [`Lft::reduce`].
+const CHECK_POINTS: usize = 3;
+
+/// Frequencies of the guard of [`Lft::reduce`], rad/s (a cut coupling
+/// changes the rational response almost everywhere).
+const CHECK_FREQUENCIES: [f64; 4] = [0.31, 3.7, 47.0, 590.0];
+
+/// Relative difference beyond rounding at which the guard refuses a
+/// reduction (a genuine cut was 0.44; rounding is below 1e-9).
+const CHECK_TOL: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {
