@@ -448,7 +448,7 @@ impl Lft {
                 .zip(&fh.response)
                 .map(|(x, y)| (x - y).norm())
                 .fold(0.0, f64::max);
-            if !(diff <= CHECK_TOL * scale) {
+            if diff > CHECK_TOL * scale || !diff.is_finite() {
                 return Some(format!(
                     "the reduced response differs from the original's by {:e} (relative) at normalised parameters {deltas:?}",
                     diff / scale
