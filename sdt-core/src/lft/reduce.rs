@@ -271,6 +271,13 @@ impl Lft {
     /// occurrences that are uncontrollable or unobservable, until nothing
     /// changes. `tol` is the relative rank tolerance (default
     /// [`DEFAULT_TOL`]). States are kept as they are, with their names.
+    ///
+    /// Each rank decision is judged against the block's own channels (the
+    /// states' after a diagonal balancing of `A`), each group of couplings
+    /// scaled to norm 1. The reduced model is then checked against the
+    /// original at three parameter points and four frequencies; if they
+    /// differ beyond rounding (1e-6 relative), the original is returned
+    /// unreduced and [`LftReduction::refused`] says why.
     pub fn reduce(&self, tol: Option<f64>) -> Result<LftReduction> {
         self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false)
     }
