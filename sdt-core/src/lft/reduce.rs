@@ -16,13 +16,14 @@ use nalgebra::DMatrix;
 
 use super::model::{DeltaBlock, Lft};
 use crate::error::{Error, Result};
-use crate::linalg::{norm2, submatrix};
+use crate::linalg::{balancing_scales, norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
 
-/// Size (relative to the norm of the whole constant matrix) below which a
-/// group of a block's coupling columns is round-off of the assembly, a
-/// thousand times the machine epsilon.
+/// Size (relative to the norm of a group's own rows of the constant matrix,
+/// or its columns for the dual) below which a group of its coupling
+/// columns is round-off of the assembly, a thousand times the machine
+/// epsilon.
 pub const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
 
 /// Occurrences of one parameter before and after a reduction.
@@ -47,6 +48,10 @@ pub struct LftReduction {
     pub states_before: usize,
     /// States after.
     pub states_after: usize,
+    /// Why the reduction was refused and the model returned as it was: its
+    /// response differed from the original's beyond rounding at a check
+    /// point (a rank decision cut a genuine coupling). `None` when kept.
+    pub refused: Option<String>,
 }
 
 /// The constant matrix with its partition: group 0 is the states, groups
@@ -57,10 +62,6 @@ struct Partitioned {
     ny: usize,
     /// Sizes: states first, then one per block.
     sizes: Vec<usize>,
-    /// Frobenius norm of `m` before any reduction: the scale of the
-    /// round-off floor [`ROUNDOFF`] (orthogonal changes of coordinates keep
-    /// the norm, and dropping rows and columns only lowers it).
-    scale: f64,
 }
 
 impl Partitioned {
@@ -118,8 +119,8 @@ impl Partitioned {
         // columns of b is scaled to norm 1 (its entries keep their relative
         // sizes, so round-off within a group stays round-off), and the
         // tolerance is relative to that and to a. A group that is round-off
-        // compared with the whole model (below ROUNDOFF times its norm) is
-        // no coupling: it is zeroed.
+        // compared with the block's own channels (below ROUNDOFF times
+        // their norm) is no coupling: it is zeroed.
         // Groups of M's columns (rows for the dual): [x | u | w_1 | w_2 ...]
         // ([xd | y | z_1 | ...]); the block's own group is not in b, whose
         // column for M's index i >= own.end is i - own.len().
@@ -127,32 +128,86 @@ impl Partitioned {
         let n_io = if dual { self.ny } else { self.nu };
         let mut lengths = vec![self.sizes[0], n_io];
         lengths.extend(&self.sizes[1..]);
-        let floor = ROUNDOFF * self.scale;
-        let mut b = b;
-        let mut start = 0;
-        for len in lengths {
-            let group = start..start + len;
-            start += len;
-            if group.start == own.start || len == 0 {
-                continue;
+        let decide = |a: &DMatrix<f64>, mut b: DMatrix<f64>| -> Result<(DMatrix<f64>, usize)> {
+            // Round-off of the assembly in a coupling of this block is
+            // relative to the block's own channels `[a | b]` (its rows of M
+            // for controllability, its columns for the dual), not to the
+            // whole matrix: a block's channels carry the arbitrary scale of
+            // `balanced_loop` and of the blocks' own units, and omega^2
+            // (1e8 s^-2) in the states' rows made the whole-matrix floor
+            // 1e-5, above a drive torque's genuine coupling (2e-6) into the
+            // occurrences of a joint angle.
+            let floor = ROUNDOFF * (a.norm_squared() + b.norm_squared()).sqrt();
+            let mut start = 0;
+            for &len in &lengths {
+                let group = start..start + len;
+                start += len;
+                if group.start == own.start || len == 0 {
+                    continue;
+                }
+                let shift = if group.start >= own.end { own.len() } else { 0 };
+                let cols = group.start - shift..group.end - shift;
+                let norm = b.columns_range(cols.clone()).norm();
+                let factor = if norm <= floor { 0.0 } else { 1.0 / norm };
+                b.columns_range_mut(cols).scale_mut(factor);
             }
-            let shift = if group.start >= own.end { own.len() } else { 0 };
-            let cols = group.start - shift..group.end - shift;
-            let norm = b.columns_range(cols.clone()).norm();
-            let factor = if norm <= floor { 0.0 } else { 1.0 / norm };
-            b.columns_range_mut(cols).scale_mut(factor);
+            let abs_tol = tol * norm2(a, what)?.max(1.0);
+            controllable_staircase(a, &b, abs_tol, what)
+        };
+        // The rank decisions are made on the balanced pair
+        // `(T^-1 a T, T^-1 b)`, `T = diag(t)` in powers of two (exact): the
+        // same controllable subspace up to the diagonal change of
+        // coordinates, which commutes with `delta I` (and with `1/s` for the
+        // states). Unbalanced, the omega^2 of a structural model (1e8 s^-2)
+        // set the scale `|a|` of the tolerance and cut the couplings of the
+        // slow states (a nominal response off by a factor of 375).
+        // Only the states are balanced: the Delta channels of an assembled
+        // model are balanced already (`balanced_loop`), and balancing a
+        // block's pair once more amplifies the round-off couplings of the
+        // assembly into its small rows, which then look genuine (the
+        // flexible four-bar kept 32 occurrences of its angle instead of 24,
+        // with the same response).
+        let t = if g == 0 {
+            balancing_scales(&a)
+        } else {
+            vec![1.0; r]
+        };
+        let (mut a_bal, mut b_bal) = (a, b);
+        for (k, &tk) in t.iter().enumerate() {
+            a_bal.column_mut(k).scale_mut(tk);
+            a_bal.row_mut(k).scale_mut(1.0 / tk);
+            b_bal.row_mut(k).scale_mut(1.0 / tk);
         }
-        let abs_tol = tol * norm2(&a, what)?.max(1.0);
-        let (q, kept) = controllable_staircase(&a, &b, abs_tol, what)?;
-        if kept == r {
+        let (q_bal, kept_bal) = decide(&a_bal, b_bal)?;
+        if kept_bal == r {
             return Ok(false);
         }
-        // z~ = Q^T z (rows), w = Q w~ (columns).
-        let block_rows = q.transpose() * crate::linalg::select_rows(&self.m, &rows);
+        // The change of coordinates of the original group is `S Q`, with
+        // `S = T` (columns of `w`) for controllability and `S = T^-1` for
+        // the dual (the dual pair is the transpose), and its inverse
+        // `Q^T S^-1`. (The orthogonal staircase of the unbalanced pair,
+        // even where it keeps as many states, spanned a wrong subspace on
+        // the three-panel array: a response off by a factor of 150.)
+        let (q, kept) = (q_bal, kept_bal);
+        let s: Vec<f64> = if dual {
+            t.iter().map(|tk| 1.0 / tk).collect()
+        } else {
+            t
+        };
+        // z~ = Q^T S^-1 z (rows), w = S Q w~ (columns).
+        let mut block_rows = crate::linalg::select_rows(&self.m, &rows);
+        for (k, sk) in s.iter().enumerate() {
+            block_rows.row_mut(k).scale_mut(1.0 / sk);
+        }
+        let block_rows = q.transpose() * block_rows;
         for (k, &i) in rows.iter().enumerate() {
             self.m.set_row(i, &block_rows.row(k));
         }
-        let block_cols = crate::linalg::select_cols(&self.m, &cols) * &q;
+        let mut block_cols = crate::linalg::select_cols(&self.m, &cols);
+        for (k, &sk) in s.iter().enumerate() {
+            block_cols.column_mut(k).scale_mut(sk);
+        }
+        let block_cols = block_cols * &q;
         for (k, &j) in cols.iter().enumerate() {
             self.m.set_column(j, &block_cols.column(k));
         }
@@ -216,6 +271,13 @@ impl Lft {
     /// occurrences that are uncontrollable or unobservable, until nothing
     /// changes. `tol` is the relative rank tolerance (default
     /// [`DEFAULT_TOL`]). States are kept as they are, with their names.
+    ///
+    /// Each rank decision is judged against the block's own channels (the
+    /// states' after a diagonal balancing of `A`), each group of couplings
+    /// scaled to norm 1. The reduced model is then checked against the
+    /// original at three parameter points and four frequencies; if they
+    /// differ beyond rounding (1e-6 relative), the original is returned
+    /// unreduced and [`LftReduction::refused`] says why.
     pub fn reduce(&self, tol: Option<f64>) -> Result<LftReduction> {
         self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false)
     }
@@ -245,7 +307,6 @@ impl Lft {
             }))
             .collect();
         let mut p = Partitioned {
-            scale: m.norm(),
             m,
             nu: self.nu,
             ny: self.ny,
@@ -318,14 +379,104 @@ impl Lft {
             blocks,
         }
         .renamed_delta();
+        let changed = n < self.nx() || model.delta_size() < self.delta_size();
+        if changed {
+            if let Some(reason) = self.differs_from(&model) {
+                return Ok(LftReduction {
+                    model: self.clone(),
+                    blocks: self
+                        .blocks
+                        .iter()
+                        .map(|b| BlockReduction {
+                            name: b.parameter.name().to_string(),
+                            before: b.occurrences,
+                            after: b.occurrences,
+                        })
+                        .collect(),
+                    states_before: self.nx(),
+                    states_after: self.nx(),
+                    refused: Some(reason),
+                });
+            }
+        }
         Ok(LftReduction {
             model,
             blocks: report,
             states_before: self.nx(),
             states_after: n,
+            refused: None,
         })
     }
+
+    /// The guard of a reduction: the responses of `self` and of `reduced`
+    /// (the same parameters, some possibly gone) at [`CHECK_POINTS`]
+    /// normalised parameter points and [`CHECK_FREQUENCIES`], normwise
+    /// relative to the original's over each point. Returns why they differ
+    /// beyond [`CHECK_TOL`], or `None`. A point where the original cannot be
+    /// evaluated (ill-posed, a pole on the axis) is skipped.
+    fn differs_from(&self, reduced: &Lft) -> Option<String> {
+        for p in 0..CHECK_POINTS {
+            // Deterministic points spread over the box, distinct per block.
+            let deltas: Vec<f64> = (0..self.blocks.len())
+                .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
+                .collect();
+            let Ok(g) = self.eval_normalised(&deltas) else {
+                continue;
+            };
+            let Ok(fg) = g.freqresp(&CHECK_FREQUENCIES) else {
+                continue;
+            };
+            let kept: Vec<f64> = self
+                .blocks
+                .iter()
+                .zip(&deltas)
+                .filter(|(b, _)| {
+                    reduced
+                        .blocks
+                        .iter()
+                        .any(|k| k.parameter.name() == b.parameter.name())
+                })
+                .map(|(_, &d)| d)
+                .collect();
+            let fh = match reduced
+                .eval_normalised(&kept)
+                .and_then(|h| h.freqresp(&CHECK_FREQUENCIES))
+            {
+                Ok(fh) => fh,
+                Err(e) => {
+                    return Some(format!(
+                        "the reduced model cannot be evaluated where the original can ({e})"
+                    ))
+                }
+            };
+            let scale = fg.response.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let diff = fg
+                .response
+                .iter()
+                .zip(&fh.response)
+                .map(|(x, y)| (x - y).norm())
+                .fold(0.0, f64::max);
+            if diff > CHECK_TOL * scale || !diff.is_finite() {
+                return Some(format!(
+                    "the reduced response differs from the original's by {:e} (relative) at normalised parameters {deltas:?}",
+                    diff / scale
+                ));
+            }
+        }
+        None
+    }
 }
+
+/// Parameter points of the guard of [`Lft::reduce`].
+const CHECK_POINTS: usize = 3;
+
+/// Frequencies of the guard of [`Lft::reduce`], rad/s (a cut coupling
+/// changes the rational response almost everywhere).
+const CHECK_FREQUENCIES: [f64; 4] = [0.31, 3.7, 47.0, 590.0];
+
+/// Relative difference beyond rounding at which the guard refuses a
+/// reduction (a genuine cut was 0.44; rounding is below 1e-9).
+const CHECK_TOL: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {
