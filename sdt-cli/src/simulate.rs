@@ -11,8 +11,8 @@ use sdt_core::analysis::simulate::{simulate, simulate_scheduled, Options, Simula
 use sdt_core::linsys::Unit;
 
 use crate::commands::{constant, grid, load, Outcome};
-use crate::plot::time::{time_response, TimeSeries};
 use crate::json::Json;
+use crate::plot::time::{time_response, TimeSeries};
 use crate::{Common, Failure};
 
 /// The options of `sdt simulate` besides the common ones.

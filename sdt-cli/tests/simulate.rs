@@ -236,7 +236,10 @@ fn csv_svg_and_a_scheduled_run() {
     assert_eq!(entries.len(), 6);
     for entry in entries {
         let x = attribute(&entry[..entry.find('>').unwrap()], "x");
-        assert!(x > right, "legend entry at x = {x}, data area ends at {right}");
+        assert!(
+            x > right,
+            "legend entry at x = {x}, data area ends at {right}"
+        );
     }
     // The same run as JSON: the CSV's numbers round-trip.
     let v = json(&[

@@ -1,27 +1,45 @@
-//! A figure of stacked panels drawn as SVG text: axes with ticks and
-//! labels, series as polylines or markers, a legend to the right of each
-//! panel (outside the data area, one entry per series, any number of them:
-//! the panel grows to fit its legend).
+//! A figure of stacked panels drawn with plotters' SVG backend: axes with
+//! ticks and labels, series as lines or markers, a legend to the right of
+//! each panel in its own drawing area (outside the data area, one entry per
+//! series, any number of them: the panel grows to fit its legend).
 //!
-//! Everything that is measured on the canvas (tick labels, legend text) is
-//! placed from an estimate of its width (0.6 em per character, generous
-//! for sans-serif), so that nothing is clipped. The elements carry classes
-//! (`panel`, `frame`, `series`, `tick-x`, `tick-y`, `axis-label`,
-//! `legend-entry`) that tests and style sheets can find.
+//! The canvas is sized from an estimate of the width of every text that
+//! sits in a margin (tick labels, legend entries): 0.6 em per character,
+//! generous for sans-serif, plus 20 %, so that nothing is clipped.
+//!
+//! The SVG plotters writes has no classes. Each kind of text has its own
+//! font size ([`TICK_FONT`], [`LEGEND_FONT`], [`LABEL_FONT`],
+//! [`PANEL_TITLE_FONT`], [`TITLE_FONT`]; the y-axis label is the rotated
+//! text), each panel starts with its frame (the one unfilled `<rect>`), and
+//! each series has its own colour, that of its legend sample.
 
-use std::fmt::Write;
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Width of the data area of every panel, px.
-const PLOT_WIDTH: f64 = 560.0;
+pub const PLOT_WIDTH: f64 = 560.0;
 /// Smallest height of the data area of a panel, px.
-const PLOT_HEIGHT: f64 = 220.0;
-/// Font sizes, px.
-const TICK_FONT: f64 = 11.0;
-const LABEL_FONT: f64 = 13.0;
-const TITLE_FONT: f64 = 16.0;
+pub const PLOT_HEIGHT: f64 = 220.0;
+/// Font size of tick labels, px.
+pub const TICK_FONT: f64 = 11.0;
+/// Font size of legend entries, px.
+pub const LEGEND_FONT: f64 = 12.0;
+/// Font size of axis labels, px (the y label is set smaller when it is
+/// longer than its panel is high).
+pub const LABEL_FONT: f64 = 13.0;
+/// Font size of panel titles, px.
+pub const PANEL_TITLE_FONT: f64 = 14.0;
+/// Font size of the figure title, px.
+pub const TITLE_FONT: f64 = 16.0;
 /// Height of one legend entry, px.
 const LEGEND_ROW: f64 = 16.0;
 const MARGIN: f64 = 10.0;
+/// Length of plotters' tick marks, px.
+const TICK_MARK: f64 = 5.0;
+/// Tick labels asked of plotters per axis (at most).
+const LABELS: usize = 8;
 
 /// Estimated width of `text` at font size `size` (px): 0.6 em per
 /// character, the average of sans-serif text.
@@ -33,6 +51,11 @@ pub fn text_width(text: &str, size: f64) -> f64 {
 /// (wide letters, another font).
 fn room(text: &str, size: f64) -> f64 {
     1.2 * text_width(text, size)
+}
+
+/// A text style of SVG font size `px`: plotters writes `size / 1.24`.
+fn font(px: f64) -> TextStyle<'static> {
+    TextStyle::from(("sans-serif", px * 1.24).into_font())
 }
 
 /// How a series is drawn.
@@ -122,145 +145,167 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-const PALETTE: [&str; 10] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
-    "#7f7f7f", "#bcbd22",
+/// The first ten colours; past ten, plotters' 99-colour palette, so that
+/// every series of a panel (up to 109) has its own colour.
+const PALETTE: [(u8, u8, u8); 10] = [
+    (0x1f, 0x77, 0xb4),
+    (0xd6, 0x27, 0x28),
+    (0x2c, 0xa0, 0x2c),
+    (0xff, 0x7f, 0x0e),
+    (0x94, 0x67, 0xbd),
+    (0x8c, 0x56, 0x4b),
+    (0xe3, 0x77, 0xc2),
+    (0x17, 0xbe, 0xcf),
+    (0x7f, 0x7f, 0x7f),
+    (0xbc, 0xbd, 0x22),
 ];
-const DASHES: [&str; 4] = ["", "6 3", "2 2", "8 3 2 3"];
 
-fn color(k: usize) -> &'static str {
-    PALETTE[k % PALETTE.len()]
-}
-fn dash(k: usize) -> &'static str {
-    DASHES[(k / PALETTE.len()) % DASHES.len()]
-}
-
-/// Text escaped for SVG content and attributes.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+fn color(k: usize) -> RGBColor {
+    match PALETTE.get(k) {
+        Some(&(r, g, b)) => RGBColor(r, g, b),
+        None => {
+            let c = Palette99::pick(k - PALETTE.len()).to_rgba();
+            RGBColor(c.0, c.1, c.2)
+        }
+    }
 }
 
-/// The range of an axis and its ticks `(value, label)`.
+/// The drawn range of an axis: the fixed one, or that of the finite data
+/// (positive data on a log axis) with 5 % padding on a linear axis; at
+/// most `max_span` below the top.
+fn range(axis: &Axis, values: &mut dyn Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = axis.range.unwrap_or_else(|| {
+        values
+            .filter(|v| v.is_finite() && (!axis.log || *v > 0.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    });
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = if axis.log { (0.1, 10.0) } else { (-1.0, 1.0) };
+    }
+    if let Some(span) = axis.max_span {
+        lo = lo.max(hi - span);
+    }
+    if axis.log {
+        if hi <= lo {
+            (lo, hi) = (lo / 2.0, hi * 2.0);
+        }
+        return (lo, hi);
+    }
+    if hi - lo <= 1e-12 * hi.abs().max(lo.abs()).max(1e-300) {
+        let pad = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
+        (lo, hi) = (lo - pad, hi + pad);
+    } else if axis.range.is_none() {
+        let pad = 0.05 * (hi - lo);
+        (lo, hi) = (lo - pad, hi + pad);
+    }
+    (lo, hi)
+}
+
+/// An axis as plotters draws it: its range, tick values and their labels.
 struct Scale {
     lo: f64,
     hi: f64,
     log: bool,
-    ticks: Vec<(f64, String)>,
+    /// Spacing of the linear ticks (sets the digits of the labels).
+    step: f64,
+    labels: Vec<String>,
 }
 
 impl Scale {
     fn new(axis: &Axis, values: &mut dyn Iterator<Item = f64>) -> Scale {
-        let (mut lo, mut hi) = axis.range.unwrap_or_else(|| {
-            values
-                .filter(|v| v.is_finite() && (!axis.log || *v > 0.0))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(v), b.max(v))
-                })
-        });
-        if !(lo.is_finite() && hi.is_finite()) {
-            (lo, hi) = if axis.log { (0.1, 10.0) } else { (-1.0, 1.0) };
-        }
-        if let Some(span) = axis.max_span {
-            lo = lo.max(hi - span);
-        }
-        if axis.log {
-            if hi <= lo {
-                (lo, hi) = (lo / 2.0, hi * 2.0);
-            }
-            let ticks = log_ticks(lo, hi);
-            return Scale {
-                lo,
-                hi,
-                log: true,
-                ticks,
-            };
-        }
-        if hi - lo <= 1e-12 * hi.abs().max(lo.abs()).max(1e-300) {
-            let pad = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
-            (lo, hi) = (lo - pad, hi + pad);
-        } else if axis.range.is_none() {
-            let pad = 0.05 * (hi - lo);
-            (lo, hi) = (lo - pad, hi + pad);
-        }
-        let step = nice_step((hi - lo) / 6.0);
-        let digits = (-step.log10().floor()).max(0.0) as usize;
-        let mut ticks = Vec::new();
-        let mut t = (lo / step).ceil() * step;
-        while t <= hi + 1e-9 * step {
-            // -0 prints as 0.
-            let v = if t.abs() < 1e-9 * step { 0.0 } else { t };
-            ticks.push((v, linear_label(v, step, digits)));
-            t += step;
-        }
-        Scale {
+        let (lo, hi) = range(axis, values);
+        let ticks: Vec<f64> = if axis.log {
+            let coord: LogCoord<f64> = (lo..hi).log_scale().into();
+            coord.key_points(LABELS)
+        } else {
+            let coord: RangedCoordf64 = (lo..hi).into();
+            coord.key_points(LABELS)
+        };
+        let step = ticks
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let step = if step.is_finite() && step > 0.0 {
+            step
+        } else {
+            (hi - lo).abs().max(1e-300)
+        };
+        let mut s = Scale {
             lo,
             hi,
-            log: false,
-            ticks,
-        }
+            log: axis.log,
+            step,
+            labels: Vec::new(),
+        };
+        s.labels = ticks.iter().map(|v| s.label(*v)).collect();
+        s
     }
 
-    /// Position in [0, 1] of `v` along the axis.
-    fn frac(&self, v: f64) -> f64 {
+    /// The tick label of `v`: on a log axis `0.01 .. 1000`, then `2e4`; on
+    /// a linear axis with the digits of the tick spacing.
+    fn label(&self, v: f64) -> String {
         if self.log {
-            (v.log10() - self.lo.log10()) / (self.hi.log10() - self.lo.log10())
+            let k = v.log10().floor() as i32;
+            let m = (v / 10f64.powi(k) * 1e6).round() / 1e6;
+            return if (-2..=3).contains(&k) {
+                let digits = (-k).max(0) as usize;
+                format!("{v:.digits$}")
+            } else {
+                format!("{m}e{k}")
+            };
+        }
+        let step = self.step;
+        // -0 prints as 0.
+        let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
+        if step >= 1e5 || (step < 1e-3 && v != 0.0) {
+            format!("{v:.1e}")
         } else {
-            (v - self.lo) / (self.hi - self.lo)
+            let digits = (-step.log10().floor()).max(0.0) as usize;
+            format!("{v:.digits$}")
         }
     }
-}
 
-/// 1, 2 or 5 times a power of ten, at least `raw`.
-fn nice_step(raw: f64) -> f64 {
-    let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|m| m * p)
-        .find(|s| *s >= raw * (1.0 - 1e-12))
-        .unwrap_or(10.0 * p)
-}
+    fn widest(&self) -> f64 {
+        self.labels
+            .iter()
+            .map(|l| room(l, TICK_FONT))
+            .fold(0.0, f64::max)
+    }
 
-fn linear_label(v: f64, step: f64, digits: usize) -> String {
-    if step >= 1e5 || (step < 1e-3 && v != 0.0) {
-        format!("{v:.1e}")
-    } else {
-        format!("{v:.digits$}")
+    /// `v` clamped into the range (plotters does not clip to the data
+    /// area: a deep notch is drawn along its bottom edge).
+    fn clamp(&self, v: f64) -> f64 {
+        v.clamp(self.lo, self.hi)
+    }
+
+    fn contains(&self, v: f64) -> bool {
+        v.is_finite() && v >= self.lo && v <= self.hi
+    }
+
+    /// Whether `v` can be placed on the axis at all.
+    fn placeable(&self, v: f64) -> bool {
+        v.is_finite() && (!self.log || v > 0.0)
     }
 }
 
-/// Decades inside `[lo, hi]` (with 2 and 5 when fewer than three decades
-/// are visible), labelled `0.01 .. 1000`, then `1e4`.
-fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
-    let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-    let few = b - a <= 2;
-    let mut ticks = Vec::new();
-    for k in a..=b {
-        for m in if few {
-            &[1.0, 2.0, 5.0][..]
-        } else {
-            &[1.0][..]
-        } {
-            let v = m * 10f64.powi(k);
-            if v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) {
-                let label = if (-2..=3).contains(&k) {
-                    let digits = (-k).max(0) as usize;
-                    format!("{v:.digits$}")
-                } else {
-                    format!("{m}e{k}")
-                };
-                ticks.push((v, label));
-            }
-        }
-    }
-    ticks
+type Failure = DrawingAreaErrorKind<std::io::Error>;
+
+/// The sizes shared by all panels, px.
+struct Layout {
+    /// Width of the area left of the data (y label and tick labels).
+    left: f64,
+    /// Width of the area right of the data (the last x tick label).
+    right: f64,
+    /// Width of the legend area.
+    legend: f64,
+    above: f64,
+    below: f64,
 }
 
 /// The figure as an SVG document.
-pub fn render(fig: &Figure) -> String {
-    // Scales first: the left margin must hold the widest y tick label.
+pub fn render(fig: &Figure) -> Result<String, String> {
     let scales: Vec<(Scale, Scale)> = fig
         .panels
         .iter()
@@ -270,27 +315,21 @@ pub fn render(fig: &Figure) -> String {
             (Scale::new(&p.x, &mut xs), Scale::new(&p.y, &mut ys))
         })
         .collect();
-    let widest_y = scales
-        .iter()
-        .flat_map(|(_, y)| y.ticks.iter().map(|t| room(&t.1, TICK_FONT)))
-        .fold(0.0f64, f64::max);
-    let left = MARGIN + LABEL_FONT * 1.6 + widest_y + 8.0;
-    let right_of_plot = left + PLOT_WIDTH;
+    let widest_y = scales.iter().map(|s| s.1.widest()).fold(0.0, f64::max);
+    let widest_x = scales.iter().map(|s| s.0.widest()).fold(0.0, f64::max);
     let widest_legend = fig
         .panels
         .iter()
         .filter(|p| p.legend)
-        .flat_map(|p| p.series.iter().map(|s| room(&s.label, TICK_FONT)))
+        .flat_map(|p| p.series.iter().map(|s| room(&s.label, LEGEND_FONT)))
         .fold(0.0f64, f64::max);
-    // The last x tick label may stick out half its width past the frame.
-    let widest_x = scales
-        .iter()
-        .flat_map(|(x, _)| x.ticks.iter().map(|t| room(&t.1, TICK_FONT)))
-        .fold(0.0f64, f64::max);
-    let legend_x = right_of_plot + 16.0;
-    let width = (legend_x + 30.0 + widest_legend + MARGIN)
-        .max(right_of_plot + widest_x / 2.0 + MARGIN)
-        .ceil();
+    let layout = Layout {
+        left: LABEL_FONT * 1.6 + widest_y + TICK_MARK + 8.0,
+        right: (widest_x / 2.0).max(8.0),
+        legend: 38.0 + widest_legend + MARGIN,
+        above: PANEL_TITLE_FONT + 12.0,
+        below: TICK_MARK + TICK_FONT + 8.0 + LABEL_FONT + 12.0,
+    };
     let heights: Vec<f64> = fig
         .panels
         .iter()
@@ -299,261 +338,213 @@ pub fn render(fig: &Figure) -> String {
             PLOT_HEIGHT.max(rows as f64 * LEGEND_ROW + 8.0)
         })
         .collect();
-    // Per panel: its title above, the x tick labels and x label below.
-    let above = LABEL_FONT + 10.0;
-    let below = TICK_FONT + 8.0 + LABEL_FONT + 12.0;
-    let top = MARGIN + TITLE_FONT + 8.0;
-    let height = (top + heights.iter().map(|h| h + above + below).sum::<f64>() + MARGIN).ceil();
+    let chart_width = (MARGIN + layout.left + PLOT_WIDTH + layout.right).ceil();
+    let width = chart_width + layout.legend.ceil();
+    let top = (MARGIN + TITLE_FONT + 8.0).ceil();
+    let panel_heights: Vec<f64> = heights
+        .iter()
+        .map(|h| (h + layout.above + layout.below).ceil())
+        .collect();
+    let height = top + panel_heights.iter().sum::<f64>() + MARGIN;
 
     let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif">"#
-    );
-    let _ = writeln!(
-        out,
-        r#"<rect width="{width}" height="{height}" fill="white"/>"#
-    );
-    let _ = writeln!(
-        out,
-        r#"<text class="title" x="{}" y="{}" font-size="{TITLE_FONT}" text-anchor="middle">{}</text>"#,
-        width / 2.0,
-        MARGIN + TITLE_FONT,
-        escape(&fig.title)
-    );
-    let mut y0 = top;
-    for (k, ((panel, (xs, ys)), h)) in fig.panels.iter().zip(&scales).zip(&heights).enumerate() {
-        let y_top = y0 + above;
-        draw_panel(
-            &mut out, k, panel, xs, ys, left, y_top, *h, legend_x, widest_y,
-        );
-        y0 = y_top + h + below;
+    {
+        let root =
+            SVGBackend::with_string(&mut out, (width as u32, height as u32)).into_drawing_area();
+        let e = |x: Failure| x.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        root.draw(&Text::new(
+            fig.title.clone(),
+            ((width / 2.0) as i32, MARGIN as i32),
+            font(TITLE_FONT).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(e)?;
+        let mut y0 = top;
+        for (((panel, (xs, ys)), h), ph) in fig
+            .panels
+            .iter()
+            .zip(&scales)
+            .zip(&heights)
+            .zip(&panel_heights)
+        {
+            let area = root
+                .clone()
+                .shrink((0, y0 as i32), (width as u32, *ph as u32));
+            let (chart, legend) = area.split_horizontally(chart_width as u32);
+            // One plotters coordinate type per kind of axes.
+            let (x, y) = ((xs.lo..xs.hi), (ys.lo..ys.hi));
+            match (xs.log, ys.log) {
+                (false, false) => {
+                    draw_panel(&root, &chart, &legend, panel, xs, ys, *h, &layout, x, y)
+                }
+                (true, false) => draw_panel(
+                    &root,
+                    &chart,
+                    &legend,
+                    panel,
+                    xs,
+                    ys,
+                    *h,
+                    &layout,
+                    x.log_scale(),
+                    y,
+                ),
+                (false, true) => draw_panel(
+                    &root,
+                    &chart,
+                    &legend,
+                    panel,
+                    xs,
+                    ys,
+                    *h,
+                    &layout,
+                    x,
+                    y.log_scale(),
+                ),
+                (true, true) => draw_panel(
+                    &root,
+                    &chart,
+                    &legend,
+                    panel,
+                    xs,
+                    ys,
+                    *h,
+                    &layout,
+                    x.log_scale(),
+                    y.log_scale(),
+                ),
+            }
+            .map_err(e)?;
+            y0 += ph;
+        }
+        root.present().map_err(e)?;
     }
-    out.push_str("</svg>\n");
-    out
+    Ok(out)
 }
 
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// One panel: its frame, title, mesh and axis labels, series and marks in
+/// `chart`, its legend in `legend` (the area right of `chart`).
 #[allow(clippy::too_many_arguments)]
-fn draw_panel(
-    out: &mut String,
-    k: usize,
+fn draw_panel<'a, X, Y>(
+    root: &Area<'a>,
+    chart: &Area<'a>,
+    legend: &Area<'a>,
     panel: &Panel,
     xs: &Scale,
     ys: &Scale,
-    left: f64,
-    top: f64,
     h: f64,
-    legend_x: f64,
-    widest_y: f64,
-) {
-    let w = PLOT_WIDTH;
-    let px = |x: f64| left + xs.frac(x) * w;
-    let py = |y: f64| top + (1.0 - ys.frac(y)) * h;
-    let _ = writeln!(out, r#"<g class="panel" id="panel{k}">"#);
-    let _ = writeln!(
-        out,
-        r#"<clipPath id="clip{k}"><rect x="{left}" y="{top}" width="{w}" height="{h}"/></clipPath>"#
-    );
-    let _ = writeln!(
-        out,
-        r#"<text class="panel-title" x="{}" y="{}" font-size="{LABEL_FONT}" text-anchor="middle">{}</text>"#,
-        left + w / 2.0,
-        top - 6.0,
-        escape(&panel.title)
-    );
-    // Grid and ticks.
-    for (v, label) in &xs.ticks {
-        let x = px(*v);
-        let _ = writeln!(
-            out,
-            "<line x1=\"{x:.2}\" y1=\"{top}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"#e0e0e0\"/>",
-            top + h
-        );
-        let _ = writeln!(
-            out,
-            r#"<text class="tick-x" x="{x:.2}" y="{:.2}" font-size="{TICK_FONT}" text-anchor="middle">{}</text>"#,
-            top + h + TICK_FONT + 4.0,
-            escape(label)
-        );
-    }
-    for (v, label) in &ys.ticks {
-        let y = py(*v);
-        let _ = writeln!(
-            out,
-            "<line x1=\"{left}\" y1=\"{y:.2}\" x2=\"{}\" y2=\"{y:.2}\" stroke=\"#e0e0e0\"/>",
-            left + w
-        );
-        let _ = writeln!(
-            out,
-            r#"<text class="tick-y" x="{:.2}" y="{:.2}" font-size="{TICK_FONT}" text-anchor="end">{}</text>"#,
-            left - 6.0,
-            y + TICK_FONT * 0.35,
-            escape(label)
-        );
-    }
-    for &m in &panel.x_marks {
-        if m >= xs.lo && m <= xs.hi {
-            let x = px(m);
-            let _ = writeln!(
-                out,
-                "<line x1=\"{x:.2}\" y1=\"{top}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"#808080\" stroke-dasharray=\"3 3\"/>",
-                top + h
-            );
-        }
-    }
-    for &m in &panel.y_marks {
-        if m >= ys.lo && m <= ys.hi {
-            let y = py(m);
-            let _ = writeln!(
-                out,
-                "<line x1=\"{left}\" y1=\"{y:.2}\" x2=\"{}\" y2=\"{y:.2}\" stroke=\"#808080\" stroke-dasharray=\"3 3\"/>",
-                left + w
-            );
-        }
-    }
-    // Axis labels: x centred below the tick labels, y rotated left of them.
-    let _ = writeln!(
-        out,
-        r#"<text class="axis-label" x="{:.2}" y="{:.2}" font-size="{LABEL_FONT}" text-anchor="middle">{}</text>"#,
-        left + w / 2.0,
-        top + h + TICK_FONT + 8.0 + LABEL_FONT,
-        escape(&panel.x.label)
-    );
-    let ylx = left - 6.0 - widest_y - 8.0;
-    let yly = top + h / 2.0;
-    // A long label (a compound unit) is set smaller to fit the panel's height.
+    layout: &Layout,
+    x: X,
+    y: Y,
+) -> Result<(), Failure>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let mut ctx = ChartBuilder::on(chart)
+        .margin_top(layout.above as u32)
+        .margin_left(MARGIN as u32)
+        .margin_right(layout.right as u32)
+        .margin_bottom(0)
+        .x_label_area_size(layout.below as u32)
+        .y_label_area_size(layout.left as u32)
+        .build_cartesian_2d(x, y)?;
+    // The frame first: it opens the panel in the SVG text.
+    let (px, py) = ctx.plotting_area().get_pixel_range();
+    root.draw(&Rectangle::new(
+        [(px.start, py.start), (px.end, py.end)],
+        BLACK.stroke_width(1),
+    ))?;
+    let (cx0, cy0) = chart.get_base_pixel();
+    let title_at = ((px.start + px.end) / 2 - cx0, py.start - cy0 - 6);
+    chart.draw(&Text::new(
+        panel.title.clone(),
+        title_at,
+        font(PANEL_TITLE_FONT).pos(Pos::new(HPos::Center, VPos::Bottom)),
+    ))?;
+    let fx = |v: &f64| xs.label(*v);
+    let fy = |v: &f64| ys.label(*v);
+    ctx.configure_mesh()
+        .x_labels(LABELS)
+        .y_labels(LABELS)
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style(font(TICK_FONT))
+        .set_all_tick_mark_size(TICK_MARK as u32)
+        .bold_line_style(RGBColor(0xe0, 0xe0, 0xe0))
+        .light_line_style(TRANSPARENT)
+        .x_desc(panel.x.label.clone())
+        .axis_desc_style(font(LABEL_FONT))
+        .draw()?;
+    // The y label, rotated, at the left edge; a long label (a compound
+    // unit) is set smaller to fit the panel's height.
     let size = LABEL_FONT.min(h / (0.6 * panel.y.label.chars().count().max(1) as f64));
-    let _ = writeln!(
-        out,
-        r#"<text class="axis-label" x="{ylx:.2}" y="{yly:.2}" font-size="{size:.2}" text-anchor="middle" transform="rotate(-90 {ylx:.2} {yly:.2})">{}</text>"#,
-        escape(&panel.y.label)
-    );
-    // Series, clipped to the data area.
-    let _ = writeln!(out, r#"<g clip-path="url(#clip{k})">"#);
-    let inside = |x: f64, y: f64| {
-        x.is_finite() && y.is_finite() && (!xs.log || x > 0.0) && (!ys.log || y > 0.0)
-    };
+    chart.draw(&Text::new(
+        panel.y.label.clone(),
+        (MARGIN as i32, (py.start + py.end) / 2 - cy0),
+        font(size)
+            .transform(FontTransform::Rotate270)
+            .pos(Pos::new(HPos::Center, VPos::Top)),
+    ))?;
+    let mark = ShapeStyle::from(RGBColor(0x80, 0x80, 0x80)).stroke_width(1);
+    for &m in panel.x_marks.iter().filter(|m| xs.contains(**m)) {
+        ctx.draw_series(DashedLineSeries::new([(m, ys.lo), (m, ys.hi)], 3, 3, mark))?;
+    }
+    for &m in panel.y_marks.iter().filter(|m| ys.contains(**m)) {
+        ctx.draw_series(DashedLineSeries::new([(xs.lo, m), (xs.hi, m)], 3, 3, mark))?;
+    }
+    let inside = |p: &&(f64, f64)| xs.contains(p.0) && ys.contains(p.1);
     for s in &panel.series {
-        let c = color(s.color);
-        let _ = writeln!(
-            out,
-            r#"<g class="series" data-label="{}">"#,
-            escape(&s.label)
-        );
+        let style = ShapeStyle::from(color(s.color)).stroke_width(2);
         match s.style {
             Style::Line => {
-                let dashing = match dash(s.color) {
-                    "" => String::new(),
-                    d => format!(r#" stroke-dasharray="{d}""#),
-                };
                 // A non-finite point (or one off a log axis) breaks the line.
-                for run in s.points.split(|(x, y)| !inside(*x, *y)) {
-                    if run.is_empty() {
-                        continue;
-                    }
-                    let pts: Vec<String> = run
-                        .iter()
-                        .map(|(x, y)| {
-                            format!(
-                                "{:.2},{:.2}",
-                                px(*x),
-                                py(y.clamp(ys.lo - (ys.hi - ys.lo), ys.hi + (ys.hi - ys.lo)))
-                            )
-                        })
-                        .collect();
-                    let _ = writeln!(
-                        out,
-                        r#"<polyline fill="none" stroke="{c}" stroke-width="1.5"{dashing} points="{}"/>"#,
-                        pts.join(" ")
-                    );
+                let placeable = |p: &(f64, f64)| xs.placeable(p.0) && ys.placeable(p.1);
+                for run in s.points.split(|p| !placeable(p)).filter(|r| !r.is_empty()) {
+                    let pts = run.iter().map(|&(a, b)| (xs.clamp(a), ys.clamp(b)));
+                    ctx.draw_series(LineSeries::new(pts, style))?;
                 }
             }
             Style::Cross => {
-                for &(x, y) in s.points.iter().filter(|(x, y)| inside(*x, *y)) {
-                    let (x, y) = (px(x), py(y));
-                    let _ = writeln!(
-                        out,
-                        r#"<path class="marker" d="M{:.2},{:.2}L{:.2},{:.2}M{:.2},{:.2}L{:.2},{:.2}" stroke="{c}" stroke-width="1.5"/>"#,
-                        x - 4.0,
-                        y - 4.0,
-                        x + 4.0,
-                        y + 4.0,
-                        x - 4.0,
-                        y + 4.0,
-                        x + 4.0,
-                        y - 4.0
-                    );
-                }
+                ctx.draw_series(
+                    s.points
+                        .iter()
+                        .filter(inside)
+                        .map(|&p| Cross::new(p, 4, style.stroke_width(1))),
+                )?;
             }
             Style::Circle => {
-                for &(x, y) in s.points.iter().filter(|(x, y)| inside(*x, *y)) {
-                    let _ = writeln!(
-                        out,
-                        r#"<circle class="marker" cx="{:.2}" cy="{:.2}" r="4" fill="none" stroke="{c}" stroke-width="1.5"/>"#,
-                        px(x),
-                        py(y)
-                    );
-                }
+                ctx.draw_series(
+                    s.points
+                        .iter()
+                        .filter(inside)
+                        .map(|&p| Circle::new(p, 4, style.stroke_width(1))),
+                )?;
             }
         }
-        out.push_str("</g>\n");
     }
-    out.push_str("</g>\n");
-    let _ = writeln!(
-        out,
-        r#"<rect class="frame" x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="black"/>"#
-    );
-    if panel.legend && !panel.series.is_empty() {
-        out.push_str("<g class=\"legend\">\n");
+    if panel.legend {
+        let top = py.start - cy0;
         for (i, s) in panel.series.iter().enumerate() {
-            let y = top + 4.0 + LEGEND_ROW * (i as f64 + 0.5);
-            let c = color(s.color);
+            let y = top + 4 + (LEGEND_ROW * (i as f64 + 0.5)) as i32;
+            let style = ShapeStyle::from(color(s.color)).stroke_width(2);
             match s.style {
-                Style::Line => {
-                    let dashing = match dash(s.color) {
-                        "" => String::new(),
-                        d => format!(r#" stroke-dasharray="{d}""#),
-                    };
-                    let _ = writeln!(
-                        out,
-                        r#"<line x1="{legend_x}" y1="{y:.2}" x2="{}" y2="{y:.2}" stroke="{c}" stroke-width="2"{dashing}/>"#,
-                        legend_x + 22.0
-                    );
-                }
-                Style::Cross => {
-                    let x = legend_x + 11.0;
-                    let _ = writeln!(
-                        out,
-                        r#"<path d="M{:.2},{:.2}L{:.2},{:.2}M{:.2},{:.2}L{:.2},{:.2}" stroke="{c}" stroke-width="1.5"/>"#,
-                        x - 4.0,
-                        y - 4.0,
-                        x + 4.0,
-                        y + 4.0,
-                        x - 4.0,
-                        y + 4.0,
-                        x + 4.0,
-                        y - 4.0
-                    );
-                }
-                Style::Circle => {
-                    let _ = writeln!(
-                        out,
-                        r#"<circle cx="{}" cy="{y:.2}" r="4" fill="none" stroke="{c}" stroke-width="1.5"/>"#,
-                        legend_x + 11.0
-                    );
-                }
+                Style::Line => legend.draw(&PathElement::new(vec![(10, y), (32, y)], style))?,
+                Style::Cross => legend.draw(&Cross::new((21, y), 4, style.stroke_width(1)))?,
+                Style::Circle => legend.draw(&Circle::new((21, y), 4, style.stroke_width(1)))?,
             }
-            let _ = writeln!(
-                out,
-                r#"<text class="legend-entry" x="{}" y="{:.2}" font-size="{TICK_FONT}">{}</text>"#,
-                legend_x + 28.0,
-                y + TICK_FONT * 0.35,
-                escape(&s.label)
-            );
+            legend.draw(&Text::new(
+                s.label.clone(),
+                (38, y),
+                font(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
         }
-        out.push_str("</g>\n");
     }
-    out.push_str("</g>\n");
+    Ok(())
 }
 
 #[cfg(test)]
@@ -561,20 +552,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ticks_are_round_and_inside_the_range() {
-        let axis = Axis::linear("y");
-        let s = Scale::new(&axis, &mut [-93.2, 17.5].into_iter());
-        assert!(s.ticks.len() >= 4 && s.ticks.len() <= 13, "{:?}", s.ticks);
-        assert!(s.ticks.iter().all(|(v, _)| *v >= s.lo && *v <= s.hi));
-        assert!(s.ticks.iter().any(|(_, l)| l == "0"));
+    fn tick_labels_are_round() {
+        let s = Scale::new(&Axis::linear("y"), &mut [-93.2, 17.5].into_iter());
+        assert!(
+            s.labels.len() >= 4 && s.labels.len() <= LABELS,
+            "{:?}",
+            s.labels
+        );
+        assert!(s.labels.iter().any(|l| l == "0"), "{:?}", s.labels);
+        assert!(s.labels.iter().all(|l| !l.contains('.')), "{:?}", s.labels);
         let s = Scale::new(&Axis::log("w"), &mut [0.01, 1000.0].into_iter());
-        let labels: Vec<&str> = s.ticks.iter().map(|t| t.1.as_str()).collect();
-        assert_eq!(labels, ["0.01", "0.1", "1", "10", "100", "1000"]);
-        let s = Scale::new(&Axis::log("w"), &mut [2e-5, 3e5].into_iter());
-        assert_eq!(s.ticks.first().unwrap().1, "1e-4");
-        assert_eq!(s.ticks.last().unwrap().1, "1e5");
-        let s = Scale::new(&Axis::log("w"), &mut [3.0, 40.0].into_iter());
-        let labels: Vec<&str> = s.ticks.iter().map(|t| t.1.as_str()).collect();
-        assert_eq!(labels, ["5", "10", "20"]);
+        assert_eq!(s.label(0.01), "0.01");
+        assert_eq!(s.label(1000.0), "1000");
+        assert_eq!(s.label(2e-5), "2e-5");
+        assert_eq!(s.label(1e5), "1e5");
     }
 }

@@ -1,4 +1,4 @@
-//! SVG plots: a small figure renderer ([`figure`]) and the plots built on
+//! SVG plots: a figure renderer on plotters ([`figure`]) and the plots built on
 //! it: frequency responses ([`frequency`]), pole-zero maps ([`poles`]) and
 //! plots across samples ([`samples`]), time responses ([`time`]).
 
@@ -12,5 +12,5 @@ pub use figure::{render, Figure};
 
 /// Writes `fig` as SVG to `file`.
 pub fn write_svg(file: &std::path::Path, fig: &Figure) -> Result<(), String> {
-    std::fs::write(file, render(fig)).map_err(|e| e.to_string())
+    std::fs::write(file, render(fig)?).map_err(|e| e.to_string())
 }
