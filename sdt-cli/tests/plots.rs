@@ -22,21 +22,67 @@ fn num(tag: &str, name: &str) -> f64 {
         .unwrap()
 }
 
-/// Every element `<NAME ...>` whose tag has `class="CLASS"`, as (tag, text up to `<`).
-fn elements<'a>(svg: &'a str, name: &str, class: &str) -> Vec<(&'a str, &'a str)> {
-    let open = format!("<{name} class=\"{class}\"");
+// How the elements are found in plotters' SVG, which has no classes or
+// groups: the renderer gives each kind of text its own font size (the
+// constants of `sdt_cli::plot::figure`), the y-axis label is the rotated
+// text, x tick labels are centred and y tick labels end-anchored; each
+// panel starts with its frame, the one unfilled `<rect>`; each series has
+// its own colour, that of its legend sample, and is drawn inside the frame
+// (`<polyline>` per unbroken run of a line, two `<line>` per cross, a
+// `<circle>` per circle), while the legend is right of it.
+
+/// Every element `<NAME ...>`, as (name, tag up to `>`, trimmed text up to the next `<`).
+fn all_elements(svg: &str) -> Vec<(&str, &str, &str)> {
     let mut out = Vec::new();
     let mut rest = svg;
-    while let Some(k) = rest.find(&open) {
-        let tail = &rest[k..];
+    while let Some(k) = rest.find('<') {
+        let tail = &rest[k + 1..];
         let end = tail.find('>').unwrap();
         let tag = &tail[..end];
         let body = &tail[end + 1..];
-        let text = &body[..body.find('<').unwrap_or(0)];
-        out.push((tag, text));
+        let text = body[..body.find('<').unwrap_or(body.len())].trim();
+        if !tag.starts_with('/') {
+            let name = tag.split([' ', '/']).next().unwrap();
+            out.push((name, tag, text));
+        }
         rest = &tail[end..];
     }
     out
+}
+
+/// The kind of a `<text>`: `title`, `panel-title`, `axis-label`,
+/// `legend-entry`, `tick-x` or `tick-y`.
+fn text_kind(tag: &str) -> &'static str {
+    use sdt_cli::plot::figure::{LABEL_FONT, LEGEND_FONT, PANEL_TITLE_FONT, TICK_FONT, TITLE_FONT};
+    if tag.contains("rotate(270") {
+        return "axis-label";
+    }
+    let size = num(tag, "font-size");
+    let is = |s: f64| (size - s).abs() < 1e-6;
+    if is(TITLE_FONT) {
+        "title"
+    } else if is(PANEL_TITLE_FONT) {
+        "panel-title"
+    } else if is(LABEL_FONT) {
+        "axis-label"
+    } else if is(LEGEND_FONT) {
+        "legend-entry"
+    } else if is(TICK_FONT) && attr(tag, "text-anchor").as_deref() == Some("middle") {
+        "tick-x"
+    } else if is(TICK_FONT) && attr(tag, "text-anchor").as_deref() == Some("end") {
+        "tick-y"
+    } else {
+        panic!("unknown text {tag}")
+    }
+}
+
+/// Every `<text>` of kind `kind` (see [`text_kind`]), as (tag, text).
+fn texts<'a>(svg: &'a str, kind: &str) -> Vec<(&'a str, &'a str)> {
+    all_elements(svg)
+        .into_iter()
+        .filter(|(name, tag, _)| *name == "text" && text_kind(tag) == kind)
+        .map(|(_, tag, text)| (tag, text))
+        .collect()
 }
 
 struct Svg {
@@ -56,79 +102,146 @@ fn read(file: &str) -> Svg {
     }
 }
 
-/// Panels in order: (frame x, y, width, height, the panel's SVG text).
+/// The tag of an unfilled `<rect>` (a frame) starting at `k`, if any.
+fn frame_at(svg: &str, k: usize) -> Option<&str> {
+    let tag = &svg[k..k + svg[k..].find('>')?];
+    (tag.starts_with("<rect ") && attr(tag, "fill").as_deref() == Some("none")).then_some(tag)
+}
+
+/// Panels in order: (frame x, y, width, height, the panel's SVG text from
+/// its frame to the next).
 fn panels(svg: &Svg) -> Vec<(f64, f64, f64, f64, String)> {
-    svg.text
-        .split("<g class=\"panel\"")
-        .skip(1)
-        .map(|p| {
-            let (tag, _) = elements(p, "rect", "frame")[0];
+    let starts: Vec<usize> = svg
+        .text
+        .match_indices("<rect ")
+        .map(|(k, _)| k)
+        .filter(|k| frame_at(&svg.text, *k).is_some())
+        .collect();
+    starts
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let tag = frame_at(&svg.text, k).unwrap();
+            let end = starts.get(i + 1).copied().unwrap_or(svg.text.len());
             (
                 num(tag, "x"),
                 num(tag, "y"),
                 num(tag, "width"),
                 num(tag, "height"),
-                p.to_string(),
+                svg.text[k..end].to_string(),
             )
         })
         .collect()
 }
 
-/// Every text label is inside the canvas (its width estimated at 0.6 em
-/// per character, as the renderer does, plus 10 % margin).
+/// Every text is inside the canvas (its width estimated at 0.6 em per
+/// character, as the renderer does, plus 10 %; its height from the
+/// vertical anchor plotters writes as `dy`).
 fn labels_inside(svg: &Svg) {
-    for class in [
-        "tick-x",
-        "tick-y",
-        "legend-entry",
-        "axis-label",
-        "panel-title",
-    ] {
-        for (tag, body) in elements(&svg.text, "text", class) {
-            let (x, y, size) = (num(tag, "x"), num(tag, "y"), num(tag, "font-size"));
-            let w = 1.1 * 0.6 * size * body.chars().count() as f64;
-            let (l, r) = match attr(tag, "text-anchor").as_deref() {
-                Some("end") => (x - w, x),
-                Some("middle") => (x - w / 2.0, x + w / 2.0),
-                _ => (x, x + w),
-            };
-            if tag.contains("rotate(-90") {
-                // Rotated about (x, y): the text runs vertically, centred on y.
-                assert!(x - size >= 0.0, "{class} `{body}` at x = {x}");
-                assert!(
-                    y - w / 2.0 >= 0.0 && y + w / 2.0 <= svg.height,
-                    "{class} `{body}`"
-                );
-                continue;
-            }
-            assert!(
-                l >= 0.0 && r <= svg.width && y - size >= 0.0 && y <= svg.height,
-                "{class} `{body}` at ({x}, {y}) outside {}x{}",
-                svg.width,
-                svg.height
-            );
+    for (name, tag, body) in all_elements(&svg.text) {
+        if name != "text" {
+            continue;
         }
+        let kind = text_kind(tag);
+        let (x, y, size) = (num(tag, "x"), num(tag, "y"), num(tag, "font-size"));
+        let w = 1.1 * 0.6 * size * body.chars().count() as f64;
+        let (l, r) = match attr(tag, "text-anchor").as_deref() {
+            Some("end") => (x - w, x),
+            Some("middle") => (x - w / 2.0, x + w / 2.0),
+            _ => (x, x + w),
+        };
+        let (t, b) = match attr(tag, "dy").as_deref() {
+            Some("0.76em") => (y, y + size),
+            Some("0.5ex") => (y - size / 2.0, y + size / 2.0),
+            _ => (y - size, y),
+        };
+        if tag.contains("rotate(270") {
+            // Rotated about (x, y) with its top to the left: the text runs
+            // upwards, centred on y, over [x, x + size].
+            assert!(
+                x >= 0.0 && x + size <= svg.width,
+                "{kind} `{body}` at x = {x}"
+            );
+            assert!(
+                y - w / 2.0 >= 0.0 && y + w / 2.0 <= svg.height,
+                "{kind} `{body}`"
+            );
+            continue;
+        }
+        assert!(
+            l >= 0.0 && r <= svg.width && t >= 0.0 && b <= svg.height,
+            "{kind} `{body}` at ({x}, {y}) outside {}x{}",
+            svg.width,
+            svg.height
+        );
     }
 }
 
-/// Series and legend entries of one panel; every legend entry is right of
-/// the data area.
+/// The colours of the mesh, the axes and the dotted marks: no series.
+const NOT_SERIES: [&str; 3] = ["#E0E0E0", "#000000", "#808080"];
+
+/// The first point of a drawn element, its colour and its name.
+fn drawn<'a>(name: &'a str, tag: &'a str) -> Option<(f64, f64, String, &'a str)> {
+    let (x, y) = match name {
+        "polyline" => {
+            let pts = attr(tag, "points")?;
+            let first = pts.split_whitespace().next()?.to_string();
+            let (x, y) = first.split_once(',')?;
+            (x.parse().ok()?, y.parse().ok()?)
+        }
+        "line" => (num(tag, "x1"), num(tag, "y1")),
+        "circle" => (num(tag, "cx"), num(tag, "cy")),
+        _ => return None,
+    };
+    let c = attr(tag, "stroke")?;
+    (!NOT_SERIES.contains(&c.as_str())).then_some((x, y, c, name))
+}
+
+/// The series drawn in the data area of a panel: the colour of each, in
+/// the order drawn, with the names of its elements.
+fn series_of(panel: &(f64, f64, f64, f64, String)) -> Vec<(String, Vec<String>)> {
+    let (x0, _, w, _, body) = panel;
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for (name, tag, _) in all_elements(body) {
+        if let Some((x, _, c, name)) = drawn(name, tag) {
+            if x > x0 + w + 1.0 {
+                continue;
+            }
+            match out.iter_mut().find(|s| s.0 == c) {
+                Some(s) => s.1.push(name.to_string()),
+                None => out.push((c, vec![name.to_string()])),
+            }
+        }
+    }
+    out
+}
+
+/// Series (by colour) and legend entries of one panel; every legend entry
+/// is right of the data area, after a sample of its series' colour.
 fn series_and_legend(panel: &(f64, f64, f64, f64, String)) -> (Vec<String>, Vec<String>) {
     let (x, _, w, _, body) = panel;
-    let series: Vec<String> = elements(body, "g", "series")
-        .iter()
-        .map(|(tag, _)| attr(tag, "data-label").unwrap())
-        .collect();
-    let legend: Vec<String> = elements(body, "text", "legend-entry")
-        .iter()
-        .map(|(tag, text)| {
+    let series: Vec<String> = series_of(panel).into_iter().map(|s| s.0).collect();
+    let mut legend = Vec::new();
+    let mut sample: Option<String> = None;
+    for (name, tag, text) in all_elements(body) {
+        if let Some((sx, _, c, _)) = drawn(name, tag) {
+            if sx > x + w {
+                sample = Some(c);
+            }
+        } else if name == "text" && text_kind(tag) == "legend-entry" {
             assert!(
                 num(tag, "x") > x + w,
                 "legend entry `{text}` inside the data area"
             );
-            text.to_string()
-        })
-        .collect();
+            let c = sample.take().expect("a legend sample before its entry");
+            assert_eq!(
+                series.get(legend.len()),
+                Some(&c),
+                "legend entry `{text}` in the colour of its series"
+            );
+            legend.push(text.to_string());
+        }
+    }
     (series, legend)
 }
 
@@ -228,7 +341,7 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
     let mut legend_all = Vec::new();
     for (k, p) in ps.iter().enumerate() {
         let (series, legend) = series_and_legend(p);
-        let axis: Vec<String> = elements(&p.4, "text", "axis-label")
+        let axis: Vec<String> = texts(&p.4, "axis-label")
             .iter()
             .map(|(_, t)| unescape(t))
             .collect();
@@ -259,8 +372,8 @@ fn bode_of_all_channels_groups_by_unit_and_leaves_out_zero_pairs() {
             assert!(legend.is_empty());
             assert_eq!(series, series_and_legend(&ps[k - 1]).0);
         }
-        assert!(elements(&p.4, "text", "tick-x").len() >= 5);
-        assert!(elements(&p.4, "text", "tick-y").len() >= 3);
+        assert!(texts(&p.4, "tick-x").len() >= 5);
+        assert!(texts(&p.4, "tick-y").len() >= 3);
     }
     let legend_all: Vec<String> = legend_all.iter().map(|s| unescape(s)).collect();
     assert_eq!(legend_all, {
@@ -315,10 +428,7 @@ fn sigma_and_nichols() {
     labels_inside(&svg);
     let ps = panels(&svg);
     assert_eq!(ps.len(), 2);
-    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label")
-        .iter()
-        .map(|e| e.1)
-        .collect();
+    let axis: Vec<&str> = texts(&ps[0].4, "axis-label").iter().map(|e| e.1).collect();
     assert_eq!(axis[0], "phase (deg)");
     let out = sdt(&["bode", &m, "--svg", &file, "--kind", "polar"]);
     assert_eq!(out.status.code(), Some(2));
@@ -366,25 +476,17 @@ fn pzmap_draws_every_pole() {
     let ps = panels(&svg);
     assert_eq!(ps.len(), 1);
     let body = &ps[0].4;
-    let series: Vec<&str> = body.split("<g class=\"series\"").skip(1).collect();
-    let crosses = series[0]
-        .split("</g>")
-        .next()
-        .unwrap()
-        .matches("class=\"marker\"")
-        .count();
+    // The poles in the first colour (two `<line>` per cross), the zeros in
+    // the second (a `<circle>` each).
+    let series = series_of(&ps[0]);
+    assert_eq!(series.len(), 2);
+    assert!(series[0].1.iter().all(|n| n == "line"));
+    let crosses = series[0].1.len() / 2;
     assert_eq!(crosses, poles["poles"].as_array().unwrap().len());
-    let circles = series[1]
-        .split("</g>")
-        .next()
-        .unwrap()
-        .matches("<circle class=\"marker\"")
-        .count();
+    assert!(series[1].1.iter().all(|n| n == "circle"));
+    let circles = series[1].1.len();
     assert_eq!(circles, zeros["zeros"].as_array().unwrap().len());
-    let axis: Vec<&str> = elements(body, "text", "axis-label")
-        .iter()
-        .map(|e| e.1)
-        .collect();
+    let axis: Vec<&str> = texts(body, "axis-label").iter().map(|e| e.1).collect();
     assert_eq!(axis, ["real part (1/s)", "imaginary part (rad/s)"]);
 }
 
@@ -447,7 +549,7 @@ fn random_figures_keep_labels_inside_and_legends_outside() {
             let (series, legend) = series_and_legend(p);
             assert_eq!((series.len(), legend.len()), (n, n), "case {case}");
             // Every legend entry below the panel's top and above the next one.
-            for (tag, _) in elements(&p.4, "text", "legend-entry") {
+            for (tag, _) in texts(&p.4, "legend-entry") {
                 let y = num(tag, "y");
                 assert!(
                     y > p.1 && y <= p.1 + p.3 + 4.0,
@@ -492,13 +594,9 @@ fn sample_plots_over_a_grid() {
     assert_eq!(ps.len(), 1);
     let (series, legend) = series_and_legend(&ps[0]);
     assert_eq!((series.len(), legend.len()), (5, 5));
-    for (k, body) in ps[0].4.split("<g class=\"series\"").skip(1).enumerate() {
-        let crosses = body
-            .split("</g>")
-            .next()
-            .unwrap()
-            .matches("class=\"marker\"")
-            .count();
+    for (k, (_, names)) in series_of(&ps[0]).iter().enumerate() {
+        assert!(names.iter().all(|n| n == "line"));
+        let crosses = names.len() / 2;
         assert_eq!(
             crosses,
             points[k]["poles"].as_array().unwrap().len(),
@@ -528,10 +626,7 @@ fn sample_plots_over_a_grid() {
     let (wn, legend) = series_and_legend(&ps[0]);
     assert_eq!((wn.len(), legend.len()), (modes, modes));
     assert_eq!(series_and_legend(&ps[1]).0.len(), modes);
-    let axis: Vec<&str> = elements(&ps[0].4, "text", "axis-label")
-        .iter()
-        .map(|e| e.1)
-        .collect();
+    let axis: Vec<&str> = texts(&ps[0].4, "axis-label").iter().map(|e| e.1).collect();
     assert_eq!(axis, ["theta (rad)", "natural frequency (rad/s)"]);
     // The migration needs exactly one grid axis.
     for args in [
@@ -587,7 +682,9 @@ fn migration_of_synthetic_tracks() {
     assert_eq!(ps.len(), 2);
     assert_eq!(series_and_legend(&ps[0]).1, ["a", "b"]);
     assert!(series_and_legend(&ps[1]).1.is_empty());
-    let b = ps[0].4.split("data-label=\"b\"").nth(1).unwrap();
-    let b = b.split("</g>").next().unwrap();
-    assert_eq!(b.matches("<polyline").count(), 2);
+    // The second series, b, is two polylines.
+    let series = series_of(&ps[0]);
+    assert_eq!(series.len(), 2);
+    assert_eq!(series[0].1, ["polyline"]);
+    assert_eq!(series[1].1, ["polyline", "polyline"]);
 }

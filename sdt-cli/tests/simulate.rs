@@ -224,18 +224,31 @@ fn csv_svg_and_a_scheduled_run() {
     assert!(plot.contains("time (s)") && plot.contains("Xdd_B(6)"));
     // One panel per output unit (the hub's linear and angular accelerations).
     assert!(plot.contains("output (m/s^2)") && plot.contains("output (rad/s^2)"));
-    // Every legend entry is to the right of the data area of its panel.
+    // Every legend entry is to the right of the data area of its panel. In
+    // plotters' SVG (no classes) the frame of a panel is its unfilled
+    // `<rect>`, a legend entry the `<text>` of font size LEGEND_FONT.
     let attribute = |tag: &str, name: &str| -> f64 {
         let start = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
         tag[start..].split('"').next().unwrap().parse().unwrap()
     };
-    let frame = plot.find("<rect class=\"frame\"").unwrap();
-    let frame = &plot[frame..frame + plot[frame..].find('>').unwrap()];
+    let tags: Vec<&str> = plot
+        .split('<')
+        .skip(1)
+        .map(|t| &t[..t.find('>').unwrap()])
+        .collect();
+    let frame = tags
+        .iter()
+        .find(|t| t.starts_with("rect ") && t.contains(" fill=\"none\""))
+        .unwrap();
     let right = attribute(frame, "x") + attribute(frame, "width");
-    let entries: Vec<&str> = plot.split("<text class=\"legend-entry\"").skip(1).collect();
+    let legend = sdt_cli::plot::figure::LEGEND_FONT;
+    let entries: Vec<&&str> = tags
+        .iter()
+        .filter(|t| t.starts_with("text ") && (attribute(t, "font-size") - legend).abs() < 1e-6)
+        .collect();
     assert_eq!(entries.len(), 6);
     for entry in entries {
-        let x = attribute(&entry[..entry.find('>').unwrap()], "x");
+        let x = attribute(entry, "x");
         assert!(
             x > right,
             "legend entry at x = {x}, data area ends at {right}"

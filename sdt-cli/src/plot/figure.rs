@@ -145,8 +145,9 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-/// The first ten colours; past ten, plotters' 99-colour palette, so that
-/// every series of a panel (up to 109) has its own colour.
+/// The first ten colours; past ten, hues a golden angle apart (plotters'
+/// palettes repeat after 21 colours and hold black and grey), so that every
+/// series of a panel has its own colour.
 const PALETTE: [(u8, u8, u8); 10] = [
     (0x1f, 0x77, 0xb4),
     (0xd6, 0x27, 0x28),
@@ -164,7 +165,10 @@ fn color(k: usize) -> RGBColor {
     match PALETTE.get(k) {
         Some(&(r, g, b)) => RGBColor(r, g, b),
         None => {
-            let c = Palette99::pick(k - PALETTE.len()).to_rgba();
+            let k = k - PALETTE.len();
+            let hue = (k as f64 * 0.618_033_988_75).fract();
+            let lightness = [0.35, 0.5, 0.42][k % 3];
+            let c = HSLColor(hue, 0.75, lightness).to_rgba();
             RGBColor(c.0, c.1, c.2)
         }
     }
