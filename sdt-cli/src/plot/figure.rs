@@ -221,7 +221,8 @@ impl Scale {
     fn new(axis: &Axis, values: &mut dyn Iterator<Item = f64>) -> Scale {
         let (lo, hi) = range(axis, values);
         let ticks: Vec<f64> = if axis.log {
-            let coord: LogCoord<f64> = (lo..hi).log_scale().into();
+            // Widened by rounding: a decade at an end of the range is a tick.
+            let coord: LogCoord<f64> = (lo * (1.0 - 1e-9)..hi * (1.0 + 1e-9)).log_scale().into();
             coord.key_points(LABELS)
         } else {
             let coord: RangedCoordf64 = (lo..hi).into();
@@ -271,6 +272,16 @@ impl Scale {
         }
     }
 
+    /// The range given to plotters (a log range widened by rounding, as
+    /// for the ticks).
+    fn coord(&self) -> std::ops::Range<f64> {
+        if self.log {
+            self.lo * (1.0 - 1e-9)..self.hi * (1.0 + 1e-9)
+        } else {
+            self.lo..self.hi
+        }
+    }
+
     fn widest(&self) -> f64 {
         self.labels
             .iter()
@@ -305,7 +316,10 @@ struct Layout {
     /// Width of the legend area.
     legend: f64,
     above: f64,
+    /// Below the data: x tick labels and the x label.
     below: f64,
+    /// Blank space below a panel.
+    gap: f64,
 }
 
 /// The figure as an SVG document.
@@ -332,7 +346,8 @@ pub fn render(fig: &Figure) -> Result<String, String> {
         right: (widest_x / 2.0).max(8.0),
         legend: 38.0 + widest_legend + MARGIN,
         above: PANEL_TITLE_FONT + 12.0,
-        below: TICK_MARK + TICK_FONT + 8.0 + LABEL_FONT + 12.0,
+        below: TICK_MARK + TICK_FONT + 8.0 + LABEL_FONT + 4.0,
+        gap: 14.0,
     };
     let heights: Vec<f64> = fig
         .panels
@@ -347,7 +362,7 @@ pub fn render(fig: &Figure) -> Result<String, String> {
     let top = (MARGIN + TITLE_FONT + 8.0).ceil();
     let panel_heights: Vec<f64> = heights
         .iter()
-        .map(|h| (h + layout.above + layout.below).ceil())
+        .map(|h| (h + layout.above + layout.below + layout.gap).ceil())
         .collect();
     let height = top + panel_heights.iter().sum::<f64>() + MARGIN;
 
@@ -376,7 +391,7 @@ pub fn render(fig: &Figure) -> Result<String, String> {
                 .shrink((0, y0 as i32), (width as u32, *ph as u32));
             let (chart, legend) = area.split_horizontally(chart_width as u32);
             // One plotters coordinate type per kind of axes.
-            let (x, y) = ((xs.lo..xs.hi), (ys.lo..ys.hi));
+            let (x, y) = (xs.coord(), ys.coord());
             match (xs.log, ys.log) {
                 (false, false) => {
                     draw_panel(&root, &chart, &legend, panel, xs, ys, *h, &layout, x, y)
@@ -453,7 +468,7 @@ where
         .margin_top(layout.above as u32)
         .margin_left(MARGIN as u32)
         .margin_right(layout.right as u32)
-        .margin_bottom(0)
+        .margin_bottom(layout.gap as u32)
         .x_label_area_size(layout.below as u32)
         .y_label_area_size(layout.left as u32)
         .build_cartesian_2d(x, y)?;
