@@ -214,19 +214,32 @@ struct Scale {
     log: bool,
     /// Spacing of the linear ticks (sets the digits of the labels).
     step: f64,
+    /// Tick labels asked of plotters.
+    hint: usize,
+    /// Log axis: labels at 1, 2 and 5 times a decade only.
+    dense: bool,
     labels: Vec<String>,
 }
 
 impl Scale {
     fn new(axis: &Axis, values: &mut dyn Iterator<Item = f64>) -> Scale {
-        let (lo, hi) = range(axis, values);
+        let (mut lo, hi) = range(axis, values);
+        // Plotters gives a log axis its decades, and every multiple 2 .. 9
+        // of them when asked for ten points per decade: asked so when it
+        // spans two decades or less, with labels at 1, 2 and 5 only. Its
+        // ticks start at a decade: a range from the data starts at one.
+        let dense = axis.log && (hi / lo).log10() <= 2.0;
+        if dense && axis.range.is_none() {
+            lo = 10f64.powf(lo.log10().floor());
+        }
+        let decades = (hi / lo).log10().ceil().max(1.0) as usize;
+        let hint = if dense { 10 * decades } else { LABELS };
         let ticks: Vec<f64> = if axis.log {
-            // Widened by rounding: a decade at an end of the range is a tick.
             let coord: LogCoord<f64> = (lo * (1.0 - 1e-9)..hi * (1.0 + 1e-9)).log_scale().into();
-            coord.key_points(LABELS)
+            coord.key_points(hint)
         } else {
             let coord: RangedCoordf64 = (lo..hi).into();
-            coord.key_points(LABELS)
+            coord.key_points(hint)
         };
         let step = ticks
             .windows(2)
@@ -242,10 +255,26 @@ impl Scale {
             hi,
             log: axis.log,
             step,
+            hint,
+            dense,
             labels: Vec::new(),
         };
-        s.labels = ticks.iter().map(|v| s.label(*v)).collect();
+        let last = std::cell::Cell::new(None);
+        s.labels = ticks.iter().map(|v| s.label_once(*v, &last)).collect();
         s
+    }
+
+    /// The label of `v`, empty when it repeats the tick before (`last`):
+    /// plotters' dense log ticks hold each decade twice.
+    fn label_once(&self, v: f64, last: &std::cell::Cell<Option<f64>>) -> String {
+        let again = last
+            .replace(Some(v))
+            .is_some_and(|u| (u - v).abs() <= 1e-9 * v.abs());
+        if again {
+            String::new()
+        } else {
+            self.label(v)
+        }
     }
 
     /// The tick label of `v`: on a log axis `0.01 .. 1000`, then `2e4`; on
@@ -254,6 +283,9 @@ impl Scale {
         if self.log {
             let k = v.log10().floor() as i32;
             let m = (v / 10f64.powi(k) * 1e6).round() / 1e6;
+            if self.dense && ![1.0, 2.0, 5.0].contains(&m) {
+                return String::new();
+            }
             return if (-2..=3).contains(&k) {
                 let digits = (-k).max(0) as usize;
                 format!("{v:.digits$}")
@@ -485,11 +517,12 @@ where
         title_at,
         font(PANEL_TITLE_FONT).pos(Pos::new(HPos::Center, VPos::Bottom)),
     ))?;
-    let fx = |v: &f64| xs.label(*v);
-    let fy = |v: &f64| ys.label(*v);
+    let (lx, ly) = (std::cell::Cell::new(None), std::cell::Cell::new(None));
+    let fx = |v: &f64| xs.label_once(*v, &lx);
+    let fy = |v: &f64| ys.label_once(*v, &ly);
     ctx.configure_mesh()
-        .x_labels(LABELS)
-        .y_labels(LABELS)
+        .x_labels(xs.hint)
+        .y_labels(ys.hint)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .label_style(font(TICK_FONT))
@@ -585,5 +618,13 @@ mod tests {
         assert_eq!(s.label(1000.0), "1000");
         assert_eq!(s.label(2e-5), "2e-5");
         assert_eq!(s.label(1e5), "1e5");
+        let s = Scale::new(&Axis::log("w"), &mut [3.0, 40.0].into_iter());
+        let labels: Vec<&str> = s
+            .labels
+            .iter()
+            .filter(|l| !l.is_empty())
+            .map(|l| l.as_str())
+            .collect();
+        assert_eq!(labels, ["1", "2", "5", "10", "20"]);
     }
 }
