@@ -188,6 +188,15 @@ fn range(axis: &Axis, values: &mut dyn Iterator<Item = f64>) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         (lo, hi) = if axis.log { (0.1, 10.0) } else { (-1.0, 1.0) };
     }
+    // A linear span that overflows leaves plotters no ticks to find; its
+    // log ticks over 1e-300 .. 1e300 do not finish (measured), over
+    // 1e-100 .. 1e100 they do.
+    let edge = if axis.log {
+        (1e-100, 1e100)
+    } else {
+        (-1e300, 1e300)
+    };
+    (lo, hi) = (lo.clamp(edge.0, edge.1), hi.clamp(edge.0, edge.1));
     if let Some(span) = axis.max_span {
         lo = lo.max(hi - span);
     }
@@ -324,7 +333,7 @@ impl Scale {
     /// `v` clamped into the range (plotters does not clip to the data
     /// area: a deep notch is drawn along its bottom edge).
     fn clamp(&self, v: f64) -> f64 {
-        v.clamp(self.lo, self.hi)
+        v.max(self.lo).min(self.hi)
     }
 
     fn contains(&self, v: f64) -> bool {
@@ -626,5 +635,45 @@ mod tests {
             .map(|l| l.as_str())
             .collect();
         assert_eq!(labels, ["1", "2", "5", "10", "20"]);
+    }
+
+    /// Data at the edges of f64 (a mutated model's response) or none at
+    /// all still makes a figure.
+    #[test]
+    fn extreme_data_is_drawn() {
+        let sets: [&[(f64, f64)]; 6] = [
+            &[(1.0, 1e308), (2.0, -1e308)],
+            &[(1e-300, 1e-300), (1e300, 1e300)],
+            &[(f64::NAN, f64::INFINITY), (1.0, f64::NAN)],
+            &[(1.0, 1.0)],
+            &[],
+            &[(0.0, 0.0), (-1.0, 0.0)],
+        ];
+        for (k, points) in sets.into_iter().enumerate() {
+            for (xlog, ylog) in [(false, false), (true, true), (true, false)] {
+                let axis = |log| {
+                    if log {
+                        Axis::log("a")
+                    } else {
+                        Axis::linear("a")
+                    }
+                };
+                let mut panel = Panel::new("p", axis(xlog), axis(ylog));
+                for style in [Style::Line, Style::Cross, Style::Circle] {
+                    panel.series.push(Series {
+                        label: format!("{k}"),
+                        color: k,
+                        style,
+                        points: points.to_vec(),
+                    });
+                }
+                let fig = Figure {
+                    title: "t".into(),
+                    panels: vec![panel],
+                };
+                let svg = render(&fig).unwrap();
+                assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+            }
+        }
     }
 }
