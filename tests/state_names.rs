@@ -315,11 +315,12 @@ fn minimal_realisation_renames_the_states_it_mixes() {
     let n = minimal.system.nx();
     let want: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
     assert_eq!(minimal.system.state_names(), want.as_slice());
-    let lft_min = model.lft.minreal(None).unwrap();
-    assert!(lft_min.states_after < lft_min.states_before);
-    let want: Vec<String> = (1..=lft_min.states_after)
-        .map(|i| format!("x{i}"))
-        .collect();
+    // The states of the parameter-varying model: removed by the minimal
+    // realisation of the augmented model (exact for every Delta).
+    let lft_min = model.lft.minreal_states(None).unwrap();
+    assert!(lft_min.removed > 0, "nothing removed");
+    let after = lft_min.model.nx();
+    let want: Vec<String> = (1..=after).map(|i| format!("x{i}")).collect();
     assert_eq!(lft_min.model.state_names(), want.as_slice());
     assert_eq!(
         lft_min.model.nominal().unwrap().state_names(),
