@@ -11,8 +11,11 @@ pub mod blocks;
 pub mod codegen;
 pub mod error;
 pub mod io;
-/// The `no_std` runtime of generated models (crate `sdt-generated`).
-pub use sdt_generated::generated;
+/// The `no_std` runtime of generated models (crate `sdt-runtime`).
+pub use sdt_runtime as runtime;
+/// The runtime under its former path, for code generated before the
+/// runtime crate was renamed `sdt-runtime`.
+pub use sdt_runtime::generated;
 pub mod kinematics;
 pub mod lft;
 pub mod linalg;

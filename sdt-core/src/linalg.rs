@@ -523,7 +523,7 @@ const THETA13: f64 = 5.371920351148152;
 /// state-space model, for any `A` (singular ones included: free-floating
 /// bases, integrators).
 ///
-/// This is the dense kernel of sdt-core; the runtime crate sdt-generated
+/// This is the dense kernel of sdt-core; the runtime crate sdt-runtime
 /// has a const-generic copy of the same algorithm (without the balancing)
 /// for generated code: the two are to be unified.
 ///

@@ -1,6 +1,6 @@
 //! Builds the checked-in generated Rust (`generated/rust/`) in a
 //! `#![no_std]` library: the generated code needs only `core` and the
-//! `no_std` runtime crate `sdt-generated` (here under the name `sdt_core`).
+//! `no_std` runtime crate `sdt-runtime` (here under the name `sdt_core`).
 #![no_std]
 
 macro_rules! model {

@@ -13,10 +13,10 @@
 //! and bytes; and times compiling each alone (wall clock, one run):
 //!
 //! * the Rust as a library crate, `rustc --edition 2021 -O --crate-type lib`,
-//!   against the `no_std` runtime `sdt-generated` passed as
+//!   against the `no_std` runtime `sdt-runtime` passed as
 //!   `--extern sdt_core=...` (the generated code names
 //!   `sdt_core::generated::...`); the runtime is built first with
-//!   `cargo build --release -p sdt-generated`;
+//!   `cargo build --release -p sdt-runtime`;
 //! * the C with `gcc -std=c99 -O2 -c NAME.c`.
 //!
 //! It prints one markdown table.
@@ -83,20 +83,20 @@ fn runtime_rlib() -> Result<(PathBuf, PathBuf), String> {
             "build",
             "--release",
             "-p",
-            "sdt-generated",
+            "sdt-runtime",
             "--message-format=json",
         ])
         .stderr(Stdio::inherit())
         .output()
-        .map_err(|e| format!("cargo build -p sdt-generated: {e}"))?;
+        .map_err(|e| format!("cargo build -p sdt-runtime: {e}"))?;
     if !out.status.success() {
-        return Err("cargo build -p sdt-generated failed".into());
+        return Err("cargo build -p sdt-runtime failed".into());
     }
     for line in String::from_utf8_lossy(&out.stdout).lines() {
         let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
             continue;
         };
-        if msg["reason"] != "compiler-artifact" || msg["target"]["name"] != "sdt_generated" {
+        if msg["reason"] != "compiler-artifact" || msg["target"]["name"] != "sdt_runtime" {
             continue;
         }
         let files = msg["filenames"].as_array().cloned().unwrap_or_default();
@@ -117,7 +117,7 @@ fn runtime_rlib() -> Result<(PathBuf, PathBuf), String> {
             return Ok((rlib, deps));
         }
     }
-    Err("cargo did not report the sdt_generated rlib".into())
+    Err("cargo did not report the sdt_runtime rlib".into())
 }
 
 /// Best of three runs.

@@ -3,7 +3,7 @@
 //! `BLOCK_DIAGONAL_FROM` frequencies and more by real Schur and block-diagonal
 //! form; Pade-13 exponential) are the same algorithms, in the same order of
 //! operations and with the same constants, as the Rust runtime crate
-//! `sdt-generated`, emitted per model with the model's sizes as literal loop
+//! `sdt-runtime`, emitted per model with the model's sizes as literal loop
 //! bounds.
 //!
 //! Every entry point returns the status bits of CODEGEN.md (1 out of

@@ -45,7 +45,7 @@ pub fn rust(model: &Model) -> Result<String> {
 }
 
 /// [`rust`] with another path to the runtime module (e.g.
-/// `sdt_generated::generated` in a crate that depends on `sdt-generated`
+/// `sdt_runtime` in a crate that depends on `sdt-runtime`
 /// directly).
 pub fn rust_with_runtime(model: &Model, runtime: &str) -> Result<String> {
     let plan = Plan::new(model)?;

@@ -1,4 +1,21 @@
-//! Types and kernels shared by generated models (see the crate docs).
+//! The `no_std` runtime shared by every model that sdt generates
+//! (CODEGEN.md): the [`Model`] trait, the fixed-size
+//! [`StateSpace`], parameter metadata, and the fixed-size
+//! numerical kernels the generated code calls: LU with partial pivoting
+//! and a 1-norm condition estimate (the [`Status`] of a loop solve);
+//! the frequency response, prepared once per parameter point by a
+//! Householder Hessenberg reduction, a Francis QR real Schur form and a
+//! well-conditioned block diagonalisation, then `4 NY NU` flops per state
+//! and frequency; zero-order hold by a Pade-13 matrix exponential.
+//!
+//! The items are at the crate root. `sdt-core` re-exports the crate as
+//! `sdt_core::runtime`, and under its former path `sdt_core::generated`
+//! for code generated before the rename.
+//!
+//! Nothing here allocates, recurses or panics on finite input: sizes are
+//! const generics, loop bounds follow from them.
+#![cfg_attr(not(test), no_std)]
+#![allow(clippy::needless_range_loop)]
 
 mod balance;
 mod block_diagonal;
@@ -259,4 +276,11 @@ pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
         finite &= entry.is_finite();
     }
     finite
+}
+
+/// The items under their former path (`...::generated::X`), for code
+/// generated before they moved to the crate root.
+#[doc(hidden)]
+pub mod generated {
+    pub use super::*;
 }
