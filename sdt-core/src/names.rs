@@ -1,5 +1,6 @@
 //! Names as a user types them: the suggestion for a misspelled one
 //! ("did you mean `theta`?"), shared by model files, the macro and the CLI.
+//! What a name must be is [`crate::codegen::identifiers`].
 
 /// Edit distance between `a` and `b` with adjacent transpositions counted
 /// as one edit (optimal string alignment), on Unicode scalar values.
@@ -63,113 +64,6 @@ where
     }
 }
 
-/// Longest name a model may use, characters (MODEL_FORMAT.md, "Names"):
-/// names become identifiers of the generated C, which `-pedantic` limits.
-pub const MAX_NAME_LEN: usize = 64;
-
-/// C99 keywords (ISO/IEC 9899:1999, 6.4.1).
-pub const C99_KEYWORDS: &[&str] = &[
-    "auto",
-    "break",
-    "case",
-    "char",
-    "const",
-    "continue",
-    "default",
-    "do",
-    "double",
-    "else",
-    "enum",
-    "extern",
-    "float",
-    "for",
-    "goto",
-    "if",
-    "inline",
-    "int",
-    "long",
-    "register",
-    "restrict",
-    "return",
-    "short",
-    "signed",
-    "sizeof",
-    "static",
-    "struct",
-    "switch",
-    "typedef",
-    "union",
-    "unsigned",
-    "void",
-    "volatile",
-    "while",
-    "_Bool",
-    "_Complex",
-    "_Imaginary",
-];
-
-/// Rust keywords of every edition: strict, reserved and weak (the Rust
-/// reference, "Keywords"), and `_`, which is not an identifier.
-pub const RUST_KEYWORDS: &[&str] = &[
-    "as",
-    "break",
-    "const",
-    "continue",
-    "crate",
-    "else",
-    "enum",
-    "extern",
-    "false",
-    "fn",
-    "for",
-    "if",
-    "impl",
-    "in",
-    "let",
-    "loop",
-    "match",
-    "mod",
-    "move",
-    "mut",
-    "pub",
-    "ref",
-    "return",
-    "self",
-    "Self",
-    "static",
-    "struct",
-    "super",
-    "trait",
-    "true",
-    "type",
-    "unsafe",
-    "use",
-    "where",
-    "while",
-    "async",
-    "await",
-    "dyn",
-    "abstract",
-    "become",
-    "box",
-    "do",
-    "final",
-    "macro",
-    "override",
-    "priv",
-    "typeof",
-    "unsized",
-    "virtual",
-    "yield",
-    "try",
-    "gen",
-    "macro_rules",
-    "union",
-    "raw",
-    "safe",
-    "_",
-];
-
 /// At most `max` characters of a text the user wrote, for an error message
 /// of one line: control characters escaped (`\n`, `\0`), longer texts cut,
 /// with their length said.
@@ -193,84 +87,9 @@ pub fn echo(text: &str, max: usize) -> String {
     }
 }
 
-/// Why `name` is not a name of a model (`[A-Za-z_][A-Za-z0-9_]*`, at most
-/// [`MAX_NAME_LEN`] characters), or `None` when it is one. The reason
-/// echoes the name (cut, with control characters escaped).
-pub fn grammar_problem(name: &str) -> Option<String> {
-    // Quoted with escapes (a NUL or a newline shows), cut when long.
-    let n = name.chars().count();
-    let head: String = name.chars().take(40).collect();
-    let shown = if n > 40 {
-        format!("{head:?}... ({n} characters)")
-    } else {
-        format!("{head:?}")
-    };
-    if name.is_empty() {
-        return Some("the name is empty".into());
-    }
-    if n > MAX_NAME_LEN {
-        return Some(format!(
-            "the name {shown} has {n} characters (at most {MAX_NAME_LEN})"
-        ));
-    }
-    let mut chars = name.chars();
-    let first = chars.next().expect("non-empty");
-    let bad = if first.is_ascii_alphabetic() || first == '_' {
-        chars.find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
-    } else {
-        Some(first)
-    };
-    bad.map(|c| {
-        format!(
-            "the name {shown} is not an identifier: {c:?} is not allowed (names match [A-Za-z_][A-Za-z0-9_]*)"
-        )
-    })
-}
-
-/// The languages whose keyword `name` is ("C99", "Rust", "C99 and Rust"), or `None`.
-pub fn keyword_of(name: &str) -> Option<&'static str> {
-    match (C99_KEYWORDS.contains(&name), RUST_KEYWORDS.contains(&name)) {
-        (true, true) => Some("C99 and Rust"),
-        (true, false) => Some("C99"),
-        (false, true) => Some("Rust"),
-        (false, false) => None,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_name_grammar() {
-        assert_eq!(grammar_problem("theta_2"), None);
-        assert_eq!(grammar_problem("_x"), None);
-        assert_eq!(grammar_problem("").as_deref(), Some("the name is empty"));
-        let e = grammar_problem("a\0b").unwrap();
-        assert!(e.contains(r#""a\0b""#) && e.contains(r"'\0'"), "{e}");
-        let e = grammar_problem("W_B(1)").unwrap();
-        assert!(e.contains("'('"), "{e}");
-        assert!(grammar_problem("??=").unwrap().contains("'?'"));
-        assert!(grammar_problem("1a").unwrap().contains("'1'"));
-        let long = "x".repeat(5000);
-        let e = grammar_problem(&long).unwrap();
-        assert!(e.contains("5000 characters") && e.len() < 200, "{e}");
-        assert_eq!(grammar_problem(&"x".repeat(64)), None);
-        assert!(grammar_problem(&"x".repeat(65)).is_some());
-    }
-
-    #[test]
-    fn keywords_of_both_languages() {
-        assert_eq!(keyword_of("void"), Some("C99"));
-        assert_eq!(keyword_of("fn"), Some("Rust"));
-        assert_eq!(keyword_of("while"), Some("C99 and Rust"));
-        for k in [
-            "int", "_Bool", "restrict", "type", "self", "Self", "_", "yield", "union",
-        ] {
-            assert!(keyword_of(k).is_some(), "{k}");
-        }
-        assert_eq!(keyword_of("theta"), None);
-    }
 
     #[test]
     fn echoes_are_cut() {

@@ -16,49 +16,61 @@
 
 use std::fmt::Write;
 
-use super::{lit, Plan, Step};
+use super::ops::{OutputProduct, Step, Table};
+use super::plan::Plan;
+use super::lit;
 use crate::generated::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
-fn table(
-    s: &mut String,
-    name: &str,
-    m: &nalgebra::DMatrix<f64>,
-    r0: usize,
-    c0: usize,
-    rows: usize,
-    cols: usize,
-) {
+/// `static const double NAME[rows][cols]`; nothing for an empty matrix
+/// (ISO C has no zero-size arrays).
+fn matrix(s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>) {
+    let (rows, cols) = m.shape();
     if rows == 0 || cols == 0 {
         return;
     }
     let _ = writeln!(s, "static const double {name}[{rows}][{cols}] = {{");
     for i in 0..rows {
-        let row: Vec<String> = (0..cols).map(|j| lit(m[(r0 + i, c0 + j)])).collect();
+        let row: Vec<String> = (0..cols).map(|j| lit(m[(i, j)])).collect();
         let _ = writeln!(s, "    {{{}}},", row.join(", "));
     }
     s.push_str("};\n");
 }
 
 /// `static const struct { FIELDS } NAME[n] = {...};` inside a block of
-/// `eval`, a few entries a line; nothing when `items` is empty (ISO C has
-/// no zero-size arrays).
-fn entries<T>(s: &mut String, name: &str, fields: &str, items: &[T], entry: impl Fn(&T) -> String) {
-    if items.is_empty() {
+/// `eval`, a few entries a line; nothing when the table is empty (ISO C
+/// has no zero-size arrays).
+fn entries(s: &mut String, t: &Table) {
+    if t.is_empty() {
         return;
+    }
+    let mut fields = String::new();
+    if !t.indices.is_empty() {
+        let _ = write!(fields, "int {};", t.indices.join(", "));
+    }
+    if let Some(real) = t.real {
+        if !fields.is_empty() {
+            fields.push(' ');
+        }
+        let _ = write!(fields, "double {real};");
     }
     let _ = write!(
         s,
-        "        static const struct {{ {fields} }} {name}[{}] = {{",
-        items.len()
+        "        static const struct {{ {fields} }} {}[{}] = {{",
+        t.name,
+        t.len()
     );
-    for (n, item) in items.iter().enumerate() {
+    for (n, (indices, real)) in t.entries().enumerate() {
         if n % 4 == 0 {
             s.push_str("\n            ");
         } else {
             s.push(' ');
         }
-        s.push_str(&entry(item));
-        s.push(',');
+        let values: Vec<String> = indices
+            .iter()
+            .map(usize::to_string)
+            .chain(real.map(lit))
+            .collect();
+        let _ = write!(s, "{{{}}},", values.join(", "));
     }
     s.push_str("\n        };\n");
 }
@@ -1449,50 +1461,38 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 /// `x`, then those of `u`, in `cols`) only where it is not empty. No
 /// branch is dead, so no index in it can be out of bounds: gcc checks
 /// array bounds at -O2 in dead branches too.
-fn out_product(s: &mut String, plan: &Plan) {
+fn out_product(s: &mut String, plan: &Plan, product: &OutputProduct) {
     let p = plan.name.as_str();
-    let (nx, nk, nkx) = (plan.nx, plan.nk(), plan.nk_x());
-    let (state_rows, output_rows): (Vec<_>, Vec<_>) =
-        plan.out_rows.iter().copied().partition(|r| r.0 < nx);
-    if plan.out_rows.is_empty() {
-        return;
-    }
+    let (nx, nk, nkx) = (plan.nx, plan.nk(), product.nk_x);
     // Only the entries written here can be non-finite (the constant part
     // was checked at generation).
     let _ = writeln!(
         s,
         "    {{\n        double acc[{nk}];\n        int finite = 1;"
     );
-    entries(s, "cols", "int c;", &plan.cols, |c| format!("{{{c}}}"));
-    entries(
-        s,
-        "out_terms",
-        "int j; double v;",
-        &plan.out_terms,
-        |&(j, v)| format!("{{{j}, {}}}", lit(v)),
-    );
+    entries(s, &product.cols);
+    entries(s, &product.terms);
     let minus_nx = if nx > 0 {
         format!(" - {nx}")
     } else {
         String::new()
     };
-    for (rows, table, x_part, u_part, first_row) in [
-        (&state_rows, "state_rows", "a", "b", 0),
-        (&output_rows, "output_rows", "c", "d", nx),
+    for (rows, x_part, u_part) in [
+        (&product.state_rows, "a", "b"),
+        (&product.output_rows, "c", "d"),
     ] {
         if rows.is_empty() {
             continue;
         }
         // Rows of the matrix written (`[A B]` or `[C D]`), not of `[xd; y]`.
-        entries(s, table, "int row, first, end;", rows, |&(r, a, b)| {
-            format!("{{{}, {a}, {b}}}", r - first_row)
-        });
+        entries(s, rows);
         let _ = writeln!(
             s,
             "        for (i = 0; i < {n}; ++i) {{\n            const int row = {table}[i].row;\n            \
              for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
              for (j = {table}[i].first; j < {table}[i].end; ++j) {{\n                {p}_axpy({nk}, out_terms[j].v, w[out_terms[j].j], acc);\n            }}",
-            n = rows.len()
+            n = rows.len(),
+            table = rows.name
         );
         if nkx > 0 {
             let _ = writeln!(
@@ -1631,10 +1631,9 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         "const char *const {p}_output_names[{p}_NY] = {{{}}};\n",
         names(&plan.outputs)
     );
-    table(&mut s, &format!("{p}_A0"), &plan.m0, 0, 0, nx, nx);
-    table(&mut s, &format!("{p}_B0"), &plan.m0, 0, nx, nx, nu);
-    table(&mut s, &format!("{p}_C0"), &plan.m0, nx, 0, ny, nx);
-    table(&mut s, &format!("{p}_D0"), &plan.m0, nx, nx, ny, nu);
+    for k in &plan.constants {
+        matrix(&mut s, &format!("{p}_{}", k.name), &k.values);
+    }
 
     let _ = writeln!(
         s,
@@ -1744,19 +1743,15 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     for step in &plan.steps {
         match step {
             Step::Row {
-                i,
+                occurrence: i,
                 block,
                 self_coef,
                 init,
                 deps,
             } => {
                 let _ = writeln!(s, "    {{\n        /* occurrence {i} */\n        double t[{nk_alloc}];\n        double g;");
-                entries(&mut s, "init", "int k; double v;", init, |&(k, v)| {
-                    format!("{{{k}, {}}}", lit(v))
-                });
-                entries(&mut s, "deps", "int j; double v;", deps, |&(j, v)| {
-                    format!("{{{j}, {}}}", lit(v))
-                });
+                entries(&mut s, init);
+                entries(&mut s, deps);
                 let _ = writeln!(
                     s,
                     "        for (c = 0; c < {nk}; ++c) {{\n            t[c] = 0.0;\n        }}"
@@ -1767,7 +1762,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 if !deps.is_empty() {
                     let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, deps[i].v, w[deps[i].j], t);\n        }}", deps.len());
                 }
-                if *self_coef != 0.0 {
+                if let Some(self_coef) = self_coef {
                     let _ = writeln!(
                         s,
                         "        g = 1.0 - {} * d[{block}];\n        if (g == 0.0) {{\n            status |= 2;\n        }}\n        g = d[{block}] / g;",
@@ -1778,42 +1773,28 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
                 }
                 let _ = writeln!(s, "        for (c = 0; c < {nk}; ++c) {{\n            w[{i}][c] = g * t[c];\n        }}\n    }}");
             }
-            Step::Scc {
-                rows,
-                blocks,
-                loop_entries,
+            Step::Loop {
+                occurrences,
+                lu,
                 init,
                 deps,
+                solved,
             } => {
-                let sz = rows.len();
+                let sz = occurrences.len();
                 let _ = writeln!(
                     s,
                     "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];"
                 );
-                entries(
-                    &mut s,
-                    "loop",
-                    "int a, b, k; double v;",
-                    loop_entries,
-                    |&(a, b, k, v)| format!("{{{a}, {b}, {k}, {}}}", lit(v)),
-                );
-                entries(&mut s, "init", "int a, k; double v;", init, |&(a, k, v)| {
-                    format!("{{{a}, {k}, {}}}", lit(v))
-                });
-                entries(&mut s, "deps", "int a, j; double v;", deps, |&(a, j, v)| {
-                    format!("{{{a}, {j}, {}}}", lit(v))
-                });
-                let solved: Vec<_> = rows.iter().zip(blocks).map(|(&i, &k)| (i, k)).collect();
-                entries(&mut s, "solved", "int i, k;", &solved, |&(i, k)| {
-                    format!("{{{i}, {k}}}")
-                });
+                for t in [lu, init, deps, solved] {
+                    entries(&mut s, t);
+                }
                 let _ = writeln!(
                     s,
                     "        for (i = 0; i < {sz}; ++i) {{\n            for (j = 0; j < {sz}; ++j) {{\n                l[i][j] = i == j ? 1.0 : 0.0;\n            }}\n            \
                      for (c = 0; c < {nk}; ++c) {{\n                t[i][c] = 0.0;\n            }}\n        }}"
                 );
-                if !loop_entries.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", loop_entries.len());
+                if !lu.is_empty() {
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", lu.len());
                 }
                 if !init.is_empty() {
                     let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].a][init[i].k] = init[i].v;\n        }}", init.len());
@@ -1848,8 +1829,8 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         s,
         "    for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nu}; ++j) {{\n            out->d[i][j] = {p}_D0[i][j];\n        }}\n    }}"
     );
-    if nk > 0 {
-        out_product(&mut s, plan);
+    if let Some(product) = &plan.output {
+        out_product(&mut s, plan, product);
     }
     s.push_str("    return status;\n}\n");
 

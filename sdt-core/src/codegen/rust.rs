@@ -2,7 +2,9 @@
 
 use std::fmt::Write;
 
-use super::{lit, Plan, Step};
+use super::ops::{Dim, Step, Table};
+use super::lit;
+use super::plan::Plan;
 
 const ALLOW: &str = "#[allow(unused, non_snake_case, clippy::all)]";
 
@@ -11,32 +13,66 @@ fn str_list(names: &[String]) -> String {
     format!("[{}]", items.join(", "))
 }
 
-fn matrix(m: &nalgebra::DMatrix<f64>, r0: usize, c0: usize, rows: usize, cols: usize) -> String {
+fn matrix(m: &nalgebra::DMatrix<f64>) -> String {
     let mut s = String::from("[");
-    for i in 0..rows {
-        let row: Vec<String> = (0..cols).map(|j| lit(m[(r0 + i, c0 + j)])).collect();
+    for i in 0..m.nrows() {
+        let row: Vec<String> = (0..m.ncols()).map(|j| lit(m[(i, j)])).collect();
         let _ = write!(s, "\n    [{}],", row.join(", "));
     }
-    if rows > 0 {
+    if m.nrows() > 0 {
         s.push('\n');
     }
     s.push(']');
     s
 }
 
-/// `const NAME: [TY; n] = [...];` inside an `eval` block, a few entries a line.
-fn table<T>(s: &mut String, name: &str, ty: &str, items: &[T], entry: impl Fn(&T) -> String) {
-    let _ = write!(s, "            const {name}: [{ty}; {}] = [", items.len());
-    for (n, item) in items.iter().enumerate() {
+fn dim(d: Dim) -> &'static str {
+    match d {
+        Dim::X => "NX",
+        Dim::U => "NU",
+        Dim::Y => "NY",
+    }
+}
+
+/// `const NAME: [TY; n] = [...];` inside an `eval` block, a few entries a
+/// line: an entry of one field bare, of several a tuple.
+fn table(s: &mut String, t: &Table) {
+    let types: Vec<&str> = t
+        .indices
+        .iter()
+        .map(|_| "usize")
+        .chain(t.real.map(|_| "f64"))
+        .collect();
+    let ty = match types[..] {
+        [one] => one.to_string(),
+        _ => format!("({})", types.join(", ")),
+    };
+    let _ = write!(
+        s,
+        "            const {}: [{ty}; {}] = [",
+        t.name.to_ascii_uppercase(),
+        t.len()
+    );
+    for (n, (indices, real)) in t.entries().enumerate() {
         if n % 4 == 0 {
             s.push_str("\n                ");
         } else {
             s.push(' ');
         }
-        s.push_str(&entry(item));
+        let fields: Vec<String> = indices
+            .iter()
+            .map(usize::to_string)
+            .chain(real.map(lit))
+            .collect();
+        match fields[..] {
+            [ref one] => s.push_str(one),
+            _ => {
+                let _ = write!(s, "({})", fields.join(", "));
+            }
+        }
         s.push(',');
     }
-    if !items.is_empty() {
+    if !t.is_empty() {
         s.push_str("\n            ");
     }
     s.push_str("];\n");
@@ -140,26 +176,17 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     );
 
     // Constant tables.
-    let _ = writeln!(
-        s,
-        "{ALLOW}\nconst A0: [[f64; NX]; NX] = {};",
-        matrix(&plan.m0, 0, 0, nx, nx)
-    );
-    let _ = writeln!(
-        s,
-        "{ALLOW}\nconst B0: [[f64; NU]; NX] = {};",
-        matrix(&plan.m0, 0, nx, nx, nu)
-    );
-    let _ = writeln!(
-        s,
-        "{ALLOW}\nconst C0: [[f64; NX]; NY] = {};",
-        matrix(&plan.m0, nx, 0, ny, nx)
-    );
-    let _ = writeln!(
-        s,
-        "{ALLOW}\nconst D0: [[f64; NU]; NY] = {};\n",
-        matrix(&plan.m0, nx, nx, ny, nu)
-    );
+    for k in &plan.constants {
+        let _ = writeln!(
+            s,
+            "{ALLOW}\nconst {}: [[f64; {}]; {}] = {};",
+            k.name,
+            dim(k.dims.1),
+            dim(k.dims.0),
+            matrix(&k.values)
+        );
+    }
+    s.push('\n');
 
     let _ = writeln!(s, "/// The model `{}` (zero-sized).\n#[derive(Debug, Clone, Copy, Default)]\npub struct {camel};\n", plan.name);
     let _ = writeln!(s, "{ALLOW}\nimpl Model<{nx}, {nu}, {ny}> for {camel} {{");
@@ -207,26 +234,22 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     for step in &plan.steps {
         match step {
             Step::Row {
-                i,
+                occurrence: i,
                 block,
                 self_coef,
                 init,
                 deps,
             } => {
                 let _ = writeln!(s, "        {{\n            // Occurrence {i}.");
-                table(&mut s, "INIT", "(usize, f64)", init, |&(k, v)| {
-                    format!("({k}, {})", lit(v))
-                });
-                table(&mut s, "DEPS", "(usize, f64)", deps, |&(j, v)| {
-                    format!("({j}, {})", lit(v))
-                });
+                table(&mut s, init);
+                table(&mut s, deps);
                 let _ = writeln!(
                     s,
                     "            let mut t = [0.0f64; {nk}];\n            \
                      for &(k, v) in INIT.iter() {{\n                t[k] = v;\n            }}\n            \
                      for &(j, v) in DEPS.iter() {{\n                rt::axpy(v, &w[j], &mut t);\n            }}"
                 );
-                if *self_coef != 0.0 {
+                if let Some(self_coef) = self_coef {
                     let _ = writeln!(
                         s,
                         "            let den = 1.0 - {} * d[{block}];\n            if den == 0.0 {{\n                status |= Status::SINGULAR;\n            }}\n            let g = d[{block}] / den;",
@@ -240,36 +263,22 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
                     "            for k in 0..{nk} {{\n                w[{i}][k] = g * t[k];\n            }}\n        }}"
                 );
             }
-            Step::Scc {
-                rows,
-                blocks,
-                loop_entries,
+            Step::Loop {
+                occurrences,
+                lu,
                 init,
                 deps,
+                solved,
             } => {
-                let sz = rows.len();
+                let sz = occurrences.len();
                 let _ = writeln!(
                     s,
-                    "        {{\n            // Occurrences {rows:?} depend on one another:\n            \
+                    "        {{\n            // Occurrences {occurrences:?} depend on one another:\n            \
                      // (I - D22 Delta) t = r over them, then w = Delta t."
                 );
-                table(
-                    &mut s,
-                    "LOOP",
-                    "(usize, usize, usize, f64)",
-                    loop_entries,
-                    |&(a, b, k, v)| format!("({a}, {b}, {k}, {})", lit(v)),
-                );
-                table(&mut s, "INIT", "(usize, usize, f64)", init, |&(a, k, v)| {
-                    format!("({a}, {k}, {})", lit(v))
-                });
-                table(&mut s, "DEPS", "(usize, usize, f64)", deps, |&(a, j, v)| {
-                    format!("({a}, {j}, {})", lit(v))
-                });
-                let solved: Vec<_> = rows.iter().zip(blocks).map(|(&i, &k)| (i, k)).collect();
-                table(&mut s, "SOLVED", "(usize, usize)", &solved, |&(i, k)| {
-                    format!("({i}, {k})")
-                });
+                for t in [lu, init, deps, solved] {
+                    table(&mut s, t);
+                }
                 let _ = writeln!(
                     s,
                     "            let mut l = [[0.0f64; {sz}]; {sz}];\n            \
@@ -289,20 +298,11 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str(
         "        out.a = A0;\n        out.b = B0;\n        out.c = C0;\n        out.d = D0;\n",
     );
-    let (out_rows, out_terms) = (&plan.out_rows, &plan.out_terms);
-    if !out_rows.is_empty() && nk > 0 {
+    if let Some(product) = &plan.output {
         s.push_str("        {\n");
-        table(&mut s, "COLS", "usize", &plan.cols, |c| c.to_string());
-        table(
-            &mut s,
-            "OUT_ROWS",
-            "(usize, usize, usize)",
-            out_rows,
-            |&(r, a, b)| format!("({r}, {a}, {b})"),
-        );
-        table(&mut s, "OUT_TERMS", "(usize, f64)", out_terms, |&(j, v)| {
-            format!("({j}, {})", lit(v))
-        });
+        for t in [&product.cols, &product.rows, &product.terms] {
+            table(&mut s, t);
+        }
         let _ = writeln!(
             s,
             "            // Only the entries written here can be non-finite (the\n            \

@@ -10,6 +10,7 @@ use indexmap::IndexMap;
 use super::expr::{self, Expr, Op};
 use super::{ModelSpec, ParamSpec, ValueSpec};
 use crate::blocks::Angle;
+use crate::codegen::identifiers::{self, Problem};
 use crate::error::{Error, Result};
 use crate::lft::{Parameter, Range};
 
@@ -206,13 +207,14 @@ impl Scope {
     }
 
     fn check_new_name(&self, name: &str, key: &str, parameter: bool) -> Result<()> {
-        if let Some(reason) = crate::names::grammar_problem(name) {
-            return Err(self.error(key, reason));
+        let problem = identifiers::problem(name);
+        if let Some(Problem::Grammar(reason)) = &problem {
+            return Err(self.error(key, reason.as_str()));
         }
         if FUNCTIONS.contains(&name) {
             return Err(self.error(key, format!("`{name}` is a reserved name")));
         }
-        if let (true, Some(lang)) = (parameter, crate::names::keyword_of(name)) {
+        if let (true, Some(Problem::Keyword(lang))) = (parameter, &problem) {
             return Err(self.error(
                 key,
                 format!("`{name}` is a {lang} keyword: parameter names become identifiers of the generated code"),

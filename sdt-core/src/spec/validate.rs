@@ -14,7 +14,8 @@ use super::scope::{Scope, ECHO_LEN};
 use super::{BodyKind, BodySpec, JointKind, Matrix6Spec, ModelSpec, ValueSpec};
 use crate::blocks::UnitAxis;
 use crate::error::{Error, Result};
-use crate::names::{did_you_mean, echo, grammar_problem, keyword_of};
+use crate::codegen::identifiers::{self, grammar_problem, Problem};
+use crate::names::{did_you_mean, echo};
 
 /// The joint tree of a valid description, and the warnings of validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,17 +110,17 @@ fn finish(f: Findings, tree: Option<Tree>, bodies: IndexMap<String, Body>) -> Re
 }
 
 /// A name of the description at `key`: the grammar, and for the model name
-/// (`code`), no keyword of the generated languages.
+/// (`code`), no keyword of the generated languages ([`identifiers`]).
 fn check_name(scope: &Scope, f: &mut Findings, name: &str, key: &str, code: bool) {
-    if let Some(reason) = grammar_problem(name) {
-        f.push(scope.error(key, reason));
-    } else if let (true, Some(lang)) = (code, keyword_of(name)) {
-        f.push(scope.error(
+    match identifiers::problem(name) {
+        Some(Problem::Grammar(reason)) => f.push(scope.error(key, reason)),
+        Some(Problem::Keyword(lang)) if code => f.push(scope.error(
             key,
             format!(
                 "`{name}` is a {lang} keyword: the model name names generated types and C symbols"
             ),
-        ));
+        )),
+        _ => {}
     }
 }
 

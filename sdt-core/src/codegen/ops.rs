@@ -1,0 +1,162 @@
+//! What both back ends print: the evaluation lowered once into typed
+//! operations with their constant tables. A back end formats these (Rust
+//! `const` arrays of tuples, C `static const` arrays of structs, and the
+//! short loops that walk them); it decides nothing about the model.
+
+use nalgebra::DMatrix;
+
+/// A size of the model, printed as a name (`NX`) or a number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Dim {
+    /// States, `NX`.
+    X,
+    /// Inputs, `NU`.
+    U,
+    /// Outputs, `NY`.
+    Y,
+}
+
+/// One block of the constant part `[A0 B0; C0 D0]` of `M`: the start of
+/// every evaluation.
+#[derive(Debug, Clone)]
+pub(crate) struct Constant {
+    /// `A0`, `B0`, `C0` or `D0`.
+    pub name: &'static str,
+    /// Its number of rows and of columns.
+    pub dims: (Dim, Dim),
+    pub values: DMatrix<f64>,
+}
+
+/// A constant table walked by a short loop: entries of a few index fields
+/// and at most one real field. The nonzero entries of the LFT data are
+/// emitted as such tables, not as one statement per entry, so that the
+/// code grows with the number of nonzeros and compiles in seconds however
+/// large the loop.
+#[derive(Debug, Clone)]
+pub(crate) struct Table {
+    /// Name in lower case (the Rust back end writes it in upper case).
+    pub name: &'static str,
+    /// Names of the index fields.
+    pub indices: &'static [&'static str],
+    /// Name of the real field, if the entries have one.
+    pub real: Option<&'static str>,
+    /// The index fields, entry after entry.
+    index_data: Vec<usize>,
+    /// The real fields, entry after entry.
+    real_data: Vec<f64>,
+    len: usize,
+}
+
+impl Table {
+    pub(crate) fn new(
+        name: &'static str,
+        indices: &'static [&'static str],
+        real: Option<&'static str>,
+    ) -> Table {
+        Table {
+            name,
+            indices,
+            real,
+            index_data: Vec::new(),
+            real_data: Vec::new(),
+            len: 0,
+        }
+    }
+
+    /// Appends an entry of index fields only.
+    pub(crate) fn push(&mut self, indices: &[usize]) {
+        debug_assert!(self.real.is_none() && indices.len() == self.indices.len());
+        self.index_data.extend_from_slice(indices);
+        self.len += 1;
+    }
+
+    /// Appends an entry: its index fields and its real field.
+    pub(crate) fn push_real(&mut self, indices: &[usize], real: f64) {
+        debug_assert!(self.real.is_some() && indices.len() == self.indices.len());
+        self.index_data.extend_from_slice(indices);
+        self.real_data.push(real);
+        self.len += 1;
+    }
+
+    /// Number of entries.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The entries: their index fields, and their real field if the table
+    /// has one.
+    pub(crate) fn entries(&self) -> impl Iterator<Item = (&[usize], Option<f64>)> + '_ {
+        let n = self.indices.len();
+        (0..self.len()).map(move |e| {
+            (
+                &self.index_data[e * n..(e + 1) * n],
+                self.real.map(|_| self.real_data[e]),
+            )
+        })
+    }
+}
+
+/// One step of the loop solve `w = Delta (I - D22 Delta)^-1 [C2 D21]`,
+/// one row of `w` per occurrence, on the columns `cols` of `[x; u]` (the
+/// others are zero); the steps run in the order of
+/// [`super::ordering::components`].
+#[derive(Debug, Clone)]
+pub(crate) enum Step {
+    /// Occurrence `occurrence`, which depends on no unsolved one:
+    /// `t = r + sum_j D22[i][j] w[j]`, then `w[i] = g t` with
+    /// `g = d / (1 - self_coef d)`, `d` the value of block `block`
+    /// (`g = d` without a self-loop).
+    Row {
+        occurrence: usize,
+        block: usize,
+        /// `D22[i][i]` when it is not zero.
+        self_coef: Option<f64>,
+        /// `init (k; v)`: the nonzero entries of `r`, row `i` of
+        /// `[C2 D21]`, `k` indexing `cols`.
+        init: Table,
+        /// `deps (j; v)`: the nonzero `D22[i][j]`, `j != i`.
+        deps: Table,
+    },
+    /// Occurrences that depend on one another (a strongly connected
+    /// component): `L t = r + sum D22[.][j] w[j]` over them, by a
+    /// partially pivoted LU of size `occurrences.len()`, then `w = Delta t`.
+    Loop {
+        occurrences: Vec<usize>,
+        /// `loop (a, b, k; v)`: `L[a][b] -= v d[k]` from `L = I`, for the
+        /// nonzero `v = D22[occurrences[a]][occurrences[b]]`, `k` the
+        /// block of occurrence `b`.
+        lu: Table,
+        /// `init (a, k; v)`: `t[a][k] = v`, the nonzero entries of the rows
+        /// of `[C2 D21]`.
+        init: Table,
+        /// `deps (a, j; v)`: `t[a] += v w[j]`, `j` outside the component.
+        deps: Table,
+        /// `solved (i, k)`, entry `a`: `w[i] = d[k] t[a]`.
+        solved: Table,
+    },
+}
+
+/// `[A B; C D] += [B2; D12] w` over the nonzero terms, after the copy of
+/// the constant part: only the entries written here can be non-finite.
+#[derive(Debug, Clone)]
+pub(crate) struct OutputProduct {
+    /// `cols (c)`: the columns of `[x; u]` on which `w` lives, sorted.
+    pub cols: Table,
+    /// How many of `cols` are state columns (they come first).
+    pub nk_x: usize,
+    /// `out_terms (j; v)`: the nonzero `[B2; D12][row][j]`, row after row.
+    pub terms: Table,
+    /// `out_rows (row, first, end)`: the rows of `[xd; y]` that `w`
+    /// changes, their terms `out_terms[first..end]` (one loop branching on
+    /// the row, the Rust form).
+    pub rows: Table,
+    /// `state_rows`, `output_rows (row, first, end)`: the same rows split
+    /// by the matrix they write, numbered as rows of `[A B]` and of
+    /// `[C D]` (a loop per matrix, the C form).
+    pub state_rows: Table,
+    pub output_rows: Table,
+}
