@@ -16,9 +16,9 @@
 
 use std::fmt::Write;
 
+use super::lit;
 use super::ops::{OutputProduct, Step, Table};
 use super::plan::Plan;
-use super::lit;
 use crate::generated::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
 /// `static const double NAME[rows][cols]`; nothing for an empty matrix

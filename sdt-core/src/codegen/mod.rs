@@ -34,7 +34,7 @@ use plan::Plan;
 
 /// The generated Rust module of `source` (CODEGEN.md, Rust): one file that
 /// names only `sdt_core::generated::...` (the `no_std` runtime). `source`
-/// is a [`Source`] or an assembled model (`&Model`).
+/// is a [`Source`] or an assembled model (`&`[`crate::assembly::Model`]).
 pub fn rust<'a>(source: impl Into<Source<'a>>) -> Result<String> {
     rust_with_runtime(source, "sdt_core::generated")
 }
@@ -48,7 +48,8 @@ pub fn rust_with_runtime<'a>(source: impl Into<Source<'a>>, runtime: &str) -> Re
 }
 
 /// The generated C99 pair `(NAME.h, NAME.c)` of `source` (CODEGEN.md,
-/// C99); `source` is a [`Source`] or an assembled model (`&Model`).
+/// C99); `source` is a [`Source`] or an assembled model
+/// (`&`[`crate::assembly::Model`]).
 pub fn c<'a>(source: impl Into<Source<'a>>) -> Result<(String, String)> {
     let plan = Plan::new(&source.into())?;
     Ok(c::emit(&plan))

@@ -1,9 +1,10 @@
-//! The Rust back end: one module body per model.
+//! The Rust back end: one module body per model, printed from the plan
+//! (its steps and tables as `const` arrays walked by short loops).
 
 use std::fmt::Write;
 
-use super::ops::{Dim, Step, Table};
 use super::lit;
+use super::ops::{Dim, Step, Table};
 use super::plan::Plan;
 
 const ALLOW: &str = "#[allow(unused, non_snake_case, clippy::all)]";

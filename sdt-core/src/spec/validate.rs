@@ -13,8 +13,8 @@ use super::kinds::Body;
 use super::scope::{Scope, ECHO_LEN};
 use super::{BodyKind, BodySpec, JointKind, Matrix6Spec, ModelSpec, ValueSpec};
 use crate::blocks::UnitAxis;
-use crate::error::{Error, Result};
 use crate::codegen::identifiers::{self, grammar_problem, Problem};
+use crate::error::{Error, Result};
 use crate::names::{did_you_mean, echo};
 
 /// The joint tree of a valid description, and the warnings of validation.
