@@ -722,22 +722,22 @@ pub fn codegen(
     warnings: &mut Vec<String>,
 ) -> Outcome {
     let l = load(c, warnings)?;
-    let mut model = l.model.clone();
-    model.lft = l.lft.clone();
-    model
+    // The generator's input: the LFT at the parameter point and the
+    // parameters left free (a state-space file has none).
+    let parameters: Vec<_> = l
+        .model
         .parameters
-        .retain(|p| !l.values.iter().any(|(n, _)| n == p.name()));
+        .iter()
+        .filter(|p| !l.values.iter().any(|(n, _)| n == p.name()))
+        .cloned()
+        .collect();
+    let name = l.model.name.as_str();
+    let source = sdt_core::codegen::Source::new(name, &l.lft, &parameters);
     let files: Vec<(String, String)> = match lang {
-        "rust" => vec![(
-            format!("{}.rs", model.name),
-            sdt_core::codegen::rust(&model)?,
-        )],
+        "rust" => vec![(format!("{name}.rs"), sdt_core::codegen::rust(source)?)],
         "c" => {
-            let (h, src) = sdt_core::codegen::c(&model)?;
-            vec![
-                (format!("{}.h", model.name), h),
-                (format!("{}.c", model.name), src),
-            ]
+            let (h, src) = sdt_core::codegen::c(source)?;
+            vec![(format!("{name}.h"), h), (format!("{name}.c"), src)]
         }
         other => {
             return Err(Failure::input(format!(

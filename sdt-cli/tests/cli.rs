@@ -320,3 +320,37 @@ fn errors_are_one_line_with_the_place_and_the_status() {
         );
     }
 }
+
+/// `sdt codegen` on a state-space JSON file writes the generator's output
+/// for that system, given as a `codegen::Source` without parameters.
+#[test]
+fn codegen_of_a_state_space_file() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/fixtures/codegen/random_state_space.json");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let (name, sys) = sdt::io::state_space::read_json(&text, "f.json", "f").unwrap();
+    let lft = sdt::lft::Lft::from(sys);
+    let source = sdt::codegen::Source::new(&name, &lft, &[]);
+    let out = std::env::temp_dir().join(format!("sdt-cli-ss-codegen-{}", std::process::id()));
+    let run = |lang: &str| -> Vec<String> {
+        let gen = json(&[
+            "codegen",
+            file.to_str().unwrap(),
+            "--lang",
+            lang,
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        gen["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| std::fs::read_to_string(f.as_str().unwrap()).unwrap())
+            .collect()
+    };
+    assert_eq!(run("rust"), vec![sdt::codegen::rust(source).unwrap()]);
+    let (h, c) = sdt::codegen::c(source).unwrap();
+    assert_eq!(run("c"), vec![h, c]);
+    let _ = std::fs::remove_dir_all(&out);
+}
