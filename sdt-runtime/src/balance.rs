@@ -9,21 +9,27 @@
 /// Sweeps at most (each halves or doubles a scale factor at most 64 times).
 const MAX_SWEEPS: usize = 32;
 
-/// Balances `(a, b, c)` in place; the transfer function is unchanged.
-pub(crate) fn balance<const NX: usize, const NU: usize, const NY: usize>(
-    a: &mut [[f64; NX]; NX],
-    b: &mut [[f64; NU]; NX],
-    c: &mut [[f64; NX]; NY],
+/// Balances the system `(a, b, c)` (row-major: `a` is `nx x nx`, `b` is
+/// `nx x nu`, `c` is `ny x nx`) in place; the transfer function is
+/// unchanged. `d[..nx]` receives the diagonal of `D`.
+#[inline]
+pub fn balance(
+    a: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    nx: usize,
+    nu: usize,
+    ny: usize,
+    d: &mut [f64],
 ) {
-    let mut d = [1.0f64; NX];
-    balance_row_major(a.as_flattened_mut(), NX, &mut d);
-    for (row, di) in b.iter_mut().zip(&d) {
-        for x in row.iter_mut() {
+    balance_row_major(&mut a[..nx * nx], nx, d);
+    for (i, di) in d[..nx].iter().enumerate() {
+        for x in b[i * nu..(i + 1) * nu].iter_mut() {
             *x /= di;
         }
     }
-    for row in c.iter_mut() {
-        for (x, di) in row.iter_mut().zip(&d) {
+    for r in 0..ny {
+        for (x, di) in c[r * nx..(r + 1) * nx].iter_mut().zip(&d[..nx]) {
             *x *= di;
         }
     }

@@ -11,34 +11,45 @@
 const MAX_COUPLING: f64 = 100.0;
 
 /// Size of the diagonal block of quasi-triangular `t` starting at `i`.
-pub(crate) fn block_size<const NX: usize>(t: &[[f64; NX]; NX], i: usize) -> usize {
-    if i + 1 < NX && t[i + 1][i] != 0.0 {
+pub fn block_size(t: &[f64], n: usize, i: usize) -> usize {
+    if i + 1 < n && t[(i + 1) * n + i] != 0.0 {
         2
     } else {
         1
     }
 }
 
-/// Splits quasi-triangular `t` into diagonal groups, transforming `b`
-/// (rows) and `c` (columns) alike, and writes the groups as
-/// `(start, size)` into `groups`; returns their number. Entries of `t`
-/// coupling two groups are zero afterwards. `x` is work space.
-pub(crate) fn split<const NX: usize, const NU: usize, const NY: usize>(
-    t: &mut [[f64; NX]; NX],
-    b: &mut [[f64; NU]; NX],
-    c: &mut [[f64; NX]; NY],
-    x: &mut [[f64; NX]; NX],
-    groups: &mut [(usize, usize); NX],
+/// Splits quasi-triangular `t` (`nx x nx` row-major) into diagonal groups,
+/// transforming `b` (rows, `nx x nu`) and `c` (columns, `ny x nx`) alike,
+/// and writes the groups as `(start, size)` into `groups[..nx]`; returns
+/// their number. Entries of `t` coupling two groups are zero afterwards.
+/// `x` (`nx x nx`) is work space.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn split(
+    t: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    nx: usize,
+    nu: usize,
+    ny: usize,
+    x: &mut [f64],
+    groups: &mut [(usize, usize)],
 ) -> usize {
+    let n = nx;
+    let t = &mut t[..n * n];
+    let b = &mut b[..n * nu];
+    let c = &mut c[..ny * n];
+    let x = &mut x[..n * n];
     let mut count = 0;
     let mut start = 0;
-    while start < NX {
-        let mut end = start + block_size(t, start);
-        while end < NX && !solve_coupling(t, start, end, x) {
-            end += block_size(t, end);
+    while start < n {
+        let mut end = start + block_size(t, n, start);
+        while end < n && !solve_coupling(t, n, start, end, x) {
+            end += block_size(t, n, end);
         }
-        if end < NX {
-            apply(t, b, c, x, start, end);
+        if end < n {
+            apply(t, b, c, n, nu, x, start, end);
         }
         groups[count] = (start, end - start);
         count += 1;
@@ -52,18 +63,13 @@ pub(crate) fn split<const NX: usize, const NU: usize, const NY: usize>(
 /// order: block columns of `T22` left to right, block rows of `T11` bottom
 /// up, each a Kronecker system of order at most 4). Returns `false` if a
 /// system is singular or an entry of `X` exceeds [`MAX_COUPLING`].
-fn solve_coupling<const NX: usize>(
-    t: &[[f64; NX]; NX],
-    r0: usize,
-    r1: usize,
-    x: &mut [[f64; NX]; NX],
-) -> bool {
+fn solve_coupling(t: &[f64], n: usize, r0: usize, r1: usize, x: &mut [f64]) -> bool {
     let mut j = r1;
-    while j < NX {
-        let nj = block_size(t, j);
+    while j < n {
+        let nj = block_size(t, n, j);
         let mut i_end = r1;
         while i_end > r0 {
-            let ni = if i_end >= r0 + 2 && t[i_end - 1][i_end - 2] != 0.0 {
+            let ni = if i_end >= r0 + 2 && t[(i_end - 1) * n + i_end - 2] != 0.0 {
                 2
             } else {
                 1
@@ -73,17 +79,17 @@ fn solve_coupling<const NX: usize>(
             for p in 0..ni {
                 for q in 0..nj {
                     let (row, col) = (i + p, j + q);
-                    let mut s = -t[row][col];
+                    let mut s = -t[row * n + col];
                     for k in i_end..r1 {
-                        s -= t[row][k] * x[k][col];
+                        s -= t[row * n + k] * x[k * n + col];
                     }
                     for k in r1..j {
-                        s += x[row][k] * t[k][col];
+                        s += x[row * n + k] * t[k * n + col];
                     }
                     rhs[p][q] = s;
                 }
             }
-            let Some(y) = small_sylvester(t, i, ni, j, nj, rhs) else {
+            let Some(y) = small_sylvester(t, n, i, ni, j, nj, rhs) else {
                 return false;
             };
             for p in 0..ni {
@@ -92,7 +98,7 @@ fn solve_coupling<const NX: usize>(
                     if y[p][q].abs().partial_cmp(&MAX_COUPLING) != Some(core::cmp::Ordering::Less) {
                         return false;
                     }
-                    x[i + p][j + q] = y[p][q];
+                    x[(i + p) * n + j + q] = y[p][q];
                 }
             }
             i_end = i;
@@ -105,8 +111,9 @@ fn solve_coupling<const NX: usize>(
 /// `A Y - Y B = R` for the diagonal blocks `A = t[i..i+ni][i..i+ni]`,
 /// `B = t[j..j+nj][j..j+nj]` (orders 1 or 2), by Gaussian elimination
 /// with complete pivoting on the Kronecker form; `None` when singular.
-fn small_sylvester<const NX: usize>(
-    t: &[[f64; NX]; NX],
+fn small_sylvester(
+    t: &[f64],
+    n_t: usize,
     i: usize,
     ni: usize,
     j: usize,
@@ -123,10 +130,10 @@ fn small_sylvester<const NX: usize>(
             let eq = p + ni * q;
             r[eq] = rhs[p][q];
             for pp in 0..ni {
-                k[eq][pp + ni * q] += t[i + p][i + pp];
+                k[eq][pp + ni * q] += t[(i + p) * n_t + i + pp];
             }
             for qq in 0..nj {
-                k[eq][p + ni * qq] -= t[j + qq][j + q];
+                k[eq][p + ni * qq] -= t[(j + qq) * n_t + j + q];
             }
         }
     }
@@ -185,23 +192,26 @@ fn small_sylvester<const NX: usize>(
 
 /// Applies the splitting similarity of rows `r0..r1` from the rest:
 /// `T12 <- 0`, `B1 <- B1 - X B2`, `C2 <- C2 + C1 X`.
-fn apply<const NX: usize, const NU: usize, const NY: usize>(
-    t: &mut [[f64; NX]; NX],
-    b: &mut [[f64; NU]; NX],
-    c: &mut [[f64; NX]; NY],
-    x: &[[f64; NX]; NX],
+#[allow(clippy::too_many_arguments)]
+fn apply(
+    t: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    n: usize,
+    nu: usize,
+    x: &[f64],
     r0: usize,
     r1: usize,
 ) {
     for i in r0..r1 {
-        for j in r1..NX {
-            t[i][j] = 0.0;
-            let xij = x[i][j];
+        for j in r1..n {
+            t[i * n + j] = 0.0;
+            let xij = x[i * n + j];
             if xij != 0.0 {
-                for u in 0..NU {
-                    b[i][u] -= xij * b[j][u];
+                for u in 0..nu {
+                    b[i * nu + u] -= xij * b[j * nu + u];
                 }
-                for row in c.iter_mut() {
+                for row in c.chunks_exact_mut(n) {
                     row[j] += row[i] * xij;
                 }
             }

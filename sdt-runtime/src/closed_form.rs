@@ -2,54 +2,64 @@
 //! (complex scalars `c_fs` by real `NY x NU` matrices), for one or two
 //! frequencies `f`: the inner loop of a block-diagonal frequency response.
 //! A portable version, and on x86_64 an AVX2 + FMA one chosen at run time.
+//!
+//! Layouts (row-major): `terms[s * ny * nu + r * nu + u]`, `d[r * nu + u]`,
+//! `coef[(2 f + part) * stride + s]` (`part` 0 real, 1 imaginary),
+//! `out[f * ny * nu + r * nu + u]`.
 
 use super::Complex64;
 
-/// Coefficients `[frequency][real, imaginary][state]`.
-pub(crate) type Coefficients<const NX: usize> = [[[f64; NX]; 2]; 2];
-
 /// `out[f] = D + sum_{s < n} c_fs terms[s]` for `f < count` (1 or 2).
-pub(crate) fn sum<const NX: usize, const NU: usize, const NY: usize>(
-    terms: &[[[f64; NU]; NY]; NX],
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn sum(
+    terms: &[f64],
     n: usize,
-    d: &[[f64; NU]; NY],
-    coef: &Coefficients<NX>,
+    d: &[f64],
+    ny: usize,
+    nu: usize,
+    coef: &[f64],
+    stride: usize,
     count: usize,
-    out: &mut [[[Complex64; NU]; NY]],
+    out: &mut [Complex64],
 ) {
     #[cfg(target_arch = "x86_64")]
-    if count == 2 && NU >= 4 && super::simd::has_avx2_fma() {
+    if count == 2 && nu >= 4 && super::simd::has_avx2_fma() {
         // SAFETY: the processor and the operating system support AVX2 and FMA.
-        unsafe { x86::sum_pair(terms, n, d, coef, out) };
+        unsafe { x86::sum_pair(terms, n, d, ny, nu, coef, stride, out) };
         return;
     }
-    portable(terms, n, d, coef, count, out);
+    portable(terms, n, d, ny, nu, coef, stride, count, out);
 }
 
 /// [`sum`] in plain loops (vectorised by the compiler for the target).
-fn portable<const NX: usize, const NU: usize, const NY: usize>(
-    terms: &[[[f64; NU]; NY]; NX],
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn portable(
+    terms: &[f64],
     n: usize,
-    d: &[[f64; NU]; NY],
-    coef: &Coefficients<NX>,
+    d: &[f64],
+    ny: usize,
+    nu: usize,
+    coef: &[f64],
+    stride: usize,
     count: usize,
-    out: &mut [[[Complex64; NU]; NY]],
+    out: &mut [Complex64],
 ) {
+    let m = ny * nu;
+    let n = n.min(stride);
     for f in 0..count {
-        let mut re = *d;
-        let mut im = [[0.0f64; NU]; NY];
-        let [x, y] = &coef[f];
-        for s in 0..n.min(NX) {
-            let (a, b) = (x[s], y[s]);
-            let acc = re.as_flattened_mut().iter_mut().zip(im.as_flattened_mut());
-            for ((re, im), t) in acc.zip(terms[s].as_flattened()) {
-                *re += a * t;
-                *im += b * t;
-            }
+        let g = &mut out[f * m..(f + 1) * m];
+        for (z, &dz) in g.iter_mut().zip(&d[..m]) {
+            *z = Complex64::new(dz, 0.0);
         }
-        for r in 0..NY {
-            for u in 0..NU {
-                out[f][r][u] = Complex64::new(re[r][u], im[r][u]);
+        let x = &coef[2 * f * stride..(2 * f + 1) * stride];
+        let y = &coef[(2 * f + 1) * stride..(2 * f + 2) * stride];
+        for s in 0..n {
+            let (a, b) = (x[s], y[s]);
+            for (z, t) in g.iter_mut().zip(&terms[s * m..(s + 1) * m]) {
+                z.re += a * t;
+                z.im += b * t;
             }
         }
     }
@@ -57,7 +67,7 @@ fn portable<const NX: usize, const NU: usize, const NY: usize>(
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{Coefficients, Complex64};
+    use super::Complex64;
     use core::arch::x86_64::{
         _mm256_broadcast_sd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd,
     };
@@ -65,24 +75,34 @@ mod x86 {
     /// Two frequencies: per output row and pair of 4-wide column chunks,
     /// eight accumulators (2 frequencies x real, imaginary x 2 chunks) stay
     /// in registers over all states; each term is loaded once for both.
+    #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2,fma")]
-    pub(super) fn sum_pair<const NX: usize, const NU: usize, const NY: usize>(
-        terms: &[[[f64; NU]; NY]; NX],
+    pub(super) fn sum_pair(
+        terms: &[f64],
         n: usize,
-        d: &[[f64; NU]; NY],
-        coef: &Coefficients<NX>,
-        out: &mut [[[Complex64; NU]; NY]],
+        d: &[f64],
+        ny: usize,
+        nu: usize,
+        coef: &[f64],
+        stride: usize,
+        out: &mut [Complex64],
     ) {
-        let [[x0, y0], [x1, y1]] = coef;
-        let n = n.min(NX);
-        let chunks = NU / 4;
-        for r in 0..NY {
+        let m = ny * nu;
+        let n = n.min(stride);
+        let (x0, y0) = (&coef[..n], &coef[stride..stride + n]);
+        let (x1, y1) = (
+            &coef[2 * stride..2 * stride + n],
+            &coef[3 * stride..3 * stride + n],
+        );
+        let (out0, out1) = out[..2 * m].split_at_mut(m);
+        let chunks = nu / 4;
+        for r in 0..ny {
             let mut c = 0;
             while c < chunks {
                 let two = c + 1 < chunks;
                 let mut acc = [_mm256_setzero_pd(); 8];
                 for s in 0..n {
-                    let row = &terms[s][r];
+                    let row = &terms[s * m + r * nu..s * m + (r + 1) * nu];
                     // SAFETY: 4 (or 8 when `two`) doubles from column 4c lie in the row.
                     let (t0, t1) = unsafe {
                         let p = row.as_ptr().add(4 * c);
@@ -118,24 +138,24 @@ mod x86 {
                     }
                 }
                 for j in 0..width {
-                    let u = 4 * c + j;
-                    out[0][r][u] = Complex64::new(d[r][u] + v[0][j], v[1][j]);
-                    out[1][r][u] = Complex64::new(d[r][u] + v[2][j], v[3][j]);
+                    let u = r * nu + 4 * c + j;
+                    out0[u] = Complex64::new(d[u] + v[0][j], v[1][j]);
+                    out1[u] = Complex64::new(d[u] + v[2][j], v[3][j]);
                 }
                 c += if two { 2 } else { 1 };
             }
             // Columns past the last full chunk.
-            for u in 4 * chunks..NU {
-                let (mut a, mut b, mut e, mut g) = (d[r][u], 0.0, d[r][u], 0.0);
+            for u in r * nu + 4 * chunks..(r + 1) * nu {
+                let (mut a, mut b, mut e, mut g) = (d[u], 0.0, d[u], 0.0);
                 for s in 0..n {
-                    let t = terms[s][r][u];
+                    let t = terms[s * m + u];
                     a += x0[s] * t;
                     b += y0[s] * t;
                     e += x1[s] * t;
                     g += y1[s] * t;
                 }
-                out[0][r][u] = Complex64::new(a, b);
-                out[1][r][u] = Complex64::new(e, g);
+                out0[u] = Complex64::new(a, b);
+                out1[u] = Complex64::new(e, g);
             }
         }
     }
@@ -147,7 +167,7 @@ mod tests {
 
     /// The AVX2 + FMA sum equals the portable one (to rounding: FMA rounds
     /// once) for column counts with and without a remainder.
-    fn agree<const NU: usize>() {
+    fn agree(nu: usize) {
         const NX: usize = 7;
         const NY: usize = 3;
         let mut x = 0.37f64;
@@ -155,37 +175,25 @@ mod tests {
             x = (x * 3.7 + 0.123).fract();
             x - 0.5
         };
-        let mut terms = [[[0.0; NU]; NY]; NX];
-        for t in terms.iter_mut().flatten().flatten() {
-            *t = next();
-        }
-        let mut d = [[0.0; NU]; NY];
-        for v in d.iter_mut().flatten() {
-            *v = next();
-        }
-        let mut coef = [[[0.0; NX]; 2]; 2];
-        for v in coef.iter_mut().flatten().flatten() {
-            *v = next();
-        }
-        let zero = [[Complex64::new(0.0, 0.0); NU]; NY];
-        let (mut a, mut b) = ([zero; 2], [zero; 2]);
-        portable(&terms, 6, &d, &coef, 2, &mut a);
-        sum(&terms, 6, &d, &coef, 2, &mut b);
-        for (ga, gb) in a.iter().zip(&b) {
-            for (ra, rb) in ga.iter().zip(gb) {
-                for (va, vb) in ra.iter().zip(rb) {
-                    let e = va - vb;
-                    assert!(e.re.abs() + e.im.abs() < 1e-14, "{va} {vb}");
-                }
-            }
+        let m = NY * nu;
+        let terms: Vec<f64> = (0..NX * m).map(|_| next()).collect();
+        let d: Vec<f64> = (0..m).map(|_| next()).collect();
+        let coef: Vec<f64> = (0..4 * NX).map(|_| next()).collect();
+        let zero = Complex64::new(0.0, 0.0);
+        let (mut a, mut b) = (vec![zero; 2 * m], vec![zero; 2 * m]);
+        portable(&terms, 6, &d, NY, nu, &coef, NX, 2, &mut a);
+        sum(&terms, 6, &d, NY, nu, &coef, NX, 2, &mut b);
+        for (va, vb) in a.iter().zip(&b) {
+            let e = va - vb;
+            assert!(e.re.abs() + e.im.abs() < 1e-14, "{va} {vb}");
         }
     }
 
     #[test]
     fn vector_and_portable_sums_agree() {
-        agree::<4>();
-        agree::<7>();
-        agree::<8>();
-        agree::<13>();
+        agree(4);
+        agree(7);
+        agree(8);
+        agree(13);
     }
 }

@@ -1,47 +1,59 @@
 //! The `no_std` runtime shared by every model that sdt generates
-//! (CODEGEN.md): the [`Model`] trait, the fixed-size
-//! [`StateSpace`], parameter metadata, and the fixed-size
-//! numerical kernels the generated code calls: LU with partial pivoting
+//! (CODEGEN.md): the [`GeneratedModel`] trait, the fixed-size
+//! [`FixedStateSpace`], parameter metadata, and the numerical kernels the
+//! generated code calls: LU with partial pivoting
 //! and a 1-norm condition estimate (the [`Status`] of a loop solve);
 //! the frequency response, prepared once per parameter point by a
 //! Householder Hessenberg reduction, a Francis QR real Schur form and a
 //! well-conditioned block diagonalisation, then `4 NY NU` flops per state
 //! and frequency; zero-order hold by a Pade-13 matrix exponential.
 //!
-//! The items are at the crate root. `sdt-core` re-exports the crate as
-//! `sdt_core::runtime`, and under its former path `sdt_core::generated`
-//! for code generated before the rename.
+//! Each kernel is written once, on row-major slices with their sizes and
+//! caller-provided work space, in its module ([`lu`], [`balance`],
+//! [`hessenberg`], [`schur`], [`block_diagonal`], [`freq_response`],
+//! [`closed_form`], [`expm`]): `sdt_core`'s run-time path
+//! (`StateSpace::freqresp`) calls them with vectors. The const-generic
+//! functions at the crate root ([`lu_solve`], [`zero_order_hold`],
+//! [`PreparedResponse`], ...), which the generated code calls, are thin
+//! wrappers lending fixed-size arrays to them. The C kernels of
+//! `sdt codegen --lang c` carry the same names (`sdt_lu_factor`,
+//! `sdt_hessenberg_reduce`, ...).
+//!
+//! The items are at the crate root. The facade re-exports the crate as
+//! `sdt::runtime`, `sdt-core` as `sdt_core::runtime`; the former paths
+//! `sdt_core::generated` and [`generated`] (with the former names
+//! `StateSpace`, `Model`, `FreqResponse`) stay for code generated before.
 //!
 //! Nothing here allocates, recurses or panics on finite input: sizes are
-//! const generics, loop bounds follow from them.
+//! const generics or slice lengths, loop bounds follow from them.
 #![cfg_attr(not(test), no_std)]
 #![allow(clippy::needless_range_loop)]
 
-mod balance;
-mod block_diagonal;
-mod closed_form;
-mod expm;
-mod freq_response;
-mod hessenberg;
-mod lu;
-mod schur;
+pub mod balance;
+pub mod block_diagonal;
+pub mod closed_form;
+pub mod expm;
+mod fixed;
+pub mod freq_response;
+pub mod hessenberg;
+pub mod lu;
+pub mod schur;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 mod status;
 
 pub use balance::balance_row_major;
-pub use expm::{expm, zero_order_hold};
-pub use freq_response::FreqResponse;
-pub use lu::{
-    inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
-    lu_solve_transposed, lu_solve_vector, norm1,
+pub use fixed::{
+    expm, inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
+    lu_solve_transposed, lu_solve_vector, norm1, zero_order_hold,
 };
+pub use freq_response::PreparedResponse;
 pub use num_complex::Complex64;
 pub use status::Status;
 
-/// From this many frequencies on, [`Model::freq_response_many`] prepares the
-/// block-diagonal form ([`FreqResponse::new`]); below, the Hessenberg form
-/// ([`FreqResponse::hessenberg`]), cheaper to prepare.
+/// From this many frequencies on, [`GeneratedModel::freq_response_many`]
+/// prepares the block-diagonal form ([`PreparedResponse::new`]); below, the
+/// Hessenberg form ([`PreparedResponse::hessenberg`]), cheaper to prepare.
 pub const BLOCK_DIAGONAL_FROM: usize = 16;
 
 /// Condition number above which a loop solve is reported
@@ -51,9 +63,10 @@ pub const BLOCK_DIAGONAL_FROM: usize = 16;
 pub const CONDITION_LIMIT: f64 = 1e12;
 
 /// A state-space model of fixed size: `xd = A x + B u`, `y = C x + D u`
-/// (or, after [`Model::discretize`], `x[k+1] = Ad x[k] + Bd u[k]`).
+/// (or, after [`GeneratedModel::discretize`], `x[k+1] = Ad x[k] + Bd u[k]`).
+/// Fixed-size arrays, named apart from `sdt_core`'s dynamic `StateSpace`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StateSpace<const NX: usize, const NU: usize, const NY: usize> {
+pub struct FixedStateSpace<const NX: usize, const NU: usize, const NY: usize> {
     /// State matrix, `a[row][column]`.
     pub a: [[f64; NX]; NX],
     /// Input matrix.
@@ -64,10 +77,10 @@ pub struct StateSpace<const NX: usize, const NU: usize, const NY: usize> {
     pub d: [[f64; NU]; NY],
 }
 
-impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
+impl<const NX: usize, const NU: usize, const NY: usize> FixedStateSpace<NX, NU, NY> {
     /// All matrices zero.
     pub const fn zeroed() -> Self {
-        StateSpace {
+        FixedStateSpace {
             a: [[0.0; NX]; NX],
             b: [[0.0; NU]; NX],
             c: [[0.0; NX]; NY],
@@ -76,7 +89,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
     }
 }
 
-impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
+impl<const NX: usize, const NU: usize, const NY: usize> FixedStateSpace<NX, NU, NY> {
     /// [`Status::NOT_FINITE`] unless every entry of `A, B, C, D` is finite.
     pub fn finite(&self) -> Status {
         Status::finite(self.a.as_flattened())
@@ -86,7 +99,7 @@ impl<const NX: usize, const NU: usize, const NY: usize> StateSpace<NX, NU, NY> {
     }
 }
 
-impl<const NX: usize, const NU: usize, const NY: usize> Default for StateSpace<NX, NU, NY> {
+impl<const NX: usize, const NU: usize, const NY: usize> Default for FixedStateSpace<NX, NU, NY> {
     fn default() -> Self {
         Self::zeroed()
     }
@@ -112,12 +125,14 @@ pub struct ParamInfo {
 /// A generated model: a zero-sized type per model, with its sizes as the
 /// const parameters (stable Rust cannot size arrays by associated consts,
 /// so the sizes are both const parameters and the consts `NX`, `NU`, `NY`).
+/// Named apart from `sdt_core`'s `assembly::Model`, the assembled model the
+/// code is generated from.
 ///
 /// Every method returns a [`Status`] (bit flags, [`Status::OK`] on
 /// success): the results are finite or the status is not OK, for every
 /// input. Out of its range a parameter sets [`Status::OUT_OF_RANGE`] and the
 /// model is still evaluated; a [`Status::BAD_ARGUMENT`] computes nothing.
-pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
+pub trait GeneratedModel<const NX: usize, const NU: usize, const NY: usize> {
     /// Model name.
     const NAME: &'static str;
     /// Number of states.
@@ -143,11 +158,11 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
     /// its range or not a number.
     fn status(p: &Self::Params) -> Status;
     /// `A, B, C, D` at `p`, written into `out`.
-    fn eval_into(p: &Self::Params, out: &mut StateSpace<NX, NU, NY>) -> Status;
+    fn eval_into(p: &Self::Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status;
 
     /// `A, B, C, D` at `p`.
-    fn eval(p: &Self::Params) -> (StateSpace<NX, NU, NY>, Status) {
-        let mut out = StateSpace::zeroed();
+    fn eval(p: &Self::Params) -> (FixedStateSpace<NX, NU, NY>, Status) {
+        let mut out = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut out);
         (out, status)
     }
@@ -158,9 +173,9 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
         if !w.is_finite() {
             return Status::BAD_ARGUMENT;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
-        let mut f = FreqResponse::hessenberg(&ss);
+        let mut f = PreparedResponse::hessenberg(&ss);
         status | f.eval(w, out)
     }
 
@@ -184,12 +199,12 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
         if out.len() < w.len() || w.iter().any(|x| !x.is_finite()) {
             return Status::BAD_ARGUMENT;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         let mut f = if w.len() >= BLOCK_DIAGONAL_FROM {
-            FreqResponse::new(&ss)
+            PreparedResponse::new(&ss)
         } else {
-            FreqResponse::hessenberg(&ss)
+            PreparedResponse::hessenberg(&ss)
         };
         status | f.eval_many(w, &mut out[..w.len()])
     }
@@ -197,11 +212,11 @@ pub trait Model<const NX: usize, const NU: usize, const NY: usize> {
     /// Zero-order-hold discretisation with step `dt` (s), written into
     /// `out`; [`Status::BAD_ARGUMENT`] (`out` untouched) unless `dt` is
     /// positive and finite.
-    fn discretize_into(p: &Self::Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status;
+    fn discretize_into(p: &Self::Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status;
 
     /// Zero-order-hold discretisation with step `dt` (s): `a`, `b` hold `Ad`, `Bd`.
-    fn discretize(p: &Self::Params, dt: f64) -> (StateSpace<NX, NU, NY>, Status) {
-        let mut out = StateSpace::zeroed();
+    fn discretize(p: &Self::Params, dt: f64) -> (FixedStateSpace<NX, NU, NY>, Status) {
+        let mut out = FixedStateSpace::zeroed();
         let status = Self::discretize_into(p, dt, &mut out);
         (out, status)
     }
@@ -278,9 +293,13 @@ pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
     finite
 }
 
-/// The items under their former path (`...::generated::X`), for code
-/// generated before they moved to the crate root.
+/// The items under their former path (`...::generated::X`) and former
+/// names, for code generated before they moved to the crate root and were
+/// renamed.
 #[doc(hidden)]
 pub mod generated {
     pub use super::*;
+    pub use super::{
+        FixedStateSpace as StateSpace, GeneratedModel as Model, PreparedResponse as FreqResponse,
+    };
 }

@@ -1,16 +1,29 @@
 //! LU factorisation with partial pivoting, solves with the factors, and the
 //! 1-norm condition estimate of Hager and Higham on them: the loop solve of
 //! a generated `eval` and the Pade denominator of the matrix exponential.
+//!
+//! Matrices are row-major slices: `a[i * n + j]` is row `i`, column `j` of
+//! an `n x n` matrix, `b[i * k + j]` of an `n x k` right-hand side. The
+//! const-generic functions of the crate root (`lu_factor`, `lu_solve`, ...)
+//! are thin wrappers over these.
 
 use super::{dot, Status, CONDITION_LIMIT};
 
 /// Iterations of the condition estimator (LAPACK dlacn2's `ITMAX`).
 const ESTIMATOR_ITERATIONS: usize = 5;
 
-/// `|a|_1`, the largest absolute column sum.
-pub fn norm1<const S: usize>(a: &[[f64; S]; S]) -> f64 {
-    let mut sums = [0.0f64; S];
-    for row in a {
+/// Length of the `work` slice of [`inverse_norm1_estimate`] and
+/// [`lu_solve_cond`] for order `n`: three vectors.
+pub const fn work_len(n: usize) -> usize {
+    3 * n
+}
+
+/// `|a|_1`, the largest absolute column sum of the `n x n` matrix `a`;
+/// `sums[..n]` is work space.
+pub fn norm1(a: &[f64], n: usize, sums: &mut [f64]) -> f64 {
+    let sums = &mut sums[..n];
+    sums.fill(0.0);
+    for row in a[..n * n].chunks_exact(n.max(1)) {
         for (s, x) in sums.iter_mut().zip(row) {
             *s += x.abs();
         }
@@ -18,36 +31,50 @@ pub fn norm1<const S: usize>(a: &[[f64; S]; S]) -> f64 {
     sums.iter().fold(0.0, |m, &s| if s > m { s } else { m })
 }
 
-/// `P a = L U` in place (`L` unit lower triangular below the diagonal,
-/// `U` on and above it; `piv[k]` the row exchanged with row `k` at step
-/// `k`). Returns [`Status::SINGULAR`] if a pivot is zero.
-pub fn lu_factor<const S: usize>(a: &mut [[f64; S]; S], piv: &mut [usize; S]) -> Status {
+/// Exchanges rows `p` and `k` (`p != k`) of a row-major matrix of `width`
+/// columns.
+#[inline]
+fn swap_rows(a: &mut [f64], width: usize, p: usize, k: usize) {
+    let (lo, hi) = if p < k { (p, k) } else { (k, p) };
+    let (top, bottom) = a.split_at_mut(hi * width);
+    top[lo * width..(lo + 1) * width].swap_with_slice(&mut bottom[..width]);
+}
+
+/// `P a = L U` in place for the `n x n` matrix `a` (`L` unit lower
+/// triangular below the diagonal, `U` on and above it; `piv[k]` the row
+/// exchanged with row `k` at step `k`). Returns [`Status::SINGULAR`] if a
+/// pivot is zero.
+#[inline]
+pub fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Status {
     let mut status = Status::OK;
-    for k in 0..S {
+    let a = &mut a[..n * n];
+    for k in 0..n {
         let mut p = k;
-        let mut big = a[k][k].abs();
-        for i in k + 1..S {
-            if a[i][k].abs() > big {
-                big = a[i][k].abs();
+        let mut big = a[k * n + k].abs();
+        for i in k + 1..n {
+            if a[i * n + k].abs() > big {
+                big = a[i * n + k].abs();
                 p = i;
             }
         }
         piv[k] = p;
         if p != k {
-            a.swap(p, k);
+            swap_rows(a, n, p, k);
         }
-        let pivot = a[k][k];
+        let pivot = a[k * n + k];
         if pivot == 0.0 {
             status = Status::SINGULAR;
             continue;
         }
         let inv = 1.0 / pivot;
-        for i in k + 1..S {
-            let l = a[i][k] * inv;
-            a[i][k] = l;
+        let (top, bottom) = a.split_at_mut((k + 1) * n);
+        let row_k = &top[k * n..];
+        for row_i in bottom.chunks_exact_mut(n) {
+            let l = row_i[k] * inv;
+            row_i[k] = l;
             if l != 0.0 {
-                for j in k + 1..S {
-                    a[i][j] -= l * a[k][j];
+                for (x, u) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+                    *x -= l * u;
                 }
             }
         }
@@ -55,86 +82,92 @@ pub fn lu_factor<const S: usize>(a: &mut [[f64; S]; S], piv: &mut [usize; S]) ->
     status
 }
 
-/// `A x = b` in place (`b` becomes `x`) with the factors of [`lu_factor`].
-pub fn lu_solve_factored<const S: usize, const K: usize>(
-    lu: &[[f64; S]; S],
-    piv: &[usize; S],
-    b: &mut [[f64; K]; S],
-) {
+/// `A x = b` in place (`b`, `n x k`, becomes `x`) with the factors of
+/// [`lu_factor`].
+#[inline]
+pub fn lu_solve_factored(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], k: usize) {
+    let b = &mut b[..n * k];
     // The exchanges first: the rows of L were exchanged with those of A.
-    for k in 0..S {
-        if piv[k] != k {
-            b.swap(piv[k], k);
+    for r in 0..n {
+        if piv[r] != r {
+            swap_rows(b, k, piv[r], r);
         }
     }
     // Row after row (the factors read along their rows, contiguous): the
     // same operations in the same order as column after column.
-    for i in 1..S {
-        for k in 0..i {
-            let l = lu[i][k];
+    for i in 1..n {
+        let (top, bottom) = b.split_at_mut(i * k);
+        let bi = &mut bottom[..k];
+        for r in 0..i {
+            let l = lu[i * n + r];
             if l != 0.0 {
-                for j in 0..K {
-                    b[i][j] -= l * b[k][j];
+                for (x, y) in bi.iter_mut().zip(&top[r * k..(r + 1) * k]) {
+                    *x -= l * y;
                 }
             }
         }
     }
-    for i in (0..S).rev() {
-        for j in i + 1..S {
-            let u = lu[i][j];
+    for i in (0..n).rev() {
+        let (top, bottom) = b.split_at_mut((i + 1) * k);
+        let bi = &mut top[i * k..];
+        for j in i + 1..n {
+            let u = lu[i * n + j];
             if u != 0.0 {
-                for c in 0..K {
-                    b[i][c] -= u * b[j][c];
+                let bj = &bottom[(j - i - 1) * k..(j - i) * k];
+                for (x, y) in bi.iter_mut().zip(bj) {
+                    *x -= u * y;
                 }
             }
         }
-        let inv = 1.0 / lu[i][i];
-        for c in 0..K {
-            b[i][c] *= inv;
+        let inv = 1.0 / lu[i * n + i];
+        for x in bi.iter_mut() {
+            *x *= inv;
         }
     }
 }
 
-/// `A x = b` in place for one right-hand side, with the factors of
+/// `A x = b` in place for one right-hand side `b[..n]`, with the factors of
 /// [`lu_factor`]: dot products along the rows of `L` and `U`, dense and
 /// vectorised (the condition estimate's solves; [`lu_solve_factored`]
 /// skips zero multipliers and vectorises along the right-hand sides).
-pub fn lu_solve_vector<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S], b: &mut [f64; S]) {
-    for k in 0..S {
+#[inline]
+pub fn lu_solve_vector(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    for k in 0..n {
         if piv[k] != k {
             b.swap(piv[k], k);
         }
     }
-    for i in 1..S {
-        let d = dot(&lu[i][..i], &b[..i]);
+    for i in 1..n {
+        let d = dot(&lu[i * n..i * n + i], &b[..i]);
         b[i] -= d;
     }
-    for i in (0..S).rev() {
-        let d = dot(&lu[i][i + 1..], &b[i + 1..]);
-        b[i] = (b[i] - d) / lu[i][i];
+    for i in (0..n).rev() {
+        let d = dot(&lu[i * n + i + 1..(i + 1) * n], &b[i + 1..n]);
+        b[i] = (b[i] - d) / lu[i * n + i];
     }
 }
 
-/// `A^T x = b` in place for one right-hand side, with the factors of
-/// [`lu_factor`] (`A^T = U^T L^T P`).
-pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S], b: &mut [f64; S]) {
+/// `A^T x = b` in place for one right-hand side `b[..n]`, with the factors
+/// of [`lu_factor`] (`A^T = U^T L^T P`).
+#[inline]
+pub fn lu_solve_transposed(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     // U^T y = b, then L^T z = y, each unknown eliminated from the others
     // along a row of the factors (contiguous).
-    for j in 0..S {
-        let y = b[j] / lu[j][j];
+    for j in 0..n {
+        let y = b[j] / lu[j * n + j];
         b[j] = y;
-        for i in j + 1..S {
-            b[i] -= lu[j][i] * y;
+        for i in j + 1..n {
+            b[i] -= lu[j * n + i] * y;
         }
     }
-    for j in (0..S).rev() {
+    for j in (0..n).rev() {
         let z = b[j];
         for i in 0..j {
-            b[i] -= lu[j][i] * z;
+            b[i] -= lu[j * n + i] * z;
         }
     }
     // x = P^T z: the exchanges in reverse order.
-    for i in (0..S).rev() {
+    for i in (0..n).rev() {
         if piv[i] != i {
             b.swap(piv[i], i);
         }
@@ -142,43 +175,46 @@ pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S],
 }
 
 /// `|x|_1`.
-fn vector_norm1<const S: usize>(x: &[f64; S]) -> f64 {
+fn vector_norm1(x: &[f64]) -> f64 {
     x.iter().map(|v| v.abs()).sum()
 }
 
 /// An estimate of `|A^-1|_1` from the factors of [`lu_factor`] (Hager's
 /// method as refined by Higham, LAPACK dlacn2): a lower bound, exact for
 /// most matrices and rarely below a third of the truth, for a few solves
-/// with `A` and `A^T` (at most `2 ESTIMATOR_ITERATIONS + 3`, `O(S^2)` each).
-pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S]) -> f64 {
-    if S == 0 {
+/// with `A` and `A^T` (at most `2 ESTIMATOR_ITERATIONS + 3`, `O(n^2)` each).
+/// `work` holds [`work_len`]`(n)` values.
+#[inline]
+pub fn inverse_norm1_estimate(lu: &[f64], n: usize, piv: &[usize], work: &mut [f64]) -> f64 {
+    if n == 0 {
         return 0.0;
     }
-    let n = S as f64;
-    let mut x = [1.0 / n; S];
-    lu_solve_vector(lu, piv, &mut x);
-    let mut est = vector_norm1(&x);
-    if S == 1 {
+    let (x, rest) = work[..3 * n].split_at_mut(n);
+    let (sign, z) = rest.split_at_mut(n);
+    let nf = n as f64;
+    x.fill(1.0 / nf);
+    lu_solve_vector(lu, n, piv, x);
+    let mut est = vector_norm1(x);
+    if n == 1 {
         return est;
     }
     // The sign vector of the last solution, and the index of the unit
     // vector to try next.
-    let mut sign = [0.0f64; S];
-    for i in 0..S {
+    for i in 0..n {
         sign[i] = if x[i] >= 0.0 { 1.0 } else { -1.0 };
     }
-    let mut z = sign;
-    lu_solve_transposed(lu, piv, &mut z);
-    let mut j = argmax_abs(&z);
+    z.copy_from_slice(sign);
+    lu_solve_transposed(lu, n, piv, z);
+    let mut j = argmax_abs(z);
     for _ in 0..ESTIMATOR_ITERATIONS {
-        x = [0.0; S];
+        x.fill(0.0);
         x[j] = 1.0;
-        lu_solve_vector(lu, piv, &mut x);
+        lu_solve_vector(lu, n, piv, x);
         let old = est;
-        let new = vector_norm1(&x);
+        let new = vector_norm1(x);
         est = if new > est { new } else { est };
         let mut repeated = true;
-        for i in 0..S {
+        for i in 0..n {
             let s = if x[i] >= 0.0 { 1.0 } else { -1.0 };
             repeated &= s == sign[i];
             sign[i] = s;
@@ -187,22 +223,22 @@ pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; 
         if repeated || new <= old {
             break;
         }
-        z = sign;
-        lu_solve_transposed(lu, piv, &mut z);
+        z.copy_from_slice(sign);
+        lu_solve_transposed(lu, n, piv, z);
         let last = j;
-        j = argmax_abs(&z);
+        j = argmax_abs(z);
         if z[last].abs() == z[j].abs() {
             break;
         }
     }
     // Higham's alternative vector, against the cancellation the sign
     // vectors miss: x_i = (-1)^i (1 + i / (n - 1)), estimate 2 |A^-1 x|_1 / (3 n).
-    for i in 0..S {
-        let m = 1.0 + i as f64 / (n - 1.0);
+    for i in 0..n {
+        let m = 1.0 + i as f64 / (nf - 1.0);
         x[i] = if i % 2 == 0 { m } else { -m };
     }
-    lu_solve_vector(lu, piv, &mut x);
-    let alt = 2.0 * vector_norm1(&x) / (3.0 * n);
+    lu_solve_vector(lu, n, piv, x);
+    let alt = 2.0 * vector_norm1(x) / (3.0 * nf);
     if alt > est {
         alt
     } else {
@@ -211,9 +247,9 @@ pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; 
 }
 
 /// The first index of the largest `|z_i|`.
-fn argmax_abs<const S: usize>(z: &[f64; S]) -> usize {
+fn argmax_abs(z: &[f64]) -> usize {
     let mut j = 0;
-    for i in 1..S {
+    for i in 1..z.len() {
         if z[i].abs() > z[j].abs() {
             j = i;
         }
@@ -221,36 +257,33 @@ fn argmax_abs<const S: usize>(z: &[f64; S]) -> usize {
     j
 }
 
-/// Solves `a x = b` in place (`b` becomes `x`) by LU with partial
-/// pivoting; `a` is overwritten by its factors. Returns the estimate of
-/// the 1-norm condition number `|a|_1 |a^-1|_1` (infinite if a pivot is
-/// zero) and [`Status::SINGULAR`] if a pivot is zero or the estimate
-/// exceeds [`CONDITION_LIMIT`] (the results are then inaccurate or not
-/// finite), else [`Status::OK`].
-pub fn lu_solve_cond<const S: usize, const K: usize>(
-    a: &mut [[f64; S]; S],
-    b: &mut [[f64; K]; S],
+/// Solves `a x = b` in place (`a` is `n x n`, `b` is `n x k` and becomes
+/// `x`) by LU with partial pivoting; `a` is overwritten by its factors,
+/// `piv[..n]` by the exchanges, `work` ([`work_len`]`(n)` values) is work
+/// space. Returns the estimate of the 1-norm condition number
+/// `|a|_1 |a^-1|_1` (infinite if a pivot is zero) and [`Status::SINGULAR`]
+/// if a pivot is zero or the estimate exceeds [`CONDITION_LIMIT`] (the
+/// results are then inaccurate or not finite), else [`Status::OK`].
+#[inline]
+pub fn lu_solve_cond(
+    a: &mut [f64],
+    n: usize,
+    b: &mut [f64],
+    k: usize,
+    piv: &mut [usize],
+    work: &mut [f64],
 ) -> (f64, Status) {
-    let norm = norm1(a);
-    let mut piv = [0usize; S];
-    let status = lu_factor(a, &mut piv);
-    lu_solve_factored(a, &piv, b);
+    let norm = norm1(a, n, work);
+    let status = lu_factor(a, n, piv);
+    lu_solve_factored(a, n, piv, b, k);
     if !status.is_ok() {
         return (f64::INFINITY, status);
     }
-    let cond = norm * inverse_norm1_estimate(a, &piv);
+    let cond = norm * inverse_norm1_estimate(a, n, piv, work);
     // A NaN estimate (entries that are not finite) counts as ill-conditioned.
     if cond <= CONDITION_LIMIT {
         (cond, Status::OK)
     } else {
         (cond, Status::SINGULAR)
     }
-}
-
-/// [`lu_solve_cond`] without the estimate: the status alone.
-pub fn lu_solve<const S: usize, const K: usize>(
-    a: &mut [[f64; S]; S],
-    b: &mut [[f64; K]; S],
-) -> Status {
-    lu_solve_cond(a, b).1
 }

@@ -10,19 +10,27 @@ use super::sqrt;
 /// Iterations without deflation before an exceptional shift.
 const EXCEPTIONAL_SHIFT_EVERY: usize = 10;
 
-/// Reduces `h` (upper Hessenberg) in place to upper quasi-triangular
-/// `T = Z^T H Z` (diagonal blocks 1x1, or 2x2 with a zero below them
-/// elsewhere), with `b <- Z^T b` and `c <- c Z`.
+/// Reduces `h` (upper Hessenberg, `nx x nx` row-major) in place to upper
+/// quasi-triangular `T = Z^T H Z` (diagonal blocks 1x1, or 2x2 with a zero
+/// below them elsewhere), with `b <- Z^T b` (`nx x nu`) and `c <- c Z`
+/// (`ny x nx`).
 ///
 /// Returns `false` if the iteration did not converge; `h` is then still an
 /// upper Hessenberg matrix orthogonally similar to the input, with `b` and
 /// `c` transformed alike, so the system it describes is unchanged.
-pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
-    h: &mut [[f64; NX]; NX],
-    b: &mut [[f64; NU]; NX],
-    c: &mut [[f64; NX]; NY],
+#[inline]
+pub fn reduce(
+    h: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    nx: usize,
+    nu: usize,
+    ny: usize,
 ) -> bool {
-    let n = NX;
+    let n = nx;
+    let h = &mut h[..n * n];
+    let b = &mut b[..n * nu];
+    let c = &mut c[..ny * n];
     if n < 3 {
         // 1x1 and 2x2 matrices are their own quasi-triangular form.
         return true;
@@ -37,18 +45,18 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
         let mut l = 0;
         let mut converged = false;
         for _ in 0..=max_iterations {
-            l = deflation_point(h, i, small, ulp);
+            l = deflation_point(h, n, i, small, ulp);
             if l > 0 {
-                h[l][l - 1] = 0.0;
+                h[l * n + l - 1] = 0.0;
             }
             if l + 1 >= i {
                 converged = true;
                 break;
             }
             since_deflation += 1;
-            let shifts = shifts(h, l, i, since_deflation);
-            let (m, v) = start_of_bulge(h, l, i, shifts, ulp);
-            chase_bulge(h, b, c, l, m, i, v);
+            let shifts = shifts(h, n, l, i, since_deflation);
+            let (m, v) = start_of_bulge(h, n, l, i, shifts, ulp);
+            chase_bulge(h, b, c, n, nu, l, m, i, v);
         }
         if !converged {
             return false;
@@ -62,31 +70,31 @@ pub(crate) fn reduce<const NX: usize, const NU: usize, const NY: usize>(
     }
 }
 
-/// The largest `k <= i` whose subdiagonal `h[k][k-1]` is negligible (`0` if
+/// The largest `k <= i` whose subdiagonal `h[k * n + k-1]` is negligible (`0` if
 /// none is): the active block is then `k..=i`.
-fn deflation_point<const NX: usize>(h: &[[f64; NX]; NX], i: usize, small: f64, ulp: f64) -> usize {
+fn deflation_point(h: &[f64], n: usize, i: usize, small: f64, ulp: f64) -> usize {
     let mut k = i;
     while k > 0 {
-        let sub = h[k][k - 1].abs();
+        let sub = h[k * n + k - 1].abs();
         if sub <= small {
             break;
         }
-        let mut tst = h[k - 1][k - 1].abs() + h[k][k].abs();
+        let mut tst = h[(k - 1) * n + k - 1].abs() + h[k * n + k].abs();
         if tst == 0.0 {
             if k >= 2 {
-                tst += h[k - 1][k - 2].abs();
+                tst += h[(k - 1) * n + k - 2].abs();
             }
             if k < i {
-                tst += h[k + 1][k].abs();
+                tst += h[(k + 1) * n + k].abs();
             }
         }
         if sub <= ulp * tst {
             // Ahues and Tisseur (LAWN 122): a conservative small-subdiagonal test.
-            let ab = sub.max(h[k - 1][k].abs());
-            let ba = sub.min(h[k - 1][k].abs());
-            let diff = (h[k - 1][k - 1] - h[k][k]).abs();
-            let aa = h[k][k].abs().max(diff);
-            let bb = h[k][k].abs().min(diff);
+            let ab = sub.max(h[(k - 1) * n + k].abs());
+            let ba = sub.min(h[(k - 1) * n + k].abs());
+            let diff = (h[(k - 1) * n + k - 1] - h[k * n + k]).abs();
+            let aa = h[k * n + k].abs().max(diff);
+            let bb = h[k * n + k].abs().min(diff);
             let s = aa + ab;
             if ba * (ab / s) <= small.max(ulp * (bb * (aa / s))) {
                 break;
@@ -99,27 +107,27 @@ fn deflation_point<const NX: usize>(h: &[[f64; NX]; NX], i: usize, small: f64, u
 
 /// The two shifts `(re1, im1, re2, im2)`: the eigenvalues of the trailing
 /// 2x2 block of the window (a real pair is replaced by twice the one
-/// nearer `h[i][i]`), or an exceptional shift after ten iterations without
+/// nearer `h[i * n + i]`), or an exceptional shift after ten iterations without
 /// deflation.
-fn shifts<const NX: usize>(h: &[[f64; NX]; NX], l: usize, i: usize, since: usize) -> [f64; 4] {
+fn shifts(h: &[f64], n: usize, l: usize, i: usize, since: usize) -> [f64; 4] {
     let (mut h11, mut h12, mut h21, mut h22);
     if since.is_multiple_of(2 * EXCEPTIONAL_SHIFT_EVERY) {
-        let s = h[i][i - 1].abs() + h[i - 1][i - 2].abs();
-        h11 = 0.75 * s + h[i][i];
+        let s = h[i * n + i - 1].abs() + h[(i - 1) * n + i - 2].abs();
+        h11 = 0.75 * s + h[i * n + i];
         h12 = -0.4375 * s;
         h21 = s;
         h22 = h11;
     } else if since.is_multiple_of(EXCEPTIONAL_SHIFT_EVERY) {
-        let s = h[l + 1][l].abs() + h[l + 2][l + 1].abs();
-        h11 = 0.75 * s + h[l][l];
+        let s = h[(l + 1) * n + l].abs() + h[(l + 2) * n + l + 1].abs();
+        h11 = 0.75 * s + h[l * n + l];
         h12 = -0.4375 * s;
         h21 = s;
         h22 = h11;
     } else {
-        h11 = h[i - 1][i - 1];
-        h21 = h[i][i - 1];
-        h12 = h[i - 1][i];
-        h22 = h[i][i];
+        h11 = h[(i - 1) * n + i - 1];
+        h21 = h[i * n + i - 1];
+        h12 = h[(i - 1) * n + i];
+        h22 = h[i * n + i];
     }
     let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
     if s == 0.0 {
@@ -148,8 +156,9 @@ fn shifts<const NX: usize>(h: &[[f64; NX]; NX], l: usize, i: usize, since: usize
 /// Where the double-shift step starts: the largest `m` in `l..=i-2` at
 /// which two consecutive subdiagonals are small enough to start the bulge
 /// there, and the first column of `(H - s1)(H - s2)` (scaled) at `m`.
-fn start_of_bulge<const NX: usize>(
-    h: &[[f64; NX]; NX],
+fn start_of_bulge(
+    h: &[f64],
+    n: usize,
     l: usize,
     i: usize,
     [rt1r, rt1i, rt2r, rt2i]: [f64; 4],
@@ -157,12 +166,13 @@ fn start_of_bulge<const NX: usize>(
 ) -> (usize, [f64; 3]) {
     let mut m = i - 2;
     loop {
-        let s = (h[m][m] - rt2r).abs() + rt2i.abs() + h[m + 1][m].abs();
-        let h21s = h[m + 1][m] / s;
+        let s = (h[m * n + m] - rt2r).abs() + rt2i.abs() + h[(m + 1) * n + m].abs();
+        let h21s = h[(m + 1) * n + m] / s;
         let mut v = [
-            h21s * h[m][m + 1] + (h[m][m] - rt1r) * ((h[m][m] - rt2r) / s) - rt1i * (rt2i / s),
-            h21s * (h[m][m] + h[m + 1][m + 1] - rt1r - rt2r),
-            h21s * h[m + 2][m + 1],
+            h21s * h[m * n + m + 1] + (h[m * n + m] - rt1r) * ((h[m * n + m] - rt2r) / s)
+                - rt1i * (rt2i / s),
+            h21s * (h[m * n + m] + h[(m + 1) * n + m + 1] - rt1r - rt2r),
+            h21s * h[(m + 2) * n + m + 1],
         ];
         let s = v[0].abs() + v[1].abs() + v[2].abs();
         for x in v.iter_mut() {
@@ -171,8 +181,9 @@ fn start_of_bulge<const NX: usize>(
         if m == l {
             return (m, v);
         }
-        let h00 = h[m][m - 1].abs() * (v[1].abs() + v[2].abs());
-        let h11 = v[0].abs() * (h[m - 1][m - 1].abs() + h[m][m].abs() + h[m + 1][m + 1].abs());
+        let h00 = h[m * n + m - 1].abs() * (v[1].abs() + v[2].abs());
+        let h11 = v[0].abs()
+            * (h[(m - 1) * n + m - 1].abs() + h[m * n + m].abs() + h[(m + 1) * n + m + 1].abs());
         if h00 <= ulp * h11 {
             return (m, v);
         }
@@ -184,10 +195,12 @@ fn start_of_bulge<const NX: usize>(
 /// `l..=i`): a 3x3 (last 2x2) reflector is made from `v` and chased down
 /// the subdiagonal, each applied to the whole rows and columns of `h`.
 #[allow(clippy::too_many_arguments)]
-fn chase_bulge<const NX: usize, const NU: usize, const NY: usize>(
-    h: &mut [[f64; NX]; NX],
-    b: &mut [[f64; NU]; NX],
-    c: &mut [[f64; NX]; NY],
+fn chase_bulge(
+    h: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    n: usize,
+    nu: usize,
     l: usize,
     m: usize,
     i: usize,
@@ -197,66 +210,66 @@ fn chase_bulge<const NX: usize, const NU: usize, const NY: usize>(
         let nr = 3.min(i - k + 1);
         if k > m {
             for r in 0..nr {
-                v[r] = h[k + r][k - 1];
+                v[r] = h[(k + r) * n + k - 1];
             }
         }
         let (beta, t1) = reflector(&mut v, nr);
         if k > m {
-            h[k][k - 1] = beta;
-            h[k + 1][k - 1] = 0.0;
+            h[k * n + k - 1] = beta;
+            h[(k + 1) * n + k - 1] = 0.0;
             if k + 1 < i {
-                h[k + 2][k - 1] = 0.0;
+                h[(k + 2) * n + k - 1] = 0.0;
             }
         } else if m > l {
             // LAPACK's form of h[k][k-1] = -h[k][k-1], safe when v underflows.
-            h[k][k - 1] *= 1.0 - t1;
+            h[k * n + k - 1] *= 1.0 - t1;
         }
         let v2 = v[1];
         let t2 = t1 * v2;
         if nr == 3 {
             let v3 = v[2];
             let t3 = t1 * v3;
-            for j in k..NX {
-                let s = h[k][j] + v2 * h[k + 1][j] + v3 * h[k + 2][j];
-                h[k][j] -= s * t1;
-                h[k + 1][j] -= s * t2;
-                h[k + 2][j] -= s * t3;
+            for j in k..n {
+                let s = h[k * n + j] + v2 * h[(k + 1) * n + j] + v3 * h[(k + 2) * n + j];
+                h[k * n + j] -= s * t1;
+                h[(k + 1) * n + j] -= s * t2;
+                h[(k + 2) * n + j] -= s * t3;
             }
-            for j in 0..NU {
-                let s = b[k][j] + v2 * b[k + 1][j] + v3 * b[k + 2][j];
-                b[k][j] -= s * t1;
-                b[k + 1][j] -= s * t2;
-                b[k + 2][j] -= s * t3;
+            for j in 0..nu {
+                let s = b[k * nu + j] + v2 * b[(k + 1) * nu + j] + v3 * b[(k + 2) * nu + j];
+                b[k * nu + j] -= s * t1;
+                b[(k + 1) * nu + j] -= s * t2;
+                b[(k + 2) * nu + j] -= s * t3;
             }
-            for row in h.iter_mut().take((k + 3).min(i) + 1) {
+            for row in h.chunks_exact_mut(n).take((k + 3).min(i) + 1) {
                 let s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
                 row[k] -= s * t1;
                 row[k + 1] -= s * t2;
                 row[k + 2] -= s * t3;
             }
-            for row in c.iter_mut() {
+            for row in c.chunks_exact_mut(n) {
                 let s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
                 row[k] -= s * t1;
                 row[k + 1] -= s * t2;
                 row[k + 2] -= s * t3;
             }
         } else if nr == 2 {
-            for j in k..NX {
-                let s = h[k][j] + v2 * h[k + 1][j];
-                h[k][j] -= s * t1;
-                h[k + 1][j] -= s * t2;
+            for j in k..n {
+                let s = h[k * n + j] + v2 * h[(k + 1) * n + j];
+                h[k * n + j] -= s * t1;
+                h[(k + 1) * n + j] -= s * t2;
             }
-            for j in 0..NU {
-                let s = b[k][j] + v2 * b[k + 1][j];
-                b[k][j] -= s * t1;
-                b[k + 1][j] -= s * t2;
+            for j in 0..nu {
+                let s = b[k * nu + j] + v2 * b[(k + 1) * nu + j];
+                b[k * nu + j] -= s * t1;
+                b[(k + 1) * nu + j] -= s * t2;
             }
-            for row in h.iter_mut().take(i + 1) {
+            for row in h.chunks_exact_mut(n).take(i + 1) {
                 let s = row[k] + v2 * row[k + 1];
                 row[k] -= s * t1;
                 row[k + 1] -= s * t2;
             }
-            for row in c.iter_mut() {
+            for row in c.chunks_exact_mut(n) {
                 let s = row[k] + v2 * row[k + 1];
                 row[k] -= s * t1;
                 row[k + 1] -= s * t2;

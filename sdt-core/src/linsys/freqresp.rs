@@ -1,13 +1,15 @@
-//! Frequency response `G(jw) = C (jw I - A)^-1 B + D` at many frequencies.
-//!
-//! `A` is reduced once to upper Hessenberg form `H = Q^T A Q` (nalgebra's
-//! Householder reduction); at each frequency `(jw I - H) X = Q^T B` is solved
-//! by Gaussian elimination with adjacent-row pivoting, which costs `O(n^2)`
-//! for the factorisation and `O(n^2)` per input column, instead of the
-//! `O(n^3)` of a dense complex LU. Work arrays are allocated once.
+//! Frequency response `G(jw) = C (jw I - A)^-1 B + D` at many frequencies,
+//! on the runtime's kernels (`sdt_runtime::freq_response`, the code the
+//! generated models run): `A` is balanced, reduced once to Hessenberg and
+//! real Schur form and split into well-conditioned diagonal groups; at each
+//! frequency a group of one or two states is a closed form (`4 ny nu`
+//! flops per state), a larger group (close or defective poles) a Hessenberg
+//! solve. Work arrays are allocated once per evaluator.
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
+use sdt_runtime::freq_response::{self as kernel, Arrays, Shape};
+use sdt_runtime::Status;
 
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
@@ -61,73 +63,162 @@ impl FrequencyResponse {
     }
 }
 
-/// A model prepared for repeated frequency evaluation: Hessenberg form and
-/// transformed input/output matrices, plus the work arrays of one solve.
+/// A model prepared for repeated frequency evaluation: the block-diagonal
+/// form of the runtime kernel (`sdt_runtime::freq_response::prepare`) in
+/// vectors, plus the work arrays of one evaluation.
 #[derive(Debug, Clone)]
 pub struct FrequencyEvaluator {
-    n: usize,
-    nu: usize,
-    ny: usize,
-    /// Hessenberg matrix, row-major.
-    h: Vec<f64>,
-    /// `Q^T B`, row-major `n x nu`.
-    qb: Vec<f64>,
-    /// `C Q`, row-major `ny x n`.
-    cq: Vec<f64>,
-    d: DMatrix<f64>,
+    shape: Shape,
+    t: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    groups: Vec<(usize, usize)>,
+    pair_det: Vec<f64>,
+    pair_trace: Vec<f64>,
+    pair_size: Vec<f64>,
+    real_pole: Vec<f64>,
+    terms: Vec<f64>,
+    ur: Vec<f64>,
+    ui: Vec<f64>,
+    xr: Vec<f64>,
+    xi: Vec<f64>,
+    vr: Vec<f64>,
+    vi: Vec<f64>,
+    wr: Vec<f64>,
+    wi: Vec<f64>,
+    coef: Vec<f64>,
+    /// Two responses, row-major `ny x nu`: a single frequency is evaluated
+    /// as a pair with itself, so that it takes the same arithmetic (and
+    /// gives the same bits) as in a batch.
+    pair_out: Vec<Complex64>,
     /// Channel names, for errors.
     inputs: Vec<String>,
     outputs: Vec<String>,
-    /// Pivot threshold: below it, `jw I - H` is taken as singular.
-    tiny: f64,
-    lu: Vec<Complex64>,
-    x: Vec<Complex64>,
+}
+
+/// Row-major copy of `m`.
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    m.transpose().as_slice().to_vec()
 }
 
 impl FrequencyEvaluator {
-    /// Balances `sys` and reduces it to Hessenberg form once.
+    /// Balances `sys`, reduces it to Hessenberg and real Schur form and
+    /// splits it into diagonal groups, once (about `25 n^3` flops).
     pub fn new(sys: &StateSpace) -> Self {
-        let n = sys.nx();
-        let (nu, ny) = (sys.nu(), sys.ny());
-        // Exact diagonal balancing first (powers of two): keeps the rounding
-        // errors in scale with the poles of badly scaled structural models.
-        let mut a = sys.a.transpose(); // row-major
-        let mut scale = vec![1.0; n];
-        crate::generated::balance_row_major(a.as_mut_slice(), n, &mut scale);
-        let a = a.transpose();
-        let b = DMatrix::from_fn(n, nu, |i, j| sys.b[(i, j)] / scale[i]);
-        let c = DMatrix::from_fn(ny, n, |i, j| sys.c[(i, j)] * scale[j]);
-        let (q, h) = if n > 0 {
-            nalgebra::linalg::Hessenberg::new(a).unpack()
-        } else {
-            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
-        };
-        let qb = q.transpose() * &b;
-        let cq = &c * &q;
-        let row_major = |m: &DMatrix<f64>| -> Vec<f64> { m.transpose().as_slice().to_vec() };
-        let scale = h
-            .iter()
-            .fold(0.0f64, |s, x| s.max(x.abs()))
-            .max(f64::MIN_POSITIVE);
-        FrequencyEvaluator {
-            n,
-            nu,
-            ny,
-            h: row_major(&h),
-            qb: row_major(&qb),
-            cq: row_major(&cq),
-            d: sys.d.clone(),
+        let (n, nu, ny) = (sys.nx(), sys.nu(), sys.ny());
+        let m = ny * nu;
+        let mut ev = FrequencyEvaluator {
+            shape: Shape::new(n, nu, ny),
+            t: vec![0.0; n * n],
+            b: vec![0.0; n * nu],
+            c: vec![0.0; ny * n],
+            d: vec![0.0; m],
+            groups: vec![(0, 0); n],
+            pair_det: vec![0.0; n],
+            pair_trace: vec![0.0; n],
+            pair_size: vec![0.0; n],
+            real_pole: vec![0.0; n],
+            terms: vec![0.0; n * m],
+            ur: vec![0.0; n * n],
+            ui: vec![0.0; n * n],
+            xr: vec![0.0; n * nu],
+            xi: vec![0.0; n * nu],
+            vr: vec![0.0; n],
+            vi: vec![0.0; n],
+            wr: vec![0.0; nu],
+            wi: vec![0.0; nu],
+            coef: vec![0.0; 4 * n],
+            pair_out: vec![Complex64::default(); 2 * m],
             inputs: sys.inputs.clone(),
             outputs: sys.outputs.clone(),
-            tiny: scale * f64::EPSILON,
-            lu: vec![Complex64::default(); n * n],
-            x: vec![Complex64::default(); n * nu],
+        };
+        let (a, b, c, d) = (
+            row_major(&sys.a),
+            row_major(&sys.b),
+            row_major(&sys.c),
+            row_major(&sys.d),
+        );
+        let mut shape = ev.shape;
+        kernel::prepare(&mut shape, &mut ev.arrays(), &a, &b, &c, &d, true);
+        ev.shape = shape;
+        ev
+    }
+
+    /// The vectors as the kernel's slices.
+    fn arrays(&mut self) -> Arrays<'_> {
+        Arrays {
+            t: &mut self.t,
+            b: &mut self.b,
+            c: &mut self.c,
+            d: &mut self.d,
+            groups: &mut self.groups,
+            pair_det: &mut self.pair_det,
+            pair_trace: &mut self.pair_trace,
+            pair_size: &mut self.pair_size,
+            real_pole: &mut self.real_pole,
+            terms: &mut self.terms,
+            ur: &mut self.ur,
+            ui: &mut self.ui,
+            xr: &mut self.xr,
+            xi: &mut self.xi,
+            vr: &mut self.vr,
+            vi: &mut self.vi,
+            wr: &mut self.wr,
+            wi: &mut self.wi,
+            coef: &mut self.coef,
         }
+    }
+
+    /// `G(j w_k)` into `out[k * ny * nu..]` (row-major) for the finite,
+    /// non-negative frequencies `w`, an odd last one paired with itself:
+    /// the kernel's status.
+    fn kernel_eval(&mut self, w: &[f64], out: &mut [Complex64]) -> Status {
+        let m = self.shape.ny() * self.shape.nu();
+        let shape = self.shape;
+        let even = w.len() - w.len() % 2;
+        let mut status = kernel::eval_many(&shape, &mut self.arrays(), &w[..even], out);
+        if even < w.len() {
+            let last = w[even];
+            let mut pair = std::mem::take(&mut self.pair_out);
+            status |= kernel::eval_many(&shape, &mut self.arrays(), &[last, last], &mut pair);
+            out[even * m..(even + 1) * m].copy_from_slice(&pair[..m]);
+            self.pair_out = pair;
+        }
+        status
+    }
+
+    /// The error of the response `g` (row-major `ny x nu`) at `w` with the
+    /// kernel's status `status`: a pole first, then the first entry that is
+    /// not finite (column-major order).
+    fn check(&self, w: f64, status: Status, g: &[Complex64]) -> Result<()> {
+        if status.is_ok() {
+            return Ok(());
+        }
+        if status.contains(Status::SINGULAR) {
+            return Err(Error::PoleAtFrequency { w });
+        }
+        let (nu, ny) = (self.shape.nu(), self.shape.ny());
+        for c in 0..nu {
+            for r in 0..ny {
+                let z = g[r * nu + c];
+                if !z.is_finite() {
+                    return Err(non_finite_result(
+                        &format!("frequency response at w = {w:e} rad/s"),
+                        self.outputs.get(r).map_or("?", String::as_str),
+                        self.inputs.get(c).map_or("?", String::as_str),
+                        z,
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// `G(j w)` at one frequency `w` (rad/s).
     pub fn eval(&mut self, w: f64) -> Result<DMatrix<Complex64>> {
-        let mut g = DMatrix::from_fn(self.ny, self.nu, |i, j| Complex64::new(self.d[(i, j)], 0.0));
+        let (nu, ny) = (self.shape.nu(), self.shape.ny());
+        let mut g = DMatrix::zeros(ny, nu);
         self.eval_into(w, &mut g)?;
         Ok(g)
     }
@@ -138,116 +229,52 @@ impl FrequencyEvaluator {
     /// `j w` is a pole, or if the response is not finite.
     pub fn eval_into(&mut self, w: f64, g: &mut DMatrix<Complex64>) -> Result<()> {
         check_frequency(w)?;
-        self.solve(w, g)?;
-        match g.iter().position(|z| !z.is_finite()) {
-            None => Ok(()),
-            Some(k) => {
-                let (r, c) = (k % self.ny, k / self.ny);
-                Err(non_finite_result(
-                    &format!("frequency response at w = {w:e} rad/s"),
-                    self.outputs.get(r).map_or("?", String::as_str),
-                    self.inputs.get(c).map_or("?", String::as_str),
-                    g[(r, c)],
-                ))
+        let (nu, ny) = (self.shape.nu(), self.shape.ny());
+        let shape = self.shape;
+        let mut pair = std::mem::take(&mut self.pair_out);
+        let status = kernel::eval_many(&shape, &mut self.arrays(), &[w, w], &mut pair);
+        let result = self.check(w, status, &pair);
+        if result.is_ok() {
+            for r in 0..ny {
+                for c in 0..nu {
+                    g[(r, c)] = pair[r * nu + c];
+                }
             }
         }
+        self.pair_out = pair;
+        result
     }
 
-    /// `(j w I - H) X = Q^T B` by elimination, `g = C Q X + D`. The pivots
-    /// are compared by `|re| + |im|` and the divisions scaled (Smith), so
-    /// that nothing overflows when `w` or the entries of `H` approach the
-    /// top of the range: `|jw - h|^2` is never formed.
-    fn solve(&mut self, w: f64, g: &mut DMatrix<Complex64>) -> Result<()> {
-        let (n, nu, ny) = (self.n, self.nu, self.ny);
-        let jw = Complex64::new(0.0, w);
-        let (lu, x) = (&mut self.lu, &mut self.x);
-        // lu = jw I - H (only the Hessenberg band and above are read), x = Q^T B.
-        for i in 0..n {
-            for j in i.saturating_sub(1)..n {
-                lu[i * n + j] = Complex64::new(-self.h[i * n + j], 0.0);
-            }
-            lu[i * n + i] += jw;
-        }
-        for (xi, &bi) in x.iter_mut().zip(&self.qb) {
-            *xi = Complex64::new(bi, 0.0);
-        }
-        // Elimination of the sub-diagonal with pivoting between adjacent rows.
-        for k in 0..n.saturating_sub(1) {
-            if cabs1(lu[(k + 1) * n + k]) > cabs1(lu[k * n + k]) {
-                for j in k..n {
-                    lu.swap(k * n + j, (k + 1) * n + j);
-                }
-                for j in 0..nu {
-                    x.swap(k * nu + j, (k + 1) * nu + j);
-                }
-            }
-            let pivot = lu[k * n + k];
-            if pivot.norm() <= self.tiny {
-                return Err(Error::PoleAtFrequency { w });
-            }
-            let l = div(lu[(k + 1) * n + k], pivot);
-            if l != Complex64::default() {
-                for j in k + 1..n {
-                    let ukj = lu[k * n + j];
-                    lu[(k + 1) * n + j] -= l * ukj;
-                }
-                for j in 0..nu {
-                    let xkj = x[k * nu + j];
-                    x[(k + 1) * nu + j] -= l * xkj;
-                }
+    /// `G(j w_k)` for every `k`, the first error in the order of `w`.
+    fn eval_all(&mut self, w: &[f64]) -> Result<Vec<DMatrix<Complex64>>> {
+        let (nu, ny) = (self.shape.nu(), self.shape.ny());
+        let m = ny * nu;
+        // The frequencies before the first bad argument are evaluated in
+        // one batch; a bad argument is reported after their errors.
+        let bad = w.iter().position(|&x| check_frequency(x).is_err());
+        let good = &w[..bad.unwrap_or(w.len())];
+        let mut out = vec![Complex64::default(); good.len() * m];
+        let status = self.kernel_eval(good, &mut out);
+        if !status.is_ok() {
+            // Which frequency: each again on its own (the same bits).
+            for (k, &wk) in good.iter().enumerate() {
+                let mut pair = std::mem::take(&mut self.pair_out);
+                let shape = self.shape;
+                let s = kernel::eval_many(&shape, &mut self.arrays(), &[wk, wk], &mut pair);
+                self.pair_out = pair;
+                self.check(wk, s, &out[k * m..(k + 1) * m])?;
             }
         }
-        // Back substitution with the upper-triangular factor.
-        for i in (0..n).rev() {
-            let pivot = lu[i * n + i];
-            if pivot.norm() <= self.tiny {
-                return Err(Error::PoleAtFrequency { w });
-            }
-            for j in i + 1..n {
-                let uij = lu[i * n + j];
-                if uij != Complex64::default() {
-                    for c in 0..nu {
-                        let xjc = x[j * nu + c];
-                        x[i * nu + c] -= uij * xjc;
-                    }
-                }
-            }
-            for c in 0..nu {
-                x[i * nu + c] = div(x[i * nu + c], pivot);
-            }
+        if let Some(k) = bad {
+            check_frequency(w[k])?;
         }
-        // G = C Q X + D
-        for r in 0..ny {
-            for c in 0..nu {
-                let mut acc = Complex64::new(self.d[(r, c)], 0.0);
-                for k in 0..n {
-                    acc += self.cq[r * n + k] * x[k * nu + c];
-                }
-                g[(r, c)] = acc;
-            }
+        if m == 0 {
+            return Ok(vec![DMatrix::zeros(ny, nu); w.len()]);
         }
-        Ok(())
-    }
-}
-
-/// `|re| + |im|`: a magnitude for pivoting that cannot overflow where
-/// `|z|^2` would.
-fn cabs1(z: Complex64) -> f64 {
-    z.re.abs() + z.im.abs()
-}
-
-/// `a / b` by Smith's scaling: the ratio of `b`'s parts first, so that no
-/// product of two large parts is formed (`num_complex` divides by
-/// `|b|^2`, which overflows for `|b|` above 1e154 and gives NaN).
-fn div(a: Complex64, b: Complex64) -> Complex64 {
-    if b.re.abs() >= b.im.abs() {
-        let r = b.im / b.re;
-        let den = b.re + b.im * r;
-        Complex64::new((a.re + a.im * r) / den, (a.im - a.re * r) / den)
-    } else {
-        let r = b.re / b.im;
-        let den = b.re * r + b.im;
-        Complex64::new((a.re * r + a.im) / den, (a.im * r - a.re) / den)
+        Ok(out
+            .chunks_exact(m)
+            .map(|g| DMatrix::from_fn(ny, nu, |r, c| g[r * nu + c]))
+            .collect())
     }
 }
 
@@ -272,11 +299,7 @@ impl StateSpace {
     /// Errors if a frequency is not finite or negative, if `j w` is a pole,
     /// or if the response is not finite (the entry named).
     pub fn freqresp(&self, w: &[f64]) -> Result<FrequencyResponse> {
-        let mut evaluator = FrequencyEvaluator::new(self);
-        let response = w
-            .iter()
-            .map(|&wk| evaluator.eval(wk))
-            .collect::<Result<Vec<_>>>()?;
+        let response = FrequencyEvaluator::new(self).eval_all(w)?;
         Ok(FrequencyResponse {
             w: w.to_vec(),
             response,
