@@ -2,8 +2,8 @@
 // 0 states, 12 inputs, 12 outputs, 6 parameters; LFT with 96 occurrences in 6 blocks.
 // Include it as a module body (`mod chaser_arm { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "chaser_arm";
@@ -127,7 +127,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct ChaserArm;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<0, 12, 12> for ChaserArm {
+impl GeneratedModel<0, 12, 12> for ChaserArm {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -165,7 +165,7 @@ impl Model<0, 12, 12> for ChaserArm {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 6] = [
@@ -3153,12 +3153,12 @@ impl Model<0, 12, 12> for ChaserArm {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 12>(&ss, dt, out)
     }

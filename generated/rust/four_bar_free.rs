@@ -2,8 +2,8 @@
 // 0 states, 7 inputs, 15 outputs, 1 parameters; LFT with 24 occurrences in 1 blocks.
 // Include it as a module body (`mod four_bar_free { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "four_bar_free";
@@ -108,7 +108,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct FourBarFree;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<0, 7, 15> for FourBarFree {
+impl GeneratedModel<0, 7, 15> for FourBarFree {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -131,7 +131,7 @@ impl Model<0, 7, 15> for FourBarFree {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -467,12 +467,12 @@ impl Model<0, 7, 15> for FourBarFree {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 7>(&ss, dt, out)
     }

@@ -2,8 +2,8 @@
 // 12 states, 7 inputs, 12 outputs, 4 parameters; LFT with 22 occurrences in 4 blocks.
 // Include it as a module body (`mod sc_nastran_rod { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "sc_nastran_rod";
@@ -143,7 +143,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct ScNastranRod;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<12, 7, 12> for ScNastranRod {
+impl GeneratedModel<12, 7, 12> for ScNastranRod {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -175,7 +175,7 @@ impl Model<12, 7, 12> for ScNastranRod {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 4] = [
@@ -609,12 +609,12 @@ impl Model<12, 7, 12> for ScNastranRod {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 19>(&ss, dt, out)
     }

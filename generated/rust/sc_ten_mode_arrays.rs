@@ -2,8 +2,8 @@
 // 44 states, 8 inputs, 6 outputs, 2 parameters; LFT with 35 occurrences in 2 blocks.
 // Include it as a module body (`mod sc_ten_mode_arrays { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "sc_ten_mode_arrays";
@@ -185,7 +185,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct ScTenModeArrays;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<44, 8, 6> for ScTenModeArrays {
+impl GeneratedModel<44, 8, 6> for ScTenModeArrays {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -211,7 +211,7 @@ impl Model<44, 8, 6> for ScTenModeArrays {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 2] = [
@@ -634,12 +634,12 @@ impl Model<44, 8, 6> for ScTenModeArrays {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 52>(&ss, dt, out)
     }

@@ -2,8 +2,8 @@
 // 108 states, 6 inputs, 6 outputs, 0 parameters; LFT with 0 occurrences in 0 blocks.
 // Include it as a module body (`mod three_panel_array { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "three_panel_array";
@@ -303,7 +303,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct ThreePanelArray;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<108, 6, 6> for ThreePanelArray {
+impl GeneratedModel<108, 6, 6> for ThreePanelArray {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -323,7 +323,7 @@ impl Model<108, 6, 6> for ThreePanelArray {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 0] = [
@@ -339,12 +339,12 @@ impl Model<108, 6, 6> for ThreePanelArray {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 114>(&ss, dt, out)
     }

@@ -2,8 +2,8 @@
 // 20 states, 8 inputs, 14 outputs, 2 parameters; LFT with 32 occurrences in 2 blocks.
 // Include it as a module body (`mod two_link_flexible_arm { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "two_link_flexible_arm";
@@ -153,7 +153,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct TwoLinkFlexibleArm;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<20, 8, 14> for TwoLinkFlexibleArm {
+impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -179,7 +179,7 @@ impl Model<20, 8, 14> for TwoLinkFlexibleArm {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 2] = [
@@ -946,12 +946,12 @@ impl Model<20, 8, 14> for TwoLinkFlexibleArm {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 28>(&ss, dt, out)
     }

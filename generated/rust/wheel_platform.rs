@@ -2,8 +2,8 @@
 // 14 states, 6 inputs, 12 outputs, 1 parameters; LFT with 3 occurrences in 1 blocks.
 // Include it as a module body (`mod wheel_platform { include!(...) }`); it builds under `#![no_std]`.
 
-use sdt_core::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use sdt_runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "wheel_platform";
@@ -132,7 +132,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct WheelPlatform;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<14, 6, 12> for WheelPlatform {
+impl GeneratedModel<14, 6, 12> for WheelPlatform {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -155,7 +155,7 @@ impl Model<14, 6, 12> for WheelPlatform {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -276,12 +276,12 @@ impl Model<14, 6, 12> for WheelPlatform {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out)
     }

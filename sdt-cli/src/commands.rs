@@ -719,6 +719,7 @@ pub fn codegen(
     c: &Common,
     lang: &str,
     out: &std::path::Path,
+    runtime: &str,
     warnings: &mut Vec<String>,
 ) -> Outcome {
     let l = load(c, warnings)?;
@@ -730,7 +731,7 @@ pub fn codegen(
     let files: Vec<(String, String)> = match lang {
         "rust" => vec![(
             format!("{}.rs", model.name),
-            sdt_core::codegen::rust(&model)?,
+            sdt_core::codegen::rust_with_runtime(&model, runtime)?,
         )],
         "c" => {
             let (h, src) = sdt_core::codegen::c(&model)?;

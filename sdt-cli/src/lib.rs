@@ -190,6 +190,12 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Rust: the path through which the generated module names the
+        /// runtime (`use PATH as rt;`): `sdt_runtime` for a crate depending
+        /// on `sdt-runtime` (no_std), `::sdt::runtime` for one depending on
+        /// the facade `sdt` alone.
+        #[arg(long, default_value = sdt_core::codegen::DEFAULT_RUNTIME)]
+        runtime: String,
     },
     /// Export the parameterised model to MATLAB, Python, Julia or JSON.
     #[command(
@@ -526,9 +532,12 @@ where
         ),
         Command::Pzmap { common, svg } => pzmap::pzmap(common, svg, &mut warnings),
         Command::Lft { common, minreal } => commands::lft(common, *minreal, &mut warnings),
-        Command::Codegen { common, lang, out } => {
-            commands::codegen(common, lang, out, &mut warnings)
-        }
+        Command::Codegen {
+            common,
+            lang,
+            out,
+            runtime,
+        } => commands::codegen(common, lang, out, runtime, &mut warnings),
         Command::Export { common, to, out } => export::run(common, to, out, &mut warnings),
         Command::Simulate {
             common,

@@ -116,9 +116,14 @@
 //! A module named after the model holding exactly the code of
 //! `sdt codegen --lang rust` (`sdt_core::codegen::rust`): `NX`, `NU`, `NY`,
 //! `NP`, `INPUT_NAMES`, `OUTPUT_NAMES`, `PARAMS`, `Params`, and the model
-//! type (upper camel case) implementing `sdt_core::generated::Model`
-//! (`eval`, `freq_response`, `discretize`, ...); the calling crate depends
-//! on sdt-core, whose `generated` runtime the code names. The macro adds
+//! type (upper camel case) implementing the runtime's `GeneratedModel`
+//! (`eval`, `freq_response`, `discretize`, ...). The module names the
+//! runtime through one path, `use PATH as rt;`: a leading option
+//! `runtime = PATH,` chooses it (`sdt_model!(runtime = sdt_runtime, name =
+//! ...)` in a `no_std` crate that depends on `sdt-runtime` alone); the
+//! default is `::sdt_core::runtime`, and the facade's `sdt::sdt_model!`
+//! passes `$crate::runtime`, so a crate that depends on `sdt` alone needs
+//! no option. The macro adds
 //! `WARNINGS` (remarks of validation and assembly) and `SPEC_JSON` (the description,
 //! to rebuild the model at run time with
 //! `sdt_core::spec::ModelSpec::from_json`).
@@ -170,6 +175,7 @@ fn guarded<T>(f: impl FnOnce() -> sdt_core::Result<T>) -> Result<sdt_core::Resul
 }
 
 fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, Vec<SpanError>> {
+    let (runtime, input) = emit::split_runtime(input);
     let mut errors = Vec::new();
     let entries = tree::parse_table(input, &mut errors);
     if !errors.is_empty() {
@@ -184,7 +190,7 @@ fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, V
                     "`file` takes a string: `sdt_model!(file = \"models/x.toml\")`",
                 )]);
             };
-            return from_file(path, e.value.first);
+            return from_file(path, e.value.first, &runtime);
         }
     }
     let (spec, json, places) = lower::lower(&entries)?;
@@ -209,7 +215,7 @@ fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, V
             )])
         }
     };
-    emit::module(&model, &json, None).map_err(|e| vec![e])
+    emit::module(&model, &json, None, &runtime).map_err(|e| vec![e])
 }
 
 /// `No such file or directory` without ` (os error 2)`.
@@ -221,7 +227,11 @@ fn strip_os_error(e: &std::io::Error) -> String {
     }
 }
 
-fn from_file(path: &str, span: Span) -> Result<proc_macro2::TokenStream, Vec<SpanError>> {
+fn from_file(
+    path: &str,
+    span: Span,
+    runtime: &proc_macro2::TokenStream,
+) -> Result<proc_macro2::TokenStream, Vec<SpanError>> {
     let at = |m: String| vec![SpanError::at(span, span, m)];
     let full = manifest_dir().join(path);
     let text = std::fs::read_to_string(&full).map_err(|e| {
@@ -253,7 +263,7 @@ fn from_file(path: &str, span: Span) -> Result<proc_macro2::TokenStream, Vec<Spa
             let full = full
                 .to_str()
                 .ok_or_else(|| at(format!("`{}` is not a UTF-8 path", full.display())))?;
-            emit::module(&model, &json, Some(full)).map_err(|e| vec![e])
+            emit::module(&model, &json, Some(full), runtime).map_err(|e| vec![e])
         }
         Ok(Err(e)) => Err(e
             .each()

@@ -1,6 +1,6 @@
 //! Builds the checked-in generated Rust (`generated/rust/`) in a
 //! `#![no_std]` library: the generated code needs only `core` and the
-//! `no_std` runtime crate `sdt-runtime` (here under the name `sdt_core`).
+//! `no_std` runtime crate `sdt-runtime`, under its own name.
 #![no_std]
 
 macro_rules! model {
@@ -21,7 +21,7 @@ model!(sc_two_arrays, "../../rust/sc_two_arrays.rs");
 model!(two_link_flexible_arm, "../../rust/two_link_flexible_arm.rs");
 model!(wheel_platform, "../../rust/wheel_platform.rs");
 
-use sdt_core::generated::{Complex64, Model, Status};
+use sdt_runtime::{Complex64, GeneratedModel, Status};
 
 /// Something to keep: the spacecraft's response at one frequency, and its status.
 pub fn spacecraft_response(theta: f64, w: f64) -> ([[Complex64; 8]; 6], Status) {

@@ -39,10 +39,15 @@ use crate::assembly::Model;
 use crate::error::{Error, Result};
 
 /// The generated Rust module of `model` (CODEGEN.md, Rust): one file that
-/// names only `sdt_core::generated::...` (the `no_std` runtime).
+/// names only the `no_std` runtime, as `sdt_runtime` ([`DEFAULT_RUNTIME`]).
 pub fn rust(model: &Model) -> Result<String> {
-    rust_with_runtime(model, "sdt_core::generated")
+    rust_with_runtime(model, DEFAULT_RUNTIME)
 }
+
+/// The runtime path of [`rust`] and of `sdt codegen --lang rust`: the crate
+/// `sdt-runtime` under its own name (a `no_std` crate depending on it
+/// alone); a crate that depends on the facade alone uses `::sdt::runtime`.
+pub const DEFAULT_RUNTIME: &str = "sdt_runtime";
 
 /// [`rust`] with another path to the runtime module (e.g.
 /// `sdt_runtime` in a crate that depends on `sdt-runtime`

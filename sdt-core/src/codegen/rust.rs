@@ -57,7 +57,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     );
     let _ = writeln!(
         s,
-        "use {runtime} as rt;\npub use rt::{{Complex64, Model, ParamInfo, StateSpace, Status}};\n"
+        "use {runtime} as rt;\npub use rt::{{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status}};\n"
     );
     let _ = writeln!(
         s,
@@ -162,7 +162,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     );
 
     let _ = writeln!(s, "/// The model `{}` (zero-sized).\n#[derive(Debug, Clone, Copy, Default)]\npub struct {camel};\n", plan.name);
-    let _ = writeln!(s, "{ALLOW}\nimpl Model<{nx}, {nu}, {ny}> for {camel} {{");
+    let _ = writeln!(
+        s,
+        "{ALLOW}\nimpl GeneratedModel<{nx}, {nu}, {ny}> for {camel} {{"
+    );
     s.push_str("    const NAME: &'static str = NAME;\n    const PARAMS: &'static [ParamInfo] = &PARAMS;\n    const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;\n    const OUTPUT_NAMES: [&'static str; NY] = OUTPUT_NAMES;\n    type Params = Params;\n\n");
     s.push_str("    fn nominal() -> Params {\n        Params::nominal()\n    }\n\n");
     s.push_str("    fn params_from_slice(values: &[f64]) -> Params {\n        Params::from_slice(values)\n    }\n\n");
@@ -179,7 +182,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str("        status\n    }\n\n");
 
     // eval
-    s.push_str("    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {\n");
+    s.push_str("    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {\n");
     s.push_str("        let mut status = Self::status(p);\n");
     s.push_str("        // Normalised value of each LFT block.\n");
     let _ = writeln!(s, "        let d: [f64; {nb}] = [");
@@ -319,10 +322,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str("        status\n    }\n\n");
     let _ = writeln!(
         s,
-        "    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {{\n        \
+        "    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {{\n        \
          let bad = rt::check_step(dt);\n        \
          if !bad.is_ok() {{\n            return bad;\n        }}\n        \
-         let mut ss = StateSpace::zeroed();\n        \
+         let mut ss = FixedStateSpace::zeroed();\n        \
          let status = Self::eval_into(p, &mut ss);\n        \
          status | rt::zero_order_hold::<NX, NU, NY, {}>(&ss, dt, out)\n    }}",
         nx + nu
