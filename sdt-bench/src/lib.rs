@@ -23,10 +23,10 @@ use criterion::{Criterion, SamplingMode};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use sdt_core::assembly::{self, Model as Assembled};
-use sdt_core::generated::{Model, StateSpace as Fixed, Status};
 use sdt_core::linsys::logspace;
 use sdt_core::spec::ModelSpec;
 use sdt_core::StateSpace;
+use sdt_runtime::{FixedStateSpace as Fixed, GeneratedModel as Model, Status};
 
 /// The bundled models (`examples/models/NAME.toml`, generated code in
 /// `generated/rust/NAME.rs` and `generated/c/NAME.{h,c}`).

@@ -14,8 +14,8 @@
 //!
 //! * the Rust as a library crate, `rustc --edition 2021 -O --crate-type lib`,
 //!   against the `no_std` runtime `sdt-runtime` passed as
-//!   `--extern sdt_core=...` (the generated code names
-//!   `sdt_core::generated::...`); the runtime is built first with
+//!   `--extern sdt_runtime=...` (the generated code names the runtime
+//!   as `sdt_runtime`, the default of `sdt codegen`); the runtime is built first with
 //!   `cargo build --release -p sdt-runtime`;
 //! * the C with `gcc -std=c99 -O2 -c NAME.c`.
 //!
@@ -223,7 +223,7 @@ fn measure(
     write(&format!("{name}.c"), &c)?;
     let (rust_compile, c_compile) = match runtime {
         Some((rlib, deps)) => {
-            let mut extern_arg = std::ffi::OsString::from("sdt_core=");
+            let mut extern_arg = std::ffi::OsString::from("sdt_runtime=");
             extern_arg.push(rlib);
             let mut dep_arg = std::ffi::OsString::from("dependency=");
             dep_arg.push(deps);
