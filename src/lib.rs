@@ -20,9 +20,9 @@ pub use sdt_macros::sdt_model as __sdt_model;
 #[macro_export]
 macro_rules! sdt_model {
     (runtime = $($rest:tt)*) => {
-        $crate::__sdt_model!(runtime = $($rest)*)
+        $crate::__sdt_model! { runtime = $($rest)* }
     };
     ($($body:tt)*) => {
-        $crate::__sdt_model!(runtime = $crate::runtime, $($body)*)
+        $crate::__sdt_model! { runtime = $crate::runtime, $($body)* }
     };
 }

@@ -274,36 +274,18 @@ fn coefficients(shape: &Shape, ar: &mut Arrays<'_>, w: f64, f: usize) -> Status 
     let (cr, ci) = ar.coef[2 * f * nx..(2 * f + 2) * nx].split_at_mut(nx);
     let (alpha_r, rest_r) = cr.split_at_mut(np);
     let (alpha_i, rest_i) = ci.split_at_mut(np);
-    if w2 <= f64::MAX {
-        for g in 0..np {
-            let (dr, di) = (ar.pair_det[g] - w2, -ar.pair_trace[g] * w);
-            let m2 = dr * dr + di * di;
-            let size = ar.pair_size[g] + 2.0 * w.abs();
-            // Also counts a NaN (a model that is not finite).
-            poles += is_pole(m2, tiny2 * size * size) as usize;
-            let inv = 1.0 / m2;
-            let (br, bi) = (dr * inv, -di * inv);
-            alpha_r[g] = -w * bi;
-            alpha_i[g] = w * br;
-            rest_r[g] = br;
-            rest_i[g] = bi;
-        }
-    } else {
-        // `w^2` overflows (|w| above 1.3e154 rad/s, far above any pole):
-        // the same coefficients from `det / w^2`, with `q = 1 / w`.
-        let q = 1.0 / w;
-        for g in 0..np {
-            let (er, ei) = (ar.pair_det[g] * q * q - 1.0, -ar.pair_trace[g] * q);
-            let m2 = er * er + ei * ei;
-            let size = ar.pair_size[g] * q * q + 2.0 * q.abs();
-            poles += is_pole(m2, tiny2 * size * size) as usize;
-            let inv = 1.0 / m2;
-            let (br, bi) = (er * inv * q * q, -ei * inv * q * q);
-            alpha_r[g] = q * ei * inv;
-            alpha_i[g] = q * er * inv;
-            rest_r[g] = br;
-            rest_i[g] = bi;
-        }
+    for g in 0..np {
+        let (dr, di) = (ar.pair_det[g] - w2, -ar.pair_trace[g] * w);
+        let m2 = dr * dr + di * di;
+        let size = ar.pair_size[g] + 2.0 * w.abs();
+        // Also counts a NaN (a model that is not finite).
+        poles += is_pole(m2, tiny2 * size * size) as usize;
+        let inv = 1.0 / m2;
+        let (br, bi) = (dr * inv, -di * inv);
+        alpha_r[g] = -w * bi;
+        alpha_i[g] = w * br;
+        rest_r[g] = br;
+        rest_i[g] = bi;
     }
     for g in 0..nr {
         let l = ar.real_pole[g];

@@ -92,10 +92,22 @@ pub struct FrequencyEvaluator {
     /// as a pair with itself, so that it takes the same arithmetic (and
     /// gives the same bits) as in a batch.
     pair_out: Vec<Complex64>,
+    /// One response, row-major.
+    single: Vec<Complex64>,
+    /// The model as given (row-major), for the frequencies from
+    /// [`HUGE_FREQUENCY`] on.
+    model: [Vec<f64>; 4],
     /// Channel names, for errors.
     inputs: Vec<String>,
     outputs: Vec<String>,
 }
+
+/// From this frequency on (rad/s, `2^256`), `|det(j w I - T_g)|^2` of the
+/// kernel's closed forms overflows (and `w^2` from 1.3e154 on): such a
+/// frequency is evaluated on the model scaled by a power of two `s` near
+/// `w`, `C (j (w / s) I - A / s)^-1 (B / s) + D`, exactly the same transfer
+/// function.
+const HUGE_FREQUENCY: f64 = f64::from_bits((1023 + 256) << 52);
 
 /// Row-major copy of `m`.
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -106,7 +118,31 @@ impl FrequencyEvaluator {
     /// Balances `sys`, reduces it to Hessenberg and real Schur form and
     /// splits it into diagonal groups, once (about `25 n^3` flops).
     pub fn new(sys: &StateSpace) -> Self {
-        let (n, nu, ny) = (sys.nx(), sys.nu(), sys.ny());
+        let model = [
+            row_major(&sys.a),
+            row_major(&sys.b),
+            row_major(&sys.c),
+            row_major(&sys.d),
+        ];
+        Self::from_row_major(
+            sys.nx(),
+            sys.nu(),
+            sys.ny(),
+            model,
+            &sys.inputs,
+            &sys.outputs,
+        )
+    }
+
+    /// [`FrequencyEvaluator::new`] on the row-major `[A, B, C, D]`.
+    fn from_row_major(
+        n: usize,
+        nu: usize,
+        ny: usize,
+        model: [Vec<f64>; 4],
+        inputs: &[String],
+        outputs: &[String],
+    ) -> Self {
         let m = ny * nu;
         let mut ev = FrequencyEvaluator {
             shape: Shape::new(n, nu, ny),
@@ -130,19 +166,43 @@ impl FrequencyEvaluator {
             wi: vec![0.0; nu],
             coef: vec![0.0; 4 * n],
             pair_out: vec![Complex64::default(); 2 * m],
-            inputs: sys.inputs.clone(),
-            outputs: sys.outputs.clone(),
+            single: vec![Complex64::default(); m],
+            model: [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+            inputs: inputs.to_vec(),
+            outputs: outputs.to_vec(),
         };
-        let (a, b, c, d) = (
-            row_major(&sys.a),
-            row_major(&sys.b),
-            row_major(&sys.c),
-            row_major(&sys.d),
-        );
         let mut shape = ev.shape;
-        kernel::prepare(&mut shape, &mut ev.arrays(), &a, &b, &c, &d, true);
+        let [a, b, c, d] = &model;
+        kernel::prepare(&mut shape, &mut ev.arrays(), a, b, c, d, true);
         ev.shape = shape;
+        ev.model = model;
         ev
+    }
+
+    /// `G(j w)` into `out` (row-major `ny x nu`) for one finite,
+    /// non-negative `w`: the kernel's status.
+    fn eval_one(&mut self, w: f64, out: &mut [Complex64]) -> Status {
+        let m = self.shape.ny() * self.shape.nu();
+        if w >= HUGE_FREQUENCY {
+            // s = 2^floor(log2 w): w / s in [1, 2), the scaling exact.
+            let s = f64::from_bits(w.to_bits() & (0x7ff << 52));
+            let [a, b, c, d] = &self.model;
+            let scaled = [
+                a.iter().map(|x| x / s).collect(),
+                b.iter().map(|x| x / s).collect(),
+                c.clone(),
+                d.clone(),
+            ];
+            let (n, nu, ny) = (self.shape.nx(), self.shape.nu(), self.shape.ny());
+            let mut ev = Self::from_row_major(n, nu, ny, scaled, &[], &[]);
+            return ev.eval_one(w / s, out);
+        }
+        let shape = self.shape;
+        let mut pair = std::mem::take(&mut self.pair_out);
+        let status = kernel::eval_many(&shape, &mut self.arrays(), &[w, w], &mut pair);
+        out[..m].copy_from_slice(&pair[..m]);
+        self.pair_out = pair;
+        status
     }
 
     /// The vectors as the kernel's slices.
@@ -175,6 +235,13 @@ impl FrequencyEvaluator {
     /// the kernel's status.
     fn kernel_eval(&mut self, w: &[f64], out: &mut [Complex64]) -> Status {
         let m = self.shape.ny() * self.shape.nu();
+        if w.iter().any(|&x| x >= HUGE_FREQUENCY) {
+            let mut status = Status::OK;
+            for (k, &wk) in w.iter().enumerate() {
+                status |= self.eval_one(wk, &mut out[k * m..(k + 1) * m]);
+            }
+            return status;
+        }
         let shape = self.shape;
         let even = w.len() - w.len() % 2;
         let mut status = kernel::eval_many(&shape, &mut self.arrays(), &w[..even], out);
@@ -223,25 +290,25 @@ impl FrequencyEvaluator {
         Ok(g)
     }
 
-    /// `G(j w)` written into `g` (`ny x nu`), without allocating.
+    /// `G(j w)` written into `g` (`ny x nu`), without allocating (but for
+    /// `w` from [`HUGE_FREQUENCY`] on).
     ///
     /// Errors if `w` is not finite or negative ([`Error::Argument`]), if
     /// `j w` is a pole, or if the response is not finite.
     pub fn eval_into(&mut self, w: f64, g: &mut DMatrix<Complex64>) -> Result<()> {
         check_frequency(w)?;
         let (nu, ny) = (self.shape.nu(), self.shape.ny());
-        let shape = self.shape;
-        let mut pair = std::mem::take(&mut self.pair_out);
-        let status = kernel::eval_many(&shape, &mut self.arrays(), &[w, w], &mut pair);
-        let result = self.check(w, status, &pair);
+        let mut one = std::mem::take(&mut self.single);
+        let status = self.eval_one(w, &mut one);
+        let result = self.check(w, status, &one);
         if result.is_ok() {
             for r in 0..ny {
                 for c in 0..nu {
-                    g[(r, c)] = pair[r * nu + c];
+                    g[(r, c)] = one[r * nu + c];
                 }
             }
         }
-        self.pair_out = pair;
+        self.single = one;
         result
     }
 
@@ -257,12 +324,10 @@ impl FrequencyEvaluator {
         let status = self.kernel_eval(good, &mut out);
         if !status.is_ok() {
             // Which frequency: each again on its own (the same bits).
-            for (k, &wk) in good.iter().enumerate() {
-                let mut pair = std::mem::take(&mut self.pair_out);
-                let shape = self.shape;
-                let s = kernel::eval_many(&shape, &mut self.arrays(), &[wk, wk], &mut pair);
-                self.pair_out = pair;
-                self.check(wk, s, &out[k * m..(k + 1) * m])?;
+            let mut one = vec![Complex64::default(); m];
+            for &wk in good {
+                let s = self.eval_one(wk, &mut one);
+                self.check(wk, s, &one)?;
             }
         }
         if let Some(k) = bad {
