@@ -2,8 +2,8 @@
 // 0 states, 1 inputs, 9 outputs, 1 parameters; LFT with 4 occurrences in 1 blocks.
 // Include it as a module body (`mod four_bar { include!(...) }`); it builds under `#![no_std]`.
 
-use ::sdt::runtime::generated as rt;
-pub use rt::{Complex64, Model, ParamInfo, StateSpace, Status};
+use ::sdt::runtime as rt;
+pub use rt::{Complex64, FixedStateSpace, GeneratedModel, ParamInfo, Status};
 
 /// Model name.
 pub const NAME: &str = "four_bar";
@@ -96,7 +96,7 @@ const D0: [[f64; NU]; NY] = [
 pub struct FourBar;
 
 #[allow(unused, non_snake_case, clippy::all)]
-impl Model<0, 1, 9> for FourBar {
+impl GeneratedModel<0, 1, 9> for FourBar {
     const NAME: &'static str = NAME;
     const PARAMS: &'static [ParamInfo] = &PARAMS;
     const INPUT_NAMES: [&'static str; NU] = INPUT_NAMES;
@@ -119,7 +119,7 @@ impl Model<0, 1, 9> for FourBar {
         status
     }
 
-    fn eval_into(p: &Params, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -206,12 +206,12 @@ impl Model<0, 1, 9> for FourBar {
         status
     }
 
-    fn discretize_into(p: &Params, dt: f64, out: &mut StateSpace<NX, NU, NY>) -> Status {
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
         let bad = rt::check_step(dt);
         if !bad.is_ok() {
             return bad;
         }
-        let mut ss = StateSpace::zeroed();
+        let mut ss = FixedStateSpace::zeroed();
         let status = Self::eval_into(p, &mut ss);
         status | rt::zero_order_hold::<NX, NU, NY, 1>(&ss, dt, out)
     }
