@@ -719,6 +719,7 @@ pub fn codegen(
     c: &Common,
     lang: &str,
     out: &std::path::Path,
+    runtime: &str,
     warnings: &mut Vec<String>,
 ) -> Outcome {
     let l = load(c, warnings)?;
@@ -734,7 +735,10 @@ pub fn codegen(
     let name = l.model.name.as_str();
     let source = sdt_core::codegen::Source::new(name, &l.lft, &parameters);
     let files: Vec<(String, String)> = match lang {
-        "rust" => vec![(format!("{name}.rs"), sdt_core::codegen::rust(source)?)],
+        "rust" => vec![(
+            format!("{name}.rs"),
+            sdt_core::codegen::rust_with_runtime(source, runtime)?,
+        )],
         "c" => {
             let (h, src) = sdt_core::codegen::c(source)?;
             vec![(format!("{name}.h"), h), (format!("{name}.c"), src)]

@@ -33,11 +33,17 @@ use crate::error::{Error, Result};
 use plan::Plan;
 
 /// The generated Rust module of `source` (CODEGEN.md, Rust): one file that
-/// names only `sdt_core::generated::...` (the `no_std` runtime). `source`
-/// is a [`Source`] or an assembled model (`&`[`crate::assembly::Model`]).
+/// names only the `no_std` runtime, as `sdt_runtime` ([`DEFAULT_RUNTIME`]).
+/// `source` is a [`Source`] or an assembled model
+/// (`&`[`crate::assembly::Model`]).
 pub fn rust<'a>(source: impl Into<Source<'a>>) -> Result<String> {
-    rust_with_runtime(source, "sdt_core::generated")
+    rust_with_runtime(source, DEFAULT_RUNTIME)
 }
+
+/// The runtime path of [`rust`] and of `sdt codegen --lang rust`: the crate
+/// `sdt-runtime` under its own name (a `no_std` crate depending on it
+/// alone); a crate that depends on the facade alone uses `::sdt::runtime`.
+pub const DEFAULT_RUNTIME: &str = "sdt_runtime";
 
 /// [`rust`] with another path to the runtime module (e.g.
 /// `sdt_runtime` in a crate that depends on `sdt-runtime`
