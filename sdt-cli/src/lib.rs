@@ -429,25 +429,24 @@ largest state magnitude. JSON: t, y ([k][output]), outputs.";
 
 /// A failure: exit status and the errors found.
 pub struct Failure {
-    /// 2 for bad input, 1 for a numerical failure.
+    /// 2 for bad input, 1 for a numerical failure or a model the code
+    /// generator cannot print ([`status_of`]).
     pub status: u8,
     /// One message per error (without `error: `), each on one line.
     pub messages: Vec<String>,
 }
 
-/// Exit status of one library error (CLI.md): 1 for a numerical failure at
-/// a well-formed input, 2 for bad input.
-fn status_of(e: &sdt_core::Error) -> u8 {
-    use sdt_core::Error as E;
-    match e {
-        E::Singular { .. }
-        | E::PoleAtFrequency { .. }
-        | E::IllPosed { .. }
-        | E::NonFinite { .. }
-        | E::Numerical { .. } => 1,
-        // Bad input anywhere in the list is what the user must fix first.
-        E::Many(all) => all.iter().map(status_of).max().unwrap_or(2),
-        _ => 2,
+/// Exit status of a library error (CLI.md), from its kind: 2 for bad input,
+/// 1 for a numerical failure at a well-formed input, and 1 for a model the
+/// code generator cannot print (the model file was valid; the tool could
+/// not produce its code). Several errors ([`sdt_core::Error::Many`]) take
+/// 2 when one of them is bad input: that is what the user must fix first.
+pub fn status_of(e: &sdt_core::Error) -> u8 {
+    match e.kind() {
+        sdt_core::ErrorKind::Input => 2,
+        sdt_core::ErrorKind::Numerical | sdt_core::ErrorKind::Codegen => 1,
+        // A kind added later: not bad input unless it says so.
+        _ => 1,
     }
 }
 

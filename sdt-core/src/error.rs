@@ -1,32 +1,110 @@
 //! The one error type of sdt-core: every failure names the place and the reason.
+//!
+//! [`Error`] has one variant per thing that can go wrong; [`Error::kind`]
+//! groups them into what the caller must do about it ([`ErrorKind`]): fix
+//! the input (a model file's key path, a parameter, a channel name, an
+//! argument, a NASTRAN line, dimensions), or accept that a well-formed
+//! input has no answer (a singular loop with its condition number, an
+//! ill-posed LFT, a pole at the frequency asked, an iteration that did not
+//! converge), or that the code generator cannot print the model. The
+//! command-line tool's exit status follows the kind.
+
+use std::sync::Arc;
 
 use thiserror::Error;
 
 /// Result alias used throughout sdt-core.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// What went wrong, and where.
+/// What the caller must do about an [`Error`]: the kind of each variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// Bad input: a model file, a parameter value, a channel name, an
+    /// argument, a NASTRAN file or matrix sizes the user must fix.
+    Input,
+    /// A numerical failure at a well-formed input: the quantity asked for
+    /// does not exist there (a singular loop, a pole at the frequency) or
+    /// an algorithm did not reach it.
+    Numerical,
+    /// The code generator cannot print this model.
+    Codegen,
+}
+
+/// The underlying error of an [`Error`] (an I/O error, a parser's error):
+/// shared, so that [`Error`] stays `Clone`. Two causes are equal when their
+/// messages are.
+#[derive(Clone)]
+pub struct Cause(Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl Cause {
+    /// Wraps an error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Cause(Arc::new(e))
+    }
+
+    /// The wrapped error.
+    pub fn get(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl std::fmt::Debug for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(&*self.0, f)
+    }
+}
+
+impl std::error::Error for Cause {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl PartialEq for Cause {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
+    }
+}
+
+/// What went wrong, and where. Match on [`Error::kind`] for what to do
+/// about it; the variants say what happened. New variants may be added.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum Error {
+    // ----- Bad input ([`ErrorKind::Input`]) -----
     /// Matrix or channel-list sizes do not agree.
     #[error("dimension mismatch in {context}: {detail}")]
-    Dimension { context: String, detail: String },
-
-    /// A matrix entry is NaN or infinite.
-    #[error("{matrix}[{row}][{col}] is not finite ({value}) in {context}")]
-    NonFinite {
+    Dimension {
+        /// The operation that got the sizes.
         context: String,
-        matrix: &'static str,
-        row: usize,
-        col: usize,
-        value: f64,
+        /// Which sizes, and what they should be.
+        detail: String,
+    },
+
+    /// An operation that needs channels or states got none.
+    #[error("empty system in {context}: {detail}")]
+    Empty {
+        /// The operation.
+        context: String,
+        /// What is missing.
+        detail: String,
     },
 
     /// A channel name that the system does not have.
     #[error("unknown {side} channel `{name}` (available: {available}){hint}")]
     UnknownChannel {
+        /// `"input"` or `"output"`.
         side: &'static str,
+        /// The name asked for.
         name: String,
+        /// The channel names the system has, comma-separated.
         available: String,
         /// `"; did you mean `x`?"` when a channel name is close, else empty.
         hint: String,
@@ -35,97 +113,191 @@ pub enum Error {
     /// A channel name that several channels carry.
     #[error("{side} channel name `{name}` is ambiguous: it names channels {indices:?}")]
     AmbiguousChannel {
+        /// `"input"` or `"output"`.
         side: &'static str,
+        /// The name asked for.
         name: String,
+        /// The 0-based indices of the channels that carry it.
         indices: Vec<usize>,
     },
 
     /// A channel index past the end.
     #[error("{side} channel index {index} is out of range (the system has {count})")]
     ChannelIndex {
+        /// `"input"` or `"output"`.
         side: &'static str,
+        /// The 0-based index asked for.
         index: usize,
+        /// How many channels of that side the system has.
         count: usize,
-    },
-
-    /// An operation that needs channels or states got none.
-    #[error("empty system in {context}: {detail}")]
-    Empty { context: String, detail: String },
-
-    /// A matrix that must be inverted is singular or ill-conditioned.
-    #[error("{context}: the block on channels [{}] is singular or ill-conditioned (condition number {cond:e})", channels.join(", "))]
-    Singular {
-        context: String,
-        channels: Vec<String>,
-        cond: f64,
-    },
-
-    /// The frequency response is asked at a frequency that is a pole.
-    #[error("frequency response at w = {w:e} rad/s: jw is (numerically) a pole of the system")]
-    PoleAtFrequency { w: f64 },
-
-    /// An LFT interconnection `I - M11 Delta` is singular at the nominal (or at the requested point).
-    #[error("ill-posed LFT {context}: I - M11 Delta is singular (condition number {cond:e}); parameters involved: {}", params.join(", "))]
-    IllPosed {
-        context: String,
-        params: Vec<String>,
-        cond: f64,
     },
 
     /// A parameter definition that is not admissible.
     #[error("parameter `{name}`: {reason}")]
-    Parameter { name: String, reason: String },
+    Parameter {
+        /// The parameter.
+        name: String,
+        /// What is wrong with its definition.
+        reason: String,
+    },
 
     /// A parameter value outside its declared range.
     #[error("parameter `{name}` = {value} is outside its range [{lo}, {hi}]")]
     OutOfRange {
+        /// The parameter.
         name: String,
+        /// The value asked for, in the parameter's unit.
         value: f64,
+        /// The lower end of the range.
         lo: f64,
+        /// The upper end of the range.
         hi: f64,
     },
 
     /// Block data that is not physically admissible, or a block that cannot be built.
     #[error("block `{block}`: {reason}")]
-    Block { block: String, reason: String },
+    Block {
+        /// The block's name.
+        block: String,
+        /// What is wrong with its data.
+        reason: String,
+    },
 
     /// A model description that is malformed or inadmissible: the file, the
-    /// key path (e.g. `joints.sadm2.axis`) and the reason.
+    /// key path and the reason; displayed `file: key: reason` (`file:
+    /// reason` at the root).
     #[error("{}", spec_message(.file, .key, .reason))]
     Spec {
+        /// The model file (or `sdt_model!` for an inline model).
         file: String,
+        /// The key path of the entry, as shown (`joints.sadm2.axis`,
+        /// `bodies.hub`, `inputs[1].name`); empty for the whole file.
         key: String,
+        /// The entry of the table at `key` that the error is about, when
+        /// the message names it rather than the key does (`bodies.hub` with
+        /// field `mass`): [`Error::key_path`] joins the two.
+        field: Option<String>,
+        /// A name written in the value at the key path that the error is
+        /// about (the unknown parameter `thetta` in `angle = thetta`).
+        name: Option<String>,
+        /// What is wrong.
         reason: String,
+        /// The underlying error (the I/O error of reading the file, the
+        /// parser's error), when there is one.
+        source: Option<Cause>,
     },
 
     /// An argument of a computation that is out of its domain (a frequency
     /// that is not finite or negative, ...): bad input, not a numerical failure.
     #[error("{context}: {reason}")]
-    Argument { context: String, reason: String },
-
-    /// A numerical algorithm failed (no convergence, unstable system where a stable one is needed, ...).
-    #[error("{context}: {reason}")]
-    Numerical { context: String, reason: String },
+    Argument {
+        /// The computation.
+        context: String,
+        /// What is wrong with the argument.
+        reason: String,
+    },
 
     /// A NASTRAN file (`.bdf` or `.f06`) that cannot be read: the file, the
     /// 1-based line (0 when the fault is not on one line) and the reason;
     /// displayed `file:line: reason`, or `file: reason` for line 0.
     #[error("{}", nastran_message(.file, *.line, .reason))]
     Nastran {
+        /// The file.
         file: String,
+        /// The 1-based line, 0 when the fault is not on one line.
         line: usize,
+        /// What is wrong.
+        reason: String,
+        /// The underlying error (the I/O error of reading the file), when
+        /// there is one.
+        source: Option<Cause>,
+    },
+
+    // ----- Numerical failure ([`ErrorKind::Numerical`]) -----
+    /// A matrix entry is NaN or infinite.
+    #[error("{matrix}[{row}][{col}] is not finite ({value}) in {context}")]
+    NonFinite {
+        /// The operation.
+        context: String,
+        /// The matrix (`"A"`, `"B"`, ...).
+        matrix: &'static str,
+        /// The 0-based row of the entry.
+        row: usize,
+        /// The 0-based column of the entry.
+        col: usize,
+        /// The entry.
+        value: f64,
+    },
+
+    /// A matrix that must be inverted is singular or ill-conditioned.
+    #[error("{context}: the block on channels [{}] is singular or ill-conditioned (condition number {cond:e})", channels.join(", "))]
+    Singular {
+        /// The operation (the loop closed, the channels inverted).
+        context: String,
+        /// The channels of the block.
+        channels: Vec<String>,
+        /// Its condition number (infinite when exactly singular).
+        cond: f64,
+    },
+
+    /// The frequency response is asked at a frequency that is a pole.
+    #[error("frequency response at w = {w:e} rad/s: jw is (numerically) a pole of the system")]
+    PoleAtFrequency {
+        /// The frequency (rad/s).
+        w: f64,
+    },
+
+    /// An LFT interconnection `I - M11 Delta` is singular at the nominal (or at the requested point).
+    #[error("ill-posed LFT {context}: I - M11 Delta is singular (condition number {cond:e}); parameters involved: {}", params.join(", "))]
+    IllPosed {
+        /// Where (at the nominal, or at the point asked).
+        context: String,
+        /// The parameters whose channels make it singular.
+        params: Vec<String>,
+        /// The condition number of `I - M11 Delta`.
+        cond: f64,
+    },
+
+    /// An iteration that stopped at its bound before it converged.
+    #[error("{context}: the {algorithm} did not converge {detail}")]
+    NoConvergence {
+        /// The computation.
+        context: String,
+        /// The iteration (`"Schur iteration"`, `"sign-function iteration"`).
+        algorithm: String,
+        /// On what, or in how many steps (`"in 100 steps"`).
+        detail: String,
+    },
+
+    /// A numerical algorithm failed otherwise (unstable system where a
+    /// stable one is needed, eigenvalues that cannot be computed, ...).
+    #[error("{context}: {reason}")]
+    Numerical {
+        /// The computation.
+        context: String,
+        /// What failed.
         reason: String,
     },
 
+    // ----- Code generation ([`ErrorKind::Codegen`]) -----
+    /// The code generator cannot print the model (a name that is no
+    /// identifier of the target languages, data that is not finite, a
+    /// structure it does not support).
+    #[error("code generation: {reason}")]
+    Codegen {
+        /// Why.
+        reason: String,
+    },
+
+    // ----- Several -----
     /// Several errors found at once (validation collects every error it
-    /// finds); displayed one per line. Never empty, never nested.
+    /// finds); displayed one per line. Never empty, never nested. Its kind
+    /// is the first of input, numerical, codegen that one of them has.
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Many(Vec<Error>),
 }
 
-/// `file: key: reason` on one line; a key path holds the user's names,
-/// which may be long or hold control characters: it is shown with
-/// [`crate::names::echo`].
+/// `file:line: reason`, or `file: reason` for line 0.
 fn nastran_message(file: &str, line: usize, reason: &str) -> String {
     if line == 0 {
         format!("{file}: {reason}")
@@ -134,6 +306,9 @@ fn nastran_message(file: &str, line: usize, reason: &str) -> String {
     }
 }
 
+/// `file: key: reason` on one line; a key path holds the user's names,
+/// which may be long or hold control characters: it is shown with
+/// [`crate::names::echo`].
 fn spec_message(file: &str, key: &str, reason: &str) -> String {
     if key.is_empty() {
         format!("{file}: {reason}")
@@ -149,6 +324,100 @@ fn spec_message(file: &str, key: &str, reason: &str) -> String {
 const KEY_ECHO_LEN: usize = 200;
 
 impl Error {
+    /// What the caller must do about this error. For [`Error::Many`]: input
+    /// when one of them is bad input (the user must fix that first), else
+    /// numerical when one is, else code generation.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Dimension { .. }
+            | Error::Empty { .. }
+            | Error::UnknownChannel { .. }
+            | Error::AmbiguousChannel { .. }
+            | Error::ChannelIndex { .. }
+            | Error::Parameter { .. }
+            | Error::OutOfRange { .. }
+            | Error::Block { .. }
+            | Error::Spec { .. }
+            | Error::Argument { .. }
+            | Error::Nastran { .. } => ErrorKind::Input,
+            Error::NonFinite { .. }
+            | Error::Singular { .. }
+            | Error::PoleAtFrequency { .. }
+            | Error::IllPosed { .. }
+            | Error::NoConvergence { .. }
+            | Error::Numerical { .. } => ErrorKind::Numerical,
+            Error::Codegen { .. } => ErrorKind::Codegen,
+            Error::Many(all) => {
+                let kinds: Vec<ErrorKind> = all.iter().map(Error::kind).collect();
+                [ErrorKind::Input, ErrorKind::Numerical, ErrorKind::Codegen]
+                    .into_iter()
+                    .find(|k| kinds.contains(k))
+                    .unwrap_or(ErrorKind::Input)
+            }
+        }
+    }
+
+    /// The full key path a [`Error::Spec`] is about: its key joined with
+    /// its field (`bodies.hub.mass`); `None` for the other variants.
+    pub fn key_path(&self) -> Option<String> {
+        let Error::Spec { key, field, .. } = self else {
+            return None;
+        };
+        Some(match field {
+            None => key.clone(),
+            Some(f) if key.is_empty() || key == "." => f.clone(),
+            Some(f) => format!("{key}.{f}"),
+        })
+    }
+
+    /// A [`Error::Spec`] at `key` of `file`, with no field, name or source
+    /// (add them with [`Error::with_field`], [`Error::with_name`],
+    /// [`Error::with_source`]).
+    pub fn spec(
+        file: impl Into<String>,
+        key: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        Error::Spec {
+            file: file.into(),
+            key: key.into(),
+            field: None,
+            name: None,
+            reason: reason.into(),
+            source: None,
+        }
+    }
+
+    /// The same error about the entry `f` of the table at its key (a
+    /// [`Error::Spec`]; other variants are returned unchanged).
+    pub fn with_field(mut self, f: impl Into<String>) -> Self {
+        if let Error::Spec { field, .. } = &mut self {
+            *field = Some(f.into());
+        }
+        self
+    }
+
+    /// The same error about the name `n` written in the value at its key
+    /// (a [`Error::Spec`]; other variants are returned unchanged).
+    pub fn with_name(mut self, n: impl Into<String>) -> Self {
+        if let Error::Spec { name, .. } = &mut self {
+            *name = Some(n.into());
+        }
+        self
+    }
+
+    /// The same error with its underlying error `e` (a [`Error::Spec`] or
+    /// [`Error::Nastran`]; other variants are returned unchanged).
+    pub fn with_source(mut self, e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        match &mut self {
+            Error::Spec { source, .. } | Error::Nastran { source, .. } => {
+                *source = Some(Cause::new(e));
+            }
+            _ => {}
+        }
+        self
+    }
+
     /// One error from a list of them: the error itself when there is one,
     /// [`Error::Many`] (flattened) when there are several, `None` when the
     /// list is empty.

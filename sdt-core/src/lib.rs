@@ -23,5 +23,5 @@ pub mod linsys;
 pub mod names;
 pub mod spec;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use linsys::{FeedbackSign, FrequencyResponse, StateSpace};

@@ -66,7 +66,11 @@ pub struct Svd {
 
 /// The error of an iteration that stopped at its bound.
 fn no_convergence(what: &str, algorithm: &str, m: &Described) -> Error {
-    Error::numerical(what, format!("the {algorithm} did not converge on {m}"))
+    Error::NoConvergence {
+        context: what.into(),
+        algorithm: algorithm.into(),
+        detail: format!("on {m}"),
+    }
 }
 
 /// The size and scale of a kernel's input, for its error messages.

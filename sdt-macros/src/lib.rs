@@ -192,19 +192,12 @@ fn expand(input: proc_macro2::TokenStream) -> Result<proc_macro2::TokenStream, V
     let model = match guarded(|| sdt_core::assembly::build(&spec, "sdt_model!", &dir)) {
         Ok(Ok(m)) => m,
         // Validation reports every error it finds: each at its own tokens.
-        Ok(Err(e)) => {
-            return Err(e
-                .each()
-                .into_iter()
-                .map(|e| match e {
-                    sdt_core::Error::Spec { key, reason, .. } => places.error(key, reason),
-                    e => places.error(".", &e.to_string()),
-                })
-                .collect())
-        }
+        Ok(Err(e)) => return Err(e.each().into_iter().map(|e| places.of(e)).collect()),
         Err(panic) => {
             return Err(vec![places.error(
                 ".",
+                None,
+                None,
                 &format!("internal error of sdt-core while assembling the model: {panic}"),
             )])
         }
@@ -241,11 +234,8 @@ fn from_file(path: &str, span: Span) -> Result<proc_macro2::TokenStream, Vec<Spa
             sdt_core::spec::ModelSpec::from_toml(&text, path)?
         };
         let model = sdt_core::assembly::build(&spec, path, &dir)?;
-        let json = serde_json::to_string(&spec).map_err(|e| sdt_core::Error::Spec {
-            file: path.to_string(),
-            key: String::new(),
-            reason: e.to_string(),
-        })?;
+        let json = serde_json::to_string(&spec)
+            .map_err(|e| sdt_core::Error::spec(path, "", e.to_string()).with_source(e))?;
         Ok((model, json))
     });
     match result {

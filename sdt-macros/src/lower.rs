@@ -30,18 +30,8 @@ pub struct Place {
 #[derive(Debug, Default)]
 pub struct Places {
     map: HashMap<String, Place>,
-    entries: HashMap<String, Vec<String>>,
     /// The bare names written in the value at a key path, with their spans.
     names: HashMap<String, Vec<(String, Span)>>,
-}
-
-/// The names quoted in backticks in `reason` before any suggestion
-/// ("; did you mean `x`?"), last first: the name an error is about.
-fn quoted_names(reason: &str) -> Vec<&str> {
-    let about = reason.split("; did you mean").next().unwrap_or(reason);
-    let mut out: Vec<&str> = about.split('`').skip(1).step_by(2).collect();
-    out.reverse();
-    out
 }
 
 impl Places {
@@ -57,16 +47,33 @@ impl Places {
         }
     }
 
-    /// The keys of the table at `key`.
-    pub fn keys_of(&self, key: &str) -> &[String] {
-        self.entries.get(key).map_or(&[], Vec::as_slice)
+    /// An error of sdt-core at the tokens it is about: a
+    /// [`sdt_core::Error::Spec`] at its key path, field and name, any other
+    /// error at the whole model.
+    pub fn of(&self, e: &sdt_core::Error) -> SpanError {
+        match e {
+            sdt_core::Error::Spec {
+                key,
+                field,
+                name,
+                reason,
+                ..
+            } => self.error(key, field.as_deref(), name.as_deref(), reason),
+            e => self.error(".", None, None, &e.to_string()),
+        }
     }
 
-    /// An error at `key` (a path from `Error::Spec` or serde), pointing at
-    /// the most precise tokens known: a named entry of a table when the
-    /// reason starts with its key (`mass must be positive`) or names an
-    /// unknown field, else the value (or a table's key).
-    pub fn error(&self, key: &str, reason: &str) -> SpanError {
+    /// An error at `key` (a key path of `Error::Spec`), pointing at the
+    /// most precise tokens known: the entry `field` of the table at `key`
+    /// (its key to its value), the bare name `name` written in the value,
+    /// else the value (or a table's key).
+    pub fn error(
+        &self,
+        key: &str,
+        field: Option<&str>,
+        name: Option<&str>,
+        reason: &str,
+    ) -> SpanError {
         let shown = if key.is_empty() || key == "." {
             reason.to_string()
         } else {
@@ -77,18 +84,8 @@ impl Places {
             return SpanError::at(s, s, shown);
         };
         if place.table {
-            let sub = self.keys_of(found).iter().find(|k| {
-                reason
-                    .strip_prefix(k.as_str())
-                    .is_some_and(|r| r.starts_with(' '))
-                    || reason.contains(&format!("field `{k}`"))
-                    || reason.contains(&format!("`{k}` does not apply"))
-                    || (k.as_str() == "modes" && reason.starts_with("residual mass"))
-            });
-            if let Some(sub) = sub {
-                if let Some(p) = self.map.get(&format!("{found}.{sub}")) {
-                    return SpanError::at(p.key, p.last, shown);
-                }
+            if let Some(p) = field.and_then(|f| self.map.get(&join(found, f))) {
+                return SpanError::at(p.key, p.last, shown);
             }
             if found == "." {
                 let s = Span::call_site();
@@ -96,13 +93,12 @@ impl Places {
             }
             return SpanError::at(place.key, place.key, shown);
         }
-        // A name the reason is about (`unknown name `thetta``), written as
-        // a bare token of the value: its own span.
-        if let Some(names) = self.names.get(found) {
-            for q in quoted_names(reason) {
-                if let Some((_, span)) = names.iter().find(|(n, _)| n == q) {
-                    return SpanError::at(*span, *span, shown);
-                }
+        // The name the error is about (the unknown `thetta` of
+        // `angle = -thetta`), written as a bare token of the value: its own
+        // span.
+        if let (Some(name), Some(names)) = (name, self.names.get(found)) {
+            if let Some((_, span)) = names.iter().find(|(n, _)| n == name) {
+                return SpanError::at(*span, *span, shown);
             }
         }
         SpanError::at(place.first, place.last, shown)
@@ -133,10 +129,6 @@ pub fn json(node: &Node, path: &str, key: Span, places: &mut Places, out: &mut S
     }
     match &node.kind {
         Kind::Table(entries) => {
-            places.entries.insert(
-                path.to_string(),
-                entries.iter().map(|e| e.key.clone()).collect(),
-            );
             out.push('{');
             for (i, e) in entries.iter().enumerate() {
                 if i > 0 {
@@ -207,7 +199,7 @@ fn check<T: DeserializeOwned>(
     if let Err(e) = serde_path_to_error::deserialize::<_, T>(&mut de) {
         let path = key_path(key, e.path());
         let reason = strip_position(&e.into_inner().to_string());
-        errors.push(places.error(&path, &reason));
+        errors.push(places.of(&sdt_core::spec::serde_error("sdt_model!", path, reason)));
     }
 }
 
@@ -313,9 +305,18 @@ pub fn lower(entries: &[Entry]) -> Result<(ModelSpec, String, Places), Vec<SpanE
     }
     match ModelSpec::from_json(&out, "sdt_model!") {
         Ok(spec) => Ok((spec, out, places)),
-        Err(sdt_core::Error::Spec { key, reason, .. }) => {
-            Err(vec![places.error(&key, &strip_position(&reason))])
-        }
-        Err(e) => Err(vec![places.error(".", &e.to_string())]),
+        Err(sdt_core::Error::Spec {
+            key,
+            field,
+            name,
+            reason,
+            ..
+        }) => Err(vec![places.error(
+            &key,
+            field.as_deref(),
+            name.as_deref(),
+            &strip_position(&reason),
+        )]),
+        Err(e) => Err(vec![places.of(&e)]),
     }
 }

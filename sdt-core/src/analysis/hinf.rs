@@ -243,10 +243,13 @@ impl StateSpace {
             }
             (gain, frequency) = best;
         }
-        Err(Error::numerical(
-            "H-infinity norm",
-            format!("the Bruinsma-Steinbuch iteration did not converge in {MAX_ITERATIONS} steps (last gain {gain:e} at {frequency:e} rad/s)"),
-        ))
+        Err(Error::NoConvergence {
+            context: "H-infinity norm".into(),
+            algorithm: "Bruinsma-Steinbuch iteration".into(),
+            detail: format!(
+                "in {MAX_ITERATIONS} steps (last gain {gain:e} at {frequency:e} rad/s)"
+            ),
+        })
     }
 
     /// The model with output `i` scaled by `outputs`' weight for its name

@@ -672,10 +672,11 @@ fn matrix_sign(m: &DMatrix<f64>, context: &str) -> Result<DMatrix<f64>> {
         }
         last_change = change;
     }
-    Err(Error::numerical(
-        context,
-        format!("the sign-function iteration did not converge in {MAX_STEPS} steps"),
-    ))
+    Err(Error::NoConvergence {
+        context: context.into(),
+        algorithm: "sign-function iteration".into(),
+        detail: format!("in {MAX_STEPS} steps"),
+    })
 }
 
 impl StateSpace {

@@ -308,10 +308,7 @@ impl Plan {
 }
 
 fn codegen_error(reason: String) -> Error {
-    Error::Numerical {
-        context: "code generation".into(),
-        reason,
-    }
+    Error::Codegen { reason }
 }
 
 /// A name usable as a Rust and C identifier: MODEL_FORMAT.md's name grammar

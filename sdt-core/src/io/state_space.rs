@@ -18,11 +18,7 @@ pub fn is_state_space_json(text: &str) -> bool {
 }
 
 fn error(file: &str, key: &str, reason: impl Into<String>) -> Error {
-    Error::Spec {
-        file: file.to_string(),
-        key: key.to_string(),
-        reason: reason.into(),
-    }
+    Error::spec(file, key, reason)
 }
 
 /// A list of strings at `key`.

@@ -596,10 +596,24 @@ where
 
 /// Spec error with the file and the key path.
 fn spec_error(file: &str, key: impl Into<String>, reason: impl Into<String>) -> Error {
-    Error::Spec {
-        file: file.to_string(),
-        key: key.into(),
-        reason: reason.into(),
+    Error::spec(file, key, reason)
+}
+
+/// The [`Error::Spec`] of a deserializer's `message` at `key` of `file`.
+/// serde reports an unknown or a missing key only in its message (`unknown
+/// field `k`, expected ...`, `missing field `k``): that key becomes the
+/// error's field, the entry of the table at `key` the error is about.
+pub fn serde_error(file: &str, key: impl Into<String>, message: impl Into<String>) -> Error {
+    let message = message.into();
+    let field = ["unknown field `", "missing field `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p))
+        .and_then(|rest| rest.split('`').next())
+        .map(str::to_string);
+    let e = spec_error(file, key, message);
+    match field {
+        Some(f) => e.with_field(f),
+        None => e,
     }
 }
 
@@ -614,7 +628,11 @@ impl ModelSpec {
                 .span()
                 .map(|s| format!(" (line {})", line_col(text, s.start)))
                 .unwrap_or_default();
-            spec_error(file, key, format!("{}{place}", inner.message()))
+            let mut error = serde_error(file, key, inner.message());
+            if let Error::Spec { reason, .. } = &mut error {
+                reason.push_str(&place);
+            }
+            error.with_source(inner)
         })
     }
 
@@ -624,15 +642,16 @@ impl ModelSpec {
         serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let key = key_path(e.path());
             let inner = e.into_inner();
-            spec_error(file, key, format!("{inner}"))
+            serde_error(file, key, inner.to_string()).with_source(inner)
         })
     }
 
     /// Reads a model file, TOML or JSON by extension (`.json` is JSON, anything else TOML).
     pub fn load(path: &std::path::Path) -> Result<ModelSpec> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| spec_error(&file, "", format!("cannot read the file: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            spec_error(&file, "", format!("cannot read the file: {e}")).with_source(e)
+        })?;
         if path
             .extension()
             .is_some_and(|x| x.eq_ignore_ascii_case("json"))

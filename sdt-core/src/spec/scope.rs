@@ -226,11 +226,7 @@ impl Scope {
 
     /// An error at `key` of this model file.
     pub fn error(&self, key: &str, reason: impl Into<String>) -> Error {
-        Error::Spec {
-            file: self.file.clone(),
-            key: key.to_string(),
-            reason: reason.into(),
-        }
+        Error::spec(self.file.clone(), key, reason)
     }
 
     /// `value`, which validation requires at `key`; an error rather than a

@@ -71,8 +71,8 @@ impl Bdf {
     /// Reads the `.bdf` at `path`.
     pub fn read(path: &std::path::Path) -> Result<Bdf> {
         let file = path.display().to_string();
-        let bytes =
-            std::fs::read(path).map_err(|e| err(&file, 0, format!("cannot read the file: {e}")))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| err(&file, 0, format!("cannot read the file: {e}")).with_source(e))?;
         Bdf::parse(&file, &bytes)
     }
 

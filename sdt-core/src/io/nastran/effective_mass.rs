@@ -58,6 +58,7 @@ fn position(f06: &F06, bdf: Option<&Bdf>, grid: u32, why: &str) -> Result<Vector
         file: f06.file.clone(),
         line: 0,
         reason: format!("{why}: give the .bdf (--bdf) for the position of GRID {grid}"),
+        source: None,
     })?;
     Ok(Vector3::from(bdf.grid(u64::from(grid))?.position))
 }
@@ -122,6 +123,7 @@ pub fn effective_masses(
                     "mode {} has generalized mass {}: no effective mass",
                     m.number, m.generalized_mass
                 ),
+                source: None,
             });
         }
         let l_g = RowVector6::from_row_slice(l_q) * tau_qg;

@@ -80,7 +80,8 @@ const CLAMP_TOL: f64 = 1e-6;
 /// Reads a `.f06` file (see [`parse`]).
 pub fn read(path: &Path, parent_grid: Option<u32>) -> Result<F06> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| at(&file, 0, format!("cannot read: {e}")))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| at(&file, 0, format!("cannot read: {e}")).with_source(e))?;
     parse(&file, &bytes, parent_grid)
 }
 

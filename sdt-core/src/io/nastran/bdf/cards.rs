@@ -235,6 +235,7 @@ pub(crate) fn err(file: &str, line: usize, reason: impl Into<String>) -> Error {
         file: file.to_string(),
         line,
         reason: reason.into(),
+        source: None,
     }
 }
 

@@ -80,6 +80,7 @@ pub(super) fn at(file: &str, line: usize, reason: String) -> Error {
         file: file.to_string(),
         line,
         reason,
+        source: None,
     }
 }
 
