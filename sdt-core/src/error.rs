@@ -418,6 +418,25 @@ impl Error {
         self
     }
 
+    /// The [`Error::Spec`] at `key` that a block's refusal becomes: a
+    /// block names the datum it refuses first (`mass must be positive`,
+    /// `poisson = 0.7: must lie in (-1, 0.5]`), which is the entry of the
+    /// body's (or joint's) table the error is about.
+    pub(crate) fn from_block_reason(file: &str, key: &str, reason: String) -> Self {
+        let first = reason.split(' ').next().unwrap_or("");
+        let is_key = reason.len() > first.len()
+            && !first.is_empty()
+            && first
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        let field = is_key.then(|| first.to_string());
+        let e = Error::spec(file, key, reason);
+        match field {
+            Some(f) => e.with_field(f),
+            None => e,
+        }
+    }
+
     /// One error from a list of them: the error itself when there is one,
     /// [`Error::Many`] (flattened) when there are several, `None` when the
     /// list is empty.

@@ -476,7 +476,7 @@ pub(crate) fn apply(
                 ));
             }
             let spring = spring_damper_on(name, &data, &acting).map_err(|e| match e {
-                Error::Block { reason, .. } => scope.error(&key, reason),
+                Error::Block { reason, .. } => scope.block_error(&key, reason),
                 other => scope.error(&key, other.to_string()),
             })?;
             // Spring ports: C = b (twists rotated into a's frame, wrench rotated back), P = a.

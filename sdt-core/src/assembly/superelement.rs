@@ -107,7 +107,7 @@ pub(crate) fn compute(
     let key = format!("bodies.{name}");
     let in_key = |e: crate::Error| -> crate::Error {
         match e {
-            crate::Error::Block { reason, .. } => scope.error(&key, reason),
+            crate::Error::Block { reason, .. } => scope.block_error(&key, reason),
             other => other,
         }
     };

@@ -116,7 +116,7 @@ impl Tree<'_> {
         let key = format!("bodies.{name}");
         let in_key = |e: crate::Error| -> crate::Error {
             match e {
-                crate::Error::Block { reason, .. } => scope.error(&key, reason),
+                crate::Error::Block { reason, .. } => scope.block_error(&key, reason),
                 other => scope.error(&key, other.to_string()),
             }
         };
@@ -353,7 +353,7 @@ impl Tree<'_> {
                     None => Angle::Fixed(0.0),
                 };
                 let in_key = |e: crate::Error| match e {
-                    crate::Error::Block { reason, .. } => self.scope.error(&key, reason),
+                    crate::Error::Block { reason, .. } => self.scope.block_error(&key, reason),
                     other => self.scope.error(&key, other.to_string()),
                 };
                 let mut jointed = match self.shaft_inertia(j)? {

@@ -757,13 +757,17 @@ impl Reader<'_> {
         const EDGES: [Edge; 4] = [Edge::X0, Edge::X1, Edge::Y0, Edge::Y1];
         let Some(edge) = EDGES.iter().find(|x| x.name() == e) else {
             let hint = did_you_mean(e, EDGES.iter().map(|x| x.name()));
-            self.error(
-                &key,
-                format!(
-                    "`{}` is not an edge (x0, x1, y0 or y1){hint}",
-                    echo(e, ECHO_LEN)
-                ),
-            );
+            let error = self
+                .scope
+                .error(
+                    &key,
+                    format!(
+                        "`{}` is not an edge (x0, x1, y0 or y1){hint}",
+                        echo(e, ECHO_LEN)
+                    ),
+                )
+                .with_name(e.as_str());
+            self.errors.push(error);
             return None;
         };
         if !mesh {

@@ -193,7 +193,14 @@ impl Scope {
         } else {
             Parameter::new(name, nominal, range)
         };
-        let parameter = built.map_err(|e| self.error(key, strip_parameter_prefix(&e)))?;
+        let parameter = built.map_err(|e| {
+            let reason = strip_parameter_prefix(&e);
+            let error = self.error(key, reason.clone());
+            match parameter_field(p, &reason) {
+                Some(f) => error.with_field(f),
+                None => error,
+            }
+        })?;
         for (bound, x) in [("lower", parameter.lo()), ("upper", parameter.hi())] {
             if x.abs() > MAX_MAGNITUDE {
                 return Err(self.error(
@@ -229,6 +236,12 @@ impl Scope {
         Error::spec(self.file.clone(), key, reason)
     }
 
+    /// A block's refusal (`Error::Block`'s reason) as an error at `key`,
+    /// about the entry of that table the reason starts with.
+    pub fn block_error(&self, key: &str, reason: String) -> Error {
+        Error::from_block_reason(&self.file, key, reason)
+    }
+
     /// `value`, which validation requires at `key`; an error rather than a
     /// panic should a caller skip validation.
     pub fn required<'a, T>(&self, value: &'a Option<T>, key: &str) -> Result<&'a T> {
@@ -239,8 +252,10 @@ impl Scope {
 
     /// `BODY.POINT` at `key` split into its two names (checked by validation).
     pub fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
-        crate::spec::validate::split_point(text)
-            .ok_or_else(|| self.error(key, format!("`{text}` is not of the form BODY.POINT")))
+        crate::spec::validate::split_point(text).ok_or_else(|| {
+            self.error(key, format!("`{text}` is not of the form BODY.POINT"))
+                .with_name(text)
+        })
     }
 
     /// The parameters, in declaration order.
@@ -384,10 +399,14 @@ impl Scope {
             };
             match self.params.get(name.as_str()) {
                 Some(p) if p.is_angle() => Ok(Some((p.clone(), negated))),
-                Some(_) => Err(self.error(
-                    key,
-                    format!("`{name}` is not an angle parameter (declare it with angle = true)"),
-                )),
+                Some(_) => Err(self
+                    .error(
+                        key,
+                        format!(
+                            "`{name}` is not an angle parameter (declare it with angle = true)"
+                        ),
+                    )
+                    .with_name(name.as_str())),
                 None => Ok(None),
             }
         };
@@ -444,14 +463,18 @@ impl Scope {
                     Expr::Number(*x)
                 } else if let Some(p) = self.params.get(n.as_str()) {
                     if p.is_angle() {
-                        return Err(self.error(
-                            key,
-                            format!("angle parameter `{n}` can only be a joint angle"),
-                        ));
+                        return Err(self
+                            .error(
+                                key,
+                                format!("angle parameter `{n}` can only be a joint angle"),
+                            )
+                            .with_name(n.as_str()));
                     }
                     Expr::Name(n.clone())
                 } else if self.broken.contains(n) {
-                    return Err(self.error(key, format!("`{n}`{CONSEQUENCE}")));
+                    return Err(self
+                        .error(key, format!("`{n}`{CONSEQUENCE}"))
+                        .with_name(n.as_str()));
                 } else {
                     let known = self
                         .constants
@@ -459,14 +482,16 @@ impl Scope {
                         .chain(self.params.keys())
                         .map(String::as_str)
                         .chain(FUNCTIONS);
-                    return Err(self.error(
-                        key,
-                        format!(
-                            "unknown name `{}` (not a constant or parameter){}",
-                            crate::names::echo(n, ECHO_LEN),
-                            crate::names::did_you_mean(n, known)
-                        ),
-                    ));
+                    return Err(self
+                        .error(
+                            key,
+                            format!(
+                                "unknown name `{}` (not a constant or parameter){}",
+                                crate::names::echo(n, ECHO_LEN),
+                                crate::names::did_you_mean(n, known)
+                            ),
+                        )
+                        .with_name(n.as_str()));
                 }
             }
             Expr::Neg(a) => match self.fold(a, key)? {
@@ -533,6 +558,23 @@ fn binary(op: Op, x: f64, y: f64) -> f64 {
 }
 
 /// `parameter `x`: reason` without the prefix, for key-path errors.
+/// The entry of the parameter's table that a [`crate::lft::Parameter`]
+/// error is about: `Parameter::new` names the value it refuses first
+/// (`nominal 1e400 is not finite`, `percent = -3 must be positive`, `range
+/// [2, 1] is reversed`), among the entries the description gives.
+fn parameter_field(p: &ParamSpec, reason: &str) -> Option<&'static str> {
+    [
+        ("nominal", true),
+        ("range", p.range.is_some()),
+        ("percent", p.percent.is_some()),
+        ("plus_minus", p.plus_minus.is_some()),
+        ("angle", p.angle),
+    ]
+    .into_iter()
+    .find(|(k, given)| *given && reason.strip_prefix(k).is_some_and(|r| r.starts_with(' ')))
+    .map(|(k, _)| k)
+}
+
 fn strip_parameter_prefix(e: &Error) -> String {
     match e {
         Error::Parameter { reason, .. } => reason.clone(),

@@ -277,8 +277,11 @@ fn resolve<'a>(
     s: &'a str,
     key: &str,
 ) -> Result<(&'a str, &'a str)> {
-    let (b, p) = split_point(s)
-        .ok_or_else(|| scope.error(key, format!("`{}` is not `body.point`", echo(s, ECHO_LEN))))?;
+    let (b, p) = split_point(s).ok_or_else(|| {
+        scope
+            .error(key, format!("`{}` is not `body.point`", echo(s, ECHO_LEN)))
+            .with_name(s)
+    })?;
     let Some(body) = spec.bodies.get(b) else {
         let hint = did_you_mean(b, spec.bodies.keys().map(String::as_str));
         let list = if hint.is_empty() {
@@ -289,7 +292,9 @@ fn resolve<'a>(
         } else {
             hint
         };
-        return Err(scope.error(key, format!("unknown body `{}`{list}", echo(b, ECHO_LEN))));
+        return Err(scope
+            .error(key, format!("unknown body `{}`{list}", echo(b, ECHO_LEN)))
+            .with_name(b));
     };
     let points = body.point_names();
     if !points.contains(&p) {
@@ -299,10 +304,12 @@ fn resolve<'a>(
         } else {
             hint
         };
-        return Err(scope.error(
-            key,
-            format!("`{b}` has no point `{}`{list}", echo(p, ECHO_LEN)),
-        ));
+        return Err(scope
+            .error(
+                key,
+                format!("`{b}` has no point `{}`{list}", echo(p, ECHO_LEN)),
+            )
+            .with_name(p));
     }
     Ok((b, p))
 }
@@ -398,10 +405,10 @@ fn joints(spec: &ModelSpec, scope: &Scope, f: &mut Findings, base_ok: bool) -> O
             f.push(scope.error(
                 &format!("{key}.child"),
                 format!("`{cb}` is the base: it hangs from no joint (use a closure to attach it)"),
-            ));
+            ).with_name(cb));
             sound = false;
         } else if let Some(other) = joint_of.get(cb) {
-            f.push(scope.error(&format!("{key}.child"), format!("`{cb}` already hangs from joint `{other}`: a body has exactly one joint (use a closure for a loop)")));
+            f.push(scope.error(&format!("{key}.child"), format!("`{cb}` already hangs from joint `{other}`: a body has exactly one joint (use a closure for a loop)")).with_name(cb));
             sound = false;
         } else {
             joint_of.insert(cb.to_string(), jname.clone());
@@ -473,7 +480,11 @@ fn dofs(scope: &Scope, f: &mut Findings, d: &[String], key: &str) {
                 ),
             ));
         } else if d[..k].contains(dof) {
-            f.push(scope.error(&format!("{key}[{k}]"), format!("`{dof}` is listed twice")));
+            f.push(
+                scope
+                    .error(&format!("{key}[{k}]"), format!("`{dof}` is listed twice"))
+                    .with_name(dof.as_str()),
+            );
         }
     }
 }
@@ -513,17 +524,23 @@ fn closures(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
 /// A revolute joint named at `key`.
 fn revolute(spec: &ModelSpec, scope: &Scope, f: &mut Findings, name: &str, key: &str) {
     match spec.joints.get(name) {
-        None => f.push(scope.error(
-            key,
-            format!(
-                "unknown joint `{}`{}",
-                echo(name, ECHO_LEN),
-                did_you_mean(name, spec.joints.keys().map(String::as_str))
-            ),
-        )),
-        Some(j) if j.kind != JointKind::Revolute => {
-            f.push(scope.error(key, format!("joint `{name}` is not revolute")))
-        }
+        None => f.push(
+            scope
+                .error(
+                    key,
+                    format!(
+                        "unknown joint `{}`{}",
+                        echo(name, ECHO_LEN),
+                        did_you_mean(name, spec.joints.keys().map(String::as_str))
+                    ),
+                )
+                .with_name(name),
+        ),
+        Some(j) if j.kind != JointKind::Revolute => f.push(
+            scope
+                .error(key, format!("joint `{name}` is not revolute"))
+                .with_name(name),
+        ),
         Some(_) => {}
     }
 }
@@ -642,24 +659,32 @@ fn outputs(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
                 let joint = spec.joints.contains_key(target.as_str());
                 let closure = spec.closures.iter().any(|c| c.name == **target);
                 if joint && closure {
-                    f.push(scope.error(
-                        &k,
-                        format!("`{target}` names both a joint and a closure: rename one"),
-                    ));
+                    f.push(
+                        scope
+                            .error(
+                                &k,
+                                format!("`{target}` names both a joint and a closure: rename one"),
+                            )
+                            .with_name(target.as_str()),
+                    );
                 } else if !joint && !closure {
                     let known = spec
                         .joints
                         .keys()
                         .map(String::as_str)
                         .chain(spec.closures.iter().map(|c| c.name.as_str()));
-                    f.push(scope.error(
-                        &k,
-                        format!(
-                            "unknown joint or closure `{}`{}",
-                            echo(target, ECHO_LEN),
-                            did_you_mean(target, known)
-                        ),
-                    ));
+                    f.push(
+                        scope
+                            .error(
+                                &k,
+                                format!(
+                                    "unknown joint or closure `{}`{}",
+                                    echo(target, ECHO_LEN),
+                                    did_you_mean(target, known)
+                                ),
+                            )
+                            .with_name(target.as_str()),
+                    );
                 }
             }
             "slosh" => {
@@ -673,11 +698,15 @@ fn outputs(spec: &ModelSpec, scope: &Scope, f: &mut Findings) {
 /// A `slosh` output names a body of kind `slosh`.
 fn check_slosh_output(spec: &ModelSpec, scope: &Scope, body: &str, key: &str) -> Result<()> {
     match spec.bodies.get(body) {
-        None => Err(scope.error(key, format!("unknown body `{body}`"))),
-        Some(b) if b.kind != Some(BodyKind::Slosh) => Err(scope.error(
-            key,
-            format!("`{body}` is not a slosh body (its displacement is the output)"),
-        )),
+        None => Err(scope
+            .error(key, format!("unknown body `{body}`"))
+            .with_name(body)),
+        Some(b) if b.kind != Some(BodyKind::Slosh) => Err(scope
+            .error(
+                key,
+                format!("`{body}` is not a slosh body (its displacement is the output)"),
+            )
+            .with_name(body)),
         Some(_) => Ok(()),
     }
 }
