@@ -477,3 +477,214 @@ impl Error {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error as _;
+
+    fn s(x: &str) -> String {
+        x.to_string()
+    }
+
+    /// Every variant and its kind (a variant added must be added here).
+    #[test]
+    fn each_variant_has_its_kind() {
+        use ErrorKind::*;
+        let cases = [
+            (Error::dimension("series", "2 vs 3"), Input),
+            (
+                Error::Empty {
+                    context: s("dcgain"),
+                    detail: s("no inputs"),
+                },
+                Input,
+            ),
+            (
+                Error::UnknownChannel {
+                    side: "input",
+                    name: s("u9"),
+                    available: s("u1"),
+                    hint: String::new(),
+                },
+                Input,
+            ),
+            (
+                Error::AmbiguousChannel {
+                    side: "output",
+                    name: s("y"),
+                    indices: vec![0, 1],
+                },
+                Input,
+            ),
+            (
+                Error::ChannelIndex {
+                    side: "input",
+                    index: 4,
+                    count: 2,
+                },
+                Input,
+            ),
+            (
+                Error::Parameter {
+                    name: s("k"),
+                    reason: s("nominal NaN is not finite"),
+                },
+                Input,
+            ),
+            (
+                Error::OutOfRange {
+                    name: s("k"),
+                    value: 3.0,
+                    lo: 0.0,
+                    hi: 1.0,
+                },
+                Input,
+            ),
+            (
+                Error::Block {
+                    block: s("hub"),
+                    reason: s("mass must be positive"),
+                },
+                Input,
+            ),
+            (Error::spec("m.toml", "bodies.hub", "x"), Input),
+            (
+                Error::Argument {
+                    context: s("freqresp"),
+                    reason: s("w = -1 is negative"),
+                },
+                Input,
+            ),
+            (
+                Error::Nastran {
+                    file: s("a.f06"),
+                    line: 3,
+                    reason: s("bad"),
+                    source: None,
+                },
+                Input,
+            ),
+            (
+                Error::NonFinite {
+                    context: s("eval"),
+                    matrix: "A",
+                    row: 0,
+                    col: 1,
+                    value: f64::NAN,
+                },
+                Numerical,
+            ),
+            (
+                Error::Singular {
+                    context: s("feedback"),
+                    channels: vec![s("u")],
+                    cond: 1e17,
+                },
+                Numerical,
+            ),
+            (Error::PoleAtFrequency { w: 0.0 }, Numerical),
+            (
+                Error::IllPosed {
+                    context: s("at the nominal"),
+                    params: vec![s("k")],
+                    cond: f64::INFINITY,
+                },
+                Numerical,
+            ),
+            (
+                Error::NoConvergence {
+                    context: s("H-infinity norm"),
+                    algorithm: s("Bruinsma-Steinbuch iteration"),
+                    detail: s("in 50 steps"),
+                },
+                Numerical,
+            ),
+            (Error::numerical("lyapunov", "unstable"), Numerical),
+            (Error::Codegen { reason: s("x") }, Codegen),
+        ];
+        for (e, kind) in &cases {
+            assert_eq!(e.kind(), *kind, "{e}");
+        }
+        // The messages are those of before the kinds.
+        assert_eq!(
+            cases[15].0.to_string(),
+            "H-infinity norm: the Bruinsma-Steinbuch iteration did not converge in 50 steps"
+        );
+        assert_eq!(cases[17].0.to_string(), "code generation: x");
+    }
+
+    #[test]
+    fn a_list_takes_the_kind_the_user_must_fix_first() {
+        let pole = Error::PoleAtFrequency { w: 1.0 };
+        let input = Error::spec("m.toml", "", "bad");
+        let code = Error::Codegen { reason: s("x") };
+        let all = |v: Vec<Error>| Error::collect(v).unwrap();
+        assert_eq!(
+            all(vec![pole.clone(), code.clone(), input]).kind(),
+            ErrorKind::Input
+        );
+        assert_eq!(all(vec![code.clone(), pole]).kind(), ErrorKind::Numerical);
+        assert_eq!(all(vec![code.clone(), code]).kind(), ErrorKind::Codegen);
+    }
+
+    #[test]
+    fn the_key_path_joins_key_and_field() {
+        let e = Error::spec("m.toml", "bodies.hub", "mass must be positive");
+        assert_eq!(e.key_path().as_deref(), Some("bodies.hub"));
+        let e = e.with_field("mass").with_name("m_hubb");
+        assert_eq!(e.key_path().as_deref(), Some("bodies.hub.mass"));
+        let Error::Spec { name, .. } = &e else {
+            unreachable!()
+        };
+        assert_eq!(name.as_deref(), Some("m_hubb"));
+        // The field and name do not change the message.
+        assert_eq!(e.to_string(), "m.toml: bodies.hub: mass must be positive");
+        assert_eq!(Error::PoleAtFrequency { w: 1.0 }.key_path(), None);
+    }
+
+    /// A model file that cannot be read keeps the io error as its source.
+    #[test]
+    fn an_io_error_is_the_source() {
+        let path = std::path::Path::new("/nonexistent/sdt/model.toml");
+        let e = crate::spec::ModelSpec::load(path).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Input);
+        let source = e.source().expect("the io error");
+        let io = source
+            .downcast_ref::<std::io::Error>()
+            .expect("an io::Error");
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+        assert!(e
+            .to_string()
+            .starts_with("/nonexistent/sdt/model.toml: cannot read the file: "));
+        // Clone keeps it (shared), and equality compares the messages.
+        assert_eq!(e.clone(), e);
+        assert!(e.clone().source().is_some());
+
+        let e = crate::io::nastran::f06::read(std::path::Path::new("/nonexistent/a.f06"), None)
+            .unwrap_err();
+        assert!(e.source().is_some(), "{e}");
+
+        // A parser's error too.
+        let e = crate::spec::ModelSpec::from_toml("name = [", "m.toml").unwrap_err();
+        assert!(e.source().is_some(), "{e}");
+    }
+
+    /// serde's unknown key becomes the field.
+    #[test]
+    fn an_unknown_key_is_the_field() {
+        let e = crate::spec::serde_error(
+            "m.toml",
+            "params.k",
+            "unknown field `nominall`, expected one of `nominal`",
+        );
+        let Error::Spec { field, .. } = &e else {
+            unreachable!()
+        };
+        assert_eq!(field.as_deref(), Some("nominall"));
+        assert_eq!(
+            e.to_string(),
+            "m.toml: params.k: unknown field `nominall`, expected one of `nominal`"
+        );
+    }
+}
