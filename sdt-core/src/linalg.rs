@@ -797,7 +797,7 @@ pub(crate) mod tests {
                     (_, Ok(v)) => panic!("{kernel} on {name} returned {v:?}"),
                     (_, Err(e)) => {
                         let text = e.to_string();
-                        assert!(matches!(e, Error::Numerical { .. }), "{text}");
+                        assert_eq!(e.kind(), crate::ErrorKind::Numerical, "{text}");
                         let entry = if name == "nan" { "(NaN" } else { "(inf" };
                         assert!(
                             text.starts_with("the kernel test: ")

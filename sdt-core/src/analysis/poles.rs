@@ -88,7 +88,7 @@ impl StateSpace {
 mod tests {
     use nalgebra::DMatrix;
 
-    use crate::{Error, StateSpace};
+    use crate::StateSpace;
 
     /// Poles of matrices at the top of the range (an eigenvalue of 3e308
     /// exceeds f64, so does the modulus of 1.5e308 (1 + j)) and spanning
@@ -137,7 +137,7 @@ mod tests {
                     "{poles:?}"
                 ),
                 Err(e) => assert!(
-                    matches!(e, Error::Numerical { .. })
+                    e.kind() == crate::ErrorKind::Numerical
                         && e.to_string().starts_with("poles (eigenvalues of A): "),
                     "{e}"
                 ),
