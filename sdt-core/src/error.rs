@@ -650,8 +650,10 @@ mod tests {
         let e = crate::spec::ModelSpec::load(path).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Input);
         let source = e.source().expect("the io error");
+        // The source is the shared Cause that holds the io::Error.
         let io = source
-            .downcast_ref::<std::io::Error>()
+            .downcast_ref::<Cause>()
+            .and_then(|c| c.get().downcast_ref::<std::io::Error>())
             .expect("an io::Error");
         assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
         assert!(e
