@@ -66,7 +66,11 @@ pub struct Svd {
 
 /// The error of an iteration that stopped at its bound.
 fn no_convergence(what: &str, algorithm: &str, m: &Described) -> Error {
-    Error::numerical(what, format!("the {algorithm} did not converge on {m}"))
+    Error::NoConvergence {
+        context: what.into(),
+        algorithm: algorithm.into(),
+        detail: format!("on {m}"),
+    }
 }
 
 /// The size and scale of a kernel's input, for its error messages.
@@ -793,7 +797,7 @@ pub(crate) mod tests {
                     (_, Ok(v)) => panic!("{kernel} on {name} returned {v:?}"),
                     (_, Err(e)) => {
                         let text = e.to_string();
-                        assert!(matches!(e, Error::Numerical { .. }), "{text}");
+                        assert_eq!(e.kind(), crate::ErrorKind::Numerical, "{text}");
                         let entry = if name == "nan" { "(NaN" } else { "(inf" };
                         assert!(
                             text.starts_with("the kernel test: ")

@@ -62,10 +62,7 @@ pub fn c<'a>(source: impl Into<Source<'a>>) -> Result<(String, String)> {
 }
 
 fn codegen_error(reason: String) -> Error {
-    Error::Numerical {
-        context: "code generation".into(),
-        reason,
-    }
+    Error::Codegen { reason }
 }
 
 /// A float literal that reads back to the same `f64` in Rust and C.
