@@ -1,13 +1,28 @@
 //! Small dense linear-algebra helpers shared by the kernel (nalgebra for the
 //! direct factorisations, faer for the iterative ones).
 //!
+//! Each decomposition is written here once, and every caller in the crate
+//! uses it:
+//!
+//! | decomposition | function | kernel |
+//! | --- | --- | --- |
+//! | singular values, SVD | [`singular_values`], [`complex_singular_values`], [`svd`], [`left_svd`] | faer |
+//! | eigenvalues of a general matrix | [`eigenvalues`] | faer |
+//! | symmetric eigenvalues and vectors | [`symmetric_eigenvalues`], [`symmetric_eigen`], [`symmetric_definite_eigen`] | faer |
+//! | real Schur form (Lyapunov, Sylvester) | `real_schur` | nalgebra `Schur::try_new` |
+//!
 //! The iterative kernels (SVD, symmetric and general eigenvalues) are
 //! faer's, whose QR-type iterations stop after a bound of the order of
 //! `30 n^2` sweeps (LAPACK's) and report a failure instead of looping
 //! (nalgebra's `SVD::new`, `SymmetricEigen::new` and `Schur::new` have no
-//! bound: they spin forever on some badly scaled matrices). Non-finite input
+//! bound: they spin forever on some badly scaled matrices). faer 0.22 has
+//! no public real Schur form (only its multishift QR internals), so the
+//! Schur form is nalgebra's bounded `Schur::try_new`. Non-finite input
 //! is refused before the iteration, non-finite output after it. Every
-//! kernel takes `what`, which names in its error what was being computed.
+//! kernel takes `what`, which names in its error what was being computed
+//! and, on non-convergence, says which iteration stopped at its bound.
+
+use std::ops::Range;
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -447,6 +462,141 @@ pub fn symmetric_definite_eigen(
     Ok(Some((values, vectors)))
 }
 
+/// Real Schur form `M = q t q^T` with the diagonal block structure of `t`.
+#[derive(Debug, Clone)]
+pub(crate) struct RealSchur {
+    /// Orthogonal Schur vectors.
+    pub(crate) q: DMatrix<f64>,
+    /// Quasi-upper-triangular factor; entries below the blocks are exactly 0.
+    pub(crate) t: DMatrix<f64>,
+    /// Diagonal blocks of `t` (1 or 2 indices each), in order.
+    pub(crate) blocks: Vec<Range<usize>>,
+}
+
+/// Real Schur form of the square, finite matrix `m` (`context` names the
+/// caller in errors), by nalgebra's bounded `Schur::try_new`: at most
+/// `100 max(n, 10)` QR sweeps in all, unlike its `Schur::new`, which can
+/// loop. faer 0.22 offers no real Schur form above its multishift QR
+/// internals. Errors naming `context`: [`Error::Dimension`] for a matrix
+/// that is not square; [`Error::Numerical`] for a non-finite entry, an
+/// iteration that stops at its bound without converging ("the Schur
+/// iteration did not converge"), a Schur form that overflowed, a 2x2 block
+/// that did not deflate.
+pub(crate) fn real_schur(m: &DMatrix<f64>, context: &str) -> Result<RealSchur> {
+    let n = m.nrows();
+    if m.ncols() != n {
+        return Err(Error::dimension(
+            context,
+            format!(
+                "the real Schur form of a {n}x{} matrix (not square)",
+                m.ncols()
+            ),
+        ));
+    }
+    if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
+        return Err(Error::numerical(
+            context,
+            format!("the {n}x{n} matrix has a non-finite entry ({bad})"),
+        ));
+    }
+    if n == 0 {
+        return Ok(RealSchur {
+            q: DMatrix::zeros(0, 0),
+            t: DMatrix::zeros(0, 0),
+            blocks: Vec::new(),
+        });
+    }
+    let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 100 * n.max(10))
+        .ok_or_else(|| {
+            Error::numerical(
+                context,
+                format!("the Schur iteration did not converge on the {n}x{n} matrix"),
+            )
+        })?;
+    let (q, mut t) = schur.unpack();
+    // Finite data whose iterates overflowed (entries near the top of the range).
+    if q.iter().chain(t.iter()).any(|x| !x.is_finite()) {
+        return Err(Error::numerical(
+            context,
+            format!(
+                "the Schur form of the {n}x{n} matrix (largest entry {:e}) overflowed to \
+                     non-finite values",
+                m.amax()
+            ),
+        ));
+    }
+    let blocks = diagonal_blocks(&t, context)?;
+    // Clear whatever lies below the block diagonal (only rounding noise).
+    for (bi, rows) in blocks.iter().enumerate() {
+        for block in &blocks[..bi] {
+            for i in rows.clone() {
+                for j in block.clone() {
+                    t[(i, j)] = 0.0;
+                }
+            }
+        }
+    }
+    Ok(RealSchur { q, t, blocks })
+}
+
+impl RealSchur {
+    /// Eigenvalues, block by block (a 2x2 block gives a conjugate pair or,
+    /// if it happens to have real eigenvalues, two real ones).
+    pub(crate) fn eigenvalues(&self) -> Vec<Complex64> {
+        let mut out = Vec::with_capacity(self.t.nrows());
+        for block in &self.blocks {
+            let k = block.start;
+            if block.len() == 1 {
+                out.push(Complex64::new(self.t[(k, k)], 0.0));
+                continue;
+            }
+            let (a, b) = (self.t[(k, k)], self.t[(k, k + 1)]);
+            let (c, d) = (self.t[(k + 1, k)], self.t[(k + 1, k + 1)]);
+            // lambda = (a + d)/2 +- sqrt(((a - d)/2)^2 + b c)
+            let (mean, half_diff) = ((a + d) / 2.0, (a - d) / 2.0);
+            let disc = half_diff * half_diff + b * c;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                out.push(Complex64::new(mean + r, 0.0));
+                out.push(Complex64::new(mean - r, 0.0));
+            } else {
+                let r = (-disc).sqrt();
+                out.push(Complex64::new(mean, r));
+                out.push(Complex64::new(mean, -r));
+            }
+        }
+        out
+    }
+}
+
+/// The 1x1 and 2x2 diagonal blocks of a quasi-triangular `t`: a non-zero
+/// sub-diagonal entry starts a 2x2 block. Two consecutive non-zero
+/// sub-diagonal entries mean the Schur iteration did not deflate.
+fn diagonal_blocks(t: &DMatrix<f64>, context: &str) -> Result<Vec<Range<usize>>> {
+    let n = t.nrows();
+    let mut blocks = Vec::new();
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            if k + 2 < n && t[(k + 2, k + 1)] != 0.0 {
+                return Err(Error::numerical(
+                    context,
+                    format!(
+                        "the Schur form has an undeflated block at rows {k}..{}",
+                        k + 3
+                    ),
+                ));
+            }
+            blocks.push(k..k + 2);
+            k += 2;
+        } else {
+            blocks.push(k..k + 1);
+            k += 1;
+        }
+    }
+    Ok(blocks)
+}
+
 /// Spectral norm (largest singular value); 0 for an empty matrix. Errors as
 /// [`singular_values`].
 pub fn norm2(m: &DMatrix<f64>, what: &str) -> Result<f64> {
@@ -661,6 +811,63 @@ pub fn balancing_scales(a: &DMatrix<f64>) -> Vec<f64> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    /// The real Schur form recomposes its matrix (`M = Q T Q^T`, `Q`
+    /// orthogonal, `T` zero below its 1x1 and 2x2 blocks), and its block
+    /// eigenvalues are those of [`eigenvalues`] (the damped oscillator
+    /// `s^2 + 0.4 s + 4` and the real poles -1 and -3 here, exactly known).
+    #[test]
+    fn real_schur_recomposes_and_agrees_with_the_eigenvalues() {
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 1.0, 0.0, 0.0, -4.0, -0.4, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -3.0,
+            ],
+        );
+        let t = DMatrix::from_fn(4, 4, |i, j| {
+            if i == j {
+                1.0
+            } else {
+                0.1 * (i + 2 * j) as f64
+            }
+        });
+        let t_inv = t.clone().try_inverse().unwrap();
+        let m = &t * a * t_inv;
+        let s = real_schur(&m, "test").unwrap();
+        let n = m.nrows();
+        assert!((&s.q * s.q.transpose() - DMatrix::identity(n, n)).norm() < 1e-14);
+        assert!((&s.q * &s.t * s.q.transpose() - &m).norm() < 1e-13 * m.norm());
+        for block in &s.blocks {
+            for i in block.end..n {
+                for j in block.clone() {
+                    assert_eq!(s.t[(i, j)], 0.0);
+                }
+            }
+        }
+        let im = (4.0f64 - 0.04).sqrt();
+        let exact = [
+            Complex64::new(-0.2, im),
+            Complex64::new(-0.2, -im),
+            Complex64::new(-1.0, 0.0),
+            Complex64::new(-3.0, 0.0),
+        ];
+        for found in [s.eigenvalues(), eigenvalues(&m, "test").unwrap()] {
+            assert_eq!(found.len(), 4);
+            for z in exact {
+                let d = found
+                    .iter()
+                    .map(|w| (w - z).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d < 1e-12, "{z} not among {found:?}");
+            }
+        }
+        let e = real_schur(&DMatrix::zeros(2, 3), "the wide test").unwrap_err();
+        assert!(
+            e.to_string().contains("the wide test") && e.to_string().contains("not square"),
+            "{e}"
+        );
+    }
 
     /// The matrix of nalgebra issue #1172, whose nalgebra SVD with vectors
     /// is wrong (sum of squared singular values 21.04 instead of 21).

@@ -22,139 +22,18 @@
 //! refuse (with an error naming the eigenvalues) when one is negligible.
 //! The cost is `O(n^3)`: the two Schur forms and `n^3` flops of substitution.
 
-use std::ops::Range;
-
 use nalgebra::linalg::FullPivLU;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
+use crate::linalg::{real_schur, RealSchur};
 
 /// Relative tolerance on the eigenvalue sums: `|lambda_i + mu_j|` at or below
 /// `SEPARATION_TOL * (|A|_F + |B|_F)` means the equation has no unique
 /// solution (numerically); the solution would be at least `1e10` times larger
 /// than the data, with few significant digits.
 pub const SEPARATION_TOL: f64 = 1e-10;
-
-/// Real Schur form `M = q t q^T` with the diagonal block structure of `t`.
-#[derive(Debug, Clone)]
-pub(crate) struct RealSchur {
-    /// Orthogonal Schur vectors.
-    pub(crate) q: DMatrix<f64>,
-    /// Quasi-upper-triangular factor; entries below the blocks are exactly 0.
-    pub(crate) t: DMatrix<f64>,
-    /// Diagonal blocks of `t` (1 or 2 indices each), in order.
-    pub(crate) blocks: Vec<Range<usize>>,
-}
-
-impl RealSchur {
-    /// Real Schur form of the square, finite matrix `m`; `context` names the
-    /// caller in errors. nalgebra's iteration is bounded here (at most
-    /// `100 max(n, 10)` QR sweeps in all), unlike its `Schur::new`.
-    pub(crate) fn new(m: &DMatrix<f64>, context: &str) -> Result<Self> {
-        let n = m.nrows();
-        if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
-            return Err(Error::numerical(
-                context,
-                format!("the {n}x{n} matrix has a non-finite entry ({bad})"),
-            ));
-        }
-        if n == 0 {
-            return Ok(Self {
-                q: DMatrix::zeros(0, 0),
-                t: DMatrix::zeros(0, 0),
-                blocks: Vec::new(),
-            });
-        }
-        let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 100 * n.max(10))
-            .ok_or_else(|| {
-                Error::numerical(
-                    context,
-                    format!("the Schur iteration did not converge on the {n}x{n} matrix"),
-                )
-            })?;
-        let (q, mut t) = schur.unpack();
-        // Finite data whose iterates overflowed (entries near the top of the range).
-        if q.iter().chain(t.iter()).any(|x| !x.is_finite()) {
-            return Err(Error::numerical(
-                context,
-                format!(
-                    "the Schur form of the {n}x{n} matrix (largest entry {:e}) overflowed to \
-                     non-finite values",
-                    m.amax()
-                ),
-            ));
-        }
-        let blocks = diagonal_blocks(&t, context)?;
-        // Clear whatever lies below the block diagonal (only rounding noise).
-        for (bi, rows) in blocks.iter().enumerate() {
-            for block in &blocks[..bi] {
-                for i in rows.clone() {
-                    for j in block.clone() {
-                        t[(i, j)] = 0.0;
-                    }
-                }
-            }
-        }
-        Ok(Self { q, t, blocks })
-    }
-
-    /// Eigenvalues, block by block (a 2x2 block gives a conjugate pair or,
-    /// if it happens to have real eigenvalues, two real ones).
-    pub(crate) fn eigenvalues(&self) -> Vec<Complex64> {
-        let mut out = Vec::with_capacity(self.t.nrows());
-        for block in &self.blocks {
-            let k = block.start;
-            if block.len() == 1 {
-                out.push(Complex64::new(self.t[(k, k)], 0.0));
-                continue;
-            }
-            let (a, b) = (self.t[(k, k)], self.t[(k, k + 1)]);
-            let (c, d) = (self.t[(k + 1, k)], self.t[(k + 1, k + 1)]);
-            // lambda = (a + d)/2 +- sqrt(((a - d)/2)^2 + b c)
-            let (mean, half_diff) = ((a + d) / 2.0, (a - d) / 2.0);
-            let disc = half_diff * half_diff + b * c;
-            if disc >= 0.0 {
-                let r = disc.sqrt();
-                out.push(Complex64::new(mean + r, 0.0));
-                out.push(Complex64::new(mean - r, 0.0));
-            } else {
-                let r = (-disc).sqrt();
-                out.push(Complex64::new(mean, r));
-                out.push(Complex64::new(mean, -r));
-            }
-        }
-        out
-    }
-}
-
-/// The 1x1 and 2x2 diagonal blocks of a quasi-triangular `t`: a non-zero
-/// sub-diagonal entry starts a 2x2 block. Two consecutive non-zero
-/// sub-diagonal entries mean the Schur iteration did not deflate.
-fn diagonal_blocks(t: &DMatrix<f64>, context: &str) -> Result<Vec<Range<usize>>> {
-    let n = t.nrows();
-    let mut blocks = Vec::new();
-    let mut k = 0;
-    while k < n {
-        if k + 1 < n && t[(k + 1, k)] != 0.0 {
-            if k + 2 < n && t[(k + 2, k + 1)] != 0.0 {
-                return Err(Error::numerical(
-                    context,
-                    format!(
-                        "the Schur form has an undeflated block at rows {k}..{}",
-                        k + 3
-                    ),
-                ));
-            }
-            blocks.push(k..k + 2);
-            k += 2;
-        } else {
-            blocks.push(k..k + 1);
-            k += 1;
-        }
-    }
-    Ok(blocks)
-}
 
 /// Refuses when some `lambda_i + mu_j` is negligible against `scale`;
 /// `what` names the eigenvalues and `hint` the likely cause in the message.
@@ -330,7 +209,7 @@ pub fn lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     if a.is_empty() {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let schur = RealSchur::new(a, CTX)?;
+    let schur = real_schur(a, CTX)?;
     let eig = schur.eigenvalues();
     check_separation(
         CTX,
@@ -398,8 +277,8 @@ pub fn sylvester(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Result
     if c.is_empty() {
         return Ok(DMatrix::zeros(c.nrows(), c.ncols()));
     }
-    let sa = RealSchur::new(a, CTX)?;
-    let sb = RealSchur::new(&b.transpose(), CTX)?;
+    let sa = real_schur(a, CTX)?;
+    let sb = real_schur(&b.transpose(), CTX)?;
     check_separation(
         CTX,
         &sa.eigenvalues(),
@@ -429,7 +308,7 @@ mod tests {
         let mut r = rng(7);
         for n in [5, 30, 100] {
             let a = random_stable(&mut r, n, -0.5);
-            let eig = RealSchur::new(&a, "test").unwrap().eigenvalues();
+            let eig = real_schur(&a, "test").unwrap().eigenvalues();
             assert!(
                 eig.iter().any(|z| z.im.abs() > 1e-3),
                 "n = {n}: no complex pair"
@@ -558,7 +437,7 @@ mod tests {
             10f64.powf(e) * if (i + j) % 2 == 0 { 1.0 } else { -1.0 }
         });
         let r = crate::linalg::tests::within(std::time::Duration::from_secs(10), move || {
-            RealSchur::new(&wide, "the Schur test").map(|s| s.eigenvalues())
+            real_schur(&wide, "the Schur test").map(|s| s.eigenvalues())
         });
         match r {
             Ok(ev) => assert!(ev.iter().all(|z| z.is_finite()), "{ev:?}"),

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use super::lyapunov::{fmt_complex, lyapunov, sylvester, RealSchur};
+use super::lyapunov::{fmt_complex, lyapunov, sylvester};
 use crate::error::{Error, Result};
 use crate::linalg::{eigenvalues, svd, symmetric_eigen};
 use crate::linsys::StateSpace;
@@ -81,8 +81,7 @@ fn list_poles(poles: &[Complex64]) -> String {
 /// Errors unless every eigenvalue of `a` has `Re < -HURWITZ_TOL |A|_F`.
 fn require_hurwitz(a: &DMatrix<f64>, context: &str) -> Result<()> {
     let margin = HURWITZ_TOL * a.norm();
-    let bad: Vec<Complex64> = RealSchur::new(a, context)?
-        .eigenvalues()
+    let bad: Vec<Complex64> = eigenvalues(a, context)?
         .into_iter()
         .filter(|z| z.re >= -margin)
         .collect();
@@ -464,7 +463,7 @@ impl StateSpace {
                 removed_poles: Vec::new(),
             });
         }
-        let poles = RealSchur::new(&self.a, CTX)?.eigenvalues();
+        let poles = eigenvalues(&self.a, CTX)?;
         let near: Vec<Complex64> = poles
             .iter()
             .copied()
@@ -533,8 +532,8 @@ impl StateSpace {
             ));
         }
         let [a11, a12, _, a22] = split.blocks(&self.a);
-        let fast_poles = RealSchur::new(&a11, context)?.eigenvalues();
-        let slow_poles = RealSchur::new(&a22, context)?.eigenvalues();
+        let fast_poles = eigenvalues(&a11, context)?;
+        let slow_poles = eigenvalues(&a22, context)?;
         if fast_poles.iter().any(|z| z.norm() < w_c) || slow_poles.iter().any(|z| z.norm() > w_c) {
             return Err(Error::numerical(
                 context,

@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-use super::lyapunov::RealSchur;
+use crate::linalg::real_schur;
 
 /// Deterministic generator.
 pub(crate) fn rng(seed: u64) -> StdRng {
@@ -16,9 +16,11 @@ pub(crate) fn uniform(rng: &mut StdRng, rows: usize, cols: usize) -> DMatrix<f64
     DMatrix::from_fn(rows, cols, |_, _| rng.gen_range(-1.0..1.0))
 }
 
-/// Largest real part of the eigenvalues.
+/// Largest real part of the eigenvalues, from the real Schur form (the
+/// seeded test matrices depend on it to the last bit: the sign-function
+/// test of `reduction` converges on them as they are).
 pub(crate) fn abscissa(a: &DMatrix<f64>) -> f64 {
-    RealSchur::new(a, "test")
+    real_schur(a, "test")
         .unwrap()
         .eigenvalues()
         .iter()
