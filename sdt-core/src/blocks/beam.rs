@@ -78,6 +78,64 @@ impl BeamData {
     pub fn mode_count(&self) -> usize {
         2 * (3 * self.elements + 1) + 2 * self.elements
     }
+
+    /// Checks the data of beam `block` (the errors [`beam_body_data`] lists,
+    /// but for the reduction) and returns the checked numbers.
+    fn validate(&self, block: &str) -> Result<Material> {
+        let d = self;
+        let positive = |key: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(x)
+            } else {
+                Err(block_error(
+                    block,
+                    format!("{key} = {x}: must be finite and positive"),
+                ))
+            }
+        };
+        let g = match d.elasticity {
+            Elasticity::Shear(g) => positive("shear", g)?,
+            Elasticity::Poisson(nu) => {
+                if !(nu.is_finite() && nu > -1.0 && nu <= 0.5) {
+                    return Err(block_error(
+                        block,
+                        format!("poisson = {nu}: must lie in (-1, 0.5]"),
+                    ));
+                }
+                positive("young", d.young)? / (2.0 * (1.0 + nu))
+            }
+        };
+        if d.elements == 0 || d.elements > MAX_ELEMENTS {
+            return Err(block_error(
+                block,
+                format!("elements = {}: must lie in 1..={MAX_ELEMENTS} (finer meshes span more than 1e12 in stiffness)", d.elements),
+            ));
+        }
+        let (iy, iz) = (positive("iy", d.iy)?, positive("iz", d.iz)?);
+        let mat = Material {
+            l: positive("length", d.length)?,
+            s: positive("section", d.section)?,
+            rho: positive("density", d.density)?,
+            e: positive("young", d.young)?,
+            g,
+            iy,
+            iz,
+            j: positive("torsion_constant", d.torsion_constant.unwrap_or(iy + iz))?,
+            n: d.elements,
+        };
+        let total = d.mode_count();
+        let kept = d.modes.unwrap_or(total);
+        if kept == 0 || kept > total {
+            return Err(block_error(
+                block,
+                format!(
+                    "modes = {kept}: a beam of {} elements has 1 to {total} modes",
+                    d.elements
+                ),
+            ));
+        }
+        Ok(mat)
+    }
 }
 
 /// The flexible N-port data of beam `block` (SUPERELEMENTS.md section 2):
@@ -93,18 +151,8 @@ impl BeamData {
 /// clamped coordinates, a mechanism, a rigid mass that differs from the
 /// closed form).
 pub fn beam_body_data(block: &str, data: &BeamData) -> Result<FlexibleBodyData> {
-    let mat = Material::new(block, data)?;
-    let total = data.mode_count();
-    let kept = data.modes.unwrap_or(total);
-    if kept == 0 || kept > total {
-        return Err(block_error(
-            block,
-            format!(
-                "modes = {kept}: a beam of {} elements has 1 to {total} modes",
-                data.elements
-            ),
-        ));
-    }
+    let mat = data.validate(block)?;
+    let kept = data.modes.unwrap_or(data.mode_count());
     let rigid = rigid_data(&mat);
     let mut all: Vec<FamilyMode> = Vec::new();
     let mut families = Vec::new();
@@ -160,49 +208,6 @@ struct Material {
 }
 
 impl Material {
-    fn new(block: &str, d: &BeamData) -> Result<Self> {
-        let positive = |key: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(x)
-            } else {
-                Err(block_error(
-                    block,
-                    format!("{key} = {x}: must be finite and positive"),
-                ))
-            }
-        };
-        let g = match d.elasticity {
-            Elasticity::Shear(g) => positive("shear", g)?,
-            Elasticity::Poisson(nu) => {
-                if !(nu.is_finite() && nu > -1.0 && nu <= 0.5) {
-                    return Err(block_error(
-                        block,
-                        format!("poisson = {nu}: must lie in (-1, 0.5]"),
-                    ));
-                }
-                positive("young", d.young)? / (2.0 * (1.0 + nu))
-            }
-        };
-        if d.elements == 0 || d.elements > MAX_ELEMENTS {
-            return Err(block_error(
-                block,
-                format!("elements = {}: must lie in 1..={MAX_ELEMENTS} (finer meshes span more than 1e12 in stiffness)", d.elements),
-            ));
-        }
-        let (iy, iz) = (positive("iy", d.iy)?, positive("iz", d.iz)?);
-        Ok(Material {
-            l: positive("length", d.length)?,
-            s: positive("section", d.section)?,
-            rho: positive("density", d.density)?,
-            e: positive("young", d.young)?,
-            g,
-            iy,
-            iz,
-            j: positive("torsion_constant", d.torsion_constant.unwrap_or(iy + iz))?,
-            n: d.elements,
-        })
-    }
-
     /// Element length `h = l / N`, m.
     fn h(&self) -> f64 {
         self.l / self.n as f64
@@ -456,7 +461,7 @@ mod tests {
 
     /// A family's model, its closed-form rigid mass and `tau_CP`.
     fn family_case(n: usize, family: Family) -> (FeModel, DMatrix<f64>, DMatrix<f64>) {
-        let mat = Material::new("b", &reference(n)).unwrap();
+        let mat = reference(n).validate("b").unwrap();
         let (d_p, t) = family.rigid_blocks(&mat);
         (family.model(&mat), d_p, t)
     }
@@ -586,7 +591,7 @@ mod tests {
         let red = reduce("b", "bend_xz", &fe, &d_p, &t).unwrap();
         // Phi_C = G E V: the tip of the first mode (its largest deflection) is positive.
         assert!(red.shapes[(0, 0)] > 0.0);
-        let mat = Material::new("b", &reference(8)).unwrap();
+        let mat = reference(8).validate("b").unwrap();
         assert_eq!(mat.n, 8);
         assert!((mat.g - 70e9 / 2.7).abs() < 1e-3);
     }

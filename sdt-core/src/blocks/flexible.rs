@@ -77,24 +77,6 @@ pub struct FlexibleBodyData {
     pub children: Vec<(String, Vec3)>,
 }
 
-/// The flexible body `block`: the one-port body when `data.children` is
-/// empty, the N-port body otherwise (channel layout in the module
-/// documentation; names `block.Ci.W(k)`, `block.P.Xdd(k)` in,
-/// `block.Ci.Xdd(k)`, `block.P.W(k)` out; states `eta1..etan`,
-/// `eta1_dot..etan_dot`, named locally: the model placing the body
-/// qualifies them, see [`Lft::qualified_states`]).
-///
-/// Errors (`Error::Block`): no mode, a mass, frequency or damping ratio out
-/// of range, an inadmissible inertia, non-finite data, a shape count that
-/// differs from the child count, duplicate port names, or a residual mass
-/// `D_P - L_P^T L_P` that is not positive semi-definite at the nominal
-/// (tolerance [`RESIDUAL_TOL`] of the largest eigenvalue of `D_P`, or that of
-/// [`flexible_body_with`]; the error gives the smallest eigenvalue).
-pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
-    flexible_body_with(block, data, &Tolerances::default())
-}
-
-/// How strictly [`flexible_body_with`] checks the data of a body whose
 /// numbers come from a printout rather than from a closed form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
@@ -120,127 +102,32 @@ impl Default for Tolerances {
 }
 
 /// [`flexible_body`] with the admissibility tolerances `tolerances`
-/// (the NASTRAN bodies pass their own: SUPERELEMENTS.md 4.6 steps 3 and 8).
-pub fn flexible_body_with(
-    block: &str,
-    data: &FlexibleBodyData,
-    tolerances: &Tolerances,
-) -> Result<Lft> {
-    check_data(block, data, tolerances)?;
-    let (inputs, outputs) = channel_names(block, data);
-    // Minimal as built: each datum occurs as often as the equations use it
-    // (module documentation), each sub-model is reduced on its own, and a
-    // generic reduction of the whole Delta block (thousands of occurrences
-    // for a body with many parametric modes) would cost the cube of its size.
-    modal_network(data)?
-        .renamed(inputs, outputs)?
-        .with_state_names(state_names(data.modes.len()))
-}
+// ---------------------------------------------------------------- validation
 
-/// Local state names of `n` modes, in the order of `x = [eta; etad]`:
-/// `eta1..etan`, then `eta1_dot..etan_dot`.
-fn state_names(n: usize) -> Vec<String> {
-    (1..=n)
-        .map(|j| format!("eta{j}"))
-        .chain((1..=n).map(|j| format!("eta{j}_dot")))
-        .collect()
-}
-
-/// Clamps child port `port` (index in the body's children, from 0) on all
-/// six channels: see [`inverted_channels`].
-pub fn inverted_port(block: &str, lft: &Lft, port: usize) -> Result<Lft> {
-    inverted_channels(block, lft, port, &[0, 1, 2, 3, 4, 5])
-}
-
-/// Turns channels `channels` (0..6 within the port: 0-2 force/translation,
-/// 3-5 torque/rotation) of child port `port` of the flexible body `lft`
-/// (built by [`flexible_body`] for `block`, other ports possibly already
-/// inverted) into parent-port channels: `invio` of those channel pairs,
-/// then a change of sign of the wrench that becomes an output. The port
-/// then takes the prescribed acceleration `block.Ci.Xdd(k)` in and gives the
-/// wrench the body applies there, `block.Ci.W(k)`, out; channels stay in
-/// place. With a zero acceleration input the port is clamped on those
-/// channels.
-///
-/// The channels' feed-through (`Phi_Ci Phi_Ci^T` restricted to them, rank
-/// at most `n`) must be invertible: as many modes with independent shapes
-/// at `C_i` as channels. Otherwise an `Error::Block` names the port, the
-/// rank, and the number of modes needed.
-pub fn inverted_channels(block: &str, lft: &Lft, port: usize, channels: &[usize]) -> Result<Lft> {
-    let name = child_port_name(block, lft, port)?;
-    check_channel_list(block, &name, channels)?;
-    let idx: Vec<usize> = channels.iter().map(|c| 6 * port + c).collect();
-    let rank = feedthrough_rank(lft, &idx)?;
-    let refusal = || clamp_refusal(block, &name, channels, rank);
-    if rank < idx.len() {
-        return Err(refusal());
+impl FlexibleBodyData {
+    /// Checks the data of block `block` with the admissibility tolerances
+    /// `tolerances` (the errors [`flexible_body`] lists).
+    pub(crate) fn validate(&self, block: &str, tolerances: &Tolerances) -> Result<()> {
+        let data = self;
+        if data.modes.is_empty() {
+            return Err(block_error(
+                block,
+                "a flexible body needs at least one mode (use a rigid body otherwise)",
+            ));
+        }
+        check_positive(block, "mass", &data.mass)?;
+        match tolerances.inertia_semidefinite {
+            None => check_inertia_values(block, &data.inertia)?,
+            Some(t) => check_semidefinite_inertia_values(block, &data.inertia, t)?,
+        }
+        check_point(block, "centre of mass", &data.com)?;
+        check_point(block, "parent port P", &data.parent)?;
+        check_ports(block, data)?;
+        for (j, mode) in data.modes.iter().enumerate() {
+            check_mode(block, data, j, mode)?;
+        }
+        check_residual_mass(block, data, tolerances.residual)
     }
-    let inverted = match lft.invio(&idx) {
-        Ok(l) => l,
-        Err(Error::Singular { .. }) => return Err(refusal()),
-        Err(e) => return Err(e),
-    };
-    let mut signs = DMatrix::identity(lft.ny(), lft.ny());
-    for &i in &idx {
-        signs[(i, i)] = -1.0;
-    }
-    let (inputs, outputs) = (inverted.inputs().to_vec(), inverted.outputs().to_vec());
-    inverted
-        .series(&Lft::constant(signs)?)?
-        .renamed(inputs, outputs)
-}
-
-/// The rigid direct dynamic model at `point`, `D_P = tau_GP^T D_G tau_GP`,
-/// as a 6x6 static LFT (kg, kg m, kg m^2): the mass occurs 3 times (the
-/// `m I3` block of `D_G`), each inertia entry once per position in `J_G`.
-/// `com` is `O -> G`, `point` is `O -> P`, m.
-pub fn rigid_model_lft(mass: &Value, inertia: &Mat3, com: &Vec3, point: &Vec3) -> Result<Lft> {
-    let z = || Value::Number(0.0);
-    let d_g: Vec<Vec<Value>> = (0..6)
-        .map(|i| {
-            (0..6)
-                .map(|j| match (i < 3, j < 3) {
-                    (true, true) if i == j => mass.clone(),
-                    (false, false) => inertia[i - 3][j - 3].clone(),
-                    _ => z(),
-                })
-                .collect()
-        })
-        .collect();
-    let tau_gp = tau_lft(&difference(point, com)?)?;
-    let d_g = matrix(&d_g)?;
-    prod(&prod(&tau_gp.transpose()?, &d_g)?, &tau_gp)
-}
-
-/// The nominal residual mass `D_P - L_P^T L_P` of a body (kg, kg m, kg m^2):
-/// its high-frequency direct model.
-pub fn residual_mass(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
-    let d_p = nominal_rigid_model(data)?;
-    let l = nominal_participation(data)?;
-    Ok(d_p - l.transpose() * l)
-}
-
-// ---------------------------------------------------------------- checks
-
-fn check_data(block: &str, data: &FlexibleBodyData, tolerances: &Tolerances) -> Result<()> {
-    if data.modes.is_empty() {
-        return Err(block_error(
-            block,
-            "a flexible body needs at least one mode (use a rigid body otherwise)",
-        ));
-    }
-    check_positive(block, "mass", &data.mass)?;
-    match tolerances.inertia_semidefinite {
-        None => check_inertia_values(block, &data.inertia)?,
-        Some(t) => check_semidefinite_inertia_values(block, &data.inertia, t)?,
-    }
-    check_point(block, "centre of mass", &data.com)?;
-    check_point(block, "parent port P", &data.parent)?;
-    check_ports(block, data)?;
-    for (j, mode) in data.modes.iter().enumerate() {
-        check_mode(block, data, j, mode)?;
-    }
-    check_residual_mass(block, data, tolerances.residual)
 }
 
 fn check_ports(block: &str, data: &FlexibleBodyData) -> Result<()> {
@@ -393,6 +280,126 @@ fn nominal_participation(data: &FlexibleBodyData) -> Result<DMatrix<f64>> {
         }
     }
     Ok(l)
+}
+
+// ---------------------------------------------------------------- construction
+
+/// The flexible body `block`: the one-port body when `data.children` is
+/// empty, the N-port body otherwise (channel layout in the module
+/// documentation; names `block.Ci.W(k)`, `block.P.Xdd(k)` in,
+/// `block.Ci.Xdd(k)`, `block.P.W(k)` out; states `eta1..etan`,
+/// `eta1_dot..etan_dot`, named locally: the model placing the body
+/// qualifies them, see [`Lft::qualified_states`]).
+///
+/// Errors (`Error::Block`): no mode, a mass, frequency or damping ratio out
+/// of range, an inadmissible inertia, non-finite data, a shape count that
+/// differs from the child count, duplicate port names, or a residual mass
+/// `D_P - L_P^T L_P` that is not positive semi-definite at the nominal
+/// (tolerance [`RESIDUAL_TOL`] of the largest eigenvalue of `D_P`, or that of
+/// [`flexible_body_with`]; the error gives the smallest eigenvalue).
+pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
+    flexible_body_with(block, data, &Tolerances::default())
+}
+
+/// How strictly [`flexible_body_with`] checks the data of a body whose
+/// (the NASTRAN bodies pass their own: SUPERELEMENTS.md 4.6 steps 3 and 8).
+pub fn flexible_body_with(
+    block: &str,
+    data: &FlexibleBodyData,
+    tolerances: &Tolerances,
+) -> Result<Lft> {
+    data.validate(block, tolerances)?;
+    let (inputs, outputs) = channel_names(block, data);
+    // Minimal as built: each datum occurs as often as the equations use it
+    // (module documentation), each sub-model is reduced on its own, and a
+    // generic reduction of the whole Delta block (thousands of occurrences
+    // for a body with many parametric modes) would cost the cube of its size.
+    modal_network(data)?
+        .renamed(inputs, outputs)?
+        .with_state_names(state_names(data.modes.len()))
+}
+
+/// Local state names of `n` modes, in the order of `x = [eta; etad]`:
+/// `eta1..etan`, then `eta1_dot..etan_dot`.
+fn state_names(n: usize) -> Vec<String> {
+    (1..=n)
+        .map(|j| format!("eta{j}"))
+        .chain((1..=n).map(|j| format!("eta{j}_dot")))
+        .collect()
+}
+
+/// Clamps child port `port` (index in the body's children, from 0) on all
+/// six channels: see [`inverted_channels`].
+pub fn inverted_port(block: &str, lft: &Lft, port: usize) -> Result<Lft> {
+    inverted_channels(block, lft, port, &[0, 1, 2, 3, 4, 5])
+}
+
+/// Turns channels `channels` (0..6 within the port: 0-2 force/translation,
+/// 3-5 torque/rotation) of child port `port` of the flexible body `lft`
+/// (built by [`flexible_body`] for `block`, other ports possibly already
+/// inverted) into parent-port channels: `invio` of those channel pairs,
+/// then a change of sign of the wrench that becomes an output. The port
+/// then takes the prescribed acceleration `block.Ci.Xdd(k)` in and gives the
+/// wrench the body applies there, `block.Ci.W(k)`, out; channels stay in
+/// place. With a zero acceleration input the port is clamped on those
+/// channels.
+///
+/// The channels' feed-through (`Phi_Ci Phi_Ci^T` restricted to them, rank
+/// at most `n`) must be invertible: as many modes with independent shapes
+/// at `C_i` as channels. Otherwise an `Error::Block` names the port, the
+/// rank, and the number of modes needed.
+pub fn inverted_channels(block: &str, lft: &Lft, port: usize, channels: &[usize]) -> Result<Lft> {
+    let name = child_port_name(block, lft, port)?;
+    check_channel_list(block, &name, channels)?;
+    let idx: Vec<usize> = channels.iter().map(|c| 6 * port + c).collect();
+    let rank = feedthrough_rank(lft, &idx)?;
+    let refusal = || clamp_refusal(block, &name, channels, rank);
+    if rank < idx.len() {
+        return Err(refusal());
+    }
+    let inverted = match lft.invio(&idx) {
+        Ok(l) => l,
+        Err(Error::Singular { .. }) => return Err(refusal()),
+        Err(e) => return Err(e),
+    };
+    let mut signs = DMatrix::identity(lft.ny(), lft.ny());
+    for &i in &idx {
+        signs[(i, i)] = -1.0;
+    }
+    let (inputs, outputs) = (inverted.inputs().to_vec(), inverted.outputs().to_vec());
+    inverted
+        .series(&Lft::constant(signs)?)?
+        .renamed(inputs, outputs)
+}
+
+/// The rigid direct dynamic model at `point`, `D_P = tau_GP^T D_G tau_GP`,
+/// as a 6x6 static LFT (kg, kg m, kg m^2): the mass occurs 3 times (the
+/// `m I3` block of `D_G`), each inertia entry once per position in `J_G`.
+/// `com` is `O -> G`, `point` is `O -> P`, m.
+pub fn rigid_model_lft(mass: &Value, inertia: &Mat3, com: &Vec3, point: &Vec3) -> Result<Lft> {
+    let z = || Value::Number(0.0);
+    let d_g: Vec<Vec<Value>> = (0..6)
+        .map(|i| {
+            (0..6)
+                .map(|j| match (i < 3, j < 3) {
+                    (true, true) if i == j => mass.clone(),
+                    (false, false) => inertia[i - 3][j - 3].clone(),
+                    _ => z(),
+                })
+                .collect()
+        })
+        .collect();
+    let tau_gp = tau_lft(&difference(point, com)?)?;
+    let d_g = matrix(&d_g)?;
+    prod(&prod(&tau_gp.transpose()?, &d_g)?, &tau_gp)
+}
+
+/// The nominal residual mass `D_P - L_P^T L_P` of a body (kg, kg m, kg m^2):
+/// its high-frequency direct model.
+pub fn residual_mass(data: &FlexibleBodyData) -> Result<Matrix6<f64>> {
+    let d_p = nominal_rigid_model(data)?;
+    let l = nominal_participation(data)?;
+    Ok(d_p - l.transpose() * l)
 }
 
 // ---------------------------------------------------------------- assembly

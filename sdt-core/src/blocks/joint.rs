@@ -8,11 +8,12 @@
 //! inputs `[block.child.W(1..6); block.parent.Xdd(1..6); block.Cm]`,
 //! outputs `[block.child.Xdd(1..6); block.parent.W(1..6); block.thdd]`.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3};
 
 use super::rotation::{check_dcm, diag6, rotation6};
 use super::{accel_names, check_non_negative, check_positive, wrench_names, Angle, UnitAxis};
 use crate::error::Result;
+use crate::kinematics::axis_twist;
 use crate::lft::{matrix, Lft, Value};
 
 /// Data of a revolute joint.
@@ -34,11 +35,21 @@ pub struct MechanismData {
     pub damping: Value,
 }
 
-/// `e = [0; v]`: the joint rate's direction in twist space.
-fn axis_twist(v: &Vector3<f64>) -> DMatrix<f64> {
-    let mut e = DMatrix::zeros(6, 1);
-    e.view_mut((3, 0), (3, 1)).copy_from(v);
-    e
+impl RevoluteData {
+    /// Checks the data of block `block`: a positive shaft inertia over its
+    /// range (the axis is a [`UnitAxis`], checked when built).
+    pub(crate) fn validate(&self, block: &str) -> Result<()> {
+        check_positive(block, "shaft inertia J_m", &self.shaft_inertia)
+    }
+}
+
+impl MechanismData {
+    /// Checks the data of block `block`: stiffness and damping not negative
+    /// over their ranges.
+    pub(crate) fn validate(&self, block: &str) -> Result<()> {
+        check_non_negative(block, "hinge stiffness k", &self.stiffness)?;
+        check_non_negative(block, "hinge damping c", &self.damping)
+    }
 }
 
 /// Joint channel names: inputs `[child.W; parent.Xdd; Cm]`, outputs `[child.Xdd; parent.W; thdd]`.
@@ -57,7 +68,7 @@ fn joint_names(block: &str) -> (Vec<String>, Vec<String>) {
 /// `thdd = (Cm + v^T T) / J_m - e^T Xdd_in`, `Xdd_out = Xdd_in + e thdd`,
 /// `W_{r/.,P} = W_{./r,P} - e (Cm + v^T T)`. `J_m` occurs once (through `1 / J_m`).
 pub fn revolute_joint(block: &str, data: &RevoluteData) -> Result<Lft> {
-    check_positive(block, "shaft inertia J_m", &data.shaft_inertia)?;
+    data.validate(block)?;
     let e = axis_twist(&data.axis.vector());
     let projector = DMatrix::identity(6, 6) - &e * e.transpose();
     // y = M0 u + L (1 / J_m) R u with R u = e^T W + Cm, the torque that drives the shaft.
@@ -106,8 +117,7 @@ pub fn revolute_joint_configured(
 /// and rad/s) integrated from `thdd`: `Cm = Cd - k theta - c thetad`.
 /// The states are named locally `theta`, `theta_dot`.
 pub fn joint_mechanism(block: &str, data: &MechanismData) -> Result<Lft> {
-    check_non_negative(block, "hinge stiffness k", &data.stiffness)?;
-    check_non_negative(block, "hinge damping c", &data.damping)?;
+    data.validate(block)?;
     let n = |x: f64| Value::Number(x);
     // Rows [thetad; thetadd; Cm], columns [theta; thetad; thdd; Cd].
     let abcd = matrix(&[
@@ -162,4 +172,72 @@ pub fn revolute_with_mechanism(
 fn finish(block: &str, joint: Lft) -> Result<Lft> {
     let (inputs, outputs) = joint_names(block);
     joint.reduce(None)?.model.renamed(inputs, outputs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use num_complex::Complex64;
+
+    fn axis() -> UnitAxis {
+        UnitAxis::new(Vector3::new(2.0, -1.0, 2.0) / 3.0, "v")
+            .unwrap()
+            .0
+    }
+
+    /// A motor torque `Cm` on a free shaft of inertia `J_m` (parent held,
+    /// child free) accelerates it at `Cm / J_m` about `v`; the stator
+    /// takes the reaction `-Cm v` (Newton's third law), and the child
+    /// turns with the shaft.
+    #[test]
+    fn motor_torque_accelerates_the_shaft_and_reacts_on_the_stator() {
+        let j_m = 0.04;
+        let data = RevoluteData {
+            axis: axis(),
+            shaft_inertia: j_m.into(),
+        };
+        let d = revolute_joint("j", &data)
+            .unwrap()
+            .nominal()
+            .unwrap()
+            .d()
+            .clone();
+        let v = axis().vector();
+        assert!((d[(12, 12)] - 1.0 / j_m).abs() < 1e-12 / j_m);
+        for i in 0..3 {
+            assert!((d[(9 + i, 12)] + v[i]).abs() < 1e-15, "reaction torque");
+            assert!(d[(6 + i, 12)].abs() < 1e-15, "no reaction force");
+            assert!(
+                (d[(3 + i, 12)] - v[i] / j_m).abs() < 1e-12 / j_m,
+                "child rate"
+            );
+        }
+    }
+
+    /// The shaft on a hinge of stiffness `k` and damping `c`, parent held:
+    /// `J_m theta'' + c theta' + k theta = Cd`, poles the roots of
+    /// `J_m s^2 + c s + k`, whatever the configuration angle.
+    #[test]
+    fn hinge_poles_are_the_roots_of_the_characteristic_polynomial() {
+        let (j_m, k, c) = (0.04, 9.0, 0.05);
+        let data = RevoluteData {
+            axis: axis(),
+            shaft_inertia: j_m.into(),
+        };
+        let mech = MechanismData {
+            stiffness: k.into(),
+            damping: c.into(),
+        };
+        let orientation = crate::blocks::rotation::dcm(&UnitAxis::x(), 0.3);
+        let lft =
+            revolute_with_mechanism("j", &data, &mech, &Angle::Fixed(0.7), &orientation).unwrap();
+        let mut poles = lft.nominal().unwrap().poles().unwrap();
+        poles.sort_by(|a, b| a.im.total_cmp(&b.im));
+        let re = -c / (2.0 * j_m);
+        let im = (k / j_m - re * re).sqrt();
+        let scale = (k / j_m).sqrt();
+        assert!((poles[0] - Complex64::new(re, -im)).norm() < 1e-12 * scale);
+        assert!((poles[1] - Complex64::new(re, im)).norm() < 1e-12 * scale);
+    }
 }

@@ -16,11 +16,31 @@ use nalgebra::{DMatrix, Matrix3};
 use super::rotation::{check_dcm, diag6, rotation6};
 use super::{accel_names, block_error, wrench_names, Angle, UnitAxis};
 use crate::error::{Error, Result};
+use crate::kinematics::{axis_twist, placed_identity};
 use crate::lft::Lft;
 
 /// Relative size (to the body's residual mass) below which the residual
 /// inertia about the axis counts as zero.
 pub const SINGULAR_AXIS_TOL: f64 = 1e-12;
+
+/// Checks the inputs of block `block`: `body` has as many inputs as
+/// outputs, at least 6 (its parent port last), and `orientation` is a DCM
+/// ([`check_dcm`]). The axis is a [`UnitAxis`], checked when built; the
+/// residual inertia about the axis is checked once the joint is formed.
+fn validate(block: &str, body: &Lft, orientation: &Matrix3<f64>) -> Result<()> {
+    let n = body.nu();
+    if n < 6 || body.ny() != n {
+        return Err(block_error(
+            block,
+            format!(
+                "a body with a parent port needs as many inputs as outputs, at least 6 (got {} inputs, {} outputs)",
+                n,
+                body.ny()
+            ),
+        ));
+    }
+    check_dcm(block, orientation)
+}
 
 /// Puts a revolute joint at the parent port of `body`.
 ///
@@ -43,19 +63,9 @@ pub fn with_revolute_joint(
     angle: &Angle,
     orientation: &Matrix3<f64>,
 ) -> Result<Lft> {
+    validate(block, body, orientation)?;
     let n = body.nu();
-    if n < 6 || body.ny() != n {
-        return Err(block_error(
-            block,
-            format!(
-                "a body with a parent port needs as many inputs as outputs, at least 6 (got {} inputs, {} outputs)",
-                n,
-                body.ny()
-            ),
-        ));
-    }
-    check_dcm(block, orientation)?;
-    let e = twist_axis(&(orientation.transpose() * axis_parent.vector()));
+    let e = axis_twist(&(orientation.transpose() * axis_parent.vector()));
     let augmented = joint_rate_form(body, &e)?;
     check_residual_inertia(block, &augmented)?;
     let inverted = augmented.invio(&[n]).map_err(|err| match err {
@@ -72,19 +82,13 @@ pub fn with_revolute_joint(
     rotated.reduce(None)?.model.renamed(inputs, outputs)
 }
 
-fn twist_axis(v: &nalgebra::Vector3<f64>) -> DMatrix<f64> {
-    let mut e = DMatrix::zeros(6, 1);
-    e.view_mut((3, 0), (3, 1)).copy_from(v);
-    e
-}
-
 /// `[child W; X; thdd] -> [child Xdd; W; Cm]` in the body frame:
 /// `Xdd_b = X + e thdd` into the body, `W = -W_{b/.,P}`, `Cm = e^T W` out.
 fn joint_rate_form(body: &Lft, e: &DMatrix<f64>) -> Result<Lft> {
     let n = body.nu();
-    let mut into = DMatrix::identity(n, n + 1);
+    let mut into = placed_identity(n, n + 1, 0, 0, n);
     into.view_mut((n - 6, n), (6, 1)).copy_from(e);
-    let mut out = DMatrix::identity(n + 1, n);
+    let mut out = placed_identity(n + 1, n, 0, 0, n);
     out.view_mut((n - 6, n - 6), (6, 6))
         .copy_from(&(-DMatrix::identity(6, 6)));
     out.view_mut((n, n - 6), (1, 6))
@@ -142,4 +146,50 @@ fn rotated_to_parent(
         }
     };
     (around(to_parent)? * inverted * around(to_body)?).build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blocks::rigid::{rigid_body, RigidBodyData};
+    use crate::blocks::{vec3, Value};
+    use nalgebra::Vector3;
+
+    /// A rigid body on a revolute joint, parent held: the joint torque
+    /// `Cm` accelerates it at `Cm / J_v`, `J_v = v^T (J_G + m (|r|^2 I -
+    /// r r^T)) v` its inertia about the axis through `P` (parallel-axis
+    /// theorem, `r = PG`), and the parent takes the axial torque `-Cm`.
+    #[test]
+    fn joint_torque_meets_the_inertia_about_the_axis() {
+        let m = 12.0;
+        let j_g = Matrix3::new(2.0, 0.1, -0.2, 0.1, 3.0, 0.3, -0.2, 0.3, 2.5);
+        let (g, p) = (Vector3::new(0.4, -0.3, 0.2), Vector3::new(-0.5, 0.1, 0.3));
+        let inertia = std::array::from_fn(|i| std::array::from_fn(|k| Value::Number(j_g[(i, k)])));
+        let data = RigidBodyData {
+            mass: m.into(),
+            inertia,
+            com: vec3(g.x, g.y, g.z),
+            ports: vec![("P".into(), vec3(p.x, p.y, p.z))],
+        };
+        let body = rigid_body("b", &data, Some(0)).unwrap();
+        let axis = UnitAxis::new(Vector3::new(1.0, 2.0, 2.0) / 3.0, "v")
+            .unwrap()
+            .0;
+        let lft = with_revolute_joint("b", &body, &axis, &Angle::Fixed(0.6), &Matrix3::identity())
+            .unwrap();
+        let d = lft.nominal().unwrap().d().clone();
+        let (v, r) = (axis.vector(), g - p);
+        let j_p = j_g + (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m;
+        let j_v = v.dot(&(j_p * v));
+        assert!(
+            (d[(6, 6)] - 1.0 / j_v).abs() < 1e-12 / j_v,
+            "{} vs {}",
+            d[(6, 6)],
+            1.0 / j_v
+        );
+        // The wrench on the parent is expressed in the parent frame, where
+        // the axis is `v` whatever the angle.
+        let axial: f64 = (0..3).map(|i| v[i] * d[(3 + i, 6)]).sum();
+        assert!((axial + 1.0).abs() < 1e-12, "axial reaction {axial}");
+    }
 }

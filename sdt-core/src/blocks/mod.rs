@@ -13,6 +13,33 @@
 //! Admissibility (positive masses, physical inertias, damping in `[0, 1)`,
 //! unit axes) is checked at the nominal and, where a datum's range is known,
 //! at its bounds.
+//!
+//! # Shape of a block file
+//!
+//! Every block file reads in the same order:
+//!
+//! 1. its data struct(s), every field with its unit (SI, rad, rad/s);
+//! 2. their validation, always named `validate`: a method of the data,
+//!    `data.validate(block, ...)`, that returns the first violated rule as
+//!    an error naming the block (`Error::Block`) and that the constructors
+//!    call first. It returns `()`, or the checked numbers where the block
+//!    derives them (beam, plate); the arguments after `block` are the
+//!    context a rule needs (the parent port of a rigid body, the
+//!    components of a spring-damper, the tolerances of a flexible body, the
+//!    mode count of a superelement's damping). A file whose input is not a
+//!    data struct has a free `validate` (jointed_body); the rotation blocks
+//!    take an axis, checked when the [`UnitAxis`] is built, and a DCM,
+//!    checked by [`rotation::check_dcm`];
+//! 3. its LFT construction: the public block functions, then their private
+//!    helpers;
+//! 4. its physical tests (`#[cfg(test)] mod tests`), each against a fact
+//!    found another way: a closed form, a mass matrix assembled by hand, a
+//!    transfer function at one frequency.
+//!
+//! Helpers shared by several blocks live once: the admissibility checks
+//! below, and in [`crate::kinematics`] the plane basis normal to an axis,
+//! the twist direction `[0; v]` of a joint axis and the placed identity
+//! blocks of selection and injection matrices.
 
 pub mod beam;
 pub mod flexible;

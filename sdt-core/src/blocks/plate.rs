@@ -91,164 +91,12 @@ pub struct PlateData {
     pub modes: Option<usize>,
 }
 
-/// The free out-of-plane model of a plate (section 1.1), physical
-/// coordinates: for the reference superelement `[z_P, rx_P, ry_P,
-/// c_1..c_18]` (m, rad, m); for a mesh `[w, w_x, w_y, w_xy]` per node (m,
-/// -, -, 1/m), node `iy (nx + 1) + ix`.
-#[derive(Debug, Clone)]
-pub struct PlateModel {
-    /// Mass `M` (`d x d`; kg, kg m, kg m^2 by coordinate kinds).
-    pub mass: DMatrix<f64>,
-    /// Stiffness `K` (`d x d`; N/m, N, N m by coordinate kinds).
-    pub stiffness: DMatrix<f64>,
-    /// Rigid map `R` (`d x 3`): the coordinates of a unit rigid motion
-    /// `(z, rx, ry)` of `P`.
-    pub rigid: DMatrix<f64>,
-    /// Clamped set `c` (coordinate indices, ascending).
-    pub clamped: Vec<usize>,
-    /// Port maps `G_i` (`3 x d`, rows `(z, rx, ry)`) of the children,
-    /// stacked in declaration order.
-    pub ports: DMatrix<f64>,
-}
-
-/// The element matrices of the Bogner-Fox-Schmit rectangle of size `hx x hy`
-/// (m), coordinates `[w, w_x, w_y, w_xy]` at the corners `(0, 0)`, `(hx, 0)`,
-/// `(hx, hy)`, `(0, hy)` (section 3.4): `M_e = rho t m0 + (rho t^3 / 12) m1`
-/// and `K_e = D k`, `D` the flexural rigidity (N m).
-#[derive(Debug, Clone, PartialEq)]
-pub struct BfsElement {
-    /// `int N N^T` (`16 x 16`, m^2 by the coordinates' units).
-    pub m0: DMatrix<f64>,
-    /// `int (N_x N_x^T + N_y N_y^T)`.
-    pub m1: DMatrix<f64>,
-    /// The bending energy matrix per unit `D`.
-    pub k: DMatrix<f64>,
-}
-
-/// The Bogner-Fox-Schmit element (section 3.4) for Poisson's ratio `nu`,
-/// from the exact 1D Hermite matrices.
-pub fn bfs_element(hx: f64, hy: f64, nu: f64) -> BfsElement {
-    let (x, y) = (Hermite::new(hx), Hermite::new(hy));
-    // Local coordinate p: corner p / 4, derivative kind p % 4.
-    let corner = [(0, 0), (1, 0), (1, 1), (0, 1)];
-    let kind = [(0, 0), (1, 0), (0, 1), (1, 1)];
-    let ab = |p: usize| {
-        let (i, j) = corner[p / 4];
-        let (al, be) = kind[p % 4];
-        (2 * i + al, 2 * j + be)
-    };
-    let mut e = BfsElement {
-        m0: DMatrix::zeros(16, 16),
-        m1: DMatrix::zeros(16, 16),
-        k: DMatrix::zeros(16, 16),
-    };
-    for p in 0..16 {
-        let (ap, bp) = ab(p);
-        for q in 0..16 {
-            let (aq, bq) = ab(q);
-            e.m0[(p, q)] = x.a0[ap][aq] * y.a0[bp][bq];
-            e.m1[(p, q)] = x.a1[ap][aq] * y.a0[bp][bq] + x.a0[ap][aq] * y.a1[bp][bq];
-            e.k[(p, q)] = x.a2[ap][aq] * y.a0[bp][bq]
-                + x.a0[ap][aq] * y.a2[bp][bq]
-                + nu * (x.c[ap][aq] * y.c[bq][bp] + x.c[aq][ap] * y.c[bp][bq])
-                + 2.0 * (1.0 - nu) * x.a1[ap][aq] * y.a1[bp][bq];
-        }
-    }
-    e
-}
-
-/// The free model of plate `block` (section 3.3 or 3.4, physical
-/// coordinates), after the data checks of [`plate_body_data`].
-pub fn plate_model(block: &str, data: &PlateData) -> Result<PlateModel> {
-    let plate = Plate::new(block, data)?;
-    Ok(plate.model().0)
-}
-
-/// The flexible N-port data of plate `block` (SUPERELEMENTS.md section 3):
-/// the rigid data of the solid box (mass kg, inertia at the centre of mass
-/// kg m^2, points m), the parent and child ports in the plate plane, and the
-/// kept clamped-at-`P` modes (rad/s, ascending) with participation factors
-/// (kg^(1/2), kg^(1/2) m) and shapes at the children (kg^(-1/2),
-/// kg^(-1/2) m^(-1)), nonzero in `(z, rx, ry)` only.
-///
-/// Errors (`Error::Block`, naming the plate and the key): a datum that is
-/// not finite or out of range, a point outside the plate or (with `mesh`)
-/// not on a mesh node, a mesh finer than [`MAX_MESH`], `clamped_edge`
-/// without `mesh` or with `P` off that edge, a mode count out of range or
-/// one that splits a cluster of equal frequencies, or a reduction whose
-/// checks fail (section 1).
-pub fn plate_body_data(block: &str, data: &PlateData) -> Result<FlexibleBodyData> {
-    let plate = Plate::new(block, data)?;
-    let (model, unit) = plate.model();
-    let total = model.mass.nrows() - model.clamped.len();
-    let kept = data.modes.unwrap_or(total);
-    if kept == 0 || kept > total {
-        return Err(block_error(
-            block,
-            format!("modes = {kept}: {} has 1 to {total} modes", plate.what()),
-        ));
-    }
-    let red = plate.reduced(block, &model, &unit)?;
-    if let Some((lo, hi)) = cluster_split(&red.omega, kept) {
-        let need = (kept + 1..=total)
-            .find(|&m| cluster_split(&red.omega, m).is_none())
-            .unwrap_or(total);
-        return Err(block_error(
-            block,
-            format!(
-                "modes = {kept} splits the equal frequencies {lo} and {hi} rad/s: use modes = {need}"
-            ),
-        ));
-    }
-    let modes = red.embedded(&DIRECTIONS);
-    body_data(
-        block,
-        &plate.rigid(),
-        plate.parent,
-        plate.children.clone(),
-        &modes[..kept],
-        &data.damping,
-    )
-}
-
-// ---------------------------------------------------------------- data
-
-/// A mesh: element counts and sizes (m).
-#[derive(Debug, Clone, Copy)]
-struct Mesh {
-    nx: usize,
-    ny: usize,
-    hx: f64,
-    hy: f64,
-}
-
-impl Mesh {
-    fn node(&self, ix: usize, iy: usize) -> usize {
-        iy * (self.nx + 1) + ix
-    }
-}
-
-/// The checked numbers of a plate (SI units).
-#[derive(Debug, Clone)]
-struct Plate {
-    a: f64,
-    b: f64,
-    t: f64,
-    rho: f64,
-    /// Flexural rigidity `E t^3 / (12 (1 - nu^2))`, N m.
-    d: f64,
-    nu: f64,
-    /// `P`, on its node for a mesh.
-    parent: Vector3<f64>,
-    children: Vec<(String, Vector3<f64>)>,
-    mesh: Option<Mesh>,
-    /// Node of `P` and of each child (mesh only).
-    nodes: Vec<usize>,
-    edge: Option<Edge>,
-}
-
-impl Plate {
-    fn new(block: &str, data: &PlateData) -> Result<Self> {
+impl PlateData {
+    /// Checks the data of plate `block` (the errors [`plate_body_data`]
+    /// lists, but for the mode count and the reduction) and returns the
+    /// checked numbers.
+    fn validate(&self, block: &str) -> Result<Plate> {
+        let data = self;
         let positive = |key: &str, x: f64| {
             if x.is_finite() && x > 0.0 {
                 Ok(x)
@@ -390,7 +238,165 @@ impl Plate {
             edge: data.clamped_edge,
         })
     }
+}
 
+/// The free out-of-plane model of a plate (section 1.1), physical
+/// coordinates: for the reference superelement `[z_P, rx_P, ry_P,
+/// c_1..c_18]` (m, rad, m); for a mesh `[w, w_x, w_y, w_xy]` per node (m,
+/// -, -, 1/m), node `iy (nx + 1) + ix`.
+#[derive(Debug, Clone)]
+pub struct PlateModel {
+    /// Mass `M` (`d x d`; kg, kg m, kg m^2 by coordinate kinds).
+    pub mass: DMatrix<f64>,
+    /// Stiffness `K` (`d x d`; N/m, N, N m by coordinate kinds).
+    pub stiffness: DMatrix<f64>,
+    /// Rigid map `R` (`d x 3`): the coordinates of a unit rigid motion
+    /// `(z, rx, ry)` of `P`.
+    pub rigid: DMatrix<f64>,
+    /// Clamped set `c` (coordinate indices, ascending).
+    pub clamped: Vec<usize>,
+    /// Port maps `G_i` (`3 x d`, rows `(z, rx, ry)`) of the children,
+    /// stacked in declaration order.
+    pub ports: DMatrix<f64>,
+}
+
+/// The element matrices of the Bogner-Fox-Schmit rectangle of size `hx x hy`
+/// (m), coordinates `[w, w_x, w_y, w_xy]` at the corners `(0, 0)`, `(hx, 0)`,
+/// `(hx, hy)`, `(0, hy)` (section 3.4): `M_e = rho t m0 + (rho t^3 / 12) m1`
+/// and `K_e = D k`, `D` the flexural rigidity (N m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BfsElement {
+    /// `int N N^T` (`16 x 16`, m^2 by the coordinates' units).
+    pub m0: DMatrix<f64>,
+    /// `int (N_x N_x^T + N_y N_y^T)`.
+    pub m1: DMatrix<f64>,
+    /// The bending energy matrix per unit `D`.
+    pub k: DMatrix<f64>,
+}
+
+/// The Bogner-Fox-Schmit element (section 3.4) for Poisson's ratio `nu`,
+/// from the exact 1D Hermite matrices.
+pub fn bfs_element(hx: f64, hy: f64, nu: f64) -> BfsElement {
+    let (x, y) = (Hermite::new(hx), Hermite::new(hy));
+    // Local coordinate p: corner p / 4, derivative kind p % 4.
+    let corner = [(0, 0), (1, 0), (1, 1), (0, 1)];
+    let kind = [(0, 0), (1, 0), (0, 1), (1, 1)];
+    let ab = |p: usize| {
+        let (i, j) = corner[p / 4];
+        let (al, be) = kind[p % 4];
+        (2 * i + al, 2 * j + be)
+    };
+    let mut e = BfsElement {
+        m0: DMatrix::zeros(16, 16),
+        m1: DMatrix::zeros(16, 16),
+        k: DMatrix::zeros(16, 16),
+    };
+    for p in 0..16 {
+        let (ap, bp) = ab(p);
+        for q in 0..16 {
+            let (aq, bq) = ab(q);
+            e.m0[(p, q)] = x.a0[ap][aq] * y.a0[bp][bq];
+            e.m1[(p, q)] = x.a1[ap][aq] * y.a0[bp][bq] + x.a0[ap][aq] * y.a1[bp][bq];
+            e.k[(p, q)] = x.a2[ap][aq] * y.a0[bp][bq]
+                + x.a0[ap][aq] * y.a2[bp][bq]
+                + nu * (x.c[ap][aq] * y.c[bq][bp] + x.c[aq][ap] * y.c[bp][bq])
+                + 2.0 * (1.0 - nu) * x.a1[ap][aq] * y.a1[bp][bq];
+        }
+    }
+    e
+}
+
+/// The free model of plate `block` (section 3.3 or 3.4, physical
+/// coordinates), after the data checks of [`plate_body_data`].
+pub fn plate_model(block: &str, data: &PlateData) -> Result<PlateModel> {
+    let plate = data.validate(block)?;
+    Ok(plate.model().0)
+}
+
+/// The flexible N-port data of plate `block` (SUPERELEMENTS.md section 3):
+/// the rigid data of the solid box (mass kg, inertia at the centre of mass
+/// kg m^2, points m), the parent and child ports in the plate plane, and the
+/// kept clamped-at-`P` modes (rad/s, ascending) with participation factors
+/// (kg^(1/2), kg^(1/2) m) and shapes at the children (kg^(-1/2),
+/// kg^(-1/2) m^(-1)), nonzero in `(z, rx, ry)` only.
+///
+/// Errors (`Error::Block`, naming the plate and the key): a datum that is
+/// not finite or out of range, a point outside the plate or (with `mesh`)
+/// not on a mesh node, a mesh finer than [`MAX_MESH`], `clamped_edge`
+/// without `mesh` or with `P` off that edge, a mode count out of range or
+/// one that splits a cluster of equal frequencies, or a reduction whose
+/// checks fail (section 1).
+pub fn plate_body_data(block: &str, data: &PlateData) -> Result<FlexibleBodyData> {
+    let plate = data.validate(block)?;
+    let (model, unit) = plate.model();
+    let total = model.mass.nrows() - model.clamped.len();
+    let kept = data.modes.unwrap_or(total);
+    if kept == 0 || kept > total {
+        return Err(block_error(
+            block,
+            format!("modes = {kept}: {} has 1 to {total} modes", plate.what()),
+        ));
+    }
+    let red = plate.reduced(block, &model, &unit)?;
+    if let Some((lo, hi)) = cluster_split(&red.omega, kept) {
+        let need = (kept + 1..=total)
+            .find(|&m| cluster_split(&red.omega, m).is_none())
+            .unwrap_or(total);
+        return Err(block_error(
+            block,
+            format!(
+                "modes = {kept} splits the equal frequencies {lo} and {hi} rad/s: use modes = {need}"
+            ),
+        ));
+    }
+    let modes = red.embedded(&DIRECTIONS);
+    body_data(
+        block,
+        &plate.rigid(),
+        plate.parent,
+        plate.children.clone(),
+        &modes[..kept],
+        &data.damping,
+    )
+}
+
+// ---------------------------------------------------------------- data
+
+/// A mesh: element counts and sizes (m).
+#[derive(Debug, Clone, Copy)]
+struct Mesh {
+    nx: usize,
+    ny: usize,
+    hx: f64,
+    hy: f64,
+}
+
+impl Mesh {
+    fn node(&self, ix: usize, iy: usize) -> usize {
+        iy * (self.nx + 1) + ix
+    }
+}
+
+/// The checked numbers of a plate (SI units).
+#[derive(Debug, Clone)]
+struct Plate {
+    a: f64,
+    b: f64,
+    t: f64,
+    rho: f64,
+    /// Flexural rigidity `E t^3 / (12 (1 - nu^2))`, N m.
+    d: f64,
+    nu: f64,
+    /// `P`, on its node for a mesh.
+    parent: Vector3<f64>,
+    children: Vec<(String, Vector3<f64>)>,
+    mesh: Option<Mesh>,
+    /// Node of `P` and of each child (mesh only).
+    nodes: Vec<usize>,
+    edge: Option<Edge>,
+}
+
+impl Plate {
     /// The model's name in messages.
     fn what(&self) -> String {
         match (self.mesh, self.edge) {
@@ -720,5 +726,52 @@ impl Hermite {
                 1.0 / (30.0 * h),
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lft::Value;
+
+    /// The Bogner-Fox-Schmit mesh interpolates linear fields exactly, so a
+    /// rigid motion of the free model carries the mass of the solid box: a
+    /// translation along `z` the mass `rho a b t`, a rotation about the
+    /// `x` axis through `P = (0, 0)` (`w = y`, `w_y = 1`) the moment
+    /// `rho t a b^3 / 3 + rho t^3 a b / 12` (the plate's own rotary inertia
+    /// included), and neither strains the plate.
+    #[test]
+    fn rigid_motions_carry_the_mass_of_the_box() {
+        let (a, b, t, rho) = (1.2, 0.8, 0.004, 2700.0);
+        let data = PlateData {
+            length: a,
+            width: b,
+            thickness: t,
+            density: rho,
+            young: 70e9,
+            poisson: 0.33,
+            damping: ModalDamping::Common(Value::Number(0.0)),
+            parent: [0.0, 0.0],
+            children: vec![("C".into(), [a, b])],
+            mesh: Some([3, 2]),
+            clamped_edge: None,
+            modes: None,
+        };
+        let model = plate_model("panel", &data).unwrap();
+        let m_rr = model.rigid.transpose() * &model.mass * &model.rigid;
+        let mass = rho * a * b * t;
+        assert!(
+            (m_rr[(0, 0)] - mass).abs() < 1e-12 * mass,
+            "{}",
+            m_rr[(0, 0)]
+        );
+        let i_x = rho * t * a * b.powi(3) / 3.0 + rho * t.powi(3) * a * b / 12.0;
+        assert!(
+            (m_rr[(1, 1)] - i_x).abs() < 1e-12 * i_x,
+            "{} vs {i_x}",
+            m_rr[(1, 1)]
+        );
+        let strain = (&model.stiffness * &model.rigid).amax() / model.stiffness.amax();
+        assert!(strain < 1e-12, "{strain}");
     }
 }

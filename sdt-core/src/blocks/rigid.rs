@@ -6,8 +6,8 @@
 //! `tau` of that point. The mass enters `D_G = diag(m I3, J_G)` once per
 //! translation axis (3 occurrences) and each inertia entry once.
 //!
-//! Also holds small static-LFT helpers shared by the other block files
-//! (transpose, identity selectors, negation of a vector of values).
+//! Also holds `negated`, the negation of a vector of values, shared by the
+//! other block files.
 
 use nalgebra::DMatrix;
 
@@ -16,7 +16,7 @@ use super::{
     wrench_names, Mat3, Vec3,
 };
 use crate::error::Result;
-use crate::kinematics::{difference, tau_lft};
+use crate::kinematics::{difference, placed_identity, tau_lft};
 use crate::lft::{matrix, Lft, Value};
 
 /// Data of a multi-port rigid body, in its own frame.
@@ -30,6 +30,44 @@ pub struct RigidBodyData {
     pub com: Vec3,
     /// Ports: name and vector `O Pi` from `O` to the port point, m.
     pub ports: Vec<(String, Vec3)>,
+}
+
+impl RigidBodyData {
+    /// Checks the data of block `block` with port `parent` the parent port
+    /// (`None`: every port a child): a positive mass over its range, an
+    /// admissible inertia, a finite centre of mass, the ports as
+    /// `check_ports` requires.
+    pub(crate) fn validate(&self, block: &str, parent: Option<usize>) -> Result<()> {
+        check_positive(block, "mass", &self.mass)?;
+        check_inertia_values(block, &self.inertia)?;
+        check_point(block, "centre of mass", &self.com)?;
+        check_ports(block, &self.ports, parent)
+    }
+}
+
+/// At least one port, unique names, finite coordinates, a parent index in range.
+fn check_ports(block: &str, ports: &[(String, Vec3)], parent: Option<usize>) -> Result<()> {
+    if ports.is_empty() {
+        return Err(block_error(block, "a body needs at least one port"));
+    }
+    for (i, (name, point)) in ports.iter().enumerate() {
+        if name.is_empty() {
+            return Err(block_error(block, format!("port {i} has an empty name")));
+        }
+        if ports[..i].iter().any(|(n, _)| n == name) {
+            return Err(block_error(block, format!("duplicate port name `{name}`")));
+        }
+        check_point(block, &format!("port `{name}`"), point)?;
+    }
+    if let Some(j) = parent {
+        if j >= ports.len() {
+            return Err(block_error(
+                block,
+                format!("parent port index {j} out of range ({} ports)", ports.len()),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A multi-port rigid body.
@@ -47,10 +85,7 @@ pub struct RigidBodyData {
 /// Channels: the ports in declaration order, port `j`'s channels where the
 /// port was declared; names `block.port.W(k)` / `block.port.Xdd(k)`.
 pub fn rigid_body(block: &str, data: &RigidBodyData, parent: Option<usize>) -> Result<Lft> {
-    check_positive(block, "mass", &data.mass)?;
-    check_inertia_values(block, &data.inertia)?;
-    check_point(block, "centre of mass", &data.com)?;
-    check_ports(block, &data.ports, parent)?;
+    data.validate(block, parent)?;
     let d_g = model_at_com(&data.mass, &data.inertia)?;
     let model = match parent {
         None => inverse_model(&d_g, &data.com, &data.ports)?,
@@ -115,11 +150,11 @@ fn inverse_model(d_g: &Lft, com: &Vec3, ports: &[(String, Vec3)]) -> Result<Lft>
 fn transported(d_o: Option<&Lft>, ports: &[(String, Vec3)], j: usize) -> Result<Lft> {
     let t_opj = tau_lft(&ports[j].1)?;
     let t_opj_t = t_opj.transpose()?;
-    let top = Lft::constant(selector(12, 6, 0, 0))?; // [I6; 0]
-    let bottom = Lft::constant(selector(12, 6, 6, 0))?; // [0; I6]
-    let take_top = Lft::constant(selector(6, 12, 0, 0))?; // [I6, 0]
-    let take_bottom = Lft::constant(selector(6, 12, 0, 6))?; // [0, I6]
-                                                             // Input map u -> [W_O; X_O] (column blocks) and output map [W_O'; X_O] -> y (row blocks).
+    let top = Lft::constant(placed_identity(12, 6, 0, 0, 6))?; // [I6; 0]
+    let bottom = Lft::constant(placed_identity(12, 6, 6, 0, 6))?; // [0; I6]
+    let take_top = Lft::constant(placed_identity(6, 12, 0, 0, 6))?; // [I6, 0]
+    let take_bottom = Lft::constant(placed_identity(6, 12, 0, 6, 6))?; // [0, I6]
+                                                                       // Input map u -> [W_O; X_O] (column blocks) and output map [W_O'; X_O] -> y (row blocks).
     let mut input_map: Option<Lft> = None;
     let mut output_map: Option<Lft> = None;
     for (i, (_, op)) in ports.iter().enumerate() {
@@ -170,43 +205,9 @@ fn finish(block: &str, model: Lft, ports: &[(String, Vec3)], parent: Option<usiz
     Ok(model.renamed(inputs, outputs)?.reduce(None)?.model)
 }
 
-/// At least one port, unique names, finite coordinates, a parent index in range.
-fn check_ports(block: &str, ports: &[(String, Vec3)], parent: Option<usize>) -> Result<()> {
-    if ports.is_empty() {
-        return Err(block_error(block, "a body needs at least one port"));
-    }
-    for (i, (name, point)) in ports.iter().enumerate() {
-        if name.is_empty() {
-            return Err(block_error(block, format!("port {i} has an empty name")));
-        }
-        if ports[..i].iter().any(|(n, _)| n == name) {
-            return Err(block_error(block, format!("duplicate port name `{name}`")));
-        }
-        check_point(block, &format!("port `{name}`"), point)?;
-    }
-    if let Some(j) = parent {
-        if j >= ports.len() {
-            return Err(block_error(
-                block,
-                format!("parent port index {j} out of range ({} ports)", ports.len()),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// `-v` for a vector of values.
 pub(crate) fn negated(v: &Vec3) -> Result<Vec3> {
     difference(&vec3(0.0, 0.0, 0.0), v)
-}
-
-/// A `rows x cols` zero matrix with a 6x6 (or smaller, clipped) identity at `(r0, c0)`.
-pub(crate) fn selector(rows: usize, cols: usize, r0: usize, c0: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(rows, cols, |r, c| {
-        f64::from(u8::from(
-            r >= r0 && c >= c0 && r - r0 == c - c0 && r - r0 < 6,
-        ))
-    })
 }
 
 #[cfg(test)]
@@ -226,6 +227,53 @@ mod tests {
             tt.eval(&[("x", 1.3)]).unwrap(),
         );
         assert!((a.d().transpose() - b.d()).norm() < 1e-15);
+    }
+
+    /// Held at its parent port `P`, the body's wrench on the parent is
+    /// `-D_P Xdd_P`: the mass `m I3`, the coupling `m [PG]x` of the
+    /// translation to the rotation (`a_G = a_P + wd x PG`), and the inertia
+    /// about `P` by the parallel-axis theorem `J_G + m (|r|^2 I - r r^T)`,
+    /// `r = PG`; a child port moves rigidly with `P`.
+    #[test]
+    fn parent_port_model_is_the_rigid_mass_at_the_port() {
+        let m = 7.5;
+        let j_g = nalgebra::Matrix3::new(1.5, 0.2, 0.0, 0.2, 2.0, -0.1, 0.0, -0.1, 2.5);
+        let (g, p, c) = (
+            nalgebra::Vector3::new(0.1, 0.4, -0.2),
+            nalgebra::Vector3::new(-0.3, 0.0, 0.5),
+            nalgebra::Vector3::new(0.6, -0.2, 0.1),
+        );
+        let data = RigidBodyData {
+            mass: m.into(),
+            inertia: std::array::from_fn(|i| std::array::from_fn(|k| Value::Number(j_g[(i, k)]))),
+            com: vec3(g.x, g.y, g.z),
+            ports: vec![
+                ("C".into(), vec3(c.x, c.y, c.z)),
+                ("P".into(), vec3(p.x, p.y, p.z)),
+            ],
+        };
+        let d = rigid_body("b", &data, Some(1))
+            .unwrap()
+            .nominal()
+            .unwrap()
+            .d()
+            .clone();
+        // Inputs [C.W(6); P.Xdd(6)], outputs [C.Xdd(6); P.W(6)].
+        let r = g - p;
+        let skew = crate::kinematics::skew;
+        let mut d_p = nalgebra::DMatrix::zeros(6, 6);
+        d_p.view_mut((0, 0), (3, 3)).fill_diagonal(m);
+        d_p.view_mut((0, 3), (3, 3)).copy_from(&(-skew(&r) * m));
+        d_p.view_mut((3, 0), (3, 3)).copy_from(&(skew(&r) * m));
+        let j_p = j_g + (nalgebra::Matrix3::identity() * r.norm_squared() - r * r.transpose()) * m;
+        d_p.view_mut((3, 3), (3, 3)).copy_from(&j_p);
+        let got = -d.view((6, 6), (6, 6)).clone_owned();
+        assert!((&got - &d_p).norm() < 1e-12 * d_p.norm(), "{got} vs {d_p}");
+        // Xdd_C = [a_P + wd x PC; wd].
+        let pc = c - p;
+        let mut t = nalgebra::DMatrix::identity(6, 6);
+        t.view_mut((0, 3), (3, 3)).copy_from(&(-skew(&pc)));
+        assert!((d.view((0, 6), (6, 6)).clone_owned() - t).norm() < 1e-12);
     }
 
     #[test]

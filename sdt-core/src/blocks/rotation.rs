@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, Matrix2x3, Matrix3, Matrix3x2, Vector3};
 
 use super::{block_error, Angle, UnitAxis};
 use crate::error::{Error, Result};
-use crate::kinematics::{dense, skew};
+use crate::kinematics::{dense, plane_basis, skew};
 use crate::lft::{Lft, Parameter};
 use crate::FeedbackSign;
 
@@ -148,17 +148,6 @@ fn half_turn(axis: &UnitAxis, parameter: &Parameter) -> Result<Lft> {
     (Lft::constant(DMatrix::identity(3, 3))?
         + Lft::constant(dense(&(u * 2.0)))? * resolvent * Lft::constant(dense(&vt))?)
     .build()
-}
-
-/// Unit vectors `a`, `b` with `(a, b, v)` right-handed orthonormal (`a x b = v`).
-fn plane_basis(v: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    // Start from the coordinate axis least aligned with v (well conditioned).
-    let i = v.iamin();
-    let mut e = Vector3::zeros();
-    e[i] = 1.0;
-    let a = (e - v * v[i]).normalize();
-    let b = v.cross(&a);
-    (a, b)
 }
 
 #[cfg(test)]

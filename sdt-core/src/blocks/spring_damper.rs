@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, Matrix6};
 
 use super::{accel_names, block_error, wrench_names, Vec3};
 use crate::error::Result;
-use crate::kinematics::{difference, tau_lft};
+use crate::kinematics::{difference, placed_identity, tau_lft};
 use crate::lft::{matrix, nominal_matrix, Lft, Value};
 use crate::linalg::symmetric_eigenvalues;
 
@@ -38,26 +38,43 @@ pub struct SpringDamperData {
     pub damping: Mat6,
 }
 
-/// A 6x6 matrix of numbers as values.
-pub fn numbers6(m: &Matrix6<f64>) -> Mat6 {
-    std::array::from_fn(|i| std::array::from_fn(|j| Value::Number(m[(i, j)])))
-}
-
-/// A diagonal 6x6 matrix of values.
-pub fn diagonal6(d: &[Value; 6]) -> Mat6 {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            if i == j {
-                d[i].clone()
-            } else {
-                Value::Number(0.0)
+impl SpringDamperData {
+    /// Checks the data of block `block` for a spring acting on the twist
+    /// components `components` (0..6): `K` and `D` symmetric positive
+    /// semi-definite at the nominal, between 1 and 6 components, no entry
+    /// of `K` or `D` outside them. The points are checked when transported.
+    pub(crate) fn validate(&self, block: &str, components: &[usize]) -> Result<()> {
+        check_psd(block, "stiffness K", &self.stiffness)?;
+        check_psd(block, "damping D", &self.damping)?;
+        let k = components.len();
+        if k == 0 || components.iter().any(|&c| c >= 6) {
+            return Err(block_error(
+                block,
+                format!("components {components:?}: give between 1 and 6 of 0..6"),
+            ));
+        }
+        for (what, m) in [
+            ("stiffness K", &self.stiffness),
+            ("damping D", &self.damping),
+        ] {
+            for (i, row) in m.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    let outside = !components.contains(&i) || !components.contains(&j);
+                    if outside && *v != Value::Number(0.0) {
+                        return Err(block_error(
+                            block,
+                            format!(
+                                "{what} has entry ({}, {}) outside the components the spring acts on",
+                                i + 1,
+                                j + 1
+                            ),
+                        ));
+                    }
+                }
             }
-        })
-    })
-}
-
-fn rows(m: &Mat6) -> Vec<Vec<Value>> {
-    m.iter().map(|r| r.to_vec()).collect()
+        }
+        Ok(())
+    }
 }
 
 /// Symmetric positive semi-definite at the nominal (to 1e-9 of its norm).
@@ -87,6 +104,28 @@ fn check_psd(block: &str, what: &str, m: &Mat6) -> Result<()> {
     Ok(())
 }
 
+fn rows(m: &Mat6) -> Vec<Vec<Value>> {
+    m.iter().map(|r| r.to_vec()).collect()
+}
+
+/// A 6x6 matrix of numbers as values.
+pub fn numbers6(m: &Matrix6<f64>) -> Mat6 {
+    std::array::from_fn(|i| std::array::from_fn(|j| Value::Number(m[(i, j)])))
+}
+
+/// A diagonal 6x6 matrix of values.
+pub fn diagonal6(d: &[Value; 6]) -> Mat6 {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            if i == j {
+                d[i].clone()
+            } else {
+                Value::Number(0.0)
+            }
+        })
+    })
+}
+
 /// `tau_AB^T = [[I3, 0], [-[AB]x, I3]]` as a 6x6 static LFT.
 fn tau_transposed_lft(ab: &Vec3) -> Result<Lft> {
     let z = Value::Number(0.0);
@@ -109,14 +148,6 @@ fn tau_transposed_lft(ab: &Vec3) -> Result<Lft> {
     matrix(&entries)
 }
 
-/// `rows x cols` with an identity block at `(row, col)`.
-fn placed_identity(rows: usize, cols: usize, row: usize, col: usize, n: usize) -> DMatrix<f64> {
-    let mut m = DMatrix::zeros(rows, cols);
-    m.view_mut((row, col), (n, n))
-        .copy_from(&DMatrix::identity(n, n));
-    m
-}
-
 /// The spring-damper block (12 states): [`spring_damper_on`] all six components.
 pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
     spring_damper_on(block, data, &[0, 1, 2, 3, 4, 5])
@@ -133,35 +164,8 @@ pub fn spring_damper(block: &str, data: &SpringDamperData) -> Result<Lft> {
 /// enters once (twice for a symmetric pair). The states are named locally
 /// by their index `1..2k`.
 pub fn spring_damper_on(block: &str, data: &SpringDamperData, components: &[usize]) -> Result<Lft> {
-    check_psd(block, "stiffness K", &data.stiffness)?;
-    check_psd(block, "damping D", &data.damping)?;
+    data.validate(block, components)?;
     let k = components.len();
-    if k == 0 || components.iter().any(|&c| c >= 6) {
-        return Err(block_error(
-            block,
-            format!("components {components:?}: give between 1 and 6 of 0..6"),
-        ));
-    }
-    for (what, m) in [
-        ("stiffness K", &data.stiffness),
-        ("damping D", &data.damping),
-    ] {
-        for (i, row) in m.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                let outside = !components.contains(&i) || !components.contains(&j);
-                if outside && *v != Value::Number(0.0) {
-                    return Err(block_error(
-                        block,
-                        format!(
-                            "{what} has entry ({}, {}) outside the components the spring acts on",
-                            i + 1,
-                            j + 1
-                        ),
-                    ));
-                }
-            }
-        }
-    }
     let oc = difference(&data.child_point, &data.center)?;
     let op = difference(&data.parent_point, &data.center)?;
     let mut select = DMatrix::zeros(k, 6);
@@ -208,4 +212,69 @@ pub fn spring_damper_on(block: &str, data: &SpringDamperData, components: &[usiz
         .model
         .renamed(inputs, outputs)?
         .with_state_names(states)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blocks::vec3;
+    use num_complex::Complex64;
+
+    /// Both ports at the origin, the spring centred at `O = (0, 0, h)`,
+    /// `K = k I6`, no damping. A unit harmonic acceleration of the child
+    /// along `x` displaces it by `-1 / w^2`; the spring pushes it back with
+    /// the force `q = k / w^2` along `x` applied at `O`, whose moment about
+    /// the child's point is `CO x F = (0, h q, 0)`; the parent takes the
+    /// opposite wrench (about the same point).
+    #[test]
+    fn spring_force_and_its_moment_about_the_ports() {
+        let (k, h) = (400.0, 0.25);
+        let data = SpringDamperData {
+            center: vec3(0.0, 0.0, h),
+            child_point: vec3(0.0, 0.0, 0.0),
+            parent_point: vec3(0.0, 0.0, 0.0),
+            stiffness: numbers6(&(Matrix6::identity() * k)),
+            damping: numbers6(&Matrix6::zeros()),
+        };
+        let ss = spring_damper("s", &data).unwrap().nominal().unwrap();
+        for w in [0.5, 4.0] {
+            let g = ss.freqresp(&[w]).unwrap().response[0].clone();
+            let q = k / (w * w);
+            let child = [q, 0.0, 0.0, 0.0, h * q, 0.0];
+            for (i, &expected) in child.iter().enumerate() {
+                let tol = 1e-12 * q * (1.0 + h);
+                assert!(
+                    (g[(i, 0)] - Complex64::from(expected)).norm() < tol,
+                    "W_C({i})"
+                );
+                assert!(
+                    (g[(6 + i, 0)] + Complex64::from(expected)).norm() < tol,
+                    "W_P({i})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_stiffness_and_stray_entries_are_refused() {
+        let mut bad = Matrix6::identity();
+        bad[(2, 2)] = -1.0;
+        let data = SpringDamperData {
+            center: vec3(0.0, 0.0, 0.0),
+            child_point: vec3(0.0, 0.0, 0.0),
+            parent_point: vec3(0.0, 0.0, 0.0),
+            stiffness: numbers6(&bad),
+            damping: numbers6(&Matrix6::zeros()),
+        };
+        let e = spring_damper("s", &data).unwrap_err().to_string();
+        assert!(e.contains("positive semi-definite"), "{e}");
+        let data = SpringDamperData {
+            stiffness: numbers6(&Matrix6::identity()),
+            ..data
+        };
+        let e = spring_damper_on("s", &data, &[0, 1])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("outside the components"), "{e}");
+    }
 }

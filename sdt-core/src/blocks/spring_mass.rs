@@ -32,13 +32,21 @@ pub struct SpringMassData {
     pub mass_child: Value,
 }
 
+impl SpringMassData {
+    /// Checks the data of block `block`: stiffness and both masses positive
+    /// over their ranges.
+    pub(crate) fn validate(&self, block: &str) -> Result<()> {
+        check_positive(block, "stiffness", &self.stiffness)?;
+        check_positive(block, "parent mass", &self.mass_parent)?;
+        check_positive(block, "child mass", &self.mass_child)
+    }
+}
+
 /// One element: `A = [[0,1],[-k/m_C,0]]`, `B = [[0,0],[1/m_C,-1]]`,
 /// `C = [[-k/m_C,0],[k,0]]`, `D = [[1/m_C,0],[0,-m_P]]`; states named
 /// locally `delta`, `delta_dot`.
 pub fn spring_mass(block: &str, data: &SpringMassData) -> Result<Lft> {
-    check_positive(block, "stiffness", &data.stiffness)?;
-    check_positive(block, "parent mass", &data.mass_parent)?;
-    check_positive(block, "child mass", &data.mass_child)?;
+    data.validate(block)?;
     let c = |rows: usize, cols: usize, entries: &[f64]| {
         Lft::constant(DMatrix::from_row_slice(rows, cols, entries))
     };
@@ -100,4 +108,47 @@ pub fn spring_mass_chain(block: &str, elements: &[SpringMassData]) -> Result<Lft
 
 fn names(block: &str, first: &str, second: &str) -> Vec<String> {
     vec![format!("{block}.{first}"), format!("{block}.{second}")]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    /// With the base held (`a_P = 0`) the element is a mass `m_C` on a
+    /// spring `k` driven by `F_C`: `x = F_C / (k - m_C w^2)`, so
+    /// `a_C / F_C = -w^2 / (k - m_C w^2)` and the base feels
+    /// `F_P / F_C = k / (k - m_C w^2)`. Shaking the base with `F_C = 0`
+    /// gives `F_P / a_P = -m_P - k m_C / (k - m_C w^2)`: the whole mass
+    /// `-(m_P + m_C)` at zero frequency. Poles `+-j sqrt(k / m_C)`.
+    #[test]
+    fn element_is_the_mass_on_a_spring() {
+        let (k, m_p, m_c) = (250.0, 1.5, 2.5);
+        let data = SpringMassData {
+            stiffness: k.into(),
+            mass_parent: m_p.into(),
+            mass_child: m_c.into(),
+        };
+        let ss = spring_mass("e", &data).unwrap().nominal().unwrap();
+        for w in [0.0, 3.0, 20.0] {
+            let g = ss.freqresp(&[w]).unwrap().response[0].clone();
+            let den = Complex64::new(k - m_c * w * w, 0.0);
+            let cases = [
+                (g[(0, 0)], -w * w / den),
+                (g[(1, 0)], k / den),
+                (g[(1, 1)], -m_p - k * m_c / den),
+            ];
+            for (got, expected) in cases {
+                assert!(
+                    (got - expected).norm() < 1e-12 * expected.norm().max(1.0),
+                    "w = {w}"
+                );
+            }
+        }
+        let wn = (k / m_c).sqrt();
+        let mut poles = ss.poles().unwrap();
+        poles.sort_by(|a, b| a.im.total_cmp(&b.im));
+        assert!((poles[0] - Complex64::new(0.0, -wn)).norm() < 1e-12 * wn);
+        assert!((poles[1] - Complex64::new(0.0, wn)).norm() < 1e-12 * wn);
+    }
 }

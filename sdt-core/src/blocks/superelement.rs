@@ -27,6 +27,33 @@ pub enum ModalDamping {
     PerMode(Vec<Value>),
 }
 
+impl ModalDamping {
+    /// Checks the ratios of block `block` for `kept` modes: each in
+    /// `[0, 1)` over its range, and one per kept mode for
+    /// [`ModalDamping::PerMode`].
+    pub(crate) fn validate(&self, block: &str, kept: usize) -> Result<()> {
+        match self {
+            ModalDamping::Common(xi) => check_damping_ratio(block, "damping", xi),
+            ModalDamping::PerMode(list) => {
+                if list.len() != kept {
+                    return Err(block_error(
+                        block,
+                        format!(
+                            "damping has {} ratios for {} kept modes (give one, or one per kept mode)",
+                            list.len(),
+                            kept
+                        ),
+                    ));
+                }
+                for (j, xi) in list.iter().enumerate() {
+                    check_damping_ratio(block, &format!("damping[{}]", j + 1), xi)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
 /// A free finite-element or Ritz model in the `k` flexible directions of
 /// its ports (section 1.1).
 #[derive(Debug, Clone)]
@@ -249,27 +276,10 @@ pub(crate) fn body_data(
     kept: &[EmbeddedMode],
     damping: &ModalDamping,
 ) -> Result<FlexibleBodyData> {
+    damping.validate(block, kept.len())?;
     let per_mode = match damping {
-        ModalDamping::Common(xi) => {
-            check_damping_ratio(block, "damping", xi)?;
-            None
-        }
-        ModalDamping::PerMode(list) => {
-            if list.len() != kept.len() {
-                return Err(block_error(
-                    block,
-                    format!(
-                        "damping has {} ratios for {} kept modes (give one, or one per kept mode)",
-                        list.len(),
-                        kept.len()
-                    ),
-                ));
-            }
-            for (j, xi) in list.iter().enumerate() {
-                check_damping_ratio(block, &format!("damping[{}]", j + 1), xi)?;
-            }
-            Some(list)
-        }
+        ModalDamping::Common(_) => None,
+        ModalDamping::PerMode(list) => Some(list),
     };
     let modes = kept
         .iter()
@@ -298,4 +308,62 @@ pub(crate) fn body_data(
             .map(|(name, c)| (name, vec3(c.x, c.y, c.z)))
             .collect(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three equal masses `m` on a line joined by two springs `k`, clamped
+    /// at the first (the port `P`), the child at the last: the clamped
+    /// modes of `m I2` and `k [[2, -1], [-1, 1]]` have
+    /// `w^2 = (k / m) (3 -+ sqrt 5) / 2`; with every mode kept, the
+    /// effective masses `L^T L` add up to the free mass `2 m` and the
+    /// mass-normalised shapes at the child to `(M_ff^-1)_CC = 1 / m`.
+    #[test]
+    fn two_mass_chain_has_its_closed_form_modes() {
+        let (m, k) = (3.0, 1200.0);
+        let stiffness = DMatrix::from_row_slice(3, 3, &[k, -k, 0.0, -k, 2.0 * k, -k, 0.0, -k, k]);
+        let fe = FeModel {
+            mass: DMatrix::identity(3, 3) * m,
+            stiffness,
+            rigid: DMatrix::from_element(3, 1, 1.0),
+            clamped: vec![0],
+            port: DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
+            unit: vec![1.0; 3],
+        };
+        let d_p = DMatrix::from_element(1, 1, 3.0 * m);
+        let tau = DMatrix::from_element(1, 1, 1.0);
+        let red = reduce("chain", "the chain", &fe, &d_p, &tau).unwrap();
+        let s5 = 5f64.sqrt();
+        let expected = [
+            (k / m * (3.0 - s5) / 2.0).sqrt(),
+            (k / m * (3.0 + s5) / 2.0).sqrt(),
+        ];
+        for (w, e) in red.omega.iter().zip(expected) {
+            assert!((w - e).abs() < 1e-12 * e, "{w} vs {e}");
+        }
+        let effective = (red.participation.transpose() * &red.participation)[(0, 0)];
+        assert!((effective - 2.0 * m).abs() < 1e-12 * m, "{effective}");
+        let shapes = red.shapes.norm_squared();
+        assert!((shapes - 1.0 / m).abs() < 1e-12 / m, "{shapes}");
+        // Largest entry of each mode positive (the sign rule).
+        assert!(red.shapes.iter().all(|x| *x != 0.0));
+    }
+
+    #[test]
+    fn damping_lists_must_match_the_kept_modes() {
+        let per_mode = ModalDamping::PerMode(vec![Value::Number(0.01), Value::Number(0.02)]);
+        assert!(per_mode.validate("b", 2).is_ok());
+        let e = per_mode.validate("b", 3).unwrap_err().to_string();
+        assert!(e.contains("2 ratios for 3 kept modes"), "{e}");
+        assert!(ModalDamping::Common(Value::Number(1.0))
+            .validate("b", 1)
+            .is_err());
+        assert_eq!(
+            cluster_split(&[1.0, 1.0 + 1e-9, 2.0], 1),
+            Some((1.0, 1.0 + 1e-9))
+        );
+        assert_eq!(cluster_split(&[1.0, 1.0 + 1e-9, 2.0], 2), None);
+    }
 }

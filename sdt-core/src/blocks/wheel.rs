@@ -18,7 +18,7 @@ use super::{
     Vec3,
 };
 use crate::error::Result;
-use crate::kinematics::{dense, difference, skew, tau_lft};
+use crate::kinematics::{dense, difference, placed_identity, plane_basis, skew, tau_lft};
 use crate::lft::Lft;
 
 /// Data of a spinning wheel, in the parent's frame.
@@ -40,6 +40,43 @@ pub struct WheelData {
     pub point: Vec3,
 }
 
+impl WheelData {
+    /// Checks the data of block `block`: masses and inertias not negative
+    /// (the axial inertia positive), `I_w <= 2 I_r` (triangle inequality)
+    /// at the nominal, a finite spin rate, finite points.
+    pub(crate) fn validate(&self, block: &str) -> Result<()> {
+        let data = self;
+        // A momentum device (mass 0, radial inertia 0: counted in the parent)
+        // is admissible: only its momentum `h = I_w Omega` acts.
+        check_non_negative(block, "wheel mass", &data.mass)?;
+        check_positive(block, "axial inertia", &data.axial_inertia)?;
+        check_non_negative(block, "radial inertia", &data.radial_inertia)?;
+        // J_W's principal moments are (I_r, I_r, I_w): I_w <= 2 I_r (a thin disc
+        // is the limit), at the nominal (the box: `spec::admissible`); no
+        // inertia ellipsoid when I_r = 0.
+        let (axial, radial) = (
+            data.axial_inertia.nominal()?,
+            data.radial_inertia.nominal()?,
+        );
+        if radial > 0.0 && axial > 2.0 * radial * (1.0 + 1e-9) {
+            return Err(block_error(
+                block,
+                format!("axial inertia {axial} exceeds twice the radial inertia {radial} (triangle inequality; a thin disc is the limit)"),
+            ));
+        }
+        let spin = data.spin.nominal()?;
+        if !spin.is_finite() {
+            return Err(block_error(
+                block,
+                format!("spin rate {spin} is not finite"),
+            ));
+        }
+        check_point(block, "wheel centre", &data.center)?;
+        check_point(block, "connection point", &data.point)?;
+        Ok(())
+    }
+}
+
 /// The spinning wheel: input `Xdd_P` (`block.P.Xdd(1..6)`), output the
 /// wrench the wheel applies on its parent `W_{w/.,P}` (`block.P.W(1..6)`),
 /// 2 states (the parent's angular rate in the plane normal to `u`, rad/s,
@@ -50,9 +87,9 @@ pub struct WheelData {
 ///
 /// Occurrences: `Omega` 2, `m_w` 3, `I_r` 2, `I_w` 1 in `J_W` plus 2 in `h`.
 pub fn wheel(block: &str, data: &WheelData) -> Result<Lft> {
-    check(block, data)?;
+    data.validate(block)?;
     let u = data.axis.vector();
-    let n = plane_basis(&u);
+    let n = plane_rows(&u);
     let d_p = model_at_point(data, &u, &n)?;
     // Rows [xd (2); y (6)], columns [x (2); u (6)].
     let mut b = DMatrix::zeros(2, 8);
@@ -74,10 +111,8 @@ pub fn wheel(block: &str, data: &WheelData) -> Result<Lft> {
 /// `D_P = tau_WP^T diag(m_w I3, J_W) tau_WP`, with
 /// `J_W = N^T (I_r I2) N + u I_w u^T` (`I_r` twice, `I_w` once).
 fn model_at_point(data: &WheelData, u: &Vector3<f64>, n: &Matrix2x3<f64>) -> Result<Lft> {
-    let mut lin = DMatrix::zeros(6, 3);
-    lin.view_mut((0, 0), (3, 3)).fill_with_identity();
-    let mut ang = DMatrix::zeros(6, 3);
-    ang.view_mut((3, 0), (3, 3)).fill_with_identity();
+    let lin = placed_identity(6, 3, 0, 0, 3);
+    let ang = placed_identity(6, 3, 3, 0, 3);
     let (n, u) = (dense(n), dense(u));
     let radial =
         (data.radial_inertia.to_lft()? * Lft::constant(DMatrix::identity(2, 2))?).build()?;
@@ -92,46 +127,13 @@ fn model_at_point(data: &WheelData, u: &Vector3<f64>, n: &Matrix2x3<f64>) -> Res
     (t.transpose()? * d_w * &t).build()
 }
 
-/// Rows: an orthonormal basis of the plane normal to `u`.
-fn plane_basis(u: &Vector3<f64>) -> Matrix2x3<f64> {
-    // The coordinate axis least aligned with u gives a well-conditioned cross product.
-    let k = (0..3)
-        .min_by(|&a, &b| u[a].abs().total_cmp(&u[b].abs()))
-        .expect("three components");
-    let n1 = u.cross(&Vector3::ith(k, 1.0)).normalize();
-    let n2 = u.cross(&n1);
-    Matrix2x3::from_rows(&[n1.transpose(), n2.transpose()])
-}
-
-fn check(block: &str, data: &WheelData) -> Result<()> {
-    // A momentum device (mass 0, radial inertia 0: counted in the parent)
-    // is admissible: only its momentum `h = I_w Omega` acts.
-    check_non_negative(block, "wheel mass", &data.mass)?;
-    check_positive(block, "axial inertia", &data.axial_inertia)?;
-    check_non_negative(block, "radial inertia", &data.radial_inertia)?;
-    // J_W's principal moments are (I_r, I_r, I_w): I_w <= 2 I_r (a thin disc
-    // is the limit), at the nominal (the box: `spec::admissible`); no
-    // inertia ellipsoid when I_r = 0.
-    let (axial, radial) = (
-        data.axial_inertia.nominal()?,
-        data.radial_inertia.nominal()?,
-    );
-    if radial > 0.0 && axial > 2.0 * radial * (1.0 + 1e-9) {
-        return Err(block_error(
-            block,
-            format!("axial inertia {axial} exceeds twice the radial inertia {radial} (triangle inequality; a thin disc is the limit)"),
-        ));
-    }
-    let spin = data.spin.nominal()?;
-    if !spin.is_finite() {
-        return Err(block_error(
-            block,
-            format!("spin rate {spin} is not finite"),
-        ));
-    }
-    check_point(block, "wheel centre", &data.center)?;
-    check_point(block, "connection point", &data.point)?;
-    Ok(())
+/// `N`: rows `n1 = b`, `n2 = -a` from [`plane_basis`]'s right-handed
+/// `(a, b, u)`, an orthonormal basis of the plane normal to `u` with
+/// `n1 x n2 = u` (`n1` is along `u x e_k`, `e_k` the coordinate axis least
+/// aligned with `u`, and `n2 = u x n1`).
+fn plane_rows(u: &Vector3<f64>) -> Matrix2x3<f64> {
+    let (a, b) = plane_basis(u);
+    Matrix2x3::from_rows(&[b.transpose(), (-a).transpose()])
 }
 
 #[cfg(test)]
@@ -139,7 +141,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn plane_basis_is_orthonormal_and_normal_to_u() {
+    fn plane_rows_are_orthonormal_and_normal_to_u() {
         for (az, el) in [
             (0.0, 0.0),
             (0.3, 1.2),
@@ -147,11 +149,17 @@ mod tests {
             (0.0, std::f64::consts::FRAC_PI_2),
         ] {
             let u = UnitAxis::from_azimuth_elevation(az, el).unwrap().vector();
-            let n = plane_basis(&u);
+            let n = plane_rows(&u);
             assert!((n * n.transpose() - nalgebra::Matrix2::identity()).norm() < 1e-15);
             assert!((n * u).norm() < 1e-15);
             // [u]x = [u]x N^T N: the rate along u produces no gyroscopic torque.
             assert!((skew(&u) - skew(&u) * n.transpose() * n).norm() < 1e-15);
+            // The rows' convention: n1 along u x e_k (e_k the coordinate
+            // axis least aligned with u), n2 = u x n1.
+            let e_k = Vector3::ith(u.iamin(), 1.0);
+            let n1: Vector3<f64> = n.row(0).transpose();
+            assert!((n1 - u.cross(&e_k).normalize()).norm() < 1e-15);
+            assert!((n.row(1).transpose() - u.cross(&n1)).norm() < 1e-15);
         }
     }
 }

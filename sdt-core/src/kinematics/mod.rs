@@ -15,6 +15,50 @@ pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
 }
 
+/// Unit vectors `(a, b)` completing the unit vector `v` to a right-handed
+/// orthonormal basis `(a, b, v)`: `a x b = v`, `b x v = a`, `v x a = b`.
+///
+/// The one convention of the crate: `a` is the projection on the plane
+/// normal to `v` of the coordinate axis least aligned with `v` (the first
+/// such axis on a tie; well conditioned), normalised, and `b = v x a`. For
+/// `v = z` this gives `(x, y)`. Callers that need another basis of the same
+/// plane derive it from this pair (the wheel's rows are `[b; -a]`).
+pub(crate) fn plane_basis(v: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let i = v.iamin();
+    let mut e = Vector3::zeros();
+    e[i] = 1.0;
+    let a = (e - v * v[i]).normalize();
+    let b = v.cross(&a);
+    (a, b)
+}
+
+/// `e = [0; v]` (6x1): the direction in twist space of a rotation rate
+/// about the unit axis `v` (rad/s per rad/s of joint rate), and, transposed,
+/// the selection of the torque about `v` from a wrench.
+pub(crate) fn axis_twist(v: &Vector3<f64>) -> DMatrix<f64> {
+    let mut e = DMatrix::zeros(6, 1);
+    e.view_mut((3, 0), (3, 1)).copy_from(v);
+    e
+}
+
+/// A `rows x cols` zero matrix with the `n x n` identity placed with its
+/// top-left corner at `(row, col)`: the selection and injection matrices of
+/// the block library (`[I; 0]`, `[0, I]`, `[I, 0]` and the like).
+/// The block must fit: `row + n <= rows`, `col + n <= cols`.
+pub(crate) fn placed_identity(
+    rows: usize,
+    cols: usize,
+    row: usize,
+    col: usize,
+    n: usize,
+) -> DMatrix<f64> {
+    DMatrix::from_fn(rows, cols, |r, c| {
+        f64::from(u8::from(
+            r >= row && c >= col && r - row == c - col && r - row < n,
+        ))
+    })
+}
+
 /// Kinematic model `tau_AB = [[I3, [AB]x], [0, I3]]`, `ab` the vector from `A` to `B` (m).
 pub fn tau(ab: &Vector3<f64>) -> Matrix6<f64> {
     let mut t = Matrix6::identity();
@@ -210,6 +254,36 @@ pub fn dense<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plane_basis_is_right_handed_orthonormal() {
+        for v in [
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(1.0, 2.0, -3.0).normalize(),
+            Vector3::new(-1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.3, 0.2).normalize(),
+        ] {
+            let (a, b) = plane_basis(&v);
+            assert!((a.cross(&b) - v).norm() < 1e-15);
+            assert!((b.cross(&v) - a).norm() < 1e-15);
+            assert!(a.dot(&v).abs() < 1e-15 && b.dot(&v).abs() < 1e-15);
+            assert!((a.norm() - 1.0).abs() < 1e-15 && (b.norm() - 1.0).abs() < 1e-15);
+        }
+        // The documented case: z completes (x, y), exactly.
+        assert_eq!(plane_basis(&Vector3::z()), (Vector3::x(), Vector3::y()));
+    }
+
+    #[test]
+    fn axis_twist_and_placed_identity() {
+        let e = axis_twist(&Vector3::new(0.0, 0.6, 0.8));
+        assert_eq!(e.as_slice(), &[0.0, 0.0, 0.0, 0.0, 0.6, 0.8]);
+        let m = placed_identity(4, 5, 1, 2, 2);
+        let mut expected = DMatrix::zeros(4, 5);
+        expected[(1, 2)] = 1.0;
+        expected[(2, 3)] = 1.0;
+        assert_eq!(m, expected);
+        assert_eq!(placed_identity(3, 4, 0, 0, 3), DMatrix::identity(3, 4));
+    }
     use crate::lft::{Parameter, Range};
 
     #[test]
