@@ -77,6 +77,7 @@ pub struct FlexibleBodyData {
     pub children: Vec<(String, Vec3)>,
 }
 
+/// How strictly [`flexible_body_with`] checks the data of a body whose
 /// numbers come from a printout rather than from a closed form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
@@ -101,7 +102,6 @@ impl Default for Tolerances {
     }
 }
 
-/// [`flexible_body`] with the admissibility tolerances `tolerances`
 // ---------------------------------------------------------------- validation
 
 impl FlexibleBodyData {
@@ -301,7 +301,7 @@ pub fn flexible_body(block: &str, data: &FlexibleBodyData) -> Result<Lft> {
     flexible_body_with(block, data, &Tolerances::default())
 }
 
-/// How strictly [`flexible_body_with`] checks the data of a body whose
+/// [`flexible_body`] with the admissibility tolerances `tolerances`
 /// (the NASTRAN bodies pass their own: SUPERELEMENTS.md 4.6 steps 3 and 8).
 pub fn flexible_body_with(
     block: &str,
