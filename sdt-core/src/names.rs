@@ -3,7 +3,7 @@
 
 /// Edit distance between `a` and `b` with adjacent transpositions counted
 /// as one edit (optimal string alignment), on Unicode scalar values.
-pub fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
     // rows[i][j]: distance between a[..i] and b[..j]; three rows suffice.
@@ -29,7 +29,7 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 /// The candidate closest to `name`, if it is close enough to be a typo: at
 /// most a third of the name's length in edits (at least one), or equal to
 /// it ignoring ASCII case. Ties go to the first candidate.
-pub fn suggest<'a, I>(name: &str, candidates: I) -> Option<&'a str>
+pub(crate) fn suggest<'a, I>(name: &str, candidates: I) -> Option<&'a str>
 where
     I: IntoIterator<Item = &'a str>,
 {
@@ -65,10 +65,10 @@ where
 
 /// Longest name a model may use, characters (MODEL_FORMAT.md, "Names"):
 /// names become identifiers of the generated C, which `-pedantic` limits.
-pub const MAX_NAME_LEN: usize = 64;
+pub(crate) const MAX_NAME_LEN: usize = 64;
 
 /// C99 keywords (ISO/IEC 9899:1999, 6.4.1).
-pub const C99_KEYWORDS: &[&str] = &[
+pub(crate) const C99_KEYWORDS: &[&str] = &[
     "auto",
     "break",
     "case",
@@ -110,7 +110,7 @@ pub const C99_KEYWORDS: &[&str] = &[
 
 /// Rust keywords of every edition: strict, reserved and weak (the Rust
 /// reference, "Keywords"), and `_`, which is not an identifier.
-pub const RUST_KEYWORDS: &[&str] = &[
+pub(crate) const RUST_KEYWORDS: &[&str] = &[
     "as",
     "break",
     "const",
@@ -173,7 +173,7 @@ pub const RUST_KEYWORDS: &[&str] = &[
 /// At most `max` characters of a text the user wrote, for an error message
 /// of one line: control characters escaped (`\n`, `\0`), longer texts cut,
 /// with their length said.
-pub fn echo(text: &str, max: usize) -> String {
+pub(crate) fn echo(text: &str, max: usize) -> String {
     let n = text.chars().count();
     let shown: String = text
         .chars()
@@ -196,7 +196,7 @@ pub fn echo(text: &str, max: usize) -> String {
 /// Why `name` is not a name of a model (`[A-Za-z_][A-Za-z0-9_]*`, at most
 /// [`MAX_NAME_LEN`] characters), or `None` when it is one. The reason
 /// echoes the name (cut, with control characters escaped).
-pub fn grammar_problem(name: &str) -> Option<String> {
+pub(crate) fn grammar_problem(name: &str) -> Option<String> {
     // Quoted with escapes (a NUL or a newline shows), cut when long.
     let n = name.chars().count();
     let head: String = name.chars().take(40).collect();
@@ -228,7 +228,7 @@ pub fn grammar_problem(name: &str) -> Option<String> {
 }
 
 /// The languages whose keyword `name` is ("C99", "Rust", "C99 and Rust"), or `None`.
-pub fn keyword_of(name: &str) -> Option<&'static str> {
+pub(crate) fn keyword_of(name: &str) -> Option<&'static str> {
     match (C99_KEYWORDS.contains(&name), RUST_KEYWORDS.contains(&name)) {
         (true, true) => Some("C99 and Rust"),
         (true, false) => Some("C99"),

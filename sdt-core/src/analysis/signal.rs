@@ -433,7 +433,7 @@ fn constant(text: &str) -> std::result::Result<f64, String> {
 }
 
 /// `x` wrapped into `(-pi, pi]` (an angle schedule).
-pub fn wrap_angle(x: f64) -> f64 {
+pub(crate) fn wrap_angle(x: f64) -> f64 {
     use std::f64::consts::PI;
     x - 2.0 * PI * ((x - PI) / (2.0 * PI)).ceil()
 }

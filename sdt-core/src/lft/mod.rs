@@ -13,4 +13,5 @@ pub use arith::Expr;
 pub use model::{DeltaBlock, Lft};
 pub use param::{Parameter, Range};
 pub use reduce::{BlockReduction, LftReduction};
-pub use value::{matrix, nominal_matrix, Value};
+pub(crate) use value::nominal_matrix;
+pub use value::{matrix, Value};

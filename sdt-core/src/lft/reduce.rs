@@ -24,7 +24,7 @@ use crate::linsys::StateSpace;
 /// or its columns for the dual) below which a group of its coupling
 /// columns is round-off of the assembly, a thousand times the machine
 /// epsilon.
-pub const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
+pub(crate) const ROUNDOFF: f64 = 1e3 * f64::EPSILON;
 
 /// Occurrences of one parameter before and after a reduction.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -229,7 +229,7 @@ impl Lft {
     /// some couplings and order-1 entries into others: unscaled, `I - D22
     /// Delta` of a well-posed model could show a condition number above
     /// 1e12 at points of the box, and be refused as ill-posed.
-    pub fn balanced_loop(&self) -> Lft {
+    pub(crate) fn balanced_loop(&self) -> Lft {
         let nw = self.delta_size();
         let (nu, ny) = (self.nu, self.ny);
         let mut out = self.clone();

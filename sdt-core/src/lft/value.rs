@@ -144,7 +144,7 @@ pub fn matrix(entries: &[Vec<Value>]) -> Result<Lft> {
 }
 
 /// The numbers of a matrix of values at the nominal parameters.
-pub fn nominal_matrix(entries: &[Vec<Value>]) -> Result<DMatrix<f64>> {
+pub(crate) fn nominal_matrix(entries: &[Vec<Value>]) -> Result<DMatrix<f64>> {
     let rows = entries.len();
     let cols = entries.first().map_or(0, Vec::len);
     let mut m = DMatrix::zeros(rows, cols);

@@ -400,7 +400,7 @@ impl StateSpace {
 
     /// The first entry of `A`, `B`, `C`, `D` (in that order, column-major)
     /// that is NaN or infinite: the matrix's name, row, column and value.
-    pub fn first_non_finite(&self) -> Option<(&'static str, usize, usize, f64)> {
+    pub(crate) fn first_non_finite(&self) -> Option<(&'static str, usize, usize, f64)> {
         [
             ("A", &self.a),
             ("B", &self.b),

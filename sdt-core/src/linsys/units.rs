@@ -78,7 +78,7 @@ impl Unit {
 
     /// The unit of a joint's motion of order `order` (0 rad/s^2, 1 rad/s,
     /// 2 rad).
-    pub fn joint_motion(order: usize) -> Unit {
+    pub(crate) fn joint_motion(order: usize) -> Unit {
         match order {
             0 => Unit::RadianPerSecondSquared,
             1 => Unit::RadianPerSecond,

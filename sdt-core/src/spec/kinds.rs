@@ -20,13 +20,13 @@ use crate::names::{did_you_mean, echo};
 
 /// The name of the frequency parameter of mode `j` (from 1) of superelement
 /// `body`: `w_<body>_<j>` (SUPERELEMENTS.md section 5).
-pub fn frequency_parameter(body: &str, j: usize) -> String {
+pub(crate) fn frequency_parameter(body: &str, j: usize) -> String {
     format!("w_{body}_{j}")
 }
 
 /// Whether `name` has the form of a frequency parameter of `body`
 /// (`w_<body>_<digits>`): such names are the body's.
-pub fn is_frequency_parameter_of(name: &str, body: &str) -> bool {
+pub(crate) fn is_frequency_parameter_of(name: &str, body: &str) -> bool {
     name.strip_prefix("w_")
         .and_then(|r| r.strip_prefix(body))
         .and_then(|r| r.strip_prefix('_'))
@@ -73,7 +73,7 @@ impl Body {
     }
 
     /// The modal-frequency uncertainty of a superelement (beam, plate, NASTRAN).
-    pub fn freq_uncertainty(&self) -> Option<&PerMode<f64>> {
+    pub(crate) fn freq_uncertainty(&self) -> Option<&PerMode<f64>> {
         match self {
             Body::Beam(b) => b.freq_uncertainty.as_ref(),
             Body::Plate(p) => p.freq_uncertainty.as_ref(),
@@ -152,7 +152,7 @@ impl<T: Clone> PerMode<T> {
     }
 
     /// The length of the list (`None` for a common value).
-    pub fn list_len(&self) -> Option<usize> {
+    pub(crate) fn list_len(&self) -> Option<usize> {
         match self {
             PerMode::Common(_) => None,
             PerMode::Each(v) => Some(v.len()),

@@ -92,13 +92,13 @@ pub struct ModelSpec {
 pub struct ParamSpec {
     /// Nominal value (SI, rad for angles); may use constants.
     pub nominal: ValueSpec,
-    /// `[lo, hi]`.
+    /// `[lo, hi]`, in the units of the nominal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range: Option<[ValueSpec; 2]>,
-    /// Nominal plus or minus this percentage.
+    /// Nominal plus or minus this percentage of it, %.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub percent: Option<ValueSpec>,
-    /// Nominal plus or minus this amount.
+    /// Nominal plus or minus this amount, in the units of the nominal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plus_minus: Option<ValueSpec>,
     /// A joint angle (LFT through `tan(theta / 4)`).
@@ -277,7 +277,7 @@ macro_rules! loose_body {
 
         impl BodySpec {
             /// The keys given, in declaration order of the body table.
-            pub fn keys_given(&self) -> Vec<&'static str> {
+            pub(crate) fn keys_given(&self) -> Vec<&'static str> {
                 let mut k = Vec::new();
                 $( if self.$field.is_some() { k.push(stringify!($field)); } )*
                 if !self.points.is_empty() {
@@ -311,7 +311,7 @@ loose_body! {
     density: ValueSpec,
     /// Beam, plate: Young's modulus, Pa.
     young: ValueSpec,
-    /// Beam, plate: Poisson ratio.
+    /// Beam, plate: Poisson ratio, dimensionless.
     poisson: ValueSpec,
     /// Beam: shear modulus, Pa (instead of `poisson`).
     shear: ValueSpec,
@@ -345,7 +345,7 @@ loose_body! {
     mass_scale: ValueSpec,
     /// Beam, plate, NASTRAN: uncertainty of the modal frequencies, % (one, or one per kept mode).
     freq_uncertainty_percent: ValuesSpec,
-    /// Wheel: unit spin axis, parent frame.
+    /// Wheel: unit spin axis, parent frame (dimensionless).
     axis: Vec<ValueSpec>,
     /// Wheel: azimuth of the axis, rad.
     azimuth: ValueSpec,
@@ -357,16 +357,16 @@ loose_body! {
     radial_inertia: ValueSpec,
     /// Wheel: spin rate, rad/s.
     spin: ValueSpec,
-    /// Slosh: unit direction, body frame.
+    /// Slosh: unit direction, body frame (dimensionless).
     direction: Vec<ValueSpec>,
-    /// Slosh: frequency, rad/s.
+    /// Slosh: natural frequency, rad/s.
     omega: ValueSpec,
 }
 
 impl BodySpec {
     /// The points declared (for a beam, its implicit `P` and `C`; for a
     /// NASTRAN body, its parent point and child grid points).
-    pub fn point_names(&self) -> Vec<&str> {
+    pub(crate) fn point_names(&self) -> Vec<&str> {
         let mut out: Vec<&str> = self.points.keys().map(String::as_str).collect();
         match self.kind {
             Some(BodyKind::Beam) => out.extend(["P", "C"]),
@@ -384,18 +384,21 @@ impl BodySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModeSpec {
-    /// rad/s
+    /// Natural frequency of the mode (clamped at the parent point), rad/s.
     pub omega: ValueSpec,
-    /// Participation factors at the parent point, body frame (6).
+    /// Participation factors at the parent point, body frame (6:
+    /// kg^(1/2) for the translations, kg^(1/2) m for the rotations, so
+    /// that `l^T l` is a mass matrix).
     pub participation: Vec<ValueSpec>,
-    /// Mass-normalised shapes at child points (6 each).
+    /// Mass-normalised shapes at child points (6 each: kg^(-1/2) for the
+    /// translations, kg^(-1/2) m^-1 for the rotations).
     #[serde(
         deserialize_with = "unique_keys",
         default,
         skip_serializing_if = "IndexMap::is_empty"
     )]
     pub shapes: IndexMap<String, Vec<ValueSpec>>,
-    /// Per-mode damping ratio (overrides the body's).
+    /// Per-mode damping ratio, dimensionless (overrides the body's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<ValueSpec>,
 }
@@ -444,9 +447,9 @@ pub struct JointSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MechanismSpec {
-    /// N m/rad
+    /// Torsional stiffness `k`, N m/rad.
     pub stiffness: ValueSpec,
-    /// N m s/rad
+    /// Torsional damping `c`, N m s/rad.
     pub damping: ValueSpec,
 }
 
@@ -482,10 +485,12 @@ pub struct ClosureSpec {
     pub a: String,
     /// `bodyB.point`
     pub b: String,
-    /// Spring: stiffness at a's point, a's frame.
+    /// Spring: stiffness at a's point, a's frame (N/m for the
+    /// translations, N m/rad for the rotations).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness: Option<Matrix6Spec>,
-    /// Spring: damping at a's point, a's frame.
+    /// Spring: damping at a's point, a's frame (N s/m for the
+    /// translations, N m s/rad for the rotations).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<Matrix6Spec>,
     /// Components (`x y z rx ry rz`, in `a`'s frame): those a rigid closure
@@ -513,13 +518,15 @@ pub struct BaseSpec {
 pub struct InputSpec {
     /// Name (channels `NAME(1..6)` for a wrench).
     pub name: String,
-    /// External wrench at `body.point` (6).
+    /// External wrench at `body.point` (6: force N, torque N m about the
+    /// point).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<String>,
-    /// Joint torque (1).
+    /// Joint torque (1, N m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque: Option<String>,
-    /// Force at `body.point` on the listed `dofs`.
+    /// Force at `body.point` on the listed `dofs` (N, and N m for the
+    /// rotational components).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<String>,
     /// Components for `force`.
@@ -533,25 +540,26 @@ pub struct InputSpec {
 pub struct OutputSpec {
     /// Name (channels `NAME(1..6)` for 6-vectors).
     pub name: String,
-    /// Acceleration twist of `body.point` (6).
+    /// Acceleration twist of `body.point` (6: m/s^2, rad/s^2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accel: Option<String>,
-    /// Relative angular acceleration of a joint (1).
+    /// Relative angular acceleration of a joint (1, rad/s^2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_accel: Option<String>,
-    /// Velocity twist of `body.point` (integrators added).
+    /// Velocity twist of `body.point` (6: m/s, rad/s; integrators added).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate: Option<String>,
-    /// Small attitude/position of `body.point` (double integrators).
+    /// Small position and attitude of `body.point` (6: m, rad; double
+    /// integrators).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attitude: Option<String>,
-    /// Joint rate (1).
+    /// Joint rate (1, rad/s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_rate: Option<String>,
-    /// Joint angle deviation (1).
+    /// Joint angle deviation from its nominal (1, rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_angle: Option<String>,
-    /// Wrench of a joint or closure (6).
+    /// Wrench of a joint or closure (6: N, N m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<String>,
     /// Displacement of a slosh body's mass along its direction (1, m).

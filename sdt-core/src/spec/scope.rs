@@ -43,7 +43,7 @@ impl Quantity {
     }
 
     /// The value when it depends on no parameter.
-    pub fn as_number(&self) -> Option<f64> {
+    pub(crate) fn as_number(&self) -> Option<f64> {
         match self.expr {
             Expr::Number(x) => Some(x),
             _ => None,
@@ -51,7 +51,7 @@ impl Quantity {
     }
 
     /// The parameters it depends on, each once, in order of appearance.
-    pub fn parameter_names(&self) -> Vec<&str> {
+    pub(crate) fn parameter_names(&self) -> Vec<&str> {
         let mut out: Vec<&str> = Vec::new();
         for n in self.expr.names() {
             if !out.contains(&n) {
@@ -83,7 +83,7 @@ pub type Point<'a> = [(&'a str, f64)];
 pub const MAX_MAGNITUDE: f64 = 1e100;
 
 /// Echoed expressions are cut at this many characters.
-pub const ECHO_LEN: usize = 200;
+pub(crate) const ECHO_LEN: usize = 200;
 
 /// The end of the reason of an error that only follows from another: the
 /// use of a constant or parameter whose definition is in error.
@@ -242,7 +242,7 @@ impl Scope {
     }
 
     /// `BODY.POINT` at `key` split into its two names (checked by validation).
-    pub fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
+    pub(crate) fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
         crate::spec::validate::split_point(text)
             .ok_or_else(|| self.error(key, format!("`{text}` is not of the form BODY.POINT")))
     }
@@ -280,7 +280,7 @@ impl Scope {
     /// its constants folded: finite and at most [`MAX_MAGNITUDE`] in
     /// magnitude at the nominal and, for a field with one occurrence of one
     /// parameter (monotone between its bounds), at both bounds.
-    pub fn quantity(&self, v: &ValueSpec, key: &str) -> Result<Quantity> {
+    pub(crate) fn quantity(&self, v: &ValueSpec, key: &str) -> Result<Quantity> {
         let q = Quantity {
             key: key.to_string(),
             expr: self.fold(&self.parse(v, key)?, key)?,
@@ -307,12 +307,12 @@ impl Scope {
 
     /// The number a numeric field takes at parameter values `at` (the
     /// parameters not listed at their nominal).
-    pub fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
+    pub(crate) fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
         self.at(&self.quantity(v, key)?, at)
     }
 
     /// The parameters a numeric field depends on (none if it does not parse).
-    pub fn params_of(&self, v: &ValueSpec) -> Vec<&Parameter> {
+    pub(crate) fn params_of(&self, v: &ValueSpec) -> Vec<&Parameter> {
         let ValueSpec::Text(t) = v else {
             return Vec::new();
         };
@@ -342,7 +342,7 @@ impl Scope {
     }
 
     /// A vector of `n` numeric fields.
-    pub fn quantities(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Quantity>> {
+    pub(crate) fn quantities(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Quantity>> {
         if v.len() != n {
             return Err(self.error(key, format!("expected {n} values, got {}", v.len())));
         }

@@ -30,7 +30,7 @@ pub struct Topology {
 }
 
 /// Splits `body.point`.
-pub fn split_point(s: &str) -> Option<(&str, &str)> {
+pub(crate) fn split_point(s: &str) -> Option<(&str, &str)> {
     let (b, p) = s.split_once('.')?;
     (!b.is_empty() && !p.is_empty() && !p.contains('.')).then_some((b, p))
 }
@@ -202,7 +202,11 @@ pub const ORTHONORMAL_TOL: f64 = 1e-6;
 
 /// A constant rotation matrix (the nearest rotation to what is written
 /// when that is within [`ORTHONORMAL_TOL`]); see [`rotation_matrix_checked`].
-pub fn rotation_matrix(scope: &Scope, m: &[Vec<ValueSpec>], key: &str) -> Result<Matrix3<f64>> {
+pub(crate) fn rotation_matrix(
+    scope: &Scope,
+    m: &[Vec<ValueSpec>],
+    key: &str,
+) -> Result<Matrix3<f64>> {
     rotation_matrix_checked(scope, m, key).map(|(r, _)| r)
 }
 

@@ -44,15 +44,15 @@ pub struct NastranOptions {
 
 /// Step 3: the rebuilt rigid model may differ from the weight generator's
 /// by this much of `lambda_max(D_P)` (2-norm of the difference).
-pub const RIGID_TOL: f64 = 1e-5;
+pub(crate) const RIGID_TOL: f64 = 1e-5;
 
 /// Step 3: relative tolerance of the semi-definite inertia test.
-pub const INERTIA_TOL: f64 = 1e-5;
+pub(crate) const INERTIA_TOL: f64 = 1e-5;
 
 /// Step 8: the residual mass may lie this much of `lambda_max(D_P)` below
 /// zero. The printed `L` and `MO` have 7 significant digits; their
 /// rounding reaches about `1.5e-6 trace(D_P) <= 9e-6 lambda_max(D_P)`.
-pub const NASTRAN_RESIDUAL_TOL: f64 = 1e-5;
+pub(crate) const NASTRAN_RESIDUAL_TOL: f64 = 1e-5;
 
 /// The tolerances a NASTRAN body hands to [`flexible_body_with`].
 pub const NASTRAN_TOLERANCES: Tolerances = Tolerances {

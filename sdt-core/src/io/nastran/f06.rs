@@ -4,8 +4,6 @@
 
 mod lex;
 
-pub use lex::parse_number;
-
 use std::collections::BTreeMap;
 use std::path::Path;
 

@@ -87,7 +87,7 @@ pub(super) fn at(file: &str, line: usize, reason: String) -> Error {
 /// Fortran drops the `E` of three-digit exponents, so `1.234567-100` is
 /// `1.234567e-100`. `None` when the token is not a number or its value is
 /// not a finite float64 (a huge exponent).
-pub fn parse_number(tok: &str) -> Option<f64> {
+pub(crate) fn parse_number(tok: &str) -> Option<f64> {
     let b = tok.as_bytes();
     let mut i = 0;
     if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
