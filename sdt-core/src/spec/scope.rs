@@ -305,31 +305,6 @@ impl Scope {
         self.magnitude(x, &q.key).map(|()| x)
     }
 
-    /// The number a numeric field takes at parameter values `at` (the
-    /// parameters not listed at their nominal).
-    pub(crate) fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
-        self.at(&self.quantity(v, key)?, at)
-    }
-
-    /// The parameters a numeric field depends on (none if it does not parse).
-    pub(crate) fn params_of(&self, v: &ValueSpec) -> Vec<&Parameter> {
-        let ValueSpec::Text(t) = v else {
-            return Vec::new();
-        };
-        let Ok(e) = expr::parse(t) else {
-            return Vec::new();
-        };
-        let mut out: Vec<&Parameter> = Vec::new();
-        for n in e.names() {
-            if let Some(p) = self.params.get(n) {
-                if !out.iter().any(|q| q.name() == p.name()) {
-                    out.push(p);
-                }
-            }
-        }
-        out
-    }
-
     /// A folded number: finite and at most [`MAX_MAGNITUDE`] in magnitude.
     fn magnitude(&self, x: f64, key: &str) -> Result<()> {
         if !x.is_finite() {
