@@ -4,7 +4,7 @@
 
 /// Edit distance between `a` and `b` with adjacent transpositions counted
 /// as one edit (optimal string alignment), on Unicode scalar values.
-pub fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
     // rows[i][j]: distance between a[..i] and b[..j]; three rows suffice.
@@ -30,7 +30,7 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 /// The candidate closest to `name`, if it is close enough to be a typo: at
 /// most a third of the name's length in edits (at least one), or equal to
 /// it ignoring ASCII case. Ties go to the first candidate.
-pub fn suggest<'a, I>(name: &str, candidates: I) -> Option<&'a str>
+pub(crate) fn suggest<'a, I>(name: &str, candidates: I) -> Option<&'a str>
 where
     I: IntoIterator<Item = &'a str>,
 {
@@ -67,7 +67,7 @@ where
 /// At most `max` characters of a text the user wrote, for an error message
 /// of one line: control characters escaped (`\n`, `\0`), longer texts cut,
 /// with their length said.
-pub fn echo(text: &str, max: usize) -> String {
+pub(crate) fn echo(text: &str, max: usize) -> String {
     let n = text.chars().count();
     let shown: String = text
         .chars()

@@ -44,7 +44,7 @@ impl Quantity {
     }
 
     /// The value when it depends on no parameter.
-    pub fn as_number(&self) -> Option<f64> {
+    pub(crate) fn as_number(&self) -> Option<f64> {
         match self.expr {
             Expr::Number(x) => Some(x),
             _ => None,
@@ -52,7 +52,7 @@ impl Quantity {
     }
 
     /// The parameters it depends on, each once, in order of appearance.
-    pub fn parameter_names(&self) -> Vec<&str> {
+    pub(crate) fn parameter_names(&self) -> Vec<&str> {
         let mut out: Vec<&str> = Vec::new();
         for n in self.expr.names() {
             if !out.contains(&n) {
@@ -84,7 +84,7 @@ pub type Point<'a> = [(&'a str, f64)];
 pub const MAX_MAGNITUDE: f64 = 1e100;
 
 /// Echoed expressions are cut at this many characters.
-pub const ECHO_LEN: usize = 200;
+pub(crate) const ECHO_LEN: usize = 200;
 
 /// The end of the reason of an error that only follows from another: the
 /// use of a constant or parameter whose definition is in error.
@@ -253,7 +253,7 @@ impl Scope {
     }
 
     /// `BODY.POINT` at `key` split into its two names (checked by validation).
-    pub fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
+    pub(crate) fn body_point<'a>(&self, text: &'a str, key: &str) -> Result<(&'a str, &'a str)> {
         crate::spec::validate::split_point(text).ok_or_else(|| {
             self.error(key, format!("`{text}` is not of the form BODY.POINT"))
                 .with_name(text)
@@ -293,7 +293,7 @@ impl Scope {
     /// its constants folded: finite and at most [`MAX_MAGNITUDE`] in
     /// magnitude at the nominal and, for a field with one occurrence of one
     /// parameter (monotone between its bounds), at both bounds.
-    pub fn quantity(&self, v: &ValueSpec, key: &str) -> Result<Quantity> {
+    pub(crate) fn quantity(&self, v: &ValueSpec, key: &str) -> Result<Quantity> {
         let q = Quantity {
             key: key.to_string(),
             expr: self.fold(&self.parse(v, key)?, key)?,
@@ -318,31 +318,6 @@ impl Scope {
         self.magnitude(x, &q.key).map(|()| x)
     }
 
-    /// The number a numeric field takes at parameter values `at` (the
-    /// parameters not listed at their nominal).
-    pub fn value_at(&self, v: &ValueSpec, key: &str, at: &Point) -> Result<f64> {
-        self.at(&self.quantity(v, key)?, at)
-    }
-
-    /// The parameters a numeric field depends on (none if it does not parse).
-    pub fn params_of(&self, v: &ValueSpec) -> Vec<&Parameter> {
-        let ValueSpec::Text(t) = v else {
-            return Vec::new();
-        };
-        let Ok(e) = expr::parse(t) else {
-            return Vec::new();
-        };
-        let mut out: Vec<&Parameter> = Vec::new();
-        for n in e.names() {
-            if let Some(p) = self.params.get(n) {
-                if !out.iter().any(|q| q.name() == p.name()) {
-                    out.push(p);
-                }
-            }
-        }
-        out
-    }
-
     /// A folded number: finite and at most [`MAX_MAGNITUDE`] in magnitude.
     fn magnitude(&self, x: f64, key: &str) -> Result<()> {
         if !x.is_finite() {
@@ -355,7 +330,7 @@ impl Scope {
     }
 
     /// A vector of `n` numeric fields.
-    pub fn quantities(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Quantity>> {
+    pub(crate) fn quantities(&self, v: &[ValueSpec], n: usize, key: &str) -> Result<Vec<Quantity>> {
         if v.len() != n {
             return Err(self.error(key, format!("expected {n} values, got {}", v.len())));
         }
