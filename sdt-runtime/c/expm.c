@@ -7,7 +7,7 @@
 #define SDT_EXPM_THETA13 5.371920351148152
 
 /* c = a b for n x n matrices (c distinct from a and b). */
-static void sdt_expm_matmul(const double *a, const double *b, double *c, int n)
+static void sdt_expm_matmul(const double *restrict a, const double *restrict b, double *restrict c, int n)
 {
     int i, j, k;
     for (i = 0; i < n * n; ++i) {
@@ -31,8 +31,8 @@ static void sdt_expm_matmul(const double *a, const double *b, double *c, int n)
    |m_s|_1 > SDT_CONDITION_LIMIT, m_s the leading lead x lead block
    (lead = n for a plain matrix; the relative condition number of exp is
    at least that norm), or |m|_1 > 2^64 THETA13 (beyond the squarings);
-   SDT_NOT_FINITE when the result is not finite. work:
-   SDT_EXPM_WORK(n) doubles, iwork: n ints. */
+   SDT_NOT_FINITE when the result is not finite. r may be m (m is read
+   before r is written). work: SDT_EXPM_WORK(n) doubles, iwork: n ints. */
 SDT_KERNEL int sdt_expm(const double *m, int n, int lead, double *r, double *work, int *iwork)
 {
     /* Pade-13 coefficients (Higham 2005). */
@@ -119,7 +119,8 @@ SDT_KERNEL int sdt_expm(const double *m, int n, int lead, double *r, double *wor
 SDT_KERNEL int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu, double dt, double *ad, double *bd, double *work, int *iwork)
 {
     const int n = nx + nu;
-    double *m = work, *r = work + n * n;
+    /* [[A, B], [0, 0]] dt, then its exponential in its place. */
+    double *m = work;
     int status, i, j;
     const int bad = sdt_check_step(dt);
     if (bad != SDT_OK) {
@@ -136,13 +137,13 @@ SDT_KERNEL int sdt_zero_order_hold(const double *a, const double *b, int nx, int
             m[i * n + nx + j] = b[i * nu + j] * dt;
         }
     }
-    status = sdt_expm(m, n, nx, r, r + n * n, iwork);
+    status = sdt_expm(m, n, nx, m, m + n * n, iwork);
     for (i = 0; i < nx; ++i) {
         for (j = 0; j < nx; ++j) {
-            ad[i * nx + j] = r[i * n + j];
+            ad[i * nx + j] = m[i * n + j];
         }
         for (j = 0; j < nu; ++j) {
-            bd[i * nu + j] = r[i * n + nx + j];
+            bd[i * nu + j] = m[i * n + nx + j];
         }
     }
     return status | sdt_status_finite(ad, nx * nx) | sdt_status_finite(bd, nx * nu);

@@ -215,11 +215,19 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
 static int sdt_freq_response_solve_group(sdt_freq_response_t *f, int s0, int e, double w)
 {
     const int nx = f->nx, nu = f->nu;
-    const double *h = f->t, *b = f->b;
-    double *ur = f->ur, *ui = f->ui, *xr = f->xr, *xi = f->xi;
+    const double *restrict h = f->t;
+    const double *restrict b = f->b;
+    double *restrict ur = f->ur;
+    double *restrict ui = f->ui;
+    double *restrict xr = f->xr;
+    double *restrict xi = f->xi;
     /* The current (eliminated) row, starting as row s0 of j w I - T. */
-    double *cr = f->work + 4 * nx, *ci = cr + nx, *br = ci + nx, *bi = br + nu;
-    double *sr = bi + nu, *si = sr + nu;
+    double *restrict cr = f->work + 4 * nx;
+    double *restrict ci = cr + nx;
+    double *restrict br = ci + nx;
+    double *restrict bi = br + nu;
+    double *restrict sr = bi + nu;
+    double *restrict si = sr + nu;
     int status = SDT_OK;
     int i, j, k, u;
     for (j = s0; j < e; ++j) {

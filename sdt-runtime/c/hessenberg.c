@@ -6,9 +6,11 @@
    (nx x nu) with Q^T B and c (ny x nx) with C Q, Q orthogonal (never
    formed: each Householder reflector is applied to h, b and c as it is
    made). work: SDT_HESSENBERG_WORK(nx, nu) doubles. */
-SDT_KERNEL void sdt_hessenberg_reduce(double *h, double *b, double *c, int nx, int nu, int ny, double *work)
+SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, double *restrict work)
 {
-    double *v = work, *s = work + nx, *sb = work + 2 * nx;
+    double *restrict v = work;
+    double *restrict s = work + nx;
+    double *restrict sb = work + 2 * nx;
     int i, j, k;
     for (k = 0; k + 2 < nx; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;

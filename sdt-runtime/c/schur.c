@@ -160,7 +160,7 @@ static double sdt_schur_reflector(double v[3], int n, double *beta)
 /* One implicit double-shift QR step on the window m..=i (inside l..=i): a
    3x3 (last 2x2) reflector is made from v and chased down the
    subdiagonal, each applied to the whole rows and columns of h. */
-static void sdt_schur_chase_bulge(double *h, double *b, double *c, int nx, int nu, int ny, int l, int m, int i, double v[3])
+static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, int l, int m, int i, double v[3])
 {
     int k, j, r;
     for (k = m; k < i; ++k) {

@@ -52,7 +52,7 @@
 #define SDT_EXPM_WORK(n) (8 * (n) * (n) + SDT_LU_WORK(n))
 /* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
 #define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
-    (2 * ((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
+    (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
 /* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints. */
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
@@ -118,14 +118,14 @@ SDT_KERNEL int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double
 SDT_KERNEL void sdt_balance_row_major(double *a, int n, double *d);
 SDT_KERNEL void sdt_balance(double *a, double *b, double *c, int nx, int nu, int ny, double *d);
 /* hessenberg.c */
-SDT_KERNEL void sdt_hessenberg_reduce(double *h, double *b, double *c, int nx, int nu, int ny, double *work);
+SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, double *restrict work);
 /* schur.c */
 SDT_KERNEL int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny);
 /* block_diagonal.c */
 SDT_KERNEL int sdt_block_diagonal_block_size(const double *t, int n, int i);
 SDT_KERNEL int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int nu, int ny, double *x, int *groups);
 /* closed_form.c */
-SDT_KERNEL void sdt_closed_form_sum(const double *terms, int n, const double *d, const double *coef, int count, int nx, int nu, int ny, double *re, double *im);
+SDT_KERNEL void sdt_closed_form_sum(const double *restrict terms, int n, const double *restrict d, const double *restrict coef, int count, int nx, int nu, int ny, double *restrict re, double *restrict im);
 /* freq_response.c */
 SDT_KERNEL void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int ny, double *storage, int *groups);
 SDT_KERNEL void sdt_freq_response_hessenberg(sdt_freq_response_t *f, const double *a, const double *b, const double *c, const double *d);
