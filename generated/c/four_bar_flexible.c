@@ -172,8 +172,87 @@ static int four_bar_flexible_status(const four_bar_flexible_params_t *p)
     return status;
 }
 
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double four_bar_flexible_dot(const double *x, const double *y, int n)
+/* The runtime kernels this model uses (sdt-runtime/c/, the same
+   functions as the Rust runtime's), with the constants and types of
+   sdt_runtime.h they need. */
+/* Status bits (CODEGEN.md; the Rust runtime's `Status`). */
+#define SDT_OK 0
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define SDT_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate
+   exceeds SDT_CONDITION_LIMIT, or j w at a pole. */
+#define SDT_SINGULAR 2
+/* A result is not finite. */
+#define SDT_NOT_FINITE 4
+/* A bad argument: nothing is computed. */
+#define SDT_BAD_ARGUMENT 8
+
+/* Condition number above which a loop solve is reported SDT_SINGULAR
+   (about 1 / (1e4 eps): at least four significant digits survive). */
+#define SDT_CONDITION_LIMIT 1e12
+/* From this many frequencies on, a model's freqresp_many prepares the
+   block-diagonal form (sdt_freq_response_new); below, the Hessenberg form. */
+#define SDT_BLOCK_DIAGONAL_FROM 16
+
+/* Work space (doubles) of sdt_lu_solve and sdt_lu_solve_cond for order n;
+   they also take n ints of pivots. */
+#define SDT_LU_WORK(n) (3 * (n))
+/* Work space (doubles) of sdt_hessenberg_reduce. */
+#define SDT_HESSENBERG_WORK(nx, nu) (2 * (nx) + (nu))
+/* Work space (doubles) of sdt_expm for order n; it also takes n ints. */
+#define SDT_EXPM_WORK(n) (8 * (n) * (n) + SDT_LU_WORK(n))
+/* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
+#define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
+    (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
+/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints. */
+#define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
+    (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu))
+
+/* A model prepared for repeated frequency evaluation (the Rust runtime's
+   `FreqResponse`): the arrays point into the storage given to
+   sdt_freq_response_bind. */
+typedef struct {
+    int nx, nu, ny;
+    /* Block-diagonal (or, for one group, Hessenberg) state matrix, nx x nx;
+       B (nx x nu), C (ny x nx), D (ny x nu). */
+    double *t;
+    double *b;
+    double *c;
+    double *d;
+    /* Diagonal groups (first state, size), 2 ints each; the first count used. */
+    int *groups;
+    int count;
+    /* Closed-form groups of two states: det, trace and the sum of the
+       magnitudes of T_g (for the pole test), the first pairs used. */
+    double *pair_det;
+    double *pair_trace;
+    double *pair_size;
+    int pairs;
+    /* Closed-form groups of one state: the pole, the first reals used. */
+    double *real_pole;
+    int reals;
+    /* The real ny x nu matrices of the closed forms: P of the pairs, then
+       Q of the pairs, then P of the real poles (2 pairs + reals used). */
+    double *terms;
+    /* Magnitude below which a pivot counts as zero (j w is a pole). */
+    double tiny;
+    /* Work arrays of a group solve: upper-triangular factor of j w I - T
+       (real and imaginary parts, nx x nx) and the solution (nx x nu). */
+    double *ur;
+    double *ui;
+    double *xr;
+    double *xi;
+    /* Work space of the preparation and of an evaluation. */
+    double *work;
+} sdt_freq_response_t;
+
+/* The helpers of the runtime crate's root (sdt-runtime/src/lib.rs). */
+
+/* x . y over n entries in four partial sums, in the order of the Rust
+   runtime's `dot` (which the compiler vectorises): the Hessenberg
+   reduction's right update, the condition estimate's solves. */
+static double sdt_dot(const double *x, const double *y, int n)
 {
     double acc[4] = {0.0, 0.0, 0.0, 0.0};
     double s;
@@ -190,15 +269,41 @@ static double four_bar_flexible_dot(const double *x, const double *y, int n)
     return s;
 }
 
-/* |a|_1, the largest absolute column sum. */
-static double four_bar_flexible_lu_norm1_24(double a[24][24])
+/* SDT_BAD_ARGUMENT unless the step dt (s) is positive and finite. */
+static int sdt_check_step(double dt)
+{
+    return dt > 0.0 && dt - dt == 0.0 ? SDT_OK : SDT_BAD_ARGUMENT;
+}
+
+/* The status of a result (sdt-runtime/src/status.rs). */
+
+/* SDT_NOT_FINITE if one of the n values at x is not finite (x - x is then
+   NaN), else SDT_OK; one pass without early exit, so that it vectorises. */
+static int sdt_status_finite(const double *x, int n)
+{
+    int finite = 1;
+    int k;
+    for (k = 0; k < n; ++k) {
+        finite &= x[k] - x[k] == 0.0;
+    }
+    return finite ? SDT_OK : SDT_NOT_FINITE;
+}
+
+/* LU factorisation with partial pivoting, solves with the factors, and the
+   1-norm condition estimate of Hager and Higham on them
+   (sdt-runtime/src/lu.rs): the loop solve of a generated eval and the Pade
+   denominator of the matrix exponential. a is n x n, b n x k, row-major. */
+
+/* |a|_1, the largest absolute column sum (each column summed top down, as
+   the Rust runtime's row-by-row accumulation does). */
+static double sdt_lu_norm1(const double *a, int n)
 {
     double norm = 0.0;
     int i, j;
-    for (j = 0; j < 24; ++j) {
+    for (j = 0; j < n; ++j) {
         double s = 0.0;
-        for (i = 0; i < 24; ++i) {
-            s += fabs(a[i][j]);
+        for (i = 0; i < n; ++i) {
+            s += fabs(a[i * n + j]);
         }
         if (s > norm) {
             norm = s;
@@ -208,40 +313,42 @@ static double four_bar_flexible_lu_norm1_24(double a[24][24])
 }
 
 /* P a = L U in place (L unit lower triangular below the diagonal, U on and
-   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
-static int four_bar_flexible_lu_factor_24(double a[24][24], int piv[24])
+   above it; piv[k] the row exchanged with row k at step k). Returns
+   SDT_SINGULAR if a pivot is zero. */
+static int sdt_lu_factor(double *a, int n, int *piv)
 {
-    int status = 0;
+    int status = SDT_OK;
     int i, j, k;
-    for (k = 0; k < 24; ++k) {
+    for (k = 0; k < n; ++k) {
         int p = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < 24; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
+        double big = fabs(a[k * n + k]);
+        double pivot, inv;
+        for (i = k + 1; i < n; ++i) {
+            if (fabs(a[i * n + k]) > big) {
+                big = fabs(a[i * n + k]);
                 p = i;
             }
         }
         piv[k] = p;
         if (p != k) {
-            for (j = 0; j < 24; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[p][j];
-                a[p][j] = x;
+            for (j = 0; j < n; ++j) {
+                double x = a[k * n + j];
+                a[k * n + j] = a[p * n + j];
+                a[p * n + j] = x;
             }
         }
-        if (a[k][k] == 0.0) {
-            status = 2;
+        pivot = a[k * n + k];
+        if (pivot == 0.0) {
+            status = SDT_SINGULAR;
             continue;
         }
-        inv = 1.0 / a[k][k];
-        for (i = k + 1; i < 24; ++i) {
-            double l = a[i][k] * inv;
-            a[i][k] = l;
+        inv = 1.0 / pivot;
+        for (i = k + 1; i < n; ++i) {
+            double l = a[i * n + k] * inv;
+            a[i * n + k] = l;
             if (l != 0.0) {
-                for (j = k + 1; j < 24; ++j) {
-                    a[i][j] -= l * a[k][j];
+                for (j = k + 1; j < n; ++j) {
+                    a[i * n + j] -= l * a[k * n + j];
                 }
             }
         }
@@ -249,370 +356,1505 @@ static int four_bar_flexible_lu_factor_24(double a[24][24], int piv[24])
     return status;
 }
 
-/* a x = b in place for one right-hand side with the factors of lu_factor:
-   dot products along the rows of L and U (the condition estimate's solves). */
-static void four_bar_flexible_lu_solve_v_24(double a[24][24], int piv[24], double b[24])
+/* A x = b in place (b, n x k, becomes x) with the factors of sdt_lu_factor. */
+static void sdt_lu_solve_factored(const double *lu, const int *piv, int n, double *b, int k)
 {
-    int i;
-    for (i = 0; i < 24; ++i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-    for (i = 1; i < 24; ++i) {
-        b[i] -= four_bar_flexible_dot(&a[i][0], &b[0], i);
-    }
-    for (i = 24 - 1; i >= 0; --i) {
-        b[i] = (b[i] - four_bar_flexible_dot(&a[i][i + 1], &b[i + 1], 24 - 1 - i)) / a[i][i];
-    }
-}
-
-/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
-static void four_bar_flexible_lu_solve_t_24(double a[24][24], int piv[24], double b[24])
-{
-    int i, j;
-    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
-       along a row of the factors (contiguous). */
-    for (j = 0; j < 24; ++j) {
-        const double y = b[j] / a[j][j];
-        b[j] = y;
-        for (i = j + 1; i < 24; ++i) {
-            b[i] -= a[j][i] * y;
-        }
-    }
-    for (j = 24 - 1; j >= 0; --j) {
-        const double z = b[j];
-        for (i = 0; i < j; ++i) {
-            b[i] -= a[j][i] * z;
-        }
-    }
-    for (i = 24 - 1; i >= 0; --i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-}
-
-/* |x|_1. */
-static double four_bar_flexible_lu_vector_norm1_24(double x[24])
-{
-    double s = 0.0;
-    int i;
-    for (i = 0; i < 24; ++i) {
-        s += fabs(x[i]);
-    }
-    return s;
-}
-
-/* The first index of the largest |z_i|. */
-static int four_bar_flexible_lu_argmax_24(double z[24])
-{
-    int i, j = 0;
-    for (i = 1; i < 24; ++i) {
-        if (fabs(z[i]) > fabs(z[j])) {
-            j = i;
-        }
-    }
-    return j;
-}
-
-/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
-   and rarely below a third, for at most 13 solves with a and a^T. */
-static double four_bar_flexible_lu_inverse_norm1_24(double a[24][24], int piv[24])
-{
-    const double n = (double)24;
-    double x[24], sign[24], z[24], est, alt;
-    int i, iter, j, last;
-    for (i = 0; i < 24; ++i) {
-        x[i] = 1.0 / n;
-    }
-    four_bar_flexible_lu_solve_v_24(a, piv, x);
-    est = four_bar_flexible_lu_vector_norm1_24(x);
-    if (24 == 1) {
-        return est;
-    }
-    for (i = 0; i < 24; ++i) {
-        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
-        z[i] = sign[i];
-    }
-    four_bar_flexible_lu_solve_t_24(a, piv, z);
-    j = four_bar_flexible_lu_argmax_24(z);
-    for (iter = 0; iter < 5; ++iter) {
-        double old = est, new_est;
-        int repeated = 1;
-        for (i = 0; i < 24; ++i) {
-            x[i] = 0.0;
-        }
-        x[j] = 1.0;
-        four_bar_flexible_lu_solve_v_24(a, piv, x);
-        new_est = four_bar_flexible_lu_vector_norm1_24(x);
-        est = new_est > est ? new_est : est;
-        for (i = 0; i < 24; ++i) {
-            double s = x[i] >= 0.0 ? 1.0 : -1.0;
-            repeated = repeated && s == sign[i];
-            sign[i] = s;
-        }
-        /* A repeated sign vector: converged; no growth: cycling. */
-        if (repeated || new_est <= old) {
-            break;
-        }
-        for (i = 0; i < 24; ++i) {
-            z[i] = sign[i];
-        }
-        four_bar_flexible_lu_solve_t_24(a, piv, z);
-        last = j;
-        j = four_bar_flexible_lu_argmax_24(z);
-        if (fabs(z[last]) == fabs(z[j])) {
-            break;
-        }
-    }
-    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
-    for (i = 0; i < 24; ++i) {
-        double m = 1.0 + (double)i / (n - 1.0);
-        x[i] = i % 2 == 0 ? m : -m;
-    }
-    four_bar_flexible_lu_solve_v_24(a, piv, x);
-    alt = 2.0 * four_bar_flexible_lu_vector_norm1_24(x) / (3.0 * n);
-    return alt > est ? alt : est;
-}
-
-/* |a|_1, the largest absolute column sum. */
-static double four_bar_flexible_lu_norm1_61(double a[61][61])
-{
-    double norm = 0.0;
-    int i, j;
-    for (j = 0; j < 61; ++j) {
-        double s = 0.0;
-        for (i = 0; i < 61; ++i) {
-            s += fabs(a[i][j]);
-        }
-        if (s > norm) {
-            norm = s;
-        }
-    }
-    return norm;
-}
-
-/* P a = L U in place (L unit lower triangular below the diagonal, U on and
-   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
-static int four_bar_flexible_lu_factor_61(double a[61][61], int piv[61])
-{
-    int status = 0;
-    int i, j, k;
-    for (k = 0; k < 61; ++k) {
-        int p = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < 61; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
-                p = i;
-            }
-        }
-        piv[k] = p;
-        if (p != k) {
-            for (j = 0; j < 61; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[p][j];
-                a[p][j] = x;
-            }
-        }
-        if (a[k][k] == 0.0) {
-            status = 2;
-            continue;
-        }
-        inv = 1.0 / a[k][k];
-        for (i = k + 1; i < 61; ++i) {
-            double l = a[i][k] * inv;
-            a[i][k] = l;
-            if (l != 0.0) {
-                for (j = k + 1; j < 61; ++j) {
-                    a[i][j] -= l * a[k][j];
-                }
-            }
-        }
-    }
-    return status;
-}
-
-/* a x = b in place for one right-hand side with the factors of lu_factor:
-   dot products along the rows of L and U (the condition estimate's solves). */
-static void four_bar_flexible_lu_solve_v_61(double a[61][61], int piv[61], double b[61])
-{
-    int i;
-    for (i = 0; i < 61; ++i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-    for (i = 1; i < 61; ++i) {
-        b[i] -= four_bar_flexible_dot(&a[i][0], &b[0], i);
-    }
-    for (i = 61 - 1; i >= 0; --i) {
-        b[i] = (b[i] - four_bar_flexible_dot(&a[i][i + 1], &b[i + 1], 61 - 1 - i)) / a[i][i];
-    }
-}
-
-/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
-static void four_bar_flexible_lu_solve_t_61(double a[61][61], int piv[61], double b[61])
-{
-    int i, j;
-    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
-       along a row of the factors (contiguous). */
-    for (j = 0; j < 61; ++j) {
-        const double y = b[j] / a[j][j];
-        b[j] = y;
-        for (i = j + 1; i < 61; ++i) {
-            b[i] -= a[j][i] * y;
-        }
-    }
-    for (j = 61 - 1; j >= 0; --j) {
-        const double z = b[j];
-        for (i = 0; i < j; ++i) {
-            b[i] -= a[j][i] * z;
-        }
-    }
-    for (i = 61 - 1; i >= 0; --i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-}
-
-/* |x|_1. */
-static double four_bar_flexible_lu_vector_norm1_61(double x[61])
-{
-    double s = 0.0;
-    int i;
-    for (i = 0; i < 61; ++i) {
-        s += fabs(x[i]);
-    }
-    return s;
-}
-
-/* The first index of the largest |z_i|. */
-static int four_bar_flexible_lu_argmax_61(double z[61])
-{
-    int i, j = 0;
-    for (i = 1; i < 61; ++i) {
-        if (fabs(z[i]) > fabs(z[j])) {
-            j = i;
-        }
-    }
-    return j;
-}
-
-/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
-   and rarely below a third, for at most 13 solves with a and a^T. */
-static double four_bar_flexible_lu_inverse_norm1_61(double a[61][61], int piv[61])
-{
-    const double n = (double)61;
-    double x[61], sign[61], z[61], est, alt;
-    int i, iter, j, last;
-    for (i = 0; i < 61; ++i) {
-        x[i] = 1.0 / n;
-    }
-    four_bar_flexible_lu_solve_v_61(a, piv, x);
-    est = four_bar_flexible_lu_vector_norm1_61(x);
-    if (61 == 1) {
-        return est;
-    }
-    for (i = 0; i < 61; ++i) {
-        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
-        z[i] = sign[i];
-    }
-    four_bar_flexible_lu_solve_t_61(a, piv, z);
-    j = four_bar_flexible_lu_argmax_61(z);
-    for (iter = 0; iter < 5; ++iter) {
-        double old = est, new_est;
-        int repeated = 1;
-        for (i = 0; i < 61; ++i) {
-            x[i] = 0.0;
-        }
-        x[j] = 1.0;
-        four_bar_flexible_lu_solve_v_61(a, piv, x);
-        new_est = four_bar_flexible_lu_vector_norm1_61(x);
-        est = new_est > est ? new_est : est;
-        for (i = 0; i < 61; ++i) {
-            double s = x[i] >= 0.0 ? 1.0 : -1.0;
-            repeated = repeated && s == sign[i];
-            sign[i] = s;
-        }
-        /* A repeated sign vector: converged; no growth: cycling. */
-        if (repeated || new_est <= old) {
-            break;
-        }
-        for (i = 0; i < 61; ++i) {
-            z[i] = sign[i];
-        }
-        four_bar_flexible_lu_solve_t_61(a, piv, z);
-        last = j;
-        j = four_bar_flexible_lu_argmax_61(z);
-        if (fabs(z[last]) == fabs(z[j])) {
-            break;
-        }
-    }
-    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
-    for (i = 0; i < 61; ++i) {
-        double m = 1.0 + (double)i / (n - 1.0);
-        x[i] = i % 2 == 0 ? m : -m;
-    }
-    four_bar_flexible_lu_solve_v_61(a, piv, x);
-    alt = 2.0 * four_bar_flexible_lu_vector_norm1_61(x) / (3.0 * n);
-    return alt > est ? alt : est;
-}
-
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void four_bar_flexible_lu_solve_24_61(double a[24][24], int piv[24], double b[24][61])
-{
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 24; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 61; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
+    int i, j, m, c;
+    /* The exchanges first: the rows of L were exchanged with those of A. */
+    for (m = 0; m < n; ++m) {
+        if (piv[m] != m) {
+            for (j = 0; j < k; ++j) {
+                double x = b[m * k + j];
+                b[m * k + j] = b[piv[m] * k + j];
+                b[piv[m] * k + j] = x;
             }
         }
     }
     /* Row after row (the factors read along their rows, contiguous): the
        same operations in the same order as column after column. */
-    for (i = 1; i < 24; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
+    for (i = 1; i < n; ++i) {
+        for (m = 0; m < i; ++m) {
+            double l = lu[i * n + m];
             if (l != 0.0) {
-                for (j = 0; j < 61; ++j) {
-                    b[i][j] -= l * b[k][j];
+                for (j = 0; j < k; ++j) {
+                    b[i * k + j] -= l * b[m * k + j];
                 }
             }
         }
     }
-    for (i = 24 - 1; i >= 0; --i) {
+    for (i = n - 1; i >= 0; --i) {
         double inv;
-        for (j = i + 1; j < 24; ++j) {
-            double u = a[i][j];
+        for (j = i + 1; j < n; ++j) {
+            double u = lu[i * n + j];
             if (u != 0.0) {
-                for (c = 0; c < 61; ++c) {
-                    b[i][c] -= u * b[j][c];
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= u * b[j * k + c];
                 }
             }
         }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 61; ++c) {
-            b[i][c] *= inv;
+        inv = 1.0 / lu[i * n + i];
+        for (c = 0; c < k; ++c) {
+            b[i * k + c] *= inv;
         }
     }
+}
+
+/* A x = b in place for one right-hand side b (n entries), with the factors
+   of sdt_lu_factor: dot products along the rows of L and U, dense and
+   vectorised (the condition estimate's solves). */
+static void sdt_lu_solve_vector(const double *lu, const int *piv, int n, double *b)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+    for (i = 1; i < n; ++i) {
+        double d = sdt_dot(&lu[i * n], b, i);
+        b[i] -= d;
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double d = sdt_dot(&lu[i * n + i + 1], &b[i + 1], n - 1 - i);
+        b[i] = (b[i] - d) / lu[i * n + i];
+    }
+}
+
+/* A^T x = b in place for one right-hand side, with the factors of
+   sdt_lu_factor (A^T = U^T L^T P). */
+static void sdt_lu_solve_transposed(const double *lu, const int *piv, int n, double *b)
+{
+    int i, j;
+    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
+       along a row of the factors (contiguous). */
+    for (j = 0; j < n; ++j) {
+        const double y = b[j] / lu[j * n + j];
+        b[j] = y;
+        for (i = j + 1; i < n; ++i) {
+            b[i] -= lu[j * n + i] * y;
+        }
+    }
+    for (j = n - 1; j >= 0; --j) {
+        const double z = b[j];
+        for (i = 0; i < j; ++i) {
+            b[i] -= lu[j * n + i] * z;
+        }
+    }
+    /* x = P^T z: the exchanges in reverse order. */
+    for (i = n - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            double x = b[i];
+            b[i] = b[piv[i]];
+            b[piv[i]] = x;
+        }
+    }
+}
+
+/* |x|_1. */
+static double sdt_lu_vector_norm1(const double *x, int n)
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) {
+        s += fabs(x[i]);
+    }
+    return s;
+}
+
+/* The first index of the largest |z_i|. */
+static int sdt_lu_argmax_abs(const double *z, int n)
+{
+    int i, j = 0;
+    for (i = 1; i < n; ++i) {
+        if (fabs(z[i]) > fabs(z[j])) {
+            j = i;
+        }
+    }
+    return j;
+}
+
+/* An estimate of |A^-1|_1 from the factors of sdt_lu_factor (Hager's
+   method as refined by Higham, LAPACK dlacn2): a lower bound, exact for
+   most matrices and rarely below a third of the truth, for at most 13
+   solves with A and A^T. work: SDT_LU_WORK(n) doubles. */
+static double sdt_lu_inverse_norm1_estimate(const double *lu, const int *piv, int n, double *work)
+{
+    /* Iterations of the estimator (LAPACK dlacn2's ITMAX). */
+    const int iterations = 5;
+    double *x = work, *sign = work + n, *z = work + 2 * n;
+    double nf, est, alt;
+    int i, iter, j, last;
+    if (n == 0) {
+        return 0.0;
+    }
+    nf = (double)n;
+    for (i = 0; i < n; ++i) {
+        x[i] = 1.0 / nf;
+    }
+    sdt_lu_solve_vector(lu, piv, n, x);
+    est = sdt_lu_vector_norm1(x, n);
+    if (n == 1) {
+        return est;
+    }
+    /* The sign vector of the last solution, and the index of the unit
+       vector to try next. */
+    for (i = 0; i < n; ++i) {
+        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
+        z[i] = sign[i];
+    }
+    sdt_lu_solve_transposed(lu, piv, n, z);
+    j = sdt_lu_argmax_abs(z, n);
+    for (iter = 0; iter < iterations; ++iter) {
+        double old, new_est;
+        int repeated = 1;
+        for (i = 0; i < n; ++i) {
+            x[i] = 0.0;
+        }
+        x[j] = 1.0;
+        sdt_lu_solve_vector(lu, piv, n, x);
+        old = est;
+        new_est = sdt_lu_vector_norm1(x, n);
+        est = new_est > est ? new_est : est;
+        for (i = 0; i < n; ++i) {
+            double s = x[i] >= 0.0 ? 1.0 : -1.0;
+            repeated &= s == sign[i];
+            sign[i] = s;
+        }
+        /* A repeated sign vector: converged; no growth: cycling. */
+        if (repeated || new_est <= old) {
+            break;
+        }
+        for (i = 0; i < n; ++i) {
+            z[i] = sign[i];
+        }
+        sdt_lu_solve_transposed(lu, piv, n, z);
+        last = j;
+        j = sdt_lu_argmax_abs(z, n);
+        if (fabs(z[last]) == fabs(z[j])) {
+            break;
+        }
+    }
+    /* Higham's alternative vector, against the cancellation the sign
+       vectors miss: x_i = (-1)^i (1 + i / (n - 1)), estimate
+       2 |A^-1 x|_1 / (3 n). */
+    for (i = 0; i < n; ++i) {
+        double m = 1.0 + (double)i / (nf - 1.0);
+        x[i] = i % 2 == 0 ? m : -m;
+    }
+    sdt_lu_solve_vector(lu, piv, n, x);
+    alt = 2.0 * sdt_lu_vector_norm1(x, n) / (3.0 * nf);
+    return alt > est ? alt : est;
+}
+
+/* Solves a x = b in place (b, n x k, becomes x) by LU with partial
+   pivoting; a is overwritten by its factors, piv (n ints) by the pivots.
+   The estimate of the 1-norm condition number |a|_1 |a^-1|_1 into *cond
+   (infinite if a pivot is zero); returns SDT_SINGULAR if a pivot is zero
+   or the estimate exceeds SDT_CONDITION_LIMIT (also when it is not a
+   number), else SDT_OK. work: SDT_LU_WORK(n) doubles. */
+static int sdt_lu_solve_cond(double *a, int n, double *b, int k, int *piv, double *work, double *cond)
+{
+    const double norm = sdt_lu_norm1(a, n);
+    const int status = sdt_lu_factor(a, n, piv);
+    sdt_lu_solve_factored(a, piv, n, b, k);
+    if (status != SDT_OK) {
+        *cond = HUGE_VAL;
+        return status;
+    }
+    *cond = norm * sdt_lu_inverse_norm1_estimate(a, piv, n, work);
+    return *cond <= SDT_CONDITION_LIMIT ? SDT_OK : SDT_SINGULAR;
+}
+
+/* sdt_lu_solve_cond without the estimate: the status alone. */
+static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *work)
+{
+    double cond;
+    return sdt_lu_solve_cond(a, n, b, k, piv, work, &cond);
+}
+
+/* Diagonal balancing of the state matrix (sdt-runtime/src/balance.rs;
+   Parlett and Reinsch, EISPACK balanc without permutations):
+   A <- D^-1 A D, B <- D^-1 B, C <- C D with D a diagonal of powers of two
+   (exact in floating point), so that each row and column of A have
+   similar norms. A structural model in (q, dq/dt) coordinates has |A|
+   about w_max^2 for poles of size w_max; balanced, about w_max, which
+   keeps the rounding errors of the reductions in scale with the poles. */
+
+/* The power of two *f that brings column norm col * f and row norm
+   row / f together; 1 if it reduces their sum by 5 % at least, else 0. */
+static int sdt_balance_factor(double col, double row, double *f)
+{
+    double c = col, sum = col + row;
+    int n;
+    if (!(col > 0.0 && row > 0.0 && col - col == 0.0 && row - row == 0.0)) {
+        return 0;
+    }
+    *f = 1.0;
+    for (n = 0; n < 64; ++n) {
+        if (c >= row / 2.0) {
+            break;
+        }
+        *f *= 2.0;
+        c *= 4.0;
+    }
+    for (n = 0; n < 64; ++n) {
+        if (c < row * 2.0) {
+            break;
+        }
+        *f /= 2.0;
+        c /= 4.0;
+    }
+    return (c + row) / *f < 0.95 * sum;
+}
+
+/* a <- D^-1 a D in place for the n x n row-major a, the diagonal of D
+   (powers of two) into d[0..n); the caller scales B by D^-1 and C by D.
+   At most 32 sweeps (each halves or doubles a factor at most 64 times). */
+static void sdt_balance_row_major(double *a, int n, double *d)
+{
+    int sweep, i, j;
+    for (i = 0; i < n; ++i) {
+        d[i] = 1.0;
+    }
+    for (sweep = 0; sweep < 32; ++sweep) {
+        int converged = 1;
+        for (i = 0; i < n; ++i) {
+            double col = 0.0, row = 0.0, f;
+            for (j = 0; j < n; ++j) {
+                if (j != i) {
+                    col += fabs(a[j * n + i]);
+                    row += fabs(a[i * n + j]);
+                }
+            }
+            if (!sdt_balance_factor(col, row, &f)) {
+                continue;
+            }
+            converged = 0;
+            d[i] *= f;
+            for (j = 0; j < n; ++j) {
+                a[i * n + j] /= f;
+            }
+            for (j = 0; j < n; ++j) {
+                a[j * n + i] *= f;
+            }
+        }
+        if (converged) {
+            return;
+        }
+    }
+}
+
+/* Balances (a, b, c) in place (nx x nx, nx x nu, ny x nx); the transfer
+   function is unchanged. d: nx doubles, the diagonal of D. */
+static void sdt_balance(double *a, double *b, double *c, int nx, int nu, int ny, double *d)
+{
+    int i, j;
+    sdt_balance_row_major(a, nx, d);
+    for (i = 0; i < nx; ++i) {
+        for (j = 0; j < nu; ++j) {
+            b[i * nu + j] /= d[i];
+        }
+    }
+    for (i = 0; i < ny; ++i) {
+        for (j = 0; j < nx; ++j) {
+            c[i * nx + j] *= d[j];
+        }
+    }
+}
+
+/* Householder reduction of (A, B, C) to upper Hessenberg form
+   (sdt-runtime/src/hessenberg.rs). */
+
+/* Overwrites h (holding A, nx x nx) with H = Q^T A Q upper Hessenberg, b
+   (nx x nu) with Q^T B and c (ny x nx) with C Q, Q orthogonal (never
+   formed: each Householder reflector is applied to h, b and c as it is
+   made). work: SDT_HESSENBERG_WORK(nx, nu) doubles. */
+static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, double *restrict work)
+{
+    double *restrict v = work;
+    double *restrict s = work + nx;
+    double *restrict sb = work + 2 * nx;
+    int i, j, k;
+    for (k = 0; k + 2 < nx; ++k) {
+        double norm2 = 0.0, x0, tail, norm, alpha, beta;
+        for (i = k + 1; i < nx; ++i) {
+            norm2 += h[i * nx + k] * h[i * nx + k];
+        }
+        x0 = h[(k + 1) * nx + k];
+        tail = norm2 - x0 * x0;
+        if (tail == 0.0) {
+            continue;
+        }
+        norm = sqrt(norm2);
+        alpha = x0 >= 0.0 ? -norm : norm;
+        for (i = 0; i < nx; ++i) {
+            v[i] = i > k ? h[i * nx + k] : 0.0;
+        }
+        v[k + 1] = x0 - alpha;
+        beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
+        /* H <- P H (rows k+1..), Q^T B <- P Q^T B; row by row, so that the
+           inner loops run along contiguous rows. */
+        for (j = k; j < nx; ++j) {
+            s[j] = 0.0;
+        }
+        for (j = 0; j < nu; ++j) {
+            sb[j] = 0.0;
+        }
+        for (i = k + 1; i < nx; ++i) {
+            const double vi = v[i];
+            for (j = k; j < nx; ++j) {
+                s[j] += vi * h[i * nx + j];
+            }
+            for (j = 0; j < nu; ++j) {
+                sb[j] += vi * b[i * nu + j];
+            }
+        }
+        for (i = k + 1; i < nx; ++i) {
+            const double f = beta * v[i];
+            for (j = k; j < nx; ++j) {
+                h[i * nx + j] -= f * s[j];
+            }
+            for (j = 0; j < nu; ++j) {
+                b[i * nu + j] -= f * sb[j];
+            }
+        }
+        /* H <- H P (columns k+1..), C Q <- C Q P */
+        for (i = 0; i < nx + ny; ++i) {
+            double *row = i < nx ? &h[i * nx] : &c[(i - nx) * nx];
+            const double t = beta * sdt_dot(&row[k + 1], &v[k + 1], nx - k - 1);
+            for (j = k + 1; j < nx; ++j) {
+                row[j] -= t * v[j];
+            }
+        }
+        h[(k + 1) * nx + k] = alpha;
+        for (i = k + 2; i < nx; ++i) {
+            h[i * nx + k] = 0.0;
+        }
+    }
+}
+
+/* Real Schur form of a Hessenberg matrix by the Francis double-shift QR
+   iteration (sdt-runtime/src/schur.rs), as LAPACK's dlahqr does it (the
+   full Schur form is kept up to date; deflation by the Ahues-Tisseur test;
+   exceptional shifts every ten iterations without deflation). The
+   orthogonal transformations are applied to the rows of B and the columns
+   of C as they are made, so the Schur vectors are never formed. */
+
+/* Iterations without deflation before an exceptional shift. */
+#define SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY 10
+
+/* The largest k <= i whose subdiagonal h[k][k-1] is negligible (0 if none
+   is): the active block is then k..=i. */
+static int sdt_schur_deflation_point(const double *h, int n, int i, double small, double ulp)
+{
+    int k = i;
+    while (k > 0) {
+        double sub = fabs(h[k * n + k - 1]);
+        double tst;
+        if (sub <= small) {
+            break;
+        }
+        tst = fabs(h[(k - 1) * n + k - 1]) + fabs(h[k * n + k]);
+        if (tst == 0.0) {
+            if (k >= 2) {
+                tst += fabs(h[(k - 1) * n + k - 2]);
+            }
+            if (k < i) {
+                tst += fabs(h[(k + 1) * n + k]);
+            }
+        }
+        if (sub <= ulp * tst) {
+            /* Ahues and Tisseur (LAWN 122): a conservative small-subdiagonal test. */
+            double ab = fmax(sub, fabs(h[(k - 1) * n + k]));
+            double ba = fmin(sub, fabs(h[(k - 1) * n + k]));
+            double diff = fabs(h[(k - 1) * n + k - 1] - h[k * n + k]);
+            double aa = fmax(fabs(h[k * n + k]), diff);
+            double bb = fmin(fabs(h[k * n + k]), diff);
+            double s = aa + ab;
+            if (ba * (ab / s) <= fmax(small, ulp * (bb * (aa / s)))) {
+                break;
+            }
+        }
+        k -= 1;
+    }
+    return k;
+}
+
+/* The two shifts rt = (re1, im1, re2, im2): the eigenvalues of the
+   trailing 2x2 block of the window (a real pair is replaced by twice the
+   one nearer h[i][i]), or an exceptional shift after ten iterations
+   without deflation. */
+static void sdt_schur_shifts(const double *h, int n, int l, int i, int since, double rt[4])
+{
+    double h11, h12, h21, h22, s, tr, det, rtdisc;
+    if (since % (2 * SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY) == 0) {
+        s = fabs(h[i * n + i - 1]) + fabs(h[(i - 1) * n + i - 2]);
+        h11 = 0.75 * s + h[i * n + i];
+        h12 = -0.4375 * s;
+        h21 = s;
+        h22 = h11;
+    } else if (since % SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY == 0) {
+        s = fabs(h[(l + 1) * n + l]) + fabs(h[(l + 2) * n + l + 1]);
+        h11 = 0.75 * s + h[l * n + l];
+        h12 = -0.4375 * s;
+        h21 = s;
+        h22 = h11;
+    } else {
+        h11 = h[(i - 1) * n + i - 1];
+        h21 = h[i * n + i - 1];
+        h12 = h[(i - 1) * n + i];
+        h22 = h[i * n + i];
+    }
+    s = fabs(h11) + fabs(h12) + fabs(h21) + fabs(h22);
+    if (s == 0.0) {
+        rt[0] = 0.0;
+        rt[1] = 0.0;
+        rt[2] = 0.0;
+        rt[3] = 0.0;
+        return;
+    }
+    h11 /= s;
+    h21 /= s;
+    h12 /= s;
+    h22 /= s;
+    tr = (h11 + h22) / 2.0;
+    det = (h11 - tr) * (h22 - tr) - h12 * h21;
+    rtdisc = sqrt(fabs(det));
+    if (det >= 0.0) {
+        rt[0] = tr * s;
+        rt[1] = rtdisc * s;
+        rt[2] = tr * s;
+        rt[3] = -rtdisc * s;
+    } else {
+        double r1 = tr + rtdisc, r2 = tr - rtdisc;
+        double r = fabs(r1 - h22) <= fabs(r2 - h22) ? r1 : r2;
+        rt[0] = r * s;
+        rt[1] = 0.0;
+        rt[2] = r * s;
+        rt[3] = 0.0;
+    }
+}
+
+/* Where the double-shift step starts: the largest m in l..=i-2 at which
+   two consecutive subdiagonals are small enough to start the bulge there
+   (returned), and the first column of (H - s1)(H - s2) (scaled) at m,
+   into v. */
+static int sdt_schur_start_of_bulge(const double *h, int n, int l, int i, const double rt[4], double ulp, double v[3])
+{
+    int m = i - 2;
+    for (;;) {
+        double s = fabs(h[m * n + m] - rt[2]) + fabs(rt[3]) + fabs(h[(m + 1) * n + m]);
+        double h21s = h[(m + 1) * n + m] / s;
+        double h00, h11;
+        v[0] = h21s * h[m * n + m + 1] + (h[m * n + m] - rt[0]) * ((h[m * n + m] - rt[2]) / s) - rt[1] * (rt[3] / s);
+        v[1] = h21s * (h[m * n + m] + h[(m + 1) * n + m + 1] - rt[0] - rt[2]);
+        v[2] = h21s * h[(m + 2) * n + m + 1];
+        s = fabs(v[0]) + fabs(v[1]) + fabs(v[2]);
+        v[0] /= s;
+        v[1] /= s;
+        v[2] /= s;
+        if (m == l) {
+            return m;
+        }
+        h00 = fabs(h[m * n + m - 1]) * (fabs(v[1]) + fabs(v[2]));
+        h11 = fabs(v[0]) * (fabs(h[(m - 1) * n + m - 1]) + fabs(h[m * n + m]) + fabs(h[(m + 1) * n + m + 1]));
+        if (h00 <= ulp * h11) {
+            return m;
+        }
+        m -= 1;
+    }
+}
+
+/* Householder reflector I - tau [1; u] [1; u]^T mapping v[0..n) to
+   (beta, 0, ..) (LAPACK dlarfg): u is written to v[1..n), beta to v[0] and
+   *beta; returns tau (0 when v[1..n) is already zero). */
+static double sdt_schur_reflector(double v[3], int n, double *beta)
+{
+    double alpha = v[0], xnorm2 = 0.0, norm, tau, scale;
+    int r;
+    for (r = 1; r < n; ++r) {
+        xnorm2 += v[r] * v[r];
+    }
+    if (xnorm2 == 0.0) {
+        *beta = alpha;
+        return 0.0;
+    }
+    /* The entries are those of a bulge, far from overflow: no hypot. */
+    norm = sqrt(alpha * alpha + xnorm2);
+    *beta = alpha >= 0.0 ? -norm : norm;
+    tau = (*beta - alpha) / *beta;
+    scale = 1.0 / (alpha - *beta);
+    for (r = 1; r < n; ++r) {
+        v[r] *= scale;
+    }
+    v[0] = *beta;
+    return tau;
+}
+
+/* One implicit double-shift QR step on the window m..=i (inside l..=i): a
+   3x3 (last 2x2) reflector is made from v and chased down the
+   subdiagonal, each applied to the whole rows and columns of h. */
+static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, int l, int m, int i, double v[3])
+{
+    int k, j, r;
+    for (k = m; k < i; ++k) {
+        int nr = i - k + 1 < 3 ? i - k + 1 : 3;
+        double beta, t1, t2, v2;
+        if (k > m) {
+            for (r = 0; r < nr; ++r) {
+                v[r] = h[(k + r) * nx + k - 1];
+            }
+        }
+        t1 = sdt_schur_reflector(v, nr, &beta);
+        if (k > m) {
+            h[k * nx + k - 1] = beta;
+            h[(k + 1) * nx + k - 1] = 0.0;
+            if (k + 1 < i) {
+                h[(k + 2) * nx + k - 1] = 0.0;
+            }
+        } else if (m > l) {
+            /* LAPACK's form of h[k][k-1] = -h[k][k-1], safe when v underflows. */
+            h[k * nx + k - 1] *= 1.0 - t1;
+        }
+        v2 = v[1];
+        t2 = t1 * v2;
+        if (nr == 3) {
+            const double v3 = v[2], t3 = t1 * v3;
+            const int last = k + 3 < i ? k + 3 : i;
+            double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx], *h2 = &h[(k + 2) * nx];
+            double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu], *b2 = &b[(k + 2) * nu];
+            for (j = k; j < nx; ++j) {
+                double s = h0[j] + v2 * h1[j] + v3 * h2[j];
+                h0[j] -= s * t1;
+                h1[j] -= s * t2;
+                h2[j] -= s * t3;
+            }
+            for (j = 0; j < nu; ++j) {
+                double s = b0[j] + v2 * b1[j] + v3 * b2[j];
+                b0[j] -= s * t1;
+                b1[j] -= s * t2;
+                b2[j] -= s * t3;
+            }
+            for (j = 0; j <= last; ++j) {
+                double *row = &h[j * nx];
+                double s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
+                row[k] -= s * t1;
+                row[k + 1] -= s * t2;
+                row[k + 2] -= s * t3;
+            }
+            for (j = 0; j < ny; ++j) {
+                double *row = &c[j * nx];
+                double s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
+                row[k] -= s * t1;
+                row[k + 1] -= s * t2;
+                row[k + 2] -= s * t3;
+            }
+        } else if (nr == 2) {
+            double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx];
+            double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu];
+            for (j = k; j < nx; ++j) {
+                double s = h0[j] + v2 * h1[j];
+                h0[j] -= s * t1;
+                h1[j] -= s * t2;
+            }
+            for (j = 0; j < nu; ++j) {
+                double s = b0[j] + v2 * b1[j];
+                b0[j] -= s * t1;
+                b1[j] -= s * t2;
+            }
+            for (j = 0; j <= i; ++j) {
+                double *row = &h[j * nx];
+                double s = row[k] + v2 * row[k + 1];
+                row[k] -= s * t1;
+                row[k + 1] -= s * t2;
+            }
+            for (j = 0; j < ny; ++j) {
+                double *row = &c[j * nx];
+                double s = row[k] + v2 * row[k + 1];
+                row[k] -= s * t1;
+                row[k + 1] -= s * t2;
+            }
+        }
+    }
+}
+
+/* Reduces h (upper Hessenberg, nx x nx) in place to upper quasi-triangular
+   T = Z^T H Z (diagonal blocks 1x1, or 2x2 with a zero below them
+   elsewhere), with b <- Z^T b (nx x nu) and c <- c Z (ny x nx). Every
+   window deflates within 30 max(nx, 10) + 1 iterations. Returns 0 if the
+   iteration did not converge (h is then still an upper Hessenberg matrix
+   orthogonally similar to the input, b and c transformed alike, so the
+   system it describes is unchanged), else 1. */
+static int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny)
+{
+    const double ulp = 2.220446049250313e-16;
+    const double small = 2.2250738585072014e-308 * ((double)nx / ulp);
+    const int max_iterations = 30 * (nx > 10 ? nx : 10);
+    int since_deflation = 0, i, its;
+    if (nx < 3) {
+        /* 1x1 and 2x2 matrices are their own quasi-triangular form. */
+        return 1;
+    }
+    /* The active window is rows and columns l..=i. */
+    i = nx - 1;
+    for (;;) {
+        int l = 0, converged = 0;
+        for (its = 0; its <= max_iterations; ++its) {
+            double rt[4], v[3];
+            int m;
+            l = sdt_schur_deflation_point(h, nx, i, small, ulp);
+            if (l > 0) {
+                h[l * nx + l - 1] = 0.0;
+            }
+            if (l + 1 >= i) {
+                converged = 1;
+                break;
+            }
+            since_deflation += 1;
+            sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+            m = sdt_schur_start_of_bulge(h, nx, l, i, rt, ulp, v);
+            sdt_schur_chase_bulge(h, b, c, nx, nu, ny, l, m, i, v);
+        }
+        if (!converged) {
+            return 0;
+        }
+        /* Rows l..=i now hold a 1x1 (l == i) or a 2x2 (l == i - 1) block. */
+        since_deflation = 0;
+        if (l < 2) {
+            return 1;
+        }
+        i = l - 1;
+    }
+}
+
+/* Block diagonalisation of a real Schur form (sdt-runtime/src/
+   block_diagonal.rs; Bavely and Stewart, 1979): the leading group of
+   diagonal blocks is split from the rest by the non-orthogonal similarity
+   [[I, X], [0, I]], X solving a Sylvester equation; when X would be large
+   (close or defective eigenvalues), the next diagonal block joins the
+   group instead. The bound on X keeps the transformation well
+   conditioned, so the frequency response computed from the blocks keeps
+   its accuracy. */
+
+/* Largest entry of a decoupling X accepted (cond([[I, X], [0, I]]) is
+   about (1 + |X|)^2). */
+#define SDT_BLOCK_DIAGONAL_MAX_COUPLING 100.0
+
+/* Size of the diagonal block of the quasi-triangular t (n x n) starting at i. */
+static int sdt_block_diagonal_block_size(const double *t, int n, int i)
+{
+    return i + 1 < n && t[(i + 1) * n + i] != 0.0 ? 2 : 1;
+}
+
+/* A Y - Y B = R (rhs) for the diagonal blocks A = t[i..i+ni][i..i+ni],
+   B = t[j..j+nj][j..j+nj] (orders 1 or 2), by Gaussian elimination with
+   complete pivoting on the Kronecker form, Y into y; 0 when singular. */
+static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, int ni, int j, int nj, double rhs[2][2], double y[2][2])
+{
+    /* Unknown y[p][q] is number p + ni q. */
+    const int n = ni * nj;
+    double k[4][4], r[4], z[4], norm = 0.0;
+    int col_of[4];
+    int p, q, a, b, s;
+    for (a = 0; a < 4; ++a) {
+        for (b = 0; b < 4; ++b) {
+            k[a][b] = 0.0;
+        }
+        r[a] = 0.0;
+        z[a] = 0.0;
+        col_of[a] = a;
+    }
+    for (q = 0; q < nj; ++q) {
+        for (p = 0; p < ni; ++p) {
+            const int eq = p + ni * q;
+            r[eq] = rhs[p][q];
+            for (a = 0; a < ni; ++a) {
+                k[eq][a + ni * q] += t[(i + p) * nx + i + a];
+            }
+            for (b = 0; b < nj; ++b) {
+                k[eq][p + ni * b] -= t[(j + b) * nx + j + q];
+            }
+        }
+    }
+    for (a = 0; a < 4; ++a) {
+        for (b = 0; b < 4; ++b) {
+            norm = fmax(norm, fabs(k[a][b]));
+        }
+    }
+    for (s = 0; s < n; ++s) {
+        /* Complete pivoting over the trailing block. */
+        int pr = s, pc = s;
+        double big = 0.0, x;
+        for (a = s; a < n; ++a) {
+            for (b = s; b < n; ++b) {
+                if (fabs(k[a][b]) > big) {
+                    big = fabs(k[a][b]);
+                    pr = a;
+                    pc = b;
+                }
+            }
+        }
+        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
+            return 0;
+        }
+        for (b = 0; b < 4; ++b) {
+            x = k[s][b];
+            k[s][b] = k[pr][b];
+            k[pr][b] = x;
+        }
+        x = r[s];
+        r[s] = r[pr];
+        r[pr] = x;
+        for (a = 0; a < 4; ++a) {
+            x = k[a][s];
+            k[a][s] = k[a][pc];
+            k[a][pc] = x;
+        }
+        a = col_of[s];
+        col_of[s] = col_of[pc];
+        col_of[pc] = a;
+        for (a = s + 1; a < n; ++a) {
+            const double l = k[a][s] / k[s][s];
+            for (b = s; b < n; ++b) {
+                k[a][b] -= l * k[s][b];
+            }
+            r[a] -= l * r[s];
+        }
+    }
+    for (s = n - 1; s >= 0; --s) {
+        double v = r[s];
+        for (b = s + 1; b < n; ++b) {
+            v -= k[s][b] * z[b];
+        }
+        z[s] = v / k[s][s];
+    }
+    for (s = 0; s < n; ++s) {
+        y[col_of[s] % ni][col_of[s] / ni] = z[s];
+    }
+    return 1;
+}
+
+/* Solves T11 X - X T22 = -T12 for the coupling of rows r0..r1 with the
+   trailing rows r1.., X into x[r0..r1][r1..] (LAPACK dtrsyl order: block
+   columns of T22 left to right, block rows of T11 bottom up, each a
+   Kronecker system of order at most 4). Returns 0 if a system is singular
+   or an entry of X is not below SDT_BLOCK_DIAGONAL_MAX_COUPLING. */
+static int sdt_block_diagonal_solve_coupling(const double *t, int nx, int r0, int r1, double *x)
+{
+    int j = r1;
+    while (j < nx) {
+        const int nj = sdt_block_diagonal_block_size(t, nx, j);
+        int i_end = r1;
+        while (i_end > r0) {
+            const int ni = i_end >= r0 + 2 && t[(i_end - 1) * nx + i_end - 2] != 0.0 ? 2 : 1;
+            const int i = i_end - ni;
+            double rhs[2][2], y[2][2];
+            int p, q, k;
+            for (p = 0; p < ni; ++p) {
+                for (q = 0; q < nj; ++q) {
+                    const int row = i + p, col = j + q;
+                    double s = -t[row * nx + col];
+                    for (k = i_end; k < r1; ++k) {
+                        s -= t[row * nx + k] * x[k * nx + col];
+                    }
+                    for (k = r1; k < j; ++k) {
+                        s += x[row * nx + k] * t[k * nx + col];
+                    }
+                    rhs[p][q] = s;
+                }
+            }
+            if (!sdt_block_diagonal_small_sylvester(t, nx, i, ni, j, nj, rhs, y)) {
+                return 0;
+            }
+            for (p = 0; p < ni; ++p) {
+                for (q = 0; q < nj; ++q) {
+                    /* Also refuses NaN. */
+                    if (!(fabs(y[p][q]) < SDT_BLOCK_DIAGONAL_MAX_COUPLING)) {
+                        return 0;
+                    }
+                    x[(i + p) * nx + j + q] = y[p][q];
+                }
+            }
+            i_end = i;
+        }
+        j += nj;
+    }
+    return 1;
+}
+
+/* Applies the splitting similarity of rows r0..r1 from the rest:
+   T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X. */
+static void sdt_block_diagonal_apply(double *t, double *b, double *c, int nx, int nu, int ny, const double *x, int r0, int r1)
+{
+    int i, j, u;
+    for (i = r0; i < r1; ++i) {
+        for (j = r1; j < nx; ++j) {
+            const double xij = x[i * nx + j];
+            t[i * nx + j] = 0.0;
+            if (xij != 0.0) {
+                for (u = 0; u < nu; ++u) {
+                    b[i * nu + u] -= xij * b[j * nu + u];
+                }
+                for (u = 0; u < ny; ++u) {
+                    c[u * nx + j] += c[u * nx + i] * xij;
+                }
+            }
+        }
+    }
+}
+
+/* Splits the quasi-triangular t (nx x nx) into diagonal groups,
+   transforming b (rows, nx x nu) and c (columns, ny x nx) alike, and
+   writes the groups as (start, size) pairs into groups (2 nx ints);
+   returns their number. Entries of t coupling two groups are zero
+   afterwards. x: nx x nx doubles of work space. */
+static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int nu, int ny, double *x, int *groups)
+{
+    int count = 0, start = 0;
+    while (start < nx) {
+        int end = start + sdt_block_diagonal_block_size(t, nx, start);
+        while (end < nx && !sdt_block_diagonal_solve_coupling(t, nx, start, end, x)) {
+            end += sdt_block_diagonal_block_size(t, nx, end);
+        }
+        if (end < nx) {
+            sdt_block_diagonal_apply(t, b, c, nx, nu, ny, x, start, end);
+        }
+        groups[2 * count] = start;
+        groups[2 * count + 1] = end - start;
+        count += 1;
+        start = end;
+    }
+    return count;
+}
+
+/* The sum over the closed-form groups (sdt-runtime/src/closed_form.rs),
+   G_f = D + sum_s c_fs terms[s] (complex scalars c_fs by real ny x nu
+   matrices), for one or two frequencies f: the inner loop of a
+   block-diagonal frequency response. As the Rust runtime's vector form,
+   the accumulators of four entries (of both frequencies) stay in
+   registers over all states, each term read once; every entry sums over
+   the states in the same order as the Rust runtime's portable form. */
+
+/* re[f], im[f] (ny x nu each, frequency-major) = D + sum_{s < n} c_fs
+   terms[s] for f < count (1 or 2); terms holds nx matrices ny x nu, coef
+   the coefficients [frequency][real, imaginary][state] (4 nx doubles). */
+static void sdt_closed_form_sum(const double *restrict terms, int n, const double *restrict d, const double *restrict coef, int count, int nx, int nu, int ny, double *restrict re, double *restrict im)
+{
+    const int m = ny * nu;
+    const double *x0 = coef, *y0 = coef + nx, *x1 = coef + 2 * nx, *y1 = coef + 3 * nx;
+    int e, s, l;
+    if (n > nx) {
+        n = nx;
+    }
+    if (count < 2) {
+        x1 = x0;
+        y1 = y0;
+    }
+    /* Four entries at a time, then the rest one by one. */
+    for (e = 0; e < m; e += 4) {
+        const int width = m - e < 4 ? m - e : 4;
+        double r0[4], i0[4], r1[4], i1[4];
+        for (l = 0; l < 4; ++l) {
+            const double dl = l < width ? d[e + l] : 0.0;
+            r0[l] = dl;
+            i0[l] = 0.0;
+            r1[l] = dl;
+            i1[l] = 0.0;
+        }
+        if (width == 4) {
+            for (s = 0; s < n; ++s) {
+                const double *t = terms + (size_t)s * m + e;
+                const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
+                for (l = 0; l < 4; ++l) {
+                    r0[l] += a0 * t[l];
+                    i0[l] += b0 * t[l];
+                    r1[l] += a1 * t[l];
+                    i1[l] += b1 * t[l];
+                }
+            }
+        } else {
+            for (s = 0; s < n; ++s) {
+                const double *t = terms + (size_t)s * m + e;
+                const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
+                for (l = 0; l < width; ++l) {
+                    r0[l] += a0 * t[l];
+                    i0[l] += b0 * t[l];
+                    r1[l] += a1 * t[l];
+                    i1[l] += b1 * t[l];
+                }
+            }
+        }
+        for (l = 0; l < width; ++l) {
+            re[e + l] = r0[l];
+            im[e + l] = i0[l];
+            if (count == 2) {
+                re[m + e + l] = r1[l];
+                im[m + e + l] = i1[l];
+            }
+        }
+    }
+}
+
+/* Frequency response G(j w) = C (j w I - A)^-1 B + D, prepared once and
+   evaluated at many frequencies (sdt-runtime/src/freq_response.rs).
+
+   Both preparations first balance A by an exact diagonal similarity.
+   sdt_freq_response_new reduces A orthogonally to Hessenberg and then real
+   Schur form, and splits the Schur form into diagonal groups by a well
+   conditioned similarity (B and C transformed alike). A group of one
+   state (real pole l) contributes P / (j w - l), a group of two states
+   (T = [[a, b], [c, d]], a complex pair or two real poles) contributes
+   (j w P + Q) / det(j w I - T) with P = C_g B_g and
+   Q = C_g [[-d, b], [c, -a]] B_g precomputed: 4 ny nu flops per state and
+   frequency, against O(nx^2 nu) for a Hessenberg solve. A larger group
+   (close or defective poles) is solved as a Hessenberg system.
+   sdt_freq_response_hessenberg stops at the Hessenberg form (one group):
+   cheaper to prepare, dearer per frequency; the choice for a few
+   frequencies. */
+
+/* Points the arrays of f at storage (SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny)
+   doubles) and groups (2 nx ints), for a model of nx states, nu inputs and
+   ny outputs. */
+static void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int ny, double *storage, int *groups)
+{
+    double *p = storage;
+    f->nx = nx;
+    f->nu = nu;
+    f->ny = ny;
+    f->t = p;
+    p += nx * nx;
+    f->ur = p;
+    p += nx * nx;
+    f->ui = p;
+    p += nx * nx;
+    f->b = p;
+    p += nx * nu;
+    f->c = p;
+    p += ny * nx;
+    f->d = p;
+    p += ny * nu;
+    f->pair_det = p;
+    p += nx;
+    f->pair_trace = p;
+    p += nx;
+    f->pair_size = p;
+    p += nx;
+    f->real_pole = p;
+    p += nx;
+    f->terms = p;
+    p += nx * ny * nu;
+    f->xr = p;
+    p += nx * nu;
+    f->xi = p;
+    p += nx * nu;
+    /* nx x nx for the splitting's X, then 6 nx + 4 nu. */
+    f->work = p;
+    f->groups = groups;
+    f->count = 0;
+    f->pairs = 0;
+    f->reals = 0;
+    f->tiny = 0.0;
+}
+
+/* A pivot of magnitude `magnitude` counts as zero (or is NaN: the model is
+   not finite). */
+static int sdt_freq_response_is_pole(double magnitude, double limit)
+{
+    return magnitude != magnitude || magnitude <= limit;
+}
+
+/* eps max |t_ij|: the pivot magnitude that counts as zero. */
+static double sdt_freq_response_tiny(const double *t, int nx)
+{
+    double scale = 2.2250738585072014e-308;
+    int i;
+    for (i = 0; i < nx * nx; ++i) {
+        scale = fmax(scale, fabs(t[i]));
+    }
+    return scale * 2.220446049250313e-16;
+}
+
+/* The data and matrices of the closed-form groups (one or two states). */
+static void sdt_freq_response_prepare_closed_forms(sdt_freq_response_t *f)
+{
+    const int nx = f->nx, nu = f->nu, ny = f->ny, m = ny * nu;
+    const double *t = f->t, *b = f->b, *c = f->c;
+    int pairs = 0, pair = 0, real = 0, g, r, u;
+    for (g = 0; g < f->count; ++g) {
+        pairs += f->groups[2 * g + 1] == 2;
+    }
+    for (g = 0; g < f->count; ++g) {
+        const int s = f->groups[2 * g], size = f->groups[2 * g + 1];
+        if (size == 1) {
+            double *p = f->terms + (size_t)(2 * pairs + real) * m;
+            f->real_pole[real] = t[s * nx + s];
+            for (r = 0; r < ny; ++r) {
+                for (u = 0; u < nu; ++u) {
+                    p[r * nu + u] = c[r * nx + s] * b[s * nu + u];
+                }
+            }
+            real += 1;
+        } else if (size == 2) {
+            const double ta = t[s * nx + s], tb = t[s * nx + s + 1];
+            const double tc = t[(s + 1) * nx + s], td = t[(s + 1) * nx + s + 1];
+            double *p = f->terms + (size_t)pair * m, *q = f->terms + (size_t)(pairs + pair) * m;
+            f->pair_det[pair] = ta * td - tb * tc;
+            f->pair_trace[pair] = ta + td;
+            f->pair_size[pair] = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td);
+            for (r = 0; r < ny; ++r) {
+                /* C_g [[-d, b], [c, -a]] */
+                const double c0 = c[r * nx + s], c1 = c[r * nx + s + 1];
+                const double m0 = -td * c0 + tc * c1, m1 = tb * c0 - ta * c1;
+                for (u = 0; u < nu; ++u) {
+                    p[r * nu + u] = c0 * b[s * nu + u] + c1 * b[(s + 1) * nu + u];
+                    q[r * nu + u] = m0 * b[s * nu + u] + m1 * b[(s + 1) * nu + u];
+                }
+            }
+            pair += 1;
+        }
+    }
+    f->pairs = pairs;
+    f->reals = real;
+}
+
+/* Reduces (a, b, c, d) (nx x nx, nx x nu, ny x nx, ny x nu, row-major) to
+   Hessenberg form only (about 10 nx^3 / 3 flops). */
+static void sdt_freq_response_hessenberg(sdt_freq_response_t *f, const double *a, const double *b, const double *c, const double *d)
+{
+    const int nx = f->nx, nu = f->nu, ny = f->ny;
+    int i;
+    for (i = 0; i < nx * nx; ++i) {
+        f->t[i] = a[i];
+    }
+    for (i = 0; i < nx * nu; ++i) {
+        f->b[i] = b[i];
+    }
+    for (i = 0; i < ny * nx; ++i) {
+        f->c[i] = c[i];
+    }
+    for (i = 0; i < ny * nu; ++i) {
+        f->d[i] = d[i];
+    }
+    sdt_balance(f->t, f->b, f->c, nx, nu, ny, f->work);
+    sdt_hessenberg_reduce(f->t, f->b, f->c, nx, nu, ny, f->work);
+    if (nx > 0) {
+        f->groups[0] = 0;
+        f->groups[1] = nx;
+        f->count = 1;
+    } else {
+        f->count = 0;
+    }
+    f->tiny = sdt_freq_response_tiny(f->t, nx);
+    f->pairs = 0;
+    f->reals = 0;
+    /* With one or two states the single group is a closed form. */
+    if (nx <= 2) {
+        sdt_freq_response_prepare_closed_forms(f);
+    }
+}
+
+/* Reduces (a, b, c, d) to block-diagonal form (about 25 nx^3 flops); the
+   Hessenberg form, one group, if the QR iteration does not converge. */
+static void sdt_freq_response_new(sdt_freq_response_t *f, const double *a, const double *b, const double *c, const double *d)
+{
+    const int nx = f->nx, nu = f->nu, ny = f->ny;
+    sdt_freq_response_hessenberg(f, a, b, c, d);
+    if (nx > 0 && sdt_schur_reduce(f->t, f->b, f->c, nx, nu, ny)) {
+        f->count = sdt_block_diagonal_split(f->t, f->b, f->c, nx, nu, ny, f->work, f->groups);
+        f->tiny = sdt_freq_response_tiny(f->t, nx);
+        sdt_freq_response_prepare_closed_forms(f);
+    }
+}
+
+/* The coefficients of the closed forms at w, in the order of terms, into
+   coef (real parts, then imaginary parts, nx each): j w / det and 1 / det
+   (det = det(j w I - T_g)) of the pairs, 1 / (j w - l) of the real poles.
+   Plain loops over contiguous arrays, so that they vectorise. */
+static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w, double *coef)
+{
+    const int np = f->pairs, nr = f->reals;
+    const double tiny2 = f->tiny * f->tiny;
+    const double w2 = w * w;
+    double *alpha_r = coef, *rest_r = coef + np;
+    double *alpha_i = coef + f->nx, *rest_i = coef + f->nx + np;
+    int poles = 0, g;
+    for (g = 0; g < np; ++g) {
+        const double dr = f->pair_det[g] - w2, di = -f->pair_trace[g] * w;
+        const double m2 = dr * dr + di * di;
+        const double size = f->pair_size[g] + 2.0 * fabs(w);
+        double inv, br, bi;
+        /* Also counts a NaN (a model that is not finite). */
+        poles += sdt_freq_response_is_pole(m2, tiny2 * size * size);
+        inv = 1.0 / m2;
+        br = dr * inv;
+        bi = -di * inv;
+        alpha_r[g] = -w * bi;
+        alpha_i[g] = w * br;
+        rest_r[g] = br;
+        rest_i[g] = bi;
+    }
+    for (g = 0; g < nr; ++g) {
+        const double l = f->real_pole[g];
+        const double den = l * l + w2;
+        double inv;
+        poles += sdt_freq_response_is_pole(den, tiny2);
+        inv = 1.0 / den;
+        rest_r[np + g] = -l * inv;
+        rest_i[np + g] = -w * inv;
+    }
+    return poles == 0 ? SDT_OK : SDT_SINGULAR;
+}
+
+/* (j w I - T_g) X = B_g for the Hessenberg group of states s0..e into xr,
+   xi: the subdiagonal is eliminated with pivoting between adjacent rows,
+   then one back substitution (O(size^2 nu)). */
+static int sdt_freq_response_solve_group(sdt_freq_response_t *f, int s0, int e, double w)
+{
+    const int nx = f->nx, nu = f->nu;
+    const double *restrict h = f->t;
+    const double *restrict b = f->b;
+    double *restrict ur = f->ur;
+    double *restrict ui = f->ui;
+    double *restrict xr = f->xr;
+    double *restrict xi = f->xi;
+    /* The current (eliminated) row, starting as row s0 of j w I - T. */
+    double *restrict cr = f->work + 4 * nx;
+    double *restrict ci = cr + nx;
+    double *restrict br = ci + nx;
+    double *restrict bi = br + nu;
+    double *restrict sr = bi + nu;
+    double *restrict si = sr + nu;
+    int status = SDT_OK;
+    int i, j, k, u;
+    for (j = s0; j < e; ++j) {
+        cr[j] = -h[s0 * nx + j];
+        ci[j] = 0.0;
+    }
+    ci[s0] = w;
+    for (u = 0; u < nu; ++u) {
+        br[u] = b[s0 * nu + u];
+        bi[u] = 0.0;
+    }
+    for (k = s0; k < e - 1; ++k) {
+        /* Row k + 1 of j w I - T: real but for j w on the diagonal; its
+           entry in column k is sub. */
+        const double sub = -h[(k + 1) * nx + k];
+        const double piv2 = cr[k] * cr[k] + ci[k] * ci[k];
+        if (sub * sub > piv2) {
+            /* Pivot on row k + 1 (real in column k); the current row is
+               eliminated with l = cur[k] / sub and stays current. */
+            const double lr = cr[k] / sub, li = ci[k] / sub;
+            for (j = k; j < e; ++j) {
+                ur[k * nx + j] = -h[(k + 1) * nx + j];
+                ui[k * nx + j] = 0.0;
+            }
+            ui[k * nx + k + 1] = w;
+            for (j = k + 1; j < e; ++j) {
+                const double pr = ur[k * nx + j], pi = ui[k * nx + j];
+                cr[j] -= lr * pr - li * pi;
+                ci[j] -= lr * pi + li * pr;
+            }
+            for (u = 0; u < nu; ++u) {
+                xr[k * nu + u] = b[(k + 1) * nu + u];
+                xi[k * nu + u] = 0.0;
+            }
+            for (u = 0; u < nu; ++u) {
+                const double pr = xr[k * nu + u];
+                br[u] -= lr * pr;
+                bi[u] -= li * pr;
+            }
+        } else {
+            /* Pivot on the current row; row k + 1 becomes current with
+               l = sub / cur[k]. */
+            const double inv = 1.0 / piv2;
+            const double lr = sub * cr[k] * inv, li = -sub * ci[k] * inv;
+            for (j = k; j < e; ++j) {
+                ur[k * nx + j] = cr[j];
+                ui[k * nx + j] = ci[j];
+            }
+            for (u = 0; u < nu; ++u) {
+                xr[k * nu + u] = br[u];
+                xi[k * nu + u] = bi[u];
+            }
+            for (j = k + 1; j < e; ++j) {
+                const double pr = cr[j], pi = ci[j];
+                cr[j] = -h[(k + 1) * nx + j] - (lr * pr - li * pi);
+                ci[j] = -(lr * pi + li * pr);
+            }
+            ci[k + 1] += w;
+            for (u = 0; u < nu; ++u) {
+                const double pr = br[u], pi = bi[u];
+                br[u] = b[(k + 1) * nu + u] - (lr * pr - li * pi);
+                bi[u] = -(lr * pi + li * pr);
+            }
+        }
+    }
+    ur[(e - 1) * nx + e - 1] = cr[e - 1];
+    ui[(e - 1) * nx + e - 1] = ci[e - 1];
+    for (u = 0; u < nu; ++u) {
+        xr[(e - 1) * nu + u] = br[u];
+        xi[(e - 1) * nu + u] = bi[u];
+    }
+    /* Back substitution. */
+    for (i = e - 1; i >= s0; --i) {
+        double pr, pi, m2, qr, qi;
+        for (u = 0; u < nu; ++u) {
+            sr[u] = xr[i * nu + u];
+            si[u] = xi[i * nu + u];
+        }
+        for (j = i + 1; j < e; ++j) {
+            const double a = ur[i * nx + j], c = ui[i * nx + j];
+            for (u = 0; u < nu; ++u) {
+                sr[u] -= a * xr[j * nu + u] - c * xi[j * nu + u];
+                si[u] -= a * xi[j * nu + u] + c * xr[j * nu + u];
+            }
+        }
+        pr = ur[i * nx + i];
+        pi = ui[i * nx + i];
+        m2 = pr * pr + pi * pi;
+        if (sdt_freq_response_is_pole(sqrt(m2), f->tiny)) {
+            status = SDT_SINGULAR;
+        }
+        qr = pr / m2;
+        qi = -pi / m2;
+        for (u = 0; u < nu; ++u) {
+            const double a = sr[u], c = si[u];
+            xr[i * nu + u] = a * qr - c * qi;
+            xi[i * nu + u] = a * qi + c * qr;
+        }
+    }
+    return status;
+}
+
+/* Adds C_g (j w I - T_g)^-1 B_g of the groups larger than two to re, im
+   (ny x nu). */
+static int sdt_freq_response_add_solved_groups(sdt_freq_response_t *f, double w, double *re, double *im)
+{
+    const int nx = f->nx, nu = f->nu, ny = f->ny;
+    int status = SDT_OK;
+    int g, r, k, u;
+    for (g = 0; g < f->count; ++g) {
+        const int s = f->groups[2 * g], size = f->groups[2 * g + 1];
+        if (size > 2) {
+            status |= sdt_freq_response_solve_group(f, s, s + size, w);
+            for (r = 0; r < ny; ++r) {
+                for (k = s; k < s + size; ++k) {
+                    const double ck = f->c[r * nx + k];
+                    for (u = 0; u < nu; ++u) {
+                        re[r * nu + u] += ck * f->xr[k * nu + u];
+                        im[r * nu + u] += ck * f->xi[k * nu + u];
+                    }
+                }
+            }
+        }
+    }
+    return status;
+}
+
+/* G(j w_k) into re, im (ny x nu each per frequency, frequency-major) for
+   every k < n: SDT_OK; SDT_SINGULAR if a j w_k is numerically a pole (or
+   the model is not finite); SDT_NOT_FINITE if an entry of the response is
+   not finite; SDT_BAD_ARGUMENT (nothing computed) if a frequency is not
+   finite or n < 0. Frequencies are taken two at a time, so that the terms
+   of the closed-form groups are read once for both. */
+static int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double *w, int n, double *re, double *im)
+{
+    const int nx = f->nx, m = f->ny * f->nu;
+    const int terms = 2 * f->pairs + f->reals;
+    double *coef = f->work;
+    int status = SDT_OK;
+    int k, e;
+    if (n < 0) {
+        return SDT_BAD_ARGUMENT;
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(w[k] - w[k] == 0.0)) {
+            return SDT_BAD_ARGUMENT;
+        }
+    }
+    k = 0;
+    while (k < n) {
+        const int pair = n - k < 2 ? n - k : 2;
+        double *gr = re + (size_t)k * m, *gi = im + (size_t)k * m;
+        int q;
+        for (q = 0; q < pair; ++q) {
+            status |= sdt_freq_response_coefficients(f, w[k + q], coef + (size_t)q * 2 * nx);
+        }
+        if (terms > 0) {
+            sdt_closed_form_sum(f->terms, terms, f->d, coef, pair, nx, f->nu, f->ny, gr, gi);
+        } else {
+            for (q = 0; q < pair; ++q) {
+                for (e = 0; e < m; ++e) {
+                    gr[(size_t)q * m + e] = f->d[e];
+                    gi[(size_t)q * m + e] = 0.0;
+                }
+            }
+        }
+        for (q = 0; q < pair; ++q) {
+            status |= sdt_freq_response_add_solved_groups(f, w[k + q], gr + (size_t)q * m, gi + (size_t)q * m);
+        }
+        k += pair;
+    }
+    return status | sdt_status_finite(re, n * m) | sdt_status_finite(im, n * m);
+}
+
+/* G(j w) into re, im (ny x nu): the flags of sdt_freq_response_eval_many
+   at one frequency. */
+static int sdt_freq_response_eval(sdt_freq_response_t *f, double w, double *re, double *im)
+{
+    return sdt_freq_response_eval_many(f, &w, 1, re, im);
+}
+
+/* Zero-order hold by the matrix exponential (sdt-runtime/src/expm.rs;
+   Pade 13, scaling and squaring). */
+
+/* Largest 1-norm that the degree-13 Pade approximant takes without loss
+   (Higham 2005). */
+#define SDT_EXPM_THETA13 5.371920351148152
+
+/* c = a b for n x n matrices (c distinct from a and b). */
+static void sdt_expm_matmul(const double *restrict a, const double *restrict b, double *restrict c, int n)
+{
+    int i, j, k;
+    for (i = 0; i < n * n; ++i) {
+        c[i] = 0.0;
+    }
+    for (i = 0; i < n; ++i) {
+        for (k = 0; k < n; ++k) {
+            const double aik = a[i * n + k];
+            if (aik != 0.0) {
+                for (j = 0; j < n; ++j) {
+                    c[i * n + j] += aik * b[k * n + j];
+                }
+            }
+        }
+    }
+}
+
+/* r = exp(m) (n x n) by scaling and squaring with the degree-13 Pade
+   approximant (Higham 2005); at most 64 squarings. The status is
+   SDT_SINGULAR when the exponential is ill-conditioned or out of reach:
+   |m_s|_1 > SDT_CONDITION_LIMIT, m_s the leading lead x lead block
+   (lead = n for a plain matrix; the relative condition number of exp is
+   at least that norm), or |m|_1 > 2^64 THETA13 (beyond the squarings);
+   SDT_NOT_FINITE when the result is not finite. r may be m (m is read
+   before r is written). work: SDT_EXPM_WORK(n) doubles, iwork: n ints. */
+static int sdt_expm(const double *m, int n, int lead, double *r, double *work, int *iwork)
+{
+    /* Pade-13 coefficients (Higham 2005). */
+    static const double pade13[14] = {
+        64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
+        1187353796428800.0, 129060195264000.0, 10559470521600.0, 670442572800.0,
+        33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
+    const double *b = pade13;
+    const int nn = n * n;
+    double *a = work, *a2 = a + nn, *a4 = a2 + nn, *a6 = a4 + nn;
+    double *u1 = a6 + nn, *v1 = u1 + nn, *u2 = v1 + nn, *v = u2 + nn;
+    double *lu_work = v + nn;
+    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
+    int status = SDT_OK, s = 0, i, j, k;
+    for (j = 0; j < n; ++j) {
+        double sum = 0.0, sum_lead = 0.0;
+        for (i = 0; i < n; ++i) {
+            sum += fabs(m[i * n + j]);
+            if (i < lead && j < lead) {
+                sum_lead += fabs(m[i * n + j]);
+            }
+        }
+        norm = fmax(norm, sum);
+        lead_norm = fmax(lead_norm, sum_lead);
+    }
+    if (lead_norm > SDT_CONDITION_LIMIT) {
+        status |= SDT_SINGULAR;
+    }
+    for (k = 0; k < 64; ++k) {
+        if (norm * scale > SDT_EXPM_THETA13) {
+            scale *= 0.5;
+            s += 1;
+        }
+    }
+    if (norm * scale > SDT_EXPM_THETA13) {
+        status |= SDT_SINGULAR;
+    }
+    for (i = 0; i < nn; ++i) {
+        a[i] = m[i] * scale;
+    }
+    sdt_expm_matmul(a, a, a2, n);
+    sdt_expm_matmul(a2, a2, a4, n);
+    sdt_expm_matmul(a4, a2, a6, n);
+    for (i = 0; i < nn; ++i) {
+        u1[i] = b[13] * a6[i] + b[11] * a4[i] + b[9] * a2[i];
+        v1[i] = b[12] * a6[i] + b[10] * a4[i] + b[8] * a2[i];
+    }
+    sdt_expm_matmul(a6, u1, u2, n);
+    sdt_expm_matmul(a6, v1, v, n);
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            u2[i * n + j] += b[7] * a6[i * n + j] + b[5] * a4[i * n + j] + b[3] * a2[i * n + j];
+            v[i * n + j] += b[6] * a6[i * n + j] + b[4] * a4[i * n + j] + b[2] * a2[i * n + j];
+        }
+        u2[i * n + i] += b[1];
+        v[i * n + i] += b[0];
+    }
+    /* u = a u2 into u1; (V - U) R = V + U with p = V - U in a2 and
+       q = V + U in r, which becomes R. */
+    sdt_expm_matmul(a, u2, u1, n);
+    for (i = 0; i < nn; ++i) {
+        a2[i] = v[i] - u1[i];
+        r[i] = v[i] + u1[i];
+    }
+    status |= sdt_lu_solve(a2, n, r, n, iwork, lu_work);
+    for (k = 0; k < 64; ++k) {
+        if (k < s) {
+            sdt_expm_matmul(r, r, a6, n);
+            for (i = 0; i < nn; ++i) {
+                r[i] = a6[i];
+            }
+        }
+    }
+    return status | sdt_status_finite(r, nn);
+}
+
+/* Zero-order hold of (a, b) (nx x nx, nx x nu) with step dt (s):
+   exp([[A, B], [0, 0]] dt) holds Ad and Bd, written to ad and bd (which
+   may be a and b). SDT_BAD_ARGUMENT (nothing written) unless dt is
+   positive and finite; SDT_SINGULAR if |A dt|_1 exceeds
+   SDT_CONDITION_LIMIT (see sdt_expm); SDT_NOT_FINITE if a result is not
+   finite. work: SDT_ZERO_ORDER_HOLD_WORK(nx, nu) doubles, iwork: nx + nu
+   ints. */
+static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu, double dt, double *ad, double *bd, double *work, int *iwork)
+{
+    const int n = nx + nu;
+    /* [[A, B], [0, 0]] dt, then its exponential in its place. */
+    double *m = work;
+    int status, i, j;
+    const int bad = sdt_check_step(dt);
+    if (bad != SDT_OK) {
+        return bad;
+    }
+    for (i = 0; i < n * n; ++i) {
+        m[i] = 0.0;
+    }
+    for (i = 0; i < nx; ++i) {
+        for (j = 0; j < nx; ++j) {
+            m[i * n + j] = a[i * nx + j] * dt;
+        }
+        for (j = 0; j < nu; ++j) {
+            m[i * n + nx + j] = b[i * nu + j] * dt;
+        }
+    }
+    status = sdt_expm(m, n, nx, m, m + n * n, iwork);
+    for (i = 0; i < nx; ++i) {
+        for (j = 0; j < nx; ++j) {
+            ad[i * nx + j] = m[i * n + j];
+        }
+        for (j = 0; j < nu; ++j) {
+            bd[i * nu + j] = m[i * n + nx + j];
+        }
+    }
+    return status | sdt_status_finite(ad, nx * nx) | sdt_status_finite(bd, nx * nu);
 }
 
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
@@ -621,75 +1863,8 @@ static void four_bar_flexible_lu_solve_24_61(double a[24][24], int piv[24], doub
 static int four_bar_flexible_lu_24_61(double a[24][24], double b[24][61])
 {
     int piv[24];
-    const double norm = four_bar_flexible_lu_norm1_24(a);
-    const int status = four_bar_flexible_lu_factor_24(a, piv);
-    double cond;
-    four_bar_flexible_lu_solve_24_61(a, piv, b);
-    if (status != 0) {
-        return status;
-    }
-    cond = norm * four_bar_flexible_lu_inverse_norm1_24(a, piv);
-    return cond <= 1e12 ? 0 : 2;
-}
-
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void four_bar_flexible_lu_solve_61_61(double a[61][61], int piv[61], double b[61][61])
-{
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 61; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 61; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
-        }
-    }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 61; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 61; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
-    }
-    for (i = 61 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 61; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 61; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 61; ++c) {
-            b[i][c] *= inv;
-        }
-    }
-}
-
-/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
-   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
-   exceeds 1e12 (also when the estimate is not a number). */
-static int four_bar_flexible_lu_61_61(double a[61][61], double b[61][61])
-{
-    int piv[61];
-    const double norm = four_bar_flexible_lu_norm1_61(a);
-    const int status = four_bar_flexible_lu_factor_61(a, piv);
-    double cond;
-    four_bar_flexible_lu_solve_61_61(a, piv, b);
-    if (status != 0) {
-        return status;
-    }
-    cond = norm * four_bar_flexible_lu_inverse_norm1_61(a, piv);
-    return cond <= 1e12 ? 0 : 2;
+    double work[SDT_LU_WORK(24)];
+    return sdt_lu_solve(&a[0][0], 24, &b[0][0], 61, piv, work);
 }
 
 static void four_bar_flexible_axpy(int n, double a, const double *x, double *y)
@@ -698,18 +1873,6 @@ static void four_bar_flexible_axpy(int n, double a, const double *x, double *y)
     for (k = 0; k < n; ++k) {
         y[k] += a * x[k];
     }
-}
-
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
-   one pass without early exit, so that it vectorises. */
-static int four_bar_flexible_finite(const double *x, int n)
-{
-    int finite = 1;
-    int k;
-    for (k = 0; k < n; ++k) {
-        finite &= x[k] - x[k] == 0.0;
-    }
-    return finite ? 0 : 4;
 }
 
 int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out)
@@ -724,8 +1887,6 @@ int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexibl
     (void)j;
     (void)c;
     (void)four_bar_flexible_axpy;
-    (void)four_bar_flexible_dot;
-    (void)four_bar_flexible_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -1606,880 +2767,45 @@ static int four_bar_flexible_bad_frequencies(const four_bar_flexible_params_t *p
     return 0;
 }
 
-/* Frequency response, prepared once per parameter point: H = Q^T A Q upper
-   Hessenberg (Householder), Q^T B, C Q; for many frequencies then the real
-   Schur form T = Z^T H Z (Francis double-shift QR, as LAPACK dlahqr) and
-   its splitting into diagonal groups by the similarities [[I, X], [0, I]]
-   (Bavely and Stewart; T11 X - X T22 = -T12 with every |X_ij| < 100, else
-   the next diagonal block joins the group), B and C transformed alike.
-   Per frequency a group of one state (real pole l) adds P / (j w - l), a
-   group of two (T_g = [[a, b], [c, d]]) adds (j w P + Q) / det(j w I - T_g)
-   with P = C_g B_g, Q = C_g [[-d, b], [c, -a]] B_g precomputed; a larger
-   group (or the whole Hessenberg form) is solved by elimination of its
-   sub-diagonal with pivoting between adjacent rows and back substitution. */
+/* The frequency response prepared at one parameter point, with its storage. */
 typedef struct {
-    double t[60][60];
-    double b[60][1];
-    double c[9][60];
-    double d[9][1];
-    /* Diagonal groups: first state and size; the first count are used. */
-    int start[60];
-    int size[60];
-    int count;
-    /* Per state, the NY x NU matrices of the closed forms: P of a group of
-       one or two states at its first state, Q of a group of two at its second. */
-    double terms[60][9][1];
-    /* Magnitude below which a pivot counts as zero (j w is a pole). */
-    double tiny;
-    /* Work arrays of a group solve. */
-    double ur[60][60];
-    double ui[60][60];
-    double xr[60][1];
-    double xi[60][1];
+    sdt_freq_response_t f;
+    double storage[SDT_FREQ_RESPONSE_DOUBLES(60, 1, 9)];
+    int groups[2 * 60];
 } four_bar_flexible_fr_t;
-
-/* eps max |t_ij|. */
-static double four_bar_flexible_fr_tiny(const four_bar_flexible_fr_t *f)
-{
-    double scale = 2.2250738585072014e-308;
-    int i, j;
-    for (i = 0; i < 60; ++i) {
-        for (j = 0; j < 60; ++j) {
-            scale = fmax(scale, fabs(f->t[i][j]));
-        }
-    }
-    return scale * 2.220446049250313e-16;
-}
-
-/* The closed-form matrices of group g (one or two states). */
-static void four_bar_flexible_fr_prepare_group(four_bar_flexible_fr_t *f, int g)
-{
-    int s = f->start[g], r, u;
-    if (f->size[g] == 1) {
-        for (r = 0; r < 9; ++r) {
-            for (u = 0; u < 1; ++u) {
-                f->terms[s][r][u] = f->c[r][s] * f->b[s][u];
-            }
-        }
-    } else if (f->size[g] == 2) {
-        double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
-        for (r = 0; r < 9; ++r) {
-            /* C_g [[-d, b], [c, -a]] */
-            double c0 = f->c[r][s], c1 = f->c[r][s + 1];
-            double m0 = -td * c0 + tc * c1, m1 = tb * c0 - ta * c1;
-            for (u = 0; u < 1; ++u) {
-                f->terms[s][r][u] = c0 * f->b[s][u] + c1 * f->b[s + 1][u];
-                f->terms[s + 1][r][u] = m0 * f->b[s][u] + m1 * f->b[s + 1][u];
-            }
-        }
-    }
-}
-
-/* Hessenberg form only, one group. */
-/* Exact diagonal balancing (powers of two, Parlett-Reinsch): t <- D^-1 t D,
-   b <- D^-1 b, c <- c D, until no row/column pair gains 5 %; at most 32
-   sweeps of at most 64 halvings or doublings per factor. */
-static void four_bar_flexible_fr_balance(four_bar_flexible_fr_t *f)
-{
-    int sweep, i, j, n;
-    for (sweep = 0; sweep < 32; ++sweep) {
-        int converged = 1;
-        for (i = 0; i < 60; ++i) {
-            double col = 0.0, row = 0.0, c, fac = 1.0, sum;
-            for (j = 0; j < 60; ++j) {
-                if (j != i) {
-                    col += fabs(f->t[j][i]);
-                    row += fabs(f->t[i][j]);
-                }
-            }
-            if (!(col > 0.0 && row > 0.0) || col - col != 0.0 || row - row != 0.0) {
-                continue;
-            }
-            c = col;
-            sum = col + row;
-            for (n = 0; n < 64 && c < row / 2.0; ++n) {
-                fac *= 2.0;
-                c *= 4.0;
-            }
-            for (n = 0; n < 64 && c >= row * 2.0; ++n) {
-                fac /= 2.0;
-                c /= 4.0;
-            }
-            if (!((c + row) / fac < 0.95 * sum)) {
-                continue;
-            }
-            converged = 0;
-            for (j = 0; j < 60; ++j) {
-                f->t[i][j] /= fac;
-                f->t[j][i] *= fac;
-            }
-            for (j = 0; j < 1; ++j) {
-                f->b[i][j] /= fac;
-            }
-            for (j = 0; j < 9; ++j) {
-                f->c[j][i] *= fac;
-            }
-        }
-        if (converged) {
-            return;
-        }
-    }
-}
-
-static void four_bar_flexible_fr_hessenberg(four_bar_flexible_fr_t *f, const four_bar_flexible_ss_t *ss)
-{
-    double v[60];
-    int i, j, k;
-    for (i = 0; i < 60; ++i) {
-        for (j = 0; j < 60; ++j) {
-            f->t[i][j] = ss->a[i][j];
-        }
-        for (j = 0; j < 1; ++j) {
-            f->b[i][j] = ss->b[i][j];
-        }
-    }
-    for (i = 0; i < 9; ++i) {
-        for (j = 0; j < 60; ++j) {
-            f->c[i][j] = ss->c[i][j];
-        }
-        for (j = 0; j < 1; ++j) {
-            f->d[i][j] = ss->d[i][j];
-        }
-    }
-    four_bar_flexible_fr_balance(f);
-    for (k = 0; k + 2 < 60; ++k) {
-        double norm2 = 0.0, x0, tail, norm, alpha, beta;
-        for (i = k + 1; i < 60; ++i) {
-            norm2 += f->t[i][k] * f->t[i][k];
-        }
-        x0 = f->t[k + 1][k];
-        tail = norm2 - x0 * x0;
-        if (tail == 0.0) {
-            continue;
-        }
-        norm = sqrt(norm2);
-        alpha = x0 >= 0.0 ? -norm : norm;
-        for (i = 0; i < 60; ++i) {
-            v[i] = i > k ? f->t[i][k] : 0.0;
-        }
-        v[k + 1] = x0 - alpha;
-        beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
-        for (j = k; j < 60; ++j) {
-            double s = 0.0;
-            for (i = k + 1; i < 60; ++i) {
-                s += v[i] * f->t[i][j];
-            }
-            s *= beta;
-            for (i = k + 1; i < 60; ++i) {
-                f->t[i][j] -= s * v[i];
-            }
-        }
-        for (j = 0; j < 1; ++j) {
-            double s = 0.0;
-            for (i = k + 1; i < 60; ++i) {
-                s += v[i] * f->b[i][j];
-            }
-            s *= beta;
-            for (i = k + 1; i < 60; ++i) {
-                f->b[i][j] -= s * v[i];
-            }
-        }
-        for (i = 0; i < 60; ++i) {
-            double s = beta * four_bar_flexible_dot(&f->t[i][k + 1], &v[k + 1], 60 - k - 1);
-            for (j = k + 1; j < 60; ++j) {
-                f->t[i][j] -= s * v[j];
-            }
-        }
-        for (i = 0; i < 9; ++i) {
-            double s = beta * four_bar_flexible_dot(&f->c[i][k + 1], &v[k + 1], 60 - k - 1);
-            for (j = k + 1; j < 60; ++j) {
-                f->c[i][j] -= s * v[j];
-            }
-        }
-        f->t[k + 1][k] = alpha;
-        for (i = k + 2; i < 60; ++i) {
-            f->t[i][k] = 0.0;
-        }
-    }
-    f->start[0] = 0;
-    f->size[0] = 60;
-    f->count = 1;
-    f->tiny = four_bar_flexible_fr_tiny(f);
-    /* One or two states: the group is evaluated in closed form. */
-    four_bar_flexible_fr_prepare_group(f, 0);
-}
-
-/* Householder reflector I - tau [1; u] [1; u]^T mapping v[0..n) to
-   (beta, 0, ..) (LAPACK dlarfg): u into v[1..n), beta into v[0] and *beta;
-   returns tau (0 when v[1..n) is zero). */
-static double four_bar_flexible_fr_reflector(double v[3], int n, double *beta)
-{
-    double alpha = v[0], xnorm2 = 0.0, norm, tau, scale;
-    int r;
-    for (r = 1; r < n; ++r) {
-        xnorm2 += v[r] * v[r];
-    }
-    if (xnorm2 == 0.0) {
-        *beta = alpha;
-        return 0.0;
-    }
-    /* The entries are those of a bulge, far from overflow: no hypot. */
-    norm = sqrt(alpha * alpha + xnorm2);
-    *beta = alpha >= 0.0 ? -norm : norm;
-    tau = (*beta - alpha) / *beta;
-    scale = 1.0 / (alpha - *beta);
-    for (r = 1; r < n; ++r) {
-        v[r] *= scale;
-    }
-    v[0] = *beta;
-    return tau;
-}
-
-/* The largest k <= i whose sub-diagonal t[k][k-1] is negligible (0 if none
-   is; Ahues and Tisseur's test, as dlahqr). */
-static int four_bar_flexible_fr_deflation_point(const four_bar_flexible_fr_t *f, int i, double small, double ulp)
-{
-    int k;
-    for (k = i; k > 0; --k) {
-        double sub = fabs(f->t[k][k - 1]);
-        double tst;
-        if (sub <= small) {
-            break;
-        }
-        tst = fabs(f->t[k - 1][k - 1]) + fabs(f->t[k][k]);
-        if (tst == 0.0) {
-            if (k >= 2) {
-                tst += fabs(f->t[k - 1][k - 2]);
-            }
-            if (k < i) {
-                tst += fabs(f->t[k + 1][k]);
-            }
-        }
-        if (sub <= ulp * tst) {
-            double ab = fmax(sub, fabs(f->t[k - 1][k]));
-            double ba = fmin(sub, fabs(f->t[k - 1][k]));
-            double diff = fabs(f->t[k - 1][k - 1] - f->t[k][k]);
-            double aa = fmax(fabs(f->t[k][k]), diff);
-            double bb = fmin(fabs(f->t[k][k]), diff);
-            double s = aa + ab;
-            if (ba * (ab / s) <= fmax(small, ulp * (bb * (aa / s)))) {
-                break;
-            }
-        }
-    }
-    return k;
-}
-
-/* The two shifts (re1, im1, re2, im2): the eigenvalues of the trailing 2x2
-   block of the window l..i (a real pair replaced by twice the one nearer
-   t[i][i]), or an exceptional shift every 10 iterations without deflation. */
-static void four_bar_flexible_fr_shifts(const four_bar_flexible_fr_t *f, int l, int i, int since, double rt[4])
-{
-    double h11, h12, h21, h22, s, tr, det, rtdisc;
-    if (since % 20 == 0) {
-        s = fabs(f->t[i][i - 1]) + fabs(f->t[i - 1][i - 2]);
-        h11 = 0.75 * s + f->t[i][i];
-        h12 = -0.4375 * s;
-        h21 = s;
-        h22 = h11;
-    } else if (since % 10 == 0) {
-        s = fabs(f->t[l + 1][l]) + fabs(f->t[l + 2][l + 1]);
-        h11 = 0.75 * s + f->t[l][l];
-        h12 = -0.4375 * s;
-        h21 = s;
-        h22 = h11;
-    } else {
-        h11 = f->t[i - 1][i - 1];
-        h21 = f->t[i][i - 1];
-        h12 = f->t[i - 1][i];
-        h22 = f->t[i][i];
-    }
-    s = fabs(h11) + fabs(h12) + fabs(h21) + fabs(h22);
-    if (s == 0.0) {
-        rt[0] = 0.0;
-        rt[1] = 0.0;
-        rt[2] = 0.0;
-        rt[3] = 0.0;
-        return;
-    }
-    h11 /= s;
-    h21 /= s;
-    h12 /= s;
-    h22 /= s;
-    tr = (h11 + h22) / 2.0;
-    det = (h11 - tr) * (h22 - tr) - h12 * h21;
-    rtdisc = sqrt(fabs(det));
-    if (det >= 0.0) {
-        rt[0] = tr * s;
-        rt[1] = rtdisc * s;
-        rt[2] = tr * s;
-        rt[3] = -rtdisc * s;
-    } else {
-        double r1 = tr + rtdisc, r2 = tr - rtdisc;
-        double r = fabs(r1 - h22) <= fabs(r2 - h22) ? r1 : r2;
-        rt[0] = r * s;
-        rt[1] = 0.0;
-        rt[2] = r * s;
-        rt[3] = 0.0;
-    }
-}
-
-/* Where the double-shift step starts: the largest m in l..i-2 at which two
-   consecutive sub-diagonals are small enough, and the first column of
-   (H - s1)(H - s2) (scaled) at m, into v. */
-static int four_bar_flexible_fr_bulge_start(const four_bar_flexible_fr_t *f, int l, int i, const double rt[4], double ulp, double v[3])
-{
-    int m;
-    for (m = i - 2; m >= l; --m) {
-        double s = fabs(f->t[m][m] - rt[2]) + fabs(rt[3]) + fabs(f->t[m + 1][m]);
-        double h21s = f->t[m + 1][m] / s;
-        double h00, h11;
-        v[0] = h21s * f->t[m][m + 1] + (f->t[m][m] - rt[0]) * ((f->t[m][m] - rt[2]) / s) - rt[1] * (rt[3] / s);
-        v[1] = h21s * (f->t[m][m] + f->t[m + 1][m + 1] - rt[0] - rt[2]);
-        v[2] = h21s * f->t[m + 2][m + 1];
-        s = fabs(v[0]) + fabs(v[1]) + fabs(v[2]);
-        v[0] /= s;
-        v[1] /= s;
-        v[2] /= s;
-        if (m == l) {
-            break;
-        }
-        h00 = fabs(f->t[m][m - 1]) * (fabs(v[1]) + fabs(v[2]));
-        h11 = fabs(v[0]) * (fabs(f->t[m - 1][m - 1]) + fabs(f->t[m][m]) + fabs(f->t[m + 1][m + 1]));
-        if (h00 <= ulp * h11) {
-            break;
-        }
-    }
-    return m;
-}
-
-/* One implicit double-shift QR step on the window m..i (inside l..i): a
-   3x3 (last 2x2) reflector made from v and chased down the sub-diagonal,
-   each applied to whole rows and columns of t, to the rows of b and the
-   columns of c. */
-static void four_bar_flexible_fr_chase(four_bar_flexible_fr_t *f, int l, int m, int i, double v[3])
-{
-    int k, j, r;
-    for (k = m; k < i; ++k) {
-        int nr = i - k + 1 < 3 ? i - k + 1 : 3;
-        double beta, t1, t2, v2;
-        if (k > m) {
-            for (r = 0; r < nr; ++r) {
-                v[r] = f->t[k + r][k - 1];
-            }
-        }
-        t1 = four_bar_flexible_fr_reflector(v, nr, &beta);
-        if (k > m) {
-            f->t[k][k - 1] = beta;
-            f->t[k + 1][k - 1] = 0.0;
-            if (k + 1 < i) {
-                f->t[k + 2][k - 1] = 0.0;
-            }
-        } else if (m > l) {
-            /* dlahqr's form of t[k][k-1] = -t[k][k-1], safe when v underflows. */
-            f->t[k][k - 1] *= 1.0 - t1;
-        }
-        v2 = v[1];
-        t2 = t1 * v2;
-        if (nr == 3) {
-            double v3 = v[2], t3 = t1 * v3;
-            int last = k + 3 < i ? k + 3 : i;
-            for (j = k; j < 60; ++j) {
-                double s = f->t[k][j] + v2 * f->t[k + 1][j] + v3 * f->t[k + 2][j];
-                f->t[k][j] -= s * t1;
-                f->t[k + 1][j] -= s * t2;
-                f->t[k + 2][j] -= s * t3;
-            }
-            for (j = 0; j < 1; ++j) {
-                double s = f->b[k][j] + v2 * f->b[k + 1][j] + v3 * f->b[k + 2][j];
-                f->b[k][j] -= s * t1;
-                f->b[k + 1][j] -= s * t2;
-                f->b[k + 2][j] -= s * t3;
-            }
-            for (j = 0; j <= last; ++j) {
-                double s = f->t[j][k] + v2 * f->t[j][k + 1] + v3 * f->t[j][k + 2];
-                f->t[j][k] -= s * t1;
-                f->t[j][k + 1] -= s * t2;
-                f->t[j][k + 2] -= s * t3;
-            }
-            for (j = 0; j < 9; ++j) {
-                double s = f->c[j][k] + v2 * f->c[j][k + 1] + v3 * f->c[j][k + 2];
-                f->c[j][k] -= s * t1;
-                f->c[j][k + 1] -= s * t2;
-                f->c[j][k + 2] -= s * t3;
-            }
-        } else if (nr == 2) {
-            for (j = k; j < 60; ++j) {
-                double s = f->t[k][j] + v2 * f->t[k + 1][j];
-                f->t[k][j] -= s * t1;
-                f->t[k + 1][j] -= s * t2;
-            }
-            for (j = 0; j < 1; ++j) {
-                double s = f->b[k][j] + v2 * f->b[k + 1][j];
-                f->b[k][j] -= s * t1;
-                f->b[k + 1][j] -= s * t2;
-            }
-            for (j = 0; j <= i; ++j) {
-                double s = f->t[j][k] + v2 * f->t[j][k + 1];
-                f->t[j][k] -= s * t1;
-                f->t[j][k + 1] -= s * t2;
-            }
-            for (j = 0; j < 9; ++j) {
-                double s = f->c[j][k] + v2 * f->c[j][k + 1];
-                f->c[j][k] -= s * t1;
-                f->c[j][k + 1] -= s * t2;
-            }
-        }
-    }
-}
-
-/* Reduces the Hessenberg t in place to upper quasi-triangular Z^T t Z
-   (b <- Z^T b, c <- c Z): every window deflates within 1800 + 1
-   iterations, at most 60 windows. Returns 0 if the iteration did not
-   converge (t is then still an orthogonally similar Hessenberg matrix). */
-static int four_bar_flexible_fr_schur(four_bar_flexible_fr_t *f)
-{
-    const double ulp = 2.220446049250313e-16;
-    const double small = 2.2250738585072014e-308 * ((double)60 / ulp);
-    int since = 0, i = 60 - 1, window, its;
-    for (window = 0; window < 60; ++window) {
-        int l = 0, converged = 0;
-        for (its = 0; its <= 1800; ++its) {
-            double rt[4], v[3];
-            int m;
-            l = four_bar_flexible_fr_deflation_point(f, i, small, ulp);
-            if (l > 0) {
-                f->t[l][l - 1] = 0.0;
-            }
-            if (l + 1 >= i) {
-                converged = 1;
-                break;
-            }
-            ++since;
-            four_bar_flexible_fr_shifts(f, l, i, since, rt);
-            m = four_bar_flexible_fr_bulge_start(f, l, i, rt, ulp, v);
-            four_bar_flexible_fr_chase(f, l, m, i, v);
-        }
-        if (!converged) {
-            return 0;
-        }
-        since = 0;
-        if (l < 2) {
-            return 1;
-        }
-        i = l - 1;
-    }
-    return 1;
-}
-
-/* Size of the diagonal block of the quasi-triangular t starting at i. */
-static int four_bar_flexible_fr_block_size(const four_bar_flexible_fr_t *f, int i)
-{
-    return (i + 1 < 60 && f->t[i + 1][i] != 0.0) ? 2 : 1;
-}
-
-/* A Y - Y B = R for A = t[i..i+ni][i..i+ni], B = t[j..j+nj][j..j+nj]
-   (orders 1 or 2), Gaussian elimination with complete pivoting on the
-   Kronecker form (unknown y[p][q] is number p + ni q); 0 when singular. */
-static int four_bar_flexible_fr_sylvester(const four_bar_flexible_fr_t *f, int i, int ni, int j, int nj, double rhs[2][2], double y[2][2])
-{
-    double k[4][4], r[4], z[4], norm = 0.0;
-    int col_of[4];
-    int n = ni * nj;
-    int p, q, a, b, s;
-    for (a = 0; a < 4; ++a) {
-        for (b = 0; b < 4; ++b) {
-            k[a][b] = 0.0;
-        }
-        r[a] = 0.0;
-        z[a] = 0.0;
-        col_of[a] = a;
-    }
-    for (q = 0; q < nj; ++q) {
-        for (p = 0; p < ni; ++p) {
-            int eq = p + ni * q;
-            r[eq] = rhs[p][q];
-            for (a = 0; a < ni; ++a) {
-                k[eq][a + ni * q] += f->t[i + p][i + a];
-            }
-            for (b = 0; b < nj; ++b) {
-                k[eq][p + ni * b] -= f->t[j + b][j + q];
-            }
-        }
-    }
-    for (a = 0; a < 4; ++a) {
-        for (b = 0; b < 4; ++b) {
-            norm = fmax(norm, fabs(k[a][b]));
-        }
-    }
-    for (s = 0; s < n; ++s) {
-        int pr = s, pc = s;
-        double big = 0.0, x;
-        for (a = s; a < n; ++a) {
-            for (b = s; b < n; ++b) {
-                if (fabs(k[a][b]) > big) {
-                    big = fabs(k[a][b]);
-                    pr = a;
-                    pc = b;
-                }
-            }
-        }
-        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
-            return 0;
-        }
-        for (b = 0; b < 4; ++b) {
-            x = k[s][b];
-            k[s][b] = k[pr][b];
-            k[pr][b] = x;
-        }
-        x = r[s];
-        r[s] = r[pr];
-        r[pr] = x;
-        for (a = 0; a < 4; ++a) {
-            x = k[a][s];
-            k[a][s] = k[a][pc];
-            k[a][pc] = x;
-        }
-        a = col_of[s];
-        col_of[s] = col_of[pc];
-        col_of[pc] = a;
-        for (a = s + 1; a < n; ++a) {
-            double l = k[a][s] / k[s][s];
-            for (b = s; b < n; ++b) {
-                k[a][b] -= l * k[s][b];
-            }
-            r[a] -= l * r[s];
-        }
-    }
-    for (s = n - 1; s >= 0; --s) {
-        double x = r[s];
-        for (b = s + 1; b < n; ++b) {
-            x -= k[s][b] * z[b];
-        }
-        z[s] = x / k[s][s];
-    }
-    for (s = 0; s < n; ++s) {
-        y[col_of[s] % ni][col_of[s] / ni] = z[s];
-    }
-    return 1;
-}
-
-/* T11 X - X T22 = -T12 for the coupling of rows r0..r1 with rows r1..,
-   X into x[r0..r1][r1..] (LAPACK dtrsyl order: block columns of T22 left
-   to right, block rows of T11 bottom up); 0 if a system is singular or an
-   entry of X is not below 100. */
-static int four_bar_flexible_fr_coupling(const four_bar_flexible_fr_t *f, int r0, int r1, double x[60][60])
-{
-    int i, j, nj = 1, i_end, p, q, k;
-    for (j = r1; j < 60; j += nj) {
-        nj = four_bar_flexible_fr_block_size(f, j);
-        for (i_end = r1; i_end > r0; i_end = i) {
-            double rhs[2][2], y[2][2];
-            int ni = (i_end >= r0 + 2 && f->t[i_end - 1][i_end - 2] != 0.0) ? 2 : 1;
-            i = i_end - ni;
-            for (p = 0; p < ni; ++p) {
-                for (q = 0; q < nj; ++q) {
-                    int row = i + p, col = j + q;
-                    double s = -f->t[row][col];
-                    for (k = i_end; k < r1; ++k) {
-                        s -= f->t[row][k] * x[k][col];
-                    }
-                    for (k = r1; k < j; ++k) {
-                        s += x[row][k] * f->t[k][col];
-                    }
-                    rhs[p][q] = s;
-                }
-            }
-            if (!four_bar_flexible_fr_sylvester(f, i, ni, j, nj, rhs, y)) {
-                return 0;
-            }
-            for (p = 0; p < ni; ++p) {
-                for (q = 0; q < nj; ++q) {
-                    if (!(fabs(y[p][q]) < 100.0)) {
-                        return 0;
-                    }
-                    x[i + p][j + q] = y[p][q];
-                }
-            }
-        }
-    }
-    return 1;
-}
-
-/* Splits rows r0..r1 from the rest: T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X. */
-static void four_bar_flexible_fr_decouple(four_bar_flexible_fr_t *f, double x[60][60], int r0, int r1)
-{
-    int i, j, u;
-    for (i = r0; i < r1; ++i) {
-        for (j = r1; j < 60; ++j) {
-            double xij = x[i][j];
-            f->t[i][j] = 0.0;
-            if (xij != 0.0) {
-                for (u = 0; u < 1; ++u) {
-                    f->b[i][u] -= xij * f->b[j][u];
-                }
-                for (u = 0; u < 9; ++u) {
-                    f->c[u][j] += f->c[u][i] * xij;
-                }
-            }
-        }
-    }
-}
-
-/* Hessenberg, real Schur and block-diagonal form (the Hessenberg form, one
-   group, if the QR iteration does not converge). */
-static void four_bar_flexible_fr_block_diagonal(four_bar_flexible_fr_t *f, const four_bar_flexible_ss_t *ss)
-{
-    double x[60][60];
-    int start, end, g;
-    four_bar_flexible_fr_hessenberg(f, ss);
-    if (!four_bar_flexible_fr_schur(f)) {
-        return;
-    }
-    f->count = 0;
-    for (start = 0; start < 60; start = end) {
-        end = start + four_bar_flexible_fr_block_size(f, start);
-        while (end < 60 && !four_bar_flexible_fr_coupling(f, start, end, x)) {
-            end += four_bar_flexible_fr_block_size(f, end);
-        }
-        if (end < 60) {
-            four_bar_flexible_fr_decouple(f, x, start, end);
-        }
-        f->start[f->count] = start;
-        f->size[f->count] = end - start;
-        ++f->count;
-    }
-    f->tiny = four_bar_flexible_fr_tiny(f);
-    for (g = 0; g < f->count; ++g) {
-        four_bar_flexible_fr_prepare_group(f, g);
-    }
-}
-
-/* (j w I - T_g) X = B_g for the Hessenberg group of states s0..e-1 into
-   xr, xi; 2 if a pivot is numerically zero. */
-static int four_bar_flexible_fr_solve_group(four_bar_flexible_fr_t *f, int s0, int e, double w)
-{
-    double cr[60], ci[60], br[1], bi[1];
-    int status = 0;
-    int i, j, k, c;
-    for (j = 0; j < 60; ++j) {
-        cr[j] = 0.0;
-        ci[j] = 0.0;
-    }
-    for (j = s0; j < e; ++j) {
-        cr[j] = -f->t[s0][j];
-    }
-    ci[s0] = w;
-    for (c = 0; c < 1; ++c) {
-        br[c] = f->b[s0][c];
-        bi[c] = 0.0;
-    }
-    for (k = s0; k + 1 < e; ++k) {
-        double sub = -f->t[k + 1][k];
-        double piv2 = cr[k] * cr[k] + ci[k] * ci[k];
-        if (sub * sub > piv2) {
-            double lr = cr[k] / sub, li = ci[k] / sub;
-            for (j = k; j < e; ++j) {
-                f->ur[k][j] = -f->t[k + 1][j];
-                f->ui[k][j] = 0.0;
-            }
-            f->ui[k][k + 1] = w;
-            for (j = k + 1; j < e; ++j) {
-                double pr = f->ur[k][j], pi = f->ui[k][j];
-                cr[j] -= lr * pr - li * pi;
-                ci[j] -= lr * pi + li * pr;
-            }
-            for (c = 0; c < 1; ++c) {
-                double pr = f->b[k + 1][c];
-                f->xr[k][c] = pr;
-                f->xi[k][c] = 0.0;
-                br[c] -= lr * pr;
-                bi[c] -= li * pr;
-            }
-        } else {
-            double inv = 1.0 / piv2;
-            double lr = sub * cr[k] * inv, li = -sub * ci[k] * inv;
-            for (j = k; j < e; ++j) {
-                f->ur[k][j] = cr[j];
-                f->ui[k][j] = ci[j];
-            }
-            for (c = 0; c < 1; ++c) {
-                f->xr[k][c] = br[c];
-                f->xi[k][c] = bi[c];
-            }
-            for (j = k + 1; j < e; ++j) {
-                double pr = cr[j], pi = ci[j];
-                cr[j] = -f->t[k + 1][j] - (lr * pr - li * pi);
-                ci[j] = -(lr * pi + li * pr);
-            }
-            ci[k + 1] += w;
-            for (c = 0; c < 1; ++c) {
-                double pr = br[c], pi = bi[c];
-                br[c] = f->b[k + 1][c] - (lr * pr - li * pi);
-                bi[c] = -(lr * pi + li * pr);
-            }
-        }
-    }
-    f->ur[e - 1][e - 1] = cr[e - 1];
-    f->ui[e - 1][e - 1] = ci[e - 1];
-    for (c = 0; c < 1; ++c) {
-        f->xr[e - 1][c] = br[c];
-        f->xi[e - 1][c] = bi[c];
-    }
-    for (i = e - 1; i >= s0; --i) {
-        double sr[1], si[1];
-        double pr = f->ur[i][i], pi = f->ui[i][i], m2, qr, qi;
-        for (c = 0; c < 1; ++c) {
-            sr[c] = f->xr[i][c];
-            si[c] = f->xi[i][c];
-        }
-        for (j = i + 1; j < e; ++j) {
-            double a = f->ur[i][j], b = f->ui[i][j];
-            for (c = 0; c < 1; ++c) {
-                sr[c] -= a * f->xr[j][c] - b * f->xi[j][c];
-                si[c] -= a * f->xi[j][c] + b * f->xr[j][c];
-            }
-        }
-        m2 = pr * pr + pi * pi;
-        if (!(sqrt(m2) > f->tiny)) {
-            status = 2;
-        }
-        qr = pr / m2;
-        qi = -pi / m2;
-        for (c = 0; c < 1; ++c) {
-            f->xr[i][c] = sr[c] * qr - si[c] * qi;
-            f->xi[i][c] = sr[c] * qi + si[c] * qr;
-        }
-    }
-    return status;
-}
-
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole
-   (or the model is not finite), 4 if an entry is not finite. */
-static int four_bar_flexible_fr_eval(four_bar_flexible_fr_t *f, double w, double *re, double *im)
-{
-    double gr[9][1], gi[9][1];
-    int status = 0;
-    int g, r, u, k;
-    for (r = 0; r < 9; ++r) {
-        for (u = 0; u < 1; ++u) {
-            gr[r][u] = f->d[r][u];
-            gi[r][u] = 0.0;
-        }
-    }
-    for (g = 0; g < f->count; ++g) {
-        int s = f->start[g], size = f->size[g];
-        if (size == 1) {
-            /* 1 / (j w - l) = (-l - j w) / (l^2 + w^2) */
-            double l = f->t[s][s];
-            double den = l * l + w * w;
-            double zr, zi;
-            if (!(sqrt(den) > f->tiny)) {
-                status |= 2;
-            }
-            zr = -l / den;
-            zi = -w / den;
-            for (r = 0; r < 9; ++r) {
-                for (u = 0; u < 1; ++u) {
-                    gr[r][u] += zr * f->terms[s][r][u];
-                    gi[r][u] += zi * f->terms[s][r][u];
-                }
-            }
-        } else if (size == 2) {
-            double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
-            /* det(j w I - T_g); beta = 1 / det, alpha = j w / det */
-            double dr = ta * td - tb * tc - w * w, di = -(ta + td) * w;
-            double m2 = dr * dr + di * di;
-            double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
-            double br, bi, ar, ai;
-            if (!(sqrt(m2) > f->tiny * scale)) {
-                status |= 2;
-            }
-            br = dr / m2;
-            bi = -di / m2;
-            ar = -w * bi;
-            ai = w * br;
-            for (r = 0; r < 9; ++r) {
-                for (u = 0; u < 1; ++u) {
-                    double p = f->terms[s][r][u], q = f->terms[s + 1][r][u];
-                    gr[r][u] += ar * p + br * q;
-                    gi[r][u] += ai * p + bi * q;
-                }
-            }
-        } else {
-            status |= four_bar_flexible_fr_solve_group(f, s, s + size, w);
-            for (r = 0; r < 9; ++r) {
-                for (k = s; k < s + size; ++k) {
-                    double ck = f->c[r][k];
-                    for (u = 0; u < 1; ++u) {
-                        gr[r][u] += ck * f->xr[k][u];
-                        gi[r][u] += ck * f->xi[k][u];
-                    }
-                }
-            }
-        }
-    }
-    for (r = 0; r < 9; ++r) {
-        for (u = 0; u < 1; ++u) {
-            re[r * 1 + u] = gr[r][u];
-            im[r * 1 + u] = gi[r][u];
-        }
-    }
-    return status | four_bar_flexible_finite(re, 9 * 1) | four_bar_flexible_finite(im, 9 * 1);
-}
 
 /* One frequency: Hessenberg form. */
 int four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU])
 {
     four_bar_flexible_ss_t ss;
-    four_bar_flexible_fr_t f;
+    four_bar_flexible_fr_t fr;
     int status;
     if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
         return 8;
     }
     status = four_bar_flexible_eval(p, &ss);
-    four_bar_flexible_fr_hessenberg(&f, &ss);
-    return status | four_bar_flexible_fr_eval(&f, w, &re[0][0], &im[0][0]);
+    sdt_freq_response_bind(&fr.f, 60, 1, 9, fr.storage, fr.groups);
+    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
 int four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im)
 {
     four_bar_flexible_ss_t ss;
-    four_bar_flexible_fr_t f;
+    four_bar_flexible_fr_t fr;
     int status;
-    int k;
     if (four_bar_flexible_bad_frequencies(p, w, n, re, im)) {
         return 8;
     }
     status = four_bar_flexible_eval(p, &ss);
+    sdt_freq_response_bind(&fr.f, 60, 1, 9, fr.storage, fr.groups);
     if (n >= 16) {
-        four_bar_flexible_fr_block_diagonal(&f, &ss);
+        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
     } else {
-        four_bar_flexible_fr_hessenberg(&f, &ss);
+        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
     }
-    for (k = 0; k < n; ++k) {
-        status |= four_bar_flexible_fr_eval(&f, w[k], re + (size_t)k * 9 * 1, im + (size_t)k * 9 * 1);
-    }
-    return status;
-}
-
-static void four_bar_flexible_matmul(double a[61][61], double b[61][61], double c[61][61])
-{
-    int i, j, k;
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            c[i][j] = 0.0;
-        }
-        for (k = 0; k < 61; ++k) {
-            double aik = a[i][k];
-            if (aik != 0.0) {
-                for (j = 0; j < 61; ++j) {
-                    c[i][j] += aik * b[k][j];
-                }
-            }
-        }
-    }
+    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2489,107 +2815,12 @@ static void four_bar_flexible_matmul(double a[61][61], double b[61][61], double 
    dt is positive and finite. */
 int four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out)
 {
-    static const double b[14] = {
-        64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
-        1187353796428800.0, 129060195264000.0, 10559470521600.0, 670442572800.0,
-        33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
-    double m[61][61], a2[61][61], a4[61][61], a6[61][61];
-    double u1[61][61], v1[61][61], u2[61][61], v[61][61];
-    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
-    int status, sq = 0, i, j, k;
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+    double work[SDT_ZERO_ORDER_HOLD_WORK(60, 1)];
+    int iwork[61];
+    int status;
+    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
     status = four_bar_flexible_eval(p, out);
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            m[i][j] = 0.0;
-        }
-    }
-    for (i = 0; i < 60; ++i) {
-        for (j = 0; j < 60; ++j) {
-            m[i][j] = out->a[i][j] * dt;
-        }
-        for (j = 0; j < 1; ++j) {
-            m[i][60 + j] = out->b[i][j] * dt;
-        }
-    }
-    for (j = 0; j < 61; ++j) {
-        double s = 0.0, s_lead = 0.0;
-        for (i = 0; i < 61; ++i) {
-            s += fabs(m[i][j]);
-            if (i < 60 && j < 60) {
-                s_lead += fabs(m[i][j]);
-            }
-        }
-        if (s > norm) {
-            norm = s;
-        }
-        if (s_lead > lead_norm) {
-            lead_norm = s_lead;
-        }
-    }
-    if (lead_norm > 1e12) {
-        status |= 2;
-    }
-    for (k = 0; k < 64; ++k) {
-        if (norm * scale > 5.371920351148152) {
-            scale *= 0.5;
-            ++sq;
-        }
-    }
-    if (norm * scale > 5.371920351148152) {
-        status |= 2;
-    }
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            m[i][j] *= scale;
-        }
-    }
-    four_bar_flexible_matmul(m, m, a2);
-    four_bar_flexible_matmul(a2, a2, a4);
-    four_bar_flexible_matmul(a4, a2, a6);
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            u1[i][j] = b[13] * a6[i][j] + b[11] * a4[i][j] + b[9] * a2[i][j];
-            v1[i][j] = b[12] * a6[i][j] + b[10] * a4[i][j] + b[8] * a2[i][j];
-        }
-    }
-    four_bar_flexible_matmul(a6, u1, u2);
-    four_bar_flexible_matmul(a6, v1, v);
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            u2[i][j] += b[7] * a6[i][j] + b[5] * a4[i][j] + b[3] * a2[i][j];
-            v[i][j] += b[6] * a6[i][j] + b[4] * a4[i][j] + b[2] * a2[i][j];
-        }
-        u2[i][i] += b[1];
-        v[i][i] += b[0];
-    }
-    four_bar_flexible_matmul(m, u2, u1); /* u1 = U */
-    for (i = 0; i < 61; ++i) {
-        for (j = 0; j < 61; ++j) {
-            a2[i][j] = v[i][j] - u1[i][j]; /* V - U */
-            a4[i][j] = v[i][j] + u1[i][j]; /* V + U, becomes R */
-        }
-    }
-    status |= four_bar_flexible_lu_61_61(a2, a4);
-    for (k = 0; k < 64; ++k) {
-        if (k < sq) {
-            four_bar_flexible_matmul(a4, a4, a6);
-            for (i = 0; i < 61; ++i) {
-                for (j = 0; j < 61; ++j) {
-                    a4[i][j] = a6[i][j];
-                }
-            }
-        }
-    }
-    for (i = 0; i < 60; ++i) {
-        for (j = 0; j < 60; ++j) {
-            out->a[i][j] = a4[i][j];
-        }
-        for (j = 0; j < 1; ++j) {
-            out->b[i][j] = a4[i][60 + j];
-        }
-    }
-    return status | four_bar_flexible_finite(&out->a[0][0], 60 * 60) | four_bar_flexible_finite(&out->b[0][0], 60 * 1);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 60, 1, dt, &out->a[0][0], &out->b[0][0], work, iwork);
 }

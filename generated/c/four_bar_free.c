@@ -43,8 +43,87 @@ static int four_bar_free_status(const four_bar_free_params_t *p)
     return status;
 }
 
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double four_bar_free_dot(const double *x, const double *y, int n)
+/* The runtime kernels this model uses (sdt-runtime/c/, the same
+   functions as the Rust runtime's), with the constants and types of
+   sdt_runtime.h they need. */
+/* Status bits (CODEGEN.md; the Rust runtime's `Status`). */
+#define SDT_OK 0
+/* A parameter lies outside its declared range (the model is still evaluated). */
+#define SDT_OUT_OF_RANGE 1
+/* Singular or ill-conditioned: a loop solve whose condition estimate
+   exceeds SDT_CONDITION_LIMIT, or j w at a pole. */
+#define SDT_SINGULAR 2
+/* A result is not finite. */
+#define SDT_NOT_FINITE 4
+/* A bad argument: nothing is computed. */
+#define SDT_BAD_ARGUMENT 8
+
+/* Condition number above which a loop solve is reported SDT_SINGULAR
+   (about 1 / (1e4 eps): at least four significant digits survive). */
+#define SDT_CONDITION_LIMIT 1e12
+/* From this many frequencies on, a model's freqresp_many prepares the
+   block-diagonal form (sdt_freq_response_new); below, the Hessenberg form. */
+#define SDT_BLOCK_DIAGONAL_FROM 16
+
+/* Work space (doubles) of sdt_lu_solve and sdt_lu_solve_cond for order n;
+   they also take n ints of pivots. */
+#define SDT_LU_WORK(n) (3 * (n))
+/* Work space (doubles) of sdt_hessenberg_reduce. */
+#define SDT_HESSENBERG_WORK(nx, nu) (2 * (nx) + (nu))
+/* Work space (doubles) of sdt_expm for order n; it also takes n ints. */
+#define SDT_EXPM_WORK(n) (8 * (n) * (n) + SDT_LU_WORK(n))
+/* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
+#define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
+    (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
+/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints. */
+#define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
+    (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu))
+
+/* A model prepared for repeated frequency evaluation (the Rust runtime's
+   `FreqResponse`): the arrays point into the storage given to
+   sdt_freq_response_bind. */
+typedef struct {
+    int nx, nu, ny;
+    /* Block-diagonal (or, for one group, Hessenberg) state matrix, nx x nx;
+       B (nx x nu), C (ny x nx), D (ny x nu). */
+    double *t;
+    double *b;
+    double *c;
+    double *d;
+    /* Diagonal groups (first state, size), 2 ints each; the first count used. */
+    int *groups;
+    int count;
+    /* Closed-form groups of two states: det, trace and the sum of the
+       magnitudes of T_g (for the pole test), the first pairs used. */
+    double *pair_det;
+    double *pair_trace;
+    double *pair_size;
+    int pairs;
+    /* Closed-form groups of one state: the pole, the first reals used. */
+    double *real_pole;
+    int reals;
+    /* The real ny x nu matrices of the closed forms: P of the pairs, then
+       Q of the pairs, then P of the real poles (2 pairs + reals used). */
+    double *terms;
+    /* Magnitude below which a pivot counts as zero (j w is a pole). */
+    double tiny;
+    /* Work arrays of a group solve: upper-triangular factor of j w I - T
+       (real and imaginary parts, nx x nx) and the solution (nx x nu). */
+    double *ur;
+    double *ui;
+    double *xr;
+    double *xi;
+    /* Work space of the preparation and of an evaluation. */
+    double *work;
+} sdt_freq_response_t;
+
+/* The helpers of the runtime crate's root (sdt-runtime/src/lib.rs). */
+
+/* x . y over n entries in four partial sums, in the order of the Rust
+   runtime's `dot` (which the compiler vectorises): the Hessenberg
+   reduction's right update, the condition estimate's solves. */
+static double sdt_dot(const double *x, const double *y, int n)
 {
     double acc[4] = {0.0, 0.0, 0.0, 0.0};
     double s;
@@ -61,15 +140,21 @@ static double four_bar_free_dot(const double *x, const double *y, int n)
     return s;
 }
 
-/* |a|_1, the largest absolute column sum. */
-static double four_bar_free_lu_norm1_24(double a[24][24])
+/* LU factorisation with partial pivoting, solves with the factors, and the
+   1-norm condition estimate of Hager and Higham on them
+   (sdt-runtime/src/lu.rs): the loop solve of a generated eval and the Pade
+   denominator of the matrix exponential. a is n x n, b n x k, row-major. */
+
+/* |a|_1, the largest absolute column sum (each column summed top down, as
+   the Rust runtime's row-by-row accumulation does). */
+static double sdt_lu_norm1(const double *a, int n)
 {
     double norm = 0.0;
     int i, j;
-    for (j = 0; j < 24; ++j) {
+    for (j = 0; j < n; ++j) {
         double s = 0.0;
-        for (i = 0; i < 24; ++i) {
-            s += fabs(a[i][j]);
+        for (i = 0; i < n; ++i) {
+            s += fabs(a[i * n + j]);
         }
         if (s > norm) {
             norm = s;
@@ -79,40 +164,42 @@ static double four_bar_free_lu_norm1_24(double a[24][24])
 }
 
 /* P a = L U in place (L unit lower triangular below the diagonal, U on and
-   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
-static int four_bar_free_lu_factor_24(double a[24][24], int piv[24])
+   above it; piv[k] the row exchanged with row k at step k). Returns
+   SDT_SINGULAR if a pivot is zero. */
+static int sdt_lu_factor(double *a, int n, int *piv)
 {
-    int status = 0;
+    int status = SDT_OK;
     int i, j, k;
-    for (k = 0; k < 24; ++k) {
+    for (k = 0; k < n; ++k) {
         int p = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < 24; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
+        double big = fabs(a[k * n + k]);
+        double pivot, inv;
+        for (i = k + 1; i < n; ++i) {
+            if (fabs(a[i * n + k]) > big) {
+                big = fabs(a[i * n + k]);
                 p = i;
             }
         }
         piv[k] = p;
         if (p != k) {
-            for (j = 0; j < 24; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[p][j];
-                a[p][j] = x;
+            for (j = 0; j < n; ++j) {
+                double x = a[k * n + j];
+                a[k * n + j] = a[p * n + j];
+                a[p * n + j] = x;
             }
         }
-        if (a[k][k] == 0.0) {
-            status = 2;
+        pivot = a[k * n + k];
+        if (pivot == 0.0) {
+            status = SDT_SINGULAR;
             continue;
         }
-        inv = 1.0 / a[k][k];
-        for (i = k + 1; i < 24; ++i) {
-            double l = a[i][k] * inv;
-            a[i][k] = l;
+        inv = 1.0 / pivot;
+        for (i = k + 1; i < n; ++i) {
+            double l = a[i * n + k] * inv;
+            a[i * n + k] = l;
             if (l != 0.0) {
-                for (j = k + 1; j < 24; ++j) {
-                    a[i][j] -= l * a[k][j];
+                for (j = k + 1; j < n; ++j) {
+                    a[i * n + j] -= l * a[k * n + j];
                 }
             }
         }
@@ -120,46 +207,94 @@ static int four_bar_free_lu_factor_24(double a[24][24], int piv[24])
     return status;
 }
 
-/* a x = b in place for one right-hand side with the factors of lu_factor:
-   dot products along the rows of L and U (the condition estimate's solves). */
-static void four_bar_free_lu_solve_v_24(double a[24][24], int piv[24], double b[24])
+/* A x = b in place (b, n x k, becomes x) with the factors of sdt_lu_factor. */
+static void sdt_lu_solve_factored(const double *lu, const int *piv, int n, double *b, int k)
+{
+    int i, j, m, c;
+    /* The exchanges first: the rows of L were exchanged with those of A. */
+    for (m = 0; m < n; ++m) {
+        if (piv[m] != m) {
+            for (j = 0; j < k; ++j) {
+                double x = b[m * k + j];
+                b[m * k + j] = b[piv[m] * k + j];
+                b[piv[m] * k + j] = x;
+            }
+        }
+    }
+    /* Row after row (the factors read along their rows, contiguous): the
+       same operations in the same order as column after column. */
+    for (i = 1; i < n; ++i) {
+        for (m = 0; m < i; ++m) {
+            double l = lu[i * n + m];
+            if (l != 0.0) {
+                for (j = 0; j < k; ++j) {
+                    b[i * k + j] -= l * b[m * k + j];
+                }
+            }
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {
+        double inv;
+        for (j = i + 1; j < n; ++j) {
+            double u = lu[i * n + j];
+            if (u != 0.0) {
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= u * b[j * k + c];
+                }
+            }
+        }
+        inv = 1.0 / lu[i * n + i];
+        for (c = 0; c < k; ++c) {
+            b[i * k + c] *= inv;
+        }
+    }
+}
+
+/* A x = b in place for one right-hand side b (n entries), with the factors
+   of sdt_lu_factor: dot products along the rows of L and U, dense and
+   vectorised (the condition estimate's solves). */
+static void sdt_lu_solve_vector(const double *lu, const int *piv, int n, double *b)
 {
     int i;
-    for (i = 0; i < 24; ++i) {
+    for (i = 0; i < n; ++i) {
         if (piv[i] != i) {
             double x = b[i];
             b[i] = b[piv[i]];
             b[piv[i]] = x;
         }
     }
-    for (i = 1; i < 24; ++i) {
-        b[i] -= four_bar_free_dot(&a[i][0], &b[0], i);
+    for (i = 1; i < n; ++i) {
+        double d = sdt_dot(&lu[i * n], b, i);
+        b[i] -= d;
     }
-    for (i = 24 - 1; i >= 0; --i) {
-        b[i] = (b[i] - four_bar_free_dot(&a[i][i + 1], &b[i + 1], 24 - 1 - i)) / a[i][i];
+    for (i = n - 1; i >= 0; --i) {
+        double d = sdt_dot(&lu[i * n + i + 1], &b[i + 1], n - 1 - i);
+        b[i] = (b[i] - d) / lu[i * n + i];
     }
 }
 
-/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
-static void four_bar_free_lu_solve_t_24(double a[24][24], int piv[24], double b[24])
+/* A^T x = b in place for one right-hand side, with the factors of
+   sdt_lu_factor (A^T = U^T L^T P). */
+static void sdt_lu_solve_transposed(const double *lu, const int *piv, int n, double *b)
 {
     int i, j;
     /* U^T y = b, then L^T z = y, each unknown eliminated from the others
        along a row of the factors (contiguous). */
-    for (j = 0; j < 24; ++j) {
-        const double y = b[j] / a[j][j];
+    for (j = 0; j < n; ++j) {
+        const double y = b[j] / lu[j * n + j];
         b[j] = y;
-        for (i = j + 1; i < 24; ++i) {
-            b[i] -= a[j][i] * y;
+        for (i = j + 1; i < n; ++i) {
+            b[i] -= lu[j * n + i] * y;
         }
     }
-    for (j = 24 - 1; j >= 0; --j) {
+    for (j = n - 1; j >= 0; --j) {
         const double z = b[j];
         for (i = 0; i < j; ++i) {
-            b[i] -= a[j][i] * z;
+            b[i] -= lu[j * n + i] * z;
         }
     }
-    for (i = 24 - 1; i >= 0; --i) {
+    /* x = P^T z: the exchanges in reverse order. */
+    for (i = n - 1; i >= 0; --i) {
         if (piv[i] != i) {
             double x = b[i];
             b[i] = b[piv[i]];
@@ -169,21 +304,21 @@ static void four_bar_free_lu_solve_t_24(double a[24][24], int piv[24], double b[
 }
 
 /* |x|_1. */
-static double four_bar_free_lu_vector_norm1_24(double x[24])
+static double sdt_lu_vector_norm1(const double *x, int n)
 {
     double s = 0.0;
     int i;
-    for (i = 0; i < 24; ++i) {
+    for (i = 0; i < n; ++i) {
         s += fabs(x[i]);
     }
     return s;
 }
 
 /* The first index of the largest |z_i|. */
-static int four_bar_free_lu_argmax_24(double z[24])
+static int sdt_lu_argmax_abs(const double *z, int n)
 {
     int i, j = 0;
-    for (i = 1; i < 24; ++i) {
+    for (i = 1; i < n; ++i) {
         if (fabs(z[i]) > fabs(z[j])) {
             j = i;
         }
@@ -191,108 +326,103 @@ static int four_bar_free_lu_argmax_24(double z[24])
     return j;
 }
 
-/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
-   and rarely below a third, for at most 13 solves with a and a^T. */
-static double four_bar_free_lu_inverse_norm1_24(double a[24][24], int piv[24])
+/* An estimate of |A^-1|_1 from the factors of sdt_lu_factor (Hager's
+   method as refined by Higham, LAPACK dlacn2): a lower bound, exact for
+   most matrices and rarely below a third of the truth, for at most 13
+   solves with A and A^T. work: SDT_LU_WORK(n) doubles. */
+static double sdt_lu_inverse_norm1_estimate(const double *lu, const int *piv, int n, double *work)
 {
-    const double n = (double)24;
-    double x[24], sign[24], z[24], est, alt;
+    /* Iterations of the estimator (LAPACK dlacn2's ITMAX). */
+    const int iterations = 5;
+    double *x = work, *sign = work + n, *z = work + 2 * n;
+    double nf, est, alt;
     int i, iter, j, last;
-    for (i = 0; i < 24; ++i) {
-        x[i] = 1.0 / n;
+    if (n == 0) {
+        return 0.0;
     }
-    four_bar_free_lu_solve_v_24(a, piv, x);
-    est = four_bar_free_lu_vector_norm1_24(x);
-    if (24 == 1) {
+    nf = (double)n;
+    for (i = 0; i < n; ++i) {
+        x[i] = 1.0 / nf;
+    }
+    sdt_lu_solve_vector(lu, piv, n, x);
+    est = sdt_lu_vector_norm1(x, n);
+    if (n == 1) {
         return est;
     }
-    for (i = 0; i < 24; ++i) {
+    /* The sign vector of the last solution, and the index of the unit
+       vector to try next. */
+    for (i = 0; i < n; ++i) {
         sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
         z[i] = sign[i];
     }
-    four_bar_free_lu_solve_t_24(a, piv, z);
-    j = four_bar_free_lu_argmax_24(z);
-    for (iter = 0; iter < 5; ++iter) {
-        double old = est, new_est;
+    sdt_lu_solve_transposed(lu, piv, n, z);
+    j = sdt_lu_argmax_abs(z, n);
+    for (iter = 0; iter < iterations; ++iter) {
+        double old, new_est;
         int repeated = 1;
-        for (i = 0; i < 24; ++i) {
+        for (i = 0; i < n; ++i) {
             x[i] = 0.0;
         }
         x[j] = 1.0;
-        four_bar_free_lu_solve_v_24(a, piv, x);
-        new_est = four_bar_free_lu_vector_norm1_24(x);
+        sdt_lu_solve_vector(lu, piv, n, x);
+        old = est;
+        new_est = sdt_lu_vector_norm1(x, n);
         est = new_est > est ? new_est : est;
-        for (i = 0; i < 24; ++i) {
+        for (i = 0; i < n; ++i) {
             double s = x[i] >= 0.0 ? 1.0 : -1.0;
-            repeated = repeated && s == sign[i];
+            repeated &= s == sign[i];
             sign[i] = s;
         }
         /* A repeated sign vector: converged; no growth: cycling. */
         if (repeated || new_est <= old) {
             break;
         }
-        for (i = 0; i < 24; ++i) {
+        for (i = 0; i < n; ++i) {
             z[i] = sign[i];
         }
-        four_bar_free_lu_solve_t_24(a, piv, z);
+        sdt_lu_solve_transposed(lu, piv, n, z);
         last = j;
-        j = four_bar_free_lu_argmax_24(z);
+        j = sdt_lu_argmax_abs(z, n);
         if (fabs(z[last]) == fabs(z[j])) {
             break;
         }
     }
-    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
-    for (i = 0; i < 24; ++i) {
-        double m = 1.0 + (double)i / (n - 1.0);
+    /* Higham's alternative vector, against the cancellation the sign
+       vectors miss: x_i = (-1)^i (1 + i / (n - 1)), estimate
+       2 |A^-1 x|_1 / (3 n). */
+    for (i = 0; i < n; ++i) {
+        double m = 1.0 + (double)i / (nf - 1.0);
         x[i] = i % 2 == 0 ? m : -m;
     }
-    four_bar_free_lu_solve_v_24(a, piv, x);
-    alt = 2.0 * four_bar_free_lu_vector_norm1_24(x) / (3.0 * n);
+    sdt_lu_solve_vector(lu, piv, n, x);
+    alt = 2.0 * sdt_lu_vector_norm1(x, n) / (3.0 * nf);
     return alt > est ? alt : est;
 }
 
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void four_bar_free_lu_solve_24_7(double a[24][24], int piv[24], double b[24][7])
+/* Solves a x = b in place (b, n x k, becomes x) by LU with partial
+   pivoting; a is overwritten by its factors, piv (n ints) by the pivots.
+   The estimate of the 1-norm condition number |a|_1 |a^-1|_1 into *cond
+   (infinite if a pivot is zero); returns SDT_SINGULAR if a pivot is zero
+   or the estimate exceeds SDT_CONDITION_LIMIT (also when it is not a
+   number), else SDT_OK. work: SDT_LU_WORK(n) doubles. */
+static int sdt_lu_solve_cond(double *a, int n, double *b, int k, int *piv, double *work, double *cond)
 {
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < 24; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < 7; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
-        }
+    const double norm = sdt_lu_norm1(a, n);
+    const int status = sdt_lu_factor(a, n, piv);
+    sdt_lu_solve_factored(a, piv, n, b, k);
+    if (status != SDT_OK) {
+        *cond = HUGE_VAL;
+        return status;
     }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < 24; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < 7; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
-    }
-    for (i = 24 - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < 24; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < 7; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < 7; ++c) {
-            b[i][c] *= inv;
-        }
-    }
+    *cond = norm * sdt_lu_inverse_norm1_estimate(a, piv, n, work);
+    return *cond <= SDT_CONDITION_LIMIT ? SDT_OK : SDT_SINGULAR;
+}
+
+/* sdt_lu_solve_cond without the estimate: the status alone. */
+static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *work)
+{
+    double cond;
+    return sdt_lu_solve_cond(a, n, b, k, piv, work, &cond);
 }
 
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
@@ -301,15 +431,8 @@ static void four_bar_free_lu_solve_24_7(double a[24][24], int piv[24], double b[
 static int four_bar_free_lu_24_7(double a[24][24], double b[24][7])
 {
     int piv[24];
-    const double norm = four_bar_free_lu_norm1_24(a);
-    const int status = four_bar_free_lu_factor_24(a, piv);
-    double cond;
-    four_bar_free_lu_solve_24_7(a, piv, b);
-    if (status != 0) {
-        return status;
-    }
-    cond = norm * four_bar_free_lu_inverse_norm1_24(a, piv);
-    return cond <= 1e12 ? 0 : 2;
+    double work[SDT_LU_WORK(24)];
+    return sdt_lu_solve(&a[0][0], 24, &b[0][0], 7, piv, work);
 }
 
 static void four_bar_free_axpy(int n, double a, const double *x, double *y)
@@ -318,18 +441,6 @@ static void four_bar_free_axpy(int n, double a, const double *x, double *y)
     for (k = 0; k < n; ++k) {
         y[k] += a * x[k];
     }
-}
-
-/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;
-   one pass without early exit, so that it vectorises. */
-static int four_bar_free_finite(const double *x, int n)
-{
-    int finite = 1;
-    int k;
-    for (k = 0; k < n; ++k) {
-        finite &= x[k] - x[k] == 0.0;
-    }
-    return finite ? 0 : 4;
 }
 
 int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
@@ -344,8 +455,6 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
     (void)j;
     (void)c;
     (void)four_bar_free_axpy;
-    (void)four_bar_free_dot;
-    (void)four_bar_free_finite;
     if (p == NULL || out == NULL) {
         return 8;
     }

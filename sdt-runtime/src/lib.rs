@@ -19,6 +19,7 @@
 
 mod balance;
 mod block_diagonal;
+pub mod c_source;
 mod closed_form;
 mod expm;
 mod freq_response;

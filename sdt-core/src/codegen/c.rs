@@ -1,10 +1,17 @@
-//! The C99 back end: `NAME.h` and `NAME.c` (CODEGEN.md). The kernels
-//! (LU with the 1-norm condition estimate of the loop solves; the frequency response by Hessenberg form, or for
-//! `BLOCK_DIAGONAL_FROM` frequencies and more by real Schur and block-diagonal
-//! form; Pade-13 exponential) are the same algorithms, in the same order of
-//! operations and with the same constants, as the Rust runtime crate
-//! `sdt-runtime`, emitted per model with the model's sizes as literal loop
-//! bounds.
+//! The C99 back end: `NAME.h` and `NAME.c` (CODEGEN.md). The numerical
+//! kernels (LU with the 1-norm condition estimate of the loop solves; the
+//! frequency response by Hessenberg form, or for `BLOCK_DIAGONAL_FROM`
+//! frequencies and more by real Schur and block-diagonal form; the Pade-13
+//! exponential of the zero-order hold) are the C files of the runtime
+//! crate, `sdt-runtime/c/` (embedded as text, `sdt_runtime::c_source`):
+//! the Rust runtime's functions under the same names, in the same order of
+//! operations and with the same constants, with the sizes as arguments.
+//! They are emitted either into the model's `.c` ([`CRuntime::PerModel`],
+//! the default: the functions the model calls and those they call, as
+//! `static`), or once for any number of models into `sdt_runtime.h` and
+//! `sdt_runtime.c` ([`CRuntime::Shared`], [`c_runtime`]). The model's own
+//! code (`eval`, thin wrappers that size the work space by the model's
+//! dimensions and call the kernels) is the same in both.
 //!
 //! Every entry point returns the status bits of CODEGEN.md (1 out of
 //! range, 2 singular or ill-conditioned, 4 not finite, 8 bad argument),
@@ -17,6 +24,7 @@
 use std::fmt::Write;
 
 use super::{lit, Plan, Step};
+use crate::generated::c_source::{HEADER, KERNELS};
 use crate::generated::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
 fn table(
@@ -82,1164 +90,80 @@ fn c_string(name: &str) -> String {
     out
 }
 
-/// `@P@_lu_solve_@S@_@K@`: `a x = b` in place with the factors of
-/// `@P@_lu_factor_@S@`, for every loop solve's `K`.
-const LU_SOLVE: &str = r#"
-/* a x = b in place (b becomes x) with the factors of lu_factor. */
-static void @P@_lu_solve_@S@_@K@(double a[@S@][@S@], int piv[@S@], double b[@S@][@K@])
-{
-    int i, j, k, c;
-    /* The exchanges first: the rows of L were exchanged with those of a. */
-    for (k = 0; k < @S@; ++k) {
-        if (piv[k] != k) {
-            for (j = 0; j < @K@; ++j) {
-                double x = b[k][j];
-                b[k][j] = b[piv[k]][j];
-                b[piv[k]][j] = x;
-            }
-        }
-    }
-    /* Row after row (the factors read along their rows, contiguous): the
-       same operations in the same order as column after column. */
-    for (i = 1; i < @S@; ++i) {
-        for (k = 0; k < i; ++k) {
-            double l = a[i][k];
-            if (l != 0.0) {
-                for (j = 0; j < @K@; ++j) {
-                    b[i][j] -= l * b[k][j];
-                }
-            }
-        }
-    }
-    for (i = @S@ - 1; i >= 0; --i) {
-        double inv;
-        for (j = i + 1; j < @S@; ++j) {
-            double u = a[i][j];
-            if (u != 0.0) {
-                for (c = 0; c < @K@; ++c) {
-                    b[i][c] -= u * b[j][c];
-                }
-            }
-        }
-        inv = 1.0 / a[i][i];
-        for (c = 0; c < @K@; ++c) {
-            b[i][c] *= inv;
-        }
-    }
-}
-"#;
-
-/// The LU kernels of one size `@S@`: the factorisation, the one-column
-/// and transposed solves, the 1-norm and the condition estimate (as the runtime's `lu`
-/// module, in the same order of operations).
-const LU_SIZE: &str = r#"
-/* |a|_1, the largest absolute column sum. */
-static double @P@_lu_norm1_@S@(double a[@S@][@S@])
-{
-    double norm = 0.0;
-    int i, j;
-    for (j = 0; j < @S@; ++j) {
-        double s = 0.0;
-        for (i = 0; i < @S@; ++i) {
-            s += fabs(a[i][j]);
-        }
-        if (s > norm) {
-            norm = s;
-        }
-    }
-    return norm;
-}
-
-/* P a = L U in place (L unit lower triangular below the diagonal, U on and
-   above it; piv[k] the row exchanged with row k at step k); 2 if a pivot is zero. */
-static int @P@_lu_factor_@S@(double a[@S@][@S@], int piv[@S@])
-{
-    int status = 0;
-    int i, j, k;
-    for (k = 0; k < @S@; ++k) {
-        int p = k;
-        double big = fabs(a[k][k]);
-        double inv;
-        for (i = k + 1; i < @S@; ++i) {
-            if (fabs(a[i][k]) > big) {
-                big = fabs(a[i][k]);
-                p = i;
-            }
-        }
-        piv[k] = p;
-        if (p != k) {
-            for (j = 0; j < @S@; ++j) {
-                double x = a[k][j];
-                a[k][j] = a[p][j];
-                a[p][j] = x;
-            }
-        }
-        if (a[k][k] == 0.0) {
-            status = 2;
-            continue;
-        }
-        inv = 1.0 / a[k][k];
-        for (i = k + 1; i < @S@; ++i) {
-            double l = a[i][k] * inv;
-            a[i][k] = l;
-            if (l != 0.0) {
-                for (j = k + 1; j < @S@; ++j) {
-                    a[i][j] -= l * a[k][j];
-                }
-            }
-        }
-    }
-    return status;
-}
-
-/* a x = b in place for one right-hand side with the factors of lu_factor:
-   dot products along the rows of L and U (the condition estimate's solves). */
-static void @P@_lu_solve_v_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
-{
-    int i;
-    for (i = 0; i < @S@; ++i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-    for (i = 1; i < @S@; ++i) {
-        b[i] -= @P@_dot(&a[i][0], &b[0], i);
-    }
-    for (i = @S@ - 1; i >= 0; --i) {
-        b[i] = (b[i] - @P@_dot(&a[i][i + 1], &b[i + 1], @S@ - 1 - i)) / a[i][i];
-    }
-}
-
-/* a^T x = b in place for one right-hand side (a^T = U^T L^T P). */
-static void @P@_lu_solve_t_@S@(double a[@S@][@S@], int piv[@S@], double b[@S@])
-{
-    int i, j;
-    /* U^T y = b, then L^T z = y, each unknown eliminated from the others
-       along a row of the factors (contiguous). */
-    for (j = 0; j < @S@; ++j) {
-        const double y = b[j] / a[j][j];
-        b[j] = y;
-        for (i = j + 1; i < @S@; ++i) {
-            b[i] -= a[j][i] * y;
-        }
-    }
-    for (j = @S@ - 1; j >= 0; --j) {
-        const double z = b[j];
-        for (i = 0; i < j; ++i) {
-            b[i] -= a[j][i] * z;
-        }
-    }
-    for (i = @S@ - 1; i >= 0; --i) {
-        if (piv[i] != i) {
-            double x = b[i];
-            b[i] = b[piv[i]];
-            b[piv[i]] = x;
-        }
-    }
-}
-
-/* |x|_1. */
-static double @P@_lu_vector_norm1_@S@(double x[@S@])
-{
-    double s = 0.0;
-    int i;
-    for (i = 0; i < @S@; ++i) {
-        s += fabs(x[i]);
-    }
-    return s;
-}
-
-/* The first index of the largest |z_i|. */
-static int @P@_lu_argmax_@S@(double z[@S@])
-{
-    int i, j = 0;
-    for (i = 1; i < @S@; ++i) {
-        if (fabs(z[i]) > fabs(z[j])) {
-            j = i;
-        }
-    }
-    return j;
-}
-
-/* An estimate of |a^-1|_1 from the factors of lu_factor (Hager's method as
-   refined by Higham, LAPACK dlacn2): a lower bound, exact for most matrices
-   and rarely below a third, for at most 13 solves with a and a^T. */
-static double @P@_lu_inverse_norm1_@S@(double a[@S@][@S@], int piv[@S@])
-{
-    const double n = (double)@S@;
-    double x[@S@], sign[@S@], z[@S@], est, alt;
-    int i, iter, j, last;
-    for (i = 0; i < @S@; ++i) {
-        x[i] = 1.0 / n;
-    }
-    @P@_lu_solve_v_@S@(a, piv, x);
-    est = @P@_lu_vector_norm1_@S@(x);
-    if (@S@ == 1) {
-        return est;
-    }
-    for (i = 0; i < @S@; ++i) {
-        sign[i] = x[i] >= 0.0 ? 1.0 : -1.0;
-        z[i] = sign[i];
-    }
-    @P@_lu_solve_t_@S@(a, piv, z);
-    j = @P@_lu_argmax_@S@(z);
-    for (iter = 0; iter < 5; ++iter) {
-        double old = est, new_est;
-        int repeated = 1;
-        for (i = 0; i < @S@; ++i) {
-            x[i] = 0.0;
-        }
-        x[j] = 1.0;
-        @P@_lu_solve_v_@S@(a, piv, x);
-        new_est = @P@_lu_vector_norm1_@S@(x);
-        est = new_est > est ? new_est : est;
-        for (i = 0; i < @S@; ++i) {
-            double s = x[i] >= 0.0 ? 1.0 : -1.0;
-            repeated = repeated && s == sign[i];
-            sign[i] = s;
-        }
-        /* A repeated sign vector: converged; no growth: cycling. */
-        if (repeated || new_est <= old) {
-            break;
-        }
-        for (i = 0; i < @S@; ++i) {
-            z[i] = sign[i];
-        }
-        @P@_lu_solve_t_@S@(a, piv, z);
-        last = j;
-        j = @P@_lu_argmax_@S@(z);
-        if (fabs(z[last]) == fabs(z[j])) {
-            break;
-        }
-    }
-    /* Higham's alternative vector x_i = (-1)^i (1 + i / (n - 1)). */
-    for (i = 0; i < @S@; ++i) {
-        double m = 1.0 + (double)i / (n - 1.0);
-        x[i] = i % 2 == 0 ? m : -m;
-    }
-    @P@_lu_solve_v_@S@(a, piv, x);
-    alt = 2.0 * @P@_lu_vector_norm1_@S@(x) / (3.0 * n);
-    return alt > est ? alt : est;
-}
-"#;
-
-/// `@P@_lu_@S@_@K@`: the loop solve (and the Pade denominator) with its
-/// condition check.
-const LU_DRIVER: &str = r#"
+/// `@P@_lu_@S@_@K@`: a loop solve of `@S@` occurrences and `@K@`
+/// columns, the runtime's `sdt_lu_solve` on arrays of this size.
+const LU_WRAPPER: &str = r#"
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
 static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@])
 {
     int piv[@S@];
-    const double norm = @P@_lu_norm1_@S@(a);
-    const int status = @P@_lu_factor_@S@(a, piv);
-    double cond;
-    @P@_lu_solve_@S@_@K@(a, piv, b);
-    if (status != 0) {
-        return status;
-    }
-    cond = norm * @P@_lu_inverse_norm1_@S@(a, piv);
-    return cond <= @LIMIT@ ? 0 : 2;
+    double work[SDT_LU_WORK(@S@)];
+    return sdt_lu_solve(&a[0][0], @S@, &b[0][0], @K@, piv, work);
 }
 "#;
 
+/// The frequency response and the discretisation of a model with states:
+/// the runtime's `sdt_freq_response_*` and `sdt_zero_order_hold` on
+/// storage of this model's sizes.
 const FREQ: &str = r#"
-/* Frequency response, prepared once per parameter point: H = Q^T A Q upper
-   Hessenberg (Householder), Q^T B, C Q; for many frequencies then the real
-   Schur form T = Z^T H Z (Francis double-shift QR, as LAPACK dlahqr) and
-   its splitting into diagonal groups by the similarities [[I, X], [0, I]]
-   (Bavely and Stewart; T11 X - X T22 = -T12 with every |X_ij| < 100, else
-   the next diagonal block joins the group), B and C transformed alike.
-   Per frequency a group of one state (real pole l) adds P / (j w - l), a
-   group of two (T_g = [[a, b], [c, d]]) adds (j w P + Q) / det(j w I - T_g)
-   with P = C_g B_g, Q = C_g [[-d, b], [c, -a]] B_g precomputed; a larger
-   group (or the whole Hessenberg form) is solved by elimination of its
-   sub-diagonal with pivoting between adjacent rows and back substitution. */
+/* The frequency response prepared at one parameter point, with its storage. */
 typedef struct {
-    double t[@NX@][@NX@];
-    double b[@NX@][@NU@];
-    double c[@NY@][@NX@];
-    double d[@NY@][@NU@];
-    /* Diagonal groups: first state and size; the first count are used. */
-    int start[@NX@];
-    int size[@NX@];
-    int count;
-    /* Per state, the NY x NU matrices of the closed forms: P of a group of
-       one or two states at its first state, Q of a group of two at its second. */
-    double terms[@NX@][@NY@][@NU@];
-    /* Magnitude below which a pivot counts as zero (j w is a pole). */
-    double tiny;
-    /* Work arrays of a group solve. */
-    double ur[@NX@][@NX@];
-    double ui[@NX@][@NX@];
-    double xr[@NX@][@NU@];
-    double xi[@NX@][@NU@];
+    sdt_freq_response_t f;
+    double storage[SDT_FREQ_RESPONSE_DOUBLES(@NX@, @NU@, @NY@)];
+    int groups[2 * @NX@];
 } @P@_fr_t;
-
-/* eps max |t_ij|. */
-static double @P@_fr_tiny(const @P@_fr_t *f)
-{
-    double scale = 2.2250738585072014e-308;
-    int i, j;
-    for (i = 0; i < @NX@; ++i) {
-        for (j = 0; j < @NX@; ++j) {
-            scale = fmax(scale, fabs(f->t[i][j]));
-        }
-    }
-    return scale * 2.220446049250313e-16;
-}
-
-/* The closed-form matrices of group g (one or two states). */
-static void @P@_fr_prepare_group(@P@_fr_t *f, int g)
-{
-    int s = f->start[g], r, u;
-    if (f->size[g] == 1) {
-        for (r = 0; r < @NY@; ++r) {
-            for (u = 0; u < @NU@; ++u) {
-                f->terms[s][r][u] = f->c[r][s] * f->b[s][u];
-            }
-        }
-    } else if (f->size[g] == 2) {
-        double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
-        for (r = 0; r < @NY@; ++r) {
-            /* C_g [[-d, b], [c, -a]] */
-            double c0 = f->c[r][s], c1 = f->c[r][s + 1];
-            double m0 = -td * c0 + tc * c1, m1 = tb * c0 - ta * c1;
-            for (u = 0; u < @NU@; ++u) {
-                f->terms[s][r][u] = c0 * f->b[s][u] + c1 * f->b[s + 1][u];
-                f->terms[s + 1][r][u] = m0 * f->b[s][u] + m1 * f->b[s + 1][u];
-            }
-        }
-    }
-}
-
-/* Hessenberg form only, one group. */
-/* Exact diagonal balancing (powers of two, Parlett-Reinsch): t <- D^-1 t D,
-   b <- D^-1 b, c <- c D, until no row/column pair gains 5 %; at most 32
-   sweeps of at most 64 halvings or doublings per factor. */
-static void @P@_fr_balance(@P@_fr_t *f)
-{
-    int sweep, i, j, n;
-    for (sweep = 0; sweep < 32; ++sweep) {
-        int converged = 1;
-        for (i = 0; i < @NX@; ++i) {
-            double col = 0.0, row = 0.0, c, fac = 1.0, sum;
-            for (j = 0; j < @NX@; ++j) {
-                if (j != i) {
-                    col += fabs(f->t[j][i]);
-                    row += fabs(f->t[i][j]);
-                }
-            }
-            if (!(col > 0.0 && row > 0.0) || col - col != 0.0 || row - row != 0.0) {
-                continue;
-            }
-            c = col;
-            sum = col + row;
-            for (n = 0; n < 64 && c < row / 2.0; ++n) {
-                fac *= 2.0;
-                c *= 4.0;
-            }
-            for (n = 0; n < 64 && c >= row * 2.0; ++n) {
-                fac /= 2.0;
-                c /= 4.0;
-            }
-            if (!((c + row) / fac < 0.95 * sum)) {
-                continue;
-            }
-            converged = 0;
-            for (j = 0; j < @NX@; ++j) {
-                f->t[i][j] /= fac;
-                f->t[j][i] *= fac;
-            }
-            for (j = 0; j < @NU@; ++j) {
-                f->b[i][j] /= fac;
-            }
-            for (j = 0; j < @NY@; ++j) {
-                f->c[j][i] *= fac;
-            }
-        }
-        if (converged) {
-            return;
-        }
-    }
-}
-
-static void @P@_fr_hessenberg(@P@_fr_t *f, const @P@_ss_t *ss)
-{
-    double v[@NX@];
-    int i, j, k;
-    for (i = 0; i < @NX@; ++i) {
-        for (j = 0; j < @NX@; ++j) {
-            f->t[i][j] = ss->a[i][j];
-        }
-        for (j = 0; j < @NU@; ++j) {
-            f->b[i][j] = ss->b[i][j];
-        }
-    }
-    for (i = 0; i < @NY@; ++i) {
-        for (j = 0; j < @NX@; ++j) {
-            f->c[i][j] = ss->c[i][j];
-        }
-        for (j = 0; j < @NU@; ++j) {
-            f->d[i][j] = ss->d[i][j];
-        }
-    }
-    @P@_fr_balance(f);
-    for (k = 0; k + 2 < @NX@; ++k) {
-        double norm2 = 0.0, x0, tail, norm, alpha, beta;
-        for (i = k + 1; i < @NX@; ++i) {
-            norm2 += f->t[i][k] * f->t[i][k];
-        }
-        x0 = f->t[k + 1][k];
-        tail = norm2 - x0 * x0;
-        if (tail == 0.0) {
-            continue;
-        }
-        norm = sqrt(norm2);
-        alpha = x0 >= 0.0 ? -norm : norm;
-        for (i = 0; i < @NX@; ++i) {
-            v[i] = i > k ? f->t[i][k] : 0.0;
-        }
-        v[k + 1] = x0 - alpha;
-        beta = 2.0 / (tail + v[k + 1] * v[k + 1]);
-        for (j = k; j < @NX@; ++j) {
-            double s = 0.0;
-            for (i = k + 1; i < @NX@; ++i) {
-                s += v[i] * f->t[i][j];
-            }
-            s *= beta;
-            for (i = k + 1; i < @NX@; ++i) {
-                f->t[i][j] -= s * v[i];
-            }
-        }
-        for (j = 0; j < @NU@; ++j) {
-            double s = 0.0;
-            for (i = k + 1; i < @NX@; ++i) {
-                s += v[i] * f->b[i][j];
-            }
-            s *= beta;
-            for (i = k + 1; i < @NX@; ++i) {
-                f->b[i][j] -= s * v[i];
-            }
-        }
-        for (i = 0; i < @NX@; ++i) {
-            double s = beta * @P@_dot(&f->t[i][k + 1], &v[k + 1], @NX@ - k - 1);
-            for (j = k + 1; j < @NX@; ++j) {
-                f->t[i][j] -= s * v[j];
-            }
-        }
-        for (i = 0; i < @NY@; ++i) {
-            double s = beta * @P@_dot(&f->c[i][k + 1], &v[k + 1], @NX@ - k - 1);
-            for (j = k + 1; j < @NX@; ++j) {
-                f->c[i][j] -= s * v[j];
-            }
-        }
-        f->t[k + 1][k] = alpha;
-        for (i = k + 2; i < @NX@; ++i) {
-            f->t[i][k] = 0.0;
-        }
-    }
-    f->start[0] = 0;
-    f->size[0] = @NX@;
-    f->count = 1;
-    f->tiny = @P@_fr_tiny(f);
-    /* One or two states: the group is evaluated in closed form. */
-    @P@_fr_prepare_group(f, 0);
-}
-@SCHUR@
-/* Size of the diagonal block of the quasi-triangular t starting at i. */
-static int @P@_fr_block_size(const @P@_fr_t *f, int i)
-{
-    return (i + 1 < @NX@ && f->t[i + 1][i] != 0.0) ? 2 : 1;
-}
-
-/* A Y - Y B = R for A = t[i..i+ni][i..i+ni], B = t[j..j+nj][j..j+nj]
-   (orders 1 or 2), Gaussian elimination with complete pivoting on the
-   Kronecker form (unknown y[p][q] is number p + ni q); 0 when singular. */
-static int @P@_fr_sylvester(const @P@_fr_t *f, int i, int ni, int j, int nj, double rhs[2][2], double y[2][2])
-{
-    double k[4][4], r[4], z[4], norm = 0.0;
-    int col_of[4];
-    int n = ni * nj;
-    int p, q, a, b, s;
-    for (a = 0; a < 4; ++a) {
-        for (b = 0; b < 4; ++b) {
-            k[a][b] = 0.0;
-        }
-        r[a] = 0.0;
-        z[a] = 0.0;
-        col_of[a] = a;
-    }
-    for (q = 0; q < nj; ++q) {
-        for (p = 0; p < ni; ++p) {
-            int eq = p + ni * q;
-            r[eq] = rhs[p][q];
-            for (a = 0; a < ni; ++a) {
-                k[eq][a + ni * q] += f->t[i + p][i + a];
-            }
-            for (b = 0; b < nj; ++b) {
-                k[eq][p + ni * b] -= f->t[j + b][j + q];
-            }
-        }
-    }
-    for (a = 0; a < 4; ++a) {
-        for (b = 0; b < 4; ++b) {
-            norm = fmax(norm, fabs(k[a][b]));
-        }
-    }
-    for (s = 0; s < n; ++s) {
-        int pr = s, pc = s;
-        double big = 0.0, x;
-        for (a = s; a < n; ++a) {
-            for (b = s; b < n; ++b) {
-                if (fabs(k[a][b]) > big) {
-                    big = fabs(k[a][b]);
-                    pr = a;
-                    pc = b;
-                }
-            }
-        }
-        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
-            return 0;
-        }
-        for (b = 0; b < 4; ++b) {
-            x = k[s][b];
-            k[s][b] = k[pr][b];
-            k[pr][b] = x;
-        }
-        x = r[s];
-        r[s] = r[pr];
-        r[pr] = x;
-        for (a = 0; a < 4; ++a) {
-            x = k[a][s];
-            k[a][s] = k[a][pc];
-            k[a][pc] = x;
-        }
-        a = col_of[s];
-        col_of[s] = col_of[pc];
-        col_of[pc] = a;
-        for (a = s + 1; a < n; ++a) {
-            double l = k[a][s] / k[s][s];
-            for (b = s; b < n; ++b) {
-                k[a][b] -= l * k[s][b];
-            }
-            r[a] -= l * r[s];
-        }
-    }
-    for (s = n - 1; s >= 0; --s) {
-        double x = r[s];
-        for (b = s + 1; b < n; ++b) {
-            x -= k[s][b] * z[b];
-        }
-        z[s] = x / k[s][s];
-    }
-    for (s = 0; s < n; ++s) {
-        y[col_of[s] % ni][col_of[s] / ni] = z[s];
-    }
-    return 1;
-}
-
-/* T11 X - X T22 = -T12 for the coupling of rows r0..r1 with rows r1..,
-   X into x[r0..r1][r1..] (LAPACK dtrsyl order: block columns of T22 left
-   to right, block rows of T11 bottom up); 0 if a system is singular or an
-   entry of X is not below 100. */
-static int @P@_fr_coupling(const @P@_fr_t *f, int r0, int r1, double x[@NX@][@NX@])
-{
-    int i, j, nj = 1, i_end, p, q, k;
-    for (j = r1; j < @NX@; j += nj) {
-        nj = @P@_fr_block_size(f, j);
-        for (i_end = r1; i_end > r0; i_end = i) {
-            double rhs[2][2], y[2][2];
-            int ni = (i_end >= r0 + 2 && f->t[i_end - 1][i_end - 2] != 0.0) ? 2 : 1;
-            i = i_end - ni;
-            for (p = 0; p < ni; ++p) {
-                for (q = 0; q < nj; ++q) {
-                    int row = i + p, col = j + q;
-                    double s = -f->t[row][col];
-                    for (k = i_end; k < r1; ++k) {
-                        s -= f->t[row][k] * x[k][col];
-                    }
-                    for (k = r1; k < j; ++k) {
-                        s += x[row][k] * f->t[k][col];
-                    }
-                    rhs[p][q] = s;
-                }
-            }
-            if (!@P@_fr_sylvester(f, i, ni, j, nj, rhs, y)) {
-                return 0;
-            }
-            for (p = 0; p < ni; ++p) {
-                for (q = 0; q < nj; ++q) {
-                    if (!(fabs(y[p][q]) < 100.0)) {
-                        return 0;
-                    }
-                    x[i + p][j + q] = y[p][q];
-                }
-            }
-        }
-    }
-    return 1;
-}
-
-/* Splits rows r0..r1 from the rest: T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X. */
-static void @P@_fr_decouple(@P@_fr_t *f, double x[@NX@][@NX@], int r0, int r1)
-{
-    int i, j, u;
-    for (i = r0; i < r1; ++i) {
-        for (j = r1; j < @NX@; ++j) {
-            double xij = x[i][j];
-            f->t[i][j] = 0.0;
-            if (xij != 0.0) {
-                for (u = 0; u < @NU@; ++u) {
-                    f->b[i][u] -= xij * f->b[j][u];
-                }
-                for (u = 0; u < @NY@; ++u) {
-                    f->c[u][j] += f->c[u][i] * xij;
-                }
-            }
-        }
-    }
-}
-
-/* Hessenberg, real Schur and block-diagonal form (the Hessenberg form, one
-   group, if the QR iteration does not converge). */
-static void @P@_fr_block_diagonal(@P@_fr_t *f, const @P@_ss_t *ss)
-{
-    double x[@NX@][@NX@];
-    int start, end, g;
-    @P@_fr_hessenberg(f, ss);
-    if (!@P@_fr_schur(f)) {
-        return;
-    }
-    f->count = 0;
-    for (start = 0; start < @NX@; start = end) {
-        end = start + @P@_fr_block_size(f, start);
-        while (end < @NX@ && !@P@_fr_coupling(f, start, end, x)) {
-            end += @P@_fr_block_size(f, end);
-        }
-        if (end < @NX@) {
-            @P@_fr_decouple(f, x, start, end);
-        }
-        f->start[f->count] = start;
-        f->size[f->count] = end - start;
-        ++f->count;
-    }
-    f->tiny = @P@_fr_tiny(f);
-    for (g = 0; g < f->count; ++g) {
-        @P@_fr_prepare_group(f, g);
-    }
-}
-
-/* (j w I - T_g) X = B_g for the Hessenberg group of states s0..e-1 into
-   xr, xi; 2 if a pivot is numerically zero. */
-static int @P@_fr_solve_group(@P@_fr_t *f, int s0, int e, double w)
-{
-    double cr[@NX@], ci[@NX@], br[@NU@], bi[@NU@];
-    int status = 0;
-    int i, j, k, c;
-    for (j = 0; j < @NX@; ++j) {
-        cr[j] = 0.0;
-        ci[j] = 0.0;
-    }
-    for (j = s0; j < e; ++j) {
-        cr[j] = -f->t[s0][j];
-    }
-    ci[s0] = w;
-    for (c = 0; c < @NU@; ++c) {
-        br[c] = f->b[s0][c];
-        bi[c] = 0.0;
-    }
-    for (k = s0; k + 1 < e; ++k) {
-        double sub = -f->t[k + 1][k];
-        double piv2 = cr[k] * cr[k] + ci[k] * ci[k];
-        if (sub * sub > piv2) {
-            double lr = cr[k] / sub, li = ci[k] / sub;
-            for (j = k; j < e; ++j) {
-                f->ur[k][j] = -f->t[k + 1][j];
-                f->ui[k][j] = 0.0;
-            }
-            f->ui[k][k + 1] = w;
-            for (j = k + 1; j < e; ++j) {
-                double pr = f->ur[k][j], pi = f->ui[k][j];
-                cr[j] -= lr * pr - li * pi;
-                ci[j] -= lr * pi + li * pr;
-            }
-            for (c = 0; c < @NU@; ++c) {
-                double pr = f->b[k + 1][c];
-                f->xr[k][c] = pr;
-                f->xi[k][c] = 0.0;
-                br[c] -= lr * pr;
-                bi[c] -= li * pr;
-            }
-        } else {
-            double inv = 1.0 / piv2;
-            double lr = sub * cr[k] * inv, li = -sub * ci[k] * inv;
-            for (j = k; j < e; ++j) {
-                f->ur[k][j] = cr[j];
-                f->ui[k][j] = ci[j];
-            }
-            for (c = 0; c < @NU@; ++c) {
-                f->xr[k][c] = br[c];
-                f->xi[k][c] = bi[c];
-            }
-            for (j = k + 1; j < e; ++j) {
-                double pr = cr[j], pi = ci[j];
-                cr[j] = -f->t[k + 1][j] - (lr * pr - li * pi);
-                ci[j] = -(lr * pi + li * pr);
-            }
-            ci[k + 1] += w;
-            for (c = 0; c < @NU@; ++c) {
-                double pr = br[c], pi = bi[c];
-                br[c] = f->b[k + 1][c] - (lr * pr - li * pi);
-                bi[c] = -(lr * pi + li * pr);
-            }
-        }
-    }
-    f->ur[e - 1][e - 1] = cr[e - 1];
-    f->ui[e - 1][e - 1] = ci[e - 1];
-    for (c = 0; c < @NU@; ++c) {
-        f->xr[e - 1][c] = br[c];
-        f->xi[e - 1][c] = bi[c];
-    }
-    for (i = e - 1; i >= s0; --i) {
-        double sr[@NU@], si[@NU@];
-        double pr = f->ur[i][i], pi = f->ui[i][i], m2, qr, qi;
-        for (c = 0; c < @NU@; ++c) {
-            sr[c] = f->xr[i][c];
-            si[c] = f->xi[i][c];
-        }
-        for (j = i + 1; j < e; ++j) {
-            double a = f->ur[i][j], b = f->ui[i][j];
-            for (c = 0; c < @NU@; ++c) {
-                sr[c] -= a * f->xr[j][c] - b * f->xi[j][c];
-                si[c] -= a * f->xi[j][c] + b * f->xr[j][c];
-            }
-        }
-        m2 = pr * pr + pi * pi;
-        if (!(sqrt(m2) > f->tiny)) {
-            status = 2;
-        }
-        qr = pr / m2;
-        qi = -pi / m2;
-        for (c = 0; c < @NU@; ++c) {
-            f->xr[i][c] = sr[c] * qr - si[c] * qi;
-            f->xi[i][c] = sr[c] * qi + si[c] * qr;
-        }
-    }
-    return status;
-}
-
-/* G(j w) into re, im (NY x NU, row-major); 2 if j w is numerically a pole
-   (or the model is not finite), 4 if an entry is not finite. */
-static int @P@_fr_eval(@P@_fr_t *f, double w, double *re, double *im)
-{
-    double gr[@NY@][@NU@], gi[@NY@][@NU@];
-    int status = 0;
-    int g, r, u, k;
-    for (r = 0; r < @NY@; ++r) {
-        for (u = 0; u < @NU@; ++u) {
-            gr[r][u] = f->d[r][u];
-            gi[r][u] = 0.0;
-        }
-    }
-    for (g = 0; g < f->count; ++g) {
-        int s = f->start[g], size = f->size[g];
-        if (size == 1) {
-            /* 1 / (j w - l) = (-l - j w) / (l^2 + w^2) */
-            double l = f->t[s][s];
-            double den = l * l + w * w;
-            double zr, zi;
-            if (!(sqrt(den) > f->tiny)) {
-                status |= 2;
-            }
-            zr = -l / den;
-            zi = -w / den;
-            for (r = 0; r < @NY@; ++r) {
-                for (u = 0; u < @NU@; ++u) {
-                    gr[r][u] += zr * f->terms[s][r][u];
-                    gi[r][u] += zi * f->terms[s][r][u];
-                }
-            }
-        } else if (size == 2) {
-            double ta = f->t[s][s], tb = f->t[s][s + 1], tc = f->t[s + 1][s], td = f->t[s + 1][s + 1];
-            /* det(j w I - T_g); beta = 1 / det, alpha = j w / det */
-            double dr = ta * td - tb * tc - w * w, di = -(ta + td) * w;
-            double m2 = dr * dr + di * di;
-            double scale = fabs(ta) + fabs(tb) + fabs(tc) + fabs(td) + 2.0 * fabs(w);
-            double br, bi, ar, ai;
-            if (!(sqrt(m2) > f->tiny * scale)) {
-                status |= 2;
-            }
-            br = dr / m2;
-            bi = -di / m2;
-            ar = -w * bi;
-            ai = w * br;
-            for (r = 0; r < @NY@; ++r) {
-                for (u = 0; u < @NU@; ++u) {
-                    double p = f->terms[s][r][u], q = f->terms[s + 1][r][u];
-                    gr[r][u] += ar * p + br * q;
-                    gi[r][u] += ai * p + bi * q;
-                }
-            }
-        } else {
-            status |= @P@_fr_solve_group(f, s, s + size, w);
-            for (r = 0; r < @NY@; ++r) {
-                for (k = s; k < s + size; ++k) {
-                    double ck = f->c[r][k];
-                    for (u = 0; u < @NU@; ++u) {
-                        gr[r][u] += ck * f->xr[k][u];
-                        gi[r][u] += ck * f->xi[k][u];
-                    }
-                }
-            }
-        }
-    }
-    for (r = 0; r < @NY@; ++r) {
-        for (u = 0; u < @NU@; ++u) {
-            re[r * @NU@ + u] = gr[r][u];
-            im[r * @NU@ + u] = gi[r][u];
-        }
-    }
-    return status | @P@_finite(re, @NY@ * @NU@) | @P@_finite(im, @NY@ * @NU@);
-}
 
 /* One frequency: Hessenberg form. */
 int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
 {
     @P@_ss_t ss;
-    @P@_fr_t f;
+    @P@_fr_t fr;
     int status;
     if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
         return 8;
     }
     status = @P@_eval(p, &ss);
-    @P@_fr_hessenberg(&f, &ss);
-    return status | @P@_fr_eval(&f, w, &re[0][0], &im[0][0]);
+    sdt_freq_response_bind(&fr.f, @NX@, @NU@, @NY@, fr.storage, fr.groups);
+    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
 }
 
 /* Block-diagonal form from @BD_FROM@ frequencies on, else Hessenberg form. */
 int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
 {
     @P@_ss_t ss;
-    @P@_fr_t f;
+    @P@_fr_t fr;
     int status;
-    int k;
     if (@P@_bad_frequencies(p, w, n, re, im)) {
         return 8;
     }
     status = @P@_eval(p, &ss);
+    sdt_freq_response_bind(&fr.f, @NX@, @NU@, @NY@, fr.storage, fr.groups);
     if (n >= @BD_FROM@) {
-        @P@_fr_block_diagonal(&f, &ss);
+        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
     } else {
-        @P@_fr_hessenberg(&f, &ss);
+        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
     }
-    for (k = 0; k < n; ++k) {
-        status |= @P@_fr_eval(&f, w[k], re + (size_t)k * @NY@ * @NU@, im + (size_t)k * @NY@ * @NU@);
-    }
-    return status;
-}
-"#;
-
-/// The real Schur form of the Hessenberg `t` (`@P@_fr_schur`, 1 if the QR
-/// iteration converged), for `NX >= 3`: `@ITMAX@` is `30 max(NX, 10)`.
-const SCHUR: &str = r#"
-/* Householder reflector I - tau [1; u] [1; u]^T mapping v[0..n) to
-   (beta, 0, ..) (LAPACK dlarfg): u into v[1..n), beta into v[0] and *beta;
-   returns tau (0 when v[1..n) is zero). */
-static double @P@_fr_reflector(double v[3], int n, double *beta)
-{
-    double alpha = v[0], xnorm2 = 0.0, norm, tau, scale;
-    int r;
-    for (r = 1; r < n; ++r) {
-        xnorm2 += v[r] * v[r];
-    }
-    if (xnorm2 == 0.0) {
-        *beta = alpha;
-        return 0.0;
-    }
-    /* The entries are those of a bulge, far from overflow: no hypot. */
-    norm = sqrt(alpha * alpha + xnorm2);
-    *beta = alpha >= 0.0 ? -norm : norm;
-    tau = (*beta - alpha) / *beta;
-    scale = 1.0 / (alpha - *beta);
-    for (r = 1; r < n; ++r) {
-        v[r] *= scale;
-    }
-    v[0] = *beta;
-    return tau;
+    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
 }
 
-/* The largest k <= i whose sub-diagonal t[k][k-1] is negligible (0 if none
-   is; Ahues and Tisseur's test, as dlahqr). */
-static int @P@_fr_deflation_point(const @P@_fr_t *f, int i, double small, double ulp)
+/* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
+   (Higham 2005), at most 64 squarings; 2 if |A dt|_1 > 1e12 (the relative
+   condition number of the exponential is at least that) or |M|_1 is beyond
+   the squarings, 4 if a result is not finite, 8 (nothing computed) unless
+   dt is positive and finite. */
+int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 {
-    int k;
-    for (k = i; k > 0; --k) {
-        double sub = fabs(f->t[k][k - 1]);
-        double tst;
-        if (sub <= small) {
-            break;
-        }
-        tst = fabs(f->t[k - 1][k - 1]) + fabs(f->t[k][k]);
-        if (tst == 0.0) {
-            if (k >= 2) {
-                tst += fabs(f->t[k - 1][k - 2]);
-            }
-            if (k < i) {
-                tst += fabs(f->t[k + 1][k]);
-            }
-        }
-        if (sub <= ulp * tst) {
-            double ab = fmax(sub, fabs(f->t[k - 1][k]));
-            double ba = fmin(sub, fabs(f->t[k - 1][k]));
-            double diff = fabs(f->t[k - 1][k - 1] - f->t[k][k]);
-            double aa = fmax(fabs(f->t[k][k]), diff);
-            double bb = fmin(fabs(f->t[k][k]), diff);
-            double s = aa + ab;
-            if (ba * (ab / s) <= fmax(small, ulp * (bb * (aa / s)))) {
-                break;
-            }
-        }
+    double work[SDT_ZERO_ORDER_HOLD_WORK(@NX@, @NU@)];
+    int iwork[@N@];
+    int status;
+    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+        return 8;
     }
-    return k;
-}
-
-/* The two shifts (re1, im1, re2, im2): the eigenvalues of the trailing 2x2
-   block of the window l..i (a real pair replaced by twice the one nearer
-   t[i][i]), or an exceptional shift every 10 iterations without deflation. */
-static void @P@_fr_shifts(const @P@_fr_t *f, int l, int i, int since, double rt[4])
-{
-    double h11, h12, h21, h22, s, tr, det, rtdisc;
-    if (since % 20 == 0) {
-        s = fabs(f->t[i][i - 1]) + fabs(f->t[i - 1][i - 2]);
-        h11 = 0.75 * s + f->t[i][i];
-        h12 = -0.4375 * s;
-        h21 = s;
-        h22 = h11;
-    } else if (since % 10 == 0) {
-        s = fabs(f->t[l + 1][l]) + fabs(f->t[l + 2][l + 1]);
-        h11 = 0.75 * s + f->t[l][l];
-        h12 = -0.4375 * s;
-        h21 = s;
-        h22 = h11;
-    } else {
-        h11 = f->t[i - 1][i - 1];
-        h21 = f->t[i][i - 1];
-        h12 = f->t[i - 1][i];
-        h22 = f->t[i][i];
-    }
-    s = fabs(h11) + fabs(h12) + fabs(h21) + fabs(h22);
-    if (s == 0.0) {
-        rt[0] = 0.0;
-        rt[1] = 0.0;
-        rt[2] = 0.0;
-        rt[3] = 0.0;
-        return;
-    }
-    h11 /= s;
-    h21 /= s;
-    h12 /= s;
-    h22 /= s;
-    tr = (h11 + h22) / 2.0;
-    det = (h11 - tr) * (h22 - tr) - h12 * h21;
-    rtdisc = sqrt(fabs(det));
-    if (det >= 0.0) {
-        rt[0] = tr * s;
-        rt[1] = rtdisc * s;
-        rt[2] = tr * s;
-        rt[3] = -rtdisc * s;
-    } else {
-        double r1 = tr + rtdisc, r2 = tr - rtdisc;
-        double r = fabs(r1 - h22) <= fabs(r2 - h22) ? r1 : r2;
-        rt[0] = r * s;
-        rt[1] = 0.0;
-        rt[2] = r * s;
-        rt[3] = 0.0;
-    }
-}
-
-/* Where the double-shift step starts: the largest m in l..i-2 at which two
-   consecutive sub-diagonals are small enough, and the first column of
-   (H - s1)(H - s2) (scaled) at m, into v. */
-static int @P@_fr_bulge_start(const @P@_fr_t *f, int l, int i, const double rt[4], double ulp, double v[3])
-{
-    int m;
-    for (m = i - 2; m >= l; --m) {
-        double s = fabs(f->t[m][m] - rt[2]) + fabs(rt[3]) + fabs(f->t[m + 1][m]);
-        double h21s = f->t[m + 1][m] / s;
-        double h00, h11;
-        v[0] = h21s * f->t[m][m + 1] + (f->t[m][m] - rt[0]) * ((f->t[m][m] - rt[2]) / s) - rt[1] * (rt[3] / s);
-        v[1] = h21s * (f->t[m][m] + f->t[m + 1][m + 1] - rt[0] - rt[2]);
-        v[2] = h21s * f->t[m + 2][m + 1];
-        s = fabs(v[0]) + fabs(v[1]) + fabs(v[2]);
-        v[0] /= s;
-        v[1] /= s;
-        v[2] /= s;
-        if (m == l) {
-            break;
-        }
-        h00 = fabs(f->t[m][m - 1]) * (fabs(v[1]) + fabs(v[2]));
-        h11 = fabs(v[0]) * (fabs(f->t[m - 1][m - 1]) + fabs(f->t[m][m]) + fabs(f->t[m + 1][m + 1]));
-        if (h00 <= ulp * h11) {
-            break;
-        }
-    }
-    return m;
-}
-
-/* One implicit double-shift QR step on the window m..i (inside l..i): a
-   3x3 (last 2x2) reflector made from v and chased down the sub-diagonal,
-   each applied to whole rows and columns of t, to the rows of b and the
-   columns of c. */
-static void @P@_fr_chase(@P@_fr_t *f, int l, int m, int i, double v[3])
-{
-    int k, j, r;
-    for (k = m; k < i; ++k) {
-        int nr = i - k + 1 < 3 ? i - k + 1 : 3;
-        double beta, t1, t2, v2;
-        if (k > m) {
-            for (r = 0; r < nr; ++r) {
-                v[r] = f->t[k + r][k - 1];
-            }
-        }
-        t1 = @P@_fr_reflector(v, nr, &beta);
-        if (k > m) {
-            f->t[k][k - 1] = beta;
-            f->t[k + 1][k - 1] = 0.0;
-            if (k + 1 < i) {
-                f->t[k + 2][k - 1] = 0.0;
-            }
-        } else if (m > l) {
-            /* dlahqr's form of t[k][k-1] = -t[k][k-1], safe when v underflows. */
-            f->t[k][k - 1] *= 1.0 - t1;
-        }
-        v2 = v[1];
-        t2 = t1 * v2;
-        if (nr == 3) {
-            double v3 = v[2], t3 = t1 * v3;
-            int last = k + 3 < i ? k + 3 : i;
-            for (j = k; j < @NX@; ++j) {
-                double s = f->t[k][j] + v2 * f->t[k + 1][j] + v3 * f->t[k + 2][j];
-                f->t[k][j] -= s * t1;
-                f->t[k + 1][j] -= s * t2;
-                f->t[k + 2][j] -= s * t3;
-            }
-            for (j = 0; j < @NU@; ++j) {
-                double s = f->b[k][j] + v2 * f->b[k + 1][j] + v3 * f->b[k + 2][j];
-                f->b[k][j] -= s * t1;
-                f->b[k + 1][j] -= s * t2;
-                f->b[k + 2][j] -= s * t3;
-            }
-            for (j = 0; j <= last; ++j) {
-                double s = f->t[j][k] + v2 * f->t[j][k + 1] + v3 * f->t[j][k + 2];
-                f->t[j][k] -= s * t1;
-                f->t[j][k + 1] -= s * t2;
-                f->t[j][k + 2] -= s * t3;
-            }
-            for (j = 0; j < @NY@; ++j) {
-                double s = f->c[j][k] + v2 * f->c[j][k + 1] + v3 * f->c[j][k + 2];
-                f->c[j][k] -= s * t1;
-                f->c[j][k + 1] -= s * t2;
-                f->c[j][k + 2] -= s * t3;
-            }
-        } else if (nr == 2) {
-            for (j = k; j < @NX@; ++j) {
-                double s = f->t[k][j] + v2 * f->t[k + 1][j];
-                f->t[k][j] -= s * t1;
-                f->t[k + 1][j] -= s * t2;
-            }
-            for (j = 0; j < @NU@; ++j) {
-                double s = f->b[k][j] + v2 * f->b[k + 1][j];
-                f->b[k][j] -= s * t1;
-                f->b[k + 1][j] -= s * t2;
-            }
-            for (j = 0; j <= i; ++j) {
-                double s = f->t[j][k] + v2 * f->t[j][k + 1];
-                f->t[j][k] -= s * t1;
-                f->t[j][k + 1] -= s * t2;
-            }
-            for (j = 0; j < @NY@; ++j) {
-                double s = f->c[j][k] + v2 * f->c[j][k + 1];
-                f->c[j][k] -= s * t1;
-                f->c[j][k + 1] -= s * t2;
-            }
-        }
-    }
-}
-
-/* Reduces the Hessenberg t in place to upper quasi-triangular Z^T t Z
-   (b <- Z^T b, c <- c Z): every window deflates within @ITMAX@ + 1
-   iterations, at most @NX@ windows. Returns 0 if the iteration did not
-   converge (t is then still an orthogonally similar Hessenberg matrix). */
-static int @P@_fr_schur(@P@_fr_t *f)
-{
-    const double ulp = 2.220446049250313e-16;
-    const double small = 2.2250738585072014e-308 * ((double)@NX@ / ulp);
-    int since = 0, i = @NX@ - 1, window, its;
-    for (window = 0; window < @NX@; ++window) {
-        int l = 0, converged = 0;
-        for (its = 0; its <= @ITMAX@; ++its) {
-            double rt[4], v[3];
-            int m;
-            l = @P@_fr_deflation_point(f, i, small, ulp);
-            if (l > 0) {
-                f->t[l][l - 1] = 0.0;
-            }
-            if (l + 1 >= i) {
-                converged = 1;
-                break;
-            }
-            ++since;
-            @P@_fr_shifts(f, l, i, since, rt);
-            m = @P@_fr_bulge_start(f, l, i, rt, ulp, v);
-            @P@_fr_chase(f, l, m, i, v);
-        }
-        if (!converged) {
-            return 0;
-        }
-        since = 0;
-        if (l < 2) {
-            return 1;
-        }
-        i = l - 1;
-    }
-    return 1;
-}
-"#;
-
-/// `@P@_fr_schur` for `NX < 3`: 1x1 and 2x2 matrices are their own
-/// quasi-triangular form.
-const SCHUR_SMALL: &str = r#"
-/* 1x1 and 2x2 matrices are their own quasi-triangular form. */
-static int @P@_fr_schur(@P@_fr_t *f)
-{
-    (void)f;
-    return 1;
-}
-"#;
-
-/// `x . y` in four partial sums: the Hessenberg reduction's right update
-/// and the condition estimate's solves.
-const DOT: &str = r#"
-/* x . y in four partial sums (as the Rust runtime, which vectorises it). */
-static double @P@_dot(const double *x, const double *y, int n)
-{
-    double acc[4] = {0.0, 0.0, 0.0, 0.0};
-    double s;
-    int i, l;
-    for (i = 0; i + 4 <= n; i += 4) {
-        for (l = 0; l < 4; ++l) {
-            acc[l] += x[i + l] * y[i + l];
-        }
-    }
-    s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (; i < n; ++i) {
-        s += x[i] * y[i];
-    }
-    return s;
+    status = @P@_eval(p, out);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], @NX@, @NU@, dt, &out->a[0][0], &out->b[0][0], work, iwork);
 }
 "#;
 
@@ -1308,138 +232,6 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
         return 8;
     }
     return @P@_eval(p, out);
-}
-"#;
-
-const EXPM: &str = r#"
-static void @P@_matmul(double a[@N@][@N@], double b[@N@][@N@], double c[@N@][@N@])
-{
-    int i, j, k;
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            c[i][j] = 0.0;
-        }
-        for (k = 0; k < @N@; ++k) {
-            double aik = a[i][k];
-            if (aik != 0.0) {
-                for (j = 0; j < @N@; ++j) {
-                    c[i][j] += aik * b[k][j];
-                }
-            }
-        }
-    }
-}
-
-/* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
-   (Higham 2005), at most 64 squarings; 2 if |A dt|_1 > 1e12 (the relative
-   condition number of the exponential is at least that) or |M|_1 is beyond
-   the squarings, 4 if a result is not finite, 8 (nothing computed) unless
-   dt is positive and finite. */
-int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
-{
-    static const double b[14] = {
-        64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
-        1187353796428800.0, 129060195264000.0, 10559470521600.0, 670442572800.0,
-        33522128640.0, 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
-    double m[@N@][@N@], a2[@N@][@N@], a4[@N@][@N@], a6[@N@][@N@];
-    double u1[@N@][@N@], v1[@N@][@N@], u2[@N@][@N@], v[@N@][@N@];
-    double norm = 0.0, lead_norm = 0.0, scale = 1.0;
-    int status, sq = 0, i, j, k;
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
-        return 8;
-    }
-    status = @P@_eval(p, out);
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            m[i][j] = 0.0;
-        }
-    }
-    for (i = 0; i < @NX@; ++i) {
-        for (j = 0; j < @NX@; ++j) {
-            m[i][j] = out->a[i][j] * dt;
-        }
-        for (j = 0; j < @NU@; ++j) {
-            m[i][@NX@ + j] = out->b[i][j] * dt;
-        }
-    }
-    for (j = 0; j < @N@; ++j) {
-        double s = 0.0, s_lead = 0.0;
-        for (i = 0; i < @N@; ++i) {
-            s += fabs(m[i][j]);
-            if (i < @NX@ && j < @NX@) {
-                s_lead += fabs(m[i][j]);
-            }
-        }
-        if (s > norm) {
-            norm = s;
-        }
-        if (s_lead > lead_norm) {
-            lead_norm = s_lead;
-        }
-    }
-    if (lead_norm > @LIMIT@) {
-        status |= 2;
-    }
-    for (k = 0; k < 64; ++k) {
-        if (norm * scale > 5.371920351148152) {
-            scale *= 0.5;
-            ++sq;
-        }
-    }
-    if (norm * scale > 5.371920351148152) {
-        status |= 2;
-    }
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            m[i][j] *= scale;
-        }
-    }
-    @P@_matmul(m, m, a2);
-    @P@_matmul(a2, a2, a4);
-    @P@_matmul(a4, a2, a6);
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            u1[i][j] = b[13] * a6[i][j] + b[11] * a4[i][j] + b[9] * a2[i][j];
-            v1[i][j] = b[12] * a6[i][j] + b[10] * a4[i][j] + b[8] * a2[i][j];
-        }
-    }
-    @P@_matmul(a6, u1, u2);
-    @P@_matmul(a6, v1, v);
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            u2[i][j] += b[7] * a6[i][j] + b[5] * a4[i][j] + b[3] * a2[i][j];
-            v[i][j] += b[6] * a6[i][j] + b[4] * a4[i][j] + b[2] * a2[i][j];
-        }
-        u2[i][i] += b[1];
-        v[i][i] += b[0];
-    }
-    @P@_matmul(m, u2, u1); /* u1 = U */
-    for (i = 0; i < @N@; ++i) {
-        for (j = 0; j < @N@; ++j) {
-            a2[i][j] = v[i][j] - u1[i][j]; /* V - U */
-            a4[i][j] = v[i][j] + u1[i][j]; /* V + U, becomes R */
-        }
-    }
-    status |= @P@_lu_@N@_@N@(a2, a4);
-    for (k = 0; k < 64; ++k) {
-        if (k < sq) {
-            @P@_matmul(a4, a4, a6);
-            for (i = 0; i < @N@; ++i) {
-                for (j = 0; j < @N@; ++j) {
-                    a4[i][j] = a6[i][j];
-                }
-            }
-        }
-    }
-    for (i = 0; i < @NX@; ++i) {
-        for (j = 0; j < @NX@; ++j) {
-            out->a[i][j] = a4[i][j];
-        }
-        for (j = 0; j < @NU@; ++j) {
-            out->b[i][j] = a4[i][@NX@ + j];
-        }
-    }
-    return status | @P@_finite(&out->a[0][0], @NX@ * @NX@) | @P@_finite(&out->b[0][0], @NX@ * @NU@);
 }
 "#;
 
@@ -1513,7 +305,184 @@ fn out_product(s: &mut String, plan: &Plan) {
     s.push_str("        if (!finite) {\n            status |= 4;\n        }\n    }\n");
 }
 
-pub(crate) fn emit(plan: &Plan) -> (String, String) {
+/// Where the C kernels of a model go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CRuntime {
+    /// The kernels the model uses are emitted into its own `.c` file
+    /// (`static`): the model's two files are all it needs.
+    #[default]
+    PerModel,
+    /// The model's `.c` includes `sdt_runtime.h` and links with
+    /// `sdt_runtime.c` ([`c_runtime`]), written once for any number of
+    /// models (the kernels take the sizes as arguments).
+    Shared,
+}
+
+/// `sdt_runtime.h` and `sdt_runtime.c`: every runtime kernel once, for the
+/// models generated with [`CRuntime::Shared`].
+pub fn c_runtime() -> (String, String) {
+    let mut s = String::from(
+        "/* Generated by `sdt codegen` (CODEGEN.md); do not edit. The sdt runtime\n   \
+         kernels (sdt-runtime/c/), shared by the models generated with `--runtime shared`. */\n\
+         #include \"sdt_runtime.h\"\n",
+    );
+    for k in &KERNELS {
+        s.push('\n');
+        for line in k.text.lines().filter(|l| *l != INCLUDE) {
+            s.push_str(line);
+            s.push('\n');
+        }
+    }
+    (HEADER.to_string(), s)
+}
+
+/// The line by which each kernel file includes the header.
+const INCLUDE: &str = "#include \"sdt_runtime.h\"";
+
+/// A function of a kernel file: its name, its text (leading comment and
+/// definition) and the kernel functions it calls.
+struct Item {
+    name: String,
+    text: String,
+    calls: Vec<String>,
+}
+
+/// The kernel file `text` split into its preamble (the comment on the
+/// file and its constants, without the include) and its functions. A
+/// function starts at a line `SDT_KERNEL ...(` or `static ...(` that is
+/// not a declaration, and ends at the first line `}`; the comment right
+/// above it is its own.
+fn items(text: &str) -> (String, Vec<Item>) {
+    let mut preamble = String::new();
+    let mut found = Vec::new();
+    let mut pending: Vec<&str> = Vec::new();
+    let mut lines = text.lines().filter(|l| *l != INCLUDE);
+    while let Some(line) = lines.next() {
+        let start = (line.starts_with("SDT_KERNEL ") || line.starts_with("static "))
+            && line.contains('(')
+            && !line.ends_with(';');
+        if !start {
+            pending.push(line);
+            continue;
+        }
+        // The comment right above: from its opening line to the end.
+        let comment = pending
+            .iter()
+            .rposition(|l| l.starts_with("/*"))
+            .filter(|&c| pending[c..].iter().all(|l| !l.trim().is_empty()))
+            .unwrap_or(pending.len());
+        if found.is_empty() {
+            for l in &pending[..comment] {
+                preamble.push_str(l);
+                preamble.push('\n');
+            }
+        }
+        let mut body = String::new();
+        for l in &pending[comment..] {
+            body.push_str(l);
+            body.push('\n');
+        }
+        pending.clear();
+        body.push_str(line);
+        body.push('\n');
+        for l in lines.by_ref() {
+            body.push_str(l);
+            body.push('\n');
+            if l == "}" {
+                break;
+            }
+        }
+        let head = line.split('(').next().unwrap_or("");
+        let name = head
+            .rsplit(' ')
+            .next()
+            .unwrap_or("")
+            .trim_start_matches('*')
+            .to_string();
+        let calls = identifiers(&body)
+            .into_iter()
+            .filter(|c| *c != name)
+            .collect();
+        found.push(Item {
+            name,
+            text: body,
+            calls,
+        });
+    }
+    (preamble.trim_end().to_string(), found)
+}
+
+/// The distinct `sdt_...` identifiers of `text` (lower case: functions
+/// and types, not the `SDT_` macros).
+fn identifiers(text: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while let Some(off) = text[i..].find("sdt_") {
+        let at = i + off;
+        let boundary = at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
+        let mut end = at;
+        while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
+            end += 1;
+        }
+        if boundary && !out.iter().any(|o| o == &text[at..end]) {
+            out.push(text[at..end].to_string());
+        }
+        i = end.max(at + 1);
+    }
+    out
+}
+
+/// The kernel functions reachable from `roots`, with the preambles of
+/// their files and the header's constants and types, as `static`
+/// functions in the order of the kernel files (each after those it
+/// calls); empty without roots.
+fn kernels(roots: &[&str]) -> String {
+    if roots.is_empty() {
+        return String::new();
+    }
+    let files: Vec<(String, Vec<Item>)> = KERNELS.iter().map(|k| items(k.text)).collect();
+    let mut used: Vec<String> = roots.iter().map(|r| r.to_string()).collect();
+    let mut k = 0;
+    while k < used.len() {
+        let name = used[k].clone();
+        for item in files.iter().flat_map(|f| &f.1).filter(|i| i.name == name) {
+            for c in &item.calls {
+                if !used.contains(c) {
+                    used.push(c.clone());
+                }
+            }
+        }
+        k += 1;
+    }
+    let mut s = String::from(
+        "\n/* The runtime kernels this model uses (sdt-runtime/c/, the same\n   \
+         functions as the Rust runtime's), with the constants and types of\n   \
+         sdt_runtime.h they need. */\n",
+    );
+    let (from, to) = (
+        HEADER.find("/* Status bits").unwrap_or(0),
+        HEADER.find("/* Kernel functions").unwrap_or(HEADER.len()),
+    );
+    s.push_str(HEADER[from..to].trim_end());
+    s.push('\n');
+    for (preamble, list) in &files {
+        let chosen: Vec<&Item> = list.iter().filter(|i| used.contains(&i.name)).collect();
+        if chosen.is_empty() {
+            continue;
+        }
+        s.push('\n');
+        s.push_str(preamble);
+        s.push('\n');
+        for item in chosen {
+            s.push('\n');
+            s.push_str(&item.text.replace("SDT_KERNEL ", "static "));
+        }
+    }
+    s
+}
+
+pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
@@ -1603,7 +572,11 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
 
     // Source.
     let mut s = String::new();
-    let _ = writeln!(s, "/* Generated by `sdt codegen` from model `{p}` (CODEGEN.md); do not edit. */\n#include \"{p}.h\"\n");
+    let _ = writeln!(s, "/* Generated by `sdt codegen` from model `{p}` (CODEGEN.md); do not edit. */\n#include \"{p}.h\"");
+    if runtime == CRuntime::Shared {
+        s.push_str("#include \"sdt_runtime.h\"\n");
+    }
+    s.push('\n');
     if np > 0 {
         let _ = writeln!(s, "const {p}_param_info_t {p}_param_info[{p}_NP] = {{");
         for q in &plan.params {
@@ -1665,29 +638,37 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     }
     s.push_str("    return status;\n}\n");
 
-    // LU kernels: one per SCC size (K = NC), one for the exponential; the
-    // kernels of one size (with the estimator's) once.
-    let nk_w = plan.nk().max(1);
-    let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|sz| (sz, nk_w)).collect();
-    if nx > 0 {
-        lus.push((nx + nu, nx + nu));
+    // The runtime kernels (sdt-runtime/c/): in this file, the functions the
+    // model calls and those they call; or, shared, from sdt_runtime.c.
+    if runtime == CRuntime::PerModel {
+        let mut roots: Vec<&str> = Vec::new();
+        if !plan.scc_sizes().is_empty() {
+            roots.push("sdt_lu_solve");
+        }
+        if nx > 0 {
+            roots.extend([
+                "sdt_freq_response_bind",
+                "sdt_freq_response_hessenberg",
+                "sdt_freq_response_new",
+                "sdt_freq_response_eval",
+                "sdt_freq_response_eval_many",
+                "sdt_check_step",
+                "sdt_zero_order_hold",
+            ]);
+        }
+        s.push_str(&kernels(&roots));
     }
+    // The loop solves: one per SCC size (K = NC).
+    let nk_w = plan.nk().max(1);
+    let mut lus: Vec<usize> = plan.scc_sizes();
     lus.sort_unstable();
     lus.dedup();
-    let sized = |t: &str, sz: usize, k: usize| {
-        fill(t)
-            .replace("@S@", &sz.to_string())
-            .replace("@K@", &k.to_string())
-    };
-    let mut sizes: Vec<usize> = lus.iter().map(|&(sz, _)| sz).collect();
-    sizes.dedup();
-    s.push_str(&fill(DOT));
-    for &sz in &sizes {
-        s.push_str(&sized(LU_SIZE, sz, 1));
-    }
-    for &(sz, k) in &lus {
-        s.push_str(&sized(LU_SOLVE, sz, k));
-        s.push_str(&sized(LU_DRIVER, sz, k));
+    for sz in lus {
+        s.push_str(
+            &fill(LU_WRAPPER)
+                .replace("@S@", &sz.to_string())
+                .replace("@K@", &nk_w.to_string()),
+        );
     }
 
     // y += a x, the terms of the loop solve and of the output product.
@@ -1695,15 +676,6 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
         s,
         "\nstatic void {p}_axpy(int n, double a, const double *x, double *y)\n{{\n    int k;\n    \
          for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
-    );
-
-    // 4 unless every value is finite (the same test as the Rust runtime's).
-    let _ = writeln!(
-        s,
-        "\n/* 4 if one of the n values at x is not finite (x - x is then NaN), else 0;\n   \
-         one pass without early exit, so that it vectorises. */\n\
-         static int {p}_finite(const double *x, int n)\n{{\n    int finite = 1;\n    int k;\n    \
-         for (k = 0; k < n; ++k) {{\n        finite &= x[k] - x[k] == 0.0;\n    }}\n    return finite ? 0 : 4;\n}}"
     );
 
     // eval
@@ -1724,7 +696,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
     // Nothing is read before the pointers are checked. Not every model uses all of them (ISO C warns on unused ones).
     let _ = writeln!(
         s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    (void){p}_dot;\n    (void){p}_finite;\n    \
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
          if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
     );
     for (k, b) in plan.blocks.iter().enumerate() {
@@ -1855,16 +827,7 @@ pub(crate) fn emit(plan: &Plan) -> (String, String) {
 
     s.push_str(&fill(BAD_FREQUENCIES));
     if nx > 0 {
-        let schur = if nx >= 3 {
-            SCHUR.replace("@ITMAX@", &(30 * nx.max(10)).to_string())
-        } else {
-            SCHUR_SMALL.to_string()
-        };
-        s.push_str(
-            &fill(&FREQ.replace("@SCHUR@", &schur))
-                .replace("@BD_FROM@", &BLOCK_DIAGONAL_FROM.to_string()),
-        );
-        s.push_str(&fill(EXPM));
+        s.push_str(&fill(FREQ).replace("@BD_FROM@", &BLOCK_DIAGONAL_FROM.to_string()));
     } else {
         s.push_str(&fill(FREQ_STATIC));
     }

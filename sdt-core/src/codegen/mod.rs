@@ -31,6 +31,7 @@
 //! Pade-13 scaling and squaring.
 
 mod c;
+pub use c::{c_runtime, CRuntime};
 mod rust;
 
 use nalgebra::DMatrix;
@@ -54,8 +55,13 @@ pub fn rust_with_runtime(model: &Model, runtime: &str) -> Result<String> {
 
 /// The generated C99 pair `(NAME.h, NAME.c)` of `model` (CODEGEN.md, C99).
 pub fn c(model: &Model) -> Result<(String, String)> {
-    let plan = Plan::new(model)?;
-    Ok(c::emit(&plan))
+    c_with_runtime(model, CRuntime::PerModel)
+}
+
+/// [`c`] with the kernels in the model's `.c` or in the shared
+/// `sdt_runtime.c` ([`c_runtime`]).
+pub fn c_with_runtime(model: &Model, runtime: CRuntime) -> Result<(String, String)> {
+    Ok(c::emit(&Plan::new(model)?, runtime))
 }
 
 /// One declared parameter.
