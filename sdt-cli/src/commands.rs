@@ -714,13 +714,29 @@ pub fn lft(c: &Common, minreal: bool, warnings: &mut Vec<String>) -> Outcome {
 }
 
 /// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
-/// (`--lang c`) into `out`; `--set` parameters are fixed in the generated code.
+/// (`--lang c`) into `out`; `--set` parameters are fixed in the generated
+/// code. With `--runtime shared` (C) the kernels go once into
+/// `sdt_runtime.h` and `sdt_runtime.c` next to them.
 pub fn codegen(
     c: &Common,
     lang: &str,
     out: &std::path::Path,
+    runtime: &str,
     warnings: &mut Vec<String>,
 ) -> Outcome {
+    let shared =
+        match runtime {
+            "model" => false,
+            "shared" if lang == "c" => true,
+            "shared" => return Err(Failure::input(
+                "--runtime shared: only with --lang c (the Rust code uses the sdt-runtime crate)",
+            )),
+            other => {
+                return Err(Failure::input(format!(
+                    "--runtime {other}: expected model or shared"
+                )))
+            }
+        };
     let l = load(c, warnings)?;
     let mut model = l.model.clone();
     model.lft = l.lft.clone();
@@ -733,11 +749,23 @@ pub fn codegen(
             sdt_core::codegen::rust(&model)?,
         )],
         "c" => {
-            let (h, src) = sdt_core::codegen::c(&model)?;
-            vec![
+            use sdt_core::codegen::CRuntime;
+            let mode = if shared {
+                CRuntime::Shared
+            } else {
+                CRuntime::PerModel
+            };
+            let (h, src) = sdt_core::codegen::c_with_runtime(&model, mode)?;
+            let mut files = vec![
                 (format!("{}.h", model.name), h),
                 (format!("{}.c", model.name), src),
-            ]
+            ];
+            if shared {
+                let (rh, rc) = sdt_core::codegen::c_runtime();
+                files.push(("sdt_runtime.h".to_string(), rh));
+                files.push(("sdt_runtime.c".to_string(), rc));
+            }
+            files
         }
         other => {
             return Err(Failure::input(format!(

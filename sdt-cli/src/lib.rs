@@ -179,7 +179,8 @@ enum Command {
     },
     /// Generated Rust or C code.
     #[command(
-        after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/"
+        after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/\n  \
+                      sdt codegen examples/models/sc_two_arrays.toml --lang c --runtime shared --out out/"
     )]
     Codegen {
         #[command(flatten)]
@@ -190,6 +191,11 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// C only: `model` puts the kernels the model uses into NAME.c;
+        /// `shared` writes them once into sdt_runtime.h and sdt_runtime.c
+        /// next to it (one runtime for any number of models).
+        #[arg(long, default_value = "model")]
+        runtime: String,
     },
     /// Export the parameterised model to MATLAB, Python, Julia or JSON.
     #[command(
@@ -526,9 +532,12 @@ where
         ),
         Command::Pzmap { common, svg } => pzmap::pzmap(common, svg, &mut warnings),
         Command::Lft { common, minreal } => commands::lft(common, *minreal, &mut warnings),
-        Command::Codegen { common, lang, out } => {
-            commands::codegen(common, lang, out, &mut warnings)
-        }
+        Command::Codegen {
+            common,
+            lang,
+            out,
+            runtime,
+        } => commands::codegen(common, lang, out, runtime, &mut warnings),
         Command::Export { common, to, out } => export::run(common, to, out, &mut warnings),
         Command::Simulate {
             common,
