@@ -8,8 +8,10 @@
 //! 1e-10 for the frequency responses and the discretisation). The same for
 //! the frequency responses of generated C of constant models with one to
 //! three states, repeated modes, Jordan blocks and 44 states, which also
-//! agree with the Rust kernel. Skipped (with a note) where `gcc` is not
-//! installed.
+//! agree with the Rust kernel. Two models generated with the shared
+//! runtime (`sdt_runtime.c`) link into one program and print the same
+//! numbers as their per-model files. Skipped (with a note) where `gcc` is
+//! not installed, except in CI (`CI` or `SDT_REQUIRE_EXTERNAL=1`), where it fails.
 
 mod common;
 
@@ -475,4 +477,90 @@ fn generated_c_of_small_and_hard_models() {
         &log_frequencies(0.1, 1e3, 400),
         &w_few,
     );
+}
+
+/// Two bundled models generated with the shared runtime (`--runtime
+/// shared`: `sdt_runtime.h` / `sdt_runtime.c` once) compile and link into
+/// one program with one `sdt_runtime.c`, and print the same numbers,
+/// bitwise, as the same program built from the per-model files (each with
+/// its own static copy of the kernels it uses). Every kernel of the shared
+/// runtime is also built on its own with every compiler at -O0 and -O2.
+#[test]
+fn shared_runtime_links_two_models_and_agrees_with_the_per_model_files() {
+    if !gcc_available() {
+        eprintln!("gcc not found: the shared-runtime test is skipped");
+        return;
+    }
+    use sdt::codegen::{c_runtime, c_with_runtime, CRuntime};
+    let names = ["sc_two_arrays", "wheel_platform"];
+    let models: Vec<_> = names
+        .iter()
+        .map(|n| assembly::load(&root().join(format!("examples/models/{n}.toml"))).unwrap())
+        .collect();
+    let w = logspace(1e-2, 1e2, 40).unwrap();
+    let ws = w
+        .iter()
+        .map(|x| format!("{x:e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut main = format!(
+        "#include <stdio.h>\n#include \"{}.h\"\n#include \"{}.h\"\n\n\
+         static void print(const double *x, int n)\n{{\n    int i;\n    for (i = 0; i < n; ++i) {{\n        printf(\"%.17g\\n\", x[i]);\n    }}\n}}\n\n\
+         int main(void)\n{{\n    static const double w[40] = {{{ws}}};\n    static double re[40 * 128], im[40 * 128];\n",
+        names[0], names[1]
+    );
+    for (n, m) in names.iter().zip(&models) {
+        let (nx, nu, ny) = (m.lft.nx().max(1), m.lft.nu(), m.lft.ny());
+        let _ = writeln!(
+            main,
+            "    {{\n        {n}_params_t p;\n        {n}_ss_t ss;\n        double re1[{ny}][{nu}], im1[{ny}][{nu}];\n        \
+             {n}_params_nominal(&p);\n        printf(\"%d\\n\", {n}_eval(&p, &ss));\n        print(&ss.a[0][0], {nx} * {nx});\n        \
+             printf(\"%d\\n\", {n}_freqresp_many(&p, w, 40, re, im));\n        print(re, 40 * {ny} * {nu});\n        print(im, 40 * {ny} * {nu});\n        \
+             printf(\"%d\\n\", {n}_freqresp_many(&p, w, 7, re, im));\n        print(re, 7 * {ny} * {nu});\n        print(im, 7 * {ny} * {nu});\n        \
+             printf(\"%d\\n\", {n}_freqresp(&p, w[3], re1, im1));\n        print(&re1[0][0], {ny} * {nu});\n        print(&im1[0][0], {ny} * {nu});\n        \
+             printf(\"%d\\n\", {n}_discretize(&p, 0.05, &ss));\n        print(&ss.a[0][0], {nx} * {nx});\n        print(&ss.b[0][0], {nx} * {nu});\n    }}"
+        );
+        assert!(ny * nu <= 128);
+    }
+    main.push_str("    return 0;\n}\n");
+    let mut outputs = Vec::new();
+    for runtime in [CRuntime::PerModel, CRuntime::Shared] {
+        let dir = std::env::temp_dir().join(format!(
+            "sdt-codegen-c-{}-runtime-{runtime:?}",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut sources = Vec::new();
+        if runtime == CRuntime::Shared {
+            let (h, c) = c_runtime();
+            std::fs::write(dir.join("sdt_runtime.h"), h).unwrap();
+            std::fs::write(dir.join("sdt_runtime.c"), c).unwrap();
+            build_everywhere(&dir, "sdt_runtime");
+            sources.push("sdt_runtime.c".to_string());
+        }
+        for (n, m) in names.iter().zip(&models) {
+            let (h, c) = c_with_runtime(m, runtime).unwrap();
+            std::fs::write(dir.join(format!("{n}.h")), h).unwrap();
+            std::fs::write(dir.join(format!("{n}.c")), c).unwrap();
+            build_everywhere(&dir, n);
+            sources.push(format!("{n}.c"));
+        }
+        std::fs::write(dir.join("main.c"), &main).unwrap();
+        let mut args = vec!["-O2", "-o", "main", "main.c"];
+        args.extend(sources.iter().map(String::as_str));
+        args.push("-lm");
+        common::cc::compile("gcc", &dir, &args);
+        let out = std::process::Command::new(dir.join("main"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{runtime:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        outputs.push(String::from_utf8(out.stdout).unwrap());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    assert!(outputs[0].lines().count() > 1000);
+    assert_eq!(outputs[0], outputs[1], "per-model and shared runtime");
 }

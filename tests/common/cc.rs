@@ -1,6 +1,7 @@
 //! The C compilers of the codegen tests: gcc (required for the C tests to
-//! run; they are skipped with a note without it) and clang when it is on
-//! `PATH` (skipped quietly otherwise), each with the contract's flags.
+//! run: in CI, `CI` set or `SDT_REQUIRE_EXTERNAL=1`, a test fails without
+//! it; elsewhere it is skipped with a note) and clang when it is on `PATH`
+//! (skipped quietly otherwise), each with the contract's flags.
 
 use std::path::Path;
 use std::process::Command;
@@ -16,9 +17,23 @@ fn on_path(compiler: &str) -> bool {
     Command::new(compiler).arg("--version").output().is_ok()
 }
 
-/// `gcc` is installed.
+/// This is a CI run: `CI` is set (and not `false` or `0`, as CI services
+/// set it) or `SDT_REQUIRE_EXTERNAL=1` (as `.ci/run` sets it for the
+/// export checks).
+pub fn required() -> bool {
+    let ci = std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0");
+    ci || std::env::var("SDT_REQUIRE_EXTERNAL").is_ok_and(|v| v == "1")
+}
+
+/// `gcc` is installed. Without it: a panic in CI ([`required`]), else
+/// `false` (the caller skips its test with a note).
 pub fn gcc_available() -> bool {
-    on_path("gcc")
+    let found = on_path("gcc");
+    assert!(
+        found || !required(),
+        "gcc is not on PATH: the C tests are required in CI (CI or SDT_REQUIRE_EXTERNAL=1 is set)"
+    );
+    found
 }
 
 /// The compilers installed: `gcc` if present, then `clang` if present.
