@@ -287,9 +287,9 @@ fn c_kernels_agree_with_the_rust_kernels() {
     let lu_b = matrix::<LU_N, LU_K>(&mut rng, 1.0);
     // Balancing: rows and columns scaled over eight decades.
     let mut bal = matrix::<NX, NX>(&mut rng, 1.0);
-    for i in 0..NX {
-        for j in 0..NX {
-            bal[i][j] *= 10f64.powi(i as i32 - 4) / 10f64.powi(j as i32 - 4);
+    for (i, row) in bal.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x *= 10f64.powi(i as i32 - 4) / 10f64.powi(j as i32 - 4);
         }
     }
     // A stable random model, poles of size 1..10.
