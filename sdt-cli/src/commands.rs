@@ -714,14 +714,26 @@ pub fn lft(c: &Common, minreal: bool, warnings: &mut Vec<String>) -> Outcome {
 }
 
 /// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
-/// (`--lang c`) into `out`; `--set` parameters are fixed in the generated code.
+/// (`--lang c`) into `out`; `--set` parameters are fixed in the generated
+/// code. With `--runtime shared` (C) the kernels go once into
+/// `sdt_runtime.h` and `sdt_runtime.c` next to them.
 pub fn codegen(
     c: &Common,
     lang: &str,
     out: &std::path::Path,
-    runtime: &str,
+    runtime: Option<&str>,
     warnings: &mut Vec<String>,
 ) -> Outcome {
+    let shared = match (lang, runtime) {
+        ("c", None | Some("model")) | ("rust", _) => false,
+        ("c", Some("shared")) => true,
+        ("c", Some(other)) => {
+            return Err(Failure::input(format!(
+                "--runtime {other}: with --lang c, expected model or shared"
+            )))
+        }
+        _ => false,
+    };
     let l = load(c, warnings)?;
     // The generator's input: the LFT at the parameter point and the
     // parameters left free (a state-space file has none).
@@ -737,11 +749,26 @@ pub fn codegen(
     let files: Vec<(String, String)> = match lang {
         "rust" => vec![(
             format!("{name}.rs"),
-            sdt_core::codegen::rust_with_runtime(source, runtime)?,
+            sdt_core::codegen::rust_with_runtime(
+                source,
+                runtime.unwrap_or(sdt_core::codegen::DEFAULT_RUNTIME),
+            )?,
         )],
         "c" => {
-            let (h, src) = sdt_core::codegen::c(source)?;
-            vec![(format!("{name}.h"), h), (format!("{name}.c"), src)]
+            use sdt_core::codegen::CRuntime;
+            let mode = if shared {
+                CRuntime::Shared
+            } else {
+                CRuntime::PerModel
+            };
+            let (h, src) = sdt_core::codegen::c_with_runtime(source, mode)?;
+            let mut files = vec![(format!("{name}.h"), h), (format!("{name}.c"), src)];
+            if shared {
+                let (rh, rc) = sdt_core::codegen::c_runtime();
+                files.push(("sdt_runtime.h".to_string(), rh));
+                files.push(("sdt_runtime.c".to_string(), rc));
+            }
+            files
         }
         other => {
             return Err(Failure::input(format!(

@@ -179,7 +179,8 @@ enum Command {
     },
     /// Generated Rust or C code.
     #[command(
-        after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/"
+        after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/\n  \
+                      sdt codegen examples/models/sc_two_arrays.toml --lang c --runtime shared --out out/"
     )]
     Codegen {
         #[command(flatten)]
@@ -191,11 +192,14 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Rust: the path through which the generated module names the
-        /// runtime (`use PATH as rt;`): `sdt_runtime` for a crate depending
-        /// on `sdt-runtime` (no_std), `::sdt::runtime` for one depending on
-        /// the facade `sdt` alone.
-        #[arg(long, default_value = sdt_core::codegen::DEFAULT_RUNTIME)]
-        runtime: String,
+        /// runtime (`use PATH as rt;`), default `sdt_runtime` for a crate
+        /// depending on `sdt-runtime` (no_std); `::sdt::runtime` for one
+        /// depending on the facade `sdt` alone. C: `model` (default) puts
+        /// the kernels the model uses into NAME.c; `shared` writes them once
+        /// into sdt_runtime.h and sdt_runtime.c next to it (one runtime for
+        /// any number of models).
+        #[arg(long)]
+        runtime: Option<String>,
     },
     /// Export the parameterised model to MATLAB, Python, Julia or JSON.
     #[command(
@@ -536,7 +540,7 @@ where
             lang,
             out,
             runtime,
-        } => commands::codegen(common, lang, out, runtime, &mut warnings),
+        } => commands::codegen(common, lang, out, runtime.as_deref(), &mut warnings),
         Command::Export { common, to, out } => export::run(common, to, out, &mut warnings),
         Command::Simulate {
             common,

@@ -31,6 +31,7 @@
 
 pub mod balance;
 pub mod block_diagonal;
+pub mod c_source;
 pub mod closed_form;
 pub mod expm;
 mod fixed;

@@ -24,6 +24,7 @@ pub mod identifiers;
 mod ops;
 mod ordering;
 mod plan;
+pub use c::{c_runtime, CRuntime};
 mod rust;
 mod source;
 
@@ -54,11 +55,19 @@ pub fn rust_with_runtime<'a>(source: impl Into<Source<'a>>, runtime: &str) -> Re
 }
 
 /// The generated C99 pair `(NAME.h, NAME.c)` of `source` (CODEGEN.md,
-/// C99); `source` is a [`Source`] or an assembled model
-/// (`&`[`crate::assembly::Model`]).
+/// C99), the kernels the model uses inside `NAME.c`; `source` is a
+/// [`Source`] or an assembled model (`&`[`crate::assembly::Model`]).
 pub fn c<'a>(source: impl Into<Source<'a>>) -> Result<(String, String)> {
-    let plan = Plan::new(&source.into())?;
-    Ok(c::emit(&plan))
+    c_with_runtime(source, CRuntime::PerModel)
+}
+
+/// [`c`] with the kernels in the model's `.c` or in the shared
+/// `sdt_runtime.c` ([`c_runtime`]).
+pub fn c_with_runtime<'a>(
+    source: impl Into<Source<'a>>,
+    runtime: CRuntime,
+) -> Result<(String, String)> {
+    Ok(c::emit(&Plan::new(&source.into())?, runtime))
 }
 
 fn codegen_error(reason: String) -> Error {
