@@ -22,7 +22,7 @@ use sdt::StateSpace;
 mod generated {
     include!("fixtures/codegen/random_state_space.rs");
 }
-use generated::{Model, RandomStateSpace, Status};
+use generated::{GeneratedModel, RandomStateSpace, Status};
 
 const NAME: &str = "random_state_space";
 
