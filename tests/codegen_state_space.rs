@@ -72,7 +72,7 @@ fn the_generated_rust_reproduces_the_state_space() {
     let (ss, status) = RandomStateSpace::eval(&p);
     assert_eq!(status, Status::OK);
     let dm = |rows: usize, cols: usize, at: &dyn Fn(usize, usize) -> f64| {
-        DMatrix::from_fn(rows, cols, |i, j| at(i, j))
+        DMatrix::from_fn(rows, cols, at)
     };
     let (n, nu, ny) = (generated::NX, generated::NU, generated::NY);
     assert_eq!(&dm(n, n, &|i, j| ss.a[i][j]), sys.a());

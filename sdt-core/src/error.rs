@@ -176,10 +176,10 @@ pub enum Error {
         /// The entry of the table at `key` that the error is about, when
         /// the message names it rather than the key does (`bodies.hub` with
         /// field `mass`): [`Error::key_path`] joins the two.
-        field: Option<String>,
+        field: Option<Box<str>>,
         /// A name written in the value at the key path that the error is
         /// about (the unknown parameter `thetta` in `angle = thetta`).
-        name: Option<String>,
+        name: Option<Box<str>>,
         /// What is wrong.
         reason: String,
         /// The underlying error (the I/O error of reading the file, the
@@ -365,7 +365,7 @@ impl Error {
         };
         Some(match field {
             None => key.clone(),
-            Some(f) if key.is_empty() || key == "." => f.clone(),
+            Some(f) if key.is_empty() || key == "." => f.to_string(),
             Some(f) => format!("{key}.{f}"),
         })
     }
@@ -392,7 +392,7 @@ impl Error {
     /// [`Error::Spec`]; other variants are returned unchanged).
     pub fn with_field(mut self, f: impl Into<String>) -> Self {
         if let Error::Spec { field, .. } = &mut self {
-            *field = Some(f.into());
+            *field = Some(f.into().into_boxed_str());
         }
         self
     }
@@ -401,7 +401,7 @@ impl Error {
     /// (a [`Error::Spec`]; other variants are returned unchanged).
     pub fn with_name(mut self, n: impl Into<String>) -> Self {
         if let Error::Spec { name, .. } = &mut self {
-            *name = Some(n.into());
+            *name = Some(n.into().into_boxed_str());
         }
         self
     }
@@ -688,5 +688,16 @@ mod tests {
             e.to_string(),
             "m.toml: params.k: unknown field `nominall`, expected one of `nominal`"
         );
+    }
+}
+
+#[cfg(test)]
+mod size {
+    /// Every `Result` of the crate carries an `Error`: it stays within
+    /// clippy's `result_large_err` threshold (128 bytes), so that an `Ok`
+    /// is not moved around inside a large error's space.
+    #[test]
+    fn the_error_is_at_most_128_bytes() {
+        assert!(std::mem::size_of::<super::Error>() <= 128);
     }
 }
