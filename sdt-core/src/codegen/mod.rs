@@ -50,8 +50,34 @@ pub const DEFAULT_RUNTIME: &str = "sdt_runtime";
 /// `sdt_runtime` in a crate that depends on `sdt-runtime`
 /// directly).
 pub fn rust_with_runtime<'a>(source: impl Into<Source<'a>>, runtime: &str) -> Result<String> {
+    check_runtime_path(runtime)?;
     let plan = Plan::new(&source.into())?;
     Ok(rust::emit(&plan, runtime))
+}
+
+/// `runtime` is printed into `use PATH as rt;`: it must be a Rust path
+/// (`sdt_runtime`, `::sdt::runtime`, `crate::rt`), segments of ASCII
+/// letters, digits and `_` separated by `::`, with an optional leading `::`.
+fn check_runtime_path(runtime: &str) -> Result<()> {
+    let body = runtime.strip_prefix("::").unwrap_or(runtime);
+    let segment_ok = |s: &str| {
+        s.chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && s != "_"
+    };
+    if body.split("::").all(segment_ok) {
+        Ok(())
+    } else {
+        Err(Error::Argument {
+            context: "the runtime path of the generated Rust".into(),
+            reason: format!(
+                "`{}` is not a Rust path (e.g. `sdt_runtime` or `::sdt::runtime`)",
+                crate::names::echo(runtime, 80)
+            ),
+        })
+    }
 }
 
 /// The generated C99 pair `(NAME.h, NAME.c)` of `source` (CODEGEN.md,
@@ -87,6 +113,32 @@ mod tests {
     fn literals_round_trip() {
         for x in [1.0, -0.0, 1e-300, 123456.789, f64::MAX, 0.1 + 0.2] {
             assert_eq!(lit(x).parse::<f64>().unwrap().to_bits(), x.to_bits());
+        }
+    }
+
+    #[test]
+    fn the_runtime_path_must_be_a_rust_path() {
+        for ok in [
+            "sdt_runtime",
+            "::sdt::runtime",
+            "crate::rt",
+            "sdt_core::generated",
+        ] {
+            assert!(check_runtime_path(ok).is_ok(), "{ok}");
+        }
+        for bad in [
+            "",
+            "::",
+            "a::",
+            "x; fn evil() {}",
+            "sdt runtime",
+            "9rt",
+            "_",
+            "a::::b",
+        ] {
+            let e = check_runtime_path(bad).unwrap_err();
+            assert_eq!(e.kind(), crate::ErrorKind::Input, "{bad}");
+            assert!(e.to_string().contains("is not a Rust path"), "{e}");
         }
     }
 }
