@@ -12,6 +12,7 @@
 
 pub mod chain;
 mod dense;
+pub mod dense_spacecraft;
 
 pub use dense::{dense_response, rel_err};
 
