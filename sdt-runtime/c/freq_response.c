@@ -181,8 +181,31 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
     const double w2 = w * w;
     double *alpha_r = coef, *rest_r = coef + np;
     double *alpha_i = coef + f->nx, *rest_i = coef + f->nx + np;
-    int poles = 0, g;
-    for (g = 0; g < np; ++g) {
+    int poles = 0, g, q;
+    /* Four pairs at a time (a fixed inner count, which a plain -O2
+       vectorises), then the rest. */
+    for (g = 0; g + 4 <= np; g += 4) {
+        double dr[4], di[4], m2[4], limit[4], inv[4];
+        for (q = 0; q < 4; ++q) {
+            const double size = f->pair_size[g + q] + 2.0 * fabs(w);
+            dr[q] = f->pair_det[g + q] - w2;
+            di[q] = -f->pair_trace[g + q] * w;
+            m2[q] = dr[q] * dr[q] + di[q] * di[q];
+            limit[q] = tiny2 * size * size;
+        }
+        for (q = 0; q < 4; ++q) {
+            /* Also counts a NaN (a model that is not finite). */
+            poles += (m2[q] != m2[q]) | (m2[q] <= limit[q]);
+        }
+        for (q = 0; q < 4; ++q) {
+            inv[q] = 1.0 / m2[q];
+            rest_r[g + q] = dr[q] * inv[q];
+            rest_i[g + q] = -di[q] * inv[q];
+            alpha_r[g + q] = -w * rest_i[g + q];
+            alpha_i[g + q] = w * rest_r[g + q];
+        }
+    }
+    for (; g < np; ++g) {
         const double dr = f->pair_det[g] - w2, di = -f->pair_trace[g] * w;
         const double m2 = dr * dr + di * di;
         const double size = f->pair_size[g] + 2.0 * fabs(w);
@@ -367,9 +390,14 @@ SDT_KERNEL int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double 
     const int terms = 2 * f->pairs + f->reals;
     double *coef = f->work;
     int status = SDT_OK;
+    int solved = 0;
     int k, e;
     if (n < 0) {
         return SDT_BAD_ARGUMENT;
+    }
+    /* Groups of more than two states (close or defective poles), if any. */
+    for (k = 0; k < f->count; ++k) {
+        solved |= f->groups[2 * k + 1] > 2;
     }
     for (k = 0; k < n; ++k) {
         if (!(w[k] - w[k] == 0.0)) {
@@ -394,7 +422,7 @@ SDT_KERNEL int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double 
                 }
             }
         }
-        for (q = 0; q < pair; ++q) {
+        for (q = 0; solved && q < pair; ++q) {
             status |= sdt_freq_response_add_solved_groups(f, w[k + q], gr + (size_t)q * m, gi + (size_t)q * m);
         }
         k += pair;

@@ -11,7 +11,7 @@ SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, do
     double *restrict v = work;
     double *restrict s = work + nx;
     double *restrict sb = work + 2 * nx;
-    int i, j, k;
+    int i, j, k, q;
     for (k = 0; k + 2 < nx; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < nx; ++i) {
@@ -37,10 +37,18 @@ SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, do
         for (j = 0; j < nu; ++j) {
             sb[j] = 0.0;
         }
+        /* The loops along rows go four entries at a time (a fixed inner
+           count, which a plain -O2 vectorises), then the rest. */
         for (i = k + 1; i < nx; ++i) {
             const double vi = v[i];
-            for (j = k; j < nx; ++j) {
-                s[j] += vi * h[i * nx + j];
+            const double *hi = &h[i * nx];
+            for (j = k; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    s[j + q] += vi * hi[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
+                s[j] += vi * hi[j];
             }
             for (j = 0; j < nu; ++j) {
                 sb[j] += vi * b[i * nu + j];
@@ -48,8 +56,14 @@ SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, do
         }
         for (i = k + 1; i < nx; ++i) {
             const double f = beta * v[i];
-            for (j = k; j < nx; ++j) {
-                h[i * nx + j] -= f * s[j];
+            double *hi = &h[i * nx];
+            for (j = k; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    hi[j + q] -= f * s[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
+                hi[j] -= f * s[j];
             }
             for (j = 0; j < nu; ++j) {
                 b[i * nu + j] -= f * sb[j];
@@ -59,7 +73,12 @@ SDT_KERNEL void sdt_hessenberg_reduce(double *restrict h, double *restrict b, do
         for (i = 0; i < nx + ny; ++i) {
             double *row = i < nx ? &h[i * nx] : &c[(i - nx) * nx];
             const double t = beta * sdt_dot(&row[k + 1], &v[k + 1], nx - k - 1);
-            for (j = k + 1; j < nx; ++j) {
+            for (j = k + 1; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    row[j + q] -= t * v[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
                 row[j] -= t * v[j];
             }
         }

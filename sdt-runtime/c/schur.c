@@ -162,7 +162,7 @@ static double sdt_schur_reflector(double v[3], int n, double *beta)
    subdiagonal, each applied to the whole rows and columns of h. */
 static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, int l, int m, int i, double v[3])
 {
-    int k, j, r;
+    int k, j, r, q;
     for (k = m; k < i; ++k) {
         int nr = i - k + 1 < 3 ? i - k + 1 : 3;
         double beta, t1, t2, v2;
@@ -189,7 +189,20 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
             const int last = k + 3 < i ? k + 3 : i;
             double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx], *h2 = &h[(k + 2) * nx];
             double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu], *b2 = &b[(k + 2) * nu];
-            for (j = k; j < nx; ++j) {
+            /* Four columns at a time (all loads before the stores, a fixed
+               inner count: a plain -O2 vectorises it), then the rest. */
+            for (j = k; j + 4 <= nx; j += 4) {
+                double s[4];
+                for (q = 0; q < 4; ++q) {
+                    s[q] = h0[j + q] + v2 * h1[j + q] + v3 * h2[j + q];
+                }
+                for (q = 0; q < 4; ++q) {
+                    h0[j + q] -= s[q] * t1;
+                    h1[j + q] -= s[q] * t2;
+                    h2[j + q] -= s[q] * t3;
+                }
+            }
+            for (; j < nx; ++j) {
                 double s = h0[j] + v2 * h1[j] + v3 * h2[j];
                 h0[j] -= s * t1;
                 h1[j] -= s * t2;
@@ -218,7 +231,17 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
         } else if (nr == 2) {
             double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx];
             double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu];
-            for (j = k; j < nx; ++j) {
+            for (j = k; j + 4 <= nx; j += 4) {
+                double s[4];
+                for (q = 0; q < 4; ++q) {
+                    s[q] = h0[j + q] + v2 * h1[j + q];
+                }
+                for (q = 0; q < 4; ++q) {
+                    h0[j + q] -= s[q] * t1;
+                    h1[j + q] -= s[q] * t2;
+                }
+            }
+            for (; j < nx; ++j) {
                 double s = h0[j] + v2 * h1[j];
                 h0[j] -= s * t1;
                 h1[j] -= s * t2;

@@ -96,37 +96,40 @@ mod x86 {
         );
         let (out0, out1) = out[..2 * m].split_at_mut(m);
         let chunks = nu / 4;
+        // Every term row read below lies in `terms[..n * m]`.
+        let terms = &terms[..n * m];
         for r in 0..ny {
             let mut c = 0;
             while c < chunks {
                 let two = c + 1 < chunks;
                 let mut acc = [_mm256_setzero_pd(); 8];
-                for s in 0..n {
-                    let row = &terms[s * m + r * nu..s * m + (r + 1) * nu];
-                    // SAFETY: 4 (or 8 when `two`) doubles from column 4c lie in the row.
-                    let (t0, t1) = unsafe {
-                        let p = row.as_ptr().add(4 * c);
-                        (
-                            _mm256_loadu_pd(p),
-                            if two {
-                                _mm256_loadu_pd(p.add(4))
-                            } else {
-                                _mm256_setzero_pd()
-                            },
-                        )
-                    };
-                    let a0 = _mm256_broadcast_sd(&x0[s]);
-                    let b0 = _mm256_broadcast_sd(&y0[s]);
-                    let a1 = _mm256_broadcast_sd(&x1[s]);
-                    let b1 = _mm256_broadcast_sd(&y1[s]);
-                    acc[0] = _mm256_fmadd_pd(a0, t0, acc[0]);
-                    acc[1] = _mm256_fmadd_pd(b0, t0, acc[1]);
-                    acc[2] = _mm256_fmadd_pd(a1, t0, acc[2]);
-                    acc[3] = _mm256_fmadd_pd(b1, t0, acc[3]);
-                    acc[4] = _mm256_fmadd_pd(a0, t1, acc[4]);
-                    acc[5] = _mm256_fmadd_pd(b0, t1, acc[5]);
-                    acc[6] = _mm256_fmadd_pd(a1, t1, acc[6]);
-                    acc[7] = _mm256_fmadd_pd(b1, t1, acc[7]);
+                // SAFETY: for s < n, the 4 (or 8 when `two`) doubles from
+                // s m + r nu + 4c lie in row r of term s, inside `terms`;
+                // x0, y0, x1, y1 hold n values each.
+                unsafe {
+                    let mut p = terms.as_ptr().wrapping_add(r * nu + 4 * c);
+                    for s in 0..n {
+                        let t0 = _mm256_loadu_pd(p);
+                        let t1 = if two {
+                            _mm256_loadu_pd(p.add(4))
+                        } else {
+                            _mm256_setzero_pd()
+                        };
+                        let a0 = _mm256_broadcast_sd(x0.get_unchecked(s));
+                        let b0 = _mm256_broadcast_sd(y0.get_unchecked(s));
+                        let a1 = _mm256_broadcast_sd(x1.get_unchecked(s));
+                        let b1 = _mm256_broadcast_sd(y1.get_unchecked(s));
+                        acc[0] = _mm256_fmadd_pd(a0, t0, acc[0]);
+                        acc[1] = _mm256_fmadd_pd(b0, t0, acc[1]);
+                        acc[2] = _mm256_fmadd_pd(a1, t0, acc[2]);
+                        acc[3] = _mm256_fmadd_pd(b1, t0, acc[3]);
+                        acc[4] = _mm256_fmadd_pd(a0, t1, acc[4]);
+                        acc[5] = _mm256_fmadd_pd(b0, t1, acc[5]);
+                        acc[6] = _mm256_fmadd_pd(a1, t1, acc[6]);
+                        acc[7] = _mm256_fmadd_pd(b1, t1, acc[7]);
+                        // Only dereferenced for s < n.
+                        p = p.wrapping_add(m);
+                    }
                 }
                 let width = if two { 8 } else { 4 };
                 let mut v = [[0.0f64; 8]; 4];

@@ -229,6 +229,8 @@ pub fn eval_many(shape: &Shape, ar: &mut Arrays<'_>, w: &[f64], out: &mut [Compl
     let mut status = Status::OK;
     let n = w.len();
     let terms = 2 * shape.pairs + shape.reals;
+    // Groups of more than two states (close or defective poles), if any.
+    let solved = ar.groups[..shape.count].iter().any(|g| g.1 > 2);
     let mut k = 0;
     while k < n {
         let pair = (n - k).min(2);
@@ -245,8 +247,10 @@ pub fn eval_many(shape: &Shape, ar: &mut Arrays<'_>, w: &[f64], out: &mut [Compl
                 }
             }
         }
-        for f in 0..pair {
-            status |= add_solved_groups(shape, ar, w[k + f], &mut g[f * m..(f + 1) * m]);
+        if solved {
+            for f in 0..pair {
+                status |= add_solved_groups(shape, ar, w[k + f], &mut g[f * m..(f + 1) * m]);
+            }
         }
         k += pair;
     }

@@ -229,18 +229,13 @@ fn chase_bulge(
         if nr == 3 {
             let v3 = v[2];
             let t3 = t1 * v3;
-            for j in k..n {
-                let s = h[k * n + j] + v2 * h[(k + 1) * n + j] + v3 * h[(k + 2) * n + j];
-                h[k * n + j] -= s * t1;
-                h[(k + 1) * n + j] -= s * t2;
-                h[(k + 2) * n + j] -= s * t3;
-            }
-            for j in 0..nu {
-                let s = b[k * nu + j] + v2 * b[(k + 1) * nu + j] + v3 * b[(k + 2) * nu + j];
-                b[k * nu + j] -= s * t1;
-                b[(k + 1) * nu + j] -= s * t2;
-                b[(k + 2) * nu + j] -= s * t3;
-            }
+            // Along the three rows (contiguous, so that it vectorises).
+            let (r0, rest) = h[k * n..(k + 3) * n].split_at_mut(n);
+            let (r1, r2) = rest.split_at_mut(n);
+            rows3(&mut r0[k..], &mut r1[k..], &mut r2[k..], v2, v3, t1, t2, t3);
+            let (r0, rest) = b[k * nu..(k + 3) * nu].split_at_mut(nu);
+            let (r1, r2) = rest.split_at_mut(nu);
+            rows3(r0, r1, r2, v2, v3, t1, t2, t3);
             for row in h.chunks_exact_mut(n).take((k + 3).min(i) + 1) {
                 let s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
                 row[k] -= s * t1;
@@ -254,16 +249,10 @@ fn chase_bulge(
                 row[k + 2] -= s * t3;
             }
         } else if nr == 2 {
-            for j in k..n {
-                let s = h[k * n + j] + v2 * h[(k + 1) * n + j];
-                h[k * n + j] -= s * t1;
-                h[(k + 1) * n + j] -= s * t2;
-            }
-            for j in 0..nu {
-                let s = b[k * nu + j] + v2 * b[(k + 1) * nu + j];
-                b[k * nu + j] -= s * t1;
-                b[(k + 1) * nu + j] -= s * t2;
-            }
+            let (r0, r1) = h[k * n..(k + 2) * n].split_at_mut(n);
+            rows2(&mut r0[k..], &mut r1[k..], v2, t1, t2);
+            let (r0, r1) = b[k * nu..(k + 2) * nu].split_at_mut(nu);
+            rows2(r0, r1, v2, t1, t2);
             for row in h.chunks_exact_mut(n).take(i + 1) {
                 let s = row[k] + v2 * row[k + 1];
                 row[k] -= s * t1;
@@ -275,6 +264,37 @@ fn chase_bulge(
                 row[k + 1] -= s * t2;
             }
         }
+    }
+}
+
+/// A 3x3 reflector `(1, v2, v3)`, `(t1, t2, t3)` applied to three rows.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn rows3(
+    r0: &mut [f64],
+    r1: &mut [f64],
+    r2: &mut [f64],
+    v2: f64,
+    v3: f64,
+    t1: f64,
+    t2: f64,
+    t3: f64,
+) {
+    for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
+        let s = *x0 + v2 * *x1 + v3 * *x2;
+        *x0 -= s * t1;
+        *x1 -= s * t2;
+        *x2 -= s * t3;
+    }
+}
+
+/// A 2x2 reflector `(1, v2)`, `(t1, t2)` applied to two rows.
+#[inline]
+fn rows2(r0: &mut [f64], r1: &mut [f64], v2: f64, t1: f64, t2: f64) {
+    for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
+        let s = *x0 + v2 * *x1;
+        *x0 -= s * t1;
+        *x1 -= s * t2;
     }
 }
 
