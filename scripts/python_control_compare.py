@@ -200,10 +200,46 @@ def default_points(params, count, seed):
     return points[:count]
 
 
+def freq_timing(request):
+    """Runs sdt-bench's `freq_timing` (generated Rust and generated C, the C
+    compiled with -O2 and with -O2 -march=native) on a request; its JSON answer."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "request.json")
+        with open(path, "w") as f:
+            json.dump(request, f)
+        return json.loads(cargo_run(["-p", "sdt-bench", "--features", "dense", "--bin", "freq_timing",
+                                     "--", path], "freq_timing"))
+
+
+C_FLAGS = ("C -O2", "C -O2 -march=native")
+
+
 def model_mode(args):
-    if args.model not in TIMED_MODELS:
-        sys.exit(f"--model: the timing example has generated code for {', '.join(TIMED_MODELS)} only")
-    path = os.path.join(ROOT, "examples", "models", args.model + ".toml")
+    """The bundled model (`--model`) and the dense spacecraft (`--dense SEED`)."""
+    runs = [] if args.dense_only else [("model", args.model)]
+    runs += [("dense", seed) for seed in (args.dense or [])]
+    failures = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind, which in runs:
+            failures += one_model(args, kind, which, tmp)
+    if failures:
+        sys.exit("\n".join(failures))
+
+
+def one_model(args, kind, which, tmp):
+    if kind == "model":
+        if which not in TIMED_MODELS:
+            sys.exit(f"--model: the timing program has generated code for {', '.join(TIMED_MODELS)} only")
+        path = os.path.join(ROOT, "examples", "models", which + ".toml")
+        request = {"model": which}
+        title = which
+    else:
+        path = os.path.join(tmp, f"dense_spacecraft_{which}.toml")
+        with open(path, "w") as f:
+            f.write(cargo_run(["-p", "sdt-bench", "--bin", "dense_spacecraft", "--", str(which)],
+                              "dense_spacecraft"))
+        request = {"dense": which}
+        title = f"dense_spacecraft_{which} (random full participation factors)"
     info = sdt_json("info", path)
     params = info["params"]
     names = [p["name"] for p in params]
@@ -218,14 +254,15 @@ def model_mode(args):
     else:
         points = default_points(params, args.points, args.seed)
     w = np.geomspace(1e-2, 1e3, args.frequencies)
-    print(f"{args.model}: {info['states']} states, {len(info['inputs'])} inputs, "
+    print(f"{title}: {info['states']} states, {len(info['inputs'])} inputs, "
           f"{len(info['outputs'])} outputs, delta size {info['delta_size']}; "
           f"{len(w)} frequencies in [1e-2, 1e3] rad/s; python-control {control.__version__} (slycot), "
           f"numpy {np.__version__}")
 
     lft = UpperLft(sdt_json("lft", path), params)
-    result = timing({"model": args.model, "points": [[pt[n] for n in names] for pt in points],
-                     "w": w.tolist(), "repeat": args.repeat, "eval_repeat": args.eval_repeat})
+    request.update({"points": [[pt[n] for n in names] for pt in points], "w": w.tolist(),
+                    "repeat": args.repeat, "eval_repeat": args.eval_repeat})
+    result = freq_timing(request)
     assert result["params"] == names
 
     worst_fr, worst_eval, failures = 0.0, 0.0, []
@@ -236,52 +273,59 @@ def model_mode(args):
         ev = sdt_json("eval", path, *sets)
         a, b, c, d = (np.array(ev[k], dtype=float) for k in "abcd")
         g_py, t_py = python_control_response(a, b, c, d, w, args.repeat)
-        g_gen = np.array(res["generated"]["re"]) + 1j * np.array(res["generated"]["im"])
-        g_run = np.array(res["runtime"]["re"]) + 1j * np.array(res["runtime"]["im"])
-        errs = {"generated vs python-control": rel_max(g_gen, g_py),
-                "runtime vs python-control": rel_max(g_run, g_py),
-                "generated vs runtime": rel_max(g_gen, g_run)}
+        responses = {"Rust": res["rust"]}
+        responses.update({flag: res["c"][flag] for flag in C_FLAGS})
+        g = {name: np.array(r["re"]) + 1j * np.array(r["im"]) for name, r in responses.items()}
+        errs = {f"{name} vs python-control": rel_max(gn, g_py) for name, gn in g.items()}
+        errs.update({f"{flag} vs Rust": rel_max(g[flag], g["Rust"]) for flag in C_FLAGS})
         worst_fr = max(worst_fr, *errs.values())
         if max(errs.values()) > 1e-8:
-            failures.append(f"{label}: frequency responses disagree: {errs}")
+            failures.append(f"{title}, {label}: frequency responses disagree: {errs}")
+        for name, r in responses.items():
+            if r["freqresp_status"] != 0:
+                failures.append(f"{title}, {label}: {name} frequency response status {r['freqresp_status']}")
 
-        # numpy's dense upper LFT against the generated eval.
+        # numpy's dense upper LFT against the generated evals (Rust and C).
         t_np = best_time(lambda: lft.eval(pt), args.repeat, args.numpy_repeat)
         np_abcd = lft.eval(pt)
-        gen_abcd = [np.array(res["abcd"][k]) for k in "abcd"]
-        eval_errs = [np.linalg.norm(x - y) / max(np.linalg.norm(y), np.finfo(float).tiny)
-                     if np.linalg.norm(x - y) > 0 else 0.0
-                     for x, y in zip(np_abcd, gen_abcd)]
+        evals = {"Rust": res["abcd"]}
+        evals.update({flag: res["c"][flag]["abcd"] for flag in C_FLAGS})
+        eval_errs = []
+        for name, abcd in evals.items():
+            gen = [np.array(abcd[k]) for k in "abcd"]
+            errs_m = [np.linalg.norm(x - y) / max(np.linalg.norm(y), np.finfo(float).tiny)
+                      for x, y in zip(gen, np_abcd)]
+            eval_errs.append(max(errs_m))
+            if max(errs_m) > 1e-10:
+                failures.append(f"{title}, {label}: numpy F_u and the generated {name} eval disagree: "
+                                f"A, B, C, D relative errors {errs_m}")
         worst_eval = max(worst_eval, *eval_errs)
-        if max(eval_errs) > 1e-10:
-            failures.append(f"{label}: numpy F_u and generated eval disagree: "
-                            f"A, B, C, D relative errors {eval_errs}")
 
         py_us = t_py / len(w) * 1e6
-        gen_us = res["us_per_frequency"]["generated"]
-        run_us = res["us_per_frequency"]["runtime"]
-        rows.append((label, py_us, gen_us, run_us, t_np * 1e6, res["eval_us"]["generated"],
-                     res["eval_us"]["runtime"], max(errs.values()), max(eval_errs)))
+        fr = [responses[n]["us_per_frequency"] for n in ("Rust",) + C_FLAGS]
+        ev_us = [responses[n]["eval_us"] for n in ("Rust",) + C_FLAGS]
+        rows.append((label, py_us, fr, t_np * 1e6, ev_us, max(errs.values()), max(eval_errs)))
 
     print()
-    print("Frequency response, us per frequency (best of %d; per-point setup included):" % args.repeat)
-    print(f"  {'point':<34} {'python-control':>14} {'generated':>10} {'runtime':>10} "
-          f"{'pc/gen':>8} {'pc/run':>8} {'max rel err':>11}")
+    print("Frequency response, us per frequency (best of %d; evaluation at the point and every "
+          "per-point setup included):" % args.repeat)
+    print(f"  {'point':<34} {'python-control':>14} {'Rust':>8} {'C -O2':>8} {'C native':>8} "
+          f"{'pc/Rust':>8} {'pc/C-O2':>8} {'pc/Cnat':>8} {'max rel err':>11}")
     for r in rows:
-        print(f"  {r[0]:<34} {r[1]:>14.2f} {r[2]:>10.3f} {r[3]:>10.3f} "
-              f"{r[1] / r[2]:>7.1f}x {r[1] / r[3]:>7.1f}x {r[7]:>11.1e}")
+        print(f"  {r[0]:<34} {r[1]:>14.2f} {r[2][0]:>8.3f} {r[2][1]:>8.3f} {r[2][2]:>8.3f} "
+              f"{r[1] / r[2][0]:>7.1f}x {r[1] / r[2][1]:>7.1f}x {r[1] / r[2][2]:>7.1f}x {r[5]:>11.1e}")
     print()
     print("Evaluation at the point (A, B, C, D), us per call:")
-    print(f"  {'point':<34} {'numpy F_u':>10} {'generated':>10} {'runtime':>10} "
-          f"{'np/gen':>8} {'max rel err':>11}")
+    print(f"  {'point':<34} {'numpy F_u':>10} {'Rust':>8} {'C -O2':>8} {'C native':>8} "
+          f"{'np/Rust':>8} {'np/C-O2':>8} {'np/Cnat':>8} {'max rel err':>11}")
     for r in rows:
-        print(f"  {r[0]:<34} {r[4]:>10.2f} {r[5]:>10.3f} {r[6]:>10.2f} "
-              f"{r[4] / r[5]:>7.1f}x {r[8]:>11.1e}")
+        print(f"  {r[0]:<34} {r[3]:>10.2f} {r[4][0]:>8.3f} {r[4][1]:>8.3f} {r[4][2]:>8.3f} "
+              f"{r[3] / r[4][0]:>7.1f}x {r[3] / r[4][1]:>7.1f}x {r[3] / r[4][2]:>7.1f}x {r[6]:>11.1e}")
     print()
     print(f"worst frequency-response disagreement {worst_fr:.2e} (limit 1e-8); "
           f"worst evaluation disagreement {worst_eval:.2e} (limit 1e-10)")
-    if failures:
-        sys.exit("\n".join(failures))
+    print()
+    return failures
 
 
 def main():
@@ -293,6 +337,11 @@ def main():
     ap.add_argument("--point", action="append",
                     help="parameter point NAME=VALUE,NAME=VALUE (repeatable; others nominal)")
     ap.add_argument("--points", type=int, default=4, help="number of default points")
+    ap.add_argument("--dense", type=int, action="append", metavar="SEED",
+                    help="also the dense spacecraft of this seed (sdt-bench's dense_spacecraft; "
+                         "seeds with generated Rust in freq_timing: 1, 2, 3; repeatable)")
+    ap.add_argument("--dense-only", action="store_true",
+                    help="with --dense: skip the bundled model")
     ap.add_argument("--random", action="store_true",
                     help="the seeded random structural model instead (python-control and sdt runtime)")
     ap.add_argument("--states", type=int, default=44, help="--random: states")

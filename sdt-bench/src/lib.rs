@@ -10,9 +10,11 @@
 //! with the feature `scaling`); `src/bin/codegen_scaling.rs` measures code
 //! size and compile time, `src/bin/bench_report.rs` tabulates the results.
 
+pub mod c_timing;
 pub mod chain;
 mod dense;
 pub mod dense_spacecraft;
+pub mod timed_seeds;
 
 pub use dense::{dense_response, rel_err};
 
