@@ -1,20 +1,25 @@
 #!/usr/bin/env python3
-"""sdt's generated code and runtime against python-control and numpy.
+"""sdt's generated Rust and generated C against python-control and numpy.
 
 By default on the bundled 44-state model `sc_ten_mode_arrays` (8 inputs,
 6 outputs), at a few parameter points (the first one theta = 0.7 rad,
-m_hub = 950 kg; then the nominal and seeded random points in the ranges):
+m_hub = 950 kg; then the nominal and seeded random points in the ranges);
+`--dense SEED` adds (or, with `--dense-only`, takes only) the random
+44-state spacecraft with dense modal couplings of sdt-bench's
+`dense_spacecraft` (full random participation factors, positive residual
+mass).
 
 1. Frequency response over N log-spaced frequencies (default 1000 in
    [1e-2, 1e3] rad/s). A, B, C, D at the point come from
    `sdt eval MODEL --set ... --json`; python-control's
    `frequency_response` (Slycot path, its per-call setup included) is timed
-   on them, best of several repeats. The timing example
-   `examples/freqresp_timing.rs` times, on the same point and frequencies,
-   (a) the generated Rust's `freq_response_many`, which evaluates the
-   model at the point first (the whole per-point cost), and (b) the runtime
-   path `Lft::eval` + `StateSpace::freqresp`. The three responses must
-   agree (max |G1 - G2| / max |G| <= 1e-8, or the script fails).
+   on them, best of several repeats. sdt-bench's timing program
+   `freq_timing` times, on the same point and frequencies, the generated
+   Rust's `freq_response_many` and the generated C's `NAME_freqresp_many`
+   (built by `cc` with -O2 and with -O2 -march=native), each of which
+   evaluates the model at the point first (the whole per-point cost). The
+   responses must agree (max |G1 - G2| / max |G| <= 1e-8, python-control
+   against each, each C against the Rust, or the script fails).
 2. Parameter-point evaluation. The LFT data come from `sdt lft MODEL
    --json`: the constant matrix M (rows [xd; y; z], columns [x; u; w]),
    the blocks (parameter, occurrences, LFT variable centre and
@@ -22,18 +27,20 @@ m_hub = 950 kg; then the nominal and seeded random points in the ranges):
    partition sizes. numpy evaluates the upper LFT the straightforward way,
    Delta = diag(delta_i I_ri) dense, delta_i = (v(p_i) - centre_i) / half_width_i,
    [A B; C D] = M11 + M12 Delta (I - M22 Delta)^-1 M21, timed per point
-   (best of many repeats), against the generated `eval_into` at the same
-   point; they must agree to 1e-10 relative (Frobenius norm per matrix).
+   (best of many repeats), against the generated Rust `eval_into` and C
+   `NAME_eval` at the same point; they must agree to 1e-10 relative
+   (Frobenius norm per matrix).
 
 `--model NAME` picks another bundled model among those whose generated Rust
-the timing example includes (sc_ten_mode_arrays, sc_two_arrays,
+the timing program includes (sc_ten_mode_arrays, sc_two_arrays,
 wheel_platform). `--random` keeps the earlier mode: a seeded random
 structural model (`--states`, `--inputs`, `--outputs`) timed with
-python-control and the sdt runtime only.
+python-control and the sdt runtime only (`examples/freqresp_timing.rs`).
 
 Setup (once):  python3 -m venv .venv && . .venv/bin/activate &&
                pip install control slycot numpy
 Run:           python3 scripts/python_control_compare.py [--model NAME] [--point theta=0.7,m_hub=950 ...]
+               python3 scripts/python_control_compare.py --points 1 --dense 1 --dense 2
                python3 scripts/python_control_compare.py --random [--states 44]
 """
 import argparse
@@ -52,10 +59,11 @@ TIMED_MODELS = ("sc_ten_mode_arrays", "sc_two_arrays", "wheel_platform")
 FIRST_POINT = {"theta": 0.7, "m_hub": 950.0}
 
 
-def cargo_run(args, what):
-    """Output of `cargo run --quiet --release ARGS` at the repository root."""
-    proc = subprocess.run(["cargo", "run", "--quiet", "--release"] + args, cwd=ROOT,
-                          capture_output=True, text=True)
+def cargo_run(args, what, release=True):
+    """Output of `cargo run --quiet [--release] ARGS` at the repository root
+    (the untimed tools, `sdt` and `dense_spacecraft`, in the debug profile)."""
+    proc = subprocess.run(["cargo", "run", "--quiet"] + (["--release"] if release else []) + args,
+                          cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         sys.exit(f"{what} failed:\n{proc.stderr}")
     return proc.stdout
@@ -63,7 +71,7 @@ def cargo_run(args, what):
 
 def sdt_json(*args):
     return json.loads(cargo_run(["-p", "sdt-cli", "--bin", "sdt", "--"] + list(args) + ["--json"],
-                                "sdt " + " ".join(args)))
+                                "sdt " + " ".join(args), release=False))
 
 
 def timing(request):
@@ -237,7 +245,7 @@ def one_model(args, kind, which, tmp):
         path = os.path.join(tmp, f"dense_spacecraft_{which}.toml")
         with open(path, "w") as f:
             f.write(cargo_run(["-p", "sdt-bench", "--bin", "dense_spacecraft", "--", str(which)],
-                              "dense_spacecraft"))
+                              "dense_spacecraft", release=False))
         request = {"dense": which}
         title = f"dense_spacecraft_{which} (random full participation factors)"
     info = sdt_json("info", path)
@@ -331,7 +339,7 @@ def one_model(args, kind, which, tmp):
 def main():
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
-        epilog="Bundled models with generated code in the timing example: " + ", ".join(TIMED_MODELS))
+        epilog="Bundled models with generated code in the timing program: " + ", ".join(TIMED_MODELS))
     ap.add_argument("--model", default="sc_ten_mode_arrays",
                     help="bundled model (one of: %s)" % ", ".join(TIMED_MODELS))
     ap.add_argument("--point", action="append",

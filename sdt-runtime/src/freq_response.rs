@@ -278,18 +278,23 @@ fn coefficients(shape: &Shape, ar: &mut Arrays<'_>, w: f64, f: usize) -> Status 
     let (cr, ci) = ar.coef[2 * f * nx..(2 * f + 2) * nx].split_at_mut(nx);
     let (alpha_r, rest_r) = cr.split_at_mut(np);
     let (alpha_i, rest_i) = ci.split_at_mut(np);
+    // Every slice of the pair loop has length np: no bounds checks, so
+    // that it vectorises.
+    let (pair_det, pair_trace) = (&ar.pair_det[..np], &ar.pair_trace[..np]);
+    let (pair_size, rest_r_pairs) = (&ar.pair_size[..np], &mut rest_r[..np]);
+    let rest_i_pairs = &mut rest_i[..np];
     for g in 0..np {
-        let (dr, di) = (ar.pair_det[g] - w2, -ar.pair_trace[g] * w);
+        let (dr, di) = (pair_det[g] - w2, -pair_trace[g] * w);
         let m2 = dr * dr + di * di;
-        let size = ar.pair_size[g] + 2.0 * w.abs();
+        let size = pair_size[g] + 2.0 * w.abs();
         // Also counts a NaN (a model that is not finite).
         poles += is_pole(m2, tiny2 * size * size) as usize;
         let inv = 1.0 / m2;
         let (br, bi) = (dr * inv, -di * inv);
         alpha_r[g] = -w * bi;
         alpha_i[g] = w * br;
-        rest_r[g] = br;
-        rest_i[g] = bi;
+        rest_r_pairs[g] = br;
+        rest_i_pairs[g] = bi;
     }
     for g in 0..nr {
         let l = ar.real_pole[g];
