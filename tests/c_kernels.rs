@@ -3,8 +3,9 @@
 //! -pedantic -c` at `-O0` and `-O2`, and a small C driver linked with all
 //! of them (at `-O0` and at `-O2`) agrees with the Rust kernels on the same
 //! random input to 1e-13 relative: the LU solve and its condition
-//! estimate, balancing, the Hessenberg form (H, Q^T B, C Q), the Schur
-//! eigenvalues and block-diagonal form, the frequency response at a few
+//! estimate, the transposed solve with the factors (several right-hand
+//! sides; its residual `A^T X - B` checked too), balancing, the Hessenberg
+//! form (H, Q^T B, C Q), the Schur eigenvalues and block-diagonal form, the frequency response at a few
 //! frequencies (both preparations), the matrix exponential and the
 //! zero-order hold. The Rust side is read through the public kernels and,
 //! for the reduced forms, the `Debug` text of `FreqResponse` (its fields).
@@ -21,7 +22,8 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sdt::generated::c_source::KERNELS;
 use sdt::generated::{
-    balance_row_major, expm, lu_solve_cond, zero_order_hold, FreqResponse, StateSpace, Status,
+    balance_row_major, expm, lu_factor, lu_solve_cond, lu_solve_transposed_factored,
+    zero_order_hold, FreqResponse, StateSpace, Status,
 };
 
 const NX: usize = 9;
@@ -147,7 +149,7 @@ fn driver(
     );
     let _ = writeln!(
         s,
-        "    double lu_a[{}] = {{{}}};\n    double lu_b[{}] = {{{}}};\n    int piv[{LU_N}];\n    double lu_work[SDT_LU_WORK({LU_N})];\n    double cond;\n    \
+        "    double lu_a[{}] = {{{}}};\n    double lu_b[{}] = {{{}}};\n    double lu_bt[{}] = {{{}}};\n    int piv[{LU_N}];\n    double lu_work[SDT_LU_WORK({LU_N})];\n    double cond;\n    \
          double bal[{}] = {{{}}};\n    double d[{NX}];\n    \
          const double a[{}] = {{{}}};\n    const double b[{}] = {{{}}};\n    const double c[{}] = {{{}}};\n    const double dd[{}] = {{{}}};\n    \
          const double w[{}] = {{{}}};\n    double storage[SDT_FREQ_RESPONSE_DOUBLES({NX}, {NU}, {NY})];\n    int groups[2 * {NX}];\n    sdt_freq_response_t f;\n    \
@@ -157,6 +159,8 @@ fn driver(
          double zwork[SDT_ZERO_ORDER_HOLD_WORK({ZOH_NX}, {ZOH_NU})];\n    int ziwork[{ZOH_NX} + {ZOH_NU}];",
         lu_a.len(),
         list(lu_a),
+        lu_b.len(),
+        list(lu_b),
         lu_b.len(),
         list(lu_b),
         bal.len(),
@@ -183,6 +187,7 @@ fn driver(
         s,
         "    printf(\"%d\\n\", sdt_lu_solve_cond(lu_a, {LU_N}, lu_b, {LU_K}, piv, lu_work, &cond));\n    \
          printf(\"%.17g\\n\", cond);\n    print(lu_b, {lu_bn});\n    \
+         sdt_lu_solve_transposed_factored(lu_a, piv, {LU_N}, lu_bt, {LU_K});\n    print(lu_bt, {lu_bn});\n    \
          sdt_balance_row_major(bal, {NX}, d);\n    print(bal, {NX} * {NX});\n    print(d, {NX});\n    \
          sdt_freq_response_bind(&f, {NX}, {NU}, {NY}, storage, groups);\n    \
          sdt_freq_response_hessenberg(&f, a, b, c, dd);\n    \
@@ -314,6 +319,17 @@ fn c_kernels_agree_with_the_rust_kernels() {
     rust.push(("LU status", vec![status.bits() as f64]));
     rust.push(("condition estimate", vec![cond]));
     rust.push(("LU solve", b.as_flattened().to_vec()));
+    // The transposed solve with the factors (those of the solve above).
+    let (mut factors, mut piv, mut bt) = (lu_a, [0usize; LU_N], lu_b);
+    assert_eq!(lu_factor(&mut factors, &mut piv), Status::OK);
+    lu_solve_transposed_factored(&factors, &piv, &mut bt);
+    for i in 0..LU_N {
+        for c in 0..LU_K {
+            let r: f64 = (0..LU_N).map(|j| lu_a[j][i] * bt[j][c]).sum::<f64>() - lu_b[i][c];
+            assert!(r.abs() < 1e-13, "A^T X - B at ({i}, {c}): {r:e}");
+        }
+    }
+    rust.push(("transposed LU solve", bt.as_flattened().to_vec()));
     let mut balanced = bal.as_flattened().to_vec();
     let mut d = [0.0; NX];
     balance_row_major(&mut balanced, NX, &mut d);

@@ -162,6 +162,53 @@ SDT_KERNEL void sdt_lu_solve_transposed(const double *lu, const int *piv, int n,
     }
 }
 
+/* A^T x = b in place (b, n x k, becomes x) with the factors of
+   sdt_lu_factor (A^T = U^T L^T P): the transposed solves of the
+   sensitivities of a generated eval, every right-hand side at once. */
+SDT_KERNEL void sdt_lu_solve_transposed_factored(const double *lu, const int *piv, int n, double *b, int k)
+{
+    int i, j, c;
+    /* U^T y = b: unknown j is final once the rows before it are
+       eliminated; it is then eliminated from the rows after it along row j
+       of U (contiguous), as in the one-vector solve. */
+    for (j = 0; j < n; ++j) {
+        const double inv = 1.0 / lu[j * n + j];
+        for (c = 0; c < k; ++c) {
+            b[j * k + c] *= inv;
+        }
+        for (i = j + 1; i < n; ++i) {
+            const double u = lu[j * n + i];
+            if (u != 0.0) {
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= u * b[j * k + c];
+                }
+            }
+        }
+    }
+    /* L^T z = y (unit upper triangular), from the last unknown up, along
+       row j of L. */
+    for (j = n - 1; j >= 0; --j) {
+        for (i = 0; i < j; ++i) {
+            const double l = lu[j * n + i];
+            if (l != 0.0) {
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= l * b[j * k + c];
+                }
+            }
+        }
+    }
+    /* x = P^T z: the exchanges in reverse order. */
+    for (i = n - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            for (c = 0; c < k; ++c) {
+                double x = b[i * k + c];
+                b[i * k + c] = b[piv[i] * k + c];
+                b[piv[i] * k + c] = x;
+            }
+        }
+    }
+}
+
 /* |x|_1. */
 static double sdt_lu_vector_norm1(const double *x, int n)
 {

@@ -111,6 +111,7 @@ SDT_KERNEL int sdt_lu_factor(double *a, int n, int *piv);
 SDT_KERNEL void sdt_lu_solve_factored(const double *lu, const int *piv, int n, double *b, int k);
 SDT_KERNEL void sdt_lu_solve_vector(const double *lu, const int *piv, int n, double *b);
 SDT_KERNEL void sdt_lu_solve_transposed(const double *lu, const int *piv, int n, double *b);
+SDT_KERNEL void sdt_lu_solve_transposed_factored(const double *lu, const int *piv, int n, double *b, int k);
 SDT_KERNEL double sdt_lu_inverse_norm1_estimate(const double *lu, const int *piv, int n, double *work);
 SDT_KERNEL int sdt_lu_solve_cond(double *a, int n, double *b, int k, int *piv, double *work, double *cond);
 SDT_KERNEL int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *work);

@@ -27,6 +27,7 @@
 //! | `lu::lu_solve_factored` | `sdt_lu_solve_factored` |
 //! | `lu::lu_solve_vector` | `sdt_lu_solve_vector` |
 //! | `lu::lu_solve_transposed` | `sdt_lu_solve_transposed` |
+//! | `lu::lu_solve_transposed_factored` | `sdt_lu_solve_transposed_factored` |
 //! | `lu::vector_norm1` | `sdt_lu_vector_norm1` |
 //! | `lu::argmax_abs` | `sdt_lu_argmax_abs` |
 //! | `lu::inverse_norm1_estimate` | `sdt_lu_inverse_norm1_estimate` |

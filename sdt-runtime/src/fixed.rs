@@ -38,6 +38,16 @@ pub fn lu_solve_transposed<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S],
     lu::lu_solve_transposed(lu.as_flattened(), S, piv, b)
 }
 
+/// `A^T x = b` in place (`b` becomes `x`) with the factors of
+/// [`lu_factor`], every right-hand side at once.
+pub fn lu_solve_transposed_factored<const S: usize, const K: usize>(
+    lu: &[[f64; S]; S],
+    piv: &[usize; S],
+    b: &mut [[f64; K]; S],
+) {
+    lu::lu_solve_transposed_factored(lu.as_flattened(), S, piv, b.as_flattened_mut(), K)
+}
+
 /// An estimate of `|A^-1|_1` from the factors of [`lu_factor`] (Hager and
 /// Higham, LAPACK dlacn2; see [`lu::inverse_norm1_estimate`]).
 pub fn inverse_norm1_estimate<const S: usize>(lu: &[[f64; S]; S], piv: &[usize; S]) -> f64 {

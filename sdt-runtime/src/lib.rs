@@ -46,7 +46,7 @@ mod status;
 pub use balance::balance_row_major;
 pub use fixed::{
     expm, inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
-    lu_solve_transposed, lu_solve_vector, norm1, zero_order_hold,
+    lu_solve_transposed, lu_solve_transposed_factored, lu_solve_vector, norm1, zero_order_hold,
 };
 pub use freq_response::PreparedResponse;
 pub use num_complex::Complex64;

@@ -174,6 +174,57 @@ pub fn lu_solve_transposed(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     }
 }
 
+/// `A^T x = b` in place (`b`, `n x k`, becomes `x`) with the factors of
+/// [`lu_factor`] (`A^T = U^T L^T P`): the transposed solves of the
+/// sensitivities of a generated `eval` (the left factor
+/// `[B2; D12] (I - Delta D22)^-1`), every right-hand side at once.
+#[inline]
+pub fn lu_solve_transposed_factored(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], k: usize) {
+    let b = &mut b[..n * k];
+    // U^T y = b: unknown j is final once the rows before it are eliminated;
+    // it is then eliminated from the rows after it along row j of U
+    // (contiguous), as in the one-vector solve.
+    for j in 0..n {
+        let inv = 1.0 / lu[j * n + j];
+        let (top, bottom) = b.split_at_mut((j + 1) * k);
+        let bj = &mut top[j * k..];
+        for x in bj.iter_mut() {
+            *x *= inv;
+        }
+        for i in j + 1..n {
+            let u = lu[j * n + i];
+            if u != 0.0 {
+                for (x, y) in bottom[(i - j - 1) * k..(i - j) * k]
+                    .iter_mut()
+                    .zip(bj.iter())
+                {
+                    *x -= u * y;
+                }
+            }
+        }
+    }
+    // L^T z = y (unit upper triangular), from the last unknown up, along
+    // row j of L.
+    for j in (0..n).rev() {
+        let (top, bottom) = b.split_at_mut(j * k);
+        let bj = &bottom[..k];
+        for i in 0..j {
+            let l = lu[j * n + i];
+            if l != 0.0 {
+                for (x, y) in top[i * k..(i + 1) * k].iter_mut().zip(bj) {
+                    *x -= l * y;
+                }
+            }
+        }
+    }
+    // x = P^T z: the exchanges in reverse order.
+    for i in (0..n).rev() {
+        if piv[i] != i {
+            swap_rows(b, k, piv[i], i);
+        }
+    }
+}
+
 /// `|x|_1`.
 fn vector_norm1(x: &[f64]) -> f64 {
     x.iter().map(|v| v.abs()).sum()
