@@ -1,5 +1,5 @@
-//! The generated `eval`, `freq_response`, `freq_response_many` and
-//! `discretize` allocate nothing: a counting global allocator (per thread)
+//! The generated `eval`, `freq_response`, `freq_response_many`,
+//! `discretize` and `eval_with_sensitivities` (and its `_into`) allocate nothing: a counting global allocator (per thread)
 //! sees no allocation while they run.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -47,6 +47,11 @@ fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
     (ALLOCATIONS.with(|c| c.get()) - before, r)
 }
 
+/// Storage for the `_into` entry points of the 44-state model.
+fn ss_into() -> sdt::generated::StateSpace<44, 8, 6> {
+    sdt::generated::StateSpace::zeroed()
+}
+
 #[test]
 fn generated_code_does_not_allocate() {
     use sc_two_arrays::{Params, ScTwoArrays};
@@ -75,6 +80,9 @@ fn generated_code_does_not_allocate() {
     }
     let (n, (_, status)) = allocations(|| ScTwoArrays::discretize(&p, 0.01));
     assert_eq!((n, status), (0, Status::OK));
+    let (n, (_, dss, status)) = allocations(|| ScTwoArrays::eval_with_sensitivities(&p));
+    assert_eq!((n, status), (0, Status::OK));
+    assert!(dss[0].a.as_flattened().iter().any(|&x| x != 0.0));
     // The 44-state spacecraft.
     use sc_ten_mode_arrays::ScTenModeArrays;
     let p = sc_ten_mode_arrays::Params {
@@ -88,6 +96,14 @@ fn generated_code_does_not_allocate() {
     assert_eq!((n, status), (0, Status::OK));
     let (n, (_, status)) = allocations(|| ScTenModeArrays::discretize(&p, 0.01));
     assert_eq!((n, status), (0, Status::OK));
+    let (n, (_, _, status)) = allocations(|| ScTenModeArrays::eval_with_sensitivities(&p));
+    assert_eq!((n, status), (0, Status::OK));
+    let mut dout = [sdt::generated::StateSpace::zeroed(); 2];
+    let (n, status) = allocations(|| {
+        ScTenModeArrays::eval_with_sensitivities_into(&p, &mut ss_into(), &mut dout)
+    });
+    assert_eq!((n, status), (0, Status::OK));
+    assert!(dout[1].a.as_flattened().iter().any(|&x| x != 0.0));
     let q = chaser_arm::Params::nominal();
     let (n, (_, status)) = allocations(|| chaser_arm::ChaserArm::eval(&q));
     assert_eq!((n, status), (0, Status::OK));

@@ -64,6 +64,13 @@ int  chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chase
 int  chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out);
+/* A, B, C, D at p (as chaser_arm_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  chaser_arm_eval_sens(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_ss_t dout[chaser_arm_NP]);
 
 #ifdef __cplusplus
 }

@@ -297,6 +297,53 @@ static void sdt_lu_solve_transposed(const double *lu, const int *piv, int n, dou
     }
 }
 
+/* A^T x = b in place (b, n x k, becomes x) with the factors of
+   sdt_lu_factor (A^T = U^T L^T P): the transposed solves of the
+   sensitivities of a generated eval, every right-hand side at once. */
+static void sdt_lu_solve_transposed_factored(const double *lu, const int *piv, int n, double *b, int k)
+{
+    int i, j, c;
+    /* U^T y = b: unknown j is final once the rows before it are
+       eliminated; it is then eliminated from the rows after it along row j
+       of U (contiguous), as in the one-vector solve. */
+    for (j = 0; j < n; ++j) {
+        const double inv = 1.0 / lu[j * n + j];
+        for (c = 0; c < k; ++c) {
+            b[j * k + c] *= inv;
+        }
+        for (i = j + 1; i < n; ++i) {
+            const double u = lu[j * n + i];
+            if (u != 0.0) {
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= u * b[j * k + c];
+                }
+            }
+        }
+    }
+    /* L^T z = y (unit upper triangular), from the last unknown up, along
+       row j of L. */
+    for (j = n - 1; j >= 0; --j) {
+        for (i = 0; i < j; ++i) {
+            const double l = lu[j * n + i];
+            if (l != 0.0) {
+                for (c = 0; c < k; ++c) {
+                    b[i * k + c] -= l * b[j * k + c];
+                }
+            }
+        }
+    }
+    /* x = P^T z: the exchanges in reverse order. */
+    for (i = n - 1; i >= 0; --i) {
+        if (piv[i] != i) {
+            for (c = 0; c < k; ++c) {
+                double x = b[i * k + c];
+                b[i * k + c] = b[piv[i] * k + c];
+                b[piv[i] * k + c] = x;
+            }
+        }
+    }
+}
+
 /* |x|_1. */
 static double sdt_lu_vector_norm1(const double *x, int n)
 {
@@ -539,6 +586,141 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         if (!finite) {
             status |= 4;
         }
+    }
+    return status;
+}
+
+/* Every entry of s to zero. */
+static void four_bar_sens_zero(four_bar_ss_t *s)
+{
+    int i, j;
+    for (i = 0; i < 1; ++i) {
+        for (j = 0; j < 1; ++j) {
+            s->a[i][j] = 0.0;
+        }
+        for (j = 0; j < 1; ++j) {
+            s->b[i][j] = 0.0;
+        }
+    }
+    for (i = 0; i < 9; ++i) {
+        for (j = 0; j < 1; ++j) {
+            s->c[i][j] = 0.0;
+        }
+        for (j = 0; j < 1; ++j) {
+            s->d[i][j] = 0.0;
+        }
+    }
+}
+
+int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP])
+{
+    int status;
+    int q;
+    int i, j, a, c, k;
+    int finite = 1;
+    double d[1], rate[1];
+    /* P = I - D22 Delta and its factors; R = P^-1 [C2 D21] on the columns
+       sens_cols; Z^T = P^-T Delta [B2; D12]^T and L^T on the rows sens_rows. */
+    double lu[4][4];
+    int piv[4];
+    double r[4][1];
+    double z[4][5];
+    double l[4][5];
+    double acc[1];
+    static const struct { int i, j, k; double v; } sens_loop[16] = {
+        {0, 0, 0, 2.66666666666644e-1}, {0, 1, 0, 8.944271909999113e-1}, {0, 2, 0, -1.1427089988060408e-17}, {0, 3, 0, -1.8894966018203346e-17},
+        {1, 0, 0, 8.944271909999342e-1}, {1, 1, 0, -1.9999999999997184e-1}, {1, 2, 0, 3.577708763999639e-1}, {1, 3, 0, -7.120865522137778e-18},
+        {2, 0, 0, 5.446619113037521e-15}, {2, 1, 0, 3.577708763999827e-1}, {2, 2, 0, -1.9999999999998141e-1}, {2, 3, 0, 1.7888543819997815e-1},
+        {3, 0, 0, -7.666218714587219e-14}, {3, 1, 0, -1.7292100584351465e-13}, {3, 2, 0, 1.7888543819996885e-1}, {3, 3, 0, -1.9999999999995444e-1},
+    };
+    static const struct { int i, c; double v; } sens_right[4] = {
+        {0, 0, 1.7568209223157498e0}, {1, 0, 4.3553114809305456e-14}, {2, 0, 1.909010595854243e-14}, {3, 0, -2.85420347785358e-13},
+    };
+    static const struct { int j, r, k; double v; } sens_left[20] = {
+        {0, 0, 0, -2.8173020514017582e-14}, {0, 1, 0, -2.1425491954405216e-14}, {0, 2, 0, 1.1264851325852008e-14}, {0, 3, 0, 6.58807845868421e-1},
+        {0, 4, 0, -5.301362934950418e-16}, {1, 0, 0, 7.454777622279817e-14}, {1, 1, 0, -1.026911920309307e-14}, {1, 2, 0, -1.479967805008365e-13},
+        {1, 3, 0, 4.883478687073002e-17}, {1, 4, 0, 2.035363181475962e-15}, {2, 0, 0, 5.817234130386899e-15}, {2, 1, 0, 8.063921790054964e-14},
+        {2, 2, 0, 1.3457469560273206e-13}, {2, 3, 0, 1.516132886036078e-17}, {2, 4, 0, -7.293104846028627e-16}, {3, 0, 0, -9.171984678606218e-13},
+        {3, 1, 0, 3.101967383764821e-13}, {3, 2, 0, 2.1387677874364878e-12}, {3, 3, 0, -9.069287688712809e-18}, {3, 4, 0, -2.674001249834287e-14},
+    };
+    static const int sens_rows[5] = {
+        0, 1, 2, 3,
+        4,
+    };
+    static const int sens_cols[1] = {
+        0,
+    };
+    static const struct { int param, first, end; } sens_blocks[1] = {
+        {0, 0, 4},
+    };
+    if (p == NULL || out == NULL || dout == NULL) {
+        return 8;
+    }
+    status = four_bar_eval(p, out);
+    for (q = 0; q < 1; ++q) {
+        four_bar_sens_zero(&dout[q]);
+    }
+    {
+        const double v = tan(p->theta / 4.0);
+        d[0] = (v - 4.9999999999999994e-1) / 4.9999999999999994e-1;
+        rate[0] = 0.25 * (1.0 + v * v) / 4.9999999999999994e-1;
+    }
+    for (i = 0; i < 4; ++i) {
+        for (j = 0; j < 4; ++j) {
+            lu[i][j] = i == j ? 1.0 : 0.0;
+        }
+        for (c = 0; c < 1; ++c) {
+            r[i][c] = 0.0;
+        }
+        for (a = 0; a < 5; ++a) {
+            z[i][a] = 0.0;
+            l[i][a] = 0.0;
+        }
+    }
+    for (i = 0; i < 16; ++i) {
+        lu[sens_loop[i].i][sens_loop[i].j] -= sens_loop[i].v * d[sens_loop[i].k];
+    }
+    if (sdt_lu_factor(&lu[0][0], 4, piv) != 0) {
+        status |= 2;
+    }
+    for (i = 0; i < 4; ++i) {
+        r[sens_right[i].i][sens_right[i].c] = sens_right[i].v;
+    }
+    sdt_lu_solve_factored(&lu[0][0], piv, 4, &r[0][0], 1);
+    for (i = 0; i < 20; ++i) {
+        z[sens_left[i].j][sens_left[i].r] = d[sens_left[i].k] * sens_left[i].v;
+        l[sens_left[i].j][sens_left[i].r] = sens_left[i].v;
+    }
+    sdt_lu_solve_transposed_factored(&lu[0][0], piv, 4, &z[0][0], 5);
+    for (i = 0; i < 16; ++i) {
+        const double v = sens_loop[i].v;
+        for (a = 0; a < 5; ++a) {
+            l[sens_loop[i].j][a] += v * z[sens_loop[i].i][a];
+        }
+    }
+    /* dF/dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :]. */
+    for (k = 0; k < 1; ++k) {
+        four_bar_ss_t *dq = &dout[sens_blocks[k].param];
+        for (a = 0; a < 5; ++a) {
+            const int row = sens_rows[a];
+            for (c = 0; c < 1; ++c) {
+                acc[c] = 0.0;
+            }
+            for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
+                const double coef = rate[k] * l[i][a];
+                for (c = 0; c < 1; ++c) {
+                    acc[c] += coef * r[i][c];
+                }
+            }
+            for (c = 0; c < 1; ++c) {
+                double *e = &dq->d[row][sens_cols[c]];
+                *e += acc[c];
+                finite &= *e - *e == 0.0;
+            }
+        }
+    }
+    if (!finite) {
+        status |= 4;
     }
     return status;
 }

@@ -59,6 +59,13 @@ int  four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_
 int  four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out);
+/* A, B, C, D at p (as four_bar_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP]);
 
 #ifdef __cplusplus
 }

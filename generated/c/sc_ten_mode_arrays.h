@@ -60,6 +60,13 @@ int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w,
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out);
+/* A, B, C, D at p (as sc_ten_mode_arrays_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  sc_ten_mode_arrays_eval_sens(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP]);
 
 #ifdef __cplusplus
 }

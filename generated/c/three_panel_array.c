@@ -1983,6 +1983,45 @@ int three_panel_array_eval(const three_panel_array_params_t *p, three_panel_arra
     return status;
 }
 
+/* Every entry of s to zero. */
+static void three_panel_array_sens_zero(three_panel_array_ss_t *s)
+{
+    int i, j;
+    for (i = 0; i < 108; ++i) {
+        for (j = 0; j < 108; ++j) {
+            s->a[i][j] = 0.0;
+        }
+        for (j = 0; j < 6; ++j) {
+            s->b[i][j] = 0.0;
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        for (j = 0; j < 108; ++j) {
+            s->c[i][j] = 0.0;
+        }
+        for (j = 0; j < 6; ++j) {
+            s->d[i][j] = 0.0;
+        }
+    }
+}
+
+int three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout)
+{
+    int status;
+    int q;
+    if (p == NULL || out == NULL) {
+        return 8;
+    }
+    (void)three_panel_array_sens_zero;
+    status = three_panel_array_eval(p, out);
+    /* The model does not depend on its parameters through W. */
+    for (q = 0; q < 0; ++q) {
+        three_panel_array_sens_zero(&dout[q]);
+    }
+    (void)dout;
+    return status;
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int three_panel_array_bad_frequencies(const three_panel_array_params_t *p, const double *w, int n, const double *re, const double *im)

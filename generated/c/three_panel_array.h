@@ -58,6 +58,13 @@ int  three_panel_array_freqresp(const three_panel_array_params_t *p, double w, d
 int  three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out);
+/* A, B, C, D at p (as three_panel_array_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer (dout is not used: no parameters). */
+int  three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout);
 
 #ifdef __cplusplus
 }

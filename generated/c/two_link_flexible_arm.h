@@ -60,6 +60,13 @@ int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, dou
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out);
+/* A, B, C, D at p (as two_link_flexible_arm_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  two_link_flexible_arm_eval_sens(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP]);
 
 #ifdef __cplusplus
 }

@@ -59,6 +59,13 @@ int  wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double 
 int  wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out);
+/* A, B, C, D at p (as wheel_platform_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP]);
 
 #ifdef __cplusplus
 }

@@ -349,3 +349,31 @@ impl GeneratedModel<108, 6, 6> for ThreePanelArray {
         status | rt::zero_order_hold::<NX, NU, NY, 114>(&ss, dt, out)
     }
 }
+
+#[allow(unused, non_snake_case, clippy::all)]
+impl ThreePanelArray {
+    /// `A, B, C, D` at `p` (as `eval`, the same values and status) and
+    /// their exact derivatives with respect to each parameter, in
+    /// declaration order: `dout[q].a` is `dA / dp_q` per unit of `p_q`
+    /// (SI; per radian for an angle), zero for a parameter the model
+    /// does not depend on. Status: that of `eval` (out of range,
+    /// singular), `SINGULAR` if the loop matrix `I - D22 Delta` has a
+    /// zero pivot, `NOT_FINITE` if a derivative is not finite.
+    pub fn eval_with_sensitivities(p: &Params) -> (FixedStateSpace<NX, NU, NY>, [FixedStateSpace<NX, NU, NY>; NP], Status) {
+        let mut out = FixedStateSpace::zeroed();
+        let mut dout = [FixedStateSpace::zeroed(); NP];
+        let status = Self::eval_with_sensitivities_into(p, &mut out, &mut dout);
+        (out, dout, status)
+    }
+
+    /// [`eval_with_sensitivities`](Self::eval_with_sensitivities) into
+    /// the caller's storage (nothing allocated, nothing kept).
+    pub fn eval_with_sensitivities_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, dout: &mut [FixedStateSpace<NX, NU, NY>; NP]) -> Status {
+        let mut status = <Self as GeneratedModel<NX, NU, NY>>::eval_into(p, out);
+        for x in dout.iter_mut() {
+            *x = FixedStateSpace::zeroed();
+        }
+        // The model does not depend on its parameters through W.
+        status
+    }
+}

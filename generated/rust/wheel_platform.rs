@@ -286,3 +286,126 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
         status | rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out)
     }
 }
+
+#[allow(unused, non_snake_case, clippy::all)]
+impl WheelPlatform {
+    /// `A, B, C, D` at `p` (as `eval`, the same values and status) and
+    /// their exact derivatives with respect to each parameter, in
+    /// declaration order: `dout[q].a` is `dA / dp_q` per unit of `p_q`
+    /// (SI; per radian for an angle), zero for a parameter the model
+    /// does not depend on. Status: that of `eval` (out of range,
+    /// singular), `SINGULAR` if the loop matrix `I - D22 Delta` has a
+    /// zero pivot, `NOT_FINITE` if a derivative is not finite.
+    pub fn eval_with_sensitivities(p: &Params) -> (FixedStateSpace<NX, NU, NY>, [FixedStateSpace<NX, NU, NY>; NP], Status) {
+        let mut out = FixedStateSpace::zeroed();
+        let mut dout = [FixedStateSpace::zeroed(); NP];
+        let status = Self::eval_with_sensitivities_into(p, &mut out, &mut dout);
+        (out, dout, status)
+    }
+
+    /// [`eval_with_sensitivities`](Self::eval_with_sensitivities) into
+    /// the caller's storage (nothing allocated, nothing kept).
+    pub fn eval_with_sensitivities_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, dout: &mut [FixedStateSpace<NX, NU, NY>; NP]) -> Status {
+        let mut status = <Self as GeneratedModel<NX, NU, NY>>::eval_into(p, out);
+        for x in dout.iter_mut() {
+            *x = FixedStateSpace::zeroed();
+        }
+        const SENS_NW: usize = 3;
+        const SENS_NK: usize = 8;
+        const SENS_NL: usize = 20;
+        // Normalised value of each block, and its derivative per unit of the parameter.
+        let mut d = [0.0f64; 1];
+        let mut rate = [0.0f64; 1];
+        d[0] = (p.Omega - 2e2) / 1e2;
+        rate[0] = 1.0 / 1e2;
+        const SENS_LOOP: [(usize, usize, usize, f64); 0] = [
+        ];
+        const SENS_RIGHT: [(usize, usize, f64); 24] = [
+            (0, 0, 2.5000000000000044e-1), (0, 1, -4.330127018922192e-1), (0, 2, 2.5000000000000033e-1), (0, 3, -4.3301270189221963e-1),
+            (0, 4, -2.4999999999999928e-1), (0, 5, 4.3301270189221985e-1), (0, 6, -2.499999999999996e-1), (0, 7, 4.3301270189221913e-1),
+            (1, 0, -2.5000000000000033e-1), (1, 1, -4.3301270189221935e-1), (1, 2, -4.999999999999998e-1), (1, 3, -7.80056146375207e-18),
+            (1, 4, -2.500000000000008e-1), (1, 5, -4.330127018922189e-1), (1, 6, -4.9999999999999983e-1), (1, 7, 1.0296154810597169e-15),
+            (2, 0, -4.999999999999995e-1), (2, 1, 3.885780586188048e-16), (2, 2, 2.5000000000000083e-1), (2, 3, 4.3301270189221913e-1),
+            (2, 4, -4.9999999999999983e-1), (2, 5, 6.277209904909842e-16), (2, 6, 2.500000000000002e-1), (2, 7, 4.330127018922194e-1),
+        ];
+        const SENS_LEFT: [(usize, usize, usize, f64); 60] = [
+            (0, 0, 0, 1.2394810416265034e-1), (0, 1, 0, 7.156147130385013e-2), (0, 2, 0, -1.2394810416265051e-1), (0, 3, 0, -7.156147130385009e-2),
+            (0, 4, 0, -1.2394810416265055e-1), (0, 5, 0, -7.156147130384988e-2), (0, 6, 0, 1.2394810416265037e-1), (0, 7, 0, 7.156147130384989e-2),
+            (0, 8, 0, -8.677826272277514e-19), (0, 9, 0, -3.0187400860856354e-19), (0, 10, 0, 7.789110387950005e-21), (0, 11, 0, 1.3580831654377214e-16),
+            (0, 12, 0, -7.857099120033558e-17), (0, 13, 0, 1.7528908993725337e-1), (0, 14, 0, -8.677826272277514e-19), (0, 15, 0, -3.0187400860856354e-19),
+            (0, 16, 0, 7.789110387950005e-21), (0, 17, 0, 1.3580831654377214e-16), (0, 18, 0, -7.857099120033558e-17), (0, 19, 0, 1.7528908993725337e-1),
+            (1, 0, 0, 1.0303983191625392e-1), (1, 1, 0, -5.9490074694103e-2), (1, 2, 0, 4.607366857669017e-18), (1, 3, 0, 1.1898014938820575e-1),
+            (1, 4, 0, 1.0303983191625372e-1), (1, 5, 0, -5.9490074694103105e-2), (1, 6, 0, 2.028196883706397e-16), (1, 7, 0, 1.1898014938820588e-1),
+            (1, 8, 0, 6.799634315836046e-19), (1, 9, 0, 6.674213485218791e-4), (1, 10, 0, -3.1837999899885636e-20), (1, 11, 0, -1.4572032776061028e-1),
+            (1, 12, 0, 1.389764310622242e-16), (1, 13, 0, 1.4024135326153355e-16), (1, 14, 0, 6.799634315836046e-19), (1, 15, 0, 6.674213485218791e-4),
+            (1, 16, 0, -3.1837999899885636e-20), (1, 17, 0, -1.4572032776061028e-1), (1, 18, 0, 1.389764310622242e-16), (1, 19, 0, 1.4024135326153355e-16),
+            (2, 0, 0, -6.653663658442307e-17), (2, 1, 0, -1.0493439997949362e-1), (2, 2, 0, 9.08758561131188e-2), (2, 3, 0, -5.246719998974703e-2),
+            (2, 4, 0, -1.693857561484227e-16), (2, 5, 0, -1.0493439997949369e-1), (2, 6, 0, 9.08758561131189e-2), (2, 7, 0, -5.2467199989746964e-2),
+            (2, 8, 0, 5.886314574386503e-4), (2, 9, 0, -8.155061580443012e-19), (2, 10, 0, -1.1031884301742461e-19), (2, 11, 0, 1.6877747219148758e-16),
+            (2, 12, 0, 1.285178682074386e-1), (2, 13, 0, 7.140582349067709e-17), (2, 14, 0, 5.886314574386503e-4), (2, 15, 0, -8.155061580443012e-19),
+            (2, 16, 0, -1.1031884301742461e-19), (2, 17, 0, 1.6877747219148758e-16), (2, 18, 0, 1.285178682074386e-1), (2, 19, 0, 7.140582349067709e-17),
+        ];
+        const SENS_ROWS: [usize; 20] = [
+            0, 1, 2, 3,
+            4, 5, 6, 7,
+            8, 9, 10, 11,
+            12, 13, 14, 15,
+            16, 17, 18, 19,
+        ];
+        const SENS_COLS: [usize; 8] = [
+            0, 1, 2, 3,
+            4, 5, 6, 7,
+        ];
+        const SENS_BLOCKS: [(usize, usize, usize); 1] = [
+            (0, 0, 3),
+        ];
+        // P = I - D22 Delta, factored once (partial pivoting).
+        let mut lu = [[0.0f64; SENS_NW]; SENS_NW];
+        for i in 0..SENS_NW {
+            lu[i][i] = 1.0;
+        }
+        for &(i, j, k, v) in SENS_LOOP.iter() {
+            lu[i][j] -= v * d[k];
+        }
+        let mut piv = [0usize; SENS_NW];
+        status |= rt::lu_factor(&mut lu, &mut piv);
+        // R = P^-1 [C2 D21] on the columns SENS_COLS.
+        let mut r = [[0.0f64; SENS_NK]; SENS_NW];
+        for &(i, c, v) in SENS_RIGHT.iter() {
+            r[i][c] = v;
+        }
+        rt::lu_solve_factored(&lu, &piv, &mut r);
+        // Z^T = P^-T Delta [B2; D12]^T and L^T = [B2; D12]^T + D22^T Z^T on
+        // the rows SENS_ROWS.
+        let mut z = [[0.0f64; SENS_NL]; SENS_NW];
+        let mut l = [[0.0f64; SENS_NL]; SENS_NW];
+        for &(j, row, k, v) in SENS_LEFT.iter() {
+            z[j][row] = d[k] * v;
+            l[j][row] = v;
+        }
+        rt::lu_solve_transposed_factored(&lu, &piv, &mut z);
+        for &(i, j, _, v) in SENS_LOOP.iter() {
+            rt::axpy(v, &z[i], &mut l[j]);
+        }
+        // dF / dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :].
+        let mut finite = true;
+        for (k, &(q, first, end)) in SENS_BLOCKS.iter().enumerate() {
+            let dq = &mut dout[q];
+            for (a, &row) in SENS_ROWS.iter().enumerate() {
+                let mut acc = [0.0f64; SENS_NK];
+                for i in first..end {
+                    rt::axpy(rate[k] * l[i][a], &r[i], &mut acc);
+                }
+                finite &= if row < NX {
+                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.a[row], &mut dq.b[row])
+                } else {
+                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.c[row - NX], &mut dq.d[row - NX])
+                };
+            }
+        }
+        if !finite {
+            status |= Status::NOT_FINITE;
+        }
+        status
+    }
+}

@@ -341,12 +341,32 @@ pub(crate) fn grid(out: &mut String, rows: &[String], cols: &[String], cells: &[
     }
 }
 
-pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
+pub fn eval(c: &Common, sensitivities: bool, warnings: &mut Vec<String>) -> Outcome {
     let l = load(c, warnings)?;
     let s = l.system()?;
+    // The derivatives with respect to every declared parameter, at the
+    // point of --set (the others nominal).
+    let derivatives = if sensitivities {
+        if c.invert.is_some() {
+            return Err(Failure::input(
+                "--sensitivities: not with --invert (the derivatives are those of the model as described)"
+                    .to_string(),
+            ));
+        }
+        let pairs: Vec<(&str, f64)> = l.values.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let (_, ds) = l.model.eval_with_sensitivities(&pairs)?;
+        l.model
+            .parameters
+            .iter()
+            .map(|p| p.name().to_string())
+            .zip(ds)
+            .collect()
+    } else {
+        Vec::new()
+    };
     let states = s.state_names();
     if c.json {
-        return Ok(Json::object([
+        let mut fields = vec![
             ("a", Json::matrix(s.a())),
             ("b", Json::matrix(s.b())),
             ("c", Json::matrix(s.c())),
@@ -354,7 +374,28 @@ pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
             ("inputs", Json::strings(s.inputs())),
             ("outputs", Json::strings(s.outputs())),
             ("states", Json::strings(states)),
-        ])
+        ];
+        if sensitivities {
+            let list = derivatives
+                .iter()
+                .map(|(name, d): &(String, StateSpace)| {
+                    Json::object([
+                        ("parameter", Json::Str(name.clone())),
+                        ("a", Json::matrix(d.a())),
+                        ("b", Json::matrix(d.b())),
+                        ("c", Json::matrix(d.c())),
+                        ("d", Json::matrix(d.d())),
+                    ])
+                })
+                .collect();
+            fields.push(("sensitivities", Json::Array(list)));
+        }
+        return Ok(Json::Object(
+            fields
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+        )
         .render());
     }
     let mut out = String::new();
@@ -363,6 +404,12 @@ pub fn eval(c: &Common, warnings: &mut Vec<String>) -> Outcome {
     labelled_table(&mut out, "B", s.b(), states, ins);
     labelled_table(&mut out, "C", s.c(), outs, states);
     labelled_table(&mut out, "D", s.d(), outs, ins);
+    for (name, d) in &derivatives {
+        labelled_table(&mut out, &format!("dA/d{name}"), d.a(), states, states);
+        labelled_table(&mut out, &format!("dB/d{name}"), d.b(), states, ins);
+        labelled_table(&mut out, &format!("dC/d{name}"), d.c(), outs, states);
+        labelled_table(&mut out, &format!("dD/d{name}"), d.d(), outs, ins);
+    }
     Ok(out.trim_end().to_string())
 }
 

@@ -88,9 +88,20 @@ enum Command {
     Info(Common),
     /// A, B, C, D at the parameter point.
     #[command(
-        after_help = "Example:\n  sdt eval examples/models/sc_two_arrays.toml --set theta=0.5 --set m_hub=900"
+        after_help = "With --sensitivities, also dA/dp, dB/dp, dC/dp, dD/dp for every declared parameter p\n\
+                      (exact derivatives of the LFT, per unit of p: SI, per radian for angles; zero for a\n\
+                      parameter the model does not depend on); in the JSON under `sensitivities`, one object\n\
+                      per parameter with `parameter`, `a`, `b`, `c`, `d`. Not with --invert.\n\n\
+                      Examples:\n  sdt eval examples/models/sc_two_arrays.toml --set theta=0.5 --set m_hub=900\n  \
+                      sdt eval examples/models/sc_two_arrays.toml --set theta=0.5 --sensitivities --json"
     )]
-    Eval(Common),
+    Eval {
+        #[command(flatten)]
+        common: Common,
+        /// Also the derivatives of A, B, C, D with respect to every parameter.
+        #[arg(long)]
+        sensitivities: bool,
+    },
     /// Static gain (integrators reported).
     #[command(
         after_help = "Example:\n  sdt dcgain examples/models/sc_two_arrays.toml --set theta=pi/4"
@@ -507,7 +518,10 @@ where
     let result = match &cli.command {
         Command::Check(c) => commands::check(c, &mut warnings),
         Command::Info(c) => commands::info(c, &mut warnings),
-        Command::Eval(c) => commands::eval(c, &mut warnings),
+        Command::Eval {
+            common,
+            sensitivities,
+        } => commands::eval(common, *sensitivities, &mut warnings),
         Command::Dcgain(c) => commands::dcgain(c, &mut warnings),
         Command::Poles {
             common,

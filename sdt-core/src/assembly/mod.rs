@@ -58,6 +58,40 @@ impl Model {
     /// must be declared parameters and values inside their ranges; a
     /// parameter the model does not depend on is checked and ignored.
     pub fn substitute(&self, values: &[(&str, f64)]) -> Result<Lft> {
+        self.lft.substitute(&self.values_in_lft(values)?)
+    }
+
+    /// The plain model at physical parameter values (unlisted parameters
+    /// at their nominal) and its exact derivatives with respect to every
+    /// declared parameter, in the order of `parameters`: `dA / dp`, ... per
+    /// unit of the parameter (SI; per radian for an angle), zero for a
+    /// parameter the model does not depend on. Names and values are
+    /// checked as by [`substitute`](Self::substitute); see
+    /// [`Lft::eval_with_sensitivities`] for the formula.
+    pub fn eval_with_sensitivities(
+        &self,
+        values: &[(&str, f64)],
+    ) -> Result<(StateSpace, Vec<StateSpace>)> {
+        let (sys, per_block) = self
+            .lft
+            .eval_with_sensitivities(&self.values_in_lft(values)?)?;
+        let blocks = self.lft.blocks();
+        let per_parameter = self
+            .parameters
+            .iter()
+            .map(
+                |p| match blocks.iter().position(|b| b.parameter.name() == p.name()) {
+                    Some(k) => per_block[k].clone(),
+                    None => crate::lft::zero_derivative(&sys),
+                },
+            )
+            .collect();
+        Ok((sys, per_parameter))
+    }
+
+    /// The values of parameters the LFT depends on, after checking that
+    /// every name is a declared parameter and every value inside its range.
+    fn values_in_lft<'a>(&self, values: &[(&'a str, f64)]) -> Result<Vec<(&'a str, f64)>> {
         let mut kept = Vec::new();
         for &(name, value) in values {
             let p = self
@@ -82,7 +116,7 @@ impl Model {
                 kept.push((name, value));
             }
         }
-        self.lft.substitute(&kept)
+        Ok(kept)
     }
 
     /// Occurrences of a declared parameter in the model (0 if it does not depend on it).

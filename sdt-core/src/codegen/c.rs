@@ -26,6 +26,7 @@ use std::fmt::Write;
 use super::lit;
 use super::ops::{OutputProduct, Step, Table};
 use super::plan::Plan;
+use super::sensitivity::{self, Sensitivity};
 use crate::runtime::c_source::{HEADER, KERNELS};
 use crate::runtime::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
@@ -482,7 +483,7 @@ fn kernels(roots: &[&str]) -> String {
     s
 }
 
-pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
+pub(crate) fn emit(plan: &Plan, runtime: CRuntime, sens: &Sensitivity) -> (String, String) {
     let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
@@ -566,8 +567,9 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
          /* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */\n\
          int  {p}_freqresp_many(const {p}_params_t *p, const double *w, int n, double *re, double *im);\n\
          /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */\n\
-         int  {p}_discretize(const {p}_params_t *p, double dt, {p}_ss_t *out);\n\n\
-         #ifdef __cplusplus\n}}\n#endif\n\n#endif /* {guard} */"
+         int  {p}_discretize(const {p}_params_t *p, double dt, {p}_ss_t *out);\n{}\n\
+         #ifdef __cplusplus\n}}\n#endif\n\n#endif /* {guard} */",
+        sensitivity::c_declaration(plan)
     );
 
     // Source.
@@ -655,6 +657,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
                 "sdt_zero_order_hold",
             ]);
         }
+        roots.extend(sens.c_kernels());
         s.push_str(&kernels(&roots));
     }
     // The loop solves: one per SCC size (K = NC).
@@ -805,6 +808,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
         out_product(&mut s, plan, product);
     }
     s.push_str("    return status;\n}\n");
+    s.push_str(&sensitivity::c_source(plan, sens));
 
     s.push_str(&fill(BAD_FREQUENCIES));
     if nx > 0 {

@@ -26,12 +26,14 @@ mod ordering;
 mod plan;
 pub use c::{c_runtime, CRuntime};
 mod rust;
+mod sensitivity;
 mod source;
 
 pub use source::Source;
 
 use crate::error::{Error, Result};
 use plan::Plan;
+use sensitivity::Sensitivity;
 
 /// The generated Rust module of `source` (CODEGEN.md, Rust): one file that
 /// names only the `no_std` runtime, as `sdt_runtime` ([`DEFAULT_RUNTIME`]).
@@ -51,8 +53,10 @@ pub const DEFAULT_RUNTIME: &str = "sdt_runtime";
 /// directly).
 pub fn rust_with_runtime<'a>(source: impl Into<Source<'a>>, runtime: &str) -> Result<String> {
     check_runtime_path(runtime)?;
-    let plan = Plan::new(&source.into())?;
-    Ok(rust::emit(&plan, runtime))
+    let source = source.into();
+    let plan = Plan::new(&source)?;
+    let sens = Sensitivity::new(&source, &plan);
+    Ok(rust::emit(&plan, runtime, &sens))
 }
 
 /// `runtime` is printed into `use PATH as rt;`: it must be a Rust path
@@ -93,7 +97,10 @@ pub fn c_with_runtime<'a>(
     source: impl Into<Source<'a>>,
     runtime: CRuntime,
 ) -> Result<(String, String)> {
-    Ok(c::emit(&Plan::new(&source.into())?, runtime))
+    let source = source.into();
+    let plan = Plan::new(&source)?;
+    let sens = Sensitivity::new(&source, &plan);
+    Ok(c::emit(&plan, runtime, &sens))
 }
 
 fn codegen_error(reason: String) -> Error {

@@ -6,6 +6,7 @@ use std::fmt::Write;
 use super::lit;
 use super::ops::{Dim, Step, Table};
 use super::plan::Plan;
+use super::sensitivity::{self, Sensitivity};
 
 const ALLOW: &str = "#[allow(unused, non_snake_case, clippy::all)]";
 
@@ -79,7 +80,7 @@ fn table(s: &mut String, t: &Table) {
     s.push_str("];\n");
 }
 
-pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
+pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
     let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
@@ -332,5 +333,6 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
         nx + nu
     );
     s.push_str("}\n");
+    s.push_str(&sensitivity::rust(plan, sens));
     s
 }

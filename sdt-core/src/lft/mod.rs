@@ -3,6 +3,7 @@
 //! reduction of the Delta structure.
 
 mod arith;
+mod derivative;
 mod eval;
 mod model;
 mod param;
@@ -10,6 +11,7 @@ mod reduce;
 mod value;
 
 pub use arith::Expr;
+pub(crate) use derivative::zero_derivative;
 pub use model::{DeltaBlock, Lft};
 pub use param::{Parameter, Range};
 pub use reduce::{BlockReduction, LftReduction};
