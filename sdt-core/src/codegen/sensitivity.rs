@@ -323,7 +323,11 @@ fn rust_body(s: &mut String, plan: &Plan, sens: &Sensitivity) {
             for (a, &row) in SENS_ROWS.iter().enumerate() {
                 let mut acc = [0.0f64; SENS_NK];
                 for i in first..end {
-                    rt::axpy(rate[k] * l[i][a], &r[i], &mut acc);
+                    // L is sparse where Delta is (mostly) zero: L = [B2; D12] at 0.
+                    let coef = rate[k] * l[i][a];
+                    if coef != 0.0 {
+                        rt::axpy(coef, &r[i], &mut acc);
+                    }
                 }
                 finite &= if row < NX {
                     rt::scatter_add(&acc, &SENS_COLS, &mut dq.a[row], &mut dq.b[row])
@@ -526,6 +530,7 @@ pub(crate) fn c_source(plan: &Plan, sens: &Sensitivity) -> String {
             "        for (a = {from}; a < {to}; ++a) {{\n            const int row = sens_rows[a]{row_shift};\n            \
              for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
              for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {{\n                const double coef = rate[k] * l[i][a];\n                \
+             if (coef == 0.0) {{\n                    continue;\n                }}\n                \
              for (c = 0; c < {nk}; ++c) {{\n                    acc[c] += coef * r[i][c];\n                }}\n            }}"
         );
         if nkx > 0 {
@@ -545,6 +550,5 @@ pub(crate) fn c_source(plan: &Plan, sens: &Sensitivity) -> String {
         s.push_str("        }\n");
     }
     s.push_str("    }\n    if (!finite) {\n        status |= 4;\n    }\n    return status;\n}\n");
-    let _ = ny;
     s
 }
