@@ -37,12 +37,58 @@ pub mod expm;
 mod fixed;
 pub mod freq_response;
 pub mod hessenberg;
+pub mod instantiate;
 pub mod lu;
 pub mod schur;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 mod status;
 
+pub use status::Status;
+
+/// The runtime in single precision, for processors without a
+/// double-precision unit (`sdt codegen --precision f32`): the same items
+/// (the kernel modules, [`f32::FixedStateSpace`], [`f32::GeneratedModel`],
+/// [`f32::PreparedResponse`], ...) on `f32` and [`num_complex::Complex32`],
+/// instantiated by the build script from the `f64` sources of this crate
+/// with the token map of [`instantiate`] (so each kernel is written once).
+/// [`Status`] is shared. The thresholds are restated for `f32`:
+/// [`f32::CONDITION_LIMIT`] is [`instantiate::CONDITION_LIMIT_F32`]; the
+/// pole test, the Schur deflation and the block-diagonal pivot test use
+/// `f32::EPSILON` and `f32::MIN_POSITIVE`. On x86_64 the AVX2 path of the
+/// closed-form sum is `f64`-only: the `f32` sum is the portable loop.
+#[allow(clippy::all, missing_docs)]
+pub mod f32 {
+    include!(concat!(env!("OUT_DIR"), "/f32/mod.rs"));
+}
+
+/// A floating-point type of the runtime (`f32` or `f64`), for the few
+/// items shared by both precisions ([`Status::finite`]).
+pub trait Real: Copy + sealed::Sealed {
+    /// Neither infinite nor NaN.
+    fn is_finite(self) -> bool;
+}
+
+impl Real for f64 {
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl Real for f32 {
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for f32 {}
+}
+
+// precision: begin. The build script instantiates the items from here to
+// `precision: end` in `f32` (module `f32`); write them in `f64`.
 pub use balance::balance_row_major;
 pub use fixed::{
     expm, inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
@@ -50,7 +96,6 @@ pub use fixed::{
 };
 pub use freq_response::PreparedResponse;
 pub use num_complex::Complex64;
-pub use status::Status;
 
 /// From this many frequencies on, [`GeneratedModel::freq_response_many`]
 /// prepares the block-diagonal form ([`PreparedResponse::new`]); below, the
@@ -293,6 +338,8 @@ pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
     }
     finite
 }
+
+// precision: end
 
 /// The items under their former path (`...::generated::X`) and former
 /// names, for code generated before they moved to the crate root and were

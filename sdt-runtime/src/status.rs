@@ -60,8 +60,8 @@ impl Status {
         Status(self.0 | other.0)
     }
 
-    /// [`Status::NOT_FINITE`] unless every value is finite.
-    pub fn finite(values: &[f64]) -> Status {
+    /// [`Status::NOT_FINITE`] unless every value is finite (`f64` or `f32`).
+    pub fn finite<T: super::Real>(values: &[T]) -> Status {
         // One pass without early exit, in four lanes, so that it vectorises.
         let mut lanes = [true; 4];
         let chunks = values.chunks_exact(4);
