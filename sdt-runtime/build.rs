@@ -33,6 +33,26 @@ fn translate(text: &str, file: &str) -> String {
     out
 }
 
+/// The C kernels and their header in `float`: `OUT_DIR/c_f32/` (embedded
+/// by `c_source::HEADER_F32` and `c_source::KERNELS_F32`).
+fn c_kernels(c: &std::path::Path, out: &std::path::Path) {
+    std::fs::create_dir_all(out).expect("OUT_DIR/c_f32");
+    for entry in std::fs::read_dir(c).expect("c/") {
+        let path = entry.expect("c/ entry").path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+        if !(name.ends_with(".c") || name.ends_with(".h")) {
+            continue;
+        }
+        println!("cargo:rerun-if-changed=c/{name}");
+        let text = std::fs::read_to_string(&path).expect("C kernel");
+        let mut f32_text = String::new();
+        if let Err(e) = instantiate::c_f32(&text, None, &mut f32_text) {
+            panic!("c/{name}: {e}");
+        }
+        std::fs::write(out.join(name), f32_text).expect("OUT_DIR/c_f32 file");
+    }
+}
+
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
     let src = manifest.join("src");
@@ -57,7 +77,9 @@ fn main() {
             translate(&text, &file)
         );
     }
-    let dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR")).join("f32");
+    let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR"));
+    c_kernels(&manifest.join("c"), &out_dir.join("c_f32"));
+    let dir = out_dir.join("f32");
     std::fs::create_dir_all(&dir).expect("OUT_DIR/f32");
     std::fs::write(dir.join("mod.rs"), out).expect("OUT_DIR/f32/mod.rs");
 }

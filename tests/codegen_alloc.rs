@@ -1,5 +1,5 @@
 //! The generated `eval`, `freq_response`, `freq_response_many` and
-//! `discretize` allocate nothing: a counting global allocator (per thread)
+//! `discretize` (in `f64`, and in `f32` for `sc_two_arrays_f32`) allocate nothing: a counting global allocator (per thread)
 //! sees no allocation while they run.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -12,6 +12,10 @@ mod sc_two_arrays {
 #[allow(clippy::all, unused)]
 mod sc_ten_mode_arrays {
     include!("../generated/rust/sc_ten_mode_arrays.rs");
+}
+#[allow(clippy::all, unused)]
+mod sc_two_arrays_f32 {
+    include!("../generated/rust/sc_two_arrays_f32.rs");
 }
 #[allow(clippy::all, unused)]
 mod chaser_arm {
@@ -90,5 +94,22 @@ fn generated_code_does_not_allocate() {
     assert_eq!((n, status), (0, Status::OK));
     let q = chaser_arm::Params::nominal();
     let (n, (_, status)) = allocations(|| chaser_arm::ChaserArm::eval(&q));
+    assert_eq!((n, status), (0, Status::OK));
+    // Single precision (`--precision f32`, `sdt_runtime::f32`).
+    use sdt::runtime::f32::{Complex32, GeneratedModel as _};
+    use sc_two_arrays_f32::ScTwoArrays as ScTwoArrays32;
+    let q = sc_two_arrays_f32::Params::nominal();
+    let (n, (_, status)) = allocations(|| ScTwoArrays32::eval(&q));
+    assert_eq!((n, status), (0, Status::OK));
+    let (n, (_, status)) = allocations(|| ScTwoArrays32::freq_response(&q, 1.3));
+    assert_eq!((n, status), (0, Status::OK));
+    let w32: [f32; 40] = core::array::from_fn(|k| 0.1 * 1.2f32.powi(k as i32));
+    let mut out32 = [[[Complex32::new(0.0, 0.0); 8]; 6]; 40];
+    for k in [3, 40] {
+        let (n, status) =
+            allocations(|| ScTwoArrays32::freq_response_many(&q, &w32[..k], &mut out32[..k]));
+        assert_eq!((n, status), (0, Status::OK));
+    }
+    let (n, (_, status)) = allocations(|| ScTwoArrays32::discretize(&q, 0.01));
     assert_eq!((n, status), (0, Status::OK));
 }

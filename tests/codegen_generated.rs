@@ -1,5 +1,6 @@
 //! `generated/` holds exactly what the generator writes for every bundled
-//! model (`generated/rust/NAME.rs`, `generated/c/NAME.h`, `NAME.c`).
+//! model (`generated/rust/NAME.rs`, `generated/c/NAME.h`, `NAME.c`), and
+//! `sc_two_arrays` in single precision (`NAME_f32.rs`, `NAME_f32.h`, `NAME_f32.c`).
 //! On a difference the test fails; `SDT_BLESS=1 cargo test --test
 //! codegen_generated` rewrites the files (as `sdt codegen` would).
 
@@ -47,6 +48,17 @@ fn generated_code_is_up_to_date() {
         let (h, c) = sdt::codegen::c(&model).unwrap();
         compare(&dir.join(format!("c/{name}.h")), &h, &mut stale);
         compare(&dir.join(format!("c/{name}.c")), &c, &mut stale);
+        // One model in single precision too (`--precision f32`).
+        if name == "sc_two_arrays" {
+            use sdt::codegen::{CRuntime, Precision};
+            let rust =
+                sdt::codegen::rust_with_precision(&model, "sdt_runtime", Precision::F32).unwrap();
+            compare(&dir.join(format!("rust/{name}_f32.rs")), &rust, &mut stale);
+            let (h, c) =
+                sdt::codegen::c_with_precision(&model, CRuntime::PerModel, Precision::F32).unwrap();
+            compare(&dir.join(format!("c/{name}_f32.h")), &h, &mut stale);
+            compare(&dir.join(format!("c/{name}_f32.c")), &c, &mut stale);
+        }
     }
     assert!(
         stale.is_empty(),

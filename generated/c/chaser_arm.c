@@ -80,8 +80,15 @@ static int chaser_arm_status(const chaser_arm_params_t *p)
 /* A bad argument: nothing is computed. */
 #define SDT_BAD_ARGUMENT 8
 
+/* Machine epsilon and smallest normal number of the precision (DBL_EPSILON,
+   DBL_MIN; FLT_ in the single-precision runtime): the Schur deflation, the
+   block-diagonal pivot and the pole tests. */
+#include <float.h>
+
 /* Condition number above which a loop solve is reported SDT_SINGULAR
-   (about 1 / (1e4 eps): at least four significant digits survive). */
+   (about 1 / (1e4 eps): at least four significant digits survive). In
+   single precision (sdt_f32_runtime.h) the limit is restated (the Rust
+   runtime's instantiate::CONDITION_LIMIT_F32), where cond eps is 1.2e-3. */
 #define SDT_CONDITION_LIMIT 1e12
 /* From this many frequencies on, a model's freqresp_many prepares the
    block-diagonal form (sdt_freq_response_new); below, the Hessenberg form. */

@@ -98,8 +98,15 @@ static int sc_two_arrays_status(const sc_two_arrays_params_t *p)
 /* A bad argument: nothing is computed. */
 #define SDT_BAD_ARGUMENT 8
 
+/* Machine epsilon and smallest normal number of the precision (DBL_EPSILON,
+   DBL_MIN; FLT_ in the single-precision runtime): the Schur deflation, the
+   block-diagonal pivot and the pole tests. */
+#include <float.h>
+
 /* Condition number above which a loop solve is reported SDT_SINGULAR
-   (about 1 / (1e4 eps): at least four significant digits survive). */
+   (about 1 / (1e4 eps): at least four significant digits survive). In
+   single precision (sdt_f32_runtime.h) the limit is restated (the Rust
+   runtime's instantiate::CONDITION_LIMIT_F32), where cond eps is 1.2e-3. */
 #define SDT_CONDITION_LIMIT 1e12
 /* From this many frequencies on, a model's freqresp_many prepares the
    block-diagonal form (sdt_freq_response_new); below, the Hessenberg form. */
@@ -900,8 +907,8 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
    system it describes is unchanged), else 1. */
 static int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny)
 {
-    const double ulp = 2.220446049250313e-16;
-    const double small = 2.2250738585072014e-308 * ((double)nx / ulp);
+    const double ulp = DBL_EPSILON;
+    const double small = DBL_MIN * ((double)nx / ulp);
     const int max_iterations = 30 * (nx > 10 ? nx : 10);
     int since_deflation = 0, i, its;
     if (nx < 3) {
@@ -1007,7 +1014,7 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
                 }
             }
         }
-        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
+        if (!(big > norm * DBL_EPSILON * 4.0) || big == 0.0) {
             return 0;
         }
         for (b = 0; b < 4; ++b) {
@@ -1279,12 +1286,12 @@ static int sdt_freq_response_is_pole(double magnitude, double limit)
 /* eps max |t_ij|: the pivot magnitude that counts as zero. */
 static double sdt_freq_response_tiny(const double *t, int nx)
 {
-    double scale = 2.2250738585072014e-308;
+    double scale = DBL_MIN;
     int i;
     for (i = 0; i < nx * nx; ++i) {
         scale = fmax(scale, fabs(t[i]));
     }
-    return scale * 2.220446049250313e-16;
+    return scale * DBL_EPSILON;
 }
 
 /* The data and matrices of the closed-form groups (one or two states). */

@@ -716,14 +716,27 @@ pub fn lft(c: &Common, minreal: bool, warnings: &mut Vec<String>) -> Outcome {
 /// `sdt codegen`: writes `NAME.rs` (`--lang rust`) or `NAME.h` and `NAME.c`
 /// (`--lang c`) into `out`; `--set` parameters are fixed in the generated
 /// code. With `--runtime shared` (C) the kernels go once into
-/// `sdt_runtime.h` and `sdt_runtime.c` next to them.
+/// `sdt_runtime.h` and `sdt_runtime.c` next to them. With `--precision f32`
+/// the files are `NAME_f32.*` (and `sdt_f32_runtime.*`), in single precision.
 pub fn codegen(
     c: &Common,
     lang: &str,
     out: &std::path::Path,
     runtime: Option<&str>,
+    precision: &str,
     warnings: &mut Vec<String>,
 ) -> Outcome {
+    use sdt_core::codegen::Precision;
+    let precision = match precision {
+        "f64" => Precision::F64,
+        "f32" => Precision::F32,
+        other => {
+            return Err(Failure::input(format!(
+                "--precision {other}: expected f64 or f32"
+            )))
+        }
+    };
+    let suffix = precision.suffix();
     let shared = match (lang, runtime) {
         ("c", None | Some("model")) | ("rust", _) => false,
         ("c", Some("shared")) => true,
@@ -748,10 +761,11 @@ pub fn codegen(
     let source = sdt_core::codegen::Source::new(name, &l.lft, &parameters);
     let files: Vec<(String, String)> = match lang {
         "rust" => vec![(
-            format!("{name}.rs"),
-            sdt_core::codegen::rust_with_runtime(
+            format!("{name}{suffix}.rs"),
+            sdt_core::codegen::rust_with_precision(
                 source,
                 runtime.unwrap_or(sdt_core::codegen::DEFAULT_RUNTIME),
+                precision,
             )?,
         )],
         "c" => {
@@ -761,12 +775,16 @@ pub fn codegen(
             } else {
                 CRuntime::PerModel
             };
-            let (h, src) = sdt_core::codegen::c_with_runtime(source, mode)?;
-            let mut files = vec![(format!("{name}.h"), h), (format!("{name}.c"), src)];
+            let (h, src) = sdt_core::codegen::c_with_precision(source, mode, precision)?;
+            let mut files = vec![
+                (format!("{name}{suffix}.h"), h),
+                (format!("{name}{suffix}.c"), src),
+            ];
             if shared {
-                let (rh, rc) = sdt_core::codegen::c_runtime();
-                files.push(("sdt_runtime.h".to_string(), rh));
-                files.push(("sdt_runtime.c".to_string(), rc));
+                let (rh, rc) = sdt_core::codegen::c_runtime_with_precision(precision);
+                let base = precision.c_runtime_name();
+                files.push((format!("{base}.h"), rh));
+                files.push((format!("{base}.c"), rc));
             }
             files
         }

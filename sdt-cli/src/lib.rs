@@ -180,7 +180,11 @@ enum Command {
     /// Generated Rust or C code.
     #[command(
         after_help = "Example:\n  sdt codegen examples/models/sc_two_arrays.toml --lang c --out out/\n  \
-                      sdt codegen examples/models/sc_two_arrays.toml --lang c --runtime shared --out out/"
+                      sdt codegen examples/models/sc_two_arrays.toml --lang c --runtime shared --out out/\n  \
+                      sdt codegen examples/models/sc_two_arrays.toml --lang c --precision f32 --out out/\n\n\
+                      --precision f32 writes NAME_f32.h / NAME_f32.c (symbols NAME_f32_..., kernels sdt_f32_...,\n\
+                      shared: sdt_f32_runtime.h / .c) or NAME_f32.rs (naming RUNTIME::f32), for processors\n\
+                      without a double-precision unit; both precisions of a model link into one program."
     )]
     Codegen {
         #[command(flatten)]
@@ -200,6 +204,11 @@ enum Command {
         /// any number of models).
         #[arg(long)]
         runtime: Option<String>,
+        /// f64 (default) or f32: the generated code in double or single
+        /// precision (`float`; C symbols NAME_f32_..., its own file names),
+        /// with the thresholds restated for f32 in its header.
+        #[arg(long, default_value = "f64")]
+        precision: String,
     },
     /// Export the parameterised model to MATLAB, Python, Julia or JSON.
     #[command(
@@ -540,7 +549,15 @@ where
             lang,
             out,
             runtime,
-        } => commands::codegen(common, lang, out, runtime.as_deref(), &mut warnings),
+            precision,
+        } => commands::codegen(
+            common,
+            lang,
+            out,
+            runtime.as_deref(),
+            precision,
+            &mut warnings,
+        ),
         Command::Export { common, to, out } => export::run(common, to, out, &mut warnings),
         Command::Simulate {
             common,

@@ -66,7 +66,7 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
                 }
             }
         }
-        if (!(big > norm * 2.220446049250313e-16 * 4.0) || big == 0.0) {
+        if (!(big > norm * DBL_EPSILON * 4.0) || big == 0.0) {
             return 0;
         }
         for (b = 0; b < 4; ++b) {

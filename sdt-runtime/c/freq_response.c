@@ -70,12 +70,12 @@ static int sdt_freq_response_is_pole(double magnitude, double limit)
 /* eps max |t_ij|: the pivot magnitude that counts as zero. */
 static double sdt_freq_response_tiny(const double *t, int nx)
 {
-    double scale = 2.2250738585072014e-308;
+    double scale = DBL_MIN;
     int i;
     for (i = 0; i < nx * nx; ++i) {
         scale = fmax(scale, fabs(t[i]));
     }
-    return scale * 2.220446049250313e-16;
+    return scale * DBL_EPSILON;
 }
 
 /* The data and matrices of the closed-form groups (one or two states). */

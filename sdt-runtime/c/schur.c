@@ -253,8 +253,8 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
    system it describes is unchanged), else 1. */
 SDT_KERNEL int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny)
 {
-    const double ulp = 2.220446049250313e-16;
-    const double small = 2.2250738585072014e-308 * ((double)nx / ulp);
+    const double ulp = DBL_EPSILON;
+    const double small = DBL_MIN * ((double)nx / ulp);
     const int max_iterations = 30 * (nx > 10 ? nx : 10);
     int since_deflation = 0, i, its;
     if (nx < 3) {

@@ -63,6 +63,15 @@
 //! | `expm::expm` | `sdt_expm` |
 //! | `expm::zero_order_hold` | `sdt_zero_order_hold` |
 //!
+//! In single precision (`sdt codegen --precision f32`), [`HEADER_F32`]
+//! and [`KERNELS_F32`] are the same files instantiated at build time by
+//! the token map of [`instantiate`](crate::instantiate) (`double` ->
+//! `float`, `sdt_` -> `sdt_f32_`, `SDT_` -> `SDT_F32_`, `fabs` -> `fabsf`,
+//! `DBL_EPSILON` -> `FLT_EPSILON`, literals rounded and `f`-suffixed, the
+//! condition limit [`instantiate::CONDITION_LIMIT_F32`](crate::instantiate::CONDITION_LIMIT_F32)):
+//! `sdt_f32_lu_solve`, ... in `sdt_f32_runtime.h`, so that both
+//! precisions link into one program.
+//!
 //! Not in C: `FreqResponse::groups` (a Rust accessor), the AVX2 + FMA
 //! form of `closed_form::sum` (the C is the portable loop, which the C
 //! compiler vectorises for its target), `axpy` and `scatter_add` (the
@@ -123,5 +132,52 @@ pub const KERNELS: [CKernel; 10] = [
     CKernel {
         file: "expm.c",
         text: include_str!("../c/expm.c"),
+    },
+];
+
+/// [`HEADER`] in single precision (`sdt_f32_runtime.h`).
+pub const HEADER_F32: &str = include_str!(concat!(env!("OUT_DIR"), "/c_f32/sdt_runtime.h"));
+
+/// [`KERNELS`] in single precision, the same files in the same order.
+pub const KERNELS_F32: [CKernel; 10] = [
+    CKernel {
+        file: "lib.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/lib.c")),
+    },
+    CKernel {
+        file: "status.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/status.c")),
+    },
+    CKernel {
+        file: "lu.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/lu.c")),
+    },
+    CKernel {
+        file: "balance.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/balance.c")),
+    },
+    CKernel {
+        file: "hessenberg.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/hessenberg.c")),
+    },
+    CKernel {
+        file: "schur.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/schur.c")),
+    },
+    CKernel {
+        file: "block_diagonal.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/block_diagonal.c")),
+    },
+    CKernel {
+        file: "closed_form.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/closed_form.c")),
+    },
+    CKernel {
+        file: "freq_response.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/freq_response.c")),
+    },
+    CKernel {
+        file: "expm.c",
+        text: include_str!(concat!(env!("OUT_DIR"), "/c_f32/expm.c")),
     },
 ];

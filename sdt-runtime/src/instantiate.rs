@@ -21,7 +21,7 @@
 //! | a floating literal (`2.5e-3`, `1.0`, `0.0f64`) | the nearest `f32`, printed to round-trip, C `f`-suffixed (`2.5e-3f`) |
 //! | the value of a constant of [`PER_PRECISION`] (`#define SDT_CONDITION_LIMIT 1e12`, `const CONDITION_LIMIT: f64 = 1e12;`) | its `f32` value |
 //! | Rust `#[cfg(test)]`, `#[cfg(target_arch = "x86_64")]` lines | `#[cfg(any())]`: the tests and the AVX2 paths (written for four `f64` lanes) are not instantiated; the portable loops serve |
-//! | the word `double` in a C comment, `1e12` in a C comment | `float`, the `f32` condition limit |
+//! | in a C comment: the word `double`, `1e12`, the names above | `float`, the `f32` condition limit, the `float` names |
 //!
 //! A floating literal whose `f32` value is infinite, or zero when the
 //! `f64` value is not, has no `f32` meaning: the map reports it
@@ -121,8 +121,9 @@ fn is_ident(b: u8) -> bool {
 }
 
 /// The `f32` value of a floating literal's digits (`_` removed, no
-/// suffix), or why it has none.
-fn to_f32(digits: &str, offset: usize) -> Result<f32, Error> {
+/// suffix), or why it has none; `flush`: a value below the range of `f32`
+/// becomes zero instead.
+fn to_f32(digits: &str, offset: usize, flush: bool) -> Result<f32, Error> {
     let mut buf = [0u8; 64];
     let mut n = 0;
     for b in digits.bytes().filter(|&b| b != b'_') {
@@ -137,7 +138,7 @@ fn to_f32(digits: &str, offset: usize) -> Result<f32, Error> {
         .parse()
         .map_err(|_| Error::Unrepresentable(Unrepresentable { offset }))?;
     let y = x as f32;
-    if !y.is_finite() || (y == 0.0 && x != 0.0) {
+    if !y.is_finite() || (y == 0.0 && x != 0.0 && !flush) {
         return Err(Error::Unrepresentable(Unrepresentable { offset }));
     }
     Ok(y)
@@ -215,6 +216,17 @@ fn literal_digits(text: &str) -> &str {
 
 /// The Rust module `text` (written in `f64`) in `f32` (the map above).
 pub fn rust_f32(text: &str, out: &mut impl Write) -> Result<(), Error> {
+    rust_map(text, false, out)
+}
+
+/// [`rust_f32`] for generated model code: a constant below the range of
+/// `f32` (a coupling of `1e-50`) becomes zero; one beyond it is still an
+/// error.
+pub fn rust_f32_flushing(text: &str, out: &mut impl Write) -> Result<(), Error> {
+    rust_map(text, true, out)
+}
+
+fn rust_map(text: &str, flush: bool, out: &mut impl Write) -> Result<(), Error> {
     let b = text.as_bytes();
     let mut i = 0;
     let mut line_start = true;
@@ -296,7 +308,7 @@ pub fn rust_f32(text: &str, out: &mut impl Write) -> Result<(), Error> {
             if let Some(v) = defining.take() {
                 write!(out, "{v:e}")?;
             } else if float {
-                let v = to_f32(literal_digits(lit), i)?;
+                let v = to_f32(literal_digits(lit), i, flush)?;
                 let suffixed = lit.ends_with("f64") || lit.ends_with("f32");
                 write!(out, "{v:e}{}", if suffixed { "f32" } else { "" })?;
             } else {
@@ -318,6 +330,16 @@ pub fn rust_f32(text: &str, out: &mut impl Write) -> Result<(), Error> {
 /// The C text `text` (kernels, the runtime header, or the code of the model
 /// `model`, written in `double`) in `float` (the map above).
 pub fn c_f32(text: &str, model: Option<&str>, out: &mut impl Write) -> Result<(), Error> {
+    c_map(text, model, false, out)
+}
+
+/// [`c_f32`] for generated model code: a constant below the range of
+/// `float` becomes zero; one beyond it is still an error.
+pub fn c_f32_flushing(text: &str, model: Option<&str>, out: &mut impl Write) -> Result<(), Error> {
+    c_map(text, model, true, out)
+}
+
+fn c_map(text: &str, model: Option<&str>, flush: bool, out: &mut impl Write) -> Result<(), Error> {
     let b = text.as_bytes();
     let mut i = 0;
     let mut defining: Option<f32> = None;
@@ -326,11 +348,11 @@ pub fn c_f32(text: &str, model: Option<&str>, out: &mut impl Write) -> Result<()
         let c = b[i];
         if c == b'/' && b.get(i + 1) == Some(&b'*') {
             let end = text[i + 2..].find("*/").map_or(b.len(), |e| i + 2 + e + 2);
-            comment_f32(&text[i..end], out)?;
+            comment_f32(&text[i..end], model, out)?;
             i = end;
         } else if c == b'/' && b.get(i + 1) == Some(&b'/') {
             let end = text[i..].find('\n').map_or(b.len(), |e| i + e);
-            comment_f32(&text[i..end], out)?;
+            comment_f32(&text[i..end], model, out)?;
             i = end;
         } else if c == b'"' {
             let mut j = i + 1;
@@ -376,7 +398,7 @@ pub fn c_f32(text: &str, model: Option<&str>, out: &mut impl Write) -> Result<()
             if let Some(v) = defining.take() {
                 write!(out, "{v:e}f")?;
             } else if float {
-                let v = to_f32(literal_digits(lit), i)?;
+                let v = to_f32(literal_digits(lit), i, flush)?;
                 write!(out, "{v:e}f")?;
             } else {
                 out.write_str(lit)?;
@@ -428,27 +450,40 @@ fn c_identifier(word: &str, model: Option<&str>, out: &mut impl Write) -> fmt::R
 }
 
 /// A C comment in `float`: `double` becomes `float`, the `f64` condition
-/// limit `1e12` the `f32` one; the rest as it is.
-fn comment_f32(text: &str, out: &mut impl Write) -> fmt::Result {
-    let mut rest = text;
-    loop {
-        let d = rest.find("double");
-        let l = rest.find("1e12");
-        match (d, l) {
-            (None, None) => return out.write_str(rest),
-            (Some(a), l) if l.is_none_or(|l| a < l) => {
-                out.write_str(&rest[..a])?;
-                out.write_str("float")?;
-                rest = &rest[a + 6..];
+/// limit `1e12` the `f32` one, the names `sdt_...`, `SDT_...` and the
+/// model's `NAME_...` those of the `float` code; the rest as it is.
+fn comment_f32(text: &str, model: Option<&str>, out: &mut impl Write) -> fmt::Result {
+    let b = text.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        let boundary = i == 0 || !is_ident(b[i - 1]);
+        if boundary && is_ident_start(b[i]) {
+            let mut j = i;
+            while j < b.len() && is_ident(b[j]) {
+                j += 1;
             }
-            (_, Some(l)) => {
-                out.write_str(&rest[..l])?;
-                write!(out, "{CONDITION_LIMIT_F32:e}")?;
-                rest = &rest[l + 4..];
+            let word = &text[i..j];
+            let named = word.starts_with("sdt_")
+                || word.starts_with("SDT_")
+                || model.is_some_and(|m| word.starts_with(m) && word[m.len()..].starts_with('_'));
+            if named {
+                c_identifier(word, model, out)?;
+            } else if let Some(rest) = word.strip_prefix("double") {
+                write!(out, "float{rest}")?;
+            } else {
+                out.write_str(word)?;
             }
-            (Some(_), None) => return out.write_str(rest),
+            i = j;
+        } else if boundary && text[i..].starts_with("1e12") && !b.get(i + 4).is_some_and(|&c| is_ident(c)) {
+            write!(out, "{CONDITION_LIMIT_F32:e}")?;
+            i += 4;
+        } else {
+            let len = text[i..].chars().next().map_or(1, char::len_utf8);
+            out.write_str(&text[i..i + len])?;
+            i += len;
         }
     }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -509,5 +544,9 @@ mod tests {
             "#ifndef SC_F32_H\n#include \"sc_f32.h\"\nint sc_f32_eval(sc_f32_params_t *p) { return tanf(p->theta / 4e0f) > 1e0f; }\nconst char *n = \"sc_f32.h\";\n"
         );
         assert_eq!(c("x1 = a[2] + 0x1F + .5;", None), "x1 = a[2] + 0x1F + 5e-1f;");
+        assert_eq!(
+            c("/* sdt_lu_solve, sc_eval, sc, 1e123 */", Some("sc")),
+            "/* sdt_f32_lu_solve, sc_f32_eval, sc, 1e123 */"
+        );
     }
 }

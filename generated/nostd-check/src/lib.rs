@@ -18,6 +18,7 @@ model!(four_bar_flexible, "../../rust/four_bar_flexible.rs");
 model!(four_bar_free, "../../rust/four_bar_free.rs");
 model!(sc_ten_mode_arrays, "../../rust/sc_ten_mode_arrays.rs");
 model!(sc_two_arrays, "../../rust/sc_two_arrays.rs");
+model!(sc_two_arrays_f32, "../../rust/sc_two_arrays_f32.rs");
 model!(two_link_flexible_arm, "../../rust/two_link_flexible_arm.rs");
 model!(wheel_platform, "../../rust/wheel_platform.rs");
 

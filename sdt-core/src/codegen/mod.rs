@@ -24,7 +24,12 @@ pub mod identifiers;
 mod ops;
 mod ordering;
 mod plan;
+mod precision;
 pub use c::{c_runtime, CRuntime};
+pub use precision::{
+    c_runtime_with_precision, c_with_precision, rust_with_precision, Precision, EVAL_ERROR_F32,
+    FREQ_ERROR_F32,
+};
 mod rust;
 mod source;
 
