@@ -39,7 +39,11 @@ fn c_kernels(c: &std::path::Path, out: &std::path::Path) {
     std::fs::create_dir_all(out).expect("OUT_DIR/c_f32");
     for entry in std::fs::read_dir(c).expect("c/") {
         let path = entry.expect("c/ entry").path();
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("")
+            .to_string();
         if !(name.ends_with(".c") || name.ends_with(".h")) {
             continue;
         }
@@ -54,13 +58,18 @@ fn c_kernels(c: &std::path::Path, out: &std::path::Path) {
 }
 
 fn main() {
-    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
+    let manifest =
+        PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
     let src = manifest.join("src");
     println!("cargo:rerun-if-changed=src/instantiate.rs");
     println!("cargo:rerun-if-changed=src/lib.rs");
     let lib = std::fs::read_to_string(src.join("lib.rs")).expect("src/lib.rs");
-    let begin = lib.find("// precision: begin").expect("precision: begin in lib.rs");
-    let end = lib.find("// precision: end").expect("precision: end in lib.rs");
+    let begin = lib
+        .find("// precision: begin")
+        .expect("precision: begin in lib.rs");
+    let end = lib
+        .find("// precision: end")
+        .expect("precision: end in lib.rs");
     let mut out = String::from(
         "// Instantiated from the f64 sources of sdt-runtime by its build script; do not edit.\n\
          pub use crate::Status;\n",

@@ -96,8 +96,8 @@ fn generated_code_does_not_allocate() {
     let (n, (_, status)) = allocations(|| chaser_arm::ChaserArm::eval(&q));
     assert_eq!((n, status), (0, Status::OK));
     // Single precision (`--precision f32`, `sdt_runtime::f32`).
-    use sdt::runtime::f32::{Complex32, GeneratedModel as _};
     use sc_two_arrays_f32::ScTwoArrays as ScTwoArrays32;
+    use sdt::runtime::f32::{Complex32, GeneratedModel as _};
     let q = sc_two_arrays_f32::Params::nominal();
     let (n, (_, status)) = allocations(|| ScTwoArrays32::eval(&q));
     assert_eq!((n, status), (0, Status::OK));

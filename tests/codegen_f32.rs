@@ -80,7 +80,9 @@ fn code(text: &str) -> String {
     let mut rest = text;
     while let Some(start) = rest.find("/*") {
         out.push_str(&rest[..start]);
-        rest = rest[start..].find("*/").map_or("", |e| &rest[start + e + 2..]);
+        rest = rest[start..]
+            .find("*/")
+            .map_or("", |e| &rest[start + e + 2..]);
     }
     out.push_str(rest);
     out
@@ -133,7 +135,11 @@ fn the_float_kernels_build_strictly_and_hold_no_double() {
     assert!(!c.contains("double") && !c.contains(" sdt_lu_solve("));
     std::fs::write(dir.join("sdt_f32_runtime.c"), c).unwrap();
     for compiler in compilers() {
-        cc(compiler, &dir, &["-O2", "-c", "sdt_f32_runtime.c", "-o", "r.o"]);
+        cc(
+            compiler,
+            &dir,
+            &["-O2", "-c", "sdt_f32_runtime.c", "-o", "r.o"],
+        );
     }
 }
 
@@ -293,11 +299,14 @@ fn float_c_agrees_with_double_on_every_bundled_model() {
         let (h, c) = sdt::codegen::c(&model).unwrap();
         std::fs::write(dir.join(format!("{name}.h")), h).unwrap();
         std::fs::write(dir.join(format!("{name}.c")), c).unwrap();
-        let (h, c) = sdt::codegen::c_with_precision(&model, CRuntime::PerModel, Precision::F32)
-            .unwrap();
+        let (h, c) =
+            sdt::codegen::c_with_precision(&model, CRuntime::PerModel, Precision::F32).unwrap();
         std::fs::write(dir.join(format!("{name}_f32.h")), &h).unwrap();
         std::fs::write(dir.join(format!("{name}_f32.c")), &c).unwrap();
-        assert!(!code(&h).contains("double") && !code(&c).contains("double"), "{name}");
+        assert!(
+            !code(&h).contains("double") && !code(&c).contains("double"),
+            "{name}"
+        );
         assert!(h.contains(&format!("{name}_f32_eval")) && h.contains("Single precision"));
         let f32_c = format!("{name}_f32.c");
         cc("gcc", &dir, &["-O1", "-c", &f32_c, "-o", "f32.o"]);
@@ -305,7 +314,14 @@ fn float_c_agrees_with_double_on_every_bundled_model() {
         // main.c is not float code: the contract's flags only.
         let out = Command::new("gcc")
             .current_dir(&dir)
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"])
+            .args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                "-O1",
+            ])
             .args(["-o", "main", "main.c", &format!("{name}.c"), "f32.o", "-lm"])
             .output()
             .unwrap();
@@ -342,7 +358,8 @@ fn shared_runtimes_of_both_precisions_link_into_one_program() {
     for name in names {
         let model = assembly::load(&root().join(format!("examples/models/{name}.toml"))).unwrap();
         for precision in [Precision::F64, Precision::F32] {
-            let (h, c) = sdt::codegen::c_with_precision(&model, CRuntime::Shared, precision).unwrap();
+            let (h, c) =
+                sdt::codegen::c_with_precision(&model, CRuntime::Shared, precision).unwrap();
             let stem = format!("{name}{}", precision.suffix());
             std::fs::write(dir.join(format!("{stem}.h")), h).unwrap();
             std::fs::write(dir.join(format!("{stem}.c")), c).unwrap();
@@ -363,9 +380,16 @@ fn shared_runtimes_of_both_precisions_link_into_one_program() {
     // four_bar's too): the same numbers as the per-model harness prints.
     let name = names[0];
     std::fs::write(dir.join("main.c"), harness(name)).unwrap();
-    let mut args: Vec<String> = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
-        .map(String::from)
-        .to_vec();
+    let mut args: Vec<String> = [
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-pedantic",
+        "-O2",
+    ]
+    .map(String::from)
+    .to_vec();
     args.extend(["-o".into(), "main".into(), "main.c".into()]);
     args.extend(sources.iter().cloned());
     args.push("-lm".into());
@@ -374,10 +398,17 @@ fn shared_runtimes_of_both_precisions_link_into_one_program() {
         .args(&args)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let shared = run(&dir, "main");
     let m = compare(name, shared.clone(), 6 * 8);
-    assert!(m.eval <= EVAL_ERROR_F32 && m.freq <= FREQ_ERROR_F32, "{m:?}");
+    assert!(
+        m.eval <= EVAL_ERROR_F32 && m.freq <= FREQ_ERROR_F32,
+        "{m:?}"
+    );
     // The per-model build of the same pair prints the same numbers (the
     // same kernels, the same flags).
     let single = scratch("shared_per_model");
@@ -396,16 +427,20 @@ fn shared_runtimes_of_both_precisions_link_into_one_program() {
         .arg("-lm")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(run(&single, "main"), shared);
 }
 
 #[test]
 fn float_rust_agrees_with_double() {
-    use sdt::runtime::GeneratedModel as _;
-    use sdt::runtime::f32::GeneratedModel as _;
     use sc_two_arrays::ScTwoArrays;
     use sc_two_arrays_f32::ScTwoArrays as ScTwoArrays32;
+    use sdt::runtime::f32::GeneratedModel as _;
+    use sdt::runtime::GeneratedModel as _;
     let w: Vec<f64> = (0..FREQUENCIES)
         .map(|k| 10f64.powf(-2.0 + 5.0 * k as f64 / (FREQUENCIES - 1) as f64))
         .collect();
@@ -435,11 +470,16 @@ fn float_rust_agrees_with_double() {
         assert_eq!(ScTwoArrays32::freq_response_many(&q, &w32, &mut g32), s32);
         let flat = |g: &[[[num_complex::Complex64; 8]; 6]]| -> (Vec<f64>, Vec<f64>) {
             let z: Vec<_> = g.iter().flat_map(|m| m.iter().flatten().copied()).collect();
-            (z.iter().map(|c| c.re).collect(), z.iter().map(|c| c.im).collect())
+            (
+                z.iter().map(|c| c.re).collect(),
+                z.iter().map(|c| c.im).collect(),
+            )
         };
         let g32_wide: Vec<[[num_complex::Complex64; 8]; 6]> = g32
             .iter()
-            .map(|m| m.map(|row| row.map(|z| num_complex::Complex64::new(z.re.into(), z.im.into()))))
+            .map(|m| {
+                m.map(|row| row.map(|z| num_complex::Complex64::new(z.re.into(), z.im.into())))
+            })
             .collect();
         let (re0, im0) = flat(&g64);
         let (re, im) = flat(&g32_wide);

@@ -387,7 +387,8 @@ fn c_map(text: &str, model: Option<&str>, flush: bool, out: &mut impl Write) -> 
             after_define = word == "define";
             c_identifier(word, model, out)?;
             i = j;
-        } else if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+        } else if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit))
+        {
             if i > 0 && is_ident(b[i - 1]) {
                 out.write_char(c as char)?;
                 i += 1;
@@ -474,7 +475,10 @@ fn comment_f32(text: &str, model: Option<&str>, out: &mut impl Write) -> fmt::Re
                 out.write_str(word)?;
             }
             i = j;
-        } else if boundary && text[i..].starts_with("1e12") && !b.get(i + 4).is_some_and(|&c| is_ident(c)) {
+        } else if boundary
+            && text[i..].starts_with("1e12")
+            && !b.get(i + 4).is_some_and(|&c| is_ident(c))
+        {
             write!(out, "{CONDITION_LIMIT_F32:e}")?;
             i += 4;
         } else {
@@ -543,7 +547,10 @@ mod tests {
             ),
             "#ifndef SC_F32_H\n#include \"sc_f32.h\"\nint sc_f32_eval(sc_f32_params_t *p) { return tanf(p->theta / 4e0f) > 1e0f; }\nconst char *n = \"sc_f32.h\";\n"
         );
-        assert_eq!(c("x1 = a[2] + 0x1F + .5;", None), "x1 = a[2] + 0x1F + 5e-1f;");
+        assert_eq!(
+            c("x1 = a[2] + 0x1F + .5;", None),
+            "x1 = a[2] + 0x1F + 5e-1f;"
+        );
         assert_eq!(
             c("/* sdt_lu_solve, sc_eval, sc, 1e123 */", Some("sc")),
             "/* sdt_f32_lu_solve, sc_f32_eval, sc, 1e123 */"
