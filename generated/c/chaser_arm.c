@@ -6543,6 +6543,9 @@ int chaser_arm_eval_sens(const chaser_arm_params_t *p, chaser_arm_ss_t *out, cha
             }
             for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
+                if (coef == 0.0) {
+                    continue;
+                }
                 for (c = 0; c < 12; ++c) {
                     acc[c] += coef * r[i][c];
                 }

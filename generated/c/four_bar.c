@@ -715,6 +715,9 @@ int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_
             }
             for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
+                if (coef == 0.0) {
+                    continue;
+                }
                 for (c = 0; c < 1; ++c) {
                     acc[c] += coef * r[i][c];
                 }

@@ -1214,6 +1214,9 @@ int four_bar_free_eval_sens(const four_bar_free_params_t *p, four_bar_free_ss_t 
             }
             for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
+                if (coef == 0.0) {
+                    continue;
+                }
                 for (c = 0; c < 7; ++c) {
                     acc[c] += coef * r[i][c];
                 }

@@ -196,15 +196,24 @@ static int sdt_check_step(double dt)
 /* The status of a result (sdt-runtime/src/status.rs). */
 
 /* SDT_NOT_FINITE if one of the n values at x is not finite (x - x is then
-   NaN), else SDT_OK; one pass without early exit, so that it vectorises. */
+   NaN), else SDT_OK; one pass without early exit, in four lanes (as the
+   Rust runtime's), so that it vectorises. */
 static int sdt_status_finite(const double *x, int n)
 {
-    int finite = 1;
-    int k;
-    for (k = 0; k < n; ++k) {
-        finite &= x[k] - x[k] == 0.0;
+    double lanes[4] = {0.0, 0.0, 0.0, 0.0};
+    double all;
+    int k, l;
+    for (k = 0; k + 4 <= n; k += 4) {
+        for (l = 0; l < 4; ++l) {
+            /* 0 for a finite value, NaN otherwise; NaN stays. */
+            lanes[l] += x[k + l] - x[k + l];
+        }
     }
-    return finite ? SDT_OK : SDT_NOT_FINITE;
+    all = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for (; k < n; ++k) {
+        all += x[k] - x[k];
+    }
+    return all == 0.0 ? SDT_OK : SDT_NOT_FINITE;
 }
 
 /* LU factorisation with partial pivoting, solves with the factors, and the
@@ -641,7 +650,7 @@ static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double
     double *restrict v = work;
     double *restrict s = work + nx;
     double *restrict sb = work + 2 * nx;
-    int i, j, k;
+    int i, j, k, q;
     for (k = 0; k + 2 < nx; ++k) {
         double norm2 = 0.0, x0, tail, norm, alpha, beta;
         for (i = k + 1; i < nx; ++i) {
@@ -667,10 +676,18 @@ static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double
         for (j = 0; j < nu; ++j) {
             sb[j] = 0.0;
         }
+        /* The loops along rows go four entries at a time (a fixed inner
+           count, which a plain -O2 vectorises), then the rest. */
         for (i = k + 1; i < nx; ++i) {
             const double vi = v[i];
-            for (j = k; j < nx; ++j) {
-                s[j] += vi * h[i * nx + j];
+            const double *hi = &h[i * nx];
+            for (j = k; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    s[j + q] += vi * hi[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
+                s[j] += vi * hi[j];
             }
             for (j = 0; j < nu; ++j) {
                 sb[j] += vi * b[i * nu + j];
@@ -678,8 +695,14 @@ static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double
         }
         for (i = k + 1; i < nx; ++i) {
             const double f = beta * v[i];
-            for (j = k; j < nx; ++j) {
-                h[i * nx + j] -= f * s[j];
+            double *hi = &h[i * nx];
+            for (j = k; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    hi[j + q] -= f * s[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
+                hi[j] -= f * s[j];
             }
             for (j = 0; j < nu; ++j) {
                 b[i * nu + j] -= f * sb[j];
@@ -689,7 +712,12 @@ static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double
         for (i = 0; i < nx + ny; ++i) {
             double *row = i < nx ? &h[i * nx] : &c[(i - nx) * nx];
             const double t = beta * sdt_dot(&row[k + 1], &v[k + 1], nx - k - 1);
-            for (j = k + 1; j < nx; ++j) {
+            for (j = k + 1; j + 4 <= nx; j += 4) {
+                for (q = 0; q < 4; ++q) {
+                    row[j + q] -= t * v[j + q];
+                }
+            }
+            for (; j < nx; ++j) {
                 row[j] -= t * v[j];
             }
         }
@@ -863,7 +891,7 @@ static double sdt_schur_reflector(double v[3], int n, double *beta)
    subdiagonal, each applied to the whole rows and columns of h. */
 static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, int l, int m, int i, double v[3])
 {
-    int k, j, r;
+    int k, j, r, q;
     for (k = m; k < i; ++k) {
         int nr = i - k + 1 < 3 ? i - k + 1 : 3;
         double beta, t1, t2, v2;
@@ -890,7 +918,20 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
             const int last = k + 3 < i ? k + 3 : i;
             double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx], *h2 = &h[(k + 2) * nx];
             double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu], *b2 = &b[(k + 2) * nu];
-            for (j = k; j < nx; ++j) {
+            /* Four columns at a time (all loads before the stores, a fixed
+               inner count: a plain -O2 vectorises it), then the rest. */
+            for (j = k; j + 4 <= nx; j += 4) {
+                double s[4];
+                for (q = 0; q < 4; ++q) {
+                    s[q] = h0[j + q] + v2 * h1[j + q] + v3 * h2[j + q];
+                }
+                for (q = 0; q < 4; ++q) {
+                    h0[j + q] -= s[q] * t1;
+                    h1[j + q] -= s[q] * t2;
+                    h2[j + q] -= s[q] * t3;
+                }
+            }
+            for (; j < nx; ++j) {
                 double s = h0[j] + v2 * h1[j] + v3 * h2[j];
                 h0[j] -= s * t1;
                 h1[j] -= s * t2;
@@ -919,7 +960,17 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
         } else if (nr == 2) {
             double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx];
             double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu];
-            for (j = k; j < nx; ++j) {
+            for (j = k; j + 4 <= nx; j += 4) {
+                double s[4];
+                for (q = 0; q < 4; ++q) {
+                    s[q] = h0[j + q] + v2 * h1[j + q];
+                }
+                for (q = 0; q < 4; ++q) {
+                    h0[j + q] -= s[q] * t1;
+                    h1[j + q] -= s[q] * t2;
+                }
+            }
+            for (; j < nx; ++j) {
                 double s = h0[j] + v2 * h1[j];
                 h0[j] -= s * t1;
                 h1[j] -= s * t2;
@@ -1198,9 +1249,33 @@ static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int
    G_f = D + sum_s c_fs terms[s] (complex scalars c_fs by real ny x nu
    matrices), for one or two frequencies f: the inner loop of a
    block-diagonal frequency response. As the Rust runtime's vector form,
-   the accumulators of four entries (of both frequencies) stay in
-   registers over all states, each term read once; every entry sums over
-   the states in the same order as the Rust runtime's portable form. */
+   the accumulators of SDT_CLOSED_FORM_WIDTH entries (of both frequencies)
+   stay in registers over all states, each term read once; every entry
+   sums over the states in the same order as the Rust runtime's portable
+   form. */
+
+/* Entries summed together: 4 accumulators of this many doubles (real and
+   imaginary parts of two frequencies) fill half the vector registers, 8
+   with 256-bit vectors (AVX), 4 with 128-bit ones (SSE2, the x86-64
+   baseline), leaving room for the terms and the coefficients. */
+#ifndef SDT_CLOSED_FORM_WIDTH
+#if defined(__AVX__)
+#define SDT_CLOSED_FORM_WIDTH 8
+#else
+#define SDT_CLOSED_FORM_WIDTH 4
+#endif
+#endif
+
+/* a * b + c, rounded once where the target has a fused multiply-add (as
+   the Rust runtime's vector form), else twice (fma() would then be a
+   slow library call). */
+#ifndef SDT_MULADD
+#if defined(__FMA__)
+#define SDT_MULADD(a, b, c) fma(a, b, c)
+#else
+#define SDT_MULADD(a, b, c) ((a) * (b) + (c))
+#endif
+#endif
 
 /* re[f], im[f] (ny x nu each, frequency-major) = D + sum_{s < n} c_fs
    terms[s] for f < count (1 or 2); terms holds nx matrices ny x nu, coef
@@ -1217,47 +1292,54 @@ static void sdt_closed_form_sum(const double *restrict terms, int n, const doubl
         x1 = x0;
         y1 = y0;
     }
-    /* Four entries at a time, then the rest one by one. */
-    for (e = 0; e < m; e += 4) {
-        const int width = m - e < 4 ? m - e : 4;
-        double r0[4], i0[4], r1[4], i1[4];
-        for (l = 0; l < 4; ++l) {
-            const double dl = l < width ? d[e + l] : 0.0;
-            r0[l] = dl;
+    /* SDT_CLOSED_FORM_WIDTH entries at a time, then the rest one by one. */
+    for (e = 0; e + SDT_CLOSED_FORM_WIDTH <= m; e += SDT_CLOSED_FORM_WIDTH) {
+        double r0[SDT_CLOSED_FORM_WIDTH], i0[SDT_CLOSED_FORM_WIDTH];
+        double r1[SDT_CLOSED_FORM_WIDTH], i1[SDT_CLOSED_FORM_WIDTH];
+        for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
+            r0[l] = d[e + l];
             i0[l] = 0.0;
-            r1[l] = dl;
+            r1[l] = d[e + l];
             i1[l] = 0.0;
         }
-        if (width == 4) {
-            for (s = 0; s < n; ++s) {
-                const double *t = terms + (size_t)s * m + e;
-                const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
-                for (l = 0; l < 4; ++l) {
-                    r0[l] += a0 * t[l];
-                    i0[l] += b0 * t[l];
-                    r1[l] += a1 * t[l];
-                    i1[l] += b1 * t[l];
-                }
-            }
-        } else {
-            for (s = 0; s < n; ++s) {
-                const double *t = terms + (size_t)s * m + e;
-                const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
-                for (l = 0; l < width; ++l) {
-                    r0[l] += a0 * t[l];
-                    i0[l] += b0 * t[l];
-                    r1[l] += a1 * t[l];
-                    i1[l] += b1 * t[l];
-                }
+        for (s = 0; s < n; ++s) {
+            const double *restrict t = terms + (size_t)s * m + e;
+            const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
+            /* Unrolled (the accumulators stay in registers), fused
+               multiply-adds where the target has them. */
+#pragma GCC unroll 8
+            for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
+                r0[l] = SDT_MULADD(a0, t[l], r0[l]);
+                i0[l] = SDT_MULADD(b0, t[l], i0[l]);
+                r1[l] = SDT_MULADD(a1, t[l], r1[l]);
+                i1[l] = SDT_MULADD(b1, t[l], i1[l]);
             }
         }
-        for (l = 0; l < width; ++l) {
+        for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
             re[e + l] = r0[l];
             im[e + l] = i0[l];
-            if (count == 2) {
+        }
+        if (count == 2) {
+            for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
                 re[m + e + l] = r1[l];
                 im[m + e + l] = i1[l];
             }
+        }
+    }
+    for (; e < m; ++e) {
+        double r0 = d[e], i0 = 0.0, r1 = d[e], i1 = 0.0;
+        for (s = 0; s < n; ++s) {
+            const double t = terms[(size_t)s * m + e];
+            r0 += x0[s] * t;
+            i0 += y0[s] * t;
+            r1 += x1[s] * t;
+            i1 += y1[s] * t;
+        }
+        re[e] = r0;
+        im[e] = i0;
+        if (count == 2) {
+            re[m + e] = r1;
+            im[m + e] = i1;
         }
     }
 }
@@ -1444,8 +1526,31 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
     const double w2 = w * w;
     double *alpha_r = coef, *rest_r = coef + np;
     double *alpha_i = coef + f->nx, *rest_i = coef + f->nx + np;
-    int poles = 0, g;
-    for (g = 0; g < np; ++g) {
+    int poles = 0, g, q;
+    /* Four pairs at a time (a fixed inner count, which a plain -O2
+       vectorises), then the rest. */
+    for (g = 0; g + 4 <= np; g += 4) {
+        double dr[4], di[4], m2[4], limit[4], inv[4];
+        for (q = 0; q < 4; ++q) {
+            const double size = f->pair_size[g + q] + 2.0 * fabs(w);
+            dr[q] = f->pair_det[g + q] - w2;
+            di[q] = -f->pair_trace[g + q] * w;
+            m2[q] = dr[q] * dr[q] + di[q] * di[q];
+            limit[q] = tiny2 * size * size;
+        }
+        for (q = 0; q < 4; ++q) {
+            /* Also counts a NaN (a model that is not finite). */
+            poles += (m2[q] != m2[q]) | (m2[q] <= limit[q]);
+        }
+        for (q = 0; q < 4; ++q) {
+            inv[q] = 1.0 / m2[q];
+            rest_r[g + q] = dr[q] * inv[q];
+            rest_i[g + q] = -di[q] * inv[q];
+            alpha_r[g + q] = -w * rest_i[g + q];
+            alpha_i[g + q] = w * rest_r[g + q];
+        }
+    }
+    for (; g < np; ++g) {
         const double dr = f->pair_det[g] - w2, di = -f->pair_trace[g] * w;
         const double m2 = dr * dr + di * di;
         const double size = f->pair_size[g] + 2.0 * fabs(w);
@@ -1630,9 +1735,14 @@ static int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double *w, 
     const int terms = 2 * f->pairs + f->reals;
     double *coef = f->work;
     int status = SDT_OK;
+    int solved = 0;
     int k, e;
     if (n < 0) {
         return SDT_BAD_ARGUMENT;
+    }
+    /* Groups of more than two states (close or defective poles), if any. */
+    for (k = 0; k < f->count; ++k) {
+        solved |= f->groups[2 * k + 1] > 2;
     }
     for (k = 0; k < n; ++k) {
         if (!(w[k] - w[k] == 0.0)) {
@@ -1657,7 +1767,7 @@ static int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double *w, 
                 }
             }
         }
-        for (q = 0; q < pair; ++q) {
+        for (q = 0; solved && q < pair; ++q) {
             status |= sdt_freq_response_add_solved_groups(f, w[k + q], gr + (size_t)q * m, gi + (size_t)q * m);
         }
         k += pair;
@@ -2633,6 +2743,9 @@ int sc_two_arrays_eval_sens(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t 
             }
             for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
+                if (coef == 0.0) {
+                    continue;
+                }
                 for (c = 0; c < 17; ++c) {
                     acc[c] += coef * r[i][c];
                 }
@@ -2655,6 +2768,9 @@ int sc_two_arrays_eval_sens(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t 
             }
             for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
+                if (coef == 0.0) {
+                    continue;
+                }
                 for (c = 0; c < 17; ++c) {
                     acc[c] += coef * r[i][c];
                 }

@@ -78,6 +78,13 @@ int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, fl
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
 int  sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out);
+/* A, B, C, D at p (as sc_two_arrays_f32_eval: the same values and status) and their exact
+   derivatives with respect to each parameter, in declaration order: dout[q].a
+   is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
+   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
+   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
+   pointer. */
+int  sc_two_arrays_f32_eval_sens(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_ss_t dout[sc_two_arrays_f32_NP]);
 
 #ifdef __cplusplus
 }

@@ -817,7 +817,11 @@ impl FourBarFree {
             for (a, &row) in SENS_ROWS.iter().enumerate() {
                 let mut acc = [0.0f64; SENS_NK];
                 for i in first..end {
-                    rt::axpy(rate[k] * l[i][a], &r[i], &mut acc);
+                    // L is sparse where Delta is (mostly) zero: L = [B2; D12] at 0.
+                    let coef = rate[k] * l[i][a];
+                    if coef != 0.0 {
+                        rt::axpy(coef, &r[i], &mut acc);
+                    }
                 }
                 finite &= if row < NX {
                     rt::scatter_add(&acc, &SENS_COLS, &mut dq.a[row], &mut dq.b[row])

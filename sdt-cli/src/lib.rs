@@ -707,10 +707,9 @@ impl Command {
     /// The file the command reads (errors name it).
     fn file(&self) -> &std::path::Path {
         match self {
-            Command::Check(c) | Command::Info(c) | Command::Eval(c) | Command::Dcgain(c) => {
-                &c.model
-            }
-            Command::Poles { common, .. }
+            Command::Check(c) | Command::Info(c) | Command::Dcgain(c) => &c.model,
+            Command::Eval { common, .. }
+            | Command::Poles { common, .. }
             | Command::Freqresp { common, .. }
             | Command::Bode { common, .. }
             | Command::Pzmap { common, .. }

@@ -57,11 +57,7 @@ pub const DEFAULT_RUNTIME: &str = "sdt_runtime";
 /// `sdt_runtime` in a crate that depends on `sdt-runtime`
 /// directly).
 pub fn rust_with_runtime<'a>(source: impl Into<Source<'a>>, runtime: &str) -> Result<String> {
-    check_runtime_path(runtime)?;
-    let source = source.into();
-    let plan = Plan::new(&source)?;
-    let sens = Sensitivity::new(&source, &plan);
-    Ok(rust::emit(&plan, runtime, &sens))
+    rust_with_precision(source, runtime, Precision::F64)
 }
 
 /// `runtime` is printed into `use PATH as rt;`: it must be a Rust path
@@ -102,10 +98,7 @@ pub fn c_with_runtime<'a>(
     source: impl Into<Source<'a>>,
     runtime: CRuntime,
 ) -> Result<(String, String)> {
-    let source = source.into();
-    let plan = Plan::new(&source)?;
-    let sens = Sensitivity::new(&source, &plan);
-    Ok(c::emit(&plan, runtime, &sens))
+    c_with_precision(source, runtime, Precision::F64)
 }
 
 fn codegen_error(reason: String) -> Error {

@@ -10,7 +10,7 @@
 
 use std::fmt::Write;
 
-use super::{check_runtime_path, codegen_error, CRuntime, Plan, Source};
+use super::{check_runtime_path, codegen_error, CRuntime, Plan, Sensitivity, Source};
 use crate::error::Result;
 use crate::runtime::instantiate::{self, CONDITION_LIMIT_F32};
 
@@ -97,11 +97,13 @@ pub fn rust_with_precision<'a>(
     precision: Precision,
 ) -> Result<String> {
     check_runtime_path(runtime)?;
-    let plan = Plan::new(&source.into())?;
+    let source = source.into();
+    let plan = Plan::new(&source)?;
+    let sens = Sensitivity::new(&source, &plan);
     match precision {
-        Precision::F64 => Ok(super::rust::emit(&plan, runtime)),
+        Precision::F64 => Ok(super::rust::emit(&plan, runtime, &sens)),
         Precision::F32 => {
-            let text = super::rust::emit(&plan, &format!("{runtime}::f32"));
+            let text = super::rust::emit(&plan, &format!("{runtime}::f32"), &sens);
             let mut out = String::new();
             for line in statement(&plan.name).lines() {
                 let _ = writeln!(out, "// {line}");
@@ -120,8 +122,10 @@ pub fn c_with_precision<'a>(
     runtime: CRuntime,
     precision: Precision,
 ) -> Result<(String, String)> {
-    let plan = Plan::new(&source.into())?;
-    let (h, c) = super::c::emit(&plan, runtime);
+    let source = source.into();
+    let plan = Plan::new(&source)?;
+    let sens = Sensitivity::new(&source, &plan);
+    let (h, c) = super::c::emit(&plan, runtime, &sens);
     match precision {
         Precision::F64 => Ok((h, c)),
         Precision::F32 => {
