@@ -136,10 +136,14 @@ static int sc_nastran_rod_status(const sc_nastran_rod_params_t *p)
 /* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
 #define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
     (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
-/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints. */
+/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints.
+   The last SDT_FREQ_RESPONSE_ALIGN / sizeof(double) are slack, so that
+   the terms can start on a boundary of SDT_FREQ_RESPONSE_ALIGN bytes. */
+#define SDT_FREQ_RESPONSE_ALIGN 64
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu))
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) \
+     + (int)(SDT_FREQ_RESPONSE_ALIGN / sizeof(double)))
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to
@@ -1291,6 +1295,17 @@ static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int
 #endif
 #endif
 
+/* GCC's tuning for AMD Zen (-march=native there) folds the load of each
+   term vector into every one of its four multiply-adds, which makes the
+   loop bound by loads: 12 loads per 8 multiply-adds instead of 6, and the
+   sum a quarter slower (371 against 296 us for 1000 frequencies of the
+   44-state model). The generic tuning, for this function only, loads each
+   term once; the instructions (-march) are the caller's. */
+#if defined(__GNUC__) && !defined(__clang__) && (defined(__x86_64__) || defined(__i386__))
+#pragma GCC push_options
+#pragma GCC target("tune=generic")
+#endif
+
 /* re[f], im[f] (ny x nu each, frequency-major) = D + sum_{s < n} c_fs
    terms[s] for f < count (1 or 2); terms holds nx matrices ny x nu, coef
    the coefficients [frequency][real, imaginary][state] (4 nx doubles). */
@@ -1380,7 +1395,15 @@ static void sdt_closed_form_sum(const double *restrict terms, int n, const doubl
    ny outputs. */
 static void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int ny, double *storage, int *groups)
 {
-    double *p = storage;
+    /* The terms first, on a cache-line boundary: the closed-form sum reads
+       them in vectors of up to 64 bytes, and a vector straddling two lines
+       costs a second access (with 256-bit vectors, the 8-byte alignment
+       of a stack array made the sum a third slower). storage ends with
+       the slack for it. */
+    const size_t misalignment = (size_t)((uintptr_t)storage % SDT_FREQ_RESPONSE_ALIGN);
+    double *p = storage + (misalignment == 0 ? 0 : (SDT_FREQ_RESPONSE_ALIGN - misalignment) / sizeof(double));
+    f->terms = p;
+    p += nx * ny * nu;
     f->nx = nx;
     f->nu = nu;
     f->ny = ny;
@@ -1404,8 +1427,6 @@ static void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int n
     p += nx;
     f->real_pole = p;
     p += nx;
-    f->terms = p;
-    p += nx * ny * nu;
     f->xr = p;
     p += nx * nu;
     f->xi = p;

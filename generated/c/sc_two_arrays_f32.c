@@ -122,10 +122,14 @@ static int sc_two_arrays_f32_status(const sc_two_arrays_f32_params_t *p)
 /* Work space (floats) of sdt_f32_zero_order_hold; it also takes nx + nu ints. */
 #define SDT_F32_ZERO_ORDER_HOLD_WORK(nx, nu) \
     (((nx) + (nu)) * ((nx) + (nu)) + SDT_F32_EXPM_WORK((nx) + (nu)))
-/* Storage (floats) of sdt_f32_freq_response_bind; it also takes 2 nx ints. */
+/* Storage (floats) of sdt_f32_freq_response_bind; it also takes 2 nx ints.
+   The last SDT_F32_FREQ_RESPONSE_ALIGN / sizeof(float) are slack, so that
+   the terms can start on a boundary of SDT_F32_FREQ_RESPONSE_ALIGN bytes. */
+#define SDT_F32_FREQ_RESPONSE_ALIGN 64
 #define SDT_F32_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu))
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) \
+     + (int)(SDT_F32_FREQ_RESPONSE_ALIGN / sizeof(float)))
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to
@@ -1277,6 +1281,17 @@ static int sdt_f32_block_diagonal_split(float *t, float *b, float *c, int nx, in
 #endif
 #endif
 
+/* GCC's tuning for AMD Zen (-march=native there) folds the load of each
+   term vector into every one of its four multiply-adds, which makes the
+   loop bound by loads: 12 loads per 8 multiply-adds instead of 6, and the
+   sum a quarter slower (371 against 296 us for 1000 frequencies of the
+   44-state model). The generic tuning, for this function only, loads each
+   term once; the instructions (-march) are the caller's. */
+#if defined(__GNUC__) && !defined(__clang__) && (defined(__x86_64__) || defined(__i386__))
+#pragma GCC push_options
+#pragma GCC target("tune=generic")
+#endif
+
 /* re[f], im[f] (ny x nu each, frequency-major) = D + sum_{s < n} c_fs
    terms[s] for f < count (1 or 2); terms holds nx matrices ny x nu, coef
    the coefficients [frequency][real, imaginary][state] (4 nx floats). */
@@ -1366,7 +1381,15 @@ static void sdt_f32_closed_form_sum(const float *restrict terms, int n, const fl
    ny outputs. */
 static void sdt_f32_freq_response_bind(sdt_f32_freq_response_t *f, int nx, int nu, int ny, float *storage, int *groups)
 {
-    float *p = storage;
+    /* The terms first, on a cache-line boundary: the closed-form sum reads
+       them in vectors of up to 64 bytes, and a vector straddling two lines
+       costs a second access (with 256-bit vectors, the 8-byte alignment
+       of a stack array made the sum a third slower). storage ends with
+       the slack for it. */
+    const size_t misalignment = (size_t)((uintptr_t)storage % SDT_F32_FREQ_RESPONSE_ALIGN);
+    float *p = storage + (misalignment == 0 ? 0 : (SDT_F32_FREQ_RESPONSE_ALIGN - misalignment) / sizeof(float));
+    f->terms = p;
+    p += nx * ny * nu;
     f->nx = nx;
     f->nu = nu;
     f->ny = ny;
@@ -1390,8 +1413,6 @@ static void sdt_f32_freq_response_bind(sdt_f32_freq_response_t *f, int nx, int n
     p += nx;
     f->real_pole = p;
     p += nx;
-    f->terms = p;
-    p += nx * ny * nu;
     f->xr = p;
     p += nx * nu;
     f->xi = p;

@@ -21,7 +21,15 @@
    ny outputs. */
 SDT_KERNEL void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int ny, double *storage, int *groups)
 {
-    double *p = storage;
+    /* The terms first, on a cache-line boundary: the closed-form sum reads
+       them in vectors of up to 64 bytes, and a vector straddling two lines
+       costs a second access (with 256-bit vectors, the 8-byte alignment
+       of a stack array made the sum a third slower). storage ends with
+       the slack for it. */
+    const size_t misalignment = (size_t)((uintptr_t)storage % SDT_FREQ_RESPONSE_ALIGN);
+    double *p = storage + (misalignment == 0 ? 0 : (SDT_FREQ_RESPONSE_ALIGN - misalignment) / sizeof(double));
+    f->terms = p;
+    p += nx * ny * nu;
     f->nx = nx;
     f->nu = nu;
     f->ny = ny;
@@ -45,8 +53,6 @@ SDT_KERNEL void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, i
     p += nx;
     f->real_pole = p;
     p += nx;
-    f->terms = p;
-    p += nx * ny * nu;
     f->xr = p;
     p += nx * nu;
     f->xi = p;

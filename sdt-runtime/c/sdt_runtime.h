@@ -16,6 +16,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 
 /* Storage class of the kernel functions: external in the shared runtime
    (sdt_runtime.c), `static` when the kernels are emitted into a model's
@@ -60,10 +61,14 @@
 /* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
 #define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
     (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
-/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints. */
+/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints.
+   The last SDT_FREQ_RESPONSE_ALIGN / sizeof(double) are slack, so that
+   the terms can start on a boundary of SDT_FREQ_RESPONSE_ALIGN bytes. */
+#define SDT_FREQ_RESPONSE_ALIGN 64
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu))
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) \
+     + (int)(SDT_FREQ_RESPONSE_ALIGN / sizeof(double)))
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to
