@@ -914,12 +914,61 @@ static double sdt_schur_reflector(double v[3], int n, double *beta)
     return tau;
 }
 
+/* The 3x3 reflector (1, v2, v3), (t1, t2, t3) applied to three rows of n
+   entries (the Rust runtime's rows3). Separate restrict rows, so that the
+   updates vectorise: four columns at a time (all loads before the
+   stores, a fixed inner count, which a plain -O2 vectorises), then the
+   rest. */
+static void sdt_schur_rows3(double *restrict x0, double *restrict x1, double *restrict x2, int n, double v2, double v3, double t1, double t2, double t3)
+{
+    int j, q;
+    for (j = 0; j + 4 <= n; j += 4) {
+        double s[4];
+        for (q = 0; q < 4; ++q) {
+            s[q] = x0[j + q] + v2 * x1[j + q] + v3 * x2[j + q];
+        }
+        for (q = 0; q < 4; ++q) {
+            x0[j + q] -= s[q] * t1;
+            x1[j + q] -= s[q] * t2;
+            x2[j + q] -= s[q] * t3;
+        }
+    }
+    for (; j < n; ++j) {
+        double s = x0[j] + v2 * x1[j] + v3 * x2[j];
+        x0[j] -= s * t1;
+        x1[j] -= s * t2;
+        x2[j] -= s * t3;
+    }
+}
+
+/* The 2x2 reflector (1, v2), (t1, t2) applied to two rows of n entries
+   (the Rust runtime's rows2), as sdt_schur_rows3. */
+static void sdt_schur_rows2(double *restrict x0, double *restrict x1, int n, double v2, double t1, double t2)
+{
+    int j, q;
+    for (j = 0; j + 4 <= n; j += 4) {
+        double s[4];
+        for (q = 0; q < 4; ++q) {
+            s[q] = x0[j + q] + v2 * x1[j + q];
+        }
+        for (q = 0; q < 4; ++q) {
+            x0[j + q] -= s[q] * t1;
+            x1[j + q] -= s[q] * t2;
+        }
+    }
+    for (; j < n; ++j) {
+        double s = x0[j] + v2 * x1[j];
+        x0[j] -= s * t1;
+        x1[j] -= s * t2;
+    }
+}
+
 /* One implicit double-shift QR step on the window m..=i (inside l..=i): a
    3x3 (last 2x2) reflector is made from v and chased down the
    subdiagonal, each applied to the whole rows and columns of h. */
 static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double *restrict c, int nx, int nu, int ny, int l, int m, int i, double v[3])
 {
-    int k, j, r, q;
+    int k, j, r;
     for (k = m; k < i; ++k) {
         int nr = i - k + 1 < 3 ? i - k + 1 : 3;
         double beta, t1, t2, v2;
@@ -944,33 +993,9 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
         if (nr == 3) {
             const double v3 = v[2], t3 = t1 * v3;
             const int last = k + 3 < i ? k + 3 : i;
-            double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx], *h2 = &h[(k + 2) * nx];
-            double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu], *b2 = &b[(k + 2) * nu];
-            /* Four columns at a time (all loads before the stores, a fixed
-               inner count: a plain -O2 vectorises it), then the rest. */
-            for (j = k; j + 4 <= nx; j += 4) {
-                double s[4];
-                for (q = 0; q < 4; ++q) {
-                    s[q] = h0[j + q] + v2 * h1[j + q] + v3 * h2[j + q];
-                }
-                for (q = 0; q < 4; ++q) {
-                    h0[j + q] -= s[q] * t1;
-                    h1[j + q] -= s[q] * t2;
-                    h2[j + q] -= s[q] * t3;
-                }
-            }
-            for (; j < nx; ++j) {
-                double s = h0[j] + v2 * h1[j] + v3 * h2[j];
-                h0[j] -= s * t1;
-                h1[j] -= s * t2;
-                h2[j] -= s * t3;
-            }
-            for (j = 0; j < nu; ++j) {
-                double s = b0[j] + v2 * b1[j] + v3 * b2[j];
-                b0[j] -= s * t1;
-                b1[j] -= s * t2;
-                b2[j] -= s * t3;
-            }
+            /* Along the three rows (contiguous, so that it vectorises). */
+            sdt_schur_rows3(&h[k * nx + k], &h[(k + 1) * nx + k], &h[(k + 2) * nx + k], nx - k, v2, v3, t1, t2, t3);
+            sdt_schur_rows3(&b[k * nu], &b[(k + 1) * nu], &b[(k + 2) * nu], nu, v2, v3, t1, t2, t3);
             for (j = 0; j <= last; ++j) {
                 double *row = &h[j * nx];
                 double s = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
@@ -986,28 +1011,8 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
                 row[k + 2] -= s * t3;
             }
         } else if (nr == 2) {
-            double *h0 = &h[k * nx], *h1 = &h[(k + 1) * nx];
-            double *b0 = &b[k * nu], *b1 = &b[(k + 1) * nu];
-            for (j = k; j + 4 <= nx; j += 4) {
-                double s[4];
-                for (q = 0; q < 4; ++q) {
-                    s[q] = h0[j + q] + v2 * h1[j + q];
-                }
-                for (q = 0; q < 4; ++q) {
-                    h0[j + q] -= s[q] * t1;
-                    h1[j + q] -= s[q] * t2;
-                }
-            }
-            for (; j < nx; ++j) {
-                double s = h0[j] + v2 * h1[j];
-                h0[j] -= s * t1;
-                h1[j] -= s * t2;
-            }
-            for (j = 0; j < nu; ++j) {
-                double s = b0[j] + v2 * b1[j];
-                b0[j] -= s * t1;
-                b1[j] -= s * t2;
-            }
+            sdt_schur_rows2(&h[k * nx + k], &h[(k + 1) * nx + k], nx - k, v2, t1, t2);
+            sdt_schur_rows2(&b[k * nu], &b[(k + 1) * nu], nu, v2, t1, t2);
             for (j = 0; j <= i; ++j) {
                 double *row = &h[j * nx];
                 double s = row[k] + v2 * row[k + 1];
