@@ -136,14 +136,15 @@ static int sc_nastran_rod_status(const sc_nastran_rod_params_t *p)
 /* Work space (doubles) of sdt_zero_order_hold; it also takes nx + nu ints. */
 #define SDT_ZERO_ORDER_HOLD_WORK(nx, nu) \
     (((nx) + (nu)) * ((nx) + (nu)) + SDT_EXPM_WORK((nx) + (nu)))
-/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints.
-   The last SDT_FREQ_RESPONSE_ALIGN / sizeof(double) are slack, so that
-   the terms can start on a boundary of SDT_FREQ_RESPONSE_ALIGN bytes. */
+/* Boundary (bytes) on which sdt_freq_response_bind starts the terms. */
 #define SDT_FREQ_RESPONSE_ALIGN 64
+/* Storage (doubles) of sdt_freq_response_bind; it also takes 2 nx ints.
+   The last 16 are slack, so that the terms can start on a boundary of
+   SDT_FREQ_RESPONSE_ALIGN bytes (an integer constant, so that the
+   generator can evaluate the size). */
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) \
-     + (int)(SDT_FREQ_RESPONSE_ALIGN / sizeof(double)))
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) + 16)
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to
