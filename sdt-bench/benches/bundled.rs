@@ -10,12 +10,21 @@
 //!   `freq_response_200/dense` (`Lft::eval` + a complex LU of `jw I - A`
 //!   per frequency).
 //!
+//! * `sensitivities/generated` (`eval_with_sensitivities_into`: A, B, C, D
+//!   and their derivatives with respect to every parameter) and
+//!   `sensitivities/runtime` (`Model::eval_with_sensitivities`), to be read
+//!   against `eval/generated` and `eval/runtime`.
+//!
 //! The results agree (1e-12 / 1e-10 relative) before they are timed.
 //!
 //!     cargo bench -p sdt-bench --bench bundled
 //!     cargo run --release -p sdt-bench --bin bench_report
 
+use std::hint::black_box;
+use std::time::Duration;
+
 use criterion::{criterion_group, criterion_main, Criterion};
+use sdt_runtime::{FixedStateSpace, GeneratedModel};
 
 macro_rules! bundled {
     ($c:expr, $name:ident, $ty:ident) => {{
@@ -31,6 +40,24 @@ macro_rules! bundled {
             &model,
             &point,
         );
+        let values: Vec<f64> = point.iter().map(|&(_, v)| v).collect();
+        let p = <$name::$ty as GeneratedModel<{ $name::NX }, { $name::NU }, { $name::NY }>>::params_from_slice(&values);
+        let mut out = FixedStateSpace::zeroed();
+        let mut dout: [FixedStateSpace<{ $name::NX }, { $name::NU }, { $name::NY }>; $name::NP] =
+            std::array::from_fn(|_| FixedStateSpace::zeroed());
+        let status = $name::$ty::eval_with_sensitivities_into(&p, &mut out, &mut dout);
+        assert!(status.is_ok(), "{}: sensitivities status", stringify!($name));
+        let pairs: Vec<(&str, f64)> = point.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let mut g = $c.benchmark_group(stringify!($name));
+        g.warm_up_time(Duration::from_millis(300));
+        g.measurement_time(Duration::from_millis(1500));
+        g.bench_function("sensitivities/generated", |b| {
+            b.iter(|| $name::$ty::eval_with_sensitivities_into(black_box(&p), &mut out, &mut dout))
+        });
+        g.bench_function("sensitivities/runtime", |b| {
+            b.iter(|| model.eval_with_sensitivities(black_box(&pairs)).unwrap())
+        });
+        g.finish();
     }};
 }
 
