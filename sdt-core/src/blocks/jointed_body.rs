@@ -100,7 +100,7 @@ fn joint_rate_form(body: &Lft, e: &DMatrix<f64>) -> Result<Lft> {
 /// residual inertia about the axis: it must be positive.
 fn check_residual_inertia(block: &str, augmented: &Lft) -> Result<()> {
     let n = augmented.nu() - 1;
-    let d = augmented.nominal()?.d().clone();
+    let d = augmented.nominal_feedthrough()?;
     let axial = d[(n, n)];
     let scale = d.view((n - 6, n - 6), (6, 6)).norm();
     if axial.is_finite() && axial > SINGULAR_AXIS_TOL * scale {

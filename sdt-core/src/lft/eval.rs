@@ -195,6 +195,7 @@ impl Lft {
             nu: self.nu,
             ny: self.ny,
             blocks,
+            nominal_d: None,
         })
     }
 }

@@ -27,20 +27,44 @@ pub struct DeltaBlock {
 }
 
 /// A linear model that depends rationally on parameters, in LFT form.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Lft {
     /// Inputs `[u; w]`, outputs `[y; z]`.
     pub(crate) sys: StateSpace,
     pub(crate) nu: usize,
     pub(crate) ny: usize,
     pub(crate) blocks: Vec<DeltaBlock>,
+    /// The feed-through of the external channels at the nominal parameter
+    /// values (`ny x nu`), when known. An interconnection of LFTs closes
+    /// the same static loops on their nominal feed-throughs, so this is
+    /// carried along at the cost of the external channels only; it decides
+    /// the well-posedness of each new loop on that loop alone (see
+    /// [`Lft::interconnected`]). `None`: not known (computed on demand for
+    /// a small Delta, else the full check is made).
+    pub(crate) nominal_d: Option<DMatrix<f64>>,
 }
+
+/// Two LFTs are equal when their data are; the cached nominal feed-through
+/// is a function of them.
+impl PartialEq for Lft {
+    fn eq(&self, other: &Lft) -> bool {
+        self.sys == other.sys
+            && self.nu == other.nu
+            && self.ny == other.ny
+            && self.blocks == other.blocks
+    }
+}
+
+/// Delta size up to which a missing nominal feed-through is computed on
+/// demand (one evaluation, `O(nw^3)`, cheap at this size).
+const SMALL_DELTA: usize = 64;
 
 impl From<StateSpace> for Lft {
     fn from(sys: StateSpace) -> Self {
         Lft {
             nu: sys.nu(),
             ny: sys.ny(),
+            nominal_d: Some(sys.d.clone()),
             sys,
             blocks: Vec::new(),
         }
@@ -79,6 +103,11 @@ impl Lft {
                 parameter: p.clone(),
                 occurrences: 1,
             }],
+            nominal_d: Some(DMatrix::from_element(
+                1,
+                1,
+                p.center() + p.half_width() * p.nominal_delta(),
+            )),
         }
         .renamed_delta()
     }
@@ -114,6 +143,7 @@ impl Lft {
             nu,
             ny,
             blocks,
+            nominal_d: None,
         }
         .regrouped()?;
         lft.check_well_posed("LFT from an augmented model")?;
@@ -148,6 +178,7 @@ impl Lft {
             nu,
             ny,
             blocks,
+            nominal_d: None,
         }
         .regrouped()
     }
@@ -195,11 +226,19 @@ impl Lft {
             rest_in.iter().map(|&i| abcd.sys.input_units[i]).collect(),
             rest_out.iter().map(|&i| abcd.sys.output_units[i]).collect(),
         );
+        // The integrators leave the feed-through of the other channels as
+        // it is: the nominal one is a partition of the static one.
+        let nominal_d = abcd.nominal_gain().map(|d| {
+            let (r, c): (Vec<usize>, Vec<usize>) =
+                ((nx..abcd.ny).collect(), (nx..abcd.nu).collect());
+            submatrix(&d, &r, &c)
+        });
         Lft {
             sys,
             nu: abcd.nu - nx,
             ny: abcd.ny - nx,
             blocks: abcd.blocks.clone(),
+            nominal_d,
         }
         .regrouped()
     }
@@ -351,26 +390,49 @@ impl Lft {
         }
     }
 
-    /// Wraps the result of an interconnection of `self` and `other` (pass
-    /// channels `[w_self; w_other]`), gathers the blocks, and checks the
-    /// well-posedness at the nominal.
-    fn combined(
+    /// The interconnection `op` of `self` and `other` (pass channels
+    /// `[w_self; w_other]`), with `nu`, `ny` external channels; `closes_loop`
+    /// when it closes an algebraic loop between them. The blocks are
+    /// gathered and the nominal feed-through is the same interconnection of
+    /// the operands' nominal feed-throughs.
+    ///
+    /// Well-posedness at the nominal: with `L` the new loop between the
+    /// external channels and `D_L(Delta)` the operands' feed-through on it,
+    /// `det(I - D22' Delta) det(I - D_L(0) K) = det(I - D22 Delta)
+    /// det(I - D_L(Delta) K)` (Schur complements of the loop over `[z; y_L]`
+    /// taken both ways). The operands are well posed (`det(I - D22 Delta)
+    /// != 0`) and `op` has inverted the loop at `Delta = 0`, so the result
+    /// is well posed exactly when the loop on the nominal feed-throughs is
+    /// invertible: the static `op` on them decides it, at the size of the
+    /// loop, not of the accumulated Delta. Only when a nominal is unknown,
+    /// or that small loop fails, is the whole `I - D22 Delta` checked (the
+    /// error then names the parameters).
+    pub(crate) fn interconnected(
         &self,
         other: &Lft,
-        sys: StateSpace,
         nu: usize,
         ny: usize,
-        check: bool,
+        closes_loop: bool,
+        op: impl Fn(Split, Split) -> Result<StateSpace>,
     ) -> Result<Lft> {
+        let sys = op(self.split(), other.split())?;
+        let nominal_d = match (self.nominal_gain(), other.nominal_gain()) {
+            (Some(a), Some(b)) => {
+                let (a, b) = (gain(a), gain(b));
+                op(Split::all(&a), Split::all(&b)).ok().map(|s| s.d)
+            }
+            _ => None,
+        };
         let blocks = self.blocks.iter().chain(&other.blocks).cloned().collect();
         let lft = Lft {
             sys,
             nu,
             ny,
             blocks,
+            nominal_d,
         }
         .regrouped()?;
-        if check {
+        if closes_loop && lft.nominal_d.is_none() {
             lft.check_well_posed("interconnection")?;
         }
         Ok(lft)
@@ -378,8 +440,13 @@ impl Lft {
 
     /// Block-diagonal append: inputs `[u_self; u_other]`, outputs `[y_self; y_other]`.
     pub fn append(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::combine(self.split(), other.split(), false, None)?;
-        self.combined(other, sys, self.nu + other.nu, self.ny + other.ny, false)
+        self.interconnected(
+            other,
+            self.nu + other.nu,
+            self.ny + other.ny,
+            false,
+            |a, b| interconnect::combine(a, b, false, None),
+        )
     }
 
     /// `self` then `others` appended in order (block diagonal, inputs and
@@ -392,46 +459,53 @@ impl Lft {
 
     /// Vertical concatenation `[self; other]` (shared inputs).
     pub fn stack_outputs(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::combine(self.split(), other.split(), true, None)?;
-        self.combined(other, sys, self.nu, self.ny + other.ny, false)
+        self.interconnected(other, self.nu, self.ny + other.ny, false, |a, b| {
+            interconnect::combine(a, b, true, None)
+        })
     }
 
     /// Horizontal concatenation `[self, other]` (outputs summed).
     pub fn stack_inputs(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::combine(self.split(), other.split(), false, Some(1.0))?;
-        self.combined(other, sys, self.nu + other.nu, self.ny, false)
+        self.interconnected(other, self.nu + other.nu, self.ny, false, |a, b| {
+            interconnect::combine(a, b, false, Some(1.0))
+        })
     }
 
     /// Series connection `self` then `next`.
     pub fn series(&self, next: &Lft) -> Result<Lft> {
-        let sys = interconnect::series(self.split(), next.split())?;
-        self.combined(next, sys, self.nu, next.ny, false)
+        self.interconnected(next, self.nu, next.ny, false, interconnect::series)
     }
 
     /// Parallel connection (sum of the outputs).
     pub fn parallel(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::combine(self.split(), other.split(), true, Some(1.0))?;
-        self.combined(other, sys, self.nu, self.ny, false)
+        self.interconnected(other, self.nu, self.ny, false, |a, b| {
+            interconnect::combine(a, b, true, Some(1.0))
+        })
     }
 
     /// Difference `self - other` (shared inputs).
     pub fn difference(&self, other: &Lft) -> Result<Lft> {
-        let sys = interconnect::combine(self.split(), other.split(), true, Some(-1.0))?;
-        self.combined(other, sys, self.nu, self.ny, false)
+        self.interconnected(other, self.nu, self.ny, false, |a, b| {
+            interconnect::combine(a, b, true, Some(-1.0))
+        })
     }
 
     /// Closed loop `u = r + sign * H y`, `H = controller`.
     pub fn feedback(&self, controller: &Lft, sign: FeedbackSign) -> Result<Lft> {
-        let sys = interconnect::feedback(self.split(), controller.split(), sign)?;
-        self.combined(controller, sys, self.nu, self.ny, true)
+        self.interconnected(controller, self.nu, self.ny, true, |a, b| {
+            interconnect::feedback(a, b, sign)
+        })
     }
 
     /// Star product with `lower` (MATLAB `lft(self, lower, n_down, n_up)`).
     pub fn star(&self, lower: &Lft, n_down: usize, n_up: usize) -> Result<Lft> {
-        let sys = interconnect::star(self.split(), lower.split(), n_down, n_up)?;
-        let nu = self.nu - n_up + lower.nu - n_down;
-        let ny = self.ny - n_down + lower.ny - n_up;
-        self.combined(lower, sys, nu, ny, true)
+        // Sizes are checked by the star product itself; saturating here
+        // only keeps the arithmetic from wrapping before it says so.
+        let nu = (self.nu + lower.nu).saturating_sub(n_up + n_down);
+        let ny = (self.ny + lower.ny).saturating_sub(n_down + n_up);
+        self.interconnected(lower, nu, ny, true, |a, b| {
+            interconnect::star(a, b, n_down, n_up)
+        })
     }
 
     /// Channel inversion of external channel pairs (BLOCKS.md section 4).
@@ -444,13 +518,24 @@ impl Lft {
             });
         }
         let sys = self.sys.invio(channels)?;
+        // The inverse at the nominal is the inverse of the nominal: with the
+        // model well posed, the result is exactly when the nominal
+        // feed-through of the channels inverts (the argument of
+        // `interconnected`, the loop being the inverted channels).
+        let nominal_d = self
+            .nominal_gain()
+            .and_then(|d| gain(d).invio(channels).ok())
+            .map(|s| s.d);
         let lft = Lft {
             sys,
             nu: self.nu,
             ny: self.ny,
             blocks: self.blocks.clone(),
+            nominal_d,
         };
-        lft.check_well_posed("invio")?;
+        if lft.nominal_d.is_none() {
+            lft.check_well_posed("invio")?;
+        }
         Ok(lft)
     }
 
@@ -489,8 +574,17 @@ impl Lft {
             })
             .collect();
         let closed = interconnect::close(&self.sys, &conns, "LFT connection")?;
-        let lft = self.keeping(&closed, keep_inputs, keep_outputs);
-        lft.check_well_posed("connection")?;
+        let mut lft = self.keeping(&closed, keep_inputs, keep_outputs);
+        // The same loop closed on the nominal feed-through decides the
+        // well-posedness (see `interconnected`) and gives the new nominal.
+        lft.nominal_d = self.nominal_gain().and_then(|d| {
+            interconnect::close(&gain(d), &conns, "LFT connection")
+                .ok()
+                .map(|s| submatrix(&s.d, keep_outputs, keep_inputs))
+        });
+        if lft.nominal_d.is_none() {
+            lft.check_well_posed("connection")?;
+        }
         Ok(lft)
     }
 
@@ -530,6 +624,10 @@ impl Lft {
             nu: inputs.len(),
             ny: outputs.len(),
             blocks: self.blocks.clone(),
+            nominal_d: self
+                .nominal_d
+                .as_ref()
+                .map(|d| submatrix(d, outputs, inputs)),
         }
     }
 
@@ -566,6 +664,7 @@ impl Lft {
             nu: self.ny,
             ny: self.nu,
             blocks: self.blocks.clone(),
+            nominal_d: self.nominal_d.as_ref().map(|d| d.transpose()),
         })
     }
 
@@ -582,6 +681,7 @@ impl Lft {
             nu: self.nu,
             ny: self.ny,
             blocks: self.blocks.clone(),
+            nominal_d: self.nominal_d.as_ref().map(|d| d * factor),
         })
     }
 
@@ -655,6 +755,7 @@ impl Lft {
             nu: self.nu,
             ny: self.ny,
             blocks,
+            nominal_d: self.nominal_d,
         }
         .renamed_delta())
     }
@@ -670,6 +771,27 @@ impl Lft {
             }
         }
         self
+    }
+
+    /// The feed-through of the external channels at the nominal parameter
+    /// values (`ny x nu`): carried along the interconnections that built the
+    /// model, else evaluated (`O(nw^3)` for a Delta of size `nw`).
+    pub fn nominal_feedthrough(&self) -> Result<DMatrix<f64>> {
+        match &self.nominal_d {
+            Some(d) => Ok(d.clone()),
+            None => Ok(self.nominal()?.d().clone()),
+        }
+    }
+
+    /// The nominal feed-through if it is known or cheap to compute (a Delta
+    /// of at most [`SMALL_DELTA`] occurrences); `None` if not, or if the
+    /// model cannot be evaluated at the nominal.
+    pub(crate) fn nominal_gain(&self) -> Option<DMatrix<f64>> {
+        match &self.nominal_d {
+            Some(d) => Some(d.clone()),
+            None if self.delta_size() <= SMALL_DELTA => self.nominal().ok().map(|s| s.d().clone()),
+            None => None,
+        }
     }
 
     /// Normalised values at the nominal, repeated per occurrence.
@@ -766,6 +888,19 @@ impl Lft {
             .flat_map(|(b, &d)| std::iter::repeat_n(d, b.occurrences))
             .collect()
     }
+}
+
+/// A static gain as a model (no states), for the interconnections of nominal feed-throughs.
+fn gain(d: DMatrix<f64>) -> StateSpace {
+    let (ny, nu) = d.shape();
+    StateSpace::from_parts(
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, nu),
+        DMatrix::zeros(ny, 0),
+        d,
+        vec![String::new(); nu],
+        vec![String::new(); ny],
+    )
 }
 
 /// `models` appended in order, by halves.

@@ -372,11 +372,14 @@ impl Lft {
                 occurrences: r,
             })
             .collect();
+        // The reduction keeps the response for every Delta: the nominal
+        // feed-through with it.
         let model = Lft {
             sys,
             nu: self.nu,
             ny: self.ny,
             blocks,
+            nominal_d: self.nominal_d.clone(),
         }
         .renamed_delta();
         let changed = n < self.nx() || model.delta_size() < self.delta_size();
