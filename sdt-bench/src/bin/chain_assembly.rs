@@ -1,0 +1,86 @@
+//! Assembly time of the rigid chain (`sdt_bench::rigid_chain`): a free hub
+//! carrying `n` rigid links on revolute joints with mechanisms, one angle
+//! parameter per joint, and the variant where every joint shares one angle.
+//! For each `n` of [`SIZES`] (or those given as arguments) it parses and
+//! assembles the model `repeat` times (default 3; `--repeat K`) and prints the
+//! minimum wall time, the ratio to the time at `n = 4`, the states, the
+//! Delta size and the blocks. The machine may be loaded by other work: the
+//! minimum over the repetitions is the figure to quote.
+//!
+//!     cargo run --release -p sdt-bench --bin chain_assembly
+//!     cargo run --release -p sdt-bench --bin chain_assembly -- --repeat 5 4 32
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use sdt_bench::rigid_chain::{self, SIZES};
+use sdt_core::assembly;
+use sdt_core::spec::ModelSpec;
+
+/// Minimum time of `repeat` assemblies of the chain, and the assembled model's
+/// `(nx, Delta size, blocks)`; the error of the assembly if it fails.
+fn measure(n: usize, shared: bool, repeat: usize) -> Result<(Duration, [usize; 3]), String> {
+    let file = format!("{}.toml", rigid_chain::name(n, shared));
+    let text = rigid_chain::toml(n, shared);
+    let mut best = Duration::MAX;
+    let mut sizes = [0; 3];
+    for _ in 0..repeat.max(1) {
+        let t = Instant::now();
+        let spec = ModelSpec::from_toml(&text, &file).map_err(|e| e.to_string())?;
+        let model = assembly::build(&spec, &file, Path::new(".")).map_err(|e| e.to_string())?;
+        best = best.min(t.elapsed());
+        sizes = [
+            model.lft.nx(),
+            model.lft.delta_size(),
+            model.lft.blocks().len(),
+        ];
+    }
+    Ok((best, sizes))
+}
+
+fn main() {
+    let mut repeat = 3;
+    let mut sizes = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let parsed = if a == "--repeat" {
+            args.next().and_then(|k| k.parse().ok()).map(|k| repeat = k)
+        } else {
+            a.parse().ok().map(|n| sizes.push(n))
+        };
+        if parsed.is_none() {
+            eprintln!("usage: chain_assembly [--repeat K] [N ...]");
+            std::process::exit(2);
+        }
+    }
+    if sizes.is_empty() {
+        sizes = SIZES.iter().copied().filter(|&n| n >= 4).collect();
+    }
+    for shared in [false, true] {
+        println!(
+            "{} (minimum of {repeat} runs)",
+            if shared {
+                "chain, one angle shared by every joint"
+            } else {
+                "chain, one angle per joint"
+            }
+        );
+        println!(
+            "{:>5} {:>10} {:>9} {:>5} {:>7} {:>6}",
+            "N", "time (s)", "t/t(4)", "nx", "Delta", "blocks"
+        );
+        let t4 = measure(4, shared, repeat)
+            .ok()
+            .map(|(t, _)| t.as_secs_f64());
+        for &n in &sizes {
+            match measure(n, shared, repeat) {
+                Ok((t, [nx, nw, nb])) => {
+                    let t = t.as_secs_f64();
+                    let ratio = t4.map_or("-".to_string(), |t4| format!("{:.1}", t / t4));
+                    println!("{n:>5} {t:>10.4} {ratio:>9} {nx:>5} {nw:>7} {nb:>6}");
+                }
+                Err(e) => println!("{n:>5} refused: {e}"),
+            }
+        }
+    }
+}
