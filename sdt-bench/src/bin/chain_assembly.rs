@@ -9,6 +9,8 @@
 //!
 //!     cargo run --release -p sdt-bench --bin chain_assembly
 //!     cargo run --release -p sdt-bench --bin chain_assembly -- --repeat 5 4 32
+//!
+//! `--per-joint` or `--shared` runs only that variant.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -41,22 +43,26 @@ fn measure(n: usize, shared: bool, repeat: usize) -> Result<(Duration, [usize; 3
 fn main() {
     let mut repeat = 3;
     let mut sizes = Vec::new();
+    let mut variants = vec![false, true];
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        let parsed = if a == "--repeat" {
+        let parsed = if a == "--per-joint" || a == "--shared" {
+            variants = vec![a == "--shared"];
+            Some(())
+        } else if a == "--repeat" {
             args.next().and_then(|k| k.parse().ok()).map(|k| repeat = k)
         } else {
             a.parse().ok().map(|n| sizes.push(n))
         };
         if parsed.is_none() {
-            eprintln!("usage: chain_assembly [--repeat K] [N ...]");
+            eprintln!("usage: chain_assembly [--per-joint | --shared] [--repeat K] [N ...]");
             std::process::exit(2);
         }
     }
     if sizes.is_empty() {
         sizes = SIZES.iter().copied().filter(|&n| n >= 4).collect();
     }
-    for shared in [false, true] {
+    for shared in variants {
         println!(
             "{} (minimum of {repeat} runs)",
             if shared {
@@ -69,13 +75,18 @@ fn main() {
             "{:>5} {:>10} {:>9} {:>5} {:>7} {:>6}",
             "N", "time (s)", "t/t(4)", "nx", "Delta", "blocks"
         );
-        let t4 = measure(4, shared, repeat)
+        // The reference time at n = 4, measured once more with the row of
+        // n = 4 if there is one (the minimum of both).
+        let mut t4 = measure(4, shared, repeat)
             .ok()
             .map(|(t, _)| t.as_secs_f64());
         for &n in &sizes {
             match measure(n, shared, repeat) {
                 Ok((t, [nx, nw, nb])) => {
                     let t = t.as_secs_f64();
+                    if n == 4 {
+                        t4 = Some(t4.map_or(t, |t4| t4.min(t)));
+                    }
                     let ratio = t4.map_or("-".to_string(), |t4| format!("{:.1}", t / t4));
                     println!("{n:>5} {t:>10.4} {ratio:>9} {nx:>5} {nw:>7} {nb:>6}");
                 }

@@ -151,8 +151,11 @@ pub fn with_mechanism(block: &str, jointed: &Lft, data: &MechanismData) -> Resul
     // A second copy of thdd feeds the mechanism; the first stays an output.
     let outputs: Vec<usize> = (0..ny).chain(std::iter::once(ny - 1)).collect();
     let doubled = jointed.select(&(0..nu).collect::<Vec<_>>(), &outputs)?;
-    // The star keeps the joint's other inputs, then the mechanism's Cd.
-    Ok(doubled.star(&mech, 1, 1)?.reduce(None)?.model)
+    // The star keeps the joint's other inputs, then the mechanism's Cd. The
+    // loop is closed on external channels: only the mechanism's own
+    // occurrences (a parametric stiffness or damping) are new to reduce.
+    let names: Vec<&str> = mech.blocks().iter().map(|b| b.parameter.name()).collect();
+    doubled.star(&mech, 1, 1)?.reduce_blocks(&names)
 }
 
 /// The revolute joint with configuration and its mechanism (the assembly

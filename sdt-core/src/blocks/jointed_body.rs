@@ -79,7 +79,12 @@ pub fn with_revolute_joint(
     let mut outputs = body.outputs()[..n - 6].to_vec();
     outputs.extend(wrench_names(block, "parent"));
     outputs.push(format!("{block}.thdd"));
-    rotated.reduce(None)?.model.renamed(inputs, outputs)
+    // Only the angle's occurrences are new: the body's were reduced with it.
+    let reduced = match angle {
+        Angle::Param { parameter, .. } => rotated.reduce_blocks(&[parameter.name()])?,
+        Angle::Fixed(_) => rotated,
+    };
+    reduced.renamed(inputs, outputs)
 }
 
 /// `[child W; X; thdd] -> [child Xdd; W; Cm]` in the body frame:

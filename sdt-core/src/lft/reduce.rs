@@ -279,7 +279,28 @@ impl Lft {
     /// differ beyond rounding (1e-6 relative), the original is returned
     /// unreduced and [`LftReduction::refused`] says why.
     pub fn reduce(&self, tol: Option<f64>) -> Result<LftReduction> {
-        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false)
+        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), false, None)
+    }
+
+    /// [`reduce`](Self::reduce) of the occurrences of the parameters
+    /// `names` only, at the default tolerance: the step of an assembly that
+    /// has just brought them in. The other blocks, reduced when they came
+    /// in, are left as they are (an interconnection with invertible maps
+    /// and loop closures on external channels keeps them minimal, and the
+    /// assembled model's final [`reduce`](Self::reduce) visits every block
+    /// anyway), so the cost is that of the new blocks, not of the whole
+    /// accumulated Delta. A parameter without a block is ignored; the
+    /// guard of [`reduce`](Self::reduce) applies (a refused reduction
+    /// returns the model as it was).
+    pub(crate) fn reduce_blocks(&self, names: &[&str]) -> Result<Lft> {
+        if !self
+            .blocks
+            .iter()
+            .any(|b| names.contains(&b.parameter.name()))
+        {
+            return Ok(self.clone());
+        }
+        Ok(self.reduce_groups(DEFAULT_TOL, false, Some(names))?.model)
     }
 
     /// [`reduce`](Self::reduce) plus the removal of uncontrollable or
@@ -287,10 +308,12 @@ impl Lft {
     /// removed, the remaining ones mix the original states and are named
     /// `x1..`; otherwise they keep their names.
     pub fn minreal(&self, tol: Option<f64>) -> Result<LftReduction> {
-        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), true)
+        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), true, None)
     }
 
-    fn reduce_groups(&self, tol: f64, states: bool) -> Result<LftReduction> {
+    /// The reduction of the states (with `states`) and of the blocks of
+    /// the parameters `only` (every block with `None`).
+    fn reduce_groups(&self, tol: f64, states: bool, only: Option<&[&str]>) -> Result<LftReduction> {
         let m = self.m();
         if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
             return Err(Error::numerical(
@@ -319,6 +342,13 @@ impl Lft {
         for _pass in 0..8 {
             let mut changed = false;
             for (g, what) in what.iter().enumerate().skip(first) {
+                let visited = match only {
+                    Some(names) => g > 0 && names.contains(&self.blocks[g - 1].parameter.name()),
+                    None => true,
+                };
+                if !visited {
+                    continue;
+                }
                 changed |= p.reduce_group(g, tol, false, what)?;
                 changed |= p.reduce_group(g, tol, true, what)?;
             }

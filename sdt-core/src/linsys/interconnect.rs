@@ -337,6 +337,86 @@ pub(crate) fn series(first: Split, second: Split) -> Result<StateSpace> {
         first.ny,
         second.nu,
     )?;
+    // The connection y1 -> u2 closes no loop (the second model does not
+    // feed the first), so the result is written block by block: with F
+    // the first, S the second, `y1 = C1y x1 + D1y [u1; w1]` drives S:
+    //   A = [[A1, 0], [B2u C1y, A2]],  B = [[B1, 0], [B2u D1y, B2w]],
+    //   C = [[D2yu C1y, C2y], [C1z, 0], [D2zu C1y, C2z]],
+    //   D = [[D2yu D1y, D2yw], [D1z, 0], [D2zu D1y, D2zw]]
+    // (rows [y2; z1; z2], columns [u1; w1; w2]). Only the rows of y1 enter
+    // a product: the cost is the copy of F and O(size(S) ny1 size(F)),
+    // not products over the whole stacked model, which made the series of
+    // a large assembled body with a small rotation its dominant cost.
+    let (f, g) = (first.sys, second.sys);
+    let (n1, n2) = (f.nx(), g.nx());
+    let (ni1, p2) = (f.nu(), g.nu() - second.nu);
+    let (q, r1) = (first.ny, f.ny() - first.ny);
+    let (l, no2) = (second.ny, g.ny());
+    let (nx, ni, no) = (n1 + n2, ni1 + p2, l + r1 + (no2 - l));
+    let c1y = f.c.rows(0, q);
+    let d1y = f.d.rows(0, q);
+    let b2u = g.b.columns(0, q);
+    let d2u = g.d.columns(0, q);
+    let mut a = DMatrix::zeros(nx, nx);
+    a.view_mut((0, 0), (n1, n1)).copy_from(&f.a);
+    a.view_mut((n1, 0), (n2, n1)).copy_from(&(b2u * c1y));
+    a.view_mut((n1, n1), (n2, n2)).copy_from(&g.a);
+    let mut b = DMatrix::zeros(nx, ni);
+    b.view_mut((0, 0), (n1, ni1)).copy_from(&f.b);
+    b.view_mut((n1, 0), (n2, ni1)).copy_from(&(b2u * d1y));
+    b.view_mut((n1, ni1), (n2, p2))
+        .copy_from(&g.b.columns(second.nu, p2));
+    // S's output rows [y2; z2] from y1: D2u [C1y, D1y].
+    let (s_c, s_d) = (d2u * c1y, d2u * d1y);
+    let mut c = DMatrix::zeros(no, nx);
+    let mut d = DMatrix::zeros(no, ni);
+    // Result row of S's output k: k for y2, r1 + k for z2 (after z1).
+    let row_of = |k: usize| if k < l { k } else { r1 + k };
+    for k in 0..no2 {
+        let i = row_of(k);
+        c.view_mut((i, 0), (1, n1)).copy_from(&s_c.row(k));
+        c.view_mut((i, n1), (1, n2)).copy_from(&g.c.row(k));
+        d.view_mut((i, 0), (1, ni1)).copy_from(&s_d.row(k));
+        d.view_mut((i, ni1), (1, p2))
+            .copy_from(&g.d.view((k, second.nu), (1, p2)));
+    }
+    c.view_mut((l, 0), (r1, n1)).copy_from(&f.c.rows(q, r1));
+    d.view_mut((l, 0), (r1, ni1)).copy_from(&f.d.rows(q, r1));
+    let pass2 = second.nu..g.nu();
+    let out_order: Vec<usize> = (0..l).chain(no2..no2 + r1).chain(l..no2).collect();
+    // Output k of the list above: k < no2 is S's output k, else F's output q + k - no2.
+    let output_name = |k: usize| {
+        if k < no2 {
+            (g.outputs[k].clone(), g.output_units[k])
+        } else {
+            (f.outputs[q + k - no2].clone(), f.output_units[q + k - no2])
+        }
+    };
+    let (outputs, output_units): (Vec<String>, Vec<Unit>) =
+        out_order.iter().map(|&k| output_name(k)).unzip();
+    let inputs = f
+        .inputs
+        .iter()
+        .chain(&g.inputs[pass2.clone()])
+        .cloned()
+        .collect();
+    let input_units = f
+        .input_units
+        .iter()
+        .chain(&g.input_units[pass2])
+        .copied()
+        .collect();
+    Ok(StateSpace::from_parts(a, b, c, d, inputs, outputs)
+        .states_named(f.states.iter().chain(&g.states).cloned().collect())
+        .units_set(input_units, output_units))
+}
+
+/// The series connection as a loop closure on the stacked models (the
+/// general path of the other interconnections): the reference of
+/// [`series`] in the tests.
+#[cfg(test)]
+pub(crate) fn series_by_closure(first: Split, second: Split) -> Result<StateSpace> {
+    const CTX: &str = "series connection";
     let s = Stack::new(&[first, second]);
     let conns: Vec<Connection> = (0..first.ny)
         .map(|i| Connection {
@@ -549,6 +629,74 @@ mod tests {
         match err {
             Error::Singular { channels, .. } => assert!(!channels.is_empty()),
             other => panic!("unexpected {other}"),
+        }
+    }
+
+    /// A model with deterministic pseudo-random entries, named channels and
+    /// states, and distinct units.
+    fn patterned(nx: usize, nu: usize, ny: usize, seed: f64) -> StateSpace {
+        let entry = |i: usize, j: usize, k: f64| ((i * 7 + j * 13) as f64 * 0.37 + seed * k).sin();
+        let names =
+            |p: &str, n: usize| (0..n).map(|i| format!("{p}{seed}.{i}")).collect::<Vec<_>>();
+        let all = [
+            Unit::Newton,
+            Unit::NewtonMetre,
+            Unit::Metre,
+            Unit::Radian,
+            Unit::Unknown,
+        ];
+        let units = |n: usize, k: usize| (0..n).map(|i| all[(i + k) % all.len()]).collect();
+        StateSpace::from_parts(
+            DMatrix::from_fn(nx, nx, |i, j| entry(i, j, 1.0)),
+            DMatrix::from_fn(nx, nu, |i, j| entry(i, j, 2.0)),
+            DMatrix::from_fn(ny, nx, |i, j| entry(i, j, 3.0)),
+            DMatrix::from_fn(ny, nu, |i, j| entry(i, j, 4.0)),
+            names("u", nu),
+            names("y", ny),
+        )
+        .states_named(names("x", nx))
+        .units_set(units(nu, 1), units(ny, 2))
+    }
+
+    /// The block-by-block series is the loop closure on the stacked models,
+    /// pass-through channels, names and units included, to round-off.
+    #[test]
+    fn series_is_the_loop_closure_of_the_stacked_models() {
+        for (n1, n2, m1, p1, q, r1, p2, l, r2) in [
+            (3, 2, 2, 1, 3, 2, 1, 2, 2),
+            (0, 0, 1, 0, 2, 0, 0, 1, 0),
+            (4, 0, 1, 3, 1, 2, 2, 3, 1),
+        ] {
+            let f = patterned(n1, m1 + p1, q + r1, 1.0);
+            let g = patterned(n2, q + p2, l + r2, 2.0);
+            let (sf, sg) = (
+                Split {
+                    sys: &f,
+                    nu: m1,
+                    ny: q,
+                },
+                Split {
+                    sys: &g,
+                    nu: q,
+                    ny: l,
+                },
+            );
+            let new = series(sf, sg).unwrap();
+            let reference = series_by_closure(sf, sg).unwrap();
+            for (x, y) in [
+                (&new.a, &reference.a),
+                (&new.b, &reference.b),
+                (&new.c, &reference.c),
+                (&new.d, &reference.d),
+            ] {
+                assert_eq!(x.shape(), y.shape());
+                assert!((x - y).amax() <= 1e-14 * (1.0 + y.amax()));
+            }
+            assert_eq!(new.inputs, reference.inputs);
+            assert_eq!(new.outputs, reference.outputs);
+            assert_eq!(new.states, reference.states);
+            assert_eq!(new.input_units, reference.input_units);
+            assert_eq!(new.output_units, reference.output_units);
         }
     }
 }
