@@ -361,3 +361,33 @@ fn append_all_is_repeated_append() {
     let alone = parts[2].append_all(&[]).unwrap();
     assert_eq!(alone.m(), parts[2].m());
 }
+
+/// A loop ill-posed at the nominal but not at `delta = 0` is refused by
+/// every interconnection that closes it, the error naming the parameter:
+/// the loop decided on the nominal feed-throughs alone fails, and the full
+/// check at the nominal then names what makes it singular. `p` in [0, 4],
+/// nominal 1 (centre 2): `u = v + p y` on `y = u` is `1 - p`, singular at
+/// the nominal, `-1` at `delta = 0`.
+#[test]
+fn a_loop_singular_at_the_nominal_is_refused_by_every_closure() {
+    let p = Parameter::new("p", 1.0, Range::Interval(0.0, 4.0)).unwrap();
+    let one = Lft::constant(DMatrix::identity(1, 1)).unwrap();
+    let lp = Lft::parameter(&p);
+    let names_p = |r: Result<Lft, Error>, how: &str| match r {
+        Err(Error::IllPosed { params, .. }) => assert_eq!(params, vec!["p".to_string()], "{how}"),
+        other => panic!("{how}: expected an ill-posed error, got {other:?}"),
+    };
+    names_p(one.feedback(&lp, FeedbackSign::Positive), "feedback");
+    // [y0; y1] = [u0; p u1] with u0 = v + y1, u1 = y0: the loop is 1 - p.
+    let plant = one.append(&lp).unwrap();
+    names_p(plant.connect(&[(0, 1), (1, 0)], &[0], &[0]), "connection");
+    // The identity's second channel closed through p: u1 = p y1 = p u1.
+    let two = Lft::constant(DMatrix::identity(2, 2)).unwrap();
+    names_p(two.star(&lp, 1, 1), "star");
+    // Away from the singular point the same loops close.
+    let q = Parameter::new("q", 3.0, Range::Interval(0.0, 4.0)).unwrap();
+    let lq = Lft::parameter(&q);
+    let closed = one.feedback(&lq, FeedbackSign::Negative).unwrap();
+    let g = scalar_of(&closed.eval(&[("q", 3.5)]).unwrap());
+    assert!((g - 1.0 / 4.5).abs() < 1e-14, "{g}");
+}
