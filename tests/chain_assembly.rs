@@ -102,3 +102,14 @@ fn a_long_chain_holds_the_rigid_composite() {
     let (err, nw) = static_error(24);
     assert!(err < 1e-8, "|G(0) M_B - I| = {err:e} (Delta {nw})");
 }
+
+/// The 150-link chain (a Delta of 2400) assembles and holds the rigid
+/// composite. Minutes of assembly today, so outside the default run:
+/// `cargo test --release --test chain_assembly -- --ignored`.
+#[test]
+#[ignore = "minutes: run with --ignored"]
+fn the_150_link_chain_assembles_and_holds_the_rigid_composite() {
+    let (err, nw) = static_error(150);
+    assert_eq!(nw, 2400);
+    assert!(err < 1e-6, "|G(0) M_B - I| = {err:e}");
+}
