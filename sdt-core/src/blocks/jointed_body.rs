@@ -79,7 +79,12 @@ pub fn with_revolute_joint(
     let mut outputs = body.outputs()[..n - 6].to_vec();
     outputs.extend(wrench_names(block, "parent"));
     outputs.push(format!("{block}.thdd"));
-    rotated.reduce(None)?.model.renamed(inputs, outputs)
+    // Only the angle's occurrences are new: the body's were reduced with it.
+    let reduced = match angle {
+        Angle::Param { parameter, .. } => rotated.reduce_blocks(&[parameter.name()])?,
+        Angle::Fixed(_) => rotated,
+    };
+    reduced.renamed(inputs, outputs)
 }
 
 /// `[child W; X; thdd] -> [child Xdd; W; Cm]` in the body frame:
@@ -100,7 +105,7 @@ fn joint_rate_form(body: &Lft, e: &DMatrix<f64>) -> Result<Lft> {
 /// residual inertia about the axis: it must be positive.
 fn check_residual_inertia(block: &str, augmented: &Lft) -> Result<()> {
     let n = augmented.nu() - 1;
-    let d = augmented.nominal()?.d().clone();
+    let d = augmented.nominal_feedthrough()?;
     let axial = d[(n, n)];
     let scale = d.view((n - 6, n - 6), (6, 6)).norm();
     if axial.is_finite() && axial > SINGULAR_AXIS_TOL * scale {
