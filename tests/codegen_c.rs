@@ -4,8 +4,11 @@
 //! program (built with gcc at `-O2`) printing (`%.17g`) `NAME_eval`,
 //! `NAME_freqresp_many` (block-diagonal form from 16 frequencies on,
 //! Hessenberg form below), `NAME_freqresp` and `NAME_discretize` at random
-//! parameter points agrees with the runtime (1e-12 relative for A, B, C, D;
-//! 1e-10 for the frequency responses and the discretisation). The same for
+//! parameter points agrees with the runtime (CODEGEN.md: max(1e-12, 10 cond
+//! eps) relative for A, B, C, D, `cond` that of the loop; 1e-10 for the
+//! frequency responses, or 10 times the disagreement of two independent
+//! references where the loop is ill-conditioned; 1e-10 for the
+//! discretisation). The same for
 //! the frequency responses of generated C of constant models with one to
 //! three states, repeated modes, Jordan blocks and 44 states, which also
 //! agree with the Rust kernel. Two models generated with the shared
@@ -100,6 +103,47 @@ struct Worst {
     hessenberg: f64,
 }
 
+/// The LFT `lft` closed at physical values `values` by an LU solve of the
+/// loop (`Delta (I - D22 Delta)^-1 [C2 D21]` through nalgebra's LU, not the
+/// runtime's inverse): the second reference of the frequency responses.
+fn closed_by_lu(lft: &sdt::lft::Lft, values: &[(&str, f64)]) -> StateSpace {
+    let per_block = lft.normalised(values).unwrap();
+    let mut delta = Vec::new();
+    for (b, &d) in lft.blocks().iter().zip(&per_block) {
+        delta.extend(std::iter::repeat_n(d, b.occurrences));
+    }
+    let (nx, nu, ny, nw) = (lft.nx(), lft.nu(), lft.ny(), delta.len());
+    let (no, nc) = (nx + ny, nx + nu);
+    let m = lft.m();
+    if nw == 0 {
+        return StateSpace::new(
+            m.view((0, 0), (nx, nx)).clone_owned(),
+            m.view((0, nx), (nx, nu)).clone_owned(),
+            m.view((nx, 0), (ny, nx)).clone_owned(),
+            m.view((nx, nx), (ny, nu)).clone_owned(),
+        )
+        .unwrap();
+    }
+    let loop_matrix = DMatrix::from_fn(nw, nw, |i, j| {
+        f64::from(i == j) - m[(no + i, nc + j)] * delta[j]
+    });
+    let mut w = loop_matrix
+        .lu()
+        .solve(&m.view((no, 0), (nw, nc)).clone_owned())
+        .unwrap();
+    for (i, &d) in delta.iter().enumerate() {
+        w.row_mut(i).scale_mut(d);
+    }
+    let abcd = m.view((0, 0), (no, nc)) + m.view((0, nc), (no, nw)) * w;
+    StateSpace::new(
+        abcd.view((0, 0), (nx, nx)).clone_owned(),
+        abcd.view((0, nx), (nx, nu)).clone_owned(),
+        abcd.view((nx, 0), (ny, nx)).clone_owned(),
+        abcd.view((nx, nx), (ny, nu)).clone_owned(),
+    )
+    .unwrap()
+}
+
 /// Reads what [`freq_calls`] printed and compares it with the runtime's
 /// response of `sys` (1e-10 relative at every frequency); the first
 /// `BLOCK_DIAGONAL_FROM` frequencies repeat the full list exactly, and
@@ -107,6 +151,7 @@ struct Worst {
 /// Returns the C responses at `w` and `w_few`.
 fn check_freq(
     sys: &StateSpace,
+    other: Option<&StateSpace>,
     w: &[f64],
     w_few: &[f64],
     next: &mut dyn FnMut(usize, usize) -> DMatrix<f64>,
@@ -128,10 +173,16 @@ fn check_freq(
         (w_few, &few, &mut worst.hessenberg),
     ] {
         let reference = sys.freqresp(list).unwrap();
+        let second = other.map(|o| o.freqresp(list).unwrap());
         for (k, g) in reference.response.iter().enumerate() {
             let e = crel(&got[k], g);
+            // 1e-10, or 10 times the disagreement of two independent
+            // references on an ill-conditioned model (CODEGEN.md).
+            let tol = second
+                .as_ref()
+                .map_or(1e-10, |r| (10.0 * crel(&r.response[k], g)).max(1e-10));
             assert!(
-                e <= 1e-10,
+                e <= tol,
                 "{what} ({} frequencies) w = {}: {e:e}",
                 list.len(),
                 list[k]
@@ -254,9 +305,18 @@ fn check(name: &str) -> Worst {
             rel(&c, sys.c()),
             rel(&d, sys.d()),
         ];
-        assert!(errs.iter().all(|&e| e <= 1e-12), "{name} {pt:?}: {errs:?}");
+        // CODEGEN.md: max(1e-12, 10 cond eps), cond that of the loop.
+        let tol = common::eval_tolerance(lft, &pairs);
+        assert!(
+            errs.iter().all(|&e| e <= tol),
+            "{name} {pt:?}: {errs:?} (tolerance {tol:e})"
+        );
+        // The second, independent reference of the frequency responses:
+        // the loop closed by an LU solve instead of the runtime's inverse.
+        let other = closed_by_lu(lft, &pairs);
         check_freq(
             &sys,
+            Some(&other),
             &w,
             &w_few,
             &mut next,
@@ -359,7 +419,7 @@ fn check_constant<const N: usize, const U: usize, const Y: usize>(
         DMatrix::from_row_iterator(r, c, (0..r * c).map(|_| numbers.next().unwrap()))
     };
     let mut worst = Worst::default();
-    let (many, few) = check_freq(&sys, w, w_few, &mut next, name, &mut worst);
+    let (many, few) = check_freq(&sys, None, w, w_few, &mut next, name, &mut worst);
     assert!(numbers.next().is_none(), "all output read");
     let _ = std::fs::remove_dir_all(&dir);
 

@@ -122,9 +122,11 @@ fn check<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU, NY>
             rel(&dm(&ss.c), sys.c()),
             rel(&dm(&ss.d), sys.d()),
         ];
+        // CODEGEN.md: max(1e-12, 10 cond eps), cond that of the loop.
+        let tol = common::eval_tolerance(lft, &pairs);
         assert!(
-            errs.iter().all(|&e| e <= 1e-12),
-            "{name} at {values:?}: {errs:?}"
+            errs.iter().all(|&e| e <= tol),
+            "{name} at {values:?}: {errs:?} (tolerance {tol:e})"
         );
         assert_eq!(M::eval(&p), (ss, Status::OK));
 

@@ -219,3 +219,34 @@ pub fn gain_at(model: &sdt::assembly::Model, values: &[(&str, f64)]) -> DMatrix<
         .d()
         .clone()
 }
+
+/// The exact 1-norm condition number of the loop `I - D22 Delta` of `lft`
+/// at physical parameter values `values` (infinite when singular).
+pub fn loop_condition(lft: &sdt::lft::Lft, values: &[(&str, f64)]) -> f64 {
+    let per_block = lft.normalised(values).unwrap();
+    let mut delta = Vec::new();
+    for (b, &d) in lft.blocks().iter().zip(&per_block) {
+        delta.extend(std::iter::repeat_n(d, b.occurrences));
+    }
+    let nw = delta.len();
+    let (no, nc) = (lft.nx() + lft.ny(), lft.nx() + lft.nu());
+    let m = lft.m();
+    let loop_matrix = DMatrix::from_fn(nw, nw, |i, j| {
+        f64::from(i == j) - m[(no + i, nc + j)] * delta[j]
+    });
+    let norm1 = |x: &DMatrix<f64>| {
+        (0..x.ncols())
+            .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    match loop_matrix.clone().try_inverse() {
+        Some(inv) => norm1(&loop_matrix) * norm1(&inv),
+        None => f64::INFINITY,
+    }
+}
+
+/// CODEGEN.md's agreement of the generated A, B, C, D with the runtime:
+/// max(1e-12, 10 cond eps) relative, `cond` that of the loop at the point.
+pub fn eval_tolerance(lft: &sdt::lft::Lft, values: &[(&str, f64)]) -> f64 {
+    (10.0 * loop_condition(lft, values) * f64::EPSILON).max(1e-12)
+}

@@ -24,7 +24,7 @@
 use std::fmt::Write;
 
 use super::lit;
-use super::ops::{OutputProduct, Step, Table};
+use super::ops::{LowRank, OutputProduct, Step, Table};
 use super::plan::Plan;
 use crate::runtime::c_source::{HEADER, KERNELS};
 use crate::runtime::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
@@ -641,7 +641,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     // model calls and those they call; or, shared, from sdt_runtime.c.
     if runtime == CRuntime::PerModel {
         let mut roots: Vec<&str> = Vec::new();
-        if !plan.scc_sizes().is_empty() {
+        if !plan.scc_sizes().is_empty() || plan.low_rank.as_ref().is_some_and(|lr| lr.s() > 0) {
             roots.push("sdt_lu_solve");
         }
         if nx > 0 {
@@ -659,14 +659,19 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     }
     // The loop solves: one per SCC size (K = NC).
     let nk_w = plan.nk().max(1);
-    let mut lus: Vec<usize> = plan.scc_sizes();
+    let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|z| (z, nk_w)).collect();
+    if let Some(lr) = &plan.low_rank {
+        if lr.s() > 0 {
+            lus.push((lr.s(), lr.r2));
+        }
+    }
     lus.sort_unstable();
     lus.dedup();
-    for sz in lus {
+    for (sz, k) in lus {
         s.push_str(
             &fill(LU_WRAPPER)
                 .replace("@S@", &sz.to_string())
-                .replace("@K@", &nk_w.to_string()),
+                .replace("@K@", &k.to_string()),
         );
     }
 
@@ -685,7 +690,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     if nb > 0 {
         let _ = writeln!(s, "    double d[{nb}];");
     }
-    if nw > 0 {
+    if nw > 0 && plan.low_rank.is_none() {
         let _ = writeln!(
             s,
             "    /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the\n       \
@@ -804,6 +809,9 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     if let Some(product) = &plan.output {
         out_product(&mut s, plan, product);
     }
+    if let Some(lr) = &plan.low_rank {
+        low_rank(&mut s, plan, lr);
+    }
     s.push_str("    return status;\n}\n");
 
     s.push_str(&fill(BAD_FREQUENCIES));
@@ -813,4 +821,199 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
         s.push_str(&fill(FREQ_STATIC));
     }
     (h, s)
+}
+
+/// `static const double NAME[rows][cols]` inside a block of `eval`;
+/// nothing for an empty matrix (ISO C has no zero-size arrays).
+fn local_matrix(s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>) {
+    let (rows, cols) = m.shape();
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    let _ = writeln!(s, "        static const double {name}[{rows}][{cols}] = {{");
+    for i in 0..rows {
+        let row: Vec<String> = (0..cols).map(|j| lit(m[(i, j)])).collect();
+        let _ = writeln!(s, "            {{{}}},", row.join(", "));
+    }
+    s.push_str("        };\n");
+}
+
+/// `static const int NAME[n]` inside a block of `eval` (`n > 0`).
+fn local_indices(s: &mut String, name: &str, v: &[usize]) {
+    let items: Vec<String> = v.iter().map(usize::to_string).collect();
+    let _ = writeln!(
+        s,
+        "        static const int {name}[{}] = {{{}}};",
+        v.len(),
+        items.join(", ")
+    );
+}
+
+/// The loop and the output product by [`LowRank`] (its doc gives the
+/// steps), after the copy of the constant part; the same operations in
+/// the same order as the Rust back end's, in loops of constant trip
+/// counts over local arrays (vectorised at -O2).
+fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
+    let p = plan.name.as_str();
+    let nx = plan.nx;
+    let (n, sz, r1, r2, r2p, k1) = (lr.n, lr.s(), lr.r1, lr.r2, lr.r2p, lr.k1);
+    let (nl, nr, ncols, ncp) = (lr.nl(), lr.rows.len(), lr.cols.len(), lr.vt.ncols());
+    let (nrx, ncx) = (lr.nrows_x, lr.ncols_x);
+    let (bt, est) = (lr.block_t, lr.est());
+    let h = if lr.p.is_some() { "h" } else { "k" };
+    let _ = writeln!(
+        s,
+        "    {{\n        /* [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank\n           \
+         factors); the dominant block in the Schur basis of its D22 block,\n           \
+         D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */\n        \
+         double g[{n}][{k1}];\n        double z[{}][{r2p}];\n        \
+         double k[{nl}][{r2p}];\n        double acc[{ncp}];\n        double dt = d[{bt}];\n        \
+         double inv_norm = 0.0, cond;\n        int a, b, q, r, pivots_ok = 1, finite = 1;",
+        sz + n
+    );
+    if lr.p.is_some() {
+        let _ = writeln!(s, "        double h[{nr}][{r2p}];");
+    }
+    if sz > 0 {
+        let _ = writeln!(
+            s,
+            "        double fg[{sz}][{k1}];\n        double l[{sz}][{sz}];\n        double x[{sz}][{r2}];"
+        );
+    }
+    local_matrix(s, "T", &lr.t);
+    let starts: Vec<usize> = lr.diagonal.iter().map(|d| d.0).collect();
+    let sizes: Vec<usize> = lr.diagonal.iter().map(|d| d.1).collect();
+    local_indices(s, "DIAG_START", &starts);
+    local_indices(s, "DIAG_SIZE", &sizes);
+    local_matrix(s, "G0", &lr.g0);
+    local_matrix(s, "L", &lr.l);
+    local_matrix(s, "VT", &lr.vt);
+    local_indices(s, "ROWS", &lr.rows);
+    local_indices(s, "COLS", &lr.cols);
+    if sz > 0 {
+        local_matrix(s, "F", &lr.f);
+        local_matrix(s, "NOO", &lr.n_oo);
+        local_matrix(s, "UO", &lr.u_o);
+        local_indices(s, "OBLOCK", &lr.other_blocks);
+    }
+    if let Some(pm) = &lr.p {
+        local_matrix(s, "P", pm);
+    }
+    let _ = writeln!(
+        s,
+        "        /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n           \
+         blocks of T (1x1, or 2x2 by Cramer's rule), last block first. */\n        \
+         for (i = 0; i < {n}; ++i) {{\n            for (q = 0; q < {k1}; ++q) {{\n                g[i][q] = G0[i][q];\n            }}\n        }}\n        \
+         for (b = 0; b < {nd}; ++b) {{\n            const int i0 = DIAG_START[b], size = DIAG_SIZE[b];\n            \
+         for (r = i0; r < i0 + size; ++r) {{\n                double row[{k1}];\n                \
+         for (q = 0; q < {k1}; ++q) {{\n                    row[q] = g[r][q];\n                }}\n                \
+         for (j = i0 + size; j < {n}; ++j) {{\n                    const double cf = dt * T[r][j];\n                    \
+         for (q = 0; q < {k1}; ++q) {{\n                        row[q] += cf * g[j][q];\n                    }}\n                }}\n                \
+         for (q = 0; q < {k1}; ++q) {{\n                    g[r][q] = row[q];\n                }}\n            }}\n            \
+         if (size == 1) {{\n                const double pivot = 1.0 - dt * T[i0][i0];\n                double inv;\n                \
+         pivots_ok &= pivot != 0.0;\n                inv = 1.0 / pivot;\n                \
+         for (q = 0; q < {k1}; ++q) {{\n                    g[i0][q] *= inv;\n                }}\n            }} else {{\n                \
+         const double a0 = 1.0 - dt * T[i0][i0], b0 = -dt * T[i0][i0 + 1];\n                \
+         const double c0 = -dt * T[i0 + 1][i0], e0 = 1.0 - dt * T[i0 + 1][i0 + 1];\n                \
+         const double det = a0 * e0 - b0 * c0;\n                double inv;\n                \
+         pivots_ok &= det != 0.0;\n                inv = 1.0 / det;\n                \
+         for (q = 0; q < {k1}; ++q) {{\n                    const double x0 = g[i0][q], x1 = g[i0 + 1][q];\n                    \
+         g[i0][q] = (e0 * x0 - b0 * x1) * inv;\n                    g[i0 + 1][q] = (a0 * x1 - c0 * x0) * inv;\n                }}\n            }}\n        }}\n        \
+         /* Condition estimate: |I - d_t T|_1 <= 1 + |d_t| |T|_1 times the largest\n           \
+         |(I - d_t T)^-1 e|_1 over the probing vectors e (unit 1-norm). */\n        \
+         for (q = {est}; q < {k1}; ++q) {{\n            double sum = 0.0;\n            \
+         for (j = 0; j < {n}; ++j) {{\n                const double v = g[j][q];\n                sum += v < 0.0 ? -v : v;\n            }}\n            \
+         inv_norm = (sum > inv_norm || sum != sum) ? sum : inv_norm;\n        }}\n        \
+         cond = (1.0 + (dt < 0.0 ? -dt : dt) * {tn}) * inv_norm;\n        \
+         if (!pivots_ok || !(cond <= {limit})) {{\n            status |= 2;\n        }}\n        \
+         /* z = [e; d_t y]: e = Delta_o x_o, y the dominant occurrences in the Schur basis. */\n        \
+         for (i = 0; i < {zr}; ++i) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                z[i][q] = 0.0;\n            }}\n        }}",
+        nd = lr.diagonal.len(),
+        tn = lit(lr.t_norm1),
+        limit = lit(crate::runtime::CONDITION_LIMIT),
+        zr = sz + n
+    );
+    if sz > 0 {
+        let _ = writeln!(
+            s,
+            "        /* (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu */\n        \
+             for (a = 0; a < {sz}; ++a) {{\n            for (q = 0; q < {k1}; ++q) {{\n                fg[a][q] = 0.0;\n            }}\n            \
+             for (j = 0; j < {n}; ++j) {{\n                const double f = F[a][j];\n                \
+             for (q = 0; q < {k1}; ++q) {{\n                    fg[a][q] += f * g[j][q];\n                }}\n            }}\n        }}\n        \
+             for (a = 0; a < {sz}; ++a) {{\n            for (b = 0; b < {sz}; ++b) {{\n                l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n            }}\n            l[a][a] += 1.0;\n            \
+             for (c = 0; c < {r2}; ++c) {{\n                x[a][c] = UO[a][c] + dt * fg[a][c];\n            }}\n        }}\n        \
+             status |= {p}_lu_{sz}_{r2}(l, x);\n        \
+             for (a = 0; a < {sz}; ++a) {{\n            for (c = 0; c < {r2}; ++c) {{\n                z[a][c] = d[OBLOCK[a]] * x[a][c];\n            }}\n        }}"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "        /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */\n        \
+         for (j = 0; j < {n}; ++j) {{\n            double y[{r2p}];\n            \
+         for (q = 0; q < {r2p}; ++q) {{\n                y[q] = g[j][q];\n            }}"
+    );
+    if sz > 0 {
+        let _ = writeln!(
+            s,
+            "            for (b = 0; b < {sz}; ++b) {{\n                const double e = g[j][{r2} + b];\n                \
+             for (q = 0; q < {r2p}; ++q) {{\n                    y[q] += e * z[b][q];\n                }}\n            }}"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "            for (q = 0; q < {r2p}; ++q) {{\n                z[{sz} + j][q] = dt * y[q];\n            }}\n        }}\n        \
+         for (a = 0; a < {nl}; ++a) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                k[a][q] = 0.0;\n            }}\n            \
+         for (j = 0; j < {}; ++j) {{\n                const double v = L[a][j];\n                \
+         for (q = 0; q < {r2p}; ++q) {{\n                    k[a][q] += v * z[j][q];\n                }}\n            }}\n        }}",
+        sz + n
+    );
+    if lr.p.is_some() {
+        let _ = writeln!(
+            s,
+            "        for (i = 0; i < {nr}; ++i) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                h[i][q] = 0.0;\n            }}\n            \
+             for (a = 0; a < {r1}; ++a) {{\n                const double v = P[i][a];\n                \
+             for (q = 0; q < {r2p}; ++q) {{\n                    h[i][q] += v * k[a][q];\n                }}\n            }}\n        }}"
+        );
+    }
+    // Only the entries written here can be non-finite (the constant part
+    // was checked at generation). Rows of [A B] first, then of [C D]; the
+    // columns of x, then of u; no loop is dead (gcc checks bounds there too).
+    for (from, to, xp, up, minus_row) in [(0, nrx, "a", "b", 0), (nrx, nr, "c", "d", nx)] {
+        if from == to {
+            continue;
+        }
+        let minus = if minus_row > 0 {
+            format!(" - {minus_row}")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "        for (i = {from}; i < {to}; ++i) {{\n            const int row = ROWS[i]{minus};\n            \
+             for (q = 0; q < {ncp}; ++q) {{\n                acc[q] = 0.0;\n            }}\n            \
+             for (a = 0; a < {r2}; ++a) {{\n                const double v = {h}[i][a];\n                \
+             for (q = 0; q < {ncp}; ++q) {{\n                    acc[q] += v * VT[a][q];\n                }}\n            }}"
+        );
+        if ncx > 0 {
+            let _ = writeln!(
+                s,
+                "            for (c = 0; c < {ncx}; ++c) {{\n                double *e = &out->{xp}[row][COLS[c]];\n                \
+                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
+            );
+        }
+        if ncols > ncx {
+            let mx = if nx > 0 {
+                format!(" - {nx}")
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                s,
+                "            for (c = {ncx}; c < {ncols}; ++c) {{\n                double *e = &out->{up}[row][COLS[c]{mx}];\n                \
+                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
+            );
+        }
+        s.push_str("        }\n");
+    }
+    s.push_str("        if (!finite) {\n            status |= 4;\n        }\n    }\n");
 }

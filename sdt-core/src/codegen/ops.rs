@@ -160,3 +160,102 @@ pub(crate) struct OutputProduct {
     pub state_rows: Table,
     pub output_rows: Table,
 }
+
+/// The loop and the output product of a model whose loop is one large
+/// group of coupled occurrences, through low-rank factors and a Schur basis
+/// worked out at generation time (chosen by [`super::plan`] for a group of
+/// at least 16 occurrences whose loop is well conditioned over the range,
+/// when it costs fewer flops than the [`Step`]s and the [`OutputProduct`]):
+///
+/// * `[C2 D21] = U V^T` and `[B2; D12] = P Q^T` (rank `r2`, `r1`, from the
+///   SVD, on the nonzero columns and rows only): the loop solves `r2`
+///   right-hand sides instead of one per column of `[x; u]`, and
+///   `[A B; C D] = M11 + P K V^T` with the `r1 x r2` matrix
+///   `K = Q^T Delta (I - D22 Delta)^-1 U`;
+/// * the occurrences of the block with the most of them (`n`, value `d_t`)
+///   come last, the `s` others first; the dominant diagonal block of
+///   `D22` in real Schur form `N = Z T Z^T` (`T` quasi upper triangular,
+///   exact zeros below its 1x1 and 2x2 diagonal blocks, orthogonal `Z`),
+///   so that `I - d_t N` is `Z (I - d_t T) Z^T`: a back substitution over
+///   the diagonal blocks, `O(n^2)` per right-hand side, no factorisation
+///   per call;
+/// * the other occurrences by their Schur complement, an `s x s` LU with
+///   the runtime's condition estimate.
+///
+/// Per call, with `y` the dominant occurrences in the Schur basis and `e`
+/// `Delta` times the other ones:
+/// `(I - d_t T) [Yu Yn E] = G0`; `(I - (Noo + d_t F Yn) Delta_o) x = Uo + d_t F Yu`,
+/// `e = Delta_o x`; `y = Yu + Yn e`; `z = [e; d_t y]`; `K = L z`
+/// (or `P K` directly, `H = L z`, when `P` is folded into `L`);
+/// `[A B; C D] += P K V^T` on `rows` x `cols`. The columns `E` of `G0` are
+/// fixed probing vectors of unit 1-norm: `max |(I - d_t T)^-1 e|_1` over
+/// them, times `1 + |d_t| |T|_1 >= |I - d_t T|_1`, is the condition
+/// estimate of the back substitution.
+///
+/// Rows of the per-call arrays are padded to multiples of 4 entries
+/// (constant trip counts that compilers vectorise without a remainder):
+/// `G0` has `k1` columns (`Yu`, `Yn`, then `E` filling the padding),
+/// `y`, `z`, `K` have `r2p` (the entries past `r2` are never read into
+/// the result), `V^T` has `ncols_p` (zero past `cols`).
+#[derive(Debug, Clone)]
+pub(crate) struct LowRank {
+    /// Size of the dominant block, its index among the LFT blocks.
+    pub n: usize,
+    pub block_t: usize,
+    /// The block of each of the `s` other occurrences.
+    pub other_blocks: Vec<usize>,
+    /// Ranks of `[C2 D21]` and of `[B2; D12]`.
+    pub r2: usize,
+    pub r1: usize,
+    /// `r2` rounded up to a multiple of 4.
+    pub r2p: usize,
+    /// Columns of `G0`: `r2 + s + 1` rounded up to a multiple of 4.
+    pub k1: usize,
+    /// `T`, `n x n`.
+    pub t: DMatrix<f64>,
+    /// `|T|_1`.
+    pub t_norm1: f64,
+    /// The diagonal blocks of `T` (first row, 1 or 2 rows), last first:
+    /// the order of the back substitution.
+    pub diagonal: Vec<(usize, usize)>,
+    /// `G0 = [Z^T U_t, Z^T D22[t][o], E]`, `n x k1`.
+    pub g0: DMatrix<f64>,
+    /// `F = D22[o][t] Z`, `s x n`.
+    pub f: DMatrix<f64>,
+    /// `Noo = D22[o][o]`, `s x s`.
+    pub n_oo: DMatrix<f64>,
+    /// `Uo`, `s x r2`.
+    pub u_o: DMatrix<f64>,
+    /// `L = [Qo^T, Qt^T Z]` (`r1 x (s + n)`), or `P L` when `p` is `None`.
+    pub l: DMatrix<f64>,
+    /// `P` on `rows` (`rows x r1`), or `None` when folded into `l`.
+    pub p: Option<DMatrix<f64>>,
+    /// `V^T` on `cols` (`r2 x ncols_p`, zero past `cols`).
+    pub vt: DMatrix<f64>,
+    /// The rows of `[xd; y]` that change, sorted.
+    pub rows: Vec<usize>,
+    /// How many of `rows` are state rows (they come first).
+    pub nrows_x: usize,
+    /// The columns of `[x; u]` that change, sorted.
+    pub cols: Vec<usize>,
+    /// How many of `cols` are state columns (they come first).
+    pub ncols_x: usize,
+}
+
+impl LowRank {
+    /// Number of other occurrences.
+    pub(crate) fn s(&self) -> usize {
+        self.other_blocks.len()
+    }
+
+    /// Rows of `K` (or of `H`): `r1`, or the number of rows when `P` is
+    /// folded into `L`.
+    pub(crate) fn nl(&self) -> usize {
+        self.l.nrows()
+    }
+
+    /// The first estimator column of `G0`.
+    pub(crate) fn est(&self) -> usize {
+        self.r2 + self.s()
+    }
+}

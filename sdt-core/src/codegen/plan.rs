@@ -20,10 +20,13 @@
 use std::collections::HashSet;
 
 use super::identifiers;
-use super::ops::{Constant, Dim, OutputProduct, Step, Table};
+use nalgebra::DMatrix;
+
+use super::ops::{Constant, Dim, LowRank, OutputProduct, Step, Table};
 use super::ordering::components;
 use super::{codegen_error, Source};
 use crate::error::Result;
+use crate::linalg;
 
 /// One declared parameter.
 #[derive(Debug, Clone)]
@@ -68,6 +71,10 @@ pub(crate) struct Plan {
     pub steps: Vec<Step>,
     /// The output product, when `W` changes `[A B; C D]` at all.
     pub output: Option<OutputProduct>,
+    /// The loop and output product by low-rank factors and a Schur basis,
+    /// when that costs fewer flops than `steps` and `output` (which are
+    /// then empty).
+    pub low_rank: Option<LowRank>,
 }
 
 impl Plan {
@@ -209,7 +216,33 @@ impl Plan {
                 });
             }
         }
-        let output = output_product(&m, nx, ny, nc, nw, &cols);
+        let mut output = output_product(&m, nx, ny, nc, nw, &cols);
+        let mut low_rank = None;
+        // Only for a large dense group (the per-call LU is then the cost);
+        // on smaller loops the sparse steps are as fast and their rounding
+        // is that of the runtime's evaluation.
+        let largest_group = steps
+            .iter()
+            .map(|s| match s {
+                Step::Loop { occurrences, .. } => occurrences.len(),
+                Step::Row { .. } => 1,
+            })
+            .max()
+            .unwrap_or(0);
+        let candidate = if largest_group >= LOW_RANK_FROM
+            && loop_condition_over_range(&m, nx + ny, nc, nw, &occ_block) <= LOW_RANK_COND_LIMIT
+        {
+            low_rank_plan(&m, nx, ny, nc, nw, &occ_block)
+        } else {
+            None
+        };
+        if let Some(lr) = candidate {
+            if low_rank_flops(&lr) < sparse_flops(&steps, output.as_ref(), cols.len()) {
+                steps.clear();
+                output = None;
+                low_rank = Some(lr);
+            }
+        }
         let block = |name, dims, r0, c0, rows, ncols| Constant {
             name,
             dims,
@@ -236,6 +269,7 @@ impl Plan {
             cols,
             steps,
             output,
+            low_rank,
         })
     }
 }
@@ -284,5 +318,300 @@ fn output_product(
         rows,
         state_rows,
         output_rows,
+    })
+}
+
+/// Size of the smallest group of coupled occurrences for which the
+/// [`LowRank`] form is considered.
+const LOW_RANK_FROM: usize = 16;
+
+/// Largest condition number of the loop over the range for which the
+/// [`LowRank`] form is used: its factors and Schur basis add rounding
+/// errors of a few eps that the loop amplifies by its condition number,
+/// where the sparse steps work on the exact entries of the LFT data; on a
+/// badly conditioned loop (a mechanism near a singular configuration) the
+/// latter are kept, inside CODEGEN.md's agreement with a margin.
+const LOW_RANK_COND_LIMIT: f64 = 1e2;
+
+/// The largest 1-norm condition number of `I - D22 Delta` over the grid of
+/// normalised values `{-1, 0, 1}` per block (its corners only beyond four
+/// blocks; infinite beyond eight, or when singular there).
+fn loop_condition_over_range(
+    m: &DMatrix<f64>,
+    no: usize,
+    nc: usize,
+    nw: usize,
+    occ_block: &[usize],
+) -> f64 {
+    let nblocks = occ_block.iter().max().map_or(0, |&b| b + 1);
+    if nblocks > 8 {
+        return f64::INFINITY;
+    }
+    let levels: &[f64] = if nblocks <= 4 {
+        &[-1.0, 0.0, 1.0]
+    } else {
+        &[-1.0, 1.0]
+    };
+    let points = levels.len().pow(nblocks as u32);
+    let mut worst = 0.0f64;
+    for k in 0..points {
+        let mut index = k;
+        let values: Vec<f64> = (0..nblocks)
+            .map(|_| {
+                let v = levels[index % levels.len()];
+                index /= levels.len();
+                v
+            })
+            .collect();
+        let a = DMatrix::from_fn(nw, nw, |i, j| {
+            f64::from(i == j) - m[(no + i, nc + j)] * values[occ_block[j]]
+        });
+        let cond = match a.clone().try_inverse() {
+            Some(inv) => linalg::norm1(&a) * linalg::norm1(&inv),
+            None => f64::INFINITY,
+        };
+        if !(cond <= worst) {
+            worst = cond;
+        }
+    }
+    worst
+}
+
+/// Flops of one evaluation by the loop steps and the output product (an LU
+/// of size `z` with its condition estimate costs about `2/3 z^3 + 14 z^2`).
+fn sparse_flops(steps: &[Step], output: Option<&OutputProduct>, nk: usize) -> usize {
+    let mut flops = 0;
+    for step in steps {
+        flops += match step {
+            Step::Row { init, deps, .. } => init.len() + 2 * deps.len() * nk + nk,
+            Step::Loop {
+                occurrences,
+                lu,
+                init,
+                deps,
+                ..
+            } => {
+                let z = occurrences.len();
+                2 * z * z * z / 3
+                    + 14 * z * z
+                    + 2 * z * z * nk
+                    + 2 * lu.len()
+                    + init.len()
+                    + 2 * deps.len() * nk
+                    + z * nk
+            }
+        };
+    }
+    if let Some(out) = output {
+        flops += 2 * out.terms.len() * nk + 2 * out.rows.len() * nk;
+    }
+    flops
+}
+
+/// Flops of one evaluation by [`LowRank`]: the back substitution of size
+/// `n` on its `k1` columns, the Schur complement, the products (on the
+/// padded widths).
+fn low_rank_flops(lr: &LowRank) -> usize {
+    let (n, s, r1, r2) = (lr.n, lr.s(), lr.r1, lr.r2p);
+    let k1 = lr.k1;
+    let (rows, cols) = (lr.rows.len(), lr.vt.ncols());
+    let mut flops = n * n + n * n * k1 + 2 * s * n * k1;
+    if s > 0 {
+        flops += 2 * s * s * s / 3 + 14 * s * s + 2 * s * s * r2 + 2 * n * s * r2;
+    }
+    flops += 2 * lr.nl() * (s + n) * r2 + 2 * rows * r2 * cols;
+    if lr.p.is_some() {
+        flops += 2 * rows * r1 * r2;
+    }
+    flops
+}
+
+/// `U V^T = a` of rank `r` by the SVD (`U = U_r Sigma_r`, `V` orthonormal
+/// up to the scaling), the singular values above
+/// `max(rows, cols) eps sigma_max` kept. The SVD is taken of `a` with its
+/// columns (`by_columns`) or rows scaled by powers of two to a largest
+/// entry near 1, the scaling moved into `V` (columns) or `U` (rows)
+/// afterwards: the error of the factors is then relative to each column
+/// (row) of `a`, not to its largest one (columns of `u` in `[C2 D21]` may
+/// be orders of magnitude smaller than those of `x`, and the rows of `D12`
+/// than those of `B2`).
+fn low_rank_factors(
+    a: &DMatrix<f64>,
+    by_columns: bool,
+    what: &str,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let n = if by_columns { a.ncols() } else { a.nrows() };
+    let scale: Vec<f64> = (0..n)
+        .map(|k| {
+            let big = if by_columns {
+                a.column(k).amax()
+            } else {
+                a.row(k).amax()
+            };
+            if big > 0.0 && big.is_finite() {
+                2f64.powi(big.log2().round() as i32)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| {
+        a[(i, j)] / if by_columns { scale[j] } else { scale[i] }
+    });
+    let svd = linalg::svd(&scaled, what)?;
+    let big = svd.singular_values.iter().fold(0.0f64, |m, &x| m.max(x));
+    let tol = big * f64::EPSILON * a.nrows().max(a.ncols()) as f64;
+    let keep: Vec<usize> = (0..svd.singular_values.len())
+        .filter(|&k| svd.singular_values[k] > tol)
+        .collect();
+    let mut u = DMatrix::zeros(a.nrows(), keep.len());
+    let mut v = DMatrix::zeros(a.ncols(), keep.len());
+    for (c, &k) in keep.iter().enumerate() {
+        let sigma = svd.singular_values[k];
+        for i in 0..a.nrows() {
+            let row_scale = if by_columns { 1.0 } else { scale[i] };
+            u[(i, c)] = svd.u[(i, k)] * sigma * row_scale;
+        }
+        for j in 0..a.ncols() {
+            let col_scale = if by_columns { scale[j] } else { 1.0 };
+            v[(j, c)] = svd.v[(j, k)] * col_scale;
+        }
+    }
+    Ok((u, v))
+}
+
+/// The [`LowRank`] form of the loop and the output product, or `None` when
+/// it does not apply (no occurrence, nothing changed, or no Schur form).
+fn low_rank_plan(
+    m: &DMatrix<f64>,
+    nx: usize,
+    ny: usize,
+    nc: usize,
+    nw: usize,
+    occ_block: &[usize],
+) -> Option<LowRank> {
+    let no = nx + ny;
+    let rows: Vec<usize> = (0..no)
+        .filter(|&r| (0..nw).any(|k| m[(r, nc + k)] != 0.0))
+        .collect();
+    let cols: Vec<usize> = (0..nc)
+        .filter(|&c| (0..nw).any(|i| m[(no + i, c)] != 0.0))
+        .collect();
+    if nw == 0 || rows.is_empty() || cols.is_empty() {
+        return None;
+    }
+    // The block with the most occurrences; its occurrences last.
+    let nblocks = occ_block.iter().max().map_or(0, |&b| b + 1);
+    let count = |b: usize| occ_block.iter().filter(|&&x| x == b).count();
+    let block_t = (0..nblocks)
+        .max_by_key(|&b| (count(b), usize::MAX - b))
+        .unwrap_or(0);
+    let occ_t: Vec<usize> = (0..nw).filter(|&i| occ_block[i] == block_t).collect();
+    let occ_o: Vec<usize> = (0..nw).filter(|&i| occ_block[i] != block_t).collect();
+    let (n, s) = (occ_t.len(), occ_o.len());
+    let d22 = linalg::submatrix(
+        m,
+        &(no..no + nw).collect::<Vec<_>>(),
+        &(nc..nc + nw).collect::<Vec<_>>(),
+    );
+    let r = linalg::submatrix(m, &(no..no + nw).collect::<Vec<_>>(), &cols);
+    let b2 = linalg::submatrix(m, &rows, &(nc..nc + nw).collect::<Vec<_>>());
+    let (u, v) = low_rank_factors(&r, true, "the code generator's factors of [C2 D21]").ok()?;
+    let (p, q) = low_rank_factors(&b2, false, "the code generator's factors of [B2; D12]").ok()?;
+    let (r2, r1) = (u.ncols(), p.ncols());
+    if r1 == 0 || r2 == 0 {
+        return None;
+    }
+    let schur = linalg::real_schur(
+        &linalg::submatrix(&d22, &occ_t, &occ_t),
+        "the code generator's Schur form of the loop",
+    )
+    .ok()?;
+    let z = &schur.q;
+    let u_t = linalg::select_rows(&u, &occ_t);
+    let u_o = linalg::select_rows(&u, &occ_o);
+    let n_to = linalg::submatrix(&d22, &occ_t, &occ_o);
+    let n_ot = linalg::submatrix(&d22, &occ_o, &occ_t);
+    let n_oo = linalg::submatrix(&d22, &occ_o, &occ_o);
+    let up4 = |x: usize| x.div_ceil(4) * 4;
+    let k1 = up4(r2 + s + 1);
+    let mut g0 = DMatrix::zeros(n, k1);
+    g0.columns_mut(0, r2).copy_from(&(z.transpose() * &u_t));
+    g0.columns_mut(r2, s).copy_from(&(z.transpose() * &n_to));
+    // Probing vectors of unit 1-norm for the condition estimate: Higham's
+    // alternating ramp, then sign patterns of a fixed sequence.
+    for (e, col) in (r2 + s..k1).enumerate() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64 ^ (e as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        for i in 0..n {
+            let ramp = 1.0 + i as f64 / (n.max(2) - 1) as f64;
+            g0[(i, col)] = if e == 0 {
+                if i % 2 == 0 {
+                    ramp
+                } else {
+                    -ramp
+                }
+            } else {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                if state >> 63 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            };
+        }
+        let norm: f64 = (0..n).map(|i| g0[(i, col)].abs()).sum();
+        for i in 0..n {
+            g0[(i, col)] /= norm;
+        }
+    }
+    let mut diagonal: Vec<(usize, usize)> =
+        schur.blocks.iter().map(|b| (b.start, b.len())).collect();
+    diagonal.reverse();
+    let t_norm1 = linalg::norm1(&schur.t);
+    let f = &n_ot * z;
+    let q_t = linalg::select_rows(&q, &occ_t);
+    let q_o = linalg::select_rows(&q, &occ_o);
+    let mut l = DMatrix::zeros(r1, s + n);
+    l.columns_mut(0, s).copy_from(&q_o.transpose());
+    l.columns_mut(s, n).copy_from(&(q_t.transpose() * z));
+    // P folded into L when that is cheaper: rows (s + n) r2 against
+    // r1 (s + n) r2 + rows r1 r2.
+    let nr = rows.len();
+    let (l, p) = if nr * (s + n) <= r1 * (s + n) + nr * r1 {
+        (&p * &l, None)
+    } else {
+        (l, Some(p))
+    };
+    let ncols_p = up4(cols.len());
+    let mut vt = DMatrix::zeros(r2, ncols_p);
+    vt.columns_mut(0, cols.len()).copy_from(&v.transpose());
+    let all = [&schur.t, &g0, &f, &l, &vt];
+    if all.iter().any(|x| x.iter().any(|v| !v.is_finite())) {
+        return None;
+    }
+    Some(LowRank {
+        n,
+        block_t,
+        other_blocks: occ_o.iter().map(|&i| occ_block[i]).collect(),
+        r2,
+        r1,
+        r2p: up4(r2),
+        k1,
+        t: schur.t,
+        t_norm1,
+        diagonal,
+        g0,
+        f,
+        n_oo,
+        u_o,
+        l,
+        p,
+        vt,
+        nrows_x: rows.iter().filter(|&&r| r < nx).count(),
+        ncols_x: cols.iter().filter(|&&c| c < nx).count(),
+        rows,
+        cols,
     })
 }

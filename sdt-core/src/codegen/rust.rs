@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use super::lit;
-use super::ops::{Dim, Step, Table};
+use super::ops::{Dim, LowRank, Step, Table};
 use super::plan::Plan;
 
 const ALLOW: &str = "#[allow(unused, non_snake_case, clippy::all)]";
@@ -230,11 +230,13 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     }
     s.push_str("        ];\n");
     let nk = plan.nk();
-    let _ = writeln!(
+    if plan.low_rank.is_none() {
+        let _ = writeln!(
         s,
         "        // w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the\n        \
          // columns COLS of [x; u] (the others are zero).\n        let mut w = [[0.0f64; {nk}]; {nw}];"
     );
+    }
     for step in &plan.steps {
         match step {
             Step::Row {
@@ -302,6 +304,9 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     s.push_str(
         "        out.a = A0;\n        out.b = B0;\n        out.c = C0;\n        out.d = D0;\n",
     );
+    if let Some(lr) = &plan.low_rank {
+        low_rank(&mut s, lr);
+    }
     if let Some(product) = &plan.output {
         s.push_str("        {\n");
         for t in [&product.cols, &product.rows, &product.terms] {
@@ -333,4 +338,147 @@ pub(crate) fn emit(plan: &Plan, runtime: &str) -> String {
     );
     s.push_str("}\n");
     s
+}
+
+/// `const NAME: [[f64; cols]; rows] = [...];` inside `eval`.
+fn const_matrix(s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>) {
+    let _ = writeln!(
+        s,
+        "            const {name}: [[f64; {}]; {}] = {};",
+        m.ncols(),
+        m.nrows(),
+        matrix(m)
+    );
+}
+
+/// `const NAME: [usize; n] = [...];` inside `eval`.
+fn const_indices(s: &mut String, name: &str, v: &[usize]) {
+    let items: Vec<String> = v.iter().map(usize::to_string).collect();
+    let _ = writeln!(
+        s,
+        "            const {name}: [usize; {}] = [{}];",
+        v.len(),
+        items.join(", ")
+    );
+}
+
+/// `const NAME: [(usize, usize); n] = [...];` inside `eval`.
+fn const_pairs(s: &mut String, name: &str, v: &[(usize, usize)]) {
+    let items: Vec<String> = v.iter().map(|(a, b)| format!("({a}, {b})")).collect();
+    let _ = writeln!(
+        s,
+        "            const {name}: [(usize, usize); {}] = [{}];",
+        v.len(),
+        items.join(", ")
+    );
+}
+
+/// The loop and the output product by [`LowRank`] (its doc gives the
+/// steps), after the copy of the constant part; the C back end prints the
+/// same operations in the same order.
+fn low_rank(s: &mut String, lr: &LowRank) {
+    let (n, sz, r1, r2, r2p, k1) = (lr.n, lr.s(), lr.r1, lr.r2, lr.r2p, lr.k1);
+    let (nl, nr, ncols, ncp) = (lr.nl(), lr.rows.len(), lr.cols.len(), lr.vt.ncols());
+    let (bt, est) = (lr.block_t, lr.est());
+    s.push_str(
+        "        {\n            // [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank\n            \
+         // factors); the dominant block in the Schur basis of its D22 block,\n            \
+         // D22[t][t] = Z T Z^T, the other occurrences by their Schur complement.\n",
+    );
+    const_matrix(s, "T", &lr.t);
+    const_pairs(s, "DIAGONAL", &lr.diagonal);
+    const_matrix(s, "G0", &lr.g0);
+    const_matrix(s, "L", &lr.l);
+    const_matrix(s, "VT", &lr.vt);
+    const_indices(s, "ROWS", &lr.rows);
+    const_indices(s, "COLS", &lr.cols);
+    let _ = writeln!(
+        s,
+        "            let dt = d[{bt}];\n            \
+         // (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n            \
+         // blocks of T (1x1, or 2x2 by Cramer's rule), last block first.\n            \
+         let mut g = G0;\n            \
+         let mut pivots_ok = true;\n            \
+         for &(i, size) in DIAGONAL.iter() {{\n                \
+         for r in i..i + size {{\n                    let mut acc = g[r];\n                    \
+         for j in i + size..{n} {{\n                        let c = dt * T[r][j];\n                        \
+         for q in 0..{k1} {{\n                            acc[q] += c * g[j][q];\n                        }}\n                    }}\n                    g[r] = acc;\n                }}\n                \
+         if size == 1 {{\n                    let pivot = 1.0 - dt * T[i][i];\n                    pivots_ok &= pivot != 0.0;\n                    let inv = 1.0 / pivot;\n                    \
+         for q in 0..{k1} {{\n                        g[i][q] *= inv;\n                    }}\n                }} else {{\n                    \
+         let (a, b) = (1.0 - dt * T[i][i], -dt * T[i][i + 1]);\n                    \
+         let (c, e) = (-dt * T[i + 1][i], 1.0 - dt * T[i + 1][i + 1]);\n                    \
+         let det = a * e - b * c;\n                    pivots_ok &= det != 0.0;\n                    let inv = 1.0 / det;\n                    \
+         for q in 0..{k1} {{\n                        let (x0, x1) = (g[i][q], g[i + 1][q]);\n                        \
+         g[i][q] = (e * x0 - b * x1) * inv;\n                        g[i + 1][q] = (a * x1 - c * x0) * inv;\n                    }}\n                }}\n            }}\n            \
+         // Condition estimate: |I - d_t T|_1 <= 1 + |d_t| |T|_1 times the largest\n            \
+         // |(I - d_t T)^-1 e|_1 over the probing vectors e (unit 1-norm).\n            \
+         let mut inv_norm = 0.0f64;\n            \
+         for q in {est}..{k1} {{\n                let mut sum = 0.0;\n                for j in 0..{n} {{\n                    let v = g[j][q];\n                    sum += if v < 0.0 {{ -v }} else {{ v }};\n                }}\n                \
+         inv_norm = if sum > inv_norm || sum != sum {{ sum }} else {{ inv_norm }};\n            }}\n            \
+         let cond = (1.0 + (if dt < 0.0 {{ -dt }} else {{ dt }}) * {}) * inv_norm;\n            \
+         if !pivots_ok || !(cond <= rt::CONDITION_LIMIT) {{\n                status |= Status::SINGULAR;\n            }}\n            \
+         // z = [e; d_t y]: e = Delta_o x_o, y the dominant occurrences in the Schur basis.\n            \
+         let mut z = [[0.0f64; {r2p}]; {}];",
+        super::lit(lr.t_norm1),
+        sz + n
+    );
+    if sz > 0 {
+        const_matrix(s, "F", &lr.f);
+        const_matrix(s, "NOO", &lr.n_oo);
+        const_matrix(s, "UO", &lr.u_o);
+        const_indices(s, "OBLOCK", &lr.other_blocks);
+        let _ = writeln!(
+            s,
+            "            // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.\n            \
+             let mut fg = [[0.0f64; {k1}]; {sz}];\n            \
+             for a in 0..{sz} {{\n                for j in 0..{n} {{\n                    let f = F[a][j];\n                    \
+             for q in 0..{k1} {{\n                        fg[a][q] += f * g[j][q];\n                    }}\n                }}\n            }}\n            \
+             let mut l = [[0.0f64; {sz}]; {sz}];\n            \
+             let mut x = [[0.0f64; {r2}]; {sz}];\n            \
+             for a in 0..{sz} {{\n                for b in 0..{sz} {{\n                    l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n                }}\n                l[a][a] += 1.0;\n                \
+             for c in 0..{r2} {{\n                    x[a][c] = UO[a][c] + dt * fg[a][c];\n                }}\n            }}\n            \
+             status |= rt::lu_solve(&mut l, &mut x);\n            \
+             for a in 0..{sz} {{\n                for c in 0..{r2} {{\n                    z[a][c] = d[OBLOCK[a]] * x[a][c];\n                }}\n            }}"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "            // y = Yu + Yn e (the entries past r2 are padding, never read into the result).\n            \
+         for j in 0..{n} {{\n                let mut y = [0.0f64; {r2p}];\n                \
+         for q in 0..{r2p} {{\n                    y[q] = g[j][q];\n                }}\n                \
+         for b in 0..{sz} {{\n                    let e = g[j][{r2} + b];\n                    \
+         for q in 0..{r2p} {{\n                        y[q] += e * z[b][q];\n                    }}\n                }}\n                \
+         for q in 0..{r2p} {{\n                    z[{sz} + j][q] = dt * y[q];\n                }}\n            }}\n            \
+         let mut k = [[0.0f64; {r2p}]; {nl}];\n            \
+         for a in 0..{nl} {{\n                for j in 0..{} {{\n                    let v = L[a][j];\n                    \
+         for q in 0..{r2p} {{\n                        k[a][q] += v * z[j][q];\n                    }}\n                }}\n            }}",
+        sz + n
+    );
+    let h = if let Some(p) = &lr.p {
+        const_matrix(s, "P", p);
+        let _ = writeln!(
+            s,
+            "            let mut h = [[0.0f64; {r2p}]; {nr}];\n            \
+             for i in 0..{nr} {{\n                for a in 0..{r1} {{\n                    let v = P[i][a];\n                    \
+             for q in 0..{r2p} {{\n                        h[i][q] += v * k[a][q];\n                    }}\n                }}\n            }}"
+        );
+        "h"
+    } else {
+        "k"
+    };
+    let _ = writeln!(
+        s,
+        "            // Only the entries written here can be non-finite (the\n            \
+         // constant part was checked at generation).\n            \
+         let mut finite = true;\n            \
+         for i in 0..{nr} {{\n                let mut acc = [0.0f64; {ncp}];\n                \
+         for a in 0..{r2} {{\n                    let v = {h}[i][a];\n                    \
+         for q in 0..{ncp} {{\n                        acc[q] += v * VT[a][q];\n                    }}\n                }}\n                \
+         let row = ROWS[i];\n                \
+         for q in 0..{ncols} {{\n                    let c = COLS[q];\n                    \
+         let e = if row < NX {{\n                        if c < NX {{ &mut out.a[row][c] }} else {{ &mut out.b[row][c - NX] }}\n                    }} else if c < NX {{\n                        \
+         &mut out.c[row - NX][c]\n                    }} else {{\n                        &mut out.d[row - NX][c - NX]\n                    }};\n                    \
+         *e += acc[q];\n                    finite &= *e - *e == 0.0;\n                }}\n            }}\n            \
+         if !finite {{\n                status |= Status::NOT_FINITE;\n            }}\n        }}"
+    );
 }
