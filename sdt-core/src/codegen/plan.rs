@@ -370,7 +370,7 @@ fn loop_condition_over_range(
             Some(inv) => linalg::norm1(&a) * linalg::norm1(&inv),
             None => f64::INFINITY,
         };
-        if !(cond <= worst) {
+        if cond.is_nan() || cond > worst {
             worst = cond;
         }
     }
