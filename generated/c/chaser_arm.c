@@ -450,10 +450,9 @@ static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *wo
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int chaser_arm_lu_96_12(double a[96][96], double b[96][12])
+static int chaser_arm_lu_96_12(double a[96][96], double b[96][12], double *work)
 {
     int piv[96];
-    double work[SDT_LU_WORK(96)];
     return sdt_lu_solve(&a[0][0], 96, &b[0][0], 12, piv, work);
 }
 
@@ -465,14 +464,15 @@ static void chaser_arm_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
+/* A, B, C, D at p; its arrays (11814 doubles) in work. */
+static int chaser_arm_eval_in(const chaser_arm_params_t *p, chaser_arm_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[6];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[96][12];
+    double (*restrict w)[12] = (double (*)[12])(work + 6);
     (void)i;
     (void)j;
     (void)c;
@@ -490,8 +490,9 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     {
         /* 96 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[96][96];
-        double t[96][12];
+        double (*restrict l)[96] = (double (*)[96])(work + 1158);
+        double (*restrict t)[12] = (double (*)[12])(work + 10374);
+        double *restrict lu_work = work + 11526;
         static const struct { int a, b, k; double v; } loop[9216] = {
             {0, 0, 0, -1.1438734370348248e-2}, {0, 1, 0, -8.631286223560138e-1}, {0, 2, 0, -2.2877468740696495e-2}, {0, 3, 0, 1.3687137764398608e-1},
             {0, 4, 0, 2.3029265456097254e-2}, {0, 5, 0, 1.489478286076642e-3}, {0, 6, 0, 4.605853091219451e-2}, {0, 7, 0, 2.978956572153284e-3},
@@ -3128,7 +3129,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
         for (i = 0; i < 1152; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= chaser_arm_lu_96_12(l, t);
+        status |= chaser_arm_lu_96_12(l, t, lu_work);
         for (i = 0; i < 96; ++i) {
             for (c = 0; c < 12; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -3149,7 +3150,7 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
         }
     }
     {
-        double acc[12];
+        double *restrict acc = work + 1158;
         int finite = 1;
         static const struct { int c; } cols[12] = {
             {0}, {1}, {2}, {3},
@@ -3472,6 +3473,20 @@ int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
     return status;
 }
 
+int chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out)
+{
+    chaser_arm_eval_work_t work;
+    return chaser_arm_eval_in(p, out, work.d);
+}
+
+int chaser_arm_eval_ws(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return chaser_arm_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int chaser_arm_bad_frequencies(const chaser_arm_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -3489,37 +3504,41 @@ static int chaser_arm_bad_frequencies(const chaser_arm_params_t *p, const double
 }
 
 /* No states: G(j w) = D. */
-int chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU])
+int chaser_arm_freqresp_ws(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU], chaser_arm_freq_work_t *work)
 {
-    chaser_arm_ss_t ss;
     int status;
     int i, j;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = chaser_arm_eval(p, &ss);
+    status = chaser_arm_eval_in(p, &work->ss, work->u.eval.d);
     for (i = 0; i < 12; ++i) {
         for (j = 0; j < 12; ++j) {
-            re[i][j] = ss.d[i][j];
+            re[i][j] = work->ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
     return status;
 }
 
-int chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im)
+int chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU])
 {
-    chaser_arm_ss_t ss;
+    chaser_arm_freq_work_t work;
+    return chaser_arm_freqresp_ws(p, w, re, im, &work);
+}
+
+int chaser_arm_freqresp_many_ws(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im, chaser_arm_freq_work_t *work)
+{
     int status;
     int i, j, k;
-    if (chaser_arm_bad_frequencies(p, w, n, re, im)) {
+    if (chaser_arm_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = chaser_arm_eval(p, &ss);
+    status = chaser_arm_eval_in(p, &work->ss, work->u.eval.d);
     for (k = 0; k < n; ++k) {
         for (i = 0; i < 12; ++i) {
             for (j = 0; j < 12; ++j) {
-                re[(size_t)k * 12 * 12 + (size_t)i * 12 + j] = ss.d[i][j];
+                re[(size_t)k * 12 * 12 + (size_t)i * 12 + j] = work->ss.d[i][j];
                 im[(size_t)k * 12 * 12 + (size_t)i * 12 + j] = 0.0;
             }
         }
@@ -3527,10 +3546,22 @@ int chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int 
     return status;
 }
 
-int chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out)
+int chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im)
 {
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+    chaser_arm_freq_work_t work;
+    return chaser_arm_freqresp_many_ws(p, w, n, re, im, &work);
+}
+
+int chaser_arm_discretize_ws(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out, chaser_arm_discretize_work_t *work)
+{
+    if (p == NULL || out == NULL || work == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
         return 8;
     }
-    return chaser_arm_eval(p, out);
+    return chaser_arm_eval_in(p, out, work->eval.d);
+}
+
+int chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out)
+{
+    chaser_arm_discretize_work_t work;
+    return chaser_arm_discretize_ws(p, dt, out, &work);
 }

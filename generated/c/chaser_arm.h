@@ -16,7 +16,32 @@ extern "C" {
 #define chaser_arm_NY 12
 #define chaser_arm_NP 6
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
     double q1; /* nominal 0.3, range [-3.141592653589793, 3.141592653589793], rad */
     double q2; /* nominal -0.6, range [-3.141592653589793, 3.141592653589793], rad */
@@ -26,6 +51,36 @@ typedef struct {
     double q6; /* nominal 0.5, range [-3.141592653589793, 3.141592653589793], rad */
 } chaser_arm_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  W_B(1)  N
+       1  W_B(2)  N
+       2  W_B(3)  N
+       3  W_B(4)  N m
+       4  W_B(5)  N m
+       5  W_B(6)  N m
+       6  Cm1     N m
+       7  Cm2     N m
+       8  Cm3     N m
+       9  Cm4     N m
+      10  Cm5     N m
+      11  Cm6     N m
+   Outputs y:
+       0  Xdd_B(1)  m/s^2
+       1  Xdd_B(2)  m/s^2
+       2  Xdd_B(3)  m/s^2
+       3  Xdd_B(4)  rad/s^2
+       4  Xdd_B(5)  rad/s^2
+       5  Xdd_B(6)  rad/s^2
+       6  qdd1      rad/s^2
+       7  qdd2      rad/s^2
+       8  qdd3      rad/s^2
+       9  qdd4      rad/s^2
+      10  qdd5      rad/s^2
+      11  qdd6      rad/s^2
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct { /* no states: placeholders (ISO C has no zero-size arrays) */
     double a[1][1];
     double b[1][chaser_arm_NU];
@@ -46,8 +101,8 @@ extern const chaser_arm_param_info_t chaser_arm_param_info[chaser_arm_NP];
 extern const char *const chaser_arm_input_names[chaser_arm_NU];
 extern const char *const chaser_arm_output_names[chaser_arm_NY];
 
-void chaser_arm_params_nominal(chaser_arm_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define chaser_arm_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -57,13 +112,98 @@ void chaser_arm_params_nominal(chaser_arm_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define chaser_arm_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. chaser_arm_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   chaser_arm_eval_work_t 94512 bytes, chaser_arm_freq_work_t 95864 bytes,
+   chaser_arm_discretize_work_t 94512 bytes. */
+#define chaser_arm_EVAL_WORK_DOUBLES 11814
+typedef struct {
+    double d[chaser_arm_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} chaser_arm_eval_work_t;
+
+typedef struct {
+    chaser_arm_ss_t ss; /* the model at the point */
+    union {
+        chaser_arm_eval_work_t eval;
+    } u;
+} chaser_arm_freq_work_t;
+
+typedef union {
+    chaser_arm_eval_work_t eval;
+} chaser_arm_discretize_work_t;
+
+typedef union {
+    chaser_arm_eval_work_t eval;
+    chaser_arm_freq_work_t freq;
+    chaser_arm_discretize_work_t discretize;
+} chaser_arm_work_t;
+
+/* The declared nominal values. */
+#define chaser_arm_PARAMS_NOMINAL_STACK_BYTES 104
+void chaser_arm_params_nominal(chaser_arm_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D not finite;
+     8 p or out NULL (nothing computed).
+   Stack: at most chaser_arm_EVAL_STACK_BYTES; chaser_arm_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a chaser_arm_eval_work_t; NULL: 8)
+   at most chaser_arm_EVAL_WS_STACK_BYTES. */
+#define chaser_arm_EVAL_STACK_BYTES 96264
+#define chaser_arm_EVAL_WS_STACK_BYTES 1760
 int  chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  chaser_arm_eval_ws(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most chaser_arm_FREQRESP_STACK_BYTES; chaser_arm_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a chaser_arm_freq_work_t; NULL: 8)
+   at most chaser_arm_FREQRESP_WS_STACK_BYTES. */
+#define chaser_arm_FREQRESP_STACK_BYTES 97792
+#define chaser_arm_FREQRESP_WS_STACK_BYTES 1800
 int  chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  chaser_arm_freqresp_ws(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU], chaser_arm_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most chaser_arm_FREQRESP_MANY_STACK_BYTES; chaser_arm_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a chaser_arm_freq_work_t; NULL: 8)
+   at most chaser_arm_FREQRESP_MANY_WS_STACK_BYTES. */
+#define chaser_arm_FREQRESP_MANY_STACK_BYTES 97960
+#define chaser_arm_FREQRESP_MANY_WS_STACK_BYTES 1960
 int  chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  chaser_arm_freqresp_many_ws(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im, chaser_arm_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most chaser_arm_DISCRETIZE_STACK_BYTES; chaser_arm_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a chaser_arm_discretize_work_t; NULL: 8)
+   at most chaser_arm_DISCRETIZE_WS_STACK_BYTES. */
+#define chaser_arm_DISCRETIZE_STACK_BYTES 96400
+#define chaser_arm_DISCRETIZE_WS_STACK_BYTES 1768
 int  chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out);
+int  chaser_arm_discretize_ws(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out, chaser_arm_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -422,10 +422,9 @@ static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *wo
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int four_bar_lu_4_1(double a[4][4], double b[4][1])
+static int four_bar_lu_4_1(double a[4][4], double b[4][1], double *work)
 {
     int piv[4];
-    double work[SDT_LU_WORK(4)];
     return sdt_lu_solve(&a[0][0], 4, &b[0][0], 1, piv, work);
 }
 
@@ -437,14 +436,15 @@ static void four_bar_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
+/* A, B, C, D at p; its arrays (37 doubles) in work. */
+static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[1];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[4][1];
+    double (*restrict w)[1] = (double (*)[1])(work + 1);
     (void)i;
     (void)j;
     (void)c;
@@ -457,8 +457,9 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     {
         /* 4 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[4][4];
-        double t[4][1];
+        double (*restrict l)[4] = (double (*)[4])(work + 5);
+        double (*restrict t)[1] = (double (*)[1])(work + 21);
+        double *restrict lu_work = work + 25;
         static const struct { int a, b, k; double v; } loop[16] = {
             {0, 0, 0, 2.66666666666644e-1}, {0, 1, 0, 8.944271909999113e-1}, {0, 2, 0, -1.1427089988060408e-17}, {0, 3, 0, -1.8894966018203346e-17},
             {1, 0, 0, 8.944271909999342e-1}, {1, 1, 0, -1.9999999999997184e-1}, {1, 2, 0, 3.577708763999639e-1}, {1, 3, 0, -7.120865522137778e-18},
@@ -485,7 +486,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         for (i = 0; i < 4; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= four_bar_lu_4_1(l, t);
+        status |= four_bar_lu_4_1(l, t, lu_work);
         for (i = 0; i < 4; ++i) {
             for (c = 0; c < 1; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -506,7 +507,7 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
         }
     }
     {
-        double acc[1];
+        double *restrict acc = work + 5;
         int finite = 1;
         static const struct { int c; } cols[1] = {
             {0},
@@ -543,6 +544,20 @@ int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
     return status;
 }
 
+int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
+{
+    four_bar_eval_work_t work;
+    return four_bar_eval_in(p, out, work.d);
+}
+
+int four_bar_eval_ws(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return four_bar_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int four_bar_bad_frequencies(const four_bar_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -560,37 +575,41 @@ static int four_bar_bad_frequencies(const four_bar_params_t *p, const double *w,
 }
 
 /* No states: G(j w) = D. */
-int four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU])
+int four_bar_freqresp_ws(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU], four_bar_freq_work_t *work)
 {
-    four_bar_ss_t ss;
     int status;
     int i, j;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = four_bar_eval(p, &ss);
+    status = four_bar_eval_in(p, &work->ss, work->u.eval.d);
     for (i = 0; i < 9; ++i) {
         for (j = 0; j < 1; ++j) {
-            re[i][j] = ss.d[i][j];
+            re[i][j] = work->ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
     return status;
 }
 
-int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im)
+int four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU])
 {
-    four_bar_ss_t ss;
+    four_bar_freq_work_t work;
+    return four_bar_freqresp_ws(p, w, re, im, &work);
+}
+
+int four_bar_freqresp_many_ws(const four_bar_params_t *p, const double *w, int n, double *re, double *im, four_bar_freq_work_t *work)
+{
     int status;
     int i, j, k;
-    if (four_bar_bad_frequencies(p, w, n, re, im)) {
+    if (four_bar_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = four_bar_eval(p, &ss);
+    status = four_bar_eval_in(p, &work->ss, work->u.eval.d);
     for (k = 0; k < n; ++k) {
         for (i = 0; i < 9; ++i) {
             for (j = 0; j < 1; ++j) {
-                re[(size_t)k * 9 * 1 + (size_t)i * 1 + j] = ss.d[i][j];
+                re[(size_t)k * 9 * 1 + (size_t)i * 1 + j] = work->ss.d[i][j];
                 im[(size_t)k * 9 * 1 + (size_t)i * 1 + j] = 0.0;
             }
         }
@@ -598,10 +617,22 @@ int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, d
     return status;
 }
 
-int four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out)
+int four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im)
 {
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+    four_bar_freq_work_t work;
+    return four_bar_freqresp_many_ws(p, w, n, re, im, &work);
+}
+
+int four_bar_discretize_ws(const four_bar_params_t *p, double dt, four_bar_ss_t *out, four_bar_discretize_work_t *work)
+{
+    if (p == NULL || out == NULL || work == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
         return 8;
     }
-    return four_bar_eval(p, out);
+    return four_bar_eval_in(p, out, work->eval.d);
+}
+
+int four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out)
+{
+    four_bar_discretize_work_t work;
+    return four_bar_discretize_ws(p, dt, out, &work);
 }

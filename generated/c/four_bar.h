@@ -16,11 +16,52 @@ extern "C" {
 #define four_bar_NY 9
 #define four_bar_NP 1
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
     double theta; /* nominal 1.5707963267948966, range [0, 3.141592653589793], rad */
 } four_bar_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  Cm1  -
+   Outputs y:
+       0  thdd1     -
+       1  thdd2     -
+       2  thdd3     -
+       3  W_pin(1)  -
+       4  W_pin(2)  -
+       5  W_pin(3)  -
+       6  W_pin(4)  -
+       7  W_pin(5)  -
+       8  W_pin(6)  -
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct { /* no states: placeholders (ISO C has no zero-size arrays) */
     double a[1][1];
     double b[1][four_bar_NU];
@@ -41,8 +82,8 @@ extern const four_bar_param_info_t four_bar_param_info[four_bar_NP];
 extern const char *const four_bar_input_names[four_bar_NU];
 extern const char *const four_bar_output_names[four_bar_NY];
 
-void four_bar_params_nominal(four_bar_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define four_bar_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -52,13 +93,98 @@ void four_bar_params_nominal(four_bar_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define four_bar_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. four_bar_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   four_bar_eval_work_t 296 bytes, four_bar_freq_work_t 456 bytes,
+   four_bar_discretize_work_t 296 bytes. */
+#define four_bar_EVAL_WORK_DOUBLES 37
+typedef struct {
+    double d[four_bar_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} four_bar_eval_work_t;
+
+typedef struct {
+    four_bar_ss_t ss; /* the model at the point */
+    union {
+        four_bar_eval_work_t eval;
+    } u;
+} four_bar_freq_work_t;
+
+typedef union {
+    four_bar_eval_work_t eval;
+} four_bar_discretize_work_t;
+
+typedef union {
+    four_bar_eval_work_t eval;
+    four_bar_freq_work_t freq;
+    four_bar_discretize_work_t discretize;
+} four_bar_work_t;
+
+/* The declared nominal values. */
+#define four_bar_PARAMS_NOMINAL_STACK_BYTES 104
+void four_bar_params_nominal(four_bar_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D not finite;
+     8 p or out NULL (nothing computed).
+   Stack: at most four_bar_EVAL_STACK_BYTES; four_bar_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_eval_work_t; NULL: 8)
+   at most four_bar_EVAL_WS_STACK_BYTES. */
+#define four_bar_EVAL_STACK_BYTES 1680
+#define four_bar_EVAL_WS_STACK_BYTES 1392
 int  four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  four_bar_eval_ws(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most four_bar_FREQRESP_STACK_BYTES; four_bar_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_freq_work_t; NULL: 8)
+   at most four_bar_FREQRESP_WS_STACK_BYTES. */
+#define four_bar_FREQRESP_STACK_BYTES 2016
+#define four_bar_FREQRESP_WS_STACK_BYTES 1432
 int  four_bar_freqresp(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  four_bar_freqresp_ws(const four_bar_params_t *p, double w, double re[four_bar_NY][four_bar_NU], double im[four_bar_NY][four_bar_NU], four_bar_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most four_bar_FREQRESP_MANY_STACK_BYTES; four_bar_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_freq_work_t; NULL: 8)
+   at most four_bar_FREQRESP_MANY_WS_STACK_BYTES. */
+#define four_bar_FREQRESP_MANY_STACK_BYTES 2184
+#define four_bar_FREQRESP_MANY_WS_STACK_BYTES 1592
 int  four_bar_freqresp_many(const four_bar_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  four_bar_freqresp_many_ws(const four_bar_params_t *p, const double *w, int n, double *re, double *im, four_bar_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most four_bar_DISCRETIZE_STACK_BYTES; four_bar_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_discretize_work_t; NULL: 8)
+   at most four_bar_DISCRETIZE_WS_STACK_BYTES. */
+#define four_bar_DISCRETIZE_STACK_BYTES 1816
+#define four_bar_DISCRETIZE_WS_STACK_BYTES 1400
 int  four_bar_discretize(const four_bar_params_t *p, double dt, four_bar_ss_t *out);
+int  four_bar_discretize_ws(const four_bar_params_t *p, double dt, four_bar_ss_t *out, four_bar_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -1860,10 +1860,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int four_bar_flexible_lu_24_61(double a[24][24], double b[24][61])
+static int four_bar_flexible_lu_24_61(double a[24][24], double b[24][61], double *work)
 {
     int piv[24];
-    double work[SDT_LU_WORK(24)];
     return sdt_lu_solve(&a[0][0], 24, &b[0][0], 61, piv, work);
 }
 
@@ -1875,14 +1874,15 @@ static void four_bar_flexible_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out)
+/* A, B, C, D at p; its arrays (3577 doubles) in work. */
+static int four_bar_flexible_eval_in(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[1];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[24][61];
+    double (*restrict w)[61] = (double (*)[61])(work + 1);
     (void)i;
     (void)j;
     (void)c;
@@ -1895,8 +1895,9 @@ int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexibl
     {
         /* 24 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[24][24];
-        double t[24][61];
+        double (*restrict l)[24] = (double (*)[24])(work + 1465);
+        double (*restrict t)[61] = (double (*)[61])(work + 2041);
+        double *restrict lu_work = work + 3505;
         static const struct { int a, b, k; double v; } loop[576] = {
             {0, 0, 0, 1.7413957750452513e0}, {0, 1, 0, -7.268822972824829e-11}, {0, 2, 0, -6.430274271879133e-12}, {0, 3, 0, 1.3102594846052011e0},
             {0, 4, 0, -9.630530759230066e-2}, {0, 5, 0, -1.0772910542475893e-11}, {0, 6, 0, 4.750593833265335e-11}, {0, 7, 0, -3.3620628911839795e-1},
@@ -2433,7 +2434,7 @@ int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexibl
         for (i = 0; i < 1464; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= four_bar_flexible_lu_24_61(l, t);
+        status |= four_bar_flexible_lu_24_61(l, t, lu_work);
         for (i = 0; i < 24; ++i) {
             for (c = 0; c < 61; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2460,7 +2461,7 @@ int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexibl
         }
     }
     {
-        double acc[61];
+        double *restrict acc = work + 1465;
         int finite = 1;
         static const struct { int c; } cols[61] = {
             {0}, {1}, {2}, {3},
@@ -2751,6 +2752,20 @@ int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexibl
     return status;
 }
 
+int four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out)
+{
+    four_bar_flexible_eval_work_t work;
+    return four_bar_flexible_eval_in(p, out, work.d);
+}
+
+int four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return four_bar_flexible_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int four_bar_flexible_bad_frequencies(const four_bar_flexible_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -2767,45 +2782,48 @@ static int four_bar_flexible_bad_frequencies(const four_bar_flexible_params_t *p
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(60, 1, 9)];
-    int groups[2 * 60];
-} four_bar_flexible_fr_t;
-
 /* One frequency: Hessenberg form. */
-int four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU])
+int four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU], four_bar_flexible_freq_work_t *work)
 {
-    four_bar_flexible_ss_t ss;
-    four_bar_flexible_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = four_bar_flexible_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 60, 1, 9, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = four_bar_flexible_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 60, 1, 9, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU])
+{
+    four_bar_flexible_freq_work_t work;
+    return four_bar_flexible_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im)
+int four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work)
 {
-    four_bar_flexible_ss_t ss;
-    four_bar_flexible_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (four_bar_flexible_bad_frequencies(p, w, n, re, im)) {
+    if (four_bar_flexible_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = four_bar_flexible_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 60, 1, 9, fr.storage, fr.groups);
+    status = four_bar_flexible_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 60, 1, 9, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im)
+{
+    four_bar_flexible_freq_work_t work;
+    return four_bar_flexible_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2813,14 +2831,18 @@ int four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const d
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out)
+int four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out, four_bar_flexible_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(60, 1)];
-    int iwork[61];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = four_bar_flexible_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 60, 1, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = four_bar_flexible_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 60, 1, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out)
+{
+    four_bar_flexible_discretize_work_t work;
+    return four_bar_flexible_discretize_ws(p, dt, out, &work);
 }

@@ -428,10 +428,9 @@ static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *wo
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int four_bar_free_lu_24_7(double a[24][24], double b[24][7])
+static int four_bar_free_lu_24_7(double a[24][24], double b[24][7], double *work)
 {
     int piv[24];
-    double work[SDT_LU_WORK(24)];
     return sdt_lu_solve(&a[0][0], 24, &b[0][0], 7, piv, work);
 }
 
@@ -443,14 +442,15 @@ static void four_bar_free_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
+/* A, B, C, D at p; its arrays (985 doubles) in work. */
+static int four_bar_free_eval_in(const four_bar_free_params_t *p, four_bar_free_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[1];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[24][7];
+    double (*restrict w)[7] = (double (*)[7])(work + 1);
     (void)i;
     (void)j;
     (void)c;
@@ -463,8 +463,9 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
     {
         /* 24 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[24][24];
-        double t[24][7];
+        double (*restrict l)[24] = (double (*)[24])(work + 169);
+        double (*restrict t)[7] = (double (*)[7])(work + 745);
+        double *restrict lu_work = work + 913;
         static const struct { int a, b, k; double v; } loop[576] = {
             {0, 0, 0, 1.521531412088872e0}, {0, 1, 0, 3.2550948193189855e-16}, {0, 2, 0, 4.4965728570016134e-1}, {0, 3, 0, -2.981625839322973e-16},
             {0, 4, 0, 1.5225009412937936e-15}, {0, 5, 0, -9.03356453736893e-16}, {0, 6, 0, 1.1363246233584532e0}, {0, 7, 0, -1.1979533933746006e-14},
@@ -677,7 +678,7 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
         for (i = 0; i < 168; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= four_bar_free_lu_24_7(l, t);
+        status |= four_bar_free_lu_24_7(l, t, lu_work);
         for (i = 0; i < 24; ++i) {
             for (c = 0; c < 7; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -698,7 +699,7 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
         }
     }
     {
-        double acc[7];
+        double *restrict acc = work + 169;
         int finite = 1;
         static const struct { int c; } cols[7] = {
             {0}, {1}, {2}, {3},
@@ -798,6 +799,20 @@ int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
     return status;
 }
 
+int four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out)
+{
+    four_bar_free_eval_work_t work;
+    return four_bar_free_eval_in(p, out, work.d);
+}
+
+int four_bar_free_eval_ws(const four_bar_free_params_t *p, four_bar_free_ss_t *out, four_bar_free_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return four_bar_free_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int four_bar_free_bad_frequencies(const four_bar_free_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -815,37 +830,41 @@ static int four_bar_free_bad_frequencies(const four_bar_free_params_t *p, const 
 }
 
 /* No states: G(j w) = D. */
-int four_bar_free_freqresp(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU])
+int four_bar_free_freqresp_ws(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU], four_bar_free_freq_work_t *work)
 {
-    four_bar_free_ss_t ss;
     int status;
     int i, j;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = four_bar_free_eval(p, &ss);
+    status = four_bar_free_eval_in(p, &work->ss, work->u.eval.d);
     for (i = 0; i < 15; ++i) {
         for (j = 0; j < 7; ++j) {
-            re[i][j] = ss.d[i][j];
+            re[i][j] = work->ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
     return status;
 }
 
-int four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im)
+int four_bar_free_freqresp(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU])
 {
-    four_bar_free_ss_t ss;
+    four_bar_free_freq_work_t work;
+    return four_bar_free_freqresp_ws(p, w, re, im, &work);
+}
+
+int four_bar_free_freqresp_many_ws(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im, four_bar_free_freq_work_t *work)
+{
     int status;
     int i, j, k;
-    if (four_bar_free_bad_frequencies(p, w, n, re, im)) {
+    if (four_bar_free_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = four_bar_free_eval(p, &ss);
+    status = four_bar_free_eval_in(p, &work->ss, work->u.eval.d);
     for (k = 0; k < n; ++k) {
         for (i = 0; i < 15; ++i) {
             for (j = 0; j < 7; ++j) {
-                re[(size_t)k * 15 * 7 + (size_t)i * 7 + j] = ss.d[i][j];
+                re[(size_t)k * 15 * 7 + (size_t)i * 7 + j] = work->ss.d[i][j];
                 im[(size_t)k * 15 * 7 + (size_t)i * 7 + j] = 0.0;
             }
         }
@@ -853,10 +872,22 @@ int four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w
     return status;
 }
 
-int four_bar_free_discretize(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out)
+int four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im)
 {
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+    four_bar_free_freq_work_t work;
+    return four_bar_free_freqresp_many_ws(p, w, n, re, im, &work);
+}
+
+int four_bar_free_discretize_ws(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out, four_bar_free_discretize_work_t *work)
+{
+    if (p == NULL || out == NULL || work == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
         return 8;
     }
-    return four_bar_free_eval(p, out);
+    return four_bar_free_eval_in(p, out, work->eval.d);
+}
+
+int four_bar_free_discretize(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out)
+{
+    four_bar_free_discretize_work_t work;
+    return four_bar_free_discretize_ws(p, dt, out, &work);
 }

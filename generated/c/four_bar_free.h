@@ -16,11 +16,64 @@ extern "C" {
 #define four_bar_free_NY 15
 #define four_bar_free_NP 1
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
     double theta; /* nominal 1.5707963267948966, range [0, 3.141592653589793], rad */
 } four_bar_free_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  W_P1(1)  -
+       1  W_P1(2)  -
+       2  W_P1(3)  -
+       3  W_P1(4)  -
+       4  W_P1(5)  -
+       5  W_P1(6)  -
+       6  Cm1      -
+   Outputs y:
+       0  Xdd_P1(1)  -
+       1  Xdd_P1(2)  -
+       2  Xdd_P1(3)  -
+       3  Xdd_P1(4)  -
+       4  Xdd_P1(5)  -
+       5  Xdd_P1(6)  -
+       6  thdd1      -
+       7  thdd2      -
+       8  thdd3      -
+       9  W_pin(1)   -
+      10  W_pin(2)   -
+      11  W_pin(3)   -
+      12  W_pin(4)   -
+      13  W_pin(5)   -
+      14  W_pin(6)   -
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct { /* no states: placeholders (ISO C has no zero-size arrays) */
     double a[1][1];
     double b[1][four_bar_free_NU];
@@ -41,8 +94,8 @@ extern const four_bar_free_param_info_t four_bar_free_param_info[four_bar_free_N
 extern const char *const four_bar_free_input_names[four_bar_free_NU];
 extern const char *const four_bar_free_output_names[four_bar_free_NY];
 
-void four_bar_free_params_nominal(four_bar_free_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define four_bar_free_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -52,13 +105,98 @@ void four_bar_free_params_nominal(four_bar_free_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define four_bar_free_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. four_bar_free_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   four_bar_free_eval_work_t 7880 bytes, four_bar_free_freq_work_t 8904 bytes,
+   four_bar_free_discretize_work_t 7880 bytes. */
+#define four_bar_free_EVAL_WORK_DOUBLES 985
+typedef struct {
+    double d[four_bar_free_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} four_bar_free_eval_work_t;
+
+typedef struct {
+    four_bar_free_ss_t ss; /* the model at the point */
+    union {
+        four_bar_free_eval_work_t eval;
+    } u;
+} four_bar_free_freq_work_t;
+
+typedef union {
+    four_bar_free_eval_work_t eval;
+} four_bar_free_discretize_work_t;
+
+typedef union {
+    four_bar_free_eval_work_t eval;
+    four_bar_free_freq_work_t freq;
+    four_bar_free_discretize_work_t discretize;
+} four_bar_free_work_t;
+
+/* The declared nominal values. */
+#define four_bar_free_PARAMS_NOMINAL_STACK_BYTES 104
+void four_bar_free_params_nominal(four_bar_free_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D not finite;
+     8 p or out NULL (nothing computed).
+   Stack: at most four_bar_free_EVAL_STACK_BYTES; four_bar_free_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_free_eval_work_t; NULL: 8)
+   at most four_bar_free_EVAL_WS_STACK_BYTES. */
+#define four_bar_free_EVAL_STACK_BYTES 9344
+#define four_bar_free_EVAL_WS_STACK_BYTES 1472
 int  four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  four_bar_free_eval_ws(const four_bar_free_params_t *p, four_bar_free_ss_t *out, four_bar_free_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most four_bar_free_FREQRESP_STACK_BYTES; four_bar_free_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_free_freq_work_t; NULL: 8)
+   at most four_bar_free_FREQRESP_WS_STACK_BYTES. */
+#define four_bar_free_FREQRESP_STACK_BYTES 10544
+#define four_bar_free_FREQRESP_WS_STACK_BYTES 1512
 int  four_bar_free_freqresp(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  four_bar_free_freqresp_ws(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU], four_bar_free_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of D not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most four_bar_free_FREQRESP_MANY_STACK_BYTES; four_bar_free_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_free_freq_work_t; NULL: 8)
+   at most four_bar_free_FREQRESP_MANY_WS_STACK_BYTES. */
+#define four_bar_free_FREQRESP_MANY_STACK_BYTES 10712
+#define four_bar_free_FREQRESP_MANY_WS_STACK_BYTES 1672
 int  four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  four_bar_free_freqresp_many_ws(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im, four_bar_free_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most four_bar_free_DISCRETIZE_STACK_BYTES; four_bar_free_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_free_discretize_work_t; NULL: 8)
+   at most four_bar_free_DISCRETIZE_WS_STACK_BYTES. */
+#define four_bar_free_DISCRETIZE_STACK_BYTES 9480
+#define four_bar_free_DISCRETIZE_WS_STACK_BYTES 1480
 int  four_bar_free_discretize(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out);
+int  four_bar_free_discretize_ws(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out, four_bar_free_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -1785,10 +1785,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int sc_nastran_rod_lu_16_15(double a[16][16], double b[16][15])
+static int sc_nastran_rod_lu_16_15(double a[16][16], double b[16][15], double *work)
 {
     int piv[16];
-    double work[SDT_LU_WORK(16)];
     return sdt_lu_solve(&a[0][0], 16, &b[0][0], 15, piv, work);
 }
 
@@ -1800,14 +1799,15 @@ static void sc_nastran_rod_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out)
+/* A, B, C, D at p; its arrays (878 doubles) in work. */
+static int sc_nastran_rod_eval_in(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[4];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[22][15];
+    double (*restrict w)[15] = (double (*)[15])(work + 4);
     (void)i;
     (void)j;
     (void)c;
@@ -1822,7 +1822,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     d[3] = (tan(p->theta / 4.0) - 0e0) / 9.999999999999999e-1;
     {
         /* occurrence 0 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[1] = {
             {0, 1e0},
@@ -1840,7 +1840,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     }
     {
         /* occurrence 1 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[2] = {
             {0, 3.127028125e0}, {5, 1.5625e-4},
@@ -1864,7 +1864,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     }
     {
         /* occurrence 2 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[1] = {
             {1, 1e0},
@@ -1882,7 +1882,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     }
     {
         /* occurrence 3 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[2] = {
             {1, 3.127028125e0}, {6, 1.5625e-4},
@@ -1906,7 +1906,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     }
     {
         /* occurrence 4 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[1] = {
             {2, 1e0},
@@ -1924,7 +1924,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     }
     {
         /* occurrence 5 */
-        double t[15];
+        double *restrict t = work + 334;
         double g;
         static const struct { int k; double v; } init[2] = {
             {2, 7.85271875e0}, {7, 7.8125e-5},
@@ -1949,8 +1949,9 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     {
         /* 16 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[16][16];
-        double t[16][15];
+        double (*restrict l)[16] = (double (*)[16])(work + 334);
+        double (*restrict t)[15] = (double (*)[15])(work + 590);
+        double *restrict lu_work = work + 830;
         static const struct { int a, b, k; double v; } loop[256] = {
             {0, 0, 3, 4.994152573645402e-18}, {0, 1, 3, -4.0645286481614684e-1}, {0, 2, 3, 4.994152573645402e-18}, {0, 3, 3, 1.8709427036770626e-1},
             {0, 4, 3, -3.844401699573482e-2}, {0, 5, 3, 1.4385584934518833e-18}, {0, 6, 3, -7.688803399146964e-2}, {0, 7, 3, 2.8771169869037666e-18},
@@ -2128,7 +2129,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
         for (i = 0; i < 96; ++i) {
             sc_nastran_rod_axpy(15, deps[i].v, w[deps[i].j], t[deps[i].a]);
         }
-        status |= sc_nastran_rod_lu_16_15(l, t);
+        status |= sc_nastran_rod_lu_16_15(l, t, lu_work);
         for (i = 0; i < 16; ++i) {
             for (c = 0; c < 15; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2155,7 +2156,7 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
         }
     }
     {
-        double acc[15];
+        double *restrict acc = work + 334;
         int finite = 1;
         static const struct { int c; } cols[15] = {
             {0}, {1}, {2}, {3},
@@ -2302,6 +2303,20 @@ int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *o
     return status;
 }
 
+int sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out)
+{
+    sc_nastran_rod_eval_work_t work;
+    return sc_nastran_rod_eval_in(p, out, work.d);
+}
+
+int sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_nastran_rod_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int sc_nastran_rod_bad_frequencies(const sc_nastran_rod_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -2318,45 +2333,48 @@ static int sc_nastran_rod_bad_frequencies(const sc_nastran_rod_params_t *p, cons
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(12, 7, 12)];
-    int groups[2 * 12];
-} sc_nastran_rod_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU])
+int sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU], sc_nastran_rod_freq_work_t *work)
 {
-    sc_nastran_rod_ss_t ss;
-    sc_nastran_rod_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = sc_nastran_rod_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 12, 7, 12, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_nastran_rod_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 12, 7, 12, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU])
+{
+    sc_nastran_rod_freq_work_t work;
+    return sc_nastran_rod_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im)
+int sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work)
 {
-    sc_nastran_rod_ss_t ss;
-    sc_nastran_rod_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (sc_nastran_rod_bad_frequencies(p, w, n, re, im)) {
+    if (sc_nastran_rod_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_nastran_rod_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 12, 7, 12, fr.storage, fr.groups);
+    status = sc_nastran_rod_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 12, 7, 12, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im)
+{
+    sc_nastran_rod_freq_work_t work;
+    return sc_nastran_rod_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2364,14 +2382,18 @@ int sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double 
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_nastran_rod_discretize(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out)
+int sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out, sc_nastran_rod_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(12, 7)];
-    int iwork[19];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = sc_nastran_rod_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 12, 7, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_nastran_rod_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 12, 7, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_nastran_rod_discretize(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out)
+{
+    sc_nastran_rod_discretize_work_t work;
+    return sc_nastran_rod_discretize_ws(p, dt, out, &work);
 }

@@ -1827,10 +1827,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int sc_ten_mode_arrays_lu_34_25(double a[34][34], double b[34][25])
+static int sc_ten_mode_arrays_lu_34_25(double a[34][34], double b[34][25], double *work)
 {
     int piv[34];
-    double work[SDT_LU_WORK(34)];
     return sdt_lu_solve(&a[0][0], 34, &b[0][0], 25, piv, work);
 }
 
@@ -1842,14 +1841,15 @@ static void sc_ten_mode_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out)
+/* A, B, C, D at p; its arrays (2985 doubles) in work. */
+static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[35][25];
+    double (*restrict w)[25] = (double (*)[25])(work + 2);
     (void)i;
     (void)j;
     (void)c;
@@ -1863,8 +1863,9 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[34][34];
-        double t[34][25];
+        double (*restrict l)[34] = (double (*)[34])(work + 877);
+        double (*restrict t)[25] = (double (*)[25])(work + 2033);
+        double *restrict lu_work = work + 2883;
         static const struct { int a, b, k; double v; } loop[578] = {
             {0, 0, 0, -1.9793812338140257e-1}, {0, 3, 1, 2.0618766185974528e-2}, {0, 5, 1, 4.1237532371949055e-2}, {0, 6, 1, 1.1839583023610536e-2},
             {0, 8, 1, 2.3679166047221072e-2}, {0, 11, 1, 6.334019948204882e-2}, {0, 13, 1, 1.2668039896409763e-1}, {0, 14, 1, 1.2781171002248717e-17},
@@ -2141,7 +2142,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         for (i = 0; i < 408; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= sc_ten_mode_arrays_lu_34_25(l, t);
+        status |= sc_ten_mode_arrays_lu_34_25(l, t, lu_work);
         for (i = 0; i < 34; ++i) {
             for (c = 0; c < 25; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2150,7 +2151,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     }
     {
         /* occurrence 1 */
-        double t[25];
+        double *restrict t = work + 877;
         double g;
         static const struct { int k; double v; } init[1] = {
             {21, 9.652509652509653e-4},
@@ -2190,7 +2191,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         }
     }
     {
-        double acc[25];
+        double *restrict acc = work + 877;
         int finite = 1;
         static const struct { int c; } cols[25] = {
             {0}, {2}, {3}, {5},
@@ -2317,6 +2318,20 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
     return status;
 }
 
+int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out)
+{
+    sc_ten_mode_arrays_eval_work_t work;
+    return sc_ten_mode_arrays_eval_in(p, out, work.d);
+}
+
+int sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_ten_mode_arrays_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int sc_ten_mode_arrays_bad_frequencies(const sc_ten_mode_arrays_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -2333,45 +2348,48 @@ static int sc_ten_mode_arrays_bad_frequencies(const sc_ten_mode_arrays_params_t 
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(44, 8, 6)];
-    int groups[2 * 44];
-} sc_ten_mode_arrays_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU])
+int sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work)
 {
-    sc_ten_mode_arrays_ss_t ss;
-    sc_ten_mode_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 44, 8, 6, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_ten_mode_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 44, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU])
+{
+    sc_ten_mode_arrays_freq_work_t work;
+    return sc_ten_mode_arrays_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im)
+int sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work)
 {
-    sc_ten_mode_arrays_ss_t ss;
-    sc_ten_mode_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (sc_ten_mode_arrays_bad_frequencies(p, w, n, re, im)) {
+    if (sc_ten_mode_arrays_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 44, 8, 6, fr.storage, fr.groups);
+    status = sc_ten_mode_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 44, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im)
+{
+    sc_ten_mode_arrays_freq_work_t work;
+    return sc_ten_mode_arrays_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2379,14 +2397,18 @@ int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out)
+int sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(44, 8)];
-    int iwork[52];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 44, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_ten_mode_arrays_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 44, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out)
+{
+    sc_ten_mode_arrays_discretize_work_t work;
+    return sc_ten_mode_arrays_discretize_ws(p, dt, out, &work);
 }

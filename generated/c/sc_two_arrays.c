@@ -1771,10 +1771,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int sc_two_arrays_lu_34_17(double a[34][34], double b[34][17])
+static int sc_two_arrays_lu_34_17(double a[34][34], double b[34][17], double *work)
 {
     int piv[34];
-    double work[SDT_LU_WORK(34)];
     return sdt_lu_solve(&a[0][0], 34, &b[0][0], 17, piv, work);
 }
 
@@ -1786,14 +1785,15 @@ static void sc_two_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
+/* A, B, C, D at p; its arrays (2433 doubles) in work. */
+static int sc_two_arrays_eval_in(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[35][17];
+    double (*restrict w)[17] = (double (*)[17])(work + 2);
     (void)i;
     (void)j;
     (void)c;
@@ -1807,8 +1807,9 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     {
         /* 34 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[34][34];
-        double t[34][17];
+        double (*restrict l)[34] = (double (*)[34])(work + 597);
+        double (*restrict t)[17] = (double (*)[17])(work + 1753);
+        double *restrict lu_work = work + 2331;
         static const struct { int a, b, k; double v; } loop[578] = {
             {0, 0, 0, -1.9358835372463995e-1}, {0, 3, 1, 3.2058231376800424e-2}, {0, 5, 1, 6.411646275360085e-2}, {0, 6, 1, 5.65665169583399e-2},
             {0, 8, 1, 5.65665169583399e-2}, {0, 11, 1, 1.2389654638376964e-1}, {0, 13, 1, 1.2389654638376964e-1}, {0, 14, 1, -8.026184369860312e-17},
@@ -2051,7 +2052,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         for (i = 0; i < 272; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= sc_two_arrays_lu_34_17(l, t);
+        status |= sc_two_arrays_lu_34_17(l, t, lu_work);
         for (i = 0; i < 34; ++i) {
             for (c = 0; c < 17; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2060,7 +2061,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     }
     {
         /* occurrence 1 */
-        double t[17];
+        double *restrict t = work + 597;
         double g;
         static const struct { int k; double v; } init[1] = {
             {13, 9.652509652509653e-4},
@@ -2100,7 +2101,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         }
     }
     {
-        double acc[17];
+        double *restrict acc = work + 597;
         int finite = 1;
         static const struct { int c; } cols[17] = {
             {0}, {1}, {2}, {3},
@@ -2207,6 +2208,20 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
     return status;
 }
 
+int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
+{
+    sc_two_arrays_eval_work_t work;
+    return sc_two_arrays_eval_in(p, out, work.d);
+}
+
+int sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_two_arrays_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int sc_two_arrays_bad_frequencies(const sc_two_arrays_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -2223,45 +2238,48 @@ static int sc_two_arrays_bad_frequencies(const sc_two_arrays_params_t *p, const 
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(16, 8, 6)];
-    int groups[2 * 16];
-} sc_two_arrays_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU])
+int sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work)
 {
-    sc_two_arrays_ss_t ss;
-    sc_two_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_two_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU])
+{
+    sc_two_arrays_freq_work_t work;
+    return sc_two_arrays_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im)
+int sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work)
 {
-    sc_two_arrays_ss_t ss;
-    sc_two_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (sc_two_arrays_bad_frequencies(p, w, n, re, im)) {
+    if (sc_two_arrays_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
+    status = sc_two_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im)
+{
+    sc_two_arrays_freq_work_t work;
+    return sc_two_arrays_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2269,14 +2287,18 @@ int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out)
+int sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(16, 8)];
-    int iwork[24];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_two_arrays_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out)
+{
+    sc_two_arrays_discretize_work_t work;
+    return sc_two_arrays_discretize_ws(p, dt, out, &work);
 }

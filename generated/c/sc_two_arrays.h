@@ -16,12 +16,57 @@ extern "C" {
 #define sc_two_arrays_NY 6
 #define sc_two_arrays_NP 2
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
     double theta; /* nominal 0, range [-3.141592653589793, 3.141592653589793], rad */
-    double m_hub; /* nominal 1000, range [800, 1200] */
+    double m_hub; /* nominal 1000, range [800, 1200], SI */
 } sc_two_arrays_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  W_B(1)  N
+       1  W_B(2)  N
+       2  W_B(3)  N
+       3  W_B(4)  N m
+       4  W_B(5)  N m
+       5  W_B(6)  N m
+       6  Cm1     N m
+       7  Cm2     N m
+   Outputs y:
+       0  Xdd_B(1)  m/s^2
+       1  Xdd_B(2)  m/s^2
+       2  Xdd_B(3)  m/s^2
+       3  Xdd_B(4)  rad/s^2
+       4  Xdd_B(5)  rad/s^2
+       5  Xdd_B(6)  rad/s^2
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct {
     double a[sc_two_arrays_NX][sc_two_arrays_NX];
     double b[sc_two_arrays_NX][sc_two_arrays_NU];
@@ -42,8 +87,8 @@ extern const sc_two_arrays_param_info_t sc_two_arrays_param_info[sc_two_arrays_N
 extern const char *const sc_two_arrays_input_names[sc_two_arrays_NU];
 extern const char *const sc_two_arrays_output_names[sc_two_arrays_NY];
 
-void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define sc_two_arrays_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -53,13 +98,106 @@ void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define sc_two_arrays_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. sc_two_arrays_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   sc_two_arrays_eval_work_t 19464 bytes, sc_two_arrays_freq_work_t 24448 bytes,
+   sc_two_arrays_discretize_work_t 42144 bytes. */
+#define sc_two_arrays_EVAL_WORK_DOUBLES 2433
+typedef struct {
+    double d[sc_two_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} sc_two_arrays_eval_work_t;
+
+typedef struct {
+    sc_two_arrays_ss_t ss; /* the model at the point */
+    union {
+        sc_two_arrays_eval_work_t eval;
+        struct {
+            double storage[2512];
+            int groups[32];
+        } prepared; /* the prepared frequency response */
+    } u;
+} sc_two_arrays_freq_work_t;
+
+typedef union {
+    sc_two_arrays_eval_work_t eval;
+    struct {
+        double expm[5256];
+        int iwork[24];
+    } zoh; /* the exponential of the zero-order hold */
+} sc_two_arrays_discretize_work_t;
+
+typedef union {
+    sc_two_arrays_eval_work_t eval;
+    sc_two_arrays_freq_work_t freq;
+    sc_two_arrays_discretize_work_t discretize;
+} sc_two_arrays_work_t;
+
+/* The declared nominal values. */
+#define sc_two_arrays_PARAMS_NOMINAL_STACK_BYTES 104
+void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D not finite;
+     8 p or out NULL (nothing computed).
+   Stack: at most sc_two_arrays_EVAL_STACK_BYTES; sc_two_arrays_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_two_arrays_eval_work_t; NULL: 8)
+   at most sc_two_arrays_EVAL_WS_STACK_BYTES. */
+#define sc_two_arrays_EVAL_STACK_BYTES 21016
+#define sc_two_arrays_EVAL_WS_STACK_BYTES 1560
 int  sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or j w numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most sc_two_arrays_FREQRESP_STACK_BYTES; sc_two_arrays_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
+   at most sc_two_arrays_FREQRESP_WS_STACK_BYTES. */
+#define sc_two_arrays_FREQRESP_STACK_BYTES 26464
+#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 1888
 int  sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or a j w[k] numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most sc_two_arrays_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
+   at most sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
+#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27464
+#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 2880
 int  sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or |A dt|_1 above 1e12 or |[A B] dt|_1 beyond 64 squarings;
+     4 an entry of A, B, C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most sc_two_arrays_DISCRETIZE_STACK_BYTES; sc_two_arrays_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_two_arrays_discretize_work_t; NULL: 8)
+   at most sc_two_arrays_DISCRETIZE_WS_STACK_BYTES. */
+#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44368
+#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2104
 int  sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out);
+int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -1949,8 +1949,10 @@ static void three_panel_array_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out)
+/* A, B, C, D at p; its arrays (0 doubles) in work. */
+static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_panel_array_ss_t *out, double *restrict work)
 {
+    (void)work;
     int status;
     int i, j, c;
     (void)i;
@@ -1983,6 +1985,20 @@ int three_panel_array_eval(const three_panel_array_params_t *p, three_panel_arra
     return status;
 }
 
+int three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out)
+{
+    three_panel_array_eval_work_t work;
+    return three_panel_array_eval_in(p, out, work.d);
+}
+
+int three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return three_panel_array_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int three_panel_array_bad_frequencies(const three_panel_array_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -1999,45 +2015,48 @@ static int three_panel_array_bad_frequencies(const three_panel_array_params_t *p
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(108, 6, 6)];
-    int groups[2 * 108];
-} three_panel_array_fr_t;
-
 /* One frequency: Hessenberg form. */
-int three_panel_array_freqresp(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU])
+int three_panel_array_freqresp_ws(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU], three_panel_array_freq_work_t *work)
 {
-    three_panel_array_ss_t ss;
-    three_panel_array_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = three_panel_array_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 108, 6, 6, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = three_panel_array_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 108, 6, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int three_panel_array_freqresp(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU])
+{
+    three_panel_array_freq_work_t work;
+    return three_panel_array_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im)
+int three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im, three_panel_array_freq_work_t *work)
 {
-    three_panel_array_ss_t ss;
-    three_panel_array_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (three_panel_array_bad_frequencies(p, w, n, re, im)) {
+    if (three_panel_array_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = three_panel_array_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 108, 6, 6, fr.storage, fr.groups);
+    status = three_panel_array_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 108, 6, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im)
+{
+    three_panel_array_freq_work_t work;
+    return three_panel_array_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2045,14 +2064,18 @@ int three_panel_array_freqresp_many(const three_panel_array_params_t *p, const d
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out)
+int three_panel_array_discretize_ws(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out, three_panel_array_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(108, 6)];
-    int iwork[114];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = three_panel_array_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 108, 6, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = three_panel_array_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 108, 6, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out)
+{
+    three_panel_array_discretize_work_t work;
+    return three_panel_array_discretize_ws(p, dt, out, &work);
 }

@@ -16,11 +16,54 @@ extern "C" {
 #define three_panel_array_NY 6
 #define three_panel_array_NP 0
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
     char unused; /* no parameters (ISO C has no empty structs) */
 } three_panel_array_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  W_P1(1)  N
+       1  W_P1(2)  N
+       2  W_P1(3)  N
+       3  W_P1(4)  N m
+       4  W_P1(5)  N m
+       5  W_P1(6)  N m
+   Outputs y:
+       0  A_P1(1)  m/s^2
+       1  A_P1(2)  m/s^2
+       2  A_P1(3)  m/s^2
+       3  A_P1(4)  rad/s^2
+       4  A_P1(5)  rad/s^2
+       5  A_P1(6)  rad/s^2
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct {
     double a[three_panel_array_NX][three_panel_array_NX];
     double b[three_panel_array_NX][three_panel_array_NU];
@@ -40,8 +83,8 @@ typedef struct {
 extern const char *const three_panel_array_input_names[three_panel_array_NU];
 extern const char *const three_panel_array_output_names[three_panel_array_NY];
 
-void three_panel_array_params_nominal(three_panel_array_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define three_panel_array_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -51,13 +94,100 @@ void three_panel_array_params_nominal(three_panel_array_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define three_panel_array_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. three_panel_array_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   three_panel_array_eval_work_t 8 bytes, three_panel_array_freq_work_t 539040 bytes,
+   three_panel_array_discretize_work_t 938904 bytes. */
+#define three_panel_array_EVAL_WORK_DOUBLES 1
+typedef struct {
+    double d[three_panel_array_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} three_panel_array_eval_work_t;
+
+typedef struct {
+    three_panel_array_ss_t ss; /* the model at the point */
+    union {
+        three_panel_array_eval_work_t eval;
+        struct {
+            double storage[54276];
+            int groups[216];
+        } prepared; /* the prepared frequency response */
+    } u;
+} three_panel_array_freq_work_t;
+
+typedef union {
+    three_panel_array_eval_work_t eval;
+    struct {
+        double expm[117306];
+        int iwork[114];
+    } zoh; /* the exponential of the zero-order hold */
+} three_panel_array_discretize_work_t;
+
+typedef union {
+    three_panel_array_eval_work_t eval;
+    three_panel_array_freq_work_t freq;
+    three_panel_array_discretize_work_t discretize;
+} three_panel_array_work_t;
+
+/* The declared nominal values. */
+#define three_panel_array_PARAMS_NOMINAL_STACK_BYTES 104
+void three_panel_array_params_nominal(three_panel_array_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     8 p or out NULL (nothing computed).
+   Stack: at most three_panel_array_EVAL_STACK_BYTES; three_panel_array_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a three_panel_array_eval_work_t; NULL: 8)
+   at most three_panel_array_EVAL_WS_STACK_BYTES. */
+#define three_panel_array_EVAL_STACK_BYTES 384
+#define three_panel_array_EVAL_WS_STACK_BYTES 384
 int  three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     2 a loop solve singular or its condition estimate above 1e12, or j w numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most three_panel_array_FREQRESP_STACK_BYTES; three_panel_array_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a three_panel_array_freq_work_t; NULL: 8)
+   at most three_panel_array_FREQRESP_WS_STACK_BYTES. */
+#define three_panel_array_FREQRESP_STACK_BYTES 540648
+#define three_panel_array_FREQRESP_WS_STACK_BYTES 1480
 int  three_panel_array_freqresp(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  three_panel_array_freqresp_ws(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU], three_panel_array_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     2 a loop solve singular or its condition estimate above 1e12, or a j w[k] numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most three_panel_array_FREQRESP_MANY_STACK_BYTES; three_panel_array_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a three_panel_array_freq_work_t; NULL: 8)
+   at most three_panel_array_FREQRESP_MANY_WS_STACK_BYTES. */
+#define three_panel_array_FREQRESP_MANY_STACK_BYTES 541648
+#define three_panel_array_FREQRESP_MANY_WS_STACK_BYTES 2472
 int  three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im, three_panel_array_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     2 a loop solve singular or its condition estimate above 1e12, or |A dt|_1 above 1e12 or |[A B] dt|_1 beyond 64 squarings;
+     4 an entry of A, B, C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most three_panel_array_DISCRETIZE_STACK_BYTES; three_panel_array_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a three_panel_array_discretize_work_t; NULL: 8)
+   at most three_panel_array_DISCRETIZE_WS_STACK_BYTES. */
+#define three_panel_array_DISCRETIZE_STACK_BYTES 940600
+#define three_panel_array_DISCRETIZE_WS_STACK_BYTES 1576
 int  three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out);
+int  three_panel_array_discretize_ws(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out, three_panel_array_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -1795,10 +1795,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int two_link_flexible_arm_lu_32_28(double a[32][32], double b[32][28])
+static int two_link_flexible_arm_lu_32_28(double a[32][32], double b[32][28], double *work)
 {
     int piv[32];
-    double work[SDT_LU_WORK(32)];
     return sdt_lu_solve(&a[0][0], 32, &b[0][0], 28, piv, work);
 }
 
@@ -1810,14 +1809,15 @@ static void two_link_flexible_arm_axpy(int n, double a, const double *x, double 
     }
 }
 
-int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out)
+/* A, B, C, D at p; its arrays (2914 doubles) in work. */
+static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[32][28];
+    double (*restrict w)[28] = (double (*)[28])(work + 2);
     (void)i;
     (void)j;
     (void)c;
@@ -1831,8 +1831,9 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
     {
         /* 32 occurrences that depend on one another: (I - D22 Delta) t = r
            over them, then w = Delta t */
-        double l[32][32];
-        double t[32][28];
+        double (*restrict l)[32] = (double (*)[32])(work + 898);
+        double (*restrict t)[28] = (double (*)[28])(work + 1922);
+        double *restrict lu_work = work + 2818;
         static const struct { int a, b, k; double v; } loop[1024] = {
             {0, 0, 0, -9.836985973116269e-5}, {0, 1, 0, -4.072851420096579e-1}, {0, 2, 0, -1.9673971946232538e-4}, {0, 3, 0, 1.3856840726874351e-2},
             {0, 4, 0, -7.822574980717283e-5}, {0, 5, 0, 2.1597497651098867e-6}, {0, 6, 0, -3.129029992286913e-4}, {0, 7, 0, 8.638999060439547e-6},
@@ -2341,7 +2342,7 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         for (i = 0; i < 896; ++i) {
             t[init[i].a][init[i].k] = init[i].v;
         }
-        status |= two_link_flexible_arm_lu_32_28(l, t);
+        status |= two_link_flexible_arm_lu_32_28(l, t, lu_work);
         for (i = 0; i < 32; ++i) {
             for (c = 0; c < 28; ++c) {
                 w[solved[i].i][c] = d[solved[i].k] * t[i][c];
@@ -2368,7 +2369,7 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         }
     }
     {
-        double acc[28];
+        double *restrict acc = work + 898;
         int finite = 1;
         static const struct { int c; } cols[28] = {
             {0}, {1}, {2}, {3},
@@ -2629,6 +2630,20 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
     return status;
 }
 
+int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out)
+{
+    two_link_flexible_arm_eval_work_t work;
+    return two_link_flexible_arm_eval_in(p, out, work.d);
+}
+
+int two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return two_link_flexible_arm_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int two_link_flexible_arm_bad_frequencies(const two_link_flexible_arm_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -2645,45 +2660,48 @@ static int two_link_flexible_arm_bad_frequencies(const two_link_flexible_arm_par
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(20, 8, 14)];
-    int groups[2 * 20];
-} two_link_flexible_arm_fr_t;
-
 /* One frequency: Hessenberg form. */
-int two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU])
+int two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work)
 {
-    two_link_flexible_arm_ss_t ss;
-    two_link_flexible_arm_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 20, 8, 14, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = two_link_flexible_arm_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 20, 8, 14, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU])
+{
+    two_link_flexible_arm_freq_work_t work;
+    return two_link_flexible_arm_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im)
+int two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work)
 {
-    two_link_flexible_arm_ss_t ss;
-    two_link_flexible_arm_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (two_link_flexible_arm_bad_frequencies(p, w, n, re, im)) {
+    if (two_link_flexible_arm_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 20, 8, 14, fr.storage, fr.groups);
+    status = two_link_flexible_arm_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 20, 8, 14, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im)
+{
+    two_link_flexible_arm_freq_work_t work;
+    return two_link_flexible_arm_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2691,14 +2709,18 @@ int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p,
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out)
+int two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(20, 8)];
-    int iwork[28];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 20, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = two_link_flexible_arm_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 20, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out)
+{
+    two_link_flexible_arm_discretize_work_t work;
+    return two_link_flexible_arm_discretize_ws(p, dt, out, &work);
 }

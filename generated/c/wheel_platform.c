@@ -1779,14 +1779,15 @@ static void wheel_platform_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out)
+/* A, B, C, D at p; its arrays (33 doubles) in work. */
+static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platform_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[1];
+    double *restrict d = work + 0;
     /* w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
        columns cols of [x; u] (the others are zero). */
-    double w[3][8];
+    double (*restrict w)[8] = (double (*)[8])(work + 1);
     (void)i;
     (void)j;
     (void)c;
@@ -1798,7 +1799,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     d[0] = (p->Omega - 2e2) / 1e2;
     {
         /* occurrence 0 */
-        double t[8];
+        double *restrict t = work + 25;
         double g;
         static const struct { int k; double v; } init[8] = {
             {0, 2.5000000000000044e-1}, {1, -4.330127018922192e-1}, {2, 2.5000000000000033e-1}, {3, -4.3301270189221963e-1},
@@ -1817,7 +1818,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     }
     {
         /* occurrence 1 */
-        double t[8];
+        double *restrict t = work + 25;
         double g;
         static const struct { int k; double v; } init[8] = {
             {0, -2.5000000000000033e-1}, {1, -4.3301270189221935e-1}, {2, -4.999999999999998e-1}, {3, -7.80056146375207e-18},
@@ -1836,7 +1837,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     }
     {
         /* occurrence 2 */
-        double t[8];
+        double *restrict t = work + 25;
         double g;
         static const struct { int k; double v; } init[8] = {
             {0, -4.999999999999995e-1}, {1, 3.885780586188048e-16}, {2, 2.5000000000000083e-1}, {3, 4.3301270189221913e-1},
@@ -1873,7 +1874,7 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
         }
     }
     {
-        double acc[8];
+        double *restrict acc = work + 25;
         int finite = 1;
         static const struct { int c; } cols[8] = {
             {0}, {1}, {2}, {3},
@@ -1941,6 +1942,20 @@ int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *o
     return status;
 }
 
+int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out)
+{
+    wheel_platform_eval_work_t work;
+    return wheel_platform_eval_in(p, out, work.d);
+}
+
+int wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return wheel_platform_eval_in(p, out, work->d);
+}
+
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency
    that is not finite. */
 static int wheel_platform_bad_frequencies(const wheel_platform_params_t *p, const double *w, int n, const double *re, const double *im)
@@ -1957,45 +1972,48 @@ static int wheel_platform_bad_frequencies(const wheel_platform_params_t *p, cons
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(14, 6, 12)];
-    int groups[2 * 14];
-} wheel_platform_fr_t;
-
 /* One frequency: Hessenberg form. */
-int wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU])
+int wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU], wheel_platform_freq_work_t *work)
 {
-    wheel_platform_ss_t ss;
-    wheel_platform_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = wheel_platform_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 14, 6, 12, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = wheel_platform_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 14, 6, 12, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU])
+{
+    wheel_platform_freq_work_t work;
+    return wheel_platform_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im)
+int wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im, wheel_platform_freq_work_t *work)
 {
-    wheel_platform_ss_t ss;
-    wheel_platform_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (wheel_platform_bad_frequencies(p, w, n, re, im)) {
+    if (wheel_platform_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = wheel_platform_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 14, 6, 12, fr.storage, fr.groups);
+    status = wheel_platform_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 14, 6, 12, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im)
+{
+    wheel_platform_freq_work_t work;
+    return wheel_platform_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2003,14 +2021,18 @@ int wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double 
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out)
+int wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out, wheel_platform_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(14, 6)];
-    int iwork[20];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = wheel_platform_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 14, 6, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = wheel_platform_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 14, 6, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out)
+{
+    wheel_platform_discretize_work_t work;
+    return wheel_platform_discretize_ws(p, dt, out, &work);
 }

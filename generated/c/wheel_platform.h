@@ -16,11 +16,60 @@ extern "C" {
 #define wheel_platform_NY 12
 #define wheel_platform_NP 1
 
-/* Parameter values (SI; radians for angles), declaration order. */
+/* Thread safety: no function has hidden state (nothing but the const
+   tables is static or global), none allocates, recurses or calls anything
+   but the C math library (tan, sqrt, fabs, ...): every function is
+   reentrant and may run concurrently with any other on distinct outputs
+   and work spaces. Loops have bounds fixed at generation. Stack: each
+   function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,
+   the frames of the functions it calls from their only call site, which
+   a compiler may inline, the largest bound among the functions it calls,
+   and 96 bytes per frame for the return address, saved registers and
+   the compiler's temporaries; not counting the math library's frames;
+   checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws
+   variants take the arrays from the caller and stay under 4096 bytes.
+
+   Checks: every parameter against its declared range (outside it or NaN:
+   status 1, the model is still evaluated); every pointer (NULL: status 8,
+   nothing computed); w finite (freqresp), n >= 0 and every w[k] finite
+   (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing
+   computed. Numerical: every loop solve's 1-norm condition estimate
+   against 1e12 and every division by zero of a self-loop (status 2), j w
+   against the poles (status 2), |A dt|_1 against 1e12 and the squarings
+   of the exponential (status 2), every entry written checked finite
+   (status 4). */
+
+/* Parameter values, declaration order: radians for angles (rad), else the
+   SI unit of the quantity the parameter sets in the model (kg, kg m^2,
+   N m/rad, ...). */
 typedef struct {
-    double Omega; /* nominal 200, range [100, 300] */
+    double Omega; /* nominal 200, range [100, 300], SI */
 } wheel_platform_params_t;
 
+/* Channels (index, name, SI unit; - not known), in the order of
+   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.
+   Inputs u:
+       0  W_O(1)  -
+       1  W_O(2)  -
+       2  W_O(3)  -
+       3  W_O(4)  -
+       4  W_O(5)  -
+       5  W_O(6)  -
+   Outputs y:
+       0  Xdd_O(1)  -
+       1  Xdd_O(2)  -
+       2  Xdd_O(3)  -
+       3  Xdd_O(4)  -
+       4  Xdd_O(5)  -
+       5  Xdd_O(6)  -
+       6  V_O(1)    -
+       7  V_O(2)    -
+       8  V_O(3)    -
+       9  V_O(4)    -
+      10  V_O(5)    -
+      11  V_O(6)    -
+   The states x are the model's own (rigid and modal coordinates and
+   their rates); time in s, frequencies in rad/s. */
 typedef struct {
     double a[wheel_platform_NX][wheel_platform_NX];
     double b[wheel_platform_NX][wheel_platform_NU];
@@ -41,8 +90,8 @@ extern const wheel_platform_param_info_t wheel_platform_param_info[wheel_platfor
 extern const char *const wheel_platform_input_names[wheel_platform_NU];
 extern const char *const wheel_platform_output_names[wheel_platform_NY];
 
-void wheel_platform_params_nominal(wheel_platform_params_t *p);
-/* Every function below returns a status: bit flags combined by OR, 0 on success. */
+/* Every function below but params_nominal returns a status: bit flags
+   combined by OR, 0 on success. */
 /* A parameter lies outside its declared range (the model is still evaluated). */
 #define wheel_platform_OUT_OF_RANGE 1
 /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */
@@ -52,13 +101,105 @@ void wheel_platform_params_nominal(wheel_platform_params_t *p);
 /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */
 #define wheel_platform_BAD_ARGUMENT 8
 
+/* Work spaces of the _ws functions: every array of the computation, so
+   that the function's own stack use stays small (NAME_..._WS_STACK_BYTES
+   below). Any memory will do (static, or the caller's stack or heap)
+   that the outputs do not overlap; its content on entry does not matter
+   and on return is scratch. wheel_platform_work_t serves every _ws function (pass
+   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
+   wheel_platform_eval_work_t 264 bytes, wheel_platform_freq_work_t 23856 bytes,
+   wheel_platform_discretize_work_t 29360 bytes. */
+#define wheel_platform_EVAL_WORK_DOUBLES 33
+typedef struct {
+    double d[wheel_platform_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
+} wheel_platform_eval_work_t;
+
+typedef struct {
+    wheel_platform_ss_t ss; /* the model at the point */
+    union {
+        wheel_platform_eval_work_t eval;
+        struct {
+            double storage[2448];
+            int groups[28];
+        } prepared; /* the prepared frequency response */
+    } u;
+} wheel_platform_freq_work_t;
+
+typedef union {
+    wheel_platform_eval_work_t eval;
+    struct {
+        double expm[3660];
+        int iwork[20];
+    } zoh; /* the exponential of the zero-order hold */
+} wheel_platform_discretize_work_t;
+
+typedef union {
+    wheel_platform_eval_work_t eval;
+    wheel_platform_freq_work_t freq;
+    wheel_platform_discretize_work_t discretize;
+} wheel_platform_work_t;
+
+/* The declared nominal values. */
+#define wheel_platform_PARAMS_NOMINAL_STACK_BYTES 104
+void wheel_platform_params_nominal(wheel_platform_params_t *p);
+
+/* A, B, C, D at the parameter point p (see NAME_params_t for units).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     4 an entry of A, B, C, D not finite;
+     8 p or out NULL (nothing computed).
+   Stack: at most wheel_platform_EVAL_STACK_BYTES; wheel_platform_eval_ws (the same code and
+   bitwise the same results, its arrays in *work, a wheel_platform_eval_work_t; NULL: 8)
+   at most wheel_platform_EVAL_WS_STACK_BYTES. */
+#define wheel_platform_EVAL_STACK_BYTES 888
+#define wheel_platform_EVAL_WS_STACK_BYTES 632
 int  wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out);
-/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */
+int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_eval_work_t *work);
+
+/* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and
+   imaginary parts (the unit of output i per unit of input j).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or j w numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, re, im or work NULL, or w not finite (nothing computed).
+   Stack: at most wheel_platform_FREQRESP_STACK_BYTES; wheel_platform_freqresp_ws (the same code and
+   bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
+   at most wheel_platform_FREQRESP_WS_STACK_BYTES. */
+#define wheel_platform_FREQRESP_STACK_BYTES 25464
+#define wheel_platform_FREQRESP_WS_STACK_BYTES 1480
 int  wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU]);
-/* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */
+int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU], wheel_platform_freq_work_t *work);
+
+/* The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU
+   doubles, frequency-major.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or a j w[k] numerically a pole;
+     4 an entry of re or im not finite;
+     8 p, w, re, im or work NULL, n < 0 or a w[k] not finite (nothing computed).
+   Stack: at most wheel_platform_FREQRESP_MANY_STACK_BYTES; wheel_platform_freqresp_many_ws (the same code and
+   bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
+   at most wheel_platform_FREQRESP_MANY_WS_STACK_BYTES. */
+#define wheel_platform_FREQRESP_MANY_STACK_BYTES 26464
+#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 2472
 int  wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im);
-/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */
+int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im, wheel_platform_freq_work_t *work);
+
+/* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,
+   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or |A dt|_1 above 1e12 or |[A B] dt|_1 beyond 64 squarings;
+     4 an entry of A, B, C, D not finite;
+     8 p, out or work NULL, or dt not positive and finite (nothing computed).
+   Stack: at most wheel_platform_DISCRETIZE_STACK_BYTES; wheel_platform_discretize_ws (the same code and
+   bitwise the same results, its arrays in *work, a wheel_platform_discretize_work_t; NULL: 8)
+   at most wheel_platform_DISCRETIZE_WS_STACK_BYTES. */
+#define wheel_platform_DISCRETIZE_STACK_BYTES 31232
+#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1752
 int  wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out);
+int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out, wheel_platform_discretize_work_t *work);
 
 #ifdef __cplusplus
 }

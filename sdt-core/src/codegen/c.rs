@@ -26,6 +26,9 @@ use std::fmt::Write;
 use super::lit;
 use super::ops::{OutputProduct, Step, Table};
 use super::plan::Plan;
+use super::{codegen_error, stack};
+use crate::error::Result;
+use crate::linsys::Unit;
 use crate::runtime::c_source::{HEADER, KERNELS};
 use crate::runtime::{BLOCK_DIAGONAL_FROM, CONDITION_LIMIT};
 
@@ -103,62 +106,84 @@ fn c_string(name: &str) -> String {
 }
 
 /// `@P@_lu_@S@_@K@`: a loop solve of `@S@` occurrences and `@K@`
-/// columns, the runtime's `sdt_lu_solve` on arrays of this size.
+/// columns, the runtime's `sdt_lu_solve` on arrays of this size, its work
+/// space (`SDT_LU_WORK(@S@)` doubles) the caller's.
 const LU_WRAPPER: &str = r#"
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@])
+static int @P@_lu_@S@_@K@(double a[@S@][@S@], double b[@S@][@K@], double *work)
 {
     int piv[@S@];
-    double work[SDT_LU_WORK(@S@)];
     return sdt_lu_solve(&a[0][0], @S@, &b[0][0], @K@, piv, work);
+}
+"#;
+
+/// `eval` and `eval_ws`: the body (`@P@_eval_in`) with its arrays on the
+/// stack or in the caller's work space.
+const EVAL: &str = r#"
+int @P@_eval(const @P@_params_t *p, @P@_ss_t *out)
+{
+    @P@_eval_work_t work;
+    return @P@_eval_in(p, out, work.d);
+}
+
+int @P@_eval_ws(const @P@_params_t *p, @P@_ss_t *out, @P@_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return @P@_eval_in(p, out, work->d);
 }
 "#;
 
 /// The frequency response and the discretisation of a model with states:
 /// the runtime's `sdt_freq_response_*` and `sdt_zero_order_hold` on
-/// storage of this model's sizes.
+/// storage of this model's sizes, in the caller's work space (`_ws`) or
+/// on the stack (the same code: bitwise the same results).
 const FREQ: &str = r#"
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(@NX@, @NU@, @NY@)];
-    int groups[2 * @NX@];
-} @P@_fr_t;
-
 /* One frequency: Hessenberg form. */
-int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
+int @P@_freqresp_ws(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU], @P@_freq_work_t *work)
 {
-    @P@_ss_t ss;
-    @P@_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = @P@_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, @NX@, @NU@, @NY@, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = @P@_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, @NX@, @NU@, @NY@, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
+{
+    @P@_freq_work_t work;
+    return @P@_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from @BD_FROM@ frequencies on, else Hessenberg form. */
-int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
+int @P@_freqresp_many_ws(const @P@_params_t *p, const double *w, int n, double *re, double *im, @P@_freq_work_t *work)
 {
-    @P@_ss_t ss;
-    @P@_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (@P@_bad_frequencies(p, w, n, re, im)) {
+    if (@P@_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = @P@_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, @NX@, @NU@, @NY@, fr.storage, fr.groups);
+    status = @P@_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, @NX@, @NU@, @NY@, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= @BD_FROM@) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
+{
+    @P@_freq_work_t work;
+    return @P@_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -166,16 +191,20 @@ int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re,
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
+int @P@_discretize_ws(const @P@_params_t *p, double dt, @P@_ss_t *out, @P@_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(@NX@, @NU@)];
-    int iwork[@N@];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = @P@_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], @NX@, @NU@, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = @P@_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], @NX@, @NU@, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
+{
+    @P@_discretize_work_t work;
+    return @P@_discretize_ws(p, dt, out, &work);
 }
 "#;
 
@@ -200,37 +229,41 @@ static int @P@_bad_frequencies(const @P@_params_t *p, const double *w, int n, co
 
 const FREQ_STATIC: &str = r#"
 /* No states: G(j w) = D. */
-int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
+int @P@_freqresp_ws(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU], @P@_freq_work_t *work)
 {
-    @P@_ss_t ss;
     int status;
     int i, j;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = @P@_eval(p, &ss);
+    status = @P@_eval_in(p, &work->ss, work->u.eval.d);
     for (i = 0; i < @NY@; ++i) {
         for (j = 0; j < @NU@; ++j) {
-            re[i][j] = ss.d[i][j];
+            re[i][j] = work->ss.d[i][j];
             im[i][j] = 0.0;
         }
     }
     return status;
 }
 
-int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
+int @P@_freqresp(const @P@_params_t *p, double w, double re[@P@_NY][@P@_NU], double im[@P@_NY][@P@_NU])
 {
-    @P@_ss_t ss;
+    @P@_freq_work_t work;
+    return @P@_freqresp_ws(p, w, re, im, &work);
+}
+
+int @P@_freqresp_many_ws(const @P@_params_t *p, const double *w, int n, double *re, double *im, @P@_freq_work_t *work)
+{
     int status;
     int i, j, k;
-    if (@P@_bad_frequencies(p, w, n, re, im)) {
+    if (@P@_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = @P@_eval(p, &ss);
+    status = @P@_eval_in(p, &work->ss, work->u.eval.d);
     for (k = 0; k < n; ++k) {
         for (i = 0; i < @NY@; ++i) {
             for (j = 0; j < @NU@; ++j) {
-                re[(size_t)k * @NY@ * @NU@ + (size_t)i * @NU@ + j] = ss.d[i][j];
+                re[(size_t)k * @NY@ * @NU@ + (size_t)i * @NU@ + j] = work->ss.d[i][j];
                 im[(size_t)k * @NY@ * @NU@ + (size_t)i * @NU@ + j] = 0.0;
             }
         }
@@ -238,12 +271,24 @@ int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re,
     return status;
 }
 
-int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
+int @P@_freqresp_many(const @P@_params_t *p, const double *w, int n, double *re, double *im)
 {
-    if (p == NULL || out == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
+    @P@_freq_work_t work;
+    return @P@_freqresp_many_ws(p, w, n, re, im, &work);
+}
+
+int @P@_discretize_ws(const @P@_params_t *p, double dt, @P@_ss_t *out, @P@_discretize_work_t *work)
+{
+    if (p == NULL || out == NULL || work == NULL || !(dt > 0.0 && dt - dt == 0.0)) {
         return 8;
     }
-    return @P@_eval(p, out);
+    return @P@_eval_in(p, out, work->eval.d);
+}
+
+int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
+{
+    @P@_discretize_work_t work;
+    return @P@_discretize_ws(p, dt, out, &work);
 }
 "#;
 
@@ -482,7 +527,12 @@ fn kernels(roots: &[&str]) -> String {
     s
 }
 
-pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
+pub(crate) fn emit(
+    plan: &Plan,
+    runtime: CRuntime,
+    input_units: &[Unit],
+    output_units: &[Unit],
+) -> Result<(String, String)> {
     let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
     let np = plan.params.len();
     let nb = plan.blocks.len();
@@ -495,80 +545,6 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
             .replace("@N@", &(nx + nu).to_string())
             .replace("@LIMIT@", &lit(CONDITION_LIMIT))
     };
-
-    // Header.
-    let guard = format!("{}_H", p.to_ascii_uppercase());
-    let mut h = String::new();
-    let _ = writeln!(
-        h,
-        "/* Generated by `sdt codegen` from model `{p}` (CODEGEN.md); do not edit.\n   \
-         {nx} states, {nu} inputs, {ny} outputs, {np} parameters; LFT with {nw} occurrences in {nb} blocks. */\n\
-         #ifndef {guard}\n#define {guard}\n\n#include <stddef.h>\n#include <stdint.h>\n#include <math.h>\n\n\
-         #ifdef __cplusplus\nextern \"C\" {{\n#endif\n"
-    );
-    let _ = writeln!(
-        h,
-        "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
-    );
-    h.push_str(
-        "/* Parameter values (SI; radians for angles), declaration order. */\ntypedef struct {\n",
-    );
-    for q in &plan.params {
-        let _ = writeln!(
-            h,
-            "    double {}; /* nominal {}, range [{}, {}]{} */",
-            q.name,
-            q.nominal,
-            q.lo,
-            q.hi,
-            if q.angle { ", rad" } else { "" }
-        );
-    }
-    if np == 0 {
-        h.push_str("    char unused; /* no parameters (ISO C has no empty structs) */\n");
-    }
-    let _ = writeln!(h, "}} {p}_params_t;\n");
-    let (ax, note) = if nx == 0 {
-        (
-            "1".to_string(),
-            " /* no states: placeholders (ISO C has no zero-size arrays) */",
-        )
-    } else {
-        (format!("{p}_NX"), "")
-    };
-    let _ = writeln!(
-        h,
-        "typedef struct {{{note}\n    double a[{ax}][{ax}];\n    double b[{ax}][{p}_NU];\n    double c[{p}_NY][{ax}];\n    double d[{p}_NY][{p}_NU];\n}} {p}_ss_t;\n"
-    );
-    let _ = writeln!(
-        h,
-        "typedef struct {{\n    const char *name;\n    double nominal;\n    double lo;\n    double hi;\n    int angle;       /* 1: the model depends on tan(theta / 4) */\n    int occurrences; /* in the LFT; 0: the model does not depend on it */\n}} {p}_param_info_t;\n"
-    );
-    if np > 0 {
-        let _ = writeln!(h, "extern const {p}_param_info_t {p}_param_info[{p}_NP];");
-    }
-    let _ = writeln!(
-        h,
-        "extern const char *const {p}_input_names[{p}_NU];\nextern const char *const {p}_output_names[{p}_NY];\n\n\
-         void {p}_params_nominal({p}_params_t *p);\n\
-         /* Every function below returns a status: bit flags combined by OR, 0 on success. */\n\
-         /* A parameter lies outside its declared range (the model is still evaluated). */\n\
-         #define {p}_OUT_OF_RANGE 1\n\
-         /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */\n\
-         #define {p}_SINGULAR 2\n\
-         /* A result is not finite. */\n\
-         #define {p}_NOT_FINITE 4\n\
-         /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */\n\
-         #define {p}_BAD_ARGUMENT 8\n\n\
-         int  {p}_eval(const {p}_params_t *p, {p}_ss_t *out);\n\
-         /* G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and imaginary parts. */\n\
-         int  {p}_freqresp(const {p}_params_t *p, double w, double re[{p}_NY][{p}_NU], double im[{p}_NY][{p}_NU]);\n\
-         /* The same at n frequencies; re and im point to n * NY * NU doubles, frequency-major. */\n\
-         int  {p}_freqresp_many(const {p}_params_t *p, const double *w, int n, double *re, double *im);\n\
-         /* Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad, Bd; c, d unchanged. */\n\
-         int  {p}_discretize(const {p}_params_t *p, double dt, {p}_ss_t *out);\n\n\
-         #ifdef __cplusplus\n}}\n#endif\n\n#endif /* {guard} */"
-    );
 
     // Source.
     let mut s = String::new();
@@ -677,7 +653,9 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
          for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
     );
 
-    // eval
+    // eval: its body `NAME_eval_in`, every local array of doubles in a work
+    // space of the caller's (the stack variant's or the `_ws` variant's).
+    let eval_at = s.len();
     let nk = plan.nk();
     // ISO C has no zero-size arrays: W keeps at least one (unused) column.
     let nk_alloc = nk.max(1);
@@ -755,7 +733,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
                 let sz = occurrences.len();
                 let _ = writeln!(
                     s,
-                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];"
+                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        double lu_work[SDT_LU_WORK({sz})];"
                 );
                 for t in [lu, init, deps, solved] {
                     entries(&mut s, t);
@@ -776,7 +754,7 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
                 }
                 let _ = writeln!(
                     s,
-                    "        status |= {p}_lu_{sz}_{nk_alloc}(l, t);\n        \
+                    "        status |= {p}_lu_{sz}_{nk_alloc}(l, t, lu_work);\n        \
                      for (i = 0; i < {sz}; ++i) {{\n            for (c = 0; c < {nk}; ++c) {{\n                w[solved[i].i][c] = d[solved[i].k] * t[i][c];\n            }}\n        }}\n    }}"
                 );
             }
@@ -805,6 +783,27 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
         out_product(&mut s, plan, product);
     }
     s.push_str("    return status;\n}\n");
+    let mut defs = stack::Defs::new();
+    defs.add(HEADER);
+    defs.add(&format!(
+        "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
+    ));
+    let (body, eval_doubles) = stack::into_workspace(&s.split_off(eval_at), &defs);
+    let signature = format!("int {p}_eval(const {p}_params_t *p, {p}_ss_t *out)\n{{\n");
+    let inner = format!(
+        "static int {p}_eval_in(const {p}_params_t *p, {p}_ss_t *out, double *restrict work)\n{{\n{}",
+        if eval_doubles == 0 { "    (void)work;\n" } else { "" }
+    );
+    let _ = writeln!(
+        s,
+        "\n/* A, B, C, D at p; its arrays ({eval_doubles} doubles) in work. */"
+    );
+    s.push_str(
+        body.trim_start_matches('\n')
+            .replacen(&signature, &inner, 1)
+            .as_str(),
+    );
+    s.push_str(&fill(EVAL));
 
     s.push_str(&fill(BAD_FREQUENCIES));
     if nx > 0 {
@@ -812,5 +811,418 @@ pub(crate) fn emit(plan: &Plan, runtime: CRuntime) -> (String, String) {
     } else {
         s.push_str(&fill(FREQ_STATIC));
     }
-    (h, s)
+
+    // The work spaces and the stack bounds.
+    let work = WorkSpace::new(plan, eval_doubles, &defs)?;
+    let ss_bytes = {
+        let ax = nx.max(1);
+        8 * (ax * ax + ax * nu + ny * ax + ny * nu)
+    };
+    defs.set_type(&format!("{p}_ss_t"), ss_bytes);
+    defs.set_type(&format!("{p}_eval_work_t"), work.eval_bytes());
+    defs.set_type(&format!("{p}_freq_work_t"), work.freq_bytes(ss_bytes));
+    defs.set_type(&format!("{p}_discretize_work_t"), work.discretize_bytes());
+    let mut functions = defs.functions(&s);
+    for k in &KERNELS {
+        for f in defs.functions(k.text) {
+            if !functions.iter().any(|g| g.name == f.name) {
+                functions.push(f);
+            }
+        }
+    }
+    let bounds = stack::bounds(&functions);
+    let h = header(plan, &work, ss_bytes, &bounds, input_units, output_units)?;
+    Ok((h, s))
+}
+
+/// The sizes of the work spaces of the `_ws` functions: doubles of eval's
+/// arrays ([`stack::into_workspace`]), and with states, the prepared
+/// frequency response's storage (doubles) and groups (ints), the zero-order
+/// hold's work space (doubles) and ints.
+struct WorkSpace {
+    nx: usize,
+    eval: usize,
+    storage: usize,
+    groups: usize,
+    expm: usize,
+    iwork: usize,
+}
+
+fn round8(bytes: usize) -> usize {
+    bytes.div_ceil(8) * 8
+}
+
+impl WorkSpace {
+    fn new(plan: &Plan, eval_doubles: usize, defs: &stack::Defs) -> Result<WorkSpace> {
+        let (nx, nu, ny) = (plan.nx, plan.nu, plan.ny);
+        let size = |e: String| {
+            defs.eval(&e)
+                .and_then(|v| usize::try_from(v).ok())
+                .ok_or_else(|| {
+                    codegen_error(format!(
+                        "the work-space size `{e}` of sdt_runtime.h is not an integer constant"
+                    ))
+                })
+        };
+        let (storage, expm) = if nx > 0 {
+            (
+                size(format!("SDT_FREQ_RESPONSE_DOUBLES({nx}, {nu}, {ny})"))?,
+                size(format!("SDT_ZERO_ORDER_HOLD_WORK({nx}, {nu})"))?,
+            )
+        } else {
+            (0, 0)
+        };
+        Ok(WorkSpace {
+            nx,
+            // ISO C has no zero-size arrays.
+            eval: eval_doubles.max(1),
+            storage,
+            groups: 2 * nx,
+            expm,
+            iwork: nx + nu,
+        })
+    }
+
+    fn eval_bytes(&self) -> usize {
+        8 * self.eval
+    }
+
+    /// `NAME_freq_work_t`: the model at the point, then eval's arrays or
+    /// the prepared response.
+    fn freq_bytes(&self, ss_bytes: usize) -> usize {
+        let prepared = if self.nx > 0 {
+            8 * self.storage + round8(4 * self.groups)
+        } else {
+            0
+        };
+        ss_bytes + self.eval_bytes().max(prepared)
+    }
+
+    /// `NAME_discretize_work_t`: eval's arrays, then the zero-order hold's.
+    fn discretize_bytes(&self) -> usize {
+        let zoh = if self.nx > 0 {
+            8 * self.expm + round8(4 * self.iwork)
+        } else {
+            0
+        };
+        self.eval_bytes().max(zoh)
+    }
+
+    /// The typedefs of the header.
+    fn typedefs(&self, p: &str, ss_bytes: usize) -> String {
+        let mut h = String::new();
+        let _ = writeln!(
+            h,
+            "/* Work spaces of the _ws functions: every array of the computation, so\n   \
+             that the function's own stack use stays small (NAME_..._WS_STACK_BYTES\n   \
+             below). Any memory will do (static, or the caller's stack or heap)\n   \
+             that the outputs do not overlap; its content on entry does not matter\n   \
+             and on return is scratch. {p}_work_t serves every _ws function (pass\n   \
+             &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:\n   \
+             {p}_eval_work_t {} bytes, {p}_freq_work_t {} bytes,\n   \
+             {p}_discretize_work_t {} bytes. */\n\
+             #define {p}_EVAL_WORK_DOUBLES {}\n\
+             typedef struct {{\n    double d[{p}_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */\n}} {p}_eval_work_t;\n",
+            self.eval_bytes(),
+            self.freq_bytes(ss_bytes),
+            self.discretize_bytes(),
+            self.eval
+        );
+        let _ = writeln!(
+            h,
+            "typedef struct {{\n    {p}_ss_t ss; /* the model at the point */\n    union {{\n        {p}_eval_work_t eval;"
+        );
+        if self.nx > 0 {
+            let _ = writeln!(
+                h,
+                "        struct {{\n            double storage[{}];\n            int groups[{}];\n        }} prepared; /* the prepared frequency response */",
+                self.storage, self.groups
+            );
+        }
+        let _ = writeln!(h, "    }} u;\n}} {p}_freq_work_t;\n");
+        let _ = writeln!(h, "typedef union {{\n    {p}_eval_work_t eval;");
+        if self.nx > 0 {
+            let _ = writeln!(
+                h,
+                "    struct {{\n        double expm[{}];\n        int iwork[{}];\n    }} zoh; /* the exponential of the zero-order hold */",
+                self.expm, self.iwork
+            );
+        }
+        let _ = writeln!(
+            h,
+            "}} {p}_discretize_work_t;\n\n\
+             typedef union {{\n    {p}_eval_work_t eval;\n    {p}_freq_work_t freq;\n    {p}_discretize_work_t discretize;\n}} {p}_work_t;\n"
+        );
+        h
+    }
+}
+
+/// `" 1 ..., 2 ..."`: the status bits a function can return, with why.
+fn returns(bits: &[(u8, String)]) -> String {
+    let mut s = String::from("   Returns 0 or the OR of:");
+    for (bit, why) in bits {
+        let _ = write!(s, "\n     {bit} {why};");
+    }
+    s.pop();
+    s.push('.');
+    s
+}
+
+/// The header: the API of CODEGEN.md with the `_ws` variants, the stack
+/// bound of every function, its status bits, the channels' units, the
+/// parameters' units and ranges, thread safety and the checks done.
+fn header(
+    plan: &Plan,
+    work: &WorkSpace,
+    ss_bytes: usize,
+    bounds: &std::collections::HashMap<String, usize>,
+    input_units: &[Unit],
+    output_units: &[Unit],
+) -> Result<String> {
+    let (nx, nu, ny, nw) = (plan.nx, plan.nu, plan.ny, plan.nw);
+    let np = plan.params.len();
+    let nb = plan.blocks.len();
+    let p = plan.name.as_str();
+    let guard = format!("{}_H", p.to_ascii_uppercase());
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "/* Generated by `sdt codegen` from model `{p}` (CODEGEN.md); do not edit.\n   \
+         {nx} states, {nu} inputs, {ny} outputs, {np} parameters; LFT with {nw} occurrences in {nb} blocks. */\n\
+         #ifndef {guard}\n#define {guard}\n\n#include <stddef.h>\n#include <stdint.h>\n#include <math.h>\n\n\
+         #ifdef __cplusplus\nextern \"C\" {{\n#endif\n"
+    );
+    let _ = writeln!(
+        h,
+        "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
+    );
+    let _ = writeln!(
+        h,
+        "/* Thread safety: no function has hidden state (nothing but the const\n   \
+         tables is static or global), none allocates, recurses or calls anything\n   \
+         but the C math library (tan, sqrt, fabs, ...): every function is\n   \
+         reentrant and may run concurrently with any other on distinct outputs\n   \
+         and work spaces. Loops have bounds fixed at generation. Stack: each\n   \
+         function uses at most its NAME_..._STACK_BYTES bytes (its local arrays,\n   \
+         the frames of the functions it calls from their only call site, which\n   \
+         a compiler may inline, the largest bound among the functions it calls,\n   \
+         and {} bytes per frame for the return address, saved registers and\n   \
+         the compiler's temporaries; not counting the math library's frames;\n   \
+         checked against gcc -fstack-usage at -O0 and -O2 on x86-64); the _ws\n   \
+         variants take the arrays from the caller and stay under 4096 bytes.\n\n   \
+         Checks: every parameter against its declared range (outside it or NaN:\n   \
+         status 1, the model is still evaluated); every pointer (NULL: status 8,\n   \
+         nothing computed); w finite (freqresp), n >= 0 and every w[k] finite\n   \
+         (freqresp_many), dt > 0 and finite (discretize): else status 8, nothing\n   \
+         computed. Numerical: every loop solve's 1-norm condition estimate\n   \
+         against 1e12 and every division by zero of a self-loop (status 2), j w\n   \
+         against the poles (status 2), |A dt|_1 against 1e12 and the squarings\n   \
+         of the exponential (status 2), every entry written checked finite\n   \
+         (status 4). */\n",
+        stack::FRAME_MARGIN
+    );
+    h.push_str(
+        "/* Parameter values, declaration order: radians for angles (rad), else the\n   \
+         SI unit of the quantity the parameter sets in the model (kg, kg m^2,\n   \
+         N m/rad, ...). */\ntypedef struct {\n",
+    );
+    for q in &plan.params {
+        let _ = writeln!(
+            h,
+            "    double {}; /* nominal {}, range [{}, {}], {} */",
+            q.name,
+            q.nominal,
+            q.lo,
+            q.hi,
+            if q.angle { "rad" } else { "SI" }
+        );
+    }
+    if np == 0 {
+        h.push_str("    char unused; /* no parameters (ISO C has no empty structs) */\n");
+    }
+    let _ = writeln!(h, "}} {p}_params_t;\n");
+    // Channels and their units (SI: Unit::symbol, `-` when not known).
+    let channels = |h: &mut String, what: &str, names: &[String], units: &[Unit]| {
+        let width = names.iter().map(String::len).max().unwrap_or(0);
+        let _ = write!(h, "   {what}:");
+        for (k, n) in names.iter().enumerate() {
+            let unit = units.get(k).copied().unwrap_or_default().symbol();
+            let _ = write!(h, "\n     {k:>3}  {n:<width$}  {unit}");
+        }
+        h.push('\n');
+    };
+    h.push_str("/* Channels (index, name, SI unit; - not known), in the order of\n   NAME_input_names, NAME_output_names and the columns and rows of B, C, D.\n");
+    channels(&mut h, "Inputs u", &plan.inputs, input_units);
+    channels(&mut h, "Outputs y", &plan.outputs, output_units);
+    h.push_str("   The states x are the model's own (rigid and modal coordinates and\n   their rates); time in s, frequencies in rad/s. */\n");
+    let (ax, note) = if nx == 0 {
+        (
+            "1".to_string(),
+            " /* no states: placeholders (ISO C has no zero-size arrays) */",
+        )
+    } else {
+        (format!("{p}_NX"), "")
+    };
+    let _ = writeln!(
+        h,
+        "typedef struct {{{note}\n    double a[{ax}][{ax}];\n    double b[{ax}][{p}_NU];\n    double c[{p}_NY][{ax}];\n    double d[{p}_NY][{p}_NU];\n}} {p}_ss_t;\n"
+    );
+    let _ = writeln!(
+        h,
+        "typedef struct {{\n    const char *name;\n    double nominal;\n    double lo;\n    double hi;\n    int angle;       /* 1: the model depends on tan(theta / 4) */\n    int occurrences; /* in the LFT; 0: the model does not depend on it */\n}} {p}_param_info_t;\n"
+    );
+    if np > 0 {
+        let _ = writeln!(h, "extern const {p}_param_info_t {p}_param_info[{p}_NP];");
+    }
+    let _ = writeln!(
+        h,
+        "extern const char *const {p}_input_names[{p}_NU];\nextern const char *const {p}_output_names[{p}_NY];\n\n\
+         /* Every function below but params_nominal returns a status: bit flags\n   \
+         combined by OR, 0 on success. */\n\
+         /* A parameter lies outside its declared range (the model is still evaluated). */\n\
+         #define {p}_OUT_OF_RANGE 1\n\
+         /* Singular or ill-conditioned: a loop solve whose condition estimate exceeds 1e12, or j w at a pole. */\n\
+         #define {p}_SINGULAR 2\n\
+         /* A result is not finite. */\n\
+         #define {p}_NOT_FINITE 4\n\
+         /* A bad argument (dt <= 0 or not finite, n < 0, a null pointer, a non-finite frequency): nothing is computed. */\n\
+         #define {p}_BAD_ARGUMENT 8\n"
+    );
+    h.push_str(&work.typedefs(p, ss_bytes));
+
+    // The status bits each function can return.
+    let singular_eval = plan.steps.iter().any(|s| match s {
+        Step::Loop { .. } => true,
+        Step::Row { self_coef, .. } => self_coef.is_some(),
+    });
+    let not_finite_eval = plan.output.is_some();
+    let range = (np > 0).then(|| {
+        (
+            1u8,
+            "a parameter outside its range or NaN (evaluated anyway)".to_string(),
+        )
+    });
+    let eval_bits = |bad: &str, finite: &str| -> Vec<(u8, String)> {
+        range
+            .iter()
+            .cloned()
+            .chain(singular_eval.then(|| {
+                (
+                    2,
+                    "a loop solve singular or its condition estimate above 1e12".to_string(),
+                )
+            }))
+            .chain(not_finite_eval.then(|| (4, format!("an entry of {finite} not finite"))))
+            .chain(std::iter::once((8, format!("{bad} (nothing computed)"))))
+            .collect()
+    };
+    let dynamic_bits = |pole: &str, finite: &str, bad: &str| -> Vec<(u8, String)> {
+        range
+            .iter()
+            .cloned()
+            .chain([
+                (
+                    2,
+                    format!(
+                        "a loop solve singular or its condition estimate above 1e12, or {pole}"
+                    ),
+                ),
+                (4, format!("an entry of {finite} not finite")),
+                (8, format!("{bad} (nothing computed)")),
+            ])
+            .collect()
+    };
+    let (fr_bits, frm_bits, zoh_bits) = if nx > 0 {
+        (
+            dynamic_bits(
+                "j w numerically a pole",
+                "re or im",
+                "p, re, im or work NULL, or w not finite",
+            ),
+            dynamic_bits(
+                "a j w[k] numerically a pole",
+                "re or im",
+                "p, w, re, im or work NULL, n < 0 or a w[k] not finite",
+            ),
+            dynamic_bits(
+                "|A dt|_1 above 1e12 or |[A B] dt|_1 beyond 64 squarings",
+                "A, B, C, D",
+                "p, out or work NULL, or dt not positive and finite",
+            ),
+        )
+    } else {
+        (
+            eval_bits("p, re, im or work NULL, or w not finite", "D"),
+            eval_bits("p, w, re, im or work NULL, n < 0 or a w[k] not finite", "D"),
+            eval_bits("p, out or work NULL, or dt not positive and finite", "C, D"),
+        )
+    };
+    let stack = |name: &str| -> String {
+        match bounds.get(&format!("{p}_{name}")) {
+            Some(b) => format!(
+                "#define {p}_{}_STACK_BYTES {b}\n",
+                name.to_ascii_uppercase()
+            ),
+            None => String::new(),
+        }
+    };
+    let entry = |h: &mut String,
+                 doc: &str,
+                 bits: &[(u8, String)],
+                 name: &str,
+                 ws_of: &str,
+                 proto: &str,
+                 ws_proto: &str| {
+        let _ = writeln!(
+            h,
+            "/* {doc}\n{}\n   Stack: at most {p}_{up}_STACK_BYTES; {p}_{name}_ws (the same code and\n   bitwise the same results, its arrays in *work, a {p}_{ws_of}_t; NULL: 8)\n   at most {p}_{up}_WS_STACK_BYTES. */\n{}{}int  {p}_{name}({proto});\nint  {p}_{name}_ws({proto}, {ws_proto});\n",
+            returns(bits),
+            stack(name),
+            stack(&format!("{name}_ws")),
+            up = name.to_ascii_uppercase(),
+        );
+    };
+    let _ = writeln!(
+        h,
+        "/* The declared nominal values. */\n{}void {p}_params_nominal({p}_params_t *p);\n",
+        stack("params_nominal")
+    );
+    entry(
+        &mut h,
+        "A, B, C, D at the parameter point p (see NAME_params_t for units).",
+        &eval_bits("p or out NULL", "A, B, C, D"),
+        "eval",
+        "eval_work",
+        &format!("const {p}_params_t *p, {p}_ss_t *out"),
+        &format!("{p}_eval_work_t *work"),
+    );
+    entry(
+        &mut h,
+        "G(j w) = C (j w I - A)^-1 B + D at one frequency w (rad/s), real and\n   imaginary parts (the unit of output i per unit of input j).",
+        &fr_bits,
+        "freqresp",
+        "freq_work",
+        &format!("const {p}_params_t *p, double w, double re[{p}_NY][{p}_NU], double im[{p}_NY][{p}_NU]"),
+        &format!("{p}_freq_work_t *work"),
+    );
+    entry(
+        &mut h,
+        "The same at n frequencies w[k] (rad/s); re and im point to n * NY * NU\n   doubles, frequency-major.",
+        &frm_bits,
+        "freqresp_many",
+        "freq_work",
+        &format!("const {p}_params_t *p, const double *w, int n, double *re, double *im"),
+        &format!("{p}_freq_work_t *work"),
+    );
+    entry(
+        &mut h,
+        "Zero-order-hold discretisation with step dt (s): out->a, out->b hold Ad,\n   Bd; c, d unchanged (x[k+1] = Ad x[k] + Bd u[k], y[k] = C x[k] + D u[k]).",
+        &zoh_bits,
+        "discretize",
+        "discretize_work",
+        &format!("const {p}_params_t *p, double dt, {p}_ss_t *out"),
+        &format!("{p}_discretize_work_t *work"),
+    );
+    let _ = writeln!(h, "#ifdef __cplusplus\n}}\n#endif\n\n#endif /* {guard} */");
+    Ok(h)
 }

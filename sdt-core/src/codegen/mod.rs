@@ -27,6 +27,7 @@ mod plan;
 pub use c::{c_runtime, CRuntime};
 mod rust;
 mod source;
+mod stack;
 
 pub use source::Source;
 
@@ -93,7 +94,14 @@ pub fn c_with_runtime<'a>(
     source: impl Into<Source<'a>>,
     runtime: CRuntime,
 ) -> Result<(String, String)> {
-    Ok(c::emit(&Plan::new(&source.into())?, runtime))
+    let source = source.into();
+    let lft = source.lft;
+    c::emit(
+        &Plan::new(&source)?,
+        runtime,
+        lft.input_units(),
+        lft.output_units(),
+    )
 }
 
 fn codegen_error(reason: String) -> Error {
