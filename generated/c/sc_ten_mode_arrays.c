@@ -1991,10 +1991,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int sc_ten_mode_arrays_lu_3_13(double a[3][3], double b[3][13])
+static int sc_ten_mode_arrays_lu_3_13(double a[3][3], double b[3][13], double *work)
 {
     int piv[3];
-    double work[SDT_LU_WORK(3)];
     return sdt_lu_solve(&a[0][0], 3, &b[0][0], 13, piv, work);
 }
 
@@ -2006,11 +2005,12 @@ static void sc_ten_mode_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out)
+/* A, B, C, D at p; its arrays (1598 doubles) in work. */
+static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     (void)i;
     (void)j;
     (void)c;
@@ -2044,16 +2044,16 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         /* [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank
            factors); the dominant block in the Schur basis of its D22 block,
            D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */
-        double g[32][20];
-        double z[35][16];
-        double k[15][16];
-        double acc[28];
+        double (*restrict g)[20] = (double (*)[20])(work + 2);
+        double (*restrict z)[16] = (double (*)[16])(work + 642);
+        double (*restrict k)[16] = (double (*)[16])(work + 1202);
+        double *restrict acc = work + 1442;
         double dt = d[1];
         double inv_norm = 0.0, cond;
         int a, b, q, r, pivots_ok = 1, finite = 1;
-        double fg[3][20];
-        double l[3][3];
-        double x[3][13];
+        double (*restrict fg)[20] = (double (*)[20])(work + 1470);
+        double (*restrict l)[3] = (double (*)[3])(work + 1530);
+        double (*restrict x)[13] = (double (*)[13])(work + 1539);
         static const double T[32][32] = {
             {1.4971021799771705e-1, -2.4837100795082523e0, -6.403552626994789e-16, -4.456055284052107e-16, -9.01690895214941e-16, -6.589878174798135e-16, -1.8280134057264796e-1, 5.0263563798368e-1, -7.427679646749591e-1, 7.570578093478411e-1, -6.721043483005345e-15, 4.2338561511381634e-15, -4.71679573189354e-1, 1.273594087246472e-1, -5.491970778661293e-2, -1.796387376741004e-1, -1.7275072837039761e-15, -5.588082629795639e-16, 1.3861010414870328e-15, 6.91875179950491e-16, -4.186186433893088e-1, 5.671178223396923e-1, 4.214585939789493e-15, 7.398467750996228e-16, -1.252021454046116e-15, -4.916092052477252e-15, -2.158226193035193e-1, -2.277956608311601e-1, -8.763215789880034e-2, 1.7713759368162044e-1, 1.006052448954096e-15, -9.287547849397218e-16},
             {2.455045956847408e0, -1.4971021799771783e-1, -1.1793648201470188e-16, -4.812775350554106e-16, -1.1931446293337705e-16, -6.209242464434066e-16, -5.988285321628328e-1, -9.295987881788877e-1, -2.4863221412464429e-1, -4.783422557190969e-1, 9.092588687706383e-16, -8.695675658667462e-15, 3.339057638869963e-1, 1.6209647281803513e-1, -3.3848122721754376e-1, -1.939644283444621e-1, 1.0857128221005316e-16, -1.0883733791740801e-15, 2.1111089966164474e-17, 1.8784339658240395e-15, 2.8579717683297423e-1, 6.098159452692431e-1, 2.0809073060589075e-15, 2.1307966135409375e-15, -2.7680379727988807e-15, -2.7147230857348996e-15, -2.9865115299534667e-1, -1.3921190586902352e-1, -1.8156294208995415e-2, 8.40154093757098e-2, -8.626671888430643e-16, -1.2610248555819554e-15},
@@ -2184,7 +2184,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         for (b = 0; b < 16; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b];
             for (r = i0; r < i0 + size; ++r) {
-                double row[20];
+                double *restrict row = work + 1578;
                 for (q = 0; q < 20; ++q) {
                     row[q] = g[r][q];
                 }
@@ -2269,7 +2269,7 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         }
         /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */
         for (j = 0; j < 32; ++j) {
-            double y[16];
+            double *restrict y = work + 1578;
             for (q = 0; q < 16; ++q) {
                 y[q] = g[j][q];
             }
@@ -2343,6 +2343,20 @@ int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_ar
         }
     }
     return status;
+}
+
+int sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out)
+{
+    sc_ten_mode_arrays_eval_work_t work;
+    return sc_ten_mode_arrays_eval_in(p, out, work.d);
+}
+
+int sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_ten_mode_arrays_eval_in(p, out, work->d);
 }
 
 /* Every entry of s to zero. */
@@ -2837,45 +2851,48 @@ static int sc_ten_mode_arrays_bad_frequencies(const sc_ten_mode_arrays_params_t 
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(44, 8, 6)];
-    int groups[2 * 44];
-} sc_ten_mode_arrays_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU])
+int sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work)
 {
-    sc_ten_mode_arrays_ss_t ss;
-    sc_ten_mode_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 44, 8, 6, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_ten_mode_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 44, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU])
+{
+    sc_ten_mode_arrays_freq_work_t work;
+    return sc_ten_mode_arrays_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im)
+int sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work)
 {
-    sc_ten_mode_arrays_ss_t ss;
-    sc_ten_mode_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (sc_ten_mode_arrays_bad_frequencies(p, w, n, re, im)) {
+    if (sc_ten_mode_arrays_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 44, 8, 6, fr.storage, fr.groups);
+    status = sc_ten_mode_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 44, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im)
+{
+    sc_ten_mode_arrays_freq_work_t work;
+    return sc_ten_mode_arrays_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2883,14 +2900,18 @@ int sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out)
+int sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(44, 8)];
-    int iwork[52];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = sc_ten_mode_arrays_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 44, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_ten_mode_arrays_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 44, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out)
+{
+    sc_ten_mode_arrays_discretize_work_t work;
+    return sc_ten_mode_arrays_discretize_ws(p, dt, out, &work);
 }

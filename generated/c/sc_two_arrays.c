@@ -1935,10 +1935,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int sc_two_arrays_lu_3_11(double a[3][3], double b[3][11])
+static int sc_two_arrays_lu_3_11(double a[3][3], double b[3][11], double *work)
 {
     int piv[3];
-    double work[SDT_LU_WORK(3)];
     return sdt_lu_solve(&a[0][0], 3, &b[0][0], 11, piv, work);
 }
 
@@ -1950,11 +1949,12 @@ static void sc_two_arrays_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
+/* A, B, C, D at p; its arrays (1192 doubles) in work. */
+static int sc_two_arrays_eval_in(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     (void)i;
     (void)j;
     (void)c;
@@ -1988,16 +1988,16 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         /* [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank
            factors); the dominant block in the Schur basis of its D22 block,
            D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */
-        double g[32][16];
-        double z[35][12];
-        double k[11][12];
-        double acc[20];
+        double (*restrict g)[16] = (double (*)[16])(work + 2);
+        double (*restrict z)[12] = (double (*)[12])(work + 514);
+        double (*restrict k)[12] = (double (*)[12])(work + 934);
+        double *restrict acc = work + 1066;
         double dt = d[1];
         double inv_norm = 0.0, cond;
         int a, b, q, r, pivots_ok = 1, finite = 1;
-        double fg[3][16];
-        double l[3][3];
-        double x[3][11];
+        double (*restrict fg)[16] = (double (*)[16])(work + 1086);
+        double (*restrict l)[3] = (double (*)[3])(work + 1134);
+        double (*restrict x)[11] = (double (*)[11])(work + 1143);
         static const double T[32][32] = {
             {3.939748914167916e-2, 2.6132512299651562e0, 1.5515747032661222e-15, 4.8603736857033936e-17, -2.4054422366458024e-15, -1.1809125158895312e-15, 1.693789256100452e0, 2.7233967448497215e-1, 1.221103918422136e0, 3.33797359844277e-1, 1.3185971858832326e-15, -4.679247694770406e-15, 2.5664508567333764e-16, 4.2372848185577296e-16, 6.112628370430559e-3, -1.9301249753606878e-1, -1.455020793420532e-15, 6.637640251142527e-16, -5.280038199714211e-1, 1.0218655508424163e-1, 1.0452661138913375e0, -1.3531936583506585e0, -2.3980648630308175e-15, -1.168350999641701e-15, 1.1580013527814577e-15, -3.804379554775596e-15, 1.8481809607533883e-1, -7.88718014474091e-3, 4.175272120670054e-1, -4.220168748067591e-1, -1.9828917178925315e-15, 3.2744712732628225e-15},
             {-3.219366360926436e0, -3.939748914168149e-2, 1.263200781181953e-15, -1.2576758667469142e-15, 3.745089240283404e-15, -1.7208428150710295e-15, 5.709839196449011e-1, -2.1866193721059926e0, -4.9195986405048036e-3, -1.9302282905052601e0, 6.388169626211057e-15, 1.2722690340187727e-14, -6.108801128450325e-16, -1.1520924639507346e-15, 3.9556818853889154e-2, -4.8631912652800724e-1, 1.781451099052075e-15, 1.998414129621513e-15, 1.8251918424267985e-1, 5.527783797128943e-2, 2.1988342636362748e0, 1.9782615425945345e0, -8.619947124299146e-15, -5.109486641405984e-16, -2.13701284058965e-14, 1.485083273360032e-14, 2.3342776404647322e-1, -1.4337008506167228e0, -8.177210912930124e-1, -2.979077389901356e-1, 1.7723539601294311e-15, -1.5025398233195553e-14},
@@ -2122,7 +2122,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         for (b = 0; b < 16; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b];
             for (r = i0; r < i0 + size; ++r) {
-                double row[16];
+                double *restrict row = work + 1176;
                 for (q = 0; q < 16; ++q) {
                     row[q] = g[r][q];
                 }
@@ -2207,7 +2207,7 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         }
         /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */
         for (j = 0; j < 32; ++j) {
-            double y[12];
+            double *restrict y = work + 1176;
             for (q = 0; q < 12; ++q) {
                 y[q] = g[j][q];
             }
@@ -2281,6 +2281,20 @@ int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
         }
     }
     return status;
+}
+
+int sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out)
+{
+    sc_two_arrays_eval_work_t work;
+    return sc_two_arrays_eval_in(p, out, work.d);
+}
+
+int sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_two_arrays_eval_in(p, out, work->d);
 }
 
 /* Every entry of s to zero. */
@@ -2721,45 +2735,48 @@ static int sc_two_arrays_bad_frequencies(const sc_two_arrays_params_t *p, const 
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(16, 8, 6)];
-    int groups[2 * 16];
-} sc_two_arrays_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU])
+int sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work)
 {
-    sc_two_arrays_ss_t ss;
-    sc_two_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_two_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU])
+{
+    sc_two_arrays_freq_work_t work;
+    return sc_two_arrays_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im)
+int sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work)
 {
-    sc_two_arrays_ss_t ss;
-    sc_two_arrays_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (sc_two_arrays_bad_frequencies(p, w, n, re, im)) {
+    if (sc_two_arrays_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
+    status = sc_two_arrays_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im)
+{
+    sc_two_arrays_freq_work_t work;
+    return sc_two_arrays_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2767,14 +2784,18 @@ int sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out)
+int sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(16, 8)];
-    int iwork[24];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = sc_two_arrays_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_two_arrays_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out)
+{
+    sc_two_arrays_discretize_work_t work;
+    return sc_two_arrays_discretize_ws(p, dt, out, &work);
 }

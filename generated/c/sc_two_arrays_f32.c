@@ -1935,10 +1935,9 @@ static int sdt_f32_zero_order_hold(const float *a, const float *b, int nx, int n
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e4 (also when the estimate is not a number). */
-static int sc_two_arrays_f32_lu_3_11(float a[3][3], float b[3][11])
+static int sc_two_arrays_f32_lu_3_11(float a[3][3], float b[3][11], float *work)
 {
     int piv[3];
-    float work[SDT_F32_LU_WORK(3)];
     return sdt_f32_lu_solve(&a[0][0], 3, &b[0][0], 11, piv, work);
 }
 
@@ -1950,11 +1949,12 @@ static void sc_two_arrays_f32_axpy(int n, float a, const float *x, float *y)
     }
 }
 
-int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out)
+/* A, B, C, D at p; its arrays (1192 floats) in work. */
+static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, float *restrict work)
 {
     int status;
     int i, j, c;
-    float d[2];
+    float *restrict d = work + 0;
     (void)i;
     (void)j;
     (void)c;
@@ -1988,16 +1988,16 @@ int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f3
         /* [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank
            factors); the dominant block in the Schur basis of its D22 block,
            D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */
-        float g[32][16];
-        float z[35][12];
-        float k[11][12];
-        float acc[20];
+        float (*restrict g)[16] = (float (*)[16])(work + 2);
+        float (*restrict z)[12] = (float (*)[12])(work + 514);
+        float (*restrict k)[12] = (float (*)[12])(work + 934);
+        float *restrict acc = work + 1066;
         float dt = d[1];
         float inv_norm = 0e0f, cond;
         int a, b, q, r, pivots_ok = 1, finite = 1;
-        float fg[3][16];
-        float l[3][3];
-        float x[3][11];
+        float (*restrict fg)[16] = (float (*)[16])(work + 1086);
+        float (*restrict l)[3] = (float (*)[3])(work + 1134);
+        float (*restrict x)[11] = (float (*)[11])(work + 1143);
         static const float T[32][32] = {
             {3.939749e-2f, 2.6132512e0f, 1.5515747e-15f, 4.8603737e-17f, -2.4054423e-15f, -1.1809125e-15f, 1.6937892e0f, 2.7233967e-1f, 1.2211039e0f, 3.3379737e-1f, 1.3185972e-15f, -4.6792476e-15f, 2.5664508e-16f, 4.2372847e-16f, 6.112628e-3f, -1.9301249e-1f, -1.4550208e-15f, 6.6376403e-16f, -5.280038e-1f, 1.0218655e-1f, 1.0452662e0f, -1.3531936e0f, -2.3980648e-15f, -1.168351e-15f, 1.1580014e-15f, -3.8043794e-15f, 1.8481809e-1f, -7.88718e-3f, 4.175272e-1f, -4.220169e-1f, -1.9828916e-15f, 3.2744712e-15f},
             {-3.2193663e0f, -3.939749e-2f, 1.2632008e-15f, -1.2576759e-15f, 3.7450893e-15f, -1.7208428e-15f, 5.7098395e-1f, -2.1866193e0f, -4.919599e-3f, -1.9302282e0f, 6.3881696e-15f, 1.2722691e-14f, -6.108801e-16f, -1.1520925e-15f, 3.955682e-2f, -4.8631912e-1f, 1.7814511e-15f, 1.9984141e-15f, 1.8251918e-1f, 5.527784e-2f, 2.1988342e0f, 1.9782616e0f, -8.619947e-15f, -5.1094864e-16f, -2.1370128e-14f, 1.4850832e-14f, 2.3342776e-1f, -1.4337008e0f, -8.1772107e-1f, -2.9790774e-1f, 1.772354e-15f, -1.5025399e-14f},
@@ -2122,7 +2122,7 @@ int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f3
         for (b = 0; b < 16; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b];
             for (r = i0; r < i0 + size; ++r) {
-                float row[16];
+                float *restrict row = work + 1176;
                 for (q = 0; q < 16; ++q) {
                     row[q] = g[r][q];
                 }
@@ -2207,7 +2207,7 @@ int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f3
         }
         /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */
         for (j = 0; j < 32; ++j) {
-            float y[12];
+            float *restrict y = work + 1176;
             for (q = 0; q < 12; ++q) {
                 y[q] = g[j][q];
             }
@@ -2281,6 +2281,20 @@ int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f3
         }
     }
     return status;
+}
+
+int sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out)
+{
+    sc_two_arrays_f32_eval_work_t work;
+    return sc_two_arrays_f32_eval_in(p, out, work.d);
+}
+
+int sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return sc_two_arrays_f32_eval_in(p, out, work->d);
 }
 
 /* Every entry of s to zero. */
@@ -2721,45 +2735,48 @@ static int sc_two_arrays_f32_bad_frequencies(const sc_two_arrays_f32_params_t *p
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_f32_freq_response_t f;
-    float storage[SDT_F32_FREQ_RESPONSE_DOUBLES(16, 8, 6)];
-    int groups[2 * 16];
-} sc_two_arrays_f32_fr_t;
-
 /* One frequency: Hessenberg form. */
-int sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU])
+int sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work)
 {
-    sc_two_arrays_f32_ss_t ss;
-    sc_two_arrays_f32_fr_t fr;
+    sdt_f32_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0e0f)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0e0f)) {
         return 8;
     }
-    status = sc_two_arrays_f32_eval(p, &ss);
-    sdt_f32_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
-    sdt_f32_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_f32_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = sc_two_arrays_f32_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_f32_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_f32_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_f32_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU])
+{
+    sc_two_arrays_f32_freq_work_t work;
+    return sc_two_arrays_f32_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im)
+int sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work)
 {
-    sc_two_arrays_f32_ss_t ss;
-    sc_two_arrays_f32_fr_t fr;
+    sdt_f32_freq_response_t f;
     int status;
-    if (sc_two_arrays_f32_bad_frequencies(p, w, n, re, im)) {
+    if (sc_two_arrays_f32_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = sc_two_arrays_f32_eval(p, &ss);
-    sdt_f32_freq_response_bind(&fr.f, 16, 8, 6, fr.storage, fr.groups);
+    status = sc_two_arrays_f32_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_f32_freq_response_bind(&f, 16, 8, 6, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_f32_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_f32_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_f32_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_f32_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_f32_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_f32_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im)
+{
+    sc_two_arrays_f32_freq_work_t work;
+    return sc_two_arrays_f32_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -2767,14 +2784,18 @@ int sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const f
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out)
+int sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_discretize_work_t *work)
 {
-    float work[SDT_F32_ZERO_ORDER_HOLD_WORK(16, 8)];
-    int iwork[24];
     int status;
-    if (p == NULL || out == NULL || sdt_f32_check_step(dt) != SDT_F32_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_f32_check_step(dt) != SDT_F32_OK) {
         return 8;
     }
-    status = sc_two_arrays_f32_eval(p, out);
-    return status | sdt_f32_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = sc_two_arrays_f32_eval_in(p, out, work->eval.d);
+    return status | sdt_f32_zero_order_hold(&out->a[0][0], &out->b[0][0], 16, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out)
+{
+    sc_two_arrays_f32_discretize_work_t work;
+    return sc_two_arrays_f32_discretize_ws(p, dt, out, &work);
 }

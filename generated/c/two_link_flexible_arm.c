@@ -1959,10 +1959,9 @@ static int sdt_zero_order_hold(const double *a, const double *b, int nx, int nu,
 /* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
    2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
    exceeds 1e12 (also when the estimate is not a number). */
-static int two_link_flexible_arm_lu_16_10(double a[16][16], double b[16][10])
+static int two_link_flexible_arm_lu_16_10(double a[16][16], double b[16][10], double *work)
 {
     int piv[16];
-    double work[SDT_LU_WORK(16)];
     return sdt_lu_solve(&a[0][0], 16, &b[0][0], 10, piv, work);
 }
 
@@ -1974,11 +1973,12 @@ static void two_link_flexible_arm_axpy(int n, double a, const double *x, double 
     }
 }
 
-int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out)
+/* A, B, C, D at p; its arrays (2186 doubles) in work. */
+static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, double *restrict work)
 {
     int status;
     int i, j, c;
-    double d[2];
+    double *restrict d = work + 0;
     (void)i;
     (void)j;
     (void)c;
@@ -2012,17 +2012,17 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         /* [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank
            factors); the dominant block in the Schur basis of its D22 block,
            D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */
-        double g[16][28];
-        double z[32][12];
-        double k[12][12];
-        double acc[28];
+        double (*restrict g)[28] = (double (*)[28])(work + 2);
+        double (*restrict z)[12] = (double (*)[12])(work + 450);
+        double (*restrict k)[12] = (double (*)[12])(work + 834);
+        double *restrict acc = work + 978;
         double dt = d[0];
         double inv_norm = 0.0, cond;
         int a, b, q, r, pivots_ok = 1, finite = 1;
-        double h[24][12];
-        double fg[16][28];
-        double l[16][16];
-        double x[16][10];
+        double (*restrict h)[12] = (double (*)[12])(work + 1006);
+        double (*restrict fg)[28] = (double (*)[28])(work + 1294);
+        double (*restrict l)[16] = (double (*)[16])(work + 1742);
+        double (*restrict x)[10] = (double (*)[10])(work + 1998);
         static const double T[16][16] = {
             {5.314449722408463e-2, -6.305114926534772e-1, 2.2577040773811624e-1, 7.115368603256836e-2, -1.6116931121307493e-1, 1.1678898774246717e-1, -2.4604993735299782e-1, -1.175362493476505e-1, 2.521153701039651e-2, 3.445697836648198e-2, -9.534715509310825e-3, -5.491346840652e-3, 3.003838132347411e-2, 4.9453670261059714e-2, 1.399489709537139e-2, -2.1405282386620265e-2},
             {6.18956612120432e-1, 4.244435500043421e-2, -1.690977665920154e-2, 9.379901452857092e-2, -2.80950083705684e-2, -6.148313843686134e-2, 1.3258868246107783e-1, -3.1700242241287685e-1, -2.428921851066898e-2, -1.8446400540080135e-2, 3.320370544429061e-2, -3.586848276022789e-2, -2.2348590628015075e-2, -2.6416335281865724e-2, -1.4496920751002644e-2, 2.1760242635824194e-2},
@@ -2180,7 +2180,7 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         for (b = 0; b < 8; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b];
             for (r = i0; r < i0 + size; ++r) {
-                double row[28];
+                double *restrict row = work + 2158;
                 for (q = 0; q < 28; ++q) {
                     row[q] = g[r][q];
                 }
@@ -2265,7 +2265,7 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         }
         /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */
         for (j = 0; j < 16; ++j) {
-            double y[12];
+            double *restrict y = work + 2158;
             for (q = 0; q < 12; ++q) {
                 y[q] = g[j][q];
             }
@@ -2350,6 +2350,20 @@ int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link
         }
     }
     return status;
+}
+
+int two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out)
+{
+    two_link_flexible_arm_eval_work_t work;
+    return two_link_flexible_arm_eval_in(p, out, work.d);
+}
+
+int two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return two_link_flexible_arm_eval_in(p, out, work->d);
 }
 
 /* Every entry of s to zero. */
@@ -3213,45 +3227,48 @@ static int two_link_flexible_arm_bad_frequencies(const two_link_flexible_arm_par
     return 0;
 }
 
-/* The frequency response prepared at one parameter point, with its storage. */
-typedef struct {
-    sdt_freq_response_t f;
-    double storage[SDT_FREQ_RESPONSE_DOUBLES(20, 8, 14)];
-    int groups[2 * 20];
-} two_link_flexible_arm_fr_t;
-
 /* One frequency: Hessenberg form. */
-int two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU])
+int two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work)
 {
-    two_link_flexible_arm_ss_t ss;
-    two_link_flexible_arm_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (p == NULL || re == NULL || im == NULL || !(w - w == 0.0)) {
+    if (p == NULL || re == NULL || im == NULL || work == NULL || !(w - w == 0.0)) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 20, 8, 14, fr.storage, fr.groups);
-    sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
-    return status | sdt_freq_response_eval(&fr.f, w, &re[0][0], &im[0][0]);
+    status = two_link_flexible_arm_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 20, 8, 14, work->u.prepared.storage, work->u.prepared.groups);
+    sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
+    return status | sdt_freq_response_eval(&f, w, &re[0][0], &im[0][0]);
+}
+
+int two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU])
+{
+    two_link_flexible_arm_freq_work_t work;
+    return two_link_flexible_arm_freqresp_ws(p, w, re, im, &work);
 }
 
 /* Block-diagonal form from 16 frequencies on, else Hessenberg form. */
-int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im)
+int two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work)
 {
-    two_link_flexible_arm_ss_t ss;
-    two_link_flexible_arm_fr_t fr;
+    sdt_freq_response_t f;
     int status;
-    if (two_link_flexible_arm_bad_frequencies(p, w, n, re, im)) {
+    if (two_link_flexible_arm_bad_frequencies(p, w, n, re, im) || work == NULL) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, &ss);
-    sdt_freq_response_bind(&fr.f, 20, 8, 14, fr.storage, fr.groups);
+    status = two_link_flexible_arm_eval_in(p, &work->ss, work->u.eval.d);
+    sdt_freq_response_bind(&f, 20, 8, 14, work->u.prepared.storage, work->u.prepared.groups);
     if (n >= 16) {
-        sdt_freq_response_new(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_new(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     } else {
-        sdt_freq_response_hessenberg(&fr.f, &ss.a[0][0], &ss.b[0][0], &ss.c[0][0], &ss.d[0][0]);
+        sdt_freq_response_hessenberg(&f, &work->ss.a[0][0], &work->ss.b[0][0], &work->ss.c[0][0], &work->ss.d[0][0]);
     }
-    return status | sdt_freq_response_eval_many(&fr.f, w, n, re, im);
+    return status | sdt_freq_response_eval_many(&f, w, n, re, im);
+}
+
+int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im)
+{
+    two_link_flexible_arm_freq_work_t work;
+    return two_link_flexible_arm_freqresp_many_ws(p, w, n, re, im, &work);
 }
 
 /* Zero-order hold: exp([[A, B], [0, 0]] dt) by Pade-13 scaling and squaring
@@ -3259,14 +3276,18 @@ int two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p,
    condition number of the exponential is at least that) or |M|_1 is beyond
    the squarings, 4 if a result is not finite, 8 (nothing computed) unless
    dt is positive and finite. */
-int two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out)
+int two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work)
 {
-    double work[SDT_ZERO_ORDER_HOLD_WORK(20, 8)];
-    int iwork[28];
     int status;
-    if (p == NULL || out == NULL || sdt_check_step(dt) != SDT_OK) {
+    if (p == NULL || out == NULL || work == NULL || sdt_check_step(dt) != SDT_OK) {
         return 8;
     }
-    status = two_link_flexible_arm_eval(p, out);
-    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 20, 8, dt, &out->a[0][0], &out->b[0][0], work, iwork);
+    status = two_link_flexible_arm_eval_in(p, out, work->eval.d);
+    return status | sdt_zero_order_hold(&out->a[0][0], &out->b[0][0], 20, 8, dt, &out->a[0][0], &out->b[0][0], work->zoh.expm, work->zoh.iwork);
+}
+
+int two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out)
+{
+    two_link_flexible_arm_discretize_work_t work;
+    return two_link_flexible_arm_discretize_ws(p, dt, out, &work);
 }
