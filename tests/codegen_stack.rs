@@ -277,7 +277,9 @@ fn ws_variants_give_bitwise_the_stack_variants_results() {
         eprintln!("gcc not found: the work-space test is skipped");
         return;
     }
-    for name in models() {
+    // The harness is written in double; the single-precision files are the
+    // same code through the token map (their bounds are checked above).
+    for name in models().into_iter().filter(|n| !n.ends_with("_f32")) {
         let header = std::fs::read_to_string(root().join(format!("generated/c/{name}.h"))).unwrap();
         if !header.contains(&format!("{name}_param_info[")) {
             // No parameters: the harness reads the parameter table.

@@ -2261,7 +2261,10 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
                 x[a][c] = UO[a][c] + dt * fg[a][c];
             }
         }
-        status |= sc_ten_mode_arrays_lu_3_13(l, x);
+        {
+            double *restrict lu_work = work + 1578;
+            status |= sc_ten_mode_arrays_lu_3_13(l, x, lu_work);
+        }
         for (a = 0; a < 3; ++a) {
             for (c = 0; c < 13; ++c) {
                 z[a][c] = d[OBLOCK[a]] * x[a][c];

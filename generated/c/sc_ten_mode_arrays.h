@@ -149,8 +149,8 @@ void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p);
    Stack: at most sc_ten_mode_arrays_EVAL_STACK_BYTES; sc_ten_mode_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_work_t; NULL: 8)
    at most sc_ten_mode_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_EVAL_STACK_BYTES 14456
-#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1680
+#define sc_ten_mode_arrays_EVAL_STACK_BYTES 14464
+#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1688
 int  sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work);
 
@@ -164,6 +164,8 @@ int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mod
    Stack: at most sc_ten_mode_arrays_FREQRESP_STACK_BYTES; sc_ten_mode_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES. */
+#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 116864
+#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2016
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);
 int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work);
 
@@ -177,6 +179,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 117864
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3008
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 
@@ -190,8 +194,8 @@ int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, c
    Stack: at most sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES; sc_ten_mode_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_discretize_work_t; NULL: 8)
    at most sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198488
-#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2224
+#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198496
+#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2232
 int  sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work);
 
@@ -203,7 +207,7 @@ int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, doub
    pointer. */
 int  sc_ten_mode_arrays_eval_sens(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP]);
 /* Stack: at most sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 40304
+#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 40312
 
 #ifdef __cplusplus
 }

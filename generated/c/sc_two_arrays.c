@@ -2199,7 +2199,10 @@ static int sc_two_arrays_eval_in(const sc_two_arrays_params_t *p, sc_two_arrays_
                 x[a][c] = UO[a][c] + dt * fg[a][c];
             }
         }
-        status |= sc_two_arrays_lu_3_11(l, x);
+        {
+            double *restrict lu_work = work + 1176;
+            status |= sc_two_arrays_lu_3_11(l, x, lu_work);
+        }
         for (a = 0; a < 3; ++a) {
             for (c = 0; c < 11; ++c) {
                 z[a][c] = d[OBLOCK[a]] * x[a][c];

@@ -167,8 +167,8 @@ void sc_two_arrays_f32_params_nominal(sc_two_arrays_f32_params_t *p);
    Stack: at most sc_two_arrays_f32_EVAL_STACK_BYTES; sc_two_arrays_f32_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_eval_work_t; NULL: 8)
    at most sc_two_arrays_f32_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_EVAL_STACK_BYTES 11208
-#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1680
+#define sc_two_arrays_f32_EVAL_STACK_BYTES 11216
+#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1688
 int  sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_eval_work_t *work);
 
@@ -182,6 +182,8 @@ int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_array
    Stack: at most sc_two_arrays_f32_FREQRESP_STACK_BYTES; sc_two_arrays_f32_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES. */
+#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26592
+#define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2016
 int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU]);
 int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work);
 
@@ -195,6 +197,8 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27592
+#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3008
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);
 
@@ -208,8 +212,8 @@ int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, con
    Stack: at most sc_two_arrays_f32_DISCRETIZE_STACK_BYTES; sc_two_arrays_f32_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_discretize_work_t; NULL: 8)
    at most sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44488
-#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2224
+#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44496
+#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2232
 int  sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_discretize_work_t *work);
 
@@ -221,7 +225,7 @@ int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float 
    pointer. */
 int  sc_two_arrays_f32_eval_sens(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_ss_t dout[sc_two_arrays_f32_NP]);
 /* Stack: at most sc_two_arrays_f32_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 32512
+#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 32520
 
 #ifdef __cplusplus
 }

@@ -1973,7 +1973,7 @@ static void two_link_flexible_arm_axpy(int n, double a, const double *x, double 
     }
 }
 
-/* A, B, C, D at p; its arrays (2186 doubles) in work. */
+/* A, B, C, D at p; its arrays (2206 doubles) in work. */
 static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, double *restrict work)
 {
     int status;
@@ -2257,7 +2257,10 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
                 x[a][c] = UO[a][c] + dt * fg[a][c];
             }
         }
-        status |= two_link_flexible_arm_lu_16_10(l, x);
+        {
+            double *restrict lu_work = work + 2158;
+            status |= two_link_flexible_arm_lu_16_10(l, x, lu_work);
+        }
         for (a = 0; a < 16; ++a) {
             for (c = 0; c < 10; ++c) {
                 z[a][c] = d[OBLOCK[a]] * x[a][c];

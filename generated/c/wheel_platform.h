@@ -166,6 +166,8 @@ int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_
    Stack: at most wheel_platform_FREQRESP_STACK_BYTES; wheel_platform_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
    at most wheel_platform_FREQRESP_WS_STACK_BYTES. */
+#define wheel_platform_FREQRESP_STACK_BYTES 25512
+#define wheel_platform_FREQRESP_WS_STACK_BYTES 1528
 int  wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU]);
 int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU], wheel_platform_freq_work_t *work);
 
@@ -179,6 +181,8 @@ int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, doub
    Stack: at most wheel_platform_FREQRESP_MANY_STACK_BYTES; wheel_platform_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
    at most wheel_platform_FREQRESP_MANY_WS_STACK_BYTES. */
+#define wheel_platform_FREQRESP_MANY_STACK_BYTES 26512
+#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 2520
 int  wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im);
 int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im, wheel_platform_freq_work_t *work);
 

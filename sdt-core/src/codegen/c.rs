@@ -796,6 +796,9 @@ pub(crate) fn emit(
     s.push_str("    return status;\n}\n");
     let mut defs = stack::Defs::new();
     defs.add(HEADER);
+    // closed_form.c picks its accumulator width by target (8 with AVX, else
+    // 4): the bound takes the wider, so that it holds for either.
+    defs.add("#define SDT_CLOSED_FORM_WIDTH 8\n");
     defs.add(&format!(
         "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
     ));
@@ -1365,7 +1368,7 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
              for (q = 0; q < {k1}; ++q) {{\n                    fg[a][q] += f * g[j][q];\n                }}\n            }}\n        }}\n        \
              for (a = 0; a < {sz}; ++a) {{\n            for (b = 0; b < {sz}; ++b) {{\n                l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n            }}\n            l[a][a] += 1.0;\n            \
              for (c = 0; c < {r2}; ++c) {{\n                x[a][c] = UO[a][c] + dt * fg[a][c];\n            }}\n        }}\n        \
-             status |= {p}_lu_{sz}_{r2}(l, x);\n        \
+             {{\n            double lu_work[SDT_LU_WORK({sz})];\n            status |= {p}_lu_{sz}_{r2}(l, x, lu_work);\n        }}\n        \
              for (a = 0; a < {sz}; ++a) {{\n            for (c = 0; c < {r2}; ++c) {{\n                z[a][c] = d[OBLOCK[a]] * x[a][c];\n            }}\n        }}"
         );
     }
