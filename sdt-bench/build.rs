@@ -3,7 +3,8 @@
 //! (`sdt_core::codegen::rust`) to `OUT_DIR/chain_N.rs`, for the `scaling`
 //! bench to `include!`. With the feature `dense`: the same for the dense
 //! spacecraft of every seed of `timed_seeds::DENSE_SEEDS`
-//! (`OUT_DIR/dense_spacecraft_SEED.rs`, for `src/bin/freq_timing.rs`).
+//! (`OUT_DIR/dense_spacecraft_SEED.rs`, for `src/bin/freq_timing.rs` and
+//! `src/bin/eval_timing.rs`).
 //! Without either it does nothing.
 
 fn main() {

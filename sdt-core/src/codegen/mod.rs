@@ -33,6 +33,7 @@ pub use precision::{
 mod rust;
 mod sensitivity;
 mod source;
+mod stack;
 
 pub use source::Source;
 

@@ -125,7 +125,8 @@ pub fn c_with_precision<'a>(
     let source = source.into();
     let plan = Plan::new(&source)?;
     let sens = Sensitivity::new(&source, &plan);
-    let (h, c) = super::c::emit(&plan, runtime, &sens);
+    let lft = source.lft;
+    let (h, c) = super::c::emit(&plan, runtime, &sens, lft.input_units(), lft.output_units())?;
     match precision {
         Precision::F64 => Ok((h, c)),
         Precision::F32 => {
