@@ -104,7 +104,7 @@ extern const char *const sc_two_arrays_output_names[sc_two_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_two_arrays_eval_work_t 9536 bytes, sc_two_arrays_freq_work_t 24448 bytes,
+   sc_two_arrays_eval_work_t 9536 bytes, sc_two_arrays_freq_work_t 24576 bytes,
    sc_two_arrays_discretize_work_t 42144 bytes. */
 #define sc_two_arrays_EVAL_WORK_DOUBLES 1192
 typedef struct {
@@ -116,7 +116,7 @@ typedef struct {
     union {
         sc_two_arrays_eval_work_t eval;
         struct {
-            double storage[2512];
+            double storage[2528];
             int groups[32];
         } prepared; /* the prepared frequency response */
     } u;
@@ -164,7 +164,7 @@ int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *
    Stack: at most sc_two_arrays_FREQRESP_STACK_BYTES; sc_two_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_STACK_BYTES 26592
+#define sc_two_arrays_FREQRESP_STACK_BYTES 26720
 #define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2016
 int  sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU]);
 int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work);
@@ -179,7 +179,7 @@ int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double
    Stack: at most sc_two_arrays_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27592
+#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27720
 #define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3008
 int  sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work);

@@ -122,7 +122,7 @@ extern const char *const sc_two_arrays_f32_output_names[sc_two_arrays_f32_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_f32_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_two_arrays_f32_eval_work_t 9536 bytes, sc_two_arrays_f32_freq_work_t 24448 bytes,
+   sc_two_arrays_f32_eval_work_t 9536 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
    sc_two_arrays_f32_discretize_work_t 42144 bytes. */
 #define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1192
 typedef struct {
@@ -134,7 +134,7 @@ typedef struct {
     union {
         sc_two_arrays_f32_eval_work_t eval;
         struct {
-            float storage[2512];
+            float storage[2528];
             int groups[32];
         } prepared; /* the prepared frequency response */
     } u;
@@ -182,7 +182,7 @@ int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_array
    Stack: at most sc_two_arrays_f32_FREQRESP_STACK_BYTES; sc_two_arrays_f32_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26592
+#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26720
 #define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2016
 int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU]);
 int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work);
@@ -197,7 +197,7 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27592
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27720
 #define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3008
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);

@@ -112,7 +112,7 @@ extern const char *const two_link_flexible_arm_output_names[two_link_flexible_ar
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. two_link_flexible_arm_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47328 bytes,
+   two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
    two_link_flexible_arm_discretize_work_t 57232 bytes. */
 #define two_link_flexible_arm_EVAL_WORK_DOUBLES 2206
 typedef struct {
@@ -124,7 +124,7 @@ typedef struct {
     union {
         two_link_flexible_arm_eval_work_t eval;
         struct {
-            double storage[4944];
+            double storage[4960];
             int groups[40];
         } prepared; /* the prepared frequency response */
     } u;
@@ -172,7 +172,7 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49536
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49664
 #define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2080
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
@@ -187,7 +187,7 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50536
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50664
 #define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3072
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
