@@ -18,6 +18,22 @@ fn main() {
     dense::generate();
 }
 
+/// Assembles the model file `toml` (named `name.toml` in errors) and writes
+/// its generated Rust module to `OUT_DIR/name.rs`.
+#[cfg(any(feature = "dense", feature = "scaling"))]
+fn generate_module(name: &str, toml: &str) {
+    use std::path::{Path, PathBuf};
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let file = format!("{name}.toml");
+    let spec =
+        sdt_core::spec::ModelSpec::from_toml(toml, &file).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let model = sdt_core::assembly::build(&spec, &file, Path::new("."))
+        .unwrap_or_else(|e| panic!("{file}: {e}"));
+    let code = sdt_core::codegen::rust(&model).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let path = out.join(format!("{name}.rs"));
+    std::fs::write(&path, code).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+}
+
 #[cfg(feature = "dense")]
 #[path = "src/dense_spacecraft.rs"]
 #[allow(dead_code)]
@@ -29,21 +45,11 @@ mod timed_seeds;
 
 #[cfg(feature = "dense")]
 mod dense {
-    use super::{dense_spacecraft, timed_seeds};
-    use std::path::{Path, PathBuf};
+    use super::{dense_spacecraft, generate_module, timed_seeds};
 
     pub fn generate() {
-        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
         for seed in timed_seeds::DENSE_SEEDS {
-            let name = dense_spacecraft::name(seed);
-            let file = format!("{name}.toml");
-            let spec = sdt_core::spec::ModelSpec::from_toml(&dense_spacecraft::toml(seed), &file)
-                .unwrap_or_else(|e| panic!("{file}: {e}"));
-            let model = sdt_core::assembly::build(&spec, &file, Path::new("."))
-                .unwrap_or_else(|e| panic!("{file}: {e}"));
-            let code = sdt_core::codegen::rust(&model).unwrap_or_else(|e| panic!("{file}: {e}"));
-            let path = out.join(format!("{name}.rs"));
-            std::fs::write(&path, code).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            generate_module(&dense_spacecraft::name(seed), &dense_spacecraft::toml(seed));
         }
     }
 }
@@ -55,21 +61,11 @@ mod chain;
 
 #[cfg(feature = "scaling")]
 mod scaling {
-    use super::chain;
-    use std::path::{Path, PathBuf};
+    use super::{chain, generate_module};
 
     pub fn generate() {
-        let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
         for n in chain::SIZES {
-            let name = chain::name(n);
-            let file = format!("{name}.toml");
-            let spec = sdt_core::spec::ModelSpec::from_toml(&chain::toml(n), &file)
-                .unwrap_or_else(|e| panic!("{file}: {e}"));
-            let model = sdt_core::assembly::build(&spec, &file, Path::new("."))
-                .unwrap_or_else(|e| panic!("{file}: {e}"));
-            let code = sdt_core::codegen::rust(&model).unwrap_or_else(|e| panic!("{file}: {e}"));
-            let path = out.join(format!("{name}.rs"));
-            std::fs::write(&path, code).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            generate_module(&chain::name(n), &chain::toml(n));
         }
     }
 }

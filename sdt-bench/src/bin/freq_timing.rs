@@ -133,7 +133,7 @@ fn time_model<const NX: usize, const NU: usize, const NY: usize, M: Model<NX, NU
         let mut ss = Fixed::<NX, NU, NY>::zeroed();
         let t_eval = best_of(repeat, || {
             for _ in 0..eval_repeat {
-                black_box(M::eval_into(black_box(&p), &mut ss));
+                let _ = black_box(M::eval_into(black_box(&p), &mut ss));
                 black_box(&ss);
             }
             Ok(())
