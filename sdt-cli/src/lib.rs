@@ -195,7 +195,12 @@ enum Command {
                       sdt codegen examples/models/sc_two_arrays.toml --lang c --precision f32 --out out/\n\n\
                       --precision f32 writes NAME_f32.h / NAME_f32.c (symbols NAME_f32_..., kernels sdt_f32_...,\n\
                       shared: sdt_f32_runtime.h / .c) or NAME_f32.rs (naming RUNTIME::f32), for processors\n\
-                      without a double-precision unit; both precisions of a model link into one program."
+                      without a double-precision unit; both precisions of a model link into one program.\n\n\
+                      The C header states each function's status bits and stack bound (NAME_..._STACK_BYTES),\n\
+                      the units of every channel and parameter, the checks and thread safety; NAME_eval_ws,\n\
+                      NAME_freqresp_ws, NAME_freqresp_many_ws and NAME_discretize_ws take a caller's work space\n\
+                      (under 4 KB of stack). NAME_eval_sens (Rust: eval_with_sensitivities) adds the exact\n\
+                      derivatives of A, B, C, D with respect to every parameter."
     )]
     Codegen {
         #[command(flatten)]
