@@ -478,3 +478,83 @@ fn rank_one_input_matrix() {
         assert!(e < 1e-12, "w = {w}: {e:e}");
     }
 }
+
+/// A structural model in `(q, dq/dt)` coordinates with modes from 1 to
+/// 2e4 rad/s (`|A|` about 4e8): half of the modes have no input coupling
+/// at all (a planar mechanism's out-of-plane modes under an in-plane
+/// torque). The staircase on the balanced model removes exactly those,
+/// whatever the frequency of the kept ones; unbalanced, the tolerance
+/// relative to `|A|` kept most of them.
+#[test]
+fn structural_model_with_spread_frequencies_loses_exactly_its_uncoupled_modes() {
+    use rand::Rng;
+    for seed in 0..20u64 {
+        let mut r = rng(500 + seed);
+        let modes = r.gen_range(4..16usize);
+        let n = 2 * modes;
+        let (nu, ny) = (r.gen_range(1..4usize), r.gen_range(1..4usize));
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DMatrix::zeros(n, nu);
+        let mut c = DMatrix::zeros(ny, n);
+        let mut kept = Vec::new();
+        for k in 0..modes {
+            let w = 10f64.powf(r.gen_range(0.0..4.3));
+            let zeta = r.gen_range(1e-4..2e-2);
+            // q_k at row k, dq_k/dt at row modes + k.
+            a[(k, modes + k)] = 1.0;
+            a[(modes + k, k)] = -w * w;
+            a[(modes + k, modes + k)] = -2.0 * zeta * w;
+            for o in 0..ny {
+                c[(o, k)] = -w * w * r.gen_range(0.2..1.0);
+                c[(o, modes + k)] = r.gen_range(-1.0..1.0);
+            }
+            if k % 2 == 0 {
+                for i in 0..nu {
+                    b[(modes + k, i)] = r.gen_range(0.1..1.0);
+                }
+                kept.push(w);
+            }
+        }
+        let sys = StateSpace::new(a, b, c, DMatrix::zeros(ny, nu)).unwrap();
+        let m = sys.minreal(None).unwrap();
+        assert_eq!(m.removed, n - 2 * kept.len(), "seed {seed}: kept {kept:?}");
+        let mut got: Vec<f64> = m
+            .system
+            .poles()
+            .unwrap()
+            .iter()
+            .filter(|p| p.im > 0.0)
+            .map(|p| p.norm())
+            .collect();
+        got.sort_by(f64::total_cmp);
+        kept.sort_by(f64::total_cmp);
+        for (g, w) in got.iter().zip(&kept) {
+            assert!((g / w - 1.0).abs() < 1e-8, "seed {seed}: {g} vs {w}");
+        }
+        // The transfer is unchanged at a frequency between the modes.
+        let w0 = [3.7];
+        let full = sys.freqresp(&w0).unwrap().response[0].clone();
+        let reduced = m.system.freqresp(&w0).unwrap().response[0].clone();
+        let err = (&full - &reduced)
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max);
+        let scale = full.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(err <= 1e-9 * scale, "seed {seed}: {err:e} of {scale:e}");
+    }
+}
+
+/// A double integrator whose `A` holds a rounding-level entry where the
+/// exact model has a zero (as a channel inversion leaves it), seen through
+/// an output that cancels to rounding level: both states are unobservable
+/// and removed; the rounding-level entry does not drive the balancing.
+#[test]
+fn rounding_level_entries_do_not_drive_the_balancing() {
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -5.551115123125783e-17, 0.0]);
+    let b = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 1.732050807568877, -1.7320508075688772]);
+    let c = DMatrix::from_row_slice(1, 2, &[-1.1102230246251565e-16, 0.0]);
+    let d = DMatrix::from_row_slice(1, 2, &[3.0, 2.0]);
+    let m = StateSpace::new(a, b, c, d).unwrap().minreal(None).unwrap();
+    assert_eq!(m.removed, 2);
+    assert_eq!(m.system.nx(), 0);
+}

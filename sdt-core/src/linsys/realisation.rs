@@ -1,15 +1,15 @@
 //! Minimal realisation by orthogonal staircase reductions (controllability,
 //! then observability on the dual), with a stated rank tolerance.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::Result;
-use crate::linalg::{eigenvalues, left_svd, norm2};
+use crate::linalg::{balancing_scales, eigenvalues, left_svd, norm2};
 
 /// Default relative rank tolerance of the staircase: a singular value below
-/// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` is zero.
+/// `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` of the balanced model is zero.
 pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Orthogonal basis `U` (square) whose first `r` columns span the range of
@@ -132,11 +132,41 @@ impl StateSpace {
     /// returned in staircase coordinates, which mix the states: they are
     /// named `x1..`; a model that is already minimal keeps its states and
     /// their names.
+    ///
+    /// The staircase runs on the model balanced by an exact diagonal
+    /// similarity ([`crate::linalg::balancing_scales`]): in the `(q, dq/dt)`
+    /// coordinates of a structural model `|A|` is about `w_max^2` (`1e8` for
+    /// a beam's 16 kHz mode), and a rank tolerance relative to it would take
+    /// the input couplings of every mode below ~1e2 rad/s for zero, or keep
+    /// exactly uncoupled modes; balanced, `|A|` is about `w_max`.
     pub fn minreal(&self, tol: Option<f64>) -> Result<MinimalRealisation> {
         let tol = tol.unwrap_or(DEFAULT_TOL);
-        let (controllable, mut removed_poles) = self.controllable_part(tol)?;
+        // Entries at the rounding level of `A` (a double integrator's
+        // -5.6e-17 left by a channel inversion) must not drive the scales:
+        // balancing them against the entries of order |A| would scale by
+        // 2^26 and promote a rounding-level output coupling above the
+        // rank tolerance.
+        let negligible = 16.0 * f64::EPSILON * self.a.amax();
+        let scales = balancing_scales(&self.a.map(|x| if x.abs() <= negligible { 0.0 } else { x }));
+        let t = DMatrix::from_diagonal(&DVector::from_vec(scales.clone()));
+        let t_inv = DMatrix::from_diagonal(&DVector::from_iterator(
+            scales.len(),
+            scales.iter().map(|s| 1.0 / s),
+        ));
+        let balanced = self
+            .transformed(&t, &t_inv)
+            .states_named(self.states.clone());
+        let (controllable, mut removed_poles) = balanced.controllable_part(tol)?;
         let (system, unobservable) = controllable.observable_part(tol)?;
         removed_poles.extend(unobservable);
+        if system.nx() == self.nx() {
+            // Minimal already: the model itself, states and names kept.
+            return Ok(MinimalRealisation {
+                system: self.clone(),
+                removed: 0,
+                removed_poles,
+            });
+        }
         let system = system.finite_result("minimal realisation")?;
         Ok(MinimalRealisation {
             removed: self.nx() - system.nx(),
