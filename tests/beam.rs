@@ -545,3 +545,67 @@ fn the_block_from_beam_data_is_the_rigid_bar_at_zero_frequency() {
         assert!(err0 < 1e-10 && worst < 1e-11, "{err0:e} {worst:e}");
     }
 }
+
+/// A body hung at a beam's parent point P (where the beam's modes are
+/// clamped), as the joint at the free base of a flexible four-bar's link 0:
+/// the same composite as the beam hung from that body, seen at the same
+/// point in the same frame, so the two free-base inverse models are equal.
+#[test]
+fn a_body_hung_at_the_beam_parent_point_moves_with_it() {
+    let beam = r#"
+kind = "beam"
+length = 1.2
+section = 1e-4
+density = 2700
+young = 70e9
+poisson = 0.35
+iy = 8.3333e-10
+iz = 8.3333e-10
+damping = 0.01
+"#;
+    let rigid = r#"
+kind = "rigid"
+mass = 3.5
+inertia = [[0.2, 0.01, 0], [0.01, 0.3, -0.02], [0, -0.02, 0.25]]
+com = [0.1, -0.2, 0.05]
+"#;
+    let io = r#"
+[[inputs]]
+name = "W"
+wrench = "BASE"
+[[outputs]]
+name = "A"
+accel = "BASE"
+"#;
+    // The beam is the base; the rigid body hangs at the beam's P.
+    let beam_base = format!(
+        "name = \"a\"\n[bodies.beam]\n{beam}\n[bodies.lump]\n{rigid}points = {{ O = [0, 0, 0] }}\n\
+         [joints.j]\nkind = \"clamped\"\nparent = \"beam.P\"\nchild = \"lump.O\"\n\
+         [base]\nbody = \"beam\"\npoint = \"P\"\nfree = true\n{}",
+        io.replace("BASE", "beam.P")
+    );
+    // The rigid body is the base; the beam hangs at its point O.
+    let rigid_base = format!(
+        "name = \"b\"\n[bodies.beam]\n{beam}\n[bodies.lump]\n{rigid}points = {{ O = [0, 0, 0] }}\n\
+         [joints.j]\nkind = \"clamped\"\nparent = \"lump.O\"\nchild = \"beam.P\"\n\
+         [base]\nbody = \"lump\"\npoint = \"O\"\nfree = true\n{}",
+        io.replace("BASE", "lump.O")
+    );
+    let load = |text: &str| {
+        let spec = sdt::spec::ModelSpec::from_toml(text, "beam_at_p.toml").unwrap();
+        sdt::assembly::build(&spec, "beam_at_p.toml", std::path::Path::new("."))
+            .unwrap()
+            .lft
+            .nominal()
+            .unwrap()
+    };
+    let (a, b) = (load(&beam_base), load(&rigid_base));
+    assert_eq!((a.nx(), b.nx()), (20, 20));
+    let w = [0.3, 40.0, 900.0, 7000.0];
+    let (ga, gb) = (a.freqresp(&w).unwrap(), b.freqresp(&w).unwrap());
+    for (x, y) in ga.response.iter().zip(&gb.response) {
+        let err = (x - y).iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let scale = y.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(err <= 1e-9 * scale, "{err:e} of {scale:e}");
+    }
+}

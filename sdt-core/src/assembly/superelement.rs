@@ -71,24 +71,38 @@ impl Superelement {
                 ),
             ));
         }
+        // A port at the parent point itself (a body hung where the
+        // superelement is clamped, e.g. a joint at the free base of a
+        // beam) moves with the parent port: every mode shape is zero there.
         let mut index = Vec::with_capacity(ports.len());
         for (_, point) in ports {
+            if *point == self.parent {
+                index.push(None);
+                continue;
+            }
             let i = self
                 .data
                 .children
                 .iter()
                 .position(|(name, _)| name == point)
                 .ok_or_else(|| scope.error(&key, format!("`{point}` is not a port of `{body}`")))?;
-            index.push(i);
+            index.push(Some(i));
         }
         let mut data = self.data.clone();
         data.children = ports
             .iter()
             .zip(&index)
-            .map(|((port, _), &i)| (port.clone(), self.data.children[i].1.clone()))
+            .map(|((port, _), i)| match i {
+                Some(i) => (port.clone(), self.data.children[*i].1.clone()),
+                None => (port.clone(), self.data.parent.clone()),
+            })
             .collect();
+        let zero = || std::array::from_fn(|_| Value::from(0.0));
         for (mode, full) in data.modes.iter_mut().zip(&self.data.modes) {
-            mode.shapes = index.iter().map(|&i| full.shapes[i].clone()).collect();
+            mode.shapes = index
+                .iter()
+                .map(|i| i.map_or_else(zero, |i| full.shapes[i].clone()))
+                .collect();
         }
         Ok(data)
     }
