@@ -195,6 +195,61 @@ fn substitution_equals_full_evaluation() {
 }
 
 #[test]
+fn one_parameter_substituted_for_two_equals_the_model_at_equal_values() {
+    // Two stiffnesses with the same nominal but different ranges, in two
+    // oscillators side by side; then one shared stiffness with a wider range.
+    let k1 = Parameter::new("k1", 5.0, Range::Percent(10.0)).unwrap();
+    let k2 = Parameter::new("k2", 5.0, Range::PlusMinus(0.25)).unwrap();
+    let (m, _, c) = params();
+    let two = oscillator(&m, &k1, &c)
+        .append(&oscillator(&m, &k2, &c))
+        .unwrap();
+    let shared = Parameter::new("k", 5.0, Range::Percent(20.0)).unwrap();
+    let one = two.substitute_parameter(&["k1", "k2"], &shared).unwrap();
+    let count = |l: &Lft, name: &str| {
+        l.occurrences()
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0, |(_, r)| *r)
+    };
+    assert_eq!(count(&one, "k"), count(&two, "k1") + count(&two, "k2"));
+    assert_eq!(count(&one, "k1") + count(&one, "k2"), 0);
+    assert_eq!(
+        (one.nx(), one.nu(), one.ny()),
+        (two.nx(), two.nu(), two.ny())
+    );
+    // Inside both old ranges, and out to the new range's ends.
+    for v in [4.76, 5.0, 5.2] {
+        let a = two.eval(&[("k1", v), ("k2", v), ("m", 1.7)]).unwrap();
+        let b = one.eval(&[("k", v), ("m", 1.7)]).unwrap();
+        assert!(rel_err(b.a(), a.a()) < 1e-13, "{v}");
+        assert!(rel_err(b.c(), a.c()) < 1e-13, "{v}");
+    }
+    let wide = one.eval(&[("k", 6.0)]).unwrap();
+    let direct = oscillator(
+        &m,
+        &Parameter::new("kk", 6.0, Range::Percent(1.0)).unwrap(),
+        &c,
+    )
+    .nominal()
+    .unwrap();
+    let p = direct.poles().unwrap();
+    let q = wide.poles().unwrap();
+    for z in &p {
+        assert!(q.iter().any(|w| (w - z).norm() < 1e-12), "{z} not in {q:?}");
+    }
+    assert!(one.nominal_feedthrough().is_ok());
+    // Errors: unknown name, angle, other centre.
+    let e = two.substitute_parameter(&["kx"], &shared).unwrap_err();
+    assert!(e.to_string().contains("kx"), "{e}");
+    let theta = Parameter::angle("theta", 0.0, Range::Interval(-PI, PI)).unwrap();
+    assert!(two.substitute_parameter(&["k1"], &theta).is_err());
+    let off = Parameter::new("k", 5.5, Range::Percent(20.0)).unwrap();
+    let e = two.substitute_parameter(&["k1", "k2"], &off).unwrap_err();
+    assert!(e.to_string().contains("centred"), "{e}");
+}
+
+#[test]
 fn nominal_of_asymmetric_range_and_samples() {
     let (m, k, c) = params();
     let osc = oscillator(&m, &k, &c);

@@ -694,6 +694,86 @@ impl Lft {
         Ok(out)
     }
 
+    /// Replaces the parameters `names` by one parameter `shared` (MATLAB's
+    /// `usubs(G, 'p1', q, 'p2', q, ...)` with `q` an uncertain parameter):
+    /// the result at `shared = v` is this model at `p = v` for every `p` in
+    /// `names`, and `shared`'s occurrences are the sum of theirs. `shared`
+    /// may have another range (and name) than the parameters it replaces;
+    /// each block's normalised variable is rescaled, `delta_p = (h_q / h_p)
+    /// delta_q` for half-widths `h`, so the centres of the LFT variables'
+    /// intervals must agree (a symmetric range about the same nominal, as
+    /// for frequencies made uncertain by a percentage).
+    ///
+    /// Errors (`Error::Parameter`): a name that is not a parameter of the
+    /// model, or listed twice; an angle parameter on either side; a centre
+    /// that differs from `shared`'s (by more than `1e-12` of the larger
+    /// half-width); `shared` named like a parameter that stays, with other
+    /// data.
+    pub fn substitute_parameter(&self, names: &[&str], shared: &Parameter) -> Result<Lft> {
+        let refuse = |name: &str, reason: String| Error::Parameter {
+            name: name.to_string(),
+            reason,
+        };
+        for (k, name) in names.iter().enumerate() {
+            if names[..k].contains(name) {
+                return Err(refuse(name, "listed twice".to_string()));
+            }
+            if !self.blocks.iter().any(|b| b.parameter.name() == *name) {
+                return Err(refuse(name, "not a parameter of this model".to_string()));
+            }
+        }
+        if shared.is_angle() {
+            return Err(refuse(
+                shared.name(),
+                "an angle parameter cannot replace others (its LFT variable is tan(theta/4))"
+                    .to_string(),
+            ));
+        }
+        let mut out = self.clone();
+        let mut off = 0;
+        let mut same_nominal = true;
+        for b in out.blocks.iter_mut() {
+            let (start, r) = (off, b.occurrences);
+            off += r;
+            if !names.contains(&b.parameter.name()) {
+                continue;
+            }
+            let p = &b.parameter;
+            if p.is_angle() {
+                return Err(refuse(
+                    p.name(),
+                    "an angle parameter cannot be replaced (its LFT variable is tan(theta/4))"
+                        .to_string(),
+                ));
+            }
+            let scale = p.half_width().abs().max(shared.half_width().abs());
+            if (p.center() - shared.center()).abs() > 1e-12 * scale {
+                return Err(refuse(
+                    p.name(),
+                    format!(
+                        "its range is centred on {}, that of {} on {}: only a change of the \
+                         range about the same centre is supported",
+                        p.center(),
+                        shared.name(),
+                        shared.center()
+                    ),
+                ));
+            }
+            same_nominal &= p.nominal() == shared.nominal();
+            // w = delta_p z = delta_q (h_q / h_p) z: scale the block's z rows.
+            let alpha = shared.half_width() / p.half_width();
+            for i in out.ny + start..out.ny + start + r {
+                out.sys.c.row_mut(i).scale_mut(alpha);
+                out.sys.d.row_mut(i).scale_mut(alpha);
+            }
+            b.parameter = shared.clone();
+        }
+        if !same_nominal {
+            out.nominal_d = None;
+        }
+        out.regrouped()
+    }
+
     /// Gathers the occurrences of each parameter into one contiguous block
     /// (order of first appearance) and renames the uncertainty channels.
     fn regrouped(self) -> Result<Lft> {
