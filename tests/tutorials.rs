@@ -32,3 +32,8 @@ macro_rules! tutorial {
         }
     };
 }
+
+tutorial!(
+    tutorial09_three_panels,
+    "../examples/tutorial09_three_panels.rs"
+);
