@@ -37,3 +37,4 @@ tutorial!(
     tutorial09_three_panels,
     "../examples/tutorial09_three_panels.rs"
 );
+tutorial!(tutorial10_wheels, "../examples/tutorial10_wheels.rs");
