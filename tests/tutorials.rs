@@ -34,6 +34,10 @@ macro_rules! tutorial {
 }
 
 tutorial!(
+    tutorial04_nastran_arrays,
+    "../examples/tutorial04_nastran_arrays.rs"
+);
+tutorial!(
     tutorial09_three_panels,
     "../examples/tutorial09_three_panels.rs"
 );
