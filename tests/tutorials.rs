@@ -38,6 +38,10 @@ tutorial!(
     "../examples/tutorial04_nastran_arrays.rs"
 );
 tutorial!(
+    tutorial07_clamped_plate,
+    "../examples/tutorial07_clamped_plate.rs"
+);
+tutorial!(
     tutorial09_three_panels,
     "../examples/tutorial09_three_panels.rs"
 );
