@@ -42,6 +42,10 @@ tutorial!(
     "../examples/tutorial07_clamped_plate.rs"
 );
 tutorial!(
+    tutorial08_plate_arrays,
+    "../examples/tutorial08_plate_arrays.rs"
+);
+tutorial!(
     tutorial09_three_panels,
     "../examples/tutorial09_three_panels.rs"
 );
