@@ -27,6 +27,9 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+// Every tutorial includes the report module; the test of all tutorials
+// includes every tutorial.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;

@@ -25,6 +25,9 @@
 
 use std::path::Path;
 
+// Every tutorial includes the report module; the test of all tutorials
+// includes every tutorial.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;

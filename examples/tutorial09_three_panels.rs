@@ -30,6 +30,9 @@
 
 use std::path::Path;
 
+// Every tutorial includes the report module; the test of all tutorials
+// includes every tutorial.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;
@@ -255,9 +258,12 @@ pub fn run() -> sdt::Result<Report> {
         }
     }
     r.text(
-        "E = 44.03 GPa (fitted) against the guide's damp(M_SA), rad/s (beyond mode 16 the guide's",
+        "E = 44.03 GPa (fitted) against the guide's damp(M_SA), rad/s (the fit is on the first 16;",
     );
-    r.text("  hinges, lost, differ from the model's; damping 0.001 for all modes, the guide's varies):");
+    r.text(
+        "  the higher modes depart by up to 9 %: the guide's hinge layout is lost, and its damping",
+    );
+    r.text("  ratios vary where this model has 0.001 for all modes):");
     for (k, (w, printed)) in w44.iter().zip(GUIDE_FREQUENCIES).enumerate() {
         let (reference, _) = report::printed_value(printed);
         r.text(format!(

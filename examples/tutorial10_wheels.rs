@@ -30,6 +30,9 @@
 
 use std::path::Path;
 
+// Every tutorial includes the report module; the test of all tutorials
+// includes every tutorial.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;
@@ -186,10 +189,10 @@ fn pyramid(r: &mut Report, dir: &Path) -> sdt::Result<()> {
         );
     }
     r.text(format!(
-        "  occurrences of tan(theta/4): {} (the guide: 16 for its array; this array's participation",
+        "  occurrences of tan(theta/4): {} (the guide: 16, from the same three torques; with the whole",
         model.occurrences("theta")
     ));
-    r.text("  factors have zeros, and the drive's frame change is reduced)");
+    r.text("  wrench at B as input sdt has 16 too: the occurrences that only the forces excite are removed)");
     let nominal = lft.nominal()?;
     let pairs: Vec<String> = nominal
         .damp()?
