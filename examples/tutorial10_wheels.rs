@@ -14,12 +14,14 @@
 //! sdt builds the models from `examples/tutorials/tut10_*.toml` (wheel
 //! bodies, a `force` input on the three rotations, a `rate` output); its
 //! rate output is the 6-vector twist (6 integrators), of which the example
-//! selects the angular part. The LFT minimal realisation
-//! (`Lft::minreal_states`) removes the wheel states for every parameter
-//! value; the total momentum is recovered from the model's low-frequency
-//! response and checked against the guide's wheel data; with one spin rate
-//! for all wheels, the momentum cancels exactly and sdt's model has no
-//! occurrence of RW1 left.
+//! selects the angular part. The LFT minimal realisation (`Lft::minreal`:
+//! states and occurrences) removes the wheel states and the linear-rate
+//! integrators for every parameter value (checked against the full model
+//! at the guide's extreme spins); the total momentum is recovered from the
+//! model's low-frequency response and checked against the guide's wheel
+//! data. With one spin rate for all wheels the momentum cancels exactly:
+//! the model does not depend on RW1 (checked), but sdt's LFT reduction,
+//! like the guide's `simplify` (2), keeps occurrences of it (3).
 //!
 //! Data the guide lost (stated in the model files): 10.2's body and wheel
 //! (a total inertia diag(75, 40, 80) kg m^2 and h = 10 N m s on z, the data
