@@ -46,3 +46,21 @@ tutorial!(
     "../examples/tutorial01_introduction.rs"
 );
 tutorial!(tutorial11_four_bars, "../examples/tutorial11_four_bars.rs");
+
+tutorial!(
+    tutorial04_nastran_arrays,
+    "../examples/tutorial04_nastran_arrays.rs"
+);
+tutorial!(
+    tutorial07_clamped_plate,
+    "../examples/tutorial07_clamped_plate.rs"
+);
+tutorial!(
+    tutorial08_plate_arrays,
+    "../examples/tutorial08_plate_arrays.rs"
+);
+tutorial!(
+    tutorial09_three_panels,
+    "../examples/tutorial09_three_panels.rs"
+);
+tutorial!(tutorial10_wheels, "../examples/tutorial10_wheels.rs");
