@@ -30,8 +30,6 @@
 
 use std::path::Path;
 
-// Every tutorial includes the report module; the test of all tutorials
-// includes every tutorial.
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;
