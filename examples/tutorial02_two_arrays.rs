@@ -24,6 +24,8 @@
 //!
 //! Run: `cargo run --release --example tutorial02_two_arrays`
 
+// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 
@@ -169,10 +171,10 @@ pub fn run() -> Result<Report> {
          tan_Theta_div4: 32)"
     ));
     r.count(
-        "occurrences of theta (at most the guide's 32)",
-        theta_occ.min(32),
+        "occurrences of theta",
         theta_occ,
-        "sdt's count, never above the guide's 32",
+        32,
+        "the guide's tan_Theta_div4: 32 (16 per array)",
     );
 
     r.text("");

@@ -31,6 +31,8 @@
 //!
 //! Run: `cargo run --release --example tutorial03_robust`
 
+// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 
@@ -111,10 +113,10 @@ pub fn run() -> Result<Report> {
     let theta = model.occurrences("theta");
     r.text(format!("occurrences: theta {theta} (the guide: 32)"));
     r.count(
-        "occurrences of theta (at most the guide's 32)",
-        theta.min(32),
+        "occurrences of theta",
         theta,
-        "sdt's count, never above the guide's 32",
+        32,
+        "the guide's tan_Theta_div4: 32 (16 per array)",
     );
     for (name, guide) in [
         ("mB", 3),

@@ -26,6 +26,8 @@
 //!
 //! Run: `cargo run --release --example tutorial06_chaser_arm`
 
+// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 

@@ -24,6 +24,8 @@
 //!
 //! Run: `cargo run --release --example tutorial12_simulation`
 
+// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
+#[allow(clippy::duplicate_mod)]
 #[path = "tutorials/report.rs"]
 mod report;
 
