@@ -95,6 +95,11 @@ pub fn run() -> Result<Report> {
     // error by 1e-4 max |x|.
     options.tol = 1e-4;
     options.record_states = true;
+    r.text(format!(
+        "error control tol = {} (the run's state error is at most tol max |x|; 1e-6 is refused \
+         at the pulse: from rest the budget, relative to the largest state so far, is too small)",
+        options.tol
+    ));
     let sim = simulate_scheduled(lft, &[schedule], &inputs, &options, &mut |_| {})?;
     let last = sim.y.len() - 1;
     let out = |name: &str| -> Result<usize> {
