@@ -174,7 +174,7 @@ pub fn run() -> Result<Report> {
         "occurrences of theta",
         theta_occ,
         32,
-        "the guide's tan_Theta_div4: 32 (16 per array)",
+        "the guide's tan_Theta_div4: 32",
     );
 
     r.text("");

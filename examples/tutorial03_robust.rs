@@ -116,7 +116,7 @@ pub fn run() -> Result<Report> {
         "occurrences of theta",
         theta,
         32,
-        "the guide's tan_Theta_div4: 32 (16 per array)",
+        "the guide's tan_Theta_div4: 32",
     );
     for (name, guide) in [
         ("mB", 3),
