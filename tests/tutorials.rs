@@ -38,18 +38,25 @@ macro_rules! tutorial {
 }
 
 tutorial!(
+    tutorial01_introduction,
+    "../examples/tutorial01_introduction.rs"
+);
+tutorial!(
+    tutorial02_two_arrays,
+    "../examples/tutorial02_two_arrays.rs"
+);
+tutorial!(tutorial03_robust, "../examples/tutorial03_robust.rs");
+tutorial!(
+    tutorial04_nastran_arrays,
+    "../examples/tutorial04_nastran_arrays.rs"
+);
+tutorial!(
     tutorial05_spring_mass,
     "../examples/tutorial05_spring_mass.rs"
 );
 tutorial!(
-    tutorial01_introduction,
-    "../examples/tutorial01_introduction.rs"
-);
-tutorial!(tutorial11_four_bars, "../examples/tutorial11_four_bars.rs");
-
-tutorial!(
-    tutorial04_nastran_arrays,
-    "../examples/tutorial04_nastran_arrays.rs"
+    tutorial06_chaser_arm,
+    "../examples/tutorial06_chaser_arm.rs"
 );
 tutorial!(
     tutorial07_clamped_plate,
@@ -64,3 +71,8 @@ tutorial!(
     "../examples/tutorial09_three_panels.rs"
 );
 tutorial!(tutorial10_wheels, "../examples/tutorial10_wheels.rs");
+tutorial!(tutorial11_four_bars, "../examples/tutorial11_four_bars.rs");
+tutorial!(
+    tutorial12_simulation,
+    "../examples/tutorial12_simulation.rs"
+);
