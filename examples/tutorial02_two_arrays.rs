@@ -24,7 +24,6 @@
 //!
 //! Run: `cargo run --release --example tutorial02_two_arrays`
 
-// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
 #[path = "tutorials/report.rs"]
 mod report;
 

@@ -31,7 +31,6 @@
 //!
 //! Run: `cargo run --release --example tutorial03_robust`
 
-// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
 #[path = "tutorials/report.rs"]
 mod report;
 

@@ -26,7 +26,6 @@
 //!
 //! Run: `cargo run --release --example tutorial06_chaser_arm`
 
-// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
 #[path = "tutorials/report.rs"]
 mod report;
 

@@ -24,7 +24,6 @@
 //!
 //! Run: `cargo run --release --example tutorial12_simulation`
 
-// tests/tutorials.rs includes every tutorial, and with it this file, in one crate.
 #[path = "tutorials/report.rs"]
 mod report;
 
