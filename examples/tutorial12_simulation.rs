@@ -87,15 +87,9 @@ pub fn run() -> Result<Report> {
     let schedule = Schedule::parse(&format!("theta = 2 * pi / {PERIOD} * t"))?;
     let inputs = vec![("F_G(x)".to_string(), Signal::Pulse { t0, width, amp })];
     let mut options = Options::new(PERIOD, 1.0);
-    // The error control's budget is relative to the largest state so far:
-    // from rest, with the pulse 10 s into a 5000 s run, 1e-6 would need
-    // substeps below 1e-12 t_end at the pulse's start; 1e-4 bounds the state
-    // error by 1e-4 max |x|.
-    options.tol = 1e-4;
     options.record_states = true;
     r.text(format!(
-        "error control tol = {} (the run's state error is at most tol max |x|; 1e-6 is refused \
-         at the pulse: from rest the budget, relative to the largest state so far, is too small)",
+        "error control tol = {} (the run's state error is at most tol max |x|)",
         options.tol
     ));
     let sim = simulate_scheduled(lft, &[schedule], &inputs, &options, &mut |_| {})?;

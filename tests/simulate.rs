@@ -150,3 +150,34 @@ fn a_constant_schedule_is_the_lti_run() {
     .to_string();
     assert!(e.contains("did you mean `theta`"), "{e}");
 }
+
+/// A long run at the default tolerance from rest, the input arriving late
+/// (the arrays at orbital rate over one 5000 s orbit, a torque pulse at
+/// 10 s): the error budget per substep, `tol h / t_end` of the largest
+/// state, falls below the rounding of a substep right after the pulse's
+/// edge, and the run was refused (substeps below 1e-12 t_end). With the
+/// rounding floor it completes, and agrees with the same run at a 100
+/// times tighter tolerance within the stated bound.
+#[test]
+fn a_long_run_from_rest_with_a_late_pulse_completes() {
+    let model = load("sc_two_arrays");
+    let run = |tol: f64| {
+        let theta = Schedule::parse("theta = 2 * pi / 5000 * t").unwrap();
+        let inputs = vec![(
+            "W_B(4)".to_string(),
+            Signal::Pulse {
+                t0: 10.0,
+                width: 2.0,
+                amp: 5.0,
+            },
+        )];
+        let mut o = Options::new(5000.0, 10.0);
+        o.tol = tol;
+        o.record_states = true;
+        simulate_scheduled(&model.lft, &[theta], &inputs, &o, &mut quiet()).unwrap()
+    };
+    let (run, reference) = (run(1e-6), run(1e-8));
+    let (err, largest) = state_error(&run, &reference, 1);
+    assert!(largest > 0.0);
+    assert!(err <= 1e-6 * largest, "{err:e} of {largest:e}");
+}

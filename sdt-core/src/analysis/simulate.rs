@@ -20,13 +20,19 @@
 //!   `e <= tol (h / t_end) max_s |x(s)|_inf` (the largest state so far),
 //!   and halved otherwise; so the local errors of a run add up to at most
 //!   `tol max_t |x(t)|_inf`. The stated bound: **the state error is at most
-//!   `tol` times the largest state magnitude of the run** (infinity norm),
+//!   `tol` times the largest state magnitude of the run** (infinity norm;
+//!   plus the rounding of each substep, at most `64 eps` of the largest
+//!   state, below which no estimate is meaningful),
 //!   which holds when the propagation does not amplify earlier errors (the
 //!   stable and marginally stable models of flexible spacecraft; an error
 //!   of a rate integrated into an attitude grows with time, as the
 //!   attitude does). The run reports the sum of its local estimates.
 
 use nalgebra::{DMatrix, DVector};
+
+/// Local error accepted whatever the tolerance, relative to the largest
+/// state: the rounding of one substep (a few products of `A` and `B`).
+const ROUNDING_FLOOR: f64 = 64.0 * f64::EPSILON;
 
 use super::signal::{wrap_angle, Schedule, Signal};
 use crate::error::{Error, Result};
@@ -472,7 +478,12 @@ pub fn simulate_scheduled(
                 // second-order method.
                 let estimate = norm_inf(&(&two - &one)) / 3.0;
                 let scale = largest.max(norm_inf(&two));
-                let allowed = o.tol * (h / o.t_end) * scale;
+                // A substep is not computed better than a few units of
+                // rounding of the state: below that floor the estimate is
+                // noise, and a long run (tol h / t_end below eps) would
+                // halve its substeps down to h_min at the first input edge
+                // after rest, where the largest state is still tiny.
+                let allowed = (o.tol * (h / o.t_end)).max(ROUNDING_FLOOR) * scale;
                 if !estimate.is_finite() || !two.iter().all(|v| v.is_finite()) {
                     return Err(non_finite(t + h, &sim.states, &two));
                 }
