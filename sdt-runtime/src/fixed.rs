@@ -66,15 +66,37 @@ pub fn lu_solve_cond<const S: usize, const K: usize>(
     b: &mut [[f64; K]; S],
 ) -> (f64, Status) {
     let mut piv = [0usize; S];
+    lu_solve_cond_pivots(a, b, &mut piv)
+}
+
+/// [`lu_solve_cond`] with the row exchanges kept in `piv` (the factors
+/// stay in `a`): a caller that solves again with the same matrix (its
+/// transpose, for the sensitivities) uses them with
+/// [`lu_solve_factored`] or [`lu_solve_transposed_factored`].
+pub fn lu_solve_cond_pivots<const S: usize, const K: usize>(
+    a: &mut [[f64; S]; S],
+    b: &mut [[f64; K]; S],
+    piv: &mut [usize; S],
+) -> (f64, Status) {
     let mut work = [[0.0f64; S]; 3];
     lu::lu_solve_cond(
         a.as_flattened_mut(),
         S,
         b.as_flattened_mut(),
         K,
-        &mut piv,
+        piv,
         work.as_flattened_mut(),
     )
+}
+
+/// [`lu_solve_cond_pivots`] without the estimate: the status alone (the
+/// factors in `a`, the exchanges in `piv`).
+pub fn lu_solve_pivots<const S: usize, const K: usize>(
+    a: &mut [[f64; S]; S],
+    b: &mut [[f64; K]; S],
+    piv: &mut [usize; S],
+) -> Status {
+    lu_solve_cond_pivots(a, b, piv).1
 }
 
 /// [`lu_solve_cond`] without the estimate: the status alone.

@@ -91,8 +91,9 @@ mod sealed {
 // `precision: end` in `f32` (module `f32`); write them in `f64`.
 pub use balance::balance_row_major;
 pub use fixed::{
-    expm, inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_factored,
-    lu_solve_transposed, lu_solve_transposed_factored, lu_solve_vector, norm1, zero_order_hold,
+    expm, inverse_norm1_estimate, lu_factor, lu_solve, lu_solve_cond, lu_solve_cond_pivots,
+    lu_solve_factored, lu_solve_pivots, lu_solve_transposed, lu_solve_transposed_factored,
+    lu_solve_vector, norm1, zero_order_hold,
 };
 pub use freq_response::PreparedResponse;
 pub use num_complex::Complex64;
