@@ -1,5 +1,6 @@
 //! The generated `eval`, `freq_response`, `freq_response_many`,
-//! `discretize` and `eval_with_sensitivities` (and its `_into`), in `f64`
+//! `discretize` and `eval_with_sensitivities` (and its `_into`; on the
+//! low-rank spacecraft and on `chaser_arm`, whose loop solve it reuses), in `f64`
 //! and in `f32` for `sc_two_arrays_f32`, allocate nothing: a counting
 //! global allocator (per thread)
 //! sees no allocation while they run.
@@ -113,6 +114,13 @@ fn generated_code_does_not_allocate() {
     let q = chaser_arm::Params::nominal();
     let (n, (_, status)) = allocations(|| chaser_arm::ChaserArm::eval(&q));
     assert_eq!((n, status), (0, Status::OK));
+    // The sensitivities that reuse eval's loop solve (a group of 96
+    // coupled occurrences; the spacecraft's above use the low-rank eval).
+    let (n, (_, dq, status)) = allocations(|| chaser_arm::ChaserArm::eval_with_sensitivities(&q));
+    assert_eq!((n, status), (0, Status::OK));
+    assert!(dq
+        .iter()
+        .any(|d| d.d.as_flattened().iter().any(|&x| x != 0.0)));
     // Single precision (`--precision f32`, `sdt_runtime::f32`).
     use sc_two_arrays_f32::ScTwoArrays as ScTwoArrays32;
     use sdt::runtime::f32::{Complex32, GeneratedModel as _};

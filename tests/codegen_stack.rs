@@ -39,7 +39,7 @@ fn models() -> Vec<String> {
     names
 }
 
-const ENTRIES: [&str; 8] = [
+const ENTRIES: [&str; 10] = [
     "eval",
     "eval_ws",
     "freqresp",
@@ -48,6 +48,8 @@ const ENTRIES: [&str; 8] = [
     "freqresp_many_ws",
     "discretize",
     "discretize_ws",
+    "eval_sens",
+    "eval_sens_ws",
 ];
 
 fn scratch(name: &str, what: &str) -> PathBuf {
@@ -197,7 +199,8 @@ fn header_stack_bounds_hold_and_ws_variants_stay_under_4_kb() {
     eprintln!("largest bound / measured: {worst_ratio:.2}");
 }
 
-/// A harness comparing every `_ws` variant with its stack variant, bitwise,
+/// A harness comparing every `_ws` variant (`eval_sens_ws` too: the model
+/// and its derivatives) with its stack variant, bitwise,
 /// at the nominal point and off it (every parameter at 0.9 of its upper
 /// bound plus 0.1 of its lower), with 3 and 20 frequencies (Hessenberg and
 /// block-diagonal preparation); the work space is filled with 0xA5 bytes
@@ -211,6 +214,7 @@ fn harness(name: &str) -> String {
 
 static {p}_work_t work;
 static {p}_ss_t a, b;
+static {p}_ss_t da[{p}_NP], db[{p}_NP];
 static double re1[20 * {p}_NY * {p}_NU], im1[20 * {p}_NY * {p}_NU];
 static double re2[20 * {p}_NY * {p}_NU], im2[20 * {p}_NY * {p}_NU];
 
@@ -259,9 +263,20 @@ int main(void)
         s1 = {p}_discretize(&p, 0.01, &a);
         s2 = {p}_discretize_ws(&p, 0.01, &b, &work.discretize);
         same("discretize", s1, s2, &a, &b, sizeof a);
+        memset(&work, 0xA5, sizeof work);
+        memset(da, 0, sizeof da);
+        memset(db, 0, sizeof db);
+        s1 = {p}_eval_sens(&p, &a, da);
+        s2 = {p}_eval_sens_ws(&p, &b, db, &work.eval_sens);
+        same("eval_sens", s1, s2, &a, &b, sizeof a);
+        same("eval_sens dout", s1, s2, da, db, sizeof da);
         s1 = {p}_eval_ws(&p, &b, NULL);
         if (s1 != 8) {{
             printf("eval_ws without work space: status %d\n", s1);
+        }}
+        s1 = {p}_eval_sens_ws(&p, &b, db, NULL);
+        if (s1 != 8) {{
+            printf("eval_sens_ws without work space: status %d\n", s1);
         }}
     }}
     printf("done\n");

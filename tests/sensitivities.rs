@@ -211,11 +211,21 @@ fn parts(s: &StateSpace) -> [DMatrix<f64>; 4] {
 }
 
 /// Each of `got`'s four matrices against `want`'s, 1e-10 relative (an exact
-/// zero where the runtime's is zero).
+/// zero where the runtime's is zero). A matrix of the runtime's that is
+/// rounding noise of the others (its norm below 1e-12 of the derivative's,
+/// e.g. 1e-25 beside a `dA` of 4e3 where the exact derivative is zero: the
+/// runtime's dense solve fills structural zeros with rounding, the
+/// generated steps keep them) is compared relative to that floor instead.
 fn check_parts(got: &[DMatrix<f64>; 4], want: &[DMatrix<f64>; 4], what: &str) -> f64 {
     let mut worst = 0.0f64;
+    let total = want.iter().map(|w| w.norm_squared()).sum::<f64>().sqrt();
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
-        let e = rel(g, w);
+        let diff = (g - w).norm();
+        let e = if diff == 0.0 {
+            0.0
+        } else {
+            diff / w.norm().max(1e-12 * total).max(f64::MIN_POSITIVE)
+        };
         assert!(
             e <= 1e-10,
             "{what}, matrix {}: {e:e}",
@@ -282,6 +292,16 @@ fn generated_rust_sensitivities_agree_with_the_runtime() {
         get("two_link_flexible_arm")
     );
     check_generated_rust!(wheel_platform, WheelPlatform, get("wheel_platform"));
+}
+
+/// Occurrences solved one by one, then a group that depends on them: the
+/// transposed solve runs eval's steps in reverse order (a test of its own:
+/// the unoptimised frames of the models above fill a test thread's stack).
+#[test]
+fn generated_rust_sensitivities_of_single_and_grouped_occurrences() {
+    let models = bundled_models();
+    let get = |name: &str| models.iter().find(|m| m.name == name).unwrap();
+    check_generated_rust!(sc_nastran_rod, ScNastranRod, get("sc_nastran_rod"));
 }
 
 /// Builds `NAME.h` / `NAME.c` (`header`, `source`) with a harness printing

@@ -117,13 +117,18 @@ extern const char *const chaser_arm_output_names[chaser_arm_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. chaser_arm_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   chaser_arm_eval_work_t 94512 bytes, chaser_arm_freq_work_t 95864 bytes,
-   chaser_arm_discretize_work_t 94512 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: chaser_arm_eval_work_t 94512 bytes, chaser_arm_freq_work_t 95864 bytes,
+   chaser_arm_discretize_work_t 94512 bytes, chaser_arm_eval_sens_work_t 205296 bytes. */
 #define chaser_arm_EVAL_WORK_DOUBLES 11814
 typedef struct {
     double d[chaser_arm_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } chaser_arm_eval_work_t;
+
+#define chaser_arm_EVAL_SENS_WORK_DOUBLES 25662
+typedef struct {
+    double d[chaser_arm_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} chaser_arm_eval_sens_work_t;
 
 typedef struct {
     chaser_arm_ss_t ss; /* the model at the point */
@@ -140,6 +145,7 @@ typedef union {
     chaser_arm_eval_work_t eval;
     chaser_arm_freq_work_t freq;
     chaser_arm_discretize_work_t discretize;
+    chaser_arm_eval_sens_work_t eval_sens;
 } chaser_arm_work_t;
 
 /* The declared nominal values. */
@@ -155,8 +161,8 @@ void chaser_arm_params_nominal(chaser_arm_params_t *p);
    Stack: at most chaser_arm_EVAL_STACK_BYTES; chaser_arm_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a chaser_arm_eval_work_t; NULL: 8)
    at most chaser_arm_EVAL_WS_STACK_BYTES. */
-#define chaser_arm_EVAL_STACK_BYTES 96264
-#define chaser_arm_EVAL_WS_STACK_BYTES 1760
+#define chaser_arm_EVAL_STACK_BYTES 96392
+#define chaser_arm_EVAL_WS_STACK_BYTES 1888
 int  chaser_arm_eval(const chaser_arm_params_t *p, chaser_arm_ss_t *out);
 int  chaser_arm_eval_ws(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_eval_work_t *work);
 
@@ -170,8 +176,8 @@ int  chaser_arm_eval_ws(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chas
    Stack: at most chaser_arm_FREQRESP_STACK_BYTES; chaser_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a chaser_arm_freq_work_t; NULL: 8)
    at most chaser_arm_FREQRESP_WS_STACK_BYTES. */
-#define chaser_arm_FREQRESP_STACK_BYTES 97792
-#define chaser_arm_FREQRESP_WS_STACK_BYTES 1800
+#define chaser_arm_FREQRESP_STACK_BYTES 97920
+#define chaser_arm_FREQRESP_WS_STACK_BYTES 1928
 int  chaser_arm_freqresp(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU]);
 int  chaser_arm_freqresp_ws(const chaser_arm_params_t *p, double w, double re[chaser_arm_NY][chaser_arm_NU], double im[chaser_arm_NY][chaser_arm_NU], chaser_arm_freq_work_t *work);
 
@@ -185,8 +191,8 @@ int  chaser_arm_freqresp_ws(const chaser_arm_params_t *p, double w, double re[ch
    Stack: at most chaser_arm_FREQRESP_MANY_STACK_BYTES; chaser_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a chaser_arm_freq_work_t; NULL: 8)
    at most chaser_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define chaser_arm_FREQRESP_MANY_STACK_BYTES 97960
-#define chaser_arm_FREQRESP_MANY_WS_STACK_BYTES 1960
+#define chaser_arm_FREQRESP_MANY_STACK_BYTES 98088
+#define chaser_arm_FREQRESP_MANY_WS_STACK_BYTES 2088
 int  chaser_arm_freqresp_many(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  chaser_arm_freqresp_many_ws(const chaser_arm_params_t *p, const double *w, int n, double *re, double *im, chaser_arm_freq_work_t *work);
 
@@ -200,20 +206,29 @@ int  chaser_arm_freqresp_many_ws(const chaser_arm_params_t *p, const double *w, 
    Stack: at most chaser_arm_DISCRETIZE_STACK_BYTES; chaser_arm_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a chaser_arm_discretize_work_t; NULL: 8)
    at most chaser_arm_DISCRETIZE_WS_STACK_BYTES. */
-#define chaser_arm_DISCRETIZE_STACK_BYTES 96400
-#define chaser_arm_DISCRETIZE_WS_STACK_BYTES 1768
+#define chaser_arm_DISCRETIZE_STACK_BYTES 96528
+#define chaser_arm_DISCRETIZE_WS_STACK_BYTES 1896
 int  chaser_arm_discretize(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out);
 int  chaser_arm_discretize_ws(const chaser_arm_params_t *p, double dt, chaser_arm_ss_t *out, chaser_arm_discretize_work_t *work);
 
 /* A, B, C, D at p (as chaser_arm_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   The derivatives reuse eval's loop solve (R = (I - D22 Delta)^-1 [C2 D21] and
+   the LU factors of each group of coupled occurrences): nothing is factored twice.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most chaser_arm_EVAL_SENS_STACK_BYTES; chaser_arm_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a chaser_arm_eval_sens_work_t; NULL: 8)
+   at most chaser_arm_EVAL_SENS_WS_STACK_BYTES. */
+#define chaser_arm_EVAL_SENS_STACK_BYTES 207976
+#define chaser_arm_EVAL_SENS_WS_STACK_BYTES 2688
 int  chaser_arm_eval_sens(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_ss_t dout[chaser_arm_NP]);
-/* Stack: at most chaser_arm_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define chaser_arm_EVAL_SENS_STACK_BYTES 198488
+int  chaser_arm_eval_sens_ws(const chaser_arm_params_t *p, chaser_arm_ss_t *out, chaser_arm_ss_t dout[chaser_arm_NP], chaser_arm_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -98,13 +98,18 @@ extern const char *const four_bar_flexible_output_names[four_bar_flexible_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. four_bar_flexible_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   four_bar_flexible_eval_work_t 28616 bytes, four_bar_flexible_freq_work_t 164464 bytes,
-   four_bar_flexible_discretize_work_t 269624 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: four_bar_flexible_eval_work_t 28616 bytes, four_bar_flexible_freq_work_t 164464 bytes,
+   four_bar_flexible_discretize_work_t 269624 bytes, four_bar_flexible_eval_sens_work_t 65600 bytes. */
 #define four_bar_flexible_EVAL_WORK_DOUBLES 3577
 typedef struct {
     double d[four_bar_flexible_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } four_bar_flexible_eval_work_t;
+
+#define four_bar_flexible_EVAL_SENS_WORK_DOUBLES 8200
+typedef struct {
+    double d[four_bar_flexible_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} four_bar_flexible_eval_sens_work_t;
 
 typedef struct {
     four_bar_flexible_ss_t ss; /* the model at the point */
@@ -129,6 +134,7 @@ typedef union {
     four_bar_flexible_eval_work_t eval;
     four_bar_flexible_freq_work_t freq;
     four_bar_flexible_discretize_work_t discretize;
+    four_bar_flexible_eval_sens_work_t eval_sens;
 } four_bar_flexible_work_t;
 
 /* The declared nominal values. */
@@ -144,8 +150,8 @@ void four_bar_flexible_params_nominal(four_bar_flexible_params_t *p);
    Stack: at most four_bar_flexible_EVAL_STACK_BYTES; four_bar_flexible_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_eval_work_t; NULL: 8)
    at most four_bar_flexible_EVAL_WS_STACK_BYTES. */
-#define four_bar_flexible_EVAL_STACK_BYTES 30112
-#define four_bar_flexible_EVAL_WS_STACK_BYTES 1504
+#define four_bar_flexible_EVAL_STACK_BYTES 30240
+#define four_bar_flexible_EVAL_WS_STACK_BYTES 1632
 int  four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_eval_work_t *work);
 
@@ -159,8 +165,8 @@ int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_fle
    Stack: at most four_bar_flexible_FREQRESP_STACK_BYTES; four_bar_flexible_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_STACK_BYTES 166424
-#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 1832
+#define four_bar_flexible_FREQRESP_STACK_BYTES 166552
+#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 1960
 int  four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU]);
 int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU], four_bar_flexible_freq_work_t *work);
 
@@ -174,8 +180,8 @@ int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w
    Stack: at most four_bar_flexible_FREQRESP_MANY_STACK_BYTES; four_bar_flexible_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167424
-#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2824
+#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167552
+#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2952
 int  four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work);
 
@@ -189,20 +195,29 @@ int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, con
    Stack: at most four_bar_flexible_DISCRETIZE_STACK_BYTES; four_bar_flexible_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_discretize_work_t; NULL: 8)
    at most four_bar_flexible_DISCRETIZE_WS_STACK_BYTES. */
-#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271792
-#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2048
+#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271920
+#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2176
 int  four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out, four_bar_flexible_discretize_work_t *work);
 
 /* A, B, C, D at p (as four_bar_flexible_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   The derivatives reuse eval's loop solve (R = (I - D22 Delta)^-1 [C2 D21] and
+   the LU factors of each group of coupled occurrences): nothing is factored twice.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most four_bar_flexible_EVAL_SENS_STACK_BYTES; four_bar_flexible_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_flexible_eval_sens_work_t; NULL: 8)
+   at most four_bar_flexible_EVAL_SENS_WS_STACK_BYTES. */
+#define four_bar_flexible_EVAL_SENS_STACK_BYTES 67744
+#define four_bar_flexible_EVAL_SENS_WS_STACK_BYTES 2152
 int  four_bar_flexible_eval_sens(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_ss_t dout[four_bar_flexible_NP]);
-/* Stack: at most four_bar_flexible_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define four_bar_flexible_EVAL_SENS_STACK_BYTES 60744
+int  four_bar_flexible_eval_sens_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_ss_t dout[four_bar_flexible_NP], four_bar_flexible_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -110,13 +110,18 @@ extern const char *const four_bar_free_output_names[four_bar_free_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. four_bar_free_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   four_bar_free_eval_work_t 7880 bytes, four_bar_free_freq_work_t 8904 bytes,
-   four_bar_free_discretize_work_t 7880 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: four_bar_free_eval_work_t 7880 bytes, four_bar_free_freq_work_t 8904 bytes,
+   four_bar_free_discretize_work_t 7880 bytes, four_bar_free_eval_sens_work_t 20240 bytes. */
 #define four_bar_free_EVAL_WORK_DOUBLES 985
 typedef struct {
     double d[four_bar_free_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } four_bar_free_eval_work_t;
+
+#define four_bar_free_EVAL_SENS_WORK_DOUBLES 2530
+typedef struct {
+    double d[four_bar_free_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} four_bar_free_eval_sens_work_t;
 
 typedef struct {
     four_bar_free_ss_t ss; /* the model at the point */
@@ -133,6 +138,7 @@ typedef union {
     four_bar_free_eval_work_t eval;
     four_bar_free_freq_work_t freq;
     four_bar_free_discretize_work_t discretize;
+    four_bar_free_eval_sens_work_t eval_sens;
 } four_bar_free_work_t;
 
 /* The declared nominal values. */
@@ -148,8 +154,8 @@ void four_bar_free_params_nominal(four_bar_free_params_t *p);
    Stack: at most four_bar_free_EVAL_STACK_BYTES; four_bar_free_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_free_eval_work_t; NULL: 8)
    at most four_bar_free_EVAL_WS_STACK_BYTES. */
-#define four_bar_free_EVAL_STACK_BYTES 9344
-#define four_bar_free_EVAL_WS_STACK_BYTES 1472
+#define four_bar_free_EVAL_STACK_BYTES 9472
+#define four_bar_free_EVAL_WS_STACK_BYTES 1600
 int  four_bar_free_eval(const four_bar_free_params_t *p, four_bar_free_ss_t *out);
 int  four_bar_free_eval_ws(const four_bar_free_params_t *p, four_bar_free_ss_t *out, four_bar_free_eval_work_t *work);
 
@@ -163,8 +169,8 @@ int  four_bar_free_eval_ws(const four_bar_free_params_t *p, four_bar_free_ss_t *
    Stack: at most four_bar_free_FREQRESP_STACK_BYTES; four_bar_free_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_free_freq_work_t; NULL: 8)
    at most four_bar_free_FREQRESP_WS_STACK_BYTES. */
-#define four_bar_free_FREQRESP_STACK_BYTES 10544
-#define four_bar_free_FREQRESP_WS_STACK_BYTES 1512
+#define four_bar_free_FREQRESP_STACK_BYTES 10672
+#define four_bar_free_FREQRESP_WS_STACK_BYTES 1640
 int  four_bar_free_freqresp(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU]);
 int  four_bar_free_freqresp_ws(const four_bar_free_params_t *p, double w, double re[four_bar_free_NY][four_bar_free_NU], double im[four_bar_free_NY][four_bar_free_NU], four_bar_free_freq_work_t *work);
 
@@ -178,8 +184,8 @@ int  four_bar_free_freqresp_ws(const four_bar_free_params_t *p, double w, double
    Stack: at most four_bar_free_FREQRESP_MANY_STACK_BYTES; four_bar_free_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_free_freq_work_t; NULL: 8)
    at most four_bar_free_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_free_FREQRESP_MANY_STACK_BYTES 10712
-#define four_bar_free_FREQRESP_MANY_WS_STACK_BYTES 1672
+#define four_bar_free_FREQRESP_MANY_STACK_BYTES 10840
+#define four_bar_free_FREQRESP_MANY_WS_STACK_BYTES 1800
 int  four_bar_free_freqresp_many(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_free_freqresp_many_ws(const four_bar_free_params_t *p, const double *w, int n, double *re, double *im, four_bar_free_freq_work_t *work);
 
@@ -193,20 +199,29 @@ int  four_bar_free_freqresp_many_ws(const four_bar_free_params_t *p, const doubl
    Stack: at most four_bar_free_DISCRETIZE_STACK_BYTES; four_bar_free_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_free_discretize_work_t; NULL: 8)
    at most four_bar_free_DISCRETIZE_WS_STACK_BYTES. */
-#define four_bar_free_DISCRETIZE_STACK_BYTES 9480
-#define four_bar_free_DISCRETIZE_WS_STACK_BYTES 1480
+#define four_bar_free_DISCRETIZE_STACK_BYTES 9608
+#define four_bar_free_DISCRETIZE_WS_STACK_BYTES 1608
 int  four_bar_free_discretize(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out);
 int  four_bar_free_discretize_ws(const four_bar_free_params_t *p, double dt, four_bar_free_ss_t *out, four_bar_free_discretize_work_t *work);
 
 /* A, B, C, D at p (as four_bar_free_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   The derivatives reuse eval's loop solve (R = (I - D22 Delta)^-1 [C2 D21] and
+   the LU factors of each group of coupled occurrences): nothing is factored twice.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most four_bar_free_EVAL_SENS_STACK_BYTES; four_bar_free_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a four_bar_free_eval_sens_work_t; NULL: 8)
+   at most four_bar_free_EVAL_SENS_WS_STACK_BYTES. */
+#define four_bar_free_EVAL_SENS_STACK_BYTES 22304
+#define four_bar_free_EVAL_SENS_WS_STACK_BYTES 2072
 int  four_bar_free_eval_sens(const four_bar_free_params_t *p, four_bar_free_ss_t *out, four_bar_free_ss_t dout[four_bar_free_NP]);
-/* Stack: at most four_bar_free_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define four_bar_free_EVAL_SENS_STACK_BYTES 19920
+int  four_bar_free_eval_sens_ws(const four_bar_free_params_t *p, four_bar_free_ss_t *out, four_bar_free_ss_t dout[four_bar_free_NP], four_bar_free_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -110,13 +110,18 @@ extern const char *const sc_nastran_rod_output_names[sc_nastran_rod_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_nastran_rod_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_nastran_rod_eval_work_t 7024 bytes, sc_nastran_rod_freq_work_t 21568 bytes,
-   sc_nastran_rod_discretize_work_t 26528 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: sc_nastran_rod_eval_work_t 7024 bytes, sc_nastran_rod_freq_work_t 21568 bytes,
+   sc_nastran_rod_discretize_work_t 26528 bytes, sc_nastran_rod_eval_sens_work_t 19096 bytes. */
 #define sc_nastran_rod_EVAL_WORK_DOUBLES 878
 typedef struct {
     double d[sc_nastran_rod_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_nastran_rod_eval_work_t;
+
+#define sc_nastran_rod_EVAL_SENS_WORK_DOUBLES 2387
+typedef struct {
+    double d[sc_nastran_rod_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} sc_nastran_rod_eval_sens_work_t;
 
 typedef struct {
     sc_nastran_rod_ss_t ss; /* the model at the point */
@@ -141,6 +146,7 @@ typedef union {
     sc_nastran_rod_eval_work_t eval;
     sc_nastran_rod_freq_work_t freq;
     sc_nastran_rod_discretize_work_t discretize;
+    sc_nastran_rod_eval_sens_work_t eval_sens;
 } sc_nastran_rod_work_t;
 
 /* The declared nominal values. */
@@ -156,8 +162,8 @@ void sc_nastran_rod_params_nominal(sc_nastran_rod_params_t *p);
    Stack: at most sc_nastran_rod_EVAL_STACK_BYTES; sc_nastran_rod_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_eval_work_t; NULL: 8)
    at most sc_nastran_rod_EVAL_WS_STACK_BYTES. */
-#define sc_nastran_rod_EVAL_STACK_BYTES 8584
-#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1568
+#define sc_nastran_rod_EVAL_STACK_BYTES 8712
+#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1696
 int  sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_eval_work_t *work);
 
@@ -171,8 +177,8 @@ int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_
    Stack: at most sc_nastran_rod_FREQRESP_STACK_BYTES; sc_nastran_rod_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_STACK_BYTES 23592
-#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 1896
+#define sc_nastran_rod_FREQRESP_STACK_BYTES 23720
+#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 2024
 int  sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU]);
 int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU], sc_nastran_rod_freq_work_t *work);
 
@@ -186,8 +192,8 @@ int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, doub
    Stack: at most sc_nastran_rod_FREQRESP_MANY_STACK_BYTES; sc_nastran_rod_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24592
-#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 2888
+#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24720
+#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3016
 int  sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work);
 
@@ -201,20 +207,29 @@ int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const dou
    Stack: at most sc_nastran_rod_DISCRETIZE_STACK_BYTES; sc_nastran_rod_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_discretize_work_t; NULL: 8)
    at most sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28760
-#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2112
+#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28888
+#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2240
 int  sc_nastran_rod_discretize(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out, sc_nastran_rod_discretize_work_t *work);
 
 /* A, B, C, D at p (as sc_nastran_rod_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   The derivatives reuse eval's loop solve (R = (I - D22 Delta)^-1 [C2 D21] and
+   the LU factors of each group of coupled occurrences): nothing is factored twice.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most sc_nastran_rod_EVAL_SENS_STACK_BYTES; sc_nastran_rod_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_nastran_rod_eval_sens_work_t; NULL: 8)
+   at most sc_nastran_rod_EVAL_SENS_WS_STACK_BYTES. */
+#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 21304
+#define sc_nastran_rod_EVAL_SENS_WS_STACK_BYTES 2216
 int  sc_nastran_rod_eval_sens(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_ss_t dout[sc_nastran_rod_NP]);
-/* Stack: at most sc_nastran_rod_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 20920
+int  sc_nastran_rod_eval_sens_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_ss_t dout[sc_nastran_rod_NP], sc_nastran_rod_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

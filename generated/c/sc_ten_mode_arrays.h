@@ -103,13 +103,18 @@ extern const char *const sc_ten_mode_arrays_output_names[sc_ten_mode_arrays_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_ten_mode_arrays_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_ten_mode_arrays_eval_work_t 12784 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
-   sc_ten_mode_arrays_discretize_work_t 196144 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: sc_ten_mode_arrays_eval_work_t 12784 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
+   sc_ten_mode_arrays_discretize_work_t 196144 bytes, sc_ten_mode_arrays_eval_sens_work_t 38216 bytes. */
 #define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1598
 typedef struct {
     double d[sc_ten_mode_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_ten_mode_arrays_eval_work_t;
+
+#define sc_ten_mode_arrays_EVAL_SENS_WORK_DOUBLES 4777
+typedef struct {
+    double d[sc_ten_mode_arrays_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} sc_ten_mode_arrays_eval_sens_work_t;
 
 typedef struct {
     sc_ten_mode_arrays_ss_t ss; /* the model at the point */
@@ -134,6 +139,7 @@ typedef union {
     sc_ten_mode_arrays_eval_work_t eval;
     sc_ten_mode_arrays_freq_work_t freq;
     sc_ten_mode_arrays_discretize_work_t discretize;
+    sc_ten_mode_arrays_eval_sens_work_t eval_sens;
 } sc_ten_mode_arrays_work_t;
 
 /* The declared nominal values. */
@@ -149,8 +155,8 @@ void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p);
    Stack: at most sc_ten_mode_arrays_EVAL_STACK_BYTES; sc_ten_mode_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_work_t; NULL: 8)
    at most sc_ten_mode_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_EVAL_STACK_BYTES 14464
-#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1688
+#define sc_ten_mode_arrays_EVAL_STACK_BYTES 14600
+#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1824
 int  sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work);
 
@@ -164,8 +170,8 @@ int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mod
    Stack: at most sc_ten_mode_arrays_FREQRESP_STACK_BYTES; sc_ten_mode_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 116992
-#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2016
+#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117128
+#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2152
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);
 int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work);
 
@@ -179,8 +185,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 117992
-#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3008
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118128
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3144
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 
@@ -194,20 +200,29 @@ int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, c
    Stack: at most sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES; sc_ten_mode_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_discretize_work_t; NULL: 8)
    at most sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198496
-#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2232
+#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198632
+#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2368
 int  sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work);
 
 /* A, B, C, D at p (as sc_ten_mode_arrays_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   I - D22 Delta is factored here (eval's low-rank form does not factor it).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or a zero
+       pivot of I - D22 Delta;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES; sc_ten_mode_arrays_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_sens_work_t; NULL: 8)
+   at most sc_ten_mode_arrays_EVAL_SENS_WS_STACK_BYTES. */
+#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 40600
+#define sc_ten_mode_arrays_EVAL_SENS_WS_STACK_BYTES 2392
 int  sc_ten_mode_arrays_eval_sens(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP]);
-/* Stack: at most sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 40312
+int  sc_ten_mode_arrays_eval_sens_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP], sc_ten_mode_arrays_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -103,13 +103,18 @@ extern const char *const sc_two_arrays_output_names[sc_two_arrays_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_two_arrays_eval_work_t 9536 bytes, sc_two_arrays_freq_work_t 24576 bytes,
-   sc_two_arrays_discretize_work_t 42144 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: sc_two_arrays_eval_work_t 9536 bytes, sc_two_arrays_freq_work_t 24576 bytes,
+   sc_two_arrays_discretize_work_t 42144 bytes, sc_two_arrays_eval_sens_work_t 30424 bytes. */
 #define sc_two_arrays_EVAL_WORK_DOUBLES 1192
 typedef struct {
     double d[sc_two_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_two_arrays_eval_work_t;
+
+#define sc_two_arrays_EVAL_SENS_WORK_DOUBLES 3803
+typedef struct {
+    double d[sc_two_arrays_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} sc_two_arrays_eval_sens_work_t;
 
 typedef struct {
     sc_two_arrays_ss_t ss; /* the model at the point */
@@ -134,6 +139,7 @@ typedef union {
     sc_two_arrays_eval_work_t eval;
     sc_two_arrays_freq_work_t freq;
     sc_two_arrays_discretize_work_t discretize;
+    sc_two_arrays_eval_sens_work_t eval_sens;
 } sc_two_arrays_work_t;
 
 /* The declared nominal values. */
@@ -149,8 +155,8 @@ void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
    Stack: at most sc_two_arrays_EVAL_STACK_BYTES; sc_two_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_eval_work_t; NULL: 8)
    at most sc_two_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_EVAL_STACK_BYTES 11216
-#define sc_two_arrays_EVAL_WS_STACK_BYTES 1688
+#define sc_two_arrays_EVAL_STACK_BYTES 11352
+#define sc_two_arrays_EVAL_WS_STACK_BYTES 1824
 int  sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work);
 
@@ -164,8 +170,8 @@ int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *
    Stack: at most sc_two_arrays_FREQRESP_STACK_BYTES; sc_two_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_STACK_BYTES 26720
-#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2016
+#define sc_two_arrays_FREQRESP_STACK_BYTES 26856
+#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2152
 int  sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU]);
 int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work);
 
@@ -179,8 +185,8 @@ int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double
    Stack: at most sc_two_arrays_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27720
-#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3008
+#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27856
+#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3144
 int  sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work);
 
@@ -194,20 +200,29 @@ int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const doubl
    Stack: at most sc_two_arrays_DISCRETIZE_STACK_BYTES; sc_two_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_discretize_work_t; NULL: 8)
    at most sc_two_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44496
-#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2232
+#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44632
+#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2368
 int  sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work);
 
 /* A, B, C, D at p (as sc_two_arrays_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   I - D22 Delta is factored here (eval's low-rank form does not factor it).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or a zero
+       pivot of I - D22 Delta;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most sc_two_arrays_EVAL_SENS_STACK_BYTES; sc_two_arrays_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a sc_two_arrays_eval_sens_work_t; NULL: 8)
+   at most sc_two_arrays_EVAL_SENS_WS_STACK_BYTES. */
+#define sc_two_arrays_EVAL_SENS_STACK_BYTES 32808
+#define sc_two_arrays_EVAL_SENS_WS_STACK_BYTES 2392
 int  sc_two_arrays_eval_sens(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_ss_t dout[sc_two_arrays_NP]);
-/* Stack: at most sc_two_arrays_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_two_arrays_EVAL_SENS_STACK_BYTES 32520
+int  sc_two_arrays_eval_sens_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_ss_t dout[sc_two_arrays_NP], sc_two_arrays_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -2093,8 +2093,10 @@ static void three_panel_array_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* A, B, C, D at p; its arrays (0 doubles) in work. */
-static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_panel_array_ss_t *out, double *restrict work)
+
+/* A, B, C, D at p; its arrays (0 doubles) in work. With keep
+   (NULL: nothing kept), what the sensitivities reuse: nothing for this model. */
+static int three_panel_array_eval_kept(const three_panel_array_params_t *p, three_panel_array_ss_t *out, double *restrict work, double *restrict keep, int *restrict keep_piv)
 {
     (void)work;
     int status;
@@ -2103,6 +2105,8 @@ static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_
     (void)j;
     (void)c;
     (void)three_panel_array_axpy;
+    (void)keep;
+    (void)keep_piv;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -2127,6 +2131,11 @@ static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_
         }
     }
     return status;
+}
+
+static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_panel_array_ss_t *out, double *restrict work)
+{
+    return three_panel_array_eval_kept(p, out, work, NULL, NULL);
 }
 
 int three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out)
@@ -2165,21 +2174,37 @@ static void three_panel_array_sens_zero(three_panel_array_ss_t *s)
     }
 }
 
-int three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout)
+/* The sensitivities; their arrays (1 doubles, eval's among them) in work. */
+static int three_panel_array_eval_sens_in(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout, double *restrict work)
 {
     int status;
     int q;
+    double *restrict eval_work = work + 0;
     if (p == NULL || out == NULL) {
         return 8;
     }
     (void)three_panel_array_sens_zero;
-    status = three_panel_array_eval(p, out);
+    status = three_panel_array_eval_kept(p, out, eval_work, NULL, NULL);
     /* The model does not depend on its parameters through W. */
     for (q = 0; q < 0; ++q) {
         three_panel_array_sens_zero(&dout[q]);
     }
     (void)dout;
     return status;
+}
+
+int three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout)
+{
+    three_panel_array_eval_sens_work_t work;
+    return three_panel_array_eval_sens_in(p, out, dout, work.d);
+}
+
+int three_panel_array_eval_sens_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout, three_panel_array_eval_sens_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return three_panel_array_eval_sens_in(p, out, dout, work->d);
 }
 
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency

@@ -99,13 +99,18 @@ extern const char *const three_panel_array_output_names[three_panel_array_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. three_panel_array_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   three_panel_array_eval_work_t 8 bytes, three_panel_array_freq_work_t 539168 bytes,
-   three_panel_array_discretize_work_t 938904 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: three_panel_array_eval_work_t 8 bytes, three_panel_array_freq_work_t 539168 bytes,
+   three_panel_array_discretize_work_t 938904 bytes, three_panel_array_eval_sens_work_t 8 bytes. */
 #define three_panel_array_EVAL_WORK_DOUBLES 1
 typedef struct {
     double d[three_panel_array_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } three_panel_array_eval_work_t;
+
+#define three_panel_array_EVAL_SENS_WORK_DOUBLES 1
+typedef struct {
+    double d[three_panel_array_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} three_panel_array_eval_sens_work_t;
 
 typedef struct {
     three_panel_array_ss_t ss; /* the model at the point */
@@ -130,6 +135,7 @@ typedef union {
     three_panel_array_eval_work_t eval;
     three_panel_array_freq_work_t freq;
     three_panel_array_discretize_work_t discretize;
+    three_panel_array_eval_sens_work_t eval_sens;
 } three_panel_array_work_t;
 
 /* The declared nominal values. */
@@ -142,8 +148,8 @@ void three_panel_array_params_nominal(three_panel_array_params_t *p);
    Stack: at most three_panel_array_EVAL_STACK_BYTES; three_panel_array_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_eval_work_t; NULL: 8)
    at most three_panel_array_EVAL_WS_STACK_BYTES. */
-#define three_panel_array_EVAL_STACK_BYTES 384
-#define three_panel_array_EVAL_WS_STACK_BYTES 384
+#define three_panel_array_EVAL_STACK_BYTES 520
+#define three_panel_array_EVAL_WS_STACK_BYTES 520
 int  three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out);
 int  three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_eval_work_t *work);
 
@@ -184,20 +190,24 @@ int  three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, con
    Stack: at most three_panel_array_DISCRETIZE_STACK_BYTES; three_panel_array_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_discretize_work_t; NULL: 8)
    at most three_panel_array_DISCRETIZE_WS_STACK_BYTES. */
-#define three_panel_array_DISCRETIZE_STACK_BYTES 940600
-#define three_panel_array_DISCRETIZE_WS_STACK_BYTES 1576
+#define three_panel_array_DISCRETIZE_STACK_BYTES 940664
+#define three_panel_array_DISCRETIZE_WS_STACK_BYTES 1640
 int  three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out);
 int  three_panel_array_discretize_ws(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out, three_panel_array_discretize_work_t *work);
 
 /* A, B, C, D at p (as three_panel_array_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer (dout is not used: no parameters). */
+   the model does not depend on (dout is not used: no parameters).
+   Returns 0 or the OR of:
+     8 p, out or work NULL (nothing computed).
+   Stack: at most three_panel_array_EVAL_SENS_STACK_BYTES; three_panel_array_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a three_panel_array_eval_sens_work_t; NULL: 8)
+   at most three_panel_array_EVAL_SENS_WS_STACK_BYTES. */
+#define three_panel_array_EVAL_SENS_STACK_BYTES 680
+#define three_panel_array_EVAL_SENS_WS_STACK_BYTES 680
 int  three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout);
-/* Stack: at most three_panel_array_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define three_panel_array_EVAL_SENS_STACK_BYTES 520
+int  three_panel_array_eval_sens_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout, three_panel_array_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

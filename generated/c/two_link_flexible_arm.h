@@ -111,13 +111,18 @@ extern const char *const two_link_flexible_arm_output_names[two_link_flexible_ar
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. two_link_flexible_arm_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
-   two_link_flexible_arm_discretize_work_t 57232 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
+   two_link_flexible_arm_discretize_work_t 57232 bytes, two_link_flexible_arm_eval_sens_work_t 45552 bytes. */
 #define two_link_flexible_arm_EVAL_WORK_DOUBLES 2206
 typedef struct {
     double d[two_link_flexible_arm_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } two_link_flexible_arm_eval_work_t;
+
+#define two_link_flexible_arm_EVAL_SENS_WORK_DOUBLES 5694
+typedef struct {
+    double d[two_link_flexible_arm_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} two_link_flexible_arm_eval_sens_work_t;
 
 typedef struct {
     two_link_flexible_arm_ss_t ss; /* the model at the point */
@@ -142,6 +147,7 @@ typedef union {
     two_link_flexible_arm_eval_work_t eval;
     two_link_flexible_arm_freq_work_t freq;
     two_link_flexible_arm_discretize_work_t discretize;
+    two_link_flexible_arm_eval_sens_work_t eval_sens;
 } two_link_flexible_arm_work_t;
 
 /* The declared nominal values. */
@@ -157,8 +163,8 @@ void two_link_flexible_arm_params_nominal(two_link_flexible_arm_params_t *p);
    Stack: at most two_link_flexible_arm_EVAL_STACK_BYTES; two_link_flexible_arm_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_work_t; NULL: 8)
    at most two_link_flexible_arm_EVAL_WS_STACK_BYTES. */
-#define two_link_flexible_arm_EVAL_STACK_BYTES 19392
-#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1752
+#define two_link_flexible_arm_EVAL_STACK_BYTES 19528
+#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1888
 int  two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work);
 
@@ -172,8 +178,8 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49664
-#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2080
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49800
+#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2216
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
 
@@ -187,8 +193,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50664
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3072
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50800
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3208
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 
@@ -202,20 +208,29 @@ int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t
    Stack: at most two_link_flexible_arm_DISCRETIZE_STACK_BYTES; two_link_flexible_arm_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_discretize_work_t; NULL: 8)
    at most two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES. */
-#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59648
-#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2296
+#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59784
+#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2432
 int  two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work);
 
 /* A, B, C, D at p (as two_link_flexible_arm_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   I - D22 Delta is factored here (eval's low-rank form does not factor it).
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     2 a loop solve singular or its condition estimate above 1e12, or a zero
+       pivot of I - D22 Delta;
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most two_link_flexible_arm_EVAL_SENS_STACK_BYTES; two_link_flexible_arm_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_sens_work_t; NULL: 8)
+   at most two_link_flexible_arm_EVAL_SENS_WS_STACK_BYTES. */
+#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 47992
+#define two_link_flexible_arm_EVAL_SENS_WS_STACK_BYTES 2448
 int  two_link_flexible_arm_eval_sens(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP]);
-/* Stack: at most two_link_flexible_arm_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 47704
+int  two_link_flexible_arm_eval_sens_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP], two_link_flexible_arm_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

@@ -387,53 +387,6 @@ static void sdt_lu_solve_transposed(const double *lu, const int *piv, int n, dou
     }
 }
 
-/* A^T x = b in place (b, n x k, becomes x) with the factors of
-   sdt_lu_factor (A^T = U^T L^T P): the transposed solves of the
-   sensitivities of a generated eval, every right-hand side at once. */
-static void sdt_lu_solve_transposed_factored(const double *lu, const int *piv, int n, double *b, int k)
-{
-    int i, j, c;
-    /* U^T y = b: unknown j is final once the rows before it are
-       eliminated; it is then eliminated from the rows after it along row j
-       of U (contiguous), as in the one-vector solve. */
-    for (j = 0; j < n; ++j) {
-        const double inv = 1.0 / lu[j * n + j];
-        for (c = 0; c < k; ++c) {
-            b[j * k + c] *= inv;
-        }
-        for (i = j + 1; i < n; ++i) {
-            const double u = lu[j * n + i];
-            if (u != 0.0) {
-                for (c = 0; c < k; ++c) {
-                    b[i * k + c] -= u * b[j * k + c];
-                }
-            }
-        }
-    }
-    /* L^T z = y (unit upper triangular), from the last unknown up, along
-       row j of L. */
-    for (j = n - 1; j >= 0; --j) {
-        for (i = 0; i < j; ++i) {
-            const double l = lu[j * n + i];
-            if (l != 0.0) {
-                for (c = 0; c < k; ++c) {
-                    b[i * k + c] -= l * b[j * k + c];
-                }
-            }
-        }
-    }
-    /* x = P^T z: the exchanges in reverse order. */
-    for (i = n - 1; i >= 0; --i) {
-        if (piv[i] != i) {
-            for (c = 0; c < k; ++c) {
-                double x = b[i * k + c];
-                b[i * k + c] = b[piv[i] * k + c];
-                b[piv[i] * k + c] = x;
-            }
-        }
-    }
-}
-
 /* |x|_1. */
 static double sdt_lu_vector_norm1(const double *x, int n)
 {
@@ -1970,8 +1923,61 @@ static void wheel_platform_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* A, B, C, D at p; its arrays (33 doubles) in work. */
-static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platform_ss_t *out, double *restrict work)
+static const struct { int k; double v; } wheel_platform_s0_init[8] = {
+    {0, 2.5000000000000044e-1}, {1, -4.330127018922192e-1}, {2, 2.5000000000000033e-1}, {3, -4.3301270189221963e-1},
+    {4, -2.4999999999999928e-1}, {5, 4.3301270189221985e-1}, {6, -2.499999999999996e-1}, {7, 4.3301270189221913e-1},
+};
+static const struct { int k; double v; } wheel_platform_s1_init[8] = {
+    {0, -2.5000000000000033e-1}, {1, -4.3301270189221935e-1}, {2, -4.999999999999998e-1}, {3, -7.80056146375207e-18},
+    {4, -2.500000000000008e-1}, {5, -4.330127018922189e-1}, {6, -4.9999999999999983e-1}, {7, 1.0296154810597169e-15},
+};
+static const struct { int k; double v; } wheel_platform_s2_init[8] = {
+    {0, -4.999999999999995e-1}, {1, 3.885780586188048e-16}, {2, 2.5000000000000083e-1}, {3, 4.3301270189221913e-1},
+    {4, -4.9999999999999983e-1}, {5, 6.277209904909842e-16}, {6, 2.500000000000002e-1}, {7, 4.330127018922194e-1},
+};
+static const struct { int c; } wheel_platform_cols[8] = {
+    {0}, {1}, {2}, {3},
+    {4}, {5}, {6}, {7},
+};
+static const struct { int j; double v; } wheel_platform_out_terms[60] = {
+    {0, 1.2394810416265034e-1}, {1, 1.0303983191625392e-1}, {2, -6.653663658442307e-17}, {0, 7.156147130385013e-2},
+    {1, -5.9490074694103e-2}, {2, -1.0493439997949362e-1}, {0, -1.2394810416265051e-1}, {1, 4.607366857669017e-18},
+    {2, 9.08758561131188e-2}, {0, -7.156147130385009e-2}, {1, 1.1898014938820575e-1}, {2, -5.246719998974703e-2},
+    {0, -1.2394810416265055e-1}, {1, 1.0303983191625372e-1}, {2, -1.693857561484227e-16}, {0, -7.156147130384988e-2},
+    {1, -5.9490074694103105e-2}, {2, -1.0493439997949369e-1}, {0, 1.2394810416265037e-1}, {1, 2.028196883706397e-16},
+    {2, 9.08758561131189e-2}, {0, 7.156147130384989e-2}, {1, 1.1898014938820588e-1}, {2, -5.2467199989746964e-2},
+    {0, -8.677826272277514e-19}, {1, 6.799634315836046e-19}, {2, 5.886314574386503e-4}, {0, -3.0187400860856354e-19},
+    {1, 6.674213485218791e-4}, {2, -8.155061580443012e-19}, {0, 7.789110387950005e-21}, {1, -3.1837999899885636e-20},
+    {2, -1.1031884301742461e-19}, {0, 1.3580831654377214e-16}, {1, -1.4572032776061028e-1}, {2, 1.6877747219148758e-16},
+    {0, -7.857099120033558e-17}, {1, 1.389764310622242e-16}, {2, 1.285178682074386e-1}, {0, 1.7528908993725337e-1},
+    {1, 1.4024135326153355e-16}, {2, 7.140582349067709e-17}, {0, -8.677826272277514e-19}, {1, 6.799634315836046e-19},
+    {2, 5.886314574386503e-4}, {0, -3.0187400860856354e-19}, {1, 6.674213485218791e-4}, {2, -8.155061580443012e-19},
+    {0, 7.789110387950005e-21}, {1, -3.1837999899885636e-20}, {2, -1.1031884301742461e-19}, {0, 1.3580831654377214e-16},
+    {1, -1.4572032776061028e-1}, {2, 1.6877747219148758e-16}, {0, -7.857099120033558e-17}, {1, 1.389764310622242e-16},
+    {2, 1.285178682074386e-1}, {0, 1.7528908993725337e-1}, {1, 1.4024135326153355e-16}, {2, 7.140582349067709e-17},
+};
+static const struct { int row, first, end; } wheel_platform_state_rows[14] = {
+    {0, 0, 3}, {1, 3, 6}, {2, 6, 9}, {3, 9, 12},
+    {4, 12, 15}, {5, 15, 18}, {6, 18, 21}, {7, 21, 24},
+    {8, 24, 27}, {9, 27, 30}, {10, 30, 33}, {11, 33, 36},
+    {12, 36, 39}, {13, 39, 42},
+};
+static const struct { int row, first, end; } wheel_platform_output_rows[6] = {
+    {0, 42, 45}, {1, 45, 48}, {2, 48, 51}, {3, 51, 54},
+    {4, 54, 57}, {5, 57, 60},
+};
+static const struct { int param, first, end; } wheel_platform_sens_blocks[1] = {
+    {0, 0, 3},
+};
+static const int wheel_platform_sens_occ_block[3] = {
+    0, 0, 0,
+};
+
+/* A, B, C, D at p; its arrays (33 doubles) in work. With keep
+   (NULL: nothing kept), what the sensitivities reuse: R = (I - D22 Delta)^-1 [C2 D21]
+   on the columns wheel_platform_cols, then the LU factors of each group of coupled
+   occurrences (24 doubles), their row exchanges in keep_piv (0 ints). */
+static int wheel_platform_eval_kept(const wheel_platform_params_t *p, wheel_platform_ss_t *out, double *restrict work, double *restrict keep, int *restrict keep_piv)
 {
     int status;
     int i, j, c;
@@ -1983,6 +1989,8 @@ static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platfo
     (void)j;
     (void)c;
     (void)wheel_platform_axpy;
+    (void)keep;
+    (void)keep_piv;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -1992,57 +2000,60 @@ static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platfo
         /* occurrence 0 */
         double *restrict t = work + 25;
         double g;
-        static const struct { int k; double v; } init[8] = {
-            {0, 2.5000000000000044e-1}, {1, -4.330127018922192e-1}, {2, 2.5000000000000033e-1}, {3, -4.3301270189221963e-1},
-            {4, -2.4999999999999928e-1}, {5, 4.3301270189221985e-1}, {6, -2.499999999999996e-1}, {7, 4.3301270189221913e-1},
-        };
         for (c = 0; c < 8; ++c) {
             t[c] = 0.0;
         }
         for (i = 0; i < 8; ++i) {
-            t[init[i].k] = init[i].v;
+            t[wheel_platform_s0_init[i].k] = wheel_platform_s0_init[i].v;
         }
         g = d[0];
         for (c = 0; c < 8; ++c) {
             w[0][c] = g * t[c];
+        }
+        if (keep != NULL) {
+            for (c = 0; c < 8; ++c) {
+                keep[0 + c] = t[c];
+            }
         }
     }
     {
         /* occurrence 1 */
         double *restrict t = work + 25;
         double g;
-        static const struct { int k; double v; } init[8] = {
-            {0, -2.5000000000000033e-1}, {1, -4.3301270189221935e-1}, {2, -4.999999999999998e-1}, {3, -7.80056146375207e-18},
-            {4, -2.500000000000008e-1}, {5, -4.330127018922189e-1}, {6, -4.9999999999999983e-1}, {7, 1.0296154810597169e-15},
-        };
         for (c = 0; c < 8; ++c) {
             t[c] = 0.0;
         }
         for (i = 0; i < 8; ++i) {
-            t[init[i].k] = init[i].v;
+            t[wheel_platform_s1_init[i].k] = wheel_platform_s1_init[i].v;
         }
         g = d[0];
         for (c = 0; c < 8; ++c) {
             w[1][c] = g * t[c];
+        }
+        if (keep != NULL) {
+            for (c = 0; c < 8; ++c) {
+                keep[8 + c] = t[c];
+            }
         }
     }
     {
         /* occurrence 2 */
         double *restrict t = work + 25;
         double g;
-        static const struct { int k; double v; } init[8] = {
-            {0, -4.999999999999995e-1}, {1, 3.885780586188048e-16}, {2, 2.5000000000000083e-1}, {3, 4.3301270189221913e-1},
-            {4, -4.9999999999999983e-1}, {5, 6.277209904909842e-16}, {6, 2.500000000000002e-1}, {7, 4.330127018922194e-1},
-        };
         for (c = 0; c < 8; ++c) {
             t[c] = 0.0;
         }
         for (i = 0; i < 8; ++i) {
-            t[init[i].k] = init[i].v;
+            t[wheel_platform_s2_init[i].k] = wheel_platform_s2_init[i].v;
         }
         g = d[0];
         for (c = 0; c < 8; ++c) {
             w[2][c] = g * t[c];
+        }
+        if (keep != NULL) {
+            for (c = 0; c < 8; ++c) {
+                keep[16 + c] = t[c];
+            }
         }
     }
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
@@ -2067,61 +2078,30 @@ static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platfo
     {
         double *restrict acc = work + 25;
         int finite = 1;
-        static const struct { int c; } cols[8] = {
-            {0}, {1}, {2}, {3},
-            {4}, {5}, {6}, {7},
-        };
-        static const struct { int j; double v; } out_terms[60] = {
-            {0, 1.2394810416265034e-1}, {1, 1.0303983191625392e-1}, {2, -6.653663658442307e-17}, {0, 7.156147130385013e-2},
-            {1, -5.9490074694103e-2}, {2, -1.0493439997949362e-1}, {0, -1.2394810416265051e-1}, {1, 4.607366857669017e-18},
-            {2, 9.08758561131188e-2}, {0, -7.156147130385009e-2}, {1, 1.1898014938820575e-1}, {2, -5.246719998974703e-2},
-            {0, -1.2394810416265055e-1}, {1, 1.0303983191625372e-1}, {2, -1.693857561484227e-16}, {0, -7.156147130384988e-2},
-            {1, -5.9490074694103105e-2}, {2, -1.0493439997949369e-1}, {0, 1.2394810416265037e-1}, {1, 2.028196883706397e-16},
-            {2, 9.08758561131189e-2}, {0, 7.156147130384989e-2}, {1, 1.1898014938820588e-1}, {2, -5.2467199989746964e-2},
-            {0, -8.677826272277514e-19}, {1, 6.799634315836046e-19}, {2, 5.886314574386503e-4}, {0, -3.0187400860856354e-19},
-            {1, 6.674213485218791e-4}, {2, -8.155061580443012e-19}, {0, 7.789110387950005e-21}, {1, -3.1837999899885636e-20},
-            {2, -1.1031884301742461e-19}, {0, 1.3580831654377214e-16}, {1, -1.4572032776061028e-1}, {2, 1.6877747219148758e-16},
-            {0, -7.857099120033558e-17}, {1, 1.389764310622242e-16}, {2, 1.285178682074386e-1}, {0, 1.7528908993725337e-1},
-            {1, 1.4024135326153355e-16}, {2, 7.140582349067709e-17}, {0, -8.677826272277514e-19}, {1, 6.799634315836046e-19},
-            {2, 5.886314574386503e-4}, {0, -3.0187400860856354e-19}, {1, 6.674213485218791e-4}, {2, -8.155061580443012e-19},
-            {0, 7.789110387950005e-21}, {1, -3.1837999899885636e-20}, {2, -1.1031884301742461e-19}, {0, 1.3580831654377214e-16},
-            {1, -1.4572032776061028e-1}, {2, 1.6877747219148758e-16}, {0, -7.857099120033558e-17}, {1, 1.389764310622242e-16},
-            {2, 1.285178682074386e-1}, {0, 1.7528908993725337e-1}, {1, 1.4024135326153355e-16}, {2, 7.140582349067709e-17},
-        };
-        static const struct { int row, first, end; } state_rows[14] = {
-            {0, 0, 3}, {1, 3, 6}, {2, 6, 9}, {3, 9, 12},
-            {4, 12, 15}, {5, 15, 18}, {6, 18, 21}, {7, 21, 24},
-            {8, 24, 27}, {9, 27, 30}, {10, 30, 33}, {11, 33, 36},
-            {12, 36, 39}, {13, 39, 42},
-        };
         for (i = 0; i < 14; ++i) {
-            const int row = state_rows[i].row;
+            const int row = wheel_platform_state_rows[i].row;
             for (c = 0; c < 8; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = state_rows[i].first; j < state_rows[i].end; ++j) {
-                wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
+            for (j = wheel_platform_state_rows[i].first; j < wheel_platform_state_rows[i].end; ++j) {
+                wheel_platform_axpy(8, wheel_platform_out_terms[j].v, w[wheel_platform_out_terms[j].j], acc);
             }
             for (c = 0; c < 8; ++c) {
-                double *e = &out->a[row][cols[c].c];
+                double *e = &out->a[row][wheel_platform_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
         }
-        static const struct { int row, first, end; } output_rows[6] = {
-            {0, 42, 45}, {1, 45, 48}, {2, 48, 51}, {3, 51, 54},
-            {4, 54, 57}, {5, 57, 60},
-        };
         for (i = 0; i < 6; ++i) {
-            const int row = output_rows[i].row;
+            const int row = wheel_platform_output_rows[i].row;
             for (c = 0; c < 8; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
-                wheel_platform_axpy(8, out_terms[j].v, w[out_terms[j].j], acc);
+            for (j = wheel_platform_output_rows[i].first; j < wheel_platform_output_rows[i].end; ++j) {
+                wheel_platform_axpy(8, wheel_platform_out_terms[j].v, w[wheel_platform_out_terms[j].j], acc);
             }
             for (c = 0; c < 8; ++c) {
-                double *e = &out->c[row][cols[c].c];
+                double *e = &out->c[row][wheel_platform_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
@@ -2131,6 +2111,11 @@ static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platfo
         }
     }
     return status;
+}
+
+static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platform_ss_t *out, double *restrict work)
+{
+    return wheel_platform_eval_kept(p, out, work, NULL, NULL);
 }
 
 int wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out)
@@ -2169,132 +2154,93 @@ static void wheel_platform_sens_zero(wheel_platform_ss_t *s)
     }
 }
 
-int wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP])
+/* The sensitivities; their arrays (187 doubles, eval's among them) in work. */
+static int wheel_platform_eval_sens_in(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP], double *restrict work)
 {
     int status;
     int q;
-    int i, j, a, c, k;
+    double *restrict eval_work = work + 0;
+    int i, a, c, k;
     int finite = 1;
-    double d[1], rate[1];
-    /* P = I - D22 Delta and its factors; R = P^-1 [C2 D21] on the columns
-       sens_cols; Z^T = P^-T Delta [B2; D12]^T and L^T on the rows sens_rows. */
-    double lu[3][3];
-    int piv[3];
-    double r[3][8];
-    double z[3][20];
-    double l[3][20];
-    double acc[8];
-    static const struct { int i, c; double v; } sens_right[24] = {
-        {0, 0, 2.5000000000000044e-1}, {0, 1, -4.330127018922192e-1}, {0, 2, 2.5000000000000033e-1}, {0, 3, -4.3301270189221963e-1},
-        {0, 4, -2.4999999999999928e-1}, {0, 5, 4.3301270189221985e-1}, {0, 6, -2.499999999999996e-1}, {0, 7, 4.3301270189221913e-1},
-        {1, 0, -2.5000000000000033e-1}, {1, 1, -4.3301270189221935e-1}, {1, 2, -4.999999999999998e-1}, {1, 3, -7.80056146375207e-18},
-        {1, 4, -2.500000000000008e-1}, {1, 5, -4.330127018922189e-1}, {1, 6, -4.9999999999999983e-1}, {1, 7, 1.0296154810597169e-15},
-        {2, 0, -4.999999999999995e-1}, {2, 1, 3.885780586188048e-16}, {2, 2, 2.5000000000000083e-1}, {2, 3, 4.3301270189221913e-1},
-        {2, 4, -4.9999999999999983e-1}, {2, 5, 6.277209904909842e-16}, {2, 6, 2.500000000000002e-1}, {2, 7, 4.330127018922194e-1},
-    };
-    static const struct { int j, r, k; double v; } sens_left[60] = {
-        {0, 0, 0, 1.2394810416265034e-1}, {0, 1, 0, 7.156147130385013e-2}, {0, 2, 0, -1.2394810416265051e-1}, {0, 3, 0, -7.156147130385009e-2},
-        {0, 4, 0, -1.2394810416265055e-1}, {0, 5, 0, -7.156147130384988e-2}, {0, 6, 0, 1.2394810416265037e-1}, {0, 7, 0, 7.156147130384989e-2},
-        {0, 8, 0, -8.677826272277514e-19}, {0, 9, 0, -3.0187400860856354e-19}, {0, 10, 0, 7.789110387950005e-21}, {0, 11, 0, 1.3580831654377214e-16},
-        {0, 12, 0, -7.857099120033558e-17}, {0, 13, 0, 1.7528908993725337e-1}, {0, 14, 0, -8.677826272277514e-19}, {0, 15, 0, -3.0187400860856354e-19},
-        {0, 16, 0, 7.789110387950005e-21}, {0, 17, 0, 1.3580831654377214e-16}, {0, 18, 0, -7.857099120033558e-17}, {0, 19, 0, 1.7528908993725337e-1},
-        {1, 0, 0, 1.0303983191625392e-1}, {1, 1, 0, -5.9490074694103e-2}, {1, 2, 0, 4.607366857669017e-18}, {1, 3, 0, 1.1898014938820575e-1},
-        {1, 4, 0, 1.0303983191625372e-1}, {1, 5, 0, -5.9490074694103105e-2}, {1, 6, 0, 2.028196883706397e-16}, {1, 7, 0, 1.1898014938820588e-1},
-        {1, 8, 0, 6.799634315836046e-19}, {1, 9, 0, 6.674213485218791e-4}, {1, 10, 0, -3.1837999899885636e-20}, {1, 11, 0, -1.4572032776061028e-1},
-        {1, 12, 0, 1.389764310622242e-16}, {1, 13, 0, 1.4024135326153355e-16}, {1, 14, 0, 6.799634315836046e-19}, {1, 15, 0, 6.674213485218791e-4},
-        {1, 16, 0, -3.1837999899885636e-20}, {1, 17, 0, -1.4572032776061028e-1}, {1, 18, 0, 1.389764310622242e-16}, {1, 19, 0, 1.4024135326153355e-16},
-        {2, 0, 0, -6.653663658442307e-17}, {2, 1, 0, -1.0493439997949362e-1}, {2, 2, 0, 9.08758561131188e-2}, {2, 3, 0, -5.246719998974703e-2},
-        {2, 4, 0, -1.693857561484227e-16}, {2, 5, 0, -1.0493439997949369e-1}, {2, 6, 0, 9.08758561131189e-2}, {2, 7, 0, -5.2467199989746964e-2},
-        {2, 8, 0, 5.886314574386503e-4}, {2, 9, 0, -8.155061580443012e-19}, {2, 10, 0, -1.1031884301742461e-19}, {2, 11, 0, 1.6877747219148758e-16},
-        {2, 12, 0, 1.285178682074386e-1}, {2, 13, 0, 7.140582349067709e-17}, {2, 14, 0, 5.886314574386503e-4}, {2, 15, 0, -8.155061580443012e-19},
-        {2, 16, 0, -1.1031884301742461e-19}, {2, 17, 0, 1.6877747219148758e-16}, {2, 18, 0, 1.285178682074386e-1}, {2, 19, 0, 7.140582349067709e-17},
-    };
-    static const int sens_rows[20] = {
-        0, 1, 2, 3,
-        4, 5, 6, 7,
-        8, 9, 10, 11,
-        12, 13, 14, 15,
-        16, 17, 18, 19,
-    };
-    static const int sens_cols[8] = {
-        0, 1, 2, 3,
-        4, 5, 6, 7,
-    };
-    static const struct { int param, first, end; } sens_blocks[1] = {
-        {0, 0, 3},
-    };
+    double *restrict d = work + 33;
+    double *restrict rate = work + 34;
+    /* Kept by eval: R = (I - D22 Delta)^-1 [C2 D21] on the columns wheel_platform_cols
+       (3 x 8), then the factors of each group of coupled occurrences. */
+    double *restrict keep = work + 35;
+    /* Z^T = P^-T Delta [B2; D12]^T and L^T = [B2; D12]^T + D22^T Z^T (P = I - D22 Delta)
+       on the rows that W changes. */
+    double (*restrict z)[20] = (double (*)[20])(work + 59);
+    double (*restrict l)[20] = (double (*)[20])(work + 119);
+    double *restrict acc = work + 179;
     if (p == NULL || out == NULL || dout == NULL) {
         return 8;
     }
-    status = wheel_platform_eval(p, out);
+    status = wheel_platform_eval_kept(p, out, eval_work, keep, NULL);
     for (q = 0; q < 1; ++q) {
         wheel_platform_sens_zero(&dout[q]);
     }
     d[0] = (p->Omega - 2e2) / 1e2;
     rate[0] = 1.0 / 1e2;
     for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            lu[i][j] = i == j ? 1.0 : 0.0;
-        }
-        for (c = 0; c < 8; ++c) {
-            r[i][c] = 0.0;
-        }
         for (a = 0; a < 20; ++a) {
             z[i][a] = 0.0;
             l[i][a] = 0.0;
         }
     }
-    if (sdt_lu_factor(&lu[0][0], 3, piv) != 0) {
-        status |= 2;
+    for (a = 0; a < 14; ++a) {
+        for (i = wheel_platform_state_rows[a].first; i < wheel_platform_state_rows[a].end; ++i) {
+            const int j = wheel_platform_out_terms[i].j;
+            z[j][a] = d[wheel_platform_sens_occ_block[j]] * wheel_platform_out_terms[i].v;
+            l[j][a] = wheel_platform_out_terms[i].v;
+        }
     }
-    for (i = 0; i < 24; ++i) {
-        r[sens_right[i].i][sens_right[i].c] = sens_right[i].v;
+    for (a = 14; a < 20; ++a) {
+        for (i = wheel_platform_output_rows[a - 14].first; i < wheel_platform_output_rows[a - 14].end; ++i) {
+            const int j = wheel_platform_out_terms[i].j;
+            z[j][a] = d[wheel_platform_sens_occ_block[j]] * wheel_platform_out_terms[i].v;
+            l[j][a] = wheel_platform_out_terms[i].v;
+        }
     }
-    sdt_lu_solve_factored(&lu[0][0], piv, 3, &r[0][0], 8);
-    for (i = 0; i < 60; ++i) {
-        z[sens_left[i].j][sens_left[i].r] = d[sens_left[i].k] * sens_left[i].v;
-        l[sens_left[i].j][sens_left[i].r] = sens_left[i].v;
-    }
-    sdt_lu_solve_transposed_factored(&lu[0][0], piv, 3, &z[0][0], 20);
+    /* The steps of eval in reverse order: P is block lower triangular in
+       their order. */
+    /* occurrence 2 */
+    /* occurrence 1 */
+    /* occurrence 0 */
     /* dF/dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :]. */
     for (k = 0; k < 1; ++k) {
-        wheel_platform_ss_t *dq = &dout[sens_blocks[k].param];
+        wheel_platform_ss_t *dq = &dout[wheel_platform_sens_blocks[k].param];
         for (a = 0; a < 14; ++a) {
-            const int row = sens_rows[a];
+            const int row = wheel_platform_state_rows[a].row;
             for (c = 0; c < 8; ++c) {
                 acc[c] = 0.0;
             }
-            for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
+            for (i = wheel_platform_sens_blocks[k].first; i < wheel_platform_sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
                 if (coef == 0.0) {
                     continue;
                 }
-                for (c = 0; c < 8; ++c) {
-                    acc[c] += coef * r[i][c];
-                }
+                wheel_platform_axpy(8, coef, &keep[i * 8], acc);
             }
             for (c = 0; c < 8; ++c) {
-                double *e = &dq->a[row][sens_cols[c]];
+                double *e = &dq->a[row][wheel_platform_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
         }
         for (a = 14; a < 20; ++a) {
-            const int row = sens_rows[a] - 14;
+            const int row = wheel_platform_output_rows[a - 14].row;
             for (c = 0; c < 8; ++c) {
                 acc[c] = 0.0;
             }
-            for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
+            for (i = wheel_platform_sens_blocks[k].first; i < wheel_platform_sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
                 if (coef == 0.0) {
                     continue;
                 }
-                for (c = 0; c < 8; ++c) {
-                    acc[c] += coef * r[i][c];
-                }
+                wheel_platform_axpy(8, coef, &keep[i * 8], acc);
             }
             for (c = 0; c < 8; ++c) {
-                double *e = &dq->c[row][sens_cols[c]];
+                double *e = &dq->c[row][wheel_platform_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
@@ -2304,6 +2250,20 @@ int wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss
         status |= 4;
     }
     return status;
+}
+
+int wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP])
+{
+    wheel_platform_eval_sens_work_t work;
+    return wheel_platform_eval_sens_in(p, out, dout, work.d);
+}
+
+int wheel_platform_eval_sens_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP], wheel_platform_eval_sens_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return wheel_platform_eval_sens_in(p, out, dout, work->d);
 }
 
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency

@@ -106,13 +106,18 @@ extern const char *const wheel_platform_output_names[wheel_platform_NY];
    below). Any memory will do (static, or the caller's stack or heap)
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. wheel_platform_work_t serves every _ws function (pass
-   &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   wheel_platform_eval_work_t 264 bytes, wheel_platform_freq_work_t 23984 bytes,
-   wheel_platform_discretize_work_t 29360 bytes. */
+   &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
+   LP64 targets: wheel_platform_eval_work_t 264 bytes, wheel_platform_freq_work_t 23984 bytes,
+   wheel_platform_discretize_work_t 29360 bytes, wheel_platform_eval_sens_work_t 1496 bytes. */
 #define wheel_platform_EVAL_WORK_DOUBLES 33
 typedef struct {
     double d[wheel_platform_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } wheel_platform_eval_work_t;
+
+#define wheel_platform_EVAL_SENS_WORK_DOUBLES 187
+typedef struct {
+    double d[wheel_platform_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
+} wheel_platform_eval_sens_work_t;
 
 typedef struct {
     wheel_platform_ss_t ss; /* the model at the point */
@@ -137,6 +142,7 @@ typedef union {
     wheel_platform_eval_work_t eval;
     wheel_platform_freq_work_t freq;
     wheel_platform_discretize_work_t discretize;
+    wheel_platform_eval_sens_work_t eval_sens;
 } wheel_platform_work_t;
 
 /* The declared nominal values. */
@@ -151,8 +157,8 @@ void wheel_platform_params_nominal(wheel_platform_params_t *p);
    Stack: at most wheel_platform_EVAL_STACK_BYTES; wheel_platform_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_eval_work_t; NULL: 8)
    at most wheel_platform_EVAL_WS_STACK_BYTES. */
-#define wheel_platform_EVAL_STACK_BYTES 888
-#define wheel_platform_EVAL_WS_STACK_BYTES 632
+#define wheel_platform_EVAL_STACK_BYTES 1024
+#define wheel_platform_EVAL_WS_STACK_BYTES 768
 int  wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out);
 int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_eval_work_t *work);
 
@@ -196,20 +202,28 @@ int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const dou
    Stack: at most wheel_platform_DISCRETIZE_STACK_BYTES; wheel_platform_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_discretize_work_t; NULL: 8)
    at most wheel_platform_DISCRETIZE_WS_STACK_BYTES. */
-#define wheel_platform_DISCRETIZE_STACK_BYTES 31232
-#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1752
+#define wheel_platform_DISCRETIZE_STACK_BYTES 31368
+#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1888
 int  wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out);
 int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out, wheel_platform_discretize_work_t *work);
 
 /* A, B, C, D at p (as wheel_platform_eval: the same values and status) and their exact
    derivatives with respect to each parameter, in declaration order: dout[q].a
    is dA/dp_q per unit of p_q (SI; per radian for an angle), zero for a parameter
-   the model does not depend on. Also 2 if the loop matrix I - D22 Delta has a
-   zero pivot, 4 if a derivative is not finite, 8 (nothing computed) for a null
-   pointer. */
+   the model does not depend on.
+   The derivatives reuse eval's loop solve (R = (I - D22 Delta)^-1 [C2 D21] and
+   the LU factors of each group of coupled occurrences): nothing is factored twice.
+   Returns 0 or the OR of:
+     1 a parameter outside its range or NaN (evaluated anyway);
+     4 an entry of A, B, C, D or of a derivative not finite;
+     8 p, out, dout or work NULL (nothing computed).
+   Stack: at most wheel_platform_EVAL_SENS_STACK_BYTES; wheel_platform_eval_sens_ws (the same code and
+   bitwise the same results, its arrays in *work, a wheel_platform_eval_sens_work_t; NULL: 8)
+   at most wheel_platform_EVAL_SENS_WS_STACK_BYTES. */
+#define wheel_platform_EVAL_SENS_STACK_BYTES 2576
+#define wheel_platform_EVAL_SENS_WS_STACK_BYTES 1088
 int  wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP]);
-/* Stack: at most wheel_platform_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define wheel_platform_EVAL_SENS_STACK_BYTES 2448
+int  wheel_platform_eval_sens_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP], wheel_platform_eval_sens_work_t *work);
 
 #ifdef __cplusplus
 }

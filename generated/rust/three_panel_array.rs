@@ -324,19 +324,7 @@ impl GeneratedModel<108, 6, 6> for ThreePanelArray {
     }
 
     fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
-        let mut status = Self::status(p);
-        // Normalised value of each LFT block.
-        let d: [f64; 0] = [
-        ];
-        // w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
-        // columns COLS of [x; u] (the others are zero).
-        let mut w = [[0.0f64; 0]; 0];
-        // [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only).
-        out.a = A0;
-        out.b = B0;
-        out.c = C0;
-        out.d = D0;
-        status
+        Self::eval_kept(p, out, None)
     }
 
     fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
@@ -352,13 +340,37 @@ impl GeneratedModel<108, 6, 6> for ThreePanelArray {
 
 #[allow(unused, non_snake_case, clippy::all)]
 impl ThreePanelArray {
+    /// `eval`, and with `keep` what the sensitivities reuse.
+    #[inline(always)]
+    fn eval_kept(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, mut keep: Option<&mut SensKeep>) -> Status {
+        let mut status = Self::status(p);
+        // Normalised value of each LFT block.
+        let d: [f64; 0] = [
+        ];
+        // w = Delta (I - D22 Delta)^-1 [C2 D21], one row per occurrence, on the
+        // columns COLS of [x; u] (the others are zero).
+        let mut w = [[0.0f64; 0]; 0];
+        // [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only).
+        out.a = A0;
+        out.b = B0;
+        out.c = C0;
+        out.d = D0;
+        status
+    }
+}
+
+/// What `eval` keeps for the sensitivities: nothing for this model.
+#[derive(Debug, Clone, Copy)]
+struct SensKeep;
+
+#[allow(unused, non_snake_case, clippy::all)]
+impl ThreePanelArray {
     /// `A, B, C, D` at `p` (as `eval`, the same values and status) and
     /// their exact derivatives with respect to each parameter, in
     /// declaration order: `dout[q].a` is `dA / dp_q` per unit of `p_q`
     /// (SI; per radian for an angle), zero for a parameter the model
     /// does not depend on. Status: that of `eval` (out of range,
-    /// singular), `SINGULAR` if the loop matrix `I - D22 Delta` has a
-    /// zero pivot, `NOT_FINITE` if a derivative is not finite.
+    /// singular), `NOT_FINITE` if a derivative is not finite.
     pub fn eval_with_sensitivities(p: &Params) -> (FixedStateSpace<NX, NU, NY>, [FixedStateSpace<NX, NU, NY>; NP], Status) {
         let mut out = FixedStateSpace::zeroed();
         let mut dout = [FixedStateSpace::zeroed(); NP];

@@ -127,6 +127,58 @@ const D0: [[f64; NU]; NY] = [
     [0e0, 0e0, 0e0, 0e0, 0e0, 0e0],
 ];
 
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_INIT: [(usize, f64); 8] = [
+    (0, 2.5000000000000044e-1), (1, -4.330127018922192e-1), (2, 2.5000000000000033e-1), (3, -4.3301270189221963e-1),
+    (4, -2.4999999999999928e-1), (5, 4.3301270189221985e-1), (6, -2.499999999999996e-1), (7, 4.3301270189221913e-1),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_DEPS: [(usize, f64); 0] = [];
+#[allow(unused, non_snake_case, clippy::all)]
+static S1_INIT: [(usize, f64); 8] = [
+    (0, -2.5000000000000033e-1), (1, -4.3301270189221935e-1), (2, -4.999999999999998e-1), (3, -7.80056146375207e-18),
+    (4, -2.500000000000008e-1), (5, -4.330127018922189e-1), (6, -4.9999999999999983e-1), (7, 1.0296154810597169e-15),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static S1_DEPS: [(usize, f64); 0] = [];
+#[allow(unused, non_snake_case, clippy::all)]
+static S2_INIT: [(usize, f64); 8] = [
+    (0, -4.999999999999995e-1), (1, 3.885780586188048e-16), (2, 2.5000000000000083e-1), (3, 4.3301270189221913e-1),
+    (4, -4.9999999999999983e-1), (5, 6.277209904909842e-16), (6, 2.500000000000002e-1), (7, 4.330127018922194e-1),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static S2_DEPS: [(usize, f64); 0] = [];
+#[allow(unused, non_snake_case, clippy::all)]
+static COLS: [usize; 8] = [
+    0, 1, 2, 3,
+    4, 5, 6, 7,
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static OUT_ROWS: [(usize, usize, usize); 20] = [
+    (0, 0, 3), (1, 3, 6), (2, 6, 9), (3, 9, 12),
+    (4, 12, 15), (5, 15, 18), (6, 18, 21), (7, 21, 24),
+    (8, 24, 27), (9, 27, 30), (10, 30, 33), (11, 33, 36),
+    (12, 36, 39), (13, 39, 42), (14, 42, 45), (15, 45, 48),
+    (16, 48, 51), (17, 51, 54), (18, 54, 57), (19, 57, 60),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static OUT_TERMS: [(usize, f64); 60] = [
+    (0, 1.2394810416265034e-1), (1, 1.0303983191625392e-1), (2, -6.653663658442307e-17), (0, 7.156147130385013e-2),
+    (1, -5.9490074694103e-2), (2, -1.0493439997949362e-1), (0, -1.2394810416265051e-1), (1, 4.607366857669017e-18),
+    (2, 9.08758561131188e-2), (0, -7.156147130385009e-2), (1, 1.1898014938820575e-1), (2, -5.246719998974703e-2),
+    (0, -1.2394810416265055e-1), (1, 1.0303983191625372e-1), (2, -1.693857561484227e-16), (0, -7.156147130384988e-2),
+    (1, -5.9490074694103105e-2), (2, -1.0493439997949369e-1), (0, 1.2394810416265037e-1), (1, 2.028196883706397e-16),
+    (2, 9.08758561131189e-2), (0, 7.156147130384989e-2), (1, 1.1898014938820588e-1), (2, -5.2467199989746964e-2),
+    (0, -8.677826272277514e-19), (1, 6.799634315836046e-19), (2, 5.886314574386503e-4), (0, -3.0187400860856354e-19),
+    (1, 6.674213485218791e-4), (2, -8.155061580443012e-19), (0, 7.789110387950005e-21), (1, -3.1837999899885636e-20),
+    (2, -1.1031884301742461e-19), (0, 1.3580831654377214e-16), (1, -1.4572032776061028e-1), (2, 1.6877747219148758e-16),
+    (0, -7.857099120033558e-17), (1, 1.389764310622242e-16), (2, 1.285178682074386e-1), (0, 1.7528908993725337e-1),
+    (1, 1.4024135326153355e-16), (2, 7.140582349067709e-17), (0, -8.677826272277514e-19), (1, 6.799634315836046e-19),
+    (2, 5.886314574386503e-4), (0, -3.0187400860856354e-19), (1, 6.674213485218791e-4), (2, -8.155061580443012e-19),
+    (0, 7.789110387950005e-21), (1, -3.1837999899885636e-20), (2, -1.1031884301742461e-19), (0, 1.3580831654377214e-16),
+    (1, -1.4572032776061028e-1), (2, 1.6877747219148758e-16), (0, -7.857099120033558e-17), (1, 1.389764310622242e-16),
+    (2, 1.285178682074386e-1), (0, 1.7528908993725337e-1), (1, 1.4024135326153355e-16), (2, 7.140582349067709e-17),
+];
 /// The model `wheel_platform` (zero-sized).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WheelPlatform;
@@ -156,6 +208,25 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
     }
 
     fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
+        Self::eval_kept(p, out, None)
+    }
+
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
+        let mut ss = FixedStateSpace::zeroed();
+        let status = Self::eval_into(p, &mut ss);
+        status | rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out)
+    }
+}
+
+#[allow(unused, non_snake_case, clippy::all)]
+impl WheelPlatform {
+    /// `eval`, and with `keep` what the sensitivities reuse.
+    #[inline(always)]
+    fn eval_kept(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, mut keep: Option<&mut SensKeep>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -166,11 +237,8 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
         let mut w = [[0.0f64; 8]; 3];
         {
             // Occurrence 0.
-            const INIT: [(usize, f64); 8] = [
-                (0, 2.5000000000000044e-1), (1, -4.330127018922192e-1), (2, 2.5000000000000033e-1), (3, -4.3301270189221963e-1),
-                (4, -2.4999999999999928e-1), (5, 4.3301270189221985e-1), (6, -2.499999999999996e-1), (7, 4.3301270189221913e-1),
-            ];
-            const DEPS: [(usize, f64); 0] = [];
+            let INIT = &S0_INIT;
+            let DEPS = &S0_DEPS;
             let mut t = [0.0f64; 8];
             for &(k, v) in INIT.iter() {
                 t[k] = v;
@@ -182,14 +250,14 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
             for k in 0..8 {
                 w[0][k] = g * t[k];
             }
+            if let Some(keep) = keep.as_deref_mut() {
+                keep.r[0] = t;
+            }
         }
         {
             // Occurrence 1.
-            const INIT: [(usize, f64); 8] = [
-                (0, -2.5000000000000033e-1), (1, -4.3301270189221935e-1), (2, -4.999999999999998e-1), (3, -7.80056146375207e-18),
-                (4, -2.500000000000008e-1), (5, -4.330127018922189e-1), (6, -4.9999999999999983e-1), (7, 1.0296154810597169e-15),
-            ];
-            const DEPS: [(usize, f64); 0] = [];
+            let INIT = &S1_INIT;
+            let DEPS = &S1_DEPS;
             let mut t = [0.0f64; 8];
             for &(k, v) in INIT.iter() {
                 t[k] = v;
@@ -201,14 +269,14 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
             for k in 0..8 {
                 w[1][k] = g * t[k];
             }
+            if let Some(keep) = keep.as_deref_mut() {
+                keep.r[1] = t;
+            }
         }
         {
             // Occurrence 2.
-            const INIT: [(usize, f64); 8] = [
-                (0, -4.999999999999995e-1), (1, 3.885780586188048e-16), (2, 2.5000000000000083e-1), (3, 4.3301270189221913e-1),
-                (4, -4.9999999999999983e-1), (5, 6.277209904909842e-16), (6, 2.500000000000002e-1), (7, 4.330127018922194e-1),
-            ];
-            const DEPS: [(usize, f64); 0] = [];
+            let INIT = &S2_INIT;
+            let DEPS = &S2_DEPS;
             let mut t = [0.0f64; 8];
             for &(k, v) in INIT.iter() {
                 t[k] = v;
@@ -220,6 +288,9 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
             for k in 0..8 {
                 w[2][k] = g * t[k];
             }
+            if let Some(keep) = keep.as_deref_mut() {
+                keep.r[2] = t;
+            }
         }
         // [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only).
         out.a = A0;
@@ -227,34 +298,6 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
         out.c = C0;
         out.d = D0;
         {
-            const COLS: [usize; 8] = [
-                0, 1, 2, 3,
-                4, 5, 6, 7,
-            ];
-            const OUT_ROWS: [(usize, usize, usize); 20] = [
-                (0, 0, 3), (1, 3, 6), (2, 6, 9), (3, 9, 12),
-                (4, 12, 15), (5, 15, 18), (6, 18, 21), (7, 21, 24),
-                (8, 24, 27), (9, 27, 30), (10, 30, 33), (11, 33, 36),
-                (12, 36, 39), (13, 39, 42), (14, 42, 45), (15, 45, 48),
-                (16, 48, 51), (17, 51, 54), (18, 54, 57), (19, 57, 60),
-            ];
-            const OUT_TERMS: [(usize, f64); 60] = [
-                (0, 1.2394810416265034e-1), (1, 1.0303983191625392e-1), (2, -6.653663658442307e-17), (0, 7.156147130385013e-2),
-                (1, -5.9490074694103e-2), (2, -1.0493439997949362e-1), (0, -1.2394810416265051e-1), (1, 4.607366857669017e-18),
-                (2, 9.08758561131188e-2), (0, -7.156147130385009e-2), (1, 1.1898014938820575e-1), (2, -5.246719998974703e-2),
-                (0, -1.2394810416265055e-1), (1, 1.0303983191625372e-1), (2, -1.693857561484227e-16), (0, -7.156147130384988e-2),
-                (1, -5.9490074694103105e-2), (2, -1.0493439997949369e-1), (0, 1.2394810416265037e-1), (1, 2.028196883706397e-16),
-                (2, 9.08758561131189e-2), (0, 7.156147130384989e-2), (1, 1.1898014938820588e-1), (2, -5.2467199989746964e-2),
-                (0, -8.677826272277514e-19), (1, 6.799634315836046e-19), (2, 5.886314574386503e-4), (0, -3.0187400860856354e-19),
-                (1, 6.674213485218791e-4), (2, -8.155061580443012e-19), (0, 7.789110387950005e-21), (1, -3.1837999899885636e-20),
-                (2, -1.1031884301742461e-19), (0, 1.3580831654377214e-16), (1, -1.4572032776061028e-1), (2, 1.6877747219148758e-16),
-                (0, -7.857099120033558e-17), (1, 1.389764310622242e-16), (2, 1.285178682074386e-1), (0, 1.7528908993725337e-1),
-                (1, 1.4024135326153355e-16), (2, 7.140582349067709e-17), (0, -8.677826272277514e-19), (1, 6.799634315836046e-19),
-                (2, 5.886314574386503e-4), (0, -3.0187400860856354e-19), (1, 6.674213485218791e-4), (2, -8.155061580443012e-19),
-                (0, 7.789110387950005e-21), (1, -3.1837999899885636e-20), (2, -1.1031884301742461e-19), (0, 1.3580831654377214e-16),
-                (1, -1.4572032776061028e-1), (2, 1.6877747219148758e-16), (0, -7.857099120033558e-17), (1, 1.389764310622242e-16),
-                (2, 1.285178682074386e-1), (0, 1.7528908993725337e-1), (1, 1.4024135326153355e-16), (2, 7.140582349067709e-17),
-            ];
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
             let mut finite = true;
@@ -275,17 +318,32 @@ impl GeneratedModel<14, 6, 12> for WheelPlatform {
         }
         status
     }
-
-    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
-        let bad = rt::check_step(dt);
-        if !bad.is_ok() {
-            return bad;
-        }
-        let mut ss = FixedStateSpace::zeroed();
-        let status = Self::eval_into(p, &mut ss);
-        status | rt::zero_order_hold::<NX, NU, NY, 20>(&ss, dt, out)
-    }
 }
+
+/// What `eval` keeps for the sensitivities: `r = (I - D22 Delta)^-1 [C2 D21]`
+/// on the columns `COLS`, and per group of coupled occurrences (step `n`
+/// of the loop solve) the LU factors and row exchanges of its block of
+/// `I - D22 Delta` (`lu_n`, `piv_n`).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy)]
+struct SensKeep {
+    r: [[f64; 8]; 3],
+}
+
+impl SensKeep {
+    const ZERO: SensKeep = SensKeep {
+        r: [[0.0f64; 8]; 3],
+    };
+}
+
+#[allow(unused, non_upper_case_globals, clippy::all)]
+static SENS_BLOCKS: [(usize, usize, usize); 1] = [
+    (0, 0, 3),
+];
+#[allow(unused, non_upper_case_globals, clippy::all)]
+static SENS_OCC_BLOCK: [usize; 3] = [
+    0, 0, 0,
+];
 
 #[allow(unused, non_snake_case, clippy::all)]
 impl WheelPlatform {
@@ -294,8 +352,7 @@ impl WheelPlatform {
     /// declaration order: `dout[q].a` is `dA / dp_q` per unit of `p_q`
     /// (SI; per radian for an angle), zero for a parameter the model
     /// does not depend on. Status: that of `eval` (out of range,
-    /// singular), `SINGULAR` if the loop matrix `I - D22 Delta` has a
-    /// zero pivot, `NOT_FINITE` if a derivative is not finite.
+    /// singular), `NOT_FINITE` if a derivative is not finite.
     pub fn eval_with_sensitivities(p: &Params) -> (FixedStateSpace<NX, NU, NY>, [FixedStateSpace<NX, NU, NY>; NP], Status) {
         let mut out = FixedStateSpace::zeroed();
         let mut dout = [FixedStateSpace::zeroed(); NP];
@@ -305,105 +362,59 @@ impl WheelPlatform {
 
     /// [`eval_with_sensitivities`](Self::eval_with_sensitivities) into
     /// the caller's storage (nothing allocated, nothing kept).
+    /// The derivatives reuse the loop solve of `eval` (its `R` and
+    /// the LU factors of each group of coupled occurrences): nothing
+    /// is factored twice.
     pub fn eval_with_sensitivities_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, dout: &mut [FixedStateSpace<NX, NU, NY>; NP]) -> Status {
-        let mut status = <Self as GeneratedModel<NX, NU, NY>>::eval_into(p, out);
+        let mut keep = SensKeep::ZERO;
+        let mut status = Self::eval_kept(p, out, Some(&mut keep));
         for x in dout.iter_mut() {
             *x = FixedStateSpace::zeroed();
         }
-        const SENS_NW: usize = 3;
-        const SENS_NK: usize = 8;
-        const SENS_NL: usize = 20;
         // Normalised value of each block, and its derivative per unit of the parameter.
         let mut d = [0.0f64; 1];
         let mut rate = [0.0f64; 1];
         d[0] = (p.Omega - 2e2) / 1e2;
         rate[0] = 1.0 / 1e2;
-        const SENS_LOOP: [(usize, usize, usize, f64); 0] = [
-        ];
-        const SENS_RIGHT: [(usize, usize, f64); 24] = [
-            (0, 0, 2.5000000000000044e-1), (0, 1, -4.330127018922192e-1), (0, 2, 2.5000000000000033e-1), (0, 3, -4.3301270189221963e-1),
-            (0, 4, -2.4999999999999928e-1), (0, 5, 4.3301270189221985e-1), (0, 6, -2.499999999999996e-1), (0, 7, 4.3301270189221913e-1),
-            (1, 0, -2.5000000000000033e-1), (1, 1, -4.3301270189221935e-1), (1, 2, -4.999999999999998e-1), (1, 3, -7.80056146375207e-18),
-            (1, 4, -2.500000000000008e-1), (1, 5, -4.330127018922189e-1), (1, 6, -4.9999999999999983e-1), (1, 7, 1.0296154810597169e-15),
-            (2, 0, -4.999999999999995e-1), (2, 1, 3.885780586188048e-16), (2, 2, 2.5000000000000083e-1), (2, 3, 4.3301270189221913e-1),
-            (2, 4, -4.9999999999999983e-1), (2, 5, 6.277209904909842e-16), (2, 6, 2.500000000000002e-1), (2, 7, 4.330127018922194e-1),
-        ];
-        const SENS_LEFT: [(usize, usize, usize, f64); 60] = [
-            (0, 0, 0, 1.2394810416265034e-1), (0, 1, 0, 7.156147130385013e-2), (0, 2, 0, -1.2394810416265051e-1), (0, 3, 0, -7.156147130385009e-2),
-            (0, 4, 0, -1.2394810416265055e-1), (0, 5, 0, -7.156147130384988e-2), (0, 6, 0, 1.2394810416265037e-1), (0, 7, 0, 7.156147130384989e-2),
-            (0, 8, 0, -8.677826272277514e-19), (0, 9, 0, -3.0187400860856354e-19), (0, 10, 0, 7.789110387950005e-21), (0, 11, 0, 1.3580831654377214e-16),
-            (0, 12, 0, -7.857099120033558e-17), (0, 13, 0, 1.7528908993725337e-1), (0, 14, 0, -8.677826272277514e-19), (0, 15, 0, -3.0187400860856354e-19),
-            (0, 16, 0, 7.789110387950005e-21), (0, 17, 0, 1.3580831654377214e-16), (0, 18, 0, -7.857099120033558e-17), (0, 19, 0, 1.7528908993725337e-1),
-            (1, 0, 0, 1.0303983191625392e-1), (1, 1, 0, -5.9490074694103e-2), (1, 2, 0, 4.607366857669017e-18), (1, 3, 0, 1.1898014938820575e-1),
-            (1, 4, 0, 1.0303983191625372e-1), (1, 5, 0, -5.9490074694103105e-2), (1, 6, 0, 2.028196883706397e-16), (1, 7, 0, 1.1898014938820588e-1),
-            (1, 8, 0, 6.799634315836046e-19), (1, 9, 0, 6.674213485218791e-4), (1, 10, 0, -3.1837999899885636e-20), (1, 11, 0, -1.4572032776061028e-1),
-            (1, 12, 0, 1.389764310622242e-16), (1, 13, 0, 1.4024135326153355e-16), (1, 14, 0, 6.799634315836046e-19), (1, 15, 0, 6.674213485218791e-4),
-            (1, 16, 0, -3.1837999899885636e-20), (1, 17, 0, -1.4572032776061028e-1), (1, 18, 0, 1.389764310622242e-16), (1, 19, 0, 1.4024135326153355e-16),
-            (2, 0, 0, -6.653663658442307e-17), (2, 1, 0, -1.0493439997949362e-1), (2, 2, 0, 9.08758561131188e-2), (2, 3, 0, -5.246719998974703e-2),
-            (2, 4, 0, -1.693857561484227e-16), (2, 5, 0, -1.0493439997949369e-1), (2, 6, 0, 9.08758561131189e-2), (2, 7, 0, -5.2467199989746964e-2),
-            (2, 8, 0, 5.886314574386503e-4), (2, 9, 0, -8.155061580443012e-19), (2, 10, 0, -1.1031884301742461e-19), (2, 11, 0, 1.6877747219148758e-16),
-            (2, 12, 0, 1.285178682074386e-1), (2, 13, 0, 7.140582349067709e-17), (2, 14, 0, 5.886314574386503e-4), (2, 15, 0, -8.155061580443012e-19),
-            (2, 16, 0, -1.1031884301742461e-19), (2, 17, 0, 1.6877747219148758e-16), (2, 18, 0, 1.285178682074386e-1), (2, 19, 0, 7.140582349067709e-17),
-        ];
-        const SENS_ROWS: [usize; 20] = [
-            0, 1, 2, 3,
-            4, 5, 6, 7,
-            8, 9, 10, 11,
-            12, 13, 14, 15,
-            16, 17, 18, 19,
-        ];
-        const SENS_COLS: [usize; 8] = [
-            0, 1, 2, 3,
-            4, 5, 6, 7,
-        ];
-        const SENS_BLOCKS: [(usize, usize, usize); 1] = [
-            (0, 0, 3),
-        ];
-        // P = I - D22 Delta, factored once (partial pivoting).
-        let mut lu = [[0.0f64; SENS_NW]; SENS_NW];
-        for i in 0..SENS_NW {
-            lu[i][i] = 1.0;
-        }
-        for &(i, j, k, v) in SENS_LOOP.iter() {
-            lu[i][j] -= v * d[k];
-        }
-        let mut piv = [0usize; SENS_NW];
-        status |= rt::lu_factor(&mut lu, &mut piv);
-        // R = P^-1 [C2 D21] on the columns SENS_COLS.
-        let mut r = [[0.0f64; SENS_NK]; SENS_NW];
-        for &(i, c, v) in SENS_RIGHT.iter() {
-            r[i][c] = v;
-        }
-        rt::lu_solve_factored(&lu, &piv, &mut r);
         // Z^T = P^-T Delta [B2; D12]^T and L^T = [B2; D12]^T + D22^T Z^T on
-        // the rows SENS_ROWS.
-        let mut z = [[0.0f64; SENS_NL]; SENS_NW];
-        let mut l = [[0.0f64; SENS_NL]; SENS_NW];
-        for &(j, row, k, v) in SENS_LEFT.iter() {
-            z[j][row] = d[k] * v;
-            l[j][row] = v;
+        // the rows OUT_ROWS, P = I - D22 Delta.
+        let mut z = [[0.0f64; 20]; 3];
+        let mut l = [[0.0f64; 20]; 3];
+        for (a, &(_, first, end)) in OUT_ROWS.iter().enumerate() {
+            for &(j, v) in OUT_TERMS[first..end].iter() {
+                z[j][a] = d[SENS_OCC_BLOCK[j]] * v;
+                l[j][a] = v;
+            }
         }
-        rt::lu_solve_transposed_factored(&lu, &piv, &mut z);
-        for &(i, j, _, v) in SENS_LOOP.iter() {
-            rt::axpy(v, &z[i], &mut l[j]);
+        {
+            // Occurrence 2.
+            let zi = z[2];
+        }
+        {
+            // Occurrence 1.
+            let zi = z[1];
+        }
+        {
+            // Occurrence 0.
+            let zi = z[0];
         }
         // dF / dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :].
         let mut finite = true;
         for (k, &(q, first, end)) in SENS_BLOCKS.iter().enumerate() {
             let dq = &mut dout[q];
-            for (a, &row) in SENS_ROWS.iter().enumerate() {
-                let mut acc = [0.0f64; SENS_NK];
+            for (a, &(row, _, _)) in OUT_ROWS.iter().enumerate() {
+                let mut acc = [0.0f64; 8];
                 for i in first..end {
                     // L is sparse where Delta is (mostly) zero: L = [B2; D12] at 0.
                     let coef = rate[k] * l[i][a];
                     if coef != 0.0 {
-                        rt::axpy(coef, &r[i], &mut acc);
+                        rt::axpy(coef, &keep.r[i], &mut acc);
                     }
                 }
                 finite &= if row < NX {
-                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.a[row], &mut dq.b[row])
+                    rt::scatter_add(&acc, &COLS, &mut dq.a[row], &mut dq.b[row])
                 } else {
-                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.c[row - NX], &mut dq.d[row - NX])
+                    rt::scatter_add(&acc, &COLS, &mut dq.c[row - NX], &mut dq.d[row - NX])
                 };
             }
         }

@@ -19,6 +19,7 @@ bundled!(
     four_bar,
     four_bar_flexible,
     four_bar_free,
+    sc_nastran_rod,
     sc_ten_mode_arrays,
     sc_two_arrays,
     two_link_flexible_arm,

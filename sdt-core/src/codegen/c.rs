@@ -48,10 +48,10 @@ fn matrix(s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>) {
     s.push_str("};\n");
 }
 
-/// `static const struct { FIELDS } NAME[n] = {...};` inside a block of
-/// `eval`, a few entries a line; nothing when the table is empty (ISO C
-/// has no zero-size arrays).
-fn entries(s: &mut String, t: &Table) {
+/// `static const struct { FIELDS } NAME[n] = {...};` at file scope (read
+/// by `eval` and by the sensitivities), a few entries a line; nothing when
+/// the table is empty (ISO C has no zero-size arrays).
+fn entries(s: &mut String, name: &str, t: &Table) {
     if t.is_empty() {
         return;
     }
@@ -67,13 +67,12 @@ fn entries(s: &mut String, t: &Table) {
     }
     let _ = write!(
         s,
-        "        static const struct {{ {fields} }} {}[{}] = {{",
-        t.name,
+        "static const struct {{ {fields} }} {name}[{}] = {{",
         t.len()
     );
     for (n, (indices, real)) in t.entries().enumerate() {
         if n % 4 == 0 {
-            s.push_str("\n            ");
+            s.push_str("\n    ");
         } else {
             s.push(' ');
         }
@@ -84,7 +83,7 @@ fn entries(s: &mut String, t: &Table) {
             .collect();
         let _ = write!(s, "{{{}}},", values.join(", "));
     }
-    s.push_str("\n        };\n");
+    s.push_str("\n};\n");
 }
 
 fn c_string(name: &str) -> String {
@@ -299,7 +298,7 @@ int @P@_discretize(const @P@_params_t *p, double dt, @P@_ss_t *out)
 /// `x`, then those of `u`, in `cols`) only where it is not empty. No
 /// branch is dead, so no index in it can be out of bounds: gcc checks
 /// array bounds at -O2 in dead branches too.
-fn out_product(s: &mut String, plan: &Plan, product: &OutputProduct) {
+fn out_product(s: &mut String, tables: &mut String, plan: &Plan, product: &OutputProduct) {
     let p = plan.name.as_str();
     let (nx, nk, nkx) = (plan.nx, plan.nk(), product.nk_x);
     // Only the entries written here can be non-finite (the constant part
@@ -308,8 +307,8 @@ fn out_product(s: &mut String, plan: &Plan, product: &OutputProduct) {
         s,
         "    {{\n        double acc[{nk}];\n        int finite = 1;"
     );
-    entries(s, &product.cols);
-    entries(s, &product.terms);
+    entries(tables, &format!("{p}_cols"), &product.cols);
+    entries(tables, &format!("{p}_out_terms"), &product.terms);
     let minus_nx = if nx > 0 {
         format!(" - {nx}")
     } else {
@@ -323,26 +322,26 @@ fn out_product(s: &mut String, plan: &Plan, product: &OutputProduct) {
             continue;
         }
         // Rows of the matrix written (`[A B]` or `[C D]`), not of `[xd; y]`.
-        entries(s, rows);
+        entries(tables, &format!("{p}_{}", rows.name), rows);
         let _ = writeln!(
             s,
             "        for (i = 0; i < {n}; ++i) {{\n            const int row = {table}[i].row;\n            \
              for (c = 0; c < {nk}; ++c) {{\n                acc[c] = 0.0;\n            }}\n            \
-             for (j = {table}[i].first; j < {table}[i].end; ++j) {{\n                {p}_axpy({nk}, out_terms[j].v, w[out_terms[j].j], acc);\n            }}",
+             for (j = {table}[i].first; j < {table}[i].end; ++j) {{\n                {p}_axpy({nk}, {p}_out_terms[j].v, w[{p}_out_terms[j].j], acc);\n            }}",
             n = rows.len(),
-            table = rows.name
+            table = format!("{p}_{}", rows.name)
         );
         if nkx > 0 {
             let _ = writeln!(
                 s,
-                "            for (c = 0; c < {nkx}; ++c) {{\n                double *e = &out->{x_part}[row][cols[c].c];\n                \
+                "            for (c = 0; c < {nkx}; ++c) {{\n                double *e = &out->{x_part}[row][{p}_cols[c].c];\n                \
                  *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
         if nk > nkx {
             let _ = writeln!(
                 s,
-                "            for (c = {nkx}; c < {nk}; ++c) {{\n                double *e = &out->{u_part}[row][cols[c].c{minus_nx}];\n                \
+                "            for (c = {nkx}; c < {nk}; ++c) {{\n                double *e = &out->{u_part}[row][{p}_cols[c].c{minus_nx}];\n                \
                  *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
@@ -636,9 +635,10 @@ pub(crate) fn emit(
         roots.extend(sens.c_kernels());
         s.push_str(&kernels(&roots));
     }
-    // The loop solves: one per SCC size (K = NC).
-    let nk_w = plan.nk().max(1);
-    let mut lus: Vec<(usize, usize)> = plan.scc_sizes().into_iter().map(|z| (z, nk_w)).collect();
+    // The loop solve of the low-rank form's other occurrences (the steps'
+    // call sdt_lu_solve with the pivots in eval's frame: the sensitivities
+    // keep them).
+    let mut lus: Vec<(usize, usize)> = Vec::new();
     if let Some(lr) = &plan.low_rank {
         if lr.s() > 0 {
             lus.push((lr.s(), lr.r2));
@@ -663,6 +663,8 @@ pub(crate) fn emit(
 
     // eval: its body `NAME_eval_in`, every local array of doubles in a work
     // space of the caller's (the stack variant's or the `_ws` variant's).
+    let tables_at = s.len();
+    let mut tables = String::new();
     let eval_at = s.len();
     let nk = plan.nk();
     // ISO C has no zero-size arrays: W keeps at least one (unused) column.
@@ -681,7 +683,7 @@ pub(crate) fn emit(
     // Nothing is read before the pointers are checked. Not every model uses all of them (ISO C warns on unused ones).
     let _ = writeln!(
         s,
-        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    \
+        "    (void)i;\n    (void)j;\n    (void)c;\n    (void){p}_axpy;\n    (void)keep;\n    (void)keep_piv;\n    \
          if (p == NULL || out == NULL) {{\n        return 8;\n    }}\n    status = {p}_status(p);"
     );
     for (k, b) in plan.blocks.iter().enumerate() {
@@ -698,7 +700,8 @@ pub(crate) fn emit(
             lit(b.half_width)
         );
     }
-    for step in &plan.steps {
+    for (n, step) in plan.steps.iter().enumerate() {
+        let name = |t: &Table| format!("{p}_{}", super::ops::step_table(n, t.name));
         match step {
             Step::Row {
                 occurrence: i,
@@ -708,17 +711,17 @@ pub(crate) fn emit(
                 deps,
             } => {
                 let _ = writeln!(s, "    {{\n        /* occurrence {i} */\n        double t[{nk_alloc}];\n        double g;");
-                entries(&mut s, init);
-                entries(&mut s, deps);
+                entries(&mut tables, &name(init), init);
+                entries(&mut tables, &name(deps), deps);
                 let _ = writeln!(
                     s,
                     "        for (c = 0; c < {nk}; ++c) {{\n            t[c] = 0.0;\n        }}"
                 );
                 if !init.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].k] = init[i].v;\n        }}", init.len());
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[{t}[i].k] = {t}[i].v;\n        }}", init.len(), t = name(init));
                 }
                 if !deps.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, deps[i].v, w[deps[i].j], t);\n        }}", deps.len());
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, {t}[i].v, w[{t}[i].j], t);\n        }}", deps.len(), t = name(deps));
                 }
                 if let Some(self_coef) = self_coef {
                     let _ = writeln!(
@@ -729,7 +732,14 @@ pub(crate) fn emit(
                 } else {
                     let _ = writeln!(s, "        g = d[{block}];");
                 }
-                let _ = writeln!(s, "        for (c = 0; c < {nk}; ++c) {{\n            w[{i}][c] = g * t[c];\n        }}\n    }}");
+                let _ = writeln!(s, "        for (c = 0; c < {nk}; ++c) {{\n            w[{i}][c] = g * t[c];\n        }}");
+                s.push_str(&sensitivity::c_keep_row(
+                    plan,
+                    sens,
+                    *i,
+                    self_coef.map(|v| (v, *block)),
+                ));
+                s.push_str("    }\n");
             }
             Step::Loop {
                 occurrences,
@@ -741,10 +751,10 @@ pub(crate) fn emit(
                 let sz = occurrences.len();
                 let _ = writeln!(
                     s,
-                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        double lu_work[SDT_LU_WORK({sz})];"
+                    "    {{\n        /* {sz} occurrences that depend on one another: (I - D22 Delta) t = r\n           over them, then w = Delta t */\n        double l[{sz}][{sz}];\n        double t[{sz}][{nk_alloc}];\n        double lu_work[SDT_LU_WORK({sz})];\n        int piv[{sz}];"
                 );
                 for t in [lu, init, deps, solved] {
-                    entries(&mut s, t);
+                    entries(&mut tables, &name(t), t);
                 }
                 let _ = writeln!(
                     s,
@@ -752,19 +762,22 @@ pub(crate) fn emit(
                      for (c = 0; c < {nk}; ++c) {{\n                t[i][c] = 0.0;\n            }}\n        }}"
                 );
                 if !lu.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];\n        }}", lu.len());
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            l[{t}[i].a][{t}[i].b] -= {t}[i].v * d[{t}[i].k];\n        }}", lu.len(), t = name(lu));
                 }
                 if !init.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[init[i].a][init[i].k] = init[i].v;\n        }}", init.len());
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            t[{t}[i].a][{t}[i].k] = {t}[i].v;\n        }}", init.len(), t = name(init));
                 }
                 if !deps.is_empty() {
-                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, deps[i].v, w[deps[i].j], t[deps[i].a]);\n        }}", deps.len());
+                    let _ = writeln!(s, "        for (i = 0; i < {}; ++i) {{\n            {p}_axpy({nk}, {t}[i].v, w[{t}[i].j], t[{t}[i].a]);\n        }}", deps.len(), t = name(deps));
                 }
                 let _ = writeln!(
                     s,
-                    "        status |= {p}_lu_{sz}_{nk_alloc}(l, t, lu_work);\n        \
-                     for (i = 0; i < {sz}; ++i) {{\n            for (c = 0; c < {nk}; ++c) {{\n                w[solved[i].i][c] = d[solved[i].k] * t[i][c];\n            }}\n        }}\n    }}"
+                    "        status |= sdt_lu_solve(&l[0][0], {sz}, &t[0][0], {nk_alloc}, piv, lu_work);\n        \
+                     for (i = 0; i < {sz}; ++i) {{\n            for (c = 0; c < {nk}; ++c) {{\n                w[{t}[i].i][c] = d[{t}[i].k] * t[i][c];\n            }}\n        }}",
+                    t = name(solved)
                 );
+                s.push_str(&sensitivity::c_keep_loop(plan, sens, n));
+                s.push_str("    }\n");
             }
         }
     }
@@ -788,7 +801,7 @@ pub(crate) fn emit(
         "    for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nu}; ++j) {{\n            out->d[i][j] = {p}_D0[i][j];\n        }}\n    }}"
     );
     if let Some(product) = &plan.output {
-        out_product(&mut s, plan, product);
+        out_product(&mut s, &mut tables, plan, product);
     }
     if let Some(lr) = &plan.low_rank {
         low_rank(&mut s, plan, lr);
@@ -803,22 +816,76 @@ pub(crate) fn emit(
         "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
     ));
     let (body, eval_doubles) = stack::into_workspace(&s.split_off(eval_at), &defs);
+    debug_assert_eq!(tables_at, s.len());
+    s.push('\n');
+    s.push_str(&tables);
+    s.push_str(&sensitivity::c_tables(plan, sens));
     let signature = format!("int {p}_eval(const {p}_params_t *p, {p}_ss_t *out)\n{{\n");
     let inner = format!(
-        "static int {p}_eval_in(const {p}_params_t *p, {p}_ss_t *out, double *restrict work)\n{{\n{}",
+        "static int {p}_eval_kept(const {p}_params_t *p, {p}_ss_t *out, double *restrict work, double *restrict keep, int *restrict keep_piv)\n{{\n{}",
         if eval_doubles == 0 { "    (void)work;\n" } else { "" }
     );
     let _ = writeln!(
         s,
-        "\n/* A, B, C, D at p; its arrays ({eval_doubles} doubles) in work. */"
+        "\n/* A, B, C, D at p; its arrays ({eval_doubles} doubles) in work. With keep\n   \
+         (NULL: nothing kept), what the sensitivities reuse: {}. */",
+        if sens.reuse() {
+            format!(
+                "R = (I - D22 Delta)^-1 [C2 D21]\n   on the columns {p}_cols, then the LU factors of each group of coupled\n   \
+                 occurrences ({} doubles), their row exchanges in keep_piv ({} ints)",
+                sens.kept_doubles(nk),
+                sens.kept_ints()
+            )
+        } else {
+            "nothing for this model".to_string()
+        }
     );
     s.push_str(
         body.trim_start_matches('\n')
             .replacen(&signature, &inner, 1)
             .as_str(),
     );
+    let _ = writeln!(
+        s,
+        "\nstatic int {p}_eval_in(const {p}_params_t *p, {p}_ss_t *out, double *restrict work)\n{{\n    \
+         return {p}_eval_kept(p, out, work, NULL, NULL);\n}}"
+    );
     s.push_str(&fill(EVAL));
-    s.push_str(&sensitivity::c_source(plan, sens));
+    // eval_sens: its body `NAME_eval_sens_in`, its arrays (eval's among
+    // them) in a work space of the caller's, as eval's.
+    let (zero, sens_text) = sensitivity::c_source(plan, sens, eval_doubles);
+    s.push_str(&zero);
+    let (sens_body, sens_doubles) = stack::into_workspace(&sens_text, &defs);
+    let proto = sensitivity::c_proto(plan);
+    let _ = writeln!(
+        s,
+        "\n/* The sensitivities; their arrays ({sens_doubles} doubles, eval's among them) in work. */"
+    );
+    s.push_str(
+        sens_body
+            .trim_start_matches('\n')
+            .replacen(
+                &format!("int {p}_eval_sens({proto})\n{{\n"),
+                &format!(
+                    "static int {p}_eval_sens_in({proto}, double *restrict work)\n{{\n{}",
+                    if sens_doubles == 0 {
+                        "    (void)work;\n"
+                    } else {
+                        ""
+                    }
+                ),
+                1,
+            )
+            .as_str(),
+    );
+    let _ = writeln!(
+        s,
+        "\nint {p}_eval_sens({proto})\n{{\n    {p}_eval_sens_work_t work;\n    \
+         return {p}_eval_sens_in(p, out, dout, work.d);\n}}\n\n\
+         int {p}_eval_sens_ws({proto}, {p}_eval_sens_work_t *work)\n{{\n    \
+         if (work == NULL) {{\n        return 8;\n    }}\n    \
+         return {p}_eval_sens_in(p, out, dout, work->d);\n}}"
+    );
 
     s.push_str(&fill(BAD_FREQUENCIES));
     if nx > 0 {
@@ -828,7 +895,7 @@ pub(crate) fn emit(
     }
 
     // The work spaces and the stack bounds.
-    let work = WorkSpace::new(plan, eval_doubles, &defs)?;
+    let work = WorkSpace::new(plan, eval_doubles, sens_doubles, &defs)?;
     let ss_bytes = {
         let ax = nx.max(1);
         8 * (ax * ax + ax * nu + ny * ax + ny * nu)
@@ -837,6 +904,7 @@ pub(crate) fn emit(
     defs.set_type(&format!("{p}_eval_work_t"), work.eval_bytes());
     defs.set_type(&format!("{p}_freq_work_t"), work.freq_bytes(ss_bytes));
     defs.set_type(&format!("{p}_discretize_work_t"), work.discretize_bytes());
+    defs.set_type(&format!("{p}_eval_sens_work_t"), work.sens_bytes());
     let mut functions = defs.functions(&s);
     for k in &KERNELS {
         for f in defs.functions(k.text) {
@@ -846,7 +914,15 @@ pub(crate) fn emit(
         }
     }
     let bounds = stack::bounds(&functions);
-    let h = header(plan, &work, ss_bytes, &bounds, input_units, output_units)?;
+    let h = header(
+        plan,
+        sens,
+        &work,
+        ss_bytes,
+        &bounds,
+        input_units,
+        output_units,
+    )?;
     Ok((h, s))
 }
 
@@ -857,6 +933,8 @@ pub(crate) fn emit(
 struct WorkSpace {
     nx: usize,
     eval: usize,
+    /// Doubles of eval_sens's arrays (eval's among them).
+    sens: usize,
     storage: usize,
     groups: usize,
     expm: usize,
@@ -868,7 +946,12 @@ fn round8(bytes: usize) -> usize {
 }
 
 impl WorkSpace {
-    fn new(plan: &Plan, eval_doubles: usize, defs: &stack::Defs) -> Result<WorkSpace> {
+    fn new(
+        plan: &Plan,
+        eval_doubles: usize,
+        sens_doubles: usize,
+        defs: &stack::Defs,
+    ) -> Result<WorkSpace> {
         let (nx, nu, ny) = (plan.nx, plan.nu, plan.ny);
         let size = |e: String| {
             defs.eval(&e)
@@ -891,6 +974,7 @@ impl WorkSpace {
             nx,
             // ISO C has no zero-size arrays.
             eval: eval_doubles.max(1),
+            sens: sens_doubles.max(1),
             storage,
             groups: 2 * nx,
             expm,
@@ -900,6 +984,10 @@ impl WorkSpace {
 
     fn eval_bytes(&self) -> usize {
         8 * self.eval
+    }
+
+    fn sens_bytes(&self) -> usize {
+        8 * self.sens
     }
 
     /// `NAME_freq_work_t`: the model at the point, then eval's arrays or
@@ -933,15 +1021,22 @@ impl WorkSpace {
              below). Any memory will do (static, or the caller's stack or heap)\n   \
              that the outputs do not overlap; its content on entry does not matter\n   \
              and on return is scratch. {p}_work_t serves every _ws function (pass\n   \
-             &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:\n   \
-             {p}_eval_work_t {} bytes, {p}_freq_work_t {} bytes,\n   \
-             {p}_discretize_work_t {} bytes. */\n\
+             &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on\n   \
+             LP64 targets: {p}_eval_work_t {} bytes, {p}_freq_work_t {} bytes,\n   \
+             {p}_discretize_work_t {} bytes, {p}_eval_sens_work_t {} bytes. */\n\
              #define {p}_EVAL_WORK_DOUBLES {}\n\
              typedef struct {{\n    double d[{p}_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */\n}} {p}_eval_work_t;\n",
             self.eval_bytes(),
             self.freq_bytes(ss_bytes),
             self.discretize_bytes(),
+            self.sens_bytes(),
             self.eval
+        );
+        let _ = writeln!(
+            h,
+            "#define {p}_EVAL_SENS_WORK_DOUBLES {}\n\
+             typedef struct {{\n    double d[{p}_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */\n}} {p}_eval_sens_work_t;\n",
+            self.sens
         );
         let _ = writeln!(
             h,
@@ -966,7 +1061,7 @@ impl WorkSpace {
         let _ = writeln!(
             h,
             "}} {p}_discretize_work_t;\n\n\
-             typedef union {{\n    {p}_eval_work_t eval;\n    {p}_freq_work_t freq;\n    {p}_discretize_work_t discretize;\n}} {p}_work_t;\n"
+             typedef union {{\n    {p}_eval_work_t eval;\n    {p}_freq_work_t freq;\n    {p}_discretize_work_t discretize;\n    {p}_eval_sens_work_t eval_sens;\n}} {p}_work_t;\n"
         );
         h
     }
@@ -988,6 +1083,7 @@ fn returns(bits: &[(u8, String)]) -> String {
 /// parameters' units and ranges, thread safety and the checks done.
 fn header(
     plan: &Plan,
+    sens: &Sensitivity,
     work: &WorkSpace,
     ss_bytes: usize,
     bounds: &std::collections::HashMap<String, usize>,
@@ -1239,11 +1335,40 @@ fn header(
         &format!("const {p}_params_t *p, double dt, {p}_ss_t *out"),
         &format!("{p}_discretize_work_t *work"),
     );
-    let _ = writeln!(
-        h,
-        "{}/* Stack: at most {p}_EVAL_SENS_STACK_BYTES (no work-space variant). */\n{}",
-        sensitivity::c_declaration(plan),
-        stack("eval_sens")
+    let sens_bits: Vec<(u8, String)> = range
+        .iter()
+        .cloned()
+        .chain((singular_eval || sens.own_factors()).then(|| {
+            (
+                2,
+                if sens.own_factors() {
+                    "a loop solve singular or its condition estimate above 1e12, or a zero\n       pivot of I - D22 Delta".to_string()
+                } else {
+                    "a loop solve singular or its condition estimate above 1e12".to_string()
+                },
+            )
+        }))
+        .chain(
+            (not_finite_eval || sens.own_factors() || sens.reuse())
+                .then(|| (4, "an entry of A, B, C, D or of a derivative not finite".to_string())),
+        )
+        .chain(std::iter::once((
+            8,
+            if np > 0 {
+                "p, out, dout or work NULL (nothing computed)".to_string()
+            } else {
+                "p, out or work NULL (nothing computed)".to_string()
+            },
+        )))
+        .collect();
+    entry(
+        &mut h,
+        &sensitivity::c_doc(plan, sens),
+        &sens_bits,
+        "eval_sens",
+        "eval_sens_work",
+        &sensitivity::c_proto(plan),
+        &format!("{p}_eval_sens_work_t *work"),
     );
     let _ = writeln!(h, "#ifdef __cplusplus\n}}\n#endif\n\n#endif /* {guard} */");
     Ok(h)

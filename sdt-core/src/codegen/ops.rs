@@ -259,3 +259,10 @@ impl LowRank {
         self.r2 + self.s()
     }
 }
+
+/// The name of table `name` of step `n` of the loop solve at module (file)
+/// scope, read by `eval` and by the sensitivities: `s{n}_{name}` (the Rust
+/// back end writes it in upper case, the C one prefixes the model's name).
+pub(crate) fn step_table(n: usize, name: &str) -> String {
+    format!("s{n}_{name}")
+}

@@ -36,9 +36,10 @@ fn dim(d: Dim) -> &'static str {
     }
 }
 
-/// `const NAME: [TY; n] = [...];` inside an `eval` block, a few entries a
-/// line: an entry of one field bare, of several a tuple.
-fn table(s: &mut String, t: &Table) {
+/// `static NAME: [TY; n] = [...];` at module scope (read by `eval` and by
+/// the sensitivities), a few entries a line: an entry of one field bare,
+/// of several a tuple. `name`: the table's name in lower case.
+fn table(s: &mut String, name: &str, t: &Table) {
     let types: Vec<&str> = t
         .indices
         .iter()
@@ -51,13 +52,13 @@ fn table(s: &mut String, t: &Table) {
     };
     let _ = write!(
         s,
-        "            const {}: [{ty}; {}] = [",
-        t.name.to_ascii_uppercase(),
+        "{ALLOW}\nstatic {}: [{ty}; {}] = [",
+        name.to_ascii_uppercase(),
         t.len()
     );
     for (n, (indices, real)) in t.entries().enumerate() {
         if n % 4 == 0 {
-            s.push_str("\n                ");
+            s.push_str("\n    ");
         } else {
             s.push(' ');
         }
@@ -75,9 +76,22 @@ fn table(s: &mut String, t: &Table) {
         s.push(',');
     }
     if !t.is_empty() {
-        s.push_str("\n            ");
+        s.push('\n');
     }
     s.push_str("];\n");
+}
+
+/// The table `t` of step `n` at module scope (into `tables`), and in the
+/// step's block the name the block reads it by.
+fn step_table(s: &mut String, tables: &mut String, n: usize, t: &Table) {
+    let name = super::ops::step_table(n, t.name);
+    table(tables, &name, t);
+    let _ = writeln!(
+        s,
+        "            let {} = &{};",
+        t.name.to_ascii_uppercase(),
+        name.to_ascii_uppercase()
+    );
 }
 
 pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
@@ -189,6 +203,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
         );
     }
     s.push('\n');
+    // The tables of the loop solve and the output product go here (module
+    // scope: the sensitivities read them too).
+    let tables_at = s.len();
+    let mut tables = String::new();
 
     let _ = writeln!(s, "/// The model `{}` (zero-sized).\n#[derive(Debug, Clone, Copy, Default)]\npub struct {camel};\n", plan.name);
     let _ = writeln!(
@@ -210,8 +228,11 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
     }
     s.push_str("        status\n    }\n\n");
 
-    // eval
-    s.push_str("    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {\n");
+    // eval: the body in `eval_kept`, which keeps what the sensitivities
+    // reuse when asked to.
+    s.push_str("    fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {\n        Self::eval_kept(p, out, None)\n    }\n\n");
+    let eval_at = s.len();
+    s.push_str("    #[inline(always)]\n    fn eval_kept(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, mut keep: Option<&mut SensKeep>) -> Status {\n");
     s.push_str("        let mut status = Self::status(p);\n");
     s.push_str("        // Normalised value of each LFT block.\n");
     let _ = writeln!(s, "        let d: [f64; {nb}] = [");
@@ -238,7 +259,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
          // columns COLS of [x; u] (the others are zero).\n        let mut w = [[0.0f64; {nk}]; {nw}];"
     );
     }
-    for step in &plan.steps {
+    for (n, step) in plan.steps.iter().enumerate() {
         match step {
             Step::Row {
                 occurrence: i,
@@ -248,8 +269,8 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
                 deps,
             } => {
                 let _ = writeln!(s, "        {{\n            // Occurrence {i}.");
-                table(&mut s, init);
-                table(&mut s, deps);
+                step_table(&mut s, &mut tables, n, init);
+                step_table(&mut s, &mut tables, n, deps);
                 let _ = writeln!(
                     s,
                     "            let mut t = [0.0f64; {nk}];\n            \
@@ -267,8 +288,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
                 }
                 let _ = writeln!(
                     s,
-                    "            for k in 0..{nk} {{\n                w[{i}][k] = g * t[k];\n            }}\n        }}"
+                    "            for k in 0..{nk} {{\n                w[{i}][k] = g * t[k];\n            }}"
                 );
+                s.push_str(&sensitivity::rust_keep_row(sens, *i, self_coef.is_some()));
+                s.push_str("        }\n");
             }
             Step::Loop {
                 occurrences,
@@ -284,7 +307,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
                      // (I - D22 Delta) t = r over them, then w = Delta t."
                 );
                 for t in [lu, init, deps, solved] {
-                    table(&mut s, t);
+                    step_table(&mut s, &mut tables, n, t);
                 }
                 let _ = writeln!(
                     s,
@@ -294,10 +317,13 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
                      let mut t = [[0.0f64; {nk}]; {sz}];\n            \
                      for &(a, k, v) in INIT.iter() {{\n                t[a][k] = v;\n            }}\n            \
                      for &(a, j, v) in DEPS.iter() {{\n                rt::axpy(v, &w[j], &mut t[a]);\n            }}\n            \
-                     status |= rt::lu_solve(&mut l, &mut t);\n            \
+                     let mut piv = [0usize; {sz}];\n            \
+                     status |= rt::lu_solve_pivots(&mut l, &mut t, &mut piv);\n            \
                      for (a, &(i, k)) in SOLVED.iter().enumerate() {{\n                \
-                     for c in 0..{nk} {{\n                    w[i][c] = d[k] * t[a][c];\n                }}\n            }}\n        }}"
+                     for c in 0..{nk} {{\n                    w[i][c] = d[k] * t[a][c];\n                }}\n            }}"
                 );
+                s.push_str(&sensitivity::rust_keep_loop(sens, n));
+                s.push_str("        }\n");
             }
         }
     }
@@ -311,7 +337,7 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
     if let Some(product) = &plan.output {
         s.push_str("        {\n");
         for t in [&product.cols, &product.rows, &product.terms] {
-            table(&mut s, t);
+            table(&mut tables, t.name, t);
         }
         let _ = writeln!(
             s,
@@ -326,7 +352,8 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
              if !finite {{\n                status |= Status::NOT_FINITE;\n            }}\n        }}"
         );
     }
-    s.push_str("        status\n    }\n\n");
+    s.push_str("        status\n    }\n");
+    let body = s.split_off(eval_at);
     let _ = writeln!(
         s,
         "    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {{\n        \
@@ -338,7 +365,10 @@ pub(crate) fn emit(plan: &Plan, runtime: &str, sens: &Sensitivity) -> String {
         nx + nu
     );
     s.push_str("}\n");
+    let _ = write!(s, "\n{ALLOW}\nimpl {camel} {{\n    /// `eval`, and with `keep` what the sensitivities reuse.\n{body}}}\n");
+    s.push_str(&sensitivity::rust_keep(plan, sens));
     s.push_str(&sensitivity::rust(plan, sens));
+    s.insert_str(tables_at, &tables);
     s
 }
 
