@@ -198,9 +198,10 @@ enum Command {
                       without a double-precision unit; both precisions of a model link into one program.\n\n\
                       The C header states each function's status bits and stack bound (NAME_..._STACK_BYTES),\n\
                       the units of every channel and parameter, the checks and thread safety; NAME_eval_ws,\n\
-                      NAME_freqresp_ws, NAME_freqresp_many_ws and NAME_discretize_ws take a caller's work space\n\
-                      (under 4 KB of stack). NAME_eval_sens (Rust: eval_with_sensitivities) adds the exact\n\
-                      derivatives of A, B, C, D with respect to every parameter."
+                      NAME_freqresp_ws, NAME_freqresp_many_ws, NAME_discretize_ws and NAME_eval_sens_ws take a\n\
+                      caller's work space (NAME_..._work_t, or NAME_work_t for all; under 4 KB of stack).\n\
+                      NAME_eval_sens (Rust: eval_with_sensitivities) adds the exact derivatives of A, B, C, D\n\
+                      with respect to every parameter, reusing eval's factors of its loop solve."
     )]
     Codegen {
         #[command(flatten)]
