@@ -84,28 +84,31 @@ impl From<Result<Lft>> for Expr {
     }
 }
 
-/// Anything that turns into an LFT operand.
+/// Anything that turns into an LFT operand. An operator applies to a
+/// borrowed operand ([`with_lft`](Operand::with_lft)): a `&Lft` is not
+/// copied (an assembled subtree is large, and a copy per product was a
+/// pass over its whole matrix at every joint of a chain).
 trait Operand {
-    fn into_lft(self) -> Result<Lft>;
+    fn with_lft<R>(self, f: impl FnOnce(&Lft) -> Result<R>) -> Result<R>;
 }
 impl Operand for Lft {
-    fn into_lft(self) -> Result<Lft> {
-        Ok(self)
+    fn with_lft<R>(self, f: impl FnOnce(&Lft) -> Result<R>) -> Result<R> {
+        f(&self)
     }
 }
 impl Operand for &Lft {
-    fn into_lft(self) -> Result<Lft> {
-        Ok(self.clone())
+    fn with_lft<R>(self, f: impl FnOnce(&Lft) -> Result<R>) -> Result<R> {
+        f(self)
     }
 }
 impl Operand for Expr {
-    fn into_lft(self) -> Result<Lft> {
-        self.0
+    fn with_lft<R>(self, f: impl FnOnce(&Lft) -> Result<R>) -> Result<R> {
+        f(&self.0?)
     }
 }
 impl Operand for f64 {
-    fn into_lft(self) -> Result<Lft> {
-        Lft::scalar(self)
+    fn with_lft<R>(self, f: impl FnOnce(&Lft) -> Result<R>) -> Result<R> {
+        f(&Lft::scalar(self)?)
     }
 }
 
@@ -114,25 +117,25 @@ macro_rules! binary_ops {
         impl Add<$rhs> for $lhs {
             type Output = Expr;
             fn add(self, rhs: $rhs) -> Expr {
-                Expr(self.into_lft().and_then(|l| l.try_add(&rhs.into_lft()?)))
+                Expr(self.with_lft(|l| rhs.with_lft(|r| l.try_add(r))))
             }
         }
         impl Sub<$rhs> for $lhs {
             type Output = Expr;
             fn sub(self, rhs: $rhs) -> Expr {
-                Expr(self.into_lft().and_then(|l| l.try_sub(&rhs.into_lft()?)))
+                Expr(self.with_lft(|l| rhs.with_lft(|r| l.try_sub(r))))
             }
         }
         impl Mul<$rhs> for $lhs {
             type Output = Expr;
             fn mul(self, rhs: $rhs) -> Expr {
-                Expr(self.into_lft().and_then(|l| l.try_mul(&rhs.into_lft()?)))
+                Expr(self.with_lft(|l| rhs.with_lft(|r| l.try_mul(r))))
             }
         }
         impl Div<$rhs> for $lhs {
             type Output = Expr;
             fn div(self, rhs: $rhs) -> Expr {
-                Expr(self.into_lft().and_then(|l| l.try_div(&rhs.into_lft()?)))
+                Expr(self.with_lft(|l| rhs.with_lft(|r| l.try_div(r))))
             }
         }
     )*};

@@ -430,8 +430,11 @@ impl Lft {
             ny,
             blocks,
             nominal_d,
-        }
-        .regrouped()?;
+        };
+        // The operands' uncertainty channels pass through with their names
+        // (`p#1..` per block, in block order): they are renamed only when
+        // blocks of one parameter are gathered.
+        let lft = lft.gathered()?;
         if closes_loop && lft.nominal_d.is_none() {
             lft.check_well_posed("interconnection")?;
         }
@@ -692,6 +695,20 @@ impl Lft {
             out = out.append(self)?;
         }
         Ok(out)
+    }
+
+    /// [`regrouped`](Self::regrouped) for a model whose uncertainty
+    /// channels are named per block already (an interconnection of LFTs
+    /// passes its operands' names through): unchanged if no two blocks
+    /// share a parameter.
+    fn gathered(self) -> Result<Lft> {
+        let mut seen = std::collections::HashSet::with_capacity(self.blocks.len());
+        let distinct = self.blocks.iter().all(|b| seen.insert(b.parameter.name()));
+        if distinct {
+            Ok(self)
+        } else {
+            self.regrouped()
+        }
     }
 
     /// Gathers the occurrences of each parameter into one contiguous block

@@ -292,15 +292,22 @@ impl Lft {
     /// accumulated Delta. A parameter without a block is ignored; the
     /// guard of [`reduce`](Self::reduce) applies (a refused reduction
     /// returns the model as it was).
-    pub(crate) fn reduce_blocks(&self, names: &[&str]) -> Result<Lft> {
+    /// Takes the model by value: when nothing reduces (the common case of
+    /// an assembly step) it is returned as it is, without a copy.
+    pub(crate) fn reduce_blocks(self, names: &[&str]) -> Result<Lft> {
         if !self
             .blocks
             .iter()
             .any(|b| names.contains(&b.parameter.name()))
         {
-            return Ok(self.clone());
+            return Ok(self);
         }
-        Ok(self.reduce_groups(DEFAULT_TOL, false, Some(names))?.model)
+        Ok(
+            match self.reduced_groups(DEFAULT_TOL, false, Some(names))? {
+                Some(r) => r.model,
+                None => self,
+            },
+        )
     }
 
     /// [`reduce`](Self::reduce) plus the removal of uncontrollable or
@@ -314,6 +321,33 @@ impl Lft {
     /// The reduction of the states (with `states`) and of the blocks of
     /// the parameters `only` (every block with `None`).
     fn reduce_groups(&self, tol: f64, states: bool, only: Option<&[&str]>) -> Result<LftReduction> {
+        let reduced = self.reduced_groups(tol, states, only)?;
+        Ok(reduced.unwrap_or_else(|| LftReduction {
+            model: self.clone(),
+            blocks: self
+                .blocks
+                .iter()
+                .map(|b| BlockReduction {
+                    name: b.parameter.name().to_string(),
+                    before: b.occurrences,
+                    after: b.occurrences,
+                })
+                .collect(),
+            states_before: self.nx(),
+            states_after: self.nx(),
+            refused: None,
+        }))
+    }
+
+    /// The reduction of [`reduce_groups`](Self::reduce_groups), `None` when
+    /// no group shrinks (the model is then its own reduction: rebuilding it
+    /// from the partitioned matrix would be two passes over it for nothing).
+    fn reduced_groups(
+        &self,
+        tol: f64,
+        states: bool,
+        only: Option<&[&str]>,
+    ) -> Result<Option<LftReduction>> {
         let m = self.m();
         if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
             return Err(Error::numerical(
@@ -339,6 +373,7 @@ impl Lft {
         };
         let first = if states { 0 } else { 1 };
         // A reduction of one group can make another reducible: iterate to a fixed point.
+        let mut shrunk = false;
         for _pass in 0..8 {
             let mut changed = false;
             for (g, what) in what.iter().enumerate().skip(first) {
@@ -352,9 +387,13 @@ impl Lft {
                 changed |= p.reduce_group(g, tol, false, what)?;
                 changed |= p.reduce_group(g, tol, true, what)?;
             }
+            shrunk |= changed;
             if !changed {
                 break;
             }
+        }
+        if !shrunk {
+            return Ok(None);
         }
         let n = p.sizes[0];
         let nw: usize = p.sizes[1..].iter().sum();
@@ -415,7 +454,7 @@ impl Lft {
         let changed = n < self.nx() || model.delta_size() < self.delta_size();
         if changed {
             if let Some(reason) = self.differs_from(&model) {
-                return Ok(LftReduction {
+                return Ok(Some(LftReduction {
                     model: self.clone(),
                     blocks: self
                         .blocks
@@ -429,16 +468,16 @@ impl Lft {
                     states_before: self.nx(),
                     states_after: self.nx(),
                     refused: Some(reason),
-                });
+                }));
             }
         }
-        Ok(LftReduction {
+        Ok(Some(LftReduction {
             model,
             blocks: report,
             states_before: self.nx(),
             states_after: n,
             refused: None,
-        })
+        }))
     }
 
     /// The guard of a reduction: the responses of `self` and of `reduced`

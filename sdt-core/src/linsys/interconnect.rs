@@ -75,15 +75,21 @@ struct Stack {
 impl Stack {
     fn new(parts: &[Split]) -> Self {
         let mut layout = Vec::with_capacity(parts.len());
-        let mut sys = parts[0].sys.clone();
         let (mut i0, mut o0) = (0, 0);
-        for (k, p) in parts.iter().enumerate() {
+        for p in parts {
             layout.push([i0, p.nu, p.sys.nu(), o0, p.ny, p.sys.ny()]);
             i0 += p.sys.nu();
             o0 += p.sys.ny();
-            if k > 0 {
-                sys = append_raw(&sys, p.sys);
-            }
+        }
+        // The first two are stacked directly (a copy of the first alone,
+        // then the stack, was one more pass over a large operand).
+        let mut sys = match parts {
+            [one] => one.sys.clone(),
+            [first, second, ..] => append_raw(first.sys, second.sys),
+            [] => unreachable!("a stack of no model"),
+        };
+        for p in parts.iter().skip(2) {
+            sys = append_raw(&sys, p.sys);
         }
         Stack { sys, layout }
     }
@@ -305,22 +311,34 @@ pub(crate) fn combine(
         .iter()
         .map(|s| agreed(&sys.output_units, &mut s.iter().map(|&(q, _)| q)))
         .collect();
-    let driven =
-        |m: &DMatrix<f64>, r: usize, k: usize| drives[k].iter().map(|&p| m[(r, p)]).sum::<f64>();
-    let summed = |m: &DMatrix<f64>, r: usize, c: usize| {
-        sums[r].iter().map(|&(q, g)| g * m[(q, c)]).sum::<f64>()
+    // Gathered column by column (contiguous), the sums in the order of
+    // `drives` and `sums`: a closure per entry with two index lookups was
+    // the cost of appending a large model.
+    let driven = |m: &DMatrix<f64>| -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(m.nrows(), drives.len());
+        for (k, picks) in drives.iter().enumerate() {
+            let mut col = out.column_mut(k);
+            for &p in picks {
+                col += m.column(p);
+            }
+        }
+        out
     };
-    let n = sys.nx();
+    let summed = |m: &DMatrix<f64>| -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(sums.len(), m.ncols());
+        for j in 0..m.ncols() {
+            let (from, mut to) = (m.column(j), out.column_mut(j));
+            for (r, terms) in sums.iter().enumerate() {
+                to[r] = terms.iter().map(|&(q, g)| g * from[q]).sum::<f64>();
+            }
+        }
+        out
+    };
     Ok(StateSpace::from_parts(
         sys.a.clone(),
-        DMatrix::from_fn(n, drives.len(), |i, k| driven(&sys.b, i, k)),
-        DMatrix::from_fn(sums.len(), n, |r, j| summed(&sys.c, r, j)),
-        DMatrix::from_fn(sums.len(), drives.len(), |r, k| {
-            sums[r]
-                .iter()
-                .map(|&(q, g)| g * driven(&sys.d, q, k))
-                .sum::<f64>()
-        }),
+        driven(&sys.b),
+        summed(&sys.c),
+        summed(&driven(&sys.d)),
         inputs,
         outputs,
     )

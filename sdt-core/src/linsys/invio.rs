@@ -2,8 +2,6 @@
 //! input and the output of chosen channel pairs, e.g. turns a child port
 //! (wrench in, acceleration out) into a parent port.
 
-use nalgebra::DMatrix;
-
 use super::state_space::{check_indices, StateSpace};
 use crate::error::{Error, Result};
 use crate::linalg::{checked_inverse, select_cols, select_rows, submatrix};
@@ -31,12 +29,6 @@ impl StateSpace {
             return Ok(self.clone());
         }
         let i2 = sorted;
-        let i1: Vec<usize> = (0..self.nu())
-            .filter(|i| i2.binary_search(i).is_err())
-            .collect();
-        let o1: Vec<usize> = (0..self.ny())
-            .filter(|i| i2.binary_search(i).is_err())
-            .collect();
 
         let d22 = submatrix(&self.d, &i2, &i2);
         let d22_inv = checked_inverse(&d22).map_err(|cond| Error::Singular {
@@ -47,50 +39,36 @@ impl StateSpace {
                 .collect(),
             cond,
         })?;
-        let b1 = select_cols(&self.b, &i1);
-        let b2 = select_cols(&self.b, &i2);
-        let c1 = select_rows(&self.c, &o1);
+        // Every entry outside the inverted channels takes the same rank-k
+        // update, `X - X_2 D22^-1 Y_2`, so the matrices are updated in
+        // place on one copy (the rows and columns of the inverted channels
+        // are then overwritten): a copy and O(size^2 k), where gathering
+        // the four partitions and scattering them back cost several
+        // passes over the whole model per inversion.
+        let b2_inv = select_cols(&self.b, &i2) * &d22_inv; // B2 D22^-1
+        let d_inv = select_cols(&self.d, &i2) * &d22_inv; // [D12; D22] D22^-1
         let c2 = select_rows(&self.c, &i2);
-        let d11 = submatrix(&self.d, &o1, &i1);
-        let d12 = submatrix(&self.d, &o1, &i2);
-        let d21 = submatrix(&self.d, &i2, &i1);
-
-        let b2_inv = &b2 * &d22_inv; // B2 D22^-1
-        let d12_inv = &d12 * &d22_inv; // D12 D22^-1
+        let d2 = select_rows(&self.d, &i2); // [D21, D22]
         let inv_c2 = &d22_inv * &c2; // D22^-1 C2
-        let inv_d21 = &d22_inv * &d21; // D22^-1 D21
+        let inv_d2 = &d22_inv * &d2; // D22^-1 [D21, D22]
 
-        let a = &self.a - &b2_inv * &c2;
-        let mut b = DMatrix::zeros(self.nx(), self.nu());
-        let mut c = DMatrix::zeros(self.ny(), self.nx());
-        let mut d = DMatrix::zeros(self.ny(), self.nu());
-        let b1_new = &b1 - &b2_inv * &d21;
-        let c1_new = &c1 - &d12_inv * &c2;
-        let d11_new = &d11 - &d12_inv * &d21;
-        for (k, &j) in i1.iter().enumerate() {
-            b.set_column(j, &b1_new.column(k));
-        }
+        let mut a = self.a.clone();
+        a.gemm(-1.0, &b2_inv, &c2, 1.0); // A - B2 D22^-1 C2
+        let mut b = self.b.clone();
+        b.gemm(-1.0, &b2_inv, &d2, 1.0); // B1 - B2 D22^-1 D21 on the columns i1
+        let mut c = self.c.clone();
+        c.gemm(-1.0, &d_inv, &c2, 1.0); // C1 - D12 D22^-1 C2 on the rows o1
+        let mut d = self.d.clone();
+        d.gemm(-1.0, &d_inv, &d2, 1.0); // D11 - D12 D22^-1 D21 on (o1, i1)
         for (k, &j) in i2.iter().enumerate() {
             b.set_column(j, &b2_inv.column(k));
-        }
-        for (k, &i) in o1.iter().enumerate() {
-            c.set_row(i, &c1_new.row(k));
+            d.set_column(j, &d_inv.column(k)); // D12 D22^-1 on the rows o1
         }
         for (k, &i) in i2.iter().enumerate() {
             c.set_row(i, &(-inv_c2.row(k)));
-        }
-        for (r, &i) in o1.iter().enumerate() {
-            for (s, &j) in i1.iter().enumerate() {
-                d[(i, j)] = d11_new[(r, s)];
-            }
-            for (s, &j) in i2.iter().enumerate() {
-                d[(i, j)] = d12_inv[(r, s)];
-            }
+            d.set_row(i, &(-inv_d2.row(k))); // -D22^-1 D21 on the columns i1
         }
         for (r, &i) in i2.iter().enumerate() {
-            for (s, &j) in i1.iter().enumerate() {
-                d[(i, j)] = -inv_d21[(r, s)];
-            }
             for (s, &j) in i2.iter().enumerate() {
                 d[(i, j)] = d22_inv[(r, s)];
             }
