@@ -56,15 +56,56 @@ pub struct LftReduction {
 
 /// The constant matrix with its partition: group 0 is the states, groups
 /// 1.. the Delta blocks; rows `[x; y; z]`, columns `[x; u; w]`.
-struct Partitioned {
-    m: DMatrix<f64>,
+struct Partitioned<'a> {
+    /// The model's matrix, formed once a group shrinks; until then every
+    /// entry is read from `of` (a reduction that removes nothing, the
+    /// common case of an assembly step, so costs no copy of the model).
+    formed: Option<DMatrix<f64>>,
+    of: &'a Lft,
     nu: usize,
     ny: usize,
     /// Sizes: states first, then one per block.
     sizes: Vec<usize>,
 }
 
-impl Partitioned {
+impl Partitioned<'_> {
+    fn nrows(&self) -> usize {
+        self.formed
+            .as_ref()
+            .map_or(self.of.nx() + self.of.sys.ny(), |m| m.nrows())
+    }
+
+    fn ncols(&self) -> usize {
+        self.formed
+            .as_ref()
+            .map_or(self.of.nx() + self.of.sys.nu(), |m| m.ncols())
+    }
+
+    /// The entries `(rows, cols)` of the matrix.
+    fn entries(&self, rows: &[usize], cols: &[usize]) -> DMatrix<f64> {
+        match &self.formed {
+            Some(m) => submatrix(m, rows, cols),
+            None => {
+                let (s, n) = (&self.of.sys, self.of.nx());
+                DMatrix::from_fn(rows.len(), cols.len(), |r, c| {
+                    let (i, j) = (rows[r], cols[c]);
+                    match (i < n, j < n) {
+                        (true, true) => s.a[(i, j)],
+                        (true, false) => s.b[(i, j - n)],
+                        (false, true) => s.c[(i - n, j)],
+                        (false, false) => s.d[(i - n, j - n)],
+                    }
+                })
+            }
+        }
+    }
+
+    /// The matrix, formed from the model on first use.
+    fn matrix(&mut self) -> &mut DMatrix<f64> {
+        let of = self.of;
+        self.formed.get_or_insert_with(|| of.m())
+    }
+
     /// The rows of group `g` in `m` (states: `xd`; a block: its `z`).
     fn rows(&self, g: usize) -> Range<usize> {
         let start = if g == 0 {
@@ -98,16 +139,14 @@ impl Partitioned {
         };
         let rows: Vec<usize> = row_range.clone().collect();
         let cols: Vec<usize> = col_range.clone().collect();
-        let a = submatrix(&self.m, &rows, &cols);
+        let a = self.entries(&rows, &cols);
         let (a, b) = if dual {
-            let other_rows = outside(&row_range, self.m.nrows());
-            (
-                a.transpose(),
-                submatrix(&self.m, &other_rows, &cols).transpose(),
-            )
+            let other_rows = outside(&row_range, self.nrows());
+            (a.transpose(), self.entries(&other_rows, &cols).transpose())
         } else {
-            let other_cols = outside(&col_range, self.m.ncols());
-            (a, submatrix(&self.m, &rows, &other_cols))
+            let other_cols = outside(&col_range, self.ncols());
+            let b = self.entries(&rows, &other_cols);
+            (a, b)
         };
         // The controllable subspace of (a, b) does not change when the
         // columns of b are scaled, and the scale of one group of channels
@@ -195,25 +234,26 @@ impl Partitioned {
             t
         };
         // z~ = Q^T S^-1 z (rows), w = S Q w~ (columns).
-        let mut block_rows = crate::linalg::select_rows(&self.m, &rows);
+        let m = self.matrix();
+        let mut block_rows = crate::linalg::select_rows(m, &rows);
         for (k, sk) in s.iter().enumerate() {
             block_rows.row_mut(k).scale_mut(1.0 / sk);
         }
         let block_rows = q.transpose() * block_rows;
         for (k, &i) in rows.iter().enumerate() {
-            self.m.set_row(i, &block_rows.row(k));
+            m.set_row(i, &block_rows.row(k));
         }
-        let mut block_cols = crate::linalg::select_cols(&self.m, &cols);
+        let mut block_cols = crate::linalg::select_cols(m, &cols);
         for (k, &sk) in s.iter().enumerate() {
             block_cols.column_mut(k).scale_mut(sk);
         }
         let block_cols = block_cols * &q;
         for (k, &j) in cols.iter().enumerate() {
-            self.m.set_column(j, &block_cols.column(k));
+            m.set_column(j, &block_cols.column(k));
         }
-        let keep_rows = outside(&(row_range.start + kept..row_range.end), self.m.nrows());
-        let keep_cols = outside(&(col_range.start + kept..col_range.end), self.m.ncols());
-        self.m = submatrix(&self.m, &keep_rows, &keep_cols);
+        let keep_rows = outside(&(row_range.start + kept..row_range.end), m.nrows());
+        let keep_cols = outside(&(col_range.start + kept..col_range.end), m.ncols());
+        *m = submatrix(m, &keep_rows, &keep_cols);
         self.sizes[g] = kept;
         Ok(true)
     }
@@ -348,8 +388,9 @@ impl Lft {
         states: bool,
         only: Option<&[&str]>,
     ) -> Result<Option<LftReduction>> {
-        let m = self.m();
-        if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
+        let s = &self.sys;
+        let all = s.a.iter().chain(&s.b).chain(&s.c).chain(&s.d);
+        if let Some(bad) = all.into_iter().find(|x| !x.is_finite()) {
             return Err(Error::numerical(
                 "LFT reduction",
                 format!("the model's constant matrix has a non-finite entry ({bad})"),
@@ -364,7 +405,8 @@ impl Lft {
             }))
             .collect();
         let mut p = Partitioned {
-            m,
+            formed: None,
+            of: self,
             nu: self.nu,
             ny: self.ny,
             sizes: std::iter::once(self.nx())
@@ -398,7 +440,8 @@ impl Lft {
         let n = p.sizes[0];
         let nw: usize = p.sizes[1..].iter().sum();
         let (ni, no) = (self.nu + nw, self.ny + nw);
-        let m = &p.m;
+        // A group shrank, so the matrix has been formed.
+        let m = &*p.matrix();
         let mut kept_inputs: Vec<String> = self.inputs().to_vec();
         kept_inputs.extend(std::iter::repeat_n(String::new(), nw));
         let mut kept_outputs: Vec<String> = self.outputs().to_vec();

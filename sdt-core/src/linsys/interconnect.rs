@@ -201,11 +201,19 @@ pub(crate) fn close(sys: &StateSpace, conns: &[Connection], context: &str) -> Re
     let gd = &g * &d_s;
     let b_l = select_cols(&sys.b, &loop_inputs);
     let d_l = select_cols(&sys.d, &loop_inputs);
+    // Each matrix is one copy updated in place by its low-rank correction
+    // (the product and the sum as two new matrices were two passes over
+    // the largest one, D, per loop closed).
+    let updated = |m: &DMatrix<f64>, left: &DMatrix<f64>, right: &DMatrix<f64>| {
+        let mut out = m.clone();
+        out.gemm(1.0, left, right, 1.0);
+        out
+    };
     Ok(StateSpace::from_parts(
-        &sys.a + &b_l * &gc,
-        &sys.b + &b_l * &gd,
-        &sys.c + &d_l * &gc,
-        &sys.d + &d_l * &gd,
+        updated(&sys.a, &b_l, &gc),
+        updated(&sys.b, &b_l, &gd),
+        updated(&sys.c, &d_l, &gc),
+        updated(&sys.d, &d_l, &gd),
         sys.inputs.clone(),
         sys.outputs.clone(),
     )
