@@ -30,8 +30,21 @@ fn w_nominal(k: usize) -> f64 {
 
 /// The model description (TOML) of the chain of `n >= 2` panels.
 pub fn toml(n: usize) -> String {
+    panels(n, false)
+}
+
+/// The star of `n >= 2` panels (`star_{n}`): the same panels, joints,
+/// parameters, inputs and outputs as the chain, each panel hung directly
+/// from the hub, at its point `A{k}` = `[0.1 k, 0.6, 0]` m (the assembly
+/// benchmark's flexible star).
+pub fn star_toml(n: usize) -> String {
+    panels(n, true)
+}
+
+fn panels(n: usize, star: bool) -> String {
     assert!(n >= 2, "the chain needs a root and a tip hinge");
-    let mut s = format!("name = \"{}\"\n\n", name(n));
+    let name = if star { format!("star_{n}") } else { name(n) };
+    let mut s = format!("name = \"{name}\"\n\n");
     s += "[params.k_h]\nnominal = 40.0\npercent = 20\n\n";
     for k in 0..n {
         s += &format!(
@@ -39,9 +52,18 @@ pub fn toml(n: usize) -> String {
             w_nominal(k)
         );
     }
-    s += "[bodies.hub]\nkind = \"rigid\"\nmass = 200\n\
-          inertia = [[30, 0, 0], [0, 25, 0], [0, 0, 35]]\ncom = [0, 0, 0]\n\
-          points = { B = [0, 0, 0], A = [0, 0.6, 0] }\n\n";
+    let hub_points = if star {
+        (0..n)
+            .map(|k| format!(", A{k} = [{:?}, 0.6, 0]", 0.1 * k as f64))
+            .collect::<String>()
+    } else {
+        ", A = [0, 0.6, 0]".to_string()
+    };
+    s += &format!(
+        "[bodies.hub]\nkind = \"rigid\"\nmass = 200\n\
+         inertia = [[30, 0, 0], [0, 25, 0], [0, 0, 35]]\ncom = [0, 0, 0]\n\
+         points = {{ B = [0, 0, 0]{hub_points} }}\n\n"
+    );
     for k in 0..n {
         s += &format!(
             "[bodies.p{k}]\nkind = \"flexible\"\nmass = 4\n\
@@ -51,7 +73,9 @@ pub fn toml(n: usize) -> String {
              {{ omega = {w2:?}, participation = [0.8, 0, 0, 0, 0, -0.6], shapes = {{ C = [0.25, 0, 0, 0, 0, -0.2] }} }},\n]\n\n",
             w2 = 3.0 * w_nominal(k)
         );
-        let parent = if k == 0 {
+        let parent = if star {
+            format!("hub.A{k}")
+        } else if k == 0 {
             "hub.A".to_string()
         } else {
             format!("p{}.C", k - 1)
