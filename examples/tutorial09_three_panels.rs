@@ -166,7 +166,10 @@ pub fn run() -> sdt::Result<Report> {
     for (i, k, exact, printed, how) in entries {
         let q = format!("D_SA_P1({},{}) [kg, kg m, kg m^2]", i + 1, k + 1);
         r.guide(q.clone(), d[(i, k)], printed);
-        r.exact(q, d[(i, k)], exact, 1e-9 * exact.abs(), how);
+        // 1e-8 relative: the static gain of the fast part inverts a state
+        // matrix with modes from 10 to 1.3e4 rad/s next to the removed
+        // constraint-drift modes at 1e-4 rad/s; its rounding is a few 1e-9.
+        r.exact(q, d[(i, k)], exact, 1e-8 * exact.abs(), how);
     }
     // Every other entry is zero; the matrix is symmetric.
     let mut pattern = DMatrix::zeros(6, 6);

@@ -199,3 +199,28 @@ fn in_plane_frequencies_are_the_guide_ones_and_converge_with_the_mesh() {
         assert!((a / b - 1.0).abs() < 0.07, "{a} vs {b}");
     }
 }
+
+/// The minimal realisation at theta = pi/4 keeps exactly the 15 in-plane
+/// pairs (the guide's `Gxy`, 30 states): the 15 out-of-plane pairs are
+/// exactly uncoupled from the in-plane torque and removed, although the
+/// model's `|A|` is 2.5e8 (a 16 kHz mode) next to couplings of order 1,
+/// which a rank tolerance relative to the unbalanced model drowned.
+#[test]
+fn minimal_realisation_keeps_the_in_plane_modes() {
+    let g = fixed(std::f64::consts::FRAC_PI_4);
+    let m = g.minreal(None).unwrap();
+    assert_eq!(m.system.nx(), 30);
+    let kept = frequencies(&m.system);
+    assert_eq!(kept.len(), 15);
+    for (w, guide) in kept.iter().zip(GUIDE_IN_PLANE) {
+        assert!((w / guide - 1.0).abs() < 5e-3, "{w} vs {guide}");
+    }
+    // The transfer is unchanged.
+    let w = [10.0, 200.0, 3000.0];
+    let (full, reduced) = (g.freqresp(&w).unwrap(), m.system.freqresp(&w).unwrap());
+    for (a, b) in full.response.iter().zip(&reduced.response) {
+        let err = (a - b).iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let scale = a.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(err <= 1e-8 * scale, "{err:e} of {scale:e}");
+    }
+}
