@@ -1132,13 +1132,16 @@ static int sdt_block_diagonal_block_size(const double *t, int n, int i)
 
 /* A Y - Y B = R (rhs) for the diagonal blocks A = t[i..i+ni][i..i+ni],
    B = t[j..j+nj][j..j+nj] (orders 1 or 2), by Gaussian elimination with
-   complete pivoting on the Kronecker form, Y into y; 0 when singular. */
+   partial pivoting on the Kronecker form (growth at most 8 at order 4;
+   the bound on Y checked by the caller catches what a small pivot would
+   spoil), Y into y; 0 when a pivot is below 4 eps times the largest
+   entry. Row exchanges only and one division per pivot: the splitting
+   makes a few hundred of these systems per preparation. */
 static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, int ni, int j, int nj, double rhs[2][2], double y[2][2])
 {
     /* Unknown y[p][q] is number p + ni q. */
     const int n = ni * nj;
-    double k[4][4], r[4], z[4], norm = 0.0;
-    int col_of[4];
+    double k[4][4], r[4], z[4], inv[4], norm = 0.0, limit;
     int p, q, a, b, s;
     for (a = 0; a < 4; ++a) {
         for (b = 0; b < 4; ++b) {
@@ -1146,7 +1149,7 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
         }
         r[a] = 0.0;
         z[a] = 0.0;
-        col_of[a] = a;
+        inv[a] = 0.0;
     }
     for (q = 0; q < nj; ++q) {
         for (p = 0; p < ni; ++p) {
@@ -1165,20 +1168,17 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
             norm = fmax(norm, fabs(k[a][b]));
         }
     }
+    limit = norm * DBL_EPSILON * 4.0;
     for (s = 0; s < n; ++s) {
-        /* Complete pivoting over the trailing block. */
-        int pr = s, pc = s;
-        double big = 0.0, x;
-        for (a = s; a < n; ++a) {
-            for (b = s; b < n; ++b) {
-                if (fabs(k[a][b]) > big) {
-                    big = fabs(k[a][b]);
-                    pr = a;
-                    pc = b;
-                }
+        int pr = s;
+        double x;
+        for (a = s + 1; a < n; ++a) {
+            if (fabs(k[a][s]) > fabs(k[pr][s])) {
+                pr = a;
             }
         }
-        if (!(big > norm * DBL_EPSILON * 4.0) || big == 0.0) {
+        /* Also refuses NaN. */
+        if (!(fabs(k[pr][s]) > limit)) {
             return 0;
         }
         for (b = 0; b < 4; ++b) {
@@ -1189,17 +1189,10 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
         x = r[s];
         r[s] = r[pr];
         r[pr] = x;
-        for (a = 0; a < 4; ++a) {
-            x = k[a][s];
-            k[a][s] = k[a][pc];
-            k[a][pc] = x;
-        }
-        a = col_of[s];
-        col_of[s] = col_of[pc];
-        col_of[pc] = a;
+        inv[s] = 1.0 / k[s][s];
         for (a = s + 1; a < n; ++a) {
-            const double l = k[a][s] / k[s][s];
-            for (b = s; b < n; ++b) {
+            const double l = k[a][s] * inv[s];
+            for (b = s + 1; b < n; ++b) {
                 k[a][b] -= l * k[s][b];
             }
             r[a] -= l * r[s];
@@ -1210,10 +1203,10 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
         for (b = s + 1; b < n; ++b) {
             v -= k[s][b] * z[b];
         }
-        z[s] = v / k[s][s];
+        z[s] = v * inv[s];
     }
     for (s = 0; s < n; ++s) {
-        y[col_of[s] % ni][col_of[s] / ni] = z[s];
+        y[s % ni][s / ni] = z[s];
     }
     return 1;
 }
@@ -1221,28 +1214,35 @@ static int sdt_block_diagonal_small_sylvester(const double *t, int nx, int i, in
 /* Solves T11 X - X T22 = -T12 for the coupling of rows r0..r1 with the
    trailing rows r1.., X into x[r0..r1][r1..] (LAPACK dtrsyl order: block
    columns of T22 left to right, block rows of T11 bottom up, each a
-   Kronecker system of order at most 4). Returns 0 if a system is singular
-   or an entry of X is not below SDT_BLOCK_DIAGONAL_MAX_COUPLING. */
-static int sdt_block_diagonal_solve_coupling(const double *t, int nx, int r0, int r1, double *x)
+   Kronecker system of order at most 4). x[r0..r1][r1..] first holds
+   -T12; once a block column of X is solved, its product with the rows of
+   T22 to its right is added to the columns still to solve, along
+   contiguous rows. Returns 0 if a system is singular or an entry of X is
+   not below SDT_BLOCK_DIAGONAL_MAX_COUPLING. */
+static int sdt_block_diagonal_solve_coupling(const double *restrict t, int nx, int r0, int r1, double *restrict x)
 {
-    int j = r1;
+    int j = r1, row, col;
+    for (row = r0; row < r1; ++row) {
+        for (col = r1; col < nx; ++col) {
+            x[row * nx + col] = -t[row * nx + col];
+        }
+    }
     while (j < nx) {
         const int nj = sdt_block_diagonal_block_size(t, nx, j);
-        int i_end = r1;
+        int i_end = r1, q;
         while (i_end > r0) {
             const int ni = i_end >= r0 + 2 && t[(i_end - 1) * nx + i_end - 2] != 0.0 ? 2 : 1;
             const int i = i_end - ni;
             double rhs[2][2], y[2][2];
-            int p, q, k;
+            int p, k;
             for (p = 0; p < ni; ++p) {
                 for (q = 0; q < nj; ++q) {
-                    const int row = i + p, col = j + q;
-                    double s = -t[row * nx + col];
+                    double s;
+                    row = i + p;
+                    col = j + q;
+                    s = x[row * nx + col];
                     for (k = i_end; k < r1; ++k) {
                         s -= t[row * nx + k] * x[k * nx + col];
-                    }
-                    for (k = r1; k < j; ++k) {
-                        s += x[row * nx + k] * t[k * nx + col];
                     }
                     rhs[p][q] = s;
                 }
@@ -1261,14 +1261,26 @@ static int sdt_block_diagonal_solve_coupling(const double *t, int nx, int r0, in
             }
             i_end = i;
         }
+        /* The right-hand sides of the later columns:
+           += X[.., j..j+nj] T22[j..j+nj, j+nj..]. */
+        for (row = r0; row < r1; ++row) {
+            for (q = 0; q < nj; ++q) {
+                const double f = x[row * nx + j + q];
+                const double *restrict tq = &t[(j + q) * nx];
+                double *restrict xr = &x[row * nx];
+                for (col = j + nj; col < nx; ++col) {
+                    xr[col] += f * tq[col];
+                }
+            }
+        }
         j += nj;
     }
     return 1;
 }
 
 /* Applies the splitting similarity of rows r0..r1 from the rest:
-   T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X. */
-static void sdt_block_diagonal_apply(double *t, double *b, double *c, int nx, int nu, int ny, const double *x, int r0, int r1)
+   T12 <- 0, B1 <- B1 - X B2, C2 <- C2 + C1 X (along the rows of C). */
+static void sdt_block_diagonal_apply(double *restrict t, double *restrict b, double *restrict c, int nx, int nu, int ny, const double *restrict x, int r0, int r1)
 {
     int i, j, u;
     for (i = r0; i < r1; ++i) {
@@ -1279,9 +1291,16 @@ static void sdt_block_diagonal_apply(double *t, double *b, double *c, int nx, in
                 for (u = 0; u < nu; ++u) {
                     b[i * nu + u] -= xij * b[j * nu + u];
                 }
-                for (u = 0; u < ny; ++u) {
-                    c[u * nx + j] += c[u * nx + i] * xij;
-                }
+            }
+        }
+    }
+    for (u = 0; u < ny; ++u) {
+        double *restrict row = &c[u * nx];
+        for (i = r0; i < r1; ++i) {
+            const double ci = row[i];
+            const double *restrict xi = &x[i * nx];
+            for (j = r1; j < nx; ++j) {
+                row[j] += ci * xi[j];
             }
         }
     }

@@ -170,8 +170,8 @@ int  three_panel_array_freqresp_ws(const three_panel_array_params_t *p, double w
    Stack: at most three_panel_array_FREQRESP_MANY_STACK_BYTES; three_panel_array_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_freq_work_t; NULL: 8)
    at most three_panel_array_FREQRESP_MANY_WS_STACK_BYTES. */
-#define three_panel_array_FREQRESP_MANY_STACK_BYTES 541824
-#define three_panel_array_FREQRESP_MANY_WS_STACK_BYTES 2520
+#define three_panel_array_FREQRESP_MANY_STACK_BYTES 541856
+#define three_panel_array_FREQRESP_MANY_WS_STACK_BYTES 2552
 int  three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im);
 int  three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im, three_panel_array_freq_work_t *work);
 

@@ -181,8 +181,8 @@ int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, doub
    Stack: at most wheel_platform_FREQRESP_MANY_STACK_BYTES; wheel_platform_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
    at most wheel_platform_FREQRESP_MANY_WS_STACK_BYTES. */
-#define wheel_platform_FREQRESP_MANY_STACK_BYTES 26640
-#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 2520
+#define wheel_platform_FREQRESP_MANY_STACK_BYTES 26672
+#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 2552
 int  wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im);
 int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im, wheel_platform_freq_work_t *work);
 

@@ -61,9 +61,20 @@ pub fn split(
 /// Solves `T11 X - X T22 = -T12` for the coupling of rows `r0..r1` with
 /// the trailing rows `r1..`, `X` into `x[r0..r1][r1..]` (LAPACK `dtrsyl`
 /// order: block columns of `T22` left to right, block rows of `T11` bottom
-/// up, each a Kronecker system of order at most 4). Returns `false` if a
-/// system is singular or an entry of `X` exceeds [`MAX_COUPLING`].
+/// up, each a Kronecker system of order at most 4). `x[r0..r1][r1..]`
+/// first holds `-T12`; once a block column of `X` is solved, its product
+/// with the rows of `T22` to its right is added to the columns still to
+/// solve, along contiguous rows. Returns `false` if a system is singular
+/// or an entry of `X` exceeds [`MAX_COUPLING`].
 fn solve_coupling(t: &[f64], n: usize, r0: usize, r1: usize, x: &mut [f64]) -> bool {
+    for row in r0..r1 {
+        for (xr, tr) in x[row * n + r1..(row + 1) * n]
+            .iter_mut()
+            .zip(&t[row * n + r1..(row + 1) * n])
+        {
+            *xr = -tr;
+        }
+    }
     let mut j = r1;
     while j < n {
         let nj = block_size(t, n, j);
@@ -79,12 +90,9 @@ fn solve_coupling(t: &[f64], n: usize, r0: usize, r1: usize, x: &mut [f64]) -> b
             for p in 0..ni {
                 for q in 0..nj {
                     let (row, col) = (i + p, j + q);
-                    let mut s = -t[row * n + col];
+                    let mut s = x[row * n + col];
                     for k in i_end..r1 {
                         s -= t[row * n + k] * x[k * n + col];
-                    }
-                    for k in r1..j {
-                        s += x[row * n + k] * t[k * n + col];
                     }
                     rhs[p][q] = s;
                 }
@@ -103,6 +111,20 @@ fn solve_coupling(t: &[f64], n: usize, r0: usize, r1: usize, x: &mut [f64]) -> b
             }
             i_end = i;
         }
+        // The right-hand sides of the later columns: += X[.., j..j+nj] T22[j..j+nj, j+nj..].
+        for row in r0..r1 {
+            let xr = &mut x[row * n..(row + 1) * n];
+            let (solved, later) = xr.split_at_mut(j + nj);
+            for q in 0..nj {
+                let f = solved[j + q];
+                for (l, tq) in later
+                    .iter_mut()
+                    .zip(&t[(j + q) * n + j + nj..(j + q + 1) * n])
+                {
+                    *l += f * tq;
+                }
+            }
+        }
         j += nj;
     }
     true
@@ -110,7 +132,11 @@ fn solve_coupling(t: &[f64], n: usize, r0: usize, r1: usize, x: &mut [f64]) -> b
 
 /// `A Y - Y B = R` for the diagonal blocks `A = t[i..i+ni][i..i+ni]`,
 /// `B = t[j..j+nj][j..j+nj]` (orders 1 or 2), by Gaussian elimination
-/// with complete pivoting on the Kronecker form; `None` when singular.
+/// with partial pivoting on the Kronecker form (growth at most 8 at
+/// order 4; the bound on `Y` checked by the caller catches what a small
+/// pivot would spoil); `None` when a pivot is below `4 eps` times the
+/// largest entry. Row exchanges only and one division per pivot: the
+/// splitting makes a few hundred of these systems per preparation.
 fn small_sylvester(
     t: &[f64],
     n_t: usize,
@@ -124,7 +150,6 @@ fn small_sylvester(
     let n = ni * nj;
     let mut k = [[0.0f64; 4]; 4];
     let mut r = [0.0f64; 4];
-    let mut norm = 0.0f64;
     for q in 0..nj {
         for p in 0..ni {
             let eq = p + ni * q;
@@ -137,38 +162,31 @@ fn small_sylvester(
             }
         }
     }
+    let mut norm = 0.0f64;
     for row in &k {
         for v in row {
             norm = norm.max(v.abs());
         }
     }
-    let mut col_of = [0usize, 1, 2, 3];
+    let limit = norm * f64::EPSILON * 4.0;
+    let mut inv = [0.0f64; 4];
     for s in 0..n {
-        // Complete pivoting over the trailing block.
-        let (mut pr, mut pc, mut big) = (s, s, 0.0f64);
-        for a in s..n {
-            for b in s..n {
-                if k[a][b].abs() > big {
-                    big = k[a][b].abs();
-                    pr = a;
-                    pc = b;
-                }
+        let mut pr = s;
+        for a in s + 1..n {
+            if k[a][s].abs() > k[pr][s].abs() {
+                pr = a;
             }
         }
-        if big.partial_cmp(&(norm * f64::EPSILON * 4.0)) != Some(core::cmp::Ordering::Greater)
-            || big == 0.0
-        {
+        // Also refuses NaN.
+        if k[pr][s].abs().partial_cmp(&limit) != Some(core::cmp::Ordering::Greater) {
             return None;
         }
         k.swap(s, pr);
         r.swap(s, pr);
-        for row in k.iter_mut() {
-            row.swap(s, pc);
-        }
-        col_of.swap(s, pc);
+        inv[s] = 1.0 / k[s][s];
         for a in s + 1..n {
-            let l = k[a][s] / k[s][s];
-            for b in s..n {
+            let l = k[a][s] * inv[s];
+            for b in s + 1..n {
                 k[a][b] -= l * k[s][b];
             }
             r[a] -= l * r[s];
@@ -180,12 +198,11 @@ fn small_sylvester(
         for b in s + 1..n {
             v -= k[s][b] * z[b];
         }
-        z[s] = v / k[s][s];
+        z[s] = v * inv[s];
     }
     let mut y = [[0.0f64; 2]; 2];
-    for s in 0..n {
-        let unknown = col_of[s];
-        y[unknown % ni][unknown / ni] = z[s];
+    for (unknown, zs) in z[..n].iter().enumerate() {
+        y[unknown % ni][unknown / ni] = *zs;
     }
     Some(y)
 }
@@ -203,17 +220,30 @@ fn apply(
     r0: usize,
     r1: usize,
 ) {
+    // Rows r0..r1 of B from the rows r1.. (disjoint slices, so that the
+    // loop along a row vectorises).
+    let (b1, b2) = b.split_at_mut(r1 * nu);
     for i in r0..r1 {
-        for j in r1..n {
-            t[i * n + j] = 0.0;
-            let xij = x[i * n + j];
-            if xij != 0.0 {
-                for u in 0..nu {
-                    b[i * nu + u] -= xij * b[j * nu + u];
+        t[i * n + r1..(i + 1) * n].fill(0.0);
+        if nu == 0 {
+            continue;
+        }
+        let bi = &mut b1[i * nu..(i + 1) * nu];
+        for (xij, bj) in x[i * n + r1..(i + 1) * n].iter().zip(b2.chunks_exact(nu)) {
+            if *xij != 0.0 {
+                for (bu, bju) in bi.iter_mut().zip(bj) {
+                    *bu -= xij * bju;
                 }
-                for row in c.chunks_exact_mut(n) {
-                    row[j] += row[i] * xij;
-                }
+            }
+        }
+    }
+    // Along the rows of C (contiguous).
+    for row in c.chunks_exact_mut(n) {
+        let (head, tail) = row.split_at_mut(r1);
+        for i in r0..r1 {
+            let ci = head[i];
+            for (cj, xij) in tail.iter_mut().zip(&x[i * n + r1..(i + 1) * n]) {
+                *cj += ci * xij;
             }
         }
     }
