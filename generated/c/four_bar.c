@@ -478,15 +478,6 @@ static int sdt_lu_solve(double *a, int n, double *b, int k, int *piv, double *wo
     return sdt_lu_solve_cond(a, n, b, k, piv, work, &cond);
 }
 
-/* a x = b in place (b becomes x) by LU with partial pivoting, a overwritten;
-   2 if a pivot is zero or the 1-norm condition estimate |a|_1 |a^-1|_1
-   exceeds 1e12 (also when the estimate is not a number). */
-static int four_bar_lu_4_1(double a[4][4], double b[4][1], double *work)
-{
-    int piv[4];
-    return sdt_lu_solve(&a[0][0], 4, &b[0][0], 1, piv, work);
-}
-
 static void four_bar_axpy(int n, double a, const double *x, double *y)
 {
     int k;
@@ -495,8 +486,44 @@ static void four_bar_axpy(int n, double a, const double *x, double *y)
     }
 }
 
-/* A, B, C, D at p; its arrays (37 doubles) in work. */
-static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, double *restrict work)
+static const struct { int a, b, k; double v; } four_bar_s0_loop[16] = {
+    {0, 0, 0, 2.6666666666664673e-1}, {0, 1, 0, 8.944271909999127e-1}, {0, 2, 0, -3.936645674003323e-17}, {0, 3, 0, 3.655478507020347e-17},
+    {1, 0, 0, 8.944271909999328e-1}, {1, 1, 0, -1.9999999999997584e-1}, {1, 2, 0, 3.57770876399966e-1}, {1, 3, 0, 4.214212979415067e-17},
+    {2, 0, 0, 3.7254331342127465e-15}, {2, 1, 0, 3.577708763999794e-1}, {2, 2, 0, -1.999999999999753e-1}, {2, 3, 0, 1.7888543819997588e-1},
+    {3, 0, 0, -7.605855739801337e-14}, {3, 1, 0, -1.6485129942854723e-13}, {3, 2, 0, 1.7888543819996924e-1}, {3, 3, 0, -1.9999999999996204e-1},
+};
+static const struct { int a, k; double v; } four_bar_s0_init[4] = {
+    {0, 0, 1.7568209223157536e0}, {1, 0, 3.8085248539965055e-14}, {2, 0, 1.2856364326543205e-14}, {3, 0, -2.506870580018329e-13},
+};
+static const struct { int i, k; } four_bar_s0_solved[4] = {
+    {0, 0}, {1, 0}, {2, 0}, {3, 0},
+};
+static const struct { int c; } four_bar_cols[1] = {
+    {0},
+};
+static const struct { int j; double v; } four_bar_out_terms[20] = {
+    {0, -2.659058440886012e-14}, {1, 7.539614859643839e-14}, {2, 3.3263248821622135e-16}, {3, -9.41565919404269e-13},
+    {0, -2.1947163389533507e-14}, {1, -8.258298924668134e-15}, {2, 8.074189953307186e-14}, {3, 2.8111031718500663e-13},
+    {0, 1.4110124133273909e-14}, {1, -1.5063485757020168e-13}, {2, 1.294406677523529e-13}, {3, 2.1598283459731793e-12},
+    {0, 6.588078458684195e-1}, {1, 4.020789694798647e-17}, {2, -2.78844925372989e-17}, {3, 9.963233614851006e-18},
+    {0, -5.87733749168336e-16}, {1, 2.1082942338731227e-15}, {2, -6.348407889814695e-16}, {3, -2.7533084480081525e-14},
+};
+static const struct { int row, first, end; } four_bar_output_rows[5] = {
+    {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
+    {4, 16, 20},
+};
+static const struct { int param, first, end; } four_bar_sens_blocks[1] = {
+    {0, 0, 4},
+};
+static const int four_bar_sens_occ_block[4] = {
+    0, 0, 0, 0,
+};
+
+/* A, B, C, D at p; its arrays (37 doubles) in work. With keep
+   (NULL: nothing kept), what the sensitivities reuse: R = (I - D22 Delta)^-1 [C2 D21]
+   on the columns four_bar_cols, then the LU factors of each group of coupled
+   occurrences (20 doubles), their row exchanges in keep_piv (4 ints). */
+static int four_bar_eval_kept(const four_bar_params_t *p, four_bar_ss_t *out, double *restrict work, double *restrict keep, int *restrict keep_piv)
 {
     int status;
     int i, j, c;
@@ -508,6 +535,8 @@ static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, doub
     (void)j;
     (void)c;
     (void)four_bar_axpy;
+    (void)keep;
+    (void)keep_piv;
     if (p == NULL || out == NULL) {
         return 8;
     }
@@ -519,18 +548,7 @@ static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, doub
         double (*restrict l)[4] = (double (*)[4])(work + 5);
         double (*restrict t)[1] = (double (*)[1])(work + 21);
         double *restrict lu_work = work + 25;
-        static const struct { int a, b, k; double v; } loop[16] = {
-            {0, 0, 0, 2.6666666666664673e-1}, {0, 1, 0, 8.944271909999127e-1}, {0, 2, 0, -3.936645674003323e-17}, {0, 3, 0, 3.655478507020347e-17},
-            {1, 0, 0, 8.944271909999328e-1}, {1, 1, 0, -1.9999999999997584e-1}, {1, 2, 0, 3.57770876399966e-1}, {1, 3, 0, 4.214212979415067e-17},
-            {2, 0, 0, 3.7254331342127465e-15}, {2, 1, 0, 3.577708763999794e-1}, {2, 2, 0, -1.999999999999753e-1}, {2, 3, 0, 1.7888543819997588e-1},
-            {3, 0, 0, -7.605855739801337e-14}, {3, 1, 0, -1.6485129942854723e-13}, {3, 2, 0, 1.7888543819996924e-1}, {3, 3, 0, -1.9999999999996204e-1},
-        };
-        static const struct { int a, k; double v; } init[4] = {
-            {0, 0, 1.7568209223157536e0}, {1, 0, 3.8085248539965055e-14}, {2, 0, 1.2856364326543205e-14}, {3, 0, -2.506870580018329e-13},
-        };
-        static const struct { int i, k; } solved[4] = {
-            {0, 0}, {1, 0}, {2, 0}, {3, 0},
-        };
+        int piv[4];
         for (i = 0; i < 4; ++i) {
             for (j = 0; j < 4; ++j) {
                 l[i][j] = i == j ? 1.0 : 0.0;
@@ -540,15 +558,26 @@ static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, doub
             }
         }
         for (i = 0; i < 16; ++i) {
-            l[loop[i].a][loop[i].b] -= loop[i].v * d[loop[i].k];
+            l[four_bar_s0_loop[i].a][four_bar_s0_loop[i].b] -= four_bar_s0_loop[i].v * d[four_bar_s0_loop[i].k];
         }
         for (i = 0; i < 4; ++i) {
-            t[init[i].a][init[i].k] = init[i].v;
+            t[four_bar_s0_init[i].a][four_bar_s0_init[i].k] = four_bar_s0_init[i].v;
         }
-        status |= four_bar_lu_4_1(l, t, lu_work);
+        status |= sdt_lu_solve(&l[0][0], 4, &t[0][0], 1, piv, lu_work);
         for (i = 0; i < 4; ++i) {
             for (c = 0; c < 1; ++c) {
-                w[solved[i].i][c] = d[solved[i].k] * t[i][c];
+                w[four_bar_s0_solved[i].i][c] = d[four_bar_s0_solved[i].k] * t[i][c];
+            }
+        }
+        if (keep != NULL) {
+            for (i = 0; i < 4; ++i) {
+                keep_piv[0 + i] = piv[i];
+                for (j = 0; j < 4; ++j) {
+                    keep[4 + i * 4 + j] = l[i][j];
+                }
+                for (c = 0; c < 1; ++c) {
+                    keep[four_bar_s0_solved[i].i * 1 + c] = t[i][c];
+                }
             }
         }
     }
@@ -568,30 +597,16 @@ static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, doub
     {
         double *restrict acc = work + 5;
         int finite = 1;
-        static const struct { int c; } cols[1] = {
-            {0},
-        };
-        static const struct { int j; double v; } out_terms[20] = {
-            {0, -2.659058440886012e-14}, {1, 7.539614859643839e-14}, {2, 3.3263248821622135e-16}, {3, -9.41565919404269e-13},
-            {0, -2.1947163389533507e-14}, {1, -8.258298924668134e-15}, {2, 8.074189953307186e-14}, {3, 2.8111031718500663e-13},
-            {0, 1.4110124133273909e-14}, {1, -1.5063485757020168e-13}, {2, 1.294406677523529e-13}, {3, 2.1598283459731793e-12},
-            {0, 6.588078458684195e-1}, {1, 4.020789694798647e-17}, {2, -2.78844925372989e-17}, {3, 9.963233614851006e-18},
-            {0, -5.87733749168336e-16}, {1, 2.1082942338731227e-15}, {2, -6.348407889814695e-16}, {3, -2.7533084480081525e-14},
-        };
-        static const struct { int row, first, end; } output_rows[5] = {
-            {0, 0, 4}, {1, 4, 8}, {2, 8, 12}, {3, 12, 16},
-            {4, 16, 20},
-        };
         for (i = 0; i < 5; ++i) {
-            const int row = output_rows[i].row;
+            const int row = four_bar_output_rows[i].row;
             for (c = 0; c < 1; ++c) {
                 acc[c] = 0.0;
             }
-            for (j = output_rows[i].first; j < output_rows[i].end; ++j) {
-                four_bar_axpy(1, out_terms[j].v, w[out_terms[j].j], acc);
+            for (j = four_bar_output_rows[i].first; j < four_bar_output_rows[i].end; ++j) {
+                four_bar_axpy(1, four_bar_out_terms[j].v, w[four_bar_out_terms[j].j], acc);
             }
             for (c = 0; c < 1; ++c) {
-                double *e = &out->d[row][cols[c].c];
+                double *e = &out->d[row][four_bar_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
@@ -601,6 +616,11 @@ static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, doub
         }
     }
     return status;
+}
+
+static int four_bar_eval_in(const four_bar_params_t *p, four_bar_ss_t *out, double *restrict work)
+{
+    return four_bar_eval_kept(p, out, work, NULL, NULL);
 }
 
 int four_bar_eval(const four_bar_params_t *p, four_bar_ss_t *out)
@@ -639,51 +659,30 @@ static void four_bar_sens_zero(four_bar_ss_t *s)
     }
 }
 
-int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP])
+/* The sensitivities; their arrays (120 doubles, eval's among them) in work. */
+static int four_bar_eval_sens_in(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP], double *restrict work)
 {
     int status;
     int q;
-    int i, j, a, c, k;
+    double *restrict eval_work = work + 0;
+    int i, a, c, k;
     int finite = 1;
-    double d[1], rate[1];
-    /* P = I - D22 Delta and its factors; R = P^-1 [C2 D21] on the columns
-       sens_cols; Z^T = P^-T Delta [B2; D12]^T and L^T on the rows sens_rows. */
-    double lu[4][4];
-    int piv[4];
-    double r[4][1];
-    double z[4][5];
-    double l[4][5];
-    double acc[1];
-    static const struct { int i, j, k; double v; } sens_loop[16] = {
-        {0, 0, 0, 2.6666666666664673e-1}, {0, 1, 0, 8.944271909999127e-1}, {0, 2, 0, -3.936645674003323e-17}, {0, 3, 0, 3.655478507020347e-17},
-        {1, 0, 0, 8.944271909999328e-1}, {1, 1, 0, -1.9999999999997584e-1}, {1, 2, 0, 3.57770876399966e-1}, {1, 3, 0, 4.214212979415067e-17},
-        {2, 0, 0, 3.7254331342127465e-15}, {2, 1, 0, 3.577708763999794e-1}, {2, 2, 0, -1.999999999999753e-1}, {2, 3, 0, 1.7888543819997588e-1},
-        {3, 0, 0, -7.605855739801337e-14}, {3, 1, 0, -1.6485129942854723e-13}, {3, 2, 0, 1.7888543819996924e-1}, {3, 3, 0, -1.9999999999996204e-1},
-    };
-    static const struct { int i, c; double v; } sens_right[4] = {
-        {0, 0, 1.7568209223157536e0}, {1, 0, 3.8085248539965055e-14}, {2, 0, 1.2856364326543205e-14}, {3, 0, -2.506870580018329e-13},
-    };
-    static const struct { int j, r, k; double v; } sens_left[20] = {
-        {0, 0, 0, -2.659058440886012e-14}, {0, 1, 0, -2.1947163389533507e-14}, {0, 2, 0, 1.4110124133273909e-14}, {0, 3, 0, 6.588078458684195e-1},
-        {0, 4, 0, -5.87733749168336e-16}, {1, 0, 0, 7.539614859643839e-14}, {1, 1, 0, -8.258298924668134e-15}, {1, 2, 0, -1.5063485757020168e-13},
-        {1, 3, 0, 4.020789694798647e-17}, {1, 4, 0, 2.1082942338731227e-15}, {2, 0, 0, 3.3263248821622135e-16}, {2, 1, 0, 8.074189953307186e-14},
-        {2, 2, 0, 1.294406677523529e-13}, {2, 3, 0, -2.78844925372989e-17}, {2, 4, 0, -6.348407889814695e-16}, {3, 0, 0, -9.41565919404269e-13},
-        {3, 1, 0, 2.8111031718500663e-13}, {3, 2, 0, 2.1598283459731793e-12}, {3, 3, 0, 9.963233614851006e-18}, {3, 4, 0, -2.7533084480081525e-14},
-    };
-    static const int sens_rows[5] = {
-        0, 1, 2, 3,
-        4,
-    };
-    static const int sens_cols[1] = {
-        0,
-    };
-    static const struct { int param, first, end; } sens_blocks[1] = {
-        {0, 0, 4},
-    };
+    double *restrict d = work + 37;
+    double *restrict rate = work + 38;
+    /* Kept by eval: R = (I - D22 Delta)^-1 [C2 D21] on the columns four_bar_cols
+       (4 x 1), then the factors of each group of coupled occurrences. */
+    double *restrict keep = work + 39;
+    int keep_piv[4];
+    /* Z^T = P^-T Delta [B2; D12]^T and L^T = [B2; D12]^T + D22^T Z^T (P = I - D22 Delta)
+       on the rows that W changes. */
+    double (*restrict z)[5] = (double (*)[5])(work + 59);
+    double (*restrict l)[5] = (double (*)[5])(work + 79);
+    double (*restrict zt)[5] = (double (*)[5])(work + 99);
+    double *restrict acc = work + 119;
     if (p == NULL || out == NULL || dout == NULL) {
         return 8;
     }
-    status = four_bar_eval(p, out);
+    status = four_bar_eval_kept(p, out, eval_work, keep, keep_piv);
     for (q = 0; q < 1; ++q) {
         four_bar_sens_zero(&dout[q]);
     }
@@ -693,57 +692,53 @@ int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_
         rate[0] = 0.25 * (1.0 + v * v) / 4.9999999999999994e-1;
     }
     for (i = 0; i < 4; ++i) {
-        for (j = 0; j < 4; ++j) {
-            lu[i][j] = i == j ? 1.0 : 0.0;
-        }
-        for (c = 0; c < 1; ++c) {
-            r[i][c] = 0.0;
-        }
         for (a = 0; a < 5; ++a) {
             z[i][a] = 0.0;
             l[i][a] = 0.0;
         }
     }
-    for (i = 0; i < 16; ++i) {
-        lu[sens_loop[i].i][sens_loop[i].j] -= sens_loop[i].v * d[sens_loop[i].k];
-    }
-    if (sdt_lu_factor(&lu[0][0], 4, piv) != 0) {
-        status |= 2;
-    }
-    for (i = 0; i < 4; ++i) {
-        r[sens_right[i].i][sens_right[i].c] = sens_right[i].v;
-    }
-    sdt_lu_solve_factored(&lu[0][0], piv, 4, &r[0][0], 1);
-    for (i = 0; i < 20; ++i) {
-        z[sens_left[i].j][sens_left[i].r] = d[sens_left[i].k] * sens_left[i].v;
-        l[sens_left[i].j][sens_left[i].r] = sens_left[i].v;
-    }
-    sdt_lu_solve_transposed_factored(&lu[0][0], piv, 4, &z[0][0], 5);
-    for (i = 0; i < 16; ++i) {
-        const double v = sens_loop[i].v;
-        for (a = 0; a < 5; ++a) {
-            l[sens_loop[i].j][a] += v * z[sens_loop[i].i][a];
+    for (a = 0; a < 5; ++a) {
+        for (i = four_bar_output_rows[a].first; i < four_bar_output_rows[a].end; ++i) {
+            const int j = four_bar_out_terms[i].j;
+            z[j][a] = d[four_bar_sens_occ_block[j]] * four_bar_out_terms[i].v;
+            l[j][a] = four_bar_out_terms[i].v;
         }
+    }
+    /* The steps of eval in reverse order: P is block lower triangular in
+       their order. */
+    /* 4 occurrences that depend on one another: their block of P^T by
+       the kept factors */
+    for (a = 0; a < 4; ++a) {
+        for (c = 0; c < 5; ++c) {
+            zt[a][c] = z[four_bar_s0_solved[a].i][c];
+        }
+    }
+    sdt_lu_solve_transposed_factored(&keep[4], &keep_piv[0], 4, &zt[0][0], 5);
+    for (a = 0; a < 4; ++a) {
+        for (c = 0; c < 5; ++c) {
+            z[four_bar_s0_solved[a].i][c] = zt[a][c];
+        }
+    }
+    for (k = 0; k < 16; ++k) {
+        four_bar_axpy(5, four_bar_s0_loop[k].v, zt[four_bar_s0_loop[k].a], l[four_bar_s0_solved[four_bar_s0_loop[k].b].i]);
     }
     /* dF/dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :]. */
     for (k = 0; k < 1; ++k) {
-        four_bar_ss_t *dq = &dout[sens_blocks[k].param];
+        four_bar_ss_t *dq = &dout[four_bar_sens_blocks[k].param];
         for (a = 0; a < 5; ++a) {
-            const int row = sens_rows[a];
+            const int row = four_bar_output_rows[a].row;
             for (c = 0; c < 1; ++c) {
                 acc[c] = 0.0;
             }
-            for (i = sens_blocks[k].first; i < sens_blocks[k].end; ++i) {
+            for (i = four_bar_sens_blocks[k].first; i < four_bar_sens_blocks[k].end; ++i) {
                 const double coef = rate[k] * l[i][a];
                 if (coef == 0.0) {
                     continue;
                 }
-                for (c = 0; c < 1; ++c) {
-                    acc[c] += coef * r[i][c];
-                }
+                four_bar_axpy(1, coef, &keep[i * 1], acc);
             }
             for (c = 0; c < 1; ++c) {
-                double *e = &dq->d[row][sens_cols[c]];
+                double *e = &dq->d[row][four_bar_cols[c].c];
                 *e += acc[c];
                 finite &= *e - *e == 0.0;
             }
@@ -753,6 +748,20 @@ int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_
         status |= 4;
     }
     return status;
+}
+
+int four_bar_eval_sens(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP])
+{
+    four_bar_eval_sens_work_t work;
+    return four_bar_eval_sens_in(p, out, dout, work.d);
+}
+
+int four_bar_eval_sens_ws(const four_bar_params_t *p, four_bar_ss_t *out, four_bar_ss_t dout[four_bar_NP], four_bar_eval_sens_work_t *work)
+{
+    if (work == NULL) {
+        return 8;
+    }
+    return four_bar_eval_sens_in(p, out, dout, work->d);
 }
 
 /* 1 if freqresp_many cannot compute: a null pointer, n < 0 or a frequency

@@ -180,8 +180,8 @@ int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w
    Stack: at most four_bar_flexible_FREQRESP_MANY_STACK_BYTES; four_bar_flexible_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167552
-#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2952
+#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167584
+#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2984
 int  four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work);
 

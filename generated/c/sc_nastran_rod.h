@@ -192,8 +192,8 @@ int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, doub
    Stack: at most sc_nastran_rod_FREQRESP_MANY_STACK_BYTES; sc_nastran_rod_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24720
-#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3016
+#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24752
+#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3048
 int  sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work);
 

@@ -185,8 +185,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118128
-#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3144
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118160
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3176
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 

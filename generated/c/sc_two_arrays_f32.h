@@ -203,8 +203,8 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27856
-#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3144
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27888
+#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3176
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);
 

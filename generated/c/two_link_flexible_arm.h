@@ -193,8 +193,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50800
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3208
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50832
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3240
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 

@@ -91,6 +91,40 @@ const D0: [[f64; NU]; NY] = [
     [0e0],
 ];
 
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_LOOP: [(usize, usize, usize, f64); 16] = [
+    (0, 0, 0, 2.6666666666664673e-1), (0, 1, 0, 8.944271909999127e-1), (0, 2, 0, -3.936645674003323e-17), (0, 3, 0, 3.655478507020347e-17),
+    (1, 0, 0, 8.944271909999328e-1), (1, 1, 0, -1.9999999999997584e-1), (1, 2, 0, 3.57770876399966e-1), (1, 3, 0, 4.214212979415067e-17),
+    (2, 0, 0, 3.7254331342127465e-15), (2, 1, 0, 3.577708763999794e-1), (2, 2, 0, -1.999999999999753e-1), (2, 3, 0, 1.7888543819997588e-1),
+    (3, 0, 0, -7.605855739801337e-14), (3, 1, 0, -1.6485129942854723e-13), (3, 2, 0, 1.7888543819996924e-1), (3, 3, 0, -1.9999999999996204e-1),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_INIT: [(usize, usize, f64); 4] = [
+    (0, 0, 1.7568209223157536e0), (1, 0, 3.8085248539965055e-14), (2, 0, 1.2856364326543205e-14), (3, 0, -2.506870580018329e-13),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_DEPS: [(usize, usize, f64); 0] = [];
+#[allow(unused, non_snake_case, clippy::all)]
+static S0_SOLVED: [(usize, usize); 4] = [
+    (0, 0), (1, 0), (2, 0), (3, 0),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static COLS: [usize; 1] = [
+    0,
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static OUT_ROWS: [(usize, usize, usize); 5] = [
+    (0, 0, 4), (1, 4, 8), (2, 8, 12), (3, 12, 16),
+    (4, 16, 20),
+];
+#[allow(unused, non_snake_case, clippy::all)]
+static OUT_TERMS: [(usize, f64); 20] = [
+    (0, -2.659058440886012e-14), (1, 7.539614859643839e-14), (2, 3.3263248821622135e-16), (3, -9.41565919404269e-13),
+    (0, -2.1947163389533507e-14), (1, -8.258298924668134e-15), (2, 8.074189953307186e-14), (3, 2.8111031718500663e-13),
+    (0, 1.4110124133273909e-14), (1, -1.5063485757020168e-13), (2, 1.294406677523529e-13), (3, 2.1598283459731793e-12),
+    (0, 6.588078458684195e-1), (1, 4.020789694798647e-17), (2, -2.78844925372989e-17), (3, 9.963233614851006e-18),
+    (0, -5.87733749168336e-16), (1, 2.1082942338731227e-15), (2, -6.348407889814695e-16), (3, -2.7533084480081525e-14),
+];
 /// The model `four_bar` (zero-sized).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FourBar;
@@ -120,6 +154,25 @@ impl GeneratedModel<0, 1, 9> for FourBar {
     }
 
     fn eval_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
+        Self::eval_kept(p, out, None)
+    }
+
+    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
+        let bad = rt::check_step(dt);
+        if !bad.is_ok() {
+            return bad;
+        }
+        let mut ss = FixedStateSpace::zeroed();
+        let status = Self::eval_into(p, &mut ss);
+        status | rt::zero_order_hold::<NX, NU, NY, 1>(&ss, dt, out)
+    }
+}
+
+#[allow(unused, non_snake_case, clippy::all)]
+impl FourBar {
+    /// `eval`, and with `keep` what the sensitivities reuse.
+    #[inline(always)]
+    fn eval_kept(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, mut keep: Option<&mut SensKeep>) -> Status {
         let mut status = Self::status(p);
         // Normalised value of each LFT block.
         let d: [f64; 1] = [
@@ -131,19 +184,10 @@ impl GeneratedModel<0, 1, 9> for FourBar {
         {
             // Occurrences [0, 1, 2, 3] depend on one another:
             // (I - D22 Delta) t = r over them, then w = Delta t.
-            const LOOP: [(usize, usize, usize, f64); 16] = [
-                (0, 0, 0, 2.6666666666664673e-1), (0, 1, 0, 8.944271909999127e-1), (0, 2, 0, -3.936645674003323e-17), (0, 3, 0, 3.655478507020347e-17),
-                (1, 0, 0, 8.944271909999328e-1), (1, 1, 0, -1.9999999999997584e-1), (1, 2, 0, 3.57770876399966e-1), (1, 3, 0, 4.214212979415067e-17),
-                (2, 0, 0, 3.7254331342127465e-15), (2, 1, 0, 3.577708763999794e-1), (2, 2, 0, -1.999999999999753e-1), (2, 3, 0, 1.7888543819997588e-1),
-                (3, 0, 0, -7.605855739801337e-14), (3, 1, 0, -1.6485129942854723e-13), (3, 2, 0, 1.7888543819996924e-1), (3, 3, 0, -1.9999999999996204e-1),
-            ];
-            const INIT: [(usize, usize, f64); 4] = [
-                (0, 0, 1.7568209223157536e0), (1, 0, 3.8085248539965055e-14), (2, 0, 1.2856364326543205e-14), (3, 0, -2.506870580018329e-13),
-            ];
-            const DEPS: [(usize, usize, f64); 0] = [];
-            const SOLVED: [(usize, usize); 4] = [
-                (0, 0), (1, 0), (2, 0), (3, 0),
-            ];
+            let LOOP = &S0_LOOP;
+            let INIT = &S0_INIT;
+            let DEPS = &S0_DEPS;
+            let SOLVED = &S0_SOLVED;
             let mut l = [[0.0f64; 4]; 4];
             for a in 0..4 {
                 l[a][a] = 1.0;
@@ -158,10 +202,18 @@ impl GeneratedModel<0, 1, 9> for FourBar {
             for &(a, j, v) in DEPS.iter() {
                 rt::axpy(v, &w[j], &mut t[a]);
             }
-            status |= rt::lu_solve(&mut l, &mut t);
+            let mut piv = [0usize; 4];
+            status |= rt::lu_solve_pivots(&mut l, &mut t, &mut piv);
             for (a, &(i, k)) in SOLVED.iter().enumerate() {
                 for c in 0..1 {
                     w[i][c] = d[k] * t[a][c];
+                }
+            }
+            if let Some(keep) = keep.as_deref_mut() {
+                keep.lu_0 = l;
+                keep.piv_0 = piv;
+                for (a, &(i, _)) in SOLVED.iter().enumerate() {
+                    keep.r[i] = t[a];
                 }
             }
         }
@@ -171,20 +223,6 @@ impl GeneratedModel<0, 1, 9> for FourBar {
         out.c = C0;
         out.d = D0;
         {
-            const COLS: [usize; 1] = [
-                0,
-            ];
-            const OUT_ROWS: [(usize, usize, usize); 5] = [
-                (0, 0, 4), (1, 4, 8), (2, 8, 12), (3, 12, 16),
-                (4, 16, 20),
-            ];
-            const OUT_TERMS: [(usize, f64); 20] = [
-                (0, -2.659058440886012e-14), (1, 7.539614859643839e-14), (2, 3.3263248821622135e-16), (3, -9.41565919404269e-13),
-                (0, -2.1947163389533507e-14), (1, -8.258298924668134e-15), (2, 8.074189953307186e-14), (3, 2.8111031718500663e-13),
-                (0, 1.4110124133273909e-14), (1, -1.5063485757020168e-13), (2, 1.294406677523529e-13), (3, 2.1598283459731793e-12),
-                (0, 6.588078458684195e-1), (1, 4.020789694798647e-17), (2, -2.78844925372989e-17), (3, 9.963233614851006e-18),
-                (0, -5.87733749168336e-16), (1, 2.1082942338731227e-15), (2, -6.348407889814695e-16), (3, -2.7533084480081525e-14),
-            ];
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
             let mut finite = true;
@@ -205,17 +243,36 @@ impl GeneratedModel<0, 1, 9> for FourBar {
         }
         status
     }
-
-    fn discretize_into(p: &Params, dt: f64, out: &mut FixedStateSpace<NX, NU, NY>) -> Status {
-        let bad = rt::check_step(dt);
-        if !bad.is_ok() {
-            return bad;
-        }
-        let mut ss = FixedStateSpace::zeroed();
-        let status = Self::eval_into(p, &mut ss);
-        status | rt::zero_order_hold::<NX, NU, NY, 1>(&ss, dt, out)
-    }
 }
+
+/// What `eval` keeps for the sensitivities: `r = (I - D22 Delta)^-1 [C2 D21]`
+/// on the columns `COLS`, and per group of coupled occurrences (step `n`
+/// of the loop solve) the LU factors and row exchanges of its block of
+/// `I - D22 Delta` (`lu_n`, `piv_n`).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy)]
+struct SensKeep {
+    r: [[f64; 1]; 4],
+    lu_0: [[f64; 4]; 4],
+    piv_0: [usize; 4],
+}
+
+impl SensKeep {
+    const ZERO: SensKeep = SensKeep {
+        r: [[0.0f64; 1]; 4],
+        lu_0: [[0.0f64; 4]; 4],
+        piv_0: [0usize; 4],
+    };
+}
+
+#[allow(unused, non_upper_case_globals, clippy::all)]
+static SENS_BLOCKS: [(usize, usize, usize); 1] = [
+    (0, 0, 4),
+];
+#[allow(unused, non_upper_case_globals, clippy::all)]
+static SENS_OCC_BLOCK: [usize; 4] = [
+    0, 0, 0, 0,
+];
 
 #[allow(unused, non_snake_case, clippy::all)]
 impl FourBar {
@@ -224,8 +281,7 @@ impl FourBar {
     /// declaration order: `dout[q].a` is `dA / dp_q` per unit of `p_q`
     /// (SI; per radian for an angle), zero for a parameter the model
     /// does not depend on. Status: that of `eval` (out of range,
-    /// singular), `SINGULAR` if the loop matrix `I - D22 Delta` has a
-    /// zero pivot, `NOT_FINITE` if a derivative is not finite.
+    /// singular), `NOT_FINITE` if a derivative is not finite.
     pub fn eval_with_sensitivities(p: &Params) -> (FixedStateSpace<NX, NU, NY>, [FixedStateSpace<NX, NU, NY>; NP], Status) {
         let mut out = FixedStateSpace::zeroed();
         let mut dout = [FixedStateSpace::zeroed(); NP];
@@ -235,14 +291,15 @@ impl FourBar {
 
     /// [`eval_with_sensitivities`](Self::eval_with_sensitivities) into
     /// the caller's storage (nothing allocated, nothing kept).
+    /// The derivatives reuse the loop solve of `eval` (its `R` and
+    /// the LU factors of each group of coupled occurrences): nothing
+    /// is factored twice.
     pub fn eval_with_sensitivities_into(p: &Params, out: &mut FixedStateSpace<NX, NU, NY>, dout: &mut [FixedStateSpace<NX, NU, NY>; NP]) -> Status {
-        let mut status = <Self as GeneratedModel<NX, NU, NY>>::eval_into(p, out);
+        let mut keep = SensKeep::ZERO;
+        let mut status = Self::eval_kept(p, out, Some(&mut keep));
         for x in dout.iter_mut() {
             *x = FixedStateSpace::zeroed();
         }
-        const SENS_NW: usize = 4;
-        const SENS_NK: usize = 1;
-        const SENS_NL: usize = 5;
         // Normalised value of each block, and its derivative per unit of the parameter.
         let mut d = [0.0f64; 1];
         let mut rate = [0.0f64; 1];
@@ -251,77 +308,47 @@ impl FourBar {
             d[0] = (v - 4.9999999999999994e-1) / 4.9999999999999994e-1;
             rate[0] = 0.25 * (1.0 + v * v) / 4.9999999999999994e-1;
         }
-        const SENS_LOOP: [(usize, usize, usize, f64); 16] = [
-            (0, 0, 0, 2.6666666666664673e-1), (0, 1, 0, 8.944271909999127e-1), (0, 2, 0, -3.936645674003323e-17), (0, 3, 0, 3.655478507020347e-17),
-            (1, 0, 0, 8.944271909999328e-1), (1, 1, 0, -1.9999999999997584e-1), (1, 2, 0, 3.57770876399966e-1), (1, 3, 0, 4.214212979415067e-17),
-            (2, 0, 0, 3.7254331342127465e-15), (2, 1, 0, 3.577708763999794e-1), (2, 2, 0, -1.999999999999753e-1), (2, 3, 0, 1.7888543819997588e-1),
-            (3, 0, 0, -7.605855739801337e-14), (3, 1, 0, -1.6485129942854723e-13), (3, 2, 0, 1.7888543819996924e-1), (3, 3, 0, -1.9999999999996204e-1),
-        ];
-        const SENS_RIGHT: [(usize, usize, f64); 4] = [
-            (0, 0, 1.7568209223157536e0), (1, 0, 3.8085248539965055e-14), (2, 0, 1.2856364326543205e-14), (3, 0, -2.506870580018329e-13),
-        ];
-        const SENS_LEFT: [(usize, usize, usize, f64); 20] = [
-            (0, 0, 0, -2.659058440886012e-14), (0, 1, 0, -2.1947163389533507e-14), (0, 2, 0, 1.4110124133273909e-14), (0, 3, 0, 6.588078458684195e-1),
-            (0, 4, 0, -5.87733749168336e-16), (1, 0, 0, 7.539614859643839e-14), (1, 1, 0, -8.258298924668134e-15), (1, 2, 0, -1.5063485757020168e-13),
-            (1, 3, 0, 4.020789694798647e-17), (1, 4, 0, 2.1082942338731227e-15), (2, 0, 0, 3.3263248821622135e-16), (2, 1, 0, 8.074189953307186e-14),
-            (2, 2, 0, 1.294406677523529e-13), (2, 3, 0, -2.78844925372989e-17), (2, 4, 0, -6.348407889814695e-16), (3, 0, 0, -9.41565919404269e-13),
-            (3, 1, 0, 2.8111031718500663e-13), (3, 2, 0, 2.1598283459731793e-12), (3, 3, 0, 9.963233614851006e-18), (3, 4, 0, -2.7533084480081525e-14),
-        ];
-        const SENS_ROWS: [usize; 5] = [
-            0, 1, 2, 3,
-            4,
-        ];
-        const SENS_COLS: [usize; 1] = [
-            0,
-        ];
-        const SENS_BLOCKS: [(usize, usize, usize); 1] = [
-            (0, 0, 4),
-        ];
-        // P = I - D22 Delta, factored once (partial pivoting).
-        let mut lu = [[0.0f64; SENS_NW]; SENS_NW];
-        for i in 0..SENS_NW {
-            lu[i][i] = 1.0;
-        }
-        for &(i, j, k, v) in SENS_LOOP.iter() {
-            lu[i][j] -= v * d[k];
-        }
-        let mut piv = [0usize; SENS_NW];
-        status |= rt::lu_factor(&mut lu, &mut piv);
-        // R = P^-1 [C2 D21] on the columns SENS_COLS.
-        let mut r = [[0.0f64; SENS_NK]; SENS_NW];
-        for &(i, c, v) in SENS_RIGHT.iter() {
-            r[i][c] = v;
-        }
-        rt::lu_solve_factored(&lu, &piv, &mut r);
         // Z^T = P^-T Delta [B2; D12]^T and L^T = [B2; D12]^T + D22^T Z^T on
-        // the rows SENS_ROWS.
-        let mut z = [[0.0f64; SENS_NL]; SENS_NW];
-        let mut l = [[0.0f64; SENS_NL]; SENS_NW];
-        for &(j, row, k, v) in SENS_LEFT.iter() {
-            z[j][row] = d[k] * v;
-            l[j][row] = v;
+        // the rows OUT_ROWS, P = I - D22 Delta.
+        let mut z = [[0.0f64; 5]; 4];
+        let mut l = [[0.0f64; 5]; 4];
+        for (a, &(_, first, end)) in OUT_ROWS.iter().enumerate() {
+            for &(j, v) in OUT_TERMS[first..end].iter() {
+                z[j][a] = d[SENS_OCC_BLOCK[j]] * v;
+                l[j][a] = v;
+            }
         }
-        rt::lu_solve_transposed_factored(&lu, &piv, &mut z);
-        for &(i, j, _, v) in SENS_LOOP.iter() {
-            rt::axpy(v, &z[i], &mut l[j]);
+        {
+            // Occurrences [0, 1, 2, 3]: their block of P^T by the kept factors.
+            let mut zt = [[0.0f64; 5]; 4];
+            for (a, &(i, _)) in S0_SOLVED.iter().enumerate() {
+                zt[a] = z[i];
+            }
+            rt::lu_solve_transposed_factored(&keep.lu_0, &keep.piv_0, &mut zt);
+            for (a, &(i, _)) in S0_SOLVED.iter().enumerate() {
+                z[i] = zt[a];
+            }
+            for &(a, b, _, v) in S0_LOOP.iter() {
+                rt::axpy(v, &zt[a], &mut l[S0_SOLVED[b].0]);
+            }
         }
         // dF / dp_q = rate_k sum over block k's occurrences of L[:, i] R[i, :].
         let mut finite = true;
         for (k, &(q, first, end)) in SENS_BLOCKS.iter().enumerate() {
             let dq = &mut dout[q];
-            for (a, &row) in SENS_ROWS.iter().enumerate() {
-                let mut acc = [0.0f64; SENS_NK];
+            for (a, &(row, _, _)) in OUT_ROWS.iter().enumerate() {
+                let mut acc = [0.0f64; 1];
                 for i in first..end {
                     // L is sparse where Delta is (mostly) zero: L = [B2; D12] at 0.
                     let coef = rate[k] * l[i][a];
                     if coef != 0.0 {
-                        rt::axpy(coef, &r[i], &mut acc);
+                        rt::axpy(coef, &keep.r[i], &mut acc);
                     }
                 }
                 finite &= if row < NX {
-                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.a[row], &mut dq.b[row])
+                    rt::scatter_add(&acc, &COLS, &mut dq.a[row], &mut dq.b[row])
                 } else {
-                    rt::scatter_add(&acc, &SENS_COLS, &mut dq.c[row - NX], &mut dq.d[row - NX])
+                    rt::scatter_add(&acc, &COLS, &mut dq.c[row - NX], &mut dq.d[row - NX])
                 };
             }
         }
