@@ -112,9 +112,9 @@ extern const char *const two_link_flexible_arm_output_names[two_link_flexible_ar
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. two_link_flexible_arm_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
+   two_link_flexible_arm_eval_work_t 22800 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
    two_link_flexible_arm_discretize_work_t 57232 bytes. */
-#define two_link_flexible_arm_EVAL_WORK_DOUBLES 2206
+#define two_link_flexible_arm_EVAL_WORK_DOUBLES 2850
 typedef struct {
     double d[two_link_flexible_arm_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } two_link_flexible_arm_eval_work_t;
@@ -157,8 +157,8 @@ void two_link_flexible_arm_params_nominal(two_link_flexible_arm_params_t *p);
    Stack: at most two_link_flexible_arm_EVAL_STACK_BYTES; two_link_flexible_arm_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_work_t; NULL: 8)
    at most two_link_flexible_arm_EVAL_WS_STACK_BYTES. */
-#define two_link_flexible_arm_EVAL_STACK_BYTES 19392
-#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1752
+#define two_link_flexible_arm_EVAL_STACK_BYTES 24496
+#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1704
 int  two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work);
 
@@ -172,8 +172,8 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49664
-#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2080
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49616
+#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2032
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
 
@@ -187,8 +187,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50664
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3072
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50616
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3024
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 
@@ -202,8 +202,8 @@ int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t
    Stack: at most two_link_flexible_arm_DISCRETIZE_STACK_BYTES; two_link_flexible_arm_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_discretize_work_t; NULL: 8)
    at most two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES. */
-#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59648
-#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2296
+#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59600
+#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2248
 int  two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work);
 
@@ -215,7 +215,7 @@ int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p
    pointer. */
 int  two_link_flexible_arm_eval_sens(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP]);
 /* Stack: at most two_link_flexible_arm_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 47704
+#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 52808
 
 #ifdef __cplusplus
 }

@@ -339,6 +339,71 @@ pub fn scatter_add<const K: usize, const NX: usize, const NU: usize>(
     finite
 }
 
+/// `c[i][q] = alpha (c0[i][q] + sum_{j < k} a[i][a_col + j] b[j][q])` for
+/// the `m = c.len()` rows of `c` and its `N` columns, `k = b.len()` terms
+/// (`c0` zero when `None`): the products of a generated `eval`'s low-rank
+/// evaluation. Blocks of 4 rows by 4 columns of `c` are summed in 16
+/// accumulators that stay in registers over all terms (each row of `b`
+/// loaded once per block), where a row of accumulators in memory would be
+/// loaded and stored at every term; each entry sums its terms in order,
+/// as the generated C's `NAME_product`.
+#[inline]
+pub fn product<const LA: usize, const N: usize, const L0: usize>(
+    alpha: f64,
+    a: &[[f64; LA]],
+    a_col: usize,
+    b: &[[f64; N]],
+    c0: Option<&[[f64; L0]]>,
+    c: &mut [[f64; N]],
+) {
+    let (m, k) = (c.len(), b.len());
+    let mut i = 0;
+    while i < m {
+        let rows = if m - i >= 4 { 4 } else { 1 };
+        let mut q = 0;
+        while q < N {
+            let w = if N - q >= 4 { 4 } else { N - q };
+            let mut s = [[0.0f64; 4]; 4];
+            if let Some(c0) = c0 {
+                for (sr, c0r) in s.iter_mut().zip(&c0[i..i + rows]) {
+                    sr[..w].copy_from_slice(&c0r[q..q + w]);
+                }
+            }
+            if rows == 4 && w == 4 {
+                let a0 = &a[i][a_col..a_col + k];
+                let a1 = &a[i + 1][a_col..a_col + k];
+                let a2 = &a[i + 2][a_col..a_col + k];
+                let a3 = &a[i + 3][a_col..a_col + k];
+                for (j, bj) in b.iter().enumerate() {
+                    let bj = &bj[q..q + 4];
+                    let x = [a0[j], a1[j], a2[j], a3[j]];
+                    for (sr, xr) in s.iter_mut().zip(x) {
+                        for (sl, bl) in sr.iter_mut().zip(bj) {
+                            *sl += xr * bl;
+                        }
+                    }
+                }
+            } else {
+                for (j, bj) in b.iter().enumerate() {
+                    for (sr, ar) in s.iter_mut().zip(&a[i..i + rows]) {
+                        let xr = ar[a_col + j];
+                        for (sl, bl) in sr[..w].iter_mut().zip(&bj[q..q + w]) {
+                            *sl += xr * bl;
+                        }
+                    }
+                }
+            }
+            for (sr, cr) in s.iter().zip(&mut c[i..i + rows]) {
+                for (cl, sl) in cr[q..q + w].iter_mut().zip(sr) {
+                    *cl = alpha * sl;
+                }
+            }
+            q += w;
+        }
+        i += rows;
+    }
+}
+
 // precision: end
 
 /// The items under their former path (`...::generated::X`) and former

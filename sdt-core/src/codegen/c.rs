@@ -661,6 +661,10 @@ pub(crate) fn emit(
          for (k = 0; k < n; ++k) {{\n        y[k] += a * x[k];\n    }}\n}}"
     );
 
+    if plan.low_rank.is_some() {
+        s.push_str(&PRODUCT.replace("@P@", p));
+    }
+
     // eval: its body `NAME_eval_in`, every local array of doubles in a work
     // space of the caller's (the stack variant's or the `_ws` variant's).
     let eval_at = s.len();
@@ -1249,6 +1253,102 @@ fn header(
     Ok(h)
 }
 
+/// The products of the low-rank evaluation ([`low_rank`]): blocks of 4
+/// rows by 4 columns of the result in 16 scalar accumulators, which the
+/// compiler keeps in registers (and packs into vectors: 8 SSE2 or 4 AVX
+/// multiply-adds per term) where accumulators in memory would be loaded
+/// and stored at every term; `restrict` operands. `a * b + c` is one fused
+/// multiply-add where the target has a fast one (C99's `FP_FAST_FMA`,
+/// e.g. `-march=native` on a current x86-64), else a product and a sum
+/// (`fma()` would then be a slow library call).
+const PRODUCT: &str = "
+#if defined(FP_FAST_FMA)
+#define @P@_MULADD(a, b, c) fma(a, b, c)
+#else
+#define @P@_MULADD(a, b, c) ((a) * (b) + (c))
+#endif
+
+/* c[i][q] = alpha (c0[i][q] + sum_{j < k} a[i][j] b[j][q]) for i < m,
+   q < n (n a multiple of 4); c0 NULL for zero. Row strides lda, ldb, ld0,
+   ldc; c overlaps none of a, b, c0. */
+static void @P@_product(int m, int n, int k, double alpha, const double *restrict a, int lda, const double *restrict b, int ldb, const double *restrict c0, int ld0, double *restrict c, int ldc)
+{
+    int i, j, q, r;
+    for (i = 0; i + 4 <= m; i += 4) {
+        const double *restrict a0 = a + i * lda;
+        const double *restrict a1 = a0 + lda;
+        const double *restrict a2 = a1 + lda;
+        const double *restrict a3 = a2 + lda;
+        for (q = 0; q < n; q += 4) {
+            double s00 = 0.0, s01 = 0.0, s02 = 0.0, s03 = 0.0;
+            double s10 = 0.0, s11 = 0.0, s12 = 0.0, s13 = 0.0;
+            double s20 = 0.0, s21 = 0.0, s22 = 0.0, s23 = 0.0;
+            double s30 = 0.0, s31 = 0.0, s32 = 0.0, s33 = 0.0;
+            double *restrict ci = c + i * ldc + q;
+            if (c0 != NULL) {
+                const double *restrict d = c0 + i * ld0 + q;
+                s00 = d[0], s01 = d[1], s02 = d[2], s03 = d[3];
+                d += ld0;
+                s10 = d[0], s11 = d[1], s12 = d[2], s13 = d[3];
+                d += ld0;
+                s20 = d[0], s21 = d[1], s22 = d[2], s23 = d[3];
+                d += ld0;
+                s30 = d[0], s31 = d[1], s32 = d[2], s33 = d[3];
+            }
+            for (j = 0; j < k; ++j) {
+                const double *restrict bj = b + j * ldb + q;
+                const double b0 = bj[0], b1 = bj[1], b2 = bj[2], b3 = bj[3];
+                const double x0 = a0[j], x1 = a1[j], x2 = a2[j], x3 = a3[j];
+                s00 = @P@_MULADD(x0, b0, s00);
+                s01 = @P@_MULADD(x0, b1, s01);
+                s02 = @P@_MULADD(x0, b2, s02);
+                s03 = @P@_MULADD(x0, b3, s03);
+                s10 = @P@_MULADD(x1, b0, s10);
+                s11 = @P@_MULADD(x1, b1, s11);
+                s12 = @P@_MULADD(x1, b2, s12);
+                s13 = @P@_MULADD(x1, b3, s13);
+                s20 = @P@_MULADD(x2, b0, s20);
+                s21 = @P@_MULADD(x2, b1, s21);
+                s22 = @P@_MULADD(x2, b2, s22);
+                s23 = @P@_MULADD(x2, b3, s23);
+                s30 = @P@_MULADD(x3, b0, s30);
+                s31 = @P@_MULADD(x3, b1, s31);
+                s32 = @P@_MULADD(x3, b2, s32);
+                s33 = @P@_MULADD(x3, b3, s33);
+            }
+            ci[0] = alpha * s00, ci[1] = alpha * s01, ci[2] = alpha * s02, ci[3] = alpha * s03;
+            ci += ldc;
+            ci[0] = alpha * s10, ci[1] = alpha * s11, ci[2] = alpha * s12, ci[3] = alpha * s13;
+            ci += ldc;
+            ci[0] = alpha * s20, ci[1] = alpha * s21, ci[2] = alpha * s22, ci[3] = alpha * s23;
+            ci += ldc;
+            ci[0] = alpha * s30, ci[1] = alpha * s31, ci[2] = alpha * s32, ci[3] = alpha * s33;
+        }
+    }
+    /* The last rows one at a time. */
+    for (r = i; r < m; ++r) {
+        const double *restrict ar = a + r * lda;
+        for (q = 0; q < n; q += 4) {
+            double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+            double *restrict cr = c + r * ldc + q;
+            if (c0 != NULL) {
+                const double *restrict d = c0 + r * ld0 + q;
+                s0 = d[0], s1 = d[1], s2 = d[2], s3 = d[3];
+            }
+            for (j = 0; j < k; ++j) {
+                const double *restrict bj = b + j * ldb + q;
+                const double x = ar[j];
+                s0 = @P@_MULADD(x, bj[0], s0);
+                s1 = @P@_MULADD(x, bj[1], s1);
+                s2 = @P@_MULADD(x, bj[2], s2);
+                s3 = @P@_MULADD(x, bj[3], s3);
+            }
+            cr[0] = alpha * s0, cr[1] = alpha * s1, cr[2] = alpha * s2, cr[3] = alpha * s3;
+        }
+    }
+}
+";
+
 /// `static const double NAME[rows][cols]` inside a block of `eval`;
 /// nothing for an empty matrix (ISO C has no zero-size arrays).
 fn local_matrix(s: &mut String, name: &str, m: &nalgebra::DMatrix<f64>) {
@@ -1293,7 +1393,7 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
          factors); the dominant block in the Schur basis of its D22 block,\n           \
          D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */\n        \
          double g[{n}][{k1}];\n        double z[{}][{r2p}];\n        \
-         double k[{nl}][{r2p}];\n        double acc[{ncp}];\n        double dt = d[{bt}];\n        \
+         double k[{nl}][{r2p}];\n        double acc[{nr}][{ncp}];\n        double dt = d[{bt}];\n        \
          double inv_norm = 0.0, cond;\n        int a, b, q, r, pivots_ok = 1, finite = 1;",
         sz + n
     );
@@ -1309,8 +1409,10 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
     local_matrix(s, "T", &lr.t);
     let starts: Vec<usize> = lr.diagonal.iter().map(|d| d.0).collect();
     let sizes: Vec<usize> = lr.diagonal.iter().map(|d| d.1).collect();
+    let ends: Vec<usize> = lr.diagonal.iter().map(|d| d.2).collect();
     local_indices(s, "DIAG_START", &starts);
     local_indices(s, "DIAG_SIZE", &sizes);
+    local_indices(s, "DIAG_END", &ends);
     local_matrix(s, "G0", &lr.g0);
     local_matrix(s, "L", &lr.l);
     local_matrix(s, "VT", &lr.vt);
@@ -1327,13 +1429,14 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
     }
     let _ = writeln!(
         s,
-        "        /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n           \
-         blocks of T (1x1, or 2x2 by Cramer's rule), last block first. */\n        \
+        "        (void)a;\n        /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n           \
+         blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within\n           \
+         each diagonal group of T. */\n        \
          for (i = 0; i < {n}; ++i) {{\n            for (q = 0; q < {k1}; ++q) {{\n                g[i][q] = G0[i][q];\n            }}\n        }}\n        \
-         for (b = 0; b < {nd}; ++b) {{\n            const int i0 = DIAG_START[b], size = DIAG_SIZE[b];\n            \
+         for (b = 0; b < {nd}; ++b) {{\n            const int i0 = DIAG_START[b], size = DIAG_SIZE[b], end = DIAG_END[b];\n            \
          for (r = i0; r < i0 + size; ++r) {{\n                double row[{k1}];\n                \
          for (q = 0; q < {k1}; ++q) {{\n                    row[q] = g[r][q];\n                }}\n                \
-         for (j = i0 + size; j < {n}; ++j) {{\n                    const double cf = dt * T[r][j];\n                    \
+         for (j = i0 + size; j < end; ++j) {{\n                    const double cf = dt * T[r][j];\n                    \
          for (q = 0; q < {k1}; ++q) {{\n                        row[q] += cf * g[j][q];\n                    }}\n                }}\n                \
          for (q = 0; q < {k1}; ++q) {{\n                    g[r][q] = row[q];\n                }}\n            }}\n            \
          if (size == 1) {{\n                const double pivot = 1.0 - dt * T[i0][i0];\n                double inv;\n                \
@@ -1350,12 +1453,13 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
          for (q = {est}; q < {k1}; ++q) {{\n            double sum = 0.0;\n            \
          for (j = 0; j < {n}; ++j) {{\n                const double v = g[j][q];\n                sum += v < 0.0 ? -v : v;\n            }}\n            \
          inv_norm = (sum > inv_norm || sum != sum) ? sum : inv_norm;\n        }}\n        \
-         cond = (1.0 + (dt < 0.0 ? -dt : dt) * {tn}) * inv_norm;\n        \
+         cond = (1.0 + (dt < 0.0 ? -dt : dt) * {tn}) * {xc} * inv_norm;\n        \
          if (!pivots_ok || !(cond <= {limit})) {{\n            status |= 2;\n        }}\n        \
          /* z = [e; d_t y]: e = Delta_o x_o, y the dominant occurrences in the Schur basis. */\n        \
          for (i = 0; i < {zr}; ++i) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                z[i][q] = 0.0;\n            }}\n        }}",
         nd = lr.diagonal.len(),
         tn = lit(lr.t_norm1),
+        xc = lit(lr.x_cond),
         limit = lit(crate::runtime::CONDITION_LIMIT),
         zr = sz + n
     );
@@ -1363,44 +1467,44 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
         let _ = writeln!(
             s,
             "        /* (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu */\n        \
-             for (a = 0; a < {sz}; ++a) {{\n            for (q = 0; q < {k1}; ++q) {{\n                fg[a][q] = 0.0;\n            }}\n            \
-             for (j = 0; j < {n}; ++j) {{\n                const double f = F[a][j];\n                \
-             for (q = 0; q < {k1}; ++q) {{\n                    fg[a][q] += f * g[j][q];\n                }}\n            }}\n        }}\n        \
+             {p}_product({sz}, {k1}, {n}, 1.0, &F[0][0], {n}, &g[0][0], {k1}, NULL, 0, &fg[0][0], {k1});\n        \
              for (a = 0; a < {sz}; ++a) {{\n            for (b = 0; b < {sz}; ++b) {{\n                l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n            }}\n            l[a][a] += 1.0;\n            \
              for (c = 0; c < {r2}; ++c) {{\n                x[a][c] = UO[a][c] + dt * fg[a][c];\n            }}\n        }}\n        \
              {{\n            double lu_work[SDT_LU_WORK({sz})];\n            status |= {p}_lu_{sz}_{r2}(l, x, lu_work);\n        }}\n        \
              for (a = 0; a < {sz}; ++a) {{\n            for (c = 0; c < {r2}; ++c) {{\n                z[a][c] = d[OBLOCK[a]] * x[a][c];\n            }}\n        }}"
         );
     }
-    let _ = writeln!(
-        s,
-        "        /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */\n        \
-         for (j = 0; j < {n}; ++j) {{\n            double y[{r2p}];\n            \
-         for (q = 0; q < {r2p}; ++q) {{\n                y[q] = g[j][q];\n            }}"
-    );
+    // z[s + j] = d_t (Yu + Yn e)[j]; then K = L z, H = P K.
     if sz > 0 {
         let _ = writeln!(
             s,
-            "            for (b = 0; b < {sz}; ++b) {{\n                const double e = g[j][{r2} + b];\n                \
-             for (q = 0; q < {r2p}; ++q) {{\n                    y[q] += e * z[b][q];\n                }}\n            }}"
+            "        /* y = Yu + Yn e (the entries past r2 are padding, never read into the result) */\n        \
+             {p}_product({n}, {r2p}, {sz}, dt, &g[0][{r2}], {k1}, &z[0][0], {r2p}, &g[0][0], {k1}, &z[{sz}][0], {r2p});"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "        /* y = Yu (the entries past r2 are padding, never read into the result) */\n        \
+             for (j = 0; j < {n}; ++j) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                z[j][q] = dt * g[j][q];\n            }}\n        }}"
         );
     }
     let _ = writeln!(
         s,
-        "            for (q = 0; q < {r2p}; ++q) {{\n                z[{sz} + j][q] = dt * y[q];\n            }}\n        }}\n        \
-         for (a = 0; a < {nl}; ++a) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                k[a][q] = 0.0;\n            }}\n            \
-         for (j = 0; j < {}; ++j) {{\n                const double v = L[a][j];\n                \
-         for (q = 0; q < {r2p}; ++q) {{\n                    k[a][q] += v * z[j][q];\n                }}\n            }}\n        }}",
+        "        {p}_product({nl}, {r2p}, {}, 1.0, &L[0][0], {}, &z[0][0], {r2p}, NULL, 0, &k[0][0], {r2p});",
+        sz + n,
         sz + n
     );
     if lr.p.is_some() {
         let _ = writeln!(
             s,
-            "        for (i = 0; i < {nr}; ++i) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                h[i][q] = 0.0;\n            }}\n            \
-             for (a = 0; a < {r1}; ++a) {{\n                const double v = P[i][a];\n                \
-             for (q = 0; q < {r2p}; ++q) {{\n                    h[i][q] += v * k[a][q];\n                }}\n            }}\n        }}"
+            "        {p}_product({nr}, {r2p}, {r1}, 1.0, &P[0][0], {r1}, &k[0][0], {r2p}, NULL, 0, &h[0][0], {r2p});"
         );
     }
+    // The rows of P K V^T, all at once.
+    let _ = writeln!(
+        s,
+        "        {p}_product({nr}, {ncp}, {r2}, 1.0, &{h}[0][0], {r2p}, &VT[0][0], {ncp}, NULL, 0, &acc[0][0], {ncp});"
+    );
     // Only the entries written here can be non-finite (the constant part
     // was checked at generation). Rows of [A B] first, then of [C D]; the
     // columns of x, then of u; no loop is dead (gcc checks bounds there too).
@@ -1415,16 +1519,13 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
         };
         let _ = writeln!(
             s,
-            "        for (i = {from}; i < {to}; ++i) {{\n            const int row = ROWS[i]{minus};\n            \
-             for (q = 0; q < {ncp}; ++q) {{\n                acc[q] = 0.0;\n            }}\n            \
-             for (a = 0; a < {r2}; ++a) {{\n                const double v = {h}[i][a];\n                \
-             for (q = 0; q < {ncp}; ++q) {{\n                    acc[q] += v * VT[a][q];\n                }}\n            }}"
+            "        for (i = {from}; i < {to}; ++i) {{\n            const int row = ROWS[i]{minus};"
         );
         if ncx > 0 {
             let _ = writeln!(
                 s,
                 "            for (c = 0; c < {ncx}; ++c) {{\n                double *e = &out->{xp}[row][COLS[c]];\n                \
-                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
+                 *e += acc[i][c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
         if ncols > ncx {
@@ -1436,7 +1537,7 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
             let _ = writeln!(
                 s,
                 "            for (c = {ncx}; c < {ncols}; ++c) {{\n                double *e = &out->{up}[row][COLS[c]{mx}];\n                \
-                 *e += acc[c];\n                finite &= *e - *e == 0.0;\n            }}"
+                 *e += acc[i][c];\n                finite &= *e - *e == 0.0;\n            }}"
             );
         }
         s.push_str("        }\n");

@@ -179,6 +179,11 @@ pub(crate) struct OutputProduct {
 ///   so that `I - d_t N` is `Z (I - d_t T) Z^T`: a back substitution over
 ///   the diagonal blocks, `O(n^2)` per right-hand side, no factorisation
 ///   per call;
+/// * `T` split further into diagonal groups by a well-conditioned
+///   similarity `X` where its eigenvalues are apart (the frequency
+///   response's Bavely-Stewart splitting): `T` then stands for
+///   `X^-1 T X`, zero between the groups, `Z` for `Z X` (in `G0`, `F`,
+///   `L`), and the back substitution runs within each group;
 /// * the other occurrences by their Schur complement, an `s x s` LU with
 ///   the runtime's condition estimate.
 ///
@@ -189,8 +194,9 @@ pub(crate) struct OutputProduct {
 /// (or `P K` directly, `H = L z`, when `P` is folded into `L`);
 /// `[A B; C D] += P K V^T` on `rows` x `cols`. The columns `E` of `G0` are
 /// fixed probing vectors of unit 1-norm: `max |(I - d_t T)^-1 e|_1` over
-/// them, times `1 + |d_t| |T|_1 >= |I - d_t T|_1`, is the condition
-/// estimate of the back substitution.
+/// them (times `x_cond` when `T` is split), times
+/// `1 + |d_t| |T|_1 >= |I - d_t T|_1` (`T` the Schur form), is the
+/// condition estimate of the back substitution.
 ///
 /// Rows of the per-call arrays are padded to multiples of 4 entries
 /// (constant trip counts that compilers vectorise without a remainder):
@@ -213,11 +219,15 @@ pub(crate) struct LowRank {
     pub k1: usize,
     /// `T`, `n x n`.
     pub t: DMatrix<f64>,
-    /// `|T|_1`.
+    /// `|T|_1` of the Schur form (before any splitting).
     pub t_norm1: f64,
-    /// The diagonal blocks of `T` (first row, 1 or 2 rows), last first:
-    /// the order of the back substitution.
-    pub diagonal: Vec<(usize, usize)>,
+    /// `|X|_1 |X^-1|_1` of the splitting similarity (1 when `T` is not
+    /// split): `|(I - d_t T)^-1|_1 <= x_cond |(I - d_t X^-1 T X)^-1|_1`.
+    pub x_cond: f64,
+    /// The diagonal blocks of `T` (first row, 1 or 2 rows, end of the
+    /// diagonal group that holds it), last first: the order of the back
+    /// substitution, which runs within each group.
+    pub diagonal: Vec<(usize, usize, usize)>,
     /// `G0 = [Z^T U_t, Z^T D22[t][o], E]`, `n x k1`.
     pub g0: DMatrix<f64>,
     /// `F = D22[o][t] Z`, `s x n`.

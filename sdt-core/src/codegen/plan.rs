@@ -415,7 +415,11 @@ fn low_rank_flops(lr: &LowRank) -> usize {
     let (n, s, r1, r2) = (lr.n, lr.s(), lr.r1, lr.r2p);
     let k1 = lr.k1;
     let (rows, cols) = (lr.rows.len(), lr.vt.ncols());
-    let mut flops = n * n + n * n * k1 + 2 * s * n * k1;
+    // The back substitution within each diagonal group, its pivots.
+    let mut flops = 6 * n * k1 + 2 * s * n * k1;
+    for &(i, size, end) in &lr.diagonal {
+        flops += size * (end - i - size) * (2 * k1 + 1);
+    }
     if s > 0 {
         flops += 2 * s * s * s / 3 + 14 * s * s + 2 * s * s * r2 + 2 * n * s * r2;
     }
@@ -566,16 +570,31 @@ fn low_rank_plan(
             g0[(i, col)] /= norm;
         }
     }
-    let mut diagonal: Vec<(usize, usize)> =
-        schur.blocks.iter().map(|b| (b.start, b.len())).collect();
-    diagonal.reverse();
     let t_norm1 = linalg::norm1(&schur.t);
-    let f = &n_ot * z;
+    let mut f = &n_ot * z;
     let q_t = linalg::select_rows(&q, &occ_t);
     let q_o = linalg::select_rows(&q, &occ_o);
+    let mut l_t = q_t.transpose() * z;
+    // The Schur form split into diagonal groups where that is well
+    // conditioned: the back substitution then runs within each group only.
+    let split = split_schur(&schur.t, &schur.blocks, r2 + s, &g0, &f, &l_t);
+    let (t, diagonal, x_cond) = match split {
+        Some(sp) => {
+            g0 = sp.g0;
+            f = sp.f;
+            l_t = sp.l_t;
+            (sp.t, sp.diagonal, sp.x_cond)
+        }
+        None => {
+            let mut diagonal: Vec<(usize, usize, usize)> =
+                schur.blocks.iter().map(|b| (b.start, b.len(), n)).collect();
+            diagonal.reverse();
+            (schur.t.clone(), diagonal, 1.0)
+        }
+    };
     let mut l = DMatrix::zeros(r1, s + n);
     l.columns_mut(0, s).copy_from(&q_o.transpose());
-    l.columns_mut(s, n).copy_from(&(q_t.transpose() * z));
+    l.columns_mut(s, n).copy_from(&l_t);
     // P folded into L when that is cheaper: rows (s + n) r2 against
     // r1 (s + n) r2 + rows r1 r2.
     let nr = rows.len();
@@ -587,7 +606,7 @@ fn low_rank_plan(
     let ncols_p = up4(cols.len());
     let mut vt = DMatrix::zeros(r2, ncols_p);
     vt.columns_mut(0, cols.len()).copy_from(&v.transpose());
-    let all = [&schur.t, &g0, &f, &l, &vt];
+    let all = [&t, &g0, &f, &l, &vt];
     if all.iter().any(|x| x.iter().any(|v| !v.is_finite())) {
         return None;
     }
@@ -599,8 +618,9 @@ fn low_rank_plan(
         r1,
         r2p: up4(r2),
         k1,
-        t: schur.t,
+        t,
         t_norm1,
+        x_cond,
         diagonal,
         g0,
         f,
@@ -613,5 +633,121 @@ fn low_rank_plan(
         ncols_x: cols.iter().filter(|&&c| c < nx).count(),
         rows,
         cols,
+    })
+}
+
+/// Largest 1-norm condition number of the splitting similarity `X` of
+/// [`split_schur`] accepted: the constant factors transformed by `X` and
+/// `X^-1` carry rounding errors of at most about `cond(X) eps` into every
+/// evaluation, inside CODEGEN.md's agreement (1e-12, about 4500 eps).
+/// The bundled `sc_ten_mode_arrays` splits into its 16 2x2 blocks with
+/// `cond(X) = 141`.
+const SPLIT_COND_LIMIT: f64 = 1e3;
+
+/// The Schur form split into diagonal groups, and the factors transformed
+/// alike ([`split_schur`]).
+struct Split {
+    /// `X^-1 T X`: `T`'s diagonal groups, zero between them.
+    t: DMatrix<f64>,
+    /// The diagonal blocks of `T` (first row, 1 or 2 rows, end of their
+    /// group), last first.
+    diagonal: Vec<(usize, usize, usize)>,
+    /// `|X|_1 |X^-1|_1`.
+    x_cond: f64,
+    /// `G0` with its first `cols` columns multiplied by `X^-1`.
+    g0: DMatrix<f64>,
+    /// `F X`, `L_t X`.
+    f: DMatrix<f64>,
+    l_t: DMatrix<f64>,
+}
+
+/// Splits the quasi-triangular `t` into diagonal groups by the runtime's
+/// Bavely-Stewart splitting ([`sdt_runtime::block_diagonal::split`], the
+/// one of the frequency response): `(I - d T)^-1 = X (I - d X^-1 T X)^-1 X^-1`
+/// with `X^-1 T X` block diagonal, so that the per-call back substitution
+/// runs within each group, `O(sum of group sizes^2)` instead of `O(n^2)`
+/// per right-hand side. The first `cols` columns of `g0` (the right-hand
+/// sides; the probing vectors after them live in the split basis) are
+/// multiplied by `X^-1`, the columns of `f` and `l_t` by `X`. `None` when
+/// nothing splits or `X` is not well conditioned ([`SPLIT_COND_LIMIT`]).
+fn split_schur(
+    t: &DMatrix<f64>,
+    blocks: &[std::ops::Range<usize>],
+    cols: usize,
+    g0: &DMatrix<f64>,
+    f: &DMatrix<f64>,
+    l_t: &DMatrix<f64>,
+) -> Option<Split> {
+    let n = t.nrows();
+    if n < 2 || blocks.len() < 2 {
+        return None;
+    }
+    // Row-major copies: `b = [G0 cols | I]` (its rows are transformed by
+    // `X^-1`), `c = [F; L_t; I]` (its columns by `X`).
+    let nb = cols + n;
+    let (sf, sl) = (f.nrows(), l_t.nrows());
+    let nc = sf + sl + n;
+    let mut tt: Vec<f64> = (0..n * n).map(|k| t[(k / n, k % n)]).collect();
+    let mut b = vec![0.0; n * nb];
+    for i in 0..n {
+        for j in 0..cols {
+            b[i * nb + j] = g0[(i, j)];
+        }
+        b[i * nb + cols + i] = 1.0;
+    }
+    let mut c = vec![0.0; nc * n];
+    for j in 0..n {
+        for i in 0..sf {
+            c[i * n + j] = f[(i, j)];
+        }
+        for i in 0..sl {
+            c[(sf + i) * n + j] = l_t[(i, j)];
+        }
+        c[(sf + sl + j) * n + j] = 1.0;
+    }
+    let mut work = vec![0.0; n * n];
+    let mut groups = vec![(0usize, 0usize); n];
+    let count = sdt_runtime::block_diagonal::split(
+        &mut tt,
+        &mut b,
+        &mut c,
+        n,
+        nb,
+        nc,
+        &mut work,
+        &mut groups,
+    );
+    if count < 2 {
+        return None;
+    }
+    let x = DMatrix::from_fn(n, n, |i, j| c[(sf + sl + i) * n + j]);
+    let x_inv = DMatrix::from_fn(n, n, |i, j| b[i * nb + cols + j]);
+    let x_cond = linalg::norm1(&x) * linalg::norm1(&x_inv);
+    if x_cond.is_nan() || x_cond > SPLIT_COND_LIMIT {
+        return None;
+    }
+    let mut g = g0.clone();
+    for i in 0..n {
+        for j in 0..cols {
+            g[(i, j)] = b[i * nb + j];
+        }
+    }
+    let mut diagonal = Vec::with_capacity(blocks.len());
+    for &(start, size) in &groups[..count] {
+        for block in blocks
+            .iter()
+            .filter(|b| b.start >= start && b.start < start + size)
+        {
+            diagonal.push((block.start, block.len(), start + size));
+        }
+    }
+    diagonal.reverse();
+    Some(Split {
+        t: DMatrix::from_fn(n, n, |i, j| tt[i * n + j]),
+        diagonal,
+        x_cond,
+        g0: g,
+        f: DMatrix::from_fn(sf, n, |i, j| c[i * n + j]),
+        l_t: DMatrix::from_fn(sl, n, |i, j| c[(sf + i) * n + j]),
     })
 }

@@ -364,12 +364,15 @@ fn const_indices(s: &mut String, name: &str, v: &[usize]) {
     );
 }
 
-/// `const NAME: [(usize, usize); n] = [...];` inside `eval`.
-fn const_pairs(s: &mut String, name: &str, v: &[(usize, usize)]) {
-    let items: Vec<String> = v.iter().map(|(a, b)| format!("({a}, {b})")).collect();
+/// `const NAME: [(usize, usize, usize); n] = [...];` inside `eval`.
+fn const_triples(s: &mut String, name: &str, v: &[(usize, usize, usize)]) {
+    let items: Vec<String> = v
+        .iter()
+        .map(|(a, b, c)| format!("({a}, {b}, {c})"))
+        .collect();
     let _ = writeln!(
         s,
-        "            const {name}: [(usize, usize); {}] = [{}];",
+        "            const {name}: [(usize, usize, usize); {}] = [{}];",
         v.len(),
         items.join(", ")
     );
@@ -379,7 +382,7 @@ fn const_pairs(s: &mut String, name: &str, v: &[(usize, usize)]) {
 /// steps), after the copy of the constant part; the C back end prints the
 /// same operations in the same order.
 fn low_rank(s: &mut String, lr: &LowRank) {
-    let (n, sz, r1, r2, r2p, k1) = (lr.n, lr.s(), lr.r1, lr.r2, lr.r2p, lr.k1);
+    let (n, sz, r2, r2p, k1) = (lr.n, lr.s(), lr.r2, lr.r2p, lr.k1);
     let (nl, nr, ncols, ncp) = (lr.nl(), lr.rows.len(), lr.cols.len(), lr.vt.ncols());
     let (bt, est) = (lr.block_t, lr.est());
     s.push_str(
@@ -388,7 +391,7 @@ fn low_rank(s: &mut String, lr: &LowRank) {
          // D22[t][t] = Z T Z^T, the other occurrences by their Schur complement.\n",
     );
     const_matrix(s, "T", &lr.t);
-    const_pairs(s, "DIAGONAL", &lr.diagonal);
+    const_triples(s, "DIAGONAL", &lr.diagonal);
     const_matrix(s, "G0", &lr.g0);
     const_matrix(s, "L", &lr.l);
     const_matrix(s, "VT", &lr.vt);
@@ -398,12 +401,13 @@ fn low_rank(s: &mut String, lr: &LowRank) {
         s,
         "            let dt = d[{bt}];\n            \
          // (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n            \
-         // blocks of T (1x1, or 2x2 by Cramer's rule), last block first.\n            \
+         // blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within\n            \
+         // each diagonal group of T.\n            \
          let mut g = G0;\n            \
          let mut pivots_ok = true;\n            \
-         for &(i, size) in DIAGONAL.iter() {{\n                \
+         for &(i, size, end) in DIAGONAL.iter() {{\n                \
          for r in i..i + size {{\n                    let mut acc = g[r];\n                    \
-         for j in i + size..{n} {{\n                        let c = dt * T[r][j];\n                        \
+         for j in i + size..end {{\n                        let c = dt * T[r][j];\n                        \
          for q in 0..{k1} {{\n                            acc[q] += c * g[j][q];\n                        }}\n                    }}\n                    g[r] = acc;\n                }}\n                \
          if size == 1 {{\n                    let pivot = 1.0 - dt * T[i][i];\n                    pivots_ok &= pivot != 0.0;\n                    let inv = 1.0 / pivot;\n                    \
          for q in 0..{k1} {{\n                        g[i][q] *= inv;\n                    }}\n                }} else {{\n                    \
@@ -417,11 +421,12 @@ fn low_rank(s: &mut String, lr: &LowRank) {
          let mut inv_norm = 0.0f64;\n            \
          for q in {est}..{k1} {{\n                let mut sum = 0.0;\n                for j in 0..{n} {{\n                    let v = g[j][q];\n                    sum += if v < 0.0 {{ -v }} else {{ v }};\n                }}\n                \
          inv_norm = if sum > inv_norm || sum != sum {{ sum }} else {{ inv_norm }};\n            }}\n            \
-         let cond = (1.0 + (if dt < 0.0 {{ -dt }} else {{ dt }}) * {}) * inv_norm;\n            \
+         let cond = (1.0 + (if dt < 0.0 {{ -dt }} else {{ dt }}) * {}) * {} * inv_norm;\n            \
          if !pivots_ok || !(cond <= rt::CONDITION_LIMIT) {{\n                status |= Status::SINGULAR;\n            }}\n            \
          // z = [e; d_t y]: e = Delta_o x_o, y the dominant occurrences in the Schur basis.\n            \
          let mut z = [[0.0f64; {r2p}]; {}];",
         super::lit(lr.t_norm1),
+        super::lit(lr.x_cond),
         sz + n
     );
     if sz > 0 {
@@ -433,8 +438,7 @@ fn low_rank(s: &mut String, lr: &LowRank) {
             s,
             "            // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.\n            \
              let mut fg = [[0.0f64; {k1}]; {sz}];\n            \
-             for a in 0..{sz} {{\n                for j in 0..{n} {{\n                    let f = F[a][j];\n                    \
-             for q in 0..{k1} {{\n                        fg[a][q] += f * g[j][q];\n                    }}\n                }}\n            }}\n            \
+             rt::product(1.0, &F, 0, &g, None::<&[[f64; 1]]>, &mut fg);\n            \
              let mut l = [[0.0f64; {sz}]; {sz}];\n            \
              let mut x = [[0.0f64; {r2}]; {sz}];\n            \
              for a in 0..{sz} {{\n                for b in 0..{sz} {{\n                    l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n                }}\n                l[a][a] += 1.0;\n                \
@@ -446,23 +450,17 @@ fn low_rank(s: &mut String, lr: &LowRank) {
     let _ = writeln!(
         s,
         "            // y = Yu + Yn e (the entries past r2 are padding, never read into the result).\n            \
-         for j in 0..{n} {{\n                let mut y = [0.0f64; {r2p}];\n                \
-         for q in 0..{r2p} {{\n                    y[q] = g[j][q];\n                }}\n                \
-         for b in 0..{sz} {{\n                    let e = g[j][{r2} + b];\n                    \
-         for q in 0..{r2p} {{\n                        y[q] += e * z[b][q];\n                    }}\n                }}\n                \
-         for q in 0..{r2p} {{\n                    z[{sz} + j][q] = dt * y[q];\n                }}\n            }}\n            \
+         {{\n                let (e, y) = z.split_at_mut({sz});\n                \
+         rt::product(dt, &g, {r2}, e, Some(&g), y);\n            }}\n            \
          let mut k = [[0.0f64; {r2p}]; {nl}];\n            \
-         for a in 0..{nl} {{\n                for j in 0..{} {{\n                    let v = L[a][j];\n                    \
-         for q in 0..{r2p} {{\n                        k[a][q] += v * z[j][q];\n                    }}\n                }}\n            }}",
-        sz + n
+         rt::product(1.0, &L, 0, &z, None::<&[[f64; 1]]>, &mut k);"
     );
     let h = if let Some(p) = &lr.p {
         const_matrix(s, "P", p);
         let _ = writeln!(
             s,
             "            let mut h = [[0.0f64; {r2p}]; {nr}];\n            \
-             for i in 0..{nr} {{\n                for a in 0..{r1} {{\n                    let v = P[i][a];\n                    \
-             for q in 0..{r2p} {{\n                        h[i][q] += v * k[a][q];\n                    }}\n                }}\n            }}"
+             rt::product(1.0, &P, 0, &k, None::<&[[f64; 1]]>, &mut h);"
         );
         "h"
     } else {
@@ -473,14 +471,14 @@ fn low_rank(s: &mut String, lr: &LowRank) {
         "            // Only the entries written here can be non-finite (the\n            \
          // constant part was checked at generation).\n            \
          let mut finite = true;\n            \
-         for i in 0..{nr} {{\n                let mut acc = [0.0f64; {ncp}];\n                \
-         for a in 0..{r2} {{\n                    let v = {h}[i][a];\n                    \
-         for q in 0..{ncp} {{\n                        acc[q] += v * VT[a][q];\n                    }}\n                }}\n                \
+         let mut acc = [[0.0f64; {ncp}]; {nr}];\n            \
+         rt::product(1.0, &{h}, 0, &VT, None::<&[[f64; 1]]>, &mut acc);\n            \
+         for i in 0..{nr} {{\n                \
          let row = ROWS[i];\n                \
          for q in 0..{ncols} {{\n                    let c = COLS[q];\n                    \
          let e = if row < NX {{\n                        if c < NX {{ &mut out.a[row][c] }} else {{ &mut out.b[row][c - NX] }}\n                    }} else if c < NX {{\n                        \
          &mut out.c[row - NX][c]\n                    }} else {{\n                        &mut out.d[row - NX][c - NX]\n                    }};\n                    \
-         *e += acc[q];\n                    finite &= *e - *e == 0.0;\n                }}\n            }}\n            \
+         *e += acc[i][q];\n                    finite &= *e - *e == 0.0;\n                }}\n            }}\n            \
          if !finite {{\n                status |= Status::NOT_FINITE;\n            }}\n        }}"
     );
 }
