@@ -2633,17 +2633,25 @@ static int four_bar_flexible_eval_in(const four_bar_flexible_params_t *p, four_b
         }
     }
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 60; ++i) {
-        for (j = 0; j < 60; ++j) {
-            out->a[i][j] = four_bar_flexible_A0[i][j];
-        }
-        for (j = 0; j < 1; ++j) {
-            out->b[i][j] = four_bar_flexible_B0[i][j];
+    {
+        const double *restrict from = &four_bar_flexible_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 3600; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 9; ++i) {
-        for (j = 0; j < 60; ++j) {
-            out->c[i][j] = four_bar_flexible_C0[i][j];
+    {
+        const double *restrict from = &four_bar_flexible_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 60; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &four_bar_flexible_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 540; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 9; ++i) {

@@ -144,8 +144,8 @@ void four_bar_flexible_params_nominal(four_bar_flexible_params_t *p);
    Stack: at most four_bar_flexible_EVAL_STACK_BYTES; four_bar_flexible_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_eval_work_t; NULL: 8)
    at most four_bar_flexible_EVAL_WS_STACK_BYTES. */
-#define four_bar_flexible_EVAL_STACK_BYTES 30112
-#define four_bar_flexible_EVAL_WS_STACK_BYTES 1504
+#define four_bar_flexible_EVAL_STACK_BYTES 30160
+#define four_bar_flexible_EVAL_WS_STACK_BYTES 1552
 int  four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_eval_work_t *work);
 
@@ -159,8 +159,8 @@ int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_fle
    Stack: at most four_bar_flexible_FREQRESP_STACK_BYTES; four_bar_flexible_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_STACK_BYTES 166424
-#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 1832
+#define four_bar_flexible_FREQRESP_STACK_BYTES 166472
+#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 1880
 int  four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU]);
 int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU], four_bar_flexible_freq_work_t *work);
 
@@ -174,8 +174,8 @@ int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w
    Stack: at most four_bar_flexible_FREQRESP_MANY_STACK_BYTES; four_bar_flexible_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167424
-#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2824
+#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167472
+#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2872
 int  four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work);
 
@@ -189,8 +189,8 @@ int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, con
    Stack: at most four_bar_flexible_DISCRETIZE_STACK_BYTES; four_bar_flexible_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_discretize_work_t; NULL: 8)
    at most four_bar_flexible_DISCRETIZE_WS_STACK_BYTES. */
-#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271792
-#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2048
+#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271840
+#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2096
 int  four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out, four_bar_flexible_discretize_work_t *work);
 
@@ -202,7 +202,7 @@ int  four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double
    pointer. */
 int  four_bar_flexible_eval_sens(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_ss_t dout[four_bar_flexible_NP]);
 /* Stack: at most four_bar_flexible_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define four_bar_flexible_EVAL_SENS_STACK_BYTES 60744
+#define four_bar_flexible_EVAL_SENS_STACK_BYTES 60792
 
 #ifdef __cplusplus
 }

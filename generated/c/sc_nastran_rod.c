@@ -2328,17 +2328,25 @@ static int sc_nastran_rod_eval_in(const sc_nastran_rod_params_t *p, sc_nastran_r
         }
     }
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 12; ++i) {
-        for (j = 0; j < 12; ++j) {
-            out->a[i][j] = sc_nastran_rod_A0[i][j];
-        }
-        for (j = 0; j < 7; ++j) {
-            out->b[i][j] = sc_nastran_rod_B0[i][j];
+    {
+        const double *restrict from = &sc_nastran_rod_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 144; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 12; ++i) {
-        for (j = 0; j < 12; ++j) {
-            out->c[i][j] = sc_nastran_rod_C0[i][j];
+    {
+        const double *restrict from = &sc_nastran_rod_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 84; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &sc_nastran_rod_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 144; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 12; ++i) {

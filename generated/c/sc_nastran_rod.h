@@ -156,8 +156,8 @@ void sc_nastran_rod_params_nominal(sc_nastran_rod_params_t *p);
    Stack: at most sc_nastran_rod_EVAL_STACK_BYTES; sc_nastran_rod_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_eval_work_t; NULL: 8)
    at most sc_nastran_rod_EVAL_WS_STACK_BYTES. */
-#define sc_nastran_rod_EVAL_STACK_BYTES 8584
-#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1568
+#define sc_nastran_rod_EVAL_STACK_BYTES 8632
+#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1616
 int  sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_eval_work_t *work);
 
@@ -171,8 +171,8 @@ int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_
    Stack: at most sc_nastran_rod_FREQRESP_STACK_BYTES; sc_nastran_rod_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_STACK_BYTES 23592
-#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 1896
+#define sc_nastran_rod_FREQRESP_STACK_BYTES 23640
+#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 1944
 int  sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU]);
 int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU], sc_nastran_rod_freq_work_t *work);
 
@@ -186,8 +186,8 @@ int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, doub
    Stack: at most sc_nastran_rod_FREQRESP_MANY_STACK_BYTES; sc_nastran_rod_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24592
-#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 2888
+#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24640
+#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 2936
 int  sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work);
 
@@ -201,8 +201,8 @@ int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const dou
    Stack: at most sc_nastran_rod_DISCRETIZE_STACK_BYTES; sc_nastran_rod_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_discretize_work_t; NULL: 8)
    at most sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28760
-#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2112
+#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28808
+#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2160
 int  sc_nastran_rod_discretize(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out, sc_nastran_rod_discretize_work_t *work);
 
@@ -214,7 +214,7 @@ int  sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, s
    pointer. */
 int  sc_nastran_rod_eval_sens(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_ss_t dout[sc_nastran_rod_NP]);
 /* Stack: at most sc_nastran_rod_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 20920
+#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 20968
 
 #ifdef __cplusplus
 }

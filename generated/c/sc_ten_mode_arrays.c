@@ -2118,7 +2118,7 @@ static void sc_ten_mode_arrays_product(int m, int n, int k, double alpha, const 
     }
 }
 
-/* A, B, C, D at p; its arrays (1990 doubles) in work. */
+/* A, B, C, D at p; its arrays (1979 doubles) in work. */
 static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, double *restrict work)
 {
     int status;
@@ -2135,17 +2135,25 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
     d[0] = (p->m_hub - 1e3) / 2e2;
     d[1] = (tan(p->theta / 4.0) - 0e0) / 9.999999999999999e-1;
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 44; ++i) {
-        for (j = 0; j < 44; ++j) {
-            out->a[i][j] = sc_ten_mode_arrays_A0[i][j];
-        }
-        for (j = 0; j < 8; ++j) {
-            out->b[i][j] = sc_ten_mode_arrays_B0[i][j];
+    {
+        const double *restrict from = &sc_ten_mode_arrays_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 1936; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 6; ++i) {
-        for (j = 0; j < 44; ++j) {
-            out->c[i][j] = sc_ten_mode_arrays_C0[i][j];
+    {
+        const double *restrict from = &sc_ten_mode_arrays_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 352; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &sc_ten_mode_arrays_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 264; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 6; ++i) {
@@ -2163,7 +2171,8 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
         double (*restrict acc)[28] = (double (*)[28])(work + 1442);
         double dt = d[1];
         double inv_norm = 0.0, cond;
-        int a, b, q, r, pivots_ok = 1, finite = 1;
+        int a, b, q, r, pivots_ok = 1;
+        double check = 0.0;
         double (*restrict fg)[20] = (double (*)[20])(work + 1862);
         double (*restrict l)[3] = (double (*)[3])(work + 1922);
         double (*restrict x)[13] = (double (*)[13])(work + 1931);
@@ -2289,6 +2298,7 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
         };
         static const int OBLOCK[3] = {0, 0, 0};
         (void)a;
+        (void)r;
         /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal
            blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within
            each diagonal group of T. */
@@ -2299,21 +2309,7 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
         }
         for (b = 0; b < 16; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b], end = DIAG_END[b];
-            for (r = i0; r < i0 + size; ++r) {
-                double *restrict row = work + 1970;
-                for (q = 0; q < 20; ++q) {
-                    row[q] = g[r][q];
-                }
-                for (j = i0 + size; j < end; ++j) {
-                    const double cf = dt * T[r][j];
-                    for (q = 0; q < 20; ++q) {
-                        row[q] += cf * g[j][q];
-                    }
-                }
-                for (q = 0; q < 20; ++q) {
-                    g[r][q] = row[q];
-                }
-            }
+            (void)end;
             if (size == 1) {
                 const double pivot = 1.0 - dt * T[i0][i0];
                 double inv;
@@ -2384,29 +2380,33 @@ static int sc_ten_mode_arrays_eval_in(const sc_ten_mode_arrays_params_t *p, sc_t
             const int row = ROWS[i];
             for (c = 0; c < 20; ++c) {
                 double *e = &out->a[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+                const double v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
             for (c = 20; c < 25; ++c) {
                 double *e = &out->b[row][COLS[c] - 44];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+                const double v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
         }
         for (i = 10; i < 15; ++i) {
             const int row = ROWS[i] - 44;
             for (c = 0; c < 20; ++c) {
                 double *e = &out->c[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+                const double v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
             for (c = 20; c < 25; ++c) {
                 double *e = &out->d[row][COLS[c] - 44];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+                const double v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
         }
-        if (!finite) {
+        if (!(check == 0.0)) {
             status |= 4;
         }
     }

@@ -104,9 +104,9 @@ extern const char *const sc_ten_mode_arrays_output_names[sc_ten_mode_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_ten_mode_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_ten_mode_arrays_eval_work_t 15920 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
+   sc_ten_mode_arrays_eval_work_t 15832 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
    sc_ten_mode_arrays_discretize_work_t 196144 bytes. */
-#define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1990
+#define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1979
 typedef struct {
     double d[sc_ten_mode_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_ten_mode_arrays_eval_work_t;
@@ -149,8 +149,8 @@ void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p);
    Stack: at most sc_ten_mode_arrays_EVAL_STACK_BYTES; sc_ten_mode_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_work_t; NULL: 8)
    at most sc_ten_mode_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_EVAL_STACK_BYTES 17560
-#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1648
+#define sc_ten_mode_arrays_EVAL_STACK_BYTES 17536
+#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1712
 int  sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work);
 
@@ -164,8 +164,8 @@ int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mod
    Stack: at most sc_ten_mode_arrays_FREQRESP_STACK_BYTES; sc_ten_mode_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 116952
-#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 1976
+#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117016
+#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2040
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);
 int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work);
 
@@ -179,8 +179,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 117952
-#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 2968
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118016
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3032
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 
@@ -194,8 +194,8 @@ int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, c
    Stack: at most sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES; sc_ten_mode_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_discretize_work_t; NULL: 8)
    at most sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198456
-#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2192
+#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198520
+#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2256
 int  sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work);
 
@@ -207,7 +207,7 @@ int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, doub
    pointer. */
 int  sc_ten_mode_arrays_eval_sens(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP]);
 /* Stack: at most sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 43408
+#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 43384
 
 #ifdef __cplusplus
 }

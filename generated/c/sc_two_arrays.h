@@ -104,9 +104,9 @@ extern const char *const sc_two_arrays_output_names[sc_two_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_two_arrays_eval_work_t 11136 bytes, sc_two_arrays_freq_work_t 24576 bytes,
+   sc_two_arrays_eval_work_t 11080 bytes, sc_two_arrays_freq_work_t 24576 bytes,
    sc_two_arrays_discretize_work_t 42144 bytes. */
-#define sc_two_arrays_EVAL_WORK_DOUBLES 1392
+#define sc_two_arrays_EVAL_WORK_DOUBLES 1385
 typedef struct {
     double d[sc_two_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_two_arrays_eval_work_t;
@@ -149,8 +149,8 @@ void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
    Stack: at most sc_two_arrays_EVAL_STACK_BYTES; sc_two_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_eval_work_t; NULL: 8)
    at most sc_two_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_EVAL_STACK_BYTES 12776
-#define sc_two_arrays_EVAL_WS_STACK_BYTES 1648
+#define sc_two_arrays_EVAL_STACK_BYTES 12784
+#define sc_two_arrays_EVAL_WS_STACK_BYTES 1712
 int  sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work);
 
@@ -164,8 +164,8 @@ int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *
    Stack: at most sc_two_arrays_FREQRESP_STACK_BYTES; sc_two_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_STACK_BYTES 26680
-#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 1976
+#define sc_two_arrays_FREQRESP_STACK_BYTES 26744
+#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2040
 int  sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU]);
 int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work);
 
@@ -179,8 +179,8 @@ int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double
    Stack: at most sc_two_arrays_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27680
-#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 2968
+#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27744
+#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3032
 int  sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work);
 
@@ -194,8 +194,8 @@ int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const doubl
    Stack: at most sc_two_arrays_DISCRETIZE_STACK_BYTES; sc_two_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_discretize_work_t; NULL: 8)
    at most sc_two_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44456
-#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2192
+#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44520
+#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2256
 int  sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work);
 
@@ -207,7 +207,7 @@ int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_
    pointer. */
 int  sc_two_arrays_eval_sens(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_ss_t dout[sc_two_arrays_NP]);
 /* Stack: at most sc_two_arrays_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_two_arrays_EVAL_SENS_STACK_BYTES 34080
+#define sc_two_arrays_EVAL_SENS_STACK_BYTES 34088
 
 #ifdef __cplusplus
 }

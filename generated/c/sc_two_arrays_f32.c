@@ -2062,7 +2062,7 @@ static void sc_two_arrays_f32_product(int m, int n, int k, float alpha, const fl
     }
 }
 
-/* A, B, C, D at p; its arrays (1392 floats) in work. */
+/* A, B, C, D at p; its arrays (1385 floats) in work. */
 static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, float *restrict work)
 {
     int status;
@@ -2079,17 +2079,25 @@ static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two
     d[0] = (p->m_hub - 1e3f) / 2e2f;
     d[1] = (tanf(p->theta / 4e0f) - 0e0f) / 1e0f;
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 16; ++i) {
-        for (j = 0; j < 16; ++j) {
-            out->a[i][j] = sc_two_arrays_f32_A0[i][j];
-        }
-        for (j = 0; j < 8; ++j) {
-            out->b[i][j] = sc_two_arrays_f32_B0[i][j];
+    {
+        const float *restrict from = &sc_two_arrays_f32_A0[0][0];
+        float *restrict to = &out->a[0][0];
+        for (i = 0; i < 256; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 6; ++i) {
-        for (j = 0; j < 16; ++j) {
-            out->c[i][j] = sc_two_arrays_f32_C0[i][j];
+    {
+        const float *restrict from = &sc_two_arrays_f32_B0[0][0];
+        float *restrict to = &out->b[0][0];
+        for (i = 0; i < 128; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const float *restrict from = &sc_two_arrays_f32_C0[0][0];
+        float *restrict to = &out->c[0][0];
+        for (i = 0; i < 96; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 6; ++i) {
@@ -2107,7 +2115,8 @@ static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two
         float (*restrict acc)[20] = (float (*)[20])(work + 1066);
         float dt = d[1];
         float inv_norm = 0e0f, cond;
-        int a, b, q, r, pivots_ok = 1, finite = 1;
+        int a, b, q, r, pivots_ok = 1;
+        float check = 0e0f;
         float (*restrict fg)[16] = (float (*)[16])(work + 1286);
         float (*restrict l)[3] = (float (*)[3])(work + 1334);
         float (*restrict x)[11] = (float (*)[11])(work + 1343);
@@ -2227,6 +2236,7 @@ static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two
         };
         static const int OBLOCK[3] = {0, 0, 0};
         (void)a;
+        (void)r;
         /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal
            blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within
            each diagonal group of T. */
@@ -2237,21 +2247,7 @@ static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two
         }
         for (b = 0; b < 16; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b], end = DIAG_END[b];
-            for (r = i0; r < i0 + size; ++r) {
-                float *restrict row = work + 1376;
-                for (q = 0; q < 16; ++q) {
-                    row[q] = g[r][q];
-                }
-                for (j = i0 + size; j < end; ++j) {
-                    const float cf = dt * T[r][j];
-                    for (q = 0; q < 16; ++q) {
-                        row[q] += cf * g[j][q];
-                    }
-                }
-                for (q = 0; q < 16; ++q) {
-                    g[r][q] = row[q];
-                }
-            }
+            (void)end;
             if (size == 1) {
                 const float pivot = 1e0f - dt * T[i0][i0];
                 float inv;
@@ -2322,29 +2318,33 @@ static int sc_two_arrays_f32_eval_in(const sc_two_arrays_f32_params_t *p, sc_two
             const int row = ROWS[i];
             for (c = 0; c < 12; ++c) {
                 float *e = &out->a[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0e0f;
+                const float v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
             for (c = 12; c < 17; ++c) {
                 float *e = &out->b[row][COLS[c] - 16];
-                *e += acc[i][c];
-                finite &= *e - *e == 0e0f;
+                const float v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
         }
         for (i = 6; i < 11; ++i) {
             const int row = ROWS[i] - 16;
             for (c = 0; c < 12; ++c) {
                 float *e = &out->c[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0e0f;
+                const float v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
             for (c = 12; c < 17; ++c) {
                 float *e = &out->d[row][COLS[c] - 16];
-                *e += acc[i][c];
-                finite &= *e - *e == 0e0f;
+                const float v = *e + acc[i][c];
+                *e = v;
+                check += v - v;
             }
         }
-        if (!finite) {
+        if (!(check == 0e0f)) {
             status |= 4;
         }
     }

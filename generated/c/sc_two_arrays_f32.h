@@ -122,9 +122,9 @@ extern const char *const sc_two_arrays_f32_output_names[sc_two_arrays_f32_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_f32_work_t serves every _ws function (pass
    &work.eval, &work.freq or &work.discretize). Sizes on LP64 targets:
-   sc_two_arrays_f32_eval_work_t 11136 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
+   sc_two_arrays_f32_eval_work_t 11080 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
    sc_two_arrays_f32_discretize_work_t 42144 bytes. */
-#define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1392
+#define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1385
 typedef struct {
     float d[sc_two_arrays_f32_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_two_arrays_f32_eval_work_t;
@@ -167,8 +167,8 @@ void sc_two_arrays_f32_params_nominal(sc_two_arrays_f32_params_t *p);
    Stack: at most sc_two_arrays_f32_EVAL_STACK_BYTES; sc_two_arrays_f32_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_eval_work_t; NULL: 8)
    at most sc_two_arrays_f32_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_EVAL_STACK_BYTES 12776
-#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1648
+#define sc_two_arrays_f32_EVAL_STACK_BYTES 12784
+#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1712
 int  sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_eval_work_t *work);
 
@@ -182,8 +182,8 @@ int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_array
    Stack: at most sc_two_arrays_f32_FREQRESP_STACK_BYTES; sc_two_arrays_f32_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26680
-#define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 1976
+#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26744
+#define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2040
 int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU]);
 int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work);
 
@@ -197,8 +197,8 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27680
-#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 2968
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27744
+#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3032
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);
 
@@ -212,8 +212,8 @@ int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, con
    Stack: at most sc_two_arrays_f32_DISCRETIZE_STACK_BYTES; sc_two_arrays_f32_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_discretize_work_t; NULL: 8)
    at most sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44456
-#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2192
+#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44520
+#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2256
 int  sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_discretize_work_t *work);
 
@@ -225,7 +225,7 @@ int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float 
    pointer. */
 int  sc_two_arrays_f32_eval_sens(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_ss_t dout[sc_two_arrays_f32_NP]);
 /* Stack: at most sc_two_arrays_f32_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 34080
+#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 34088
 
 #ifdef __cplusplus
 }

@@ -2108,17 +2108,25 @@ static int three_panel_array_eval_in(const three_panel_array_params_t *p, three_
     }
     status = three_panel_array_status(p);
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 108; ++i) {
-        for (j = 0; j < 108; ++j) {
-            out->a[i][j] = three_panel_array_A0[i][j];
-        }
-        for (j = 0; j < 6; ++j) {
-            out->b[i][j] = three_panel_array_B0[i][j];
+    {
+        const double *restrict from = &three_panel_array_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 11664; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 6; ++i) {
-        for (j = 0; j < 108; ++j) {
-            out->c[i][j] = three_panel_array_C0[i][j];
+    {
+        const double *restrict from = &three_panel_array_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 648; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &three_panel_array_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 648; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 6; ++i) {

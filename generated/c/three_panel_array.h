@@ -142,8 +142,8 @@ void three_panel_array_params_nominal(three_panel_array_params_t *p);
    Stack: at most three_panel_array_EVAL_STACK_BYTES; three_panel_array_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_eval_work_t; NULL: 8)
    at most three_panel_array_EVAL_WS_STACK_BYTES. */
-#define three_panel_array_EVAL_STACK_BYTES 384
-#define three_panel_array_EVAL_WS_STACK_BYTES 384
+#define three_panel_array_EVAL_STACK_BYTES 432
+#define three_panel_array_EVAL_WS_STACK_BYTES 432
 int  three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out);
 int  three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_eval_work_t *work);
 
@@ -197,7 +197,7 @@ int  three_panel_array_discretize_ws(const three_panel_array_params_t *p, double
    pointer (dout is not used: no parameters). */
 int  three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout);
 /* Stack: at most three_panel_array_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define three_panel_array_EVAL_SENS_STACK_BYTES 520
+#define three_panel_array_EVAL_SENS_STACK_BYTES 568
 
 #ifdef __cplusplus
 }

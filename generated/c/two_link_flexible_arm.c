@@ -2103,17 +2103,25 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
     d[0] = (tan(p->q1 / 4.0) - 0e0) / 4.1421356237309503e-1;
     d[1] = (tan(p->q2 / 4.0) - 3.6074222049545224e-1) / 3.6074222049545224e-1;
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 20; ++i) {
-        for (j = 0; j < 20; ++j) {
-            out->a[i][j] = two_link_flexible_arm_A0[i][j];
-        }
-        for (j = 0; j < 8; ++j) {
-            out->b[i][j] = two_link_flexible_arm_B0[i][j];
+    {
+        const double *restrict from = &two_link_flexible_arm_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 400; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 14; ++i) {
-        for (j = 0; j < 20; ++j) {
-            out->c[i][j] = two_link_flexible_arm_C0[i][j];
+    {
+        const double *restrict from = &two_link_flexible_arm_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 160; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &two_link_flexible_arm_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 280; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 14; ++i) {
@@ -2131,7 +2139,8 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
         double (*restrict acc)[28] = (double (*)[28])(work + 978);
         double dt = d[0];
         double inv_norm = 0.0, cond;
-        int a, b, q, r, pivots_ok = 1, finite = 1;
+        int a, b, q, r, pivots_ok = 1;
+        double check = 0.0;
         double (*restrict h)[12] = (double (*)[12])(work + 1650);
         double (*restrict fg)[28] = (double (*)[28])(work + 1938);
         double (*restrict l)[16] = (double (*)[16])(work + 2386);
@@ -2202,7 +2211,6 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
             {1.1073138120080184e3, -5.066025908514007e-1, -8.51733752838975e4, 3.67007550157723e-2, 1.838951240636676e-1, -8.413310236493393e-5, -2.257084309993485e0, 9.725656407062744e-7, 6.576721839664198e3, -5.276235987280415e-1, -5.9117479152466476e4, -2.0282796121227875e0, 6.143711795716282e-1, -4.928849670421398e-5, -8.76317399378099e-1, -3.0065840769644137e-5, 1.7303487050483568e-2, 4.614263213467695e-5, -3.536043950920101e2, -8.840109877300254e-1, -4.567544838944267e-5, 2.56368004269575e-4, -8.23016133107569e-6, 1.1937586329918686e-3, -7.887619698355173e-5, 5.452632496377521e-4, 8.840109877300254e-1, -1.153565803371226e-4},
         };
         static const int ROWS[24] = {4, 5, 6, 7, 12, 13, 14, 15, 17, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33};
-        static const int COLS[28] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27};
         static const double F[16][16] = {
             {-2.711817783343948e-2, 9.049802095304674e-2, -8.352902924394352e-2, 2.592725906247128e-2, 7.417820118375908e-2, 7.653606858009268e-2, -9.364192639397559e-2, -4.2840811723176005e-2, 3.768184505782066e-4, -1.4625241962259658e-3, -1.4817028421513986e-3, -1.4549790913669777e-3, -1.225445329808015e-3, 3.274012688910865e-3, 3.981876485073618e-3, -1.1325747253429451e-3},
             {-1.4307441246699965e-2, 4.9273722003100456e-2, -4.555362439340602e-2, 1.4477486252352487e-2, 4.0859980445393226e-2, 4.158560305038904e-2, -5.106197557672777e-2, -2.2820916300092343e-2, 3.5201346465982405e-4, 4.275508348604473e-3, 4.908292922669802e-3, 2.2202318176610045e-3, 6.425275917822876e-3, -7.276759184935038e-3, -9.840030037688111e-3, 6.561557275103522e-3},
@@ -2285,6 +2293,7 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
             {-7.118979501181905e-3, -9.038306192422576e-1, -2.6092904285190457e0, 2.9440171173412207e-4, -7.677802105980934e-3, 9.45608966304312e-3, 5.752320112508804e-2, -1.1979058862549227e-1, 8.615954250511186e-4, 4.038060801290648e-3, -1.4425116412491383e-3, -1.5524570466887205e-1},
         };
         (void)a;
+        (void)r;
         /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal
            blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within
            each diagonal group of T. */
@@ -2295,21 +2304,7 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
         }
         for (b = 0; b < 8; ++b) {
             const int i0 = DIAG_START[b], size = DIAG_SIZE[b], end = DIAG_END[b];
-            for (r = i0; r < i0 + size; ++r) {
-                double *restrict row = work + 2802;
-                for (q = 0; q < 28; ++q) {
-                    row[q] = g[r][q];
-                }
-                for (j = i0 + size; j < end; ++j) {
-                    const double cf = dt * T[r][j];
-                    for (q = 0; q < 28; ++q) {
-                        row[q] += cf * g[j][q];
-                    }
-                }
-                for (q = 0; q < 28; ++q) {
-                    g[r][q] = row[q];
-                }
-            }
+            (void)end;
             if (size == 1) {
                 const double pivot = 1.0 - dt * T[i0][i0];
                 double inv;
@@ -2379,31 +2374,47 @@ static int two_link_flexible_arm_eval_in(const two_link_flexible_arm_params_t *p
         two_link_flexible_arm_product(24, 28, 10, 1.0, &h[0][0], 12, &VT[0][0], 28, NULL, 0, &acc[0][0], 28);
         for (i = 0; i < 10; ++i) {
             const int row = ROWS[i];
-            for (c = 0; c < 20; ++c) {
-                double *e = &out->a[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+            {
+                double *restrict to = &out->a[row][0];
+                const double *restrict add = &acc[i][0];
+                for (c = 0; c < 20; ++c) {
+                    const double e = to[c] + add[c];
+                    to[c] = e;
+                    check += e - e;
+                }
             }
-            for (c = 20; c < 28; ++c) {
-                double *e = &out->b[row][COLS[c] - 20];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+            {
+                double *restrict to = &out->b[row][0];
+                const double *restrict add = &acc[i][20];
+                for (c = 0; c < 8; ++c) {
+                    const double e = to[c] + add[c];
+                    to[c] = e;
+                    check += e - e;
+                }
             }
         }
         for (i = 10; i < 24; ++i) {
             const int row = ROWS[i] - 20;
-            for (c = 0; c < 20; ++c) {
-                double *e = &out->c[row][COLS[c]];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+            {
+                double *restrict to = &out->c[row][0];
+                const double *restrict add = &acc[i][0];
+                for (c = 0; c < 20; ++c) {
+                    const double e = to[c] + add[c];
+                    to[c] = e;
+                    check += e - e;
+                }
             }
-            for (c = 20; c < 28; ++c) {
-                double *e = &out->d[row][COLS[c] - 20];
-                *e += acc[i][c];
-                finite &= *e - *e == 0.0;
+            {
+                double *restrict to = &out->d[row][0];
+                const double *restrict add = &acc[i][20];
+                for (c = 0; c < 8; ++c) {
+                    const double e = to[c] + add[c];
+                    to[c] = e;
+                    check += e - e;
+                }
             }
         }
-        if (!finite) {
+        if (!(check == 0.0)) {
             status |= 4;
         }
     }

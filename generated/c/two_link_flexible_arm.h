@@ -157,8 +157,8 @@ void two_link_flexible_arm_params_nominal(two_link_flexible_arm_params_t *p);
    Stack: at most two_link_flexible_arm_EVAL_STACK_BYTES; two_link_flexible_arm_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_work_t; NULL: 8)
    at most two_link_flexible_arm_EVAL_WS_STACK_BYTES. */
-#define two_link_flexible_arm_EVAL_STACK_BYTES 24496
-#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1704
+#define two_link_flexible_arm_EVAL_STACK_BYTES 24592
+#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1800
 int  two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work);
 
@@ -172,8 +172,8 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49616
-#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2032
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49712
+#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2128
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
 
@@ -187,8 +187,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50616
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3024
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50712
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3120
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 
@@ -202,8 +202,8 @@ int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t
    Stack: at most two_link_flexible_arm_DISCRETIZE_STACK_BYTES; two_link_flexible_arm_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_discretize_work_t; NULL: 8)
    at most two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES. */
-#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59600
-#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2248
+#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59696
+#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2344
 int  two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work);
 
@@ -215,7 +215,7 @@ int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p
    pointer. */
 int  two_link_flexible_arm_eval_sens(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP]);
 /* Stack: at most two_link_flexible_arm_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 52808
+#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 52904
 
 #ifdef __cplusplus
 }

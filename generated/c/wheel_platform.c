@@ -2046,17 +2046,25 @@ static int wheel_platform_eval_in(const wheel_platform_params_t *p, wheel_platfo
         }
     }
     /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */
-    for (i = 0; i < 14; ++i) {
-        for (j = 0; j < 14; ++j) {
-            out->a[i][j] = wheel_platform_A0[i][j];
-        }
-        for (j = 0; j < 6; ++j) {
-            out->b[i][j] = wheel_platform_B0[i][j];
+    {
+        const double *restrict from = &wheel_platform_A0[0][0];
+        double *restrict to = &out->a[0][0];
+        for (i = 0; i < 196; ++i) {
+            to[i] = from[i];
         }
     }
-    for (i = 0; i < 12; ++i) {
-        for (j = 0; j < 14; ++j) {
-            out->c[i][j] = wheel_platform_C0[i][j];
+    {
+        const double *restrict from = &wheel_platform_B0[0][0];
+        double *restrict to = &out->b[0][0];
+        for (i = 0; i < 84; ++i) {
+            to[i] = from[i];
+        }
+    }
+    {
+        const double *restrict from = &wheel_platform_C0[0][0];
+        double *restrict to = &out->c[0][0];
+        for (i = 0; i < 168; ++i) {
+            to[i] = from[i];
         }
     }
     for (i = 0; i < 12; ++i) {

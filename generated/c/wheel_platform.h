@@ -151,8 +151,8 @@ void wheel_platform_params_nominal(wheel_platform_params_t *p);
    Stack: at most wheel_platform_EVAL_STACK_BYTES; wheel_platform_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_eval_work_t; NULL: 8)
    at most wheel_platform_EVAL_WS_STACK_BYTES. */
-#define wheel_platform_EVAL_STACK_BYTES 888
-#define wheel_platform_EVAL_WS_STACK_BYTES 632
+#define wheel_platform_EVAL_STACK_BYTES 936
+#define wheel_platform_EVAL_WS_STACK_BYTES 680
 int  wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out);
 int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_eval_work_t *work);
 
@@ -196,8 +196,8 @@ int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const dou
    Stack: at most wheel_platform_DISCRETIZE_STACK_BYTES; wheel_platform_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_discretize_work_t; NULL: 8)
    at most wheel_platform_DISCRETIZE_WS_STACK_BYTES. */
-#define wheel_platform_DISCRETIZE_STACK_BYTES 31232
-#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1752
+#define wheel_platform_DISCRETIZE_STACK_BYTES 31280
+#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1800
 int  wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out);
 int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out, wheel_platform_discretize_work_t *work);
 
@@ -209,7 +209,7 @@ int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, w
    pointer. */
 int  wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP]);
 /* Stack: at most wheel_platform_EVAL_SENS_STACK_BYTES (no work-space variant). */
-#define wheel_platform_EVAL_SENS_STACK_BYTES 2448
+#define wheel_platform_EVAL_SENS_STACK_BYTES 2496
 
 #ifdef __cplusplus
 }

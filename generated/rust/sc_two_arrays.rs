@@ -275,16 +275,7 @@ impl GeneratedModel<16, 8, 6> for ScTwoArrays {
             let mut g = G0;
             let mut pivots_ok = true;
             for &(i, size, end) in DIAGONAL.iter() {
-                for r in i..i + size {
-                    let mut acc = g[r];
-                    for j in i + size..end {
-                        let c = dt * T[r][j];
-                        for q in 0..16 {
-                            acc[q] += c * g[j][q];
-                        }
-                    }
-                    g[r] = acc;
-                }
+                let _ = end;
                 if size == 1 {
                     let pivot = 1.0 - dt * T[i][i];
                     pivots_ok &= pivot != 0.0;
@@ -367,25 +358,37 @@ impl GeneratedModel<16, 8, 6> for ScTwoArrays {
             rt::product(1.0, &L, 0, &z, None::<&[[f64; 1]]>, &mut k);
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
-            let mut finite = true;
+            // check += e - e: zero for a finite entry, NaN otherwise (no branch).
+            let mut check = 0.0f64;
             let mut acc = [[0.0f64; 20]; 11];
             rt::product(1.0, &k, 0, &VT, None::<&[[f64; 1]]>, &mut acc);
-            for i in 0..11 {
+            for i in 0..6 {
                 let row = ROWS[i];
-                for q in 0..17 {
-                    let c = COLS[q];
-                    let e = if row < NX {
-                        if c < NX { &mut out.a[row][c] } else { &mut out.b[row][c - NX] }
-                    } else if c < NX {
-                        &mut out.c[row - NX][c]
-                    } else {
-                        &mut out.d[row - NX][c - NX]
-                    };
+                for q in 0..12 {
+                    let e = &mut out.a[row][COLS[q]];
                     *e += acc[i][q];
-                    finite &= *e - *e == 0.0;
+                    check += *e - *e;
+                }
+                for q in 12..17 {
+                    let e = &mut out.b[row][COLS[q] - NX];
+                    *e += acc[i][q];
+                    check += *e - *e;
                 }
             }
-            if !finite {
+            for i in 6..11 {
+                let row = ROWS[i] - NX;
+                for q in 0..12 {
+                    let e = &mut out.c[row][COLS[q]];
+                    *e += acc[i][q];
+                    check += *e - *e;
+                }
+                for q in 12..17 {
+                    let e = &mut out.d[row][COLS[q] - NX];
+                    *e += acc[i][q];
+                    check += *e - *e;
+                }
+            }
+            if !(check == 0.0) {
                 status |= Status::NOT_FINITE;
             }
         }

@@ -259,7 +259,6 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
     [1.1073138120080184e3, -5.066025908514007e-1, -8.51733752838975e4, 3.67007550157723e-2, 1.838951240636676e-1, -8.413310236493393e-5, -2.257084309993485e0, 9.725656407062744e-7, 6.576721839664198e3, -5.276235987280415e-1, -5.9117479152466476e4, -2.0282796121227875e0, 6.143711795716282e-1, -4.928849670421398e-5, -8.76317399378099e-1, -3.0065840769644137e-5, 1.7303487050483568e-2, 4.614263213467695e-5, -3.536043950920101e2, -8.840109877300254e-1, -4.567544838944267e-5, 2.56368004269575e-4, -8.23016133107569e-6, 1.1937586329918686e-3, -7.887619698355173e-5, 5.452632496377521e-4, 8.840109877300254e-1, -1.153565803371226e-4],
 ];
             const ROWS: [usize; 24] = [4, 5, 6, 7, 12, 13, 14, 15, 17, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33];
-            const COLS: [usize; 28] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27];
             let dt = d[0];
             // (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal
             // blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within
@@ -267,16 +266,7 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
             let mut g = G0;
             let mut pivots_ok = true;
             for &(i, size, end) in DIAGONAL.iter() {
-                for r in i..i + size {
-                    let mut acc = g[r];
-                    for j in i + size..end {
-                        let c = dt * T[r][j];
-                        for q in 0..28 {
-                            acc[q] += c * g[j][q];
-                        }
-                    }
-                    g[r] = acc;
-                }
+                let _ = end;
                 if size == 1 {
                     let pivot = 1.0 - dt * T[i][i];
                     pivots_ok &= pivot != 0.0;
@@ -426,25 +416,37 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
             rt::product(1.0, &P, 0, &k, None::<&[[f64; 1]]>, &mut h);
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
-            let mut finite = true;
+            // check += e - e: zero for a finite entry, NaN otherwise (no branch).
+            let mut check = 0.0f64;
             let mut acc = [[0.0f64; 28]; 24];
             rt::product(1.0, &h, 0, &VT, None::<&[[f64; 1]]>, &mut acc);
-            for i in 0..24 {
+            for i in 0..10 {
                 let row = ROWS[i];
-                for q in 0..28 {
-                    let c = COLS[q];
-                    let e = if row < NX {
-                        if c < NX { &mut out.a[row][c] } else { &mut out.b[row][c - NX] }
-                    } else if c < NX {
-                        &mut out.c[row - NX][c]
-                    } else {
-                        &mut out.d[row - NX][c - NX]
-                    };
-                    *e += acc[i][q];
-                    finite &= *e - *e == 0.0;
+                let c0 = 0;
+                for (e, v) in out.a[row][c0..c0 + 20].iter_mut().zip(&acc[i][0..0 + 20]) {
+                    *e += v;
+                    check += *e - *e;
+                }
+                let c0 = 20 - NX;
+                for (e, v) in out.b[row][c0..c0 + 8].iter_mut().zip(&acc[i][20..20 + 8]) {
+                    *e += v;
+                    check += *e - *e;
                 }
             }
-            if !finite {
+            for i in 10..24 {
+                let row = ROWS[i] - NX;
+                let c0 = 0;
+                for (e, v) in out.c[row][c0..c0 + 20].iter_mut().zip(&acc[i][0..0 + 20]) {
+                    *e += v;
+                    check += *e - *e;
+                }
+                let c0 = 20 - NX;
+                for (e, v) in out.d[row][c0..c0 + 8].iter_mut().zip(&acc[i][20..20 + 8]) {
+                    *e += v;
+                    check += *e - *e;
+                }
+            }
+            if !(check == 0.0) {
                 status |= Status::NOT_FINITE;
             }
         }

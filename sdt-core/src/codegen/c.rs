@@ -774,12 +774,17 @@ pub(crate) fn emit(
     }
     s.push_str("    /* [A B; C D] = [A0 B0; C0 D0] + [B2; D12] w (nonzero terms only) */\n");
     if nx > 0 {
-        let _ = writeln!(
-            s,
-            "    for (i = 0; i < {nx}; ++i) {{\n        for (j = 0; j < {nx}; ++j) {{\n            out->a[i][j] = {p}_A0[i][j];\n        }}\n        \
-             for (j = 0; j < {nu}; ++j) {{\n            out->b[i][j] = {p}_B0[i][j];\n        }}\n    }}\n    \
-             for (i = 0; i < {ny}; ++i) {{\n        for (j = 0; j < {nx}; ++j) {{\n            out->c[i][j] = {p}_C0[i][j];\n        }}\n    }}"
-        );
+        // Each matrix as one contiguous run (one block copy, where a copy
+        // per row costs a start-up each).
+        for (m, rows, cols) in [("a", nx, nx), ("b", nx, nu), ("c", ny, nx)] {
+            let k = m.to_ascii_uppercase();
+            let _ = writeln!(
+                s,
+                "    {{\n        const double *restrict from = &{p}_{k}0[0][0];\n        double *restrict to = &out->{m}[0][0];\n        \
+                 for (i = 0; i < {}; ++i) {{\n            to[i] = from[i];\n        }}\n    }}",
+                rows * cols
+            );
+        }
     } else {
         s.push_str("    out->a[0][0] = 0.0;\n    for (j = 0; j < ");
         let _ = writeln!(
@@ -1394,7 +1399,7 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
          D22[t][t] = Z T Z^T, the other occurrences by their Schur complement. */\n        \
          double g[{n}][{k1}];\n        double z[{}][{r2p}];\n        \
          double k[{nl}][{r2p}];\n        double acc[{nr}][{ncp}];\n        double dt = d[{bt}];\n        \
-         double inv_norm = 0.0, cond;\n        int a, b, q, r, pivots_ok = 1, finite = 1;",
+         double inv_norm = 0.0, cond;\n        int a, b, q, r, pivots_ok = 1;\n        double check = 0.0;",
         sz + n
     );
     if lr.p.is_some() {
@@ -1417,7 +1422,9 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
     local_matrix(s, "L", &lr.l);
     local_matrix(s, "VT", &lr.vt);
     local_indices(s, "ROWS", &lr.rows);
-    local_indices(s, "COLS", &lr.cols);
+    if needs_col_table(lr) {
+        local_indices(s, "COLS", &lr.cols);
+    }
     if sz > 0 {
         local_matrix(s, "F", &lr.f);
         local_matrix(s, "NOO", &lr.n_oo);
@@ -1429,17 +1436,12 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
     }
     let _ = writeln!(
         s,
-        "        (void)a;\n        /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n           \
+        "        (void)a;\n        (void)r;\n        /* (I - d_t T) [Yu Yn E] = G0 by back substitution over the diagonal\n           \
          blocks of T (1x1, or 2x2 by Cramer's rule), last block first, within\n           \
          each diagonal group of T. */\n        \
          for (i = 0; i < {n}; ++i) {{\n            for (q = 0; q < {k1}; ++q) {{\n                g[i][q] = G0[i][q];\n            }}\n        }}\n        \
          for (b = 0; b < {nd}; ++b) {{\n            const int i0 = DIAG_START[b], size = DIAG_SIZE[b], end = DIAG_END[b];\n            \
-         for (r = i0; r < i0 + size; ++r) {{\n                double row[{k1}];\n                \
-         for (q = 0; q < {k1}; ++q) {{\n                    row[q] = g[r][q];\n                }}\n                \
-         for (j = i0 + size; j < end; ++j) {{\n                    const double cf = dt * T[r][j];\n                    \
-         for (q = 0; q < {k1}; ++q) {{\n                        row[q] += cf * g[j][q];\n                    }}\n                }}\n                \
-         for (q = 0; q < {k1}; ++q) {{\n                    g[r][q] = row[q];\n                }}\n            }}\n            \
-         if (size == 1) {{\n                const double pivot = 1.0 - dt * T[i0][i0];\n                double inv;\n                \
+         {update}if (size == 1) {{\n                const double pivot = 1.0 - dt * T[i0][i0];\n                double inv;\n                \
          pivots_ok &= pivot != 0.0;\n                inv = 1.0 / pivot;\n                \
          for (q = 0; q < {k1}; ++q) {{\n                    g[i0][q] *= inv;\n                }}\n            }} else {{\n                \
          const double a0 = 1.0 - dt * T[i0][i0], b0 = -dt * T[i0][i0 + 1];\n                \
@@ -1458,6 +1460,19 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
          /* z = [e; d_t y]: e = Delta_o x_o, y the dominant occurrences in the Schur basis. */\n        \
          for (i = 0; i < {zr}; ++i) {{\n            for (q = 0; q < {r2p}; ++q) {{\n                z[i][q] = 0.0;\n            }}\n        }}",
         nd = lr.diagonal.len(),
+        // Nothing to update when every diagonal group is one block (T split
+        // completely).
+        update = if lr.diagonal.iter().any(|&(i, size, end)| end > i + size) {
+            format!(
+                "for (r = i0; r < i0 + size; ++r) {{\n                double row[{k1}];\n                \
+                 for (q = 0; q < {k1}; ++q) {{\n                    row[q] = g[r][q];\n                }}\n                \
+                 for (j = i0 + size; j < end; ++j) {{\n                    const double cf = dt * T[r][j];\n                    \
+                 for (q = 0; q < {k1}; ++q) {{\n                        row[q] += cf * g[j][q];\n                    }}\n                }}\n                \
+                 for (q = 0; q < {k1}; ++q) {{\n                    g[r][q] = row[q];\n                }}\n            }}\n            "
+            )
+        } else {
+            "(void)end;\n            ".to_string()
+        },
         tn = lit(lr.t_norm1),
         xc = lit(lr.x_cond),
         limit = lit(crate::runtime::CONDITION_LIMIT),
@@ -1522,25 +1537,51 @@ fn low_rank(s: &mut String, plan: &Plan, lr: &LowRank) {
             "        for (i = {from}; i < {to}; ++i) {{\n            const int row = ROWS[i]{minus};"
         );
         if ncx > 0 {
-            let _ = writeln!(
-                s,
-                "            for (c = 0; c < {ncx}; ++c) {{\n                double *e = &out->{xp}[row][COLS[c]];\n                \
-                 *e += acc[i][c];\n                finite &= *e - *e == 0.0;\n            }}"
-            );
+            scatter(s, &format!("out->{xp}[row]"), 0, &lr.cols[..ncx], 0);
         }
         if ncols > ncx {
-            let mx = if nx > 0 {
-                format!(" - {nx}")
-            } else {
-                String::new()
-            };
-            let _ = writeln!(
-                s,
-                "            for (c = {ncx}; c < {ncols}; ++c) {{\n                double *e = &out->{up}[row][COLS[c]{mx}];\n                \
-                 *e += acc[i][c];\n                finite &= *e - *e == 0.0;\n            }}"
-            );
+            scatter(s, &format!("out->{up}[row]"), ncx, &lr.cols[ncx..], nx);
         }
         s.push_str("        }\n");
     }
-    s.push_str("        if (!finite) {\n            status |= 4;\n        }\n    }\n");
+    s.push_str("        if (!(check == 0.0)) {\n            status |= 4;\n        }\n    }\n");
+}
+
+/// Whether the low-rank update indexes its columns through a table: when
+/// the state or the input columns it changes are not one contiguous run.
+pub(crate) fn needs_col_table(lr: &LowRank) -> bool {
+    let run = |c: &[usize]| c.windows(2).all(|w| w[1] == w[0] + 1);
+    !(run(&lr.cols[..lr.ncols_x]) && run(&lr.cols[lr.ncols_x..]))
+}
+
+/// `row[col - minus] += acc[i][first + c]` over the columns `cols` of one
+/// part (`x` or `u`) of a row of the low-rank update, and `check += e - e`
+/// (zero for a finite entry, NaN otherwise): no branch in the loop, which
+/// the compiler vectorises when the columns are one contiguous run (then
+/// written without the index table).
+fn scatter(s: &mut String, row: &str, first: usize, cols: &[usize], minus: usize) {
+    let n = cols.len();
+    let contiguous = cols.windows(2).all(|w| w[1] == w[0] + 1);
+    if contiguous {
+        let _ = writeln!(
+            s,
+            "            {{\n                double *restrict to = &{row}[{}];\n                \
+             const double *restrict add = &acc[i][{first}];\n                \
+             for (c = 0; c < {n}; ++c) {{\n                    const double e = to[c] + add[c];\n                    \
+             to[c] = e;\n                    check += e - e;\n                }}\n            }}",
+            cols[0] - minus
+        );
+    } else {
+        let m = if minus > 0 {
+            format!(" - {minus}")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "            for (c = {first}; c < {}; ++c) {{\n                double *e = &{row}[COLS[c]{m}];\n                \
+             const double v = *e + acc[i][c];\n                *e = v;\n                check += v - v;\n            }}",
+            first + n
+        );
+    }
 }

@@ -383,7 +383,7 @@ fn const_triples(s: &mut String, name: &str, v: &[(usize, usize, usize)]) {
 /// same operations in the same order.
 fn low_rank(s: &mut String, lr: &LowRank) {
     let (n, sz, r2, r2p, k1) = (lr.n, lr.s(), lr.r2, lr.r2p, lr.k1);
-    let (nl, nr, ncols, ncp) = (lr.nl(), lr.rows.len(), lr.cols.len(), lr.vt.ncols());
+    let (nl, nr, ncp) = (lr.nl(), lr.rows.len(), lr.vt.ncols());
     let (bt, est) = (lr.block_t, lr.est());
     s.push_str(
         "        {\n            // [A B; C D] += P K V^T, K = Q^T Delta (I - D22 Delta)^-1 U (low-rank\n            \
@@ -396,7 +396,9 @@ fn low_rank(s: &mut String, lr: &LowRank) {
     const_matrix(s, "L", &lr.l);
     const_matrix(s, "VT", &lr.vt);
     const_indices(s, "ROWS", &lr.rows);
-    const_indices(s, "COLS", &lr.cols);
+    if super::c::needs_col_table(lr) {
+        const_indices(s, "COLS", &lr.cols);
+    }
     let _ = writeln!(
         s,
         "            let dt = d[{bt}];\n            \
@@ -406,9 +408,7 @@ fn low_rank(s: &mut String, lr: &LowRank) {
          let mut g = G0;\n            \
          let mut pivots_ok = true;\n            \
          for &(i, size, end) in DIAGONAL.iter() {{\n                \
-         for r in i..i + size {{\n                    let mut acc = g[r];\n                    \
-         for j in i + size..end {{\n                        let c = dt * T[r][j];\n                        \
-         for q in 0..{k1} {{\n                            acc[q] += c * g[j][q];\n                        }}\n                    }}\n                    g[r] = acc;\n                }}\n                \
+         {update}\
          if size == 1 {{\n                    let pivot = 1.0 - dt * T[i][i];\n                    pivots_ok &= pivot != 0.0;\n                    let inv = 1.0 / pivot;\n                    \
          for q in 0..{k1} {{\n                        g[i][q] *= inv;\n                    }}\n                }} else {{\n                    \
          let (a, b) = (1.0 - dt * T[i][i], -dt * T[i][i + 1]);\n                    \
@@ -427,7 +427,18 @@ fn low_rank(s: &mut String, lr: &LowRank) {
          let mut z = [[0.0f64; {r2p}]; {}];",
         super::lit(lr.t_norm1),
         super::lit(lr.x_cond),
-        sz + n
+        sz + n,
+        // Nothing to update when every diagonal group is one block (T split
+        // completely).
+        update = if lr.diagonal.iter().any(|&(i, size, end)| end > i + size) {
+            format!(
+                "for r in i..i + size {{\n                    let mut acc = g[r];\n                    \
+                 for j in i + size..end {{\n                        let c = dt * T[r][j];\n                        \
+                 for q in 0..{k1} {{\n                            acc[q] += c * g[j][q];\n                        }}\n                    }}\n                    g[r] = acc;\n                }}\n                "
+            )
+        } else {
+            "let _ = end;\n                ".to_string()
+        },
     );
     if sz > 0 {
         const_matrix(s, "F", &lr.f);
@@ -470,15 +481,49 @@ fn low_rank(s: &mut String, lr: &LowRank) {
         s,
         "            // Only the entries written here can be non-finite (the\n            \
          // constant part was checked at generation).\n            \
-         let mut finite = true;\n            \
+         // check += e - e: zero for a finite entry, NaN otherwise (no branch).\n            \
+         let mut check = 0.0f64;\n            \
          let mut acc = [[0.0f64; {ncp}]; {nr}];\n            \
-         rt::product(1.0, &{h}, 0, &VT, None::<&[[f64; 1]]>, &mut acc);\n            \
-         for i in 0..{nr} {{\n                \
-         let row = ROWS[i];\n                \
-         for q in 0..{ncols} {{\n                    let c = COLS[q];\n                    \
-         let e = if row < NX {{\n                        if c < NX {{ &mut out.a[row][c] }} else {{ &mut out.b[row][c - NX] }}\n                    }} else if c < NX {{\n                        \
-         &mut out.c[row - NX][c]\n                    }} else {{\n                        &mut out.d[row - NX][c - NX]\n                    }};\n                    \
-         *e += acc[i][q];\n                    finite &= *e - *e == 0.0;\n                }}\n            }}\n            \
-         if !finite {{\n                status |= Status::NOT_FINITE;\n            }}\n        }}"
+         rt::product(1.0, &{h}, 0, &VT, None::<&[[f64; 1]]>, &mut acc);"
+    );
+    // Rows of [A B] first, then of [C D]; the columns of x, then of u.
+    let (nrx, ncx) = (lr.nrows_x, lr.ncols_x);
+    for (from, to, xp, up, minus) in [(0, nrx, "a", "b", ""), (nrx, nr, "c", "d", " - NX")] {
+        if from == to {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "            for i in {from}..{to} {{\n                let row = ROWS[i]{minus};"
+        );
+        for (m, first, cols, minus_col) in [
+            (xp, 0, &lr.cols[..ncx], ""),
+            (up, ncx, &lr.cols[ncx..], " - NX"),
+        ] {
+            if cols.is_empty() {
+                continue;
+            }
+            let n = cols.len();
+            if cols.windows(2).all(|w| w[1] == w[0] + 1) {
+                let _ = writeln!(
+                    s,
+                    "                let c0 = {}{minus_col};\n                \
+                     for (e, v) in out.{m}[row][c0..c0 + {n}].iter_mut().zip(&acc[i][{first}..{first} + {n}]) {{\n                    \
+                     *e += v;\n                    check += *e - *e;\n                }}",
+                    cols[0]
+                );
+            } else {
+                let _ = writeln!(
+                    s,
+                    "                for q in {first}..{} {{\n                    let e = &mut out.{m}[row][COLS[q]{minus_col}];\n                    \
+                     *e += acc[i][q];\n                    check += *e - *e;\n                }}",
+                    first + n
+                );
+            }
+        }
+        s.push_str("            }\n");
+    }
+    s.push_str(
+        "            if !(check == 0.0) {\n                status |= Status::NOT_FINITE;\n            }\n        }\n",
     );
 }
