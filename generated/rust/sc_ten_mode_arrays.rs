@@ -393,7 +393,14 @@ impl GeneratedModel<44, 8, 6> for ScTenModeArrays {
             const OBLOCK: [usize; 3] = [0, 0, 0];
             // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.
             let mut fg = [[0.0f64; 20]; 3];
-            rt::product(1.0, &F, 0, &g, None::<&[[f64; 1]]>, &mut fg);
+            for a in 0..3 {
+                for j in 0..32 {
+                    let f = F[a][j];
+                    for q in 0..20 {
+                        fg[a][q] += f * g[j][q];
+                    }
+                }
+            }
             let mut l = [[0.0f64; 3]; 3];
             let mut x = [[0.0f64; 13]; 3];
             for a in 0..3 {
@@ -412,18 +419,43 @@ impl GeneratedModel<44, 8, 6> for ScTenModeArrays {
                 }
             }
             // y = Yu + Yn e (the entries past r2 are padding, never read into the result).
-            {
-                let (e, y) = z.split_at_mut(3);
-                rt::product(dt, &g, 13, e, Some(&g), y);
+            for j in 0..32 {
+                let mut y = [0.0f64; 16];
+                for q in 0..16 {
+                    y[q] = g[j][q];
+                }
+                for b in 0..3 {
+                    let e = g[j][13 + b];
+                    for q in 0..16 {
+                        y[q] += e * z[b][q];
+                    }
+                }
+                for q in 0..16 {
+                    z[3 + j][q] = dt * y[q];
+                }
             }
             let mut k = [[0.0f64; 16]; 15];
-            rt::product(1.0, &L, 0, &z, None::<&[[f64; 1]]>, &mut k);
+            for a in 0..15 {
+                for j in 0..35 {
+                    let v = L[a][j];
+                    for q in 0..16 {
+                        k[a][q] += v * z[j][q];
+                    }
+                }
+            }
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
             // check += e - e: zero for a finite entry, NaN otherwise (no branch).
             let mut check = 0.0f64;
             let mut acc = [[0.0f64; 28]; 15];
-            rt::product(1.0, &k, 0, &VT, None::<&[[f64; 1]]>, &mut acc);
+            for i in 0..15 {
+                for a in 0..13 {
+                    let v = k[i][a];
+                    for q in 0..28 {
+                        acc[i][q] += v * VT[a][q];
+                    }
+                }
+            }
             for i in 0..10 {
                 let row = ROWS[i];
                 for q in 0..20 {

@@ -349,7 +349,14 @@ impl GeneratedModel<16, 8, 6> for ScTwoArrays {
             const OBLOCK: [usize; 3] = [0, 0, 0];
             // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.
             let mut fg = [[0e0f32; 16]; 3];
-            rt::product(1e0, &F, 0, &g, None::<&[[f32; 1]]>, &mut fg);
+            for a in 0..3 {
+                for j in 0..32 {
+                    let f = F[a][j];
+                    for q in 0..16 {
+                        fg[a][q] += f * g[j][q];
+                    }
+                }
+            }
             let mut l = [[0e0f32; 3]; 3];
             let mut x = [[0e0f32; 11]; 3];
             for a in 0..3 {
@@ -368,18 +375,43 @@ impl GeneratedModel<16, 8, 6> for ScTwoArrays {
                 }
             }
             // y = Yu + Yn e (the entries past r2 are padding, never read into the result).
-            {
-                let (e, y) = z.split_at_mut(3);
-                rt::product(dt, &g, 11, e, Some(&g), y);
+            for j in 0..32 {
+                let mut y = [0e0f32; 12];
+                for q in 0..12 {
+                    y[q] = g[j][q];
+                }
+                for b in 0..3 {
+                    let e = g[j][11 + b];
+                    for q in 0..12 {
+                        y[q] += e * z[b][q];
+                    }
+                }
+                for q in 0..12 {
+                    z[3 + j][q] = dt * y[q];
+                }
             }
             let mut k = [[0e0f32; 12]; 11];
-            rt::product(1e0, &L, 0, &z, None::<&[[f32; 1]]>, &mut k);
+            for a in 0..11 {
+                for j in 0..35 {
+                    let v = L[a][j];
+                    for q in 0..12 {
+                        k[a][q] += v * z[j][q];
+                    }
+                }
+            }
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
             // check += e - e: zero for a finite entry, NaN otherwise (no branch).
             let mut check = 0e0f32;
             let mut acc = [[0e0f32; 20]; 11];
-            rt::product(1e0, &k, 0, &VT, None::<&[[f32; 1]]>, &mut acc);
+            for i in 0..11 {
+                for a in 0..11 {
+                    let v = k[i][a];
+                    for q in 0..20 {
+                        acc[i][q] += v * VT[a][q];
+                    }
+                }
+            }
             for i in 0..6 {
                 let row = ROWS[i];
                 for q in 0..12 {

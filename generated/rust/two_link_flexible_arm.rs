@@ -361,7 +361,14 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
             const OBLOCK: [usize; 16] = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1];
             // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.
             let mut fg = [[0.0f64; 28]; 16];
-            rt::product(1.0, &F, 0, &g, None::<&[[f64; 1]]>, &mut fg);
+            for a in 0..16 {
+                for j in 0..16 {
+                    let f = F[a][j];
+                    for q in 0..28 {
+                        fg[a][q] += f * g[j][q];
+                    }
+                }
+            }
             let mut l = [[0.0f64; 16]; 16];
             let mut x = [[0.0f64; 10]; 16];
             for a in 0..16 {
@@ -380,12 +387,30 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
                 }
             }
             // y = Yu + Yn e (the entries past r2 are padding, never read into the result).
-            {
-                let (e, y) = z.split_at_mut(16);
-                rt::product(dt, &g, 10, e, Some(&g), y);
+            for j in 0..16 {
+                let mut y = [0.0f64; 12];
+                for q in 0..12 {
+                    y[q] = g[j][q];
+                }
+                for b in 0..16 {
+                    let e = g[j][10 + b];
+                    for q in 0..12 {
+                        y[q] += e * z[b][q];
+                    }
+                }
+                for q in 0..12 {
+                    z[16 + j][q] = dt * y[q];
+                }
             }
             let mut k = [[0.0f64; 12]; 12];
-            rt::product(1.0, &L, 0, &z, None::<&[[f64; 1]]>, &mut k);
+            for a in 0..12 {
+                for j in 0..32 {
+                    let v = L[a][j];
+                    for q in 0..12 {
+                        k[a][q] += v * z[j][q];
+                    }
+                }
+            }
             const P: [[f64; 12]; 24] = [
     [-3.729455384001819e-2, -4.218373176535021e0, 9.535952090197501e-1, -1.0507575601800946e-3, 1.1730957332952275e-2, -1.3465221544529695e-2, -8.28515685690348e-2, -7.849830015160793e-2, -8.211202437089378e-4, -1.452704299079925e-3, -3.07954446875399e-3, -1.4808103046275548e-1],
     [-1.6766111958646315e-1, 1.8258295158649226e-3, -4.630904634526252e-4, -2.0955478782732437e-1, -1.684529099739279e-1, -2.6964201173483296e-3, -3.6431187120636574e-2, -8.101230859264798e-4, 1.1910464955426288e0, -1.4645919969890783e-1, -6.0228775120399775e-3, 2.9394982820700685e-5],
@@ -413,13 +438,27 @@ impl GeneratedModel<20, 8, 14> for TwoLinkFlexibleArm {
     [-7.118979501181905e-3, -9.038306192422576e-1, -2.6092904285190457e0, 2.9440171173412207e-4, -7.677802105980934e-3, 9.45608966304312e-3, 5.752320112508804e-2, -1.1979058862549227e-1, 8.615954250511186e-4, 4.038060801290648e-3, -1.4425116412491383e-3, -1.5524570466887205e-1],
 ];
             let mut h = [[0.0f64; 12]; 24];
-            rt::product(1.0, &P, 0, &k, None::<&[[f64; 1]]>, &mut h);
+            for i in 0..24 {
+                for a in 0..12 {
+                    let v = P[i][a];
+                    for q in 0..12 {
+                        h[i][q] += v * k[a][q];
+                    }
+                }
+            }
             // Only the entries written here can be non-finite (the
             // constant part was checked at generation).
             // check += e - e: zero for a finite entry, NaN otherwise (no branch).
             let mut check = 0.0f64;
             let mut acc = [[0.0f64; 28]; 24];
-            rt::product(1.0, &h, 0, &VT, None::<&[[f64; 1]]>, &mut acc);
+            for i in 0..24 {
+                for a in 0..10 {
+                    let v = h[i][a];
+                    for q in 0..28 {
+                        acc[i][q] += v * VT[a][q];
+                    }
+                }
+            }
             for i in 0..10 {
                 let row = ROWS[i];
                 let c0 = 0;

@@ -382,7 +382,8 @@ fn const_triples(s: &mut String, name: &str, v: &[(usize, usize, usize)]) {
 /// steps), after the copy of the constant part; the C back end prints the
 /// same operations in the same order.
 fn low_rank(s: &mut String, lr: &LowRank) {
-    let (n, sz, r2, r2p, k1) = (lr.n, lr.s(), lr.r2, lr.r2p, lr.k1);
+    let (n, sz, r1, r2, r2p, k1) = (lr.n, lr.s(), lr.r1, lr.r2, lr.r2p, lr.k1);
+    let szn = sz + n;
     let (nl, nr, ncp) = (lr.nl(), lr.rows.len(), lr.vt.ncols());
     let (bt, est) = (lr.block_t, lr.est());
     s.push_str(
@@ -449,7 +450,8 @@ fn low_rank(s: &mut String, lr: &LowRank) {
             s,
             "            // (I - (Noo + d_t F Yn) Delta_o) x_o = Uo + d_t F Yu.\n            \
              let mut fg = [[0.0f64; {k1}]; {sz}];\n            \
-             rt::product(1.0, &F, 0, &g, None::<&[[f64; 1]]>, &mut fg);\n            \
+             for a in 0..{sz} {{\n                for j in 0..{n} {{\n                    let f = F[a][j];\n                    \
+             for q in 0..{k1} {{\n                        fg[a][q] += f * g[j][q];\n                    }}\n                }}\n            }}\n            \
              let mut l = [[0.0f64; {sz}]; {sz}];\n            \
              let mut x = [[0.0f64; {r2}]; {sz}];\n            \
              for a in 0..{sz} {{\n                for b in 0..{sz} {{\n                    l[a][b] = -(NOO[a][b] + dt * fg[a][{r2} + b]) * d[OBLOCK[b]];\n                }}\n                l[a][a] += 1.0;\n                \
@@ -461,17 +463,22 @@ fn low_rank(s: &mut String, lr: &LowRank) {
     let _ = writeln!(
         s,
         "            // y = Yu + Yn e (the entries past r2 are padding, never read into the result).\n            \
-         {{\n                let (e, y) = z.split_at_mut({sz});\n                \
-         rt::product(dt, &g, {r2}, e, Some(&g), y);\n            }}\n            \
+         for j in 0..{n} {{\n                let mut y = [0.0f64; {r2p}];\n                \
+         for q in 0..{r2p} {{\n                    y[q] = g[j][q];\n                }}\n                \
+         for b in 0..{sz} {{\n                    let e = g[j][{r2} + b];\n                    \
+         for q in 0..{r2p} {{\n                        y[q] += e * z[b][q];\n                    }}\n                }}\n                \
+         for q in 0..{r2p} {{\n                    z[{sz} + j][q] = dt * y[q];\n                }}\n            }}\n            \
          let mut k = [[0.0f64; {r2p}]; {nl}];\n            \
-         rt::product(1.0, &L, 0, &z, None::<&[[f64; 1]]>, &mut k);"
+         for a in 0..{nl} {{\n                for j in 0..{szn} {{\n                    let v = L[a][j];\n                    \
+         for q in 0..{r2p} {{\n                        k[a][q] += v * z[j][q];\n                    }}\n                }}\n            }}"
     );
     let h = if let Some(p) = &lr.p {
         const_matrix(s, "P", p);
         let _ = writeln!(
             s,
             "            let mut h = [[0.0f64; {r2p}]; {nr}];\n            \
-             rt::product(1.0, &P, 0, &k, None::<&[[f64; 1]]>, &mut h);"
+             for i in 0..{nr} {{\n                for a in 0..{r1} {{\n                    let v = P[i][a];\n                    \
+             for q in 0..{r2p} {{\n                        h[i][q] += v * k[a][q];\n                    }}\n                }}\n            }}"
         );
         "h"
     } else {
@@ -484,7 +491,8 @@ fn low_rank(s: &mut String, lr: &LowRank) {
          // check += e - e: zero for a finite entry, NaN otherwise (no branch).\n            \
          let mut check = 0.0f64;\n            \
          let mut acc = [[0.0f64; {ncp}]; {nr}];\n            \
-         rt::product(1.0, &{h}, 0, &VT, None::<&[[f64; 1]]>, &mut acc);"
+         for i in 0..{nr} {{\n                for a in 0..{r2} {{\n                    let v = {h}[i][a];\n                    \
+         for q in 0..{ncp} {{\n                        acc[i][q] += v * VT[a][q];\n                    }}\n                }}\n            }}"
     );
     // Rows of [A B] first, then of [C D]; the columns of x, then of u.
     let (nrx, ncx) = (lr.nrows_x, lr.ncols_x);
