@@ -150,8 +150,8 @@ void four_bar_flexible_params_nominal(four_bar_flexible_params_t *p);
    Stack: at most four_bar_flexible_EVAL_STACK_BYTES; four_bar_flexible_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_eval_work_t; NULL: 8)
    at most four_bar_flexible_EVAL_WS_STACK_BYTES. */
-#define four_bar_flexible_EVAL_STACK_BYTES 30240
-#define four_bar_flexible_EVAL_WS_STACK_BYTES 1632
+#define four_bar_flexible_EVAL_STACK_BYTES 30288
+#define four_bar_flexible_EVAL_WS_STACK_BYTES 1680
 int  four_bar_flexible_eval(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_eval_work_t *work);
 
@@ -165,8 +165,8 @@ int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_fle
    Stack: at most four_bar_flexible_FREQRESP_STACK_BYTES; four_bar_flexible_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_STACK_BYTES 166552
-#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 1960
+#define four_bar_flexible_FREQRESP_STACK_BYTES 166600
+#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 2008
 int  four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU]);
 int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU], four_bar_flexible_freq_work_t *work);
 
@@ -180,8 +180,8 @@ int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w
    Stack: at most four_bar_flexible_FREQRESP_MANY_STACK_BYTES; four_bar_flexible_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167584
-#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 2984
+#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167632
+#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 3032
 int  four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work);
 
@@ -195,8 +195,8 @@ int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, con
    Stack: at most four_bar_flexible_DISCRETIZE_STACK_BYTES; four_bar_flexible_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_discretize_work_t; NULL: 8)
    at most four_bar_flexible_DISCRETIZE_WS_STACK_BYTES. */
-#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271920
-#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2176
+#define four_bar_flexible_DISCRETIZE_STACK_BYTES 271968
+#define four_bar_flexible_DISCRETIZE_WS_STACK_BYTES 2224
 int  four_bar_flexible_discretize(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out);
 int  four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double dt, four_bar_flexible_ss_t *out, four_bar_flexible_discretize_work_t *work);
 
@@ -214,8 +214,8 @@ int  four_bar_flexible_discretize_ws(const four_bar_flexible_params_t *p, double
    Stack: at most four_bar_flexible_EVAL_SENS_STACK_BYTES; four_bar_flexible_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_eval_sens_work_t; NULL: 8)
    at most four_bar_flexible_EVAL_SENS_WS_STACK_BYTES. */
-#define four_bar_flexible_EVAL_SENS_STACK_BYTES 67744
-#define four_bar_flexible_EVAL_SENS_WS_STACK_BYTES 2152
+#define four_bar_flexible_EVAL_SENS_STACK_BYTES 67792
+#define four_bar_flexible_EVAL_SENS_WS_STACK_BYTES 2200
 int  four_bar_flexible_eval_sens(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_ss_t dout[four_bar_flexible_NP]);
 int  four_bar_flexible_eval_sens_ws(const four_bar_flexible_params_t *p, four_bar_flexible_ss_t *out, four_bar_flexible_ss_t dout[four_bar_flexible_NP], four_bar_flexible_eval_sens_work_t *work);
 

@@ -162,8 +162,8 @@ void sc_nastran_rod_params_nominal(sc_nastran_rod_params_t *p);
    Stack: at most sc_nastran_rod_EVAL_STACK_BYTES; sc_nastran_rod_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_eval_work_t; NULL: 8)
    at most sc_nastran_rod_EVAL_WS_STACK_BYTES. */
-#define sc_nastran_rod_EVAL_STACK_BYTES 8712
-#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1696
+#define sc_nastran_rod_EVAL_STACK_BYTES 8760
+#define sc_nastran_rod_EVAL_WS_STACK_BYTES 1744
 int  sc_nastran_rod_eval(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_eval_work_t *work);
 
@@ -177,8 +177,8 @@ int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_
    Stack: at most sc_nastran_rod_FREQRESP_STACK_BYTES; sc_nastran_rod_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_STACK_BYTES 23720
-#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 2024
+#define sc_nastran_rod_FREQRESP_STACK_BYTES 23768
+#define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 2072
 int  sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU]);
 int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU], sc_nastran_rod_freq_work_t *work);
 
@@ -192,8 +192,8 @@ int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, doub
    Stack: at most sc_nastran_rod_FREQRESP_MANY_STACK_BYTES; sc_nastran_rod_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24752
-#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3048
+#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24800
+#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3096
 int  sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work);
 
@@ -207,8 +207,8 @@ int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const dou
    Stack: at most sc_nastran_rod_DISCRETIZE_STACK_BYTES; sc_nastran_rod_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_discretize_work_t; NULL: 8)
    at most sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28888
-#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2240
+#define sc_nastran_rod_DISCRETIZE_STACK_BYTES 28936
+#define sc_nastran_rod_DISCRETIZE_WS_STACK_BYTES 2288
 int  sc_nastran_rod_discretize(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out);
 int  sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, sc_nastran_rod_ss_t *out, sc_nastran_rod_discretize_work_t *work);
 
@@ -226,8 +226,8 @@ int  sc_nastran_rod_discretize_ws(const sc_nastran_rod_params_t *p, double dt, s
    Stack: at most sc_nastran_rod_EVAL_SENS_STACK_BYTES; sc_nastran_rod_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_eval_sens_work_t; NULL: 8)
    at most sc_nastran_rod_EVAL_SENS_WS_STACK_BYTES. */
-#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 21304
-#define sc_nastran_rod_EVAL_SENS_WS_STACK_BYTES 2216
+#define sc_nastran_rod_EVAL_SENS_STACK_BYTES 21352
+#define sc_nastran_rod_EVAL_SENS_WS_STACK_BYTES 2264
 int  sc_nastran_rod_eval_sens(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_ss_t dout[sc_nastran_rod_NP]);
 int  sc_nastran_rod_eval_sens_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_t *out, sc_nastran_rod_ss_t dout[sc_nastran_rod_NP], sc_nastran_rod_eval_sens_work_t *work);
 

@@ -104,14 +104,14 @@ extern const char *const sc_ten_mode_arrays_output_names[sc_ten_mode_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_ten_mode_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_ten_mode_arrays_eval_work_t 12784 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
-   sc_ten_mode_arrays_discretize_work_t 196144 bytes, sc_ten_mode_arrays_eval_sens_work_t 38216 bytes. */
-#define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1598
+   LP64 targets: sc_ten_mode_arrays_eval_work_t 15832 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
+   sc_ten_mode_arrays_discretize_work_t 196144 bytes, sc_ten_mode_arrays_eval_sens_work_t 41264 bytes. */
+#define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1979
 typedef struct {
     double d[sc_ten_mode_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_ten_mode_arrays_eval_work_t;
 
-#define sc_ten_mode_arrays_EVAL_SENS_WORK_DOUBLES 4777
+#define sc_ten_mode_arrays_EVAL_SENS_WORK_DOUBLES 5158
 typedef struct {
     double d[sc_ten_mode_arrays_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
 } sc_ten_mode_arrays_eval_sens_work_t;
@@ -155,8 +155,8 @@ void sc_ten_mode_arrays_params_nominal(sc_ten_mode_arrays_params_t *p);
    Stack: at most sc_ten_mode_arrays_EVAL_STACK_BYTES; sc_ten_mode_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_work_t; NULL: 8)
    at most sc_ten_mode_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_EVAL_STACK_BYTES 14600
-#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1824
+#define sc_ten_mode_arrays_EVAL_STACK_BYTES 17672
+#define sc_ten_mode_arrays_EVAL_WS_STACK_BYTES 1848
 int  sc_ten_mode_arrays_eval(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_eval_work_t *work);
 
@@ -170,8 +170,8 @@ int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mod
    Stack: at most sc_ten_mode_arrays_FREQRESP_STACK_BYTES; sc_ten_mode_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117128
-#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2152
+#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117152
+#define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2176
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);
 int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work);
 
@@ -185,8 +185,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118160
-#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3176
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118184
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3200
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 
@@ -200,8 +200,8 @@ int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, c
    Stack: at most sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES; sc_ten_mode_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_discretize_work_t; NULL: 8)
    at most sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198632
-#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2368
+#define sc_ten_mode_arrays_DISCRETIZE_STACK_BYTES 198656
+#define sc_ten_mode_arrays_DISCRETIZE_WS_STACK_BYTES 2392
 int  sc_ten_mode_arrays_discretize(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out);
 int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, double dt, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_discretize_work_t *work);
 
@@ -219,8 +219,8 @@ int  sc_ten_mode_arrays_discretize_ws(const sc_ten_mode_arrays_params_t *p, doub
    Stack: at most sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES; sc_ten_mode_arrays_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_eval_sens_work_t; NULL: 8)
    at most sc_ten_mode_arrays_EVAL_SENS_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 40600
-#define sc_ten_mode_arrays_EVAL_SENS_WS_STACK_BYTES 2392
+#define sc_ten_mode_arrays_EVAL_SENS_STACK_BYTES 43672
+#define sc_ten_mode_arrays_EVAL_SENS_WS_STACK_BYTES 2416
 int  sc_ten_mode_arrays_eval_sens(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP]);
 int  sc_ten_mode_arrays_eval_sens_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mode_arrays_ss_t *out, sc_ten_mode_arrays_ss_t dout[sc_ten_mode_arrays_NP], sc_ten_mode_arrays_eval_sens_work_t *work);
 

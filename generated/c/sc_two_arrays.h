@@ -104,14 +104,14 @@ extern const char *const sc_two_arrays_output_names[sc_two_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_two_arrays_eval_work_t 9536 bytes, sc_two_arrays_freq_work_t 24576 bytes,
-   sc_two_arrays_discretize_work_t 42144 bytes, sc_two_arrays_eval_sens_work_t 30424 bytes. */
-#define sc_two_arrays_EVAL_WORK_DOUBLES 1192
+   LP64 targets: sc_two_arrays_eval_work_t 11080 bytes, sc_two_arrays_freq_work_t 24576 bytes,
+   sc_two_arrays_discretize_work_t 42144 bytes, sc_two_arrays_eval_sens_work_t 31968 bytes. */
+#define sc_two_arrays_EVAL_WORK_DOUBLES 1385
 typedef struct {
     double d[sc_two_arrays_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_two_arrays_eval_work_t;
 
-#define sc_two_arrays_EVAL_SENS_WORK_DOUBLES 3803
+#define sc_two_arrays_EVAL_SENS_WORK_DOUBLES 3996
 typedef struct {
     double d[sc_two_arrays_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
 } sc_two_arrays_eval_sens_work_t;
@@ -155,8 +155,8 @@ void sc_two_arrays_params_nominal(sc_two_arrays_params_t *p);
    Stack: at most sc_two_arrays_EVAL_STACK_BYTES; sc_two_arrays_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_eval_work_t; NULL: 8)
    at most sc_two_arrays_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_EVAL_STACK_BYTES 11352
-#define sc_two_arrays_EVAL_WS_STACK_BYTES 1824
+#define sc_two_arrays_EVAL_STACK_BYTES 12920
+#define sc_two_arrays_EVAL_WS_STACK_BYTES 1848
 int  sc_two_arrays_eval(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_eval_work_t *work);
 
@@ -170,8 +170,8 @@ int  sc_two_arrays_eval_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *
    Stack: at most sc_two_arrays_FREQRESP_STACK_BYTES; sc_two_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_STACK_BYTES 26856
-#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2152
+#define sc_two_arrays_FREQRESP_STACK_BYTES 26880
+#define sc_two_arrays_FREQRESP_WS_STACK_BYTES 2176
 int  sc_two_arrays_freqresp(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU]);
 int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double re[sc_two_arrays_NY][sc_two_arrays_NU], double im[sc_two_arrays_NY][sc_two_arrays_NU], sc_two_arrays_freq_work_t *work);
 
@@ -185,8 +185,8 @@ int  sc_two_arrays_freqresp_ws(const sc_two_arrays_params_t *p, double w, double
    Stack: at most sc_two_arrays_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_freq_work_t; NULL: 8)
    at most sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27888
-#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3176
+#define sc_two_arrays_FREQRESP_MANY_STACK_BYTES 27912
+#define sc_two_arrays_FREQRESP_MANY_WS_STACK_BYTES 3200
 int  sc_two_arrays_freqresp_many(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_two_arrays_freq_work_t *work);
 
@@ -200,8 +200,8 @@ int  sc_two_arrays_freqresp_many_ws(const sc_two_arrays_params_t *p, const doubl
    Stack: at most sc_two_arrays_DISCRETIZE_STACK_BYTES; sc_two_arrays_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_discretize_work_t; NULL: 8)
    at most sc_two_arrays_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44632
-#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2368
+#define sc_two_arrays_DISCRETIZE_STACK_BYTES 44656
+#define sc_two_arrays_DISCRETIZE_WS_STACK_BYTES 2392
 int  sc_two_arrays_discretize(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out);
 int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_two_arrays_ss_t *out, sc_two_arrays_discretize_work_t *work);
 
@@ -219,8 +219,8 @@ int  sc_two_arrays_discretize_ws(const sc_two_arrays_params_t *p, double dt, sc_
    Stack: at most sc_two_arrays_EVAL_SENS_STACK_BYTES; sc_two_arrays_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_eval_sens_work_t; NULL: 8)
    at most sc_two_arrays_EVAL_SENS_WS_STACK_BYTES. */
-#define sc_two_arrays_EVAL_SENS_STACK_BYTES 32808
-#define sc_two_arrays_EVAL_SENS_WS_STACK_BYTES 2392
+#define sc_two_arrays_EVAL_SENS_STACK_BYTES 34376
+#define sc_two_arrays_EVAL_SENS_WS_STACK_BYTES 2416
 int  sc_two_arrays_eval_sens(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_ss_t dout[sc_two_arrays_NP]);
 int  sc_two_arrays_eval_sens_ws(const sc_two_arrays_params_t *p, sc_two_arrays_ss_t *out, sc_two_arrays_ss_t dout[sc_two_arrays_NP], sc_two_arrays_eval_sens_work_t *work);
 

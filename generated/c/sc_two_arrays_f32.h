@@ -122,14 +122,14 @@ extern const char *const sc_two_arrays_f32_output_names[sc_two_arrays_f32_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_f32_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_two_arrays_f32_eval_work_t 9536 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
-   sc_two_arrays_f32_discretize_work_t 42144 bytes, sc_two_arrays_f32_eval_sens_work_t 30424 bytes. */
-#define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1192
+   LP64 targets: sc_two_arrays_f32_eval_work_t 11080 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
+   sc_two_arrays_f32_discretize_work_t 42144 bytes, sc_two_arrays_f32_eval_sens_work_t 31968 bytes. */
+#define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1385
 typedef struct {
     float d[sc_two_arrays_f32_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } sc_two_arrays_f32_eval_work_t;
 
-#define sc_two_arrays_f32_EVAL_SENS_WORK_DOUBLES 3803
+#define sc_two_arrays_f32_EVAL_SENS_WORK_DOUBLES 3996
 typedef struct {
     float d[sc_two_arrays_f32_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
 } sc_two_arrays_f32_eval_sens_work_t;
@@ -173,8 +173,8 @@ void sc_two_arrays_f32_params_nominal(sc_two_arrays_f32_params_t *p);
    Stack: at most sc_two_arrays_f32_EVAL_STACK_BYTES; sc_two_arrays_f32_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_eval_work_t; NULL: 8)
    at most sc_two_arrays_f32_EVAL_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_EVAL_STACK_BYTES 11352
-#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1824
+#define sc_two_arrays_f32_EVAL_STACK_BYTES 12920
+#define sc_two_arrays_f32_EVAL_WS_STACK_BYTES 1848
 int  sc_two_arrays_f32_eval(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_eval_work_t *work);
 
@@ -188,8 +188,8 @@ int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_array
    Stack: at most sc_two_arrays_f32_FREQRESP_STACK_BYTES; sc_two_arrays_f32_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26856
-#define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2152
+#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26880
+#define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2176
 int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU]);
 int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work);
 
@@ -203,8 +203,8 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27888
-#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3176
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27912
+#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3200
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);
 
@@ -218,8 +218,8 @@ int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, con
    Stack: at most sc_two_arrays_f32_DISCRETIZE_STACK_BYTES; sc_two_arrays_f32_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_discretize_work_t; NULL: 8)
    at most sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44632
-#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2368
+#define sc_two_arrays_f32_DISCRETIZE_STACK_BYTES 44656
+#define sc_two_arrays_f32_DISCRETIZE_WS_STACK_BYTES 2392
 int  sc_two_arrays_f32_discretize(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out);
 int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float dt, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_discretize_work_t *work);
 
@@ -237,8 +237,8 @@ int  sc_two_arrays_f32_discretize_ws(const sc_two_arrays_f32_params_t *p, float 
    Stack: at most sc_two_arrays_f32_EVAL_SENS_STACK_BYTES; sc_two_arrays_f32_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_eval_sens_work_t; NULL: 8)
    at most sc_two_arrays_f32_EVAL_SENS_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 32808
-#define sc_two_arrays_f32_EVAL_SENS_WS_STACK_BYTES 2392
+#define sc_two_arrays_f32_EVAL_SENS_STACK_BYTES 34376
+#define sc_two_arrays_f32_EVAL_SENS_WS_STACK_BYTES 2416
 int  sc_two_arrays_f32_eval_sens(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_ss_t dout[sc_two_arrays_f32_NP]);
 int  sc_two_arrays_f32_eval_sens_ws(const sc_two_arrays_f32_params_t *p, sc_two_arrays_f32_ss_t *out, sc_two_arrays_f32_ss_t dout[sc_two_arrays_f32_NP], sc_two_arrays_f32_eval_sens_work_t *work);
 

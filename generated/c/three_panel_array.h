@@ -148,8 +148,8 @@ void three_panel_array_params_nominal(three_panel_array_params_t *p);
    Stack: at most three_panel_array_EVAL_STACK_BYTES; three_panel_array_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_eval_work_t; NULL: 8)
    at most three_panel_array_EVAL_WS_STACK_BYTES. */
-#define three_panel_array_EVAL_STACK_BYTES 520
-#define three_panel_array_EVAL_WS_STACK_BYTES 520
+#define three_panel_array_EVAL_STACK_BYTES 568
+#define three_panel_array_EVAL_WS_STACK_BYTES 568
 int  three_panel_array_eval(const three_panel_array_params_t *p, three_panel_array_ss_t *out);
 int  three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_eval_work_t *work);
 
@@ -190,8 +190,8 @@ int  three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, con
    Stack: at most three_panel_array_DISCRETIZE_STACK_BYTES; three_panel_array_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_discretize_work_t; NULL: 8)
    at most three_panel_array_DISCRETIZE_WS_STACK_BYTES. */
-#define three_panel_array_DISCRETIZE_STACK_BYTES 940664
-#define three_panel_array_DISCRETIZE_WS_STACK_BYTES 1640
+#define three_panel_array_DISCRETIZE_STACK_BYTES 940712
+#define three_panel_array_DISCRETIZE_WS_STACK_BYTES 1688
 int  three_panel_array_discretize(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out);
 int  three_panel_array_discretize_ws(const three_panel_array_params_t *p, double dt, three_panel_array_ss_t *out, three_panel_array_discretize_work_t *work);
 
@@ -204,8 +204,8 @@ int  three_panel_array_discretize_ws(const three_panel_array_params_t *p, double
    Stack: at most three_panel_array_EVAL_SENS_STACK_BYTES; three_panel_array_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_eval_sens_work_t; NULL: 8)
    at most three_panel_array_EVAL_SENS_WS_STACK_BYTES. */
-#define three_panel_array_EVAL_SENS_STACK_BYTES 680
-#define three_panel_array_EVAL_SENS_WS_STACK_BYTES 680
+#define three_panel_array_EVAL_SENS_STACK_BYTES 728
+#define three_panel_array_EVAL_SENS_WS_STACK_BYTES 728
 int  three_panel_array_eval_sens(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout);
 int  three_panel_array_eval_sens_ws(const three_panel_array_params_t *p, three_panel_array_ss_t *out, three_panel_array_ss_t *dout, three_panel_array_eval_sens_work_t *work);
 

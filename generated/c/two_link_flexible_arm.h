@@ -112,14 +112,14 @@ extern const char *const two_link_flexible_arm_output_names[two_link_flexible_ar
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. two_link_flexible_arm_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: two_link_flexible_arm_eval_work_t 17648 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
-   two_link_flexible_arm_discretize_work_t 57232 bytes, two_link_flexible_arm_eval_sens_work_t 45552 bytes. */
-#define two_link_flexible_arm_EVAL_WORK_DOUBLES 2206
+   LP64 targets: two_link_flexible_arm_eval_work_t 22800 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
+   two_link_flexible_arm_discretize_work_t 57232 bytes, two_link_flexible_arm_eval_sens_work_t 50704 bytes. */
+#define two_link_flexible_arm_EVAL_WORK_DOUBLES 2850
 typedef struct {
     double d[two_link_flexible_arm_EVAL_WORK_DOUBLES]; /* the LFT variables, w and the loop solves */
 } two_link_flexible_arm_eval_work_t;
 
-#define two_link_flexible_arm_EVAL_SENS_WORK_DOUBLES 5694
+#define two_link_flexible_arm_EVAL_SENS_WORK_DOUBLES 6338
 typedef struct {
     double d[two_link_flexible_arm_EVAL_SENS_WORK_DOUBLES]; /* eval's, what it keeps for the derivatives, their solves */
 } two_link_flexible_arm_eval_sens_work_t;
@@ -163,8 +163,8 @@ void two_link_flexible_arm_params_nominal(two_link_flexible_arm_params_t *p);
    Stack: at most two_link_flexible_arm_EVAL_STACK_BYTES; two_link_flexible_arm_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_work_t; NULL: 8)
    at most two_link_flexible_arm_EVAL_WS_STACK_BYTES. */
-#define two_link_flexible_arm_EVAL_STACK_BYTES 19528
-#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1888
+#define two_link_flexible_arm_EVAL_STACK_BYTES 24728
+#define two_link_flexible_arm_EVAL_WS_STACK_BYTES 1936
 int  two_link_flexible_arm_eval(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_eval_work_t *work);
 
@@ -178,8 +178,8 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49800
-#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2216
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49848
+#define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2264
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
 
@@ -193,8 +193,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50832
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3240
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50880
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3288
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 
@@ -208,8 +208,8 @@ int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t
    Stack: at most two_link_flexible_arm_DISCRETIZE_STACK_BYTES; two_link_flexible_arm_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_discretize_work_t; NULL: 8)
    at most two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES. */
-#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59784
-#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2432
+#define two_link_flexible_arm_DISCRETIZE_STACK_BYTES 59832
+#define two_link_flexible_arm_DISCRETIZE_WS_STACK_BYTES 2480
 int  two_link_flexible_arm_discretize(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out);
 int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p, double dt, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_discretize_work_t *work);
 
@@ -227,8 +227,8 @@ int  two_link_flexible_arm_discretize_ws(const two_link_flexible_arm_params_t *p
    Stack: at most two_link_flexible_arm_EVAL_SENS_STACK_BYTES; two_link_flexible_arm_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_eval_sens_work_t; NULL: 8)
    at most two_link_flexible_arm_EVAL_SENS_WS_STACK_BYTES. */
-#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 47992
-#define two_link_flexible_arm_EVAL_SENS_WS_STACK_BYTES 2448
+#define two_link_flexible_arm_EVAL_SENS_STACK_BYTES 53192
+#define two_link_flexible_arm_EVAL_SENS_WS_STACK_BYTES 2496
 int  two_link_flexible_arm_eval_sens(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP]);
 int  two_link_flexible_arm_eval_sens_ws(const two_link_flexible_arm_params_t *p, two_link_flexible_arm_ss_t *out, two_link_flexible_arm_ss_t dout[two_link_flexible_arm_NP], two_link_flexible_arm_eval_sens_work_t *work);
 

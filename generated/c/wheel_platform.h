@@ -157,8 +157,8 @@ void wheel_platform_params_nominal(wheel_platform_params_t *p);
    Stack: at most wheel_platform_EVAL_STACK_BYTES; wheel_platform_eval_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_eval_work_t; NULL: 8)
    at most wheel_platform_EVAL_WS_STACK_BYTES. */
-#define wheel_platform_EVAL_STACK_BYTES 1024
-#define wheel_platform_EVAL_WS_STACK_BYTES 768
+#define wheel_platform_EVAL_STACK_BYTES 1072
+#define wheel_platform_EVAL_WS_STACK_BYTES 816
 int  wheel_platform_eval(const wheel_platform_params_t *p, wheel_platform_ss_t *out);
 int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_eval_work_t *work);
 
@@ -202,8 +202,8 @@ int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const dou
    Stack: at most wheel_platform_DISCRETIZE_STACK_BYTES; wheel_platform_discretize_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_discretize_work_t; NULL: 8)
    at most wheel_platform_DISCRETIZE_WS_STACK_BYTES. */
-#define wheel_platform_DISCRETIZE_STACK_BYTES 31368
-#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1888
+#define wheel_platform_DISCRETIZE_STACK_BYTES 31416
+#define wheel_platform_DISCRETIZE_WS_STACK_BYTES 1936
 int  wheel_platform_discretize(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out);
 int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, wheel_platform_ss_t *out, wheel_platform_discretize_work_t *work);
 
@@ -220,8 +220,8 @@ int  wheel_platform_discretize_ws(const wheel_platform_params_t *p, double dt, w
    Stack: at most wheel_platform_EVAL_SENS_STACK_BYTES; wheel_platform_eval_sens_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_eval_sens_work_t; NULL: 8)
    at most wheel_platform_EVAL_SENS_WS_STACK_BYTES. */
-#define wheel_platform_EVAL_SENS_STACK_BYTES 2576
-#define wheel_platform_EVAL_SENS_WS_STACK_BYTES 1088
+#define wheel_platform_EVAL_SENS_STACK_BYTES 2624
+#define wheel_platform_EVAL_SENS_WS_STACK_BYTES 1136
 int  wheel_platform_eval_sens(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP]);
 int  wheel_platform_eval_sens_ws(const wheel_platform_params_t *p, wheel_platform_ss_t *out, wheel_platform_ss_t dout[wheel_platform_NP], wheel_platform_eval_sens_work_t *work);
 
