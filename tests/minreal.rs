@@ -493,3 +493,18 @@ fn rounding_level_entries_do_not_drive_the_balancing() {
     assert_eq!(m.removed, 2);
     assert_eq!(m.system.nx(), 0);
 }
+
+/// A minimal model whose balancing scales drift together (the sweeps
+/// alternate between two states and double both): the common factor does
+/// not reach `B` and `C`, nothing is removed.
+#[test]
+fn a_common_drift_of_the_balancing_scales_removes_nothing() {
+    let g = StateSpace::new(
+        DMatrix::from_row_slice(2, 2, &[-1.0, 0.5, 0.25, -2.0]),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.3, 1.0]),
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.2, 0.0, 1.0]),
+        DMatrix::zeros(2, 2),
+    )
+    .unwrap();
+    assert_eq!(g.minreal(None).unwrap().removed, 0);
+}
