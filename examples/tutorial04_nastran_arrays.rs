@@ -31,6 +31,8 @@
 
 use std::path::Path;
 
+#[path = "tutorials/plate_arrays.rs"]
+mod plate_arrays;
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;
@@ -38,7 +40,6 @@ use report::Report;
 #[path = "tutorials/plate_run.rs"]
 mod plate_run;
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
 use sdt::assembly;
 use sdt::lft::{Parameter, Range};
 
@@ -265,7 +266,7 @@ pub fn run() -> sdt::Result<Report> {
     let mass_matrix = gain
         .try_inverse()
         .ok_or_else(|| failure("singular static gain".to_string()))?;
-    let composite = rigid_composite();
+    let composite = plate_arrays::rigid_composite(1.0, plate_run::THICKNESS, plate_run::DENSITY);
     let dev = (&mass_matrix - &composite).amax() / composite.amax();
     r.exact(
         "|inv(dcgain(W_B -> Xdd_B)) - rigid composite| / max entry",
@@ -340,43 +341,4 @@ pub fn run() -> sdt::Result<Report> {
         "the same model: usubs is exact",
     );
     Ok(r)
-}
-
-/// The rigid direct model at B of the main body and both plates at
-/// theta = 0, from the plates' dimensions.
-fn rigid_composite() -> DMatrix<f64> {
-    let (a, b, t, rho) = (1.0, 1.0, plate_run::THICKNESS, plate_run::DENSITY);
-    let m = rho * a * b * t;
-    let j_plate = Matrix3::from_diagonal(&Vector3::new(
-        m * (b * b + t * t) / 12.0,
-        m * (a * a + t * t) / 12.0,
-        m * (a * a + b * b) / 12.0,
-    ));
-    // Child x along parent +y (SA1) or -y (SA2); the plate's centre of mass
-    // is 0.5 m from its hinge along child x, the hinges at (0, +-1, 0).
-    let r1 = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-    let r2 = Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-    let mut total_mass = 1000.0;
-    let mut first = Vector3::zeros();
-    let mut j_b = Matrix3::from_diagonal(&Vector3::new(75.0, 40.0, 80.0));
-    for (rot, hinge) in [(r1, 1.0), (r2, -1.0)] {
-        let c = Vector3::new(0.0, hinge * 1.5, 0.0);
-        total_mass += m;
-        first += m * c;
-        j_b += rot * j_plate * rot.transpose()
-            + m * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
-    }
-    let mut d = DMatrix::zeros(6, 6);
-    let s = Matrix3::new(
-        0.0, -first.z, first.y, first.z, 0.0, -first.x, -first.y, first.x, 0.0,
-    );
-    for i in 0..3 {
-        d[(i, i)] = total_mass;
-        for k in 0..3 {
-            d[(i, 3 + k)] = -s[(i, k)];
-            d[(3 + i, k)] = s[(i, k)];
-            d[(3 + i, 3 + k)] = j_b[(i, k)];
-        }
-    }
-    d
 }

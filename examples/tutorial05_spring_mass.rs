@@ -76,20 +76,12 @@ fn single_pair(sys: &StateSpace, what: &str) -> Result<f64> {
     }
 }
 
-/// The finite static gains of `sys`, row-major (an integrating channel is
-/// an error).
-fn static_gain(sys: &StateSpace, what: &str) -> Result<Vec<f64>> {
-    let g = sys.dcgain()?;
-    g.gain
-        .iter()
-        .flatten()
-        .map(|x| {
-            x.ok_or_else(|| Error::Numerical {
-                context: what.to_string(),
-                reason: "a channel integrates".to_string(),
-            })
-        })
-        .collect()
+/// The static gain of `sys` (an integrating channel is an error).
+fn static_gain(sys: &StateSpace, what: &str) -> Result<DMatrix<f64>> {
+    sys.dcgain()?.matrix().ok_or_else(|| Error::Numerical {
+        context: what.to_string(),
+        reason: "a channel integrates".to_string(),
+    })
 }
 
 /// Z in TITOP form, inputs `[F_C; a_P]`, outputs `[a_C; F_P]`, from the

@@ -25,11 +25,13 @@
 
 use std::path::Path;
 
+#[path = "tutorials/plate_arrays.rs"]
+mod plate_arrays;
 #[path = "tutorials/report.rs"]
 mod report;
 use report::Report;
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::DMatrix;
 use sdt::assembly;
 use sdt::blocks::plate::{plate_body_data, PlateData};
 use sdt::blocks::superelement::ModalDamping;
@@ -120,45 +122,6 @@ fn ritz_frequencies() -> sdt::Result<Vec<f64>> {
         .collect();
     w.sort_by(f64::total_cmp);
     Ok(w)
-}
-
-/// The rigid direct model at B of the main body and both panels at
-/// theta = 0, from the panels' dimensions.
-fn rigid_composite() -> DMatrix<f64> {
-    let (a, b, t) = (SIDE, SIDE, THICKNESS);
-    let m = DENSITY * a * b * t;
-    let j_plate = Matrix3::from_diagonal(&Vector3::new(
-        m * (b * b + t * t) / 12.0,
-        m * (a * a + t * t) / 12.0,
-        m * (a * a + b * b) / 12.0,
-    ));
-    // Child x along parent +y (SA1) or -y (SA2); the centre of mass is
-    // a/2 from the hinge along child x, the hinges at (0, +-1, 0).
-    let r1 = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-    let r2 = Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-    let mut total_mass = 1000.0;
-    let mut first = Vector3::zeros();
-    let mut j_b = Matrix3::from_diagonal(&Vector3::new(75.0, 40.0, 80.0));
-    for (rot, side) in [(r1, 1.0), (r2, -1.0)] {
-        let c = Vector3::new(0.0, side * (1.0 + a / 2.0), 0.0);
-        total_mass += m;
-        first += m * c;
-        j_b += rot * j_plate * rot.transpose()
-            + m * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
-    }
-    let s = Matrix3::new(
-        0.0, -first.z, first.y, first.z, 0.0, -first.x, -first.y, first.x, 0.0,
-    );
-    let mut d = DMatrix::zeros(6, 6);
-    for i in 0..3 {
-        d[(i, i)] = total_mass;
-        for k in 0..3 {
-            d[(i, 3 + k)] = -s[(i, k)];
-            d[(3 + i, k)] = s[(i, k)];
-            d[(3 + i, 3 + k)] = j_b[(i, k)];
-        }
-    }
-    d
 }
 
 /// Tutorial 8: the plate arrays' model, its size, the plate frequencies
@@ -283,7 +246,7 @@ pub fn run() -> sdt::Result<Report> {
     let mass_matrix = gain
         .try_inverse()
         .ok_or_else(|| failure("singular static gain"))?;
-    let composite = rigid_composite();
+    let composite = plate_arrays::rigid_composite(SIDE, THICKNESS, DENSITY);
     r.exact(
         "|inv(dcgain(W_B -> Xdd_B)) - rigid composite| / max entry",
         (&mass_matrix - &composite).amax() / composite.amax(),

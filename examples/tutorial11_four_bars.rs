@@ -158,21 +158,12 @@ fn apparent_masses(theta: f64) -> (DMatrix<f64>, DMatrix<f64>) {
     (free, locked)
 }
 
-/// The static gain of `sys` as a dense matrix (an integrating channel is an
-/// error).
+/// The static gain of `sys` (an integrating channel is an error).
 fn gain(sys: &StateSpace, what: &str) -> Result<DMatrix<f64>> {
-    let g = sys.dcgain()?;
-    let (ny, nu) = (sys.ny(), sys.nu());
-    let mut out = DMatrix::zeros(ny, nu);
-    for i in 0..ny {
-        for j in 0..nu {
-            out[(i, j)] = g.gain[i][j].ok_or_else(|| Error::Numerical {
-                context: what.to_string(),
-                reason: format!("channel ({i}, {j}) integrates"),
-            })?;
-        }
-    }
-    Ok(out)
+    sys.dcgain()?.matrix().ok_or_else(|| Error::Numerical {
+        context: what.to_string(),
+        reason: "a channel integrates".to_string(),
+    })
 }
 
 /// Largest entry of `|a - b|`.

@@ -809,6 +809,18 @@ pub fn balancing_scales(a: &DMatrix<f64>) -> Vec<f64> {
             break;
         }
     }
+    // The scales are defined up to a common factor, which A ignores but the
+    // B and C of a system balanced with them do not; the sweeps can drift
+    // it (to 2^32 on a 2-state model, which then looked uncontrollable): a
+    // power of two brings their geometric mean to 1 (A's result unchanged,
+    // bit for bit).
+    if n > 0 {
+        let mean = t.iter().map(|s| s.log2()).sum::<f64>() / n as f64;
+        let common = 2f64.powi(mean.round() as i32);
+        for s in &mut t {
+            *s /= common;
+        }
+    }
     t
 }
 

@@ -147,18 +147,7 @@ impl StateSpace {
         // 2^26 and promote a rounding-level output coupling above the
         // rank tolerance.
         let negligible = 16.0 * f64::EPSILON * self.a.amax();
-        let mut scales =
-            balancing_scales(&self.a.map(|x| if x.abs() <= negligible { 0.0 } else { x }));
-        // The scales are defined up to a common factor, which A ignores but
-        // B and C do not (the sweeps can drift it to 2^32): a power of two
-        // brings their geometric mean to 1.
-        if !scales.is_empty() {
-            let mean = scales.iter().map(|s| s.log2()).sum::<f64>() / scales.len() as f64;
-            let common = 2f64.powi(mean.round() as i32);
-            for s in &mut scales {
-                *s /= common;
-            }
-        }
+        let scales = balancing_scales(&self.a.map(|x| if x.abs() <= negligible { 0.0 } else { x }));
         let t = DMatrix::from_diagonal(&DVector::from_vec(scales.clone()));
         let t_inv = DMatrix::from_diagonal(&DVector::from_iterator(
             scales.len(),
