@@ -27,7 +27,16 @@ const BUNDLED: [&str; 2] = ["sc_two_arrays.toml", "sc_nastran_rod.toml"];
 /// random flexible body (4 modes, one child port) on a free hub, without
 /// parameters (no Delta block at all) and with the hub mass and the first
 /// modal frequency as parameters.
+///
+/// The random models' files are written once per test process: the tests
+/// run in parallel threads, and a second write truncating the file while
+/// another test reads it gave that test an empty model.
 fn models() -> Vec<(String, String)> {
+    static MODELS: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
+    MODELS.get_or_init(write_models).clone()
+}
+
+fn write_models() -> Vec<(String, String)> {
     let mut list: Vec<(String, String)> = BUNDLED
         .iter()
         .map(|n| (n.trim_end_matches(".toml").to_string(), model(n)))
