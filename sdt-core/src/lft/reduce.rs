@@ -362,7 +362,13 @@ impl Lft {
     /// the parameters `only` (every block with `None`).
     fn reduce_groups(&self, tol: f64, states: bool, only: Option<&[&str]>) -> Result<LftReduction> {
         let reduced = self.reduced_groups(tol, states, only)?;
-        Ok(reduced.unwrap_or_else(|| LftReduction {
+        Ok(reduced.unwrap_or_else(|| self.unchanged(None)))
+    }
+
+    /// The reduction that keeps this model as it is (every block and state
+    /// kept), with the reason a found reduction was `refused`, if any.
+    fn unchanged(&self, refused: Option<String>) -> LftReduction {
+        LftReduction {
             model: self.clone(),
             blocks: self
                 .blocks
@@ -375,8 +381,8 @@ impl Lft {
                 .collect(),
             states_before: self.nx(),
             states_after: self.nx(),
-            refused: None,
-        }))
+            refused,
+        }
     }
 
     /// The reduction of [`reduce_groups`](Self::reduce_groups), `None` when
@@ -497,21 +503,7 @@ impl Lft {
         let changed = n < self.nx() || model.delta_size() < self.delta_size();
         if changed {
             if let Some(reason) = self.differs_from(&model) {
-                return Ok(Some(LftReduction {
-                    model: self.clone(),
-                    blocks: self
-                        .blocks
-                        .iter()
-                        .map(|b| BlockReduction {
-                            name: b.parameter.name().to_string(),
-                            before: b.occurrences,
-                            after: b.occurrences,
-                        })
-                        .collect(),
-                    states_before: self.nx(),
-                    states_after: self.nx(),
-                    refused: Some(reason),
-                }));
+                return Ok(Some(self.unchanged(Some(reason))));
             }
         }
         Ok(Some(LftReduction {
