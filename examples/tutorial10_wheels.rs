@@ -20,8 +20,10 @@
 //! at the guide's extreme spins); the total momentum is recovered from the
 //! model's low-frequency response and checked against the guide's wheel
 //! data. With one spin rate for all wheels the momentum cancels exactly:
-//! the model does not depend on RW1 (checked), but sdt's LFT reduction,
-//! like the guide's `simplify` (2), keeps occurrences of it (3).
+//! the model does not depend on RW1 (checked); the guide's `simplify`
+//! keeps 2 occurrences of it, sdt's `Lft::minreal` removes the parameter
+//! (the staircase alone keeps 3: the cancellation is in the sum of the
+//! four wheels' loops, which `minreal`'s test of each parameter sees).
 //!
 //! Data the guide lost (stated in the model files): 10.2's body and wheel
 //! (a total inertia diag(75, 40, 80) kg m^2 and h = 10 N m s on z, the data
@@ -339,12 +341,11 @@ fn pyramid(r: &mut Report, dir: &Path) -> sdt::Result<()> {
         1e-9,
         "the four axes sum to 0: no momentum at any RW1",
     );
-    r.text(format!(
-        "  occurrences of RW1 left: {rw1_left} (exact: 0; the guide's simplify keeps 2). The cancellation is"
-    ));
-    r.text(
-        "  of the sum of the four wheels' loops, not of any one channel: the LFT reduction, which",
+    r.count(
+        "all wheels at RW1: occurrences of RW1 after LFT minimal realisation",
+        rw1_left,
+        0,
+        "exact: the model does not depend on RW1; the guide's simplify keeps 2",
     );
-    r.text("  removes occurrences that are uncontrollable or unobservable, cannot see it");
     Ok(())
 }

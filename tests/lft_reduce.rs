@@ -87,6 +87,11 @@ fn bundled_models_keep_their_response_through_the_reduction() {
             assert_eq!(r.refused, None, "{name}");
             for b in &r.blocks {
                 assert!(b.after <= b.before, "{name}: {b:?}");
+                // Every bundled model depends on each of its parameters but
+                // one: the wheel platform's wheels spin in pairs at +-Omega
+                // and their momenta cancel, so `minreal` removes Omega.
+                let inert = name == "wheel_platform" && b.name == "Omega" && states;
+                assert_eq!(b.after == 0, inert, "{name}, states {states}: {b:?}");
             }
             let worst = worst_difference(&lft, &r.model, 4, 5);
             // Removing states that are unobservable only to rounding (the
@@ -180,5 +185,92 @@ fn a_reduction_that_changes_the_response_is_refused() {
         assert_eq!(r.model.occurrences(), lft.occurrences());
         assert_eq!(r.states_after, lft.nx());
         assert!(worst_difference(&lft, &r.model, 2, 3) < 1e-13);
+    }
+}
+
+/// The pyramid of four reaction wheels of tutorial 10 with one spin rate
+/// `RW1` for all four: their momenta cancel exactly, the model does not
+/// depend on `RW1`, and the staircase (one block at a time) keeps 3
+/// occurrences of it; `minreal` removes the parameter. The reduced model is
+/// the original at random points (1e-9), `RW1` included.
+#[test]
+fn minreal_removes_a_parameter_the_model_does_not_depend_on() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let path = format!("{root}/examples/tutorials/tut10_wheel_pyramid_one_spin.toml");
+    let lft = assembly::load(std::path::Path::new(&path)).unwrap().lft;
+    let staircase = lft.reduce(None).unwrap();
+    let kept = |r: &sdt::lft::LftReduction, name: &str| {
+        r.blocks.iter().find(|b| b.name == name).unwrap().after
+    };
+    assert!(kept(&staircase, "RW1") > 0);
+    let r = lft.minreal(None).unwrap();
+    assert_eq!(r.refused, None);
+    assert_eq!(kept(&r, "RW1"), 0, "{:?}", r.blocks);
+    assert!(kept(&r, "theta") > 0, "{:?}", r.blocks);
+    assert!(r.model.blocks().iter().all(|b| b.parameter.name() != "RW1"));
+    let worst = worst_difference(&lft, &r.model, 6, 17);
+    assert!(worst < 1e-9, "{worst:e}");
+}
+
+/// A genuine dependence is kept however small its entries are next to the
+/// others: the damping ratio of the stiffest mode of a random flexible body
+/// raised a thousandfold (its `2 zeta omega` next to `omega^2` up to 1e9
+/// and the drive's order-1 entries) and the frequency of its most weakly
+/// coupled mode stay parameters of the minimal model.
+#[test]
+fn minreal_keeps_parameters_of_small_genuine_effect() {
+    for (modes, seed) in [(4, 51), (7, 52)] {
+        let mut body = common::random_flexible::random_body(modes, 2, seed);
+        for w in body.omega.iter_mut() {
+            *w *= 1e3;
+        }
+        let weakest = (0..modes)
+            .min_by(|&i, &j| {
+                let n = |k: usize| body.participation.row(k).norm();
+                n(i).total_cmp(&n(j))
+            })
+            .unwrap();
+        let mut text = common::random_flexible::hub_model_toml(&body);
+        // The stiffest mode's damping and the weakest mode's frequency.
+        let stiffest = modes - 1;
+        let field = |t: &str, key: &str, mode: usize| -> (usize, usize) {
+            let mut at = 0;
+            for _ in 0..=mode {
+                at += t[at..].find("  { omega = ").unwrap() + 1;
+            }
+            let start = at + t[at..].find(key).unwrap() + key.len();
+            (start, start + t[start..].find(',').unwrap())
+        };
+        let (s, e) = field(&text, "damping = ", stiffest);
+        let zeta: f64 = text[s..e].parse().unwrap();
+        text.replace_range(s..e, "\"z_s\"");
+        let (s, e) = field(&text, "omega = ", weakest);
+        let omega: f64 = text[s..e].parse().unwrap();
+        text.replace_range(s..e, "\"w_w\"");
+        let text = text
+            .replace(
+                "[bodies.hub]",
+                &format!(
+                    "[params.theta]\nnominal = 0.3\nrange = [-1, 1]\nangle = true\n\n\
+                     [params.z_s]\nnominal = {zeta:e}\npercent = 50\n\n\
+                     [params.w_w]\nnominal = {omega:e}\npercent = 10\n\n[bodies.hub]"
+                ),
+            )
+            .replace(
+                "kind = \"clamped\"",
+                "kind = \"revolute\"\naxis = [0, 0, 1]\nangle = \"theta\"\nmechanism = { stiffness = 20, damping = 0.5 }",
+            );
+        let spec = sdt::spec::ModelSpec::from_toml(&text, "weak.toml").unwrap();
+        let lft = assembly::build(&spec, "weak.toml", std::path::Path::new("."))
+            .unwrap()
+            .lft;
+        let r = lft.minreal(None).unwrap();
+        assert_eq!(r.refused, None, "seed {seed}");
+        for name in ["theta", "z_s", "w_w"] {
+            let b = r.blocks.iter().find(|b| b.name == name).unwrap();
+            assert!(b.after > 0, "seed {seed}: {b:?}");
+        }
+        let worst = worst_difference(&lft, &r.model, 4, seed);
+        assert!(worst < 1e-9, "seed {seed}: {worst:e}");
     }
 }

@@ -128,7 +128,7 @@ impl Lft {
 
     /// Closes `w_i = delta_i z_i` for the blocks `which` (normalised values
     /// `deltas`, same order), keeping the other blocks.
-    fn close_blocks(&self, which: &[usize], deltas: &[f64]) -> Result<Lft> {
+    pub(crate) fn close_blocks(&self, which: &[usize], deltas: &[f64]) -> Result<Lft> {
         if deltas.len() != which.len() {
             return Err(Error::dimension(
                 "LFT evaluation",

@@ -16,7 +16,7 @@ use nalgebra::DMatrix;
 
 use super::model::{DeltaBlock, Lft};
 use crate::error::{Error, Result};
-use crate::linalg::{balancing_scales, norm2, submatrix};
+use crate::linalg::{balancing_scales, checked_inverse, norm2, submatrix};
 use crate::linsys::realisation::{controllable_staircase, DEFAULT_TOL};
 use crate::linsys::StateSpace;
 
@@ -354,8 +354,124 @@ impl Lft {
     /// unobservable states (minimal realisation of the LFT). If states are
     /// removed, the remaining ones mix the original states and are named
     /// `x1..`; otherwise they keep their names.
+    ///
+    /// A parameter on which the model does not depend at all is then
+    /// removed with its block (its occurrences go to 0): the staircase
+    /// removes occurrences that are uncontrollable or unobservable one
+    /// block at a time, and cannot see a dependence that cancels in a sum
+    /// of loops (four wheels at one spin rate whose momenta cancel). The
+    /// test ([`inert_blocks`](Self::inert_blocks)) moves each parameter
+    /// across its range at three points of the others, and the result
+    /// passes the guard of [`reduce`](Self::reduce) against the original.
     pub fn minreal(&self, tol: Option<f64>) -> Result<LftReduction> {
-        self.reduce_groups(tol.unwrap_or(DEFAULT_TOL), true, None)
+        let tol = tol.unwrap_or(DEFAULT_TOL);
+        let first = self.reduce_groups(tol, true, None)?;
+        if first.refused.is_some() {
+            return Ok(first);
+        }
+        let inert = first.model.inert_blocks();
+        if inert.is_empty() {
+            return Ok(first);
+        }
+        let fixed: Vec<f64> = inert
+            .iter()
+            .map(|&k| first.model.blocks[k].parameter.nominal_delta())
+            .collect();
+        let lean = first.model.close_blocks(&inert, &fixed)?;
+        let second = lean.reduce_groups(tol, true, None)?;
+        if second.refused.is_some() || self.differs_from(&second.model).is_some() {
+            return Ok(first);
+        }
+        let after = |name: &str| {
+            second
+                .blocks
+                .iter()
+                .find(|b| b.name == name)
+                .map_or(0, |b| b.after)
+        };
+        Ok(LftReduction {
+            blocks: first
+                .blocks
+                .iter()
+                .map(|b| BlockReduction {
+                    after: after(&b.name),
+                    ..b.clone()
+                })
+                .collect(),
+            states_before: self.nx(),
+            states_after: second.model.nx(),
+            refused: None,
+            model: second.model,
+        })
+    }
+
+    /// The blocks of the parameters on which the model does not depend.
+    ///
+    /// At three points of the other parameters (spread over the box as in
+    /// the guard), their blocks are closed, which leaves an LFT in the one
+    /// parameter `delta`: `[A B; C D] = H + N12 X N21`, `X = delta (I - N22
+    /// delta)^-1`, `H` the model at the centre of the parameter's range.
+    /// The parameter is inert where every entry of `N12 X N21` is below
+    /// [`INERT_TOL`] of `|row i of N12| |X| |column j of N21|`, the most it
+    /// could be: what is left is the rounding of terms that cancel (four
+    /// wheels' momenta), where a genuine dependence reaches the order of
+    /// that bound (it equals it for a single occurrence); or where the
+    /// entry's change is below [`INERT_ROUNDING`] of the smaller of its row
+    /// and column norms in `H` (the parameter's channels are themselves
+    /// residues of a cancellation, which the first test cannot see). A point where the
+    /// model cannot be evaluated decides nothing, and the parameter is
+    /// kept. The model's dependence on a parameter is rational, so equality
+    /// at points off its zeros means independence.
+    fn inert_blocks(&self) -> Vec<usize> {
+        let nb = self.blocks.len();
+        let point = |p: usize| -> Vec<f64> {
+            (0..nb)
+                .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
+                .collect()
+        };
+        let is_inert = |k: usize| -> bool {
+            let others: Vec<usize> = (0..nb).filter(|&i| i != k).collect();
+            (0..CHECK_POINTS).all(|p| {
+                let deltas = point(p);
+                let values: Vec<f64> = others.iter().map(|&i| deltas[i]).collect();
+                let Ok(one) = self.close_blocks(&others, &values) else {
+                    return false;
+                };
+                let (nx, nu, ny, r) = (one.nx(), one.nu, one.ny, one.delta_size());
+                let s = &one.sys;
+                // N12 = [B2; D12] (rows x, y), N21 = [C2 D21] (columns x, u).
+                let mut n12 = DMatrix::zeros(nx + ny, r);
+                n12.rows_mut(0, nx).copy_from(&s.b.columns(nu, r));
+                n12.rows_mut(nx, ny).copy_from(&s.d.view((0, nu), (ny, r)));
+                let mut n21 = DMatrix::zeros(r, nx + nu);
+                n21.columns_mut(0, nx).copy_from(&s.c.rows(ny, r));
+                n21.columns_mut(nx, nu)
+                    .copy_from(&s.d.view((ny, 0), (r, nu)));
+                let Ok(x) = checked_inverse(&one.loop_matrix(&[deltas[k]])) else {
+                    return false;
+                };
+                let x = x * deltas[k];
+                let change = &n12 * &x * &n21;
+                let x_norm = x.norm();
+                // H = [A B; C D] at the centre, its row and column norms.
+                let mut h = DMatrix::zeros(nx + ny, nx + nu);
+                h.view_mut((0, 0), (nx, nx)).copy_from(&s.a);
+                h.view_mut((0, nx), (nx, nu)).copy_from(&s.b.columns(0, nu));
+                h.view_mut((nx, 0), (ny, nx)).copy_from(&s.c.rows(0, ny));
+                h.view_mut((nx, nx), (ny, nu))
+                    .copy_from(&s.d.view((0, 0), (ny, nu)));
+                (0..nx + nu).all(|j| {
+                    let col = n21.column(j).norm();
+                    let h_col = h.column(j).norm();
+                    (0..nx + ny).all(|i| {
+                        let change = change[(i, j)].abs();
+                        change <= INERT_TOL * n12.row(i).norm() * x_norm * col
+                            || change <= INERT_ROUNDING * h.row(i).norm().min(h_col)
+                    })
+                })
+            })
+        };
+        (0..nb).filter(|&k| is_inert(k)).collect()
     }
 
     /// The reduction of the states (with `states`) and of the blocks of
@@ -584,6 +700,18 @@ const CHECK_FREQUENCIES: [f64; 4] = [0.31, 3.7, 47.0, 590.0];
 /// Relative difference beyond rounding at which the guard refuses a
 /// reduction (a genuine cut was 0.44; rounding is below 1e-9).
 const CHECK_TOL: f64 = 1e-6;
+
+/// Fraction of the bound on what a parameter can change in an entry of the
+/// model below which the change is rounding ([`Lft::inert_blocks`]): the
+/// rounding of terms that cancel is about `1e-16` of the bound, a genuine
+/// dependence of its order.
+const INERT_TOL: f64 = 1e-10;
+
+/// Fraction of the smaller of an entry's row and column norms (of the
+/// model at the centre) below which a parameter's change of the entry is
+/// rounding ([`Lft::inert_blocks`]): a thousand units of rounding, where
+/// the parameter's channels themselves are residues of a cancellation.
+const INERT_ROUNDING: f64 = 1e3 * f64::EPSILON;
 
 #[cfg(test)]
 mod tests {
