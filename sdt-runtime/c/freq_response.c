@@ -57,7 +57,8 @@ SDT_KERNEL void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, i
     p += nx * nu;
     f->xi = p;
     p += nx * nu;
-    /* nx x nx for the splitting's X, then 6 nx + 4 nu. */
+    /* nx x nx for the splitting's X; in an evaluation, the coefficient
+       table (4 SDT_CLOSED_FORM_LANES nx), then 2 nx + 4 nu. */
     f->work = p;
     f->groups = groups;
     f->count = 0;
@@ -176,22 +177,34 @@ SDT_KERNEL void sdt_freq_response_new(sdt_freq_response_t *f, const double *a, c
     }
 }
 
-/* The coefficients of the closed forms at w, in the order of terms, into
-   coef (real parts, then imaginary parts, nx each): j w / det and 1 / det
-   (det = det(j w I - T_g)) of the pairs, 1 / (j w - l) of the real poles.
-   Plain loops over contiguous arrays, so that they vectorise. */
-static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w, double *coef)
+/* Both parts of a coefficient into its copies in the table of
+   sdt_closed_form_sum. */
+static void sdt_freq_response_store(double *coef, int nx, int s, int slot, double re, double im)
 {
-    const int np = f->pairs, nr = f->reals;
+    double *pr = coef + SDT_CLOSED_FORM_COEF(nx, s, slot, 0);
+    double *pi = coef + SDT_CLOSED_FORM_COEF(nx, s, slot, 1);
+    int k;
+    (void)nx;
+    for (k = 0; k < SDT_CLOSED_FORM_LANES; ++k) {
+        pr[k] = re;
+        pi[k] = im;
+    }
+}
+
+/* The coefficients of the closed forms at w, in the order of terms, into
+   frequency slot `slot` of the table coef (SDT_CLOSED_FORM_COEF): j w / det
+   and 1 / det (det = det(j w I - T_g)) of the pairs, 1 / (j w - l) of the
+   real poles. Plain loops over contiguous arrays, so that they vectorise. */
+static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w, double *coef, int slot)
+{
+    const int nx = f->nx, np = f->pairs, nr = f->reals;
     const double tiny2 = f->tiny * f->tiny;
     const double w2 = w * w;
-    double *alpha_r = coef, *rest_r = coef + np;
-    double *alpha_i = coef + f->nx, *rest_i = coef + f->nx + np;
     int poles = 0, g, q;
     /* Four pairs at a time (a fixed inner count, which a plain -O2
        vectorises), then the rest. */
     for (g = 0; g + 4 <= np; g += 4) {
-        double dr[4], di[4], m2[4], limit[4], inv[4];
+        double dr[4], di[4], m2[4], limit[4], inv[4], br[4], bi[4];
         for (q = 0; q < 4; ++q) {
             const double size = f->pair_size[g + q] + 2.0 * fabs(w);
             dr[q] = f->pair_det[g + q] - w2;
@@ -205,10 +218,12 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         }
         for (q = 0; q < 4; ++q) {
             inv[q] = 1.0 / m2[q];
-            rest_r[g + q] = dr[q] * inv[q];
-            rest_i[g + q] = -di[q] * inv[q];
-            alpha_r[g + q] = -w * rest_i[g + q];
-            alpha_i[g + q] = w * rest_r[g + q];
+            br[q] = dr[q] * inv[q];
+            bi[q] = -di[q] * inv[q];
+        }
+        for (q = 0; q < 4; ++q) {
+            sdt_freq_response_store(coef, nx, g + q, slot, -w * bi[q], w * br[q]);
+            sdt_freq_response_store(coef, nx, np + g + q, slot, br[q], bi[q]);
         }
     }
     for (; g < np; ++g) {
@@ -221,10 +236,8 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         inv = 1.0 / m2;
         br = dr * inv;
         bi = -di * inv;
-        alpha_r[g] = -w * bi;
-        alpha_i[g] = w * br;
-        rest_r[g] = br;
-        rest_i[g] = bi;
+        sdt_freq_response_store(coef, nx, g, slot, -w * bi, w * br);
+        sdt_freq_response_store(coef, nx, np + g, slot, br, bi);
     }
     for (g = 0; g < nr; ++g) {
         const double l = f->real_pole[g];
@@ -232,8 +245,7 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         double inv;
         poles += sdt_freq_response_is_pole(den, tiny2);
         inv = 1.0 / den;
-        rest_r[np + g] = -l * inv;
-        rest_i[np + g] = -w * inv;
+        sdt_freq_response_store(coef, nx, 2 * np + g, slot, -l * inv, -w * inv);
     }
     return poles == 0 ? SDT_OK : SDT_SINGULAR;
 }
@@ -251,7 +263,7 @@ static int sdt_freq_response_solve_group(sdt_freq_response_t *f, int s0, int e, 
     double *restrict xr = f->xr;
     double *restrict xi = f->xi;
     /* The current (eliminated) row, starting as row s0 of j w I - T. */
-    double *restrict cr = f->work + 4 * nx;
+    double *restrict cr = f->work + 4 * SDT_CLOSED_FORM_LANES * nx;
     double *restrict ci = cr + nx;
     double *restrict br = ci + nx;
     double *restrict bi = br + nu;
@@ -416,7 +428,11 @@ SDT_KERNEL int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double 
         double *gr = re + (size_t)k * m, *gi = im + (size_t)k * m;
         int q;
         for (q = 0; q < pair; ++q) {
-            status |= sdt_freq_response_coefficients(f, w[k + q], coef + (size_t)q * 2 * nx);
+            status |= sdt_freq_response_coefficients(f, w[k + q], coef, q);
+        }
+        if (pair < 2) {
+            /* The sum reads the second slot too (its results unused). */
+            (void)sdt_freq_response_coefficients(f, w[k], coef, 1);
         }
         if (terms > 0) {
             sdt_closed_form_sum(f->terms, terms, f->d, coef, pair, nx, f->nu, f->ny, gr, gi);
