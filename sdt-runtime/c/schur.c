@@ -8,6 +8,9 @@
 
 /* Iterations without deflation before an exceptional shift. */
 #define SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY 10
+/* Iterations without deflation from which the shifts may come from the
+   trailing 4x4 window (sdt_schur_window_shifts). */
+#define SDT_SCHUR_WINDOW_SHIFTS_FROM 2
 
 /* The largest k <= i whose subdiagonal h[k][k-1] is negligible (0 if none
    is): the active block is then k..=i. */
@@ -279,12 +282,131 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
    iteration did not converge (h is then still an upper Hessenberg matrix
    orthogonally similar to the input, b and c transformed alike, so the
    system it describes is unchanged), else 1. */
+/* The eigenvalues of the 2x2 [[a, b], [c, d]] (scaled as in
+   sdt_schur_shifts) into the double shift rt: a complex pair, or the two
+   real eigenvalues. */
+static void sdt_schur_pair_shifts(double a, double b, double c, double d, double rt[4])
+{
+    const double s = fabs(a) + fabs(b) + fabs(c) + fabs(d);
+    double tr, det, rtdisc;
+    if (s == 0.0) {
+        rt[0] = 0.0;
+        rt[1] = 0.0;
+        rt[2] = 0.0;
+        rt[3] = 0.0;
+        return;
+    }
+    a /= s;
+    b /= s;
+    c /= s;
+    d /= s;
+    tr = (a + d) / 2.0;
+    det = (a - tr) * (d - tr) - b * c;
+    rtdisc = sqrt(fabs(det));
+    if (det >= 0.0) {
+        rt[0] = tr * s;
+        rt[1] = rtdisc * s;
+        rt[2] = tr * s;
+        rt[3] = -rtdisc * s;
+    } else {
+        rt[0] = (tr + rtdisc) * s;
+        rt[1] = 0.0;
+        rt[2] = (tr - rtdisc) * s;
+        rt[3] = 0.0;
+    }
+}
+
+/* Two double shifts (first, second) from the four eigenvalues of the
+   trailing 4x4 window h[i-3..=i][i-3..=i], computed by the same
+   iteration on a copy: the pairs of its Schur form from the top (a
+   complex pair, or two real eigenvalues). When two pairs of close
+   eigenvalues (the modes of twin appendages) sit at the bottom, the
+   trailing 2x2 alone gives shifts that alternate between them, and
+   convergence is linear; the window resolves both. Returns 0 (no
+   shifts) if the copy does not converge. */
+static int sdt_schur_window_shifts(const double *h, int n, int i, double first[4], double second[4])
+{
+    const double ulp = DBL_EPSILON;
+    const double small = DBL_MIN * (4.0 / ulp);
+    double w[16], re[4], im[4], none_b[1] = {0.0}, none_c[1] = {0.0};
+    int r, c, top = 3, its, since = 0, count = 0, k;
+    for (r = 0; r < 4; ++r) {
+        for (c = 0; c < 4; ++c) {
+            w[r * 4 + c] = c + 1 >= r ? h[(i - 3 + r) * n + i - 3 + c] : 0.0;
+        }
+    }
+    /* As sdt_schur_reduce on the 4x4 (nothing else transformed). */
+    for (its = 0; top >= 2; ++its) {
+        double rt[4], v[3];
+        int l, m;
+        if (its > 30 * 10) {
+            return 0;
+        }
+        l = sdt_schur_deflation_point(w, 4, top, small, ulp);
+        if (l > 0) {
+            w[l * 4 + l - 1] = 0.0;
+        }
+        if (l + 1 >= top) {
+            top = l - 1;
+            since = 0;
+            continue;
+        }
+        since += 1;
+        sdt_schur_shifts(w, 4, l, top, since, rt);
+        m = sdt_schur_start_of_bulge(w, 4, l, top, rt, ulp, v);
+        sdt_schur_chase_bulge(w, none_b, none_c, 4, 0, 0, l, m, top, v);
+    }
+    /* The eigenvalues from the top, the pairs of its 2x2 blocks together. */
+    k = 0;
+    while (k < 4) {
+        if (k < 3 && w[(k + 1) * 4 + k] != 0.0) {
+            double rt[4];
+            sdt_schur_pair_shifts(w[k * 4 + k], w[k * 4 + k + 1], w[(k + 1) * 4 + k], w[(k + 1) * 4 + k + 1], rt);
+            re[count] = rt[0];
+            im[count] = rt[1];
+            re[count + 1] = rt[2];
+            im[count + 1] = rt[3];
+            count += 2;
+            k += 2;
+        } else {
+            re[count] = w[k * 4 + k];
+            im[count] = 0.0;
+            count += 1;
+            k += 1;
+        }
+    }
+    /* Two shifts that are a conjugate pair or both real: with a lone
+       real eigenvalue above a complex pair (real, pair, real), the two
+       reals together. */
+    if (im[0] == 0.0 && im[1] != 0.0) {
+        first[0] = re[1];
+        first[1] = im[1];
+        first[2] = re[2];
+        first[3] = im[2];
+        second[0] = re[0];
+        second[1] = 0.0;
+        second[2] = re[3];
+        second[3] = 0.0;
+    } else {
+        first[0] = re[0];
+        first[1] = im[0];
+        first[2] = re[1];
+        first[3] = im[1];
+        second[0] = re[2];
+        second[1] = im[2];
+        second[2] = re[3];
+        second[3] = im[3];
+    }
+    return 1;
+}
+
 SDT_KERNEL int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny)
 {
     const double ulp = DBL_EPSILON;
     const double small = DBL_MIN * ((double)nx / ulp);
     const int max_iterations = 30 * (nx > 10 ? nx : 10);
-    int since_deflation = 0, i, its;
+    int since_deflation = 0, i, its, pending = 0;
+    double next[4] = {0.0, 0.0, 0.0, 0.0};
     if (nx < 3) {
         /* 1x1 and 2x2 matrices are their own quasi-triangular form. */
         return 1;
@@ -305,7 +427,26 @@ SDT_KERNEL int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu,
                 break;
             }
             since_deflation += 1;
-            sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+            /* Shifts from the trailing 4x4 window when convergence is
+               slow and that window is nearer to splitting off than the
+               trailing 2x2, its second pair on the next iteration. */
+            if (since_deflation >= SDT_SCHUR_WINDOW_SHIFTS_FROM && since_deflation % SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY != 0 && i - l >= 5
+                && (pending || fabs(h[(i - 3) * nx + i - 4]) < fabs(h[(i - 1) * nx + i - 2]))) {
+                if (pending) {
+                    int q;
+                    for (q = 0; q < 4; ++q) {
+                        rt[q] = next[q];
+                    }
+                    pending = 0;
+                } else if (sdt_schur_window_shifts(h, nx, i, rt, next)) {
+                    pending = 1;
+                } else {
+                    sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+                }
+            } else {
+                pending = 0;
+                sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+            }
             m = sdt_schur_start_of_bulge(h, nx, l, i, rt, ulp, v);
             sdt_schur_chase_bulge(h, b, c, nx, nu, ny, l, m, i, v);
         }
