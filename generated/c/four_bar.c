@@ -84,7 +84,24 @@ static int four_bar_status(const four_bar_params_t *p)
    generator can evaluate the size). */
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) + 16)
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 8 * (nx) + 4 * (nu) + 16)
+/* Copies of each coefficient in the table of sdt_closed_form_sum (at
+   most 2): without AVX two, so that a 128-bit vector of two entries
+   multiplies one load of two copies (SSE2 has no broadcast load: one
+   copy costs a load and a shuffle per coefficient); with AVX one, which
+   the fused multiply-add broadcasts as it loads it. */
+#if defined(__AVX__)
+#define SDT_CLOSED_FORM_LANES 1
+/* Index in that table (nx terms) of copy 0 of the coefficient of term s
+   at frequency slot f (0 or 1), part 0 (real) or 1 (imaginary): with one
+   copy, an array of nx per slot and part (with the four of a term
+   adjacent, GCC loads them as one vector and permutes it). */
+#define SDT_CLOSED_FORM_COEF(nx, s, f, part) ((2 * (f) + (part)) * (nx) + (s))
+#else
+#define SDT_CLOSED_FORM_LANES 2
+/* With two copies, the eight of a term adjacent. */
+#define SDT_CLOSED_FORM_COEF(nx, s, f, part) ((4 * (s) + 2 * (f) + (part)) * SDT_CLOSED_FORM_LANES)
+#endif
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to

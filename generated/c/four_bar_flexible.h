@@ -99,7 +99,7 @@ extern const char *const four_bar_flexible_output_names[four_bar_flexible_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. four_bar_flexible_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: four_bar_flexible_eval_work_t 28616 bytes, four_bar_flexible_freq_work_t 164464 bytes,
+   LP64 targets: four_bar_flexible_eval_work_t 28616 bytes, four_bar_flexible_freq_work_t 165424 bytes,
    four_bar_flexible_discretize_work_t 269624 bytes, four_bar_flexible_eval_sens_work_t 65600 bytes. */
 #define four_bar_flexible_EVAL_WORK_DOUBLES 3577
 typedef struct {
@@ -116,7 +116,7 @@ typedef struct {
     union {
         four_bar_flexible_eval_work_t eval;
         struct {
-            double storage[16289];
+            double storage[16409];
             int groups[120];
         } prepared; /* the prepared frequency response */
     } u;
@@ -165,8 +165,8 @@ int  four_bar_flexible_eval_ws(const four_bar_flexible_params_t *p, four_bar_fle
    Stack: at most four_bar_flexible_FREQRESP_STACK_BYTES; four_bar_flexible_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_STACK_BYTES 166600
-#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 2008
+#define four_bar_flexible_FREQRESP_STACK_BYTES 167584
+#define four_bar_flexible_FREQRESP_WS_STACK_BYTES 2032
 int  four_bar_flexible_freqresp(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU]);
 int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w, double re[four_bar_flexible_NY][four_bar_flexible_NU], double im[four_bar_flexible_NY][four_bar_flexible_NU], four_bar_flexible_freq_work_t *work);
 
@@ -180,8 +180,8 @@ int  four_bar_flexible_freqresp_ws(const four_bar_flexible_params_t *p, double w
    Stack: at most four_bar_flexible_FREQRESP_MANY_STACK_BYTES; four_bar_flexible_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a four_bar_flexible_freq_work_t; NULL: 8)
    at most four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES. */
-#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 167632
-#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 3032
+#define four_bar_flexible_FREQRESP_MANY_STACK_BYTES 168640
+#define four_bar_flexible_FREQRESP_MANY_WS_STACK_BYTES 3080
 int  four_bar_flexible_freqresp_many(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im);
 int  four_bar_flexible_freqresp_many_ws(const four_bar_flexible_params_t *p, const double *w, int n, double *re, double *im, four_bar_flexible_freq_work_t *work);
 

@@ -111,7 +111,7 @@ extern const char *const sc_nastran_rod_output_names[sc_nastran_rod_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_nastran_rod_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_nastran_rod_eval_work_t 7024 bytes, sc_nastran_rod_freq_work_t 21568 bytes,
+   LP64 targets: sc_nastran_rod_eval_work_t 7024 bytes, sc_nastran_rod_freq_work_t 21760 bytes,
    sc_nastran_rod_discretize_work_t 26528 bytes, sc_nastran_rod_eval_sens_work_t 19096 bytes. */
 #define sc_nastran_rod_EVAL_WORK_DOUBLES 878
 typedef struct {
@@ -128,7 +128,7 @@ typedef struct {
     union {
         sc_nastran_rod_eval_work_t eval;
         struct {
-            double storage[2228];
+            double storage[2252];
             int groups[24];
         } prepared; /* the prepared frequency response */
     } u;
@@ -177,7 +177,7 @@ int  sc_nastran_rod_eval_ws(const sc_nastran_rod_params_t *p, sc_nastran_rod_ss_
    Stack: at most sc_nastran_rod_FREQRESP_STACK_BYTES; sc_nastran_rod_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_STACK_BYTES 23768
+#define sc_nastran_rod_FREQRESP_STACK_BYTES 23960
 #define sc_nastran_rod_FREQRESP_WS_STACK_BYTES 2072
 int  sc_nastran_rod_freqresp(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU]);
 int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, double re[sc_nastran_rod_NY][sc_nastran_rod_NU], double im[sc_nastran_rod_NY][sc_nastran_rod_NU], sc_nastran_rod_freq_work_t *work);
@@ -192,8 +192,8 @@ int  sc_nastran_rod_freqresp_ws(const sc_nastran_rod_params_t *p, double w, doub
    Stack: at most sc_nastran_rod_FREQRESP_MANY_STACK_BYTES; sc_nastran_rod_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_nastran_rod_freq_work_t; NULL: 8)
    at most sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 24800
-#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3096
+#define sc_nastran_rod_FREQRESP_MANY_STACK_BYTES 25016
+#define sc_nastran_rod_FREQRESP_MANY_WS_STACK_BYTES 3120
 int  sc_nastran_rod_freqresp_many(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_nastran_rod_freqresp_many_ws(const sc_nastran_rod_params_t *p, const double *w, int n, double *re, double *im, sc_nastran_rod_freq_work_t *work);
 

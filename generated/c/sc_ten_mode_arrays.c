@@ -186,7 +186,24 @@ static int sc_ten_mode_arrays_status(const sc_ten_mode_arrays_params_t *p)
    generator can evaluate the size). */
 #define SDT_FREQ_RESPONSE_DOUBLES(nx, nu, ny) \
     (4 * (nx) * (nx) + (nx) * (nu) + (ny) * (nx) + (ny) * (nu) + 4 * (nx) \
-     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 6 * (nx) + 4 * (nu) + 16)
+     + (nx) * (ny) * (nu) + 2 * (nx) * (nu) + 8 * (nx) + 4 * (nu) + 16)
+/* Copies of each coefficient in the table of sdt_closed_form_sum (at
+   most 2): without AVX two, so that a 128-bit vector of two entries
+   multiplies one load of two copies (SSE2 has no broadcast load: one
+   copy costs a load and a shuffle per coefficient); with AVX one, which
+   the fused multiply-add broadcasts as it loads it. */
+#if defined(__AVX__)
+#define SDT_CLOSED_FORM_LANES 1
+/* Index in that table (nx terms) of copy 0 of the coefficient of term s
+   at frequency slot f (0 or 1), part 0 (real) or 1 (imaginary): with one
+   copy, an array of nx per slot and part (with the four of a term
+   adjacent, GCC loads them as one vector and permutes it). */
+#define SDT_CLOSED_FORM_COEF(nx, s, f, part) ((2 * (f) + (part)) * (nx) + (s))
+#else
+#define SDT_CLOSED_FORM_LANES 2
+/* With two copies, the eight of a term adjacent. */
+#define SDT_CLOSED_FORM_COEF(nx, s, f, part) ((4 * (s) + 2 * (f) + (part)) * SDT_CLOSED_FORM_LANES)
+#endif
 
 /* A model prepared for repeated frequency evaluation (the Rust runtime's
    `FreqResponse`): the arrays point into the storage given to
@@ -798,6 +815,9 @@ static void sdt_hessenberg_reduce(double *restrict h, double *restrict b, double
 
 /* Iterations without deflation before an exceptional shift. */
 #define SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY 10
+/* Iterations without deflation from which the shifts may come from the
+   trailing 4x4 window (sdt_schur_window_shifts). */
+#define SDT_SCHUR_WINDOW_SHIFTS_FROM 2
 
 /* The largest k <= i whose subdiagonal h[k][k-1] is negligible (0 if none
    is): the active block is then k..=i. */
@@ -1062,19 +1082,131 @@ static void sdt_schur_chase_bulge(double *restrict h, double *restrict b, double
     }
 }
 
-/* Reduces h (upper Hessenberg, nx x nx) in place to upper quasi-triangular
-   T = Z^T H Z (diagonal blocks 1x1, or 2x2 with a zero below them
-   elsewhere), with b <- Z^T b (nx x nu) and c <- c Z (ny x nx). Every
-   window deflates within 30 max(nx, 10) + 1 iterations. Returns 0 if the
-   iteration did not converge (h is then still an upper Hessenberg matrix
-   orthogonally similar to the input, b and c transformed alike, so the
-   system it describes is unchanged), else 1. */
+/* The eigenvalues of the 2x2 [[a, b], [c, d]] (scaled as in
+   sdt_schur_shifts) into the double shift rt: a complex pair, or the two
+   real eigenvalues. */
+static void sdt_schur_pair_shifts(double a, double b, double c, double d, double rt[4])
+{
+    const double s = fabs(a) + fabs(b) + fabs(c) + fabs(d);
+    double tr, det, rtdisc;
+    if (s == 0.0) {
+        rt[0] = 0.0;
+        rt[1] = 0.0;
+        rt[2] = 0.0;
+        rt[3] = 0.0;
+        return;
+    }
+    a /= s;
+    b /= s;
+    c /= s;
+    d /= s;
+    tr = (a + d) / 2.0;
+    det = (a - tr) * (d - tr) - b * c;
+    rtdisc = sqrt(fabs(det));
+    if (det >= 0.0) {
+        rt[0] = tr * s;
+        rt[1] = rtdisc * s;
+        rt[2] = tr * s;
+        rt[3] = -rtdisc * s;
+    } else {
+        rt[0] = (tr + rtdisc) * s;
+        rt[1] = 0.0;
+        rt[2] = (tr - rtdisc) * s;
+        rt[3] = 0.0;
+    }
+}
+
+/* Two double shifts (first, second) from the four eigenvalues of the
+   trailing 4x4 window h[i-3..=i][i-3..=i], computed by the same
+   iteration on a copy: the pairs of its Schur form from the top (a
+   complex pair, or two real eigenvalues). When two pairs of close
+   eigenvalues (the modes of twin appendages) sit at the bottom, the
+   trailing 2x2 alone gives shifts that alternate between them, and
+   convergence is linear; the window resolves both. Returns 0 (no
+   shifts) if the copy does not converge. */
+static int sdt_schur_window_shifts(const double *h, int n, int i, double first[4], double second[4])
+{
+    const double ulp = DBL_EPSILON;
+    const double small = DBL_MIN * (4.0 / ulp);
+    double w[16], re[4], im[4], none_b[1] = {0.0}, none_c[1] = {0.0};
+    int r, c, top = 3, its, since = 0, count = 0, k;
+    for (r = 0; r < 4; ++r) {
+        for (c = 0; c < 4; ++c) {
+            w[r * 4 + c] = c + 1 >= r ? h[(i - 3 + r) * n + i - 3 + c] : 0.0;
+        }
+    }
+    /* As sdt_schur_reduce on the 4x4 (nothing else transformed). */
+    for (its = 0; top >= 2; ++its) {
+        double rt[4], v[3];
+        int l, m;
+        if (its > 30 * 10) {
+            return 0;
+        }
+        l = sdt_schur_deflation_point(w, 4, top, small, ulp);
+        if (l > 0) {
+            w[l * 4 + l - 1] = 0.0;
+        }
+        if (l + 1 >= top) {
+            top = l - 1;
+            since = 0;
+            continue;
+        }
+        since += 1;
+        sdt_schur_shifts(w, 4, l, top, since, rt);
+        m = sdt_schur_start_of_bulge(w, 4, l, top, rt, ulp, v);
+        sdt_schur_chase_bulge(w, none_b, none_c, 4, 0, 0, l, m, top, v);
+    }
+    /* The eigenvalues from the top, the pairs of its 2x2 blocks together. */
+    k = 0;
+    while (k < 4) {
+        if (k < 3 && w[(k + 1) * 4 + k] != 0.0) {
+            double rt[4];
+            sdt_schur_pair_shifts(w[k * 4 + k], w[k * 4 + k + 1], w[(k + 1) * 4 + k], w[(k + 1) * 4 + k + 1], rt);
+            re[count] = rt[0];
+            im[count] = rt[1];
+            re[count + 1] = rt[2];
+            im[count + 1] = rt[3];
+            count += 2;
+            k += 2;
+        } else {
+            re[count] = w[k * 4 + k];
+            im[count] = 0.0;
+            count += 1;
+            k += 1;
+        }
+    }
+    /* Two shifts that are a conjugate pair or both real: with a lone
+       real eigenvalue above a complex pair (real, pair, real), the two
+       reals together. */
+    if (im[0] == 0.0 && im[1] != 0.0) {
+        first[0] = re[1];
+        first[1] = im[1];
+        first[2] = re[2];
+        first[3] = im[2];
+        second[0] = re[0];
+        second[1] = 0.0;
+        second[2] = re[3];
+        second[3] = 0.0;
+    } else {
+        first[0] = re[0];
+        first[1] = im[0];
+        first[2] = re[1];
+        first[3] = im[1];
+        second[0] = re[2];
+        second[1] = im[2];
+        second[2] = re[3];
+        second[3] = im[3];
+    }
+    return 1;
+}
+
 static int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int ny)
 {
     const double ulp = DBL_EPSILON;
     const double small = DBL_MIN * ((double)nx / ulp);
     const int max_iterations = 30 * (nx > 10 ? nx : 10);
-    int since_deflation = 0, i, its;
+    int since_deflation = 0, i, its, pending = 0;
+    double next[4] = {0.0, 0.0, 0.0, 0.0};
     if (nx < 3) {
         /* 1x1 and 2x2 matrices are their own quasi-triangular form. */
         return 1;
@@ -1095,7 +1227,26 @@ static int sdt_schur_reduce(double *h, double *b, double *c, int nx, int nu, int
                 break;
             }
             since_deflation += 1;
-            sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+            /* Shifts from the trailing 4x4 window when convergence is
+               slow and that window is nearer to splitting off than the
+               trailing 2x2, its second pair on the next iteration. */
+            if (since_deflation >= SDT_SCHUR_WINDOW_SHIFTS_FROM && since_deflation % SDT_SCHUR_EXCEPTIONAL_SHIFT_EVERY != 0 && i - l >= 5
+                && (pending || fabs(h[(i - 3) * nx + i - 4]) < fabs(h[(i - 1) * nx + i - 2]))) {
+                if (pending) {
+                    int q;
+                    for (q = 0; q < 4; ++q) {
+                        rt[q] = next[q];
+                    }
+                    pending = 0;
+                } else if (sdt_schur_window_shifts(h, nx, i, rt, next)) {
+                    pending = 1;
+                } else {
+                    sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+                }
+            } else {
+                pending = 0;
+                sdt_schur_shifts(h, nx, l, i, since_deflation, rt);
+            }
             m = sdt_schur_start_of_bulge(h, nx, l, i, rt, ulp, v);
             sdt_schur_chase_bulge(h, b, c, nx, nu, ny, l, m, i, v);
         }
@@ -1340,14 +1491,16 @@ static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int
    form. */
 
 /* Entries summed together: 4 accumulators of this many doubles (real and
-   imaginary parts of two frequencies) fill half the vector registers, 8
-   with 256-bit vectors (AVX), 4 with 128-bit ones (SSE2, the x86-64
-   baseline), leaving room for the terms and the coefficients. */
+   imaginary parts of two frequencies). With 256-bit vectors (AVX) 8: they
+   fill half the 16 vector registers, leaving room for the terms and the
+   coefficients. With 128-bit ones (SSE2, the x86-64 baseline) 6: 12
+   registers of accumulators, 3 of terms and 1 for the product (4 entries
+   were 6 % slower, 8 spill). A multiple of SDT_CLOSED_FORM_LANES. */
 #ifndef SDT_CLOSED_FORM_WIDTH
 #if defined(__AVX__)
 #define SDT_CLOSED_FORM_WIDTH 8
 #else
-#define SDT_CLOSED_FORM_WIDTH 4
+#define SDT_CLOSED_FORM_WIDTH 6
 #endif
 #endif
 
@@ -1375,50 +1528,76 @@ static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int
 
 /* re[f], im[f] (ny x nu each, frequency-major) = D + sum_{s < n} c_fs
    terms[s] for f < count (1 or 2); terms holds nx matrices ny x nu, coef
-   the coefficients [frequency][real, imaginary][state] (4 nx doubles). */
+   the coefficients in the table of SDT_CLOSED_FORM_COEF (for
+   count = 1, the second frequency's are read but not used; they must be
+   finite). */
 static void sdt_closed_form_sum(const double *restrict terms, int n, const double *restrict d, const double *restrict coef, int count, int nx, int nu, int ny, double *restrict re, double *restrict im)
 {
     const int m = ny * nu;
-    const double *x0 = coef, *y0 = coef + nx, *x1 = coef + 2 * nx, *y1 = coef + 3 * nx;
     int e, s, l;
     if (n > nx) {
         n = nx;
     }
-    if (count < 2) {
-        x1 = x0;
-        y1 = y0;
-    }
-    /* SDT_CLOSED_FORM_WIDTH entries at a time, then the rest one by one. */
+    /* SDT_CLOSED_FORM_WIDTH entries at a time, then the rest one by one.
+       Unrolled, so that the accumulators (real and imaginary parts of the
+       first frequency, then of the second) stay in registers; fused
+       multiply-adds where the target has them. The two forms do the same
+       arithmetic; each is written in the shape for which GCC 12 finds
+       the vectors (in the other, it spills the accumulators to memory or
+       shuffles every product: 1.4 to 7 times slower). */
     for (e = 0; e + SDT_CLOSED_FORM_WIDTH <= m; e += SDT_CLOSED_FORM_WIDTH) {
-        double r0[SDT_CLOSED_FORM_WIDTH], i0[SDT_CLOSED_FORM_WIDTH];
-        double r1[SDT_CLOSED_FORM_WIDTH], i1[SDT_CLOSED_FORM_WIDTH];
+        /* Real and imaginary parts of the first frequency, then of the
+           second. */
+        double acc[4][SDT_CLOSED_FORM_WIDTH];
         for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
-            r0[l] = d[e + l];
-            i0[l] = 0.0;
-            r1[l] = d[e + l];
-            i1[l] = 0.0;
+            acc[0][l] = d[e + l];
+            acc[1][l] = 0.0;
+            acc[2][l] = d[e + l];
+            acc[3][l] = 0.0;
         }
+#if SDT_CLOSED_FORM_LANES == 1
+        /* Each coefficient broadcast to a vector of entries. */
         for (s = 0; s < n; ++s) {
             const double *restrict t = terms + (size_t)s * m + e;
-            const double a0 = x0[s], b0 = y0[s], a1 = x1[s], b1 = y1[s];
-            /* Unrolled (the accumulators stay in registers), fused
-               multiply-adds where the target has them. */
+            const double a0 = coef[SDT_CLOSED_FORM_COEF(nx, s, 0, 0)];
+            const double b0 = coef[SDT_CLOSED_FORM_COEF(nx, s, 0, 1)];
+            const double a1 = coef[SDT_CLOSED_FORM_COEF(nx, s, 1, 0)];
+            const double b1 = coef[SDT_CLOSED_FORM_COEF(nx, s, 1, 1)];
 #pragma GCC unroll 8
             for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
-                r0[l] = SDT_MULADD(a0, t[l], r0[l]);
-                i0[l] = SDT_MULADD(b0, t[l], i0[l]);
-                r1[l] = SDT_MULADD(a1, t[l], r1[l]);
-                i1[l] = SDT_MULADD(b1, t[l], i1[l]);
+                acc[0][l] = SDT_MULADD(a0, t[l], acc[0][l]);
+                acc[1][l] = SDT_MULADD(b0, t[l], acc[1][l]);
+                acc[2][l] = SDT_MULADD(a1, t[l], acc[2][l]);
+                acc[3][l] = SDT_MULADD(b1, t[l], acc[3][l]);
             }
         }
+#else
+        const int lanes = SDT_CLOSED_FORM_LANES;
+        int q;
+        for (s = 0; s < n; ++s) {
+            const double *restrict t = terms + (size_t)s * m + e;
+            const double *restrict c = coef + SDT_CLOSED_FORM_COEF(nx, s, 0, 0);
+            /* Entry l takes copy l % lanes of each coefficient, so that a
+               vector of entries multiplies one load of copies; listed
+               from the last entry (in the ascending order GCC 12 pairs
+               the copies with the entries reversed). */
+#pragma GCC unroll 4
+            for (q = 0; q < 4; ++q) {
+#pragma GCC unroll 8
+                for (l = SDT_CLOSED_FORM_WIDTH - 1; l >= 0; --l) {
+                    acc[q][l] = SDT_MULADD(c[q * lanes + l % lanes], t[l], acc[q][l]);
+                }
+            }
+        }
+#endif
         for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
-            re[e + l] = r0[l];
-            im[e + l] = i0[l];
+            re[e + l] = acc[0][l];
+            im[e + l] = acc[1][l];
         }
         if (count == 2) {
             for (l = 0; l < SDT_CLOSED_FORM_WIDTH; ++l) {
-                re[m + e + l] = r1[l];
-                im[m + e + l] = i1[l];
+                re[m + e + l] = acc[2][l];
+                im[m + e + l] = acc[3][l];
             }
         }
     }
@@ -1426,10 +1605,10 @@ static void sdt_closed_form_sum(const double *restrict terms, int n, const doubl
         double r0 = d[e], i0 = 0.0, r1 = d[e], i1 = 0.0;
         for (s = 0; s < n; ++s) {
             const double t = terms[(size_t)s * m + e];
-            r0 += x0[s] * t;
-            i0 += y0[s] * t;
-            r1 += x1[s] * t;
-            i1 += y1[s] * t;
+            r0 += coef[SDT_CLOSED_FORM_COEF(nx, s, 0, 0)] * t;
+            i0 += coef[SDT_CLOSED_FORM_COEF(nx, s, 0, 1)] * t;
+            r1 += coef[SDT_CLOSED_FORM_COEF(nx, s, 1, 0)] * t;
+            i1 += coef[SDT_CLOSED_FORM_COEF(nx, s, 1, 1)] * t;
         }
         re[e] = r0;
         im[e] = i0;
@@ -1498,7 +1677,8 @@ static void sdt_freq_response_bind(sdt_freq_response_t *f, int nx, int nu, int n
     p += nx * nu;
     f->xi = p;
     p += nx * nu;
-    /* nx x nx for the splitting's X, then 6 nx + 4 nu. */
+    /* nx x nx for the splitting's X; in an evaluation, the coefficient
+       table (4 SDT_CLOSED_FORM_LANES nx), then 2 nx + 4 nu. */
     f->work = p;
     f->groups = groups;
     f->count = 0;
@@ -1617,22 +1797,34 @@ static void sdt_freq_response_new(sdt_freq_response_t *f, const double *a, const
     }
 }
 
-/* The coefficients of the closed forms at w, in the order of terms, into
-   coef (real parts, then imaginary parts, nx each): j w / det and 1 / det
-   (det = det(j w I - T_g)) of the pairs, 1 / (j w - l) of the real poles.
-   Plain loops over contiguous arrays, so that they vectorise. */
-static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w, double *coef)
+/* Both parts of a coefficient into its copies in the table of
+   sdt_closed_form_sum. */
+static void sdt_freq_response_store(double *coef, int nx, int s, int slot, double re, double im)
 {
-    const int np = f->pairs, nr = f->reals;
+    double *pr = coef + SDT_CLOSED_FORM_COEF(nx, s, slot, 0);
+    double *pi = coef + SDT_CLOSED_FORM_COEF(nx, s, slot, 1);
+    int k;
+    (void)nx;
+    for (k = 0; k < SDT_CLOSED_FORM_LANES; ++k) {
+        pr[k] = re;
+        pi[k] = im;
+    }
+}
+
+/* The coefficients of the closed forms at w, in the order of terms, into
+   frequency slot `slot` of the table coef (SDT_CLOSED_FORM_COEF): j w / det
+   and 1 / det (det = det(j w I - T_g)) of the pairs, 1 / (j w - l) of the
+   real poles. Plain loops over contiguous arrays, so that they vectorise. */
+static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w, double *coef, int slot)
+{
+    const int nx = f->nx, np = f->pairs, nr = f->reals;
     const double tiny2 = f->tiny * f->tiny;
     const double w2 = w * w;
-    double *alpha_r = coef, *rest_r = coef + np;
-    double *alpha_i = coef + f->nx, *rest_i = coef + f->nx + np;
     int poles = 0, g, q;
     /* Four pairs at a time (a fixed inner count, which a plain -O2
        vectorises), then the rest. */
     for (g = 0; g + 4 <= np; g += 4) {
-        double dr[4], di[4], m2[4], limit[4], inv[4];
+        double dr[4], di[4], m2[4], limit[4], inv[4], br[4], bi[4];
         for (q = 0; q < 4; ++q) {
             const double size = f->pair_size[g + q] + 2.0 * fabs(w);
             dr[q] = f->pair_det[g + q] - w2;
@@ -1646,10 +1838,12 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         }
         for (q = 0; q < 4; ++q) {
             inv[q] = 1.0 / m2[q];
-            rest_r[g + q] = dr[q] * inv[q];
-            rest_i[g + q] = -di[q] * inv[q];
-            alpha_r[g + q] = -w * rest_i[g + q];
-            alpha_i[g + q] = w * rest_r[g + q];
+            br[q] = dr[q] * inv[q];
+            bi[q] = -di[q] * inv[q];
+        }
+        for (q = 0; q < 4; ++q) {
+            sdt_freq_response_store(coef, nx, g + q, slot, -w * bi[q], w * br[q]);
+            sdt_freq_response_store(coef, nx, np + g + q, slot, br[q], bi[q]);
         }
     }
     for (; g < np; ++g) {
@@ -1662,10 +1856,8 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         inv = 1.0 / m2;
         br = dr * inv;
         bi = -di * inv;
-        alpha_r[g] = -w * bi;
-        alpha_i[g] = w * br;
-        rest_r[g] = br;
-        rest_i[g] = bi;
+        sdt_freq_response_store(coef, nx, g, slot, -w * bi, w * br);
+        sdt_freq_response_store(coef, nx, np + g, slot, br, bi);
     }
     for (g = 0; g < nr; ++g) {
         const double l = f->real_pole[g];
@@ -1673,8 +1865,7 @@ static int sdt_freq_response_coefficients(const sdt_freq_response_t *f, double w
         double inv;
         poles += sdt_freq_response_is_pole(den, tiny2);
         inv = 1.0 / den;
-        rest_r[np + g] = -l * inv;
-        rest_i[np + g] = -w * inv;
+        sdt_freq_response_store(coef, nx, 2 * np + g, slot, -l * inv, -w * inv);
     }
     return poles == 0 ? SDT_OK : SDT_SINGULAR;
 }
@@ -1692,7 +1883,7 @@ static int sdt_freq_response_solve_group(sdt_freq_response_t *f, int s0, int e, 
     double *restrict xr = f->xr;
     double *restrict xi = f->xi;
     /* The current (eliminated) row, starting as row s0 of j w I - T. */
-    double *restrict cr = f->work + 4 * nx;
+    double *restrict cr = f->work + 4 * SDT_CLOSED_FORM_LANES * nx;
     double *restrict ci = cr + nx;
     double *restrict br = ci + nx;
     double *restrict bi = br + nu;
@@ -1857,7 +2048,11 @@ static int sdt_freq_response_eval_many(sdt_freq_response_t *f, const double *w, 
         double *gr = re + (size_t)k * m, *gi = im + (size_t)k * m;
         int q;
         for (q = 0; q < pair; ++q) {
-            status |= sdt_freq_response_coefficients(f, w[k + q], coef + (size_t)q * 2 * nx);
+            status |= sdt_freq_response_coefficients(f, w[k + q], coef, q);
+        }
+        if (pair < 2) {
+            /* The sum reads the second slot too (its results unused). */
+            (void)sdt_freq_response_coefficients(f, w[k], coef, 1);
         }
         if (terms > 0) {
             sdt_closed_form_sum(f->terms, terms, f->d, coef, pair, nx, f->nu, f->ny, gr, gi);

@@ -104,7 +104,7 @@ extern const char *const sc_ten_mode_arrays_output_names[sc_ten_mode_arrays_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_ten_mode_arrays_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_ten_mode_arrays_eval_work_t 15832 bytes, sc_ten_mode_arrays_freq_work_t 114848 bytes,
+   LP64 targets: sc_ten_mode_arrays_eval_work_t 15832 bytes, sc_ten_mode_arrays_freq_work_t 115552 bytes,
    sc_ten_mode_arrays_discretize_work_t 196144 bytes, sc_ten_mode_arrays_eval_sens_work_t 41264 bytes. */
 #define sc_ten_mode_arrays_EVAL_WORK_DOUBLES 1979
 typedef struct {
@@ -121,7 +121,7 @@ typedef struct {
     union {
         sc_ten_mode_arrays_eval_work_t eval;
         struct {
-            double storage[11712];
+            double storage[11800];
             int groups[88];
         } prepared; /* the prepared frequency response */
     } u;
@@ -170,7 +170,7 @@ int  sc_ten_mode_arrays_eval_ws(const sc_ten_mode_arrays_params_t *p, sc_ten_mod
    Stack: at most sc_ten_mode_arrays_FREQRESP_STACK_BYTES; sc_ten_mode_arrays_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117152
+#define sc_ten_mode_arrays_FREQRESP_STACK_BYTES 117856
 #define sc_ten_mode_arrays_FREQRESP_WS_STACK_BYTES 2176
 int  sc_ten_mode_arrays_freqresp(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU]);
 int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double w, double re[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], double im[sc_ten_mode_arrays_NY][sc_ten_mode_arrays_NU], sc_ten_mode_arrays_freq_work_t *work);
@@ -185,8 +185,8 @@ int  sc_ten_mode_arrays_freqresp_ws(const sc_ten_mode_arrays_params_t *p, double
    Stack: at most sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES; sc_ten_mode_arrays_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_ten_mode_arrays_freq_work_t; NULL: 8)
    at most sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118184
-#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3200
+#define sc_ten_mode_arrays_FREQRESP_MANY_STACK_BYTES 118912
+#define sc_ten_mode_arrays_FREQRESP_MANY_WS_STACK_BYTES 3224
 int  sc_ten_mode_arrays_freqresp_many(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im);
 int  sc_ten_mode_arrays_freqresp_many_ws(const sc_ten_mode_arrays_params_t *p, const double *w, int n, double *re, double *im, sc_ten_mode_arrays_freq_work_t *work);
 

@@ -122,7 +122,7 @@ extern const char *const sc_two_arrays_f32_output_names[sc_two_arrays_f32_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. sc_two_arrays_f32_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: sc_two_arrays_f32_eval_work_t 11080 bytes, sc_two_arrays_f32_freq_work_t 24576 bytes,
+   LP64 targets: sc_two_arrays_f32_eval_work_t 11080 bytes, sc_two_arrays_f32_freq_work_t 24832 bytes,
    sc_two_arrays_f32_discretize_work_t 42144 bytes, sc_two_arrays_f32_eval_sens_work_t 31968 bytes. */
 #define sc_two_arrays_f32_EVAL_WORK_DOUBLES 1385
 typedef struct {
@@ -139,7 +139,7 @@ typedef struct {
     union {
         sc_two_arrays_f32_eval_work_t eval;
         struct {
-            float storage[2528];
+            float storage[2560];
             int groups[32];
         } prepared; /* the prepared frequency response */
     } u;
@@ -188,7 +188,7 @@ int  sc_two_arrays_f32_eval_ws(const sc_two_arrays_f32_params_t *p, sc_two_array
    Stack: at most sc_two_arrays_f32_FREQRESP_STACK_BYTES; sc_two_arrays_f32_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 26880
+#define sc_two_arrays_f32_FREQRESP_STACK_BYTES 27136
 #define sc_two_arrays_f32_FREQRESP_WS_STACK_BYTES 2176
 int  sc_two_arrays_f32_freqresp(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU]);
 int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w, float re[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], float im[sc_two_arrays_f32_NY][sc_two_arrays_f32_NU], sc_two_arrays_f32_freq_work_t *work);
@@ -203,8 +203,8 @@ int  sc_two_arrays_f32_freqresp_ws(const sc_two_arrays_f32_params_t *p, float w,
    Stack: at most sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES; sc_two_arrays_f32_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a sc_two_arrays_f32_freq_work_t; NULL: 8)
    at most sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES. */
-#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 27912
-#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3200
+#define sc_two_arrays_f32_FREQRESP_MANY_STACK_BYTES 28192
+#define sc_two_arrays_f32_FREQRESP_MANY_WS_STACK_BYTES 3224
 int  sc_two_arrays_f32_freqresp_many(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im);
 int  sc_two_arrays_f32_freqresp_many_ws(const sc_two_arrays_f32_params_t *p, const float *w, int n, float *re, float *im, sc_two_arrays_f32_freq_work_t *work);
 

@@ -100,7 +100,7 @@ extern const char *const three_panel_array_output_names[three_panel_array_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. three_panel_array_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: three_panel_array_eval_work_t 8 bytes, three_panel_array_freq_work_t 539168 bytes,
+   LP64 targets: three_panel_array_eval_work_t 8 bytes, three_panel_array_freq_work_t 540896 bytes,
    three_panel_array_discretize_work_t 938904 bytes, three_panel_array_eval_sens_work_t 8 bytes. */
 #define three_panel_array_EVAL_WORK_DOUBLES 1
 typedef struct {
@@ -117,7 +117,7 @@ typedef struct {
     union {
         three_panel_array_eval_work_t eval;
         struct {
-            double storage[54292];
+            double storage[54508];
             int groups[216];
         } prepared; /* the prepared frequency response */
     } u;
@@ -162,8 +162,8 @@ int  three_panel_array_eval_ws(const three_panel_array_params_t *p, three_panel_
    Stack: at most three_panel_array_FREQRESP_STACK_BYTES; three_panel_array_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_freq_work_t; NULL: 8)
    at most three_panel_array_FREQRESP_WS_STACK_BYTES. */
-#define three_panel_array_FREQRESP_STACK_BYTES 540824
-#define three_panel_array_FREQRESP_WS_STACK_BYTES 1528
+#define three_panel_array_FREQRESP_STACK_BYTES 543056
+#define three_panel_array_FREQRESP_WS_STACK_BYTES 2032
 int  three_panel_array_freqresp(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU]);
 int  three_panel_array_freqresp_ws(const three_panel_array_params_t *p, double w, double re[three_panel_array_NY][three_panel_array_NU], double im[three_panel_array_NY][three_panel_array_NU], three_panel_array_freq_work_t *work);
 
@@ -176,8 +176,8 @@ int  three_panel_array_freqresp_ws(const three_panel_array_params_t *p, double w
    Stack: at most three_panel_array_FREQRESP_MANY_STACK_BYTES; three_panel_array_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a three_panel_array_freq_work_t; NULL: 8)
    at most three_panel_array_FREQRESP_MANY_WS_STACK_BYTES. */
-#define three_panel_array_FREQRESP_MANY_STACK_BYTES 541856
-#define three_panel_array_FREQRESP_MANY_WS_STACK_BYTES 2552
+#define three_panel_array_FREQRESP_MANY_STACK_BYTES 544112
+#define three_panel_array_FREQRESP_MANY_WS_STACK_BYTES 3080
 int  three_panel_array_freqresp_many(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im);
 int  three_panel_array_freqresp_many_ws(const three_panel_array_params_t *p, const double *w, int n, double *re, double *im, three_panel_array_freq_work_t *work);
 

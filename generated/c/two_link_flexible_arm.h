@@ -112,7 +112,7 @@ extern const char *const two_link_flexible_arm_output_names[two_link_flexible_ar
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. two_link_flexible_arm_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: two_link_flexible_arm_eval_work_t 22800 bytes, two_link_flexible_arm_freq_work_t 47456 bytes,
+   LP64 targets: two_link_flexible_arm_eval_work_t 22800 bytes, two_link_flexible_arm_freq_work_t 47776 bytes,
    two_link_flexible_arm_discretize_work_t 57232 bytes, two_link_flexible_arm_eval_sens_work_t 50704 bytes. */
 #define two_link_flexible_arm_EVAL_WORK_DOUBLES 2850
 typedef struct {
@@ -129,7 +129,7 @@ typedef struct {
     union {
         two_link_flexible_arm_eval_work_t eval;
         struct {
-            double storage[4960];
+            double storage[5000];
             int groups[40];
         } prepared; /* the prepared frequency response */
     } u;
@@ -178,7 +178,7 @@ int  two_link_flexible_arm_eval_ws(const two_link_flexible_arm_params_t *p, two_
    Stack: at most two_link_flexible_arm_FREQRESP_STACK_BYTES; two_link_flexible_arm_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_STACK_BYTES 49848
+#define two_link_flexible_arm_FREQRESP_STACK_BYTES 50168
 #define two_link_flexible_arm_FREQRESP_WS_STACK_BYTES 2264
 int  two_link_flexible_arm_freqresp(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU]);
 int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, double w, double re[two_link_flexible_arm_NY][two_link_flexible_arm_NU], double im[two_link_flexible_arm_NY][two_link_flexible_arm_NU], two_link_flexible_arm_freq_work_t *work);
@@ -193,8 +193,8 @@ int  two_link_flexible_arm_freqresp_ws(const two_link_flexible_arm_params_t *p, 
    Stack: at most two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES; two_link_flexible_arm_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a two_link_flexible_arm_freq_work_t; NULL: 8)
    at most two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES. */
-#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 50880
-#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3288
+#define two_link_flexible_arm_FREQRESP_MANY_STACK_BYTES 51224
+#define two_link_flexible_arm_FREQRESP_MANY_WS_STACK_BYTES 3312
 int  two_link_flexible_arm_freqresp_many(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im);
 int  two_link_flexible_arm_freqresp_many_ws(const two_link_flexible_arm_params_t *p, const double *w, int n, double *re, double *im, two_link_flexible_arm_freq_work_t *work);
 

@@ -107,7 +107,7 @@ extern const char *const wheel_platform_output_names[wheel_platform_NY];
    that the outputs do not overlap; its content on entry does not matter
    and on return is scratch. wheel_platform_work_t serves every _ws function (pass
    &work.eval, &work.freq, &work.discretize or &work.eval_sens). Sizes on
-   LP64 targets: wheel_platform_eval_work_t 264 bytes, wheel_platform_freq_work_t 23984 bytes,
+   LP64 targets: wheel_platform_eval_work_t 264 bytes, wheel_platform_freq_work_t 24208 bytes,
    wheel_platform_discretize_work_t 29360 bytes, wheel_platform_eval_sens_work_t 1496 bytes. */
 #define wheel_platform_EVAL_WORK_DOUBLES 33
 typedef struct {
@@ -124,7 +124,7 @@ typedef struct {
     union {
         wheel_platform_eval_work_t eval;
         struct {
-            double storage[2464];
+            double storage[2492];
             int groups[28];
         } prepared; /* the prepared frequency response */
     } u;
@@ -172,8 +172,8 @@ int  wheel_platform_eval_ws(const wheel_platform_params_t *p, wheel_platform_ss_
    Stack: at most wheel_platform_FREQRESP_STACK_BYTES; wheel_platform_freqresp_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
    at most wheel_platform_FREQRESP_WS_STACK_BYTES. */
-#define wheel_platform_FREQRESP_STACK_BYTES 25640
-#define wheel_platform_FREQRESP_WS_STACK_BYTES 1528
+#define wheel_platform_FREQRESP_STACK_BYTES 26368
+#define wheel_platform_FREQRESP_WS_STACK_BYTES 2032
 int  wheel_platform_freqresp(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU]);
 int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, double re[wheel_platform_NY][wheel_platform_NU], double im[wheel_platform_NY][wheel_platform_NU], wheel_platform_freq_work_t *work);
 
@@ -187,8 +187,8 @@ int  wheel_platform_freqresp_ws(const wheel_platform_params_t *p, double w, doub
    Stack: at most wheel_platform_FREQRESP_MANY_STACK_BYTES; wheel_platform_freqresp_many_ws (the same code and
    bitwise the same results, its arrays in *work, a wheel_platform_freq_work_t; NULL: 8)
    at most wheel_platform_FREQRESP_MANY_WS_STACK_BYTES. */
-#define wheel_platform_FREQRESP_MANY_STACK_BYTES 26672
-#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 2552
+#define wheel_platform_FREQRESP_MANY_STACK_BYTES 27424
+#define wheel_platform_FREQRESP_MANY_WS_STACK_BYTES 3080
 int  wheel_platform_freqresp_many(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im);
 int  wheel_platform_freqresp_many_ws(const wheel_platform_params_t *p, const double *w, int n, double *re, double *im, wheel_platform_freq_work_t *work);
 
