@@ -1493,14 +1493,16 @@ static int sdt_block_diagonal_split(double *t, double *b, double *c, int nx, int
 /* Entries summed together: 4 accumulators of this many doubles (real and
    imaginary parts of two frequencies). With 256-bit vectors (AVX) 8: they
    fill half the 16 vector registers, leaving room for the terms and the
-   coefficients. With 128-bit ones (SSE2, the x86-64 baseline) 6: 12
-   registers of accumulators, 3 of terms and 1 for the product (4 entries
-   were 6 % slower, 8 spill). A multiple of SDT_CLOSED_FORM_LANES. */
+   coefficients. With 128-bit ones (SSE2, the x86-64 baseline) 4: 8
+   registers (6 entries, 12 registers, were 6 % faster as a function of
+   their own, but inlined into sdt_freq_response_eval_many in a model's
+   .c file one accumulator spilled, and the whole response was 30 %
+   slower). A multiple of SDT_CLOSED_FORM_LANES. */
 #ifndef SDT_CLOSED_FORM_WIDTH
 #if defined(__AVX__)
 #define SDT_CLOSED_FORM_WIDTH 8
 #else
-#define SDT_CLOSED_FORM_WIDTH 6
+#define SDT_CLOSED_FORM_WIDTH 4
 #endif
 #endif
 

@@ -819,7 +819,7 @@ pub(crate) fn emit(
     let mut defs = stack::Defs::new();
     defs.add(HEADER);
     // closed_form.c picks its accumulator width by target (8 with AVX, else
-    // 6): the bound takes the wider, so that it holds for either.
+    // 4): the bound takes the wider, so that it holds for either.
     defs.add("#define SDT_CLOSED_FORM_WIDTH 8\n");
     defs.add(&format!(
         "#define {p}_NX {nx}\n#define {p}_NU {nu}\n#define {p}_NY {ny}\n#define {p}_NP {np}\n"
