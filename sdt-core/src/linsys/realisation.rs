@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use super::state_space::StateSpace;
 use crate::error::Result;
-use crate::linalg::{balancing_scales, eigenvalues, left_svd, norm1, norm2, real_schur};
+use crate::linalg::{balancing_scales, eigenvalues, left_svd, norm1, norm2, real_schur, submatrix};
 
 /// Default relative tolerance of [`StateSpace::minreal`]: a singular value
 /// of the staircase below `DEFAULT_TOL * max(|A|_2, |B|_2, |C|_2)` of the
@@ -73,6 +73,53 @@ pub(crate) fn controllable_staircase(
         off += r;
     }
     Ok((q, off))
+}
+
+/// Relative distance below which two eigenvalues count as one for the
+/// decomposition of [`StateSpace::minreal`]: a parallel sum is minimal when
+/// each term is only if their spectra are disjoint (two integrators driven
+/// by one input are each controllable, their difference is not), so terms
+/// with eigenvalues this close are decided together, by the staircase.
+const SAME_EIGENVALUE: f64 = 1e-3;
+
+/// Merges the sets `sets` (each with its eigenvalues) whose eigenvalues
+/// are within [`SAME_EIGENVALUE`] relative, or `floor` absolute, of each
+/// other; returns the merged sets as lists of indices into `sets`, in
+/// order of their first member.
+fn merge_close(eigs: &[Vec<Complex64>], floor: f64) -> Vec<Vec<usize>> {
+    let m = eigs.len();
+    let mut root: Vec<usize> = (0..m).collect();
+    fn find(root: &mut [usize], mut i: usize) -> usize {
+        while root[i] != i {
+            root[i] = root[root[i]];
+            i = root[i];
+        }
+        i
+    }
+    for i in 0..m {
+        for j in i + 1..m {
+            let close = eigs[i].iter().any(|a| {
+                eigs[j]
+                    .iter()
+                    .any(|b| (a - b).norm() <= SAME_EIGENVALUE * a.norm().max(b.norm()) + floor)
+            });
+            if close {
+                let (ri, rj) = (find(&mut root, i), find(&mut root, j));
+                root[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut index = vec![usize::MAX; m];
+    for i in 0..m {
+        let r = find(&mut root, i);
+        if index[r] == usize::MAX {
+            index[r] = out.len();
+            out.push(Vec::new());
+        }
+        out[index[r]].push(i);
+    }
+    out
 }
 
 /// The states of `a` grouped into the connected parts of its graph (`i`
@@ -216,21 +263,35 @@ fn modal_minimal(sys: &StateSpace, tol: f64) -> Result<Option<(StateSpace, Vec<C
     let staircase_tol = sys.staircase_tol(tol)?;
     let mut kept: Vec<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> = Vec::new();
     let mut removed_poles = Vec::new();
-    for &(start, size) in &groups[..count] {
-        let ag = DMatrix::from_fn(size, size, |i, j| t[(start + i) * n + start + j]);
-        let bg = DMatrix::from_fn(size, nu, |i, j| b[(start + i) * nb + j]);
-        let cg = DMatrix::from_fn(ny, size, |i, j| c[i * n + start + j]);
-        let (w_norm, v_norm) = (
-            s_inv.rows(start, size).norm(),
-            s.columns(start, size).norm(),
-        );
-        let (b_ref, c_ref) = (w_norm * b_norm, v_norm * c_norm);
-        if one_mode(start, size) {
-            let (bn, cn) = (bg.norm(), cg.norm());
-            if bn > tol * b_ref && cn > tol * c_ref {
+    // Groups with a common eigenvalue (rounding apart: the splitting
+    // separates equal eigenvalues that T does not couple) are decided
+    // together.
+    let group_eigs: Vec<Vec<Complex64>> = groups[..count]
+        .iter()
+        .map(|&(start, size)| {
+            let ag = DMatrix::from_fn(size, size, |i, j| t[(start + i) * n + start + j]);
+            eigenvalues(&ag, WHAT)
+        })
+        .collect::<Result<_>>()?;
+    let t_norm = t.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for set in merge_close(&group_eigs, 1e3 * f64::EPSILON * t_norm) {
+        let idx: Vec<usize> = set
+            .iter()
+            .flat_map(|&g| groups[g].0..groups[g].0 + groups[g].1)
+            .collect();
+        let k = idx.len();
+        let ag = DMatrix::from_fn(k, k, |i, j| t[idx[i] * n + idx[j]]);
+        let bg = DMatrix::from_fn(k, nu, |i, j| b[idx[i] * nb + j]);
+        let cg = DMatrix::from_fn(ny, k, |i, j| c[i * n + idx[j]]);
+        let (start, size) = groups[set[0]];
+        if set.len() == 1 && one_mode(start, size) {
+            let w_norm = s_inv.rows(start, size).norm();
+            let v_norm = s.columns(start, size).norm();
+            let (b_ref, c_ref) = (w_norm * b_norm, v_norm * c_norm);
+            if bg.norm() > tol * b_ref && cg.norm() > tol * c_ref {
                 kept.push((ag, bg, cg));
             } else {
-                removed_poles.extend(eigenvalues(&ag, WHAT)?);
+                removed_poles.extend(group_eigs[set[0]].iter().copied());
             }
             continue;
         }
@@ -440,6 +501,28 @@ impl StateSpace {
     pub fn minreal(&self, tol: Option<f64>) -> Result<MinimalRealisation> {
         let tol = tol.unwrap_or(DEFAULT_TOL);
         let parts = decoupled_parts(&self.a);
+        // Parts with a common eigenvalue are decided together.
+        let parts = if parts.len() < 2 {
+            parts
+        } else {
+            let mut eigs = Vec::with_capacity(parts.len());
+            for states in &parts {
+                eigs.push(eigenvalues(
+                    &submatrix(&self.a, states, states),
+                    "minimal realisation (eigenvalues of the uncoupled parts)",
+                )?);
+            }
+            let floor = 1e3 * f64::EPSILON * self.a.amax();
+            merge_close(&eigs, floor)
+                .into_iter()
+                .map(|set| {
+                    let mut states: Vec<usize> =
+                        set.iter().flat_map(|&p| parts[p].iter().copied()).collect();
+                    states.sort_unstable();
+                    states
+                })
+                .collect()
+        };
         let (system, removed_poles) = if parts.len() < 2 {
             self.minimal_part(tol)?
         } else {
@@ -897,5 +980,37 @@ mod structural_tests {
             failed.len(),
             failed.join("\n")
         );
+    }
+
+    /// Two modes of one frequency and damping driven by one input and seen
+    /// by one output (a parallel sum of equal terms: each is minimal, the
+    /// sum is not), beside a third mode: one of the pair is removed, in
+    /// modal coordinates (two uncoupled parts with one eigenvalue) and
+    /// mixed by an orthogonal `P` (one part, the splitting's groups with one
+    /// eigenvalue); the response equals the closed form to 1e-9.
+    #[test]
+    fn minreal_decides_modes_of_one_eigenvalue_together() {
+        let s = Structural {
+            w: vec![3.0, 3.0, 40.0],
+            zeta: vec![0.01, 0.01, 0.02],
+            b: DMatrix::from_row_slice(3, 1, &[1.0, -0.5, 0.7]),
+            cq: DMatrix::from_row_slice(1, 3, &[0.3, 0.8, -0.2]),
+            cv: DMatrix::from_row_slice(1, 3, &[0.1, -0.4, 0.6]),
+            d: DMatrix::zeros(1, 1),
+            coupling: vec![Coupling::Full; 3],
+        };
+        for coords in [Coordinates::Modal, Coordinates::Mixed] {
+            let model = in_coordinates(&s, coords, 3);
+            let r = model.minreal(None).unwrap();
+            assert_eq!(r.removed, 2);
+            let want = Complex64::new(-0.03, 3.0 * (1.0 - 1e-4f64).sqrt());
+            let d = pole_distance(&r.removed_poles, &[want, want.conj()]);
+            assert!(d < 1e-9, "{d:e}");
+            for w in [1.0, 3.0, 10.0, 40.0, 100.0] {
+                let want = s.response(w);
+                let e = (dense_response(&r.system, w) - &want).norm() / want.norm();
+                assert!(e < 1e-9, "{w}: {e:e}");
+            }
+        }
     }
 }
