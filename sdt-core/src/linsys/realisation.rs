@@ -255,8 +255,7 @@ fn modal_minimal(sys: &StateSpace, tol: f64) -> Result<Option<(StateSpace, Vec<C
     let s = DMatrix::from_fn(n, n, |i, j| c[(ny + i) * n + j]);
     let s_inv = DMatrix::from_fn(n, n, |i, j| b[i * nb + nu + j]);
     let cond = norm1(&s) * norm1(&s_inv);
-    // Also refuses NaN.
-    if !(cond <= MODAL_COND_LIMIT) {
+    if cond.is_nan() || cond > MODAL_COND_LIMIT {
         return Ok(None);
     }
     let (b_norm, c_norm) = (sys.b.norm(), sys.c.norm());
@@ -948,7 +947,7 @@ mod structural_tests {
     #[test]
     fn minreal_removes_exactly_the_uncoupled_modes_of_generated_structures() {
         let coords = |seed: u64| {
-            if seed % 2 == 0 {
+            if seed.is_multiple_of(2) {
                 Coordinates::Modal
             } else {
                 Coordinates::Scrambled
