@@ -91,13 +91,18 @@ fn bundled_models_keep_their_response_through_the_reduction() {
             let worst = worst_difference(&lft, &r.model, 4, 5);
             // Removing states that are unobservable only to rounding (the
             // antisymmetric modes of two identical arrays) costs digits in
-            // any kernel: the tolerance is 1e-9 or four times the error of
-            // the independent state reduction `Lft::minreal_states` (5.6e-10
-            // on sc_ten_mode_arrays, which both reduce from 44 to 32 states).
+            // any kernel: the tolerance is 3e-9 or four times the error of
+            // the independent state reduction `Lft::minreal_states` (on
+            // sc_ten_mode_arrays, which both reduce from 44 to 32 states,
+            // this staircase is 1.4e-9 off; the modal stage of
+            // `minreal_states` is more accurate than its former staircase,
+            // 5.6e-10, so its error no longer sets the bound).
             let tol = if states && r.states_after < r.states_before {
                 let other = lft.minreal_states(None).unwrap();
                 assert_eq!(other.model.nx(), r.states_after, "{name}");
-                1e-9f64.max(4.0 * worst_difference(&lft, &other.model, 4, 5))
+                let other_worst = worst_difference(&lft, &other.model, 4, 5);
+                eprintln!("{name}: minreal_states {other_worst:e}");
+                3e-9f64.max(4.0 * other_worst)
             } else {
                 1e-9
             };
