@@ -87,8 +87,19 @@ const SAME_EIGENVALUE: f64 = 1e-3;
 /// other; returns the merged sets as lists of indices into `sets`, in
 /// order of their first member.
 fn merge_close(eigs: &[Vec<Complex64>], floor: f64) -> Vec<Vec<usize>> {
-    let m = eigs.len();
-    let mut root: Vec<usize> = (0..m).collect();
+    connected_sets(eigs.len(), |i, j| {
+        eigs[i].iter().any(|a| {
+            eigs[j]
+                .iter()
+                .any(|b| (a - b).norm() <= SAME_EIGENVALUE * a.norm().max(b.norm()) + floor)
+        })
+    })
+}
+
+/// The connected components of the graph on `0..m` whose edges are the
+/// pairs `i < j` with `linked(i, j)` (union-find), each component's members
+/// in increasing order, components ordered by their first member.
+fn connected_sets(m: usize, linked: impl Fn(usize, usize) -> bool) -> Vec<Vec<usize>> {
     fn find(root: &mut [usize], mut i: usize) -> usize {
         while root[i] != i {
             root[i] = root[root[i]];
@@ -96,30 +107,26 @@ fn merge_close(eigs: &[Vec<Complex64>], floor: f64) -> Vec<Vec<usize>> {
         }
         i
     }
+    let mut root: Vec<usize> = (0..m).collect();
     for i in 0..m {
         for j in i + 1..m {
-            let close = eigs[i].iter().any(|a| {
-                eigs[j]
-                    .iter()
-                    .any(|b| (a - b).norm() <= SAME_EIGENVALUE * a.norm().max(b.norm()) + floor)
-            });
-            if close {
+            if linked(i, j) {
                 let (ri, rj) = (find(&mut root, i), find(&mut root, j));
                 root[ri.max(rj)] = ri.min(rj);
             }
         }
     }
-    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut sets: Vec<Vec<usize>> = Vec::new();
     let mut index = vec![usize::MAX; m];
     for i in 0..m {
         let r = find(&mut root, i);
         if index[r] == usize::MAX {
-            index[r] = out.len();
-            out.push(Vec::new());
+            index[r] = sets.len();
+            sets.push(Vec::new());
         }
-        out[index[r]].push(i);
+        sets[index[r]].push(i);
     }
-    out
+    sets
 }
 
 /// The states of `a` grouped into the connected parts of its graph (`i`
@@ -128,36 +135,7 @@ fn merge_close(eigs: &[Vec<Complex64>], floor: f64) -> Vec<Vec<usize>> {
 /// A model in modal coordinates splits into its modes: exactly, with no
 /// rounding mixing the couplings of one mode into another's.
 fn decoupled_parts(a: &DMatrix<f64>) -> Vec<Vec<usize>> {
-    let n = a.nrows();
-    let mut root: Vec<usize> = (0..n).collect();
-    fn find(root: &mut [usize], mut i: usize) -> usize {
-        while root[i] != i {
-            root[i] = root[root[i]];
-            i = root[i];
-        }
-        i
-    }
-    for j in 0..n {
-        for i in 0..n {
-            if i != j && a[(i, j)] != 0.0 {
-                let (ri, rj) = (find(&mut root, i), find(&mut root, j));
-                if ri != rj {
-                    root[ri.max(rj)] = ri.min(rj);
-                }
-            }
-        }
-    }
-    let mut parts: Vec<Vec<usize>> = Vec::new();
-    let mut index = vec![usize::MAX; n];
-    for i in 0..n {
-        let r = find(&mut root, i);
-        if index[r] == usize::MAX {
-            index[r] = parts.len();
-            parts.push(Vec::new());
-        }
-        parts[index[r]].push(i);
-    }
-    parts
+    connected_sets(a.nrows(), |i, j| a[(i, j)] != 0.0 || a[(j, i)] != 0.0)
 }
 
 /// Modal stage of [`StateSpace::minreal`] on the balanced model `sys`:
