@@ -424,11 +424,7 @@ impl Lft {
     /// at points off its zeros means independence.
     fn inert_blocks(&self) -> Vec<usize> {
         let nb = self.blocks.len();
-        let point = |p: usize| -> Vec<f64> {
-            (0..nb)
-                .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
-                .collect()
-        };
+        let point = |p: usize| check_point(nb, p);
         let is_inert = |k: usize| -> bool {
             let others: Vec<usize> = (0..nb).filter(|&i| i != k).collect();
             (0..CHECK_POINTS).all(|p| {
@@ -639,10 +635,7 @@ impl Lft {
     /// evaluated (ill-posed, a pole on the axis) is skipped.
     fn differs_from(&self, reduced: &Lft) -> Option<String> {
         for p in 0..CHECK_POINTS {
-            // Deterministic points spread over the box, distinct per block.
-            let deltas: Vec<f64> = (0..self.blocks.len())
-                .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
-                .collect();
+            let deltas = check_point(self.blocks.len(), p);
             let Ok(g) = self.eval_normalised(&deltas) else {
                 continue;
             };
@@ -692,6 +685,15 @@ impl Lft {
 
 /// Parameter points of the guard of [`Lft::reduce`].
 const CHECK_POINTS: usize = 3;
+
+/// Point `p` of the guard (and of the inert-parameter test), normalised
+/// values of `blocks` blocks: deterministic, spread over the box, distinct
+/// per block, never 0 (the centre).
+fn check_point(blocks: usize, p: usize) -> Vec<f64> {
+    (0..blocks)
+        .map(|i| (((3 * i + 7 * p + 2) % 11) as f64) / 5.5 - 0.95)
+        .collect()
+}
 
 /// Frequencies of the guard of [`Lft::reduce`], rad/s (a cut coupling
 /// changes the rational response almost everywhere).
